@@ -1,0 +1,72 @@
+"""ControllerConfig: every constant of the controller that the paper leaves open.
+
+These are not learned (the 13 learned variables are :class:`biped.Gains`);
+they are the controller's fixed design choices, each with its unit and the
+reason for its value.  Override any of them with
+``ControllerConfig(force_filter_tau=0.02)`` or a ``[controller]`` table in a
+TOML config.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Mapping
+
+from biped.errors import BipedError, check_finite_number
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerConfig:
+    """Fixed controller constants."""
+
+    # The paper's sample time Ts: the controller reads the robot and sets the
+    # torques every 3 ms, holding them in between.
+    control_period: float = 0.003  # s
+    # Time constant of the first-order filter on each foot's contact force
+    # (Support Exchange).  A heel strike is a 5-10 ms spike; 15 ms smooths it
+    # while a real weight transfer (~100 ms) still crosses over within a few ticks.
+    force_filter_tau: float = 0.015  # s
+    # Support-ankle torque bounds (eq. 1).  Past about m g x lever the foot
+    # rolls onto its heel or toe; these are 85-90 % of the default robot's
+    # tipping torques (6.5 N m heel, 13.0 N m toe), measured on a prototype as
+    # the largest bounds that keep the foot flat.
+    support_ankle_dorsi_limit: float = 5.5  # N m, toe-up (leg pushed forward)
+    support_ankle_plantar_limit: float = 11.5  # N m, toe-down (leg pushed back)
+    # A heel or toe point "touches" above this normal force (Support Ready:
+    # foot flat = both points touch).  Well above the solver's noise (~1e-6 N)
+    # and well below a foot's share of the weight (~130 N).
+    contact_threshold: float = 1.0  # N
+    # Support Ready: "the leg is near a vertical position" once its lean is
+    # within this of vertical (or past it).
+    ready_lean_tolerance: float = 0.05  # rad
+    # Knee Stretched: "the knee angle for the swing leg reached zero", within
+    # this tolerance of the kneecap.
+    knee_stretched_tolerance: float = 0.02  # rad
+    # Robot Falling, first test: the torso COM below this fraction of its
+    # standing height (0.66 m for the default robot, so 0.46 m): lower than
+    # any knee bend seen in walking.
+    fall_height_fraction: float = 0.7  # -
+    # Robot Falling, second test: both feet off the ground for longer than this
+    # ("the robot jumps off the ground").  Walking has no flight phase; 30 ms
+    # tolerates a foot bouncing at heel strike.
+    max_airborne_time: float = 0.03  # s
+
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            value = check_finite_number(getattr(self, field.name), f"controller.{field.name}")
+            if value <= 0:
+                raise BipedError(f"controller.{field.name} must be > 0, got {value}")
+            object.__setattr__(self, field.name, value)
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "controller") -> "ControllerConfig":
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(mapping) - names)
+        if unknown:
+            raise BipedError(
+                f"unknown controller parameter {unknown[0]!r} in {source}; known: {', '.join(sorted(names))}"
+            )
+        return cls(**mapping)
+
+    def to_dict(self) -> dict[str, float]:
+        return dataclasses.asdict(self)

@@ -1,0 +1,149 @@
+"""Gains: the 13 learning variables of the paper's Table II.
+
+Optimisers see arrays (:meth:`Gains.to_vector`, :meth:`Gains.from_vector`);
+everyone else sees names.  The vector order is the field order below, which
+is Table II's; :data:`PAPER_ORDER` is the sequence in which section V
+optimises them.
+
+Units follow the control laws (``biped.control.laws``): proportional gains
+in N m/rad, integral gains in N m/(rad s), speed gains in N m s/rad, setpoints
+in rad and rad/s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from biped.errors import BipedError, check_finite_number
+
+
+@dataclasses.dataclass(frozen=True)
+class Gains:
+    """The controller parameters (Table II)."""
+
+    kp1: float  # N m/rad      swing ankle P: swing foot's clearance (eq. 2)
+    ki1: float  # N m/(rad s)  swing ankle I: error removal of foot clearance (eq. 2)
+    ka1: float  # N m/rad      support ankle: keeping the support leg vertical (eq. 1)
+    kw1: float  # N m s/rad    support ankle: preventing the support leg's motion (eq. 1)
+    kw2: float  # N m s/rad    swing hip: accelerating the swing leg (eq. 4)
+    kp2: float  # N m/rad      swing hip P: reaching the gait angle (eq. 4)
+    ki2: float  # N m/(rad s)  swing hip I: error removal for the gait angle (eq. 4)
+    theta_sp2: float  # rad    swing hip: gait angle setpoint (eq. 4)
+    omega_sp2: float  # rad/s  swing hip: swinging speed setpoint (eq. 4)
+    kp3: float  # N m/rad      support hip P: keeping the torso in a proper azimuth (eq. 5)
+    ki3: float  # N m/(rad s)  support hip I: error removal for the torso azimuth (eq. 5)
+    theta_sp3: float  # rad    support hip: torso azimuth setpoint (eq. 5)
+    kpo: float  # N m/rad      push-off ankle: pushing the toe to the ground (eq. 3)
+
+    def __post_init__(self):
+        for name in NAMES:
+            object.__setattr__(self, name, check_finite_number(getattr(self, name), f"gain {name}"))
+
+    def to_vector(self) -> np.ndarray:
+        """The 13 values in Table II order, shape (13,)."""
+        return np.array([getattr(self, name) for name in NAMES], dtype=float)
+
+    @classmethod
+    def from_vector(cls, vector: Sequence[float]) -> "Gains":
+        """Inverse of :meth:`to_vector`.
+
+        Raises:
+          BipedError: if ``vector`` does not hold 13 finite numbers.
+        """
+        values = np.asarray(vector, dtype=float).reshape(-1)
+        if values.shape != (len(NAMES),):
+            raise BipedError(f"a gains vector needs {len(NAMES)} values in the order {' '.join(NAMES)}, got {values.size}")
+        return cls(*(float(v) for v in values))
+
+    def to_dict(self) -> dict[str, float]:
+        return {name: getattr(self, name) for name in NAMES}
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "gains") -> "Gains":
+        """Builds gains from a mapping of all 13 names to numbers.
+
+        Raises:
+          BipedError: naming the first unknown, missing or non-numeric entry.
+        """
+        if not isinstance(mapping, Mapping):
+            raise BipedError(f"{source} must be a JSON object of the 13 gains, got {type(mapping).__name__}")
+        unknown = sorted(set(mapping) - set(NAMES))
+        if unknown:
+            raise BipedError(f"unknown gain {unknown[0]!r} in {source}; the gains are: {' '.join(NAMES)}")
+        missing = [n for n in NAMES if n not in mapping]
+        if missing:
+            raise BipedError(f"gain {missing[0]!r} is missing from {source}; give all of: {' '.join(NAMES)}")
+        values = {n: check_finite_number(mapping[n], f"gain {n} in {source}") for n in NAMES}
+        return cls(**values)
+
+    def replace(self, **changes: float) -> "Gains":
+        return dataclasses.replace(self, **changes)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(self.to_json() + "\n")
+
+
+NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Gains))
+
+# Section V: "the best sequence was found as [kp1 ka1 ki1 kw1 kpo kw2 kp2 ki2 kp3 ki3 theta_sp3 theta_sp2 omega_sp2]".
+PAPER_ORDER: tuple[str, ...] = (
+    "kp1", "ka1", "ki1", "kw1", "kpo", "kw2", "kp2", "ki2", "kp3", "ki3", "theta_sp3", "theta_sp2", "omega_sp2",
+)  # fmt: skip
+
+
+def named_sets() -> list[str]:
+    """Names of the gain sets shipped with the package."""
+    folder = resources.files("biped") / "gains"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".json"))
+
+
+def load_gains(name_or_path: str | Path | Gains) -> Gains:
+    """Loads gains by shipped name (``"p0"``) or from a JSON file.
+
+    A file holds either a plain mapping of the 13 names, or an object with a
+    ``gains`` key (as ``best.json`` written by ``biped learn``).
+
+    Raises:
+      BipedError: for an unknown name, a missing or unreadable file, or bad values.
+    """
+    if isinstance(name_or_path, Gains):
+        return name_or_path
+    text_name = str(name_or_path)
+    shipped = named_sets()
+    if text_name in shipped:
+        source = f"named gain set {text_name!r}"
+        text = (resources.files("biped") / "gains" / f"{text_name}.json").read_text()
+    else:
+        path = Path(text_name)
+        if not path.exists():
+            raise BipedError(
+                f"no gains named {text_name!r} and no such file; use one of {', '.join(shipped)} or a path to a JSON file"
+            )
+        if path.is_dir():
+            if (path / "best.json").exists():
+                path = path / "best.json"
+            else:
+                raise BipedError(f"{text_name} is a folder without best.json; give a gains JSON file")
+        source = str(path)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise BipedError(f"cannot read gains file {path}: {exc.strerror}") from None
+    try:
+        data = json.loads(text, parse_constant=lambda c: float(c))
+    except json.JSONDecodeError as exc:
+        raise BipedError(f"{source} is not valid JSON ({exc.msg} at line {exc.lineno}); fix the file") from None
+    if isinstance(data, dict) and "gains" in data:
+        data = data["gains"]
+        source = f"{source} (its 'gains' entry)"
+    return Gains.from_mapping(data, source=source)
+

@@ -1,0 +1,108 @@
+"""The paper's control laws, equations (1) to (5), one function each.
+
+Each law is written as in the paper, ``k (setpoint - theta)``, on an angle
+``theta`` measured so that a positive torque increases it.  The comment on
+each function says which physical angle that is (the paper does not, so each
+is an interpretation, chosen as stated).  Torques are joint torques in N m:
+hip flexion and ankle plantarflexion (toe down) positive.
+
+Integral terms are discrete: ``integral`` is the running integral of the
+error in rad s; each call returns the updated integral, which the controller
+resets to 0 whenever the joint changes role.
+"""
+
+from __future__ import annotations
+
+
+def support_ankle(leg: float, leg_rate: float, ka1: float, kw1: float) -> float:
+    """Eq. (1): the support ankle holds its leg vertical as an inverted pendulum.
+
+    ``theta_ankle`` is the lean of the ankle-to-hip line, taken positive
+    *backwards* (hip behind the ankle), because a plantarflexion torque on a
+    planted foot pushes the leg backwards.  The ankle-to-hip line rather than
+    the shank is used so a bent knee does not bias the pendulum angle.
+
+    Args:
+      leg: the support leg's forward lean (rad, hip in front of ankle > 0).
+      leg_rate: its rate (rad/s).
+
+    Returns:
+      Ankle plantarflexion torque (N m), before the tipping bounds.
+    """
+    theta, omega = -leg, -leg_rate
+    return ka1 * (0.0 - theta) + kw1 * (0.0 - omega)
+
+
+def swing_ankle(foot: float, integral: float, kp1: float, ki1: float, dt: float) -> tuple[float, float]:
+    """Eq. (2): the swing ankle keeps the foot parallel to the ground (PI).
+
+    ``theta_foot`` is the foot's pitch against the ground, toe down positive,
+    which a plantarflexion torque increases on a foot in the air.
+
+    Returns:
+      (ankle torque in N m, updated integral of the error in rad s).
+    """
+    error = 0.0 - foot
+    integral += error * dt
+    return kp1 * error + ki1 * integral, integral
+
+
+def push_off(new_support_leg: float, kpo: float) -> float:
+    """Eq. (3): the previous support ankle pushes its toe to the ground.
+
+    ``theta_ankle^support`` is the *new* support leg's angle in the sense of
+    eq. (1) (positive while its hip is still behind its ankle), so the push is
+    strongest at heel strike and fades to zero as the new support leg reaches
+    vertical; it never pulls (no negative push).
+
+    Args:
+      new_support_leg: the new support leg's forward lean (rad).
+
+    Returns:
+      Plantarflexion torque (N m) for the previous support ankle.
+    """
+    theta = -new_support_leg
+    return kpo * max(theta, 0.0)
+
+
+def swing_hip(
+    thigh: float,
+    thigh_rate: float,
+    integral: float,
+    kp2: float,
+    ki2: float,
+    kw2: float,
+    theta_sp2: float,
+    omega_sp2: float,
+    dt: float,
+) -> tuple[float, float]:
+    """Eq. (4): the swing hip drives the thigh to the gait angle (PI + speed).
+
+    ``theta_hip`` is the swing thigh's angle from the vertical, positive
+    forward (a hip flexion torque swings it forward).  Below the gait angle the
+    speed term accelerates the thigh towards ``omega_sp2``; at or past it the
+    speed term brakes it towards zero.
+
+    Returns:
+      (hip flexion torque in N m, updated integral of the error in rad s).
+    """
+    error = theta_sp2 - thigh
+    integral += error * dt
+    speed_setpoint = omega_sp2 if thigh < theta_sp2 else 0.0
+    return kp2 * error + ki2 * integral + kw2 * (speed_setpoint - thigh_rate), integral
+
+
+def support_hip(
+    torso_pitch: float, integral: float, kp3: float, ki3: float, theta_sp3: float, dt: float
+) -> tuple[float, float]:
+    """Eq. (5): the support hip sets the torso's azimuth (PI).
+
+    ``theta_hip`` is the torso's forward lean from the vertical: with the
+    support leg planted, a hip flexion torque tips the torso forward.
+
+    Returns:
+      (hip flexion torque in N m, updated integral of the error in rad s).
+    """
+    error = theta_sp3 - torso_pitch
+    integral += error * dt
+    return kp3 * error + ki3 * integral, integral

@@ -1,0 +1,142 @@
+"""RobotSpec -> MJCF text -> mujoco.MjModel.
+
+The model is planar: the torso carries three root joints (slide x, slide z,
+hinge y) and each leg a hip, a knee and an ankle, all hinges about y.  The
+kneecap is the knee's joint limit at 0 rad; the ankle and torso-thigh springs
+are joint stiffness with their rest angle at 0.  Motors sit on the hips and
+ankles only.  Each foot touches the ground at two spheres, heel and toe; they
+are the only geoms that collide, and only with the floor, so the legs pass each
+other in the plane.  A touch sensor around each sphere gives its normal force.
+
+Left and right legs are drawn 60 mm apart across the plane; every joint turns
+about y, so the offset changes nothing in the planar dynamics.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import mujoco
+
+from biped.robot.spec import RobotSpec
+
+SIDES = ("right", "left")
+# Sideways (y) offset of each leg, for display only.
+_LEG_Y = {"right": -0.06, "left": 0.06}  # m
+# Stiffness of the kneecap stop as MuJoCo's solreflimit (time constant, damping ratio).
+_KNEECAP_SOLREF = "0.005 1"
+# Touch-sensor site radius relative to the contact sphere: large enough to
+# enclose the contact point, small enough to touch nothing else.
+_TOUCH_SITE_SCALE = 1.6
+
+
+def _leg_xml(spec: RobotSpec, side: str) -> str:
+    s = spec
+    y = _LEG_Y[side]
+    r = s.contact_radius
+    sole_z = -(s.ankle_height - r)  # contact sphere centres, ankle frame
+    heel_x, toe_x = -s.heel_offset, s.toe_offset
+    foot_com_x = (heel_x + toe_x) / 2
+    foot_half = (s.foot_length / 2, s.foot_width / 2, s.ankle_height / 2)
+    return f"""
+    <body name="thigh_{side}" pos="0 {y} 0">
+      <joint name="hip_{side}" axis="0 -1 0" stiffness="{s.hip_stiffness}" springref="0"
+             damping="{s.hip_damping}"/>
+      <inertial pos="0 0 {-s.thigh_length / 2}" mass="{s.thigh_mass}"
+                diaginertia="{s.thigh_inertia} {s.thigh_inertia} {s.thigh_inertia}"/>
+      <geom class="link" type="capsule" size="0.022" fromto="0 0 0 0 0 {-s.thigh_length}"/>
+      <body name="shank_{side}" pos="0 0 {-s.thigh_length}">
+        <!-- the kneecap: flexion is positive, reverse bending stops hard at 0 -->
+        <joint name="knee_{side}" axis="0 1 0" limited="true" range="0 {s.knee_max_flexion}"
+               solreflimit="{_KNEECAP_SOLREF}" damping="{s.knee_damping}"/>
+        <inertial pos="0 0 {-s.shank_length / 2}" mass="{s.shank_mass}"
+                  diaginertia="{s.shank_inertia} {s.shank_inertia} {s.shank_inertia}"/>
+        <geom class="link" type="capsule" size="0.018" fromto="0 0 0 0 0 {-s.shank_length}"/>
+        <body name="foot_{side}" pos="0 0 {-s.shank_length}">
+          <joint name="ankle_{side}" axis="0 1 0" stiffness="{s.ankle_stiffness}" springref="0"
+                 damping="{s.ankle_damping}"/>
+          <inertial pos="{foot_com_x} 0 {-s.ankle_height / 2}" mass="{s.foot_mass}"
+                    diaginertia="{s.foot_inertia} {s.foot_inertia} {s.foot_inertia}"/>
+          <geom class="link" type="box" pos="{foot_com_x} 0 {-s.ankle_height / 2 + r / 2}"
+                size="{foot_half[0]} {foot_half[1]} {foot_half[2] - r / 2}"/>
+          <geom name="heel_{side}" class="contact" pos="{heel_x} 0 {sole_z}"/>
+          <geom name="toe_{side}" class="contact" pos="{toe_x} 0 {sole_z}"/>
+          <site name="heel_{side}" pos="{heel_x} 0 {sole_z}" size="{_TOUCH_SITE_SCALE * r}"/>
+          <site name="toe_{side}" pos="{toe_x} 0 {sole_z}" size="{_TOUCH_SITE_SCALE * r}"/>
+          <site name="ankle_{side}" pos="0 0 0" size="0.008"/>
+        </body>
+      </body>
+    </body>"""
+
+
+def mjcf(spec: RobotSpec | None = None) -> str:
+    """Returns the MJCF text of the robot described by ``spec``."""
+    s = spec or RobotSpec()
+    legs = "".join(_leg_xml(s, side) for side in SIDES)
+    actuators = "".join(
+        f"""
+    <motor name="{joint}_{side}" joint="{joint}_{side}" gear="1" ctrllimited="true"
+           ctrlrange="{-limit} {limit}"/>"""
+        for side in SIDES
+        for joint, limit in (("hip", s.hip_torque_limit), ("ankle", s.ankle_torque_limit))
+    )
+    sensors = "".join(
+        f"""
+    <touch name="touch_{point}_{side}" site="{point}_{side}"/>"""
+        for side in SIDES
+        for point in ("heel", "toe")
+    )
+    return f"""<mujoco model="biped">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{s.timestep}" gravity="0 0 {-s.gravity}" integrator="implicitfast"/>
+  <size memory="2M"/>
+  <visual>
+    <global offwidth="960" offheight="540"/>
+  </visual>
+  <default>
+    <geom contype="0" conaffinity="0" rgba="0.55 0.6 0.7 1"/>
+    <default class="link">
+      <geom density="0" group="1"/>
+    </default>
+    <default class="contact">
+      <geom type="sphere" size="{s.contact_radius}" contype="1" conaffinity="0" condim="3"
+            density="0" friction="{s.friction} 0.005 0.0001"
+            solref="{s.contact_timeconst} {s.contact_dampratio}" rgba="0.9 0.3 0.2 1"/>
+    </default>
+    <site type="sphere" group="4" rgba="0.2 0.8 0.2 0.3"/>
+  </default>
+  <worldbody>
+    <light pos="0 -2 3" dir="0 1 -1" directional="true"/>
+    <geom name="floor" type="plane" size="100 2 0.1" contype="0" conaffinity="1"
+          friction="{s.friction} 0.005 0.0001" solref="{s.contact_timeconst} {s.contact_dampratio}"
+          rgba="0.85 0.85 0.8 1"/>
+    <!-- the torso's frame is at the hip axis; the root joints are absolute hip x, hip z, pitch -->
+    <body name="torso" pos="0 0 0">
+      <joint name="rootx" type="slide" axis="1 0 0"/>
+      <joint name="rootz" type="slide" axis="0 0 1"/>
+      <joint name="rooty" type="hinge" axis="0 1 0"/>
+      <inertial pos="0 0 {s.torso_height / 2}" mass="{s.torso_mass}"
+                diaginertia="{s.torso_inertia} {s.torso_inertia} {s.torso_inertia}"/>
+      <geom class="link" type="box" pos="0 0 {s.torso_height / 2}"
+            size="{s.torso_width / 2} 0.08 {s.torso_height / 2}" rgba="0.35 0.45 0.65 1"/>
+      <site name="torso_com" pos="0 0 {s.torso_height / 2}" size="0.01"/>{legs}
+    </body>
+  </worldbody>
+  <actuator>{actuators}
+  </actuator>
+  <sensor>{sensors}
+  </sensor>
+</mujoco>
+"""
+
+
+@functools.lru_cache(maxsize=16)
+def _compiled(spec: RobotSpec) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(mjcf(spec))
+
+
+def build_model(spec: RobotSpec | None = None) -> mujoco.MjModel:
+    """Compiles ``spec`` into a fresh ``mujoco.MjModel`` (a copy the caller may modify)."""
+    import copy
+
+    return copy.copy(_compiled(spec or RobotSpec()))

@@ -1,0 +1,219 @@
+"""RobotSpec: every physical constant of the planar biped, with its unit.
+
+Section II and Table I of the paper fix the masses, link sizes and moments of
+inertia.  Everything the paper leaves open (where the ankle sits on the foot,
+spring stiffnesses, joint damping, torque limits, friction, contact stiffness)
+is chosen here, once, with the reason next to it.  Change a value with
+``dataclasses.replace(RobotSpec(), knee_damping=1.0)`` or from a TOML/JSON
+mapping with :meth:`RobotSpec.from_mapping`.
+
+Conventions used by the whole package: x points forward, z up, the robot moves
+in the x-z plane and every joint turns about the y axis.  Joint angles are
+anatomical: hip flexion (thigh forward of the torso), knee flexion (shank
+behind the thigh) and ankle plantarflexion (toe down) are positive.
+
+Table I's moments of inertia do not match its link sizes (a 1 kg, 0.25 m
+shank has m L^2 / 12 = 5.2e-3 kg m^2 as a rod; the table says 34.286e-3).
+The default keeps Table I as printed; :meth:`RobotSpec.with_geometric_inertia`
+gives the rod/box values instead.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from typing import Any, Mapping
+
+from biped.errors import BipedError, check_finite_number
+
+GRAVITY = 9.81  # m/s^2
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotSpec:
+    """The physical robot.  All lengths in m, masses in kg, inertias in kg m^2
+    (about the link's own centre of mass, for rotation in the walking plane),
+    stiffness in N m/rad, damping in N m s/rad, torques in N m, angles in rad."""
+
+    # --- Table I -----------------------------------------------------------
+    foot_mass: float = 0.7  # kg
+    foot_length: float = 0.150  # m, heel to toe
+    foot_width: float = 0.070  # m, across the walking plane (display only)
+    foot_inertia: float = 3.289e-3  # kg m^2
+    shank_mass: float = 1.0  # kg
+    shank_length: float = 0.250  # m, knee to ankle
+    shank_inertia: float = 34.286e-3  # kg m^2
+    thigh_mass: float = 2.45  # kg
+    thigh_length: float = 0.250  # m, hip to knee
+    thigh_inertia: float = 34.286e-3  # kg m^2
+    torso_mass: float = 5.0  # kg
+    torso_width: float = 0.120  # m, front to back
+    torso_height: float = 0.220  # m, the hip is at its bottom, its COM at its middle
+    torso_inertia: float = 200.305e-3  # kg m^2
+
+    # --- foot geometry (the paper only gives 150 x 70 mm) ------------------
+    # The ankle sits a third of the foot behind the toe's lever: 50 mm in front
+    # of the heel and 100 mm behind the toe, as in a human foot.  With the
+    # robot's weight (13.3 kg) this puts the tipping torques at about
+    # 6.5 N m (heel) and 13 N m (toe).
+    heel_offset: float = 0.050  # m, heel contact point behind the ankle
+    ankle_height: float = 0.050  # m, ankle axis above the sole
+    contact_radius: float = 0.005  # m, radius of the heel and toe contact spheres
+
+    # --- passive elements --------------------------------------------------
+    # Ankle springs (the paper's Achilles tendon) and torso-thigh springs keep
+    # the feet and torso from over-bending.  Stiffnesses are soft enough that
+    # the controller, not the spring, sets the posture: at the largest ankle
+    # deflection in walking (~0.3 rad) the spring gives 3 N m, a quarter of
+    # the ankle's tipping torque.
+    ankle_stiffness: float = 10.0  # N m/rad, rest angle: foot square to shank
+    hip_stiffness: float = 5.0  # N m/rad, rest angle: thigh in line with torso
+    # Joint damping is not in the paper.  Knee damping of about 2 N m s/rad is
+    # what lets a bent knee land without buckling; hip damping of 2 steadies the
+    # heavy torso under a PI-only support-hip law (measured on the prototype).
+    knee_damping: float = 2.0  # N m s/rad
+    hip_damping: float = 2.0  # N m s/rad
+    ankle_damping: float = 0.2  # N m s/rad
+    # The kneecap: a hard stop at 0 rad against reverse bending, and a stop at
+    # full flexion so the shank cannot pass through the thigh.
+    knee_max_flexion: float = 2.6  # rad
+    # Joint ranges used for reporting ("did a joint leave its range"), not stops.
+    hip_range: tuple[float, float] = (-1.0, 1.5)  # rad, extension to flexion
+    ankle_range: tuple[float, float] = (-0.7, 0.7)  # rad, dorsi- to plantarflexion
+
+    # --- actuators (hips and ankles only; knees are passive) ---------------
+    hip_torque_limit: float = 40.0  # N m
+    ankle_torque_limit: float = 20.0  # N m
+
+    # --- ground and numerics ----------------------------------------------
+    friction: float = 0.8  # sliding friction coefficient, rubber on floor
+    # Contact stiffness as MuJoCo's solref (time constant, damping ratio): a
+    # stiff, critically damped contact; 5 ms is five physics steps, the
+    # shortest MuJoCo integrates stably at 1 ms.
+    contact_timeconst: float = 0.005  # s
+    contact_dampratio: float = 1.0  # -
+    timestep: float = 0.001  # s, physics step (the paper's controller runs every 3 ms)
+    gravity: float = GRAVITY  # m/s^2
+
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if isinstance(value, tuple):
+                if len(value) != 2:
+                    raise BipedError(f"RobotSpec.{field.name} must be a (low, high) pair, got {value!r}")
+                low = check_finite_number(value[0], f"RobotSpec.{field.name}[0]")
+                high = check_finite_number(value[1], f"RobotSpec.{field.name}[1]")
+                if not low < high:
+                    raise BipedError(f"RobotSpec.{field.name} must have low < high, got {value!r}")
+                object.__setattr__(self, field.name, (low, high))
+                continue
+            value = check_finite_number(value, f"RobotSpec.{field.name}")
+            object.__setattr__(self, field.name, value)
+            if field.name.endswith(("_damping", "_stiffness")):
+                if value < 0:
+                    raise BipedError(f"RobotSpec.{field.name} must be >= 0, got {value}")
+            elif value <= 0:
+                raise BipedError(f"RobotSpec.{field.name} must be > 0, got {value}")
+        if self.heel_offset >= self.foot_length:
+            raise BipedError(
+                f"RobotSpec.heel_offset ({self.heel_offset} m) must be shorter than "
+                f"foot_length ({self.foot_length} m)"
+            )
+        if self.contact_radius >= self.ankle_height:
+            raise BipedError("RobotSpec.contact_radius must be smaller than ankle_height")
+        if self.contact_timeconst < 2 * self.timestep:
+            raise BipedError(
+                f"RobotSpec.contact_timeconst ({self.contact_timeconst} s) must be at least twice "
+                f"the timestep ({self.timestep} s) or MuJoCo softens it"
+            )
+
+    # --- derived quantities ------------------------------------------------
+    @property
+    def toe_offset(self) -> float:
+        """m, toe contact point in front of the ankle."""
+        return self.foot_length - self.heel_offset
+
+    @property
+    def leg_length(self) -> float:
+        """m, hip axis to sole with the leg straight."""
+        return self.thigh_length + self.shank_length + self.ankle_height
+
+    @property
+    def total_mass(self) -> float:
+        """kg."""
+        return self.torso_mass + 2 * (self.thigh_mass + self.shank_mass + self.foot_mass)
+
+    @property
+    def standing_torso_com_height(self) -> float:
+        """m, torso COM above the ground when standing straight."""
+        return self.leg_length + self.torso_height / 2
+
+    @property
+    def heel_tipping_torque(self) -> float:
+        """N m, dorsiflexion torque at which the whole robot's weight lifts the toe."""
+        return self.total_mass * self.gravity * self.heel_offset
+
+    @property
+    def toe_tipping_torque(self) -> float:
+        """N m, plantarflexion torque at which the whole robot's weight lifts the heel."""
+        return self.total_mass * self.gravity * self.toe_offset
+
+    # --- alternatives and I/O ---------------------------------------------
+    def with_geometric_inertia(self) -> "RobotSpec":
+        """Returns a copy whose inertias follow the link sizes instead of Table I.
+
+        Shank and thigh are uniform rods (m L^2 / 12); foot and torso uniform
+        boxes in the walking plane (m (a^2 + b^2) / 12, the foot's height taken
+        as ankle_height).
+        """
+        return dataclasses.replace(
+            self,
+            foot_inertia=self.foot_mass * (self.foot_length**2 + self.ankle_height**2) / 12,
+            shank_inertia=self.shank_mass * self.shank_length**2 / 12,
+            thigh_inertia=self.thigh_mass * self.thigh_length**2 / 12,
+            torso_inertia=self.torso_mass * (self.torso_width**2 + self.torso_height**2) / 12,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The spec as a JSON-ready mapping (tuples become lists)."""
+        out = {}
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            out[field.name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "robot") -> "RobotSpec":
+        """Builds a spec from defaults overridden by ``mapping``.
+
+        Args:
+          mapping: field names to values; the key ``inertia = "geometric"``
+            (or ``"table"``) picks the inertia source first.
+          source: where the mapping came from, for error messages.
+
+        Raises:
+          BipedError: on an unknown key or a bad value.
+        """
+        mapping = dict(mapping)
+        inertia = mapping.pop("inertia", "table")
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(mapping) - names)
+        if unknown:
+            raise BipedError(
+                f"unknown robot parameter {unknown[0]!r} in {source}; known parameters: "
+                + ", ".join(sorted(names | {"inertia"}))
+            )
+        values = {}
+        for key, value in mapping.items():
+            if isinstance(value, list):
+                value = tuple(value)
+            values[key] = value
+        spec = cls()
+        if inertia == "geometric":
+            spec = spec.with_geometric_inertia()
+        elif inertia != "table":
+            raise BipedError(f"robot inertia must be 'table' or 'geometric', got {inertia!r} in {source}")
+        return dataclasses.replace(spec, **values)

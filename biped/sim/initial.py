@@ -1,0 +1,88 @@
+"""The initial condition: a consistent posture on the ground, moving at 0.75 m/s.
+
+The paper imposes 0.75 m/s on the torso in x.  Here the whole state is made
+consistent with that: the support leg stands straight with its foot flat on
+the ground (contact spheres touching the floor, no penetration, so nothing
+drops), and rotates about its ankle so that the hip and torso move forward
+at ``speed`` while the support foot stays still.  The swing leg is carried
+along rigidly with the torso (all its joint rates zero), its foot parallel to
+the ground and clear of it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, Mapping
+
+from biped.errors import BipedError, check_finite_number
+from biped.robot.physics import Physics
+from biped.robot.spec import RobotSpec
+
+
+@dataclasses.dataclass(frozen=True)
+class InitialCondition:
+    """Posture and speed at t = 0 (angles in rad, in the ground's frame)."""
+
+    speed: float = 0.75  # m/s, torso velocity along the ground (the paper's value)
+    support: str = "right"  # the leg on the ground
+    support_lean: float = 0.0  # rad, support leg's forward lean (0: hip above ankle)
+    torso_pitch: float = 0.0  # rad, forward lean of the torso
+    swing_thigh: float = -0.25  # rad, swing thigh from vertical (behind the hip)
+    swing_knee: float = 0.4  # rad, swing knee flexion
+
+    def __post_init__(self):
+        if self.support not in ("right", "left"):
+            raise BipedError(f"initial.support must be 'right' or 'left', got {self.support!r}")
+        for field in dataclasses.fields(self):
+            if field.name != "support":
+                object.__setattr__(self, field.name, check_finite_number(getattr(self, field.name), f"initial.{field.name}"))
+        if self.swing_knee < 0:
+            raise BipedError(f"initial.swing_knee must be >= 0 (the kneecap), got {self.swing_knee}")
+        if abs(self.support_lean) >= 0.5:
+            raise BipedError(f"initial.support_lean must be within +-0.5 rad, got {self.support_lean}")
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "initial") -> "InitialCondition":
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(mapping) - names)
+        if unknown:
+            raise BipedError(f"unknown initial-condition key {unknown[0]!r} in {source}; known: {', '.join(sorted(names))}")
+        return cls(**mapping)
+
+
+def apply_initial_condition(physics: Physics, initial: InitialCondition, spec: RobotSpec) -> None:
+    """Writes the initial state into ``physics.data`` (call ``mj_forward`` after).
+
+    Raises:
+      BipedError: if the swing foot would be below the ground.
+    """
+    lean, pitch = initial.support_lean, initial.torso_pitch
+    length = spec.thigh_length + spec.shank_length
+    # Support leg: straight, foot flat, sole on the floor with its ankle at x = 0.
+    hip_x = length * math.sin(lean)
+    hip_z = spec.ankle_height + length * math.cos(lean)
+    # Rotation about the ankle that moves the hip forward at `speed`.
+    lean_rate = initial.speed / (length * math.cos(lean))
+    vz = -initial.speed * math.tan(lean)
+    support, swing = initial.support, ("left" if initial.support == "right" else "right")
+    # A straight leg leaning forward by `lean` has its thigh and shank at -lean
+    # from vertical (they point from the hip back down to the ankle).
+    joints = {
+        ("hip", support): (pitch - lean, -lean_rate),
+        ("knee", support): (0.0, 0.0),
+        ("ankle", support): (-lean, -lean_rate),
+    }
+    thigh = initial.swing_thigh
+    shank = thigh - initial.swing_knee
+    joints[("hip", swing)] = (thigh + pitch, 0.0)
+    joints[("knee", swing)] = (initial.swing_knee, 0.0)
+    joints[("ankle", swing)] = (shank, 0.0)  # foot parallel to the ground
+    swing_ankle_z = hip_z - spec.thigh_length * math.cos(thigh) - spec.shank_length * math.cos(shank)
+    clearance = swing_ankle_z - spec.ankle_height
+    if clearance < 0.005:
+        raise BipedError(
+            f"the initial swing foot is {clearance * 1000:.1f} mm above the ground; "
+            "bend initial.swing_knee more or move initial.swing_thigh"
+        )
+    physics.set_state((hip_x, hip_z, pitch), (initial.speed, vz, 0.0), joints)

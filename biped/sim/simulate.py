@@ -1,0 +1,227 @@
+"""The simulation loop: control every Ts, physics sub-steps, push, slope, divergence.
+
+One call of :func:`simulate` is one episode: build (or reuse) the MuJoCo
+model, put the robot in its initial condition, then every control period read
+the measurement, let the controller pick torques, and advance the physics by
+``Ts / timestep`` steps with the torques held.  The episode ends at
+``duration`` or when the controller's Robot Falling event fires.  A diverging
+simulation (MuJoCo's NaN/instability warnings) ends as a fall with
+``fall_reason == "diverged"``, never as an exception.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from typing import Iterator, Sequence
+
+import mujoco
+import numpy as np
+
+from biped.control.config import ControllerConfig
+from biped.control.controller import Controller
+from biped.control.fsm import FsmState, Phase
+from biped.control.gains import Gains, load_gains
+from biped.errors import BipedError, check_finite_number
+from biped.robot.mjcf import build_model
+from biped.robot.physics import Physics
+from biped.robot.spec import RobotSpec
+from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.trajectory import Trajectory
+
+RECORD_MODES = ("full", "fitness")
+_BAD_STATE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)
+
+
+@contextlib.contextmanager
+def _captured_mujoco_warnings() -> Iterator[list[str]]:
+    """Collects MuJoCo's warnings instead of letting it print them to stderr."""
+    messages: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(messages.append)
+    try:
+        yield messages
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def _check_push(push) -> tuple[float, float] | None:
+    if push is None:
+        return None
+    if isinstance(push, str) or not isinstance(push, Sequence) or len(push) != 2:
+        raise BipedError(f"push must be (time in s, impulse in N s), got {push!r}")
+    t = check_finite_number(push[0], "push time")
+    impulse = check_finite_number(push[1], "push impulse")
+    if t < 0:
+        raise BipedError(f"push time must be >= 0 s, got {t}")
+    return t, impulse
+
+
+def simulate(
+    gains: Gains | str,
+    *,
+    duration: float = 5.5,
+    spec: RobotSpec | None = None,
+    push: tuple[float, float] | None = None,
+    slope_deg: float = 0.0,
+    controller: ControllerConfig | None = None,
+    initial: InitialCondition | None = None,
+    record: str = "full",
+) -> Trajectory:
+    """Simulates one walking episode.
+
+    Args:
+      gains: the controller's parameters, or a name/path for :func:`load_gains`.
+      duration: simulated time T_e in s (the paper's is 5.5).
+      spec: the robot (default ``RobotSpec()``).
+      push: optional ``(time_s, impulse_Ns)``, a push on the torso COM along
+        the ground, positive forward, applied as a constant force over the
+        one control period that contains ``time_s``.
+      slope_deg: ground slope in degrees, positive uphill (gravity is tilted).
+      controller: the controller's fixed constants (default ``ControllerConfig()``).
+      initial: the initial condition (default ``InitialCondition()``).
+      record: ``"full"`` keeps every time series; ``"fitness"`` only those the
+        fitness needs (faster).
+
+    Returns:
+      The :class:`Trajectory`, with its ``summary``.
+
+    Raises:
+      BipedError: on bad arguments (never for a falling or diverging robot).
+    """
+    gains = load_gains(gains)
+    spec = spec or RobotSpec()
+    config = controller or ControllerConfig()
+    initial = initial or InitialCondition()
+    duration = check_finite_number(duration, "duration")
+    if duration <= 0:
+        raise BipedError(f"duration must be > 0 s, got {duration}")
+    slope_deg = check_finite_number(slope_deg, "slope")
+    if abs(slope_deg) >= 30:
+        raise BipedError(f"slope must be within +-30 degrees, got {slope_deg}")
+    push = _check_push(push)
+    if record not in RECORD_MODES:
+        raise BipedError(f"record must be one of {', '.join(RECORD_MODES)}, got {record!r}")
+    substeps = round(config.control_period / spec.timestep)
+    if substeps < 1 or abs(substeps * spec.timestep - config.control_period) > 1e-9:
+        raise BipedError(
+            f"the control period ({config.control_period} s) must be a whole number of physics "
+            f"timesteps ({spec.timestep} s)"
+        )
+
+    model = build_model(spec)
+    slope = math.radians(slope_deg)
+    # Uphill: gravity gains a backward component along the ground.
+    model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
+    data = mujoco.MjData(model)
+    physics = Physics(model, data, spec, slope)
+    apply_initial_condition(physics, initial, spec)
+    mujoco.mj_forward(model, data)
+    ctrl = Controller(gains, config=config, spec=spec)
+    ctrl.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
+
+    period = config.control_period
+    n_ticks = max(1, round(duration / period))
+    push_tick = None if push is None else int(push[0] // period)
+    push_force = 0.0 if push is None else push[1] / period
+    torso_id = model.body("torso").id
+    full = record == "full"
+    rows: list[tuple] = []
+    fit_rows: list[tuple[float, float, float, float, int]] = []
+
+    with _captured_mujoco_warnings() as warnings:
+        energy = 0.0
+        torques = (0.0, 0.0, 0.0, 0.0)
+        previous = None
+        fall_reason = None
+        for tick in range(n_ticks + 1):
+            m = physics.measure()
+            if previous is not None:
+                # Eq. (9): |tau dtheta| per motor, torque held over the tick.
+                r0, l0, r1, l1 = previous.right, previous.left, m.right, m.left
+                energy += (
+                    abs(torques[0] * (r1.hip - r0.hip))
+                    + abs(torques[1] * (r1.ankle - r0.ankle))
+                    + abs(torques[2] * (l1.hip - l0.hip))
+                    + abs(torques[3] * (l1.ankle - l0.ankle))
+                )
+            if not math.isfinite(m.com_z) or any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
+                fall_reason = "diverged"
+                break
+            if tick == n_ticks:
+                break
+            torques = ctrl.step(m)
+            state = ctrl.state
+            support = 0 if state.support == "right" else 1
+            fit_rows.append((m.time, m.torso_pitch, m.right.thigh, m.left.thigh, support))
+            if full:
+                rows.append(
+                    (
+                        *data.qpos.tolist(),
+                        *data.qvel.tolist(),
+                        *torques,
+                        m.right.heel_force,
+                        m.right.toe_force,
+                        m.left.heel_force,
+                        m.left.toe_force,
+                        ctrl.filtered_force["right"],
+                        ctrl.filtered_force["left"],
+                        int(state.leg_mode("right")),
+                        int(state.leg_mode("left")),
+                        m.com_x,
+                        m.com_z,
+                        m.leg_state(state.support).ankle_x,
+                    )
+                )
+            if state.phase == Phase.FALLEN:
+                fall_reason = "left the ground" if ctrl.airborne_time > config.max_airborne_time else "torso fell"
+                break
+            data.ctrl[:] = torques
+            if tick == push_tick:
+                data.xfrc_applied[torso_id, 0] = push_force
+            mujoco.mj_step(model, data, substeps)
+            if tick == push_tick:
+                data.xfrc_applied[torso_id, 0] = 0.0
+            previous = m
+
+    balance_time = m.time if fall_reason else duration
+    distance = m.leg_state(ctrl.state.support).ankle_x
+    summary = {
+        "steps": ctrl.state.steps,
+        "distance_m": distance,
+        "balance_time_s": balance_time,
+        "fell": fall_reason is not None,
+        "fall_reason": fall_reason,
+        "energy_J": energy,
+        "cost_of_transport": (
+            energy / (spec.total_mass * spec.gravity * distance) if distance > 0.01 else None
+        ),
+        "mean_speed_mps": distance / balance_time if balance_time > 0 else 0.0,
+        "duration_s": duration,
+    }
+    fit = np.array(fit_rows, dtype=float).reshape(-1, 5)
+    traj = Trajectory(
+        time=fit[:, 0],
+        torso_pitch=fit[:, 1],
+        thigh=fit[:, 2:4],
+        support=fit[:, 4].astype(np.int8),
+        summary=summary,
+        info={
+            "gains": gains.to_dict(),
+            "duration_s": duration,
+            "push": list(push) if push else None,
+            "slope_deg": slope_deg,
+            "mujoco_warnings": warnings[:5],
+        },
+    )
+    if full:
+        a = np.array(rows, dtype=float).reshape(-1, 9 + 9 + 4 + 4 + 2 + 2 + 2 + 1)
+        traj.qpos, traj.qvel, traj.torque = a[:, 0:9], a[:, 9:18], a[:, 18:22]
+        traj.contact_force, traj.filtered_force = a[:, 22:26], a[:, 26:28]
+        traj.leg_mode = a[:, 28:30].astype(np.int8)
+        traj.torso_com, traj.support_ankle_x = a[:, 30:32], a[:, 32]
+    return traj

@@ -1,0 +1,115 @@
+"""Trajectory: the time series of one simulation and its summary.
+
+Every series is sampled once per control tick (every Ts = 3 ms), at the start
+of the tick, before the controller acts; ``torque`` is what the controller
+then applied until the next tick.  Row ``i`` is time ``time[i]``.
+
+With ``record="full"`` (the default of :func:`biped.simulate`) every series
+is kept.  With ``record="fitness"`` only the series the fitness needs
+(``time``, ``torso_pitch``, ``thigh``, ``support``) are, and the others are
+``None``; the summary is the same either way.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from biped.robot.mjcf import SIDES
+from biped.robot.physics import actuator_order
+
+#: Names of the columns of ``qpos`` and ``qvel``.
+QPOS_NAMES = ("rootx", "rootz", "rooty") + tuple(f"{j}_{s}" for s in SIDES for j in ("hip", "knee", "ankle"))
+#: Names of the columns of ``torque``.
+TORQUE_NAMES = tuple(f"{joint}_{side}" for joint, side in actuator_order())
+#: The summary's keys, in display order.
+SUMMARY_KEYS = (
+    "steps",
+    "distance_m",
+    "balance_time_s",
+    "fell",
+    "fall_reason",
+    "energy_J",
+    "cost_of_transport",
+    "mean_speed_mps",
+    "duration_s",
+)
+
+_ARRAYS = (
+    "time",
+    "torso_pitch",
+    "thigh",
+    "support",
+    "qpos",
+    "qvel",
+    "torque",
+    "contact_force",
+    "filtered_force",
+    "leg_mode",
+    "torso_com",
+    "support_ankle_x",
+)
+
+
+@dataclasses.dataclass
+class Trajectory:
+    """One simulated episode.
+
+    Attributes (N ticks; columns of two-leg arrays are (right, left)):
+      time: (N,) s.
+      torso_pitch: (N,) rad, torso forward lean from vertical.
+      thigh: (N, 2) rad, each thigh's angle from vertical, forward positive.
+      support: (N,) int, 0 when the right leg supports, 1 the left.
+      qpos, qvel: (N, 9) generalised positions and velocities (QPOS_NAMES).
+      torque: (N, 4) N m, motor torques (TORQUE_NAMES).
+      contact_force: (N, 4) N, heel and toe normal forces (right heel, right
+        toe, left heel, left toe).
+      filtered_force: (N, 2) N, first-order filtered foot forces.
+      leg_mode: (N, 2) int, each leg's :class:`biped.control.fsm.LegMode`.
+      torso_com: (N, 2) m, torso COM x and height.
+      support_ankle_x: (N,) m, the support leg's ankle x.
+      summary: steps, distance_m, balance_time_s, fell, fall_reason,
+        energy_J, cost_of_transport, mean_speed_mps, duration_s.
+      info: what produced it (gains, duration, push, slope).
+    """
+
+    time: np.ndarray
+    torso_pitch: np.ndarray
+    thigh: np.ndarray
+    support: np.ndarray
+    summary: dict[str, Any]
+    info: dict[str, Any] = dataclasses.field(default_factory=dict)
+    qpos: np.ndarray | None = None
+    qvel: np.ndarray | None = None
+    torque: np.ndarray | None = None
+    contact_force: np.ndarray | None = None
+    filtered_force: np.ndarray | None = None
+    leg_mode: np.ndarray | None = None
+    torso_com: np.ndarray | None = None
+    support_ankle_x: np.ndarray | None = None
+
+    @property
+    def is_full(self) -> bool:
+        return self.qpos is not None
+
+    def save(self, path: str | Path) -> None:
+        """Writes every recorded series and the summary to an ``.npz`` file."""
+        arrays = {name: getattr(self, name) for name in _ARRAYS if getattr(self, name) is not None}
+        np.savez_compressed(
+            path,
+            **arrays,
+            summary=np.array(json.dumps(self.summary)),
+            info=np.array(json.dumps(self.info)),
+        )
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Trajectory":
+        with np.load(path) as f:
+            arrays = {name: f[name] for name in _ARRAYS if name in f.files}
+            summary = json.loads(str(f["summary"]))
+            info = json.loads(str(f["info"]))
+        return cls(summary=summary, info=info, **arrays)
