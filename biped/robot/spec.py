@@ -73,7 +73,7 @@ class RobotSpec:
     # heavy torso under a PI-only support-hip law (measured on the prototype).
     knee_damping: float = 2.0  # N m s/rad
     hip_damping: float = 2.0  # N m s/rad
-    ankle_damping: float = 0.2  # N m s/rad
+    ankle_damping: float = 2.0  # N m s/rad
     # The kneecap: a hard stop at 0 rad against reverse bending, and a stop at
     # full flexion so the shank cannot pass through the thigh.
     knee_max_flexion: float = 2.6  # rad

@@ -213,6 +213,7 @@ def simulate(
         info={
             "gains": gains.to_dict(),
             "duration_s": duration,
+            "control_period_s": period,
             "push": list(push) if push else None,
             "slope_deg": slope_deg,
             "mujoco_warnings": warnings[:5],
