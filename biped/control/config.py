@@ -27,9 +27,11 @@ class ControllerConfig:
     # while a real weight transfer (~100 ms) still crosses over within a few ticks.
     force_filter_tau: float = 0.015  # s
     # Support-ankle torque bounds (eq. 1).  Past about m g x lever the foot
-    # rolls onto its heel or toe; these are 85-90 % of the default robot's
-    # tipping torques (6.5 N m heel, 13.0 N m toe), measured on a prototype as
-    # the largest bounds that keep the foot flat.
+    # rolls onto its heel or toe; these are about 93 % of the default robot's
+    # static tipping torques (5.9 N m heel, 12.4 N m toe; RobotSpec's
+    # heel_tipping_torque and toe_tipping_torque).  Lower bounds keep the foot
+    # flatter but walk far less often: with 9 N m instead of 11.5, a random
+    # search around p0 found a third as many 5.5 s walkers.
     support_ankle_dorsi_limit: float = 5.5  # N m, toe-up (leg pushed forward)
     support_ankle_plantar_limit: float = 11.5  # N m, toe-down (leg pushed back)
     # A heel or toe point "touches" above this normal force (Support Ready:

@@ -35,7 +35,9 @@ def _leg_xml(spec: RobotSpec, side: str) -> str:
     y = _LEG_Y[side]
     r = s.contact_radius
     sole_z = -(s.ankle_height - r)  # contact sphere centres, ankle frame
-    heel_x, toe_x = -s.heel_offset, s.toe_offset
+    # Sphere centres sit one radius inside the sole's ends, so the foot is
+    # exactly foot_length long from the back of the heel to the tip of the toe.
+    heel_x, toe_x = -s.heel_offset + r, s.toe_offset - r
     foot_com_x = (heel_x + toe_x) / 2
     foot_half = (s.foot_length / 2, s.foot_width / 2, s.ankle_height / 2)
     return f"""

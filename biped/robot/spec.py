@@ -55,7 +55,8 @@ class RobotSpec:
     # The ankle sits a third of the foot behind the toe's lever: 50 mm in front
     # of the heel and 100 mm behind the toe, as in a human foot.  With the
     # robot's weight (13.3 kg) this puts the tipping torques at about
-    # 6.5 N m (heel) and 13 N m (toe).
+    # 5.9 N m (heel) and 12.4 N m (toe): the contact points sit one contact
+    # radius inside the sole's ends.
     heel_offset: float = 0.050  # m, heel contact point behind the ankle
     ankle_height: float = 0.050  # m, ankle axis above the sole
     contact_radius: float = 0.005  # m, radius of the heel and toe contact spheres
@@ -149,14 +150,24 @@ class RobotSpec:
         return self.leg_length + self.torso_height / 2
 
     @property
+    def heel_lever(self) -> float:
+        """m, ankle to the heel's contact point along the ground."""
+        return self.heel_offset - self.contact_radius
+
+    @property
+    def toe_lever(self) -> float:
+        """m, ankle to the toe's contact point along the ground."""
+        return self.toe_offset - self.contact_radius
+
+    @property
     def heel_tipping_torque(self) -> float:
         """N m, dorsiflexion torque at which the whole robot's weight lifts the toe."""
-        return self.total_mass * self.gravity * self.heel_offset
+        return self.total_mass * self.gravity * self.heel_lever
 
     @property
     def toe_tipping_torque(self) -> float:
         """N m, plantarflexion torque at which the whole robot's weight lifts the heel."""
-        return self.total_mass * self.gravity * self.toe_offset
+        return self.total_mass * self.gravity * self.toe_lever
 
     # --- alternatives and I/O ---------------------------------------------
     def with_geometric_inertia(self) -> "RobotSpec":

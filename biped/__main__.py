@@ -1,0 +1,7 @@
+"""``python -m biped``: the same as the ``biped`` command."""
+
+import sys
+
+from biped.cli import main
+
+sys.exit(main())

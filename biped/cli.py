@@ -1,0 +1,204 @@
+"""The ``biped`` command line: thin wrappers over the Python API.
+
+Every user error (bad option, bad file, bad value) ends with one line on
+stderr, ``biped <command>: error: <what and how to fix>``, and exit code 2;
+never a traceback.  Ctrl-C exits with 130 after whatever was already written
+is flushed to disk.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+from biped.errors import BipedError
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors."""
+
+    def error(self, message: str):  # noqa: D401 - argparse's signature
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _floats(text: str, n: int, what: str) -> tuple[float, ...]:
+    parts = [p for p in text.replace(" ", "").split(",") if p]
+    if len(parts) != n:
+        raise argparse.ArgumentTypeError(f"{what} needs {n} comma-separated numbers, got {text!r}")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{what} needs numbers, got {text!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"{what} needs finite numbers, got {text!r}")
+    return values
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return value
+
+
+def _push(text: str) -> tuple[float, float]:
+    return _floats(text, 2, "--push T,IMPULSE")
+
+
+def _print_json(obj: Any) -> None:
+    print(json.dumps(obj, indent=2, allow_nan=False))
+
+
+def format_summary(summary: dict[str, Any], *, title: str | None = None) -> str:
+    """A readable multi-line rendering of a walk summary."""
+    cot = summary.get("cost_of_transport")
+    lines = [title] if title else []
+    fell = summary["fell"]
+    status = f"fell at {summary['balance_time_s']:.3f} s ({summary['fall_reason']})" if fell else "walked the whole episode"
+    rows = [
+        ("result", status),
+        ("steps", f"{summary['steps']}"),
+        ("distance", f"{summary['distance_m']:.3f} m"),
+        ("balance time T_b", f"{summary['balance_time_s']:.3f} s of {summary['duration_s']:.3f} s"),
+        ("energy (eq. 9)", f"{summary['energy_J']:.1f} J"),
+        ("cost of transport", "n/a (no distance)" if cot is None else f"{cot:.3f}"),
+        ("mean speed", f"{summary['mean_speed_mps']:.3f} m/s"),
+    ]
+    for key, label in (
+        ("foot_flat_fraction", "support foot flat"),
+        ("saturated_fraction", "motor saturated"),
+    ):
+        if key in summary:
+            rows.append((label, f"{100 * summary[key]:.0f} % of the time"))
+    if "joints_out_of_range" in summary:
+        out = summary["joints_out_of_range"]
+        rows.append(("joints out of range", ", ".join(out) if out else "none"))
+    width = max(len(r[0]) for r in rows)
+    lines += [f"  {label:<{width}}  {value}" for label, value in rows]
+    return "\n".join(lines)
+
+
+# --- commands -----------------------------------------------------------------
+
+
+def _load_sim_config(path: str | None):
+    from biped.experiments.config import SIM_TABLES, check_tables, read_toml, sim_config_from_mapping
+
+    if path is None:
+        from biped.experiments.config import SimConfig
+
+        return SimConfig()
+    data = read_toml(path)
+    check_tables(data, SIM_TABLES + ("fitness", "learn"), path)
+    return sim_config_from_mapping(data, source=path)
+
+
+def cmd_model(args: argparse.Namespace) -> int:
+    from biped.robot.mjcf import mjcf
+
+    sim = _load_sim_config(args.config)
+    if args.json:
+        print(sim.robot.to_json())
+    else:
+        print(mjcf(sim.robot), end="")
+    return 0
+
+
+def cmd_walk(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from biped.control.gains import load_gains
+    from biped.sim.simulate import simulate
+
+    sim = _load_sim_config(args.config)
+    gains = load_gains(args.gains)
+    episode = sim.episode
+    changes = {}
+    if args.duration is not None:
+        changes["duration"] = args.duration
+    if args.slope is not None:
+        changes["slope_deg"] = args.slope
+    if args.push is not None:
+        changes["push"] = args.push
+    if changes:
+        episode = dataclasses.replace(episode, **changes)
+    sim = dataclasses.replace(sim, episode=episode)
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        _prepare_out(out)
+    traj = simulate(gains, **sim.simulate_kwargs())
+    if out is not None:
+        from biped.experiments.artifacts import write_walk
+
+        write_walk(traj, out, spec=sim.robot, gif=not args.no_animation)
+    if args.json:
+        _print_json(traj.summary)
+    else:
+        print(format_summary(traj.summary, title=f"biped walk --gains {args.gains}"))
+        if out is not None:
+            print(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif") + ")")
+    return 0
+
+
+def _prepare_out(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise BipedError(f"--out {out} is a file; give a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise BipedError(f"cannot create folder {out}: {exc.strerror}") from None
+
+
+# --- parser ---------------------------------------------------------------------
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="biped", description="Learn the walking cycle of a passivity-based biped robot.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    p = sub.add_parser("model", help="print the robot's MJCF (default) or its spec as JSON")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--mjcf", action="store_true", help="print the MJCF text (default)")
+    group.add_argument("--json", action="store_true", help="print the RobotSpec as JSON")
+    p.add_argument("--config", metavar="FILE.toml", help="config whose [robot] table changes the robot")
+    p.set_defaults(func=cmd_model)
+
+    p = sub.add_parser("walk", help="simulate one walk and summarise it")
+    p.add_argument("--gains", default="p0", metavar="NAME|FILE", help="a shipped gain set (p0, walker, ...) or a JSON file (default p0)")
+    p.add_argument("--duration", type=_finite_float, metavar="S", help="simulated time in s (default 5.5)")
+    p.add_argument("--push", type=_push, metavar="T,IMPULSE", help="push the torso at T s with IMPULSE N s (positive forward)")
+    p.add_argument("--slope", type=_finite_float, metavar="DEG", help="ground slope in degrees, positive uphill")
+    p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables")
+    p.add_argument("--out", metavar="DIR", help="write trajectory.npz, summary.json, filmstrip.png and walk.gif here")
+    p.add_argument("--no-animation", action="store_true", help="with --out, skip the GIF")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=cmd_walk)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    prog = f"biped {args.command}"
+    try:
+        return args.func(args)
+    except BipedError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; everything computed so far is saved", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,36 @@
+"""Files an experiment leaves behind: trajectories, summaries, filmstrips, animations."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from biped.robot.spec import RobotSpec
+from biped.sim.trajectory import Trajectory
+
+
+def write_json(path: Path, obj) -> None:
+    """Writes ``obj`` as indented JSON atomically (a temp file, then rename)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=2, allow_nan=False) + "\n")
+    tmp.replace(path)
+
+
+def write_walk(traj: Trajectory, out: Path, *, spec: RobotSpec | None = None, gif: bool = True, stem: str = "") -> None:
+    """Writes ``trajectory.npz``, ``summary.json``, ``filmstrip.png`` and ``walk.gif`` into ``out``.
+
+    Args:
+      traj: a full trajectory.
+      out: an existing folder.
+      spec: the robot it was simulated with.
+      gif: also write the animation (the slowest part, a few seconds).
+      stem: prefix for the file names (``"before_"``...).
+    """
+    from biped.viz.animation import animate
+    from biped.viz.filmstrip import filmstrip
+
+    traj.save(out / f"{stem}trajectory.npz")
+    write_json(out / f"{stem}summary.json", traj.summary)
+    filmstrip(traj, out / f"{stem}filmstrip.png", spec=spec)
+    if gif:
+        animate(traj, out / f"{stem}walk.gif", spec=spec)

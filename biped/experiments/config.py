@@ -1,0 +1,140 @@
+"""Experiment configuration: one TOML file, one table per layer.
+
+A config file may hold these tables (every key optional; unknown keys are
+errors, never ignored)::
+
+    [robot]        # biped.robot.spec.RobotSpec fields, plus inertia = "table"|"geometric"
+    [controller]   # biped.control.config.ControllerConfig fields
+    [initial]      # biped.sim.initial.InitialCondition fields
+    [fitness]      # biped.fitness.FitnessConfig fields
+    [episode]      # duration, slope_deg, push = [time, impulse]
+    [learn]        # see biped.experiments.learn.LearnConfig
+
+:func:`load_config` parses and validates it; each table becomes the matching
+frozen dataclass, so a typo fails at once with a one-line message.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from pathlib import Path
+from typing import Any, Mapping
+
+from biped.control.config import ControllerConfig
+from biped.errors import BipedError, check_finite_number
+from biped.fitness import FitnessConfig
+from biped.robot.spec import RobotSpec
+from biped.sim.initial import InitialCondition
+
+
+@dataclasses.dataclass(frozen=True)
+class EpisodeConfig:
+    """What one evaluation simulates."""
+
+    duration: float = 5.5  # s, the paper's T_e
+    slope_deg: float = 0.0  # degrees, positive uphill
+    push: tuple[float, float] | None = None  # (time s, impulse N s) on the torso
+
+    def __post_init__(self):
+        duration = check_finite_number(self.duration, "episode.duration")
+        if duration <= 0:
+            raise BipedError(f"episode.duration must be > 0 s, got {duration}")
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "slope_deg", check_finite_number(self.slope_deg, "episode.slope_deg"))
+        if self.push is not None:
+            if isinstance(self.push, (str, bytes)) or len(self.push) != 2:
+                raise BipedError(f"episode.push must be [time_s, impulse_Ns], got {self.push!r}")
+            push = (check_finite_number(self.push[0], "episode.push time"), check_finite_number(self.push[1], "episode.push impulse"))
+            object.__setattr__(self, "push", push)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"duration": self.duration, "slope_deg": self.slope_deg, "push": list(self.push) if self.push else None}
+
+
+@dataclasses.dataclass(frozen=True)
+class SimConfig:
+    """Everything that defines one episode apart from the gains."""
+
+    robot: RobotSpec = dataclasses.field(default_factory=RobotSpec)
+    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    initial: InitialCondition = dataclasses.field(default_factory=InitialCondition)
+    episode: EpisodeConfig = dataclasses.field(default_factory=EpisodeConfig)
+
+    def simulate_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments for :func:`biped.simulate`."""
+        return dict(
+            duration=self.episode.duration,
+            spec=self.robot,
+            push=self.episode.push,
+            slope_deg=self.episode.slope_deg,
+            controller=self.controller,
+            initial=self.initial,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "robot": self.robot.to_dict(),
+            "controller": self.controller.to_dict(),
+            "initial": dataclasses.asdict(self.initial),
+            "episode": self.episode.to_dict(),
+        }
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Reads a TOML file, raising BipedError for a missing or malformed file."""
+    path = Path(path)
+    if not path.is_file():
+        raise BipedError(f"config file {path} does not exist; give the path of a .toml file")
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise BipedError(f"config file {path} is not valid TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise BipedError(f"cannot read config file {path}: {exc}") from None
+
+
+def _table(data: Mapping[str, Any], name: str, source: str) -> dict[str, Any]:
+    table = data.get(name, {})
+    if not isinstance(table, Mapping):
+        raise BipedError(f"[{name}] in {source} must be a table of key = value lines")
+    return dict(table)
+
+
+def _build(cls, mapping: Mapping[str, Any], table: str, source: str):
+    """Builds dataclass ``cls`` from ``mapping``, naming unknown keys and bad types."""
+    if hasattr(cls, "from_mapping"):
+        try:
+            return cls.from_mapping(mapping, source=f"[{table}] of {source}")
+        except TypeError as exc:
+            raise BipedError(f"bad value in [{table}] of {source}: {exc}") from None
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(mapping) - names)
+    if unknown:
+        raise BipedError(f"unknown key {unknown[0]!r} in [{table}] of {source}; known: {', '.join(sorted(names))}")
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in mapping.items()}
+    return cls(**values)
+
+
+SIM_TABLES = ("robot", "controller", "initial", "episode")
+
+
+def sim_config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> SimConfig:
+    """Builds a SimConfig from the ``[robot] [controller] [initial] [episode]`` tables."""
+    return SimConfig(
+        robot=_build(RobotSpec, _table(data, "robot", source), "robot", source),
+        controller=_build(ControllerConfig, _table(data, "controller", source), "controller", source),
+        initial=_build(InitialCondition, _table(data, "initial", source), "initial", source),
+        episode=_build(EpisodeConfig, _table(data, "episode", source), "episode", source),
+    )
+
+
+def fitness_config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> FitnessConfig:
+    return _build(FitnessConfig, _table(data, "fitness", source), "fitness", source)
+
+
+def check_tables(data: Mapping[str, Any], allowed: tuple[str, ...], source: str) -> None:
+    """Raises BipedError for a top-level key that is not one of ``allowed`` tables."""
+    unknown = sorted(set(data) - set(allowed))
+    if unknown:
+        raise BipedError(f"unknown table [{unknown[0]}] in {source}; allowed tables: {', '.join(allowed)}")
