@@ -1,0 +1,540 @@
+"""The paper's Powell method, with its parabolic bracketing line search.
+
+This is a reference implementation meant to be read next to section IV.A of
+the paper; the paper's sentences are quoted where the code does what they say.
+It has two parts:
+
+* :func:`_line_search`, the paper's "Brent's one dimensional optimization":
+  bracket a guessed minimum ``x1`` by two points ``x0 < x1 < x2`` with
+  ``f(x1)`` below both, then repeatedly fit a parabola through the three
+  points and keep the better of its vertex and ``x1`` (Fig. 3-a).
+* :func:`minimize`, Powell's direction-set method: N line minimisations per
+  iteration, then possibly replace one direction by the net displacement
+  ``P_N - P_0`` (Fig. 3-b), with the replacement test of Powell (1964) as
+  given in Numerical Recipes, the paper's reference [12].
+
+Everything is generic over ``f: R^n -> R``; it works in whatever coordinates it
+is given, so scaling the learning variables is the caller's job.
+
+A line search works on the line ``p + t u`` through the start point ``p``
+along the unit direction ``u``; ``t = 0`` is the start point, the paper's
+``x1``.  All three bracket points and every trial point are values of ``t``.
+
+Every line search and every iteration end is recorded in ``Result.trace``
+(:class:`LineSearch`, :class:`Iteration`), which is what Fig. 3 is drawn from
+(:mod:`biped.viz.powell_figure`).
+
+Differences from the paper's text, all of them guards for cases the text does
+not discuss (each is also marked in the code):
+
+1. The bracket grows by the golden ratio towards the downhill side, at most
+   :data:`MAX_EXPANSIONS` times.
+2. The vertex ``-b/2a`` is not used when the parabola has no minimum
+   (``a <= 0``), when it lies outside the bracket, or when it is within
+   ``tol/3`` of ``x0`` or ``x2``: a golden-section point of the larger of the
+   two intervals is tried instead.  When the vertex is within ``tol/3`` of
+   ``x1`` (evaluating it would teach nothing), the point ``tol/3`` from
+   ``x1`` into the larger interval is tried (Brent's minimum step), so the
+   bracket closes around a converged ``x1`` in two evaluations instead of a
+   dozen golden-section steps.
+3. If ``f`` is exactly equal at all three starting points, the line search
+   stops at once and stays at ``x1`` (a flat objective shows no downhill side).
+4. Ties: a bracket with ``f(x1) <= f(x0)``, ``f(x1) <= f(x2)`` and at least one
+   of them strict counts as bracketing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import operator
+from typing import Callable, Sequence
+
+import numpy as np
+
+from biped.errors import BipedError, check_finite_number
+from biped.optimize.result import BatchObjective, BudgetExhausted, Evaluations, Objective, Result
+
+GOLDEN_RATIO = (1.0 + math.sqrt(5.0)) / 2.0  # growth of the bracket per expansion step
+GOLDEN_SECTION = 2.0 - GOLDEN_RATIO  # 0.382: fraction of an interval taken by a golden-section step
+MAX_EXPANSIONS = 30  # expansion steps per line search; the bracket then spans ~2e6 dx
+MAX_CONTRACTIONS = 200  # parabola steps per line search; a safety net never met in practice
+_TINY = 1e-25  # absolute part of the ftol test, so an objective that reaches exactly 0 also stops
+
+METHOD_NAME = "powell"
+
+
+# --------------------------------------------------------------------------- trace records
+
+
+@dataclasses.dataclass(frozen=True)
+class Bracket:
+    """Three points of a line search, in the line coordinate ``t``.
+
+    Attributes:
+      t: ``(x0, x1, x2)``, increasing; ``t = 0`` is the line search's start.
+      f: the objective at those points.
+      stage: ``"start"`` (``x1 -/+ dx``), ``"expand"`` (still looking for a
+        bracket) or ``"contract"`` (a bracket, shrinking towards the minimum).
+    """
+
+    t: tuple[float, float, float]
+    f: tuple[float, float, float]
+    stage: str
+
+    @property
+    def width(self) -> float:
+        """The outer bracketing range ``x2 - x0``."""
+        return self.t[2] - self.t[0]
+
+
+@dataclasses.dataclass(frozen=True)
+class ParabolaStep:
+    """One contraction step: the parabola through a bracket and the point tried.
+
+    Attributes:
+      bracket: the three points the parabola was fitted to.
+      coefficients: ``(a, b, c)`` of ``g(t) = a t^2 + b t + c``.
+      vertex: ``-b / 2a``, or None when ``a <= 0`` (no minimum).
+      trial: the ``t`` evaluated: the vertex, or the guard's replacement.
+      f_trial: the objective there.
+      rule: ``"parabola"`` (the vertex), ``"golden"`` (vertex unusable: a
+        golden-section point of the larger interval) or ``"probe"`` (vertex on
+        top of ``x1``: the point ``tol/3`` away into the larger interval).
+    """
+
+    bracket: Bracket
+    coefficients: tuple[float, float, float]
+    vertex: float | None
+    trial: float
+    f_trial: float
+    rule: str
+
+
+@dataclasses.dataclass(frozen=True)
+class LineSearch:
+    """One line minimisation along ``start + t * direction``.
+
+    Attributes:
+      iteration: the Powell iteration it belongs to, from 1.
+      index: which direction of the set, 0..n-1, or -1 for the extra search
+        along the new direction ``P_N - P_0``.
+      start: the start point ``p``, shape (n,).
+      direction: the unit direction ``u``, shape (n,).
+      f_start: the objective at ``p``.
+      dx: the initial deviation, ``max(d * |p . u|, min_step)``.
+      tol: the threshold on the outer bracketing range ``x2 - x0``.
+      brackets: every bracket in order, from the start bracket through the
+        expansion to the final one.
+      steps: every parabola step, in order.
+      t_min: where the search ended, in ``t``.
+      x_min: the point there, shape (n,).
+      f_min: the objective there.
+      message: why it ended (``"bracket below tol"``, ``"flat"``, ...).
+      nfev: new evaluations this search cost.
+    """
+
+    iteration: int
+    index: int
+    start: np.ndarray
+    direction: np.ndarray
+    f_start: float
+    dx: float
+    tol: float
+    brackets: tuple[Bracket, ...]
+    steps: tuple[ParabolaStep, ...]
+    t_min: float
+    x_min: np.ndarray
+    f_min: float
+    message: str
+    nfev: int
+
+    def point(self, t: float | np.ndarray) -> np.ndarray:
+        """The point(s) ``start + t * direction``; shape (n,), or (len(t), n) for an array ``t``."""
+        t = np.asarray(t, dtype=float)
+        return self.start + t[..., None] * self.direction if t.ndim else self.start + float(t) * self.direction
+
+
+@dataclasses.dataclass(frozen=True)
+class Iteration:
+    """The end of one Powell iteration ``P_0 -> P_N``.
+
+    Attributes:
+      iteration: its number, from 1.
+      p0: ``P_0``, the point it started from, shape (n,).
+      pn: ``P_N``, the point after the N line minimisations, shape (n,).
+      f0: ``f(P_0)``.
+      fn: ``f(P_N)``.
+      fe: ``f(2 P_N - P_0)``, or None when the iteration converged (the
+        extrapolated point is then not evaluated).
+      biggest: the index of the direction with the largest decrease.
+      biggest_decrease: that decrease, ``Delta``.
+      replaced: the index of the direction dropped for ``P_N - P_0``, or None.
+      directions: the direction set after this iteration, shape (n, n), one
+        unit direction per row, in the order they will be searched.
+      x_end: the point the next iteration starts from (``P_N``, or the minimum
+        along the new direction after a replacement), shape (n,).
+      f_end: the objective there.
+    """
+
+    iteration: int
+    p0: np.ndarray
+    pn: np.ndarray
+    f0: float
+    fn: float
+    fe: float | None
+    biggest: int
+    biggest_decrease: float
+    replaced: int | None
+    directions: np.ndarray
+    x_end: np.ndarray
+    f_end: float
+
+
+# --------------------------------------------------------------------------- Powell
+
+
+def minimize(
+    fun: Objective,
+    x0: Sequence[float] | np.ndarray,
+    *,
+    order: Sequence[int] | None = None,
+    d: float = 0.1,
+    min_step: float = 1e-3,
+    xtol: float = 1e-4,
+    ftol: float = 1e-6,
+    maxfev: int | None = None,
+    maxiter: int | None = None,
+    callback: Callable[[Result], bool | None] | None = None,
+    fmap: BatchObjective | None = None,
+) -> Result:
+    """Minimises ``fun`` by the paper's Powell method.
+
+    Args:
+      fun: the objective, ``fun(x) -> float`` for ``x`` of shape (n,).  NaN
+        values are treated as ``+inf``.
+      x0: the start point, shape (n,), finite.
+      order: the sequence in which the unit directions are searched, a
+        permutation of ``range(n)``; the natural order if None.
+      d: the relative initial deviation of a line search, ``dx = d * |x1|``
+        with ``x1`` the start point's coordinate along the direction
+        (``0 < d < 1``).
+      min_step: the smallest ``dx`` (same units as ``x``), used when
+        ``d * |x1|`` is smaller, e.g. for a coordinate that is 0.
+      xtol: a line search stops when its outer bracket ``x2 - x0`` is below
+        ``xtol * (|x1| + 1)``.
+      ftol: the run stops when an iteration lowers ``f`` by less than
+        ``ftol * (|f0| + |fN|) / 2`` (plus 1e-25, so that 0 is reachable).
+      maxfev: the most distinct evaluations (default ``1000 * n``).
+      maxiter: the most iterations (default ``1000 * n``).
+      callback: called with a :class:`Result` snapshot after every line
+        search and every iteration end (``trace[-1]`` says which); returning
+        True stops the run.
+      fmap: optional batch evaluator ``fmap(list_of_x) -> list_of_f``.  Every
+        group of independent points (the two outer points of a new bracket)
+        goes to it in one call; the result is identical with and without it.
+
+    Returns:
+      A :class:`Result`; ``x`` is the best point evaluated, ``trace`` holds a
+      :class:`LineSearch` for every line search and an :class:`Iteration` for
+      every iteration end, in order.
+
+    Raises:
+      BipedError: for a non-finite ``x0``, ``d`` outside (0, 1), an ``order``
+        that is not a permutation, a non-positive ``min_step``/``xtol``, a
+        negative ``ftol``, or ``maxfev``/``maxiter`` below 1.
+    """
+    x = check_start_point(x0)
+    n = x.size
+    order = _check_order(order, n)
+    d = check_finite_number(d, "d")
+    if not 0.0 < d < 1.0:
+        raise BipedError(f"d must be in (0, 1) (the paper's dx = d*x1 with d < 1), got {d!r}; try d=0.1")
+    min_step = _check_positive(min_step, "min_step")
+    xtol = _check_positive(xtol, "xtol")
+    ftol = check_finite_number(ftol, "ftol")
+    if ftol < 0:
+        raise BipedError(f"ftol must be >= 0, got {ftol!r}; try ftol=1e-6")
+    maxfev = _check_count(maxfev, "maxfev", default=1000 * n)
+    maxiter = _check_count(maxiter, "maxiter", default=1000 * n)
+    if callback is not None and not callable(callback):
+        raise BipedError(f"callback must be callable or None, got {type(callback).__name__}")
+
+    evals = Evaluations(fun, fmap=fmap, max_evals=maxfev)
+    trace: list[LineSearch | Iteration] = []
+    search = dict(evals=evals, d=d, min_step=min_step, xtol=xtol)
+    nit = 0
+
+    def stop_requested() -> bool:
+        return callback is not None and bool(callback(evals.result(nit=nit, success=False, message="running", trace=trace, method=METHOD_NAME)))
+
+    def finish(success: bool, message: str) -> Result:
+        return evals.result(nit=nit, success=success, message=message, trace=trace, method=METHOD_NAME)
+
+    # "Powell's method starts with unit vectors of the N dimensional learning
+    # variables space as the set of directions."  Row k is searched k-th.
+    directions = np.eye(n)[order]
+    try:
+        fx = evals(x)
+        while True:
+            iteration = nit + 1
+            # "Namely if the starting point is P_0, then we will move from this
+            # point to P_1 by minimization along first direction in the set, the
+            # same will continue for other optimization along other directions
+            # until we get to P_N."
+            p0, f0 = x, fx
+            biggest, biggest_decrease = 0, 0.0
+            for i, u in enumerate(directions):
+                line = _line_search(x, u, fx, iteration=iteration, index=i, **search)
+                trace.append(line)
+                if fx - line.f_min > biggest_decrease:
+                    biggest, biggest_decrease = i, fx - line.f_min
+                x, fx = line.x_min, line.f_min
+                if stop_requested():
+                    return finish(False, "stopped by the callback")
+            pn, fn = x, fx
+
+            # "The algorithm continues until the difference of function value
+            # between two successive iterations is less than a threshold."
+            if fn >= f0 or 2.0 * (f0 - fn) <= ftol * (abs(f0) + abs(fn)) + _TINY:
+                nit = iteration
+                trace.append(Iteration(iteration, p0, pn, f0, fn, None, biggest, biggest_decrease, None, directions.copy(), x, fx))
+                return finish(True, f"converged: the last iteration lowered f by {f0 - fn:.3g}, below ftol={ftol:g}")
+
+            # "f_E = f(2P_N - P_0) represents the function value if we move along
+            # the net optimization direction once again.  If this reduces the
+            # function value, i.e. f_E < f_0 [...] then considering some
+            # conditions one of the directions in the set is replaced by P_N - P_0."
+            fe = evals(2.0 * pn - p0)
+            replaced = None
+            if fe < f0 and _replacement_pays(f0, fn, fe, biggest_decrease):
+                new_direction = (pn - p0) / np.linalg.norm(pn - p0)
+                line = _line_search(x, new_direction, fx, iteration=iteration, index=-1, **search)
+                trace.append(line)
+                x, fx = line.x_min, line.f_min
+                # The direction of largest decrease is dropped; as in Numerical
+                # Recipes, the last direction takes its slot and the new one goes last.
+                directions[biggest] = directions[-1]
+                directions[-1] = new_direction
+                replaced = biggest
+            nit = iteration
+            trace.append(Iteration(iteration, p0, pn, f0, fn, fe, biggest, biggest_decrease, replaced, directions.copy(), x, fx))
+            if stop_requested():
+                return finish(False, "stopped by the callback")
+            if nit >= maxiter:
+                return finish(False, f"maxiter={maxiter} iterations reached before the f change fell below ftol={ftol:g}")
+    except BudgetExhausted:
+        return finish(False, f"maxfev={maxfev} evaluations spent before the f change fell below ftol={ftol:g}")
+
+
+def _replacement_pays(f0: float, fn: float, fe: float, biggest_decrease: float) -> bool:
+    """The "usual conditions" for replacing a direction (Powell 1964; Numerical Recipes 10.5).
+
+    Replace the direction of largest decrease ``Delta`` by ``P_N - P_0`` only if
+
+        2 (f0 - 2 fN + fE) [(f0 - fN) - Delta]^2 < (f0 - fE)^2 Delta,
+
+    i.e. if the decrease along the net direction is not mostly due to that one
+    direction, so the set stays far from linearly dependent.  (``fE < f0`` is
+    checked by the caller.)
+    """
+    lhs = 2.0 * (f0 - 2.0 * fn + fe) * ((f0 - fn) - biggest_decrease) ** 2
+    rhs = (f0 - fe) ** 2 * biggest_decrease
+    return bool(lhs < rhs)
+
+
+# --------------------------------------------------------------------------- line search
+
+
+def _line_search(
+    p: np.ndarray,
+    u: np.ndarray,
+    f_p: float,
+    *,
+    evals: Evaluations,
+    d: float,
+    min_step: float,
+    xtol: float,
+    iteration: int,
+    index: int,
+) -> LineSearch:
+    """Minimises ``f(p + t u)`` over ``t`` by parabolic bracketing (Fig. 3-a).
+
+    Args:
+      p: the start point, shape (n,); ``t = 0``, the paper's ``x1``.
+      u: a unit direction, shape (n,).
+      f_p: ``f(p)``, already known.
+      evals: the run's ledger (memoised, budgeted).
+      d, min_step, xtol: see :func:`minimize`.
+      iteration, index: where this search sits, for the trace.
+
+    Returns:
+      the :class:`LineSearch` record; its ``x_min``/``f_min`` is the lowest point.
+
+    Raises:
+      BudgetExhausted: from ``evals`` when the budget runs out mid-search.
+    """
+    nfev_before = evals.nfev
+
+    def point(t: float) -> np.ndarray:
+        return p + t * u
+
+    # "We will select x1 as the initial point of optimization, and will find x0
+    # and x2 around this point by a deviation, dx = d*x1 where d < 1."  For a
+    # direction u, x1 is the start's coordinate along u, p.u (the coordinate
+    # itself for a unit vector); min_step keeps dx > 0 where that coordinate is 0.
+    x1 = float(p @ u)
+    dx = max(d * abs(x1), min_step)
+    tol = xtol * (abs(x1) + 1.0)
+    probe = tol / 3  # the smallest move: one each side of x1 closes the bracket below tol
+    f0, f2 = evals.map([point(-dx), point(dx)])  # independent: one batch
+    t, f = (-dx, 0.0, dx), (f0, f_p, f2)
+    brackets = [Bracket(t, f, "start")]
+    steps: list[ParabolaStep] = []
+
+    # "The points should be selected such that x0 < x1 < x2, f(x1) < f(x0) and
+    # f(x1) < f(x2). [...] Searching algorithm continues until the starting
+    # conditions are satisfied."  Guard: grow the bracket by the golden ratio
+    # towards the downhill side, keeping the lowest point as x1, at most
+    # MAX_EXPANSIONS times.
+    message = ""
+    while not _is_bracket(f):
+        if f[0] == f[1] == f[2]:
+            message = "flat: f equal at x1 and x1 -/+ dx"
+            break
+        if len(brackets) > MAX_EXPANSIONS:
+            message = f"no bracket after {MAX_EXPANSIONS} expansions"
+            break
+        if f[2] < f[1] and f[2] <= f[0]:  # downhill to the right
+            t_new = t[2] + GOLDEN_RATIO * (t[2] - t[1])
+            t, f = (t[1], t[2], t_new), (f[1], f[2], evals(point(t_new)))
+        else:  # downhill to the left
+            t_new = t[0] - GOLDEN_RATIO * (t[1] - t[0])
+            t, f = (t_new, t[0], t[1]), (evals(point(t_new)), f[0], f[1])
+        brackets.append(Bracket(t, f, "expand"))
+
+    # "Having the three bracketing points, a quadratic equation in the form
+    # g(x) = ax^2 + bx + c is assigned to them. [...] the search method will
+    # continue until the outer bracketing range is less than a threshold."
+    while not message and t[2] - t[0] > tol:
+        if len(steps) >= MAX_CONTRACTIONS:
+            message = f"bracket still wider than tol after {MAX_CONTRACTIONS} parabola steps"
+            break
+        a, b, c = fit_parabola(t, f)
+        vertex = -b / (2.0 * a) if a > 0.0 and math.isfinite(a) and math.isfinite(b) else None
+        right_is_larger = t[2] - t[1] > t[1] - t[0]
+        if vertex is not None and abs(vertex - t[1]) < probe:
+            # Guard: the vertex sits on x1 (x1 has converged); step `probe` into
+            # the larger interval so that the bracket can close around x1.
+            trial, rule = t[1] + (probe if right_is_larger else -probe), "probe"
+        elif vertex is None or not (t[0] + probe < vertex < t[2] - probe):
+            # Guard: no minimum (a <= 0), or a vertex outside the bracket or on
+            # top of x0/x2; take a golden-section point of the larger interval.
+            if right_is_larger:
+                trial = t[1] + GOLDEN_SECTION * (t[2] - t[1])
+            else:
+                trial = t[1] - GOLDEN_SECTION * (t[1] - t[0])
+            rule = "golden"
+        else:
+            trial, rule = vertex, "parabola"
+        f_trial = evals(point(trial))
+        steps.append(ParabolaStep(brackets[-1], (a, b, c), vertex, trial, f_trial, rule))
+        # "By comparison of fitness function at the minimum of this equation,
+        # f(-b/2a), and at the middle point, f(x1), the point with less function
+        # value will be chosen as x1 and the two nearest points around it will be
+        # considered as x0 and x2 in the next iteration."
+        four = sorted(zip((*t, trial), (*f, f_trial)))
+        middle = trial if f_trial < f[1] else t[1]
+        k = next(i for i, (ti, _) in enumerate(four) if ti == middle)
+        t = tuple(ti for ti, _ in four[k - 1 : k + 2])
+        f = tuple(fi for _, fi in four[k - 1 : k + 2])
+        brackets.append(Bracket(t, f, "contract"))
+    if not message:
+        message = "bracket below tol"
+
+    k = min(range(3), key=f.__getitem__)  # x1 except when the expansion was capped
+    return LineSearch(
+        iteration=iteration,
+        index=index,
+        start=p,
+        direction=np.array(u, dtype=float),
+        f_start=f_p,
+        dx=dx,
+        tol=tol,
+        brackets=tuple(brackets),
+        steps=tuple(steps),
+        t_min=t[k],
+        x_min=point(t[k]),
+        f_min=f[k],
+        message=message,
+        nfev=evals.nfev - nfev_before,
+    )
+
+
+def _is_bracket(f: tuple[float, float, float]) -> bool:
+    """The paper's starting conditions ``f(x1) < f(x0)`` and ``f(x1) < f(x2)``, ties allowed on one side."""
+    return f[1] <= f[0] and f[1] <= f[2] and (f[1] < f[0] or f[1] < f[2])
+
+
+def fit_parabola(t: Sequence[float], f: Sequence[float]) -> tuple[float, float, float]:
+    """The parabola ``g(t) = a t^2 + b t + c`` through three points.
+
+    Args:
+      t: three distinct abscissae.
+      f: the values there.
+
+    Returns:
+      ``(a, b, c)``; its minimum, when ``a > 0``, is at ``-b / 2a``.
+    """
+    (t0, t1, t2), (f0, f1, f2) = t, f
+    with np.errstate(all="ignore"):  # inf values give nan coefficients; the caller guards
+        slope01 = (f1 - f0) / (t1 - t0)
+        slope12 = (f2 - f1) / (t2 - t1)
+        a = (slope12 - slope01) / (t2 - t0)
+        b = slope01 - a * (t0 + t1)
+        c = f0 - (a * t0 + b) * t0
+    return float(a), float(b), float(c)
+
+
+# --------------------------------------------------------------------------- input checks
+
+
+def check_start_point(x0: Sequence[float] | np.ndarray) -> np.ndarray:
+    """``x0`` as a float array of shape (n,), or BipedError naming what is wrong."""
+    try:
+        x = np.array(x0, dtype=float)
+    except (TypeError, ValueError):
+        raise BipedError(f"x0 must be a 1-D array of numbers, got {x0!r}") from None
+    if x.ndim != 1 or x.size == 0:
+        raise BipedError(f"x0 must be a non-empty 1-D array, got shape {x.shape}; pass a flat vector")
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        raise BipedError(f"x0 must be finite, got {x[bad[0]]!r} at index {bad[0]}; give finite start values")
+    return x
+
+
+def _check_order(order: Sequence[int] | None, n: int) -> list[int]:
+    if order is None:
+        return list(range(n))
+    try:
+        as_list = [operator.index(i) for i in order]
+    except TypeError:
+        raise BipedError(f"order must be a permutation of 0..{n - 1} (integers), got {order!r}") from None
+    if sorted(as_list) != list(range(n)):
+        raise BipedError(f"order must be a permutation of 0..{n - 1} (each index once), got {list(order)!r}")
+    return as_list
+
+
+def _check_positive(value: float, name: str) -> float:
+    value = check_finite_number(value, name)
+    if value <= 0:
+        raise BipedError(f"{name} must be > 0, got {value!r}")
+    return value
+
+
+def _check_count(value: int | None, name: str, *, default: int) -> int:
+    if value is None:
+        return default
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise BipedError(f"{name} must be an integer >= 1, got {value!r}")
+    return int(value)

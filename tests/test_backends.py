@@ -1,0 +1,181 @@
+"""Tests of the one optimiser front (biped/optimize/backends.py), over every registered method."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.optimize
+
+from biped.errors import BipedError
+from biped.optimize import METHODS, Result, minimize, powell
+
+X0 = np.array([1.0, -0.5, 0.8, 1.2])
+
+
+def sphere(v):
+    return float(np.sum((np.asarray(v) - 0.3) ** 2))
+
+
+def rosenbrock(v):
+    return float(scipy.optimize.rosen(v))
+
+
+class Recorder:
+    """An objective plus an fmap that remember how they were called."""
+
+    def __init__(self, fun):
+        self.fun = fun
+        self.points: list[bytes] = []
+        self.batches: list[int] = []
+
+    def __call__(self, x):
+        self.points.append(np.asarray(x, dtype=float).tobytes())
+        return self.fun(x)
+
+    def fmap(self, xs):
+        self.batches.append(len(xs))
+        return [self(x) for x in xs]
+
+
+def same_history(a: Result, b: Result) -> bool:
+    return len(a.history) == len(b.history) and all(
+        np.array_equal(xa, xb) and fa == fb for (xa, fa), (xb, fb) in zip(a.history, b.history)
+    )
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_every_method_improves_on_the_start_within_its_budget(method):
+    fun = Recorder(sphere)
+    result = minimize(fun, X0, method=method, max_evals=200, seed=1)
+    assert isinstance(result, Result) and result.method == method
+    assert result.fun < sphere(X0)
+    assert result.nfev == len(result.history) == len(fun.points) <= 200
+    np.testing.assert_array_equal(result.history[0][0], X0)  # x0 is always the first evaluation
+    assert result.fun == min(f for _, f in result.history)
+    assert sphere(result.x) == result.fun
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_max_evals_is_respected_exactly(method):
+    fun = Recorder(rosenbrock)
+    result = minimize(fun, X0, method=method, max_evals=37, seed=0)
+    assert result.nfev == len(fun.points) == 37
+    assert len(set(fun.points)) == 37  # memoised: nothing computed twice
+    if method != "random":  # random search has no convergence test: its budget is its stop
+        assert not result.success
+        assert "37" in result.message
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_same_seed_gives_the_same_history(method):
+    a = minimize(rosenbrock, X0, method=method, max_evals=120, seed=7)
+    b = minimize(rosenbrock, X0, method=method, max_evals=120, seed=7)
+    assert same_history(a, b)
+    assert a.nit == b.nit and a.message == b.message
+
+
+@pytest.mark.parametrize("method", ["cma", "random"])
+def test_random_methods_depend_on_the_seed_only(method):
+    a = minimize(rosenbrock, X0, method=method, max_evals=60, seed=1)
+    b = minimize(rosenbrock, X0, method=method, max_evals=60, seed=2)
+    c = minimize(rosenbrock, X0, method=method, max_evals=60, seed=np.random.default_rng(1))
+    assert not same_history(a, b)
+    assert same_history(a, c)
+
+
+@pytest.mark.parametrize("method", ["cma", "random"])
+def test_global_numpy_random_state_is_untouched(method):
+    np.random.seed(123)
+    before = np.random.get_state()[1].copy()
+    minimize(sphere, X0, method=method, max_evals=50, seed=0)
+    np.testing.assert_array_equal(np.random.get_state()[1], before)
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_fmap_gives_identical_results(method):
+    fun = Recorder(rosenbrock)
+    with_fmap = minimize(fun, X0, method=method, max_evals=90, seed=3, fmap=fun.fmap)
+    without = minimize(rosenbrock, X0, method=method, max_evals=90, seed=3)
+    assert same_history(with_fmap, without)
+    assert sum(fun.batches) == with_fmap.nfev
+
+
+def test_cma_hands_whole_populations_to_fmap():
+    fun = Recorder(sphere)
+    result = minimize(fun, X0, method="cma", max_evals=50, seed=0, fmap=fun.fmap, options={"popsize": 6})
+    # x0 alone, then generations of 6, the last one cut to the budget.
+    assert fun.batches == [1, 6, 6, 6, 6, 6, 6, 6, 6, 1]
+    assert result.nfev == 50 and result.nit == 8
+    assert [g.nfev for g in result.trace] == [1 + 6 * k for k in range(1, 9)]
+
+
+def test_random_search_hands_whole_batches_to_fmap_and_samples_around_x0():
+    fun = Recorder(sphere)
+    result = minimize(
+        fun, X0, method="random", max_evals=30, seed=0, fmap=fun.fmap,
+        options={"batch": 8, "distribution": "uniform", "spread": 0.25},
+    )
+    assert fun.batches == [1, 8, 8, 8, 5]
+    assert result.success and result.nit == 4
+    offsets = np.array([x for x, _ in result.history[1:]]) - X0
+    assert np.all(np.abs(offsets) <= 0.25)
+
+
+def test_the_front_runs_the_papers_powell_unchanged():
+    front = minimize(rosenbrock, X0, method="powell", max_evals=5000, options={"order": [3, 2, 1, 0]})
+    direct = powell.minimize(rosenbrock, X0, order=[3, 2, 1, 0], maxfev=5000)
+    assert same_history(front, direct)
+    assert front.success == direct.success and front.nit == direct.nit
+    assert any(isinstance(r, powell.Iteration) for r in front.trace)
+
+
+def test_scipy_powell_matches_scipy_itself_when_the_budget_is_ample():
+    ours = minimize(rosenbrock, X0, method="scipy-powell", max_evals=100_000)
+    theirs = scipy.optimize.minimize(rosenbrock, X0, method="Powell")
+    assert ours.success
+    assert ours.fun == pytest.approx(theirs.fun, abs=1e-12)
+    assert ours.nfev <= theirs.nfev  # SciPy counts repeated points too
+
+
+def test_nan_counts_as_infinity():
+    def fun(v):
+        return float("nan") if v[0] > 1.05 else sphere(v)
+
+    for method in METHODS:
+        result = minimize(fun, X0, method=method, max_evals=80, seed=0)
+        values = [f for _, f in result.history]
+        assert not any(np.isnan(values)), method
+        assert np.isfinite(result.fun), method
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        (dict(method="bfgs"), "powell, scipy-powell, nelder-mead, cma, random"),
+        (dict(method="bfgs"), "'bfgs'"),
+        (dict(max_evals=0), "max_evals"),
+        (dict(max_evals=-3), "-3"),
+        (dict(max_evals=2.5), "2.5"),
+        (dict(x0=[1.0, float("nan")]), "nan"),
+        (dict(options={"sigma": 0.3}, method="cma"), "valid options: sigma0, popsize"),
+        (dict(options={"sigma0": -1.0}, method="cma"), "sigma0"),
+        (dict(options={"popsize": 1}, method="cma"), "popsize"),
+        (dict(options={"distribution": "cauchy"}, method="random"), "gaussian, uniform"),
+        (dict(options={"d": 2.0}, method="powell"), "d must be in (0, 1)"),
+        (dict(options={"initial_step": 0.0}, method="nelder-mead"), "initial_step"),
+        (dict(seed=-1), "seed"),
+        (dict(options=[("d", 0.1)]), "mapping"),
+    ],
+)
+def test_bad_inputs_raise_biped_error_naming_the_value(kwargs, words):
+    args = dict(x0=X0, method="random", max_evals=10) | kwargs
+    with pytest.raises(BipedError) as raised:
+        minimize(sphere, args.pop("x0"), **args)
+    message = str(raised.value)
+    assert words in message and "\n" not in message
+
+
+def test_registry_documents_every_method():
+    assert list(METHODS) == ["powell", "scipy-powell", "nelder-mead", "cma", "random"]
+    for name, spec in METHODS.items():
+        assert spec.name == name and spec.summary and isinstance(dict(spec.options), dict)

@@ -1,0 +1,248 @@
+"""Tests of the paper's Powell method (biped/optimize/powell.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.optimize
+
+from biped.errors import BipedError
+from biped.optimize import powell
+from biped.optimize.result import Result, best_so_far
+
+
+def fig3(v):
+    """The paper's Fig. 3-b function, minimum 0 at (0, 0)."""
+    return v[0] ** 2 + v[1] ** 2 + (v[0] - v[1]) ** 2
+
+
+def rosenbrock(v):
+    return float(scipy.optimize.rosen(v))
+
+
+class Counting:
+    """An objective that remembers every point it was called with."""
+
+    def __init__(self, fun):
+        self.fun = fun
+        self.calls: list[np.ndarray] = []
+
+    def __call__(self, x):
+        self.calls.append(np.array(x, dtype=float))
+        return self.fun(x)
+
+
+def line_searches(result):
+    return [r for r in result.trace if isinstance(r, powell.LineSearch)]
+
+
+def iterations(result):
+    return [r for r in result.trace if isinstance(r, powell.Iteration)]
+
+
+@pytest.mark.parametrize("x0", [(-2.0, 1.5), (2.0, 1.0), (1.0, 2.0)])
+def test_fig3_function_reaches_the_minimum_in_about_scipys_evaluations(x0):
+    ours = powell.minimize(fig3, x0)
+    theirs = scipy.optimize.minimize(fig3, x0, method="Powell")
+    assert ours.success, ours.message
+    np.testing.assert_allclose(ours.x, [0.0, 0.0], atol=1e-6)
+    assert ours.fun < 1e-12
+    assert ours.nfev <= 2 * theirs.nfev
+
+
+@pytest.mark.parametrize("x0", [[-1.2, 1.0], [-1.2, 1.0, -1.2, 1.0, -1.2]], ids=["2-D", "5-D"])
+def test_rosenbrock_reaches_the_minimum_like_scipy(x0):
+    ours = powell.minimize(rosenbrock, x0)
+    theirs = scipy.optimize.minimize(rosenbrock, x0, method="Powell")
+    assert ours.success, ours.message
+    assert ours.fun < 1e-6
+    assert theirs.fun < 1e-6  # the comparison is fair: both get there
+    assert ours.nfev <= 2 * theirs.nfev
+    np.testing.assert_allclose(ours.x, np.ones(len(x0)), atol=1e-3)
+
+
+def test_tighter_xtol_gets_closer_on_rosenbrock():
+    loose = powell.minimize(rosenbrock, [-1.2, 1.0, -1.2, 1.0, -1.2])
+    tight = powell.minimize(rosenbrock, [-1.2, 1.0, -1.2, 1.0, -1.2], xtol=1e-7)
+    assert tight.fun < 1e-10
+    assert tight.fun <= loose.fun
+
+
+def test_order_is_honoured_by_the_first_line_search():
+    fun = Counting(lambda v: float(np.sum((np.asarray(v) - [1.0, 2.0, 3.0]) ** 2)))
+    x0 = np.array([0.5, 0.5, 0.5])
+    result = powell.minimize(fun, x0, order=[2, 0, 1])
+    first = line_searches(result)[0]
+    np.testing.assert_array_equal(first.direction, [0.0, 0.0, 1.0])
+    # Every point of the first line search differs from x0 in coordinate 2 only.
+    for x, _ in result.history[1 : 1 + first.nfev]:
+        np.testing.assert_array_equal(x[[0, 1]], x0[[0, 1]])
+    assert first.x_min[2] == pytest.approx(3.0, abs=1e-6)
+    second = line_searches(result)[1]
+    np.testing.assert_array_equal(second.direction, [1.0, 0.0, 0.0])
+
+
+def test_direction_replacement_happens_on_fig3_from_the_third_line_search():
+    result = powell.minimize(fig3, (2.0, 1.0))
+    first = iterations(result)[0]
+    assert first.fe is not None and first.fe < first.f0
+    assert first.replaced == 0  # the horizontal unit vector is dropped
+    third = line_searches(result)[2]
+    assert third.index == -1
+    net = (first.pn - first.p0) / np.linalg.norm(first.pn - first.p0)
+    np.testing.assert_allclose(third.direction, net)
+    np.testing.assert_allclose(first.directions, [[0.0, 1.0], net])
+
+
+def test_direction_replacement_on_fig3_after_a_zigzag():
+    result = powell.minimize(fig3, (-2.0, 1.5))
+    replaced = [it.replaced for it in iterations(result)]
+    assert replaced[0] is None  # the replacement test fails in the first iteration
+    assert replaced[1] == 0
+
+
+def test_replacement_rule_is_numerical_recipes():
+    # Largest decrease Delta = 4.5, f0 = 6, fN = 0.375, fE = 1.5: replace.
+    assert powell._replacement_pays(6.0, 0.375, 1.5, 4.5)
+    # f_E < f_0, but barely, and the curvature along P_N - P_0 is large: keep the set.
+    assert not powell._replacement_pays(10.0, 1.0, 9.0, 5.0)
+
+
+def test_no_point_is_evaluated_twice():
+    fun = Counting(rosenbrock)
+    result = powell.minimize(fun, [-1.2, 1.0])
+    keys = [x.tobytes() for x in fun.calls]
+    assert len(keys) == len(set(keys)) == result.nfev == len(result.history)
+
+
+def test_fmap_gives_identical_results_and_gets_batches():
+    batches: list[int] = []
+
+    def fmap(points):
+        batches.append(len(points))
+        return [rosenbrock(p) for p in points]
+
+    serial = powell.minimize(rosenbrock, [-1.2, 1.0, 0.5])
+    batched = powell.minimize(rosenbrock, [-1.2, 1.0, 0.5], fmap=fmap)
+    assert batched.nfev == serial.nfev and batched.nit == serial.nit
+    np.testing.assert_array_equal(batched.x, serial.x)
+    assert [f for _, f in batched.history] == [f for _, f in serial.history]
+    for (xa, _), (xb, _) in zip(batched.history, serial.history):
+        np.testing.assert_array_equal(xa, xb)
+    assert sum(batches) == batched.nfev
+    assert max(batches) == 2  # x0 and x2 of every new bracket together
+    assert batches.count(2) >= len(line_searches(batched)) - 1
+
+
+def test_maxfev_is_respected():
+    fun = Counting(rosenbrock)
+    result = powell.minimize(fun, [-1.2, 1.0], maxfev=17)
+    assert result.nfev == len(fun.calls) == 17
+    assert not result.success
+    assert "maxfev=17" in result.message
+    assert result.fun == min(f for _, f in result.history)
+
+
+def test_maxiter_is_respected():
+    result = powell.minimize(rosenbrock, [-1.2, 1.0], maxiter=2)
+    assert result.nit == 2 and not result.success and "maxiter=2" in result.message
+
+
+def test_callback_sees_progress_and_can_stop():
+    seen: list[Result] = []
+
+    def callback(intermediate):
+        seen.append(intermediate)
+        return len(seen) == 3
+
+    result = powell.minimize(rosenbrock, [-1.2, 1.0], callback=callback)
+    assert len(seen) == 3
+    assert not result.success and "callback" in result.message
+    assert [s.nfev for s in seen] == sorted(s.nfev for s in seen)
+    assert isinstance(seen[-1].trace[-1], (powell.LineSearch, powell.Iteration))
+
+
+def test_line_search_on_a_parabola_hits_the_vertex_with_the_first_fit():
+    result = powell.minimize(lambda v: (v[0] - 0.7) ** 2 + 1.0, [2.0])
+    first = line_searches(result)[0]
+    assert first.steps[0].rule == "parabola"
+    assert first.steps[0].trial + 2.0 == pytest.approx(0.7, abs=1e-12)
+    assert result.x[0] == pytest.approx(0.7, abs=1e-12)
+    # Every contraction bracket keeps the paper's conditions.
+    for bracket in first.brackets:
+        if bracket.stage == "contract":
+            assert bracket.t[0] < bracket.t[1] < bracket.t[2]
+            assert bracket.f[1] <= min(bracket.f[0], bracket.f[2])
+    assert first.brackets[-1].width <= first.tol
+
+
+def test_fit_parabola_matches_numpy_polyfit():
+    t, f = (-0.3, 0.1, 0.9), (2.0, 0.5, 1.7)
+    np.testing.assert_allclose(powell.fit_parabola(t, f), np.polyfit(t, f, 2), rtol=1e-12)
+
+
+def test_dx_is_d_times_the_coordinate_and_min_step_where_it_is_zero():
+    result = powell.minimize(lambda v: (v[0] - 1.0) ** 2 + (v[1] - 1.0) ** 2, [3.0, 0.0], d=0.2, min_step=0.05)
+    first, second = line_searches(result)[:2]
+    assert first.dx == pytest.approx(0.6)
+    assert second.dx == pytest.approx(0.05)
+    np.testing.assert_allclose(first.brackets[0].t, [-0.6, 0.0, 0.6])
+
+
+def test_flat_objective_stays_put():
+    result = powell.minimize(lambda v: 1.0, [0.3, -0.2])
+    assert result.success
+    np.testing.assert_array_equal(result.x, [0.3, -0.2])
+    assert all(s.message.startswith("flat") for s in line_searches(result))
+    assert result.nfev == 5  # x0 and x0 -/+ dx along each direction
+
+
+def test_unbounded_line_search_expansion_is_capped():
+    result = powell.minimize(lambda v: -v[0], [1.0], maxfev=200)
+    first = line_searches(result)[0]
+    assert first.message.startswith("no bracket")
+    assert len(first.brackets) == powell.MAX_EXPANSIONS + 1
+    assert result.nfev <= 200 and not result.success
+
+
+def test_nan_counts_as_infinity():
+    def fun(v):
+        return float(v[0] ** 2) if abs(v[0]) < 2.5 else float("nan")
+
+    result = powell.minimize(fun, [2.0], d=0.5)
+    assert result.x[0] == pytest.approx(0.0, abs=1e-6)
+    assert all(not np.isnan(f) for _, f in result.history)
+
+
+def test_history_starts_at_x0_and_best_so_far_is_monotone():
+    result = powell.minimize(rosenbrock, [-1.2, 1.0])
+    np.testing.assert_array_equal(result.history[0][0], [-1.2, 1.0])
+    best = result.best_so_far()
+    assert best.shape == (result.nfev,)
+    assert np.all(np.diff(best) <= 0) and best[-1] == result.fun
+    np.testing.assert_array_equal(best_so_far([3.0, 1.0, 2.0, 0.5]), [3.0, 1.0, 1.0, 0.5])
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        (dict(x0=[1.0, float("nan")]), "x0"),
+        (dict(x0=[1.0, float("inf")]), "inf"),
+        (dict(x0=[]), "x0"),
+        (dict(d=1.0), "d must be in (0, 1)"),
+        (dict(d=0.0), "got 0.0"),
+        (dict(order=[0, 0]), "[0, 0]"),
+        (dict(order=[0, 2]), "permutation"),
+        (dict(order=[0]), "permutation"),
+        (dict(maxfev=0), "maxfev"),
+        (dict(maxiter=0), "maxiter"),
+        (dict(min_step=-1.0), "min_step"),
+        (dict(xtol=0.0), "xtol"),
+    ],
+)
+def test_bad_inputs_raise_biped_error_naming_the_value(kwargs, words):
+    args = dict(x0=[1.0, 2.0]) | kwargs
+    with pytest.raises(BipedError) as raised:
+        powell.minimize(fig3, args.pop("x0"), **args)
+    message = str(raised.value)
+    assert words in message and "\n" not in message
