@@ -15,9 +15,10 @@ The constants the paper leaves open are in :class:`FitnessConfig`, with the
 measurement or reason behind each.  Three places where the equations are
 dangerous get a documented guard, so the fitness is always finite:
 
-* eqs. (12), (13) divide by the setpoints theta_sp2 and theta_sp3, which may
-  be near zero (an upright torso is a natural setpoint): the divisor is
-  ``max(|theta_sp|, setpoint_floor)`` with its sign kept;
+* eqs. (12), (13) divide the error theta_sp - theta by the setpoints
+  theta_sp2 and theta_sp3, which may be near zero (an upright torso is a
+  natural setpoint): the divisor is ``max(|theta_sp|, setpoint_floor)``
+  with the setpoint's sign;
 * eqs. (11), (16) divide by T_b, which is near zero when the robot falls at
   once: T_b is floored at one control period;
 * F_e and F_c are unbounded below (a robot thrashing while it falls burns more
@@ -105,9 +106,14 @@ def check_weights(weights: Sequence[float]) -> tuple[float, float, float, float]
 
 
 def _normalised_error(angle: np.ndarray, setpoint: float, floor: float) -> np.ndarray:
-    """Eqs. (12)-(13): 1 - theta / theta_sp, with |theta_sp| floored."""
+    """Eqs. (12)-(13): (theta_sp - theta) / theta_sp = 1 - theta / theta_sp.
+
+    The divisor is ``theta_sp`` with its magnitude floored at ``floor``, so a
+    setpoint near zero scores the error in units of ``floor`` instead of
+    dividing by (nearly) zero.
+    """
     divisor = max(abs(setpoint), floor) * (1.0 if setpoint >= 0 else -1.0)
-    return 1.0 - angle / divisor
+    return (setpoint - angle) / divisor
 
 
 def controller_iae(traj: Trajectory, theta_sp2: float, theta_sp3: float, *, floor: float) -> tuple[float, float]:

@@ -34,6 +34,7 @@ _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADCTRL,  # MuJoCo zeroes such a control and goes on
 )
 
 
@@ -140,6 +141,9 @@ def simulate(
         fall_reason = None
         for tick in range(n_ticks + 1):
             m = physics.measure()
+            if not math.isfinite(m.com_z) or any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
+                fall_reason = "diverged"
+                break
             if previous is not None:
                 # Eq. (9): |tau dtheta| per motor, torque held over the tick.
                 r0, l0, r1, l1 = previous.right, previous.left, m.right, m.left
@@ -149,9 +153,6 @@ def simulate(
                     + abs(torques[2] * (l1.hip - l0.hip))
                     + abs(torques[3] * (l1.ankle - l0.ankle))
                 )
-            if not math.isfinite(m.com_z) or any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
-                fall_reason = "diverged"
-                break
             if tick == n_ticks:
                 break
             torques = ctrl.step(m)

@@ -1,0 +1,98 @@
+import json
+
+import mujoco
+import pytest
+
+from _cli import assert_one_line_error, run_cli
+from biped.sim.trajectory import SUMMARY_KEYS
+
+
+def test_walk_json_reports_p0_steps_and_fall_time():
+    proc = run_cli("walk", "--json")
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads(proc.stdout)
+    assert set(SUMMARY_KEYS) <= set(summary)
+    assert summary["fell"] and summary["steps"] >= 3 and summary["balance_time_s"] < 5.5
+
+
+def test_walk_readable_summary():
+    proc = run_cli("walk", "--gains", "walker", "--duration", "2")
+    assert proc.returncode == 0, proc.stderr
+    assert "walked the whole episode" in proc.stdout and "steps" in proc.stdout
+
+
+def test_model_mjcf_loads_and_json_is_the_spec():
+    proc = run_cli("model", "--mjcf")
+    assert proc.returncode == 0
+    model = mujoco.MjModel.from_xml_string(proc.stdout)
+    assert model.body("torso").mass[0] == pytest.approx(5.0)
+    spec = json.loads(run_cli("model", "--json").stdout)
+    assert spec["shank_inertia"] == pytest.approx(34.286e-3)
+
+
+def test_python_m_biped_and_help():
+    proc = run_cli("--help")
+    assert proc.returncode == 0 and "walk" in proc.stdout
+
+
+def _p0_with_kp1(raw_value: str) -> str:
+    """p0's gains as JSON text with kp1's value replaced by ``raw_value`` verbatim."""
+    from biped.control.gains import load_gains
+
+    values = load_gains("p0").to_dict()
+    values["kp1"] = "__X__"
+    return json.dumps(values).replace('"__X__"', raw_value)
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ('{"kp1": 1, "bogus": 2}', "unknown gain 'bogus'"),
+        (_p0_with_kp1("NaN"), "gain kp1 in"),
+        (_p0_with_kp1('"fast"'), "must be a number"),
+        ("not json", "not valid JSON"),
+    ],
+)
+def test_bad_gains_file_is_one_line_exit_2(tmp_path, text, fragment):
+    path = tmp_path / "g.json"
+    path.write_text(text)
+    assert_one_line_error(run_cli("walk", "--gains", path), fragment)
+
+
+def test_missing_gains_file(tmp_path):
+    assert_one_line_error(run_cli("walk", "--gains", tmp_path / "none.json"), "no such file")
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["walk", "--duration", "abc"], "invalid number 'abc'"),
+        (["walk", "--duration", "-2"], "duration must be > 0"),
+        (["walk", "--push", "1"], "--push T,IMPULSE needs 2"),
+        (["walk", "--slope", "nan"], "must be finite"),
+        (["walk", "--config", "missing.toml"], "does not exist"),
+        (["fly"], "invalid choice"),
+    ],
+)
+def test_bad_options_are_one_line_exit_2(args, fragment):
+    assert_one_line_error(run_cli(*args), fragment)
+
+
+def test_bad_config_keys(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[robot]\nknee_dampin = 1.0\n")
+    assert_one_line_error(run_cli("walk", "--config", cfg), "unknown robot parameter 'knee_dampin'")
+    cfg.write_text("[robot]\nknee_damping = 'soft'\n")
+    assert_one_line_error(run_cli("walk", "--config", cfg), "knee_damping must be a number")
+    cfg.write_text("[robots]\nknee_damping = 1\n")
+    assert_one_line_error(run_cli("walk", "--config", cfg), "unknown table [robots]")
+    cfg.write_text("[robot\n")
+    assert_one_line_error(run_cli("walk", "--config", cfg), "not valid TOML")
+
+
+def test_config_changes_the_robot(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[robot]\ninertia = 'geometric'\n[episode]\nduration = 1.0\n")
+    proc = run_cli("walk", "--config", cfg, "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["duration_s"] == 1.0

@@ -1,0 +1,95 @@
+import math
+
+import numpy as np
+import pytest
+
+from biped.errors import BipedError
+from biped.fitness import PAPER_WEIGHTS, FitnessConfig, fitness
+from biped.sim.simulate import simulate
+from biped.sim.trajectory import Trajectory
+
+CFG = FitnessConfig()
+
+
+def hand_built(*, t_b=2.1, t_e=5.5, distance=1.1, energy=50.0, torso=0.1, swing_thigh=0.15, sp2=0.3, sp3=0.05, support=0):
+    """A trajectory with constant angles, so every integral is a product."""
+    period = 0.003
+    n = round(t_b / period)
+    thigh = np.zeros((n, 2))
+    thigh[:, 1 - support] = swing_thigh  # the non-support leg swings
+    thigh[:, support] = -0.2  # the support thigh does not count in IAE_h1
+    summary = dict(steps=3, distance_m=distance, balance_time_s=t_b, fell=t_b < t_e, fall_reason=None, energy_J=energy, cost_of_transport=None, mean_speed_mps=0.0, duration_s=t_e)
+    info = dict(gains=dict(theta_sp2=sp2, theta_sp3=sp3), control_period_s=period)
+    return Trajectory(
+        time=np.arange(n) * period,
+        torso_pitch=np.full(n, torso),
+        thigh=thigh,
+        support=np.full(n, support, dtype=np.int8),
+        summary=summary,
+        info=info,
+    )
+
+
+def test_each_criterion_against_a_hand_computation():
+    f = fitness(hand_built())
+    assert f.F_l == pytest.approx(1.1 / (CFG.max_speed * 5.5))  # eq. (7)
+    assert f.F_b == pytest.approx(2.1 / 5.5)  # eq. (8)
+    e_max = CFG.e_max_step * CFG.max_step_rate * 5.5  # eq. (10)
+    assert f.F_e == pytest.approx(1 - 50.0 * 5.5 / (e_max * 2.1))  # eq. (11)
+    iae_h1 = abs(1 - 0.15 / 0.3) * 2.1  # eqs. (12), (14)
+    iae_h2 = abs((0.05 - 0.1) / 0.1) * 2.1  # eqs. (13), (15); theta_sp3 = 0.05 divides as 0.1 rad
+    assert f.F_c == pytest.approx(1 - (iae_h1 + iae_h2) / (2 * 2.1))  # eq. (16)
+    assert f.F_t == pytest.approx(3 * f.F_l + 2 * f.F_b + 1 * f.F_e + 1 * f.F_c)  # eq. (6)
+
+
+def test_swing_error_follows_whichever_leg_swings():
+    assert fitness(hand_built(support=0)).F_c == pytest.approx(fitness(hand_built(support=1)).F_c)
+
+
+def test_weights_weigh_the_criteria():
+    traj = hand_built()
+    base = fitness(traj)
+    f = fitness(traj, weights=(1, 0, 0, 0))
+    assert f.F_t == pytest.approx(base.F_l)
+    assert fitness(traj, weights=(0, 0, 2, 1)).F_t == pytest.approx(2 * base.F_e + base.F_c)
+
+
+def test_setpoint_near_zero_does_not_explode():
+    f = fitness(hand_built(sp3=0.0, sp2=1e-12))
+    assert all(math.isfinite(v) for v in f)
+    # with the floor, a torso at 0.1 rad against a setpoint of 0 counts as error 1 (not infinity)
+    f2 = fitness(hand_built(sp3=0.0, torso=0.1, sp2=0.3, swing_thigh=0.3))
+    assert f2.F_c == pytest.approx(1 - (0 + 1.0 * 2.1) / (2 * 2.1))
+
+
+def test_runaway_power_and_errors_are_bounded():
+    f = fitness(hand_built(energy=1e6, torso=50.0))
+    assert f.F_e == CFG.criterion_floor and f.F_c == CFG.criterion_floor
+
+
+def test_immediate_fall_is_finite():
+    traj = hand_built(t_b=0.003, energy=1.0)
+    assert all(math.isfinite(v) for v in fitness(traj))
+
+
+def test_walking_beats_falling_with_the_papers_weights():
+    walk, fall = fitness(simulate("walker", record="fitness")), fitness(simulate("p0", record="fitness"))
+    assert walk.F_b == 1.0 and fall.F_b < 0.5
+    assert walk.F_t > fall.F_t
+
+
+@pytest.mark.parametrize("weights", [(1, 2, 3), (1, 2, "x", 4), "3,2,1,1", (1, 1, float("nan"), 1)])
+def test_bad_weights(weights):
+    with pytest.raises(BipedError, match="weight"):
+        fitness(hand_built(), weights=weights)
+
+
+def test_bad_fitness_config():
+    with pytest.raises(BipedError, match="fitness.max_speed must be > 0"):
+        FitnessConfig(max_speed=0.0)
+    with pytest.raises(BipedError, match="unknown fitness parameter 'x_max'"):
+        FitnessConfig.from_mapping({"x_max": 5.0})
+
+
+def test_paper_weights():
+    assert PAPER_WEIGHTS == (3, 2, 1, 1)

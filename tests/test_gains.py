@@ -1,0 +1,69 @@
+import json
+
+import numpy as np
+import pytest
+
+from biped.control.gains import NAMES, PAPER_ORDER, Gains, load_gains, named_sets
+from biped.errors import BipedError
+
+
+def test_names_are_table_two():
+    assert NAMES == ("kp1", "ki1", "ka1", "kw1", "kw2", "kp2", "ki2", "theta_sp2", "omega_sp2", "kp3", "ki3", "theta_sp3", "kpo")
+    assert sorted(PAPER_ORDER) == sorted(NAMES)
+    assert PAPER_ORDER[:3] == ("kp1", "ka1", "ki1") and PAPER_ORDER[-1] == "omega_sp2"
+
+
+def test_vector_round_trip():
+    g = load_gains("p0")
+    v = g.to_vector()
+    assert v.shape == (13,)
+    assert Gains.from_vector(v) == g
+    assert v[NAMES.index("theta_sp2")] == g.theta_sp2
+    with pytest.raises(BipedError, match="needs 13 values"):
+        Gains.from_vector(np.ones(12))
+
+
+def test_shipped_sets_load_by_name():
+    assert {"p0", "walker"} <= set(named_sets())
+    assert load_gains("p0").kp1 == 20.0
+
+
+def test_save_and_load_both_file_forms(tmp_path):
+    g = load_gains("walker")
+    g.save(tmp_path / "plain.json")
+    assert load_gains(tmp_path / "plain.json") == g
+    (tmp_path / "best.json").write_text(json.dumps({"gains": g.to_dict(), "fitness": {"F_t": 1.0}}))
+    assert load_gains(str(tmp_path / "best.json")) == g
+    assert load_gains(tmp_path) == g  # a learn folder: its best.json
+
+
+@pytest.mark.parametrize(
+    "content, fragment",
+    [
+        ({"kp1": 1.0, "kpp": 2.0}, "unknown gain 'kpp'"),
+        ({"kp1": 1.0}, "gain 'ki1' is missing"),
+        ("NaN", "gain kp1 .* must be finite"),
+        ("'nan'", "gain kp1 .* must be a number"),
+        ("'fast'", "gain kp1 .* must be a number"),
+        ("true", "gain kp1 .* must be a number"),
+        ([1, 2, 3], "must be a JSON object"),
+    ],
+)
+def test_bad_gains_files(tmp_path, content, fragment):
+    path = tmp_path / "g.json"
+    if isinstance(content, str):
+        values = load_gains("p0").to_dict()
+        text = json.dumps(values).replace('"kp1": 20.0', f'"kp1": {content}'.replace("'", '"'))
+        path.write_text(text)
+    else:
+        path.write_text(json.dumps(content))
+    with pytest.raises(BipedError, match=fragment):
+        load_gains(path)
+
+
+def test_missing_file_and_broken_json(tmp_path):
+    with pytest.raises(BipedError, match="no gains named 'nowhere.json' and no such file"):
+        load_gains("nowhere.json")
+    (tmp_path / "broken.json").write_text("{kp1: 1")
+    with pytest.raises(BipedError, match="not valid JSON"):
+        load_gains(tmp_path / "broken.json")

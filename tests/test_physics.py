@@ -1,0 +1,86 @@
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from biped.robot.mjcf import build_model
+from biped.robot.physics import Physics
+from biped.robot.spec import RobotSpec
+
+QPOS = [0.1, 0.6, 0.2, 0.3, 0.5, 0.1, -0.2, 0.3, -0.1]  # an arbitrary posture
+
+
+@pytest.fixture
+def physics():
+    spec = RobotSpec()
+    m = build_model(spec)
+    d = mujoco.MjData(m)
+    d.qpos[:] = QPOS
+    d.qvel[:] = np.linspace(-1, 1, m.nv)
+    mujoco.mj_forward(m, d)
+    return Physics(m, d, spec)
+
+
+def _angle_from_down(v):
+    """Forward angle of a vector pointing down from the vertical."""
+    return math.atan2(v[0], -v[2])
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_geometry_matches_mujoco_kinematics(physics, side):
+    d = physics.data
+    leg = physics.leg(side)
+    ankle = d.site(f"ankle_{side}").xpos
+    hip = d.body(f"thigh_{side}").xpos
+    knee = d.body(f"shank_{side}").xpos
+    heel, toe = d.site(f"heel_{side}").xpos, d.site(f"toe_{side}").xpos
+    assert (leg.ankle_x, leg.ankle_z) == pytest.approx((ankle[0], ankle[2]))
+    assert leg.thigh == pytest.approx(_angle_from_down(knee - hip))
+    assert leg.leg == pytest.approx(math.atan2(hip[0] - ankle[0], hip[2] - ankle[2]))
+    assert leg.foot == pytest.approx(math.atan2(-(toe[2] - heel[2]), toe[0] - heel[0]))
+
+
+def test_torso_pitch_and_com(physics):
+    d = physics.data
+    assert physics.torso_pitch() == pytest.approx(QPOS[2])
+    com = d.site("torso_com").xpos
+    assert physics.torso_com() == pytest.approx((com[0], com[2]))
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_rates_are_time_derivatives(physics, side):
+    m, d = physics.model, physics.data
+    before = physics.leg(side)
+    h = 1e-6
+    qpos = d.qpos.copy()
+    mujoco.mj_integratePos(m, d.qpos, d.qvel, h)
+    after = physics.leg(side)
+    d.qpos[:] = qpos
+    for name in ("thigh", "leg", "foot"):
+        numeric = (getattr(after, name) - getattr(before, name)) / h
+        assert getattr(before, name + "_rate") == pytest.approx(numeric, rel=1e-4, abs=1e-6), name
+
+
+def test_slope_measures_angles_from_true_vertical(physics):
+    flat = physics.measure()
+    tilted = Physics(physics.model, physics.data, physics.spec, slope=0.1).measure()
+    assert tilted.torso_pitch == pytest.approx(flat.torso_pitch - 0.1)
+    assert tilted.right.thigh == pytest.approx(flat.right.thigh + 0.1)
+    assert tilted.right.leg == pytest.approx(flat.right.leg - 0.1)
+    assert tilted.right.foot == pytest.approx(flat.right.foot)  # against the ground, not gravity
+
+
+def test_torque_signs_are_anatomical():
+    spec = RobotSpec()
+    m = build_model(spec)
+    m.opt.gravity[:] = 0
+    d = mujoco.MjData(m)
+    p = Physics(m, d, spec)
+    d.qpos[1] = 2.0
+    p.set_torques(1.0, 1.0, 0.0, 0.0)  # right hip flexion, right ankle plantarflexion
+    mujoco.mj_step(m, d, 50)
+    right = p.leg("right")
+    assert right.thigh > 0.001  # the thigh swings forward
+    assert right.foot > 0.001  # the toe goes down
+    assert right.hip > 0 and right.ankle > 0

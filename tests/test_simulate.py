@@ -1,0 +1,159 @@
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+from biped.control.fsm import LegMode
+from biped.control.gains import load_gains
+from biped.errors import BipedError
+from biped.robot.mjcf import build_model
+from biped.robot.physics import Physics
+from biped.robot.spec import RobotSpec
+from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.simulate import simulate
+from biped.sim.trajectory import SUMMARY_KEYS, Trajectory
+
+
+@pytest.fixture(scope="module")
+def p0():
+    return simulate("p0")
+
+
+@pytest.fixture(scope="module")
+def walker():
+    return simulate("walker")
+
+
+def _initial_physics():
+    spec = RobotSpec()
+    m = build_model(spec)
+    d = mujoco.MjData(m)
+    p = Physics(m, d, spec)
+    apply_initial_condition(p, InitialCondition(), spec)
+    mujoco.mj_forward(m, d)
+    return m, d, p
+
+
+def test_initial_posture_touches_the_ground_without_penetration():
+    m, d, p = _initial_physics()
+    r = RobotSpec().contact_radius
+    for point in ("heel_right", "toe_right"):
+        assert d.geom(point).xpos[2] - r == pytest.approx(0.0, abs=1e-9)
+    for point in ("heel_left", "toe_left"):
+        assert d.geom(point).xpos[2] - r > 0.005  # the swing foot is clear
+    assert p.ankle_x("right") == pytest.approx(0.0)
+
+
+def test_initial_velocity_is_the_papers_with_the_support_foot_still():
+    m, d, p = _initial_physics()
+    vel = np.zeros(6)
+    torso = m.body("torso").id
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, torso, vel, 0)
+    assert vel[3] == pytest.approx(0.75)  # linear x at the torso COM (world frame)
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, m.body("foot_right").id, vel, 0)
+    assert np.allclose(vel, 0.0, atol=1e-9)
+
+
+def test_no_drop_at_the_start(p0):
+    # the stance foot carries the weight from the first milliseconds without a fall of the torso
+    com_z = p0.torso_com[:20, 1]  # the first 60 ms
+    assert np.ptp(com_z) < 0.003
+    assert p0.contact_force[5, :2].sum() > 0.5 * RobotSpec().total_mass * 9.81
+
+
+def test_p0_walks_a_few_steps_then_falls(p0):
+    s = p0.summary
+    assert s["fell"] and s["fall_reason"] == "torso fell"
+    assert 3 <= s["steps"] <= 6
+    assert 1.0 < s["balance_time_s"] < 4.0
+
+
+def test_walker_walks_the_whole_episode(walker):
+    s = walker.summary
+    assert not s["fell"] and s["balance_time_s"] == 5.5
+    assert s["steps"] >= 6 and s["distance_m"] > 2.0
+    # legs alternate: every exchange flips the support
+    flips = np.count_nonzero(np.diff(walker.support))
+    assert flips == s["steps"]
+
+
+def test_summary_keys_and_consistency(walker):
+    s = walker.summary
+    assert tuple(s) == SUMMARY_KEYS
+    assert s["cost_of_transport"] == pytest.approx(s["energy_J"] / (RobotSpec().total_mass * 9.81 * s["distance_m"]))
+    assert s["mean_speed_mps"] == pytest.approx(s["distance_m"] / s["balance_time_s"])
+    assert s["distance_m"] == pytest.approx(walker.support_ankle_x[-1], abs=0.05)
+
+
+def test_energy_is_eq9_over_the_recorded_torques(walker):
+    # |tau d theta| summed over the four motors, torque held over each tick
+    q = walker.qpos[:, [3, 5, 6, 8]]  # hip_r, ankle_r, hip_l, ankle_l
+    dq = np.diff(q, axis=0)
+    approx = np.abs(walker.torque[:-1] * dq).sum()
+    assert walker.summary["energy_J"] == pytest.approx(approx, rel=0.02)
+
+
+def test_deterministic_bit_identical():
+    a, b = simulate("p0"), simulate("p0")
+    for name in ("qpos", "qvel", "torque", "contact_force", "time"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))
+    assert a.summary == b.summary
+
+
+def test_fitness_record_has_the_same_summary(p0):
+    lean = simulate("p0", record="fitness")
+    assert lean.summary == p0.summary
+    assert lean.qpos is None
+    assert np.array_equal(lean.torso_pitch, p0.torso_pitch)
+
+
+def test_every_leg_mode_occurs_in_a_walk(walker):
+    seen = set(np.unique(walker.leg_mode).tolist())
+    assert {LegMode.SWING, LegMode.PUSH_OFF, LegMode.LANDING, LegMode.BALANCE} <= seen
+
+
+def test_push_changes_the_walk(walker):
+    pushed = simulate("walker", push=(1.0, 3.0))
+    i = np.searchsorted(walker.time, 1.0) + 2  # the first tick after the push
+    assert pushed.qvel[i, 0] > walker.qvel[i, 0] + 0.2  # forward push: faster torso
+    assert np.array_equal(pushed.qpos[: i - 20], walker.qpos[: i - 20])  # identical before the push
+
+
+def test_slope_tilts_gravity():
+    up = simulate("walker", slope_deg=5.0, duration=1.0)
+    flat = simulate("walker", duration=1.0)
+    assert up.summary["distance_m"] < flat.summary["distance_m"]
+
+
+def test_diverging_simulation_ends_as_a_fall_not_an_exception():
+    # absurd motor limits and gains: the physics blows up
+    spec = dataclasses.replace(RobotSpec(), hip_torque_limit=1e30, ankle_torque_limit=1e30)
+    gains = load_gains("p0").replace(kp2=1e30, kw2=1e30, kp3=1e30)
+    traj = simulate(gains, spec=spec, duration=1.0)
+    assert traj.summary["fell"]
+    assert traj.summary["fall_reason"] == "diverged"
+    assert traj.info["mujoco_warnings"]
+
+
+@pytest.mark.parametrize(
+    "kwargs, fragment",
+    [
+        (dict(duration=-1.0), "duration must be > 0"),
+        (dict(duration=float("nan")), "duration must be finite"),
+        (dict(push=(1.0,)), "push must be"),
+        (dict(push=(1.0, "hard")), "push impulse must be a number"),
+        (dict(slope_deg=45.0), "slope must be within"),
+        (dict(record="everything"), "record must be one of"),
+    ],
+)
+def test_bad_arguments(kwargs, fragment):
+    with pytest.raises(BipedError, match=fragment):
+        simulate("p0", **kwargs)
+
+
+def test_trajectory_round_trips_through_npz(tmp_path, p0):
+    p0.save(tmp_path / "t.npz")
+    back = Trajectory.load(tmp_path / "t.npz")
+    assert back.summary == p0.summary and back.info == p0.info
+    assert np.array_equal(back.qpos, p0.qpos)

@@ -1,0 +1,53 @@
+import dataclasses
+
+import pytest
+
+from biped.errors import BipedError
+from biped.robot.spec import RobotSpec
+
+
+def test_defaults_are_table_one():
+    s = RobotSpec()
+    assert (s.foot_mass, s.foot_length, s.foot_width, s.foot_inertia) == (0.7, 0.150, 0.070, 3.289e-3)
+    assert (s.shank_mass, s.shank_length, s.shank_inertia) == (1.0, 0.250, 34.286e-3)
+    assert (s.thigh_mass, s.thigh_length, s.thigh_inertia) == (2.45, 0.250, 34.286e-3)
+    assert (s.torso_mass, s.torso_width, s.torso_height, s.torso_inertia) == (5.0, 0.120, 0.220, 200.305e-3)
+    assert s.total_mass == pytest.approx(13.3)
+
+
+def test_geometric_inertia_follows_link_sizes():
+    g = RobotSpec().with_geometric_inertia()
+    assert g.shank_inertia == pytest.approx(1.0 * 0.25**2 / 12)  # 5.2e-3, not Table I's 34.286e-3
+    assert g.thigh_inertia == pytest.approx(2.45 * 0.25**2 / 12)
+    assert g.torso_inertia == pytest.approx(5.0 * (0.12**2 + 0.22**2) / 12)
+
+
+def test_tipping_torques_follow_geometry():
+    s = RobotSpec()
+    assert s.toe_tipping_torque == pytest.approx(13.3 * 9.81 * (0.100 - 0.005))
+    assert s.heel_tipping_torque == pytest.approx(13.3 * 9.81 * (0.050 - 0.005))
+
+
+@pytest.mark.parametrize(
+    "change, fragment",
+    [
+        (dict(thigh_mass=-1.0), "thigh_mass must be > 0"),
+        (dict(knee_damping=float("nan")), "knee_damping must be finite"),
+        (dict(shank_length="long"), "shank_length must be a number"),
+        (dict(heel_offset=0.2), "heel_offset"),
+        (dict(hip_range=(1.0, -1.0)), "low < high"),
+    ],
+)
+def test_bad_values_name_the_field(change, fragment):
+    with pytest.raises(BipedError, match=fragment):
+        dataclasses.replace(RobotSpec(), **change)
+
+
+def test_from_mapping():
+    s = RobotSpec.from_mapping({"knee_damping": 1.5, "inertia": "geometric", "hip_range": [-0.5, 1.0]})
+    assert s.knee_damping == 1.5 and s.hip_range == (-0.5, 1.0)
+    assert s.shank_inertia == pytest.approx(1.0 * 0.25**2 / 12)
+    with pytest.raises(BipedError, match="unknown robot parameter 'knee_dampign'"):
+        RobotSpec.from_mapping({"knee_dampign": 1.0})
+    with pytest.raises(BipedError, match="inertia must be"):
+        RobotSpec.from_mapping({"inertia": "cad"})
