@@ -48,6 +48,20 @@ def _finite_float(text: str) -> float:
     return value
 
 
+def _weights(text: str) -> tuple[float, ...]:
+    return _floats(text, 4, "--weights")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid integer {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
 def _push(text: str) -> tuple[float, float]:
     return _floats(text, 2, "--push T,IMPULSE")
 
@@ -147,6 +161,107 @@ def cmd_walk(args: argparse.Namespace) -> int:
     return 0
 
 
+def _experiment_config(path: str | None):
+    """(SimConfig, FitnessConfig, [learn] mapping) from a TOML config, or the defaults."""
+    from biped.experiments.config import (
+        SIM_TABLES,
+        check_tables,
+        fitness_config_from_mapping,
+        read_toml,
+        sim_config_from_mapping,
+    )
+
+    data = read_toml(path) if path else {}
+    source = path or "defaults"
+    check_tables(data, SIM_TABLES + ("fitness", "learn"), source)
+    learn = data.get("learn", {})
+    if not isinstance(learn, dict):
+        raise BipedError(f"[learn] in {source} must be a table")
+    return sim_config_from_mapping(data, source=source), fitness_config_from_mapping(data, source=source), dict(learn)
+
+
+class _LearnProgress:
+    """A live progress bar: evaluations, best F_t and its criteria."""
+
+    def __init__(self, total: int, label: str, *, enabled: bool = True):
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.enabled = enabled
+        self._progress = Progress(
+            TextColumn("[bold]{task.description}"),
+            BarColumn(bar_width=24),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("{task.fields[status]}"),
+            console=Console(stderr=True),
+            transient=False,
+            disable=not enabled,
+        )
+        self._task = self._progress.add_task(label, total=total, status="")
+
+    def __enter__(self):
+        self._progress.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        self._progress.__exit__(*exc)
+
+    def __call__(self, nfev: int, best: dict, last: dict) -> None:
+        f, s = best["fitness"], best["summary"]
+        status = (
+            f"best F_t {f['F_t']:.3f} (F_l {f['F_l']:.2f} F_b {f['F_b']:.2f} F_e {f['F_e']:.2f} F_c {f['F_c']:.2f}; "
+            f"{s['steps']} steps, {'fell' if s['fell'] else 'walks'})"
+        )
+        self._progress.update(self._task, completed=nfev, status=status)
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    from biped.experiments.learn import CONFIG_NAME, LearnConfig, learn_in_folder
+
+    if args.resume:
+        clash = [opt for opt, value in (("--config", args.config), ("--weights", args.weights), ("--start", args.start),
+                                         ("--optimizer", args.optimizer), ("--max-evals", args.max_evals),
+                                         ("--seed", args.seed), ("--out", args.out)) if value is not None]
+        if clash:
+            raise BipedError(f"--resume takes the run's own settings; drop {clash[0]} (only --executor, --workers, --address may change)")
+        out = Path(args.resume)
+        config_path = out / CONFIG_NAME
+        if not config_path.is_file():
+            raise BipedError(f"{out} holds no learning run to resume (no {CONFIG_NAME}); start one with --out {out}")
+        sim, fitness_config, learn = _experiment_config(str(config_path))
+    else:
+        sim, fitness_config, learn = _experiment_config(args.config)
+        for key, value in (("weights", args.weights), ("start", args.start), ("optimizer", args.optimizer),
+                           ("max_evals", args.max_evals), ("seed", args.seed)):
+            if value is not None:
+                learn[key] = value
+        out = Path(args.out or "runs/learn")
+    for key, value in (("executor", args.executor), ("workers", args.workers), ("address", args.address)):
+        if value is not None:
+            learn[key] = value
+    config = LearnConfig.from_mapping(learn, source="the learn settings")
+    _prepare_out(out)
+    label = f"learn {config.optimizer}"
+    with _LearnProgress(config.max_evals, label, enabled=not args.quiet) as progress:
+        result = learn_in_folder(
+            out, config, sim=sim, fitness_config=fitness_config, resume=bool(args.resume), progress=progress,
+            render=not args.no_render,
+        )
+    from biped.experiments.learn import verdict
+
+    f = result.best_record["fitness"]
+    print(format_summary(result.best_record["summary"], title=f"best gains after {result.nfev} evaluations ({result.simulated} simulated now, {result.wall_s:.1f} s): F_t = {f['F_t']:.3f}"))
+    print(f"  criteria            F_l {f['F_l']:.3f}  F_b {f['F_b']:.3f}  F_e {f['F_e']:.3f}  F_c {f['F_c']:.3f}")
+    print(f"  optimizer           {result.message}")
+    what = verdict(result.best_record["summary"])
+    if what == "stands":
+        print("  warning: the best gait stands still instead of walking (F_b = 1 but hardly any distance); "
+              "try another --start or weights that favour F_l")
+    print(f"  wrote {out}/best.json (walk it: biped walk --gains {out}/best.json)")
+    return 0
+
+
 def _prepare_out(out: Path) -> None:
     if out.exists() and not out.is_dir():
         raise BipedError(f"--out {out} is a file; give a folder")
@@ -181,6 +296,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-animation", action="store_true", help="with --out, skip the GIF")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=cmd_walk)
+
+    p = sub.add_parser("learn", help="learn the gains (default: the paper's experiment)")
+    p.add_argument("--config", metavar="FILE.toml", help="config file ([robot] [controller] [initial] [episode] [fitness] [learn])")
+    p.add_argument("--weights", type=_weights, metavar="WL,WB,WE,WC", help="fitness weights (default 3,2,1,1)")
+    p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0)")
+    p.add_argument("--optimizer", metavar="NAME", help="powell (default), scipy-powell, nelder-mead, cma, random")
+    p.add_argument("--max-evals", type=_positive_int, metavar="N", help="evaluation budget (default 400)")
+    p.add_argument("--seed", type=int, metavar="K", help="random seed (default 0)")
+    p.add_argument("--out", metavar="DIR", help="run folder (default runs/learn)")
+    p.add_argument("--resume", metavar="DIR", help="resume the run in DIR with its own settings")
+    p.add_argument("--executor", choices=("serial", "process", "ray"), help="where evaluations run (default process)")
+    p.add_argument("--workers", type=_positive_int, metavar="N", help="parallel evaluations (default: every core)")
+    p.add_argument("--address", metavar="ADDR", help="with --executor ray: the cluster's address (default: start a local one)")
+    p.add_argument("--no-render", action="store_true", help="skip the filmstrips and animations")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_learn)
     return parser
 
 

@@ -17,6 +17,7 @@ frozen dataclass, so a typo fails at once with a one-line message.
 from __future__ import annotations
 
 import dataclasses
+import json
 import tomllib
 from pathlib import Path
 from typing import Any, Mapping
@@ -86,3 +87,26 @@ def check_tables(data: Mapping[str, Any], allowed: tuple[str, ...], source: str)
     unknown = sorted(set(data) - set(allowed))
     if unknown:
         raise BipedError(f"unknown table [{unknown[0]}] in {source}; allowed tables: {', '.join(allowed)}")
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items() if v is not None) + "}"
+    raise TypeError(f"cannot write {value!r} to TOML")
+
+
+def to_toml(tables: Mapping[str, Mapping[str, Any]], *, header: str = "") -> str:
+    """Writes tables of scalars, lists and inline tables as TOML (None values are left out)."""
+    lines = [f"# {line}" for line in header.splitlines()]
+    for name, table in tables.items():
+        lines.append(f"\n[{name}]")
+        lines += [f"{key} = {_toml_value(value)}" for key, value in table.items() if value is not None]
+    return "\n".join(lines).lstrip("\n") + "\n"

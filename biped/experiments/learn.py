@@ -1,0 +1,370 @@
+"""``biped learn``: learn the 13 gains by maximising the fitness F_t.
+
+The default is the paper's experiment (section V): start from ``p0``, weights
+W = [3 2 1 1], the paper's Powell method over the variables in the paper's
+order [kp1 ka1 ki1 kw1 kpo kw2 kp2 ki2 kp3 ki3 theta_sp3 theta_sp2 omega_sp2].
+
+Scaling.  The gains differ by three orders of magnitude (theta_sp3 = 0.05 rad,
+ka1 = 60 N m/rad), so the optimisers do not see them raw: each variable is
+divided by its *unit*, ``scale * max(|start value|, floor)`` with ``scale =
+0.25`` (one unit is 25 % of the start value) and ``floor`` 0.1 rad for the
+setpoint angles, 1 rad/s for omega_sp2 and 1 (N m/rad, ...) for the gains,
+so a zero start value still gets a usable unit.  The map is a pure scaling
+(no offset), so the paper's line-search deviation ``dx = d * x1`` is the same
+relative deviation (10 % at d = 0.1) in scaled and in raw units, while the
+population methods' step sizes (CMA-ES sigma0, random search spread) mean
+"about 25 % of each start value".
+
+Everything evaluated is journaled (:mod:`biped.experiments.journal`); a run
+resumes from its folder with the same result as an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from biped.control.gains import NAMES, PAPER_ORDER, Gains, load_gains
+from biped.errors import BipedError, check_finite_number
+from biped.evaluate.base import EVALUATOR_KINDS, make_evaluator
+from biped.evaluate.objective import GaitObjective
+from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
+from biped.optimize import backends
+from biped.sim.config import SimConfig
+from biped.experiments.journal import JOURNAL_NAME, Journal
+
+#: Smallest magnitude a variable's unit is computed from (see the module docstring).
+UNIT_FLOOR = {name: (0.1 if name.startswith("theta") else 1.0) for name in NAMES}
+
+# Optimiser options the learning layer sets unless the config overrides them.
+_DEFAULT_OPTIONS: dict[str, dict[str, Any]] = {
+    # the paper's d < 1; a line search closes at a bracket of ~6 % of the value
+    "powell": {"d": 0.1, "xtol": 0.05, "ftol": 1e-3},
+    "scipy-powell": {"xtol": 0.05, "ftol": 1e-3},
+    "nelder-mead": {"initial_step": 1.0},  # one unit: 25 % of each start value
+    "cma": {"sigma0": 0.5},  # half a unit: ~12 % of each start value
+    "random": {"spread": 1.0},
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class LearnConfig:
+    """The ``[learn]`` table: how to learn."""
+
+    start: str = "p0"  # a shipped gain set, a JSON file, or "auto"
+    weights: tuple[float, float, float, float] = PAPER_WEIGHTS
+    optimizer: str = "powell"
+    max_evals: int = 400  # distinct simulations
+    seed: int = 0
+    scale: float = 0.25  # one optimiser unit, as a fraction of each start value
+    order: tuple[str, ...] = PAPER_ORDER  # the paper's sequence of variables (Powell methods)
+    options: Mapping[str, Any] = dataclasses.field(default_factory=dict)  # optimiser options
+    executor: str = "process"  # serial | process | ray
+    workers: int | None = None  # default: every core
+    address: str | None = None  # a Ray cluster's address
+
+    def __post_init__(self):
+        object.__setattr__(self, "weights", check_weights(self.weights))
+        if self.optimizer not in backends.METHODS:
+            raise BipedError(f"unknown optimizer {self.optimizer!r}; choose one of {', '.join(backends.METHODS)}")
+        for name in ("max_evals", "seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise BipedError(f"learn.{name} must be an integer, got {value!r}")
+        if self.max_evals < 1:
+            raise BipedError(f"learn.max_evals must be >= 1, got {self.max_evals}; give a positive budget")
+        scale = check_finite_number(self.scale, "learn.scale")
+        if scale <= 0:
+            raise BipedError(f"learn.scale must be > 0, got {scale}")
+        if sorted(self.order) != sorted(NAMES):
+            raise BipedError(f"learn.order must name each of the 13 gains once: {' '.join(PAPER_ORDER)}")
+        object.__setattr__(self, "order", tuple(self.order))
+        if self.executor not in EVALUATOR_KINDS:
+            raise BipedError(f"unknown executor {self.executor!r}; choose one of {', '.join(EVALUATOR_KINDS)}")
+        if self.workers is not None and (isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1):
+            raise BipedError(f"learn.workers must be an integer >= 1, got {self.workers!r}")
+        if not isinstance(self.options, Mapping):
+            raise BipedError(f"learn.options must be a table of optimizer options, got {self.options!r}")
+        known = set(backends.METHODS[self.optimizer].options)
+        unknown = sorted(set(self.options) - known)
+        if unknown:
+            raise BipedError(
+                f"unknown option {unknown[0]!r} for optimizer {self.optimizer}; it takes: {', '.join(sorted(known))}"
+            )
+        object.__setattr__(self, "options", dict(self.options))
+
+    def optimizer_options(self) -> dict[str, Any]:
+        options = dict(_DEFAULT_OPTIONS.get(self.optimizer, {}))
+        if self.optimizer == "powell":
+            options["order"] = [NAMES.index(name) for name in self.order]
+        options.update(self.options)
+        return options
+
+    def result_dict(self) -> dict[str, Any]:
+        """The fields that decide the result (not where or how fast it runs)."""
+        d = dataclasses.asdict(self)
+        for name in ("executor", "workers", "address"):
+            d.pop(name)
+        d["weights"] = list(self.weights)
+        d["order"] = list(self.order)
+        return d
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "learn") -> "LearnConfig":
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(mapping) - names)
+        if unknown:
+            raise BipedError(f"unknown learn parameter {unknown[0]!r} in {source}; known: {', '.join(sorted(names))}")
+        values = {k: tuple(v) if isinstance(v, list) else v for k, v in mapping.items()}
+        return cls(**values)
+
+
+@dataclasses.dataclass(frozen=True)
+class Scaling:
+    """The map between gains and the optimiser's scaled coordinates: ``x = z * unit``."""
+
+    unit: np.ndarray  # shape (13,), Table II order
+
+    @classmethod
+    def around(cls, start: Gains, scale: float) -> "Scaling":
+        x = start.to_vector()
+        floor = np.array([UNIT_FLOOR[n] for n in NAMES])
+        return cls(scale * np.maximum(np.abs(x), floor))
+
+    def to_scaled(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(x, dtype=float) / self.unit
+
+    def to_gains_vector(self, z: np.ndarray) -> np.ndarray:
+        return np.asarray(z, dtype=float) * self.unit
+
+
+@dataclasses.dataclass
+class LearnResult:
+    """What a learning run found."""
+
+    start: Gains
+    best: Gains
+    best_record: dict[str, Any]
+    start_record: dict[str, Any]
+    nfev: int  # distinct evaluations in the run (journaled ones included)
+    simulated: int  # of which this process simulated (the rest came from the journal)
+    message: str
+    success: bool
+    wall_s: float
+    out: Path | None
+
+
+def verdict(summary: Mapping[str, Any]) -> str:
+    """"walks", "stands" or "falls": what a gait does with its episode."""
+    if summary["fell"]:
+        return "falls"
+    return "walks" if summary["steps"] >= 2 and summary["distance_m"] > 0.3 else "stands"
+
+
+ProgressFn = Callable[[int, dict[str, Any], dict[str, Any]], None]
+
+
+def run_learning(
+    config: LearnConfig,
+    *,
+    sim: SimConfig | None = None,
+    fitness_config: FitnessConfig | None = None,
+    journal: Journal | None = None,
+    start: Gains | None = None,
+    progress: ProgressFn | None = None,
+    objective: Callable[[np.ndarray], dict[str, Any]] | None = None,
+) -> LearnResult:
+    """Runs one learning, journaling every evaluation.
+
+    Args:
+      config: the ``[learn]`` settings.
+      sim: what each evaluation simulates (default ``SimConfig()``).
+      fitness_config: fitness normalisers.
+      journal: where evaluations are journaled and looked up (resume); None
+        keeps them in memory only.
+      start: the start gains (default: ``load_gains(config.start)``).
+      progress: called after every batch as ``progress(nfev, best_record, last_record)``.
+      objective: the evaluation function (default :class:`GaitObjective`).
+
+    Returns:
+      A :class:`LearnResult`.
+    """
+    sim = sim or SimConfig()
+    fitness_config = fitness_config or FitnessConfig()
+    start = start or load_gains(config.start)
+    objective = objective or GaitObjective(sim=sim, fitness=fitness_config, weights=config.weights)
+    scaling = Scaling.around(start, config.scale)
+    memory: dict[bytes, dict[str, Any]] = {}
+    best: dict[str, Any] = {}
+    counts = {"simulated": 0, "seen": 0}
+    t0 = time.perf_counter()
+
+    def lookup(x):
+        if journal is not None:
+            return journal.lookup(x)
+        return memory.get(np.asarray(x, dtype=float).tobytes())
+
+    def store(x, record):
+        if journal is not None:
+            journal.add(x, record)
+        else:
+            memory[np.asarray(x, dtype=float).tobytes()] = record
+
+    with make_evaluator(config.executor, objective, workers=config.workers, address=config.address) as evaluator:
+
+        def fmap(points: list[np.ndarray]) -> list[float]:
+            xs = [scaling.to_gains_vector(z) for z in points]
+            records = [lookup(x) for x in xs]
+            todo = [i for i, r in enumerate(records) if r is None]
+            if todo:
+                fresh = evaluator.map([xs[i] for i in todo])
+                for i, record in zip(todo, fresh):
+                    store(xs[i], record)
+                    records[i] = record
+                counts["simulated"] += len(todo)
+            for x, record in zip(xs, records):
+                counts["seen"] += 1
+                if not best or record["fitness"]["F_t"] > best["record"]["fitness"]["F_t"]:
+                    best.update(x=x, record=record)
+            if progress is not None:
+                progress(counts["seen"], best["record"], records[-1])
+            return [-r["fitness"]["F_t"] for r in records]
+
+        def fun(z: np.ndarray) -> float:
+            return fmap([z])[0]
+
+        result = backends.minimize(
+            fun,
+            scaling.to_scaled(start.to_vector()),
+            method=config.optimizer,
+            max_evals=config.max_evals,
+            seed=config.seed,
+            fmap=fmap,
+            options=config.optimizer_options(),
+        )
+    best_x = scaling.to_gains_vector(result.x)
+    best_record = lookup(best_x)
+    # the start as the optimiser evaluated it (x0 / unit * unit may differ from x0 by an ulp)
+    start_record = lookup(scaling.to_gains_vector(scaling.to_scaled(start.to_vector())))
+    return LearnResult(
+        start=start,
+        best=Gains.from_vector(best_x),
+        best_record=best_record,
+        start_record=start_record,
+        nfev=result.nfev,
+        simulated=counts["simulated"],
+        message=result.message,
+        success=result.success,
+        wall_s=time.perf_counter() - t0,
+        out=None,
+    )
+
+
+# --- a run folder -----------------------------------------------------------------
+
+CONFIG_NAME = "config.toml"
+
+
+def resolved_tables(config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> dict[str, dict[str, Any]]:
+    """Every setting of a run, as TOML tables (what ``config.toml`` holds)."""
+    tables = sim.to_dict()
+    tables["fitness"] = dataclasses.asdict(fitness_config)
+    learn = config.result_dict()
+    learn.update(executor=config.executor, workers=config.workers, address=config.address)
+    tables["learn"] = learn
+    return tables
+
+
+def learn_in_folder(
+    out: Path,
+    config: LearnConfig,
+    *,
+    sim: SimConfig | None = None,
+    fitness_config: FitnessConfig | None = None,
+    resume: bool = False,
+    progress: ProgressFn | None = None,
+    render: bool = True,
+    start: Gains | None = None,
+) -> LearnResult:
+    """Runs (or resumes) a learning in ``out`` and writes its results there.
+
+    Files written: ``config.toml`` (every setting), ``journal.sqlite`` (every
+    evaluation), ``best.json`` (``gains``, ``fitness``, ``summary`` and more),
+    ``learning_curve.png``, and with ``render``: ``before_filmstrip.png``,
+    ``after_filmstrip.png``, ``before_after.png`` (the paper's Fig. 6),
+    ``before.gif``, ``after.gif`` and ``after_trajectory.npz``.
+
+    Raises:
+      BipedError: if ``out`` already holds a run and ``resume`` is False, or
+        holds a different run's journal.
+    """
+    from biped.experiments.artifacts import write_json
+    from biped.experiments.config import to_toml
+
+    sim = sim or SimConfig()
+    fitness_config = fitness_config or FitnessConfig()
+    out = Path(out)
+    journal_path = out / JOURNAL_NAME
+    if journal_path.exists() and not resume:
+        raise BipedError(f"{out} already holds a learning run; resume it with --resume {out} or choose another --out")
+    if resume and not journal_path.exists():
+        raise BipedError(f"{out} holds no learning run to resume (no {JOURNAL_NAME}); start one with --out {out}")
+    out.mkdir(parents=True, exist_ok=True)
+    tables = resolved_tables(config, sim, fitness_config)
+    identity = {k: v for k, v in tables.items() if k != "learn"} | {"learn": config.result_dict()}
+    with Journal(journal_path) as journal:
+        stored = journal.get_meta("config")
+        if stored is None:
+            journal.set_meta("config", identity)
+        elif json.loads(json.dumps(identity)) != stored:
+            raise BipedError(f"{out} was started with other settings than these; resume it with --resume {out} alone")
+        (out / CONFIG_NAME).write_text(to_toml(tables, header="The resolved settings of this run (biped learn --config this file reproduces it)."))
+        result = run_learning(config, sim=sim, fitness_config=fitness_config, journal=journal, start=start, progress=progress)
+        rows = list(journal.rows())
+    result.out = out
+    best = {
+        "gains": result.best.to_dict(),
+        "fitness": result.best_record["fitness"],
+        "summary": result.best_record["summary"],
+        "verdict": verdict(result.best_record["summary"]),
+        "start": {
+            "gains": result.start.to_dict(),
+            "fitness": result.start_record["fitness"],
+            "summary": result.start_record["summary"],
+            "verdict": verdict(result.start_record["summary"]),
+        },
+        "evaluations": result.nfev,
+        "optimizer": config.optimizer,
+        "optimizer_message": result.message,
+        "weights": list(config.weights),
+    }
+    write_json(out / "best.json", best)
+    from biped.viz.plots import learning_curve
+
+    learning_curve(rows, out / "learning_curve.png", title=f"biped learn: {config.optimizer} from {config.start}, W={list(config.weights)}")
+    if render:
+        write_before_after(result.start, result.best, out, sim=sim)
+    return result
+
+
+def write_before_after(before: Gains, after: Gains, out: Path, *, sim: SimConfig) -> None:
+    """Fig. 6 for a run: filmstrips and animations of the start and the best gains."""
+    from biped.sim.simulate import simulate
+    from biped.viz.animation import animate
+    from biped.viz.filmstrip import before_after_filmstrip, filmstrip
+
+    kwargs = sim.simulate_kwargs()
+    traj_before = simulate(before, **kwargs)
+    traj_after = simulate(after, **kwargs)
+    traj_after.save(out / "after_trajectory.npz")
+    filmstrip(traj_before, out / "before_filmstrip.png", spec=sim.robot)
+    filmstrip(traj_after, out / "after_filmstrip.png", spec=sim.robot)
+    before_after_filmstrip(traj_before, traj_after, out / "before_after.png", spec=sim.robot)
+    animate(traj_before, out / "before.gif", spec=sim.robot)
+    animate(traj_after, out / "after.gif", spec=sim.robot)
