@@ -1,0 +1,155 @@
+import json
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from _cli import assert_one_line_error, run_cli
+from biped.control.gains import NAMES, load_gains
+from biped.errors import BipedError
+from biped.experiments.journal import Journal
+from biped.experiments.learn import LearnConfig, Scaling, learn_in_folder, run_learning, verdict
+from biped.sim.config import EpisodeConfig, SimConfig
+
+SHORT = SimConfig(episode=EpisodeConfig(duration=2.0))  # a short episode keeps the tests quick
+SHORT_TOML = "[episode]\nduration = 2.0\n[learn]\nexecutor = 'serial'\n"
+
+
+def test_scaling_is_a_quarter_of_each_start_value():
+    p0 = load_gains("p0")
+    s = Scaling.around(p0, 0.25)
+    assert s.unit[NAMES.index("ka1")] == pytest.approx(0.25 * 60)
+    assert s.unit[NAMES.index("theta_sp3")] == pytest.approx(0.25 * 0.1)  # 0.05 rad is floored at 0.1
+    z = s.to_scaled(p0.to_vector())
+    assert np.allclose(s.to_gains_vector(z), p0.to_vector())
+
+
+def test_learning_improves_on_p0_and_journals_every_evaluation(tmp_path):
+    config = LearnConfig(max_evals=30, executor="serial")
+    result = learn_in_folder(tmp_path, config, sim=SHORT, render=False)
+    assert result.nfev == 30 and result.simulated == 30
+    assert result.best_record["fitness"]["F_t"] > result.start_record["fitness"]["F_t"]
+    best = json.loads((tmp_path / "best.json").read_text())
+    assert set(best) >= {"gains", "fitness", "summary", "verdict", "start", "evaluations"}
+    assert load_gains(tmp_path / "best.json") == result.best
+    with Journal(tmp_path / "journal.sqlite") as journal:
+        rows = list(journal.rows())
+    assert len(rows) == 30
+    assert rows[0]["gains"] == pytest.approx(load_gains("p0").to_dict())  # the start is evaluated first
+    assert max(r["fitness"]["F_t"] for r in rows) == best["fitness"]["F_t"]
+    assert (tmp_path / "learning_curve.png").stat().st_size > 10_000
+    assert "[learn]" in (tmp_path / "config.toml").read_text()
+
+
+def test_the_paper_order_is_followed():
+    seen = []
+
+    def objective(x):
+        seen.append(np.asarray(x))
+        return {"fitness": dict(F_l=0, F_b=0, F_e=0, F_c=0, F_t=-float(np.sum((x - 1) ** 2))),
+                "summary": dict(steps=0, fell=True, distance_m=0.0, balance_time_s=0.0)}
+
+    run_learning(LearnConfig(max_evals=6, executor="serial"), objective=objective)
+    start = load_gains("p0").to_vector()
+    moved = {NAMES[i] for x in seen[1:5] for i in np.flatnonzero(~np.isclose(x, start))}
+    assert moved == {"kp1"}  # the first line search is along kp1, the paper's first variable
+
+
+def test_same_result_from_every_optimizer_seed():
+    config = LearnConfig(max_evals=12, executor="serial", optimizer="random", seed=3)
+    a = run_learning(config, sim=SHORT)
+    b = run_learning(config, sim=SHORT)
+    assert a.best == b.best and a.best_record["fitness"] == b.best_record["fitness"]
+
+
+def test_verdicts():
+    assert verdict(dict(fell=True, steps=5, distance_m=2.0)) == "falls"
+    assert verdict(dict(fell=False, steps=10, distance_m=4.0)) == "walks"
+    assert verdict(dict(fell=False, steps=0, distance_m=0.05)) == "stands"
+
+
+def _journal_rows(path):
+    if not path.exists():
+        return 0
+    try:  # read-only, so polling never creates the file the run is about to create
+        with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:
+            return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
+    except sqlite3.Error:
+        return 0
+
+
+def test_killed_run_resumes_to_the_same_result(tmp_path):
+    cfg = tmp_path / "short.toml"
+    cfg.write_text(SHORT_TOML)
+    args = ["learn", "--config", cfg, "--max-evals", "40", "--no-render", "--quiet"]
+    # the reference: one uninterrupted run
+    ref = run_cli(*args, "--out", tmp_path / "ref")
+    assert ref.returncode == 0, ref.stderr
+    # the same run, killed with SIGKILL part-way
+    run_dir = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "biped", *map(str, args), "--out", str(run_dir)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while _journal_rows(run_dir / "journal.sqlite") < 12 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done_before = _journal_rows(run_dir / "journal.sqlite")
+    assert 12 <= done_before < 40
+    assert not (run_dir / "best.json").exists()
+    resumed = run_cli("learn", "--resume", run_dir, "--no-render", "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"({40 - done_before} simulated now" in resumed.stdout  # nothing repeated
+    ref_best = json.loads((tmp_path / "ref" / "best.json").read_text())
+    got_best = json.loads((run_dir / "best.json").read_text())
+    assert got_best["gains"] == ref_best["gains"] and got_best["fitness"] == ref_best["fitness"]
+    assert _journal_rows(run_dir / "journal.sqlite") == 40  # nothing lost, nothing twice
+
+
+def test_a_folder_is_not_overwritten_and_resume_needs_a_run(tmp_path):
+    learn_in_folder(tmp_path, LearnConfig(max_evals=3, executor="serial"), sim=SHORT, render=False)
+    with pytest.raises(BipedError, match="already holds a learning run"):
+        learn_in_folder(tmp_path, LearnConfig(max_evals=3, executor="serial"), sim=SHORT, render=False)
+    with pytest.raises(BipedError, match="other settings"):
+        learn_in_folder(tmp_path, LearnConfig(max_evals=3, executor="serial", seed=1), sim=SHORT, render=False, resume=True)
+    with pytest.raises(BipedError, match="no learning run to resume"):
+        learn_in_folder(tmp_path / "empty", LearnConfig(), resume=True)
+
+
+@pytest.mark.parametrize(
+    "toml, fragment",
+    [
+        ("[learn]\nmax_evalz = 3\n", "unknown learn parameter 'max_evalz'"),
+        ("[learn]\nmax_evals = 'many'\n", "learn.max_evals must be an integer"),
+        ("[learn]\nmax_evals = -5\n", "learn.max_evals must be >= 1"),
+        ("[learn]\nweights = [3, 2, 1]\n", "weights must be four numbers"),
+        ("[learn]\noptimizer = 'adam'\n", "unknown optimizer 'adam'"),
+        ("[learn]\noptions = {dd = 0.2}\n", "unknown option 'dd' for optimizer powell"),
+        ("[fitness]\nmax_speed = -1.0\n", "fitness.max_speed must be > 0"),
+        ("[episode]\nduration = 0\n", "episode.duration must be > 0"),
+    ],
+)
+def test_bad_learn_config_is_one_line_exit_2(tmp_path, toml, fragment):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(toml)
+    assert_one_line_error(run_cli("learn", "--config", cfg, "--out", tmp_path / "run"), fragment)
+    assert not (tmp_path / "run" / "journal.sqlite").exists()
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["--weights", "3,2,1"], "--weights needs 4"),
+        (["--max-evals", "0"], "must be >= 1"),
+        (["--max-evals", "-3"], "must be >= 1"),
+        (["--optimizer", "sgd"], "unknown optimizer 'sgd'"),
+        (["--start", "nowhere.json"], "no gains named 'nowhere.json'"),
+        (["--resume", "x", "--seed", "2"], "drop --seed"),
+    ],
+)
+def test_bad_learn_options(tmp_path, args, fragment):
+    assert_one_line_error(run_cli("learn", *args, "--out", tmp_path / "r", "--quiet"), fragment)
