@@ -1,0 +1,104 @@
+"""How close one evaluation is to the physics floor.
+
+Prints JSON with, all measured in this one run on this machine:
+
+* ``evaluation_ms``: median wall time of one 5.5 s closed-loop evaluation at
+  the default settings (simulation with the controller every 3 ms, recording
+  what the fitness needs, plus the fitness), gains ``walker`` (which walks the
+  whole 5.5 s, so every evaluation covers the full episode);
+* ``full_record_ms``: the same simulation recording every time series;
+* ``zero_control_ms``: MuJoCo stepping the same model from the same initial
+  state for the same simulated time with zero control (``mj_step`` with
+  ``nstep``, no Python in the loop);
+* ``open_loop_ms``: MuJoCo stepping the same model through the walker's own
+  recorded torques (the same motion and contacts, no controller);
+* ``ratio``: evaluation_ms / zero_control_ms, and ``ratio_open_loop``.
+
+Usage: python benchmarks/rollout.py [--repeats N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import time
+
+import mujoco
+import numpy as np
+
+from biped.control.gains import load_gains
+from biped.evaluate.objective import GaitObjective
+from biped.robot.mjcf import build_model
+from biped.robot.physics import Physics
+from biped.robot.spec import RobotSpec
+from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.simulate import simulate
+
+DURATION = 5.5  # s
+
+
+def _initial(model, spec):
+    data = mujoco.MjData(model)
+    apply_initial_condition(Physics(model, data, spec), InitialCondition(), spec)
+    mujoco.mj_forward(model, data)
+    return data
+
+
+def _median_ms(fn, repeats: int) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return 1e3 * statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=30)
+    args = parser.parse_args()
+
+    spec = RobotSpec()
+    gains = load_gains("walker")
+    objective = GaitObjective()
+    record = objective(gains.to_vector())
+    assert not record["summary"]["fell"], "the benchmark needs a gait that walks the whole episode"
+    model = build_model(spec)
+    n_steps = round(DURATION / spec.timestep)
+    traj = simulate(gains, duration=DURATION)
+    period = round(0.003 / spec.timestep)
+    torques = np.repeat(traj.torque, period, axis=0)
+    torques = np.vstack([torques, np.repeat(torques[-1:], n_steps, axis=0)])[:n_steps]  # hold the last
+
+    def zero_control():
+        data = _initial(model, spec)
+        mujoco.mj_step(model, data, n_steps)
+
+    def open_loop():
+        data = _initial(model, spec)
+        for k in range(0, n_steps, period):
+            data.ctrl[:] = torques[k]
+            mujoco.mj_step(model, data, period)
+
+    results = {
+        "evaluation_ms": _median_ms(lambda: objective(gains.to_vector()), args.repeats),
+        "full_record_ms": _median_ms(lambda: simulate(gains, duration=DURATION), args.repeats),
+        "zero_control_ms": _median_ms(zero_control, args.repeats),
+        "open_loop_ms": _median_ms(open_loop, args.repeats),
+    }
+    results["ratio"] = results["evaluation_ms"] / results["zero_control_ms"]
+    results["ratio_open_loop"] = results["evaluation_ms"] / results["open_loop_ms"]
+    results["simulated_s"] = DURATION
+    results["physics_steps"] = n_steps
+    results["repeats"] = args.repeats
+    results["paper_adams_s"] = 165.0  # the paper: about 30 s of ADAMS time per simulated second
+    results["speedup_over_paper"] = 165.0 / (results["evaluation_ms"] / 1e3)
+    results["machine"] = f"{platform.machine()}, {platform.python_implementation()} {platform.python_version()}, mujoco {mujoco.__version__}"
+    print(json.dumps({k: round(v, 3) if isinstance(v, float) else v for k, v in results.items()}, indent=2))
+
+
+if __name__ == "__main__":
+    main()
