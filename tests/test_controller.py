@@ -88,11 +88,12 @@ def test_integrators_reset_when_a_joint_changes_role():
     for _ in range(10):
         c.step(measurement(right, left))
     assert c.integral[("hip", "left")] == pytest.approx(10 * (GAINS.theta_sp2 + 0.3) * DT)
-    # force a support exchange: the left hip becomes the support hip
-    c.filtered_force["left"] = 1e4
-    c.step(measurement(right, left, torso_pitch=GAINS.theta_sp3))
-    assert c.state.support == "left"
-    assert c.integral[("hip", "left")] == pytest.approx(0.0)  # fresh integral, zero torso error
+    # the left foot takes the weight: Support Exchange, the left hip becomes the support hip
+    left_down = leg(thigh=-0.3, heel_force=300, toe_force=300)
+    while c.state.support == "right":
+        c.step(measurement(leg(), left_down, torso_pitch=GAINS.theta_sp3))
+    assert c.integral[("hip", "left")] == pytest.approx(0.0)  # a fresh integral, and zero torso error
+    assert c.integral[("hip", "right")] == pytest.approx((GAINS.theta_sp2 - 0.0) * DT)  # fresh swing integral
 
 
 def test_release_when_swing_leg_is_ready():

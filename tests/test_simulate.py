@@ -127,13 +127,14 @@ def test_slope_tilts_gravity():
 
 
 def test_diverging_simulation_ends_as_a_fall_not_an_exception():
-    # absurd motor limits and gains: the physics blows up
-    spec = dataclasses.replace(RobotSpec(), hip_torque_limit=1e30, ankle_torque_limit=1e30)
-    gains = load_gains("p0").replace(kp2=1e30, kw2=1e30, kp3=1e30)
-    traj = simulate(gains, spec=spec, duration=1.0)
+    # an absurdly stiff ankle spring (integrated explicitly) makes the physics blow up
+    spec = dataclasses.replace(RobotSpec(), ankle_stiffness=1e9)
+    traj = simulate("walker", spec=spec, duration=1.0)
     assert traj.summary["fell"]
     assert traj.summary["fall_reason"] == "diverged"
     assert traj.info["mujoco_warnings"]
+    assert 0.0 <= traj.summary["balance_time_s"] < 1.0
+    assert np.isfinite(traj.summary["energy_J"])
 
 
 @pytest.mark.parametrize(

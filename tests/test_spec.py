@@ -36,6 +36,7 @@ def test_tipping_torques_follow_geometry():
         (dict(shank_length="long"), "shank_length must be a number"),
         (dict(heel_offset=0.2), "heel_offset"),
         (dict(hip_range=(1.0, -1.0)), "low < high"),
+        (dict(hip_torque_limit=1e30), "hip_torque_limit must be at most"),
     ],
 )
 def test_bad_values_name_the_field(change, fragment):

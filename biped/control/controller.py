@@ -1,32 +1,38 @@
-"""One control tick every Ts: measurement -> events -> FSM -> laws -> torques."""
+"""One control tick every Ts: measurement -> events -> FSM -> laws -> torques.
+
+Which law drives which joint follows from the FSM state alone
+(:mod:`biped.control.fsm`):
+
+=========  =====================  ========================
+phase      support leg            other leg
+=========  =====================  ========================
+LOADING    hip eq. (5), ankle 0   hip eq. (4), ankle eq. (3)
+BALANCE    hip eq. (5), eq. (1)   hip eq. (4), ankle eq. (2)
+RELEASE    hip eq. (5), ankle 0   hip eq. (4), ankle eq. (2)
+FALLEN     all torques 0
+=========  =====================  ========================
+
+The integral terms belong to roles (support hip, swing hip, swing ankle), so
+an integrator starts from zero whenever a joint takes a new role: both hips
+at Support Exchange, the old support ankle when it starts swinging.
+
+This runs every 3 ms inside every evaluation, so the tick is written for
+speed: plain floats, events evaluated only where the current phase can use
+them (the others cannot change the state), and the FSM's pure
+:func:`~biped.control.fsm.transition` called only when some event fired.
+"""
 
 from __future__ import annotations
 
 from biped.control import events as ev
 from biped.control import laws
 from biped.control.config import ControllerConfig
-from biped.control.fsm import Events, FsmState, LegMode, transition
+from biped.control.fsm import Events, FsmState, Phase, transition
 from biped.control.gains import Gains
-from biped.robot.mjcf import SIDES
-from biped.robot.physics import LegState, Measurement
+from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 
-_HIP_LAW = {
-    LegMode.SWING: "swing",
-    LegMode.PUSH_OFF: "swing",
-    LegMode.LANDING: "support",
-    LegMode.BALANCE: "support",
-    LegMode.RELEASED: "support",
-    LegMode.FALLEN: "off",
-}
-_ANKLE_LAW = {
-    LegMode.SWING: "swing",
-    LegMode.PUSH_OFF: "push_off",
-    LegMode.LANDING: "passive",
-    LegMode.BALANCE: "balance",
-    LegMode.RELEASED: "passive",
-    LegMode.FALLEN: "off",
-}
+_LOADING, _BALANCE, _RELEASE, _FALLEN = Phase.LOADING, Phase.BALANCE, Phase.RELEASE, Phase.FALLEN
 
 
 def _clip(value: float, low: float, high: float) -> float:
@@ -44,6 +50,11 @@ class Controller:
     Call :meth:`step` once per control period with the current measurement;
     it returns the four motor torques (N m) in ``ctrl`` order
     ``(hip_right, ankle_right, hip_left, ankle_left)``.
+
+    Attributes:
+      state: the FSM state (:class:`~biped.control.fsm.FsmState`).
+      filtered_force: ``{"right": N, "left": N}``, the filtered foot forces.
+      airborne_time: s since either foot last touched the ground.
     """
 
     def __init__(self, gains: Gains, *, config: ControllerConfig | None = None, spec: RobotSpec | None = None):
@@ -60,90 +71,105 @@ class Controller:
         self.state = state or FsmState()
         # The support foot starts carrying the robot's weight, the swing foot nothing.
         weight = self.spec.total_mass * self.spec.gravity
-        self.filtered_force = {side: (weight if side == self.state.support else 0.0) for side in SIDES}
-        self.integral = {(joint, side): 0.0 for side in SIDES for joint in ("hip", "ankle")}
-        self._law = {(joint, side): None for side in SIDES for joint in ("hip", "ankle")}
+        self._force_right = weight if self.state.support == "right" else 0.0
+        self._force_left = weight - self._force_right
+        self._i_support_hip = self._i_swing_hip = self._i_swing_ankle = 0.0  # rad s
         self.airborne_time = 0.0
 
-    # --- events --------------------------------------------------------------
-    def _events(self, m: Measurement) -> Events:
-        cfg, state = self.config, self.state
-        support = m.leg_state(state.support)
-        swing = m.leg_state(state.swing)
-        touching = support.force + swing.force > cfg.contact_threshold
-        self.airborne_time = 0.0 if touching else self.airborne_time + self.dt
-        return Events(
-            support_exchange=ev.support_exchange(
-                self.filtered_force[state.support], self.filtered_force[state.swing]
-            ),
-            support_ready=ev.support_ready(
-                support.heel_force,
-                support.toe_force,
-                support.leg,
-                contact_threshold=cfg.contact_threshold,
-                lean_tolerance=cfg.ready_lean_tolerance,
-            ),
-            swing_leg_ready=ev.gait_angle_reached(swing.thigh, self.gains.theta_sp2)
-            and ev.knee_stretched(swing.knee, tolerance=cfg.knee_stretched_tolerance),
-            falling=ev.robot_falling(
-                m.com_z,
-                self.airborne_time,
-                fall_height=self.fall_height,
-                max_airborne_time=cfg.max_airborne_time,
-            ),
-        )
+    @property
+    def filtered_force(self) -> dict[str, float]:
+        return {"right": self._force_right, "left": self._force_left}
 
-    # --- laws ----------------------------------------------------------------
-    def _integral(self, key: tuple[str, str], law: str) -> float:
-        """The joint's integral, reset to 0 when the joint changes role."""
-        if self._law[key] != law:
-            self._law[key] = law
-            self.integral[key] = 0.0
-        return self.integral[key]
+    @property
+    def integral(self) -> dict[tuple[str, str], float]:
+        """The integral term of each (joint, side), in rad s (0 for joints without one)."""
+        support, swing = self.state.support, self.state.swing
+        swing_ankle = self._i_swing_ankle if self.state.phase in (_BALANCE, _RELEASE) else 0.0
+        return {
+            ("hip", support): self._i_support_hip,
+            ("hip", swing): self._i_swing_hip,
+            ("ankle", support): 0.0,
+            ("ankle", swing): swing_ankle,
+        }
 
-    def _hip(self, side: str, mode: LegMode, leg: LegState, m: Measurement) -> float:
-        g, key, law = self.gains, ("hip", side), _HIP_LAW[mode]
-        integral = self._integral(key, law)
-        if law == "swing":
-            torque, self.integral[key] = laws.swing_hip(
-                leg.thigh, leg.thigh_rate, integral, g.kp2, g.ki2, g.kw2, g.theta_sp2, g.omega_sp2, self.dt
-            )
-        elif law == "support":
-            torque, self.integral[key] = laws.support_hip(m.torso_pitch, integral, g.kp3, g.ki3, g.theta_sp3, self.dt)
-        else:
-            torque = 0.0
-        limit = self.spec.hip_torque_limit
-        return _clip(torque, -limit, limit)
+    def _enter(self, new: FsmState) -> None:
+        """Resets the integrators of the joints that change role in ``self.state -> new``."""
+        if new.support != self.state.support:  # Support Exchange: both hips change role
+            self._i_support_hip = self._i_swing_hip = 0.0
+        if new.phase == _BALANCE and self.state.phase == _LOADING:  # push-off ankle starts swinging
+            self._i_swing_ankle = 0.0
+        self.state = new
 
-    def _ankle(self, side: str, mode: LegMode, leg: LegState, m: Measurement) -> float:
-        g, key, law = self.gains, ("ankle", side), _ANKLE_LAW[mode]
-        integral = self._integral(key, law)
-        if law == "swing":
-            torque, self.integral[key] = laws.swing_ankle(leg.foot, integral, g.kp1, g.ki1, self.dt)
-        elif law == "push_off":
-            torque = laws.push_off(m.leg_state(self.state.support).leg, g.kpo)
-        elif law == "balance":
-            torque = _clip(
-                laws.support_ankle(leg.leg, leg.leg_rate, g.ka1, g.kw1),
-                -self.config.support_ankle_dorsi_limit,
-                self.config.support_ankle_plantar_limit,
-            )
-        else:
-            torque = 0.0
-        limit = self.spec.ankle_torque_limit
-        return _clip(torque, -limit, limit)
-
-    # --- the tick ------------------------------------------------------------
     def step(self, m: Measurement) -> tuple[float, float, float, float]:
         """Advances the controller by one period and returns the motor torques (N m)."""
-        alpha, filtered = self._alpha, self.filtered_force
-        filtered["right"] += alpha * (m.right.force - filtered["right"])
-        filtered["left"] += alpha * (m.left.force - filtered["left"])
-        self.state = state = transition(self.state, self._events(m))
-        mode_r, mode_l = state.leg_mode("right"), state.leg_mode("left")
-        return (
-            self._hip("right", mode_r, m.right, m),
-            self._ankle("right", mode_r, m.right, m),
-            self._hip("left", mode_l, m.left, m),
-            self._ankle("left", mode_l, m.left, m),
+        cfg, g, dt = self.config, self.gains, self.dt
+        right, left = m.right, m.left
+        force_right = right.heel_force + right.toe_force
+        force_left = left.heel_force + left.toe_force
+        self._force_right += self._alpha * (force_right - self._force_right)
+        self._force_left += self._alpha * (force_left - self._force_left)
+        self.airborne_time = 0.0 if force_right + force_left > cfg.contact_threshold else self.airborne_time + dt
+
+        # --- events, and the FSM transition they cause -----------------------
+        state = self.state
+        if state.phase == _FALLEN:
+            return 0.0, 0.0, 0.0, 0.0
+        if state.support == "right":
+            sup, swg, f_sup, f_swg = right, left, self._force_right, self._force_left
+        else:
+            sup, swg, f_sup, f_swg = left, right, self._force_left, self._force_right
+        phase = state.phase
+        falling = ev.robot_falling(
+            m.com_z, self.airborne_time, fall_height=self.fall_height, max_airborne_time=cfg.max_airborne_time
         )
+        exchange = phase != _LOADING and ev.support_exchange(f_sup, f_swg)
+        ready = phase == _LOADING and ev.support_ready(
+            sup.heel_force,
+            sup.toe_force,
+            sup.leg,
+            contact_threshold=cfg.contact_threshold,
+            lean_tolerance=cfg.ready_lean_tolerance,
+        )
+        swing_ready = (
+            phase == _BALANCE
+            and ev.gait_angle_reached(swg.thigh, g.theta_sp2)
+            and ev.knee_stretched(swg.knee, tolerance=cfg.knee_stretched_tolerance)
+        )
+        if falling or exchange or ready or swing_ready:
+            self._enter(transition(state, Events(exchange, ready, swing_ready, falling)))
+            state = self.state
+            phase = state.phase
+            if phase == _FALLEN:
+                return 0.0, 0.0, 0.0, 0.0
+            if state.support == "right":
+                sup, swg = right, left
+            else:
+                sup, swg = left, right
+
+        # --- the laws ----------------------------------------------------------
+        hip_sup, self._i_support_hip = laws.support_hip(m.torso_pitch, self._i_support_hip, g.kp3, g.ki3, g.theta_sp3, dt)
+        hip_swg, self._i_swing_hip = laws.swing_hip(
+            swg.thigh, swg.thigh_rate, self._i_swing_hip, g.kp2, g.ki2, g.kw2, g.theta_sp2, g.omega_sp2, dt
+        )
+        if phase == _LOADING:
+            ankle_sup = 0.0  # landing: passive until Support Ready
+            ankle_swg = laws.push_off(sup.leg, g.kpo)
+        else:
+            if phase == _BALANCE:
+                ankle_sup = _clip(
+                    laws.support_ankle(sup.leg, sup.leg_rate, g.ka1, g.kw1),
+                    -cfg.support_ankle_dorsi_limit,
+                    cfg.support_ankle_plantar_limit,
+                )
+            else:
+                ankle_sup = 0.0  # released: the robot falls forward onto the swing foot
+            ankle_swg, self._i_swing_ankle = laws.swing_ankle(swg.foot, self._i_swing_ankle, g.kp1, g.ki1, dt)
+
+        hip_limit, ankle_limit = self.spec.hip_torque_limit, self.spec.ankle_torque_limit
+        hip_sup = _clip(hip_sup, -hip_limit, hip_limit)
+        hip_swg = _clip(hip_swg, -hip_limit, hip_limit)
+        ankle_sup = _clip(ankle_sup, -ankle_limit, ankle_limit)
+        ankle_swg = _clip(ankle_swg, -ankle_limit, ankle_limit)
+        if state.support == "right":
+            return hip_sup, ankle_sup, hip_swg, ankle_swg
+        return hip_swg, ankle_swg, hip_sup, ankle_sup

@@ -106,69 +106,31 @@ class Physics:
         self.actuator_ids = {
             (joint, side): model.actuator(f"{joint}_{side}").id for side in SIDES for joint in ("hip", "ankle")
         }
+        # Cached for measure(): views on MjData's memory and plain-float constants.
+        self._qpos, self._qvel, self._touch = data.qpos, data.qvel, data.sensordata
+        self._right_adr = self._joint_adr["right"] + self._touch_adr["right"]
+        self._left_adr = self._joint_adr["left"] + self._touch_adr["left"]
+        self._thigh_length, self._shank_length = spec.thigh_length, spec.shank_length
+        self._torso_half_height = 0.5 * spec.torso_height
 
     # --- the hot path --------------------------------------------------------
     def measure(self) -> Measurement:
-        """All measured quantities at the current state, as plain floats."""
-        d = self.data
-        qpos = d.qpos.tolist()
-        qvel = d.qvel.tolist()
-        touch = d.sensordata.tolist()
-        x, z, pitch = qpos[0], qpos[1], qpos[2]
-        vx, vz, pitch_rate = qvel[0], qvel[1], qvel[2]
-        s = self.spec
-        lt, ls = s.thigh_length, s.shank_length
-        slope = self.slope
-        legs = []
-        for side in SIDES:
-            ih, ik, ia = self._joint_adr[side]
-            hip, knee, ankle = qpos[ih], qpos[ik], qpos[ia]
-            hip_rate, knee_rate, ankle_rate = qvel[ih], qvel[ik], qvel[ia]
-            # forward angles of the down-pointing thigh and shank in the model frame
-            bt = hip - pitch
-            bt_rate = hip_rate - pitch_rate
-            bs = bt - knee
-            bs_rate = bt_rate - knee_rate
-            st, ct, ss, cs = math.sin(bt), math.cos(bt), math.sin(bs), math.cos(bs)
-            # hip -> ankle vector and its rate
-            dx = lt * st + ls * ss
-            dz = -(lt * ct + ls * cs)
-            ddx = lt * ct * bt_rate + ls * cs * bs_rate
-            ddz = lt * st * bt_rate + ls * ss * bs_rate
-            # lean of the ankle -> hip line: atan2 of (-dx, -dz)
-            r2 = dx * dx + dz * dz
-            lean = math.atan2(-dx, -dz)
-            lean_rate = (dz * ddx - dx * ddz) / r2  # d/dt atan2(-dx, -dz)
-            ih_t, it_t = self._touch_adr[side]
-            legs.append(
-                LegState(
-                    hip,
-                    hip_rate,
-                    knee,
-                    knee_rate,
-                    ankle,
-                    ankle_rate,
-                    bt + slope,
-                    bt_rate,
-                    lean - slope,
-                    lean_rate,
-                    ankle - bs,
-                    ankle_rate - bs_rate,
-                    x + dx,
-                    z + dz,
-                    touch[ih_t],
-                    touch[it_t],
-                )
-            )
-        half = 0.5 * s.torso_height
-        return Measurement(
-            d.time,
-            pitch - slope,
-            pitch_rate,
-            x + half * math.sin(pitch),
-            z + half * math.cos(pitch),
-            legs[0],
-            legs[1],
+        """All measured quantities at the current state, as plain floats.
+
+        Contact forces are those of the last physics step (MuJoCo computes
+        sensors before it integrates); every angle and position is current.
+        """
+        qpos = self._qpos.tolist()
+        qvel = self._qvel.tolist()
+        touch = self._touch.tolist()
+        x, z, pitch, pitch_rate = qpos[0], qpos[1], qpos[2], qvel[2]
+        lt, ls, slope = self._thigh_length, self._shank_length, self.slope
+        right = _leg_state(qpos, qvel, touch, self._right_adr, x, z, pitch, pitch_rate, lt, ls, slope)
+        left = _leg_state(qpos, qvel, touch, self._left_adr, x, z, pitch, pitch_rate, lt, ls, slope)
+        half = self._torso_half_height
+        return _new_tuple(
+            Measurement,
+            (self.data.time, pitch - slope, pitch_rate, x + half * math.sin(pitch), z + half * math.cos(pitch), right, left),
         )
 
     # --- named accessors (for tests, analysis and plots) ---------------------
@@ -235,6 +197,38 @@ class Physics:
     def set_torques(self, hip_right: float, ankle_right: float, hip_left: float, ankle_left: float) -> None:
         """Writes motor torques (N m; hip flexion and ankle plantarflexion positive)."""
         self.data.ctrl[:] = (hip_right, ankle_right, hip_left, ankle_left)
+
+
+_new_tuple = tuple.__new__  # builds a NamedTuple without its Python-level __new__ (hot path)
+
+
+def _leg_state(qpos, qvel, touch, adr, x, z, pitch, pitch_rate, lt, ls, slope) -> LegState:
+    """One leg's LegState from the raw state lists (see Physics.measure)."""
+    ih, ik, ia, i_heel, i_toe = adr
+    hip, knee, ankle = qpos[ih], qpos[ik], qpos[ia]
+    hip_rate, knee_rate, ankle_rate = qvel[ih], qvel[ik], qvel[ia]
+    # forward angles of the down-pointing thigh and shank in the model frame
+    bt = hip - pitch
+    bt_rate = hip_rate - pitch_rate
+    bs = bt - knee
+    bs_rate = bt_rate - knee_rate
+    st, ct, ss, cs = math.sin(bt), math.cos(bt), math.sin(bs), math.cos(bs)
+    # hip -> ankle vector and its rate
+    dx = lt * st + ls * ss
+    dz = -(lt * ct + ls * cs)
+    ddx = lt * ct * bt_rate + ls * cs * bs_rate
+    ddz = lt * st * bt_rate + ls * ss * bs_rate
+    # lean of the ankle -> hip line, atan2(-dx, -dz), and its rate
+    lean = math.atan2(-dx, -dz)
+    lean_rate = (dz * ddx - dx * ddz) / (dx * dx + dz * dz)
+    return _new_tuple(
+        LegState,
+        (
+            hip, hip_rate, knee, knee_rate, ankle, ankle_rate,
+            bt + slope, bt_rate, lean - slope, lean_rate, ankle - bs, ankle_rate - bs_rate,
+            x + dx, z + dz, touch[i_heel], touch[i_toe],
+        ),
+    )  # fmt: skip
 
 
 def actuator_order() -> tuple[tuple[str, str], ...]:

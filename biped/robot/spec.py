@@ -27,6 +27,7 @@ from typing import Any, Mapping
 from biped.errors import BipedError, check_finite_number
 
 GRAVITY = 9.81  # m/s^2
+_MAX_TORQUE = 1e4  # N m; MuJoCo rejects (zeroes) controls above 1e10, and no motor of this robot nears 1e4
 
 
 @dataclasses.dataclass(frozen=True)
@@ -115,6 +116,9 @@ class RobotSpec:
                     raise BipedError(f"RobotSpec.{field.name} must be >= 0, got {value}")
             elif value <= 0:
                 raise BipedError(f"RobotSpec.{field.name} must be > 0, got {value}")
+        for name in ("hip_torque_limit", "ankle_torque_limit"):
+            if getattr(self, name) > _MAX_TORQUE:
+                raise BipedError(f"RobotSpec.{name} must be at most {_MAX_TORQUE:g} N m, got {getattr(self, name):g}")
         if self.heel_offset >= self.foot_length:
             raise BipedError(
                 f"RobotSpec.heel_offset ({self.heel_offset} m) must be shorter than "

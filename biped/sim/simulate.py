@@ -131,6 +131,7 @@ def simulate(
     push_force = 0.0 if push is None else push[1] / period
     torso_id = model.body("torso").id
     full = record == "full"
+    half_step = 0.5 * spec.timestep
     rows: list[tuple] = []
     fit_rows: list[tuple[float, float, float, float, int]] = []
 
@@ -141,8 +142,10 @@ def simulate(
         fall_reason = None
         for tick in range(n_ticks + 1):
             m = physics.measure()
-            if not math.isfinite(m.com_z) or any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
+            # MuJoCo resets the data (time back to 0) when the state turns bad.
+            if m.time < tick * period - half_step or not math.isfinite(m.com_z):
                 fall_reason = "diverged"
+                m = previous or m  # the episode ends at the last sound state
                 break
             if previous is not None:
                 # Eq. (9): |tau dtheta| per motor, torque held over the tick.
@@ -189,6 +192,8 @@ def simulate(
                 data.xfrc_applied[torso_id, 0] = 0.0
             previous = m
 
+    if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
+        fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
     balance_time = m.time if fall_reason else duration
     distance = m.leg_state(ctrl.state.support).ankle_x
     summary = {
