@@ -46,14 +46,18 @@ def _initial(model, spec):
     return data
 
 
-def _median_ms(fn, repeats: int) -> float:
-    fn()  # warm-up
-    times = []
+def _interleaved_ms(fns: dict, repeats: int) -> dict[str, list[float]]:
+    """Times every function once per round, round after round, so that load
+    from other processes falls on all of them alike; returns ms per call."""
+    for fn in fns.values():
+        fn()  # warm-up
+    times: dict[str, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(times)
+        for name, fn in fns.items():
+            t = time.perf_counter()
+            fn()
+            times[name].append(1e3 * (time.perf_counter() - t))
+    return times
 
 
 def main() -> None:
@@ -83,13 +87,21 @@ def main() -> None:
             data.ctrl[:] = torques[k]
             mujoco.mj_step(model, data, period)
 
-    results = {
-        "evaluation_ms": _median_ms(lambda: objective(gains.to_vector()), args.repeats),
-        "full_record_ms": _median_ms(lambda: simulate(gains, duration=DURATION), args.repeats),
-        "zero_control_ms": _median_ms(zero_control, args.repeats),
-        "open_loop_ms": _median_ms(open_loop, args.repeats),
-    }
+    times = _interleaved_ms(
+        {
+            "evaluation_ms": lambda: objective(gains.to_vector()),
+            "full_record_ms": lambda: simulate(gains, duration=DURATION),
+            "zero_control_ms": zero_control,
+            "open_loop_ms": open_loop,
+        },
+        args.repeats,
+    )
+    results = {name: statistics.median(values) for name, values in times.items()}
+    # the ratio of the medians, and the median of the per-round ratios (robust to load changes)
     results["ratio"] = results["evaluation_ms"] / results["zero_control_ms"]
+    results["ratio_per_round_median"] = statistics.median(
+        e / z for e, z in zip(times["evaluation_ms"], times["zero_control_ms"])
+    )
     results["ratio_open_loop"] = results["evaluation_ms"] / results["open_loop_ms"]
     results["simulated_s"] = DURATION
     results["physics_steps"] = n_steps

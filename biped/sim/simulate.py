@@ -132,48 +132,46 @@ def simulate(
     torso_id = model.body("torso").id
     full = record == "full"
     half_step = 0.5 * spec.timestep
-    rows: list[tuple] = []
-    fit_rows: list[tuple[float, float, float, float, int]] = []
+    rows: list[tuple] = []  # the full record, one row per tick
+    # What the fitness and eq. (9) need, one row per tick: time, torso pitch,
+    # both thighs, support leg, the four motor joint angles, the four torques.
+    fit_rows: list[tuple] = []
 
+    # Local names for the per-tick calls (this loop is the whole cost of an evaluation).
+    measure, control, step, append = physics.measure, ctrl.step, mujoco.mj_step, fit_rows.append
+    ctrl_array, fallen = data.ctrl, Phase.FALLEN
     with _captured_mujoco_warnings() as warnings:
-        energy = 0.0
-        torques = (0.0, 0.0, 0.0, 0.0)
         previous = None
         fall_reason = None
         for tick in range(n_ticks + 1):
-            m = physics.measure()
+            m = measure()
             # MuJoCo resets the data (time back to 0) when the state turns bad.
             if m.time < tick * period - half_step or not math.isfinite(m.com_z):
                 fall_reason = "diverged"
                 m = previous or m  # the episode ends at the last sound state
                 break
-            if previous is not None:
-                # Eq. (9): |tau dtheta| per motor, torque held over the tick.
-                r0, l0, r1, l1 = previous.right, previous.left, m.right, m.left
-                energy += (
-                    abs(torques[0] * (r1.hip - r0.hip))
-                    + abs(torques[1] * (r1.ankle - r0.ankle))
-                    + abs(torques[2] * (l1.hip - l0.hip))
-                    + abs(torques[3] * (l1.ankle - l0.ankle))
-                )
             if tick == n_ticks:
                 break
-            torques = ctrl.step(m)
+            torques = control(m)
             state = ctrl.state
-            support = 0 if state.support == "right" else 1
-            fit_rows.append((m.time, m.torso_pitch, m.right.thigh, m.left.thigh, support))
+            right, left = m.right, m.left
+            append(
+                (
+                    m.time, m.torso_pitch, right.thigh, left.thigh, 0 if state.support == "right" else 1,
+                    right.hip, right.ankle, left.hip, left.ankle, *torques,
+                )
+            )  # fmt: skip
             if full:
                 rows.append(
                     (
                         *data.qpos.tolist(),
                         *data.qvel.tolist(),
                         *torques,
-                        m.right.heel_force,
-                        m.right.toe_force,
-                        m.left.heel_force,
-                        m.left.toe_force,
-                        ctrl.filtered_force["right"],
-                        ctrl.filtered_force["left"],
+                        right.heel_force,
+                        right.toe_force,
+                        left.heel_force,
+                        left.toe_force,
+                        *ctrl.filtered_force.values(),
                         int(state.leg_mode("right")),
                         int(state.leg_mode("left")),
                         m.com_x,
@@ -181,17 +179,22 @@ def simulate(
                         m.leg_state(state.support).ankle_x,
                     )
                 )
-            if state.phase == Phase.FALLEN:
+            if state.phase == fallen:
                 fall_reason = "left the ground" if ctrl.airborne_time > config.max_airborne_time else "torso fell"
                 break
-            data.ctrl[:] = torques
+            ctrl_array[:] = torques
             if tick == push_tick:
                 data.xfrc_applied[torso_id, 0] = push_force
-            mujoco.mj_step(model, data, substeps)
+            step(model, data, substeps)
             if tick == push_tick:
                 data.xfrc_applied[torso_id, 0] = 0.0
             previous = m
 
+    fit = np.array(fit_rows, dtype=float).reshape(-1, 13)
+    # Eq. (9): the sum over motors and ticks of |tau dtheta|, each torque held
+    # over its tick; the last tick's motion ends at the final state m.
+    angles = np.vstack([fit[:, 5:9], [[m.right.hip, m.right.ankle, m.left.hip, m.left.ankle]]])
+    energy = float(np.abs(fit[:, 9:13] * np.diff(angles, axis=0)).sum())
     if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
     balance_time = m.time if fall_reason else duration
@@ -209,7 +212,6 @@ def simulate(
         "mean_speed_mps": distance / balance_time if balance_time > 0 else 0.0,
         "duration_s": duration,
     }
-    fit = np.array(fit_rows, dtype=float).reshape(-1, 5)
     traj = Trajectory(
         time=fit[:, 0],
         torso_pitch=fit[:, 1],
