@@ -1,0 +1,236 @@
+"""The evaluator interface: run ``fn`` over a batch of items, results in order.
+
+An optimiser hands out a batch of candidate parameters (ask), the loop
+evaluates them, and the optimiser takes the fitnesses back (tell).  The
+evaluation in the middle is the only expensive part (one MuJoCo episode,
+about 60-100 ms, per item), and it is the only part that changes between a
+laptop, a many-core workstation and a Ray cluster.  So it lives behind one
+small interface::
+
+    with make_evaluator("process", evaluate_gains) as evaluator:
+        fitnesses = evaluator.map(candidates)
+
+Every evaluator promises the same thing: ``map(items)[i] == fn(items[i])``,
+bit for bit, for a deterministic ``fn``.  Items are never reordered, dropped
+or evaluated with different inputs; a retried item (after a worker process
+died) is evaluated again from the same input, so it gives the same result.
+
+``fn`` must be a picklable, top-level callable ``fn(item) -> result``: a
+module-level function, or an instance of a module-level class, in a module
+that worker processes can import.  Lambdas, closures and functions defined in
+``python -c`` or a notebook only work with the serial evaluator.
+"""
+
+from __future__ import annotations
+
+import abc
+import operator
+import os
+import pickle
+from typing import Any, Callable, ClassVar, Sequence
+
+from biped.errors import BipedError
+
+#: The evaluator kinds :func:`make_evaluator` knows, in order of scale.
+EVALUATOR_KINDS = ("serial", "process", "ray")
+
+#: What a user gets without asking: a local process pool on every core.
+DEFAULT_KIND = "process"
+
+
+class Evaluator(abc.ABC):
+    """Evaluates ``fn`` over batches of items; a context manager.
+
+    Resources (worker processes, a Ray connection) are acquired on ``with``
+    entry and released on exit, also when the block ends by an exception or
+    Ctrl-C.  :meth:`map` may be called any number of times inside one
+    ``with`` block and reuses the same workers.
+
+    Attributes:
+      name: the kind, as :func:`make_evaluator` spells it.
+    """
+
+    name: ClassVar[str]
+
+    def __init__(self, fn: Callable[[Any], Any]):
+        if not callable(fn):
+            raise TypeError(
+                f"fn must be callable as fn(item) -> result, got {fn!r} "
+                f"({type(fn).__name__})"
+            )
+        self._fn = fn
+        self._is_open = False
+        self._was_opened = False
+
+    @property
+    def fn(self) -> Callable[[Any], Any]:
+        """The function evaluated on every item."""
+        return self._fn
+
+    @property
+    @abc.abstractmethod
+    def workers(self) -> int:
+        """How many items are evaluated at the same time (>= 1)."""
+
+    @abc.abstractmethod
+    def map(self, items: Sequence[Any]) -> list[Any]:
+        """Evaluates ``fn`` on every item.
+
+        Args:
+          items: the inputs, any sequence (or iterable) of picklable values.
+
+        Returns:
+          ``[fn(item) for item in items]``, in input order, each item
+          evaluated exactly once (or, after a worker death, re-evaluated from
+          the same input).
+
+        Raises:
+          Exception: the first exception ``fn`` raised, in input order, as
+            its original type.
+          RuntimeError: if the evaluator is not open (use ``with``), or the
+            workers died and could not be replaced.
+        """
+
+    def _open(self) -> None:
+        """Acquires the workers; called once, on ``with`` entry."""
+
+    def _close(self, *, abort: bool) -> None:
+        """Releases the workers; called once, on ``with`` exit.
+
+        Args:
+          abort: True when the block ended by an exception (Ctrl-C
+            included): stop running work now instead of letting it finish.
+        """
+
+    def __enter__(self) -> "Evaluator":
+        if self._was_opened:
+            raise RuntimeError(
+                f"this {type(self).__name__} was already used in a with block; "
+                "create a new one for each block"
+            )
+        self._was_opened = True
+        self._open()
+        self._is_open = True
+        return self
+
+    def __exit__(self, exc_type, exc_value, traceback) -> None:
+        if self._is_open:
+            self._is_open = False
+            self._close(abort=exc_type is not None)
+
+    def _check_open(self) -> None:
+        if not self._is_open:
+            raise RuntimeError(
+                f"{type(self).__name__}.map() needs an open evaluator: "
+                f"use `with make_evaluator({self.name!r}, fn) as evaluator:`"
+            )
+
+    def __repr__(self) -> str:
+        fn_name = getattr(self._fn, "__qualname__", type(self._fn).__qualname__)
+        state = "open" if self._is_open else "closed"
+        return f"<{type(self).__name__} fn={fn_name} {state}>"
+
+
+def check_workers(workers: Any, *, kind: str) -> int | None:
+    """Returns ``workers`` as an int >= 1 (or None), or raises BipedError.
+
+    Args:
+      workers: how many items to evaluate at once, as the user gave it; None
+        lets the evaluator choose.
+      kind: the evaluator kind, for the message.
+
+    Raises:
+      BipedError: if ``workers`` is not a whole number >= 1.
+    """
+    if workers is None:
+        return None
+    # True is an int to Python but not a count to a user; 2.5 and "2" are out.
+    if isinstance(workers, bool) or not hasattr(type(workers), "__index__"):
+        raise BipedError(
+            f"workers for the {kind} evaluator must be a whole number, got "
+            f"{workers!r}; give e.g. 4, or leave it unset to use every core"
+        )
+    workers = operator.index(workers)  # a numpy integer becomes an int
+    if workers < 1:
+        raise BipedError(
+            f"workers for the {kind} evaluator must be at least 1, got {workers}; "
+            "give 1 or more, or leave it unset to use every core"
+        )
+    return workers
+
+
+def check_picklable(fn: Callable[[Any], Any], *, kind: str) -> None:
+    """Fails early, in the caller, if ``fn`` cannot reach a worker process.
+
+    Raises:
+      TypeError: if pickling ``fn`` fails (a lambda, a closure, a bound
+        method of an unpicklable object).
+    """
+    try:
+        pickle.dumps(fn)
+    except Exception as err:  # pickle raises several types
+        raise TypeError(
+            f"the {kind} evaluator sends fn to worker processes, but {fn!r} "
+            f"cannot be pickled ({err}); make it a module-level function or "
+            "an instance of a module-level class"
+        ) from err
+
+
+def cpu_count() -> int:
+    """The number of cores this process may use (at least 1)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def make_evaluator(
+    kind: str,
+    fn: Callable[[Any], Any],
+    *,
+    workers: int | None = None,
+    address: str | None = None,
+) -> Evaluator:
+    """Creates the evaluator ``kind`` for ``fn``; enter it with ``with``.
+
+    Args:
+      kind: one of :data:`EVALUATOR_KINDS`: "serial" (in this process, one
+        item at a time), "process" (a local process pool, the default for
+        users) or "ray" (a local Ray instance, or the cluster at
+        ``address``).
+      fn: a picklable top-level callable ``fn(item) -> result``.
+      workers: how many items to evaluate at once.  None: every core for
+        "process" and a local "ray"; every CPU of the cluster for "ray" with
+        an ``address``.  "serial" accepts only None or 1.
+      address: only for "ray": where the cluster's head is, e.g. "auto",
+        "127.0.0.1:6379" or "ray://head:10001".
+
+    Returns:
+      The evaluator, not yet started.
+
+    Raises:
+      BipedError: for an unknown ``kind``, ``workers`` below 1, options the
+        kind does not take, or kind "ray" without Ray installed.
+    """
+    if kind not in EVALUATOR_KINDS:
+        raise BipedError(
+            f"unknown evaluator {kind!r}; choose one of {', '.join(EVALUATOR_KINDS)}"
+        )
+    workers = check_workers(workers, kind=kind)
+    if address is not None and kind != "ray":
+        raise BipedError(
+            f"address={address!r} only applies to the ray evaluator, not {kind!r}; "
+            "drop the address or choose --executor ray"
+        )
+    # Imported here, not at the top: the engines import this module.
+    if kind == "serial":
+        from biped.evaluate.serial import SerialEvaluator
+
+        return SerialEvaluator(fn, workers=workers)
+    if kind == "process":
+        from biped.evaluate.process import ProcessEvaluator
+
+        return ProcessEvaluator(fn, workers=workers)
+    from biped.evaluate.ray import RayEvaluator
+
+    return RayEvaluator(fn, workers=workers, address=address)

@@ -1,0 +1,346 @@
+"""A local process pool: one worker process per core, started once per ``with``.
+
+Design choices, and why:
+
+* **Start method: "forkserver"** ("spawn" where there is no forkserver,
+  i.e. Windows).  A forked child inherits the parent's memory *and* the
+  state of its locks, but only the forking thread.  MuJoCo itself is fine in
+  a forked child, but by the time a run evaluates anything the parent may
+  hold other threads (OpenBLAS's pool, a Ray driver, a progress bar, the
+  viewer), and a lock held by one of them at fork time stays locked forever
+  in the child; Python 3.12 warns about exactly this and 3.14 makes
+  forkserver the Linux default.  The forkserver is a clean, single-threaded
+  process started once per Python process; workers are forked from it.
+  Measured on a (busy) 2-core machine with a fn whose module imports numpy
+  and MuJoCo, a 2-worker pool is ready in 0.6-0.8 s with forkserver the
+  first time in a process and 0.25-0.35 s afterwards (the server is then
+  up), against 0.35-0.5 s with spawn and 0.25-0.4 s with fork: paid once per
+  ``with`` block, it is a few simulations' worth.  Like "spawn", it
+  imports the main script in the server, so a script that builds an
+  evaluator must guard its entry point with ``if __name__ == "__main__":``,
+  and ``fn`` must be importable.
+* **Workers start on entry and are reused.**  ``fn`` is shipped once per
+  worker (as the pool initializer's argument), not with every item, and
+  ``__enter__`` waits until every worker has imported it, so start-up cost
+  and start-up failures show up in ``with``, not in the first ``map``.
+* **Chunking.**  Items travel in contiguous chunks.  A chunk holds at most
+  :data:`TARGET_CHUNK_SECONDS` of work, judged by the previous map's time
+  per item, and there are at least :data:`CHUNKS_PER_WORKER` chunks per
+  worker.  So thousands of cheap items cost a few dozen inter-process round
+  trips (about 0.1 ms each) instead of thousands, while 60-100 ms
+  simulations travel one per chunk, the best load balance when some
+  episodes end early by a fall.  (The first map, with nothing measured yet,
+  uses the second rule alone.)  Results are written back by position, so
+  their order is the input order whatever finishes first.
+* **Exceptions from fn** reach the caller as their original type, with the
+  worker's traceback attached as ``__cause__``.  The first failing item in
+  input order wins; the rest of that map is cancelled, and the pool stays
+  usable.
+* **A worker that dies** (killed, segfault, out of memory) breaks a Python
+  process pool for good.  The map then starts a fresh pool and re-evaluates
+  only the chunks that had no result yet, once: ``fn`` is deterministic, so
+  the results are the same as if nothing had happened, and a long
+  optimisation survives a stray ``kill`` or an OOM-killer pick.  If the
+  fresh pool dies too, the cause is almost surely in ``fn`` itself (it
+  would die forever), and ``map`` raises :class:`RuntimeError` naming the
+  items and the exit signal.  The evaluator then starts a new pool for the
+  next ``map``.
+* **Ctrl-C.**  Workers ignore SIGINT, so a terminal Ctrl-C (which signals
+  the whole process group) interrupts only the parent; leaving the ``with``
+  block by any exception terminates the workers instead of waiting for
+  their chunks, and the :class:`KeyboardInterrupt` propagates.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import math
+import multiprocessing
+import signal
+import time
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any, Callable, Sequence
+
+from biped.errors import BipedError
+from biped.evaluate.base import Evaluator, check_picklable, check_workers, cpu_count
+
+#: At least this many chunks per worker in one map, for load balance.
+CHUNKS_PER_WORKER = 4
+
+#: At most about this much work in one chunk (s); an IPC round trip is ~0.1 ms.
+TARGET_CHUNK_SECONDS = 0.01
+
+#: See the module docstring for why not "fork".
+START_METHOD = (
+    "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+)
+
+_WORKER_START_TIMEOUT = 120.0  # s; a worker importing fn's module takes < 1 s
+
+# In a worker process: the fn this worker evaluates, set by _init_worker.
+_worker_fn: Callable[[Any], Any] | None = None
+
+
+def _init_worker(
+    fn: Callable[[Any], Any], barrier: multiprocessing.synchronize.Barrier
+) -> None:
+    """Pool initializer: runs once in each worker process."""
+    global _worker_fn
+    # Ctrl-C is the parent's to handle; it terminates the workers.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _worker_fn = fn
+    # Hold every worker here until all have started, so that the parent's
+    # start-up tasks land one per worker and entry waits for all of them.
+    barrier.wait(_WORKER_START_TIMEOUT)
+
+
+def _worker_ready() -> None:
+    """The start-up task: returns once this worker is initialised."""
+
+
+def _evaluate_chunk(items: list[Any]) -> tuple[list[Any], float]:
+    """Evaluates one chunk in a worker, in order; also returns the time (s)."""
+    fn = _worker_fn
+    started = time.perf_counter()
+    results = [fn(item) for item in items]
+    return results, time.perf_counter() - started
+
+
+def chunk_bounds(n_items: int, chunksize: int) -> list[tuple[int, int]]:
+    """Splits ``range(n_items)`` into contiguous ``(start, stop)`` chunks.
+
+    Args:
+      n_items: how many items the map has.
+      chunksize: items per chunk (>= 1); the last chunk may be shorter.
+
+    Returns:
+      The chunks, in order, covering every index exactly once.
+    """
+    return [(start, min(start + chunksize, n_items)) for start in range(0, n_items, chunksize)]
+
+
+def auto_chunksize(n_items: int, workers: int, seconds_per_item: float | None = None) -> int:
+    """Items per chunk for a map of ``n_items`` on ``workers`` workers.
+
+    Args:
+      n_items: how many items the map has.
+      workers: how many worker processes share them.
+      seconds_per_item: the time one item took before, if known (s).
+
+    Returns:
+      The largest chunk size that gives every worker at least
+      :data:`CHUNKS_PER_WORKER` chunks and, when ``seconds_per_item`` is
+      known, keeps a chunk under about :data:`TARGET_CHUNK_SECONDS`; at least 1.
+    """
+    balanced = max(1, math.ceil(n_items / (CHUNKS_PER_WORKER * workers)))
+    if seconds_per_item is None or seconds_per_item <= 0.0:
+        return balanced
+    return max(1, min(balanced, math.floor(TARGET_CHUNK_SECONDS / seconds_per_item)))
+
+
+class ProcessEvaluator(Evaluator):
+    """Evaluates items in a pool of local worker processes.
+
+    Args:
+      fn: a picklable top-level callable ``fn(item) -> result``.
+      workers: how many worker processes; None uses every core this
+        process may run on.
+      chunksize: items sent to a worker at once; None chooses for each map
+        (see :func:`auto_chunksize`), from the previous map's time per item.
+
+    Raises:
+      BipedError: if ``workers`` or ``chunksize`` is not a whole number >= 1.
+      TypeError: if ``fn`` is not callable or cannot be pickled.
+    """
+
+    name = "process"
+
+    def __init__(
+        self,
+        fn: Callable[[Any], Any],
+        *,
+        workers: int | None = None,
+        chunksize: int | None = None,
+    ):
+        super().__init__(fn)
+        check_picklable(fn, kind=self.name)
+        workers = check_workers(workers, kind=self.name)
+        self._workers = cpu_count() if workers is None else workers
+        if chunksize is not None:
+            if isinstance(chunksize, bool) or not isinstance(chunksize, int) or chunksize < 1:
+                raise BipedError(
+                    f"chunksize must be a whole number >= 1, got {chunksize!r}; "
+                    "give e.g. 1, or leave it unset to choose automatically"
+                )
+        self._chunksize = chunksize
+        self._seconds_per_item: float | None = None  # measured by the last map
+        self._executor: concurrent.futures.ProcessPoolExecutor | None = None
+        self._processes: list[multiprocessing.process.BaseProcess] = []
+
+    @property
+    def workers(self) -> int:
+        return self._workers
+
+    @property
+    def start_method(self) -> str:
+        """The multiprocessing start method of the pool's workers."""
+        return START_METHOD
+
+    def _open(self) -> None:
+        self._start_pool()
+
+    def _close(self, *, abort: bool) -> None:
+        self._stop_pool(abort=abort)
+
+    def _start_pool(self) -> None:
+        context = multiprocessing.get_context(START_METHOD)
+        barrier = context.Barrier(self._workers)
+        executor = concurrent.futures.ProcessPoolExecutor(
+            max_workers=self._workers,
+            mp_context=context,
+            initializer=_init_worker,
+            initargs=(self._fn, barrier),
+        )
+        self._executor = executor
+        try:
+            # Submitting one task per worker before any has started makes the
+            # pool create every worker now (non-fork pools grow on demand).
+            ready = [executor.submit(_worker_ready) for _ in range(self._workers)]
+            # Best effort, for terminating workers on abort and naming the
+            # exit signal of a dead one; the attribute is CPython's.
+            self._processes = list((getattr(executor, "_processes", None) or {}).values())
+            for future in ready:
+                future.result()
+        except BrokenProcessPool as err:
+            self._stop_pool(abort=True)
+            raise RuntimeError(
+                f"the process evaluator's {self._workers} worker processes failed to "
+                f"start with fn={self._fn!r}; fn must be importable by a fresh Python "
+                "(a module-level name in an installed module or one on sys.path, and "
+                "a main script guarded by `if __name__ == '__main__':`); see the "
+                "worker's traceback above"
+            ) from err
+        except BaseException:
+            self._stop_pool(abort=True)
+            raise
+
+    def _stop_pool(self, *, abort: bool) -> None:
+        executor, self._executor = self._executor, None
+        if executor is None:
+            return
+        if abort:
+            # Don't wait for running chunks (minutes, maybe): stop them.
+            for process in self._processes:
+                if process.is_alive():
+                    process.terminate()
+        executor.shutdown(wait=True, cancel_futures=True)
+        for process in self._processes:
+            process.join(timeout=5.0)
+            if process.is_alive():
+                process.kill()
+                process.join()
+        self._processes = []
+
+    def _exit_signals(self) -> str:
+        """Describes how dead workers ended, e.g. "SIGKILL" (best effort)."""
+        names = set()
+        for process in self._processes:
+            code = process.exitcode
+            # The pool itself SIGTERMs the survivors once one has died.
+            if code is None or code in (0, -signal.SIGTERM):
+                continue
+            if code < 0:
+                try:
+                    names.add(signal.Signals(-code).name)
+                except ValueError:
+                    names.add(f"signal {-code}")
+            else:
+                names.add(f"exit code {code}")
+        return ", ".join(sorted(names)) or "unknown cause"
+
+    def map(self, items: Sequence[Any]) -> list[Any]:
+        self._check_open()
+        items = list(items)
+        if not items:
+            return []
+        chunksize = self._chunksize or auto_chunksize(
+            len(items), self._workers, self._seconds_per_item
+        )
+        bounds = chunk_bounds(len(items), chunksize)
+        results: list[Any] = [None] * len(items)
+        pending = list(range(len(bounds)))  # chunks without a result yet
+        restarted = False
+        while True:
+            if self._executor is None:
+                self._start_pool()
+            try:
+                self._evaluate_chunks(items, bounds, pending, results)
+                return results
+            except BrokenProcessPool as err:
+                how = self._exit_signals()
+                self._stop_pool(abort=True)
+                if restarted:
+                    first, last = bounds[pending[0]][0], bounds[pending[-1]][1] - 1
+                    raise RuntimeError(
+                        f"a worker process of the process evaluator died ({how}) while "
+                        f"evaluating items {first}..{last} of {len(items)}, again after "
+                        "a restart of the pool; this is a crash inside fn (segfault, "
+                        "out of memory, os._exit): run those items with the serial "
+                        "evaluator to see it"
+                    ) from err
+                restarted = True  # the next pass runs on a fresh pool
+
+    def _evaluate_chunks(
+        self,
+        items: list[Any],
+        bounds: list[tuple[int, int]],
+        pending: list[int],
+        results: list[Any],
+    ) -> None:
+        """Evaluates the ``pending`` chunks, filling ``results`` in place.
+
+        On return or exception, ``pending`` holds the chunks still without a
+        result, so a retry redoes only those.
+        """
+        executor = self._executor
+        futures: dict[int, concurrent.futures.Future] = {}
+        done: set[int] = set()
+        busy_seconds = 0.0  # summed over the workers
+        try:
+            for chunk in pending:
+                start, stop = bounds[chunk]
+                futures[chunk] = executor.submit(_evaluate_chunk, items[start:stop])
+            for chunk, future in futures.items():  # in input order
+                try:
+                    chunk_results, seconds = future.result()
+                except BrokenProcessPool:
+                    # Keep what finished before the death; retry the rest.
+                    for other, other_future in futures.items():
+                        if other not in done and _succeeded(other_future):
+                            start, stop = bounds[other]
+                            results[start:stop] = other_future.result()[0]
+                            done.add(other)
+                    raise
+                except Exception:
+                    # fn failed: stop this map, but leave the pool idle and
+                    # usable for the next one.
+                    for other_future in futures.values():
+                        other_future.cancel()
+                    concurrent.futures.wait(futures.values())
+                    raise
+                except BaseException:  # Ctrl-C: no waiting, the exit aborts
+                    for other_future in futures.values():
+                        other_future.cancel()
+                    raise
+                start, stop = bounds[chunk]
+                results[start:stop] = chunk_results
+                done.add(chunk)
+                busy_seconds += seconds
+            evaluated = sum(bounds[chunk][1] - bounds[chunk][0] for chunk in futures)
+            self._seconds_per_item = busy_seconds / evaluated
+        finally:
+            pending[:] = [chunk for chunk in pending if chunk not in done]
+
+
+def _succeeded(future: concurrent.futures.Future) -> bool:
+    return future.done() and not future.cancelled() and future.exception() is None

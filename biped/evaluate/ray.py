@@ -1,0 +1,344 @@
+"""Ray: evaluate on a local Ray instance, or on a cluster of machines.
+
+Running on a cluster
+--------------------
+Install the same Python, the same ``biped`` and ``pip install 'biped[ray]'``
+on every machine (workers import ``fn`` by its module name).  Then::
+
+    # on the head machine
+    ray start --head --port=6379
+    # on every other machine
+    ray start --address=HEAD:6379
+    # on the head (or any cluster machine): run biped there
+    biped ... --executor ray --address HEAD:6379
+
+In Python that is ``make_evaluator("ray", fn, address="HEAD:6379")``.
+``address="auto"`` finds a cluster started on this machine;
+``"ray://HEAD:10001"`` connects from outside the cluster through Ray Client,
+which needs ``pip install 'ray[client]==2.60.0'``.  ``ray stop`` on each
+machine ends the cluster.  By default the evaluator uses every CPU of the
+cluster; ``workers=N`` caps how many items run at once.
+
+Ray 2.60 turns on token authentication for a cluster whose head finds a
+token (``~/.ray/auth_token``, which any earlier local ``ray.init`` creates),
+but a driver connecting to an explicit address sends its token only when
+told to: export ``RAY_AUTH_MODE=token`` (and give every machine the head's
+token, in ``~/.ray/auth_token`` or ``RAY_AUTH_TOKEN``) before starting
+Python.  Without it the connection fails after about 20 s with an
+authentication error.
+
+Design choices
+--------------
+* **Local by default.**  With no address, ``ray.init`` starts a private
+  instance with ``workers`` CPUs (every core by default), no dashboard, no
+  usage statistics, worker output kept out of the terminal and Ray's own
+  logging at ERROR.  Ray has no loopback-only mode for a node (it
+  advertises the machine's address); it does require the token that it
+  generates for a local instance.  Start-up takes 4-6 s on the 2-core CI
+  machine, and shutdown about 1.5 s.  A ``RAY_ADDRESS`` in the environment
+  is ignored here: no address means a new local instance.
+* **fn is shipped once** (``ray.put``), then every item is one task holding
+  a reference to it; one remote function is created per evaluator.
+* **One task per item**, 1 CPU each.  Per-task overhead is about 1 ms
+  (measured on 2 cores), about 1 % of a 60-100 ms simulation, and it keeps
+  retries per item.
+* **Retries.**  A task whose worker process dies (killed, segfault, out of
+  memory, node lost) is run again by Ray, up to ``max_retries`` times, on
+  a fresh worker; ``fn`` is deterministic, so the result is the same and
+  every item's result is returned exactly once.  Exceptions that ``fn``
+  raises are not retried (they would recur) and reach the caller as their
+  original type; the first one in input order wins and the rest of the map
+  is cancelled.
+* **Results** come back through Ray's object store: equal, bit for bit, to
+  the serial ones, but numpy arrays among them are read-only views (copy
+  one before writing into it).
+* **Ray's lifetime.**  The evaluator shuts Ray down (or disconnects from the
+  cluster) on exit only if it started or connected it; a Ray session that
+  already existed in this process is used and left alone.
+
+This module is named after what it drives; it imports the real ``ray``
+lazily, by absolute name, inside functions.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import logging
+import os
+import socket
+from typing import Any, Callable, Sequence
+
+from biped.errors import BipedError
+from biped.evaluate.base import Evaluator, check_picklable, check_workers, cpu_count
+
+#: Ray's own default: how often a task whose worker died is run again.
+DEFAULT_MAX_RETRIES = 3
+
+_CONNECT_CHECK_TIMEOUT = 5.0  # s, for the quick "is anything listening" test
+
+
+def import_ray() -> Any:
+    """Imports Ray quietly, or raises BipedError saying how to install it."""
+    # Usage statistics would try to phone home (CI has no network).
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    try:
+        return importlib.import_module("ray")
+    except ImportError:
+        raise BipedError(
+            "the ray evaluator needs Ray, which is not installed; "
+            "pip install 'biped[ray]' (or choose --executor process)"
+        ) from None
+
+
+def _call(fn: Callable[[Any], Any], item: Any) -> Any:
+    """The task body: Ray resolves the reference to fn before calling it."""
+    return fn(item)
+
+
+def _parse_address(address: Any) -> tuple[str, int] | None:
+    """Checks a Ray address; returns its (host, port) if it names a port.
+
+    Raises:
+      BipedError: if ``address`` is not "auto", ``[ray://]host:port`` or
+        ``ray://host``.
+    """
+    if not isinstance(address, str) or not address.strip():
+        raise BipedError(f"Ray address must be text like 127.0.0.1:6379, got {address!r}")
+    address = address.strip()
+    if address == "auto":
+        return None
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if sep and host and port.isdigit():
+        return host.strip("[]"), int(port)  # [::1]:6379 is IPv6 host ::1
+    if address.startswith("ray://") and not sep:
+        return None  # Ray Client's default port
+    raise BipedError(
+        f"Ray address {address!r} is not host:port; give e.g. 127.0.0.1:6379, "
+        "auto, or ray://HEAD:10001"
+    )
+
+
+def _check_reachable(address: str, host: str, port: int) -> None:
+    """Fails in seconds, not Ray's ~40 s, when nothing listens at ``address``.
+
+    Raises:
+      BipedError: if a TCP connection to ``host:port`` is refused or times out.
+    """
+    try:
+        with socket.create_connection((host, port), _CONNECT_CHECK_TIMEOUT):
+            pass
+    except OSError as err:
+        raise BipedError(
+            f"nothing answers at Ray address {address!r} ({err.strerror or err}); "
+            f"start the head there with `ray start --head --port={port}` or fix --address"
+        ) from None
+
+
+class RayEvaluator(Evaluator):
+    """Evaluates items as Ray tasks, on a local instance or a cluster.
+
+    Args:
+      fn: a picklable top-level callable ``fn(item) -> result``, importable
+        by every Ray worker.
+      workers: without ``address``, the CPUs of the local instance (None:
+        every core).  With ``address`` (or a Ray session that this process
+        already had), the most items in flight at once (None: every CPU of
+        the cluster, known once entered).
+      address: None to start a local instance; else the cluster to connect
+        to, e.g. "auto", "127.0.0.1:6379" or "ray://head:10001".
+      max_retries: how often a task whose worker died is run again.
+
+    Raises:
+      BipedError: if Ray is not installed, ``workers`` is below 1,
+        ``max_retries`` is negative, or ``address`` is malformed.
+      TypeError: if ``fn`` is not callable or cannot be pickled.
+    """
+
+    name = "ray"
+
+    def __init__(
+        self,
+        fn: Callable[[Any], Any],
+        *,
+        workers: int | None = None,
+        address: str | None = None,
+        max_retries: int = DEFAULT_MAX_RETRIES,
+    ):
+        super().__init__(fn)
+        import_ray()  # fail now, with the install hint, not on entry
+        check_picklable(fn, kind=self.name)
+        self._requested_workers = check_workers(workers, kind=self.name)
+        if isinstance(max_retries, bool) or not isinstance(max_retries, int) or max_retries < 0:
+            raise BipedError(
+                f"max_retries must be a whole number >= 0, got {max_retries!r}; "
+                f"give e.g. {DEFAULT_MAX_RETRIES}"
+            )
+        self._host_port = None if address is None else _parse_address(address)
+        self._address = None if address is None else address.strip()
+        self._max_retries = max_retries
+        self._workers: int | None = (
+            (self._requested_workers or cpu_count()) if address is None else self._requested_workers
+        )
+        self._in_flight_cap: int | None = None
+        self._owns_ray = False
+        self._ray: Any = None
+        self._fn_ref: Any = None
+        self._remote: Any = None
+
+    @property
+    def workers(self) -> int:
+        if self._workers is None:
+            raise RuntimeError(
+                "a Ray cluster's worker count is known once connected; "
+                "read workers inside the with block"
+            )
+        return self._workers
+
+    @property
+    def address(self) -> str | None:
+        """The cluster address given, or None for a local instance."""
+        return self._address
+
+    @property
+    def owns_ray(self) -> bool:
+        """Whether this evaluator started (or connected) Ray, and will stop it."""
+        return self._owns_ray
+
+    def _open(self) -> None:
+        ray = import_ray()
+        self._ray = ray
+        if ray.is_initialized():
+            # Someone in this process already chose where Ray runs: use it.
+            self._set_cluster_workers()
+        elif self._address is None:
+            try:
+                ray.init(
+                    # "local": a new instance even where RAY_ADDRESS is set.
+                    address="local",
+                    num_cpus=self._workers,
+                    include_dashboard=False,
+                    log_to_driver=False,
+                    logging_level=logging.ERROR,
+                )
+            except BaseException:
+                ray.shutdown()  # whatever half-started
+                raise
+            self._owns_ray = True
+        else:
+            self._connect()
+            self._set_cluster_workers()
+        try:
+            self._fn_ref = ray.put(self._fn)
+            self._remote = ray.remote(
+                num_cpus=1, max_retries=self._max_retries, retry_exceptions=False
+            )(_call)
+        except BaseException:
+            self._close(abort=True)
+            raise
+
+    def _connect(self) -> None:
+        address = self._address
+        ray = self._ray
+        if address.startswith("ray://") and importlib.util.find_spec("grpc") is None:
+            raise BipedError(
+                f"Ray address {address!r} needs Ray Client; pip install "
+                "'ray[client]==2.60.0', or run on a cluster machine with --address HEAD:6379"
+            )
+        if self._host_port is not None:
+            _check_reachable(address, *self._host_port)
+        try:
+            ray.init(address=address, log_to_driver=False, logging_level=logging.ERROR)
+        except (ConnectionError, ray.exceptions.RayError, RuntimeError) as err:
+            ray.shutdown()
+            reason = (str(err).strip().splitlines() or [type(err).__name__])[0]
+            raise BipedError(
+                f"could not connect to the Ray cluster at {address!r}: {reason}; check "
+                "`ray status` on the head, and with token auth export RAY_AUTH_MODE=token"
+            ) from err
+        self._owns_ray = True
+
+    def _set_cluster_workers(self) -> None:
+        cluster_cpus = max(1, int(self._ray.cluster_resources().get("CPU", 1)))
+        if self._requested_workers is None:
+            self._workers = cluster_cpus
+        else:
+            self._workers = self._requested_workers
+            self._in_flight_cap = self._requested_workers
+
+    def _close(self, *, abort: bool) -> None:
+        del abort  # map() already cancelled its tasks on the way out
+        self._fn_ref = None
+        self._remote = None
+        if self._owns_ray:
+            self._owns_ray = False
+            self._ray.shutdown()
+
+    def map(self, items: Sequence[Any]) -> list[Any]:
+        self._check_open()
+        items = list(items)
+        ray = self._ray
+        refs: list[Any] = []
+        try:
+            self._submit(items, refs)
+            return ray.get(refs)
+        except ray.exceptions.RayError:
+            self._raise_first_error(refs)
+            raise  # not reached: some ref holds the error
+        except BaseException:  # Ctrl-C: stop the cluster's work now
+            self._cancel(refs, force=True)
+            raise
+
+    def _submit(self, items: list[Any], refs: list[Any]) -> None:
+        """Submits one task per item, appending their references to ``refs``."""
+        cap = self._in_flight_cap
+        in_flight: list[Any] = []
+        for item in items:
+            if cap is not None and len(in_flight) >= cap:
+                _, in_flight = self._ray.wait(in_flight, num_returns=1)
+            ref = self._remote.remote(self._fn_ref, item)
+            refs.append(ref)
+            in_flight.append(ref)
+
+    def _cancel(self, refs: list[Any], *, force: bool) -> None:
+        for ref in refs:
+            try:
+                self._ray.cancel(ref, force=force)
+            except Exception:  # already finished, or Ray is going away
+                pass
+
+    def _raise_first_error(self, refs: list[Any]) -> None:
+        """Raises the error of the first failed item, in input order."""
+        ray = self._ray
+        for index, ref in enumerate(refs):
+            try:
+                ray.get(ref)
+            except ray.exceptions.RayTaskError as err:
+                self._cancel(refs[index + 1 :], force=False)
+                cause = err.cause
+                if isinstance(cause, BaseException) and not isinstance(
+                    cause, ray.exceptions.RayError
+                ):
+                    raise cause from err  # fn's own exception, original type
+                raise self._system_error(index, len(refs), err) from err
+            except ray.exceptions.RayError as err:
+                self._cancel(refs[index + 1 :], force=False)
+                raise self._system_error(index, len(refs), err) from err
+
+    def _system_error(self, index: int, count: int, err: BaseException) -> RuntimeError:
+        """A RuntimeError for a failure of Ray, not of fn, on item ``index``."""
+        reason = (str(err).strip().splitlines() or [""])[0]
+        if "No module named" in str(err):
+            hint = (
+                "fn's module must be importable on every Ray worker: install it "
+                "there, or put its folder on PYTHONPATH before Ray starts"
+            )
+        else:
+            hint = (
+                f"a worker died {self._max_retries + 1} times on it (a crash inside fn, "
+                "or out of memory): run that item with the serial evaluator to see it"
+            )
+        return RuntimeError(
+            f"Ray could not evaluate item {index} of {count} ({type(err).__name__}: "
+            f"{reason}); {hint}"
+        )
