@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import pathlib
+import shutil
 import socket
 import subprocess
 import sys
@@ -164,6 +165,7 @@ def test_connects_to_a_head_started_with_ray_start(tmp_path, monkeypatch):
         except subprocess.TimeoutExpired:
             head.kill()
             head.wait()
+        shutil.rmtree(temp_dir, ignore_errors=True)
 
 
 def test_nothing_listening_at_address_is_a_quick_biped_error():
