@@ -271,6 +271,48 @@ def _prepare_out(out: Path) -> None:
         raise BipedError(f"cannot create folder {out}: {exc.strerror}") from None
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from biped.experiments.learn import LearnConfig
+    from biped.experiments.sweep import (DEFAULT_WEIGHTS, MD_NAME, format_markdown, parse_weights_list, run_folder_name,
+                                         run_sweep, weights_label)
+
+    sim, fitness_config, learn = _experiment_config(args.config)
+    weights_list = DEFAULT_WEIGHTS if args.weights_list is None else parse_weights_list(args.weights_list)
+    learn.pop("weights", None)  # every run of the sweep has its own W
+    for key, value in (("start", args.start), ("optimizer", args.optimizer), ("max_evals", args.max_evals),
+                       ("seed", args.seed), ("executor", args.executor), ("workers", args.workers), ("address", args.address)):
+        if value is not None:
+            learn[key] = value
+    config = LearnConfig.from_mapping(learn, source="the sweep settings")
+    out = Path(args.out or "runs/sweep")
+    _prepare_out(out)
+
+    def progress(index: int, total: int, weights, state: str):
+        label = f"sweep {index}/{total} W={weights_label(weights)}"
+        if state == "done":
+            if not args.quiet:
+                print(f"{label}: already learned in {out / run_folder_name(weights)}, skipped", file=sys.stderr)
+            return None
+        return _LearnProgress(config.max_evals, label + (" resumed" if state == "resume" else ""), enabled=not args.quiet)
+
+    rows = run_sweep(out, weights_list, config, sim=sim, fitness_config=fitness_config, progress=progress,
+                     render=not args.no_render)
+    if args.json:
+        _print_json(rows)
+    else:
+        print(format_markdown(rows, title=None), end="")
+        print(f"wrote {out}/ (sweep.csv, {MD_NAME}, sweep.png, fig4.png, fig5.png as their W are present; a run folder per W)")
+    return 0
+
+
+def cmd_figure(args: argparse.Namespace) -> int:
+    from biped.experiments.figures import make_figure
+
+    path = make_figure(args.name, source=args.source, out=args.out)
+    print(f"wrote {path}")
+    return 0
+
+
 # --- parser ---------------------------------------------------------------------
 
 
@@ -312,6 +354,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-render", action="store_true", help="skip the filmstrips and animations")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_learn)
+
+    p = sub.add_parser("sweep", help="the weight study of section V: one learning per W, then Figs. 4 and 5")
+    p.add_argument("--config", metavar="FILE.toml", help="config file (its [learn] weights are replaced by each W)")
+    p.add_argument("--weights-list", metavar="W;W;...", help="weight vectors, e.g. '1,1,1,1;3,2,1,1' (default: the paper's eight)")
+    p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0)")
+    p.add_argument("--optimizer", metavar="NAME", help="powell (default), scipy-powell, nelder-mead, cma, random")
+    p.add_argument("--max-evals", type=_positive_int, metavar="N", help="evaluation budget per run (default 400)")
+    p.add_argument("--seed", type=int, metavar="K", help="random seed (default 0)")
+    p.add_argument("--out", metavar="DIR", help="sweep folder, one run folder per W inside (default runs/sweep)")
+    p.add_argument("--executor", choices=("serial", "process", "ray"), help="where evaluations run (default process)")
+    p.add_argument("--workers", type=_positive_int, metavar="N", help="parallel evaluations (default: every core)")
+    p.add_argument("--address", metavar="ADDR", help="with --executor ray: the cluster's address")
+    p.add_argument("--no-render", action="store_true", help="skip each run's filmstrips and animations")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("figure", help="regenerate one of the paper's figures from saved results")
+    p.add_argument("name", choices=("fig3", "fig4", "fig5", "fig6"),
+                   help="fig3 (from nothing), fig4/fig5 (from a sweep folder), fig6 (from a learn folder)")
+    p.add_argument("--from", dest="source", metavar="DIR", help="the folder the figure is drawn from")
+    p.add_argument("--out", metavar="FILE.png", help="image to write (default fig3.png, or DIR/<name>.png)")
+    p.set_defaults(func=cmd_figure)
     return parser
 
 

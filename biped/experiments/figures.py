@@ -1,0 +1,236 @@
+"""``biped figure``: the paper's Figs. 3 to 6, regenerated from saved results.
+
+=======  ==================  ==============================================
+figure   drawn from          what it shows
+=======  ==================  ==============================================
+fig3     nothing             the Powell method on test functions
+fig4     a sweep folder      the criteria of the best result per W (Fig. 4's W)
+fig5     a sweep folder      the same for Fig. 5's W (w_l = 3)
+fig6     a learn folder      the robot before (a) and after (b) learning
+=======  ==================  ==============================================
+
+Each figure is one entry of :data:`FIGURES`; :func:`make_figure` draws one
+by name.  Nothing is learned again: fig4/fig5 read the runs' ``best.json``
+files, fig6 re-simulates the run's start and best gains with the settings of
+its ``config.toml`` (simulation is deterministic, so it is the run's walk).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from biped.errors import BipedError
+
+_CRITERIA = ("F_l", "F_b", "F_e", "F_c")
+# The colours of biped.viz.plots, so every criterion looks the same in every figure.
+_COLORS = {"F_l": "#1f77b4", "F_b": "#2ca02c", "F_e": "#d62728", "F_c": "#9467bd", "F_t": "black"}
+_VERDICT_COLORS = {"walks": "#1a7f37", "stands": "#9a6700", "falls": "#b2182b"}
+
+
+def _tex(key: str) -> str:
+    return f"${key[0]}_{key[2]}$"
+
+
+def plot_weight_study(rows: Sequence[Mapping[str, Any]], path: str | Path, *, title: str = "", dpi: int = 130) -> Path:
+    """Figs. 4 and 5: the best result's criteria and fitness, one group per W.
+
+    The top panel has the four criteria F_l, F_b, F_e, F_c; the bottom one
+    F_t under the run's own W (what it maximised) next to F_t under the
+    paper's W = [3 2 1 1] (comparable across runs).  Under each group: what
+    the best gait does (walks / stands / falls), its steps and distance.
+
+    Args:
+      rows: rows of :func:`biped.experiments.sweep.run_sweep` (or ``read_sweep``).
+      path: the image to write (PNG, PDF, SVG... from the suffix).
+      title: the figure title.
+      dpi: resolution of raster formats.
+
+    Returns:
+      the path written.
+    """
+    from biped.experiments.sweep import weights_label
+
+    if not rows:
+        raise BipedError("a weight-study figure needs at least one result")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    n = len(rows)
+    x = np.arange(n)
+    fig = Figure(figsize=(max(6.5, 1.45 * n + 1.5), 6.2))
+    FigureCanvasAgg(fig)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+
+    width = 0.8 / len(_CRITERIA)
+    for j, key in enumerate(_CRITERIA):
+        heights = [r[key] for r in rows]
+        ax1.bar(x + (j - 1.5) * width, heights, width, label=_tex(key), color=_COLORS[key])
+    ax1.axhline(0, c="black", lw=0.8)
+    ax1.axhline(1, c="0.5", lw=0.6, ls=":")
+    ax1.set_ylabel("criterion value")
+    lo = min(0.0, min(r[k] for r in rows for k in _CRITERIA))
+    hi = max(1.0, max(r[k] for r in rows for k in _CRITERIA))
+    ax1.set_ylim(lo - 0.05 * (hi - lo), hi + 0.22 * (hi - lo))  # room for the legend above the bars
+    ax1.legend(fontsize=8, ncol=4, loc="upper center")
+    ax1.grid(axis="y", alpha=0.3)
+    if title:
+        ax1.set_title(title)
+
+    width = 0.36
+    own = ax2.bar(x - width / 2, [r["F_t"] for r in rows], width, color="black", label="$F_t$ with the run's own W")
+    paper = ax2.bar(x + width / 2, [r["F_t_paper"] for r in rows], width, color="0.75", edgecolor="black",
+                    hatch="//", label="$F_t$ with W = [3 2 1 1]")
+    ax2.bar_label(own, fmt="%.2f", fontsize=7)
+    ax2.bar_label(paper, fmt="%.2f", fontsize=7)
+    ax2.axhline(0, c="black", lw=0.8)
+    ax2.set_ylabel("fitness $F_t$")
+    ax2.legend(fontsize=8, loc="upper center", ncol=2)
+    ax2.grid(axis="y", alpha=0.3)
+    top = max(0.0, max(max(r["F_t"], r["F_t_paper"]) for r in rows))
+    bottom = min(0.0, min(min(r["F_t"], r["F_t_paper"]) for r in rows))
+    span = top - bottom or 1.0
+    ax2.set_ylim(bottom - 0.08 * span, top + 0.4 * span)
+
+    pad = max(0.1, (3 - n) / 2)  # fewer than three groups keep the bars' width
+    ax2.set_xlim(-0.5 - pad, n - 0.5 + pad)
+    ax2.set_xticks(x, [f"W = {weights_label(r['weights'])}" for r in rows], fontsize=9)
+    for k, r in enumerate(rows):
+        ax2.annotate(
+            f"{r['verdict']}\n{r['steps']} steps, {r['distance_m']:.2f} m",
+            xy=(k, 0), xycoords=("data", "axes fraction"), xytext=(0, -26), textcoords="offset points",
+            ha="center", va="top", fontsize=8, color=_VERDICT_COLORS.get(r["verdict"], "black"),
+        )
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+# --- the figures -------------------------------------------------------------
+
+
+def _require_folder(source: str | Path | None, name: str, what: str) -> Path:
+    if source is None:
+        raise BipedError(f"{name} is drawn from {what}; give it with --from DIR")
+    folder = Path(source)
+    if not folder.is_dir():
+        raise BipedError(f"folder {folder} does not exist; {name} needs {what}")
+    return folder
+
+
+def fig3(source: str | Path | None, out: str | Path | None) -> Path:
+    """Fig. 3: Powell's line search and direction set, from nothing (default ``fig3.png``)."""
+    from biped.viz.powell_figure import plot_fig3
+
+    if source is not None:
+        raise BipedError("fig3 is drawn from nothing; drop --from")
+    return plot_fig3(Path(out) if out is not None else Path("fig3.png"))
+
+
+def _weight_figure(name: str, source: str | Path | None, out: str | Path | None) -> Path:
+    from biped.experiments.sweep import FIGURE_WEIGHTS, figure_rows, read_sweep, run_folder_name
+
+    folder = _require_folder(source, name, "a sweep folder (biped sweep --out DIR)")
+    if (folder / "best.json").is_file():
+        raise BipedError(f"{folder} is one learning run, not a sweep folder; give the folder biped sweep --out wrote")
+    rows = figure_rows(read_sweep(folder), name)
+    if not rows:
+        wanted = ", ".join(run_folder_name(w) for w in FIGURE_WEIGHTS[name])
+        raise BipedError(f"{folder} holds none of {name}'s runs ({wanted}); run biped sweep --out {folder}")
+    title = {"fig4": "Fig. 4: criteria with different weight priorities",
+             "fig5": "Fig. 5: w_l = 3 and w = 2 for one other criterion"}[name]
+    return plot_weight_study(rows, Path(out) if out is not None else folder / f"{name}.png", title=title)
+
+
+def fig4(source: str | Path | None, out: str | Path | None) -> Path:
+    """Fig. 4: the first priority among the criteria, from a sweep folder (default ``DIR/fig4.png``)."""
+    return _weight_figure("fig4", source, out)
+
+
+def fig5(source: str | Path | None, out: str | Path | None) -> Path:
+    """Fig. 5: the second priority with w_l = 3, from a sweep folder (default ``DIR/fig5.png``)."""
+    return _weight_figure("fig5", source, out)
+
+
+def fig6(source: str | Path | None, out: str | Path | None) -> Path:
+    """Fig. 6: the start gains falling and the best gains walking, from a learn folder (default ``DIR/fig6.png``)."""
+    from biped.control.gains import Gains
+    from biped.experiments.config import SIM_TABLES, check_tables, read_toml, sim_config_from_mapping
+    from biped.experiments.learn import CONFIG_NAME
+    from biped.experiments.sweep import DEFAULT_WEIGHTS, read_best, run_folder_name
+    from biped.sim.simulate import simulate
+    from biped.viz.filmstrip import before_after_filmstrip
+
+    folder = _require_folder(source, "fig6", "a learn folder (biped learn --out DIR)")
+    config_path = folder / CONFIG_NAME
+    if not (folder / "best.json").is_file() or not config_path.is_file():
+        runs = [folder / run_folder_name(w) for w in DEFAULT_WEIGHTS if (folder / run_folder_name(w) / "best.json").is_file()]
+        if runs:
+            raise BipedError(f"{folder} is a sweep folder; give one of its runs, e.g. --from {runs[0]}")
+        lacks = "best.json" if not (folder / "best.json").is_file() else CONFIG_NAME
+        raise BipedError(f"{folder} holds no finished learning run (no {lacks}); run biped learn --out {folder}")
+    best = read_best(folder)
+    if "start" not in best or "gains" not in best["start"]:
+        raise BipedError(f"{folder / 'best.json'} lacks the start gains ('start'); rerun biped learn --out {folder}")
+    data = read_toml(config_path)
+    check_tables(data, SIM_TABLES + ("fitness", "learn"), str(config_path))
+    sim = sim_config_from_mapping(data, source=str(config_path))
+    best_path = folder / "best.json"
+    before = Gains.from_mapping(best["start"]["gains"], source=f"the start gains of {best_path}")
+    after = Gains.from_mapping(best["gains"], source=f"the best gains of {best_path}")
+    kwargs = sim.simulate_kwargs()
+    traj_before, traj_after = simulate(before, **kwargs), simulate(after, **kwargs)
+    path = Path(out) if out is not None else folder / "fig6.png"
+    return before_after_filmstrip(traj_before, traj_after, path, spec=sim.robot)
+
+
+@dataclasses.dataclass(frozen=True)
+class FigureSpec:
+    """One of the paper's figures: how to draw it, and from what."""
+
+    draw: Callable[[str | Path | None, str | Path | None], Path]  # draw(source folder, out path) -> path
+    source: str  # what --from names: "nothing", "a sweep folder", "a learn folder"
+    caption: str  # the paper's caption
+
+
+FIGURES: dict[str, FigureSpec] = {
+    "fig3": FigureSpec(fig3, "nothing", "Illustration of optimization algorithm: a) Brent's 1-D optimization, b) Powell's directions"),
+    "fig4": FigureSpec(fig4, "a sweep folder", "Criterion and fitness functions with different weight priorities"),
+    "fig5": FigureSpec(fig5, "a sweep folder", "Optimization with w_l = 3 and w = 2 for other criterion functions"),
+    "fig6": FigureSpec(fig6, "a learn folder", "Robot simulation (a) falling before optimization (b) walking after"),
+}
+
+
+def make_figure(name: str, *, source: str | Path | None = None, out: str | Path | None = None) -> Path:
+    """Draws paper figure ``name`` (a key of :data:`FIGURES`) and returns the path written.
+
+    Args:
+      name: "fig3", "fig4", "fig5" or "fig6".
+      source: the folder it is drawn from (none for fig3; see :data:`FIGURES`).
+      out: the image to write; default ``fig3.png`` for fig3, else ``source/<name>.png``.
+
+    Raises:
+      BipedError: for an unknown name, or a missing or unfit folder.
+    """
+    if name not in FIGURES:
+        raise BipedError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)}")
+    if out is not None:
+        _check_image_path(Path(out))
+    try:
+        return FIGURES[name].draw(source, out)
+    except OSError as exc:
+        raise BipedError(f"cannot write {name}: {exc.strerror or exc} ({exc.filename or out})") from None
+
+
+def _check_image_path(path: Path) -> None:
+    """Raises BipedError unless ``path`` can be written as an image file."""
+    if path.is_dir():
+        raise BipedError(f"--out {path} is a folder; give an image file such as {path / 'figure.png'}")
+    formats = FigureCanvasAgg.get_supported_filetypes()
+    suffix = path.suffix.lstrip(".").lower()
+    if suffix not in formats:
+        raise BipedError(f"--out {path} has no image suffix matplotlib can write; use one of .{', .'.join(sorted(formats))}")
