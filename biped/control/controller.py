@@ -55,6 +55,8 @@ class Controller:
       state: the FSM state (:class:`~biped.control.fsm.FsmState`).
       filtered_force: ``{"right": N, "left": N}``, the filtered foot forces.
       airborne_time: s since either foot last touched the ground.
+      saturated: whether the last tick clipped a torque, at a motor's limit
+        or at the support ankle's tipping bounds.
     """
 
     def __init__(self, gains: Gains, *, config: ControllerConfig | None = None, spec: RobotSpec | None = None):
@@ -75,6 +77,7 @@ class Controller:
         self._force_left = weight - self._force_right
         self._i_support_hip = self._i_swing_hip = self._i_swing_ankle = 0.0  # rad s
         self.airborne_time = 0.0
+        self.saturated = False  # did the last tick clip a torque (motor limit or tipping bound)?
 
     @property
     def filtered_force(self) -> dict[str, float]:
@@ -113,6 +116,7 @@ class Controller:
         # --- events, and the FSM transition they cause -----------------------
         state = self.state
         if state.phase == _FALLEN:
+            self.saturated = False
             return 0.0, 0.0, 0.0, 0.0
         if state.support == "right":
             sup, swg, f_sup, f_swg = right, left, self._force_right, self._force_left
@@ -140,6 +144,7 @@ class Controller:
             state = self.state
             phase = state.phase
             if phase == _FALLEN:
+                self.saturated = False
                 return 0.0, 0.0, 0.0, 0.0
             if state.support == "right":
                 sup, swg = right, left
@@ -147,6 +152,7 @@ class Controller:
                 sup, swg = left, right
 
         # --- the laws ----------------------------------------------------------
+        tipping = False
         hip_sup, self._i_support_hip = laws.support_hip(m.torso_pitch, self._i_support_hip, g.kp3, g.ki3, g.theta_sp3, dt)
         hip_swg, self._i_swing_hip = laws.swing_hip(
             swg.thigh, swg.thigh_rate, self._i_swing_hip, g.kp2, g.ki2, g.kw2, g.theta_sp2, g.omega_sp2, dt
@@ -156,16 +162,22 @@ class Controller:
             ankle_swg = laws.push_off(sup.leg, g.kpo)
         else:
             if phase == _BALANCE:
-                ankle_sup = _clip(
-                    laws.support_ankle(sup.leg, sup.leg_rate, g.ka1, g.kw1),
-                    -cfg.support_ankle_dorsi_limit,
-                    cfg.support_ankle_plantar_limit,
-                )
+                ankle_sup = laws.support_ankle(sup.leg, sup.leg_rate, g.ka1, g.kw1)
+                dorsi, plantar = cfg.support_ankle_dorsi_limit, cfg.support_ankle_plantar_limit
+                tipping = ankle_sup <= -dorsi or ankle_sup >= plantar
+                ankle_sup = _clip(ankle_sup, -dorsi, plantar)
             else:
                 ankle_sup = 0.0  # released: the robot falls forward onto the swing foot
             ankle_swg, self._i_swing_ankle = laws.swing_ankle(swg.foot, self._i_swing_ankle, g.kp1, g.ki1, dt)
 
         hip_limit, ankle_limit = self.spec.hip_torque_limit, self.spec.ankle_torque_limit
+        self.saturated = (
+            tipping
+            or not -hip_limit < hip_sup < hip_limit
+            or not -hip_limit < hip_swg < hip_limit
+            or not -ankle_limit < ankle_sup < ankle_limit
+            or not -ankle_limit < ankle_swg < ankle_limit
+        )
         hip_sup = _clip(hip_sup, -hip_limit, hip_limit)
         hip_swg = _clip(hip_swg, -hip_limit, hip_limit)
         ankle_sup = _clip(ankle_sup, -ankle_limit, ankle_limit)

@@ -30,6 +30,16 @@ from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
+# Columns of the per-tick fitness record (see the loop in simulate).
+_F_COLUMNS = 20
+_F_ANGLES = slice(5, 9)  # hip_r, ankle_r, hip_l, ankle_l
+_F_TORQUES = slice(9, 13)
+_F_KNEES = slice(13, 15)
+_F_FORCES = slice(15, 19)  # heel_r, toe_r, heel_l, toe_l
+_F_SATURATED = 19
+# MuJoCo's soft joint stops let a joint press this far into its stop (rad);
+# a joint counts as out of range only past its range by more than this.
+RANGE_TOLERANCE = 0.02
 _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
@@ -60,6 +70,45 @@ def _check_push(push) -> tuple[float, float] | None:
     if t < 0:
         raise BipedError(f"push time must be >= 0 s, got {t}")
     return t, impulse
+
+
+def gait_quality(fit: np.ndarray, spec: RobotSpec, config: ControllerConfig) -> dict[str, object]:
+    """The summary's gait-quality entries from the per-tick record.
+
+    * ``foot_flat_fraction``: fraction of ticks (each tick has a support foot,
+      so: of stance) with both heel and toe of the support foot touching;
+    * ``saturated_fraction``: fraction of ticks in which a torque was clipped
+      (a motor at its limit, or the support ankle at its tipping bounds);
+    * ``joints_out_of_range``: the joints that left their range
+      (RobotSpec.hip_range, ankle_range, knee 0..knee_max_flexion) by more
+      than RANGE_TOLERANCE, as names like ``"ankle_left"``.
+    """
+    if fit.shape[0] == 0:
+        return {"foot_flat_fraction": 0.0, "saturated_fraction": 0.0, "joints_out_of_range": []}
+    left_supports = fit[:, 4] == 1
+    forces = fit[:, _F_FORCES]
+    heel = np.where(left_supports, forces[:, 2], forces[:, 0])
+    toe = np.where(left_supports, forces[:, 3], forces[:, 1])
+    threshold = config.contact_threshold
+    flat = (heel > threshold) & (toe > threshold)
+    columns = {
+        "hip_right": (fit[:, 5], spec.hip_range),
+        "ankle_right": (fit[:, 6], spec.ankle_range),
+        "hip_left": (fit[:, 7], spec.hip_range),
+        "ankle_left": (fit[:, 8], spec.ankle_range),
+        "knee_right": (fit[:, 13], (0.0, spec.knee_max_flexion)),
+        "knee_left": (fit[:, 14], (0.0, spec.knee_max_flexion)),
+    }
+    out = [
+        name
+        for name, (angle, (low, high)) in columns.items()
+        if angle.min() < low - RANGE_TOLERANCE or angle.max() > high + RANGE_TOLERANCE
+    ]
+    return {
+        "foot_flat_fraction": float(flat.mean()),
+        "saturated_fraction": float(fit[:, _F_SATURATED].mean()),
+        "joints_out_of_range": out,
+    }
 
 
 def simulate(
@@ -133,8 +182,10 @@ def simulate(
     full = record == "full"
     half_step = 0.5 * spec.timestep
     rows: list[tuple] = []  # the full record, one row per tick
-    # What the fitness and eq. (9) need, one row per tick: time, torso pitch,
-    # both thighs, support leg, the four motor joint angles, the four torques.
+    # What the fitness, eq. (9) and the gait-quality summary need, one row per
+    # tick (columns _F_*): time, torso pitch, both thighs, support leg, the four
+    # motor joint angles, the four torques, both knees, the four contact
+    # forces, and whether a torque was clipped.
     fit_rows: list[tuple] = []
 
     # Local names for the per-tick calls (this loop is the whole cost of an evaluation).
@@ -158,7 +209,8 @@ def simulate(
             append(
                 (
                     m.time, m.torso_pitch, right.thigh, left.thigh, 0 if state.support == "right" else 1,
-                    right.hip, right.ankle, left.hip, left.ankle, *torques,
+                    right.hip, right.ankle, left.hip, left.ankle, *torques, right.knee, left.knee,
+                    right.heel_force, right.toe_force, left.heel_force, left.toe_force, ctrl.saturated,
                 )
             )  # fmt: skip
             if full:
@@ -190,11 +242,11 @@ def simulate(
                 data.xfrc_applied[torso_id, 0] = 0.0
             previous = m
 
-    fit = np.array(fit_rows, dtype=float).reshape(-1, 13)
+    fit = np.array(fit_rows, dtype=float).reshape(-1, _F_COLUMNS)
     # Eq. (9): the sum over motors and ticks of |tau dtheta|, each torque held
     # over its tick; the last tick's motion ends at the final state m.
-    angles = np.vstack([fit[:, 5:9], [[m.right.hip, m.right.ankle, m.left.hip, m.left.ankle]]])
-    energy = float(np.abs(fit[:, 9:13] * np.diff(angles, axis=0)).sum())
+    angles = np.vstack([fit[:, _F_ANGLES], [[m.right.hip, m.right.ankle, m.left.hip, m.left.ankle]]])
+    energy = float(np.abs(fit[:, _F_TORQUES] * np.diff(angles, axis=0)).sum())
     if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
     balance_time = m.time if fall_reason else duration
@@ -211,6 +263,7 @@ def simulate(
         ),
         "mean_speed_mps": distance / balance_time if balance_time > 0 else 0.0,
         "duration_s": duration,
+        **gait_quality(fit, spec, config),
     }
     traj = Trajectory(
         time=fit[:, 0],

@@ -37,6 +37,9 @@ SUMMARY_KEYS = (
     "cost_of_transport",
     "mean_speed_mps",
     "duration_s",
+    "foot_flat_fraction",
+    "saturated_fraction",
+    "joints_out_of_range",
 )
 
 _ARRAYS = (
@@ -73,7 +76,9 @@ class Trajectory:
       torso_com: (N, 2) m, torso COM x and height.
       support_ankle_x: (N,) m, the support leg's ankle x.
       summary: steps, distance_m, balance_time_s, fell, fall_reason,
-        energy_J, cost_of_transport, mean_speed_mps, duration_s.
+        energy_J, cost_of_transport, mean_speed_mps, duration_s, and the
+        gait quality: foot_flat_fraction, saturated_fraction,
+        joints_out_of_range (see biped.sim.simulate.gait_quality).
       info: what produced it (gains, duration, push, slope).
     """
 
