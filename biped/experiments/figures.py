@@ -37,6 +37,13 @@ def _tex(key: str) -> str:
     return f"${key[0]}_{key[2]}$"
 
 
+#: The titles of Figs. 4 and 5, after the paper's captions.
+WEIGHT_FIGURE_TITLES = {
+    "fig4": "Fig. 4: criteria with different weight priorities",
+    "fig5": "Fig. 5: w_l = 3 and w = 2 for one other criterion",
+}
+
+
 def plot_weight_study(rows: Sequence[Mapping[str, Any]], path: str | Path, *, title: str = "", dpi: int = 130) -> Path:
     """Figs. 4 and 5: the best result's criteria and fitness, one group per W.
 
@@ -141,9 +148,7 @@ def _weight_figure(name: str, source: str | Path | None, out: str | Path | None)
     if not rows:
         wanted = ", ".join(run_folder_name(w) for w in FIGURE_WEIGHTS[name])
         raise BipedError(f"{folder} holds none of {name}'s runs ({wanted}); run biped sweep --out {folder}")
-    title = {"fig4": "Fig. 4: criteria with different weight priorities",
-             "fig5": "Fig. 5: w_l = 3 and w = 2 for one other criterion"}[name]
-    return plot_weight_study(rows, Path(out) if out is not None else folder / f"{name}.png", title=title)
+    return plot_weight_study(rows, Path(out) if out is not None else folder / f"{name}.png", title=WEIGHT_FIGURE_TITLES[name])
 
 
 def fig4(source: str | Path | None, out: str | Path | None) -> Path:

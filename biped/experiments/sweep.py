@@ -252,7 +252,7 @@ def write_outputs(rows: Sequence[Mapping[str, Any]], out: Path) -> list[Path]:
     Returns:
       the paths written.
     """
-    from biped.experiments.figures import plot_weight_study
+    from biped.experiments.figures import WEIGHT_FIGURE_TITLES, plot_weight_study
 
     out = Path(out)
     written = [write_csv(rows, out / CSV_NAME)]
@@ -260,10 +260,10 @@ def write_outputs(rows: Sequence[Mapping[str, Any]], out: Path) -> list[Path]:
     md.write_text(format_markdown(rows))
     written.append(md)
     written.append(plot_weight_study(rows, out / PNG_NAME, title="Criteria of the best result per weight vector"))
-    for name, subtitle in (("fig4", "Fig. 4: which criterion first"), ("fig5", "Fig. 5: w_l = 3, which second")):
+    for name, title in WEIGHT_FIGURE_TITLES.items():
         chosen = figure_rows(rows, name)
         if chosen:
-            written.append(plot_weight_study(chosen, out / f"{name}.png", title=subtitle))
+            written.append(plot_weight_study(chosen, out / f"{name}.png", title=title))
     return written
 
 
