@@ -85,12 +85,12 @@ def format_summary(summary: dict[str, Any], *, title: str | None = None) -> str:
         ("cost of transport", "n/a (no distance)" if cot is None else f"{cot:.3f}"),
         ("mean speed", f"{summary['mean_speed_mps']:.3f} m/s"),
     ]
-    for key, label in (
-        ("foot_flat_fraction", "support foot flat"),
-        ("saturated_fraction", "motor saturated"),
+    for key, label, of in (
+        ("foot_flat_fraction", "support foot flat", "of stance"),
+        ("saturated_fraction", "torque clipped", "of the time (motor limit or tipping bound)"),
     ):
         if key in summary:
-            rows.append((label, f"{100 * summary[key]:.0f} % of the time"))
+            rows.append((label, f"{100 * summary[key]:.0f} % {of}"))
     if "joints_out_of_range" in summary:
         out = summary["joints_out_of_range"]
         rows.append(("joints out of range", ", ".join(out) if out else "none"))

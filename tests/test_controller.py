@@ -52,13 +52,34 @@ def test_balance_phase_torques_match_the_laws():
     assert ankle_l == pytest.approx(g.kp1 * -0.2 + g.ki1 * -0.2 * DT)
 
 
-def test_support_ankle_is_bounded_by_the_tipping_limits():
+def test_constant_support_ankle_bounds():
+    cfg = ControllerConfig(support_ankle_bound="constant")
+    for lean, expected in ((0.5, cfg.support_ankle_plantar_limit), (-0.5, -cfg.support_ankle_dorsi_limit)):
+        c = Controller(GAINS, config=cfg)
+        _, ankle, _, _ = c.step(measurement(leg(heel_force=60, toe_force=60, leg=lean, leg_rate=4 * lean)))
+        assert ankle == expected
+        assert c.saturated
+
+
+def test_load_bounds_keep_the_centre_of_pressure_on_the_sole():
+    spec = RobotSpec()
     c = make()
-    _, ankle, _, _ = c.step(measurement(leg(heel_force=60, toe_force=60, leg=0.5, leg_rate=2.0)))
+    # 80 N on the foot, ankle dorsiflexed 0.1 rad: the spring pushes the toe down by k * 0.1
+    support = leg(heel_force=40, toe_force=40, ankle=-0.1, ankle_rate=0.0, leg=0.5, leg_rate=2.0)
+    _, ankle, _, _ = c.step(measurement(support))
+    passive = spec.ankle_stiffness * 0.1
+    assert ankle == pytest.approx(CFG.cop_margin * 80 * spec.toe_lever - passive)
+    assert c.saturated
+    c = make()
+    _, ankle, _, _ = c.step(measurement(leg(heel_force=40, toe_force=40, ankle=-0.1, leg=-0.5, leg_rate=-2.0)))
+    assert ankle == pytest.approx(-(CFG.cop_margin * 80 * spec.heel_lever + passive))
+    # a foot carrying almost nothing gets almost no torque, never above the constant limits
+    c = make()
+    _, ankle, _, _ = c.step(measurement(leg(heel_force=1.5, toe_force=1.5, leg=0.5, leg_rate=2.0)))
+    assert 0.0 <= ankle <= CFG.cop_margin * 3.0 * spec.toe_lever + 1e-12
+    c = make()
+    _, ankle, _, _ = c.step(measurement(leg(heel_force=1e4, toe_force=1e4, leg=0.5, leg_rate=2.0)))
     assert ankle == CFG.support_ankle_plantar_limit
-    c = make()
-    _, ankle, _, _ = c.step(measurement(leg(heel_force=60, toe_force=60, leg=-0.5, leg_rate=-2.0)))
-    assert ankle == -CFG.support_ankle_dorsi_limit
 
 
 def test_support_exchange_then_push_off_then_ready():

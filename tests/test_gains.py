@@ -25,7 +25,7 @@ def test_vector_round_trip():
 
 def test_shipped_sets_load_by_name():
     assert {"p0", "walker"} <= set(named_sets())
-    assert load_gains("p0").kp1 == 20.0
+    assert load_gains("p0").kp3 == 10.0
 
 
 def test_save_and_load_both_file_forms(tmp_path):
@@ -51,10 +51,10 @@ def test_save_and_load_both_file_forms(tmp_path):
 )
 def test_bad_gains_files(tmp_path, content, fragment):
     path = tmp_path / "g.json"
-    if isinstance(content, str):
+    if isinstance(content, str):  # p0 with kp1's value replaced by this raw JSON text
         values = load_gains("p0").to_dict()
-        text = json.dumps(values).replace('"kp1": 20.0', f'"kp1": {content}'.replace("'", '"'))
-        path.write_text(text)
+        values["kp1"] = "__X__"
+        path.write_text(json.dumps(values).replace('"__X__"', content.replace("'", '"')))
     else:
         path.write_text(json.dumps(content))
     with pytest.raises(BipedError, match=fragment):

@@ -22,8 +22,8 @@ SHORT_TOML = "[episode]\nduration = 2.0\n[learn]\nexecutor = 'serial'\n"
 def test_scaling_is_a_quarter_of_each_start_value():
     p0 = load_gains("p0")
     s = Scaling.around(p0, 0.25)
-    assert s.unit[NAMES.index("ka1")] == pytest.approx(0.25 * 60)
-    assert s.unit[NAMES.index("theta_sp3")] == pytest.approx(0.25 * 0.1)  # 0.05 rad is floored at 0.1
+    assert s.unit[NAMES.index("ka1")] == pytest.approx(0.25 * p0.ka1)
+    assert s.unit[NAMES.index("theta_sp3")] == pytest.approx(0.25 * 0.1)  # 0.07 rad is floored at 0.1
     z = s.to_scaled(p0.to_vector())
     assert np.allclose(s.to_gains_vector(z), p0.to_vector())
 

@@ -29,11 +29,21 @@ class ControllerConfig:
     # Support-ankle torque bounds (eq. 1).  Past about m g x lever the foot
     # rolls onto its heel or toe; these are about 93 % of the default robot's
     # static tipping torques (5.9 N m heel, 12.4 N m toe; RobotSpec's
-    # heel_tipping_torque and toe_tipping_torque).  Lower bounds keep the foot
-    # flatter but walk far less often: with 9 N m instead of 11.5, a random
-    # search around p0 found a third as many 5.5 s walkers.
+    # heel_tipping_torque and toe_tipping_torque), the most the ankle may
+    # ever ask for.
     support_ankle_dorsi_limit: float = 5.5  # N m, toe-up (leg pushed forward)
     support_ankle_plantar_limit: float = 11.5  # N m, toe-down (leg pushed back)
+    # How the support ankle's bounds follow the foot's load.  "load": below
+    # the constant limits above, the motor torque is also bounded so that the
+    # total torque on the foot (motor, ankle spring and damper) keeps the
+    # centre of pressure within cop_margin of the sole's levers, at the
+    # foot's measured load; a foot carrying little weight gets little torque.
+    # "constant": the constant limits alone.  benchmarks/support_ankle_bound.py
+    # (300 random gains around `walker`, 20 s walks): with "constant" 24 walked
+    # 20 s, their support foot flat for a median 22 % of stance; with "load"
+    # 90 walked, flat for a median 73 %.
+    support_ankle_bound: str = "load"  # "load" | "constant"
+    cop_margin: float = 0.8  # -, fraction of the heel/toe lever the centre of pressure may use
     # A heel or toe point "touches" above this normal force (Support Ready:
     # foot flat = both points touch).  Well above the solver's noise (~1e-6 N)
     # and well below a foot's share of the weight (~130 N).
@@ -54,7 +64,13 @@ class ControllerConfig:
     max_airborne_time: float = 0.03  # s
 
     def __post_init__(self):
+        if self.support_ankle_bound not in ("load", "constant"):
+            raise BipedError(
+                f"controller.support_ankle_bound must be 'load' or 'constant', got {self.support_ankle_bound!r}"
+            )
         for field in dataclasses.fields(self):
+            if field.name == "support_ankle_bound":
+                continue
             value = check_finite_number(getattr(self, field.name), f"controller.{field.name}")
             if value <= 0:
                 raise BipedError(f"controller.{field.name} must be > 0, got {value}")
@@ -70,5 +86,5 @@ class ControllerConfig:
             )
         return cls(**mapping)
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, float | str]:
         return dataclasses.asdict(self)

@@ -29,7 +29,7 @@ from biped.control import laws
 from biped.control.config import ControllerConfig
 from biped.control.fsm import Events, FsmState, Phase, transition
 from biped.control.gains import Gains
-from biped.robot.physics import Measurement
+from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
 
 _LOADING, _BALANCE, _RELEASE, _FALLEN = Phase.LOADING, Phase.BALANCE, Phase.RELEASE, Phase.FALLEN
@@ -66,6 +66,9 @@ class Controller:
         self.dt = self.config.control_period
         self._alpha = ev.filter_alpha(self.dt, self.config.force_filter_tau)
         self.fall_height = self.config.fall_height_fraction * self.spec.standing_torso_com_height
+        self._load_bound = self.config.support_ankle_bound == "load"
+        self._toe_lever, self._heel_lever = self.spec.toe_lever, self.spec.heel_lever
+        self._ankle_stiffness, self._ankle_damping = self.spec.ankle_stiffness, self.spec.ankle_damping
         self.reset()
 
     def reset(self, state: FsmState | None = None) -> None:
@@ -102,6 +105,22 @@ class Controller:
         if new.phase == _BALANCE and self.state.phase == _LOADING:  # push-off ankle starts swinging
             self._i_swing_ankle = 0.0
         self.state = new
+
+    def _tipping_bounds(self, sup: LegState, dorsi: float, plantar: float) -> tuple[float, float]:
+        """The support ankle's torque bounds that keep the centre of pressure on the sole.
+
+        The foot stays flat while the total ankle torque on it (motor plus the
+        ankle's spring and damper) is below ``cop_margin`` times the foot's
+        load times the lever to the toe (plantarflexion) or heel
+        (dorsiflexion).  Returns the motor's bounds, never above the constant
+        ``dorsi``/``plantar`` limits and never below zero.
+        """
+        load = sup.heel_force + sup.toe_force
+        margin = self.config.cop_margin
+        passive = -self._ankle_stiffness * sup.ankle - self._ankle_damping * sup.ankle_rate  # plantarflexion +
+        plantar = min(plantar, max(0.0, margin * load * self._toe_lever - passive))
+        dorsi = min(dorsi, max(0.0, margin * load * self._heel_lever + passive))
+        return dorsi, plantar
 
     def step(self, m: Measurement) -> tuple[float, float, float, float]:
         """Advances the controller by one period and returns the motor torques (N m)."""
@@ -164,6 +183,8 @@ class Controller:
             if phase == _BALANCE:
                 ankle_sup = laws.support_ankle(sup.leg, sup.leg_rate, g.ka1, g.kw1)
                 dorsi, plantar = cfg.support_ankle_dorsi_limit, cfg.support_ankle_plantar_limit
+                if self._load_bound:
+                    dorsi, plantar = self._tipping_bounds(sup, dorsi, plantar)
                 tipping = ankle_sup <= -dorsi or ankle_sup >= plantar
                 ankle_sup = _clip(ankle_sup, -dorsi, plantar)
             else:
