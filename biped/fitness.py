@@ -45,17 +45,18 @@ class FitnessConfig:
     """Normalisers and guards of the fitness (units in the comments)."""
 
     # x_max = max_speed * T_e, "the maximum expected distance that robot could
-    # travel during the simulation time".  1.0 m/s is the fastest average
-    # speed we saw over a 5.5 s walk of this robot (random search over Table
-    # II's gains around p0); it makes x_max = 5.5 m at the paper's T_e.
-    max_speed: float = 1.0  # m/s
+    # travel during the simulation time": 1.1 m/s is the fastest mean speed
+    # of the 5.5 s walks among 300 random gain sets around p0
+    # (benchmarks/fitness_constants.py: 1.112 m/s), so x_max = 6.05 m.
+    max_speed: float = 1.1  # m/s
     # E_max^step: "the energy consumed in an unstable energy consuming step in
-    # which the robot is falling".  Measured with benchmarks/e_max_step.py:
-    # the work per step of the falling episodes around p0.
-    e_max_step: float = 30.0  # J
-    # n: the maximum expected number of steps in T_e; the most seen in 5.5 s
-    # was 14 steps, so n = 14 at T_e = 5.5 s, scaled with T_e.
-    max_step_rate: float = 14 / 5.5  # steps/s
+    # which the robot is falling": the median work (eq. 9) from the last
+    # support exchange to the fall over the 223 falling episodes of that same
+    # sample (benchmarks/fitness_constants.py: 18.2 J, quartiles 12-23 J).
+    e_max_step: float = 18.2  # J
+    # n: the maximum expected number of steps in T_e: the most in that sample
+    # was 15 steps in 5.5 s, so n = 15 at T_e = 5.5 s, scaled with T_e.
+    max_step_rate: float = 15 / 5.5  # steps/s
     setpoint_floor: float = 0.1  # rad, smallest divisor in eqs. (12)-(13)
     criterion_floor: float = -1.0  # lower bound of F_e and F_c
 

@@ -25,7 +25,7 @@ def test_vector_round_trip():
 
 def test_shipped_sets_load_by_name():
     assert {"p0", "walker"} <= set(named_sets())
-    assert load_gains("p0").kp3 == 10.0
+    assert load_gains("p0").kpo == 40.0
 
 
 def test_save_and_load_both_file_forms(tmp_path):

@@ -299,7 +299,7 @@ def minimize(
             if fn >= f0 or 2.0 * (f0 - fn) <= ftol * (abs(f0) + abs(fn)) + _TINY:
                 nit = iteration
                 trace.append(Iteration(iteration, p0, pn, f0, fn, None, biggest, biggest_decrease, None, directions.copy(), x, fx))
-                return finish(True, f"converged: the last iteration lowered f by {f0 - fn:.3g}, below ftol={ftol:g}")
+                return finish(True, f"converged: the last iteration lowered f by {f0 - fn:.3g}, within the relative tolerance ftol={ftol:g}")
 
             # "f_E = f(2P_N - P_0) represents the function value if we move along
             # the net optimization direction once again.  If this reduces the
