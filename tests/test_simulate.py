@@ -158,3 +158,30 @@ def test_trajectory_round_trips_through_npz(tmp_path, p0):
     back = Trajectory.load(tmp_path / "t.npz")
     assert back.summary == p0.summary and back.info == p0.info
     assert np.array_equal(back.qpos, p0.qpos)
+
+
+def test_restart_from_an_exchange_state_is_bit_identical(walker):
+    state = walker.exchange_states[3]
+    rest = simulate("walker", duration=5.5 - state.time, start=state)
+    i = int(np.searchsorted(walker.time, state.time - 1e-9))
+    assert walker.time[i] == state.time
+    assert np.array_equal(rest.qpos, walker.qpos[i : i + len(rest.time)])
+    assert rest.summary["steps"] == walker.summary["steps"] - 4
+    assert rest.summary["distance_m"] == pytest.approx(walker.summary["distance_m"] - walker.support_ankle_x[i])
+
+
+def test_exchange_states_are_the_poincare_section(walker):
+    states = walker.exchange_states
+    assert len(states) == walker.summary["steps"]
+    for s in states:
+        assert s.controller.state.phase.name in ("LOADING", "BALANCE")  # just after the exchange
+    supports = [s.controller.state.support for s in states]
+    assert all(a != b for a, b in zip(supports, supports[1:]))  # the legs alternate
+
+
+def test_stop_after_steps():
+    traj = simulate("walker", stop_after_steps=2)
+    assert traj.summary["steps"] == 2 and not traj.summary["fell"]
+    assert traj.final_state.time == traj.exchange_states[-1].time
+    with pytest.raises(BipedError, match="stop_after_steps"):
+        simulate("walker", stop_after_steps=0)

@@ -24,6 +24,8 @@ them (the others cannot change the state), and the FSM's pure
 
 from __future__ import annotations
 
+import dataclasses
+
 from biped.control import events as ev
 from biped.control import laws
 from biped.control.config import ControllerConfig
@@ -33,6 +35,23 @@ from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
 
 _LOADING, _BALANCE, _RELEASE, _FALLEN = Phase.LOADING, Phase.BALANCE, Phase.RELEASE, Phase.FALLEN
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerSnapshot:
+    """Everything the controller remembers between ticks.
+
+    Attributes:
+      state: the FSM state.
+      filtered_force: (right, left) filtered foot forces, N.
+      integrals: (support hip, swing hip, swing ankle) error integrals, rad s.
+      airborne_time: s since a foot last touched the ground.
+    """
+
+    state: FsmState
+    filtered_force: tuple[float, float]
+    integrals: tuple[float, float, float]
+    airborne_time: float
 
 
 def _clip(value: float, low: float, high: float) -> float:
@@ -97,6 +116,23 @@ class Controller:
             ("ankle", support): 0.0,
             ("ankle", swing): swing_ankle,
         }
+
+    def snapshot(self) -> "ControllerSnapshot":
+        """The controller's whole internal state, to restart an episode from."""
+        return ControllerSnapshot(
+            state=self.state,
+            filtered_force=(self._force_right, self._force_left),
+            integrals=(self._i_support_hip, self._i_swing_hip, self._i_swing_ankle),
+            airborne_time=self.airborne_time,
+        )
+
+    def restore(self, snapshot: "ControllerSnapshot") -> None:
+        """Puts the controller back in a state taken by :meth:`snapshot`."""
+        self.state = snapshot.state
+        self._force_right, self._force_left = snapshot.filtered_force
+        self._i_support_hip, self._i_swing_hip, self._i_swing_ankle = snapshot.integrals
+        self.airborne_time = snapshot.airborne_time
+        self.saturated = False
 
     def _enter(self, new: FsmState) -> None:
         """Resets the integrators of the joints that change role in ``self.state -> new``."""

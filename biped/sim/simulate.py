@@ -27,6 +27,7 @@ from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
@@ -121,6 +122,8 @@ def simulate(
     controller: ControllerConfig | None = None,
     initial: InitialCondition | None = None,
     record: str = "full",
+    start: SimState | None = None,
+    stop_after_steps: int | None = None,
 ) -> Trajectory:
     """Simulates one walking episode.
 
@@ -136,6 +139,12 @@ def simulate(
       initial: the initial condition (default ``InitialCondition()``).
       record: ``"full"`` keeps every time series; ``"fitness"`` only those the
         fitness needs (faster).
+      start: continue from this state (taken from an earlier trajectory's
+        ``exchange_states`` or ``final_state``) instead of the initial
+        condition; ``duration`` is then counted from ``start.time``.
+      stop_after_steps: end the episode (without a fall) at the first tick
+        after this many support exchanges; its last ``exchange_states``
+        entry is then the ``final_state``.
 
     Returns:
       The :class:`Trajectory`, with its ``summary``.
@@ -169,14 +178,26 @@ def simulate(
     model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
     data = mujoco.MjData(model)
     physics = Physics(model, data, spec, slope)
-    apply_initial_condition(physics, initial, spec)
-    mujoco.mj_forward(model, data)
     ctrl = Controller(gains, config=config, spec=spec)
-    ctrl.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
+    if start is None:
+        apply_initial_condition(physics, initial, spec)
+        mujoco.mj_forward(model, data)
+        ctrl.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
+    else:
+        start.apply(model, data)
+        ctrl.restore(start.controller)
+    if stop_after_steps is not None and (isinstance(stop_after_steps, bool) or not isinstance(stop_after_steps, int) or stop_after_steps < 1):
+        raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
+    t0 = float(data.time)
+    origin = physics.measure()
+    x0 = origin.leg_state(ctrl.state.support).ankle_x  # distance is counted from the support ankle at the start
+    exchange_states: list[SimState] = []
+    steps_seen = steps_at_start = ctrl.state.steps
+    exchanged = False
 
     period = config.control_period
     n_ticks = max(1, round(duration / period))
-    push_tick = None if push is None else int(push[0] // period)
+    push_tick = None if push is None else int((push[0] - t0) // period)  # push time is on the episode's clock
     push_force = 0.0 if push is None else push[1] / period
     torso_id = model.body("torso").id
     full = record == "full"
@@ -197,10 +218,15 @@ def simulate(
         for tick in range(n_ticks + 1):
             m = measure()
             # MuJoCo resets the data (time back to 0) when the state turns bad.
-            if m.time < tick * period - half_step or not math.isfinite(m.com_z):
+            if m.time < t0 + tick * period - half_step or not math.isfinite(m.com_z):
                 fall_reason = "diverged"
                 m = previous or m  # the episode ends at the last sound state
                 break
+            if exchanged:  # the Poincaré section: the first tick after a support exchange
+                exchanged = False
+                exchange_states.append(SimState.capture(data, ctrl.snapshot()))
+                if stop_after_steps is not None and steps_seen - steps_at_start >= stop_after_steps:
+                    break
             if tick == n_ticks:
                 break
             torques = control(m)
@@ -231,6 +257,8 @@ def simulate(
                         m.leg_state(state.support).ankle_x,
                     )
                 )
+            if state.steps != steps_seen:
+                steps_seen, exchanged = state.steps, True
             if state.phase == fallen:
                 fall_reason = "left the ground" if ctrl.airborne_time > config.max_airborne_time else "torso fell"
                 break
@@ -249,10 +277,12 @@ def simulate(
     energy = float(np.abs(fit[:, _F_TORQUES] * np.diff(angles, axis=0)).sum())
     if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
-    balance_time = m.time if fall_reason else duration
-    distance = m.leg_state(ctrl.state.support).ankle_x
+    final_state = SimState.capture(data, ctrl.snapshot()) if fall_reason != "diverged" else None
+    elapsed = m.time - t0
+    balance_time = elapsed if fall_reason or stop_after_steps is not None else duration
+    distance = m.leg_state(ctrl.state.support).ankle_x - x0
     summary = {
-        "steps": ctrl.state.steps,
+        "steps": ctrl.state.steps - steps_at_start,
         "distance_m": distance,
         "balance_time_s": balance_time,
         "fell": fall_reason is not None,
@@ -279,6 +309,8 @@ def simulate(
             "slope_deg": slope_deg,
             "mujoco_warnings": warnings[:5],
         },
+        exchange_states=exchange_states,
+        final_state=final_state,
     )
     if full:
         a = np.array(rows, dtype=float).reshape(-1, 9 + 9 + 4 + 4 + 2 + 2 + 2 + 1)

@@ -80,6 +80,9 @@ class Trajectory:
         gait quality: foot_flat_fraction, saturated_fraction,
         joints_out_of_range (see biped.sim.simulate.gait_quality).
       info: what produced it (gains, duration, push, slope).
+      exchange_states: a :class:`biped.sim.state.SimState` at the first tick
+        after each support exchange (the walking cycle's Poincaré section).
+      final_state: the SimState the episode ended in (None if it diverged).
     """
 
     time: np.ndarray
@@ -96,6 +99,9 @@ class Trajectory:
     leg_mode: np.ndarray | None = None
     torso_com: np.ndarray | None = None
     support_ankle_x: np.ndarray | None = None
+    # restart points (biped.sim.state.SimState); not saved by save()
+    exchange_states: list = dataclasses.field(default_factory=list, repr=False)
+    final_state: object | None = dataclasses.field(default=None, repr=False)
 
     @property
     def is_full(self) -> bool:
