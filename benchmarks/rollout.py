@@ -12,7 +12,9 @@ Prints JSON with, all measured in this one run on this machine:
   ``nstep``, no Python in the loop);
 * ``open_loop_ms``: MuJoCo stepping the same model through the walker's own
   recorded torques (the same motion and contacts, no controller);
-* ``ratio``: evaluation_ms / zero_control_ms, and ``ratio_open_loop``.
+* ``ratio``: evaluation_ms / zero_control_ms, and ``ratio_open_loop``;
+* the same with a ``cpu_`` prefix, timed with this process's CPU time,
+  which load from other processes on a shared machine disturbs far less.
 
 Usage: python benchmarks/rollout.py [--repeats N]
 """
@@ -46,7 +48,7 @@ def _initial(model, spec):
     return data
 
 
-def _interleaved_ms(fns: dict, repeats: int) -> dict[str, list[float]]:
+def _interleaved_ms(fns: dict, repeats: int, clock=time.perf_counter) -> dict[str, list[float]]:
     """Times every function once per round, round after round, so that load
     from other processes falls on all of them alike; returns ms per call."""
     for fn in fns.values():
@@ -54,9 +56,9 @@ def _interleaved_ms(fns: dict, repeats: int) -> dict[str, list[float]]:
     times: dict[str, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
         for name, fn in fns.items():
-            t = time.perf_counter()
+            t = clock()
             fn()
-            times[name].append(1e3 * (time.perf_counter() - t))
+            times[name].append(1e3 * (clock() - t))
     return times
 
 
@@ -87,22 +89,21 @@ def main() -> None:
             data.ctrl[:] = torques[k]
             mujoco.mj_step(model, data, period)
 
-    times = _interleaved_ms(
-        {
-            "evaluation_ms": lambda: objective(gains.to_vector()),
-            "full_record_ms": lambda: simulate(gains, duration=DURATION),
-            "zero_control_ms": zero_control,
-            "open_loop_ms": open_loop,
-        },
-        args.repeats,
-    )
-    results = {name: statistics.median(values) for name, values in times.items()}
-    # the ratio of the medians, and the median of the per-round ratios (robust to load changes)
-    results["ratio"] = results["evaluation_ms"] / results["zero_control_ms"]
-    results["ratio_per_round_median"] = statistics.median(
-        e / z for e, z in zip(times["evaluation_ms"], times["zero_control_ms"])
-    )
-    results["ratio_open_loop"] = results["evaluation_ms"] / results["open_loop_ms"]
+    fns = {
+        "evaluation_ms": lambda: objective(gains.to_vector()),
+        "full_record_ms": lambda: simulate(gains, duration=DURATION),
+        "zero_control_ms": zero_control,
+        "open_loop_ms": open_loop,
+    }
+    results: dict[str, object] = {}
+    # Wall time, and this process's CPU time (which other processes' load
+    # on a shared machine disturbs far less).
+    for label, clock in (("", time.perf_counter), ("cpu_", time.process_time)):
+        times = _interleaved_ms(fns, args.repeats, clock)
+        for name, values in times.items():
+            results[label + name] = statistics.median(values)
+        results[label + "ratio"] = results[label + "evaluation_ms"] / results[label + "zero_control_ms"]
+        results[label + "ratio_open_loop"] = results[label + "evaluation_ms"] / results[label + "open_loop_ms"]
     results["simulated_s"] = DURATION
     results["physics_steps"] = n_steps
     results["repeats"] = args.repeats

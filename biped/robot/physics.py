@@ -29,6 +29,7 @@ import math
 from typing import NamedTuple
 
 import mujoco
+import numpy as np
 
 from biped.robot.mjcf import SIDES
 from biped.robot.spec import RobotSpec
@@ -112,6 +113,10 @@ class Physics:
         self._left_adr = self._joint_adr["left"] + self._touch_adr["left"]
         self._thigh_length, self._shank_length = spec.thigh_length, spec.shank_length
         self._torso_half_height = 0.5 * spec.torso_height
+        self.raw: tuple[list, list, list] = ([], [], [])
+        # qpos columns of the motor joints, and of the knees (for records)
+        self.motor_qpos = [self._joint_adr[side][j] for side in SIDES for j in (0, 2)]  # hip, ankle per side
+        self.knee_qpos = [self._joint_adr[side][1] for side in SIDES]
 
     # --- the hot path --------------------------------------------------------
     def measure(self) -> Measurement:
@@ -123,6 +128,7 @@ class Physics:
         qpos = self._qpos.tolist()
         qvel = self._qvel.tolist()
         touch = self._touch.tolist()
+        self.raw = (qpos, qvel, touch)  # what this measurement was made from, for cheap logging
         x, z, pitch, pitch_rate = qpos[0], qpos[1], qpos[2], qvel[2]
         lt, ls, slope = self._thigh_length, self._shank_length, self.slope
         right = _leg_state(qpos, qvel, touch, self._right_adr, x, z, pitch, pitch_rate, lt, ls, slope)
@@ -132,6 +138,16 @@ class Physics:
             Measurement,
             (self.data.time, pitch - slope, pitch_rate, x + half * math.sin(pitch), z + half * math.cos(pitch), right, left),
         )
+
+    def angles(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Torso pitch (N,) and both thighs' angles (N, 2; right, left) of a qpos record (N, 9).
+
+        The same angles as :meth:`measure`'s ``torso_pitch`` and ``thigh``,
+        for a whole recorded episode at once.
+        """
+        pitch = qpos[:, 2]
+        hips = qpos[:, [self._joint_adr["right"][0], self._joint_adr["left"][0]]]
+        return pitch - self.slope, hips - pitch[:, None] + self.slope
 
     # --- named accessors (for tests, analysis and plots) ---------------------
     def leg(self, side: str) -> LegState:

@@ -12,7 +12,9 @@ simulation (MuJoCo's NaN/instability warnings) ends as a fall with
 from __future__ import annotations
 
 import contextlib
+import gc
 import math
+import threading
 from typing import Iterator, Sequence
 
 import mujoco
@@ -31,13 +33,6 @@ from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
-# Columns of the per-tick fitness record (see the loop in simulate).
-_F_COLUMNS = 20
-_F_ANGLES = slice(5, 9)  # hip_r, ankle_r, hip_l, ankle_l
-_F_TORQUES = slice(9, 13)
-_F_KNEES = slice(13, 15)
-_F_FORCES = slice(15, 19)  # heel_r, toe_r, heel_l, toe_l
-_F_SATURATED = 19
 # MuJoCo's soft joint stops let a joint press this far into its stop (rad);
 # a joint counts as out of range only past its range by more than this.
 RANGE_TOLERANCE = 0.02
@@ -47,6 +42,25 @@ _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADCTRL,  # MuJoCo zeroes such a control and goes on
 )
+
+
+@contextlib.contextmanager
+def _cyclic_gc_paused() -> Iterator[None]:
+    """Pauses Python's cyclic garbage collector.
+
+    The loop allocates a few small tuples and lists per tick and keeps them
+    in the record; none of them form reference cycles, so reference counting
+    frees everything, while the collector's periodic passes over the
+    growing record cost more than the controller itself (measured: ~8 ms of
+    a 55 ms evaluation).
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 @contextlib.contextmanager
@@ -61,6 +75,33 @@ def _captured_mujoco_warnings() -> Iterator[list[str]]:
         mujoco.set_mju_user_warning(previous)
 
 
+_CACHE = threading.local()  # per thread: (spec, slope) -> (model, data), reused across episodes
+_CACHE_SIZE = 8
+
+
+def _episode_model(spec: RobotSpec, slope: float) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The model (gravity tilted for ``slope`` rad) and a freshly reset MjData for it.
+
+    Compiling the model and allocating its data cost about 1 ms, ~2 % of an
+    evaluation, so both are kept per thread and reused: ``mj_resetData``
+    returns the data to exactly the state a new MjData has.
+    """
+    cache = _CACHE.__dict__.setdefault("models", {})
+    key = (spec, slope)
+    if key in cache:
+        model, data = cache.pop(key)
+        mujoco.mj_resetData(model, data)
+    else:
+        model = build_model(spec)
+        # Uphill: gravity gains a backward component along the ground.
+        model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
+        data = mujoco.MjData(model)
+        if len(cache) >= _CACHE_SIZE:
+            cache.pop(next(iter(cache)))  # the least recently used
+    cache[key] = (model, data)
+    return model, data
+
+
 def _check_push(push) -> tuple[float, float] | None:
     if push is None:
         return None
@@ -73,8 +114,26 @@ def _check_push(push) -> tuple[float, float] | None:
     return t, impulse
 
 
-def gait_quality(fit: np.ndarray, spec: RobotSpec, config: ControllerConfig) -> dict[str, object]:
-    """The summary's gait-quality entries from the per-tick record.
+def _stack(lean: list[tuple]) -> dict[str, np.ndarray]:
+    """The lean record's rows as arrays: time (N,), qpos (N, 9), touch (N, 4),
+    torque (N, 4), support (N,) int8, saturated (N,) bool."""
+    n = len(lean)
+    if n == 0:
+        return {"time": np.zeros(0), "qpos": np.zeros((0, 9)), "touch": np.zeros((0, 4)),
+                "torque": np.zeros((0, 4)), "support": np.zeros(0, np.int8), "saturated": np.zeros(0, bool)}  # fmt: skip
+    time, qpos, touch, torque, support, saturated = zip(*lean)
+    return {
+        "time": np.array(time, dtype=float),
+        "qpos": np.array(qpos, dtype=float),
+        "touch": np.array(touch, dtype=float),
+        "torque": np.array(torque, dtype=float),
+        "support": np.array(support, dtype=np.int8),
+        "saturated": np.array(saturated, dtype=bool),
+    }
+
+
+def gait_quality(rec: dict[str, np.ndarray], physics: Physics, spec: RobotSpec, config: ControllerConfig) -> dict[str, object]:
+    """The summary's gait-quality entries from the lean record.
 
     * ``foot_flat_fraction``: fraction of ticks (each tick has a support foot,
       so: of stance) with both heel and toe of the support foot touching;
@@ -84,30 +143,32 @@ def gait_quality(fit: np.ndarray, spec: RobotSpec, config: ControllerConfig) -> 
       (RobotSpec.hip_range, ankle_range, knee 0..knee_max_flexion) by more
       than RANGE_TOLERANCE, as names like ``"ankle_left"``.
     """
-    if fit.shape[0] == 0:
+    if rec["time"].size == 0:
         return {"foot_flat_fraction": 0.0, "saturated_fraction": 0.0, "joints_out_of_range": []}
-    left_supports = fit[:, 4] == 1
-    forces = fit[:, _F_FORCES]
-    heel = np.where(left_supports, forces[:, 2], forces[:, 0])
-    toe = np.where(left_supports, forces[:, 3], forces[:, 1])
+    left_supports = rec["support"] == 1
+    touch = rec["touch"]  # heel_r, toe_r, heel_l, toe_l
+    heel = np.where(left_supports, touch[:, 2], touch[:, 0])
+    toe = np.where(left_supports, touch[:, 3], touch[:, 1])
     threshold = config.contact_threshold
     flat = (heel > threshold) & (toe > threshold)
-    columns = {
-        "hip_right": (fit[:, 5], spec.hip_range),
-        "ankle_right": (fit[:, 6], spec.ankle_range),
-        "hip_left": (fit[:, 7], spec.hip_range),
-        "ankle_left": (fit[:, 8], spec.ankle_range),
-        "knee_right": (fit[:, 13], (0.0, spec.knee_max_flexion)),
-        "knee_left": (fit[:, 14], (0.0, spec.knee_max_flexion)),
+    qpos = rec["qpos"]
+    (hip_r, ankle_r, hip_l, ankle_l), (knee_r, knee_l) = physics.motor_qpos, physics.knee_qpos
+    ranges = {
+        "hip_right": (hip_r, spec.hip_range),
+        "ankle_right": (ankle_r, spec.ankle_range),
+        "hip_left": (hip_l, spec.hip_range),
+        "ankle_left": (ankle_l, spec.ankle_range),
+        "knee_right": (knee_r, (0.0, spec.knee_max_flexion)),
+        "knee_left": (knee_l, (0.0, spec.knee_max_flexion)),
     }
     out = [
         name
-        for name, (angle, (low, high)) in columns.items()
-        if angle.min() < low - RANGE_TOLERANCE or angle.max() > high + RANGE_TOLERANCE
+        for name, (column, (low, high)) in ranges.items()
+        if qpos[:, column].min() < low - RANGE_TOLERANCE or qpos[:, column].max() > high + RANGE_TOLERANCE
     ]
     return {
         "foot_flat_fraction": float(flat.mean()),
-        "saturated_fraction": float(fit[:, _F_SATURATED].mean()),
+        "saturated_fraction": float(rec["saturated"].mean()),
         "joints_out_of_range": out,
     }
 
@@ -172,11 +233,8 @@ def simulate(
             f"timesteps ({spec.timestep} s)"
         )
 
-    model = build_model(spec)
     slope = math.radians(slope_deg)
-    # Uphill: gravity gains a backward component along the ground.
-    model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
-    data = mujoco.MjData(model)
+    model, data = _episode_model(spec, slope)
     physics = Physics(model, data, spec, slope)
     ctrl = Controller(gains, config=config, spec=spec)
     if start is None:
@@ -202,17 +260,17 @@ def simulate(
     torso_id = model.body("torso").id
     full = record == "full"
     half_step = 0.5 * spec.timestep
-    rows: list[tuple] = []  # the full record, one row per tick
-    # What the fitness, eq. (9) and the gait-quality summary need, one row per
-    # tick (columns _F_*): time, torso pitch, both thighs, support leg, the four
-    # motor joint angles, the four torques, both knees, the four contact
-    # forces, and whether a torque was clipped.
-    fit_rows: list[tuple] = []
+    # One row per tick.  The lean record, always kept, holds references to the
+    # lists the measurement was made from (no copying, no arithmetic: this loop
+    # is the whole cost of an evaluation): time, qpos, touch sensors, torques,
+    # support leg (0 right, 1 left), whether a torque was clipped.
+    lean: list[tuple] = []
+    rows: list[tuple] = []  # the full record's extra columns
 
-    # Local names for the per-tick calls (this loop is the whole cost of an evaluation).
-    measure, control, step, append = physics.measure, ctrl.step, mujoco.mj_step, fit_rows.append
+    # Local names for the per-tick calls.
+    measure, control, step, append = physics.measure, ctrl.step, mujoco.mj_step, lean.append
     ctrl_array, fallen = data.ctrl, Phase.FALLEN
-    with _captured_mujoco_warnings() as warnings:
+    with _captured_mujoco_warnings() as warnings, _cyclic_gc_paused():
         previous = None
         fall_reason = None
         for tick in range(n_ticks + 1):
@@ -231,24 +289,12 @@ def simulate(
                 break
             torques = control(m)
             state = ctrl.state
-            right, left = m.right, m.left
-            append(
-                (
-                    m.time, m.torso_pitch, right.thigh, left.thigh, 0 if state.support == "right" else 1,
-                    right.hip, right.ankle, left.hip, left.ankle, *torques, right.knee, left.knee,
-                    right.heel_force, right.toe_force, left.heel_force, left.toe_force, ctrl.saturated,
-                )
-            )  # fmt: skip
+            raw = physics.raw
+            append((m.time, raw[0], raw[2], torques, 0 if state.support == "right" else 1, ctrl.saturated))
             if full:
                 rows.append(
                     (
-                        *data.qpos.tolist(),
-                        *data.qvel.tolist(),
-                        *torques,
-                        right.heel_force,
-                        right.toe_force,
-                        left.heel_force,
-                        left.toe_force,
+                        *raw[1],
                         *ctrl.filtered_force.values(),
                         int(state.leg_mode("right")),
                         int(state.leg_mode("left")),
@@ -270,11 +316,14 @@ def simulate(
                 data.xfrc_applied[torso_id, 0] = 0.0
             previous = m
 
-    fit = np.array(fit_rows, dtype=float).reshape(-1, _F_COLUMNS)
+    rec = _stack(lean)
     # Eq. (9): the sum over motors and ticks of |tau dtheta|, each torque held
-    # over its tick; the last tick's motion ends at the final state m.
-    angles = np.vstack([fit[:, _F_ANGLES], [[m.right.hip, m.right.ankle, m.left.hip, m.left.ankle]]])
-    energy = float(np.abs(fit[:, _F_TORQUES] * np.diff(angles, axis=0)).sum())
+    # over its tick; the last tick's motion ends at the final state.
+    # After a divergence the last sound state is the last recorded row.
+    motors = physics.motor_qpos
+    last = rec["qpos"][-1:, motors] if fall_reason == "diverged" else data.qpos[motors][None, :]
+    angles = np.vstack([rec["qpos"][:, motors], last])
+    energy = float(np.abs(rec["torque"] * np.diff(angles, axis=0)).sum())
     if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
     final_state = SimState.capture(data, ctrl.snapshot()) if fall_reason != "diverged" else None
@@ -293,13 +342,14 @@ def simulate(
         ),
         "mean_speed_mps": distance / balance_time if balance_time > 0 else 0.0,
         "duration_s": duration,
-        **gait_quality(fit, spec, config),
+        **gait_quality(rec, physics, spec, config),
     }
+    torso_pitch, thigh = physics.angles(rec["qpos"])
     traj = Trajectory(
-        time=fit[:, 0],
-        torso_pitch=fit[:, 1],
-        thigh=fit[:, 2:4],
-        support=fit[:, 4].astype(np.int8),
+        time=rec["time"],
+        torso_pitch=torso_pitch,
+        thigh=thigh,
+        support=rec["support"],
         summary=summary,
         info={
             "gains": gains.to_dict(),
@@ -313,9 +363,9 @@ def simulate(
         final_state=final_state,
     )
     if full:
-        a = np.array(rows, dtype=float).reshape(-1, 9 + 9 + 4 + 4 + 2 + 2 + 2 + 1)
-        traj.qpos, traj.qvel, traj.torque = a[:, 0:9], a[:, 9:18], a[:, 18:22]
-        traj.contact_force, traj.filtered_force = a[:, 22:26], a[:, 26:28]
-        traj.leg_mode = a[:, 28:30].astype(np.int8)
-        traj.torso_com, traj.support_ankle_x = a[:, 30:32], a[:, 32]
+        a = np.array(rows, dtype=float).reshape(-1, 9 + 2 + 2 + 2 + 1)
+        traj.qpos, traj.torque, traj.contact_force = rec["qpos"], rec["torque"], rec["touch"]
+        traj.qvel, traj.filtered_force = a[:, 0:9], a[:, 9:11]
+        traj.leg_mode = a[:, 11:13].astype(np.int8)
+        traj.torso_com, traj.support_ankle_x = a[:, 13:15], a[:, 15]
     return traj
