@@ -242,11 +242,18 @@ def cmd_learn(args: argparse.Namespace) -> int:
             learn[key] = value
     config = LearnConfig.from_mapping(learn, source="the learn settings")
     _prepare_out(out)
+    start = None
+    if config.start == "auto":  # search a start with the run's seed (journaled in the run folder, so a resume replays it)
+        from biped.experiments.autostart import auto_start_in_folder
+
+        start, report = auto_start_in_folder(out, config, sim=sim, fitness_config=fitness_config, resume=bool(args.resume))
+        if not args.quiet:
+            print(f"auto start: {report.describe()}", file=sys.stderr)
     label = f"learn {config.optimizer}"
     with _LearnProgress(config.max_evals, label, enabled=not args.quiet) as progress:
         result = learn_in_folder(
             out, config, sim=sim, fitness_config=fitness_config, resume=bool(args.resume), progress=progress,
-            render=not args.no_render,
+            render=not args.no_render, start=start,
         )
     from biped.experiments.learn import verdict
 
@@ -310,6 +317,49 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
     path = make_figure(args.name, source=args.source, out=args.out)
     print(f"wrote {path}")
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from biped.experiments.compare import (DEFAULT_MAX_EVALS, DEFAULT_OPTIMIZERS, DEFAULT_SEEDS, MD_NAME,
+                                           format_markdown, parse_optimizers, run_compare)
+    from biped.experiments.learn import LearnConfig
+
+    sim, fitness_config, learn = _experiment_config(args.config)
+    optimizers = DEFAULT_OPTIMIZERS if args.optimizers is None else parse_optimizers(args.optimizers)
+    if learn.get("options"):
+        raise BipedError(f"compare runs every optimizer with its default options; remove options from [learn] in {args.config}")
+    for key in ("optimizer", "seed", "options"):  # the comparison sets these per run
+        learn.pop(key, None)
+    config_max_evals = learn.pop("max_evals", DEFAULT_MAX_EVALS)
+    max_evals = args.max_evals if args.max_evals is not None else config_max_evals
+    for key, value in (("start", args.start), ("weights", args.weights), ("executor", args.executor),
+                       ("workers", args.workers), ("address", args.address)):
+        if value is not None:
+            learn[key] = value
+    config = LearnConfig.from_mapping(learn, source="the compare settings")
+    out = Path(args.out or "runs/compare")
+    _prepare_out(out)
+
+    def progress(index: int, total: int, optimizer: str, seed: int, state: str):
+        label = f"compare {index}/{total} {optimizer} seed {seed}"
+        if state == "done":
+            if not args.quiet:
+                print(f"{label}: already learned in {out / optimizer / f'seed_{seed}'}, skipped", file=sys.stderr)
+            return None
+        return _LearnProgress(max_evals, label + (" resumed" if state == "resume" else ""), enabled=not args.quiet)
+
+    def on_start(seed: int, report) -> None:
+        if not args.quiet:
+            print(f"auto start seed {seed}: {report.describe()}", file=sys.stderr)
+
+    comparison = run_compare(out, optimizers, seeds=args.seeds or DEFAULT_SEEDS, max_evals=max_evals, base_config=config,
+                             sim=sim, fitness_config=fitness_config, progress=progress, on_start=on_start)
+    if args.json:
+        _print_json(comparison.table)
+    else:
+        print(format_markdown(comparison, title=None, duration=sim.episode.duration), end="")
+        print(f"wrote {out}/ (compare.csv, {MD_NAME}, compare.json, compare.png, runs.csv; a run folder per optimizer and seed)")
     return 0
 
 
@@ -377,6 +427,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--from", dest="source", metavar="DIR", help="the folder the figure is drawn from")
     p.add_argument("--out", metavar="FILE.png", help="image to write (default fig3.png, or DIR/<name>.png)")
     p.set_defaults(func=cmd_figure)
+
+    p = sub.add_parser("compare", help="every optimizer from the same start on the same budget, over seeds")
+    p.add_argument("--optimizers", metavar="LIST", help="comma-separated: powell,scipy-powell,nelder-mead,cma,random (default all)")
+    p.add_argument("--max-evals", type=_positive_int, metavar="N", help="evaluation budget per run (default 300)")
+    p.add_argument("--seeds", type=_positive_int, metavar="K", help="seeds 0..K-1 (default 5; deterministic methods from a fixed start run once)")
+    p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0); auto: one automatic start per seed")
+    p.add_argument("--weights", type=_weights, metavar="WL,WB,WE,WC", help="fitness weights (default 3,2,1,1)")
+    p.add_argument("--config", metavar="FILE.toml", help="config file (its [learn] optimizer and seed are set per run)")
+    p.add_argument("--out", metavar="DIR", help="comparison folder, a run folder per optimizer and seed inside (default runs/compare)")
+    p.add_argument("--executor", choices=("serial", "process", "ray"), help="where evaluations run (default process)")
+    p.add_argument("--workers", type=_positive_int, metavar="N", help="parallel evaluations (default: every core)")
+    p.add_argument("--address", metavar="ADDR", help="with --executor ray: the cluster's address")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--json", action="store_true", help="print the table as JSON, one object per optimizer")
+    p.set_defaults(func=cmd_compare)
     return parser
 
 

@@ -1,0 +1,555 @@
+"""``biped compare``: every optimiser from the same start, on the same budget, over seeds.
+
+The paper learns with Powell's method alone.  :func:`run_compare` asks
+whether another optimiser of :data:`biped.optimize.backends.METHODS` would
+have done better: each one learns from the same start with the same budget
+of distinct simulations (default 300) and the same fitness, once per seed.
+
+Seeds.  Seeds ``0 .. K-1`` (default K = 5).  The seed drives the random
+methods (``cma``, ``random``) and, with ``start = "auto"``, the automatic
+start (:mod:`biped.experiments.autostart`), which every optimiser of that
+seed shares.  The deterministic methods (:data:`DETERMINISTIC`: the paper's
+Powell, SciPy's Powell and Nelder-Mead) ignore the seed, so from a fixed
+start (``p0``, a file) every seed would repeat the same run: they are run
+once (seed 0) and the table says so ("1 run, deterministic") instead of
+averaging five copies.  With ``start = "auto"`` every method runs every seed,
+each from that seed's start.  A seed whose automatic start is not found has
+no runs; the table counts the seeds that found one.
+
+Layout.  Run ``(optimizer, seed)`` is a learn run folder
+``DIR/<optimizer>/seed_<k>/`` written by
+:func:`biped.experiments.learn.learn_in_folder` (journaled), plus
+``compare_run.json`` (its wall time).  Automatic starts are searched once per
+seed in ``DIR/starts/seed_<k>/`` (journaled as well).  Running the same
+comparison again resumes it: finished runs (with a ``best.json``) are read
+back without simulating, a half-done run resumes from its journal, and a
+folder holding a run with other settings stops the comparison before any
+learning.  Runs go seed by seed (all optimisers on seed 0 first), so an
+interrupted comparison is a fair, if smaller, one.
+
+Outputs in DIR: ``compare.csv`` (one row per optimiser: mean, std, min and
+max of every metric), ``compare.md`` (the table), ``compare.json`` (the
+table, one object per optimiser keyed by its name), ``runs.csv`` (one row per
+run) and ``compare.png`` (best-so-far F_t against evaluations, the mean over
+runs with a min-max band).
+
+Metrics, per run: the best gains' F_t, steps, distance, cost of transport;
+``evals_to_walk``, the number of distinct simulations until the first one
+that walks the whole episode (``verdict == "walks"``: no fall, >= 2 steps,
+> 0.3 m; None if none did); ``wall_s``, the wall time of the session that
+finished the run (it depends on the executor and the machine's load); and
+``sim_s``, the summed simulation time of its evaluations (independent of
+both).  Spreads are the sample standard deviation over runs (none for one
+run) and the min-max range.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any, Callable, ContextManager, Mapping, Sequence
+
+import numpy as np
+
+from biped.control.gains import Gains, load_gains
+from biped.errors import BipedError
+from biped.experiments.artifacts import write_json
+from biped.experiments.journal import JOURNAL_NAME, Journal
+from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, resolved_tables, verdict
+from biped.fitness import FitnessConfig
+from biped.optimize import backends
+from biped.sim.config import SimConfig
+
+DEFAULT_OPTIMIZERS: tuple[str, ...] = tuple(backends.METHODS)
+DEFAULT_MAX_EVALS = 300  # distinct simulations per run
+DEFAULT_SEEDS = 5
+#: The methods whose run does not depend on the seed (tests/test_compare.py checks this against the backends).
+DETERMINISTIC = frozenset({"powell", "scipy-powell", "nelder-mead"})
+
+BEST_NAME = "best.json"
+RUN_INFO_NAME = "compare_run.json"
+STARTS_FOLDER = "starts"
+CSV_NAME = "compare.csv"
+MD_NAME = "compare.md"
+JSON_NAME = "compare.json"
+PNG_NAME = "compare.png"
+RUNS_CSV_NAME = "runs.csv"
+
+#: The metrics summarised per optimiser (mean, std, min, max over its runs).
+METRICS = ("F_t", "steps", "distance_m", "cost_of_transport", "evals_to_walk", "wall_s", "sim_s")
+
+#: The columns of ``runs.csv``, one row per run.
+RUN_COLUMNS = (
+    "optimizer", "seed", "F_t", "F_l", "F_b", "F_e", "F_c", "steps", "distance_m", "balance_time_s",
+    "cost_of_transport", "fell", "verdict", "evaluations", "evals_to_walk", "wall_s", "sim_s",
+    "start_F_t", "start_steps", "start_verdict", "message", "folder",
+)  # fmt: skip
+
+#: ``progress(index, total, optimizer, seed, state)`` before each run; ``state``
+#: is "done" (read back), "resume" or "new".  For runs that learn it may return a
+#: context manager whose value is a ProgressFn (or None) for that run.
+CompareProgress = Callable[[int, int, str, int, str], "ContextManager[ProgressFn | None] | None"]
+#: ``on_start(seed, report)`` after each automatic-start search (``report.found`` says how it went).
+StartCallback = Callable[[int, Any], None]
+
+
+@dataclasses.dataclass
+class Comparison:
+    """What :func:`run_compare` found.
+
+    Attributes:
+      table: one summary per optimiser, keyed by its name (what ``--json`` prints).
+      runs: one row per run (:data:`RUN_COLUMNS` plus ``curve``, the best-so-far F_t
+        after each evaluation).
+      starts: with an automatic start, one entry per seed: ``{seed, found, report}``;
+        otherwise None.
+      start: the start as configured (``p0``, a file, ``auto``).
+      max_evals: the budget of every run.
+    """
+
+    table: dict[str, dict[str, Any]]
+    runs: list[dict[str, Any]]
+    starts: list[dict[str, Any]] | None
+    start: str
+    max_evals: int
+
+
+# --- arguments ------------------------------------------------------------------
+
+
+def check_optimizers(names: Sequence[str]) -> tuple[str, ...]:
+    """Returns ``names`` as a tuple of distinct registered optimisers, or raises BipedError."""
+    if isinstance(names, str) or not names:
+        raise BipedError(f"a comparison needs at least one optimizer; choose from {', '.join(backends.METHODS)}")
+    out: list[str] = []
+    for name in names:
+        if name not in backends.METHODS:
+            raise BipedError(f"unknown optimizer {name!r}; choose from {', '.join(backends.METHODS)}")
+        if name in out:
+            raise BipedError(f"optimizer {name!r} is given twice; give each once")
+        out.append(name)
+    return tuple(out)
+
+
+def parse_optimizers(text: str) -> tuple[str, ...]:
+    """Parses ``"powell,cma"`` into registered optimiser names."""
+    return check_optimizers([p.strip() for p in text.split(",") if p.strip()])
+
+
+def _check_count(value: Any, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise BipedError(f"{name} must be an integer >= 1, got {value!r}")
+    return int(value)
+
+
+def planned_seeds(optimizer: str, seeds: int, start: str) -> tuple[int, ...]:
+    """The seeds ``optimizer`` runs: one for a deterministic method from a fixed start, else all."""
+    if optimizer in DETERMINISTIC and start != "auto":
+        return (0,)
+    return tuple(range(seeds))
+
+
+def run_folder(out: str | Path, optimizer: str, seed: int) -> Path:
+    """The learn run folder of ``(optimizer, seed)``: ``DIR/<optimizer>/seed_<k>``."""
+    return Path(out) / optimizer / f"seed_{seed}"
+
+
+# --- one run --------------------------------------------------------------------
+
+
+def _identity(config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> dict[str, Any]:
+    """What learn_in_folder journals as a run's settings."""
+    tables = resolved_tables(config, sim, fitness_config)
+    identity = {k: v for k, v in tables.items() if k != "learn"} | {"learn": config.result_dict()}
+    return json.loads(json.dumps(identity))
+
+
+def _run_state(folder: Path, config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> str:
+    """"done", "resume" or "new"; raises BipedError if ``folder`` holds a run with other settings."""
+    journal_path = folder / JOURNAL_NAME
+    if not journal_path.exists():
+        return "new"
+    with Journal(journal_path) as journal:
+        stored = journal.get_meta("config")
+    if stored is not None and stored != _identity(config, sim, fitness_config):
+        raise BipedError(
+            f"{folder} holds a run with other settings than this comparison's; use another --out or remove {folder}"
+        )
+    return "done" if (folder / BEST_NAME).is_file() else "resume"
+
+
+def run_row(folder: str | Path) -> dict[str, Any]:
+    """One run's row (:data:`RUN_COLUMNS` and ``curve``) from its folder.
+
+    Raises:
+      BipedError: if ``folder`` holds no finished run.
+    """
+    folder = Path(folder)
+    path = folder / BEST_NAME
+    if not path.is_file():
+        raise BipedError(f"{folder} holds no finished learning run (no {BEST_NAME})")
+    best = json.loads(path.read_text())
+    info_path = folder / RUN_INFO_NAME
+    info = json.loads(info_path.read_text()) if info_path.is_file() else {}
+    with Journal(folder / JOURNAL_NAME) as journal:
+        rows = list(journal.rows())
+    f_t = np.array([r["fitness"]["F_t"] for r in rows], dtype=float)
+    walks = [k for k, r in enumerate(rows, start=1) if verdict(r["summary"]) == "walks"]
+    f, s = best["fitness"], best["summary"]
+    start = best.get("start", {})
+    return {
+        "optimizer": best["optimizer"],
+        "seed": info.get("seed", _seed_of(folder)),
+        **{c: float(f[c]) for c in ("F_t", "F_l", "F_b", "F_e", "F_c")},
+        "steps": int(s["steps"]),
+        "distance_m": float(s["distance_m"]),
+        "balance_time_s": float(s["balance_time_s"]),
+        "cost_of_transport": None if s.get("cost_of_transport") is None else float(s["cost_of_transport"]),
+        "fell": bool(s["fell"]),
+        "verdict": best.get("verdict") or verdict(s),
+        "evaluations": int(best["evaluations"]),
+        "evals_to_walk": walks[0] if walks else None,
+        "wall_s": info.get("wall_s"),
+        "sim_s": float(sum(r["wall_s"] for r in rows)),
+        "start_F_t": float(start["fitness"]["F_t"]) if "fitness" in start else None,
+        "start_steps": int(start["summary"]["steps"]) if "summary" in start else None,
+        "start_verdict": start.get("verdict"),
+        "message": best.get("optimizer_message", ""),
+        "folder": str(folder),
+        "curve": np.maximum.accumulate(f_t).tolist() if f_t.size else [],
+    }
+
+
+def _seed_of(folder: Path) -> int | None:
+    name = folder.name
+    return int(name[5:]) if name.startswith("seed_") and name[5:].isdigit() else None
+
+
+# --- the table --------------------------------------------------------------------
+
+
+def _stats(values: Sequence[Any]) -> dict[str, float | int | None] | None:
+    """mean, std (sample, None for one value), min, max and n of the non-None values; None if there are none."""
+    a = np.array([float(v) for v in values if v is not None], dtype=float)
+    if a.size == 0:
+        return None
+    return {
+        "mean": float(a.mean()),
+        "std": float(a.std(ddof=1)) if a.size > 1 else None,
+        "min": float(a.min()),
+        "max": float(a.max()),
+        "n": int(a.size),
+    }
+
+
+def summarize(
+    runs: Sequence[Mapping[str, Any]],
+    optimizers: Sequence[str],
+    *,
+    seeds: int,
+    start: str,
+    starts: Sequence[Mapping[str, Any]] | None = None,
+) -> dict[str, dict[str, Any]]:
+    """The per-optimiser table: one object per optimiser, keyed by its name."""
+    found = None if starts is None else sum(1 for s in starts if s["found"])
+    table = {}
+    for name in optimizers:
+        mine = [r for r in runs if r["optimizer"] == name]
+        deterministic = name in DETERMINISTIC
+        table[name] = {
+            "optimizer": name,
+            "deterministic": deterministic,
+            # a deterministic method from a fixed start: every seed would repeat this run
+            "seed_independent": deterministic and start != "auto",
+            "seeds": sorted(int(r["seed"]) for r in mine if r["seed"] is not None),
+            "seeds_asked": seeds,
+            "runs": len(mine),
+            "full_walks": sum(1 for r in mine if r["verdict"] == "walks"),
+            "reached_walk": sum(1 for r in mine if r["evals_to_walk"] is not None),
+            "starts_found": found,
+            **{m: _stats([r[m] for r in mine]) for m in METRICS},
+        }
+    return table
+
+
+def _number(value: float, key: str) -> str:
+    if key in ("evals_to_walk", "steps"):
+        return f"{value:.0f}" if float(value).is_integer() else f"{value:.1f}"
+    if key in ("wall_s", "sim_s"):
+        return f"{value:.1f}"
+    return f"{value:.2f}"
+
+
+def format_stats(stats: Mapping[str, Any] | None, key: str) -> str:
+    """``mean ± std (min–max)``, or the value alone for one run, or ``-`` for none."""
+    if stats is None:
+        return "-"
+    if stats["n"] == 1:
+        return _number(stats["mean"], key)
+    return (f"{_number(stats['mean'], key)} ± {_number(stats['std'], key)} "
+            f"({_number(stats['min'], key)}–{_number(stats['max'], key)})")
+
+
+_MD_COLUMNS = (
+    ("runs", "runs"), ("full_walks", "best walks 5.5 s"), ("F_t", "best F_t"), ("steps", "steps"),
+    ("distance_m", "distance (m)"), ("cost_of_transport", "cost of transport"),
+    ("evals_to_walk", "evals to first walk"), ("wall_s", "wall (s)"),
+)  # fmt: skip
+
+
+def _md_cell(row: Mapping[str, Any], key: str) -> str:
+    if key == "runs":
+        return f"{row['runs']} (deterministic)" if row["seed_independent"] else str(row["runs"])
+    if key == "full_walks":
+        return f"{row['full_walks']}/{row['runs']}"
+    if key == "evals_to_walk":
+        if row["reached_walk"] == 0:
+            return "never"
+        cell = format_stats(row[key], key)
+        return cell if row["reached_walk"] == row["runs"] else f"{cell} [{row['reached_walk']}/{row['runs']} runs]"
+    return format_stats(row[key], key)
+
+
+def format_markdown(comparison: Comparison, *, title: str | None = "Optimizer comparison", duration: float | None = None) -> str:
+    """``compare.md``: the table and what it means (with a ``# title`` line unless ``title`` is None)."""
+    episode = f"{duration:g} s" if duration else "the whole episode"
+    lines = [f"# {title}", ""] if title else []
+    first = next(iter(comparison.table.values()), None)
+    seeds = first["seeds_asked"] if first else 0
+    lines.append(f"Start: {comparison.start}; budget: {comparison.max_evals} distinct simulations per run; "
+                 f"seeds 0..{seeds - 1}.")
+    lines.append("")
+    headers = [h.replace("5.5 s", episode) for _, h in _MD_COLUMNS]
+    lines.append("| optimizer | " + " | ".join(headers) + " |")
+    lines.append("|---|" + "|".join("---:" for _ in _MD_COLUMNS) + "|")
+    for name, row in comparison.table.items():
+        lines.append(f"| {name} | " + " | ".join(_md_cell(row, key) for key, _ in _MD_COLUMNS) + " |")
+    lines.append("")
+    lines.append("Cells: mean ± sample std (min–max) over the runs; a single value for one run.")
+    fixed = [name for name, row in comparison.table.items() if row["seed_independent"]]
+    if fixed:
+        lines.append(f"{', '.join(fixed)}: deterministic; from the fixed start {comparison.start} every seed gives "
+                     "the same run, so each was run once.")
+    lines.append(f"best walks: runs whose best gains walk {episode} (no fall, >= 2 steps, > 0.3 m); "
+                 "evals to first walk: distinct simulations until the first such walk, over the runs that had one.")
+    lines.append("wall: the session that finished each run (it depends on the executor and the machine's load).")
+    if comparison.starts is not None:
+        found = [s for s in comparison.starts if s["found"]]
+        lost = [s for s in comparison.starts if not s["found"]]
+        walking = sum(1 for s in found if not s["report"]["summary"]["fell"])
+        lines.append(f"auto start: found for {len(found)} of {len(comparison.starts)} seeds"
+                     + (f" (not for seed {', '.join(str(s['seed']) for s in lost)})" if lost else "")
+                     + f"; {walking} of the found starts already walk {episode}.")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def _csv_value(value: Any) -> Any:
+    return "" if value is None else value
+
+
+def write_csv(table: Mapping[str, Mapping[str, Any]], path: Path) -> Path:
+    """``compare.csv``: one row per optimiser; each metric as ``<m>_mean, _std, _min, _max, _n``."""
+    head = ["optimizer", "deterministic", "seed_independent", "seeds_asked", "runs", "full_walks", "reached_walk",
+            "starts_found"]
+    columns = head + [f"{m}_{s}" for m in METRICS for s in ("mean", "std", "min", "max", "n")]
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(columns)
+        for row in table.values():
+            cells = [_csv_value(row[c]) for c in head]
+            for m in METRICS:
+                stats = row[m] or {}
+                cells += [_csv_value(stats.get(s)) for s in ("mean", "std", "min", "max", "n")]
+            writer.writerow(cells)
+    tmp.replace(path)
+    return path
+
+
+def write_runs_csv(runs: Sequence[Mapping[str, Any]], path: Path) -> Path:
+    """``runs.csv``: one row per run (:data:`RUN_COLUMNS`)."""
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(RUN_COLUMNS)
+        for run in runs:
+            writer.writerow([_csv_value(run[c]) for c in RUN_COLUMNS])
+    tmp.replace(path)
+    return path
+
+
+def plot_curves(comparison: Comparison, path: str | Path, *, title: str = "") -> Path:
+    """Best-so-far F_t against evaluations: per optimiser the mean over its runs and a min-max band.
+
+    A run that stopped before the budget keeps its final best to the end.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(8, 5))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    n = comparison.max_evals
+    x = np.arange(1, n + 1)
+    for k, name in enumerate(comparison.table):
+        curves = [r["curve"] for r in comparison.runs if r["optimizer"] == name and r["curve"]]
+        if not curves:
+            continue
+        y = np.array([np.pad(c[:n], (0, n - min(len(c), n)), mode="edge") for c in curves])
+        color = colors[k % len(colors)]
+        row = comparison.table[name]
+        label = f"{name} ({len(curves)} run{'s' if len(curves) > 1 else ''}" + (", deterministic)" if row["seed_independent"] else ")")
+        ax.plot(x, y.mean(axis=0), color=color, lw=2, label=label)
+        if len(curves) > 1:
+            ax.fill_between(x, y.min(axis=0), y.max(axis=0), color=color, alpha=0.15, lw=0)
+        walks = [r["evals_to_walk"] for r in comparison.runs if r["optimizer"] == name and r["evals_to_walk"]]
+        if walks:
+            ax.plot(walks, [y.mean(axis=0)[w - 1] for w in walks], "|", color=color, ms=12, mew=2)
+    ax.set_xlabel("evaluations (distinct simulations)")
+    ax.set_ylabel("best-so-far fitness $F_t$")
+    ax.set_xlim(1, n)
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="lower right", fontsize=8)
+    ax.set_title(title or f"From {comparison.start}: mean over runs, band min–max, | first full walk", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def write_outputs(comparison: Comparison, out: str | Path, *, duration: float | None = None) -> list[Path]:
+    """Writes compare.csv, compare.md, compare.json, runs.csv and compare.png into ``out``."""
+    out = Path(out)
+    written = [write_csv(comparison.table, out / CSV_NAME)]
+    md = out / MD_NAME
+    md.write_text(format_markdown(comparison, duration=duration))
+    written.append(md)
+    write_json(out / JSON_NAME, comparison.table)
+    written.append(out / JSON_NAME)
+    written.append(write_runs_csv(comparison.runs, out / RUNS_CSV_NAME))
+    written.append(plot_curves(comparison, out / PNG_NAME))
+    return written
+
+
+# --- running ------------------------------------------------------------------------
+
+
+def _find_auto_start(
+    out: Path, seed: int, config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig, search: Mapping[str, Any]
+) -> tuple[Gains | None, Any]:
+    """The seed's automatic start, journaled in ``out/starts/seed_<k>``; (None, report) if not found."""
+    from biped.experiments.autostart import REPORT_NAME, SEARCH_JOURNAL_NAME, StartNotFound, find_start
+
+    folder = out / STARTS_FOLDER / f"seed_{seed}"
+    folder.mkdir(parents=True, exist_ok=True)
+    with Journal(folder / SEARCH_JOURNAL_NAME) as journal:
+        try:
+            gains, report = find_start(
+                seed=seed, sim=sim, fitness_config=fitness_config, weights=config.weights, executor=config.executor,
+                workers=config.workers, address=config.address, journal=journal, **search,
+            )  # fmt: skip
+        except StartNotFound as exc:
+            gains, report = None, exc.report
+    write_json(folder / REPORT_NAME, report.to_dict())
+    return gains, report
+
+
+def run_compare(
+    out: str | Path,
+    optimizers: Sequence[str] = DEFAULT_OPTIMIZERS,
+    *,
+    seeds: int = DEFAULT_SEEDS,
+    max_evals: int = DEFAULT_MAX_EVALS,
+    base_config: LearnConfig | None = None,
+    sim: SimConfig | None = None,
+    fitness_config: FitnessConfig | None = None,
+    progress: CompareProgress | None = None,
+    on_start: StartCallback | None = None,
+    start_search: Mapping[str, Any] | None = None,
+) -> Comparison:
+    """Learns with every optimiser from the same start(s) and tabulates the results.
+
+    Args:
+      out: the comparison folder (see the module docstring for its layout).
+      optimizers: names in :data:`biped.optimize.backends.METHODS` (default all five), in table order.
+      seeds: how many seeds, 0 .. seeds-1 (see the module docstring for which runs use them).
+      max_evals: the budget of every run, in distinct simulations.
+      base_config: every ``[learn]`` setting but optimizer, seed and max_evals
+        (which the comparison sets) and options (which must be empty: each
+        optimiser runs with its defaults); default ``LearnConfig()`` (p0, W = [3 2 1 1]).
+      sim, fitness_config: what each evaluation simulates and how it is scored.
+      progress: see :data:`CompareProgress`.
+      on_start: see :data:`StartCallback` (only with ``start = "auto"``).
+      start_search: more :func:`biped.experiments.autostart.find_start`
+        keywords (budget, min_steps, batch) for the automatic start.
+
+    Returns:
+      A :class:`Comparison`; its table, runs and plot are also written to ``out``.
+
+    Raises:
+      BipedError: for an unknown optimiser, bad counts, optimiser options in
+        ``base_config``, a bad start, or a run folder holding a run with other settings.
+    """
+    optimizers = check_optimizers(optimizers)
+    seeds = _check_count(seeds, "seeds")
+    max_evals = _check_count(max_evals, "max_evals")
+    base_config = base_config or LearnConfig()
+    if base_config.options:
+        raise BipedError("a comparison runs every optimizer with its default options; remove options from [learn]")
+    sim = sim or SimConfig()
+    fitness_config = fitness_config or FitnessConfig()
+    search = dict(start_search or {})
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise BipedError(f"comparison folder {out} is a file; give a folder")
+    auto = base_config.start == "auto"
+    fixed_start = None if auto else load_gains(base_config.start)  # a bad start fails before any work
+
+    plan = [
+        (name, seed, dataclasses.replace(base_config, optimizer=name, seed=seed, max_evals=max_evals))
+        for seed in range(seeds)
+        for name in optimizers
+        if seed in planned_seeds(name, seeds, base_config.start)
+    ]
+    # Check every folder first, so a clash stops the comparison before any learning.
+    states = [_run_state(run_folder(out, name, seed), config, sim, fitness_config) for name, seed, config in plan]
+    out.mkdir(parents=True, exist_ok=True)
+
+    starts: list[dict[str, Any]] | None = [] if auto else None
+    start_of: dict[int, Gains | None] = {}
+    runs = []
+    for k, ((name, seed, config), state) in enumerate(zip(plan, states), start=1):
+        if auto and seed not in start_of:
+            gains, report = _find_auto_start(out, seed, base_config, sim, fitness_config, search)
+            start_of[seed] = gains
+            starts.append({"seed": seed, "found": gains is not None, "report": report.to_dict()})
+            if on_start is not None:
+                on_start(seed, report)
+        start = start_of[seed] if auto else fixed_start
+        if start is None:
+            continue  # no automatic start for this seed: no runs
+        folder = run_folder(out, name, seed)
+        context = progress(k, len(plan), name, seed, state) if progress is not None else None
+        if state != "done":
+            with context if context is not None else contextlib.nullcontext() as fn:
+                result = learn_in_folder(
+                    folder, config, sim=sim, fitness_config=fitness_config, resume=state == "resume",
+                    progress=fn, render=False, start=start,
+                )  # fmt: skip
+            write_json(folder / RUN_INFO_NAME, {
+                "optimizer": name, "seed": seed, "wall_s": result.wall_s, "simulated": result.simulated,
+                "resumed": state == "resume", "nfev": result.nfev,
+            })  # fmt: skip
+        runs.append(run_row(folder))
+    table = summarize(runs, optimizers, seeds=seeds, start=base_config.start, starts=starts)
+    comparison = Comparison(table=table, runs=runs, starts=starts, start=base_config.start, max_evals=max_evals)
+    write_outputs(comparison, out, duration=sim.episode.duration)
+    return comparison
+
