@@ -1,10 +1,13 @@
 """The paper's four events (section III, Fig. 2), as pure functions of measured quantities.
 
-Each takes plain numbers, so each can be tested on a constructed situation
-without MuJoCo.
+Each takes plain numbers (positionally, so that the compiled control tick
+can call the same functions), and each can be tested on a constructed
+situation without MuJoCo.
 """
 
 from __future__ import annotations
+
+from biped._jit import jitable
 
 import math
 
@@ -18,14 +21,14 @@ def filter_alpha(period: float, tau: float) -> float:
     return 1.0 - math.exp(-period / tau)
 
 
+@jitable
 def support_exchange(support_force: float, other_force: float) -> bool:
     """Support Exchange: the other foot's filtered contact force (N) exceeds the support foot's."""
     return other_force > support_force
 
 
-def support_ready(
-    heel_force: float, toe_force: float, leg: float, *, contact_threshold: float, lean_tolerance: float
-) -> bool:
+@jitable
+def support_ready(heel_force: float, toe_force: float, leg: float, contact_threshold: float, lean_tolerance: float) -> bool:
     """Support Ready: the support foot is flat and its leg is near vertical.
 
     Flat means both heel and toe touch (force above ``contact_threshold``, N);
@@ -35,17 +38,20 @@ def support_ready(
     return heel_force > contact_threshold and toe_force > contact_threshold and leg >= -lean_tolerance
 
 
-def knee_stretched(knee: float, *, tolerance: float) -> bool:
+@jitable
+def knee_stretched(knee: float, tolerance: float) -> bool:
     """Knee Stretched: the swing knee's flexion (rad) has reached zero, within ``tolerance``."""
     return knee <= tolerance
 
 
+@jitable
 def gait_angle_reached(thigh: float, theta_sp2: float) -> bool:
     """The swing thigh (rad from vertical, forward positive) is at or past the gait angle."""
     return thigh >= theta_sp2
 
 
-def robot_falling(com_height: float, airborne_time: float, *, fall_height: float, max_airborne_time: float) -> bool:
+@jitable
+def robot_falling(com_height: float, airborne_time: float, fall_height: float, max_airborne_time: float) -> bool:
     """Robot Falling: the torso COM (m above ground) is below ``fall_height``, or
     both feet have been off the ground for longer than ``max_airborne_time`` (s)."""
     return com_height < fall_height or airborne_time > max_airborne_time

@@ -29,6 +29,8 @@ machine is tested without MuJoCo.
 
 from __future__ import annotations
 
+from biped._jit import jitable
+
 import dataclasses
 import enum
 from typing import NamedTuple
@@ -72,23 +74,55 @@ class FsmState:
         return "left" if self.support == "right" else "right"
 
     def leg_mode(self, side: str) -> LegMode:
-        if self.phase == Phase.FALLEN:
-            return LegMode.FALLEN
-        if side == self.support:
-            return (LegMode.LANDING, LegMode.BALANCE, LegMode.RELEASED)[self.phase]
-        return LegMode.PUSH_OFF if self.phase == Phase.LOADING else LegMode.SWING
+        return LegMode(leg_mode_code(int(self.phase), 0 if self.support == "right" else 1, 0 if side == "right" else 1))
+
+
+# The same states as plain integers, for next_phase and the compiled tick.
+LOADING, BALANCE, RELEASE, FALLEN = int(Phase.LOADING), int(Phase.BALANCE), int(Phase.RELEASE), int(Phase.FALLEN)
+RIGHT, LEFT = 0, 1  # support leg codes
+
+
+@jitable
+def next_phase(
+    phase: int, support: int, steps: int, exchange: bool, ready: bool, swing_ready: bool, falling: bool
+) -> tuple[int, int, int]:
+    """The transition rules on integer codes: (phase, support, steps) after one tick.
+
+    At most one transition per control tick; FALLEN is terminal.
+    """
+    if phase == FALLEN:
+        return phase, support, steps
+    if falling:
+        return FALLEN, support, steps
+    if phase != LOADING and exchange:
+        return LOADING, 1 - support, steps + 1
+    if phase == LOADING and ready:
+        return BALANCE, support, steps
+    if phase == BALANCE and swing_ready:
+        return RELEASE, support, steps
+    return phase, support, steps
+
+
+@jitable
+def leg_mode_code(phase: int, support: int, side: int) -> int:
+    """The LegMode (as an int) of leg ``side`` (0 right, 1 left)."""
+    if phase == FALLEN:
+        return 5  # LegMode.FALLEN
+    if side == support:
+        return 2 + phase  # LANDING, BALANCE, RELEASED
+    return 1 if phase == LOADING else 0  # PUSH_OFF, SWING
 
 
 def transition(state: FsmState, events: Events) -> FsmState:
     """The next state; at most one transition per control tick."""
-    if state.phase == Phase.FALLEN:
-        return state
-    if events.falling:
-        return dataclasses.replace(state, phase=Phase.FALLEN)
-    if state.phase != Phase.LOADING and events.support_exchange:
-        return FsmState(support=state.swing, phase=Phase.LOADING, steps=state.steps + 1)
-    if state.phase == Phase.LOADING and events.support_ready:
-        return dataclasses.replace(state, phase=Phase.BALANCE)
-    if state.phase == Phase.BALANCE and events.swing_leg_ready:
-        return dataclasses.replace(state, phase=Phase.RELEASE)
-    return state
+    phase, support, steps = next_phase(
+        int(state.phase),
+        RIGHT if state.support == "right" else LEFT,
+        state.steps,
+        events.support_exchange,
+        events.support_ready,
+        events.swing_leg_ready,
+        events.falling,
+    )
+    new = FsmState(support="right" if support == RIGHT else "left", phase=Phase(phase), steps=steps)
+    return state if new == state else new

@@ -13,7 +13,10 @@ resets to 0 whenever the joint changes role.
 
 from __future__ import annotations
 
+from biped._jit import jitable
 
+
+@jitable
 def support_ankle(leg: float, leg_rate: float, ka1: float, kw1: float) -> float:
     """Eq. (1): the support ankle holds its leg vertical as an inverted pendulum.
 
@@ -33,6 +36,7 @@ def support_ankle(leg: float, leg_rate: float, ka1: float, kw1: float) -> float:
     return ka1 * (0.0 - theta) + kw1 * (0.0 - omega)
 
 
+@jitable
 def swing_ankle(foot: float, integral: float, kp1: float, ki1: float, dt: float) -> tuple[float, float]:
     """Eq. (2): the swing ankle keeps the foot parallel to the ground (PI).
 
@@ -47,6 +51,7 @@ def swing_ankle(foot: float, integral: float, kp1: float, ki1: float, dt: float)
     return kp1 * error + ki1 * integral, integral
 
 
+@jitable
 def push_off(new_support_leg: float, kpo: float) -> float:
     """Eq. (3): the previous support ankle pushes its toe to the ground.
 
@@ -65,6 +70,7 @@ def push_off(new_support_leg: float, kpo: float) -> float:
     return kpo * max(theta, 0.0)
 
 
+@jitable
 def swing_hip(
     thigh: float,
     thigh_rate: float,
@@ -92,6 +98,7 @@ def swing_hip(
     return kp2 * error + ki2 * integral + kw2 * (speed_setpoint - thigh_rate), integral
 
 
+@jitable
 def support_hip(
     torso_pitch: float, integral: float, kp3: float, ki3: float, theta_sp3: float, dt: float
 ) -> tuple[float, float]:

@@ -31,6 +31,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
+from biped._jit import jitable
 from biped.robot.mjcf import SIDES
 from biped.robot.spec import RobotSpec
 
@@ -131,13 +132,17 @@ class Physics:
         self.raw = (qpos, qvel, touch)  # what this measurement was made from, for cheap logging
         x, z, pitch, pitch_rate = qpos[0], qpos[1], qpos[2], qvel[2]
         lt, ls, slope = self._thigh_length, self._shank_length, self.slope
-        right = _leg_state(qpos, qvel, touch, self._right_adr, x, z, pitch, pitch_rate, lt, ls, slope)
-        left = _leg_state(qpos, qvel, touch, self._left_adr, x, z, pitch, pitch_rate, lt, ls, slope)
+        right = _new_tuple(LegState, leg_values(qpos, qvel, touch, *self._right_adr, x, z, pitch, pitch_rate, lt, ls, slope))
+        left = _new_tuple(LegState, leg_values(qpos, qvel, touch, *self._left_adr, x, z, pitch, pitch_rate, lt, ls, slope))
         half = self._torso_half_height
         return _new_tuple(
             Measurement,
             (self.data.time, pitch - slope, pitch_rate, x + half * math.sin(pitch), z + half * math.cos(pitch), right, left),
         )
+
+    def leg_indices(self, side: str) -> tuple[int, int, int, int, int]:
+        """qpos indices of the leg's hip, knee, ankle, then touch indices of its heel, toe."""
+        return self._right_adr if side == "right" else self._left_adr
 
     def angles(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Torso pitch (N,) and both thighs' angles (N, 2; right, left) of a qpos record (N, 9).
@@ -218,9 +223,18 @@ class Physics:
 _new_tuple = tuple.__new__  # builds a NamedTuple without its Python-level __new__ (hot path)
 
 
-def _leg_state(qpos, qvel, touch, adr, x, z, pitch, pitch_rate, lt, ls, slope) -> LegState:
-    """One leg's LegState from the raw state lists (see Physics.measure)."""
-    ih, ik, ia, i_heel, i_toe = adr
+@jitable
+def leg_values(qpos, qvel, touch, ih, ik, ia, i_heel, i_toe, x, z, pitch, pitch_rate, lt, ls, slope):
+    """One leg's LegState fields, in order, from the raw state (lists or arrays).
+
+    Args:
+      qpos, qvel, touch: the generalised state and the touch sensors.
+      ih, ik, ia: qpos (= qvel) indices of the leg's hip, knee and ankle.
+      i_heel, i_toe: touch indices of its heel and toe.
+      x, z, pitch, pitch_rate: hip position (m), torso pitch (rad) and rate.
+      lt, ls: thigh and shank lengths (m).
+      slope: ground slope (rad).
+    """
     hip, knee, ankle = qpos[ih], qpos[ik], qpos[ia]
     hip_rate, knee_rate, ankle_rate = qvel[ih], qvel[ik], qvel[ia]
     # forward angles of the down-pointing thigh and shank in the model frame
@@ -237,13 +251,10 @@ def _leg_state(qpos, qvel, touch, adr, x, z, pitch, pitch_rate, lt, ls, slope) -
     # lean of the ankle -> hip line, atan2(-dx, -dz), and its rate
     lean = math.atan2(-dx, -dz)
     lean_rate = (dz * ddx - dx * ddz) / (dx * dx + dz * dz)
-    return _new_tuple(
-        LegState,
-        (
-            hip, hip_rate, knee, knee_rate, ankle, ankle_rate,
-            bt + slope, bt_rate, lean - slope, lean_rate, ankle - bs, ankle_rate - bs_rate,
-            x + dx, z + dz, touch[i_heel], touch[i_toe],
-        ),
+    return (
+        hip, hip_rate, knee, knee_rate, ankle, ankle_rate,
+        bt + slope, bt_rate, lean - slope, lean_rate, ankle - bs, ankle_rate - bs_rate,
+        x + dx, z + dz, touch[i_heel], touch[i_toe],
     )  # fmt: skip
 
 

@@ -12,7 +12,6 @@ simulation (MuJoCo's NaN/instability warnings) ends as a fall with
 from __future__ import annotations
 
 import contextlib
-import gc
 import math
 import threading
 from typing import Iterator, Sequence
@@ -21,13 +20,17 @@ import mujoco
 import numpy as np
 
 from biped.control.config import ControllerConfig
-from biped.control.controller import Controller
+from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control.fsm import FsmState, Phase
+from biped.control.tick import MEASUREMENT_SIZE as TICK_MEASUREMENT_SIZE
+from biped.control.tick import S_AIRBORNE as TICK_AIRBORNE
+from biped.control.tick import S_STEPS as TICK_STEPS
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
 from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
+from biped.sim import kernel
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
@@ -42,25 +45,6 @@ _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADCTRL,  # MuJoCo zeroes such a control and goes on
 )
-
-
-@contextlib.contextmanager
-def _cyclic_gc_paused() -> Iterator[None]:
-    """Pauses Python's cyclic garbage collector.
-
-    The loop allocates a few small tuples and lists per tick and keeps them
-    in the record; none of them form reference cycles, so reference counting
-    frees everything, while the collector's periodic passes over the
-    growing record cost more than the controller itself (measured: ~8 ms of
-    a 55 ms evaluation).
-    """
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
 
 
 @contextlib.contextmanager
@@ -114,26 +98,18 @@ def _check_push(push) -> tuple[float, float] | None:
     return t, impulse
 
 
-def _stack(lean: list[tuple]) -> dict[str, np.ndarray]:
-    """The lean record's rows as arrays: time (N,), qpos (N, 9), touch (N, 4),
-    torque (N, 4), support (N,) int8, saturated (N,) bool."""
-    n = len(lean)
-    if n == 0:
-        return {"time": np.zeros(0), "qpos": np.zeros((0, 9)), "touch": np.zeros((0, 4)),
-                "torque": np.zeros((0, 4)), "support": np.zeros(0, np.int8), "saturated": np.zeros(0, bool)}  # fmt: skip
-    time, qpos, touch, torque, support, saturated = zip(*lean)
-    return {
-        "time": np.array(time, dtype=float),
-        "qpos": np.array(qpos, dtype=float),
-        "touch": np.array(touch, dtype=float),
-        "torque": np.array(torque, dtype=float),
-        "support": np.array(support, dtype=np.int8),
-        "saturated": np.array(saturated, dtype=bool),
-    }
+def _geometry(physics: Physics, spec: RobotSpec, slope: float) -> np.ndarray:
+    """The kernel's geometry vector (biped.sim.kernel.GEO_*)."""
+    geo = np.zeros(kernel.GEO_SIZE)
+    geo[kernel.GEO_THIGH], geo[kernel.GEO_SHANK] = spec.thigh_length, spec.shank_length
+    geo[kernel.GEO_TORSO_HALF], geo[kernel.GEO_SLOPE] = 0.5 * spec.torso_height, slope
+    geo[kernel.GEO_RIGHT : kernel.GEO_RIGHT + 5] = physics.leg_indices("right")
+    geo[kernel.GEO_LEFT : kernel.GEO_LEFT + 5] = physics.leg_indices("left")
+    return geo
 
 
-def gait_quality(rec: dict[str, np.ndarray], physics: Physics, spec: RobotSpec, config: ControllerConfig) -> dict[str, object]:
-    """The summary's gait-quality entries from the lean record.
+def gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: ControllerConfig) -> dict[str, object]:
+    """The summary's gait-quality entries from the record (biped.sim.kernel.R_* columns).
 
     * ``foot_flat_fraction``: fraction of ticks (each tick has a support foot,
       so: of stance) with both heel and toe of the support foot touching;
@@ -143,15 +119,15 @@ def gait_quality(rec: dict[str, np.ndarray], physics: Physics, spec: RobotSpec, 
       (RobotSpec.hip_range, ankle_range, knee 0..knee_max_flexion) by more
       than RANGE_TOLERANCE, as names like ``"ankle_left"``.
     """
-    if rec["time"].size == 0:
+    if rec.shape[0] == 0:
         return {"foot_flat_fraction": 0.0, "saturated_fraction": 0.0, "joints_out_of_range": []}
-    left_supports = rec["support"] == 1
-    touch = rec["touch"]  # heel_r, toe_r, heel_l, toe_l
+    left_supports = rec[:, kernel.R_SUPPORT] == 1
+    touch = rec[:, kernel.R_TOUCH]  # heel_r, toe_r, heel_l, toe_l
     heel = np.where(left_supports, touch[:, 2], touch[:, 0])
     toe = np.where(left_supports, touch[:, 3], touch[:, 1])
     threshold = config.contact_threshold
     flat = (heel > threshold) & (toe > threshold)
-    qpos = rec["qpos"]
+    qpos = rec[:, kernel.R_QPOS]
     (hip_r, ankle_r, hip_l, ankle_l), (knee_r, knee_l) = physics.motor_qpos, physics.knee_qpos
     ranges = {
         "hip_right": (hip_r, spec.hip_range),
@@ -168,7 +144,7 @@ def gait_quality(rec: dict[str, np.ndarray], physics: Physics, spec: RobotSpec, 
     ]
     return {
         "foot_flat_fraction": float(flat.mean()),
-        "saturated_fraction": float(rec["saturated"].mean()),
+        "saturated_fraction": float(rec[:, kernel.R_SATURATED].mean()),
         "joints_out_of_range": out,
     }
 
@@ -233,123 +209,117 @@ def simulate(
             f"timesteps ({spec.timestep} s)"
         )
 
+    if stop_after_steps is not None and (
+        isinstance(stop_after_steps, bool) or not isinstance(stop_after_steps, int) or stop_after_steps < 1
+    ):
+        raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
+
     slope = math.radians(slope_deg)
     model, data = _episode_model(spec, slope)
     physics = Physics(model, data, spec, slope)
-    ctrl = Controller(gains, config=config, spec=spec)
     if start is None:
         apply_initial_condition(physics, initial, spec)
         mujoco.mj_forward(model, data)
-        ctrl.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
+        controller_state = Controller(gains, config=config, spec=spec)
+        controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
+        snapshot = controller_state.snapshot()
     else:
         start.apply(model, data)
-        ctrl.restore(start.controller)
-    if stop_after_steps is not None and (isinstance(stop_after_steps, bool) or not isinstance(stop_after_steps, int) or stop_after_steps < 1):
-        raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
+        snapshot = start.controller
     t0 = float(data.time)
-    origin = physics.measure()
-    x0 = origin.leg_state(ctrl.state.support).ankle_x  # distance is counted from the support ankle at the start
-    exchange_states: list[SimState] = []
-    steps_seen = steps_at_start = ctrl.state.steps
-    exchanged = False
+    x0 = physics.measure().leg_state(snapshot.state.support).ankle_x  # distance counts from here
+    steps_at_start = snapshot.state.steps
 
     period = config.control_period
     n_ticks = max(1, round(duration / period))
     push_tick = None if push is None else int((push[0] - t0) // period)  # push time is on the episode's clock
     push_force = 0.0 if push is None else push[1] / period
     torso_id = model.body("torso").id
-    full = record == "full"
     half_step = 0.5 * spec.timestep
-    # One row per tick.  The lean record, always kept, holds references to the
-    # lists the measurement was made from (no copying, no arithmetic: this loop
-    # is the whole cost of an evaluation): time, qpos, touch sensors, torques,
-    # support leg (0 right, 1 left), whether a torque was clipped.
-    lean: list[tuple] = []
-    rows: list[tuple] = []  # the full record's extra columns
 
-    # Local names for the per-tick calls.
-    measure, control, step, append = physics.measure, ctrl.step, mujoco.mj_step, lean.append
-    ctrl_array, fallen = data.ctrl, Phase.FALLEN
-    with _captured_mujoco_warnings() as warnings, _cyclic_gc_paused():
-        previous = None
-        fall_reason = None
+    # The arrays the compiled tick works on (biped.sim.kernel).
+    st = np.array(snapshot.to_array(), dtype=float)
+    params = np.array(controller_params(gains, config, spec), dtype=float)
+    geo = _geometry(physics, spec, slope)
+    meas = np.zeros(TICK_MEASUREMENT_SIZE)
+    rec = np.zeros((n_ticks, kernel.RECORD_SIZE))
+    qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
+    tick_fn, step = kernel.episode_tick, mujoco.mj_step
+    exchange_states: list[SimState] = []
+    exchanged = False
+    fall_reason = None
+    recorded = 0
+    with _captured_mujoco_warnings() as warnings:
         for tick in range(n_ticks + 1):
-            m = measure()
             # MuJoCo resets the data (time back to 0) when the state turns bad.
-            if m.time < t0 + tick * period - half_step or not math.isfinite(m.com_z):
+            if data.time < t0 + tick * period - half_step:
                 fall_reason = "diverged"
-                m = previous or m  # the episode ends at the last sound state
                 break
             if exchanged:  # the Poincaré section: the first tick after a support exchange
                 exchanged = False
-                exchange_states.append(SimState.capture(data, ctrl.snapshot()))
-                if stop_after_steps is not None and steps_seen - steps_at_start >= stop_after_steps:
+                exchange_states.append(SimState.capture(data, ControllerSnapshot.from_array(st)))
+                if stop_after_steps is not None and st[TICK_STEPS] - steps_at_start >= stop_after_steps:
                     break
             if tick == n_ticks:
                 break
-            torques = control(m)
-            state = ctrl.state
-            raw = physics.raw
-            append((m.time, raw[0], raw[2], torques, 0 if state.support == "right" else 1, ctrl.saturated))
-            if full:
-                rows.append(
-                    (
-                        *raw[1],
-                        *ctrl.filtered_force.values(),
-                        int(state.leg_mode("right")),
-                        int(state.leg_mode("left")),
-                        m.com_x,
-                        m.com_z,
-                        m.leg_state(state.support).ankle_x,
-                    )
-                )
-            if state.steps != steps_seen:
-                steps_seen, exchanged = state.steps, True
-            if state.phase == fallen:
-                fall_reason = "left the ground" if ctrl.airborne_time > config.max_airborne_time else "torso fell"
+            status = tick_fn(qpos, qvel, touch, data.time, st, params, geo, meas, rec, tick, ctrl)
+            if status & kernel.DIVERGED:
+                fall_reason = "diverged"
                 break
-            ctrl_array[:] = torques
+            recorded = tick + 1
+            exchanged = bool(status & kernel.EXCHANGED)
+            if status & kernel.FELL:
+                fall_reason = "left the ground" if st[TICK_AIRBORNE] > config.max_airborne_time else "torso fell"
+                break
             if tick == push_tick:
                 data.xfrc_applied[torso_id, 0] = push_force
             step(model, data, substeps)
             if tick == push_tick:
                 data.xfrc_applied[torso_id, 0] = 0.0
-            previous = m
-
-    rec = _stack(lean)
-    # Eq. (9): the sum over motors and ticks of |tau dtheta|, each torque held
-    # over its tick; the last tick's motion ends at the final state.
-    # After a divergence the last sound state is the last recorded row.
-    motors = physics.motor_qpos
-    last = rec["qpos"][-1:, motors] if fall_reason == "diverged" else data.qpos[motors][None, :]
-    angles = np.vstack([rec["qpos"][:, motors], last])
-    energy = float(np.abs(rec["torque"] * np.diff(angles, axis=0)).sum())
     if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
-    final_state = SimState.capture(data, ctrl.snapshot()) if fall_reason != "diverged" else None
-    elapsed = m.time - t0
+    rec = rec[:recorded]
+    controller_end = ControllerSnapshot.from_array(st)
+
+    # The episode's end: the fall tick, the last sound tick after a divergence, or the final state.
+    motors = physics.motor_qpos
+    if fall_reason == "diverged":
+        end_time = rec[-1, kernel.R_TIME] if recorded else t0
+        end_ankle_x = rec[-1, kernel.R_ANKLE_X] if recorded else x0
+        end_angles = rec[-1:, kernel.R_QPOS][:, motors] if recorded else np.zeros((1, 4))
+        final_state = None
+    else:
+        final_state = SimState.capture(data, controller_end)
+        if fall_reason is None:
+            end_time = float(data.time)
+            end_ankle_x = physics.measure().leg_state(controller_end.state.support).ankle_x
+        else:  # the fall tick is the last recorded row
+            end_time, end_ankle_x = rec[-1, kernel.R_TIME], rec[-1, kernel.R_ANKLE_X]
+        end_angles = data.qpos[motors][None, :]
+    # Eq. (9): the sum over motors and ticks of |tau dtheta|, each torque held over its tick.
+    angles = np.vstack([rec[:, kernel.R_QPOS][:, motors], end_angles])
+    energy = float(np.abs(rec[:, kernel.R_TORQUE] * np.diff(angles, axis=0)).sum())
+    elapsed = end_time - t0
     balance_time = elapsed if fall_reason or stop_after_steps is not None else duration
-    distance = m.leg_state(ctrl.state.support).ankle_x - x0
+    distance = end_ankle_x - x0
     summary = {
-        "steps": ctrl.state.steps - steps_at_start,
+        "steps": controller_end.state.steps - steps_at_start,
         "distance_m": distance,
         "balance_time_s": balance_time,
         "fell": fall_reason is not None,
         "fall_reason": fall_reason,
         "energy_J": energy,
-        "cost_of_transport": (
-            energy / (spec.total_mass * spec.gravity * distance) if distance > 0.01 else None
-        ),
+        "cost_of_transport": (energy / (spec.total_mass * spec.gravity * distance) if distance > 0.01 else None),
         "mean_speed_mps": distance / balance_time if balance_time > 0 else 0.0,
         "duration_s": duration,
         **gait_quality(rec, physics, spec, config),
     }
-    torso_pitch, thigh = physics.angles(rec["qpos"])
+    torso_pitch, thigh = physics.angles(rec[:, kernel.R_QPOS])
     traj = Trajectory(
-        time=rec["time"],
+        time=rec[:, kernel.R_TIME].copy(),
         torso_pitch=torso_pitch,
         thigh=thigh,
-        support=rec["support"],
+        support=rec[:, kernel.R_SUPPORT].astype(np.int8),
         summary=summary,
         info={
             "gains": gains.to_dict(),
@@ -362,10 +332,10 @@ def simulate(
         exchange_states=exchange_states,
         final_state=final_state,
     )
-    if full:
-        a = np.array(rows, dtype=float).reshape(-1, 9 + 2 + 2 + 2 + 1)
-        traj.qpos, traj.torque, traj.contact_force = rec["qpos"], rec["torque"], rec["touch"]
-        traj.qvel, traj.filtered_force = a[:, 0:9], a[:, 9:11]
-        traj.leg_mode = a[:, 11:13].astype(np.int8)
-        traj.torso_com, traj.support_ankle_x = a[:, 13:15], a[:, 15]
+    if record == "full":
+        traj.qpos, traj.qvel = rec[:, kernel.R_QPOS].copy(), rec[:, kernel.R_QVEL].copy()
+        traj.torque, traj.contact_force = rec[:, kernel.R_TORQUE].copy(), rec[:, kernel.R_TOUCH].copy()
+        traj.filtered_force = rec[:, kernel.R_FILTERED].copy()
+        traj.leg_mode = rec[:, kernel.R_MODES].astype(np.int8)
+        traj.torso_com, traj.support_ankle_x = rec[:, kernel.R_COM].copy(), rec[:, kernel.R_ANKLE_X].copy()
     return traj
