@@ -216,11 +216,30 @@ class _LearnProgress:
         self._progress.update(self._task, completed=nfev, status=status)
 
 
+def experiment_names() -> list[str]:
+    """The shipped experiments: ``paper`` (the defaults) and the TOML files in biped/experiments."""
+    from importlib import resources
+
+    folder = resources.files("biped") / "experiments"
+    return ["paper"] + sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def experiment_path(name: str) -> str | None:
+    """The config file of a shipped experiment (None for ``paper``: the defaults)."""
+    from importlib import resources
+
+    if name not in experiment_names():
+        raise BipedError(f"unknown experiment {name!r}; choose one of {', '.join(experiment_names())}")
+    if name == "paper":
+        return None
+    return str(resources.files("biped") / "experiments" / f"{name}.toml")
+
+
 def cmd_learn(args: argparse.Namespace) -> int:
     from biped.experiments.learn import CONFIG_NAME, LearnConfig, learn_in_folder
 
     if args.resume:
-        clash = [opt for opt, value in (("--config", args.config), ("--weights", args.weights), ("--start", args.start),
+        clash = [opt for opt, value in (("--config", args.config), ("--experiment", args.experiment), ("--weights", args.weights), ("--start", args.start),
                                          ("--optimizer", args.optimizer), ("--max-evals", args.max_evals),
                                          ("--seed", args.seed), ("--out", args.out)) if value is not None]
         if clash:
@@ -231,7 +250,9 @@ def cmd_learn(args: argparse.Namespace) -> int:
             raise BipedError(f"{out} holds no learning run to resume (no {CONFIG_NAME}); start one with --out {out}")
         sim, fitness_config, learn = _experiment_config(str(config_path))
     else:
-        sim, fitness_config, learn = _experiment_config(args.config)
+        if args.experiment and args.config:
+            raise BipedError("give either --experiment or --config, not both (an experiment is a shipped config)")
+        sim, fitness_config, learn = _experiment_config(experiment_path(args.experiment) if args.experiment else args.config)
         for key, value in (("weights", args.weights), ("start", args.start), ("optimizer", args.optimizer),
                            ("max_evals", args.max_evals), ("seed", args.seed)):
             if value is not None:
@@ -390,7 +411,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_walk)
 
     p = sub.add_parser("learn", help="learn the gains (default: the paper's experiment)")
-    p.add_argument("--config", metavar="FILE.toml", help="config file ([robot] [controller] [initial] [episode] [fitness] [learn])")
+    p.add_argument("--config", metavar="FILE.toml", help="config file ([robot] [controller] [initial] [episode] [perturbations] [fitness] [learn])")
+    p.add_argument("--experiment", metavar="NAME", help=f"a shipped experiment: {', '.join(experiment_names())}")
     p.add_argument("--weights", type=_weights, metavar="WL,WB,WE,WC", help="fitness weights (default 3,2,1,1)")
     p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0)")
     p.add_argument("--optimizer", metavar="NAME", help="powell (default), scipy-powell, nelder-mead, cma, random")

@@ -25,16 +25,30 @@ dangerous get a documented guard, so the fitness is always finite:
   than P_max, a torso far from a tiny setpoint gives a huge normalised error):
   both are clipped at ``criterion_floor`` (-1), so a runaway term cannot swamp
   the others.  Each is at most 1 by construction.
+
+Gait terms, beyond the paper and off by default (they make the
+``limit-cycle`` experiment, see biped/experiments/limit-cycle.toml):
+
+* ``extra_horizon``: the episode is simulated that much longer than it is
+  scored; F_b is the balance time over the whole simulation, the other
+  criteria are over the scored episode, so surviving the episode is not
+  enough;
+* ``flat_weight`` x F_f, the fraction of stance with the support foot flat
+  (``summary["foot_flat_fraction"]``);
+* ``periodic_weight`` x F_p, the periodicity of the walk's Poincaré return
+  map (:func:`periodicity`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
 from biped.errors import BipedError, check_finite_number
+from biped.sim.state import SECTION_SCALE, section_vector
 from biped.sim.trajectory import Trajectory
 
 PAPER_WEIGHTS = (3.0, 2.0, 1.0, 1.0)  # W = [w_l w_b w_e w_c], section V's final choice
@@ -60,11 +74,24 @@ class FitnessConfig:
     setpoint_floor: float = 0.1  # rad, smallest divisor in eqs. (12)-(13)
     criterion_floor: float = -1.0  # lower bound of F_e and F_c
 
+    # --- beyond the paper (all off by default; see "Gait terms" above) -----------
+    # Seconds simulated after the scored episode: balance is scored over the
+    # whole horizon, everything else over the episode, so a gait that just
+    # survives the episode loses F_b.
+    extra_horizon: float = 0.0  # s
+    flat_weight: float = 0.0  # weight of F_f, the fraction of stance with the support foot flat
+    periodic_weight: float = 0.0  # weight of F_p, the periodicity of the Poincare return map
+
     def __post_init__(self):
+        may_be_zero = ("extra_horizon", "flat_weight", "periodic_weight")
         for field in dataclasses.fields(self):
             value = check_finite_number(getattr(self, field.name), f"fitness.{field.name}")
             object.__setattr__(self, field.name, value)
-            if field.name != "criterion_floor" and value <= 0:
+            if field.name == "criterion_floor":
+                continue
+            if field.name in may_be_zero and value < 0:
+                raise BipedError(f"fitness.{field.name} must be >= 0, got {value}")
+            if field.name not in may_be_zero and value <= 0:
                 raise BipedError(f"fitness.{field.name} must be > 0, got {value}")
         if self.criterion_floor >= 1:
             raise BipedError(f"fitness.criterion_floor must be < 1, got {self.criterion_floor}")
@@ -87,12 +114,18 @@ class FitnessConfig:
 
 
 class Fitness(NamedTuple):
-    """The four criteria and the total (all dimensionless)."""
+    """The criteria and the total (all dimensionless).
+
+    F_f and F_p are always computed; they count in F_t only with a non-zero
+    ``flat_weight`` / ``periodic_weight``.
+    """
 
     F_l: float
     F_b: float
     F_e: float
     F_c: float
+    F_f: float
+    F_p: float
     F_t: float
 
     def to_dict(self) -> dict[str, float]:
@@ -117,33 +150,55 @@ def _normalised_error(angle: np.ndarray, setpoint: float, floor: float) -> np.nd
     return (setpoint - angle) / divisor
 
 
-def controller_iae(traj: Trajectory, theta_sp2: float, theta_sp3: float, *, floor: float) -> tuple[float, float]:
+def controller_iae(
+    traj: Trajectory, theta_sp2: float, theta_sp3: float, *, floor: float, until: float = math.inf
+) -> tuple[float, float]:
     """Eqs. (14)-(15): the integrals of the absolute normalised hip errors (s).
 
     IAE_h1 integrates the swing hip's error over whichever leg is not
     supporting (one at a time, so the sum over L and R is that leg's);
     IAE_h2 the support hip's torso error.  Each tick's error is held for one
-    control period.
+    control period; only ticks before ``until`` (s) count.
     """
-    n = traj.time.size
+    n = int(np.searchsorted(traj.time, until - 1e-9)) if math.isfinite(until) else traj.time.size
     if n == 0:
         return 0.0, 0.0
-    period = float(traj.info.get("control_period_s", traj.time[1] - traj.time[0] if n > 1 else 0.003))
-    swing_thigh = np.where(traj.support == 0, traj.thigh[:, 1], traj.thigh[:, 0])
+    period = float(traj.info.get("control_period_s", traj.time[1] - traj.time[0] if traj.time.size > 1 else 0.003))
+    support, thigh = traj.support[:n], traj.thigh[:n]
+    swing_thigh = np.where(support == 0, thigh[:, 1], thigh[:, 0])
     iae_h1 = float(np.abs(_normalised_error(swing_thigh, theta_sp2, floor)).sum() * period)
-    iae_h2 = float(np.abs(_normalised_error(traj.torso_pitch, theta_sp3, floor)).sum() * period)
+    iae_h2 = float(np.abs(_normalised_error(traj.torso_pitch[:n], theta_sp3, floor)).sum() * period)
     return iae_h1, iae_h2
+
+
+def periodicity(traj: Trajectory) -> float:
+    """F_p: how closely the Poincaré return map repeats itself, in (0, 1].
+
+    Over the second half of the support exchanges, the distance between
+    consecutive section points (biped.sim.state.section_vector, each
+    coordinate divided by its SECTION_SCALE, root mean square) is d; F_p =
+    exp(-median d).  A walk that repeats each step exactly scores 1; fewer
+    than 6 exchanges score 0.
+    """
+    states = traj.exchange_states
+    if len(states) < 6:
+        return 0.0
+    points = np.array([section_vector(s) for s in states[len(states) // 2 :]]) / SECTION_SCALE
+    d = np.sqrt(np.mean(np.diff(points, axis=0) ** 2, axis=1))
+    return float(np.exp(-np.median(d)))
 
 
 def fitness(
     traj: Trajectory, *, weights: Sequence[float] = PAPER_WEIGHTS, config: FitnessConfig | None = None
 ) -> Fitness:
-    """Scores one episode with eqs. (6)-(16).
+    """Scores one episode with eqs. (6)-(16), and the optional gait terms.
 
     Args:
       traj: a trajectory from :func:`biped.simulate` (either record mode).
+        With ``config.extra_horizon`` it must have been simulated for the
+        scored episode plus that horizon.
       weights: W = (w_l, w_b, w_e, w_c).
-      config: normalisers and guards (default ``FitnessConfig()``).
+      config: normalisers, guards and gait terms (default ``FitnessConfig()``).
 
     Returns:
       :class:`Fitness`, every field finite.
@@ -151,16 +206,29 @@ def fitness(
     w_l, w_b, w_e, w_c = check_weights(weights)
     cfg = config or FitnessConfig()
     s = traj.summary
-    t_e = float(s["duration_s"])
+    simulated = float(s["duration_s"])
+    t_e = simulated - cfg.extra_horizon  # the scored episode
+    if t_e <= 0:
+        raise BipedError(
+            f"the episode ({simulated} s) is no longer than fitness.extra_horizon ({cfg.extra_horizon} s); "
+            "simulate the scored duration plus the horizon"
+        )
     period = float(traj.info.get("control_period_s", 0.003))
-    t_b = max(float(s["balance_time_s"]), period)
-    f_l = float(s["distance_m"]) / cfg.x_max(t_e)
-    f_b = float(s["balance_time_s"]) / t_e
-    f_e = 1.0 - float(s["energy_J"]) * t_e / (cfg.e_max(t_e) * t_b)
+    balance = float(s["balance_time_s"])
+    distance, energy = float(s["distance_m"]), float(s["energy_J"])
+    if balance > t_e:  # it walked past the scored episode: score its first t_e seconds
+        k = int(np.searchsorted(traj.time, t_e - 1e-9))
+        distance, energy = float(traj.support_ankle_x[k - 1]), float(traj.work[k - 1])
+    t_b = max(min(balance, t_e), period)
+    f_l = distance / cfg.x_max(t_e)
+    f_b = balance / simulated
+    f_e = 1.0 - energy * t_e / (cfg.e_max(t_e) * t_b)
     gains = traj.info["gains"]
-    iae_h1, iae_h2 = controller_iae(traj, gains["theta_sp2"], gains["theta_sp3"], floor=cfg.setpoint_floor)
+    iae_h1, iae_h2 = controller_iae(traj, gains["theta_sp2"], gains["theta_sp3"], floor=cfg.setpoint_floor, until=t_e)
     f_c = 1.0 - (iae_h1 + iae_h2) / (2.0 * t_b)
     f_e = max(f_e, cfg.criterion_floor)
     f_c = max(f_c, cfg.criterion_floor)
-    f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c
-    return Fitness(f_l, f_b, f_e, f_c, f_t)
+    f_f = float(s.get("foot_flat_fraction", 0.0))
+    f_p = periodicity(traj) if cfg.periodic_weight else 0.0
+    f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c + cfg.flat_weight * f_f + cfg.periodic_weight * f_p
+    return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_t)

@@ -26,7 +26,7 @@ from biped.control.config import ControllerConfig
 from biped.errors import BipedError
 from biped.fitness import FitnessConfig
 from biped.robot.spec import RobotSpec
-from biped.sim.config import EpisodeConfig, SimConfig
+from biped.sim.config import EpisodeConfig, Perturbations, SimConfig
 from biped.sim.initial import InitialCondition
 
 
@@ -65,7 +65,7 @@ def _build(cls, mapping: Mapping[str, Any], table: str, source: str):
     return cls(**values)
 
 
-SIM_TABLES = ("robot", "controller", "initial", "episode")
+SIM_TABLES = ("robot", "controller", "initial", "episode", "perturbations")
 
 
 def sim_config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> SimConfig:
@@ -75,6 +75,7 @@ def sim_config_from_mapping(data: Mapping[str, Any], *, source: str = "config") 
         controller=_build(ControllerConfig, _table(data, "controller", source), "controller", source),
         initial=_build(InitialCondition, _table(data, "initial", source), "initial", source),
         episode=_build(EpisodeConfig, _table(data, "episode", source), "episode", source),
+        perturbations=_build(Perturbations, _table(data, "perturbations", source), "perturbations", source),
     )
 
 

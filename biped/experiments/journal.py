@@ -15,7 +15,7 @@ Schema (one database per run folder, ``journal.sqlite``)::
         seq INTEGER PRIMARY KEY AUTOINCREMENT,      -- evaluation order
         key BLOB UNIQUE,                            -- the gains vector's float64 bytes
         gains TEXT,                                 -- the 13 gains by name, JSON
-        F_l REAL, F_b REAL, F_e REAL, F_c REAL, F_t REAL,
+        F_l REAL, F_b REAL, F_e REAL, F_c REAL, F_f REAL, F_p REAL, F_t REAL,
         steps INTEGER, fell INTEGER, distance_m REAL, balance_time_s REAL,
         summary TEXT,                               -- the walk summary, JSON
         wall_s REAL,                                -- seconds the evaluation took
@@ -36,7 +36,7 @@ from biped.control.gains import NAMES
 from biped.errors import BipedError
 
 JOURNAL_NAME = "journal.sqlite"
-_CRITERIA = ("F_l", "F_b", "F_e", "F_c", "F_t")
+_CRITERIA = ("F_l", "F_b", "F_e", "F_c", "F_f", "F_p", "F_t")
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -44,7 +44,8 @@ CREATE TABLE IF NOT EXISTS evaluations (
     seq INTEGER PRIMARY KEY AUTOINCREMENT,
     key BLOB NOT NULL UNIQUE,
     gains TEXT NOT NULL,
-    F_l REAL NOT NULL, F_b REAL NOT NULL, F_e REAL NOT NULL, F_c REAL NOT NULL, F_t REAL NOT NULL,
+    F_l REAL NOT NULL, F_b REAL NOT NULL, F_e REAL NOT NULL, F_c REAL NOT NULL,
+    F_f REAL NOT NULL, F_p REAL NOT NULL, F_t REAL NOT NULL,
     steps INTEGER NOT NULL, fell INTEGER NOT NULL, distance_m REAL NOT NULL, balance_time_s REAL NOT NULL,
     summary TEXT NOT NULL,
     wall_s REAL NOT NULL,
@@ -76,7 +77,7 @@ class Journal:
         except sqlite3.DatabaseError as exc:
             raise BipedError(f"{self.path} is not a usable journal database ({exc}); remove it or pick another folder") from None
         self._cache: dict[bytes, dict[str, Any]] = {}
-        for row in self._db.execute("SELECT key, F_l, F_b, F_e, F_c, F_t, summary, wall_s FROM evaluations"):
+        for row in self._db.execute(f"SELECT key, {', '.join(_CRITERIA)}, summary, wall_s FROM evaluations"):
             self._cache[row[0]] = self._record(row[1:])
 
     # --- context manager -------------------------------------------------------
@@ -101,9 +102,9 @@ class Journal:
     @staticmethod
     def _record(row: Sequence[Any]) -> dict[str, Any]:
         return {
-            "fitness": dict(zip(_CRITERIA, row[:5])),
-            "summary": json.loads(row[5]),
-            "wall_s": row[6],
+            "fitness": dict(zip(_CRITERIA, row[: len(_CRITERIA)])),
+            "summary": json.loads(row[len(_CRITERIA)]),
+            "wall_s": row[len(_CRITERIA) + 1],
         }
 
     def __len__(self) -> int:
@@ -124,12 +125,12 @@ class Journal:
         fit, summary = record["fitness"], record["summary"]
         gains = dict(zip(NAMES, np.asarray(vector, dtype=float).tolist()))
         self._db.execute(
-            "INSERT INTO evaluations (key, gains, F_l, F_b, F_e, F_c, F_t, steps, fell, distance_m,"
-            " balance_time_s, summary, wall_s, created_at) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+            f"INSERT INTO evaluations (key, gains, {', '.join(_CRITERIA)}, steps, fell, distance_m,"
+            f" balance_time_s, summary, wall_s, created_at) VALUES ({', '.join('?' * (len(_CRITERIA) + 9))})",
             (
                 key,
                 json.dumps(gains),
-                *(float(fit[c]) for c in _CRITERIA),
+                *(float(fit.get(c, 0.0)) for c in _CRITERIA),
                 int(summary["steps"]),
                 int(bool(summary["fell"])),
                 float(summary["distance_m"]),
@@ -143,6 +144,6 @@ class Journal:
 
     def rows(self) -> Iterator[dict[str, Any]]:
         """Every evaluation in journal order, as ``{seq, gains, fitness, summary, wall_s}``."""
-        query = "SELECT seq, gains, F_l, F_b, F_e, F_c, F_t, summary, wall_s FROM evaluations ORDER BY seq"
+        query = f"SELECT seq, gains, {', '.join(_CRITERIA)}, summary, wall_s FROM evaluations ORDER BY seq"
         for row in self._db.execute(query):
             yield {"seq": row[0], "gains": json.loads(row[1]), **self._record(row[2:])}

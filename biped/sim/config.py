@@ -41,13 +41,84 @@ class EpisodeConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class Perturbations:
+    """Extra, perturbed episodes that every evaluation also simulates.
+
+    Each entry adds one episode that differs from the nominal one in one
+    thing: a push on the torso ``[time s, impulse N s]``, a ground slope
+    (degrees), or all link masses (and inertias) scaled by a factor.  The
+    evaluation's fitness combines the nominal and perturbed episodes'
+    criteria: their mean (``combine = "mean"``), or those of the worst
+    episode by F_t (``"min"``).  Empty by default: one episode, as the paper.
+    """
+
+    pushes: tuple[tuple[float, float], ...] = ()
+    slopes: tuple[float, ...] = ()
+    mass_scales: tuple[float, ...] = ()
+    combine: str = "mean"
+
+    def __post_init__(self):
+        for name in ("pushes", "slopes", "mass_scales"):
+            value = getattr(self, name)
+            if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+                raise BipedError(f"perturbations.{name} must be a list, got {value!r}")
+        pushes = []
+        for push in self.pushes:
+            if isinstance(push, (str, bytes)) or not hasattr(push, "__len__") or len(push) != 2:
+                raise BipedError(f"perturbations.pushes entries must be [time_s, impulse_Ns], got {push!r}")
+            pushes.append(tuple(check_finite_number(v, "perturbations.pushes value") for v in push))
+        object.__setattr__(self, "pushes", tuple(pushes))
+        object.__setattr__(self, "slopes", tuple(check_finite_number(v, "perturbations.slopes value") for v in self.slopes))
+        scales = tuple(check_finite_number(v, "perturbations.mass_scales value") for v in self.mass_scales)
+        if any(v <= 0 for v in scales):
+            raise BipedError(f"perturbations.mass_scales must be > 0, got {list(scales)}")
+        object.__setattr__(self, "mass_scales", scales)
+        if self.combine not in ("mean", "min"):
+            raise BipedError(f"perturbations.combine must be 'mean' or 'min', got {self.combine!r}")
+
+    def __len__(self) -> int:
+        return len(self.pushes) + len(self.slopes) + len(self.mass_scales)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "pushes": [list(p) for p in self.pushes],
+            "slopes": list(self.slopes),
+            "mass_scales": list(self.mass_scales),
+            "combine": self.combine,
+        }
+
+
+def scaled_masses(spec: RobotSpec, factor: float) -> RobotSpec:
+    """``spec`` with every link's mass and inertia times ``factor``."""
+    changes = {}
+    for link in ("foot", "shank", "thigh", "torso"):
+        changes[f"{link}_mass"] = getattr(spec, f"{link}_mass") * factor
+        changes[f"{link}_inertia"] = getattr(spec, f"{link}_inertia") * factor
+    return dataclasses.replace(spec, **changes)
+
+
+@dataclasses.dataclass(frozen=True)
 class SimConfig:
-    """Everything that defines one episode apart from the gains."""
+    """Everything that defines one evaluation's episodes apart from the gains."""
 
     robot: RobotSpec = dataclasses.field(default_factory=RobotSpec)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     initial: InitialCondition = dataclasses.field(default_factory=InitialCondition)
     episode: EpisodeConfig = dataclasses.field(default_factory=EpisodeConfig)
+    perturbations: Perturbations = dataclasses.field(default_factory=Perturbations)
+
+    def episodes(self, *, extra: float = 0.0) -> list[tuple[str, dict[str, Any]]]:
+        """(label, :func:`biped.simulate` keyword arguments) of the nominal and every
+        perturbed episode, each ``extra`` seconds longer than ``episode.duration``."""
+        nominal = self.simulate_kwargs()
+        nominal["duration"] += extra
+        out = [("nominal", nominal)]
+        out += [(f"push {t:g} s {j:+g} N s", {**nominal, "push": (t, j)}) for t, j in self.perturbations.pushes]
+        out += [(f"slope {d:+g} deg", {**nominal, "slope_deg": d}) for d in self.perturbations.slopes]
+        out += [
+            (f"mass x{f:g}", {**nominal, "spec": scaled_masses(self.robot, f)}) for f in self.perturbations.mass_scales
+        ]
+        return out
 
     def simulate_kwargs(self) -> dict[str, Any]:
         """Keyword arguments for :func:`biped.simulate`."""
@@ -66,4 +137,5 @@ class SimConfig:
             "controller": self.controller.to_dict(),
             "initial": dataclasses.asdict(self.initial),
             "episode": self.episode.to_dict(),
+            "perturbations": self.perturbations.to_dict(),
         }

@@ -298,7 +298,8 @@ def simulate(
         end_angles = data.qpos[motors][None, :]
     # Eq. (9): the sum over motors and ticks of |tau dtheta|, each torque held over its tick.
     angles = np.vstack([rec[:, kernel.R_QPOS][:, motors], end_angles])
-    energy = float(np.abs(rec[:, kernel.R_TORQUE] * np.diff(angles, axis=0)).sum())
+    work = np.cumsum(np.abs(rec[:, kernel.R_TORQUE] * np.diff(angles, axis=0)).sum(axis=1))  # J, after each tick
+    energy = float(work[-1]) if work.size else 0.0
     elapsed = end_time - t0
     balance_time = elapsed if fall_reason or stop_after_steps is not None else duration
     distance = end_ankle_x - x0
@@ -320,6 +321,8 @@ def simulate(
         torso_pitch=torso_pitch,
         thigh=thigh,
         support=rec[:, kernel.R_SUPPORT].astype(np.int8),
+        support_ankle_x=rec[:, kernel.R_ANKLE_X] - x0,
+        work=work,
         summary=summary,
         info={
             "gains": gains.to_dict(),
@@ -337,5 +340,5 @@ def simulate(
         traj.torque, traj.contact_force = rec[:, kernel.R_TORQUE].copy(), rec[:, kernel.R_TOUCH].copy()
         traj.filtered_force = rec[:, kernel.R_FILTERED].copy()
         traj.leg_mode = rec[:, kernel.R_MODES].astype(np.int8)
-        traj.torso_com, traj.support_ankle_x = rec[:, kernel.R_COM].copy(), rec[:, kernel.R_ANKLE_X].copy()
+        traj.torso_com = rec[:, kernel.R_COM].copy()
     return traj

@@ -6,8 +6,9 @@ then applied until the next tick.  Row ``i`` is time ``time[i]``.
 
 With ``record="full"`` (the default of :func:`biped.simulate`) every series
 is kept.  With ``record="fitness"`` only the series the fitness needs
-(``time``, ``torso_pitch``, ``thigh``, ``support``) are, and the others are
-``None``; the summary is the same either way.
+(``time``, ``torso_pitch``, ``thigh``, ``support``, ``support_ankle_x``,
+``work``) are, and the others are ``None``; the summary is the same either
+way.
 """
 
 from __future__ import annotations
@@ -55,6 +56,7 @@ _ARRAYS = (
     "leg_mode",
     "torso_com",
     "support_ankle_x",
+    "work",
 )
 
 
@@ -74,7 +76,8 @@ class Trajectory:
       filtered_force: (N, 2) N, first-order filtered foot forces.
       leg_mode: (N, 2) int, each leg's :class:`biped.control.fsm.LegMode`.
       torso_com: (N, 2) m, torso COM x and height.
-      support_ankle_x: (N,) m, the support leg's ankle x.
+      support_ankle_x: (N,) m, the support leg's ankle x, from where it started.
+      work: (N,) J, eq. (9)'s work done by the motors up to the end of each tick.
       summary: steps, distance_m, balance_time_s, fell, fall_reason,
         energy_J, cost_of_transport, mean_speed_mps, duration_s, and the
         gait quality: foot_flat_fraction, saturated_fraction,
@@ -90,6 +93,8 @@ class Trajectory:
     thigh: np.ndarray
     support: np.ndarray
     summary: dict[str, Any]
+    support_ankle_x: np.ndarray | None = None
+    work: np.ndarray | None = None
     info: dict[str, Any] = dataclasses.field(default_factory=dict)
     qpos: np.ndarray | None = None
     qvel: np.ndarray | None = None
@@ -98,7 +103,6 @@ class Trajectory:
     filtered_force: np.ndarray | None = None
     leg_mode: np.ndarray | None = None
     torso_com: np.ndarray | None = None
-    support_ankle_x: np.ndarray | None = None
     # restart points (biped.sim.state.SimState); not saved by save()
     exchange_states: list = dataclasses.field(default_factory=list, repr=False)
     final_state: object | None = dataclasses.field(default=None, repr=False)
