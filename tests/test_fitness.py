@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -93,3 +94,44 @@ def test_bad_fitness_config():
 
 def test_paper_weights():
     assert PAPER_WEIGHTS == (3, 2, 1, 1)
+
+
+def test_extra_horizon_scores_balance_over_the_whole_simulation():
+    cfg = FitnessConfig(extra_horizon=4.5)
+    scored = fitness(simulate("walker", record="fitness"))  # the paper's 5.5 s
+    longer = fitness(simulate("walker", record="fitness", duration=10.0), config=cfg)
+    assert longer.F_b == 1.0
+    assert longer.F_l == pytest.approx(scored.F_l, rel=1e-3)  # scored over the first 5.5 s
+    assert longer.F_c == pytest.approx(scored.F_c, abs=1e-3)
+    # knocked over after the scored 5.5 s: the paper's score would not see it, this one does
+    knocked = simulate("walker", record="fitness", duration=10.0, push=(7.0, 25.0))
+    assert knocked.summary["fell"] and knocked.summary["balance_time_s"] > 5.5
+    f = fitness(knocked, config=cfg)
+    assert f.F_b == pytest.approx(knocked.summary["balance_time_s"] / 10.0)
+    assert f.F_l == pytest.approx(longer.F_l)
+    with pytest.raises(BipedError, match="extra_horizon"):
+        fitness(simulate("walker", record="fitness", duration=4.0), config=cfg)
+
+
+def test_flat_and_periodic_terms_add_to_the_total():
+    traj = simulate("paper", record="fitness", duration=20.0)
+    plain = fitness(traj)
+    extended = fitness(traj, config=FitnessConfig(flat_weight=2.0, periodic_weight=1.0))
+    assert extended.F_f == pytest.approx(traj.summary["foot_flat_fraction"])
+    assert 0.3 < extended.F_p <= 1.0
+    assert extended.F_t == pytest.approx(plain.F_t + 2.0 * extended.F_f + extended.F_p)
+
+
+def test_periodicity_of_a_falling_walk_is_zero_and_of_an_exact_repeat_is_one():
+    from biped.fitness import periodicity
+
+    assert periodicity(simulate("p0", record="fitness")) == 0.0
+    walk = simulate("paper", record="fitness", duration=10.0)
+    one = walk.exchange_states[4]
+    twin = one.replace(
+        controller=dataclasses.replace(one.controller, state=dataclasses.replace(one.controller.state, support="left" if one.controller.state.support == "right" else "right")),
+        qpos=np.concatenate([one.qpos[:3], one.qpos[6:9], one.qpos[3:6]]),
+        qvel=np.concatenate([one.qvel[:3], one.qvel[6:9], one.qvel[3:6]]),
+    )  # the same section point with the legs' roles swapped
+    walk.exchange_states = [one, twin] * 5
+    assert periodicity(walk) == pytest.approx(1.0)

@@ -153,3 +153,19 @@ def test_bad_learn_config_is_one_line_exit_2(tmp_path, toml, fragment):
 )
 def test_bad_learn_options(tmp_path, args, fragment):
     assert_one_line_error(run_cli("learn", *args, "--out", tmp_path / "r", "--quiet"), fragment)
+
+
+def test_shipped_experiments_and_their_errors(tmp_path):
+    assert_one_line_error(run_cli("learn", "--experiment", "moonwalk", "--out", tmp_path / "r"), "unknown experiment 'moonwalk'")
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[episode]\nduration = 1.0\n")
+    assert_one_line_error(
+        run_cli("learn", "--experiment", "limit-cycle", "--config", cfg, "--out", tmp_path / "r"), "either --experiment or --config"
+    )
+    from biped.cli import experiment_path
+    from biped.experiments.config import read_toml, sim_config_from_mapping, fitness_config_from_mapping
+
+    data = read_toml(experiment_path("limit-cycle"))
+    sim, fit = sim_config_from_mapping(data), fitness_config_from_mapping(data)
+    assert len(sim.perturbations) == 5 and fit.extra_horizon > 0 and fit.flat_weight > 0
+    LearnConfig.from_mapping(data["learn"])  # the experiment's [learn] table is valid

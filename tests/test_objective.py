@@ -1,0 +1,61 @@
+import numpy as np
+import pytest
+
+from biped.control.gains import load_gains
+from biped.errors import BipedError
+from biped.evaluate.objective import GaitObjective
+from biped.fitness import FitnessConfig, fitness
+from biped.sim.config import EpisodeConfig, Perturbations, SimConfig, scaled_masses
+from biped.sim.simulate import simulate
+from biped.robot.spec import RobotSpec
+
+SHORT = EpisodeConfig(duration=3.0)
+
+
+def test_one_episode_is_the_papers_fitness():
+    record = GaitObjective(sim=SimConfig(episode=SHORT))(load_gains("walker").to_vector())
+    expected = fitness(simulate("walker", record="fitness", duration=3.0))
+    assert record["fitness"] == expected.to_dict()
+    assert "episodes" not in record["summary"]
+
+
+def test_perturbed_episodes_are_combined():
+    perturbations = Perturbations(pushes=((1.0, 3.0),), slopes=(2.0,), mass_scales=(1.2,))
+    sim = SimConfig(episode=SHORT, perturbations=perturbations)
+    vector = load_gains("walker").to_vector()
+    record = GaitObjective(sim=sim)(vector)
+    labels = [e["label"] for e in record["summary"]["episodes"]]
+    assert labels == ["nominal", "push 1 s +3 N s", "slope +2 deg", "mass x1.2"]
+    each = [
+        fitness(simulate("walker", record="fitness", **kwargs)) for _, kwargs in sim.episodes()
+    ]
+    assert record["fitness"]["F_t"] == pytest.approx(np.mean([f.F_t for f in each]))
+    worst = GaitObjective(sim=SimConfig(episode=SHORT, perturbations=Perturbations(slopes=(2.0,), combine="min")))(vector)
+    assert worst["fitness"]["F_t"] == pytest.approx(min(each[0].F_t, each[2].F_t))
+
+
+def test_extra_horizon_lengthens_every_episode():
+    sim = SimConfig(episode=SHORT, perturbations=Perturbations(slopes=(1.0,)))
+    record = GaitObjective(sim=sim, fitness=FitnessConfig(extra_horizon=2.0))(load_gains("walker").to_vector())
+    assert record["summary"]["duration_s"] == 5.0
+
+
+def test_scaled_masses_scale_every_link():
+    spec = scaled_masses(RobotSpec(), 1.1)
+    assert spec.total_mass == pytest.approx(1.1 * RobotSpec().total_mass)
+    assert spec.torso_inertia == pytest.approx(1.1 * RobotSpec().torso_inertia)
+
+
+@pytest.mark.parametrize(
+    "kwargs, fragment",
+    [
+        (dict(pushes=((1.0,),)), "pushes entries must be"),
+        (dict(slopes=("steep",)), "must be a number"),
+        (dict(mass_scales=(0.0,)), "mass_scales must be > 0"),
+        (dict(combine="max"), "combine must be"),
+        (dict(slopes=3.0), "slopes must be a list"),
+    ],
+)
+def test_bad_perturbations(kwargs, fragment):
+    with pytest.raises(BipedError, match=fragment):
+        Perturbations(**kwargs)
