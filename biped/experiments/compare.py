@@ -405,9 +405,9 @@ def plot_curves(comparison: Comparison, path: str | Path, *, title: str = "") ->
         color = colors[k % len(colors)]
         row = comparison.table[name]
         label = f"{name} ({len(curves)} run{'s' if len(curves) > 1 else ''}" + (", deterministic)" if row["seed_independent"] else ")")
-        ax.plot(x, y.mean(axis=0), color=color, lw=2, label=label)
+        ax.plot(x, y.mean(axis=0), color=color, lw=2, label=label, drawstyle="steps-post")
         if len(curves) > 1:
-            ax.fill_between(x, y.min(axis=0), y.max(axis=0), color=color, alpha=0.15, lw=0)
+            ax.fill_between(x, y.min(axis=0), y.max(axis=0), color=color, alpha=0.15, lw=0, step="post")
         walks = [r["evals_to_walk"] for r in comparison.runs if r["optimizer"] == name and r["evals_to_walk"]]
         if walks:
             ax.plot(walks, [y.mean(axis=0)[w - 1] for w in walks], "|", color=color, ms=12, mew=2)
