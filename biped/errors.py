@@ -48,3 +48,30 @@ def check_finite_number(value: Any, name: str) -> float:
     if not math.isfinite(value):
         raise BipedError(f"{name} must be finite, got {value!r}; give a finite decimal")
     return value
+
+
+def dataclass_from_mapping(cls, mapping, *, what: str, source: str):
+    """Builds the dataclass ``cls`` from a mapping of its field names (a TOML table, say).
+
+    Lists become tuples.  Unknown keys and values of the wrong kind are
+    BipedErrors naming the key and ``source``.
+
+    Args:
+      cls: a dataclass whose __post_init__ validates its values.
+      mapping: field name -> value.
+      what: how the user calls these keys ("robot parameter", "learn parameter").
+      source: where the mapping came from, for the message.
+    """
+    import dataclasses
+
+    if not isinstance(mapping, dict) and not hasattr(mapping, "keys"):
+        raise BipedError(f"the {what}s in {source} must be a table of key = value lines")
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(mapping) - names)
+    if unknown:
+        raise BipedError(f"unknown {what} {unknown[0]!r} in {source}; known: {', '.join(sorted(names))}")
+    values = {key: tuple(value) if isinstance(value, list) else value for key, value in mapping.items()}
+    try:
+        return cls(**values)
+    except TypeError as exc:  # e.g. a table where a number belongs
+        raise BipedError(f"bad value in {source}: {exc}") from None

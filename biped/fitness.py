@@ -47,7 +47,7 @@ from typing import Any, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.sim.state import SECTION_SCALE, section_vector
 from biped.sim.trajectory import Trajectory
 
@@ -106,11 +106,7 @@ class FitnessConfig:
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "fitness") -> "FitnessConfig":
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(mapping) - names)
-        if unknown:
-            raise BipedError(f"unknown fitness parameter {unknown[0]!r} in {source}; known: {', '.join(sorted(names))}")
-        return cls(**mapping)
+        return dataclass_from_mapping(cls, mapping, what="fitness parameter", source=source)
 
 
 class Fitness(NamedTuple):

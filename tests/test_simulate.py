@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from biped.control.fsm import LegMode
-from biped.control.gains import load_gains
 from biped.errors import BipedError
 from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics

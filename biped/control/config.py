@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Mapping
 
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,13 +78,7 @@ class ControllerConfig:
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "controller") -> "ControllerConfig":
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(mapping) - names)
-        if unknown:
-            raise BipedError(
-                f"unknown controller parameter {unknown[0]!r} in {source}; known: {', '.join(sorted(names))}"
-            )
-        return cls(**mapping)
+        return dataclass_from_mapping(cls, mapping, what="controller parameter", source=source)
 
     def to_dict(self) -> dict[str, float | str]:
         return dataclasses.asdict(self)

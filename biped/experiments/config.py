@@ -16,14 +16,13 @@ frozen dataclass, so a typo fails at once with a one-line message.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
 from biped.control.config import ControllerConfig
-from biped.errors import BipedError
+from biped.errors import BipedError, dataclass_from_mapping
 from biped.fitness import FitnessConfig
 from biped.robot.spec import RobotSpec
 from biped.sim.config import EpisodeConfig, Perturbations, SimConfig
@@ -51,18 +50,14 @@ def _table(data: Mapping[str, Any], name: str, source: str) -> dict[str, Any]:
 
 
 def _build(cls, mapping: Mapping[str, Any], table: str, source: str):
-    """Builds dataclass ``cls`` from ``mapping``, naming unknown keys and bad types."""
+    """Builds dataclass ``cls`` from the ``[table]`` of a config, naming unknown keys and bad types."""
+    where = f"[{table}] of {source}"
     if hasattr(cls, "from_mapping"):
         try:
-            return cls.from_mapping(mapping, source=f"[{table}] of {source}")
+            return cls.from_mapping(mapping, source=where)
         except TypeError as exc:
-            raise BipedError(f"bad value in [{table}] of {source}: {exc}") from None
-    names = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(mapping) - names)
-    if unknown:
-        raise BipedError(f"unknown key {unknown[0]!r} in [{table}] of {source}; known: {', '.join(sorted(names))}")
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in mapping.items()}
-    return cls(**values)
+            raise BipedError(f"bad value in {where}: {exc}") from None
+    return dataclass_from_mapping(cls, mapping, what="key", source=where)
 
 
 SIM_TABLES = ("robot", "controller", "initial", "episode", "perturbations")

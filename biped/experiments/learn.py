@@ -23,15 +23,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import time
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from biped.control.gains import NAMES, PAPER_ORDER, Gains, load_gains
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.evaluate.base import EVALUATOR_KINDS, make_evaluator
 from biped.evaluate.objective import GaitObjective
 from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
@@ -117,12 +116,7 @@ class LearnConfig:
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "learn") -> "LearnConfig":
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(mapping) - names)
-        if unknown:
-            raise BipedError(f"unknown learn parameter {unknown[0]!r} in {source}; known: {', '.join(sorted(names))}")
-        values = {k: tuple(v) if isinstance(v, list) else v for k, v in mapping.items()}
-        return cls(**values)
+        return dataclass_from_mapping(cls, mapping, what="learn parameter", source=source)
 
 
 @dataclasses.dataclass(frozen=True)

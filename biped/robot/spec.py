@@ -24,7 +24,7 @@ import dataclasses
 import json
 from typing import Any, Mapping
 
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 
 GRAVITY = 9.81  # m/s^2
 _MAX_TORQUE = 1e4  # N m; MuJoCo rejects (zeroes) controls above 1e10, and no motor of this robot nears 1e4
@@ -214,21 +214,10 @@ class RobotSpec:
         """
         mapping = dict(mapping)
         inertia = mapping.pop("inertia", "table")
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(mapping) - names)
-        if unknown:
-            raise BipedError(
-                f"unknown robot parameter {unknown[0]!r} in {source}; known parameters: "
-                + ", ".join(sorted(names | {"inertia"}))
-            )
-        values = {}
-        for key, value in mapping.items():
-            if isinstance(value, list):
-                value = tuple(value)
-            values[key] = value
-        spec = cls()
-        if inertia == "geometric":
-            spec = spec.with_geometric_inertia()
-        elif inertia != "table":
+        if inertia not in ("table", "geometric"):
             raise BipedError(f"robot inertia must be 'table' or 'geometric', got {inertia!r} in {source}")
-        return dataclasses.replace(spec, **values)
+        spec = dataclass_from_mapping(cls, mapping, what="robot parameter", source=source)
+        if inertia == "geometric":  # the link sizes' inertias, then the mapping's own values on top
+            given = {k: getattr(spec, k) for k in mapping}
+            spec = dataclasses.replace(spec.with_geometric_inertia(), **given)
+        return spec

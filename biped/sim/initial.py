@@ -15,7 +15,7 @@ import dataclasses
 import math
 from typing import Any, Mapping
 
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 
@@ -44,11 +44,7 @@ class InitialCondition:
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "initial") -> "InitialCondition":
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(mapping) - names)
-        if unknown:
-            raise BipedError(f"unknown initial-condition key {unknown[0]!r} in {source}; known: {', '.join(sorted(names))}")
-        return cls(**mapping)
+        return dataclass_from_mapping(cls, mapping, what="initial-condition key", source=source)
 
 
 def apply_initial_condition(physics: Physics, initial: InitialCondition, spec: RobotSpec) -> None:
