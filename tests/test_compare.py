@@ -232,3 +232,12 @@ def test_optimizer_options_in_the_config_are_refused(tmp_path):
     cfg.write_text(SHORT_TOML + "[learn.options]\nd = 0.2\n")
     proc = run_cli("compare", "--config", cfg, "--out", tmp_path / "c", "--quiet")
     assert_one_line_error(proc, "default options")
+
+
+def test_an_unreadable_journal_is_a_one_line_error(tmp_path):
+    folder = run_folder(tmp_path, "random", 0)
+    folder.mkdir(parents=True)
+    with sqlite3.connect(folder / "journal.sqlite") as db:  # an older schema: no such columns
+        db.execute("CREATE TABLE evaluations (seq INTEGER PRIMARY KEY, key BLOB)")
+    with pytest.raises(BipedError, match="cannot read the journal .* remove it or use another --out"):
+        run_compare(tmp_path, ("random",), seeds=1, max_evals=4, base_config=SERIAL, sim=SHORT)

@@ -46,6 +46,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sqlite3
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
@@ -360,6 +361,16 @@ def find_start(
     return result.gains, result
 
 
+def open_journal(path: Path) -> Journal:
+    """Opens a journal, turning an unreadable one (e.g. an older biped's schema) into a BipedError."""
+    try:
+        return Journal(path)
+    except sqlite3.Error as exc:
+        raise BipedError(
+            f"cannot read the journal {path} ({exc}); it may come from an older biped: remove it or use another --out"
+        ) from None
+
+
 def auto_start_in_folder(
     out: str | Path,
     config,
@@ -393,7 +404,7 @@ def auto_start_in_folder(
     if (out / JOURNAL_NAME).exists() and not resume:
         raise BipedError(f"{out} already holds a learning run; resume it with --resume {out} or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
-    with Journal(out / SEARCH_JOURNAL_NAME) as journal:
+    with open_journal(out / SEARCH_JOURNAL_NAME) as journal:
         try:
             gains, report = find_start(
                 seed=config.seed, sim=sim, fitness_config=fitness_config, weights=config.weights,

@@ -57,7 +57,8 @@ import numpy as np
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError
 from biped.experiments.artifacts import write_json
-from biped.experiments.journal import JOURNAL_NAME, Journal
+from biped.experiments.autostart import open_journal
+from biped.experiments.journal import JOURNAL_NAME
 from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, resolved_tables, verdict
 from biped.fitness import FitnessConfig
 from biped.optimize import backends
@@ -172,7 +173,7 @@ def _run_state(folder: Path, config: LearnConfig, sim: SimConfig, fitness_config
     journal_path = folder / JOURNAL_NAME
     if not journal_path.exists():
         return "new"
-    with Journal(journal_path) as journal:
+    with open_journal(journal_path) as journal:
         stored = journal.get_meta("config")
     if stored is not None and stored != _identity(config, sim, fitness_config):
         raise BipedError(
@@ -194,7 +195,7 @@ def run_row(folder: str | Path) -> dict[str, Any]:
     best = json.loads(path.read_text())
     info_path = folder / RUN_INFO_NAME
     info = json.loads(info_path.read_text()) if info_path.is_file() else {}
-    with Journal(folder / JOURNAL_NAME) as journal:
+    with open_journal(folder / JOURNAL_NAME) as journal:
         rows = list(journal.rows())
     f_t = np.array([r["fitness"]["F_t"] for r in rows], dtype=float)
     walks = [k for k, r in enumerate(rows, start=1) if verdict(r["summary"]) == "walks"]
@@ -449,7 +450,7 @@ def _find_auto_start(
 
     folder = out / STARTS_FOLDER / f"seed_{seed}"
     folder.mkdir(parents=True, exist_ok=True)
-    with Journal(folder / SEARCH_JOURNAL_NAME) as journal:
+    with open_journal(folder / SEARCH_JOURNAL_NAME) as journal:
         try:
             gains, report = find_start(
                 seed=seed, sim=sim, fitness_config=fitness_config, weights=config.weights, executor=config.executor,
