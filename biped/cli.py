@@ -387,6 +387,58 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from biped.experiments.limit_cycle import ANALYSIS_NAME, FIGURE_NAMES, analyze, format_analysis, write_analysis
+
+    from biped.control.gains import load_gains
+
+    sim = _experiment_config(args.config)[0]
+    gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
+    duration = 30.0 if args.duration is None else args.duration
+    if duration <= 0:
+        raise BipedError(f"--duration must be > 0 s, got {duration:g}")
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        _prepare_out(out)
+    analysis = analyze(gains, duration=duration, sim=sim)
+    title = f"biped analyze --gains {args.gains} ({duration:g} s)"
+    if out is not None:
+        write_analysis(analysis, out, title=title)
+    if args.json:
+        _print_json(analysis.to_dict())
+    else:
+        print(format_analysis(analysis, title=title))
+        if out is not None:
+            print(f"  wrote {out}/ ({ANALYSIS_NAME}, {', '.join(FIGURE_NAMES)})")
+    return 0
+
+
+def cmd_robustness(args: argparse.Namespace) -> int:
+    from biped.experiments.robustness import DURATION, FIGURE_NAME, RESULT_NAME, format_report, robustness, write_robustness
+
+    from biped.control.gains import load_gains
+
+    sim = _experiment_config(args.config)[0]
+    gains = load_gains(args.gains)
+    duration = DURATION if args.duration is None else args.duration
+    if duration <= 0:
+        raise BipedError(f"--duration must be > 0 s, got {duration:g}")
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        _prepare_out(out)
+    result = robustness(gains, duration=duration, sim=sim, executor=args.executor or "process", workers=args.workers)
+    title = f"biped robustness --gains {args.gains} ({duration:g} s walks)"
+    if out is not None:
+        write_robustness(result, out, title=title)
+    if args.json:
+        _print_json(result.to_dict())
+    else:
+        print(format_report(result, title=title))
+        if out is not None:
+            print(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME})")
+    return 0
+
+
 # --- parser ---------------------------------------------------------------------
 
 
@@ -467,6 +519,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print the table as JSON, one object per optimizer")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("analyze", help="does the gait enter a limit cycle? Poincare map, fixed point, Floquet multipliers")
+    p.add_argument("--gains", default="walker", metavar="NAME|FILE", help="a shipped gain set or a JSON file (default walker)")
+    p.add_argument("--duration", type=_finite_float, metavar="S", help="seconds of walking (default 30)")
+    p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
+    p.add_argument("--out", metavar="DIR", help="write analysis.json, phase_portraits.png, convergence.png and steps.png here")
+    p.add_argument("--json", action="store_true", help="print the analysis as one JSON object")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("robustness", help="survival of a long walk under pushes, slopes, mass changes and friction")
+    p.add_argument("--gains", default="walker", metavar="NAME|FILE", help="a shipped gain set or a JSON file (default walker)")
+    p.add_argument("--duration", type=_finite_float, metavar="S", help="seconds of every walk (default 20)")
+    p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
+    p.add_argument("--out", metavar="DIR", help="write robustness.json and survival.png here")
+    p.add_argument("--json", action="store_true", help="print the results as one JSON object")
+    p.add_argument("--executor", choices=("serial", "process", "ray"), help="where the walks run (default process)")
+    p.add_argument("--workers", type=_positive_int, metavar="N", help="parallel walks (default: every core)")
+    p.set_defaults(func=cmd_robustness)
     return parser
 
 

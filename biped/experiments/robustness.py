@@ -1,0 +1,372 @@
+"""How robust is a gait?  Survival of a long walk under pushes, slopes, mass changes and friction.
+
+:func:`robustness` simulates one walk per case of a grid (each case changes
+one thing against the nominal walk) through an evaluator, so the cases run
+in parallel, and summarises what the gait survives.
+
+**Survived**: the walk runs its whole duration (default 20 s) without the
+Robot Falling event or a divergence, *and* it is still walking at the end:
+at least one support exchange in the last quarter of the duration (a robot
+that stops and stands has not survived the walk).
+
+The grid (defaults in the module constants; every axis can be given):
+
+* **Pushes** on the torso COM along the ground (as ``biped walk --push``: a
+  constant force over the one 3 ms control period that holds the push
+  time), impulses :data:`PUSH_IMPULSES` (+-0.5 to +-20 N s, finer near
+  zero: 0.5, 1, 1.5, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20; positive forward), each at the phases :data:`PUSH_PHASES` (0, 0.25, 0.5,
+  0.75) of step :data:`PUSH_STEP`: the push time is
+  ``t_k + phase (t_{k+1} - t_k)`` with ``t_k`` the k-th support exchange
+  (0-based) of the unperturbed walk, so phase 0 is the heel strike's first
+  tick.  Step 5 lies after the start's transient and leaves most of the walk
+  to recover.
+* **Slopes** :data:`SLOPES`, degrees, positive uphill (0 and the same
+  magnitudes as the pushes, up to +-20).
+* **Mass changes** :data:`MASS_CHANGES`, percent (-50 to +100 by 10, and
+  +-5), two
+  ways: ``mass_all`` scales every link's mass and inertia (a heavier or
+  lighter robot with the same motors; biped.sim.config.scaled_masses), and
+  ``mass_torso`` the torso's alone (a payload).
+* **Friction** :data:`FRICTIONS`, the ground's sliding coefficient (0.1 to 2;
+  the nominal is RobotSpec.friction = 0.8).
+
+The nominal value of each axis (0 N s, 0 degrees, 0 %, the spec's friction)
+is always in its grid.  Summaries: for pushes, at every phase and overall
+(the smallest over phases), the largest forward and backward impulse such
+that the walk survives every push of that direction up to it (contiguous
+from zero); for slopes, masses and friction, the contiguous range around the
+nominal value that survives.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from biped.control.gains import Gains, load_gains
+from biped.errors import BipedError, check_finite_number
+from biped.sim.config import SimConfig, scaled_masses
+
+_MAGNITUDES = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)  # finer where gaits give way
+PUSH_IMPULSES = tuple(sorted(-m for m in _MAGNITUDES)) + _MAGNITUDES  # N s, + forward
+PUSH_PHASES = (0.0, 0.25, 0.5, 0.75)  # fraction of the step period after the exchange
+PUSH_STEP = 5  # the push phase is measured from this support exchange (0-based)
+SLOPES = tuple(sorted(-m for m in _MAGNITUDES)) + (0.0,) + _MAGNITUDES  # degrees, + uphill
+MASS_CHANGES = (-50.0, -40.0, -30.0, -20.0, -10.0, -5.0, 0.0, 5.0) + tuple(float(v) for v in range(10, 101, 10))  # percent
+FRICTIONS = (0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0)  # sliding coefficient
+DURATION = 20.0  # s
+KINDS = ("push", "slope", "mass_all", "mass_torso", "friction")
+UNITS = {"push": "N s", "slope": "degrees", "mass_all": "%", "mass_torso": "%", "friction": "-"}
+RESULT_NAME = "robustness.json"
+FIGURE_NAME = "survival.png"
+
+
+@dataclasses.dataclass(frozen=True)
+class Case:
+    """One perturbed walk: ``kind`` (one of KINDS) at ``value`` (its unit in UNITS).
+
+    ``phase`` and ``time`` (s, on the episode's clock) only for pushes.
+    """
+
+    kind: str
+    value: float
+    phase: float | None = None
+    time: float | None = None
+
+    @property
+    def label(self) -> str:
+        if self.kind == "push":
+            return f"push {self.value:+g} N s at phase {self.phase:g}"
+        return f"{self.kind} {self.value:g} {UNITS[self.kind]}"
+
+
+@dataclasses.dataclass(frozen=True)
+class CaseRunner:
+    """Simulates one :class:`Case` (a picklable callable for the evaluators)."""
+
+    gains: Gains
+    sim: SimConfig
+    duration: float
+
+    def spec(self, case: Case):
+        spec = self.sim.robot
+        if case.kind == "mass_all":
+            return scaled_masses(spec, 1 + case.value / 100)
+        if case.kind == "mass_torso":
+            factor = 1 + case.value / 100
+            return dataclasses.replace(spec, torso_mass=spec.torso_mass * factor, torso_inertia=spec.torso_inertia * factor)
+        if case.kind == "friction":
+            return dataclasses.replace(spec, friction=case.value)
+        return spec
+
+    def __call__(self, case: Case) -> dict[str, Any]:
+        from biped.sim.simulate import simulate
+
+        traj = simulate(
+            self.gains, duration=self.duration, spec=self.spec(case), controller=self.sim.controller,
+            initial=self.sim.initial, record="fitness",
+            slope_deg=case.value if case.kind == "slope" else self.sim.episode.slope_deg,
+            push=(case.time, case.value) if case.kind == "push" and case.value != 0 else None,
+        )  # fmt: skip
+        return outcome(traj, self.duration)
+
+
+def outcome(traj, duration: float) -> dict[str, Any]:
+    """A walk's result: survived (see the module doc), fell, fall_reason, balance time, steps, distance."""
+    s = traj.summary
+    late = [st.time for st in traj.exchange_states if st.time >= 0.75 * duration]
+    return {
+        "survived": bool(not s["fell"] and late),
+        "fell": bool(s["fell"]),
+        "fall_reason": s["fall_reason"],
+        "balance_time_s": float(s["balance_time_s"]),
+        "steps": int(s["steps"]),
+        "distance_m": float(s["distance_m"]),
+        "late_steps": len(late),
+    }
+
+
+@dataclasses.dataclass
+class RobustnessResult:
+    """What :func:`robustness` found.
+
+    Attributes:
+      nominal: the unperturbed walk's result (as every case's: survived, fell, ...).
+      cases: every case with its result, in grid order.
+      push_times: phase -> push time (s), or {} when the nominal walk has too few steps.
+      pushes: per phase ("0.25") and "overall": {"forward": N s, "backward": N s (negative)}.
+      ranges: kind -> [low, high], the contiguous range around nominal that survives (None: not even nominal).
+      note: one line on anything not run.
+      duration: s.
+    """
+
+    nominal: dict[str, Any]
+    cases: list[tuple[Case, dict[str, Any]]]
+    push_times: dict[str, float]
+    pushes: dict[str, dict[str, float | None]]
+    ranges: dict[str, list[float] | None]
+    grid: dict[str, list[float]]
+    duration: float
+    note: str = ""
+
+    def survived(self, kind: str) -> tuple[list[float], list[bool]]:
+        """The grid values of ``kind`` and whether each survived (pushes: any phase, first)."""
+        pairs = [(c.value, r["survived"]) for c, r in self.cases if c.kind == kind]
+        return [v for v, _ in pairs], [ok for _, ok in pairs]
+
+    def push_matrix(self) -> tuple[list[float], list[float], np.ndarray]:
+        """(impulses, phases, survived (phases x impulses)) of the push grid."""
+        impulses, phases = self.grid["push"], self.grid["phase"]
+        table = np.zeros((len(phases), len(impulses)), dtype=bool)
+        for case, res in self.cases:
+            if case.kind == "push":
+                table[phases.index(case.phase), impulses.index(case.value)] = res["survived"]
+        return impulses, phases, table
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "duration_s": self.duration,
+            "survived_definition": "no fall or divergence within the duration, and at least one support exchange "
+            "in its last quarter",
+            "nominal": self.nominal,
+            "largest_push_Ns": self.pushes,
+            "push_times_s": self.push_times,
+            "ranges": self.ranges,
+            "grid": self.grid,
+            "note": self.note,
+            "cases": [{"kind": c.kind, "value": c.value, "phase": c.phase, "time_s": c.time, **r} for c, r in self.cases],
+        }
+
+
+def _values(values: Sequence[float], name: str, *, include: float | None = None) -> list[float]:
+    out = []
+    for v in values:
+        out.append(check_finite_number(v, name))
+    if include is not None and include not in out:
+        out.append(include)
+    return sorted(set(out))
+
+
+def _contiguous(values: Sequence[float], ok: Sequence[bool], nominal: float) -> list[float] | None:
+    """The range [low, high] of the run of survived values around ``nominal`` (None if nominal failed)."""
+    order = np.argsort(values)
+    v, s = np.asarray(values, dtype=float)[order], np.asarray(ok, dtype=bool)[order]
+    idx = np.flatnonzero(v == nominal)
+    if not idx.size or not s[idx[0]]:
+        return None
+    lo = hi = int(idx[0])
+    while lo > 0 and s[lo - 1]:
+        lo -= 1
+    while hi < v.size - 1 and s[hi + 1]:
+        hi += 1
+    return [float(v[lo]), float(v[hi])]
+
+
+def _largest_push(impulses: Sequence[float], ok: Sequence[bool], sign: float) -> float:
+    """The largest impulse of ``sign`` such that every push of that sign up to it survived (0 if none)."""
+    pairs = sorted(((abs(i), s) for i, s in zip(impulses, ok) if i * sign > 0), key=lambda p: p[0])
+    best = 0.0
+    for magnitude, survived in pairs:
+        if not survived:
+            break
+        best = magnitude
+    return float(sign * best) + 0.0  # no -0.0
+
+
+def robustness(
+    gains: Gains | str,
+    *,
+    duration: float = DURATION,
+    sim: SimConfig | None = None,
+    impulses: Sequence[float] = PUSH_IMPULSES,
+    phases: Sequence[float] = PUSH_PHASES,
+    push_step: int = PUSH_STEP,
+    slopes: Sequence[float] = SLOPES,
+    mass_changes: Sequence[float] = MASS_CHANGES,
+    frictions: Sequence[float] = FRICTIONS,
+    executor: str = "process",
+    workers: int | None = None,
+) -> RobustnessResult:
+    """Simulates the grid of perturbed walks and summarises what survives (see the module doc).
+
+    Args:
+      gains: the gains, or a name or file for :func:`load_gains`.
+      duration: s, every walk's length (> 0).
+      sim: robot, controller, initial condition and slope of the nominal walk.
+      impulses: N s, push impulses (+ forward); empty: no pushes.
+      phases: fractions of the step period in [0, 1) at which each impulse is applied.
+      push_step: the support exchange (0-based) the phase is measured from.
+      slopes: degrees (+ uphill, within +-30); empty: none.
+      mass_changes: percent (> -100); empty: none.
+      frictions: sliding coefficients (> 0); empty: none.
+      executor, workers: how the cases run (:func:`biped.evaluate.make_evaluator`).
+
+    Returns:
+      :class:`RobustnessResult`.
+
+    Raises:
+      BipedError: for bad arguments.
+    """
+    from biped.evaluate import make_evaluator
+    from biped.sim.simulate import simulate
+
+    gains = load_gains(gains)
+    sim = sim or SimConfig()
+    duration = check_finite_number(duration, "duration")
+    if duration <= 0:
+        raise BipedError(f"duration must be > 0 s, got {duration}")
+    if isinstance(push_step, bool) or not isinstance(push_step, int) or push_step < 0:
+        raise BipedError(f"push_step must be an integer >= 0, got {push_step!r}")
+    impulses = [v for v in _values(impulses, "push impulse")]
+    phases = _values(phases, "push phase")
+    if any(not 0 <= p < 1 for p in phases):
+        raise BipedError(f"push phases must be in [0, 1), got {phases}")
+    slopes = _values(slopes, "slope", include=0.0) if len(slopes) else []
+    if any(abs(v) >= 30 for v in slopes):
+        raise BipedError(f"slopes must be within +-30 degrees, got {slopes}")
+    mass_changes = _values(mass_changes, "mass change", include=0.0) if len(mass_changes) else []
+    if any(v <= -100 for v in mass_changes):
+        raise BipedError(f"mass changes must be > -100 %, got {mass_changes}")
+    nominal_friction = sim.robot.friction
+    frictions = _values(frictions, "friction", include=nominal_friction) if len(frictions) else []
+    if any(v <= 0 for v in frictions):
+        raise BipedError(f"frictions must be > 0, got {frictions}")
+
+    runner = CaseRunner(gains, sim, duration)
+    nominal_traj = simulate(
+        gains, duration=duration, spec=sim.robot, controller=sim.controller, initial=sim.initial,
+        slope_deg=sim.episode.slope_deg, record="fitness",
+    )  # fmt: skip
+    nominal = outcome(nominal_traj, duration)
+    times = [s.time for s in nominal_traj.exchange_states]
+    note = ""
+    cases: list[Case] = []
+    push_times: dict[str, float] = {}
+    if impulses and phases:
+        if len(times) > push_step + 1:
+            t_k, period = times[push_step], times[push_step + 1] - times[push_step]
+            for phase in phases:
+                t = t_k + phase * period
+                push_times[f"{phase:g}"] = t
+                cases += [Case("push", j, phase=phase, time=t) for j in impulses]
+        else:
+            note = (
+                f"no pushes: the unperturbed walk has {len(times)} support exchanges, and pushes are placed in "
+                f"step {push_step} (it needs {push_step + 2})"
+            )
+    cases += [Case("slope", v) for v in slopes]
+    cases += [Case(kind, v) for kind in ("mass_all", "mass_torso") for v in mass_changes]
+    cases += [Case("friction", v) for v in frictions]
+    with make_evaluator(executor, runner, workers=workers) as evaluator:
+        results = evaluator.map(cases) if cases else []
+    paired = list(zip(cases, results))
+    out = RobustnessResult(
+        nominal=nominal, cases=paired, push_times=push_times, pushes={}, ranges={}, duration=duration, note=note,
+        grid={"push": list(impulses) if push_times else [], "phase": list(phases) if push_times else [],
+              "slope": slopes, "mass_all": mass_changes, "mass_torso": mass_changes, "friction": frictions},
+    )  # fmt: skip
+    if push_times:
+        imp, ph, table = out.push_matrix()
+        for row, phase in zip(table, ph):
+            out.pushes[f"{phase:g}"] = {"forward": _largest_push(imp, row, 1.0), "backward": _largest_push(imp, row, -1.0)}
+        out.pushes["overall"] = {
+            "forward": min(p["forward"] for p in out.pushes.values()),
+            "backward": max(p["backward"] for p in out.pushes.values()),
+        }
+    for kind, nominal_value in (("slope", 0.0), ("mass_all", 0.0), ("mass_torso", 0.0), ("friction", nominal_friction)):
+        values, ok = out.survived(kind)
+        if values:
+            out.ranges[kind] = _contiguous(values, ok, nominal_value)
+    return out
+
+
+def write_robustness(result: RobustnessResult, out: Path, *, title: str = "") -> list[Path]:
+    """Writes ``robustness.json`` and ``survival.png`` into the folder ``out``."""
+    from biped.experiments.artifacts import write_json
+    from biped.viz.cycle_plots import survival_map
+
+    out = Path(out)
+    write_json(out / RESULT_NAME, result.to_dict())
+    impulses, phases, table = result.push_matrix()
+    others = {}
+    for kind, name in (("slope", "slope"), ("mass_all", "mass of every link"), ("mass_torso", "torso mass"),
+                       ("friction", "friction")):  # fmt: skip
+        values, ok = result.survived(kind)
+        if values:
+            others[name] = (values, ok, UNITS[kind])
+    figure = survival_map(impulses, phases, table, others, out / FIGURE_NAME, title=title)
+    return [out / RESULT_NAME, figure]
+
+
+def format_report(result: RobustnessResult, *, title: str = "") -> str:
+    """A readable summary of :class:`RobustnessResult`."""
+
+    def span(r, unit):
+        return "none (the nominal walk does not survive)" if r is None else f"{r[0]:g} .. {r[1]:g} {unit}"
+
+    lines = [title] if title else []
+    n = result.nominal
+    lines.append(
+        f"  nominal walk        {'survives' if n['survived'] else 'does not survive'} {result.duration:g} s "
+        f"({n['steps']} steps, {n['distance_m']:.2f} m)"
+    )
+    lines.append(f"  survived means      no fall within {result.duration:g} s and still stepping in its last quarter")
+    if result.pushes:
+        lines.append("  largest push survived (every smaller push of that direction too), N s:")
+        for phase, p in result.pushes.items():
+            label = "overall (any phase)" if phase == "overall" else f"phase {phase}"
+            lines.append(f"    {label:<20} forward {p['forward']:+g}   backward {p['backward']:+g}")
+    for kind, label in (("slope", "slope"), ("mass_all", "mass, every link"), ("mass_torso", "mass, torso"),
+                        ("friction", "friction")):  # fmt: skip
+        if kind in result.ranges:
+            values, ok = result.survived(kind)
+            r = result.ranges[kind]
+            islands = [v for v, o in zip(values, ok) if o and (r is None or not r[0] <= v <= r[1])]
+            extra = f"; outside it also {', '.join(f'{v:g}' for v in islands)}" if islands else ""
+            lines.append(f"  {label:<19} {span(r, UNITS[kind])}   ({sum(ok)} of {len(ok)} survive{extra})")
+    if result.note:
+        lines.append(f"  note: {result.note}")
+    return "\n".join(lines)

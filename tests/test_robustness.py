@@ -1,0 +1,107 @@
+"""Robustness grid: survival of walks under pushes, slopes, masses and friction; `biped robustness`."""
+
+import json
+import pickle
+
+import pytest
+
+from _cli import assert_one_line_error, run_cli
+from biped.control.gains import load_gains
+from biped.errors import BipedError
+from biped.experiments import robustness as rb
+from biped.sim.config import SimConfig
+from biped.sim.simulate import simulate
+
+_NONE = {"slopes": (), "mass_changes": (), "frictions": ()}
+
+
+def test_no_push_survives_and_a_huge_push_does_not():
+    result = rb.robustness("walker", duration=4.0, impulses=(0.0, 200.0), phases=(0.0,), push_step=2,
+                           executor="serial", **_NONE)  # fmt: skip
+    assert result.nominal["survived"]
+    (zero, r0), (huge, r1) = result.cases
+    assert (zero.kind, zero.value, huge.value) == ("push", 0.0, 200.0)
+    assert r0 == result.nominal  # a 0 N s push is the nominal walk
+    assert not r1["survived"] and r1["fell"]
+    # the push is placed in step 2 of the nominal walk, at its exchange (phase 0)
+    nominal = simulate("walker", duration=4.0, record="fitness")
+    assert zero.time == huge.time == pytest.approx(nominal.exchange_states[2].time)
+    assert result.pushes["0"] == {"forward": 0.0, "backward": 0.0} == result.pushes["overall"]
+    json.dumps(result.to_dict(), allow_nan=False)
+
+
+def test_slope_mass_and_friction_cases_and_their_ranges(tmp_path):
+    result = rb.robustness("walker", duration=4.0, impulses=(), slopes=(25.0,), mass_changes=(400.0,),
+                           frictions=(0.02,), executor="serial")  # fmt: skip
+    kinds = [(c.kind, c.value) for c, _ in result.cases]
+    # every axis gets its nominal value
+    assert kinds == [("slope", 0.0), ("slope", 25.0), ("mass_all", 0.0), ("mass_all", 400.0),
+                     ("mass_torso", 0.0), ("mass_torso", 400.0), ("friction", 0.02), ("friction", 0.8)]  # fmt: skip
+    ok = {(c.kind, c.value): r["survived"] for c, r in result.cases}
+    assert all(ok[(k, v)] for k, v in kinds if v in (0.0, 0.8))
+    assert not ok[("slope", 25.0)] and not ok[("mass_all", 400.0)] and not ok[("friction", 0.02)]
+    assert result.ranges["slope"] == [0.0, 0.0] and result.ranges["friction"] == [0.8, 0.8]
+    assert result.pushes == {} and result.grid["push"] == []
+    paths = rb.write_robustness(result, tmp_path, title="t")
+    assert all(p.stat().st_size > 0 for p in paths)
+    assert "slope" in rb.format_report(result)
+
+
+def test_a_mass_change_scales_links_and_the_torso_alone():
+    runner = rb.CaseRunner(load_gains("walker"), SimConfig(), 1.0)
+    base = SimConfig().robot
+    heavy = runner.spec(rb.Case("mass_all", 50.0))
+    assert heavy.shank_mass == pytest.approx(1.5 * base.shank_mass) and heavy.torso_inertia == pytest.approx(1.5 * base.torso_inertia)
+    payload = runner.spec(rb.Case("mass_torso", -20.0))
+    assert payload.torso_mass == pytest.approx(0.8 * base.torso_mass) and payload.thigh_mass == base.thigh_mass
+    assert runner.spec(rb.Case("friction", 0.3)).friction == 0.3
+    assert pickle.loads(pickle.dumps(runner)) == runner  # what the process and Ray evaluators need
+
+
+def test_largest_push_and_contiguous_range_helpers():
+    impulses = [-4, -2, -1, 1, 2, 4]
+    ok = [True, False, True, True, True, False]
+    assert rb._largest_push(impulses, ok, 1.0) == 2.0  # +4 fails
+    assert rb._largest_push(impulses, ok, -1.0) == -1.0  # -2 fails, so -4 does not count
+    assert rb._contiguous([-2, -1, 0, 1, 2], [True, False, True, True, False], 0) == [0.0, 1.0]
+    assert rb._contiguous([-1, 0, 1], [True, False, True], 0) is None
+
+
+def test_a_falling_gait_gets_no_pushes_but_a_report():
+    result = rb.robustness("p0", duration=3.0, impulses=(5.0,), slopes=(1.0,), mass_changes=(), frictions=(),
+                           executor="serial")  # fmt: skip
+    assert not result.nominal["survived"] and result.pushes == {} and "no pushes" in result.note
+    assert result.ranges["slope"] is None
+    assert "does not survive" in rb.format_report(result)
+
+
+def test_bad_grids_are_user_errors():
+    with pytest.raises(BipedError, match="phases"):
+        rb.robustness("walker", duration=1.0, phases=(1.0,), executor="serial", **_NONE)
+    with pytest.raises(BipedError, match="slopes"):
+        rb.robustness("walker", duration=1.0, impulses=(), slopes=(30.0,), mass_changes=(), frictions=(), executor="serial")
+    with pytest.raises(BipedError, match="duration"):
+        rb.robustness("walker", duration=-1.0, executor="serial")
+
+
+def test_cli_robustness_json_and_files(tmp_path):
+    proc = run_cli("robustness", "--gains", "walker", "--duration", "1", "--executor", "serial", "--json",
+                   "--out", tmp_path / "r")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert {"largest_push_Ns", "ranges", "nominal", "cases", "survived_definition"} <= set(out)
+    assert "no pushes" in out["note"]  # a 1 s walk does not reach step 5
+    assert (tmp_path / "r" / rb.RESULT_NAME).exists() and (tmp_path / "r" / rb.FIGURE_NAME).exists()
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (("--gains", "nope"), "no gains named 'nope'"),
+        (("--duration", "0"), "--duration must be > 0"),
+        (("--duration", "-2"), "--duration must be > 0"),
+        (("--workers", "0"), "must be >= 1"),
+    ],
+)
+def test_cli_robustness_bad_input_is_one_line(args, fragment):
+    assert_one_line_error(run_cli("robustness", *args), fragment)
