@@ -239,5 +239,5 @@ def test_an_unreadable_journal_is_a_one_line_error(tmp_path):
     folder.mkdir(parents=True)
     with sqlite3.connect(folder / "journal.sqlite") as db:  # an older schema: no such columns
         db.execute("CREATE TABLE evaluations (seq INTEGER PRIMARY KEY, key BLOB)")
-    with pytest.raises(BipedError, match="cannot read the journal .* remove it or use another --out"):
+    with pytest.raises(BipedError, match="written by another version of biped"):
         run_compare(tmp_path, ("random",), seeds=1, max_evals=4, base_config=SERIAL, sim=SHORT)

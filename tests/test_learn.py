@@ -169,3 +169,11 @@ def test_shipped_experiments_and_their_errors(tmp_path):
     sim, fit = sim_config_from_mapping(data), fitness_config_from_mapping(data)
     assert len(sim.perturbations) == 5 and fit.extra_horizon > 0 and fit.flat_weight > 0
     LearnConfig.from_mapping(data["learn"])  # the experiment's [learn] table is valid
+
+
+def test_a_journal_from_another_version_is_a_one_line_error(tmp_path):
+    path = tmp_path / "journal.sqlite"
+    with sqlite3.connect(path) as db:
+        db.execute("CREATE TABLE evaluations (seq INTEGER PRIMARY KEY, key BLOB, F_t REAL)")
+    with pytest.raises(BipedError, match="written by another version of biped"):
+        Journal(path)

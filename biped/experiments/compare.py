@@ -35,8 +35,8 @@ runs with a min-max band).
 
 Metrics, per run: the best gains' F_t, steps, distance, cost of transport;
 ``evals_to_walk``, the number of distinct simulations until the first one
-that walks the whole episode (``verdict == "walks"``: no fall, >= 2 steps,
-> 0.3 m; None if none did); ``wall_s``, the wall time of the session that
+that walks the whole episode (``verdict == "walks"``, see
+biped.experiments.learn.verdict; None if none did); ``wall_s``, the wall time of the session that
 finished the run (it depends on the executor and the machine's load); and
 ``sim_s``, the summed simulation time of its evaluations (independent of
 both).  Spreads are the sample standard deviation over runs (none for one
@@ -59,7 +59,8 @@ from biped.errors import BipedError
 from biped.experiments.artifacts import write_json
 from biped.experiments.autostart import open_journal
 from biped.experiments.journal import JOURNAL_NAME
-from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, resolved_tables, verdict
+from biped.experiments.learn import (WALK_MIN_SPEED, WALK_STEP_PERIOD, LearnConfig, ProgressFn, learn_in_folder,
+                                    resolved_tables, verdict)
 from biped.fitness import FitnessConfig
 from biped.optimize import backends
 from biped.sim.config import SimConfig
@@ -210,7 +211,7 @@ def run_row(folder: str | Path) -> dict[str, Any]:
         "balance_time_s": float(s["balance_time_s"]),
         "cost_of_transport": None if s.get("cost_of_transport") is None else float(s["cost_of_transport"]),
         "fell": bool(s["fell"]),
-        "verdict": best.get("verdict") or verdict(s),
+        "verdict": verdict(s),
         "evaluations": int(best["evaluations"]),
         "evals_to_walk": walks[0] if walks else None,
         "wall_s": info.get("wall_s"),
@@ -334,7 +335,8 @@ def format_markdown(comparison: Comparison, *, title: str | None = "Optimizer co
     if fixed:
         lines.append(f"{', '.join(fixed)}: deterministic; from the fixed start {comparison.start} every seed gives "
                      "the same run, so each was run once.")
-    lines.append(f"best walks: runs whose best gains walk {episode} (no fall, >= 2 steps, > 0.3 m); "
+    lines.append(f"best walks: runs whose best gains walk {episode} (no fall, a step per {WALK_STEP_PERIOD:g} s "
+                 f"and {WALK_MIN_SPEED:g} m/s at least); "
                  "evals to first walk: distinct simulations until the first such walk, over the runs that had one.")
     lines.append("wall: the session that finished each run (it depends on the executor and the machine's load).")
     if comparison.starts is not None:

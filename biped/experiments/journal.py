@@ -77,7 +77,14 @@ class Journal:
         except sqlite3.DatabaseError as exc:
             raise BipedError(f"{self.path} is not a usable journal database ({exc}); remove it or pick another folder") from None
         self._cache: dict[bytes, dict[str, Any]] = {}
-        for row in self._db.execute(f"SELECT key, {', '.join(_CRITERIA)}, summary, wall_s FROM evaluations"):
+        try:
+            rows = self._db.execute(f"SELECT key, {', '.join(_CRITERIA)}, summary, wall_s FROM evaluations").fetchall()
+        except sqlite3.OperationalError as exc:  # a journal written by another version of biped
+            self._db.close()
+            raise BipedError(
+                f"{self.path} was written by another version of biped ({exc}); start a new run in another folder"
+            ) from None
+        for row in rows:
             self._cache[row[0]] = self._record(row[1:])
 
     # --- context manager -------------------------------------------------------

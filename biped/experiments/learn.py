@@ -154,11 +154,20 @@ class LearnResult:
     out: Path | None
 
 
+#: What "walks" means (verdict): no fall, at least one step per WALK_STEP_PERIOD
+#: seconds and an average speed of at least WALK_MIN_SPEED.  A gait that
+#: shuffles 2 steps and half a metre in 5.5 s "stands".
+WALK_STEP_PERIOD = 1.5  # s
+WALK_MIN_SPEED = 0.1  # m/s
+
+
 def verdict(summary: Mapping[str, Any]) -> str:
     """"walks", "stands" or "falls": what a gait does with its episode."""
     if summary["fell"]:
         return "falls"
-    return "walks" if summary["steps"] >= 2 and summary["distance_m"] > 0.3 else "stands"
+    duration = float(summary.get("duration_s", 5.5))
+    walking = summary["steps"] >= duration / WALK_STEP_PERIOD and summary["distance_m"] >= WALK_MIN_SPEED * duration
+    return "walks" if walking else "stands"
 
 
 ProgressFn = Callable[[int, dict[str, Any], dict[str, Any]], None]
@@ -191,6 +200,11 @@ def run_learning(
     """
     sim = sim or SimConfig()
     fitness_config = fitness_config or FitnessConfig()
+    if start is None and config.start == "auto":
+        from biped.experiments.autostart import find_start  # autostart builds on this module
+
+        start, _ = find_start(seed=config.seed, sim=sim, fitness_config=fitness_config, weights=config.weights,
+                              executor=config.executor, workers=config.workers, address=config.address)  # fmt: skip
     start = start or load_gains(config.start)
     objective = objective or GaitObjective(sim=sim, fitness=fitness_config, weights=config.weights)
     scaling = Scaling.around(start, config.scale)
@@ -304,6 +318,11 @@ def learn_in_folder(
     sim = sim or SimConfig()
     fitness_config = fitness_config or FitnessConfig()
     out = Path(out)
+    if start is None and config.start == "auto":
+        # a start searched with the run's seed, journaled in the folder, so a resume replays it
+        from biped.experiments.autostart import auto_start_in_folder
+
+        start, _ = auto_start_in_folder(out, config, sim=sim, fitness_config=fitness_config, resume=resume)
     journal_path = out / JOURNAL_NAME
     if journal_path.exists() and not resume:
         raise BipedError(f"{out} already holds a learning run; resume it with --resume {out} or choose another --out")
