@@ -73,7 +73,9 @@ The biped's section, and every choice made:
   nearest the fixed point, the controller's memory is the fixed point's) and
   is simulated for one step (``stop_after_steps=1``).  The jumps make the
   slopes noisy: ``max_floquet_interval`` is the 16-84 % range of max |lambda|
-  over Jacobians redrawn within the slopes' standard errors.  If the tail
+  over Jacobians redrawn within the slopes' standard errors (noise mostly
+  raises the largest magnitude, so the range lies above the estimate: read
+  its top as a cautious bound).  If the tail
   does not spread at all (a cycle repeating exactly), the local multipliers
   are used.
 * **Local multipliers** (``local_multipliers``): central differences in
@@ -807,7 +809,7 @@ def write_analysis(analysis: CycleAnalysis, out: Path, *, title: str = "") -> li
     paths.append(cycle_plots.convergence_plot(
         analysis.distances, analysis.tolerance, out / FIGURE_NAMES[1], converged_step=analysis.converged_step,
         tail_start=analysis.tail_start, multipliers=analysis.floquet_multipliers,
-        local_multipliers=analysis.local_multipliers, title=title,
+        local_multipliers=analysis.local_multipliers, tick_motion=analysis.tick_motion, title=title,
     ))  # fmt: skip
     paths.append(cycle_plots.step_plot(analysis.step_lengths_m, analysis.step_periods_s, out / FIGURE_NAMES[2],
                                        tail_start=analysis.tail_start, title=title))  # fmt: skip

@@ -82,6 +82,7 @@ def convergence_plot(
     tail_start: int | None = None,
     multipliers: Sequence[complex] = (),
     local_multipliers: Sequence[complex] = (),
+    tick_motion: float | None = None,
     title: str = "",
 ) -> Path:
     """The distance of each section point to the fixed point, and the multipliers.
@@ -93,6 +94,7 @@ def convergence_plot(
       converged_step: marked with a vertical line if not None.
       tail_start: the first point of the tail the fixed point is the mean of.
       multipliers, local_multipliers: drawn in the complex plane.
+      tick_motion: how far a section point moves in one control tick, drawn dotted.
       title: the figure title.
     """
     path = Path(path)
@@ -102,6 +104,8 @@ def convergence_plot(
     if d.size:
         ax.semilogy(steps, np.maximum(d, 1e-6), "o-", c="#1f77b4", ms=3, lw=1, label="distance to the fixed point")
     ax.axhline(tolerance, c="#2ca02c", ls="--", label=f"tolerance {tolerance:g}")
+    if tick_motion is not None:
+        ax.axhline(tick_motion, c="0.5", ls=":", label=f"one control tick of motion ({tick_motion:.2f})")
     if tail_start is not None:
         ax.axvspan(tail_start - 0.5, max(tail_start, d.size - 0.5), color="0.9", label="tail (fixed point = its mean)")
     if converged_step is not None:
