@@ -23,8 +23,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from biped.viz.stick import LEG_COLORS  # noqa: E402
+
 _JOINTS = (("hip", 3, 6), ("knee", 4, 7))  # name, qpos column of the right and the left leg
-_LEG_COLORS = {"right": "#1f77b4", "left": "#d62728"}
+_LEG_COLORS = LEG_COLORS  # the same colours as the filmstrips and animations
 
 
 def phase_portraits(
