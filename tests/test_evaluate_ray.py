@@ -111,7 +111,7 @@ class TestLocalInstance:
     def test_worker_that_always_dies_raises_runtime_error(self, local_ray):
         del local_ray
         with RayEvaluator(helpers.always_die, max_retries=0) as ev:
-            with pytest.raises(RuntimeError, match="could not evaluate item 0 of 2"):
+            with pytest.raises(RuntimeError, match=r"could not evaluate items 0\.\.0 of 2"):
                 ev.map([0, 1])
 
 

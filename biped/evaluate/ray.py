@@ -71,6 +71,7 @@ from typing import Any, Callable, Sequence
 
 from biped.errors import BipedError
 from biped.evaluate.base import Evaluator, check_picklable, check_workers, cpu_count
+from biped.evaluate.process import auto_chunksize, chunk_bounds
 
 #: Ray's own default: how often a task whose worker died is run again.
 DEFAULT_MAX_RETRIES = 3
@@ -91,9 +92,9 @@ def import_ray() -> Any:
         ) from None
 
 
-def _call(fn: Callable[[Any], Any], item: Any) -> Any:
-    """The task body: Ray resolves the reference to fn before calling it."""
-    return fn(item)
+def _call(fn: Callable[[Any], Any], items: list[Any]) -> list[Any]:
+    """The task body: one chunk of items, in order (Ray resolves the reference to fn first)."""
+    return [fn(item) for item in items]
 
 
 def _parse_address(address: Any) -> tuple[str, int] | None:
@@ -279,9 +280,12 @@ class RayEvaluator(Evaluator):
         items = list(items)
         ray = self._ray
         refs: list[Any] = []
+        # Chunks as in the process pool (several per worker, so the load
+        # balances), to spread Ray's per-task cost of a few ms over several items.
+        self._bounds = chunk_bounds(len(items), auto_chunksize(len(items), self.workers))
         try:
             self._submit(items, refs)
-            return ray.get(refs)
+            return [result for chunk in ray.get(refs) for result in chunk]
         except ray.exceptions.RayError:
             self._raise_first_error(refs)
             raise  # not reached: some ref holds the error
@@ -290,13 +294,13 @@ class RayEvaluator(Evaluator):
             raise
 
     def _submit(self, items: list[Any], refs: list[Any]) -> None:
-        """Submits one task per item, appending their references to ``refs``."""
+        """Submits one task per chunk, appending their references to ``refs``."""
         cap = self._in_flight_cap
         in_flight: list[Any] = []
-        for item in items:
+        for start, stop in self._bounds:
             if cap is not None and len(in_flight) >= cap:
                 _, in_flight = self._ray.wait(in_flight, num_returns=1)
-            ref = self._remote.remote(self._fn_ref, item)
+            ref = self._remote.remote(self._fn_ref, items[start:stop])
             refs.append(ref)
             in_flight.append(ref)
 
@@ -320,13 +324,13 @@ class RayEvaluator(Evaluator):
                     cause, ray.exceptions.RayError
                 ):
                     raise cause from err  # fn's own exception, original type
-                raise self._system_error(index, len(refs), err) from err
+                raise self._system_error(index, err) from err
             except ray.exceptions.RayError as err:
                 self._cancel(refs[index + 1 :], force=False)
-                raise self._system_error(index, len(refs), err) from err
+                raise self._system_error(index, err) from err
 
-    def _system_error(self, index: int, count: int, err: BaseException) -> RuntimeError:
-        """A RuntimeError for a failure of Ray, not of fn, on item ``index``."""
+    def _system_error(self, chunk: int, err: BaseException) -> RuntimeError:
+        """A RuntimeError for a failure of Ray, not of fn, on chunk ``chunk``."""
         reason = (str(err).strip().splitlines() or [""])[0]
         if "No module named" in str(err):
             hint = (
@@ -335,10 +339,12 @@ class RayEvaluator(Evaluator):
             )
         else:
             hint = (
-                f"a worker died {self._max_retries + 1} times on it (a crash inside fn, "
-                "or out of memory): run that item with the serial evaluator to see it"
+                f"a worker died {self._max_retries + 1} times on them (a crash inside fn, "
+                "or out of memory): run those items with the serial evaluator to see it"
             )
+        start, stop = self._bounds[chunk]
+        count = self._bounds[-1][1]
         return RuntimeError(
-            f"Ray could not evaluate item {index} of {count} ({type(err).__name__}: "
+            f"Ray could not evaluate items {start}..{stop - 1} of {count} ({type(err).__name__}: "
             f"{reason}); {hint}"
         )
