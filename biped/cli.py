@@ -442,6 +442,22 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 # --- parser ---------------------------------------------------------------------
 
 
+def _add_executor_options(p: argparse.ArgumentParser, *, address: bool = True, what: str = "evaluations") -> None:
+    """--executor, --workers (and --address): where the simulations run."""
+    p.add_argument("--executor", choices=("serial", "process", "ray"), help=f"where {what} run (default process)")
+    p.add_argument("--workers", type=_positive_int, metavar="N", help=f"parallel {what} (default: every core)")
+    if address:
+        p.add_argument("--address", metavar="ADDR", help="with --executor ray: the cluster's address (default: start a local one)")
+
+
+def _add_learning_options(p: argparse.ArgumentParser, *, budget_default: int) -> None:
+    """--start, --optimizer, --max-evals, --seed: how each learning run learns."""
+    p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0; auto: an automatic start per seed)")
+    p.add_argument("--optimizer", metavar="NAME", help="powell (default), scipy-powell, nelder-mead, cma, random")
+    p.add_argument("--max-evals", type=_positive_int, metavar="N", help=f"evaluation budget per run (default {budget_default})")
+    p.add_argument("--seed", type=int, metavar="K", help="random seed (default 0)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="biped", description="Learn the walking cycle of a passivity-based biped robot.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -469,15 +485,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="FILE.toml", help="config file ([robot] [controller] [initial] [episode] [perturbations] [fitness] [learn])")
     p.add_argument("--experiment", metavar="NAME", help=f"a shipped experiment: {', '.join(experiment_names())}")
     p.add_argument("--weights", type=_weights, metavar="WL,WB,WE,WC", help="fitness weights (default 3,2,1,1)")
-    p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0)")
-    p.add_argument("--optimizer", metavar="NAME", help="powell (default), scipy-powell, nelder-mead, cma, random")
-    p.add_argument("--max-evals", type=_positive_int, metavar="N", help="evaluation budget (default 400)")
-    p.add_argument("--seed", type=int, metavar="K", help="random seed (default 0)")
+    _add_learning_options(p, budget_default=400)
     p.add_argument("--out", metavar="DIR", help="run folder (default runs/learn)")
     p.add_argument("--resume", metavar="DIR", help="resume the run in DIR with its own settings")
-    p.add_argument("--executor", choices=("serial", "process", "ray"), help="where evaluations run (default process)")
-    p.add_argument("--workers", type=_positive_int, metavar="N", help="parallel evaluations (default: every core)")
-    p.add_argument("--address", metavar="ADDR", help="with --executor ray: the cluster's address (default: start a local one)")
+    _add_executor_options(p)
     p.add_argument("--no-render", action="store_true", help="skip the filmstrips and animations")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_learn)
@@ -485,14 +496,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sweep", help="the weight study of section V: one learning per W, then Figs. 4 and 5")
     p.add_argument("--config", metavar="FILE.toml", help="config file (its [learn] weights are replaced by each W)")
     p.add_argument("--weights-list", metavar="W;W;...", help="weight vectors, e.g. '1,1,1,1;3,2,1,1' (default: the paper's eight)")
-    p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0)")
-    p.add_argument("--optimizer", metavar="NAME", help="powell (default), scipy-powell, nelder-mead, cma, random")
-    p.add_argument("--max-evals", type=_positive_int, metavar="N", help="evaluation budget per run (default 400)")
-    p.add_argument("--seed", type=int, metavar="K", help="random seed (default 0)")
+    _add_learning_options(p, budget_default=400)
     p.add_argument("--out", metavar="DIR", help="sweep folder, one run folder per W inside (default runs/sweep)")
-    p.add_argument("--executor", choices=("serial", "process", "ray"), help="where evaluations run (default process)")
-    p.add_argument("--workers", type=_positive_int, metavar="N", help="parallel evaluations (default: every core)")
-    p.add_argument("--address", metavar="ADDR", help="with --executor ray: the cluster's address")
+    _add_executor_options(p)
     p.add_argument("--no-render", action="store_true", help="skip each run's filmstrips and animations")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
@@ -513,9 +519,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--weights", type=_weights, metavar="WL,WB,WE,WC", help="fitness weights (default 3,2,1,1)")
     p.add_argument("--config", metavar="FILE.toml", help="config file (its [learn] optimizer and seed are set per run)")
     p.add_argument("--out", metavar="DIR", help="comparison folder, a run folder per optimizer and seed inside (default runs/compare)")
-    p.add_argument("--executor", choices=("serial", "process", "ray"), help="where evaluations run (default process)")
-    p.add_argument("--workers", type=_positive_int, metavar="N", help="parallel evaluations (default: every core)")
-    p.add_argument("--address", metavar="ADDR", help="with --executor ray: the cluster's address")
+    _add_executor_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print the table as JSON, one object per optimizer")
     p.set_defaults(func=cmd_compare)
@@ -534,8 +538,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
     p.add_argument("--out", metavar="DIR", help="write robustness.json and survival.png here")
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
-    p.add_argument("--executor", choices=("serial", "process", "ray"), help="where the walks run (default process)")
-    p.add_argument("--workers", type=_positive_int, metavar="N", help="parallel walks (default: every core)")
+    _add_executor_options(p, address=False, what="the walks")
     p.set_defaults(func=cmd_robustness)
     return parser
 
