@@ -43,6 +43,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
+import types
 from typing import Any, Mapping, NamedTuple, Sequence
 
 import numpy as np
@@ -228,3 +230,14 @@ def fitness(
     f_p = periodicity(traj) if cfg.periodic_weight else 0.0
     f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c + cfg.flat_weight * f_f + cfg.periodic_weight * f_p
     return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_t)
+
+
+class _CallableModule(types.ModuleType):
+    """Makes ``biped.fitness(traj)`` call :func:`fitness` while ``biped.fitness``
+    stays this module (``biped.fitness.FitnessConfig``, ``import biped.fitness``)."""
+
+    def __call__(self, traj: Trajectory, **kwargs: Any) -> Fitness:
+        return fitness(traj, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

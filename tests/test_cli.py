@@ -96,3 +96,25 @@ def test_config_changes_the_robot(tmp_path):
     proc = run_cli("walk", "--config", cfg, "--json")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["duration_s"] == 1.0
+
+
+def test_walk_out_writes_trajectory_summary_filmstrip_and_animation(tmp_path):
+    from PIL import Image
+
+    from biped.sim.trajectory import Trajectory
+
+    proc = run_cli("walk", "--gains", "walker", "--duration", "1.5", "--out", tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["steps"] >= 1 and not summary["fell"]
+    assert Trajectory.load(tmp_path / "trajectory.npz").summary == summary
+    assert Image.open(tmp_path / "filmstrip.png").size[0] > 500
+    assert Image.open(tmp_path / "walk.gif").n_frames > 20
+
+
+def test_the_package_api():
+    import biped
+
+    traj = biped.simulate(biped.load_gains("p0"), duration=1.0)
+    assert isinstance(biped.fitness(traj), biped.Fitness)
+    assert biped.Gains.from_vector(biped.load_gains("p0").to_vector()) == biped.load_gains("p0")
