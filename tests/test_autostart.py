@@ -1,6 +1,5 @@
 import json
 import math
-import sqlite3
 
 import numpy as np
 import pytest
@@ -20,28 +19,10 @@ from biped.experiments.autostart import (
 )
 from biped.experiments.journal import Journal
 from biped.sim.config import EpisodeConfig, SimConfig
+from _journals import journal_rows
 
 SHORT = SimConfig(episode=EpisodeConfig(duration=1.5))  # 3 steps fit in 1.5 s (p0 walks 4)
 SHORT_TOML = "[episode]\nduration = 1.5\n[learn]\nexecutor = 'serial'\nmax_evals = 6\n"
-
-
-@pytest.fixture
-def simulations(monkeypatch):
-    """Counts the episodes simulated in this process (the serial executor)."""
-    count = {"n": 0}
-    real = objective_module.simulate
-
-    def counting(*args, **kwargs):
-        count["n"] += 1
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(objective_module, "simulate", counting)
-    return count
-
-
-def _rows(path):
-    with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:
-        return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
 
 
 def test_one_documented_range_per_gain_in_table_ii_order():
@@ -104,7 +85,7 @@ def test_a_journaled_search_replays_without_simulating(tmp_path, simulations):
     with Journal(path) as journal:
         first = find_start(seed=4, sim=SHORT, executor="serial", journal=journal)
     simulated = simulations["n"]
-    assert _rows(path) == first[1].evaluations == simulated
+    assert journal_rows(path) == first[1].evaluations == simulated
     with Journal(path) as journal:
         second = find_start(seed=4, sim=SHORT, executor="serial", journal=journal)
     assert simulations["n"] == simulated and second[0] == first[0] and second[1].simulated == 0
@@ -143,14 +124,14 @@ def test_learn_start_auto_records_the_start_and_resumes_it(tmp_path):
     assert best["start"]["gains"] == expected.to_dict()
     assert json.loads((out / "autostart.json").read_text())["gains"] == expected.to_dict()
     assert 'start = "auto"' in (out / "config.toml").read_text()
-    searched = _rows(out / "autostart.sqlite")
+    searched = journal_rows(out / "autostart.sqlite")
     assert searched == report.evaluations
 
     proc = run_cli("learn", "--resume", out, "--no-render")
     assert proc.returncode == 0, proc.stderr
     assert "(0 simulated now" in proc.stdout and "auto start: found after" in proc.stderr
     assert json.loads((out / "best.json").read_text()) == best
-    assert _rows(out / "autostart.sqlite") == searched
+    assert journal_rows(out / "autostart.sqlite") == searched
 
     # a second run into the same folder is refused before searching
     proc = run_cli("learn", "--config", cfg, "--start", "auto", "--out", out, "--quiet", "--no-render")

@@ -5,7 +5,6 @@ import sqlite3
 import numpy as np
 import pytest
 
-import biped.evaluate.objective as objective_module
 from _cli import assert_one_line_error, run_cli
 from biped.errors import BipedError
 from biped.experiments.compare import (
@@ -20,30 +19,12 @@ from biped.experiments.compare import (
 from biped.experiments.learn import LearnConfig
 from biped.optimize import backends
 from biped.sim.config import EpisodeConfig, SimConfig
+from _journals import journal_rows
 
 SHORT = SimConfig(episode=EpisodeConfig(duration=1.5))  # a short episode keeps the tests quick
 SERIAL = LearnConfig(executor="serial")
 TWO = ("powell", "cma")  # one deterministic, one random method
 SHORT_TOML = "[episode]\nduration = 1.5\n[learn]\nexecutor = 'serial'\n"
-
-
-@pytest.fixture
-def simulations(monkeypatch):
-    """Counts the episodes simulated in this process (the serial executor)."""
-    count = {"n": 0}
-    real = objective_module.simulate
-
-    def counting(*args, **kwargs):
-        count["n"] += 1
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(objective_module, "simulate", counting)
-    return count
-
-
-def _rows(path):
-    with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:
-        return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
 
 
 def _without_timing(comparison):
@@ -130,8 +111,8 @@ def test_an_interrupted_comparison_resumes(tmp_path, simulations):
 
     with pytest.raises(KeyboardInterrupt):
         run_compare(out, TWO, seeds=2, max_evals=20, base_config=SERIAL, sim=SHORT, progress=stop_in_the_second_run)
-    done = _rows(run_folder(out, "powell", 0) / "journal.sqlite")
-    half = _rows(run_folder(out, "cma", 0) / "journal.sqlite")
+    done = journal_rows(run_folder(out, "powell", 0) / "journal.sqlite")
+    half = journal_rows(run_folder(out, "cma", 0) / "journal.sqlite")
     assert (run_folder(out, "powell", 0) / "best.json").is_file() and not (run_folder(out, "cma", 0) / "best.json").exists()
     assert not run_folder(out, "cma", 1).exists() and 4 <= half < 20
 
@@ -140,7 +121,7 @@ def test_an_interrupted_comparison_resumes(tmp_path, simulations):
     resumed = run_compare(out, TWO, seeds=2, max_evals=20, base_config=SERIAL, sim=SHORT,
                           progress=lambda *a: states.append(a[2:]))
     assert states == [("powell", 0, "done"), ("cma", 0, "resume"), ("cma", 1, "new")]
-    assert _rows(run_folder(out, "powell", 0) / "journal.sqlite") == done
+    assert journal_rows(run_folder(out, "powell", 0) / "journal.sqlite") == done
     # only the missing evaluations were simulated: none of the finished run's
     assert simulations["n"] == (resumed.runs[1]["evaluations"] - half) + resumed.runs[2]["evaluations"]
     fresh = run_compare(tmp_path / "fresh", TWO, seeds=2, max_evals=20, base_config=SERIAL, sim=SHORT)

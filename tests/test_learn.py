@@ -14,6 +14,7 @@ from biped.errors import BipedError
 from biped.experiments.journal import Journal
 from biped.experiments.learn import LearnConfig, Scaling, learn_in_folder, run_learning, verdict
 from biped.sim.config import EpisodeConfig, SimConfig
+from _journals import journal_rows
 
 SHORT = SimConfig(episode=EpisodeConfig(duration=2.0))  # a short episode keeps the tests quick
 SHORT_TOML = "[episode]\nduration = 2.0\n[learn]\nexecutor = 'serial'\n"
@@ -72,16 +73,6 @@ def test_verdicts():
     assert verdict(dict(fell=False, steps=0, distance_m=0.05)) == "stands"
 
 
-def _journal_rows(path):
-    if not path.exists():
-        return 0
-    try:  # read-only, so polling never creates the file the run is about to create
-        with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:
-            return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
-    except sqlite3.Error:
-        return 0
-
-
 def test_killed_run_resumes_to_the_same_result(tmp_path):
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_TOML)
@@ -94,11 +85,11 @@ def test_killed_run_resumes_to_the_same_result(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "biped", *map(str, args), "--out", str(run_dir)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
-    while _journal_rows(run_dir / "journal.sqlite") < 12 and time.time() < deadline and proc.poll() is None:
+    while journal_rows(run_dir / "journal.sqlite") < 12 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
-    done_before = _journal_rows(run_dir / "journal.sqlite")
+    done_before = journal_rows(run_dir / "journal.sqlite")
     assert 12 <= done_before < 40
     assert not (run_dir / "best.json").exists()
     resumed = run_cli("learn", "--resume", run_dir, "--no-render", "--quiet")
@@ -107,7 +98,7 @@ def test_killed_run_resumes_to_the_same_result(tmp_path):
     ref_best = json.loads((tmp_path / "ref" / "best.json").read_text())
     got_best = json.loads((run_dir / "best.json").read_text())
     assert got_best["gains"] == ref_best["gains"] and got_best["fitness"] == ref_best["fitness"]
-    assert _journal_rows(run_dir / "journal.sqlite") == 40  # nothing lost, nothing twice
+    assert journal_rows(run_dir / "journal.sqlite") == 40  # nothing lost, nothing twice
 
 
 def test_a_folder_is_not_overwritten_and_resume_needs_a_run(tmp_path):

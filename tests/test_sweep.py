@@ -1,6 +1,5 @@
 import csv
 import json
-import sqlite3
 
 import pytest
 
@@ -19,6 +18,7 @@ from biped.experiments.sweep import (
     run_sweep,
 )
 from biped.sim.config import EpisodeConfig, SimConfig
+from _journals import journal_rows
 
 SHORT = SimConfig(episode=EpisodeConfig(duration=1.5))  # a short episode keeps the tests quick
 QUICK = LearnConfig(max_evals=10, executor="serial")
@@ -26,13 +26,8 @@ SHORT_TOML = "[episode]\nduration = 1.5\n[learn]\nexecutor = 'serial'\nmax_evals
 TWO = ((1, 1, 1, 1), (3, 2, 1, 1))  # one of Fig. 4's W, one of Fig. 5's
 
 
-def _journal_rows(path):
-    with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:
-        return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
-
-
 def _counts(out, weights_list):
-    return {w: _journal_rows(out / run_folder_name(w) / "journal.sqlite") for w in weights_list}
+    return {w: journal_rows(out / run_folder_name(w) / "journal.sqlite") for w in weights_list}
 
 
 def test_the_paper_weights_in_the_paper_order():
@@ -121,8 +116,8 @@ def test_an_interrupted_sweep_resumes_its_half_done_run(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         run_sweep(out, TWO, QUICK, sim=SHORT, progress=stop_after_four, render=False)
     assert (out / "w_1-1-1-1" / "best.json").is_file() and not (out / "w_3-2-1-1" / "best.json").exists()
-    done = _journal_rows(out / "w_1-1-1-1" / "journal.sqlite")
-    half = _journal_rows(out / "w_3-2-1-1" / "journal.sqlite")
+    done = journal_rows(out / "w_1-1-1-1" / "journal.sqlite")
+    half = journal_rows(out / "w_3-2-1-1" / "journal.sqlite")
     assert done == 10 and 4 <= half < 10
 
     states = []
