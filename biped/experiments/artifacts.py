@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import csv
 import json
 from pathlib import Path
+from typing import Any, Iterable, Sequence
 
 from biped.robot.spec import RobotSpec
 from biped.sim.trajectory import Trajectory
@@ -14,6 +16,18 @@ def write_json(path: Path, obj) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(obj, indent=2, allow_nan=False) + "\n")
     tmp.replace(path)
+
+
+def write_csv_rows(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> Path:
+    """Writes a CSV table atomically (a temp file, then rename); None cells are left empty."""
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow(["" if cell is None else cell for cell in row])
+    tmp.replace(path)
+    return path
 
 
 def write_walk(traj: Trajectory, out: Path, *, spec: RobotSpec | None = None, gif: bool = True, stem: str = "") -> None:

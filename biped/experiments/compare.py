@@ -46,7 +46,6 @@ run) and the min-max range.
 from __future__ import annotations
 
 import contextlib
-import csv
 import dataclasses
 import json
 from pathlib import Path
@@ -59,6 +58,7 @@ from biped.errors import BipedError
 from biped.experiments.artifacts import write_json
 from biped.experiments.autostart import open_journal
 from biped.experiments.journal import JOURNAL_NAME
+from biped.experiments.artifacts import write_csv_rows
 from biped.experiments.learn import (WALK_MIN_SPEED, WALK_STEP_PERIOD, LearnConfig, ProgressFn, learn_in_folder,
                                     resolved_tables, verdict)
 from biped.fitness import FitnessConfig
@@ -350,39 +350,19 @@ def format_markdown(comparison: Comparison, *, title: str | None = "Optimizer co
     return "\n".join(lines)
 
 
-def _csv_value(value: Any) -> Any:
-    return "" if value is None else value
-
-
 def write_csv(table: Mapping[str, Mapping[str, Any]], path: Path) -> Path:
     """``compare.csv``: one row per optimiser; each metric as ``<m>_mean, _std, _min, _max, _n``."""
     head = ["optimizer", "deterministic", "seed_independent", "seeds_asked", "runs", "full_walks", "reached_walk",
             "starts_found"]
     columns = head + [f"{m}_{s}" for m in METRICS for s in ("mean", "std", "min", "max", "n")]
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(columns)
-        for row in table.values():
-            cells = [_csv_value(row[c]) for c in head]
-            for m in METRICS:
-                stats = row[m] or {}
-                cells += [_csv_value(stats.get(s)) for s in ("mean", "std", "min", "max", "n")]
-            writer.writerow(cells)
-    tmp.replace(path)
-    return path
+    stats = ("mean", "std", "min", "max", "n")
+    rows = ([row[c] for c in head] + [(row[m] or {}).get(s) for m in METRICS for s in stats] for row in table.values())
+    return write_csv_rows(path, columns, rows)
 
 
 def write_runs_csv(runs: Sequence[Mapping[str, Any]], path: Path) -> Path:
     """``runs.csv``: one row per run (:data:`RUN_COLUMNS`)."""
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(RUN_COLUMNS)
-        for run in runs:
-            writer.writerow([_csv_value(run[c]) for c in RUN_COLUMNS])
-    tmp.replace(path)
-    return path
+    return write_csv_rows(path, RUN_COLUMNS, ([run[c] for c in RUN_COLUMNS] for run in runs))
 
 
 def plot_curves(comparison: Comparison, path: str | Path, *, title: str = "") -> Path:

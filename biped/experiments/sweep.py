@@ -23,7 +23,6 @@ carries ``F_t_paper``, its criteria weighted with the paper's final W =
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import json
 from pathlib import Path
@@ -31,6 +30,7 @@ from typing import Any, Callable, ContextManager, Mapping, Sequence
 
 from biped.errors import BipedError
 from biped.experiments.journal import JOURNAL_NAME, Journal
+from biped.experiments.artifacts import write_csv_rows
 from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, resolved_tables, verdict
 from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
 from biped.sim.config import SimConfig
@@ -208,17 +208,8 @@ def _cell(value: Any, key: str) -> str:
 
 def write_csv(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
     """``sweep.csv``: one row per W, full precision, weights as ``3 2 1 1``."""
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(COLUMNS)
-        for row in rows:
-            writer.writerow(
-                [" ".join(f"{w:g}" for w in row["weights"]) if c == "weights" else ("" if row[c] is None else row[c])
-                 for c in COLUMNS]
-            )
-    tmp.replace(path)
-    return path
+    cells = ([" ".join(f"{w:g}" for w in row["weights"]) if c == "weights" else row[c] for c in COLUMNS] for row in rows)
+    return write_csv_rows(path, COLUMNS, cells)
 
 
 _MD_HEADERS = {
