@@ -151,7 +151,8 @@ def test_dead_worker_is_replaced_and_map_completes(tmp_path):
 
 def test_worker_that_always_dies_raises_runtime_error():
     with ProcessEvaluator(helpers.always_die, workers=2) as ev:
-        with pytest.raises(RuntimeError, match=r"died \(SIGKILL\).*serial evaluator"):
+        # the other worker may exit otherwise as the broken pool shuts down: SIGKILL is among the causes
+        with pytest.raises(RuntimeError, match=r"died \([^)]*SIGKILL[^)]*\).*serial evaluator"):
             ev.map(range(4))
     with ProcessEvaluator(helpers.fail_on_three, workers=1) as ev:
         assert ev.map([2]) == [4]
