@@ -38,7 +38,8 @@ class ControllerConfig:
     # total torque on the foot (motor, ankle spring and damper) keeps the
     # centre of pressure within cop_margin of the sole's levers, at the
     # foot's measured load; a foot carrying little weight gets little torque.
-    # "constant": the constant limits alone.  benchmarks/support_ankle_bound.py
+    # "constant": the constant limits alone.  `python benchmarks/variants.py
+    # --field controller.support_ankle_bound --values constant,load`
     # (300 random gains around `walker`, 20 s walks): with "constant" 24 walked
     # 20 s, their support foot flat for a median 22 % of stance; with "load"
     # 90 walked, flat for a median 73 %.

@@ -73,6 +73,9 @@ class RobotSpec:
     # Joint damping is not in the paper.  Knee damping of about 2 N m s/rad is
     # what lets a bent knee land without buckling; hip damping of 2 steadies the
     # heavy torso under a PI-only support-hip law (measured on the prototype).
+    # Ankle damping of 2 steadies the foot as it lands and rolls:
+    # `python benchmarks/variants.py --field robot.ankle_damping --values 0.2,2.0`
+    # (300 random gains around `walker`, 20 s walks) walked 5 with 0.2, 90 with 2.0.
     knee_damping: float = 2.0  # N m s/rad
     hip_damping: float = 2.0  # N m s/rad
     ankle_damping: float = 2.0  # N m s/rad
