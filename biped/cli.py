@@ -144,9 +144,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
     if changes:
         episode = dataclasses.replace(episode, **changes)
     sim = dataclasses.replace(sim, episode=episode)
-    out = Path(args.out) if args.out else None
-    if out is not None:
-        _prepare_out(out)
+    out = _out_folder(args.out)
     traj = simulate(gains, **sim.simulate_kwargs())
     if out is not None:
         from biped.experiments.artifacts import write_walk
@@ -293,6 +291,23 @@ def cmd_learn(args: argparse.Namespace) -> int:
     return 0
 
 
+def _out_folder(text: str | None) -> Path | None:
+    """The ``--out`` folder, created if missing; None without ``--out``."""
+    if text is None:
+        return None
+    out = Path(text)
+    _prepare_out(out)
+    return out
+
+
+def _episode_duration(value: float | None, default: float) -> float:
+    """``--duration``, or ``default`` without it; one-line error if not positive."""
+    duration = default if value is None else value
+    if duration <= 0:
+        raise BipedError(f"--duration must be > 0 s, got {duration:g}")
+    return duration
+
+
 def _prepare_out(out: Path) -> None:
     if out.exists() and not out.is_dir():
         raise BipedError(f"--out {out} is a file; give a folder")
@@ -389,17 +404,14 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_analyze(args: argparse.Namespace) -> int:
     from biped.experiments.limit_cycle import ANALYSIS_NAME, FIGURE_NAMES, analyze, format_analysis, write_analysis
+    from biped.experiments.limit_cycle import DURATION as ANALYSIS_DURATION
 
     from biped.control.gains import load_gains
 
     sim = _experiment_config(args.config)[0]
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
-    duration = 30.0 if args.duration is None else args.duration
-    if duration <= 0:
-        raise BipedError(f"--duration must be > 0 s, got {duration:g}")
-    out = Path(args.out) if args.out else None
-    if out is not None:
-        _prepare_out(out)
+    duration = _episode_duration(args.duration, ANALYSIS_DURATION)
+    out = _out_folder(args.out)
     analysis = analyze(gains, duration=duration, sim=sim)
     title = f"biped analyze --gains {args.gains} ({duration:g} s)"
     if out is not None:
@@ -420,12 +432,8 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     sim = _experiment_config(args.config)[0]
     gains = load_gains(args.gains)
-    duration = DURATION if args.duration is None else args.duration
-    if duration <= 0:
-        raise BipedError(f"--duration must be > 0 s, got {duration:g}")
-    out = Path(args.out) if args.out else None
-    if out is not None:
-        _prepare_out(out)
+    duration = _episode_duration(args.duration, DURATION)
+    out = _out_folder(args.out)
     result = robustness(gains, duration=duration, sim=sim, executor=args.executor or "process", workers=args.workers)
     title = f"biped robustness --gains {args.gains} ({duration:g} s walks)"
     if out is not None:

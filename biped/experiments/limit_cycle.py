@@ -411,6 +411,7 @@ N_MECHANICAL = len(SECTION_NAMES)  # 17
 #: Each coordinate's unit: SECTION_SCALE, then 10 N for forces and 0.01 rad s for integrals.
 SCALE = np.concatenate([SECTION_SCALE, [10.0, 10.0, 0.01, 0.01, 0.01]])
 
+DURATION = 30.0  # s, the default walk analysed
 TOLERANCE = 1.0  # scaled RMS distance: about 1.5 control ticks of motion at the section
 MIN_TAIL = 4  # section points at least in the tail, and after the converged step
 FD_STEP = 1.0  # finite-difference step, in the tail's standard deviations along a direction
@@ -618,7 +619,7 @@ def _energy(traj: Trajectory, t_start: float, t_end: float) -> float:
 def analyze(
     gains: Gains | str,
     *,
-    duration: float = 30.0,
+    duration: float = DURATION,
     sim: SimConfig | None = None,
     tolerance: float = TOLERANCE,
     fd_step: float = FD_STEP,
