@@ -16,3 +16,29 @@ def journal_rows(path) -> int:
             return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
     except sqlite3.OperationalError:  # created, but its schema not yet written
         return 0
+
+
+class InterruptAt:
+    """A progress hook for run_sweep/run_compare that hits Ctrl-C in run ``index``
+    (1-based) once it has made ``nfev`` evaluations; other runs go on untouched."""
+
+    def __init__(self, index: int, nfev: int):
+        self.index, self.nfev = index, nfev
+
+    def __call__(self, index, *rest):
+        return _Stopper(self.nfev) if index == self.index else _Stopper(None)
+
+
+class _Stopper:
+    def __init__(self, nfev):
+        self.nfev = nfev
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def __call__(self, nfev, best, last):
+        if self.nfev is not None and nfev >= self.nfev:
+            raise KeyboardInterrupt

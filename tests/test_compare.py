@@ -19,7 +19,7 @@ from biped.experiments.compare import (
 from biped.experiments.learn import LearnConfig
 from biped.optimize import backends
 from biped.sim.config import EpisodeConfig, SimConfig
-from _journals import journal_rows
+from _journals import InterruptAt, journal_rows
 
 SHORT = SimConfig(episode=EpisodeConfig(duration=1.5))  # a short episode keeps the tests quick
 SERIAL = LearnConfig(executor="serial")
@@ -95,22 +95,8 @@ def test_same_seed_same_result_and_a_rerun_simulates_nothing(tmp_path, simulatio
 def test_an_interrupted_comparison_resumes(tmp_path, simulations):
     out = tmp_path / "cmp"
 
-    def stop_in_the_second_run(index, total, optimizer, seed, state):
-        class Stop:
-            def __enter__(self):
-                return self
-
-            def __exit__(self, *exc):
-                return False
-
-            def __call__(self, nfev, best, last):
-                if index == 2 and nfev >= 4:  # CMA-ES: after its first population
-                    raise KeyboardInterrupt
-
-        return Stop()
-
     with pytest.raises(KeyboardInterrupt):
-        run_compare(out, TWO, seeds=2, max_evals=20, base_config=SERIAL, sim=SHORT, progress=stop_in_the_second_run)
+        run_compare(out, TWO, seeds=2, max_evals=20, base_config=SERIAL, sim=SHORT, progress=InterruptAt(2, 4))  # CMA-ES: after its first population
     done = journal_rows(run_folder(out, "powell", 0) / "journal.sqlite")
     half = journal_rows(run_folder(out, "cma", 0) / "journal.sqlite")
     assert (run_folder(out, "powell", 0) / "best.json").is_file() and not (run_folder(out, "cma", 0) / "best.json").exists()

@@ -18,7 +18,7 @@ from biped.experiments.sweep import (
     run_sweep,
 )
 from biped.sim.config import EpisodeConfig, SimConfig
-from _journals import journal_rows
+from _journals import InterruptAt, journal_rows
 
 SHORT = SimConfig(episode=EpisodeConfig(duration=1.5))  # a short episode keeps the tests quick
 QUICK = LearnConfig(max_evals=10, executor="serial")
@@ -99,22 +99,8 @@ def test_sweep_writes_the_table_and_a_rerun_simulates_nothing(tmp_path):
 def test_an_interrupted_sweep_resumes_its_half_done_run(tmp_path):
     out = tmp_path / "sweep"
 
-    def stop_after_four(index, total, weights, state):
-        class Stop:
-            def __enter__(self):
-                return self
-
-            def __exit__(self, *exc):
-                return False
-
-            def __call__(self, nfev, best, last):
-                if index == 2 and nfev >= 4:
-                    raise KeyboardInterrupt
-
-        return Stop()
-
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(out, TWO, QUICK, sim=SHORT, progress=stop_after_four, render=False)
+        run_sweep(out, TWO, QUICK, sim=SHORT, progress=InterruptAt(2, 4), render=False)
     assert (out / "w_1-1-1-1" / "best.json").is_file() and not (out / "w_3-2-1-1" / "best.json").exists()
     done = journal_rows(out / "w_1-1-1-1" / "journal.sqlite")
     half = journal_rows(out / "w_3-2-1-1" / "journal.sqlite")
