@@ -205,13 +205,13 @@ class _LearnProgress:
     def __exit__(self, *exc):
         self._progress.__exit__(*exc)
 
-    def __call__(self, nfev: int, best: dict, last: dict) -> None:
-        f, s = best["fitness"], best["summary"]
+    def __call__(self, run) -> None:
+        f, s = run.record["fitness"], run.record["summary"]
         status = (
             f"best F_t {f['F_t']:.3f} (F_l {f['F_l']:.2f} F_b {f['F_b']:.2f} F_e {f['F_e']:.2f} F_c {f['F_c']:.2f}; "
             f"{s['steps']} steps, {'fell' if s['fell'] else 'walks'})"
         )
-        self._progress.update(self._task, completed=nfev, status=status)
+        self._progress.update(self._task, completed=run.nfev, status=status)
 
 
 def experiment_names() -> list[str]:
@@ -234,7 +234,8 @@ def experiment_path(name: str) -> str | None:
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
-    from biped.experiments.learn import CONFIG_NAME, LearnConfig, learn_in_folder
+    from biped.experiments.learn import LearnConfig, learn_in_folder
+    from biped.experiments.runfolder import CONFIG_NAME
 
     if args.resume:
         clash = [opt for opt, value in (("--config", args.config), ("--experiment", args.experiment), ("--weights", args.weights), ("--start", args.start),
@@ -274,7 +275,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
             out, config, sim=sim, fitness_config=fitness_config, resume=bool(args.resume), progress=progress,
             render=not args.no_render, start=start,
         )
-    from biped.experiments.learn import verdict
+    from biped.sim.gait import verdict
 
     f = result.best_record["fitness"]
     print(format_summary(result.best_record["summary"], title=f"best gains after {result.nfev} evaluations ({result.simulated} simulated now, {result.wall_s:.1f} s): F_t = {f['F_t']:.3f}"))

@@ -39,6 +39,6 @@ class _Stopper:
     def __exit__(self, *exc):
         return False
 
-    def __call__(self, nfev, best, last):
-        if self.nfev is not None and nfev >= self.nfev:
+    def __call__(self, run):
+        if self.nfev is not None and run.nfev >= self.nfev:
             raise KeyboardInterrupt

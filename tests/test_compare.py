@@ -17,7 +17,7 @@ from biped.experiments.compare import (
     run_folder,
 )
 from biped.experiments.learn import LearnConfig
-from biped.optimize import backends
+from biped.optimize import methods
 from biped.sim.config import EpisodeConfig, SimConfig
 from _journals import InterruptAt, journal_rows
 
@@ -34,12 +34,12 @@ def _without_timing(comparison):
     return runs, table
 
 
-@pytest.mark.parametrize("name", list(backends.METHODS))
-def test_the_deterministic_set_matches_the_backends(name):
+@pytest.mark.parametrize("name", list(methods.METHODS))
+def test_the_deterministic_set_matches_the_methods(name):
     def fun(x):
         return float(np.sum((x - 1.0) ** 2) + np.sum(np.sin(3 * x)))
 
-    runs = [backends.minimize(fun, np.zeros(3), method=name, max_evals=40, seed=s) for s in (0, 1)]
+    runs = [methods.minimize(fun, np.zeros(3), method=name, max_evals=40, seed=s) for s in (0, 1)]
     same = [tuple(x) for x, _ in runs[0].history] == [tuple(x) for x, _ in runs[1].history]
     assert same == (name in DETERMINISTIC)
 
@@ -56,7 +56,7 @@ def test_seed_policy():
 def test_every_optimizer_runs_through_compare(tmp_path):
     out = tmp_path / "all"
     comparison = run_compare(out, seeds=1, max_evals=8, base_config=SERIAL, sim=SHORT)
-    assert list(comparison.table) == list(backends.METHODS)
+    assert list(comparison.table) == list(methods.METHODS)
     for name, row in comparison.table.items():
         assert row["runs"] == 1 and row["seeds"] == [0]
         assert set(METRICS) <= set(row) and row["F_t"]["n"] == 1
@@ -68,7 +68,7 @@ def test_every_optimizer_runs_through_compare(tmp_path):
         assert (out / name).is_file()
     assert (out / "compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with (out / "compare.csv").open() as stream:
-        assert [r["optimizer"] for r in csv.DictReader(stream)] == list(backends.METHODS)
+        assert [r["optimizer"] for r in csv.DictReader(stream)] == list(methods.METHODS)
     assert json.loads((out / "compare.json").read_text()) == json.loads(json.dumps(comparison.table))
     md = (out / "compare.md").read_text()
     assert "| powell | 1 (deterministic) |" in md and "| cma | 1 |" in md

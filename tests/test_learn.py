@@ -12,7 +12,8 @@ from _cli import assert_one_line_error, run_cli
 from biped.control.gains import NAMES, load_gains
 from biped.errors import BipedError
 from biped.experiments.journal import Journal
-from biped.experiments.learn import LearnConfig, Scaling, learn_in_folder, run_learning, verdict
+from biped.experiments.learn import LearnConfig, Scaling, learn_in_folder, run_learning
+from biped.sim.gait import verdict
 from biped.sim.config import EpisodeConfig, SimConfig
 from _journals import journal_rows
 

@@ -136,10 +136,10 @@ def test_fmap_gives_identical_results_and_gets_batches():
 
 def test_maxfev_is_respected():
     fun = Counting(rosenbrock)
-    result = powell.minimize(fun, [-1.2, 1.0], maxfev=17)
+    result = powell.minimize(fun, [-1.2, 1.0], max_evals=17)
     assert result.nfev == len(fun.calls) == 17
     assert not result.success
-    assert "maxfev=17" in result.message
+    assert "max_evals=17" in result.message
     assert result.fun == min(f for _, f in result.history)
 
 
@@ -148,18 +148,22 @@ def test_maxiter_is_respected():
     assert result.nit == 2 and not result.success and "maxiter=2" in result.message
 
 
-def test_callback_sees_progress_and_can_stop():
+def test_callback_sees_every_batch_and_can_stop():
     seen: list[Result] = []
 
     def callback(intermediate):
         seen.append(intermediate)
-        return len(seen) == 3
+        return len(seen) == 12
 
+    full = powell.minimize(rosenbrock, [-1.2, 1.0])
     result = powell.minimize(rosenbrock, [-1.2, 1.0], callback=callback)
-    assert len(seen) == 3
+    assert len(seen) == 12
     assert not result.success and "callback" in result.message
-    assert [s.nfev for s in seen] == sorted(s.nfev for s in seen)
-    assert isinstance(seen[-1].trace[-1], (powell.LineSearch, powell.Iteration))
+    nfevs = [s.nfev for s in seen]
+    assert nfevs == sorted(set(nfevs)) and nfevs[0] == 1  # one batch each: x0 first
+    assert result.nfev == nfevs[-1]
+    assert all(s.fun == min(f for _, f in full.history[: s.nfev]) for s in seen)  # the best so far
+    assert isinstance(seen[-1].trace[-1], powell.LineSearch)  # line searches are in the trace as they end
 
 
 def test_line_search_on_a_parabola_hits_the_vertex_with_the_first_fit():
@@ -198,7 +202,7 @@ def test_flat_objective_stays_put():
 
 
 def test_unbounded_line_search_expansion_is_capped():
-    result = powell.minimize(lambda v: -v[0], [1.0], maxfev=200)
+    result = powell.minimize(lambda v: -v[0], [1.0], max_evals=200)
     first = line_searches(result)[0]
     assert first.message.startswith("no bracket")
     assert len(first.brackets) == powell.MAX_EXPANSIONS + 1
@@ -234,7 +238,7 @@ def test_history_starts_at_x0_and_best_so_far_is_monotone():
         (dict(order=[0, 0]), "[0, 0]"),
         (dict(order=[0, 2]), "permutation"),
         (dict(order=[0]), "permutation"),
-        (dict(maxfev=0), "maxfev"),
+        (dict(max_evals=0), "max_evals"),
         (dict(maxiter=0), "maxiter"),
         (dict(min_step=-1.0), "min_step"),
         (dict(xtol=0.0), "xtol"),

@@ -56,9 +56,13 @@ from biped.control.gains import NAMES, Gains
 from biped.errors import BipedError
 from biped.evaluate.base import Evaluator, make_evaluator
 from biped.evaluate.objective import GaitObjective
-from biped.experiments.journal import JOURNAL_NAME, Journal
+from biped.experiments.journal import Journal
+from biped.experiments.runfolder import RunFolder
 from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
+from biped.optimize import loop
+from biped.optimize.base import Optimizer
 from biped.sim.config import SimConfig
+from biped.sim.gait import MIN_STEP_LENGTH, forward_steps
 
 #: The auto start's search journal and report in a ``biped learn`` run folder.
 SEARCH_JOURNAL_NAME = "autostart.sqlite"
@@ -67,7 +71,6 @@ REPORT_NAME = "autostart.json"
 DEFAULT_MIN_STEPS = 3  # steps the start must walk (the paper's P0 walked 2)
 DEFAULT_BUDGET = 256  # samples; at the measured 30 % success per sample the chance to fail is ~1e-40
 DEFAULT_BATCH = 16  # samples per evaluator call
-MIN_STEP_LENGTH = 0.05  # m, the least mean advance per step for a step to count (a tenth of the leg)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -152,12 +155,6 @@ def sample_gains(rng: np.random.Generator, n: int, ranges: Sequence[GainRange] =
     """
     u = rng.random((int(n), len(ranges)))
     return np.column_stack([r.sample(u[:, j]) for j, r in enumerate(ranges)])
-
-
-def forward_steps(summary: Mapping[str, Any]) -> int:
-    """The steps of a walk that count: at most one per :data:`MIN_STEP_LENGTH` of distance."""
-    advance = max(float(summary["distance_m"]), 0.0)
-    return int(min(int(summary["steps"]), math.floor(advance / MIN_STEP_LENGTH + 1e-9)))
 
 
 def rank_key(summary: Mapping[str, Any], min_steps: int) -> tuple[float, ...]:
@@ -315,60 +312,115 @@ def find_start(
                 f"{journal.path} journals an automatic-start search with other settings; remove it or use another folder"
             )
 
-    rng = np.random.default_rng(seed)
-    best: dict[str, Any] = {}
-    counts = {"evaluated": 0, "simulated": 0}
+    search = StartSearch(np.random.default_rng(seed), budget=budget, batch=batch, min_steps=min_steps, ranges=ranges)
 
-    def report(found: bool) -> StartReport:
-        record = best["record"]
-        return StartReport(
-            seed=seed, min_steps=min_steps, budget=budget, batch=batch, found=found,
-            evaluations=counts["evaluated"], simulated=counts["simulated"], index=best["index"],
-            gains=Gains.from_vector(best["x"]), fitness=dict(record["fitness"]), summary=dict(record["summary"]),
-        )  # fmt: skip
+    def report_progress(result) -> None:
+        if progress is not None:
+            progress(search.evaluated, search.report(seed, simulated=result.evaluated))
 
-    def search(ev: Evaluator) -> StartReport:
-        while counts["evaluated"] < budget:
-            xs = sample_gains(rng, min(batch, budget - counts["evaluated"]), ranges)
-            records = [journal.lookup(x) if journal is not None else None for x in xs]
-            todo = [i for i, r in enumerate(records) if r is None]
-            if todo:
-                for i, record in zip(todo, ev.map([xs[i] for i in todo])):
-                    records[i] = record
-                    if journal is not None:
-                        journal.add(xs[i], record)
-                counts["simulated"] += len(todo)
-            for x, record in zip(xs, records):
-                key = rank_key(record["summary"], min_steps)
-                if not best or key > best["key"]:
-                    best.update(key=key, x=x, record=record, index=counts["evaluated"])
-                counts["evaluated"] += 1
-            found = best["key"][0] >= min_steps
-            if progress is not None:
-                progress(counts["evaluated"], report(found))
-            if found:
-                return report(True)
-        return report(False)
+    def run(ev: Evaluator):
+        return loop.run(search, ev.map, max_evals=budget, value=_negative_fitness,
+                        store=journal if journal is not None else loop.MemoryStore(),
+                        callback=report_progress, workers=1)  # fmt: skip
 
     if evaluator is not None:
-        result = search(evaluator)
+        result = run(evaluator)
     else:
         objective = GaitObjective(sim=sim, fitness=fitness_config, weights=weights)
         with make_evaluator(executor, objective, workers=workers, address=address) as ev:
-            result = search(ev)
-    if not result.found:
-        raise StartNotFound(result)
-    return result.gains, result
+            result = run(ev)
+    report = search.report(seed, simulated=result.evaluated)
+    if not report.found:
+        raise StartNotFound(report)
+    return report.gains, report
 
 
-def open_journal(path: Path) -> Journal:
-    """Opens a journal, turning an unreadable one (e.g. an older biped's schema) into a BipedError."""
-    try:
-        return Journal(path)
-    except sqlite3.Error as exc:
-        raise BipedError(
-            f"cannot read the journal {path} ({exc}); it may come from an older biped: remove it or use another --out"
-        ) from None
+def _negative_fitness(record: Mapping[str, Any]) -> float:
+    return -record["fitness"]["F_t"]
+
+
+class StartSearch(Optimizer):
+    """The search of :func:`find_start` as an ask/tell optimiser: batches of samples, kept by :func:`rank_key`.
+
+    It ranks by the walk summaries (the records the loop tells it), not by the
+    fitness, and stops after the first batch in which a sample walks
+    ``min_steps`` forward steps, or once ``budget`` samples are spent.
+    """
+
+    name = "auto-start"
+
+    def __init__(self, rng: np.random.Generator, *, budget: int, batch: int, min_steps: int, ranges: Sequence[GainRange]):
+        super().__init__()
+        self._rng, self._budget, self._batch, self._min_steps, self._ranges = rng, budget, batch, min_steps, ranges
+        self.evaluated = 0
+        self._best: dict[str, Any] = {}
+
+    @property
+    def found(self) -> bool:
+        return bool(self._best) and self._best["key"][0] >= self._min_steps
+
+    def ask(self) -> list[np.ndarray]:
+        return list(sample_gains(self._rng, min(self._batch, self._budget - self.evaluated), self._ranges))
+
+    def tell(self, points, values, records=None) -> None:
+        self._count_new(points)
+        for x, record in zip(points, records):
+            key = rank_key(record["summary"], self._min_steps)
+            if not self._best or key > self._best["key"]:
+                self._best = {"key": key, "x": np.array(x), "record": record, "index": self.evaluated}
+            self.evaluated += 1
+        self.nit += 1
+
+    def stop(self) -> bool:
+        if self.found:
+            self.success, self.message = True, f"a sample walks {self._min_steps} forward steps"
+        elif self.evaluated >= self._budget:
+            self.success, self.message = False, f"no sample of {self._budget} walks {self._min_steps} forward steps"
+        else:
+            return False
+        return True
+
+    def report(self, seed: int, *, simulated: int) -> StartReport:
+        """What the search found so far."""
+        record = self._best["record"]
+        return StartReport(
+            seed=seed, min_steps=self._min_steps, budget=self._budget, batch=self._batch, found=self.found,
+            evaluations=self.evaluated, simulated=simulated, index=self._best["index"],
+            gains=Gains.from_vector(self._best["x"]), fitness=dict(record["fitness"]), summary=dict(record["summary"]),
+        )  # fmt: skip
+
+
+def search_start_in(
+    folder: str | Path,
+    *,
+    seed: int,
+    sim: SimConfig | None,
+    fitness_config: FitnessConfig | None,
+    weights: Sequence[float],
+    executor: str = "process",
+    workers: int | None = None,
+    address: str | None = None,
+    **search: Any,
+) -> tuple[Gains | None, StartReport]:
+    """:func:`find_start` journaled in ``folder/autostart.sqlite``, its report in ``folder/autostart.json``.
+
+    Returns:
+      ``(gains, report)``; ``(None, report)`` if no start was found.
+    """
+    from biped.experiments.artifacts import write_json
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    with Journal(folder / SEARCH_JOURNAL_NAME) as journal:
+        try:
+            gains, report = find_start(
+                seed=seed, sim=sim, fitness_config=fitness_config, weights=weights,
+                executor=executor, workers=workers, address=address, journal=journal, **search,
+            )  # fmt: skip
+        except StartNotFound as exc:
+            gains, report = None, exc.report
+    write_json(folder / REPORT_NAME, report.to_dict())
+    return gains, report
 
 
 def auto_start_in_folder(
@@ -398,20 +450,11 @@ def auto_start_in_folder(
       BipedError: if ``out`` already holds a learning run and ``resume`` is
         False (before any sample is simulated), or the search fails.
     """
-    from biped.experiments.artifacts import write_json
-
-    out = Path(out)
-    if (out / JOURNAL_NAME).exists() and not resume:
-        raise BipedError(f"{out} already holds a learning run; resume it with --resume {out} or choose another --out")
-    out.mkdir(parents=True, exist_ok=True)
-    with open_journal(out / SEARCH_JOURNAL_NAME) as journal:
-        try:
-            gains, report = find_start(
-                seed=config.seed, sim=sim, fitness_config=fitness_config, weights=config.weights,
-                executor=config.executor, workers=config.workers, address=config.address, journal=journal, **search,
-            )  # fmt: skip
-        except StartNotFound as exc:
-            write_json(out / REPORT_NAME, exc.report.to_dict())
-            raise
-    write_json(out / REPORT_NAME, report.to_dict())
+    RunFolder(out).check_start(resume=resume)
+    gains, report = search_start_in(
+        out, seed=config.seed, sim=sim, fitness_config=fitness_config, weights=config.weights,
+        executor=config.executor, workers=config.workers, address=config.address, **search,
+    )  # fmt: skip
+    if gains is None:
+        raise StartNotFound(report)
     return gains, report

@@ -1,7 +1,7 @@
 """``biped compare``: every optimiser from the same start, on the same budget, over seeds.
 
 The paper learns with Powell's method alone.  :func:`run_compare` asks
-whether another optimiser of :data:`biped.optimize.backends.METHODS` would
+whether another optimiser of :data:`biped.optimize.methods.METHODS` would
 have done better: each one learns from the same start with the same budget
 of distinct simulations (default 300) and the same fitness, once per seed.
 
@@ -55,23 +55,20 @@ import numpy as np
 
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError
-from biped.experiments.artifacts import write_json
-from biped.experiments.autostart import open_journal
-from biped.experiments.journal import JOURNAL_NAME
-from biped.experiments.artifacts import write_csv_rows
-from biped.experiments.learn import (WALK_MIN_SPEED, WALK_STEP_PERIOD, LearnConfig, ProgressFn, learn_in_folder,
-                                    resolved_tables, verdict)
+from biped.experiments.artifacts import write_csv_rows, write_json
+from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, run_identity
+from biped.experiments.runfolder import RunFolder
 from biped.fitness import FitnessConfig
-from biped.optimize import backends
+from biped.optimize import methods
 from biped.sim.config import SimConfig
+from biped.sim.gait import WALK_MIN_SPEED, WALK_STEP_PERIOD, verdict
 
-DEFAULT_OPTIMIZERS: tuple[str, ...] = tuple(backends.METHODS)
+DEFAULT_OPTIMIZERS: tuple[str, ...] = tuple(methods.METHODS)
 DEFAULT_MAX_EVALS = 300  # distinct simulations per run
 DEFAULT_SEEDS = 5
-#: The methods whose run does not depend on the seed (tests/test_compare.py checks this against the backends).
-DETERMINISTIC = frozenset({"powell", "scipy-powell", "nelder-mead"})
+#: The methods whose run does not depend on the seed.
+DETERMINISTIC = frozenset(name for name, method in methods.METHODS.items() if method.deterministic)
 
-BEST_NAME = "best.json"
 RUN_INFO_NAME = "compare_run.json"
 STARTS_FOLDER = "starts"
 CSV_NAME = "compare.csv"
@@ -125,11 +122,11 @@ class Comparison:
 def check_optimizers(names: Sequence[str]) -> tuple[str, ...]:
     """Returns ``names`` as a tuple of distinct registered optimisers, or raises BipedError."""
     if isinstance(names, str) or not names:
-        raise BipedError(f"a comparison needs at least one optimizer; choose from {', '.join(backends.METHODS)}")
+        raise BipedError(f"a comparison needs at least one optimizer; choose from {', '.join(methods.METHODS)}")
     out: list[str] = []
     for name in names:
-        if name not in backends.METHODS:
-            raise BipedError(f"unknown optimizer {name!r}; choose from {', '.join(backends.METHODS)}")
+        if name not in methods.METHODS:
+            raise BipedError(f"unknown optimizer {name!r}; choose from {', '.join(methods.METHODS)}")
         if name in out:
             raise BipedError(f"optimizer {name!r} is given twice; give each once")
         out.append(name)
@@ -162,25 +159,12 @@ def run_folder(out: str | Path, optimizer: str, seed: int) -> Path:
 # --- one run --------------------------------------------------------------------
 
 
-def _identity(config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> dict[str, Any]:
-    """What learn_in_folder journals as a run's settings."""
-    tables = resolved_tables(config, sim, fitness_config)
-    identity = {k: v for k, v in tables.items() if k != "learn"} | {"learn": config.result_dict()}
-    return json.loads(json.dumps(identity))
-
-
 def _run_state(folder: Path, config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> str:
-    """"done", "resume" or "new"; raises BipedError if ``folder`` holds a run with other settings."""
-    journal_path = folder / JOURNAL_NAME
-    if not journal_path.exists():
-        return "new"
-    with open_journal(journal_path) as journal:
-        stored = journal.get_meta("config")
-    if stored is not None and stored != _identity(config, sim, fitness_config):
-        raise BipedError(
-            f"{folder} holds a run with other settings than this comparison's; use another --out or remove {folder}"
-        )
-    return "done" if (folder / BEST_NAME).is_file() else "resume"
+    """"new", "resume" or "done"; raises BipedError if ``folder`` holds a run with other settings."""
+    return RunFolder(folder).state(
+        run_identity(config, sim, fitness_config),
+        clash=f"{folder} holds a run with other settings than this comparison's; use another --out or remove {folder}",
+    )
 
 
 def run_row(folder: str | Path) -> dict[str, Any]:
@@ -189,15 +173,12 @@ def run_row(folder: str | Path) -> dict[str, Any]:
     Raises:
       BipedError: if ``folder`` holds no finished run.
     """
-    folder = Path(folder)
-    path = folder / BEST_NAME
-    if not path.is_file():
-        raise BipedError(f"{folder} holds no finished learning run (no {BEST_NAME})")
-    best = json.loads(path.read_text())
+    run = RunFolder(folder)
+    folder = run.path
+    best = run.read_best()
     info_path = folder / RUN_INFO_NAME
     info = json.loads(info_path.read_text()) if info_path.is_file() else {}
-    with open_journal(folder / JOURNAL_NAME) as journal:
-        rows = list(journal.rows())
+    rows = run.rows()
     f_t = np.array([r["fitness"]["F_t"] for r in rows], dtype=float)
     walks = [k for k, r in enumerate(rows, start=1) if verdict(r["summary"]) == "walks"]
     f, s = best["fitness"], best["summary"]
@@ -424,26 +405,6 @@ def write_outputs(comparison: Comparison, out: str | Path, *, duration: float | 
 # --- running ------------------------------------------------------------------------
 
 
-def _find_auto_start(
-    out: Path, seed: int, config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig, search: Mapping[str, Any]
-) -> tuple[Gains | None, Any]:
-    """The seed's automatic start, journaled in ``out/starts/seed_<k>``; (None, report) if not found."""
-    from biped.experiments.autostart import REPORT_NAME, SEARCH_JOURNAL_NAME, StartNotFound, find_start
-
-    folder = out / STARTS_FOLDER / f"seed_{seed}"
-    folder.mkdir(parents=True, exist_ok=True)
-    with open_journal(folder / SEARCH_JOURNAL_NAME) as journal:
-        try:
-            gains, report = find_start(
-                seed=seed, sim=sim, fitness_config=fitness_config, weights=config.weights, executor=config.executor,
-                workers=config.workers, address=config.address, journal=journal, **search,
-            )  # fmt: skip
-        except StartNotFound as exc:
-            gains, report = None, exc.report
-    write_json(folder / REPORT_NAME, report.to_dict())
-    return gains, report
-
-
 def run_compare(
     out: str | Path,
     optimizers: Sequence[str] = DEFAULT_OPTIMIZERS,
@@ -461,7 +422,7 @@ def run_compare(
 
     Args:
       out: the comparison folder (see the module docstring for its layout).
-      optimizers: names in :data:`biped.optimize.backends.METHODS` (default all five), in table order.
+      optimizers: names in :data:`biped.optimize.methods.METHODS` (default all five), in table order.
       seeds: how many seeds, 0 .. seeds-1 (see the module docstring for which runs use them).
       max_evals: the budget of every run, in distinct simulations.
       base_config: every ``[learn]`` setting but optimizer, seed and max_evals
@@ -510,7 +471,13 @@ def run_compare(
     runs = []
     for k, ((name, seed, config), state) in enumerate(zip(plan, states), start=1):
         if auto and seed not in start_of:
-            gains, report = _find_auto_start(out, seed, base_config, sim, fitness_config, search)
+            from biped.experiments.autostart import search_start_in
+
+            gains, report = search_start_in(
+                out / STARTS_FOLDER / f"seed_{seed}", seed=seed, sim=sim, fitness_config=fitness_config,
+                weights=base_config.weights, executor=base_config.executor, workers=base_config.workers,
+                address=base_config.address, **search,
+            )  # fmt: skip
             start_of[seed] = gains
             starts.append({"seed": seed, "found": gains is not None, "report": report.to_dict()})
             if on_start is not None:

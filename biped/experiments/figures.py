@@ -165,7 +165,7 @@ def fig6(source: str | Path | None, out: str | Path | None) -> Path:
     """Fig. 6: the start gains falling and the best gains walking, from a learn folder (default ``DIR/fig6.png``)."""
     from biped.control.gains import Gains
     from biped.experiments.config import SIM_TABLES, check_tables, read_toml, sim_config_from_mapping
-    from biped.experiments.learn import CONFIG_NAME
+    from biped.experiments.runfolder import CONFIG_NAME
     from biped.experiments.sweep import DEFAULT_WEIGHTS, read_best, run_folder_name
     from biped.sim.simulate import simulate
     from biped.viz.filmstrip import before_after_filmstrip

@@ -34,6 +34,7 @@ import numpy as np
 
 from biped.control.gains import NAMES
 from biped.errors import BipedError
+from biped.optimize.base import point_key
 
 JOURNAL_NAME = "journal.sqlite"
 _CRITERIA = ("F_l", "F_b", "F_e", "F_c", "F_f", "F_p", "F_t")
@@ -54,9 +55,8 @@ CREATE TABLE IF NOT EXISTS evaluations (
 """
 
 
-def vector_key(vector: Sequence[float] | np.ndarray) -> bytes:
-    """The journal key of a gains vector: its float64 bytes, with -0.0 read as 0.0."""
-    return (np.asarray(vector, dtype=np.float64).reshape(-1) + 0.0).tobytes()
+#: The journal key of a gains vector: its float64 bytes, with -0.0 read as 0.0.
+vector_key = point_key
 
 
 class Journal:
@@ -74,12 +74,12 @@ class Journal:
             self._db.execute("PRAGMA journal_mode=WAL")
             self._db.execute("PRAGMA synchronous=NORMAL")  # durable against a killed process
             self._db.executescript(_SCHEMA)
-        except sqlite3.DatabaseError as exc:
+        except sqlite3.Error as exc:
             raise BipedError(f"{self.path} is not a usable journal database ({exc}); remove it or pick another folder") from None
         self._cache: dict[bytes, dict[str, Any]] = {}
         try:
             rows = self._db.execute(f"SELECT key, {', '.join(_CRITERIA)}, summary, wall_s FROM evaluations").fetchall()
-        except sqlite3.OperationalError as exc:  # a journal written by another version of biped
+        except sqlite3.Error as exc:  # a journal written by another version of biped
             self._db.close()
             raise BipedError(
                 f"{self.path} was written by another version of biped ({exc}); start a new run in another folder"

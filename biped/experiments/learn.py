@@ -33,10 +33,13 @@ from biped.control.gains import NAMES, PAPER_ORDER, Gains, load_gains
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.evaluate.base import EVALUATOR_KINDS, make_evaluator
 from biped.evaluate.objective import GaitObjective
+from biped.experiments.journal import Journal
+from biped.experiments.runfolder import RunFolder
 from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
-from biped.optimize import backends
+from biped.optimize import loop, methods
+from biped.optimize.result import Result
 from biped.sim.config import SimConfig
-from biped.experiments.journal import JOURNAL_NAME, Journal
+from biped.sim.gait import verdict
 
 #: Smallest magnitude a variable's unit is computed from (see the module docstring).
 UNIT_FLOOR = {name: (0.1 if name.startswith("theta") else 1.0) for name in NAMES}
@@ -70,8 +73,8 @@ class LearnConfig:
 
     def __post_init__(self):
         object.__setattr__(self, "weights", check_weights(self.weights))
-        if self.optimizer not in backends.METHODS:
-            raise BipedError(f"unknown optimizer {self.optimizer!r}; choose one of {', '.join(backends.METHODS)}")
+        if self.optimizer not in methods.METHODS:
+            raise BipedError(f"unknown optimizer {self.optimizer!r}; choose one of {', '.join(methods.METHODS)}")
         for name in ("max_evals", "seed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int):
@@ -90,7 +93,7 @@ class LearnConfig:
             raise BipedError(f"learn.workers must be an integer >= 1, got {self.workers!r}")
         if not isinstance(self.options, Mapping):
             raise BipedError(f"learn.options must be a table of optimizer options, got {self.options!r}")
-        known = set(backends.METHODS[self.optimizer].options)
+        known = set(methods.METHODS[self.optimizer].options)
         unknown = sorted(set(self.options) - known)
         if unknown:
             raise BipedError(
@@ -152,25 +155,12 @@ class LearnResult:
     success: bool
     wall_s: float
     out: Path | None
+    optimizer: Result | None = None  # the optimiser's own result (history, trace)
 
 
-#: What "walks" means (verdict): no fall, at least one step per WALK_STEP_PERIOD
-#: seconds and an average speed of at least WALK_MIN_SPEED.  A gait that
-#: shuffles 2 steps and half a metre in 5.5 s "stands".
-WALK_STEP_PERIOD = 1.5  # s
-WALK_MIN_SPEED = 0.1  # m/s
-
-
-def verdict(summary: Mapping[str, Any]) -> str:
-    """"walks", "stands" or "falls": what a gait does with its episode."""
-    if summary["fell"]:
-        return "falls"
-    duration = float(summary.get("duration_s", 5.5))
-    walking = summary["steps"] >= duration / WALK_STEP_PERIOD and summary["distance_m"] >= WALK_MIN_SPEED * duration
-    return "walks" if walking else "stands"
-
-
-ProgressFn = Callable[[int, dict[str, Any], dict[str, Any]], None]
+ProgressFn = loop.Callback
+"""Called after every batch with the run so far (a :class:`~biped.optimize.result.Result`
+whose ``record`` is the best evaluation's); returning True stops the run."""
 
 
 def run_learning(
@@ -192,7 +182,7 @@ def run_learning(
       journal: where evaluations are journaled and looked up (resume); None
         keeps them in memory only.
       start: the start gains (default: ``load_gains(config.start)``).
-      progress: called after every batch as ``progress(nfev, best_record, last_record)``.
+      progress: see :data:`ProgressFn`.
       objective: the evaluation function (default :class:`GaitObjective`).
 
     Returns:
@@ -208,75 +198,46 @@ def run_learning(
     start = start or load_gains(config.start)
     objective = objective or GaitObjective(sim=sim, fitness=fitness_config, weights=config.weights)
     scaling = Scaling.around(start, config.scale)
-    memory: dict[bytes, dict[str, Any]] = {}
-    best: dict[str, Any] = {}
-    counts = {"simulated": 0, "seen": 0}
+    x0 = scaling.to_scaled(start.to_vector())
+    optimizer = methods.make_optimizer(
+        config.optimizer, x0, max_evals=config.max_evals, seed=config.seed, options=config.optimizer_options()
+    )
+    store = journal if journal is not None else loop.MemoryStore()
     t0 = time.perf_counter()
-
-    def lookup(x):
-        if journal is not None:
-            return journal.lookup(x)
-        return memory.get(np.asarray(x, dtype=float).tobytes())
-
-    def store(x, record):
-        if journal is not None:
-            journal.add(x, record)
-        else:
-            memory[np.asarray(x, dtype=float).tobytes()] = record
-
     with make_evaluator(config.executor, objective, workers=config.workers, address=config.address) as evaluator:
-
-        def fmap(points: list[np.ndarray]) -> list[float]:
-            xs = [scaling.to_gains_vector(z) for z in points]
-            records = [lookup(x) for x in xs]
-            todo = [i for i, r in enumerate(records) if r is None]
-            if todo:
-                fresh = evaluator.map([xs[i] for i in todo])
-                for i, record in zip(todo, fresh):
-                    store(xs[i], record)
-                    records[i] = record
-                counts["simulated"] += len(todo)
-            for x, record in zip(xs, records):
-                counts["seen"] += 1
-                if not best or record["fitness"]["F_t"] > best["record"]["fitness"]["F_t"]:
-                    best.update(x=x, record=record)
-            if progress is not None:
-                progress(counts["seen"], best["record"], records[-1])
-            return [-r["fitness"]["F_t"] for r in records]
-
-        def fun(z: np.ndarray) -> float:
-            return fmap([z])[0]
-
-        result = backends.minimize(
-            fun,
-            scaling.to_scaled(start.to_vector()),
-            method=config.optimizer,
+        result = loop.run(
+            optimizer,
+            evaluator.map,
             max_evals=config.max_evals,
-            seed=config.seed,
-            fmap=fmap,
-            options=config.optimizer_options(),
+            to_item=scaling.to_gains_vector,
+            value=negative_fitness,
+            store=store,
+            callback=progress,
+            workers=evaluator.workers,
         )
-    best_x = scaling.to_gains_vector(result.x)
-    best_record = lookup(best_x)
     # the start as the optimiser evaluated it (x0 / unit * unit may differ from x0 by an ulp)
-    start_record = lookup(scaling.to_gains_vector(scaling.to_scaled(start.to_vector())))
+    start_record = store.lookup(scaling.to_gains_vector(x0))
     return LearnResult(
         start=start,
-        best=Gains.from_vector(best_x),
-        best_record=best_record,
+        best=Gains.from_vector(scaling.to_gains_vector(result.x)),
+        best_record=result.record,
         start_record=start_record,
         nfev=result.nfev,
-        simulated=counts["simulated"],
+        simulated=result.evaluated,
         message=result.message,
         success=result.success,
         wall_s=time.perf_counter() - t0,
         out=None,
+        optimizer=result,
     )
 
 
-# --- a run folder -----------------------------------------------------------------
+def negative_fitness(record: Mapping[str, Any]) -> float:
+    """The value the optimisers minimise: ``-F_t`` of an evaluation record."""
+    return -record["fitness"]["F_t"]
 
-CONFIG_NAME = "config.toml"
+
+# --- a run folder -----------------------------------------------------------------
 
 
 def resolved_tables(config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> dict[str, dict[str, Any]]:
@@ -287,6 +248,12 @@ def resolved_tables(config: LearnConfig, sim: SimConfig, fitness_config: Fitness
     learn.update(executor=config.executor, workers=config.workers, address=config.address)
     tables["learn"] = learn
     return tables
+
+
+def run_identity(config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> dict[str, Any]:
+    """The settings that decide a run's result (not where or how fast it runs): its journal's identity."""
+    tables = resolved_tables(config, sim, fitness_config)
+    return {k: v for k, v in tables.items() if k != "learn"} | {"learn": config.result_dict()}
 
 
 def learn_in_folder(
@@ -312,36 +279,23 @@ def learn_in_folder(
       BipedError: if ``out`` already holds a run and ``resume`` is False, or
         holds a different run's journal.
     """
-    from biped.experiments.artifacts import write_json
     from biped.experiments.config import to_toml
 
     sim = sim or SimConfig()
     fitness_config = fitness_config or FitnessConfig()
-    out = Path(out)
+    folder = RunFolder(out)
     if start is None and config.start == "auto":
         # a start searched with the run's seed, journaled in the folder, so a resume replays it
         from biped.experiments.autostart import auto_start_in_folder
 
-        start, _ = auto_start_in_folder(out, config, sim=sim, fitness_config=fitness_config, resume=resume)
-    journal_path = out / JOURNAL_NAME
-    if journal_path.exists() and not resume:
-        raise BipedError(f"{out} already holds a learning run; resume it with --resume {out} or choose another --out")
-    if resume and not journal_path.exists():
-        raise BipedError(f"{out} holds no learning run to resume (no {JOURNAL_NAME}); start one with --out {out}")
-    out.mkdir(parents=True, exist_ok=True)
-    tables = resolved_tables(config, sim, fitness_config)
-    identity = {k: v for k, v in tables.items() if k != "learn"} | {"learn": config.result_dict()}
-    with Journal(journal_path) as journal:
-        stored = journal.get_meta("config")
-        if stored is None:
-            journal.set_meta("config", identity)
-        elif json.loads(json.dumps(identity)) != stored:
-            raise BipedError(f"{out} was started with other settings than these; resume it with --resume {out} alone")
-        (out / CONFIG_NAME).write_text(to_toml(tables, header="The resolved settings of this run (biped learn --config this file reproduces it)."))
+        start, _ = auto_start_in_folder(folder.path, config, sim=sim, fitness_config=fitness_config, resume=resume)
+    toml = to_toml(resolved_tables(config, sim, fitness_config),
+                   header="The resolved settings of this run (biped learn --config this file reproduces it).")  # fmt: skip
+    with folder.open(run_identity(config, sim, fitness_config), toml, resume=resume) as journal:
         result = run_learning(config, sim=sim, fitness_config=fitness_config, journal=journal, start=start, progress=progress)
         rows = list(journal.rows())
-    result.out = out
-    best = {
+    result.out = folder.path
+    folder.write_best({
         "gains": result.best.to_dict(),
         "fitness": result.best_record["fitness"],
         "summary": result.best_record["summary"],
@@ -356,13 +310,13 @@ def learn_in_folder(
         "optimizer": config.optimizer,
         "optimizer_message": result.message,
         "weights": list(config.weights),
-    }
-    write_json(out / "best.json", best)
+    })  # fmt: skip
     from biped.viz.plots import learning_curve
 
-    learning_curve(rows, out / "learning_curve.png", title=f"biped learn: {config.optimizer} from {config.start}, W={list(config.weights)}")
+    learning_curve(rows, folder.path / "learning_curve.png",
+                   title=f"biped learn: {config.optimizer} from {config.start}, W={list(config.weights)}")  # fmt: skip
     if render:
-        write_before_after(result.start, result.best, out, sim=sim)
+        write_before_after(result.start, result.best, folder.path, sim=sim)
     return result
 
 

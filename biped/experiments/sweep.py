@@ -29,9 +29,10 @@ from pathlib import Path
 from typing import Any, Callable, ContextManager, Mapping, Sequence
 
 from biped.errors import BipedError
-from biped.experiments.journal import JOURNAL_NAME, Journal
 from biped.experiments.artifacts import write_csv_rows
-from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, resolved_tables, verdict
+from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, run_identity
+from biped.experiments.runfolder import BEST_NAME, RunFolder
+from biped.sim.gait import verdict
 from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
 from biped.sim.config import SimConfig
 
@@ -47,7 +48,6 @@ DEFAULT_WEIGHTS: tuple[Weights, ...] = FIG4_WEIGHTS + FIG5_WEIGHTS
 #: The weight vectors each paper figure shows.
 FIGURE_WEIGHTS: dict[str, tuple[Weights, ...]] = {"fig4": FIG4_WEIGHTS, "fig5": FIG5_WEIGHTS}
 
-BEST_NAME = "best.json"
 CSV_NAME = "sweep.csv"
 MD_NAME = "sweep.md"
 PNG_NAME = "sweep.png"
@@ -133,17 +133,7 @@ def paper_weighted(fitness: Mapping[str, float]) -> float:
 
 def read_best(folder: Path) -> dict[str, Any]:
     """The ``best.json`` of a run folder, or raises BipedError naming what is missing."""
-    path = Path(folder) / BEST_NAME
-    if not path.is_file():
-        raise BipedError(f"{folder} holds no finished learning run (no {BEST_NAME})")
-    try:
-        best = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise BipedError(f"cannot read {path}: {exc}") from None
-    missing = [k for k in ("gains", "fitness", "summary", "weights") if k not in best] if isinstance(best, dict) else ["all"]
-    if missing:
-        raise BipedError(f"{path} is not a best.json written by biped learn (it lacks {missing[0]!r})")
-    return best
+    return RunFolder(folder).read_best()
 
 
 def row_from_best(best: Mapping[str, Any], folder: Path | str) -> dict[str, Any]:
@@ -267,19 +257,10 @@ def _run_state(folder: Path, config: LearnConfig, sim: SimConfig, fitness_config
     Raises:
       BipedError: if ``folder`` holds a run with other settings.
     """
-    journal_path = folder / JOURNAL_NAME
-    if not journal_path.exists():
-        return "new"
-    # The identity learn_in_folder journals: every setting that decides the result.
-    tables = resolved_tables(config, sim, fitness_config)
-    identity = {k: v for k, v in tables.items() if k != "learn"} | {"learn": config.result_dict()}
-    with Journal(journal_path) as journal:
-        stored = journal.get_meta("config")
-    if stored is not None and json.loads(json.dumps(identity)) != stored:
-        raise BipedError(
-            f"{folder} holds a run with other settings than this sweep's; use another --out or remove {folder}"
-        )
-    return "done" if (folder / BEST_NAME).is_file() else "resume"
+    return RunFolder(folder).state(
+        run_identity(config, sim, fitness_config),
+        clash=f"{folder} holds a run with other settings than this sweep's; use another --out or remove {folder}",
+    )
 
 
 def run_sweep(

@@ -2,16 +2,24 @@
 
 This is a reference implementation meant to be read next to section IV.A of
 the paper; the paper's sentences are quoted where the code does what they say.
-It has two parts:
+It is an ask/tell optimiser (:class:`Powell`, driven by the one loop,
+:func:`biped.optimize.loop.run`), written as a generator that yields the
+points it needs, in two parts:
 
-* :func:`_line_search`, the paper's "Brent's one dimensional optimization":
-  bracket a guessed minimum ``x1`` by two points ``x0 < x1 < x2`` with
-  ``f(x1)`` below both, then repeatedly fit a parabola through the three
-  points and keep the better of its vertex and ``x1`` (Fig. 3-a).
-* :func:`minimize`, Powell's direction-set method: N line minimisations per
-  iteration, then possibly replace one direction by the net displacement
-  ``P_N - P_0`` (Fig. 3-b), with the replacement test of Powell (1964) as
-  given in Numerical Recipes, the paper's reference [12].
+* :meth:`Powell._line_search`, the paper's "Brent's one dimensional
+  optimization": bracket a guessed minimum ``x1`` by two points
+  ``x0 < x1 < x2`` with ``f(x1)`` below both (a new bracket asks for its two
+  points at once), then repeatedly fit a parabola through the three points
+  and keep the better of its vertex and ``x1`` (Fig. 3-a; one point a step).
+* :meth:`Powell._minimize`, Powell's direction-set method: N line
+  minimisations per iteration, then possibly replace one direction by the net
+  displacement ``P_N - P_0`` (Fig. 3-b), with the replacement test of Powell
+  (1964) as given in Numerical Recipes, the paper's reference [12].
+
+:func:`minimize` is the SciPy-style front: ``minimize(fun, x0, **options)``.
+The result is the best point *evaluated*, which can be a probe of a line
+search or the extrapolated point ``2 P_N - P_0`` rather than the point the
+last line search ended at.
 
 Everything is generic over ``f: R^n -> R``; it works in whatever coordinates it
 is given, so scaling the learning variables is the caller's job.
@@ -53,7 +61,8 @@ from typing import Callable, Sequence
 import numpy as np
 
 from biped.errors import BipedError, check_finite_number
-from biped.optimize.result import BatchObjective, BudgetExhausted, Evaluations, Objective, Result
+from biped.optimize.base import Optimizer
+from biped.optimize.result import BatchObjective, Objective, Result
 
 GOLDEN_RATIO = (1.0 + math.sqrt(5.0)) / 2.0  # growth of the bracket per expansion step
 GOLDEN_SECTION = 2.0 - GOLDEN_RATIO  # 0.382: fraction of an interval taken by a golden-section step
@@ -194,25 +203,15 @@ class Iteration:
 # --------------------------------------------------------------------------- Powell
 
 
-def minimize(
-    fun: Objective,
-    x0: Sequence[float] | np.ndarray,
-    *,
-    order: Sequence[int] | None = None,
-    d: float = 0.1,
-    min_step: float = 1e-3,
-    xtol: float = 1e-4,
-    ftol: float = 1e-6,
-    maxfev: int | None = None,
-    maxiter: int | None = None,
-    callback: Callable[[Result], bool | None] | None = None,
-    fmap: BatchObjective | None = None,
-) -> Result:
-    """Minimises ``fun`` by the paper's Powell method.
+class Powell(Optimizer):
+    """The paper's Powell method as an ask/tell optimiser.
+
+    The algorithm is written as it reads in the paper (:meth:`_minimize`,
+    :meth:`_line_search`): a generator that yields the points it needs and is
+    sent their values.  A new bracket asks for its two outer points at once
+    (they are independent), every other step for one point.
 
     Args:
-      fun: the objective, ``fun(x) -> float`` for ``x`` of shape (n,).  NaN
-        values are treated as ``+inf``.
       x0: the start point, shape (n,), finite.
       order: the sequence in which the unit directions are searched, a
         permutation of ``range(n)``; the natural order if None.
@@ -225,11 +224,261 @@ def minimize(
         ``xtol * (|x1| + 1)``.
       ftol: the run stops when an iteration lowers ``f`` by less than
         ``ftol * (|f0| + |fN|) / 2`` (plus 1e-25, so that 0 is reachable).
-      maxfev: the most distinct evaluations (default ``1000 * n``).
       maxiter: the most iterations (default ``1000 * n``).
-      callback: called with a :class:`Result` snapshot after every line
-        search and every iteration end (``trace[-1]`` says which); returning
-        True stops the run.
+
+    Raises:
+      BipedError: for a non-finite ``x0``, ``d`` outside (0, 1), an ``order``
+        that is not a permutation, a non-positive ``min_step``/``xtol``, a
+        negative ``ftol``, or ``maxiter`` below 1.
+    """
+
+    name = METHOD_NAME
+
+    def __init__(
+        self,
+        x0: Sequence[float] | np.ndarray,
+        *,
+        order: Sequence[int] | None = None,
+        d: float = 0.1,
+        min_step: float = 1e-3,
+        xtol: float = 1e-4,
+        ftol: float = 1e-6,
+        maxiter: int | None = None,
+    ):
+        super().__init__()
+        x = check_start_point(x0)
+        n = x.size
+        self._order = _check_order(order, n)
+        d = check_finite_number(d, "d")
+        if not 0.0 < d < 1.0:
+            raise BipedError(f"d must be in (0, 1) (the paper's dx = d*x1 with d < 1), got {d!r}; try d=0.1")
+        self._d = d
+        self._min_step = _check_positive(min_step, "min_step")
+        self._xtol = _check_positive(xtol, "xtol")
+        ftol = check_finite_number(ftol, "ftol")
+        if ftol < 0:
+            raise BipedError(f"ftol must be >= 0, got {ftol!r}; try ftol=1e-6")
+        self._ftol = ftol
+        self._maxiter = _check_count(maxiter, "maxiter", default=1000 * n)
+        self._steps = self._minimize(x)
+        self._pending: list[np.ndarray] | None = next(self._steps)
+
+    # --- ask / tell ---------------------------------------------------------------
+
+    def ask(self) -> list[np.ndarray]:
+        if self._pending is None:
+            raise RuntimeError("the Powell run has ended; nothing more to ask")
+        return list(self._pending)
+
+    def tell(self, points, values, records=None) -> None:
+        self._count_new(points)
+        try:
+            self._pending = self._steps.send([float(v) for v in values])
+        except StopIteration as end:
+            self._pending = None
+            self.success, self.message = end.value
+
+    def stop(self) -> bool:
+        return self._pending is None
+
+    def close(self) -> None:
+        self._steps.close()
+
+    def budget_message(self, max_evals: int) -> str:
+        return f"max_evals={max_evals} evaluations spent before the f change fell below ftol={self._ftol:g}"
+
+    # --- the algorithm --------------------------------------------------------------
+
+    def _minimize(self, x: np.ndarray):
+        """Powell's direction-set method; yields points, is sent their values, returns (success, message)."""
+        n, ftol = x.size, self._ftol
+        # "Powell's method starts with unit vectors of the N dimensional learning
+        # variables space as the set of directions."  Row k is searched k-th.
+        directions = np.eye(n)[self._order]
+        (fx,) = yield [x]
+        while True:
+            iteration = self.nit + 1
+            # "Namely if the starting point is P_0, then we will move from this
+            # point to P_1 by minimization along first direction in the set, the
+            # same will continue for other optimization along other directions
+            # until we get to P_N."
+            p0, f0 = x, fx
+            biggest, biggest_decrease = 0, 0.0
+            for i, u in enumerate(directions):
+                line = yield from self._line_search(x, u, fx, iteration=iteration, index=i)
+                self.trace.append(line)
+                if fx - line.f_min > biggest_decrease:
+                    biggest, biggest_decrease = i, fx - line.f_min
+                x, fx = line.x_min, line.f_min
+            pn, fn = x, fx
+
+            # "The algorithm continues until the difference of function value
+            # between two successive iterations is less than a threshold."
+            if fn >= f0 or 2.0 * (f0 - fn) <= ftol * (abs(f0) + abs(fn)) + _TINY:
+                self.nit = iteration
+                self.trace.append(Iteration(iteration, p0, pn, f0, fn, None, biggest, biggest_decrease, None, directions.copy(), x, fx))
+                return True, f"converged: the last iteration lowered f by {f0 - fn:.3g}, within the relative tolerance ftol={ftol:g}"
+
+            # "f_E = f(2P_N - P_0) represents the function value if we move along
+            # the net optimization direction once again.  If this reduces the
+            # function value, i.e. f_E < f_0 [...] then considering some
+            # conditions one of the directions in the set is replaced by P_N - P_0."
+            (fe,) = yield [2.0 * pn - p0]
+            replaced = None
+            if fe < f0 and _replacement_pays(f0, fn, fe, biggest_decrease):
+                new_direction = (pn - p0) / np.linalg.norm(pn - p0)
+                line = yield from self._line_search(x, new_direction, fx, iteration=iteration, index=-1)
+                self.trace.append(line)
+                x, fx = line.x_min, line.f_min
+                # The direction of largest decrease is dropped; as in Numerical
+                # Recipes, the last direction takes its slot and the new one goes last.
+                directions[biggest] = directions[-1]
+                directions[-1] = new_direction
+                replaced = biggest
+            self.nit = iteration
+            self.trace.append(Iteration(iteration, p0, pn, f0, fn, fe, biggest, biggest_decrease, replaced, directions.copy(), x, fx))
+            if self.nit >= self._maxiter:
+                return False, f"maxiter={self._maxiter} iterations reached before the f change fell below ftol={ftol:g}"
+
+    def _line_search(self, p: np.ndarray, u: np.ndarray, f_p: float, *, iteration: int, index: int):
+        """Minimises ``f(p + t u)`` over ``t`` by parabolic bracketing (Fig. 3-a).
+
+        Args:
+          p: the start point, shape (n,); ``t = 0``, the paper's ``x1``.
+          u: a unit direction, shape (n,).
+          f_p: ``f(p)``, already known.
+          iteration, index: where this search sits, for the trace.
+
+        Yields:
+          the points it needs (two for a new bracket, one per later step); is
+          sent their values.
+
+        Returns:
+          the :class:`LineSearch` record; its ``x_min``/``f_min`` is the lowest point.
+        """
+        d, min_step, xtol = self._d, self._min_step, self._xtol
+        nfev_before = self.nfev
+
+        def point(t: float) -> np.ndarray:
+            return p + t * u
+
+        # "We will select x1 as the initial point of optimization, and will find x0
+        # and x2 around this point by a deviation, dx = d*x1 where d < 1."  For a
+        # direction u, x1 is the start's coordinate along u, p.u (the coordinate
+        # itself for a unit vector); min_step keeps dx > 0 where that coordinate is 0.
+        x1 = float(p @ u)
+        dx = max(d * abs(x1), min_step)
+        tol = xtol * (abs(x1) + 1.0)
+        probe = tol / 3  # the smallest move: one each side of x1 closes the bracket below tol
+        f0, f2 = yield [point(-dx), point(dx)]  # independent: one batch
+        t, f = (-dx, 0.0, dx), (f0, f_p, f2)
+        brackets = [Bracket(t, f, "start")]
+        steps: list[ParabolaStep] = []
+
+        # "The points should be selected such that x0 < x1 < x2, f(x1) < f(x0) and
+        # f(x1) < f(x2). [...] Searching algorithm continues until the starting
+        # conditions are satisfied."  Guard: grow the bracket by the golden ratio
+        # towards the downhill side, keeping the lowest point as x1, at most
+        # MAX_EXPANSIONS times.
+        message = ""
+        while not _is_bracket(f):
+            if f[0] == f[1] == f[2]:
+                message = "flat: f equal at x1 and x1 -/+ dx"
+                break
+            if len(brackets) > MAX_EXPANSIONS:
+                message = f"no bracket after {MAX_EXPANSIONS} expansions"
+                break
+            if f[2] < f[1] and f[2] <= f[0]:  # downhill to the right
+                t_new = t[2] + GOLDEN_RATIO * (t[2] - t[1])
+                (f_new,) = yield [point(t_new)]
+                t, f = (t[1], t[2], t_new), (f[1], f[2], f_new)
+            else:  # downhill to the left
+                t_new = t[0] - GOLDEN_RATIO * (t[1] - t[0])
+                (f_new,) = yield [point(t_new)]
+                t, f = (t_new, t[0], t[1]), (f_new, f[0], f[1])
+            brackets.append(Bracket(t, f, "expand"))
+
+        # "Having the three bracketing points, a quadratic equation in the form
+        # g(x) = ax^2 + bx + c is assigned to them. [...] the search method will
+        # continue until the outer bracketing range is less than a threshold."
+        while not message and t[2] - t[0] > tol:
+            if len(steps) >= MAX_CONTRACTIONS:
+                message = f"bracket still wider than tol after {MAX_CONTRACTIONS} parabola steps"
+                break
+            a, b, c = fit_parabola(t, f)
+            vertex = -b / (2.0 * a) if a > 0.0 and math.isfinite(a) and math.isfinite(b) else None
+            right_is_larger = t[2] - t[1] > t[1] - t[0]
+            if vertex is not None and abs(vertex - t[1]) < probe:
+                # Guard: the vertex sits on x1 (x1 has converged); step `probe` into
+                # the larger interval so that the bracket can close around x1.
+                trial, rule = t[1] + (probe if right_is_larger else -probe), "probe"
+            elif vertex is None or not (t[0] + probe < vertex < t[2] - probe):
+                # Guard: no minimum (a <= 0), or a vertex outside the bracket or on
+                # top of x0/x2; take a golden-section point of the larger interval.
+                if right_is_larger:
+                    trial = t[1] + GOLDEN_SECTION * (t[2] - t[1])
+                else:
+                    trial = t[1] - GOLDEN_SECTION * (t[1] - t[0])
+                rule = "golden"
+            else:
+                trial, rule = vertex, "parabola"
+            (f_trial,) = yield [point(trial)]
+            steps.append(ParabolaStep(brackets[-1], (a, b, c), vertex, trial, f_trial, rule))
+            # "By comparison of fitness function at the minimum of this equation,
+            # f(-b/2a), and at the middle point, f(x1), the point with less function
+            # value will be chosen as x1 and the two nearest points around it will be
+            # considered as x0 and x2 in the next iteration."
+            four = sorted(zip((*t, trial), (*f, f_trial)))
+            middle = trial if f_trial < f[1] else t[1]
+            k = next(i for i, (ti, _) in enumerate(four) if ti == middle)
+            t = tuple(ti for ti, _ in four[k - 1 : k + 2])
+            f = tuple(fi for _, fi in four[k - 1 : k + 2])
+            brackets.append(Bracket(t, f, "contract"))
+        if not message:
+            message = "bracket below tol"
+
+        k = min(range(3), key=f.__getitem__)  # x1 except when the expansion was capped
+        return LineSearch(
+            iteration=iteration,
+            index=index,
+            start=p,
+            direction=np.array(u, dtype=float),
+            f_start=f_p,
+            dx=dx,
+            tol=tol,
+            brackets=tuple(brackets),
+            steps=tuple(steps),
+            t_min=t[k],
+            x_min=point(t[k]),
+            f_min=f[k],
+            message=message,
+            nfev=self.nfev - nfev_before,
+        )
+
+
+def minimize(
+    fun: Objective,
+    x0: Sequence[float] | np.ndarray,
+    *,
+    order: Sequence[int] | None = None,
+    d: float = 0.1,
+    min_step: float = 1e-3,
+    xtol: float = 1e-4,
+    ftol: float = 1e-6,
+    max_evals: int | None = None,
+    maxiter: int | None = None,
+    callback: Callable[[Result], bool | None] | None = None,
+    fmap: BatchObjective | None = None,
+) -> Result:
+    """Minimises ``fun`` by the paper's Powell method (:class:`Powell` run by :func:`biped.optimize.loop.run`).
+
+    Args:
+      fun: the objective, ``fun(x) -> float`` for ``x`` of shape (n,).  NaN
+        values are treated as ``+inf``.
+      x0, order, d, min_step, xtol, ftol, maxiter: see :class:`Powell`.
+      max_evals: the most distinct evaluations (default ``1000 * n``).
+      callback: called with the run so far (a :class:`Result`) after every
+        batch of evaluations; returning True stops the run.
       fmap: optional batch evaluator ``fmap(list_of_x) -> list_of_f``.  Every
         group of independent points (the two outer points of a new bracket)
         goes to it in one call; the result is identical with and without it.
@@ -240,91 +489,15 @@ def minimize(
       every iteration end, in order.
 
     Raises:
-      BipedError: for a non-finite ``x0``, ``d`` outside (0, 1), an ``order``
-        that is not a permutation, a non-positive ``min_step``/``xtol``, a
-        negative ``ftol``, or ``maxfev``/``maxiter`` below 1.
+      BipedError: for bad arguments (see :class:`Powell`), or ``max_evals`` below 1.
     """
-    x = check_start_point(x0)
-    n = x.size
-    order = _check_order(order, n)
-    d = check_finite_number(d, "d")
-    if not 0.0 < d < 1.0:
-        raise BipedError(f"d must be in (0, 1) (the paper's dx = d*x1 with d < 1), got {d!r}; try d=0.1")
-    min_step = _check_positive(min_step, "min_step")
-    xtol = _check_positive(xtol, "xtol")
-    ftol = check_finite_number(ftol, "ftol")
-    if ftol < 0:
-        raise BipedError(f"ftol must be >= 0, got {ftol!r}; try ftol=1e-6")
-    maxfev = _check_count(maxfev, "maxfev", default=1000 * n)
-    maxiter = _check_count(maxiter, "maxiter", default=1000 * n)
+    from biped.optimize import loop
+
+    optimizer = Powell(x0, order=order, d=d, min_step=min_step, xtol=xtol, ftol=ftol, maxiter=maxiter)
+    max_evals = _check_count(max_evals, "max_evals", default=1000 * len(optimizer.ask()[0]))
     if callback is not None and not callable(callback):
         raise BipedError(f"callback must be callable or None, got {type(callback).__name__}")
-
-    evals = Evaluations(fun, fmap=fmap, max_evals=maxfev)
-    trace: list[LineSearch | Iteration] = []
-    search = dict(evals=evals, d=d, min_step=min_step, xtol=xtol)
-    nit = 0
-
-    def stop_requested() -> bool:
-        return callback is not None and bool(callback(evals.result(nit=nit, success=False, message="running", trace=trace, method=METHOD_NAME)))
-
-    def finish(success: bool, message: str) -> Result:
-        return evals.result(nit=nit, success=success, message=message, trace=trace, method=METHOD_NAME)
-
-    # "Powell's method starts with unit vectors of the N dimensional learning
-    # variables space as the set of directions."  Row k is searched k-th.
-    directions = np.eye(n)[order]
-    try:
-        fx = evals(x)
-        while True:
-            iteration = nit + 1
-            # "Namely if the starting point is P_0, then we will move from this
-            # point to P_1 by minimization along first direction in the set, the
-            # same will continue for other optimization along other directions
-            # until we get to P_N."
-            p0, f0 = x, fx
-            biggest, biggest_decrease = 0, 0.0
-            for i, u in enumerate(directions):
-                line = _line_search(x, u, fx, iteration=iteration, index=i, **search)
-                trace.append(line)
-                if fx - line.f_min > biggest_decrease:
-                    biggest, biggest_decrease = i, fx - line.f_min
-                x, fx = line.x_min, line.f_min
-                if stop_requested():
-                    return finish(False, "stopped by the callback")
-            pn, fn = x, fx
-
-            # "The algorithm continues until the difference of function value
-            # between two successive iterations is less than a threshold."
-            if fn >= f0 or 2.0 * (f0 - fn) <= ftol * (abs(f0) + abs(fn)) + _TINY:
-                nit = iteration
-                trace.append(Iteration(iteration, p0, pn, f0, fn, None, biggest, biggest_decrease, None, directions.copy(), x, fx))
-                return finish(True, f"converged: the last iteration lowered f by {f0 - fn:.3g}, within the relative tolerance ftol={ftol:g}")
-
-            # "f_E = f(2P_N - P_0) represents the function value if we move along
-            # the net optimization direction once again.  If this reduces the
-            # function value, i.e. f_E < f_0 [...] then considering some
-            # conditions one of the directions in the set is replaced by P_N - P_0."
-            fe = evals(2.0 * pn - p0)
-            replaced = None
-            if fe < f0 and _replacement_pays(f0, fn, fe, biggest_decrease):
-                new_direction = (pn - p0) / np.linalg.norm(pn - p0)
-                line = _line_search(x, new_direction, fx, iteration=iteration, index=-1, **search)
-                trace.append(line)
-                x, fx = line.x_min, line.f_min
-                # The direction of largest decrease is dropped; as in Numerical
-                # Recipes, the last direction takes its slot and the new one goes last.
-                directions[biggest] = directions[-1]
-                directions[-1] = new_direction
-                replaced = biggest
-            nit = iteration
-            trace.append(Iteration(iteration, p0, pn, f0, fn, fe, biggest, biggest_decrease, replaced, directions.copy(), x, fx))
-            if stop_requested():
-                return finish(False, "stopped by the callback")
-            if nit >= maxiter:
-                return finish(False, f"maxiter={maxiter} iterations reached before the f change fell below ftol={ftol:g}")
-    except BudgetExhausted:
-        return finish(False, f"maxfev={maxfev} evaluations spent before the f change fell below ftol={ftol:g}")
+    return loop.run(optimizer, fmap or loop.serial(fun), max_evals=max_evals, callback=callback)
 
 
 def _replacement_pays(f0: float, fn: float, fe: float, biggest_decrease: float) -> bool:
@@ -341,134 +514,6 @@ def _replacement_pays(f0: float, fn: float, fe: float, biggest_decrease: float) 
     lhs = 2.0 * (f0 - 2.0 * fn + fe) * ((f0 - fn) - biggest_decrease) ** 2
     rhs = (f0 - fe) ** 2 * biggest_decrease
     return bool(lhs < rhs)
-
-
-# --------------------------------------------------------------------------- line search
-
-
-def _line_search(
-    p: np.ndarray,
-    u: np.ndarray,
-    f_p: float,
-    *,
-    evals: Evaluations,
-    d: float,
-    min_step: float,
-    xtol: float,
-    iteration: int,
-    index: int,
-) -> LineSearch:
-    """Minimises ``f(p + t u)`` over ``t`` by parabolic bracketing (Fig. 3-a).
-
-    Args:
-      p: the start point, shape (n,); ``t = 0``, the paper's ``x1``.
-      u: a unit direction, shape (n,).
-      f_p: ``f(p)``, already known.
-      evals: the run's ledger (memoised, budgeted).
-      d, min_step, xtol: see :func:`minimize`.
-      iteration, index: where this search sits, for the trace.
-
-    Returns:
-      the :class:`LineSearch` record; its ``x_min``/``f_min`` is the lowest point.
-
-    Raises:
-      BudgetExhausted: from ``evals`` when the budget runs out mid-search.
-    """
-    nfev_before = evals.nfev
-
-    def point(t: float) -> np.ndarray:
-        return p + t * u
-
-    # "We will select x1 as the initial point of optimization, and will find x0
-    # and x2 around this point by a deviation, dx = d*x1 where d < 1."  For a
-    # direction u, x1 is the start's coordinate along u, p.u (the coordinate
-    # itself for a unit vector); min_step keeps dx > 0 where that coordinate is 0.
-    x1 = float(p @ u)
-    dx = max(d * abs(x1), min_step)
-    tol = xtol * (abs(x1) + 1.0)
-    probe = tol / 3  # the smallest move: one each side of x1 closes the bracket below tol
-    f0, f2 = evals.map([point(-dx), point(dx)])  # independent: one batch
-    t, f = (-dx, 0.0, dx), (f0, f_p, f2)
-    brackets = [Bracket(t, f, "start")]
-    steps: list[ParabolaStep] = []
-
-    # "The points should be selected such that x0 < x1 < x2, f(x1) < f(x0) and
-    # f(x1) < f(x2). [...] Searching algorithm continues until the starting
-    # conditions are satisfied."  Guard: grow the bracket by the golden ratio
-    # towards the downhill side, keeping the lowest point as x1, at most
-    # MAX_EXPANSIONS times.
-    message = ""
-    while not _is_bracket(f):
-        if f[0] == f[1] == f[2]:
-            message = "flat: f equal at x1 and x1 -/+ dx"
-            break
-        if len(brackets) > MAX_EXPANSIONS:
-            message = f"no bracket after {MAX_EXPANSIONS} expansions"
-            break
-        if f[2] < f[1] and f[2] <= f[0]:  # downhill to the right
-            t_new = t[2] + GOLDEN_RATIO * (t[2] - t[1])
-            t, f = (t[1], t[2], t_new), (f[1], f[2], evals(point(t_new)))
-        else:  # downhill to the left
-            t_new = t[0] - GOLDEN_RATIO * (t[1] - t[0])
-            t, f = (t_new, t[0], t[1]), (evals(point(t_new)), f[0], f[1])
-        brackets.append(Bracket(t, f, "expand"))
-
-    # "Having the three bracketing points, a quadratic equation in the form
-    # g(x) = ax^2 + bx + c is assigned to them. [...] the search method will
-    # continue until the outer bracketing range is less than a threshold."
-    while not message and t[2] - t[0] > tol:
-        if len(steps) >= MAX_CONTRACTIONS:
-            message = f"bracket still wider than tol after {MAX_CONTRACTIONS} parabola steps"
-            break
-        a, b, c = fit_parabola(t, f)
-        vertex = -b / (2.0 * a) if a > 0.0 and math.isfinite(a) and math.isfinite(b) else None
-        right_is_larger = t[2] - t[1] > t[1] - t[0]
-        if vertex is not None and abs(vertex - t[1]) < probe:
-            # Guard: the vertex sits on x1 (x1 has converged); step `probe` into
-            # the larger interval so that the bracket can close around x1.
-            trial, rule = t[1] + (probe if right_is_larger else -probe), "probe"
-        elif vertex is None or not (t[0] + probe < vertex < t[2] - probe):
-            # Guard: no minimum (a <= 0), or a vertex outside the bracket or on
-            # top of x0/x2; take a golden-section point of the larger interval.
-            if right_is_larger:
-                trial = t[1] + GOLDEN_SECTION * (t[2] - t[1])
-            else:
-                trial = t[1] - GOLDEN_SECTION * (t[1] - t[0])
-            rule = "golden"
-        else:
-            trial, rule = vertex, "parabola"
-        f_trial = evals(point(trial))
-        steps.append(ParabolaStep(brackets[-1], (a, b, c), vertex, trial, f_trial, rule))
-        # "By comparison of fitness function at the minimum of this equation,
-        # f(-b/2a), and at the middle point, f(x1), the point with less function
-        # value will be chosen as x1 and the two nearest points around it will be
-        # considered as x0 and x2 in the next iteration."
-        four = sorted(zip((*t, trial), (*f, f_trial)))
-        middle = trial if f_trial < f[1] else t[1]
-        k = next(i for i, (ti, _) in enumerate(four) if ti == middle)
-        t = tuple(ti for ti, _ in four[k - 1 : k + 2])
-        f = tuple(fi for _, fi in four[k - 1 : k + 2])
-        brackets.append(Bracket(t, f, "contract"))
-    if not message:
-        message = "bracket below tol"
-
-    k = min(range(3), key=f.__getitem__)  # x1 except when the expansion was capped
-    return LineSearch(
-        iteration=iteration,
-        index=index,
-        start=p,
-        direction=np.array(u, dtype=float),
-        f_start=f_p,
-        dx=dx,
-        tol=tol,
-        brackets=tuple(brackets),
-        steps=tuple(steps),
-        t_min=t[k],
-        x_min=point(t[k]),
-        f_min=f[k],
-        message=message,
-        nfev=evals.nfev - nfev_before,
-    )
 
 
 def _is_bracket(f: tuple[float, float, float]) -> bool:

@@ -30,15 +30,12 @@ from biped.errors import BipedError, check_finite_number
 from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
-from biped.sim import kernel
+from biped.sim import gait, kernel
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
-# MuJoCo's soft joint stops let a joint press this far into its stop (rad);
-# a joint counts as out of range only past its range by more than this.
-RANGE_TOLERANCE = 0.02
 _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
@@ -108,45 +105,20 @@ def _geometry(physics: Physics, spec: RobotSpec, slope: float) -> np.ndarray:
     return geo
 
 
-def gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: ControllerConfig) -> dict[str, object]:
-    """The summary's gait-quality entries from the record (biped.sim.kernel.R_* columns).
-
-    * ``foot_flat_fraction``: fraction of ticks (each tick has a support foot,
-      so: of stance) with both heel and toe of the support foot touching;
-    * ``saturated_fraction``: fraction of ticks in which a torque was clipped
-      (a motor at its limit, or the support ankle at its tipping bounds);
-    * ``joints_out_of_range``: the joints that left their range
-      (RobotSpec.hip_range, ankle_range, knee 0..knee_max_flexion) by more
-      than RANGE_TOLERANCE, as names like ``"ankle_left"``.
-    """
-    if rec.shape[0] == 0:
-        return {"foot_flat_fraction": 0.0, "saturated_fraction": 0.0, "joints_out_of_range": []}
-    left_supports = rec[:, kernel.R_SUPPORT] == 1
-    touch = rec[:, kernel.R_TOUCH]  # heel_r, toe_r, heel_l, toe_l
-    heel = np.where(left_supports, touch[:, 2], touch[:, 0])
-    toe = np.where(left_supports, touch[:, 3], touch[:, 1])
-    threshold = config.contact_threshold
-    flat = (heel > threshold) & (toe > threshold)
+def _gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: ControllerConfig) -> dict[str, object]:
+    """The summary's gait-quality entries (:func:`biped.sim.gait.gait_quality`) from the record."""
     qpos = rec[:, kernel.R_QPOS]
     (hip_r, ankle_r, hip_l, ankle_l), (knee_r, knee_l) = physics.motor_qpos, physics.knee_qpos
-    ranges = {
-        "hip_right": (hip_r, spec.hip_range),
-        "ankle_right": (ankle_r, spec.ankle_range),
-        "hip_left": (hip_l, spec.hip_range),
-        "ankle_left": (ankle_l, spec.ankle_range),
-        "knee_right": (knee_r, (0.0, spec.knee_max_flexion)),
-        "knee_left": (knee_l, (0.0, spec.knee_max_flexion)),
+    joints = {
+        "hip_right": (qpos[:, hip_r], spec.hip_range),
+        "ankle_right": (qpos[:, ankle_r], spec.ankle_range),
+        "hip_left": (qpos[:, hip_l], spec.hip_range),
+        "ankle_left": (qpos[:, ankle_l], spec.ankle_range),
+        "knee_right": (qpos[:, knee_r], (0.0, spec.knee_max_flexion)),
+        "knee_left": (qpos[:, knee_l], (0.0, spec.knee_max_flexion)),
     }
-    out = [
-        name
-        for name, (column, (low, high)) in ranges.items()
-        if qpos[:, column].min() < low - RANGE_TOLERANCE or qpos[:, column].max() > high + RANGE_TOLERANCE
-    ]
-    return {
-        "foot_flat_fraction": float(flat.mean()),
-        "saturated_fraction": float(rec[:, kernel.R_SATURATED].mean()),
-        "joints_out_of_range": out,
-    }
+    return gait.gait_quality(rec[:, kernel.R_SUPPORT], rec[:, kernel.R_TOUCH], rec[:, kernel.R_SATURATED], joints,
+                             config.contact_threshold)  # fmt: skip
 
 
 def simulate(
@@ -298,7 +270,7 @@ def simulate(
         end_angles = data.qpos[motors][None, :]
     # Eq. (9): the sum over motors and ticks of |tau dtheta|, each torque held over its tick.
     angles = np.vstack([rec[:, kernel.R_QPOS][:, motors], end_angles])
-    work = np.cumsum(np.abs(rec[:, kernel.R_TORQUE] * np.diff(angles, axis=0)).sum(axis=1))  # J, after each tick
+    work = np.cumsum(gait.motor_work_terms(rec[:, kernel.R_TORQUE], angles).sum(axis=1))  # J, after each tick
     energy = float(work[-1]) if work.size else 0.0
     elapsed = end_time - t0
     balance_time = elapsed if fall_reason or stop_after_steps is not None else duration
@@ -310,10 +282,10 @@ def simulate(
         "fell": fall_reason is not None,
         "fall_reason": fall_reason,
         "energy_J": energy,
-        "cost_of_transport": (energy / (spec.total_mass * spec.gravity * distance) if distance > 0.01 else None),
+        "cost_of_transport": gait.cost_of_transport(energy, distance, spec.total_mass, spec.gravity),
         "mean_speed_mps": distance / balance_time if balance_time > 0 else 0.0,
         "duration_s": duration,
-        **gait_quality(rec, physics, spec, config),
+        **_gait_quality(rec, physics, spec, config),
     }
     torso_pitch, thigh = physics.angles(rec[:, kernel.R_QPOS])
     traj = Trajectory(

@@ -1,4 +1,4 @@
-"""Tests of the one optimiser front (biped/optimize/backends.py), over every registered method."""
+"""Tests of the one optimiser front (biped/optimize/methods.py), over every registered method."""
 
 from __future__ import annotations
 
@@ -123,7 +123,7 @@ def test_random_search_hands_whole_batches_to_fmap_and_samples_around_x0():
 
 def test_the_front_runs_the_papers_powell_unchanged():
     front = minimize(rosenbrock, X0, method="powell", max_evals=5000, options={"order": [3, 2, 1, 0]})
-    direct = powell.minimize(rosenbrock, X0, order=[3, 2, 1, 0], maxfev=5000)
+    direct = powell.minimize(rosenbrock, X0, order=[3, 2, 1, 0], max_evals=5000)
     assert same_history(front, direct)
     assert front.success == direct.success and front.nit == direct.nit
     assert any(isinstance(r, powell.Iteration) for r in front.trace)
