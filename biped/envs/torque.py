@@ -1,0 +1,433 @@
+r"""``biped/PassiveBiped-v0``: the robot at the torque level, one step per control tick.
+
+The environment is the robot that :func:`biped.simulate` walks, with the
+paper's controller taken out: the agent plays the controller.  Every step it
+reads what the controller reads and sets what the controller sets, at the
+controller's rate, so a policy trained here could replace the finite-state
+machine one for one, and the paper's controller itself, fed this
+environment's observations, reproduces :func:`biped.simulate` bit for bit
+(``tests/test_envs.py``).  The conventions follow Gymnasium's MuJoCo
+environments (Walker2d-v5): a float64 observation Box, the reward as a sum of
+terms each reported in ``info`` as ``reward_<name>``, a seeded reset noise.
+
+## Step
+
+One step is one control period (the paper's Ts, ``ControllerConfig
+.control_period``, 3 ms): the action's torques are written to the motors and
+held over ``Ts / RobotSpec.timestep`` (3) MuJoCo steps, as
+:func:`biped.simulate` does.  The slope of ``sim.episode`` tilts gravity, and
+its push (if any) acts on the torso over the one tick that contains its time,
+both exactly as in :func:`biped.simulate`.
+
+## Action Space
+
+``Box(-limit, limit, (4,), float64)``, the motor torques in N m, in MuJoCo's
+``ctrl`` order, with the limits of the robot's motors (``RobotSpec``).  A
+torque beyond its limit is clipped to it, as the motors clip (``info
+["torques"]`` holds the applied ones).  The knees have no motors.
+
+| Num | Action | Min | Max | Unit |
+| --- | --- | --- | --- | --- |
+| 0 | right hip torque, flexion (thigh forward) positive | -hip_torque_limit (-40) | hip_torque_limit (40) | N m |
+| 1 | right ankle torque, plantarflexion (toe down) positive | -ankle_torque_limit (-20) | ankle_torque_limit (20) | N m |
+| 2 | left hip torque | -40 | 40 | N m |
+| 3 | left ankle torque | -20 | 20 | N m |
+
+The action is not normalised to [-1, 1] (Gymnasium's checker warns about it):
+torques in N m are what the controller's laws produce, so a policy and the
+paper's laws speak the same units.  Wrap it in
+``gymnasium.wrappers.RescaleAction`` for a normalised action.
+
+## Observation Space
+
+``Box(-inf, inf, (22,), float64)``: the 22 measurements the paper's
+controller reads at a tick (``biped.control.tick``'s ``M_*`` and ``L_*``
+layout, from :meth:`biped.robot.physics.Physics.measure`), nothing more.
+Angles are those of ``biped.robot.physics``: "vertical" is the direction of
+gravity (so the measurements do not change with the slope), "forward" the
+walking direction along the ground.  Rates are time derivatives of the angles;
+contact forces are the normal forces on the foot's heel and toe contact
+spheres during the last physics step.
+
+| Num | Name | Unit | Meaning |
+| --- | --- | --- | --- |
+| 0 | `torso_pitch` | rad | torso's forward lean from the vertical |
+| 1 | `com_z` | m | torso centre of mass above the ground |
+| 2 | `thigh_right` | rad | right thigh's angle from the vertical, knee forward positive |
+| 3 | `thigh_rate_right` | rad/s | its rate |
+| 4 | `knee_right` | rad | right knee flexion (0 at the kneecap) |
+| 5 | `foot_right` | rad | right foot's pitch against the ground, toe down positive |
+| 6 | `leg_right` | rad | lean of the right ankle-to-hip line from the vertical, hip forward positive |
+| 7 | `leg_rate_right` | rad/s | its rate |
+| 8 | `ankle_right` | rad | right ankle angle, plantarflexion positive |
+| 9 | `ankle_rate_right` | rad/s | its rate |
+| 10 | `heel_force_right` | N | normal contact force on the right heel |
+| 11 | `toe_force_right` | N | normal contact force on the right toe |
+| 12 | `thigh_left` | rad | left thigh's angle from the vertical, knee forward positive |
+| 13 | `thigh_rate_left` | rad/s | its rate |
+| 14 | `knee_left` | rad | left knee flexion (0 at the kneecap) |
+| 15 | `foot_left` | rad | left foot's pitch against the ground, toe down positive |
+| 16 | `leg_left` | rad | lean of the left ankle-to-hip line from the vertical, hip forward positive |
+| 17 | `leg_rate_left` | rad/s | its rate |
+| 18 | `ankle_left` | rad | left ankle angle, plantarflexion positive |
+| 19 | `ankle_rate_left` | rad/s | its rate |
+| 20 | `heel_force_left` | N | normal contact force on the left heel |
+| 21 | `toe_force_left` | N | normal contact force on the left toe |
+
+The controller also remembers things (its FSM state, filtered forces and
+integrals); the observation does not include them, as it includes nothing the
+controller does not measure.  ``info`` adds the torso COM's x position and
+speed (the reward's), the time and the airborne time.
+
+## Rewards
+
+``reward = reward_forward + reward_survive + reward_ctrl``, per step:
+
+- ``reward_forward = forward_reward_weight * (x_after - x_before) / Ts``: the
+  torso COM's progress along the ground during the step, in m/s (weight 1 by
+  default, as Walker2d's).
+- ``reward_survive = healthy_reward`` (1 by default) on every step that does
+  not end in a fall, 0 on the one that does (Walker2d-v5's rule).
+- ``reward_ctrl = -ctrl_cost_weight * sum_i (tau_i / limit_i)^2`` over the
+  four applied torques, each relative to its motor's limit, so hips and ankles
+  cost the same at their limits (at most 4 ``ctrl_cost_weight`` per step;
+  weight 0.1 by default).  Walker2d's cost on raw actions would charge a hip
+  four times an ankle here.
+
+## Episode End
+
+*Termination* is the paper's Robot Falling, the same test with the same
+constants as the controller's (:func:`biped.control.events.robot_falling`):
+the torso COM below ``ControllerConfig.fall_height_fraction`` of its standing
+height, or both feet off the ground (heel and toe forces summed not above
+``contact_threshold``) for longer than ``max_airborne_time``; or a diverging
+simulation (MuJoCo reset a bad state, as :func:`biped.simulate` detects it),
+whose step returns the last sound observation.  ``info["fall_reason"]`` says
+which: ``"torso fell"``, ``"left the ground"`` or ``"diverged"`` (``None``
+while standing).
+
+*Truncation* after ``max_episode_duration`` seconds (default
+``sim.episode.duration``, the paper's T_e = 5.5 s: 1833 steps).
+
+## Starting State
+
+:func:`biped.sim.initial.apply_initial_condition` with ``sim.initial`` (the
+paper's 0.75 m/s, right foot flat on the ground).  With
+``reset_noise_scale > 0`` each field of the initial condition gets uniform
+noise in ``[-reset_noise_scale, reset_noise_scale]`` in its own unit: the
+speed in m/s, the support leg's lean, the torso's pitch, the swing thigh's
+angle and the swing knee in rad (default 0.005: 5 mm/s and 0.3 degrees).  The
+noise perturbs the posture, not raw ``qpos`` as Walker2d does, so the support
+foot still stands flat on the ground without penetration.  The noise comes
+from ``reset(seed=...)``, so the same seed and the same actions give
+bit-identical observations.
+
+## Rendering
+
+``render_mode="rgb_array"`` renders offscreen with ``mujoco.Renderer`` from a
+camera that tracks the torso from the side (``width`` x ``height`` pixels, at
+most 960 x 540, the model's offscreen buffer).  A headless machine needs
+``MUJOCO_GL=egl`` (or ``osmesa``) in the environment before MuJoCo is
+imported.  Nothing else needs rendering.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import math
+from typing import Any, Iterator, NamedTuple
+
+import gymnasium
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from biped.control import tick as T
+from biped.control.controller import measurement_vector
+from biped.control.events import robot_falling
+from biped.errors import BipedError, check_finite_number
+from biped.robot.mjcf import build_model
+from biped.robot.physics import Measurement, Physics
+from biped.sim.config import SimConfig
+from biped.sim.initial import apply_initial_condition
+from biped.sim.simulate import _BAD_STATE_WARNINGS  # one definition of "the state went bad"
+
+
+class ObservationEntry(NamedTuple):
+    """One entry of the observation vector: its name, unit and meaning."""
+
+    name: str
+    unit: str
+    meaning: str
+
+
+def _leg_entries(side: str) -> list[ObservationEntry]:
+    entries = {
+        T.L_THIGH: (f"thigh_{side}", "rad", f"{side} thigh's angle from the vertical, knee forward positive"),
+        T.L_THIGH_RATE: (f"thigh_rate_{side}", "rad/s", "its rate"),
+        T.L_KNEE: (f"knee_{side}", "rad", f"{side} knee flexion (0 at the kneecap)"),
+        T.L_FOOT: (f"foot_{side}", "rad", f"{side} foot's pitch against the ground, toe down positive"),
+        T.L_LEG: (f"leg_{side}", "rad", f"lean of the {side} ankle-to-hip line from the vertical, hip forward positive"),
+        T.L_LEG_RATE: (f"leg_rate_{side}", "rad/s", "its rate"),
+        T.L_ANKLE: (f"ankle_{side}", "rad", f"{side} ankle angle, plantarflexion positive"),
+        T.L_ANKLE_RATE: (f"ankle_rate_{side}", "rad/s", "its rate"),
+        T.L_HEEL: (f"heel_force_{side}", "N", f"normal contact force on the {side} heel"),
+        T.L_TOE: (f"toe_force_{side}", "N", f"normal contact force on the {side} toe"),
+    }
+    return [ObservationEntry(*entries[k]) for k in sorted(entries)]
+
+
+#: The observation vector, entry by entry, in the controller's M_*/L_* layout.
+OBSERVATION: tuple[ObservationEntry, ...] = (
+    ObservationEntry("torso_pitch", "rad", "torso's forward lean from the vertical"),
+    ObservationEntry("com_z", "m", "torso centre of mass above the ground"),
+    *_leg_entries("right"),
+    *_leg_entries("left"),
+)
+assert len(OBSERVATION) == T.MEASUREMENT_SIZE
+assert OBSERVATION[T.M_COM_Z].name == "com_z" and OBSERVATION[T.M_LEFT].name == "thigh_left"
+
+#: The action vector: (name, RobotSpec field of its limit), in ``ctrl`` order.
+ACTION: tuple[tuple[str, str], ...] = (
+    ("hip_right", "hip_torque_limit"),
+    ("ankle_right", "ankle_torque_limit"),
+    ("hip_left", "hip_torque_limit"),
+    ("ankle_left", "ankle_torque_limit"),
+)
+
+DEFAULT_RESET_NOISE_SCALE = 5e-3  # m/s for the speed, rad for the angles (Walker2d's value)
+# The noisy fields of InitialCondition (speed in m/s, the rest in rad).
+_NOISY_FIELDS = ("speed", "support_lean", "torso_pitch", "swing_thigh", "swing_knee")
+# The model's offscreen buffer (biped.robot.mjcf: <global offwidth offheight>), pixels.
+MAX_RENDER_SIZE = (960, 540)
+# The side camera: distance (m) and elevation (degrees) from the torso it tracks.
+_CAMERA_DISTANCE, _CAMERA_ELEVATION = 2.2, -10.0
+
+
+@contextlib.contextmanager
+def _quiet_mujoco() -> Iterator[None]:
+    """Keeps MuJoCo's warnings off stderr (and out of MUJOCO_LOG.TXT); divergence is read
+    from ``MjData.warning`` instead, as :func:`biped.simulate` does."""
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: None)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
+    """The passivity-based biped at the torque level (see the module docstring).
+
+    Args:
+      sim: the robot, the controller's constants (its control period, fall
+        test and contact threshold), the initial condition and the episode
+        (duration, slope, push); default ``SimConfig()``, the paper's.  Its
+        ``perturbations`` must be empty (they belong to the gains task).
+      max_episode_duration: truncate after this many seconds of simulated
+        time (default ``sim.episode.duration``, 5.5 s).
+      forward_reward_weight: weight of the torso COM's speed, per m/s.
+      healthy_reward: reward for each step without a fall.
+      ctrl_cost_weight: weight of the summed squared relative torques.
+      reset_noise_scale: half-width of the uniform noise on the initial
+        condition, in m/s (speed) and rad (angles); 0 for none.
+      render_mode: ``None`` or ``"rgb_array"``.
+      width, height: the rendered image's size in pixels.
+
+    Raises:
+      BipedError: on a bad argument.
+    """
+
+    # render_fps is one frame per step, 1 / Ts: 333 at the default 3 ms (set per instance from its Ts).
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 333}
+
+    def __init__(
+        self,
+        sim: SimConfig | None = None,
+        *,
+        max_episode_duration: float | None = None,
+        forward_reward_weight: float = 1.0,
+        healthy_reward: float = 1.0,
+        ctrl_cost_weight: float = 0.1,
+        reset_noise_scale: float = DEFAULT_RESET_NOISE_SCALE,
+        render_mode: str | None = None,
+        width: int = 640,
+        height: int = 360,
+    ):
+        sim = sim if sim is not None else SimConfig()
+        if not isinstance(sim, SimConfig):
+            raise BipedError(f"sim must be a biped.sim.config.SimConfig, got {type(sim).__name__}")
+        if len(sim.perturbations):
+            raise BipedError(
+                "PassiveBiped-v0 simulates one episode; drop sim.perturbations "
+                "(they are for biped/PassiveBipedGains-v0)"
+            )
+        self.sim = sim
+        spec, config = sim.robot, sim.controller
+        self.period = config.control_period  # s per step
+        self.substeps = round(self.period / spec.timestep)
+        if self.substeps < 1 or abs(self.substeps * spec.timestep - self.period) > 1e-9:
+            raise BipedError(
+                f"the control period ({self.period} s) must be a whole number of physics "
+                f"timesteps ({spec.timestep} s)"
+            )
+        if abs(sim.episode.slope_deg) >= 30:
+            raise BipedError(f"slope must be within +-30 degrees, got {sim.episode.slope_deg}")
+        duration = sim.episode.duration if max_episode_duration is None else max_episode_duration
+        duration = check_finite_number(duration, "max_episode_duration")
+        if duration <= 0:
+            raise BipedError(f"max_episode_duration must be > 0 s, got {duration}")
+        self.max_episode_duration = duration
+        self.max_episode_steps = max(1, round(duration / self.period))  # as biped.simulate counts ticks
+        self.forward_reward_weight = check_finite_number(forward_reward_weight, "forward_reward_weight")
+        self.healthy_reward = check_finite_number(healthy_reward, "healthy_reward")
+        self.ctrl_cost_weight = check_finite_number(ctrl_cost_weight, "ctrl_cost_weight")
+        self.reset_noise_scale = check_finite_number(reset_noise_scale, "reset_noise_scale")
+        if self.reset_noise_scale < 0:
+            raise BipedError(f"reset_noise_scale must be >= 0, got {self.reset_noise_scale}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise BipedError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.width, self.height = int(width), int(height)
+        if not (0 < self.width <= MAX_RENDER_SIZE[0] and 0 < self.height <= MAX_RENDER_SIZE[1]):
+            raise BipedError(
+                f"the rendered image must be at most {MAX_RENDER_SIZE[0]} x {MAX_RENDER_SIZE[1]} pixels, "
+                f"got {width} x {height}"
+            )
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.period))}
+
+        # The model as biped.simulate builds it: a slope is gravity tilted backwards along the ground.
+        slope = math.radians(sim.episode.slope_deg)
+        self.model = build_model(spec)
+        self.model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
+        self.data = mujoco.MjData(self.model)
+        self.physics = Physics(self.model, self.data, spec, slope)
+        self._torso_id = self.model.body("torso").id
+        push = sim.episode.push
+        self._push_tick = None if push is None else int(push[0] // self.period)
+        self._push_force = 0.0 if push is None else push[1] / self.period  # N over one tick
+        self._fall_height = config.fall_height_fraction * spec.standing_torso_com_height  # m
+        self._limits = np.array([getattr(spec, field) for _, field in ACTION])  # N m
+
+        self.action_space = spaces.Box(-self._limits, self._limits, dtype=np.float64)
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION),), dtype=np.float64)
+        self._renderer: mujoco.Renderer | None = None
+        self._camera: mujoco.MjvCamera | None = None
+        self._tick = 0
+        self._airborne = 0.0  # s, as the controller's S_AIRBORNE
+        self._measurement: Measurement | None = None
+        self._observation = np.zeros(len(OBSERVATION))
+
+    # --- the Gymnasium API ---------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        """Starts an episode from ``sim.initial`` (plus the seeded noise)."""
+        super().reset(seed=seed)
+        if options:
+            raise BipedError(f"PassiveBiped-v0 takes no reset options, got {sorted(options)}")
+        initial = self.sim.initial
+        noise = self.np_random.uniform(-self.reset_noise_scale, self.reset_noise_scale, size=len(_NOISY_FIELDS))
+        if self.reset_noise_scale > 0:
+            changes = {name: getattr(initial, name) + float(dv) for name, dv in zip(_NOISY_FIELDS, noise)}
+            initial = dataclasses.replace(initial, **changes)
+        mujoco.mj_resetData(self.model, self.data)
+        apply_initial_condition(self.physics, initial, self.sim.robot)
+        mujoco.mj_forward(self.model, self.data)
+        self._tick = 0
+        self._airborne = 0.0
+        self._measure()
+        self._update_airborne()
+        return self._observation.copy(), self._info(fall_reason=None)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Holds the action's torques (N m) for one control period."""
+        torques = np.asarray(action, dtype=np.float64)
+        if torques.shape != (len(ACTION),):
+            raise BipedError(f"the action must be the {len(ACTION)} motor torques (N m), got shape {torques.shape}")
+        if not np.all(np.isfinite(torques)):
+            raise BipedError(f"the action's torques must be finite, got {torques.tolist()}")
+        torques = np.clip(torques, -self._limits, self._limits)
+        x_before = self._measurement.com_x
+        data = self.data
+        data.ctrl[:] = torques
+        pushed = self._tick == self._push_tick
+        if pushed:
+            data.xfrc_applied[self._torso_id, 0] = self._push_force
+        with _quiet_mujoco():
+            mujoco.mj_step(self.model, data, self.substeps)
+        if pushed:
+            data.xfrc_applied[self._torso_id, 0] = 0.0
+        self._tick += 1
+
+        # MuJoCo resets the data (time back to 0) when the state turns bad.
+        reset_by_mujoco = data.time < self._tick * self.period - 0.5 * self.sim.robot.timestep
+        if reset_by_mujoco or any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
+            fall_reason = "diverged"
+        else:
+            last = self._measurement, self._observation
+            self._measure()
+            if not np.all(np.isfinite(self._observation)):
+                self._measurement, self._observation = last
+                fall_reason = "diverged"
+            else:
+                self._update_airborne()
+                fall_reason = self._fall_reason()
+        terminated = fall_reason is not None
+        truncated = not terminated and self._tick >= self.max_episode_steps
+
+        x_velocity = (self._measurement.com_x - x_before) / self.period  # m/s
+        rewards = {
+            "reward_forward": self.forward_reward_weight * x_velocity,
+            "reward_survive": 0.0 if terminated else self.healthy_reward,
+            "reward_ctrl": -self.ctrl_cost_weight * float(np.sum(np.square(torques / self._limits))),
+        }
+        reward = rewards["reward_forward"] + rewards["reward_survive"] + rewards["reward_ctrl"]
+        info = {**self._info(fall_reason), "x_velocity": x_velocity, "torques": torques, **rewards}
+        return self._observation.copy(), reward, terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        """The current frame, (height, width, 3) uint8, from the side (``render_mode="rgb_array"``)."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() without a render_mode; make the env with render_mode='rgb_array'")
+            return None
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+            self._camera = mujoco.MjvCamera()
+            self._camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+            self._camera.trackbodyid = self._torso_id
+            self._camera.distance, self._camera.azimuth, self._camera.elevation = _CAMERA_DISTANCE, 90.0, _CAMERA_ELEVATION
+        self._renderer.update_scene(self.data, camera=self._camera)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # --- helpers -------------------------------------------------------------------------
+    def _measure(self) -> None:
+        """Reads the controller's measurement into ``_measurement`` and ``_observation``."""
+        self._measurement = self.physics.measure()
+        self._observation = np.array(measurement_vector(self._measurement), dtype=np.float64)
+
+    def _update_airborne(self) -> None:
+        """The time both feet are off the ground, updated as the controller's tick does."""
+        obs, config = self._observation, self.sim.controller
+        force = obs[T.M_RIGHT + T.L_HEEL] + obs[T.M_RIGHT + T.L_TOE] + obs[T.M_LEFT + T.L_HEEL] + obs[T.M_LEFT + T.L_TOE]
+        self._airborne = 0.0 if force > config.contact_threshold else self._airborne + self.period
+
+    def _fall_reason(self) -> str | None:
+        config = self.sim.controller
+        if not robot_falling(self._measurement.com_z, self._airborne, self._fall_height, config.max_airborne_time):
+            return None
+        return "left the ground" if self._airborne > config.max_airborne_time else "torso fell"
+
+    def _info(self, fall_reason: str | None) -> dict[str, Any]:
+        m = self._measurement
+        return {
+            "x_position": m.com_x,  # m, torso COM along the ground
+            "com_height": m.com_z,  # m
+            "time": self._tick * self.period,  # s since the reset
+            "airborne_time": self._airborne,  # s with both feet off the ground
+            "fall_reason": fall_reason,
+        }
