@@ -206,11 +206,10 @@ _CAMERA_DISTANCE, _CAMERA_ELEVATION = 2.2, -10.0
 
 
 @contextlib.contextmanager
-def _quiet_mujoco() -> Iterator[None]:
-    """Keeps MuJoCo's warnings off stderr (and out of MUJOCO_LOG.TXT); divergence is read
-    from ``MjData.warning`` instead, as :func:`biped.simulate` does."""
+def _mujoco_warnings_into(messages: list[str]) -> Iterator[None]:
+    """Collects MuJoCo's warnings into ``messages`` instead of stderr (and MUJOCO_LOG.TXT)."""
     previous = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(lambda message: None)
+    mujoco.set_mju_user_warning(messages.append)
     try:
         yield
     finally:
@@ -309,6 +308,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._push_force = 0.0 if push is None else push[1] / self.period  # N over one tick
         self._fall_height = config.fall_height_fraction * spec.standing_torso_com_height  # m
         self._limits = np.array([getattr(spec, field) for _, field in ACTION])  # N m
+        self._inverse_limits = 1.0 / self._limits
 
         self.action_space = spaces.Box(-self._limits, self._limits, dtype=np.float64)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION),), dtype=np.float64)
@@ -344,29 +344,34 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         torques = np.asarray(action, dtype=np.float64)
         if torques.shape != (len(ACTION),):
             raise BipedError(f"the action must be the {len(ACTION)} motor torques (N m), got shape {torques.shape}")
-        if not np.all(np.isfinite(torques)):
-            raise BipedError(f"the action's torques must be finite, got {torques.tolist()}")
         torques = np.clip(torques, -self._limits, self._limits)
+        relative = torques * self._inverse_limits
+        cost = float(relative @ relative)  # a NaN or an infinity stays one in the sum
+        if not math.isfinite(cost):
+            raise BipedError(f"the action's torques must be finite, got {np.asarray(action).tolist()}")
         x_before = self._measurement.com_x
         data = self.data
         data.ctrl[:] = torques
         pushed = self._tick == self._push_tick
         if pushed:
             data.xfrc_applied[self._torso_id, 0] = self._push_force
-        with _quiet_mujoco():
+        warnings: list[str] = []
+        with _mujoco_warnings_into(warnings):
             mujoco.mj_step(self.model, data, self.substeps)
         if pushed:
             data.xfrc_applied[self._torso_id, 0] = 0.0
         self._tick += 1
 
-        # MuJoCo resets the data (time back to 0) when the state turns bad.
+        # MuJoCo resets the data (time back to 0) when the state turns bad, and warns;
+        # the warning counters say whether it was a bad state (they are read only after
+        # a warning, since reading them costs more than the rest of the check).
         reset_by_mujoco = data.time < self._tick * self.period - 0.5 * self.sim.robot.timestep
-        if reset_by_mujoco or any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
+        if reset_by_mujoco or (warnings and any(data.warning[w].number for w in _BAD_STATE_WARNINGS)):
             fall_reason = "diverged"
         else:
             last = self._measurement, self._observation
             self._measure()
-            if not np.all(np.isfinite(self._observation)):
+            if not math.isfinite(self._observation.sum()):
                 self._measurement, self._observation = last
                 fall_reason = "diverged"
             else:
@@ -379,7 +384,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         rewards = {
             "reward_forward": self.forward_reward_weight * x_velocity,
             "reward_survive": 0.0 if terminated else self.healthy_reward,
-            "reward_ctrl": -self.ctrl_cost_weight * float(np.sum(np.square(torques / self._limits))),
+            "reward_ctrl": -self.ctrl_cost_weight * cost,
         }
         reward = rewards["reward_forward"] + rewards["reward_survive"] + rewards["reward_ctrl"]
         info = {**self._info(fall_reason), "x_velocity": x_velocity, "torques": torques, **rewards}
