@@ -166,6 +166,25 @@ def test_without_torques_the_robot_falls_and_the_fall_terminates():
     assert info["reward_survive"] == 0.0
 
 
+def test_both_feet_off_the_ground_too_long_is_a_fall_at_the_controllers_tick():
+    env = PassiveBipedEnv(reset_noise_scale=0.0)
+    controller = Controller(load_gains("walker"), config=env.sim.controller, spec=env.sim.robot)
+    controller.reset(FsmState(support="right", phase=Phase.BALANCE))
+    obs, _ = env.reset()
+    T.control_tick(obs, controller.memory, controller.params)
+    env.data.qpos[1] += 0.2  # lift the whole robot 20 cm: about 0.2 s of free fall
+    limit = env.sim.controller.max_airborne_time
+    for _ in range(100):
+        obs, _, terminated, _, info = env.step(np.zeros(4))
+        T.control_tick(obs, controller.memory, controller.params)  # the controller's own Robot Falling
+        assert terminated == (controller.state.phase == Phase.FALLEN)
+        assert info["airborne_time"] == controller.airborne_time
+        if terminated:
+            break
+    assert info["fall_reason"] == "left the ground" and info["airborne_time"] > limit
+    assert obs[T.M_COM_Z] > env.sim.controller.fall_height_fraction * env.sim.robot.standing_torso_com_height
+
+
 def test_episode_is_truncated_at_the_max_duration():
     env = PassiveBipedEnv(max_episode_duration=0.03)
     env.reset(seed=0)
