@@ -447,6 +447,14 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from biped.report import write_report
+
+    options = {} if args.top is None else {"top": args.top}
+    print(f"wrote {write_report(args.folder, **options)}")
+    return 0
+
+
 # --- parser ---------------------------------------------------------------------
 
 
@@ -548,6 +556,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
     _add_executor_options(p, address=False, what="the walks")
     p.set_defaults(func=cmd_robustness)
+
+    p = sub.add_parser("report", help="one self-contained HTML page of a run folder: did it walk, curves, filmstrips, journal")
+    p.add_argument("folder", metavar="DIR", help="a folder biped learn, sweep, compare, robustness or analyze wrote")
+    p.add_argument("--top", type=_positive_int, metavar="N", help="how many of the journal's best evaluations to list (default 25)")
+    p.set_defaults(func=cmd_report)
     return parser
 
 

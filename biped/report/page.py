@@ -1,0 +1,468 @@
+"""``biped report DIR``: one self-contained HTML page of a run folder.
+
+The page answers what a user asks first, in that order: did it walk (the
+verdict and the walk in one sentence), the summary and criteria, the
+learning curve, the walk before and after (filmstrips and animations), the
+best evaluations of the journal (a table sortable by any column, with each
+one's gains and verdict) and the settings that made it; for a sweep or a
+comparison its table, figure and a link to each run's own page; for a
+robustness study the survival map and the largest pushes and ranges; for a
+limit-cycle analysis its numbers and figures.
+
+Self-contained: the figures the commands already drew (PNG, GIF) are
+embedded as base64 ``data:`` URIs, the style and the few lines of sorting
+script are inline, nothing is fetched, so the file opens from disk offline.
+Safe: every string read from the folder is escaped (Jinja2 autoescape), and
+a Content-Security-Policy lets only the page's own script run.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import os
+from pathlib import Path
+from typing import Any, Mapping
+from urllib.parse import quote
+
+import jinja2
+from markupsafe import Markup
+
+from biped.errors import BipedError
+from biped.report import read
+from biped.report.cells import (MISSING, Cell, Table, cell, finite, fmt, number, percent, short, table, verdict_tag,
+                                weights_label)
+
+REPORT_NAME = "report.html"
+_MIME = {".png": "image/png", ".gif": "image/gif"}
+_SORT_SCRIPT = "sort.js"
+
+
+# --- pieces -------------------------------------------------------------------------------
+
+
+def data_uri(path: Path) -> str:
+    """An image file as a ``data:`` URI (base64), so the page needs no other file."""
+    try:
+        payload = base64.b64encode(path.read_bytes()).decode("ascii")
+    except OSError as exc:
+        raise BipedError(f"cannot read {path} ({exc.strerror}); remove it or write it again") from None
+    return f"data:{_MIME.get(path.suffix.lower(), 'application/octet-stream')};base64,{payload}"
+
+
+def _figure(path: Path | None, caption: str, *, alt: str = "") -> dict[str, str] | None:
+    return None if path is None else {"src": data_uri(path), "caption": caption, "alt": alt or caption, "name": path.name}
+
+
+def _link(target: Path, base: Path) -> str:
+    """A relative, percent-encoded link from the folder ``base`` to ``target``/report.html."""
+    relative = Path(os.path.relpath(target, base)) / REPORT_NAME
+    return "/".join(quote(part) for part in relative.parts)
+
+
+def describe_walk(summary: Mapping[str, Any], verdict: str) -> str:
+    """What a walk did, in one sentence fragment ("walks the whole 5.5 s: 6 steps, 1.90 m")."""
+    steps, distance = fmt(summary.get("steps")), fmt(summary.get("distance_m"), 2, "m")
+    duration = finite(summary.get("duration_s"))
+    whole = f"the whole {duration:g} s" if duration is not None else "the whole episode"
+    if verdict == "falls":
+        reason = summary.get("fall_reason")
+        return (f"falls at {fmt(summary.get('balance_time_s'), 2, 's')}" + (f" ({reason})" if reason else "")
+                + f" after {steps} steps and {distance}")  # fmt: skip
+    if verdict == "walks":
+        return f"walks {whole}: {steps} steps, {distance}"
+    return f"stays up {whole} but hardly walks: {steps} steps, {distance}"
+
+
+# --- a learn run ----------------------------------------------------------------------------
+
+_SUMMARY_ROWS = (
+    ("steps", "steps", None), ("distance_m", "distance", "m"), ("balance_time_s", "balance time T_b", "s"),
+    ("duration_s", "episode", "s"), ("energy_J", "energy (eq. 9)", "J"), ("cost_of_transport", "cost of transport", None),
+    ("mean_speed_mps", "mean speed", "m/s"),
+)  # fmt: skip
+_FRACTION_ROWS = (("foot_flat_fraction", "support foot flat (of stance)"), ("saturated_fraction", "torque clipped (of the time)"))
+
+
+def _summary_value(summary: Mapping[str, Any], key: str, unit: str | None) -> str:
+    if key not in summary:
+        return MISSING
+    return fmt(summary[key], 3, unit or "")
+
+
+def _result_text(summary: Mapping[str, Any]) -> str:
+    fell = summary.get("fell")
+    if fell is True:
+        reason = summary.get("fall_reason")
+        return f"fell at {fmt(summary.get('balance_time_s'), 3, 's')}" + (f" ({reason})" if reason else "")
+    return "no fall" if fell is False else fmt(fell)
+
+
+def _walks_table(walks: list[tuple[str, Mapping[str, Any], str]]) -> Table:
+    """The summary of each walk (start, best) side by side."""
+    rows = [[Cell("verdict")] + [Cell(v, tag=verdict_tag(v)) for _, _, v in walks],
+            [Cell("result")] + [Cell(_result_text(s)) for _, s, _ in walks]]  # fmt: skip
+    for key, label, unit in _SUMMARY_ROWS:
+        if any(key in s for _, s, _ in walks):
+            rows.append([Cell(label)] + [Cell(_summary_value(s, key, unit), tag="num") for _, s, _ in walks])
+    for key, label in _FRACTION_ROWS:
+        if any(key in s for _, s, _ in walks):
+            rows.append([Cell(label)] + [Cell(percent(s.get(key)), tag="num") for _, s, _ in walks])
+    if any("joints_out_of_range" in s for _, s, _ in walks):
+        rows.append([Cell("joints out of range")] + [Cell(_joints(s.get("joints_out_of_range"))) for _, s, _ in walks])
+    return table([""] + [name for name, _, _ in walks], rows, sortable=False)
+
+
+def _joints(value: Any) -> str:
+    if isinstance(value, list):
+        return ", ".join(str(v) for v in value) if value else "none"
+    return fmt(value)
+
+
+def _criteria_table(walks: list[tuple[str, Mapping[str, Any]]], weights: Any, shown: list[str]) -> Table:
+    w = list(weights) if isinstance(weights, list) and len(weights) == 4 else [None] * 4
+    weight_of = dict(zip(("F_l", "F_b", "F_e", "F_c"), w))
+    rows = []
+    for c in shown:
+        rows.append([Cell(c), Cell(fmt(weight_of.get(c)) if c in weight_of else MISSING, tag="num")]
+                    + [cell(f.get(c)) for _, f in walks])  # fmt: skip
+    return table(["criterion", "weight"] + [name for name, _ in walks], rows, sortable=False)
+
+
+def _gains_table(start: Mapping[str, Any] | None, best: Mapping[str, Any]) -> Table:
+    names = list(best) + [n for n in (start or {}) if n not in best]
+    rows = []
+    for name in names:
+        b, s = best.get(name), (start or {}).get(name)
+        fb, fs = finite(b), finite(s)
+        if fb is None or fs is None or fs == 0:
+            change = MISSING
+        else:
+            change = "0 %" if fb == fs else f"{100 * (fb - fs) / abs(fs):+.1f} %"
+        rows.append([Cell(str(name)), cell(s, None), cell(b, None), Cell(change, tag="num")])
+    return table(["gain", "start", "best", "change"], rows, sortable=False)
+
+
+def _shown_criteria(run: read.LearnRun) -> list[str]:
+    """F_l .. F_c and F_t, with F_f and F_p only where the run weighs them or any shown row has them."""
+    fitness = run.config.get("fitness", {}) if isinstance(run.config.get("fitness"), dict) else {}
+    extra = {"F_f": fitness.get("flat_weight"), "F_p": fitness.get("periodic_weight")}
+    shown = ["F_l", "F_b", "F_e", "F_c"]
+    for c, weight in extra.items():
+        if finite(weight) or any(finite(e.fitness.get(c)) for e in run.top):
+            shown.append(c)
+    return shown + ["F_t"]
+
+
+def journal_table(run: read.LearnRun) -> Table:
+    """The journal's best evaluations: rank, criteria, the walk, its verdict and its 13 gains; sortable."""
+    criteria = _shown_criteria(run)
+    names: list[str] = []
+    for e in run.top:
+        names += [n for n in e.gains if n not in names]
+    columns = ["rank", "eval", "F_t"] + [c for c in criteria if c != "F_t"] + ["verdict", "steps", "distance (m)",
+                                                                           "T_b (s)"] + [str(n) for n in names]
+    rows = []
+    for rank, e in enumerate(run.top, start=1):
+        rows.append([cell(rank), cell(e.seq), cell(e.fitness["F_t"])] + [cell(e.fitness.get(c)) for c in criteria if c != "F_t"]
+                    + [cell(e.verdict), cell(e.summary.get("steps")), cell(e.summary.get("distance_m")),
+                       cell(e.summary.get("balance_time_s"))]
+                    + [cell(e.gains.get(n), None) for n in names])  # fmt: skip
+    return table(columns, rows, id="journal",
+                 caption=f"The {len(run.top)} best of {run.evaluations} evaluations by F_t (click a column to sort).")
+
+
+def _settings(run: read.LearnRun) -> list[tuple[str, str]]:
+    learn = run.config.get("learn", {}) if isinstance(run.config.get("learn"), dict) else {}
+    episode = run.config.get("episode", {}) if isinstance(run.config.get("episode"), dict) else {}
+    best = run.best or {}
+    items = [
+        ("optimizer", fmt(learn.get("optimizer", best.get("optimizer")))),
+        ("start", fmt(learn.get("start"))),
+        ("weights W", weights_label(learn.get("weights", best.get("weights")))),
+        ("budget", f"{fmt(learn.get('max_evals'))} evaluations"),
+        ("seed", fmt(learn.get("seed"))),
+        ("episode", fmt(episode.get("duration"), 3, "s")),
+    ]
+    if "executor" in learn:
+        items.append(("executor", fmt(learn.get("executor")) + (f", {fmt(learn['workers'])} workers" if learn.get("workers") else "")))
+    return items
+
+
+def learn_section(run: read.LearnRun) -> dict[str, Any]:
+    """Everything the page shows of a learn run."""
+    best = run.best
+    finished = best is not None
+    if finished:
+        best_walk = ("best", best["summary"], str(best["verdict"]), best["fitness"], best["gains"])
+        evaluations = best.get("evaluations", run.evaluations)
+    elif run.top:
+        top = run.top[0]
+        best_walk = ("best so far", top.summary, top.verdict, top.fitness, top.gains)
+        evaluations = run.evaluations
+    else:
+        best_walk, evaluations = None, 0
+    start = best.get("start") if finished and isinstance(best.get("start"), dict) else None
+    if start is not None and isinstance(start.get("summary"), dict):
+        start_walk = ("start", start["summary"], str(start.get("verdict")), start.get("fitness") or {}, start.get("gains") or {})
+    elif run.start is not None:
+        start_walk = ("start", run.start.summary, run.start.verdict, run.start.fitness, run.start.gains)
+    else:
+        start_walk = None
+    walks = [w for w in (start_walk, best_walk) if w is not None]
+    learn = run.config.get("learn", {}) if isinstance(run.config.get("learn"), dict) else {}
+    section: dict[str, Any] = {
+        "finished": finished,
+        "evaluations": fmt(evaluations),
+        "journaled": run.evaluations,
+        "sim_s": fmt(run.sim_s, 1, "s"),
+        "stop": fmt(best.get("optimizer_message")) if finished and best.get("optimizer_message") else "",
+        "settings": _settings(run),
+        "config_text": run.config_text,
+        "autostart": _autostart(run.autostart),
+        "start_name": fmt(learn.get("start")) if "start" in learn else "",
+    }
+    if best_walk is not None:
+        name, summary, verdict, fitness, gains = best_walk
+        section.update(
+            verdict=verdict, walked=verdict == "walks", headline=describe_walk(summary, verdict),
+            F_t=fmt(fitness.get("F_t")), steps=fmt(summary.get("steps")),
+            walks=_walks_table([(w[0], w[1], w[2]) for w in walks]),
+            criteria=_criteria_table([(w[0], w[3]) for w in walks], learn.get("weights", (best or {}).get("weights")),
+                                     _shown_criteria(run)),
+            gains=_gains_table(start_walk[4] if start_walk else None, gains),
+        )  # fmt: skip
+    if start_walk is not None:
+        section["start_line"] = f"{describe_walk(start_walk[1], start_walk[2])}, F_t = {fmt(start_walk[3].get('F_t'))}"
+    figures = run.figures
+    section["curve"] = _figure(figures.get("learning_curve.png"), "Learning curve: F_t of every evaluation, the best so far and its criteria")
+    section["before"] = [f for f in (_figure(figures.get("before_filmstrip.png"), "before: filmstrip"),
+                                      _figure(figures.get("before.gif"), "before: animation")) if f]  # fmt: skip
+    section["after"] = [f for f in (_figure(figures.get("after_filmstrip.png"), "after: filmstrip"),
+                                     _figure(figures.get("after.gif"), "after: animation")) if f]  # fmt: skip
+    section["journal"] = journal_table(run) if run.top else None
+    return section
+
+
+def _autostart(report: Mapping[str, Any] | None) -> str:
+    if not report:
+        return ""
+    text = f"searched automatically (--start auto, seed {fmt(report.get('seed'))}): "
+    text += "found" if report.get("found") is True else "no sample walked far enough"
+    text += f" after {fmt(report.get('evaluations'))} samples; sample {fmt(report.get('index'))} takes"
+    return text + f" {fmt(report.get('forward_steps'))} forward steps"
+
+
+# --- sweeps and comparisons ------------------------------------------------------------------
+
+_CSV_LABELS = {
+    "weights": "W", "F_t": "F_t (own W)", "F_t_paper": "F_t at [3 2 1 1]", "distance_m": "distance (m)",
+    "balance_time_s": "T_b (s)", "evaluations": "evals", "start_F_t": "start F_t", "cost_of_transport": "cost of transport",
+    "evals_to_walk": "evals to first walk", "wall_s": "wall (s)", "sim_s": "simulated (s)", "start_steps": "start steps",
+    "start_verdict": "start verdict",
+}  # fmt: skip
+
+
+def csv_table(data: read.CsvTable, runs: Mapping[int, Path], base: Path, *, skip: tuple[str, ...] = (), caption: str = "",
+              labels: Mapping[str, str] | None = None, id: str = "") -> Table:
+    """A CSV table as a sortable table, each row linked to its run's page when it has one."""
+    labels = {**_CSV_LABELS, **(labels or {})}
+    columns = [c for c in data.header if c not in skip]
+    rows = []
+    for k, row in enumerate(data.rows):
+        cells = [Cell(weights_label(row[c]), sort=row[c]) if c == "weights" else cell(number(row[c])) for c in columns]
+        sub = runs.get(k)
+        cells.append(Cell("report", href=_link(sub, base)) if sub is not None else Cell(MISSING))
+        rows.append(cells)
+    return table([labels.get(c, c) for c in columns] + ["run"], rows, caption=caption, id=id)
+
+
+def sweep_section(sweep: read.Sweep) -> dict[str, Any]:
+    captions = {"sweep.png": "Criteria of the best result per weight vector",
+                "fig4.png": "Fig. 4: which criterion first", "fig5.png": "Fig. 5: which criterion second"}  # fmt: skip
+    return {
+        "table": csv_table(sweep.table, sweep.runs, sweep.folder, skip=("folder",), id="sweep",
+                           caption="One learning run per weight vector W; F_t (own W) is not comparable across rows, "
+                                   "F_t at [3 2 1 1] is."),  # fmt: skip
+        "figures": [_figure(path, captions.get(name, name)) for name, path in sweep.figures.items()],
+        "runs": len(sweep.runs),
+    }
+
+
+def _stats_cell(stats: Any, digits: int = 2) -> Cell:
+    """``mean ± std (min–max)`` of a comparison metric, sorted by the mean."""
+    if not isinstance(stats, dict):
+        return cell(stats, digits)
+    mean = stats.get("mean")
+    if stats.get("n") == 1 or stats.get("std") is None:
+        return Cell(fmt(mean, digits), sort=cell(mean).sort, tag="num")
+    text = f"{fmt(mean, digits)} ± {fmt(stats.get('std'), digits)} ({fmt(stats.get('min'), digits)}–{fmt(stats.get('max'), digits)})"
+    return Cell(text, sort=cell(mean).sort, tag="num")
+
+
+def compare_section(comparison: read.Compare) -> dict[str, Any]:
+    rows = []
+    for name, row in comparison.table.items():
+        runs = row.get("runs")
+        runs_text = f"{fmt(runs)} (deterministic)" if row.get("seed_independent") else fmt(runs)
+        walks = f"{fmt(row.get('full_walks'))}/{fmt(runs)}"
+        reached = row.get("reached_walk")
+        to_walk = Cell("never", sort="") if reached == 0 else _stats_cell(row.get("evals_to_walk"), 1)
+        rows.append([Cell(str(name)), Cell(runs_text, sort=cell(runs).sort, tag="num"),
+                     Cell(walks, sort=cell(row.get("full_walks")).sort, tag="num"),
+                     _stats_cell(row.get("F_t")), _stats_cell(row.get("steps"), 1), _stats_cell(row.get("distance_m")),
+                     _stats_cell(row.get("cost_of_transport")), to_walk, _stats_cell(row.get("wall_s"), 1)])  # fmt: skip
+    summary = table(["optimizer", "runs", "best walks", "best F_t", "steps", "distance (m)", "cost of transport",
+                     "evals to first walk", "wall (s)"], rows, id="compare",
+                    caption="Mean ± sample std (min–max) over each optimizer's runs; one value for one run.")  # fmt: skip
+    runs_table = None
+    if comparison.runs_table is not None:
+        runs_table = csv_table(comparison.runs_table, comparison.runs, comparison.folder, skip=("folder", "message", "fell"),
+                               id="runs", caption="Every run of the comparison (click a column to sort).")  # fmt: skip
+    return {
+        "table": summary,
+        "runs_table": runs_table,
+        "figures": [_figure(p, "Best-so-far F_t against evaluations: the mean over runs, the min-max band") for p in comparison.figures.values()],
+        "runs": len(comparison.runs),
+    }
+
+
+# --- robustness and limit cycles --------------------------------------------------------------
+
+_RANGE_LABELS = {"slope": ("slope", "°"), "mass_all": ("mass of every link", "%"), "mass_torso": ("torso mass", "%"),
+                 "friction": ("ground friction", "")}  # fmt: skip
+
+
+def robustness_section(study: read.Study) -> dict[str, Any]:
+    data = study.data
+    nominal = data["nominal"]
+    duration = short(data.get("duration_s"))
+    survived = nominal.get("survived") is True
+    pushes = data.get("largest_push_Ns") if isinstance(data.get("largest_push_Ns"), dict) else {}
+    times = data.get("push_times_s") if isinstance(data.get("push_times_s"), dict) else {}
+    push_rows = []
+    for phase, p in pushes.items():
+        p = p if isinstance(p, dict) else {}
+        label = "overall (every phase)" if phase == "overall" else f"phase {phase}"
+        push_rows.append([Cell(label), cell(p.get("forward"), None), cell(p.get("backward"), None),
+                          cell(times.get(phase)) if phase in times else Cell(MISSING)])  # fmt: skip
+    cases = data.get("cases") if isinstance(data.get("cases"), list) else []
+    range_rows = []
+    ranges = data.get("ranges") if isinstance(data.get("ranges"), dict) else {}
+    for kind, r in ranges.items():
+        label, unit = _RANGE_LABELS.get(kind, (str(kind), ""))
+        mine = [c for c in cases if isinstance(c, dict) and c.get("kind") == kind]
+        ok = sum(1 for c in mine if c.get("survived") is True)
+        span = (f"{short(r[0])} .. {short(r[1])}" if isinstance(r, list) and len(r) == 2
+                else "none (the nominal walk does not survive)")  # fmt: skip
+        range_rows.append([Cell(label), Cell(span), Cell(unit), Cell(f"{ok} of {len(mine)}", tag="num")])
+    return {
+        "survived": survived,
+        "headline": (f"The unperturbed walk {'survives' if survived else 'does not survive'} {duration} s: "
+                     f"{fmt(nominal.get('steps'))} steps, {fmt(nominal.get('distance_m'), 2, 'm')}."),  # fmt: skip
+        "definition": fmt(data.get("survived_definition")) if data.get("survived_definition") else "",
+        "pushes": table(["push", "largest forward (N s)", "largest backward (N s)", "at time (s)"], push_rows, sortable=False,
+                        caption="The largest push such that every push of that direction up to it is survived.")
+        if push_rows else None,
+        "ranges": table(["what changes", "range survived", "unit", "grid values survived"], range_rows, sortable=False,
+                        caption="The contiguous range around the nominal value that survives.") if range_rows else None,
+        "note": fmt(data.get("note")) if data.get("note") else "",
+        "figures": [_figure(p, "Survival map: pushes by impulse and phase of the step, slopes, masses, friction") for p in study.figures.values()],
+    }  # fmt: skip
+
+
+def analysis_section(study: read.Study) -> dict[str, Any]:
+    data = study.data
+    converged = data.get("converged") is True
+    magnitudes = data.get("floquet_magnitudes") if isinstance(data.get("floquet_magnitudes"), list) else []
+    interval = data.get("max_floquet_interval")
+    rows = [
+        ("converged to a limit cycle", "yes, from step " + fmt(data.get("converged_step")) if converged else "no"),
+        ("why", fmt(data.get("reason")) if data.get("reason") else MISSING),
+        ("stable (every |λ| < 1)", fmt(data.get("stable"))),
+        ("max |λ| (Floquet)", fmt(data.get("max_floquet")) + (f" ({fmt(interval[0])}–{fmt(interval[1])})"
+                                                                if isinstance(interval, list) and len(interval) == 2 else "")),
+        ("|λ| of every multiplier", ", ".join(fmt(m) for m in magnitudes) if magnitudes else MISSING),
+        ("steps", fmt(data.get("steps"))),
+        ("step length", fmt(data.get("step_length_m"), 3, "m")),
+        ("step period", fmt(data.get("step_period_s"), 3, "s")),
+        ("speed", fmt(data.get("speed_mps"), 3, "m/s")),
+        ("cost of transport", fmt(data.get("cost_of_transport"))),
+    ]  # fmt: skip
+    captions = {"phase_portraits.png": "Phase portraits of the joints", "convergence.png": "Distance of each section point "
+                "to the fixed point", "steps.png": "Step length and period of every step"}  # fmt: skip
+    return {
+        "converged": converged,
+        "facts": rows,
+        "figures": [_figure(path, captions.get(name, name)) for name, path in study.figures.items()],
+    }
+
+
+# --- the page -----------------------------------------------------------------------------------
+
+_KIND_TITLES = {"learn": "learning run", "sweep": "weight sweep", "compare": "optimizer comparison",
+                "robustness": "robustness study", "analysis": "limit-cycle analysis"}  # fmt: skip
+
+
+def _environment() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.PackageLoader("biped.report", "templates"),
+        autoescape=True,  # every template, every value: nothing from a run folder is trusted as HTML
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+
+
+def render(run: read.RunFolder) -> str:
+    """The report page of a read folder, as HTML text."""
+    env = _environment()
+    script = env.loader.get_source(env, _SORT_SCRIPT)[0]
+    digest = base64.b64encode(hashlib.sha256(script.encode()).digest()).decode("ascii")
+    sections = {
+        "learn": learn_section(run.learn) if run.learn else None,
+        "sweep": sweep_section(run.sweep) if run.sweep else None,
+        "compare": compare_section(run.compare) if run.compare else None,
+        "robustness": robustness_section(run.robustness) if run.robustness else None,
+        "analysis": analysis_section(run.analysis) if run.analysis else None,
+    }
+    title = run.folder.resolve().name or str(run.folder)
+    return env.get_template("report.html").render(
+        title=title, folder=str(run.folder), kinds=[(k, _KIND_TITLES[k]) for k in run.kinds], **sections,
+        script=Markup(script), script_hash=digest,
+    )  # fmt: skip
+
+
+def write_report(folder: str | Path, *, top: int = read.TOP_DEFAULT, sub_reports: bool = True) -> Path:
+    """Writes ``report.html`` into a run folder; the page embeds everything it shows.
+
+    Call it at the end of ``biped learn``, ``sweep``, ``compare`` and
+    ``robustness`` (with their ``--out`` folder), or any time later.
+
+    Args:
+      folder: a folder written by ``biped learn``, ``sweep``, ``compare``,
+        ``robustness`` or ``analyze``.
+      top: how many of a learn run's best evaluations the journal table lists.
+      sub_reports: for a sweep or a comparison, also write each finished run's
+        own ``report.html`` (the page links to them).
+
+    Returns:
+      the path of the page written.
+
+    Raises:
+      BipedError: if the folder does not exist, holds no run, a file in it is
+        corrupt, or the page cannot be written.
+    """
+    run = read.read_folder(folder, top=top)
+    if sub_reports:
+        for study in (run.sweep, run.compare):
+            for sub in (study.runs.values() if study else ()):
+                write_report(sub, top=top, sub_reports=False)
+    path = run.folder / REPORT_NAME
+    tmp = path.with_name(f".{REPORT_NAME}.tmp")
+    try:
+        tmp.write_text(render(run), encoding="utf-8")
+        tmp.replace(path)
+    except OSError as exc:
+        raise BipedError(f"cannot write {path} ({exc.strerror}); make the folder writable") from None
+    return path

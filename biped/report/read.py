@@ -1,0 +1,391 @@
+"""Reading a run folder: the files that ``biped learn``, ``sweep``, ``compare``, ``robustness`` and ``analyze`` leave.
+
+Only the files are read: the journal with SQLite in read-only mode, the rest
+with json, tomllib and csv.  Nothing of the learning code is imported (a
+report of a run can be made while the run is still writing it, and reading
+a folder costs no numba compilation); the one exception is the gait
+:func:`verdict` of each journal row, imported lazily in that one function.
+
+A folder's kinds are recognised by their files (:data:`MARKERS`); a folder
+may hold more than one (an ``analyze`` and a ``robustness`` written into the
+same folder).  Every unreadable or corrupt file is a one-line
+:class:`biped.errors.BipedError` naming the file and the fix.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import sqlite3
+import tomllib
+from pathlib import Path
+from typing import Any, Mapping
+
+from biped.errors import BipedError
+
+# The file names the writers use (biped.experiments.*; tests/test_report.py checks they agree).
+JOURNAL_NAME = "journal.sqlite"
+BEST_NAME = "best.json"
+CONFIG_NAME = "config.toml"
+AUTOSTART_NAME = "autostart.json"
+SWEEP_CSV_NAME = "sweep.csv"
+SWEEP_FIGURES = ("sweep.png", "fig4.png", "fig5.png")
+COMPARE_JSON_NAME = "compare.json"
+COMPARE_RUNS_NAME = "runs.csv"
+COMPARE_FIGURE = "compare.png"
+ROBUSTNESS_NAME = "robustness.json"
+ROBUSTNESS_FIGURE = "survival.png"
+ANALYSIS_NAME = "analysis.json"
+ANALYSIS_FIGURES = ("phase_portraits.png", "convergence.png", "steps.png")
+#: A learn run's figures and animations, in the order a reader wants them.
+LEARN_FIGURES = ("learning_curve.png", "before_filmstrip.png", "after_filmstrip.png", "before.gif", "after.gif")
+
+#: The file that marks each kind of folder, and the command that writes it.
+MARKERS = {
+    "learn": (JOURNAL_NAME, "biped learn"),
+    "sweep": (SWEEP_CSV_NAME, "biped sweep"),
+    "compare": (COMPARE_JSON_NAME, "biped compare"),
+    "robustness": (ROBUSTNESS_NAME, "biped robustness"),
+    "analysis": (ANALYSIS_NAME, "biped analyze"),
+}
+
+CRITERIA = ("F_l", "F_b", "F_e", "F_c", "F_f", "F_p", "F_t")
+#: How many of the journal's best evaluations a report lists by default.
+TOP_DEFAULT = 25
+
+
+def verdict(summary: Mapping[str, Any]) -> str:
+    """"walks", "stands" or "falls" for a walk summary: the project's one definition, imported here only.
+
+    Raises:
+      BipedError: if the summary lacks what the verdict reads.
+    """
+    from biped.experiments.learn import verdict as gait_verdict  # moving to biped.sim.gait: repoint this line
+
+    try:
+        return gait_verdict(summary)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise BipedError(f"a walk summary lacks a usable {exc} for its verdict; the file was not written by biped") from None
+
+
+# --- learn runs -------------------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class Evaluation:
+    """One journal row.
+
+    Attributes:
+      seq: the evaluation's place in the run (1 is the start).
+      gains: the 13 gains by name, as journaled.
+      fitness: F_l .. F_t.
+      summary: the walk summary (steps, distance_m, balance_time_s, fell, ...).
+      wall_s: s, the time the evaluation took.
+      verdict: "walks", "stands" or "falls".
+    """
+
+    seq: int
+    gains: dict[str, Any]
+    fitness: dict[str, float]
+    summary: dict[str, Any]
+    wall_s: float
+    verdict: str
+
+
+@dataclasses.dataclass(frozen=True)
+class LearnRun:
+    """What a learn run folder holds.
+
+    Attributes:
+      folder: the run folder.
+      best: ``best.json`` (gains, fitness, summary, verdict, start, evaluations,
+        optimizer, optimizer_message, weights), or None while the run has not finished.
+      config_text: ``config.toml`` as written, or None if absent.
+      config: ``config.toml`` parsed (its tables), or the journal's stored settings.
+      evaluations: how many evaluations the journal holds.
+      sim_s: s, the summed time of those evaluations.
+      top: the journal's best evaluations by F_t, best first.
+      start: the journal's first evaluation (the start), or None for an empty journal.
+      autostart: ``autostart.json`` when the start was searched automatically.
+      figures: file name -> path of the figures and animations present (:data:`LEARN_FIGURES`).
+    """
+
+    folder: Path
+    best: dict[str, Any] | None
+    config_text: str | None
+    config: dict[str, Any]
+    evaluations: int
+    sim_s: float
+    top: list[Evaluation]
+    start: Evaluation | None
+    autostart: dict[str, Any] | None
+    figures: dict[str, Path]
+
+
+def _journal_uri(path: Path) -> str:
+    return path.resolve().as_uri() + "?mode=ro"  # percent-encoded, so any folder name is safe in the URI
+
+
+def _journal_error(path: Path, what: str) -> BipedError:
+    return BipedError(f"{path} is not a readable biped journal ({what}); point biped report at a run folder biped learn wrote")
+
+
+def _evaluation(row: tuple, path: Path) -> Evaluation:
+    seq, gains, *fitness, summary, wall_s = row
+    try:
+        gains, summary = json.loads(gains), json.loads(summary)
+    except (TypeError, json.JSONDecodeError) as exc:
+        raise _journal_error(path, f"evaluation {seq}: {exc}") from None
+    if not isinstance(gains, dict) or not isinstance(summary, dict):
+        raise _journal_error(path, f"evaluation {seq} holds no gains or summary object")
+    return Evaluation(seq=seq, gains=gains, fitness=dict(zip(CRITERIA, fitness)), summary=summary, wall_s=wall_s,
+                      verdict=verdict(summary))  # fmt: skip
+
+
+def read_journal(path: Path, *, top: int = TOP_DEFAULT) -> tuple[int, float, list[Evaluation], Evaluation | None, Any]:
+    """Reads a journal read-only: (count, summed wall s, best ``top`` rows, first row, stored config).
+
+    Raises:
+      BipedError: if the file is no SQLite database or lacks the journal's tables.
+    """
+    columns = f"seq, gains, {', '.join(CRITERIA)}, summary, wall_s"
+    try:
+        db = sqlite3.connect(_journal_uri(path), uri=True)
+    except sqlite3.Error as exc:
+        raise _journal_error(path, str(exc)) from None
+    try:
+        count, sim_s = db.execute("SELECT COUNT(*), COALESCE(SUM(wall_s), 0) FROM evaluations").fetchone()
+        best = db.execute(f"SELECT {columns} FROM evaluations ORDER BY F_t DESC, seq LIMIT ?", (top,)).fetchall()
+        first = db.execute(f"SELECT {columns} FROM evaluations ORDER BY seq LIMIT 1").fetchone()
+        meta = db.execute("SELECT value FROM meta WHERE key = 'config'").fetchone()
+    except sqlite3.Error as exc:
+        raise _journal_error(path, str(exc)) from None
+    finally:
+        db.close()
+    try:
+        stored = json.loads(meta[0]) if meta else None
+    except json.JSONDecodeError as exc:
+        raise _journal_error(path, f"its stored settings: {exc}") from None
+    return (count, float(sim_s), [_evaluation(r, path) for r in best], None if first is None else _evaluation(first, path),
+            stored)  # fmt: skip
+
+
+def read_json(path: Path, *, what: str) -> Any:
+    """A JSON file, or raises BipedError naming it (``what`` says which command writes it)."""
+    try:
+        return json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise BipedError(f"cannot read {path} ({exc}); it is corrupt: run {what} again or remove it") from None
+
+
+def _read_best(path: Path) -> dict[str, Any]:
+    best = read_json(path, what="biped learn")
+    if not isinstance(best, dict):
+        raise BipedError(f"{path} is not a best.json written by biped learn (not a JSON object)")
+    for key in ("gains", "fitness", "summary"):
+        if not isinstance(best.get(key), dict):
+            raise BipedError(f"{path} is not a best.json written by biped learn (it lacks the object {key!r})")
+    if "verdict" not in best:
+        best["verdict"] = verdict(best["summary"])
+    start = best.get("start")
+    if isinstance(start, dict) and isinstance(start.get("summary"), dict) and "verdict" not in start:
+        start["verdict"] = verdict(start["summary"])
+    return best
+
+
+def _read_config(path: Path) -> tuple[str, dict[str, Any]]:
+    try:
+        text = path.read_text()
+        return text, tomllib.loads(text)
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise BipedError(f"cannot read {path} ({exc}); it is corrupt: remove it (the journal keeps the run's settings)") from None
+
+
+def read_learn(folder: Path, *, top: int = TOP_DEFAULT) -> LearnRun:
+    """Reads a learn run folder.
+
+    Args:
+      folder: a folder ``biped learn --out`` wrote (finished or not).
+      top: how many of the best evaluations to keep.
+
+    Raises:
+      BipedError: if the folder has no journal, or a file is corrupt.
+    """
+    journal = folder / JOURNAL_NAME
+    if not journal.is_file():
+        raise BipedError(f"{folder} holds no {JOURNAL_NAME}, so no learning run to report; give the folder biped learn --out wrote")
+    count, sim_s, best_rows, first, stored = read_journal(journal, top=top)
+    best = _read_best(folder / BEST_NAME) if (folder / BEST_NAME).is_file() else None
+    config_text, config = None, stored if isinstance(stored, dict) else {}
+    if (folder / CONFIG_NAME).is_file():
+        config_text, config = _read_config(folder / CONFIG_NAME)
+    autostart = read_json(folder / AUTOSTART_NAME, what="biped learn --start auto") if (folder / AUTOSTART_NAME).is_file() else None
+    figures = {name: folder / name for name in LEARN_FIGURES if (folder / name).is_file()}
+    return LearnRun(folder=folder, best=best, config_text=config_text, config=config, evaluations=count, sim_s=sim_s,
+                    top=best_rows, start=first, autostart=autostart if isinstance(autostart, dict) else None,
+                    figures=figures)  # fmt: skip
+
+
+# --- sweeps and comparisons --------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class CsvTable:
+    """A CSV table as written: its header and its rows (strings, as in the file)."""
+
+    path: Path
+    header: list[str]
+    rows: list[dict[str, str]]
+
+
+def read_csv(path: Path) -> CsvTable:
+    """A CSV table with a header line, or raises BipedError naming the file."""
+    try:
+        with path.open(newline="") as stream:
+            reader = csv.DictReader(stream)
+            rows = list(reader)
+            header = list(reader.fieldnames or [])
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise BipedError(f"cannot read {path} ({exc}); it is corrupt: run the command that wrote it again") from None
+    if not header or any(None in row for row in rows):
+        raise BipedError(f"{path} is not a table biped wrote (no header, or a row longer than the header)")
+    return CsvTable(path=path, header=header, rows=rows)
+
+
+def sub_run(folder: Path, recorded: str, depth: int) -> Path | None:
+    """The sub-run folder of a table row: the last ``depth`` parts of the path it recorded, under ``folder``.
+
+    A sweep or comparison records each run's folder as it was given (relative to
+    where it ran, or absolute); under ``folder`` it is the last one (``w_3-2-1-1``)
+    or two (``cma/seed_0``) parts.  None if that folder holds no finished run.
+    """
+    parts = Path(recorded).parts[-depth:] if recorded else ()
+    if len(parts) != depth or any(p in ("..", ".") for p in parts):
+        return None
+    path = folder.joinpath(*parts)
+    return path if (path / BEST_NAME).is_file() and (path / JOURNAL_NAME).is_file() else None
+
+
+@dataclasses.dataclass(frozen=True)
+class Sweep:
+    """A ``biped sweep`` folder: ``sweep.csv``, its figures, a run folder per W."""
+
+    folder: Path
+    table: CsvTable
+    figures: dict[str, Path]
+    runs: dict[int, Path]  # row index -> its run folder (finished runs only)
+
+
+def read_sweep(folder: Path) -> Sweep:
+    table = read_csv(folder / SWEEP_CSV_NAME)
+    runs = {k: path for k, row in enumerate(table.rows) if (path := sub_run(folder, row.get("folder", ""), 1))}
+    figures = {name: folder / name for name in SWEEP_FIGURES if (folder / name).is_file()}
+    return Sweep(folder=folder, table=table, figures=figures, runs=runs)
+
+
+@dataclasses.dataclass(frozen=True)
+class Compare:
+    """A ``biped compare`` folder: the per-optimizer table, every run, the curves, a run folder per run."""
+
+    folder: Path
+    table: dict[str, dict[str, Any]]
+    runs_table: CsvTable | None
+    figures: dict[str, Path]
+    runs: dict[int, Path]  # runs.csv row index -> its run folder (finished runs only)
+
+
+def read_compare(folder: Path) -> Compare:
+    table = read_json(folder / COMPARE_JSON_NAME, what="biped compare")
+    if not isinstance(table, dict) or not all(isinstance(row, dict) for row in table.values()):
+        raise BipedError(f"{folder / COMPARE_JSON_NAME} is not a comparison biped compare wrote (one object per optimizer)")
+    runs_table = read_csv(folder / COMPARE_RUNS_NAME) if (folder / COMPARE_RUNS_NAME).is_file() else None
+    rows = runs_table.rows if runs_table else []
+    runs = {k: path for k, row in enumerate(rows) if (path := sub_run(folder, row.get("folder", ""), 2))}
+    figures = {COMPARE_FIGURE: folder / COMPARE_FIGURE} if (folder / COMPARE_FIGURE).is_file() else {}
+    return Compare(folder=folder, table=table, runs_table=runs_table, figures=figures, runs=runs)
+
+
+# --- robustness and limit-cycle analyses ---------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class Study:
+    """A folder of one JSON result and its figures (``robustness`` or ``analyze``)."""
+
+    folder: Path
+    data: dict[str, Any]
+    figures: dict[str, Path]
+
+
+def _read_study(folder: Path, name: str, figures: tuple[str, ...], what: str) -> Study:
+    data = read_json(folder / name, what=what)
+    if not isinstance(data, dict):
+        raise BipedError(f"{folder / name} is not a result {what} wrote (not a JSON object)")
+    return Study(folder=folder, data=data, figures={f: folder / f for f in figures if (folder / f).is_file()})
+
+
+def read_robustness(folder: Path) -> Study:
+    study = _read_study(folder, ROBUSTNESS_NAME, (ROBUSTNESS_FIGURE,), "biped robustness")
+    if not isinstance(study.data.get("nominal"), dict):
+        raise BipedError(f"{folder / ROBUSTNESS_NAME} is not a result biped robustness wrote (it lacks 'nominal')")
+    return study
+
+
+def read_analysis(folder: Path) -> Study:
+    return _read_study(folder, ANALYSIS_NAME, ANALYSIS_FIGURES, "biped analyze")
+
+
+# --- a folder -------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class RunFolder:
+    """Everything a report shows of one folder; a kind the folder does not hold is None."""
+
+    folder: Path
+    learn: LearnRun | None = None
+    sweep: Sweep | None = None
+    compare: Compare | None = None
+    robustness: Study | None = None
+    analysis: Study | None = None
+
+    @property
+    def kinds(self) -> list[str]:
+        return [kind for kind in MARKERS if getattr(self, kind) is not None]
+
+
+def folder_kinds(folder: Path) -> list[str]:
+    """The kinds of run a folder holds, by their marker files (:data:`MARKERS`)."""
+    return [kind for kind, (name, _) in MARKERS.items() if (folder / name).is_file()]
+
+
+def read_folder(folder: str | Path, *, top: int = TOP_DEFAULT) -> RunFolder:
+    """Reads every kind of run a folder holds.
+
+    Args:
+      folder: a folder written by ``biped learn``, ``sweep``, ``compare``,
+        ``robustness`` or ``analyze`` (``--out``).
+      top: how many of a learn run's best evaluations to keep (>= 1).
+
+    Raises:
+      BipedError: if the folder does not exist, holds none of those runs
+        (a learn run's ``best.json`` without its journal included), or a file is corrupt.
+    """
+    folder = Path(folder)
+    if isinstance(top, bool) or not isinstance(top, int) or top < 1:
+        raise BipedError(f"top must be an integer >= 1, got {top!r}")
+    if not folder.is_dir():
+        what = "is a file" if folder.exists() else "does not exist"
+        raise BipedError(f"{folder} {what}; give the folder a biped command wrote with --out")
+    kinds = folder_kinds(folder)
+    if not kinds:
+        if (folder / BEST_NAME).is_file() or (folder / CONFIG_NAME).is_file():
+            raise BipedError(f"{folder} holds a learning run without its {JOURNAL_NAME}; restore the journal to report it")
+        known = ", ".join(f"{name} ({command})" for name, command in MARKERS.values())
+        raise BipedError(f"{folder} holds no biped run: none of {known}; give a folder one of them wrote with --out")
+    readers = {"learn": lambda: read_learn(folder, top=top), "sweep": lambda: read_sweep(folder),
+               "compare": lambda: read_compare(folder), "robustness": lambda: read_robustness(folder),
+               "analysis": lambda: read_analysis(folder)}  # fmt: skip
+    return RunFolder(folder=folder, **{kind: readers[kind]() for kind in kinds})
+

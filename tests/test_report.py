@@ -1,0 +1,323 @@
+"""biped report: one self-contained page per run folder (no browser here: tests/test_browser_report.py has it)."""
+
+import base64
+import hashlib
+import json
+import shutil
+import sqlite3
+import subprocess
+import sys
+from importlib import resources
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+from _cli import assert_one_line_error, run_cli
+from _html import Page
+
+from biped.errors import BipedError
+from biped.report import REPORT_NAME, TOP_DEFAULT, read_folder, write_report
+from biped.report import read as report_read
+
+EVALS = 6  # a learning run of a few seconds
+
+
+@pytest.fixture(scope="module")
+def learn_run(tmp_path_factory):
+    """A small real learning run (no filmstrips or animations: they take longer than the whole run)."""
+    out = tmp_path_factory.mktemp("report") / "learn"
+    proc = run_cli("learn", "--max-evals", EVALS, "--no-render", "--quiet", "--executor", "serial", "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+@pytest.fixture
+def run_copy(learn_run, tmp_path):
+    """A copy of the learning run that a test may change (without a report yet)."""
+    return Path(shutil.copytree(learn_run, tmp_path / "run", ignore=shutil.ignore_patterns(REPORT_NAME)))
+
+
+def journal(folder):
+    with sqlite3.connect(f"file:{folder / 'journal.sqlite'}?mode=ro", uri=True) as db:
+        rows = db.execute("SELECT seq, F_t, summary, gains FROM evaluations").fetchall()
+    return [{"seq": s, "F_t": f, "summary": json.loads(summary), "gains": json.loads(g)} for s, f, summary, g in rows]
+
+
+def page_of(folder, **kwargs) -> tuple[str, Page]:
+    path = write_report(folder, **kwargs)
+    assert path == Path(folder) / REPORT_NAME
+    html = path.read_text()
+    return html, Page(html)
+
+
+# --- a learning run --------------------------------------------------------------------------------
+
+
+def test_learn_report_says_whether_it_walked_with_the_runs_numbers(learn_run):
+    from biped.experiments.learn import verdict
+
+    best = json.loads((learn_run / "best.json").read_text())
+    html, page = page_of(learn_run)
+    assert best["verdict"] == verdict(best["summary"])
+    assert f"Did it walk? {'Yes' if best['verdict'] == 'walks' else 'No'}" in page.text
+    assert f"F_t = {best['fitness']['F_t']:.3f}" in page.text
+    assert f"{best['summary']['steps']} steps" in page.text
+    assert f"after {best['evaluations']} evaluations" in page.text
+    start = best["start"]
+    assert start["verdict"] == "falls"  # p0, the paper's start
+    s = start["summary"]
+    assert (f"From the start (p0) it falls at {s['balance_time_s']:.2f} s ({s['fall_reason']}) after {s['steps']} steps "
+            f"and {s['distance_m']:.2f} m, F_t = {start['fitness']['F_t']:.3f}") in page.text  # fmt: skip
+    # the summary and the criteria, start and best side by side
+    walk = page.tables["table0"]
+    assert walk["head"] == ["", "start", "best"]
+    assert ["verdict", start["verdict"], best["verdict"]] in walk["rows"]
+    criteria = page.tables["table1"]
+    assert ["F_t", "–", f"{start['fitness']['F_t']:.3f}", f"{best['fitness']['F_t']:.3f}"] in criteria["rows"]
+    weights = dict((row[0], row[1]) for row in criteria["rows"])
+    assert [weights[c] for c in ("F_l", "F_b", "F_e", "F_c")] == [f"{w:.3f}" for w in best["weights"]]
+
+
+def test_learn_report_has_its_sections_and_no_before_after_without_renders(learn_run):
+    html, page = page_of(learn_run)
+    ids = [a.get("id") for tag, a in page.tags if tag == "section"]
+    assert ids == ["walk", "curve", "journal", "settings"]  # no before/after: the run was learned with --no-render
+    config = (learn_run / "config.toml").read_text()
+    assert "max_evals = 6" in config and "max_evals = 6" in page.text  # the config that made it, as text
+    assert f"data:image/png;base64,{base64.b64encode((learn_run / 'learning_curve.png').read_bytes()).decode()}" in html
+
+
+def test_journal_table_lists_the_best_evaluations_with_gains_and_verdict(learn_run):
+    from biped.experiments.learn import verdict
+
+    rows = journal(learn_run)
+    _, page = page_of(learn_run, top=4)
+    expected = sorted(rows, key=lambda r: (-r["F_t"], r["seq"]))[:4]
+    assert page.column("table-journal", "eval") == [str(r["seq"]) for r in expected]
+    assert page.column("table-journal", "F_t") == [f"{r['F_t']:.3f}" for r in expected]
+    assert page.column("table-journal", "verdict") == [verdict(r["summary"]) for r in expected]
+    head = page.tables["table-journal"]["head"]
+    assert head[-13:] == list(expected[0]["gains"])  # the 13 gains, Table II order
+    sort = page.tables["table-journal"]["sort"]
+    k = head.index("F_t")
+    assert [float(s[k]) for s in sort] == [r["F_t"] for r in expected]  # sorts by the full value, not the rounded text
+    assert f"The 4 best of {len(rows)} evaluations" in page.text
+
+
+def test_top_defaults_and_the_cli_option(learn_run, run_copy):
+    _, page = page_of(learn_run)
+    assert len(page.tables["table-journal"]["rows"]) == min(TOP_DEFAULT, len(journal(learn_run)))
+    proc = run_cli("report", "--top", 2, run_copy)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == f"wrote {run_copy / REPORT_NAME}"
+    assert len(Page((run_copy / REPORT_NAME).read_text()).tables["table-journal"]["rows"]) == 2
+
+
+def test_filmstrips_and_animations_are_embedded_and_nothing_is_fetched(run_copy):
+    for name, colour in (("before_filmstrip.png", "red"), ("after_filmstrip.png", "green")):
+        Image.new("RGB", (40, 20), colour).save(run_copy / name)
+    for name, colour in (("before.gif", "blue"), ("after.gif", "yellow")):
+        Image.new("RGB", (20, 20), colour).save(run_copy / name, save_all=True,
+                                                append_images=[Image.new("RGB", (20, 20), "white")])  # fmt: skip
+    html, page = page_of(run_copy)
+    assert [a.get("id") for tag, a in page.tags if tag == "section"] == ["walk", "curve", "before-after", "journal", "settings"]
+    for name in ("before_filmstrip.png", "after_filmstrip.png", "before.gif", "after.gif"):
+        mime = "image/gif" if name.endswith(".gif") else "image/png"
+        assert f"data:{mime};base64,{base64.b64encode((run_copy / name).read_bytes()).decode()}" in html
+    sources = [a["src"] for tag, a in page.tags if "src" in a]
+    assert len(sources) == 5 and all(src.startswith("data:") for src in sources)
+    assert not [tag for tag, a in page.tags if tag == "link"]
+    assert not [a for tag, a in page.tags if tag == "a" and a["href"].startswith(("http:", "https:", "//"))]
+
+
+def test_an_unfinished_run_is_reported_from_its_journal(run_copy):
+    (run_copy / "best.json").unlink()
+    (run_copy / "learning_curve.png").unlink()
+    best = max(journal(run_copy), key=lambda r: (r["F_t"], -r["seq"]))
+    _, page = page_of(run_copy)
+    assert "This run has not finished" in page.text
+    assert f"F_t = {best['F_t']:.3f}" in page.text and "best so far" in page.text
+
+
+def test_the_journal_is_only_read(learn_run):
+    before = hashlib.sha256((learn_run / "journal.sqlite").read_bytes()).hexdigest()
+    write_report(learn_run)
+    assert hashlib.sha256((learn_run / "journal.sqlite").read_bytes()).hexdigest() == before
+
+
+# --- escaping -------------------------------------------------------------------------------------
+
+INJECTED = "<script>document.documentElement.setAttribute('data-pwned', '1')</script>"
+INJECTED_IMG = "<img src=x onerror=\"document.documentElement.setAttribute('data-pwned', '2')\">"
+
+
+def tamper(folder: Path) -> None:
+    """Puts markup into a gains value, the optimizer's message and a config string of a run folder."""
+    best = json.loads((folder / "best.json").read_text())
+    best["gains"]["kp1"] = INJECTED
+    best["optimizer_message"] = INJECTED_IMG
+    (folder / "best.json").write_text(json.dumps(best))
+    config = (folder / "config.toml").read_text()
+    assert 'start = "p0"' in config
+    (folder / "config.toml").write_text(config.replace('start = "p0"', 'start = "</pre>' + INJECTED.replace("'", "") + '"'))
+
+
+def test_strings_from_the_folder_render_as_text(run_copy, tmp_path):
+    folder = Path(shutil.copytree(run_copy, tmp_path / "<b>folder</b>"))
+    tamper(folder)
+    html, page = page_of(folder)
+    own = (resources.files("biped.report") / "templates" / "sort.js").read_text()
+    assert html.count("<script") == 1 and f"<script>{own}</script>" in html  # the page's own, only
+    assert "<img src=x" not in html and "<b>folder</b>" not in html and "</pre><script" not in html
+    assert "&lt;script&gt;document.documentElement" in html
+    assert INJECTED in page.text and INJECTED_IMG in page.text  # shown as the text it is
+    assert "<b>folder</b>" in page.text
+    assert [a for tag, a in page.tags if tag == "img" and a.get("src") == "x"] == []
+
+
+# --- sweeps, comparisons, robustness, analyses --------------------------------------------------
+
+
+def test_sweep_report_links_a_page_per_run(tmp_path):
+    out = tmp_path / "sweep"
+    proc = run_cli("sweep", "--weights-list", "3,2,1,1;1,1,1,1", "--max-evals", 3, "--no-render", "--quiet",
+                   "--executor", "serial", "--out", out)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    html, page = page_of(out)
+    assert page.column("table-sweep", "W") == ["[3 2 1 1]", "[1 1 1 1]"]
+    with (out / "sweep.csv").open() as stream:
+        rows = list(__import__("csv").DictReader(stream))
+    assert page.column("table-sweep", "F_t (own W)") == [f"{float(r['F_t']):.3f}" for r in rows]
+    links = [row[-1] for row in page.tables["table-sweep"]["links"]]
+    assert links == ["w_3-2-1-1/report.html", "w_1-1-1-1/report.html"]
+    for link in links:
+        sub = Page((out / link).read_text())  # each run's own page was written too
+        assert "Did it walk?" in sub.text
+    for name in ("sweep.png", "fig4.png", "fig5.png"):
+        assert base64.b64encode((out / name).read_bytes()).decode() in html
+
+
+def test_compare_report_has_the_table_every_run_and_links(tmp_path):
+    out = tmp_path / "compare"
+    proc = run_cli("compare", "--optimizers", "powell,random", "--seeds", 2, "--max-evals", 3, "--quiet",
+                   "--executor", "serial", "--out", out)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    table = json.loads((out / "compare.json").read_text())
+    html, page = page_of(out)
+    assert page.column("table-compare", "optimizer") == list(table)
+    assert page.column("table-compare", "runs") == ["1 (deterministic)", "2"]
+    f_t = table["random"]["F_t"]
+    assert page.column("table-compare", "best F_t")[1].startswith(f"{f_t['mean']:.2f} ± {f_t['std']:.2f}")
+    links = [row[-1] for row in page.tables["table-runs"]["links"]]
+    assert links == ["powell/seed_0/report.html", "random/seed_0/report.html", "random/seed_1/report.html"]
+    assert all((out / link).is_file() for link in links)
+    assert base64.b64encode((out / "compare.png").read_bytes()).decode() in html
+
+
+@pytest.fixture(scope="module")
+def studies(tmp_path_factory):
+    """A robustness study and a limit-cycle analysis written into one folder (small grids, short walks)."""
+    from biped.experiments.limit_cycle import analyze, write_analysis
+    from biped.experiments.robustness import robustness, write_robustness
+
+    out = tmp_path_factory.mktemp("studies")
+    result = robustness("walker", duration=3.0, impulses=(1.0, -1.0, 3.0), phases=(0.0, 0.5), push_step=1,
+                        slopes=(1.0,), mass_changes=(10.0,), frictions=(0.5,), executor="serial")  # fmt: skip
+    write_robustness(result, out)
+    write_analysis(analyze("walker", duration=4.0), out)
+    return out
+
+
+def test_robustness_and_analysis_in_one_folder(studies):
+    data = json.loads((studies / "robustness.json").read_text())
+    analysis = json.loads((studies / "analysis.json").read_text())
+    html, page = page_of(studies)
+    assert [a.get("id") for tag, a in page.tags if tag == "section"] == ["robustness", "analysis"]
+    pushes = {row[0]: row[1:3] for row in page.tables["table0"]["rows"]}
+    overall = data["largest_push_Ns"]["overall"]
+    assert pushes["overall (every phase)"] == [f"{overall['forward']:g}", f"{overall['backward']:g}"]
+    ranges = {row[0]: row[1] for row in page.tables["table1"]["rows"]}
+    assert ranges["slope"] == f"{data['ranges']['slope'][0]:g} .. {data['ranges']['slope'][1]:g}"
+    assert ("survives" if data["nominal"]["survived"] else "does not survive") in page.text
+    assert f"{analysis['steps']}" in page.text and f"{analysis['step_length_m']:.3f} m" in page.text
+    for name in ("survival.png", "phase_portraits.png", "convergence.png", "steps.png"):
+        assert base64.b64encode((studies / name).read_bytes()).decode() in html
+
+
+# --- errors ---------------------------------------------------------------------------------------
+
+
+def _corrupt(folder: Path, what: str) -> None:
+    if what == "journal":
+        (folder / "journal.sqlite").write_bytes(b"not a database, just bytes" * 100)
+        for extra in folder.glob("journal.sqlite-*"):
+            extra.unlink()
+    elif what == "journal table":
+        with sqlite3.connect(folder / "journal.sqlite") as db:
+            db.execute("DROP TABLE evaluations")
+    elif what == "best.json":
+        (folder / "best.json").write_text('{"gains": ')
+    elif what == "best.json object":
+        (folder / "best.json").write_text('{"gains": {}, "fitness": {}}')
+    elif what == "config":
+        (folder / "config.toml").write_text("[learn\n")
+    elif what == "no journal":
+        for path in folder.glob("journal.sqlite*"):
+            path.unlink()
+
+
+@pytest.mark.parametrize("what, fragment", [
+    ("journal", "journal.sqlite is not a readable biped journal (file is not a database)"),
+    ("journal table", "journal.sqlite is not a readable biped journal (no such table: evaluations)"),
+    ("best.json", "best.json (Expecting value"),
+    ("best.json object", "it lacks the object 'summary'"),
+    ("config", "config.toml"),
+    ("no journal", "holds a learning run without its journal.sqlite"),
+])  # fmt: skip
+def test_a_corrupt_run_folder_is_one_line_and_exit_2(run_copy, what, fragment):
+    _corrupt(run_copy, what)
+    assert_one_line_error(run_cli("report", run_copy), fragment)
+    assert not (run_copy / REPORT_NAME).exists()
+
+
+def test_no_folder_or_no_run_is_one_line_and_exit_2(tmp_path):
+    assert_one_line_error(run_cli("report", tmp_path / "missing"), "does not exist")
+    (tmp_path / "a file").write_text("x")
+    assert_one_line_error(run_cli("report", tmp_path / "a file"), "is a file")
+    (tmp_path / "empty").mkdir()
+    assert_one_line_error(run_cli("report", tmp_path / "empty"), "holds no biped run: none of journal.sqlite (biped learn)")
+
+
+def test_read_folder_checks_top(learn_run):
+    with pytest.raises(BipedError, match="top must be an integer >= 1"):
+        read_folder(learn_run, top=0)
+
+
+# --- what reading needs -----------------------------------------------------------------------------
+
+
+def test_file_names_agree_with_the_writers():
+    from biped.experiments import autostart, compare, journal as journal_module, learn, limit_cycle, robustness, sweep
+
+    assert report_read.JOURNAL_NAME == journal_module.JOURNAL_NAME
+    assert report_read.BEST_NAME == sweep.BEST_NAME == compare.BEST_NAME
+    assert report_read.CONFIG_NAME == learn.CONFIG_NAME
+    assert report_read.AUTOSTART_NAME == autostart.REPORT_NAME
+    assert report_read.SWEEP_CSV_NAME == sweep.CSV_NAME and report_read.SWEEP_FIGURES[0] == sweep.PNG_NAME
+    assert set(report_read.SWEEP_FIGURES[1:]) == {f"{name}.png" for name in sweep.FIGURE_WEIGHTS}
+    assert (report_read.COMPARE_JSON_NAME, report_read.COMPARE_RUNS_NAME, report_read.COMPARE_FIGURE) == (
+        compare.JSON_NAME, compare.RUNS_CSV_NAME, compare.PNG_NAME)  # fmt: skip
+    assert (report_read.ROBUSTNESS_NAME, report_read.ROBUSTNESS_FIGURE) == (robustness.RESULT_NAME, robustness.FIGURE_NAME)
+    assert (report_read.ANALYSIS_NAME, report_read.ANALYSIS_FIGURES) == (limit_cycle.ANALYSIS_NAME, limit_cycle.FIGURE_NAMES)
+
+
+def test_reading_imports_no_learning_code(studies):
+    """Only the verdict of journal rows imports it (lazily); a robustness folder or the package itself do not."""
+    code = (
+        "import sys; import biped.report as r; r.read_folder(sys.argv[1]); "
+        "print(sorted(m for m in sys.modules if m.startswith(('biped.experiments', 'biped.optimize', 'biped.evaluate'))))"
+    )
+    proc = subprocess.run([sys.executable, "-c", code, str(studies)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"
