@@ -76,7 +76,7 @@ def test_learn_report_says_whether_it_walked_with_the_runs_numbers(learn_run):
     criteria = page.tables["table1"]
     assert ["F_t", "–", f"{start['fitness']['F_t']:.3f}", f"{best['fitness']['F_t']:.3f}"] in criteria["rows"]
     weights = dict((row[0], row[1]) for row in criteria["rows"])
-    assert [weights[c] for c in ("F_l", "F_b", "F_e", "F_c")] == [f"{w:.3f}" for w in best["weights"]]
+    assert [weights[c] for c in ("F_l", "F_b", "F_e", "F_c")] == [f"{w:g}" for w in best["weights"]]
 
 
 def test_learn_report_has_its_sections_and_no_before_after_without_renders(learn_run):
@@ -138,6 +138,28 @@ def test_an_unfinished_run_is_reported_from_its_journal(run_copy):
     _, page = page_of(run_copy)
     assert "This run has not finished" in page.text
     assert f"F_t = {best['F_t']:.3f}" in page.text and "best so far" in page.text
+
+
+def test_an_empty_journal_says_so(tmp_path):
+    from biped.experiments.journal import Journal
+
+    with Journal(tmp_path / "journal.sqlite"):
+        pass  # a run killed before its first evaluation
+    _, page = page_of(tmp_path)
+    assert "The journal holds no evaluation yet." in page.text and "has not finished" in page.text
+
+
+@pytest.mark.parametrize("summary, expected", [
+    ({"fell": False, "steps": 8, "distance_m": 2.771, "duration_s": 5.5}, "walks the whole 5.5 s: 8 steps, 2.77 m"),
+    ({"fell": False, "steps": 2, "distance_m": 0.3, "duration_s": 5.5}, "stays up the whole 5.5 s but hardly walks: 2 steps, 0.30 m"),
+    ({"fell": True, "steps": 4, "distance_m": 0.731, "duration_s": 5.5, "balance_time_s": 1.557, "fall_reason": "torso fell"},
+     "falls at 1.56 s (torso fell) after 4 steps and 0.73 m"),
+])  # fmt: skip
+def test_describe_walk_follows_the_verdict(summary, expected):
+    from biped.experiments.learn import verdict
+    from biped.report.page import describe_walk
+
+    assert describe_walk(summary, verdict(summary)) == expected
 
 
 def test_the_journal_is_only_read(learn_run):

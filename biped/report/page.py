@@ -19,6 +19,7 @@ a Content-Security-Policy lets only the page's own script run.
 from __future__ import annotations
 
 import base64
+import dataclasses
 import hashlib
 import os
 from pathlib import Path
@@ -119,12 +120,10 @@ def _joints(value: Any) -> str:
     return fmt(value)
 
 
-def _criteria_table(walks: list[tuple[str, Mapping[str, Any]]], weights: Any, shown: list[str]) -> Table:
-    w = list(weights) if isinstance(weights, list) and len(weights) == 4 else [None] * 4
-    weight_of = dict(zip(("F_l", "F_b", "F_e", "F_c"), w))
+def _criteria_table(walks: list[tuple[str, Mapping[str, Any]]], weight_of: Mapping[str, Any], shown: list[str]) -> Table:
     rows = []
     for c in shown:
-        rows.append([Cell(c), Cell(fmt(weight_of.get(c)) if c in weight_of else MISSING, tag="num")]
+        rows.append([Cell(c), Cell(short(weight_of[c]) if c in weight_of else MISSING, tag="num")]
                     + [cell(f.get(c)) for _, f in walks])  # fmt: skip
     return table(["criterion", "weight"] + [name for name, _ in walks], rows, sortable=False)
 
@@ -143,14 +142,24 @@ def _gains_table(start: Mapping[str, Any] | None, best: Mapping[str, Any]) -> Ta
     return table(["gain", "start", "best", "change"], rows, sortable=False)
 
 
+def _table(config: Mapping[str, Any], name: str) -> Mapping[str, Any]:
+    value = config.get(name)
+    return value if isinstance(value, dict) else {}
+
+
+def _weights(run: read.LearnRun) -> dict[str, Any]:
+    """The weight of each criterion in F_t: W from [learn] (or best.json), F_f and F_p's from [fitness]."""
+    w = _table(run.config, "learn").get("weights", (run.best or {}).get("weights"))
+    w = list(w) if isinstance(w, list) and len(w) == 4 else [None] * 4
+    fitness = _table(run.config, "fitness")
+    return dict(zip(("F_l", "F_b", "F_e", "F_c"), w)) | {"F_f": fitness.get("flat_weight"), "F_p": fitness.get("periodic_weight")}
+
+
 def _shown_criteria(run: read.LearnRun) -> list[str]:
-    """F_l .. F_c and F_t, with F_f and F_p only where the run weighs them or any shown row has them."""
-    fitness = run.config.get("fitness", {}) if isinstance(run.config.get("fitness"), dict) else {}
-    extra = {"F_f": fitness.get("flat_weight"), "F_p": fitness.get("periodic_weight")}
+    """F_l .. F_c and F_t, with F_f and F_p only where the run weighs them or a listed evaluation has them."""
+    weights = _weights(run)
     shown = ["F_l", "F_b", "F_e", "F_c"]
-    for c, weight in extra.items():
-        if finite(weight) or any(finite(e.fitness.get(c)) for e in run.top):
-            shown.append(c)
+    shown += [c for c in ("F_f", "F_p") if finite(weights[c]) or any(finite(e.fitness.get(c)) for e in run.top)]
     return shown + ["F_t"]
 
 
@@ -173,8 +182,7 @@ def journal_table(run: read.LearnRun) -> Table:
 
 
 def _settings(run: read.LearnRun) -> list[tuple[str, str]]:
-    learn = run.config.get("learn", {}) if isinstance(run.config.get("learn"), dict) else {}
-    episode = run.config.get("episode", {}) if isinstance(run.config.get("episode"), dict) else {}
+    learn, episode = _table(run.config, "learn"), _table(run.config, "episode")
     best = run.best or {}
     items = [
         ("optimizer", fmt(learn.get("optimizer", best.get("optimizer")))),
@@ -189,51 +197,67 @@ def _settings(run: read.LearnRun) -> list[tuple[str, str]]:
     return items
 
 
+@dataclasses.dataclass(frozen=True)
+class _Walk:
+    """One walk the page compares: the start's or the best gains'."""
+
+    name: str
+    summary: Mapping[str, Any]
+    verdict: str
+    fitness: Mapping[str, Any]
+    gains: Mapping[str, Any]
+
+    @classmethod
+    def of(cls, name: str, record: Mapping[str, Any] | read.Evaluation) -> "_Walk":
+        if isinstance(record, read.Evaluation):
+            return cls(name, record.summary, record.verdict, record.fitness, record.gains)
+        fitness, gains = record.get("fitness"), record.get("gains")
+        return cls(name, record["summary"], str(record.get("verdict")), fitness if isinstance(fitness, dict) else {},
+                   gains if isinstance(gains, dict) else {})  # fmt: skip
+
+
+def _walks(run: read.LearnRun) -> tuple[_Walk | None, _Walk | None]:
+    """(start, best): from best.json when the run finished, else from the journal (its first and its best row)."""
+    best = run.best
+    if best is not None:
+        after = _Walk.of("best", best)
+    else:
+        after = _Walk.of("best so far", run.top[0]) if run.top else None
+    start = best.get("start") if best is not None else None
+    if isinstance(start, dict) and isinstance(start.get("summary"), dict):
+        before = _Walk.of("start", start)
+    else:
+        before = _Walk.of("start", run.start) if run.start is not None else None
+    return before, after
+
+
 def learn_section(run: read.LearnRun) -> dict[str, Any]:
     """Everything the page shows of a learn run."""
-    best = run.best
-    finished = best is not None
-    if finished:
-        best_walk = ("best", best["summary"], str(best["verdict"]), best["fitness"], best["gains"])
-        evaluations = best.get("evaluations", run.evaluations)
-    elif run.top:
-        top = run.top[0]
-        best_walk = ("best so far", top.summary, top.verdict, top.fitness, top.gains)
-        evaluations = run.evaluations
-    else:
-        best_walk, evaluations = None, 0
-    start = best.get("start") if finished and isinstance(best.get("start"), dict) else None
-    if start is not None and isinstance(start.get("summary"), dict):
-        start_walk = ("start", start["summary"], str(start.get("verdict")), start.get("fitness") or {}, start.get("gains") or {})
-    elif run.start is not None:
-        start_walk = ("start", run.start.summary, run.start.verdict, run.start.fitness, run.start.gains)
-    else:
-        start_walk = None
-    walks = [w for w in (start_walk, best_walk) if w is not None]
-    learn = run.config.get("learn", {}) if isinstance(run.config.get("learn"), dict) else {}
+    best = run.best or {}
+    learn = _table(run.config, "learn")
+    before, after = _walks(run)
+    walks = [w for w in (before, after) if w is not None]
     section: dict[str, Any] = {
-        "finished": finished,
-        "evaluations": fmt(evaluations),
+        "finished": run.best is not None,
+        "evaluations": fmt(best.get("evaluations", run.evaluations)),
         "journaled": run.evaluations,
         "sim_s": fmt(run.sim_s, 1, "s"),
-        "stop": fmt(best.get("optimizer_message")) if finished and best.get("optimizer_message") else "",
+        "stop": fmt(best["optimizer_message"]) if best.get("optimizer_message") else "",
         "settings": _settings(run),
         "config_text": run.config_text,
         "autostart": _autostart(run.autostart),
-        "start_name": fmt(learn.get("start")) if "start" in learn else "",
+        "start_name": fmt(learn["start"]) if "start" in learn else "",
     }
-    if best_walk is not None:
-        name, summary, verdict, fitness, gains = best_walk
+    if after is not None:
         section.update(
-            verdict=verdict, walked=verdict == "walks", headline=describe_walk(summary, verdict),
-            F_t=fmt(fitness.get("F_t")), steps=fmt(summary.get("steps")),
-            walks=_walks_table([(w[0], w[1], w[2]) for w in walks]),
-            criteria=_criteria_table([(w[0], w[3]) for w in walks], learn.get("weights", (best or {}).get("weights")),
-                                     _shown_criteria(run)),
-            gains=_gains_table(start_walk[4] if start_walk else None, gains),
+            verdict=after.verdict, walked=after.verdict == "walks", headline=describe_walk(after.summary, after.verdict),
+            F_t=fmt(after.fitness.get("F_t")), steps=fmt(after.summary.get("steps")),
+            walks=_walks_table([(w.name, w.summary, w.verdict) for w in walks]),
+            criteria=_criteria_table([(w.name, w.fitness) for w in walks], _weights(run), _shown_criteria(run)),
+            gains=_gains_table(before.gains if before else None, after.gains),
         )  # fmt: skip
-    if start_walk is not None:
-        section["start_line"] = f"{describe_walk(start_walk[1], start_walk[2])}, F_t = {fmt(start_walk[3].get('F_t'))}"
+    if before is not None:
+        section["start_line"] = f"{describe_walk(before.summary, before.verdict)}, F_t = {fmt(before.fitness.get('F_t'))}"
     figures = run.figures
     section["curve"] = _figure(figures.get("learning_curve.png"), "Learning curve: F_t of every evaluation, the best so far and its criteria")
     section["before"] = [f for f in (_figure(figures.get("before_filmstrip.png"), "before: filmstrip"),
@@ -318,7 +342,8 @@ def compare_section(comparison: read.Compare) -> dict[str, Any]:
     runs_table = None
     if comparison.runs_table is not None:
         runs_table = csv_table(comparison.runs_table, comparison.runs, comparison.folder, skip=("folder", "message", "fell"),
-                               id="runs", caption="Every run of the comparison (click a column to sort).")  # fmt: skip
+                               labels={"F_t": "F_t"}, id="runs",
+                               caption="Every run of the comparison (click a column to sort).")  # fmt: skip
     return {
         "table": summary,
         "runs_table": runs_table,
