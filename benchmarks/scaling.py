@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from biped.control.gains import load_gains
-from biped.evaluate.base import make_evaluator
+from biped.evaluate import make_evaluator
 from biped.evaluate.objective import GaitObjective
 
 

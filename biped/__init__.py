@@ -14,8 +14,7 @@ from biped.control.config import ControllerConfig
 from biped.control.controller import Controller
 from biped.control.gains import NAMES, PAPER_ORDER, Gains, load_gains, named_sets
 from biped.errors import BipedError
-from biped import fitness  # a callable module: biped.fitness(traj) scores a trajectory
-from biped.fitness import Fitness, FitnessConfig
+from biped.criteria import Fitness, FitnessConfig, fitness
 from biped.robot.mjcf import build_model, mjcf
 from biped.robot.spec import RobotSpec
 from biped.sim.initial import InitialCondition

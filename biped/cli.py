@@ -102,22 +102,26 @@ def format_summary(summary: dict[str, Any], *, title: str | None = None) -> str:
 # --- commands -----------------------------------------------------------------
 
 
-def _load_sim_config(path: str | None):
-    from biped.experiments.config import SIM_TABLES, check_tables, read_toml, sim_config_from_mapping
+def _config(path: str | None, *, experiment: str | None = None):
+    """The :class:`~biped.experiments.config.ExperimentConfig` of ``--config`` (or ``--experiment``), every table validated."""
+    from biped.experiments.config import ExperimentConfig
 
-    if path is None:
-        from biped.experiments.config import SimConfig
+    if experiment is not None:
+        if path is not None:
+            raise BipedError("give either --experiment or --config, not both (an experiment is a shipped config)")
+        from biped.experiments.registry import experiment as shipped
 
-        return SimConfig()
-    data = read_toml(path)
-    check_tables(data, SIM_TABLES + ("fitness", "learn"), path)
-    return sim_config_from_mapping(data, source=path)
+        config = shipped(experiment).config()
+    else:
+        config = ExperimentConfig.load(path)
+    config.learn_config(source=f"[learn] of {config.source}")  # a bad [learn] key is an error for every command
+    return config
 
 
 def cmd_model(args: argparse.Namespace) -> int:
     from biped.robot.mjcf import mjcf
 
-    sim = _load_sim_config(args.config)
+    sim = _config(args.config).sim
     if args.json:
         print(sim.robot.to_json())
     else:
@@ -131,7 +135,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
     from biped.control.gains import load_gains
     from biped.sim.simulate import simulate
 
-    sim = _load_sim_config(args.config)
+    sim = _config(args.config).sim
     gains = load_gains(args.gains)
     episode = sim.episode
     changes = {}
@@ -157,25 +161,6 @@ def cmd_walk(args: argparse.Namespace) -> int:
         if out is not None:
             print(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif") + ")")
     return 0
-
-
-def _experiment_config(path: str | None):
-    """(SimConfig, FitnessConfig, [learn] mapping) from a TOML config, or the defaults."""
-    from biped.experiments.config import (
-        SIM_TABLES,
-        check_tables,
-        fitness_config_from_mapping,
-        read_toml,
-        sim_config_from_mapping,
-    )
-
-    data = read_toml(path) if path else {}
-    source = path or "defaults"
-    check_tables(data, SIM_TABLES + ("fitness", "learn"), source)
-    learn = data.get("learn", {})
-    if not isinstance(learn, dict):
-        raise BipedError(f"[learn] in {source} must be a table")
-    return sim_config_from_mapping(data, source=source), fitness_config_from_mapping(data, source=source), dict(learn)
 
 
 class _LearnProgress:
@@ -214,29 +199,11 @@ class _LearnProgress:
         self._progress.update(self._task, completed=run.nfev, status=status)
 
 
-def experiment_names() -> list[str]:
-    """The shipped experiments: ``paper`` (the defaults) and the TOML files in biped/experiments."""
-    from importlib import resources
-
-    folder = resources.files("biped") / "experiments"
-    return ["paper"] + sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
-
-
-def experiment_path(name: str) -> str | None:
-    """The config file of a shipped experiment (None for ``paper``: the defaults)."""
-    from importlib import resources
-
-    if name not in experiment_names():
-        raise BipedError(f"unknown experiment {name!r}; choose one of {', '.join(experiment_names())}")
-    if name == "paper":
-        return None
-    return str(resources.files("biped") / "experiments" / f"{name}.toml")
-
-
 def cmd_learn(args: argparse.Namespace) -> int:
-    from biped.experiments.learn import LearnConfig, learn_in_folder
+    from biped.experiments.learn import learn_in_folder
     from biped.experiments.runfolder import CONFIG_NAME
 
+    where = {"executor": args.executor, "workers": args.workers, "address": args.address}  # may change on resume
     if args.resume:
         clash = [opt for opt, value in (("--config", args.config), ("--experiment", args.experiment), ("--weights", args.weights), ("--start", args.start),
                                          ("--optimizer", args.optimizer), ("--max-evals", args.max_evals),
@@ -247,20 +214,16 @@ def cmd_learn(args: argparse.Namespace) -> int:
         config_path = out / CONFIG_NAME
         if not config_path.is_file():
             raise BipedError(f"{out} holds no learning run to resume (no {CONFIG_NAME}); start one with --out {out}")
-        sim, fitness_config, learn = _experiment_config(str(config_path))
+        experiment = _config(str(config_path))
+        config = experiment.learn_config(source="the learn settings", **where)
     else:
-        if args.experiment and args.config:
-            raise BipedError("give either --experiment or --config, not both (an experiment is a shipped config)")
-        sim, fitness_config, learn = _experiment_config(experiment_path(args.experiment) if args.experiment else args.config)
-        for key, value in (("weights", args.weights), ("start", args.start), ("optimizer", args.optimizer),
-                           ("max_evals", args.max_evals), ("seed", args.seed)):
-            if value is not None:
-                learn[key] = value
+        experiment = _config(args.config, experiment=args.experiment)
+        config = experiment.learn_config(
+            source="the learn settings", weights=args.weights, start=args.start, optimizer=args.optimizer,
+            max_evals=args.max_evals, seed=args.seed, **where,
+        )  # fmt: skip
         out = Path(args.out or "runs/learn")
-    for key, value in (("executor", args.executor), ("workers", args.workers), ("address", args.address)):
-        if value is not None:
-            learn[key] = value
-    config = LearnConfig.from_mapping(learn, source="the learn settings")
+    sim, fitness_config = experiment.sim, experiment.fitness
     _prepare_out(out)
     start = None
     if config.start == "auto":  # search a start with the run's seed (journaled in the run folder, so a resume replays it)
@@ -288,8 +251,15 @@ def cmd_learn(args: argparse.Namespace) -> int:
     if what == "stands":
         print("  warning: the best gait stands still instead of walking (F_b = 1 but hardly any distance); "
               "try another --start or weights that favour F_l")
-    print(f"  wrote {out}/best.json (walk it: biped walk --gains {out}/best.json)")
+    print(f"  wrote {out}/best.json (walk it: biped walk --gains {out}/best.json) and {_report(out)}")
     return 0
+
+
+def _report(out: Path) -> Path:
+    """Writes ``out/report.html`` (biped report) and returns its path."""
+    from biped.report import write_report
+
+    return write_report(out)
 
 
 def _out_folder(text: str | None) -> Path | None:
@@ -319,18 +289,17 @@ def _prepare_out(out: Path) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from biped.experiments.learn import LearnConfig
     from biped.experiments.sweep import (DEFAULT_WEIGHTS, MD_NAME, format_markdown, parse_weights_list, run_folder_name,
                                          run_sweep, weights_label)
 
-    sim, fitness_config, learn = _experiment_config(args.config)
+    experiment = _config(args.config)
+    sim, fitness_config = experiment.sim, experiment.fitness
     weights_list = DEFAULT_WEIGHTS if args.weights_list is None else parse_weights_list(args.weights_list)
-    learn.pop("weights", None)  # every run of the sweep has its own W
-    for key, value in (("start", args.start), ("optimizer", args.optimizer), ("max_evals", args.max_evals),
-                       ("seed", args.seed), ("executor", args.executor), ("workers", args.workers), ("address", args.address)):
-        if value is not None:
-            learn[key] = value
-    config = LearnConfig.from_mapping(learn, source="the sweep settings")
+    config = experiment.learn_config(
+        source="the sweep settings", drop=("weights",),  # every run of the sweep has its own W
+        start=args.start, optimizer=args.optimizer, max_evals=args.max_evals, seed=args.seed,
+        executor=args.executor, workers=args.workers, address=args.address,
+    )  # fmt: skip
     out = Path(args.out or "runs/sweep")
     _prepare_out(out)
 
@@ -348,7 +317,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         _print_json(rows)
     else:
         print(format_markdown(rows, title=None), end="")
-        print(f"wrote {out}/ (sweep.csv, {MD_NAME}, sweep.png, fig4.png, fig5.png as their W are present; a run folder per W)")
+        print(f"wrote {out}/ (sweep.csv, {MD_NAME}, sweep.png, fig4.png, fig5.png as their W are present; a run folder per W) "
+              f"and {_report(out)}")
     return 0
 
 
@@ -361,23 +331,20 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from biped.experiments.compare import (DEFAULT_MAX_EVALS, DEFAULT_OPTIMIZERS, DEFAULT_SEEDS, MD_NAME,
-                                           format_markdown, parse_optimizers, run_compare)
-    from biped.experiments.learn import LearnConfig
+    from biped.experiments.compare import DEFAULT_MAX_EVALS, DEFAULT_OPTIMIZERS, DEFAULT_SEEDS, parse_optimizers, run_compare
+    from biped.experiments.comparison import MD_NAME, format_markdown
 
-    sim, fitness_config, learn = _experiment_config(args.config)
+    experiment = _config(args.config)
+    sim, fitness_config = experiment.sim, experiment.fitness
     optimizers = DEFAULT_OPTIMIZERS if args.optimizers is None else parse_optimizers(args.optimizers)
-    if learn.get("options"):
+    if experiment.learn.get("options"):
         raise BipedError(f"compare runs every optimizer with its default options; remove options from [learn] in {args.config}")
-    for key in ("optimizer", "seed", "options"):  # the comparison sets these per run
-        learn.pop(key, None)
-    config_max_evals = learn.pop("max_evals", DEFAULT_MAX_EVALS)
+    config_max_evals = experiment.learn.get("max_evals", DEFAULT_MAX_EVALS)
     max_evals = args.max_evals if args.max_evals is not None else config_max_evals
-    for key, value in (("start", args.start), ("weights", args.weights), ("executor", args.executor),
-                       ("workers", args.workers), ("address", args.address)):
-        if value is not None:
-            learn[key] = value
-    config = LearnConfig.from_mapping(learn, source="the compare settings")
+    config = experiment.learn_config(
+        source="the compare settings", drop=("optimizer", "seed", "options", "max_evals"),  # set per run
+        start=args.start, weights=args.weights, executor=args.executor, workers=args.workers, address=args.address,
+    )  # fmt: skip
     out = Path(args.out or "runs/compare")
     _prepare_out(out)
 
@@ -399,17 +366,18 @@ def cmd_compare(args: argparse.Namespace) -> int:
         _print_json(comparison.table)
     else:
         print(format_markdown(comparison, title=None, duration=sim.episode.duration), end="")
-        print(f"wrote {out}/ (compare.csv, {MD_NAME}, compare.json, compare.png, runs.csv; a run folder per optimizer and seed)")
+        print(f"wrote {out}/ (compare.csv, {MD_NAME}, compare.json, compare.png, runs.csv; a run folder per optimizer and seed) "
+              f"and {_report(out)}")
     return 0
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from biped.experiments.limit_cycle import ANALYSIS_NAME, FIGURE_NAMES, analyze, format_analysis, write_analysis
-    from biped.experiments.limit_cycle import DURATION as ANALYSIS_DURATION
+    from biped.experiments.cycle import ANALYSIS_NAME, FIGURE_NAMES, analyze, format_analysis, write_analysis
+    from biped.experiments.cycle import DURATION as ANALYSIS_DURATION
 
     from biped.control.gains import load_gains
 
-    sim = _experiment_config(args.config)[0]
+    sim = _config(args.config).sim
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
     duration = _episode_duration(args.duration, ANALYSIS_DURATION)
     out = _out_folder(args.out)
@@ -431,7 +399,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     from biped.control.gains import load_gains
 
-    sim = _experiment_config(args.config)[0]
+    sim = _config(args.config).sim
     gains = load_gains(args.gains)
     duration = _episode_duration(args.duration, DURATION)
     out = _out_folder(args.out)
@@ -439,12 +407,13 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     title = f"biped robustness --gains {args.gains} ({duration:g} s walks)"
     if out is not None:
         write_robustness(result, out, title=title)
+        _report(out)
     if args.json:
         _print_json(result.to_dict())
     else:
         print(format_report(result, title=title))
         if out is not None:
-            print(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME})")
+            print(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
     return 0
 
 
@@ -475,6 +444,12 @@ def _add_learning_options(p: argparse.ArgumentParser, *, budget_default: int) ->
     p.add_argument("--seed", type=int, metavar="K", help="random seed (default 0)")
 
 
+def _experiments() -> list[str]:
+    from biped.experiments.registry import EXPERIMENTS
+
+    return list(EXPERIMENTS)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="biped", description="Learn the walking cycle of a passivity-based biped robot.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -500,7 +475,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("learn", help="learn the gains (default: the paper's experiment)")
     p.add_argument("--config", metavar="FILE.toml", help="config file ([robot] [controller] [initial] [episode] [perturbations] [fitness] [learn])")
-    p.add_argument("--experiment", metavar="NAME", help=f"a shipped experiment: {', '.join(experiment_names())}")
+    p.add_argument("--experiment", metavar="NAME", help=f"a shipped experiment: {', '.join(_experiments())}")
     p.add_argument("--weights", type=_weights, metavar="WL,WB,WE,WC", help="fitness weights (default 3,2,1,1)")
     _add_learning_options(p, budget_default=400)
     p.add_argument("--out", metavar="DIR", help="run folder (default runs/learn)")

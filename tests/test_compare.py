@@ -7,10 +7,9 @@ import pytest
 
 from _cli import assert_one_line_error, run_cli
 from biped.errors import BipedError
+from biped.experiments.comparison import METRICS, format_stats
 from biped.experiments.compare import (
     DETERMINISTIC,
-    METRICS,
-    format_stats,
     parse_optimizers,
     planned_seeds,
     run_compare,

@@ -154,10 +154,10 @@ def test_shipped_experiments_and_their_errors(tmp_path):
     assert_one_line_error(
         run_cli("learn", "--experiment", "limit-cycle", "--config", cfg, "--out", tmp_path / "r"), "either --experiment or --config"
     )
-    from biped.cli import experiment_path
+    from biped.experiments.registry import experiment
     from biped.experiments.config import read_toml, sim_config_from_mapping, fitness_config_from_mapping
 
-    data = read_toml(experiment_path("limit-cycle"))
+    data = read_toml(experiment("limit-cycle").path())
     sim, fit = sim_config_from_mapping(data), fitness_config_from_mapping(data)
     assert len(sim.perturbations) == 5 and fit.extra_horizon > 0 and fit.flat_weight > 0
     LearnConfig.from_mapping(data["learn"])  # the experiment's [learn] table is valid

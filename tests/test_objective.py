@@ -4,7 +4,7 @@ import pytest
 from biped.control.gains import load_gains
 from biped.errors import BipedError
 from biped.evaluate.objective import GaitObjective
-from biped.fitness import FitnessConfig, fitness
+from biped.criteria import FitnessConfig, fitness
 from biped.sim.config import EpisodeConfig, Perturbations, SimConfig, scaled_masses
 from biped.sim.simulate import simulate
 from biped.robot.spec import RobotSpec

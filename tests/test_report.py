@@ -240,7 +240,7 @@ def test_compare_report_has_the_table_every_run_and_links(tmp_path):
 @pytest.fixture(scope="module")
 def studies(tmp_path_factory):
     """A robustness study and a limit-cycle analysis written into one folder (small grids, short walks)."""
-    from biped.experiments.limit_cycle import analyze, write_analysis
+    from biped.experiments.cycle import analyze, write_analysis
     from biped.experiments.robustness import robustness, write_robustness
 
     out = tmp_path_factory.mktemp("studies")
@@ -320,18 +320,18 @@ def test_read_folder_checks_top(learn_run):
 
 
 def test_file_names_agree_with_the_writers():
-    from biped.experiments import autostart, compare, journal as journal_module, learn, limit_cycle, robustness, sweep
+    from biped.experiments import autostart, comparison as compare, cycle, journal as journal_module, robustness, runfolder, sweep
 
     assert report_read.JOURNAL_NAME == journal_module.JOURNAL_NAME
-    assert report_read.BEST_NAME == sweep.BEST_NAME == compare.BEST_NAME
-    assert report_read.CONFIG_NAME == learn.CONFIG_NAME
+    assert report_read.BEST_NAME == runfolder.BEST_NAME
+    assert report_read.CONFIG_NAME == runfolder.CONFIG_NAME
     assert report_read.AUTOSTART_NAME == autostart.REPORT_NAME
     assert report_read.SWEEP_CSV_NAME == sweep.CSV_NAME and report_read.SWEEP_FIGURES[0] == sweep.PNG_NAME
     assert set(report_read.SWEEP_FIGURES[1:]) == {f"{name}.png" for name in sweep.FIGURE_WEIGHTS}
     assert (report_read.COMPARE_JSON_NAME, report_read.COMPARE_RUNS_NAME, report_read.COMPARE_FIGURE) == (
         compare.JSON_NAME, compare.RUNS_CSV_NAME, compare.PNG_NAME)  # fmt: skip
     assert (report_read.ROBUSTNESS_NAME, report_read.ROBUSTNESS_FIGURE) == (robustness.RESULT_NAME, robustness.FIGURE_NAME)
-    assert (report_read.ANALYSIS_NAME, report_read.ANALYSIS_FIGURES) == (limit_cycle.ANALYSIS_NAME, limit_cycle.FIGURE_NAMES)
+    assert (report_read.ANALYSIS_NAME, report_read.ANALYSIS_FIGURES) == (cycle.ANALYSIS_NAME, cycle.FIGURE_NAMES)
 
 
 def test_reading_imports_no_learning_code(studies):

@@ -80,7 +80,7 @@ from biped.control.gains import NAMES
 from biped.errors import BipedError
 from biped.evaluate.objective import GaitObjective
 from biped.experiments.autostart import RANGES  # the one place the bounds come from
-from biped.fitness import PAPER_WEIGHTS, FitnessConfig
+from biped.criteria import PAPER_WEIGHTS, FitnessConfig
 from biped.sim.config import SimConfig
 
 #: The action Box's bounds, Table II order.
@@ -122,7 +122,7 @@ class PassiveBipedGainsEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             raise BipedError(f"sim must be a biped.sim.config.SimConfig, got {type(sim).__name__}")
         fitness = fitness if fitness is not None else FitnessConfig()
         if not isinstance(fitness, FitnessConfig):
-            raise BipedError(f"fitness must be a biped.fitness.FitnessConfig, got {type(fitness).__name__}")
+            raise BipedError(f"fitness must be a biped.criteria.FitnessConfig, got {type(fitness).__name__}")
         if render_mode is not None:
             raise BipedError(f"PassiveBipedGains-v0 renders nothing; make it without render_mode (got {render_mode!r})")
         self.render_mode = None

@@ -14,14 +14,10 @@ interface they share.  Ray is optional (``pip install 'biped[ray]'``) and is
 imported only when a Ray evaluator is created.
 """
 
-from biped.evaluate.base import (
-    DEFAULT_KIND,
-    EVALUATOR_KINDS,
-    Evaluator,
-    make_evaluator,
-)
+from biped.evaluate.base import Evaluator
 from biped.evaluate.process import ProcessEvaluator
 from biped.evaluate.ray import RayEvaluator
+from biped.evaluate.registry import DEFAULT_KIND, EVALUATOR_KINDS, make_evaluator
 from biped.evaluate.serial import SerialEvaluator
 
 __all__ = [

@@ -7,7 +7,7 @@ about 60-100 ms, per item), and it is the only part that changes between a
 laptop, a many-core workstation and a Ray cluster.  So it lives behind one
 small interface::
 
-    with make_evaluator("process", evaluate_gains) as evaluator:
+    with make_evaluator("process", evaluate_gains) as evaluator:  # biped.evaluate.make_evaluator
         fitnesses = evaluator.map(candidates)
 
 Every evaluator promises the same thing: ``map(items)[i] == fn(items[i])``,
@@ -30,12 +30,6 @@ import pickle
 from typing import Any, Callable, ClassVar, Sequence
 
 from biped.errors import BipedError
-
-#: The evaluator kinds :func:`make_evaluator` knows, in order of scale.
-EVALUATOR_KINDS = ("serial", "process", "ray")
-
-#: What a user gets without asking: a local process pool on every core.
-DEFAULT_KIND = "process"
 
 
 class Evaluator(abc.ABC):
@@ -182,55 +176,3 @@ def cpu_count() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):  # not Linux
         return max(1, os.cpu_count() or 1)
-
-
-def make_evaluator(
-    kind: str,
-    fn: Callable[[Any], Any],
-    *,
-    workers: int | None = None,
-    address: str | None = None,
-) -> Evaluator:
-    """Creates the evaluator ``kind`` for ``fn``; enter it with ``with``.
-
-    Args:
-      kind: one of :data:`EVALUATOR_KINDS`: "serial" (in this process, one
-        item at a time), "process" (a local process pool, the default for
-        users) or "ray" (a local Ray instance, or the cluster at
-        ``address``).
-      fn: a picklable top-level callable ``fn(item) -> result``.
-      workers: how many items to evaluate at once.  None: every core for
-        "process" and a local "ray"; every CPU of the cluster for "ray" with
-        an ``address``.  "serial" accepts only None or 1.
-      address: only for "ray": where the cluster's head is, e.g. "auto",
-        "127.0.0.1:6379" or "ray://head:10001".
-
-    Returns:
-      The evaluator, not yet started.
-
-    Raises:
-      BipedError: for an unknown ``kind``, ``workers`` below 1, options the
-        kind does not take, or kind "ray" without Ray installed.
-    """
-    if kind not in EVALUATOR_KINDS:
-        raise BipedError(
-            f"unknown evaluator {kind!r}; choose one of {', '.join(EVALUATOR_KINDS)}"
-        )
-    workers = check_workers(workers, kind=kind)
-    if address is not None and kind != "ray":
-        raise BipedError(
-            f"address={address!r} only applies to the ray evaluator, not {kind!r}; "
-            "drop the address or choose --executor ray"
-        )
-    # Imported here, not at the top: the engines import this module.
-    if kind == "serial":
-        from biped.evaluate.serial import SerialEvaluator
-
-        return SerialEvaluator(fn, workers=workers)
-    if kind == "process":
-        from biped.evaluate.process import ProcessEvaluator
-
-        return ProcessEvaluator(fn, workers=workers)
-    from biped.evaluate.ray import RayEvaluator
-
-    return RayEvaluator(fn, workers=workers, address=address)

@@ -16,7 +16,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from biped.control.gains import Gains
-from biped.fitness import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fitness
+from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fitness
 from biped.sim.config import SimConfig
 from biped.sim.simulate import simulate
 

@@ -46,7 +46,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import sqlite3
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
@@ -54,11 +53,12 @@ import numpy as np
 
 from biped.control.gains import NAMES, Gains
 from biped.errors import BipedError
-from biped.evaluate.base import Evaluator, make_evaluator
+from biped.evaluate.base import Evaluator
+from biped.evaluate.registry import make_evaluator
 from biped.evaluate.objective import GaitObjective
 from biped.experiments.journal import Journal
 from biped.experiments.runfolder import RunFolder
-from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
+from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights
 from biped.optimize import loop
 from biped.optimize.base import Optimizer
 from biped.sim.config import SimConfig

@@ -6,24 +6,31 @@ errors, never ignored)::
     [robot]        # biped.robot.spec.RobotSpec fields, plus inertia = "table"|"geometric"
     [controller]   # biped.control.config.ControllerConfig fields
     [initial]      # biped.sim.initial.InitialCondition fields
-    [fitness]      # biped.fitness.FitnessConfig fields
+    [fitness]      # biped.criteria.FitnessConfig fields
     [episode]      # duration, slope_deg, push = [time, impulse]
-    [learn]        # see biped.experiments.learn.LearnConfig
+    [learn]        # LearnConfig: how to learn (start, weights, optimizer, budget ...)
 
-:func:`load_config` parses and validates it; each table becomes the matching
-frozen dataclass, so a typo fails at once with a one-line message.
+:meth:`ExperimentConfig.load` parses and validates it; each table becomes the
+matching frozen dataclass, so a typo fails at once with a one-line message.
+Command-line flags go over a config's values through
+:meth:`ExperimentConfig.learn_config` (a flag that is not given leaves the
+config's value).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
 from biped.control.config import ControllerConfig
-from biped.errors import BipedError, dataclass_from_mapping
-from biped.fitness import FitnessConfig
+from biped.control.gains import NAMES, PAPER_ORDER
+from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights
+from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.evaluate.registry import EVALUATOR_KINDS
+from biped.optimize import methods
 from biped.robot.spec import RobotSpec
 from biped.sim.config import EpisodeConfig, Perturbations, SimConfig
 from biped.sim.initial import InitialCondition
@@ -106,3 +113,138 @@ def to_toml(tables: Mapping[str, Mapping[str, Any]], *, header: str = "") -> str
         lines.append(f"\n[{name}]")
         lines += [f"{key} = {_toml_value(value)}" for key, value in table.items() if value is not None]
     return "\n".join(lines).lstrip("\n") + "\n"
+
+
+# --- the [learn] table ----------------------------------------------------------------
+
+# Optimiser options the learning layer sets unless the config overrides them.
+_DEFAULT_OPTIONS: dict[str, dict[str, Any]] = {
+    # the paper's d < 1; a line search closes at a bracket of ~6 % of the value
+    "powell": {"d": 0.1, "xtol": 0.05, "ftol": 1e-3},
+    "scipy-powell": {"xtol": 0.05, "ftol": 1e-3},
+    "nelder-mead": {"initial_step": 1.0},  # one unit: 25 % of each start value
+    "cma": {"sigma0": 0.5},  # half a unit: ~12 % of each start value
+    "random": {"spread": 1.0},
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class LearnConfig:
+    """The ``[learn]`` table: how to learn."""
+
+    start: str = "p0"  # a shipped gain set, a JSON file, or "auto"
+    weights: tuple[float, float, float, float] = PAPER_WEIGHTS
+    optimizer: str = "powell"
+    max_evals: int = 400  # distinct simulations
+    seed: int = 0
+    scale: float = 0.25  # one optimiser unit, as a fraction of each start value
+    order: tuple[str, ...] = PAPER_ORDER  # the paper's sequence of variables (Powell methods)
+    options: Mapping[str, Any] = dataclasses.field(default_factory=dict)  # optimiser options
+    executor: str = "process"  # serial | process | ray
+    workers: int | None = None  # default: every core
+    address: str | None = None  # a Ray cluster's address
+
+    def __post_init__(self):
+        object.__setattr__(self, "weights", check_weights(self.weights))
+        if self.optimizer not in methods.METHODS:
+            raise BipedError(f"unknown optimizer {self.optimizer!r}; choose one of {', '.join(methods.METHODS)}")
+        for name in ("max_evals", "seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise BipedError(f"learn.{name} must be an integer, got {value!r}")
+        if self.max_evals < 1:
+            raise BipedError(f"learn.max_evals must be >= 1, got {self.max_evals}; give a positive budget")
+        scale = check_finite_number(self.scale, "learn.scale")
+        if scale <= 0:
+            raise BipedError(f"learn.scale must be > 0, got {scale}")
+        if sorted(self.order) != sorted(NAMES):
+            raise BipedError(f"learn.order must name each of the 13 gains once: {' '.join(PAPER_ORDER)}")
+        object.__setattr__(self, "order", tuple(self.order))
+        if self.executor not in EVALUATOR_KINDS:
+            raise BipedError(f"unknown executor {self.executor!r}; choose one of {', '.join(EVALUATOR_KINDS)}")
+        if self.workers is not None and (isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1):
+            raise BipedError(f"learn.workers must be an integer >= 1, got {self.workers!r}")
+        if not isinstance(self.options, Mapping):
+            raise BipedError(f"learn.options must be a table of optimizer options, got {self.options!r}")
+        known = set(methods.METHODS[self.optimizer].options)
+        unknown = sorted(set(self.options) - known)
+        if unknown:
+            raise BipedError(
+                f"unknown option {unknown[0]!r} for optimizer {self.optimizer}; it takes: {', '.join(sorted(known))}"
+            )
+        object.__setattr__(self, "options", dict(self.options))
+
+    def optimizer_options(self) -> dict[str, Any]:
+        options = dict(_DEFAULT_OPTIONS.get(self.optimizer, {}))
+        if self.optimizer == "powell":
+            options["order"] = [NAMES.index(name) for name in self.order]
+        options.update(self.options)
+        return options
+
+    def result_dict(self) -> dict[str, Any]:
+        """The fields that decide the result (not where or how fast it runs)."""
+        d = dataclasses.asdict(self)
+        for name in ("executor", "workers", "address"):
+            d.pop(name)
+        d["weights"] = list(self.weights)
+        d["order"] = list(self.order)
+        return d
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "learn") -> "LearnConfig":
+        return dataclass_from_mapping(cls, mapping, what="learn parameter", source=source)
+
+
+
+
+ALL_TABLES = SIM_TABLES + ("fitness", "learn")
+
+
+@dataclasses.dataclass(frozen=True)
+class ExperimentConfig:
+    """A whole config file: what to simulate, how to score it, how to learn.
+
+    Attributes:
+      sim: the ``[robot] [controller] [initial] [episode] [perturbations]`` tables.
+      fitness: the ``[fitness]`` table.
+      learn: the ``[learn]`` table as written (made a :class:`LearnConfig`, with
+        the command line's flags over it, by :meth:`learn_config`).
+      source: where it came from, for messages.
+    """
+
+    sim: SimConfig = dataclasses.field(default_factory=SimConfig)
+    fitness: FitnessConfig = dataclasses.field(default_factory=FitnessConfig)
+    learn: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    source: str = "defaults"
+
+    @classmethod
+    def load(cls, path: str | Path | None) -> "ExperimentConfig":
+        """Reads and validates a config file (None: the defaults, the paper's experiment).
+
+        Raises:
+          BipedError: for a missing or malformed file, an unknown table or key, or a bad value.
+        """
+        data = read_toml(path) if path is not None else {}
+        source = str(path) if path is not None else "defaults"
+        check_tables(data, ALL_TABLES, source)
+        learn = data.get("learn", {})
+        if not isinstance(learn, Mapping):
+            raise BipedError(f"[learn] in {source} must be a table")
+        return cls(
+            sim=sim_config_from_mapping(data, source=source),
+            fitness=fitness_config_from_mapping(data, source=source),
+            learn=dict(learn),
+            source=source,
+        )
+
+    def learn_config(self, *, source: str, drop: tuple[str, ...] = (), **flags: Any) -> LearnConfig:
+        """The ``[learn]`` table with the given flags over it (None flags leave the table's value).
+
+        Args:
+          source: how the user knows these settings, for messages.
+          drop: keys of the table that the caller sets itself (a sweep's weights).
+          flags: LearnConfig fields from the command line.
+        """
+        table = {key: value for key, value in self.learn.items() if key not in drop}
+        table.update({key: value for key, value in flags.items() if value is not None})
+        return LearnConfig.from_mapping(table, source=source)

@@ -22,20 +22,19 @@ resumes from its folder with the same result as an uninterrupted run.
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from biped.control.gains import NAMES, PAPER_ORDER, Gains, load_gains
-from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
-from biped.evaluate.base import EVALUATOR_KINDS, make_evaluator
+from biped.control.gains import NAMES, Gains, load_gains
 from biped.evaluate.objective import GaitObjective
+from biped.evaluate.registry import make_evaluator
+from biped.experiments.config import LearnConfig, to_toml
 from biped.experiments.journal import Journal
 from biped.experiments.runfolder import RunFolder
-from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
+from biped.criteria import FitnessConfig
 from biped.optimize import loop, methods
 from biped.optimize.result import Result
 from biped.sim.config import SimConfig
@@ -43,84 +42,6 @@ from biped.sim.gait import verdict
 
 #: Smallest magnitude a variable's unit is computed from (see the module docstring).
 UNIT_FLOOR = {name: (0.1 if name.startswith("theta") else 1.0) for name in NAMES}
-
-# Optimiser options the learning layer sets unless the config overrides them.
-_DEFAULT_OPTIONS: dict[str, dict[str, Any]] = {
-    # the paper's d < 1; a line search closes at a bracket of ~6 % of the value
-    "powell": {"d": 0.1, "xtol": 0.05, "ftol": 1e-3},
-    "scipy-powell": {"xtol": 0.05, "ftol": 1e-3},
-    "nelder-mead": {"initial_step": 1.0},  # one unit: 25 % of each start value
-    "cma": {"sigma0": 0.5},  # half a unit: ~12 % of each start value
-    "random": {"spread": 1.0},
-}
-
-
-@dataclasses.dataclass(frozen=True)
-class LearnConfig:
-    """The ``[learn]`` table: how to learn."""
-
-    start: str = "p0"  # a shipped gain set, a JSON file, or "auto"
-    weights: tuple[float, float, float, float] = PAPER_WEIGHTS
-    optimizer: str = "powell"
-    max_evals: int = 400  # distinct simulations
-    seed: int = 0
-    scale: float = 0.25  # one optimiser unit, as a fraction of each start value
-    order: tuple[str, ...] = PAPER_ORDER  # the paper's sequence of variables (Powell methods)
-    options: Mapping[str, Any] = dataclasses.field(default_factory=dict)  # optimiser options
-    executor: str = "process"  # serial | process | ray
-    workers: int | None = None  # default: every core
-    address: str | None = None  # a Ray cluster's address
-
-    def __post_init__(self):
-        object.__setattr__(self, "weights", check_weights(self.weights))
-        if self.optimizer not in methods.METHODS:
-            raise BipedError(f"unknown optimizer {self.optimizer!r}; choose one of {', '.join(methods.METHODS)}")
-        for name in ("max_evals", "seed"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise BipedError(f"learn.{name} must be an integer, got {value!r}")
-        if self.max_evals < 1:
-            raise BipedError(f"learn.max_evals must be >= 1, got {self.max_evals}; give a positive budget")
-        scale = check_finite_number(self.scale, "learn.scale")
-        if scale <= 0:
-            raise BipedError(f"learn.scale must be > 0, got {scale}")
-        if sorted(self.order) != sorted(NAMES):
-            raise BipedError(f"learn.order must name each of the 13 gains once: {' '.join(PAPER_ORDER)}")
-        object.__setattr__(self, "order", tuple(self.order))
-        if self.executor not in EVALUATOR_KINDS:
-            raise BipedError(f"unknown executor {self.executor!r}; choose one of {', '.join(EVALUATOR_KINDS)}")
-        if self.workers is not None and (isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1):
-            raise BipedError(f"learn.workers must be an integer >= 1, got {self.workers!r}")
-        if not isinstance(self.options, Mapping):
-            raise BipedError(f"learn.options must be a table of optimizer options, got {self.options!r}")
-        known = set(methods.METHODS[self.optimizer].options)
-        unknown = sorted(set(self.options) - known)
-        if unknown:
-            raise BipedError(
-                f"unknown option {unknown[0]!r} for optimizer {self.optimizer}; it takes: {', '.join(sorted(known))}"
-            )
-        object.__setattr__(self, "options", dict(self.options))
-
-    def optimizer_options(self) -> dict[str, Any]:
-        options = dict(_DEFAULT_OPTIONS.get(self.optimizer, {}))
-        if self.optimizer == "powell":
-            options["order"] = [NAMES.index(name) for name in self.order]
-        options.update(self.options)
-        return options
-
-    def result_dict(self) -> dict[str, Any]:
-        """The fields that decide the result (not where or how fast it runs)."""
-        d = dataclasses.asdict(self)
-        for name in ("executor", "workers", "address"):
-            d.pop(name)
-        d["weights"] = list(self.weights)
-        d["order"] = list(self.order)
-        return d
-
-    @classmethod
-    def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "learn") -> "LearnConfig":
-        return dataclass_from_mapping(cls, mapping, what="learn parameter", source=source)
-
 
 @dataclasses.dataclass(frozen=True)
 class Scaling:
@@ -279,8 +200,6 @@ def learn_in_folder(
       BipedError: if ``out`` already holds a run and ``resume`` is False, or
         holds a different run's journal.
     """
-    from biped.experiments.config import to_toml
-
     sim = sim or SimConfig()
     fitness_config = fitness_config or FitnessConfig()
     folder = RunFolder(out)

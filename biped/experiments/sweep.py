@@ -24,7 +24,6 @@ carries ``F_t_paper``, its criteria weighted with the paper's final W =
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 from typing import Any, Callable, ContextManager, Mapping, Sequence
 
@@ -33,7 +32,7 @@ from biped.experiments.artifacts import write_csv_rows
 from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, run_identity
 from biped.experiments.runfolder import BEST_NAME, RunFolder
 from biped.sim.gait import verdict
-from biped.fitness import PAPER_WEIGHTS, FitnessConfig, check_weights
+from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights, weights_label
 from biped.sim.config import SimConfig
 
 Weights = tuple[float, float, float, float]
@@ -68,11 +67,6 @@ SweepProgress = Callable[[int, int, Weights, str], "ContextManager[ProgressFn | 
 def _number(w: float) -> str:
     text = f"{float(w):g}"
     return text.replace("-", "m")  # a folder name without a leading or doubled '-'
-
-
-def weights_label(weights: Sequence[float]) -> str:
-    """``[3 2 1 1]``, as the paper writes a weight vector."""
-    return "[" + " ".join(f"{float(w):g}" for w in weights) + "]"
 
 
 def run_folder_name(weights: Sequence[float]) -> str:
@@ -233,7 +227,7 @@ def write_outputs(rows: Sequence[Mapping[str, Any]], out: Path) -> list[Path]:
     Returns:
       the paths written.
     """
-    from biped.experiments.figures import WEIGHT_FIGURE_TITLES, plot_weight_study
+    from biped.viz.study_plots import WEIGHT_FIGURE_TITLES, plot_weight_study
 
     out = Path(out)
     written = [write_csv(rows, out / CSV_NAME)]

@@ -17,7 +17,6 @@ comparison alone.
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np

@@ -61,7 +61,7 @@ def verdict(summary: Mapping[str, Any]) -> str:
     Raises:
       BipedError: if the summary lacks what the verdict reads.
     """
-    from biped.experiments.learn import verdict as gait_verdict  # moving to biped.sim.gait: repoint this line
+    from biped.sim.gait import verdict as gait_verdict
 
     try:
         return gait_verdict(summary)

@@ -62,31 +62,3 @@ class SimState:
 
     def replace(self, **changes) -> "SimState":
         return dataclasses.replace(self, **changes)
-
-
-#: The coordinates of a Poincaré-section point, in support/swing terms (left
-#: and right mirrored, so one step is one return of the map); rootx is left
-#: out because walking is translation invariant.
-SECTION_NAMES = (
-    "hip_z", "pitch",
-    "support_hip", "support_knee", "support_ankle", "swing_hip", "swing_knee", "swing_ankle",
-    "hip_vx", "hip_vz", "pitch_rate",
-    "support_hip_rate", "support_knee_rate", "support_ankle_rate",
-    "swing_hip_rate", "swing_knee_rate", "swing_ankle_rate",
-)  # fmt: skip
-#: A typical size of each coordinate's step-to-step change, for a scaled
-#: distance: 0.01 m for heights, 0.05 rad for angles, 0.1 m/s for speeds,
-#: 0.5 rad/s for angular rates.
-SECTION_SCALE = np.array([0.01, 0.05] + [0.05] * 6 + [0.1, 0.1, 0.5] + [0.5] * 6)
-
-
-def section_vector(state: SimState) -> np.ndarray:
-    """``state`` as a Poincaré-section point (SECTION_NAMES), shape (17,).
-
-    qpos/qvel columns: rootx, rootz, rooty, then hip, knee, ankle of the
-    right leg and of the left leg (biped.sim.trajectory.QPOS_NAMES).
-    """
-    q, v = state.qpos, state.qvel
-    right, left = slice(3, 6), slice(6, 9)
-    sup, swg = (right, left) if state.controller.state.support == "right" else (left, right)
-    return np.concatenate([q[1:3], q[sup], q[swg], v[0:3], v[sup], v[swg]])

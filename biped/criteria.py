@@ -1,4 +1,4 @@
-"""The fitness function of section IV.C, equations (6) to (16).
+"""The criterion functions and the fitness function of section IV.C, equations (6) to (16).
 
 :func:`fitness` returns every criterion and their weighted sum together::
 
@@ -43,14 +43,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import sys
-import types
 from typing import Any, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
-from biped.sim.state import SECTION_SCALE, section_vector
+from biped.sim.section import SECTION_SCALE, section_vector
 from biped.sim.trajectory import Trajectory
 
 PAPER_WEIGHTS = (3.0, 2.0, 1.0, 1.0)  # W = [w_l w_b w_e w_c], section V's final choice
@@ -137,6 +135,11 @@ def check_weights(weights: Sequence[float]) -> tuple[float, float, float, float]
     return tuple(check_finite_number(w, f"weight {name}") for w, name in zip(weights, ("w_l", "w_b", "w_e", "w_c")))
 
 
+def weights_label(weights: Sequence[float]) -> str:
+    """``[3 2 1 1]``, as the paper writes a weight vector."""
+    return "[" + " ".join(f"{float(w):g}" for w in weights) + "]"
+
+
 def _normalised_error(angle: np.ndarray, setpoint: float, floor: float) -> np.ndarray:
     """Eqs. (12)-(13): (theta_sp - theta) / theta_sp = 1 - theta / theta_sp.
 
@@ -173,7 +176,7 @@ def periodicity(traj: Trajectory) -> float:
     """F_p: how closely the Poincaré return map repeats itself, in (0, 1].
 
     Over the second half of the support exchanges, the distance between
-    consecutive section points (biped.sim.state.section_vector, each
+    consecutive section points (biped.sim.section.section_vector, each
     coordinate divided by its SECTION_SCALE, root mean square) is d; F_p =
     exp(-median d).  A walk that repeats each step exactly scores 1; fewer
     than 6 exchanges score 0.
@@ -230,14 +233,3 @@ def fitness(
     f_p = periodicity(traj) if cfg.periodic_weight else 0.0
     f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c + cfg.flat_weight * f_f + cfg.periodic_weight * f_p
     return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_t)
-
-
-class _CallableModule(types.ModuleType):
-    """Makes ``biped.fitness(traj)`` call :func:`fitness` while ``biped.fitness``
-    stays this module (``biped.fitness.FitnessConfig``, ``import biped.fitness``)."""
-
-    def __call__(self, traj: Trajectory, **kwargs: Any) -> Fitness:
-        return fitness(traj, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallableModule

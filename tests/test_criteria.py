@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from biped.errors import BipedError
-from biped.fitness import PAPER_WEIGHTS, FitnessConfig, fitness
+from biped.criteria import PAPER_WEIGHTS, FitnessConfig, fitness
 from biped.sim.simulate import simulate
 from biped.sim.trajectory import Trajectory
 
@@ -123,7 +123,7 @@ def test_flat_and_periodic_terms_add_to_the_total():
 
 
 def test_periodicity_of_a_falling_walk_is_zero_and_of_an_exact_repeat_is_one():
-    from biped.fitness import periodicity
+    from biped.criteria import periodicity
 
     assert periodicity(simulate("p0", record="fitness")) == 0.0
     walk = simulate("paper", record="fitness", duration=10.0)

@@ -1,0 +1,1 @@
+"""Numerics of return maps, independent of the robot: :mod:`biped.analysis.floquet`."""

@@ -1,0 +1,67 @@
+"""The evaluation engines by name: :func:`make_evaluator`.
+
+``serial.py`` is the reference loop, ``process.py`` a local process pool (the
+default), ``ray.py`` a Ray instance or cluster; ``base.py`` holds the
+interface they share.  Ray itself is imported only when a Ray evaluator
+starts.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from biped.errors import BipedError
+from biped.evaluate.base import Evaluator, check_workers
+from biped.evaluate.process import ProcessEvaluator
+from biped.evaluate.ray import RayEvaluator
+from biped.evaluate.serial import SerialEvaluator
+
+#: The evaluator kinds :func:`make_evaluator` knows, in order of scale.
+ENGINES: dict[str, type[Evaluator]] = {"serial": SerialEvaluator, "process": ProcessEvaluator, "ray": RayEvaluator}
+EVALUATOR_KINDS = tuple(ENGINES)
+
+#: What a user gets without asking: a local process pool on every core.
+DEFAULT_KIND = "process"
+
+
+def make_evaluator(
+    kind: str,
+    fn: Callable[[Any], Any],
+    *,
+    workers: int | None = None,
+    address: str | None = None,
+) -> Evaluator:
+    """Creates the evaluator ``kind`` for ``fn``; enter it with ``with``.
+
+    Args:
+      kind: one of :data:`EVALUATOR_KINDS`: "serial" (in this process, one
+        item at a time), "process" (a local process pool, the default for
+        users) or "ray" (a local Ray instance, or the cluster at
+        ``address``).
+      fn: a picklable top-level callable ``fn(item) -> result``.
+      workers: how many items to evaluate at once.  None: every core for
+        "process" and a local "ray"; every CPU of the cluster for "ray" with
+        an ``address``.  "serial" accepts only None or 1.
+      address: only for "ray": where the cluster's head is, e.g. "auto",
+        "127.0.0.1:6379" or "ray://head:10001".
+
+    Returns:
+      The evaluator, not yet started.
+
+    Raises:
+      BipedError: for an unknown ``kind``, ``workers`` below 1, options the
+        kind does not take, or kind "ray" without Ray installed.
+    """
+    if kind not in EVALUATOR_KINDS:
+        raise BipedError(
+            f"unknown evaluator {kind!r}; choose one of {', '.join(EVALUATOR_KINDS)}"
+        )
+    workers = check_workers(workers, kind=kind)
+    if address is not None and kind != "ray":
+        raise BipedError(
+            f"address={address!r} only applies to the ray evaluator, not {kind!r}; "
+            "drop the address or choose --executor ray"
+        )
+    if kind == "ray":
+        return RayEvaluator(fn, workers=workers, address=address)
+    return ENGINES[kind](fn, workers=workers)

@@ -1,0 +1,57 @@
+"""The shipped experiments, by name: ``biped learn --experiment NAME``.
+
+An experiment is a named config file (the tables of
+:class:`biped.experiments.config.ExperimentConfig`) that ships with the
+package, so a result in the README can be reproduced by name.  ``paper`` is
+the defaults themselves: section V of the paper.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from importlib import resources
+
+from biped.errors import BipedError
+from biped.experiments.config import ExperimentConfig
+
+
+@dataclasses.dataclass(frozen=True)
+class Experiment:
+    """One shipped experiment.
+
+    Attributes:
+      name: what ``--experiment`` takes.
+      summary: one line for ``--help`` and the README.
+      filename: its TOML file in ``biped/experiments/`` (None: the defaults).
+    """
+
+    name: str
+    summary: str
+    filename: str | None = None
+
+    def path(self) -> str | None:
+        """The config file's path (None for the defaults)."""
+        if self.filename is None:
+            return None
+        return str(resources.files("biped") / "experiments" / self.filename)
+
+    def config(self) -> ExperimentConfig:
+        """The experiment's settings."""
+        return ExperimentConfig.load(self.path())
+
+
+EXPERIMENTS: dict[str, Experiment] = {
+    e.name: e
+    for e in (
+        Experiment("paper", "section V of the paper: p0, W = [3 2 1 1], the paper's Powell (the defaults)"),
+        Experiment("limit-cycle", "a 20 s walk scored with flat foot and periodicity, under pushes, slopes and mass",
+                   "limit-cycle.toml"),
+    )
+}  # fmt: skip
+
+
+def experiment(name: str) -> Experiment:
+    """The shipped experiment ``name``, or a BipedError listing them."""
+    if name not in EXPERIMENTS:
+        raise BipedError(f"unknown experiment {name!r}; choose one of {', '.join(EXPERIMENTS)}")
+    return EXPERIMENTS[name]
