@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
+import types
 from pathlib import Path
 from typing import Callable, TypeVar
 
@@ -33,21 +35,44 @@ def jitable(fn: F) -> F:
     return register_jitable(fn) if HAVE_NUMBA else fn
 
 
-# The files whose functions the compiled kernel inlines.  numba's own cache
-# only notices changes to the file of the function it compiles, so the cache
-# lives in a folder named after a hash of all of them (and of numba's
-# version): editing a control law recompiles instead of running stale code.
-_SOURCES = ("_jit.py", "control/laws.py", "control/events.py", "control/fsm.py", "control/tick.py",
-            "robot/physics.py", "sim/kernel.py")  # fmt: skip
+def sources(module: str) -> tuple[str, ...]:
+    """The source files of every ``biped`` module that ``module`` reaches, sorted.
+
+    A module reaches the modules it imports and those whose functions,
+    classes or constants' types it holds (a layout's named tuple of offsets),
+    transitively: everything compiled code in ``module`` can call or freeze.
+    numba's own cache only notices changes to the file of the function it
+    compiles, so compiled kernels are cached in a folder named after a hash of
+    these files: editing a control law or a layout recompiles instead of
+    running stale code.  (Constants imported by value, a plain tuple say, are
+    found through their module: import the module, ``gains.NAMES``.)
+    """
+    files, seen, todo = set(), set(), [module]
+    while todo:
+        name = todo.pop()
+        if name in seen or not name.startswith("biped."):
+            continue
+        seen.add(name)
+        mod = sys.modules.get(name)
+        if mod is None or not getattr(mod, "__file__", None):
+            continue
+        files.add(str(Path(mod.__file__).resolve()))
+        for value in vars(mod).values():
+            dep = value.__name__ if isinstance(value, types.ModuleType) else getattr(value, "__module__", None)
+            if isinstance(dep, str) and dep not in seen:
+                todo.append(dep)
+    return tuple(sorted(files))
 
 
-def cache_dir() -> Path | None:
-    """Where compiled kernels are kept: ``$BIPED_CACHE_DIR`` or ``~/.cache/biped``, then a
-    subfolder per source hash; None if no such folder can be written."""
-    package = Path(__file__).resolve().parent
+def cache_dir(module: str = "biped.sim.kernel") -> Path | None:
+    """Where the compiled code of ``module`` is kept: ``$BIPED_CACHE_DIR`` or ``~/.cache/biped``,
+    then a subfolder per hash of :func:`sources`; None if no such folder can be written."""
     digest = hashlib.sha256(numba.__version__.encode() if HAVE_NUMBA else b"")
-    for name in _SOURCES:
-        digest.update((package / name).read_bytes())
+    package = Path(__file__).resolve().parent
+    for name in sources(module):
+        path = Path(name)
+        digest.update(str(path.relative_to(package) if path.is_relative_to(package) else path).encode())
+        digest.update(path.read_bytes())
     root = os.environ.get("BIPED_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "biped"
     )
@@ -70,7 +95,7 @@ def compiled(fn: F) -> F:
     """
     if not HAVE_NUMBA:
         return fn
-    folder = cache_dir()
+    folder = cache_dir(fn.__module__)
     if folder is None:
         return numba.njit(nogil=True)(fn)
     previous = numba.config.CACHE_DIR

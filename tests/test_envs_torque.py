@@ -12,6 +12,7 @@ gymnasium = pytest.importorskip("gymnasium")
 
 import biped.envs  # noqa: E402  (registers the ids)
 from biped.control import tick as T  # noqa: E402
+from biped.control.layout import MEASUREMENT  # noqa: E402
 from biped.control.controller import Controller, measurement_vector  # noqa: E402
 from biped.control.fsm import FsmState, Phase  # noqa: E402
 from biped.control.gains import load_gains  # noqa: E402
@@ -71,7 +72,7 @@ def test_observation_is_the_controllers_measurement_vector():
     env = PassiveBipedEnv()
     obs, _ = env.reset(seed=3)
     for _ in range(5):
-        assert obs.dtype == np.float64 and obs.shape == (len(OBSERVATION),) == (T.MEASUREMENT_SIZE,)
+        assert obs.dtype == np.float64 and obs.shape == (len(OBSERVATION),) == (MEASUREMENT.size,)
         assert np.array_equal(obs, measurement_vector(env.physics.measure()))
         obs, *_ = env.step(np.zeros(4))
     m = env.physics.measure()
@@ -108,7 +109,7 @@ def test_reset_noise_moves_the_initial_condition_within_its_scale():
     base, _ = quiet.reset()
     for seed in range(5):
         obs, _ = env.reset(seed=seed)
-        assert abs(obs[T.M_TORSO_PITCH] - base[T.M_TORSO_PITCH]) <= scale + 1e-12
+        assert abs(obs[MEASUREMENT.at.torso_pitch] - base[MEASUREMENT.at.torso_pitch]) <= scale + 1e-12
         # the support foot still stands flat on the ground, neither in it nor above it
         radius = env.sim.robot.contact_radius
         for point in ("heel_right", "toe_right"):
@@ -160,9 +161,9 @@ def test_without_torques_the_robot_falls_and_the_fall_terminates():
         if terminated:
             break
         assert info["fall_reason"] is None and info["reward_survive"] == 1.0
-        assert obs[T.M_COM_Z] >= fall_height
+        assert obs[MEASUREMENT.at.com_z] >= fall_height
     assert terminated and not truncated
-    assert info["fall_reason"] == "torso fell" and obs[T.M_COM_Z] < fall_height
+    assert info["fall_reason"] == "torso fell" and obs[MEASUREMENT.at.com_z] < fall_height
     assert info["reward_survive"] == 0.0
 
 
@@ -182,7 +183,7 @@ def test_both_feet_off_the_ground_too_long_is_a_fall_at_the_controllers_tick():
         if terminated:
             break
     assert info["fall_reason"] == "left the ground" and info["airborne_time"] > limit
-    assert obs[T.M_COM_Z] > env.sim.controller.fall_height_fraction * env.sim.robot.standing_torso_com_height
+    assert obs[MEASUREMENT.at.com_z] > env.sim.controller.fall_height_fraction * env.sim.robot.standing_torso_com_height
 
 
 def test_episode_is_truncated_at_the_max_duration():

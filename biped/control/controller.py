@@ -17,8 +17,11 @@ from biped.control import tick as T
 from biped.control.config import ControllerConfig
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains
+from biped.control.layout import LEG, LEG_FIELDS, MEASUREMENT, PARAMS, STATE
 from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
+
+M, S, P = MEASUREMENT.at, STATE.at, PARAMS.at
 
 
 @dataclasses.dataclass(frozen=True)
@@ -38,63 +41,62 @@ class ControllerSnapshot:
     airborne_time: float
 
     def to_array(self) -> list[float]:
-        """The tick's memory vector (biped.control.tick S_* layout)."""
-        st = [0.0] * T.STATE_SIZE
-        st[T.S_SUPPORT] = 0.0 if self.state.support == "right" else 1.0
-        st[T.S_PHASE] = float(self.state.phase)
-        st[T.S_STEPS] = float(self.state.steps)
-        st[T.S_FORCE_RIGHT], st[T.S_FORCE_LEFT] = self.filtered_force
-        st[T.S_I_SUPPORT_HIP], st[T.S_I_SWING_HIP], st[T.S_I_SWING_ANKLE] = self.integrals
-        st[T.S_AIRBORNE] = self.airborne_time
+        """The tick's memory vector (layout STATE)."""
+        st = [0.0] * STATE.size
+        st[S.support] = 0.0 if self.state.support == "right" else 1.0
+        st[S.phase] = float(self.state.phase)
+        st[S.steps] = float(self.state.steps)
+        st[S.force_right], st[S.force_left] = self.filtered_force
+        st[S.i_support_hip], st[S.i_swing_hip], st[S.i_swing_ankle] = self.integrals
+        st[S.airborne] = self.airborne_time
         return st
 
     @classmethod
     def from_array(cls, st) -> "ControllerSnapshot":
         state = FsmState(
-            support="right" if st[T.S_SUPPORT] == 0 else "left",
-            phase=Phase(int(st[T.S_PHASE])),
-            steps=int(st[T.S_STEPS]),
+            support="right" if st[S.support] == 0 else "left",
+            phase=Phase(int(st[S.phase])),
+            steps=int(st[S.steps]),
         )
         return cls(
             state=state,
-            filtered_force=(float(st[T.S_FORCE_RIGHT]), float(st[T.S_FORCE_LEFT])),
-            integrals=(float(st[T.S_I_SUPPORT_HIP]), float(st[T.S_I_SWING_HIP]), float(st[T.S_I_SWING_ANKLE])),
-            airborne_time=float(st[T.S_AIRBORNE]),
+            filtered_force=(float(st[S.force_right]), float(st[S.force_left])),
+            integrals=(float(st[S.i_support_hip]), float(st[S.i_swing_hip]), float(st[S.i_swing_ankle])),
+            airborne_time=float(st[S.airborne]),
         )
 
 
 def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -> list[float]:
-    """The parameter vector of :func:`~biped.control.tick.control_tick` (P_* layout)."""
-    p = [0.0] * T.PARAMS_SIZE
-    p[: len(gains.to_vector())] = gains.to_vector().tolist()
-    p[T.P_DT] = config.control_period
-    p[T.P_ALPHA] = ev.filter_alpha(config.control_period, config.force_filter_tau)
-    p[T.P_CONTACT] = config.contact_threshold
-    p[T.P_LEAN_TOL] = config.ready_lean_tolerance
-    p[T.P_KNEE_TOL] = config.knee_stretched_tolerance
-    p[T.P_FALL_HEIGHT] = config.fall_height_fraction * spec.standing_torso_com_height
-    p[T.P_MAX_AIRBORNE] = config.max_airborne_time
-    p[T.P_DORSI] = config.support_ankle_dorsi_limit
-    p[T.P_PLANTAR] = config.support_ankle_plantar_limit
-    p[T.P_LOAD_BOUND] = 1.0 if config.support_ankle_bound == "load" else 0.0
-    p[T.P_COP_MARGIN] = config.cop_margin
-    p[T.P_HIP_LIMIT] = spec.hip_torque_limit
-    p[T.P_ANKLE_LIMIT] = spec.ankle_torque_limit
-    p[T.P_TOE_LEVER] = spec.toe_lever
-    p[T.P_HEEL_LEVER] = spec.heel_lever
-    p[T.P_ANKLE_STIFFNESS] = spec.ankle_stiffness
-    p[T.P_ANKLE_DAMPING] = spec.ankle_damping
+    """The parameter vector of :func:`~biped.control.tick.control_tick` (layout PARAMS)."""
+    p = [0.0] * PARAMS.size
+    for name, value in gains.to_dict().items():
+        p[getattr(P, name)] = value
+    p[P.dt] = config.control_period
+    p[P.alpha] = ev.filter_alpha(config.control_period, config.force_filter_tau)
+    p[P.contact] = config.contact_threshold
+    p[P.lean_tol] = config.ready_lean_tolerance
+    p[P.knee_tol] = config.knee_stretched_tolerance
+    p[P.fall_height] = config.fall_height_fraction * spec.standing_torso_com_height
+    p[P.max_airborne] = config.max_airborne_time
+    p[P.dorsi] = config.support_ankle_dorsi_limit
+    p[P.plantar] = config.support_ankle_plantar_limit
+    p[P.load_bound] = 1.0 if config.support_ankle_bound == "load" else 0.0
+    p[P.cop_margin] = config.cop_margin
+    p[P.hip_limit] = spec.hip_torque_limit
+    p[P.ankle_limit] = spec.ankle_torque_limit
+    p[P.toe_lever] = spec.toe_lever
+    p[P.heel_lever] = spec.heel_lever
+    p[P.ankle_stiffness] = spec.ankle_stiffness
+    p[P.ankle_damping] = spec.ankle_damping
     return p
 
 
 def measurement_vector(m: Measurement) -> list[float]:
-    """A Measurement as the tick's measurement vector (M_* and L_* layout)."""
-    out = [m.torso_pitch, m.com_z]
-    for leg in (m.right, m.left):
-        out += [
-            leg.thigh, leg.thigh_rate, leg.knee, leg.foot, leg.leg, leg.leg_rate,
-            leg.ankle, leg.ankle_rate, leg.heel_force, leg.toe_force,
-        ]  # fmt: skip
+    """A Measurement as the tick's measurement vector (layout MEASUREMENT)."""
+    out = [0.0] * MEASUREMENT.size
+    out[M.torso_pitch], out[M.com_z] = m.torso_pitch, m.com_z
+    for base, leg in ((M.right, m.right), (M.left, m.left)):
+        out[base : base + LEG.size] = [getattr(leg, field) for field in LEG_FIELDS]
     return out
 
 
@@ -116,7 +118,7 @@ class Controller:
         self.config = config or ControllerConfig()
         self.spec = spec or RobotSpec()
         self.params = controller_params(gains, self.config, self.spec)
-        self.fall_height = self.params[T.P_FALL_HEIGHT]
+        self.fall_height = self.params[P.fall_height]
         self.reset()
 
     def reset(self, state: FsmState | None = None) -> None:
@@ -147,26 +149,26 @@ class Controller:
     @property
     def filtered_force(self) -> dict[str, float]:
         """N, the filtered foot forces."""
-        return {"right": self.memory[T.S_FORCE_RIGHT], "left": self.memory[T.S_FORCE_LEFT]}
+        return {"right": self.memory[S.force_right], "left": self.memory[S.force_left]}
 
     @property
     def airborne_time(self) -> float:
         """s since either foot last touched the ground."""
-        return self.memory[T.S_AIRBORNE]
+        return self.memory[S.airborne]
 
     @property
     def saturated(self) -> bool:
         """Whether the last tick clipped a torque (a motor limit or the tipping bounds)."""
-        return self.memory[T.S_SATURATED] > 0.0
+        return self.memory[S.saturated] > 0.0
 
     @property
     def integral(self) -> dict[tuple[str, str], float]:
         """The integral term of each (joint, side), in rad s (0 for joints without one)."""
         state = self.state
-        swing_ankle = self.memory[T.S_I_SWING_ANKLE] if state.phase in (Phase.BALANCE, Phase.RELEASE) else 0.0
+        swing_ankle = self.memory[S.i_swing_ankle] if state.phase in (Phase.BALANCE, Phase.RELEASE) else 0.0
         return {
-            ("hip", state.support): self.memory[T.S_I_SUPPORT_HIP],
-            ("hip", state.swing): self.memory[T.S_I_SWING_HIP],
+            ("hip", state.support): self.memory[S.i_support_hip],
+            ("hip", state.swing): self.memory[S.i_swing_hip],
             ("ankle", state.support): 0.0,
             ("ankle", state.swing): swing_ankle,
         }

@@ -38,29 +38,11 @@ from biped._jit import jitable
 from biped.control import events as ev
 from biped.control import laws
 from biped.control.fsm import BALANCE, FALLEN, LOADING, next_phase
+from biped.control.layout import LEG, MEASUREMENT, PARAMS, STATE
 
-# --- the measurement vector ---------------------------------------------------------
-M_TORSO_PITCH, M_COM_Z = 0, 1  # rad, m
-M_RIGHT, M_LEFT = 2, 12  # where each leg's block starts
-# within a leg's block (see biped.robot.physics.LegState for the meaning)
-L_THIGH, L_THIGH_RATE, L_KNEE, L_FOOT, L_LEG, L_LEG_RATE, L_ANKLE, L_ANKLE_RATE, L_HEEL, L_TOE = range(10)
-MEASUREMENT_SIZE = 22
-
-# --- the controller's memory ---------------------------------------------------------
-S_SUPPORT, S_PHASE, S_STEPS = 0, 1, 2  # 0 right / 1 left, fsm code, count
-S_FORCE_RIGHT, S_FORCE_LEFT = 3, 4  # N, filtered foot forces
-S_I_SUPPORT_HIP, S_I_SWING_HIP, S_I_SWING_ANKLE = 5, 6, 7  # rad s, error integrals
-S_AIRBORNE = 8  # s since a foot last touched the ground
-S_SATURATED = 9  # 1.0 if the last tick clipped a torque
-STATE_SIZE = 10
-
-# --- the parameters ------------------------------------------------------------------
-# 0..12: the 13 gains in Table II order (biped.control.gains.NAMES)
-G_KP1, G_KI1, G_KA1, G_KW1, G_KW2, G_KP2, G_KI2, G_THETA_SP2, G_OMEGA_SP2, G_KP3, G_KI3, G_THETA_SP3, G_KPO = range(13)
-P_DT, P_ALPHA, P_CONTACT, P_LEAN_TOL, P_KNEE_TOL, P_FALL_HEIGHT, P_MAX_AIRBORNE = range(13, 20)
-P_DORSI, P_PLANTAR, P_LOAD_BOUND, P_COP_MARGIN, P_HIP_LIMIT, P_ANKLE_LIMIT = range(20, 26)
-P_TOE_LEVER, P_HEEL_LEVER, P_ANKLE_STIFFNESS, P_ANKLE_DAMPING = range(26, 30)
-PARAMS_SIZE = 30
+# The arrays' layouts (biped.control.layout): offsets as compile-time constants.
+M, L, S, P = MEASUREMENT.at, LEG.at, STATE.at, PARAMS.at
+MEASUREMENT_SIZE, STATE_SIZE, PARAMS_SIZE = MEASUREMENT.size, STATE.size, PARAMS.size
 
 
 @jitable
@@ -100,87 +82,87 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     """One control period: events -> FSM -> laws -> torques.
 
     Args:
-      meas: the measurement vector, shape (22,) (M_* and L_* offsets).
-      st: the controller's memory, shape (10,), updated in place.
-      p: the parameters, shape (30,).
+      meas: the measurement vector (layout MEASUREMENT).
+      st: the controller's memory (layout STATE), updated in place.
+      p: the parameters (layout PARAMS).
 
     Returns:
       Motor torques (N m) in ``ctrl`` order: hip right, ankle right, hip left, ankle left.
     """
-    dt = p[P_DT]
-    force_right = meas[M_RIGHT + L_HEEL] + meas[M_RIGHT + L_TOE]
-    force_left = meas[M_LEFT + L_HEEL] + meas[M_LEFT + L_TOE]
-    st[S_FORCE_RIGHT] += p[P_ALPHA] * (force_right - st[S_FORCE_RIGHT])
-    st[S_FORCE_LEFT] += p[P_ALPHA] * (force_left - st[S_FORCE_LEFT])
-    st[S_AIRBORNE] = 0.0 if force_right + force_left > p[P_CONTACT] else st[S_AIRBORNE] + dt
+    dt = p[P.dt]
+    force_right = meas[M.right + L.heel_force] + meas[M.right + L.toe_force]
+    force_left = meas[M.left + L.heel_force] + meas[M.left + L.toe_force]
+    st[S.force_right] += p[P.alpha] * (force_right - st[S.force_right])
+    st[S.force_left] += p[P.alpha] * (force_left - st[S.force_left])
+    st[S.airborne] = 0.0 if force_right + force_left > p[P.contact] else st[S.airborne] + dt
 
     # --- events, and the FSM transition they cause ---------------------------------
-    phase, support, steps = int(st[S_PHASE]), int(st[S_SUPPORT]), int(st[S_STEPS])
+    phase, support, steps = int(st[S.phase]), int(st[S.support]), int(st[S.steps])
     if phase == FALLEN:
-        st[S_SATURATED] = 0.0
+        st[S.saturated] = 0.0
         return 0.0, 0.0, 0.0, 0.0
-    sup = M_RIGHT if support == 0 else M_LEFT
-    swg = M_LEFT if support == 0 else M_RIGHT
-    f_sup = st[S_FORCE_RIGHT] if support == 0 else st[S_FORCE_LEFT]
-    f_swg = st[S_FORCE_LEFT] if support == 0 else st[S_FORCE_RIGHT]
-    falling = ev.robot_falling(meas[M_COM_Z], st[S_AIRBORNE], p[P_FALL_HEIGHT], p[P_MAX_AIRBORNE])
+    sup = M.right if support == 0 else M.left
+    swg = M.left if support == 0 else M.right
+    f_sup = st[S.force_right] if support == 0 else st[S.force_left]
+    f_swg = st[S.force_left] if support == 0 else st[S.force_right]
+    falling = ev.robot_falling(meas[M.com_z], st[S.airborne], p[P.fall_height], p[P.max_airborne])
     # Each event is evaluated only in the phase that can use it; the others
     # cannot change the state (see next_phase).
     exchange = phase != LOADING and ev.support_exchange(f_sup, f_swg)
     ready = phase == LOADING and ev.support_ready(
-        meas[sup + L_HEEL], meas[sup + L_TOE], meas[sup + L_LEG], p[P_CONTACT], p[P_LEAN_TOL]
+        meas[sup + L.heel_force], meas[sup + L.toe_force], meas[sup + L.leg], p[P.contact], p[P.lean_tol]
     )
     swing_ready = (
         phase == BALANCE
-        and ev.gait_angle_reached(meas[swg + L_THIGH], p[G_THETA_SP2])
-        and ev.knee_stretched(meas[swg + L_KNEE], p[P_KNEE_TOL])
+        and ev.gait_angle_reached(meas[swg + L.thigh], p[P.theta_sp2])
+        and ev.knee_stretched(meas[swg + L.knee], p[P.knee_tol])
     )
     if falling or exchange or ready or swing_ready:
         new_phase, new_support, steps = next_phase(phase, support, steps, exchange, ready, swing_ready, falling)
         if new_support != support:  # Support Exchange: both hips take new roles
-            st[S_I_SUPPORT_HIP] = 0.0
-            st[S_I_SWING_HIP] = 0.0
+            st[S.i_support_hip] = 0.0
+            st[S.i_swing_hip] = 0.0
         if new_phase == BALANCE and phase == LOADING:  # the push-off ankle starts swinging
-            st[S_I_SWING_ANKLE] = 0.0
+            st[S.i_swing_ankle] = 0.0
         phase, support = new_phase, new_support
-        st[S_PHASE], st[S_SUPPORT], st[S_STEPS] = phase, support, steps
+        st[S.phase], st[S.support], st[S.steps] = phase, support, steps
         if phase == FALLEN:
-            st[S_SATURATED] = 0.0
+            st[S.saturated] = 0.0
             return 0.0, 0.0, 0.0, 0.0
-        sup = M_RIGHT if support == 0 else M_LEFT
-        swg = M_LEFT if support == 0 else M_RIGHT
+        sup = M.right if support == 0 else M.left
+        swg = M.left if support == 0 else M.right
 
     # --- the laws --------------------------------------------------------------------
     tipping = False
-    hip_sup, st[S_I_SUPPORT_HIP] = laws.support_hip(
-        meas[M_TORSO_PITCH], st[S_I_SUPPORT_HIP], p[G_KP3], p[G_KI3], p[G_THETA_SP3], dt
+    hip_sup, st[S.i_support_hip] = laws.support_hip(
+        meas[M.torso_pitch], st[S.i_support_hip], p[P.kp3], p[P.ki3], p[P.theta_sp3], dt
     )
-    hip_swg, st[S_I_SWING_HIP] = laws.swing_hip(
-        meas[swg + L_THIGH], meas[swg + L_THIGH_RATE], st[S_I_SWING_HIP],
-        p[G_KP2], p[G_KI2], p[G_KW2], p[G_THETA_SP2], p[G_OMEGA_SP2], dt,
+    hip_swg, st[S.i_swing_hip] = laws.swing_hip(
+        meas[swg + L.thigh], meas[swg + L.thigh_rate], st[S.i_swing_hip],
+        p[P.kp2], p[P.ki2], p[P.kw2], p[P.theta_sp2], p[P.omega_sp2], dt,
     )  # fmt: skip
     if phase == LOADING:
         ankle_sup = 0.0  # landing: passive until Support Ready
-        ankle_swg = laws.push_off(meas[sup + L_LEG], p[G_KPO])
+        ankle_swg = laws.push_off(meas[sup + L.leg], p[P.kpo])
     else:
         if phase == BALANCE:
-            ankle_sup = laws.support_ankle(meas[sup + L_LEG], meas[sup + L_LEG_RATE], p[G_KA1], p[G_KW1])
-            dorsi, plantar = p[P_DORSI], p[P_PLANTAR]
-            if p[P_LOAD_BOUND] > 0.0:
+            ankle_sup = laws.support_ankle(meas[sup + L.leg], meas[sup + L.leg_rate], p[P.ka1], p[P.kw1])
+            dorsi, plantar = p[P.dorsi], p[P.plantar]
+            if p[P.load_bound] > 0.0:
                 dorsi, plantar = tipping_bounds(
-                    meas[sup + L_HEEL] + meas[sup + L_TOE], meas[sup + L_ANKLE], meas[sup + L_ANKLE_RATE],
-                    dorsi, plantar, p[P_COP_MARGIN], p[P_TOE_LEVER], p[P_HEEL_LEVER],
-                    p[P_ANKLE_STIFFNESS], p[P_ANKLE_DAMPING],
+                    meas[sup + L.heel_force] + meas[sup + L.toe_force], meas[sup + L.ankle], meas[sup + L.ankle_rate],
+                    dorsi, plantar, p[P.cop_margin], p[P.toe_lever], p[P.heel_lever],
+                    p[P.ankle_stiffness], p[P.ankle_damping],
                 )  # fmt: skip
             tipping = ankle_sup <= -dorsi or ankle_sup >= plantar
             ankle_sup = clip(ankle_sup, -dorsi, plantar)
         else:
             ankle_sup = 0.0  # released: the robot falls forward onto the swing foot
-        ankle_swg, st[S_I_SWING_ANKLE] = laws.swing_ankle(
-            meas[swg + L_FOOT], st[S_I_SWING_ANKLE], p[G_KP1], p[G_KI1], dt
+        ankle_swg, st[S.i_swing_ankle] = laws.swing_ankle(
+            meas[swg + L.foot], st[S.i_swing_ankle], p[P.kp1], p[P.ki1], dt
         )
 
-    hip_limit, ankle_limit = p[P_HIP_LIMIT], p[P_ANKLE_LIMIT]
+    hip_limit, ankle_limit = p[P.hip_limit], p[P.ankle_limit]
     saturated = (
         tipping
         or not -hip_limit < hip_sup < hip_limit
@@ -188,7 +170,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
         or not -ankle_limit < ankle_sup < ankle_limit
         or not -ankle_limit < ankle_swg < ankle_limit
     )
-    st[S_SATURATED] = 1.0 if saturated else 0.0
+    st[S.saturated] = 1.0 if saturated else 0.0
     hip_sup = clip(hip_sup, -hip_limit, hip_limit)
     hip_swg = clip(hip_swg, -hip_limit, hip_limit)
     ankle_sup = clip(ankle_sup, -ankle_limit, ankle_limit)

@@ -41,7 +41,7 @@ paper's laws speak the same units.  Wrap it in
 ## Observation Space
 
 ``Box(-inf, inf, (22,), float64)``: the 22 measurements the paper's
-controller reads at a tick (``biped.control.tick``'s ``M_*`` and ``L_*``
+controller reads at a tick (``biped.control.layout.MEASUREMENT``
 layout, from :meth:`biped.robot.physics.Physics.measure`), nothing more.
 Angles are those of ``biped.robot.physics``: "vertical" is the direction of
 gravity (so the measurements do not change with the slope), "forward" the
@@ -143,7 +143,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from biped.control import tick as T
+from biped.control.layout import LEG, MEASUREMENT
 from biped.control.controller import measurement_vector
 from biped.control.events import robot_falling
 from biped.errors import BipedError, check_finite_number
@@ -152,6 +152,9 @@ from biped.robot.physics import Measurement, Physics
 from biped.sim.config import SimConfig
 from biped.sim.initial import apply_initial_condition
 from biped.sim.simulate import _BAD_STATE_WARNINGS  # one definition of "the state went bad"
+
+
+M, L = MEASUREMENT.at, LEG.at
 
 
 class ObservationEntry(NamedTuple):
@@ -164,29 +167,29 @@ class ObservationEntry(NamedTuple):
 
 def _leg_entries(side: str) -> list[ObservationEntry]:
     entries = {
-        T.L_THIGH: (f"thigh_{side}", "rad", f"{side} thigh's angle from the vertical, knee forward positive"),
-        T.L_THIGH_RATE: (f"thigh_rate_{side}", "rad/s", "its rate"),
-        T.L_KNEE: (f"knee_{side}", "rad", f"{side} knee flexion (0 at the kneecap)"),
-        T.L_FOOT: (f"foot_{side}", "rad", f"{side} foot's pitch against the ground, toe down positive"),
-        T.L_LEG: (f"leg_{side}", "rad", f"lean of the {side} ankle-to-hip line from the vertical, hip forward positive"),
-        T.L_LEG_RATE: (f"leg_rate_{side}", "rad/s", "its rate"),
-        T.L_ANKLE: (f"ankle_{side}", "rad", f"{side} ankle angle, plantarflexion positive"),
-        T.L_ANKLE_RATE: (f"ankle_rate_{side}", "rad/s", "its rate"),
-        T.L_HEEL: (f"heel_force_{side}", "N", f"normal contact force on the {side} heel"),
-        T.L_TOE: (f"toe_force_{side}", "N", f"normal contact force on the {side} toe"),
+        L.thigh: (f"thigh_{side}", "rad", f"{side} thigh's angle from the vertical, knee forward positive"),
+        L.thigh_rate: (f"thigh_rate_{side}", "rad/s", "its rate"),
+        L.knee: (f"knee_{side}", "rad", f"{side} knee flexion (0 at the kneecap)"),
+        L.foot: (f"foot_{side}", "rad", f"{side} foot's pitch against the ground, toe down positive"),
+        L.leg: (f"leg_{side}", "rad", f"lean of the {side} ankle-to-hip line from the vertical, hip forward positive"),
+        L.leg_rate: (f"leg_rate_{side}", "rad/s", "its rate"),
+        L.ankle: (f"ankle_{side}", "rad", f"{side} ankle angle, plantarflexion positive"),
+        L.ankle_rate: (f"ankle_rate_{side}", "rad/s", "its rate"),
+        L.heel_force: (f"heel_force_{side}", "N", f"normal contact force on the {side} heel"),
+        L.toe_force: (f"toe_force_{side}", "N", f"normal contact force on the {side} toe"),
     }
     return [ObservationEntry(*entries[k]) for k in sorted(entries)]
 
 
-#: The observation vector, entry by entry, in the controller's M_*/L_* layout.
+#: The observation vector, entry by entry, in the controller's layout (biped.control.layout.MEASUREMENT).
 OBSERVATION: tuple[ObservationEntry, ...] = (
     ObservationEntry("torso_pitch", "rad", "torso's forward lean from the vertical"),
     ObservationEntry("com_z", "m", "torso centre of mass above the ground"),
     *_leg_entries("right"),
     *_leg_entries("left"),
 )
-assert len(OBSERVATION) == T.MEASUREMENT_SIZE
-assert OBSERVATION[T.M_COM_Z].name == "com_z" and OBSERVATION[T.M_LEFT].name == "thigh_left"
+assert len(OBSERVATION) == MEASUREMENT.size
+assert OBSERVATION[M.com_z].name == "com_z" and OBSERVATION[M.left].name == "thigh_left"
 
 #: The action vector: (name, RobotSpec field of its limit), in ``ctrl`` order.
 ACTION: tuple[tuple[str, str], ...] = (
@@ -418,7 +421,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def _update_airborne(self) -> None:
         """The time both feet are off the ground, updated as the controller's tick does."""
         obs, config = self._observation, self.sim.controller
-        force = obs[T.M_RIGHT + T.L_HEEL] + obs[T.M_RIGHT + T.L_TOE] + obs[T.M_LEFT + T.L_HEEL] + obs[T.M_LEFT + T.L_TOE]
+        force = obs[M.right + L.heel_force] + obs[M.right + L.toe_force] + obs[M.left + L.heel_force] + obs[M.left + L.toe_force]
         self._airborne = 0.0 if force > config.contact_threshold else self._airborne + self.period
 
     def _fall_reason(self) -> str | None:

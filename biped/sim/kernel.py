@@ -13,42 +13,21 @@ from __future__ import annotations
 
 import math
 
-from biped._jit import compiled, jitable
+from biped._jit import compiled
 from biped.control import tick as T
 from biped.control.fsm import FALLEN, leg_mode_code
-from biped.robot.physics import leg_values
+from biped.control.layout import GEOMETRY, LEG_FROM_STATE, MEASUREMENT, RECORD, STATE
+from biped.robot.physics import LegState, leg_values
 
-# --- one row of the record ----------------------------------------------------------
-R_TIME = 0
-R_QPOS = slice(1, 10)
-R_QVEL = slice(10, 19)
-R_TOUCH = slice(19, 23)  # heel right, toe right, heel left, toe left
-R_TORQUE = slice(23, 27)  # ctrl order: hip right, ankle right, hip left, ankle left
-R_SUPPORT = 27  # 0 right, 1 left (after this tick's transition)
-R_SATURATED = 28
-R_FILTERED = slice(29, 31)  # N, right, left
-R_MODES = slice(31, 33)  # LegMode codes, right, left
-R_COM = slice(33, 35)  # m, torso COM x and height
-R_ANKLE_X = 35  # m, the support leg's ankle x
-RECORD_SIZE = 36
-
-# --- the geometry vector --------------------------------------------------------------
-GEO_THIGH, GEO_SHANK, GEO_TORSO_HALF, GEO_SLOPE = 0, 1, 2, 3
-GEO_RIGHT, GEO_LEFT = 4, 9  # each: qpos index of hip, knee, ankle; touch index of heel, toe
-GEO_SIZE = 14
+# The arrays' layouts (biped.control.layout): offsets as compile-time constants.
+R, G, M, S = RECORD.at, GEOMETRY.at, MEASUREMENT.at, STATE.at
+RECORD_SIZE, GEO_SIZE = RECORD.size, GEOMETRY.size
+_ANKLE_X = LegState._fields.index("ankle_x")  # in leg_values' fields
 
 # --- status bits returned by episode_tick -----------------------------------------------
 EXCHANGED = 1  # this tick's controller fired Support Exchange
 FELL = 2  # the controller's Robot Falling fired
 DIVERGED = 4  # the state is not finite
-
-
-@jitable
-def leg_block(v):
-    """The tick's per-leg measurement block (L_* order) from leg_values' fields."""
-    # leg_values: hip, hip_rate, knee, knee_rate, ankle, ankle_rate, thigh, thigh_rate,
-    #             leg, leg_rate, foot, foot_rate, ankle_x, ankle_z, heel_force, toe_force
-    return v[6], v[7], v[2], v[10], v[8], v[9], v[4], v[5], v[14], v[15]
 
 
 @compiled
@@ -66,49 +45,48 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
       ctrl: MjData's ctrl, written.
     """
     x, z, pitch, pitch_rate = qpos[0], qpos[1], qpos[2], qvel[2]
-    lt, ls, half, slope = geo[GEO_THIGH], geo[GEO_SHANK], geo[GEO_TORSO_HALF], geo[GEO_SLOPE]
+    lt, ls, half, slope = geo[G.thigh], geo[G.shank], geo[G.torso_half], geo[G.slope]
     r = leg_values(
-        qpos, qvel, touch, int(geo[GEO_RIGHT]), int(geo[GEO_RIGHT + 1]), int(geo[GEO_RIGHT + 2]),
-        int(geo[GEO_RIGHT + 3]), int(geo[GEO_RIGHT + 4]), x, z, pitch, pitch_rate, lt, ls, slope,
+        qpos, qvel, touch, int(geo[G.right]), int(geo[G.right + 1]), int(geo[G.right + 2]),
+        int(geo[G.right + 3]), int(geo[G.right + 4]), x, z, pitch, pitch_rate, lt, ls, slope,
     )  # fmt: skip
     l = leg_values(
-        qpos, qvel, touch, int(geo[GEO_LEFT]), int(geo[GEO_LEFT + 1]), int(geo[GEO_LEFT + 2]),
-        int(geo[GEO_LEFT + 3]), int(geo[GEO_LEFT + 4]), x, z, pitch, pitch_rate, lt, ls, slope,
+        qpos, qvel, touch, int(geo[G.left]), int(geo[G.left + 1]), int(geo[G.left + 2]),
+        int(geo[G.left + 3]), int(geo[G.left + 4]), x, z, pitch, pitch_rate, lt, ls, slope,
     )  # fmt: skip
     com_x = x + half * math.sin(pitch)
     com_z = z + half * math.cos(pitch)
     if not math.isfinite(com_z):
         return DIVERGED
-    meas[T.M_TORSO_PITCH] = pitch - slope
-    meas[T.M_COM_Z] = com_z
-    block_r, block_l = leg_block(r), leg_block(l)
-    for j in range(10):
-        meas[T.M_RIGHT + j] = block_r[j]
-        meas[T.M_LEFT + j] = block_l[j]
+    meas[M.torso_pitch] = pitch - slope
+    meas[M.com_z] = com_z
+    for j in range(len(LEG_FROM_STATE)):  # the tick's leg block, from leg_values' LegState fields
+        meas[M.right + j] = r[LEG_FROM_STATE[j]]
+        meas[M.left + j] = l[LEG_FROM_STATE[j]]
 
-    steps_before = st[T.S_STEPS]
+    steps_before = st[S.steps]
     torques = T.control_tick(meas, st, p)
     for j in range(4):
         ctrl[j] = torques[j]
 
     row = rec[k]
-    row[R_TIME] = time
+    row[R.time] = time
     for j in range(9):
-        row[1 + j] = qpos[j]
-        row[10 + j] = qvel[j]
+        row[R.qpos + j] = qpos[j]
+        row[R.qvel + j] = qvel[j]
     for j in range(4):
-        row[19 + j] = touch[j]
-        row[23 + j] = torques[j]
-    support, phase = int(st[T.S_SUPPORT]), int(st[T.S_PHASE])
-    row[R_SUPPORT] = support
-    row[R_SATURATED] = st[T.S_SATURATED]
-    row[29], row[30] = st[T.S_FORCE_RIGHT], st[T.S_FORCE_LEFT]
-    row[31], row[32] = leg_mode_code(phase, support, 0), leg_mode_code(phase, support, 1)
-    row[33], row[34] = com_x, com_z
-    row[R_ANKLE_X] = r[12] if support == 0 else l[12]
+        row[R.touch + j] = touch[j]
+        row[R.torque + j] = torques[j]
+    support, phase = int(st[S.support]), int(st[S.phase])
+    row[R.support] = support
+    row[R.saturated] = st[S.saturated]
+    row[R.filtered], row[R.filtered + 1] = st[S.force_right], st[S.force_left]
+    row[R.modes], row[R.modes + 1] = leg_mode_code(phase, support, 0), leg_mode_code(phase, support, 1)
+    row[R.com], row[R.com + 1] = com_x, com_z
+    row[R.ankle_x] = r[_ANKLE_X] if support == 0 else l[_ANKLE_X]
 
     status = 0
-    if st[T.S_STEPS] != steps_before:
+    if st[S.steps] != steps_before:
         status |= EXCHANGED
     if phase == FALLEN:
         status |= FELL

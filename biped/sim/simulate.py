@@ -22,9 +22,7 @@ import numpy as np
 from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control.fsm import FsmState, Phase
-from biped.control.tick import MEASUREMENT_SIZE as TICK_MEASUREMENT_SIZE
-from biped.control.tick import S_AIRBORNE as TICK_AIRBORNE
-from biped.control.tick import S_STEPS as TICK_STEPS
+from biped.control.layout import GEOMETRY, MEASUREMENT, RECORD, STATE
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
 from biped.robot.mjcf import build_model
@@ -36,6 +34,9 @@ from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
+_R = RECORD.at
+_R_QPOS, _R_QVEL, _R_TOUCH, _R_TORQUE = (RECORD.slice(f) for f in ("qpos", "qvel", "touch", "torque"))
+_R_FILTERED, _R_MODES, _R_COM = (RECORD.slice(f) for f in ("filtered", "modes", "com"))
 _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
@@ -96,18 +97,19 @@ def _check_push(push) -> tuple[float, float] | None:
 
 
 def _geometry(physics: Physics, spec: RobotSpec, slope: float) -> np.ndarray:
-    """The kernel's geometry vector (biped.sim.kernel.GEO_*)."""
-    geo = np.zeros(kernel.GEO_SIZE)
-    geo[kernel.GEO_THIGH], geo[kernel.GEO_SHANK] = spec.thigh_length, spec.shank_length
-    geo[kernel.GEO_TORSO_HALF], geo[kernel.GEO_SLOPE] = 0.5 * spec.torso_height, slope
-    geo[kernel.GEO_RIGHT : kernel.GEO_RIGHT + 5] = physics.leg_indices("right")
-    geo[kernel.GEO_LEFT : kernel.GEO_LEFT + 5] = physics.leg_indices("left")
+    """The kernel's geometry vector (layout GEOMETRY)."""
+    geo = np.zeros(GEOMETRY.size)
+    g = GEOMETRY.at
+    geo[g.thigh], geo[g.shank] = spec.thigh_length, spec.shank_length
+    geo[g.torso_half], geo[g.slope] = 0.5 * spec.torso_height, slope
+    geo[GEOMETRY.slice("right")] = physics.leg_indices("right")
+    geo[GEOMETRY.slice("left")] = physics.leg_indices("left")
     return geo
 
 
 def _gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: ControllerConfig) -> dict[str, object]:
     """The summary's gait-quality entries (:func:`biped.sim.gait.gait_quality`) from the record."""
-    qpos = rec[:, kernel.R_QPOS]
+    qpos = rec[:, _R_QPOS]
     (hip_r, ankle_r, hip_l, ankle_l), (knee_r, knee_l) = physics.motor_qpos, physics.knee_qpos
     joints = {
         "hip_right": (qpos[:, hip_r], spec.hip_range),
@@ -117,7 +119,7 @@ def _gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: Co
         "knee_right": (qpos[:, knee_r], (0.0, spec.knee_max_flexion)),
         "knee_left": (qpos[:, knee_l], (0.0, spec.knee_max_flexion)),
     }
-    return gait.gait_quality(rec[:, kernel.R_SUPPORT], rec[:, kernel.R_TOUCH], rec[:, kernel.R_SATURATED], joints,
+    return gait.gait_quality(rec[:, _R.support], rec[:, _R_TOUCH], rec[:, _R.saturated], joints,
                              config.contact_threshold)  # fmt: skip
 
 
@@ -213,8 +215,8 @@ def simulate(
     st = np.array(snapshot.to_array(), dtype=float)
     params = np.array(controller_params(gains, config, spec), dtype=float)
     geo = _geometry(physics, spec, slope)
-    meas = np.zeros(TICK_MEASUREMENT_SIZE)
-    rec = np.zeros((n_ticks, kernel.RECORD_SIZE))
+    meas = np.zeros(MEASUREMENT.size)
+    rec = np.zeros((n_ticks, RECORD.size))
     qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
     tick_fn, step = kernel.episode_tick, mujoco.mj_step
     exchange_states: list[SimState] = []
@@ -230,7 +232,7 @@ def simulate(
             if exchanged:  # the Poincaré section: the first tick after a support exchange
                 exchanged = False
                 exchange_states.append(SimState.capture(data, ControllerSnapshot.from_array(st)))
-                if stop_after_steps is not None and st[TICK_STEPS] - steps_at_start >= stop_after_steps:
+                if stop_after_steps is not None and st[STATE.at.steps] - steps_at_start >= stop_after_steps:
                     break
             if tick == n_ticks:
                 break
@@ -241,7 +243,7 @@ def simulate(
             recorded = tick + 1
             exchanged = bool(status & kernel.EXCHANGED)
             if status & kernel.FELL:
-                fall_reason = "left the ground" if st[TICK_AIRBORNE] > config.max_airborne_time else "torso fell"
+                fall_reason = "left the ground" if st[STATE.at.airborne] > config.max_airborne_time else "torso fell"
                 break
             if tick == push_tick:
                 data.xfrc_applied[torso_id, 0] = push_force
@@ -256,9 +258,9 @@ def simulate(
     # The episode's end: the fall tick, the last sound tick after a divergence, or the final state.
     motors = physics.motor_qpos
     if fall_reason == "diverged":
-        end_time = rec[-1, kernel.R_TIME] if recorded else t0
-        end_ankle_x = rec[-1, kernel.R_ANKLE_X] if recorded else x0
-        end_angles = rec[-1:, kernel.R_QPOS][:, motors] if recorded else np.zeros((1, 4))
+        end_time = rec[-1, _R.time] if recorded else t0
+        end_ankle_x = rec[-1, _R.ankle_x] if recorded else x0
+        end_angles = rec[-1:, _R_QPOS][:, motors] if recorded else np.zeros((1, 4))
         final_state = None
     else:
         final_state = SimState.capture(data, controller_end)
@@ -266,11 +268,11 @@ def simulate(
             end_time = float(data.time)
             end_ankle_x = physics.measure().leg_state(controller_end.state.support).ankle_x
         else:  # the fall tick is the last recorded row
-            end_time, end_ankle_x = rec[-1, kernel.R_TIME], rec[-1, kernel.R_ANKLE_X]
+            end_time, end_ankle_x = rec[-1, _R.time], rec[-1, _R.ankle_x]
         end_angles = data.qpos[motors][None, :]
     # Eq. (9): the sum over motors and ticks of |tau dtheta|, each torque held over its tick.
-    angles = np.vstack([rec[:, kernel.R_QPOS][:, motors], end_angles])
-    work = np.cumsum(gait.motor_work_terms(rec[:, kernel.R_TORQUE], angles).sum(axis=1))  # J, after each tick
+    angles = np.vstack([rec[:, _R_QPOS][:, motors], end_angles])
+    work = np.cumsum(gait.motor_work_terms(rec[:, _R_TORQUE], angles).sum(axis=1))  # J, after each tick
     energy = float(work[-1]) if work.size else 0.0
     elapsed = end_time - t0
     balance_time = elapsed if fall_reason or stop_after_steps is not None else duration
@@ -287,13 +289,13 @@ def simulate(
         "duration_s": duration,
         **_gait_quality(rec, physics, spec, config),
     }
-    torso_pitch, thigh = physics.angles(rec[:, kernel.R_QPOS])
+    torso_pitch, thigh = physics.angles(rec[:, _R_QPOS])
     traj = Trajectory(
-        time=rec[:, kernel.R_TIME].copy(),
+        time=rec[:, _R.time].copy(),
         torso_pitch=torso_pitch,
         thigh=thigh,
-        support=rec[:, kernel.R_SUPPORT].astype(np.int8),
-        support_ankle_x=rec[:, kernel.R_ANKLE_X] - x0,
+        support=rec[:, _R.support].astype(np.int8),
+        support_ankle_x=rec[:, _R.ankle_x] - x0,
         work=work,
         summary=summary,
         info={
@@ -308,9 +310,9 @@ def simulate(
         final_state=final_state,
     )
     if record == "full":
-        traj.qpos, traj.qvel = rec[:, kernel.R_QPOS].copy(), rec[:, kernel.R_QVEL].copy()
-        traj.torque, traj.contact_force = rec[:, kernel.R_TORQUE].copy(), rec[:, kernel.R_TOUCH].copy()
-        traj.filtered_force = rec[:, kernel.R_FILTERED].copy()
-        traj.leg_mode = rec[:, kernel.R_MODES].astype(np.int8)
-        traj.torso_com = rec[:, kernel.R_COM].copy()
+        traj.qpos, traj.qvel = rec[:, _R_QPOS].copy(), rec[:, _R_QVEL].copy()
+        traj.torque, traj.contact_force = rec[:, _R_TORQUE].copy(), rec[:, _R_TOUCH].copy()
+        traj.filtered_force = rec[:, _R_FILTERED].copy()
+        traj.leg_mode = rec[:, _R_MODES].astype(np.int8)
+        traj.torso_com = rec[:, _R_COM].copy()
     return traj
