@@ -93,6 +93,7 @@ def run_learning(
     start: Gains | None = None,
     progress: ProgressFn | None = None,
     objective: Callable[[np.ndarray], dict[str, Any]] | None = None,
+    evaluate_ahead: bool = True,
 ) -> LearnResult:
     """Runs one learning, journaling every evaluation.
 
@@ -105,6 +106,9 @@ def run_learning(
       start: the start gains (default: ``load_gains(config.start)``).
       progress: see :data:`ProgressFn`.
       objective: the evaluation function (default :class:`GaitObjective`).
+      evaluate_ahead: let idle workers evaluate the points the optimiser may
+        ask for next (:mod:`biped.optimize.loop`); the result is the same
+        either way, only the wall time differs.
 
     Returns:
       A :class:`LearnResult`.
@@ -134,7 +138,7 @@ def run_learning(
             value=negative_fitness,
             store=store,
             callback=progress,
-            workers=evaluator.workers,
+            workers=evaluator.workers if evaluate_ahead else 1,
         )
     # the start as the optimiser evaluated it (x0 / unit * unit may differ from x0 by an ulp)
     start_record = store.lookup(scaling.to_gains_vector(x0))

@@ -260,6 +260,7 @@ class Powell(Optimizer):
             raise BipedError(f"ftol must be >= 0, got {ftol!r}; try ftol=1e-6")
         self._ftol = ftol
         self._maxiter = _check_count(maxiter, "maxiter", default=1000 * n)
+        self._future: list[np.ndarray] = []  # what the pending step may lead to (speculate)
         self._steps = self._minimize(x)
         self._pending: list[np.ndarray] | None = next(self._steps)
 
@@ -284,6 +285,31 @@ class Powell(Optimizer):
     def close(self) -> None:
         self._steps.close()
 
+    def speculate(self, n: int) -> list[np.ndarray]:
+        """The points the search may ask for after the pending trial point, most likely first.
+
+        While a parabola step's trial point is being evaluated, the next point
+        is one of a few that do not depend on its value: the minimum step
+        ("probe") or the golden-section point of the bracket either outcome
+        leaves, or, when that bracket is closed, the next line search's
+        bracket (or the extrapolated point ``2 P_N - P_0``).  The outcome the
+        fitted parabola predicts comes first.  (A parabola vertex depends on
+        the value, so it is never guessed.)
+        """
+        return [p.copy() for p in self._future[: max(0, n)]]
+
+    def _starts(self, following: np.ndarray | None, p0: np.ndarray | None):
+        """The first points the search asks for after a line search ending at ``x`` (for :meth:`speculate`)."""
+        d, min_step = self._d, self._min_step
+
+        def starts(x: np.ndarray) -> list[np.ndarray]:
+            if following is None:
+                return [] if p0 is None else [2.0 * x - p0]
+            dx = max(d * abs(float(x @ following)), min_step)
+            return [x - dx * following, x + dx * following]
+
+        return starts
+
     def budget_message(self, max_evals: int) -> str:
         return f"max_evals={max_evals} evaluations spent before the f change fell below ftol={self._ftol:g}"
 
@@ -305,7 +331,8 @@ class Powell(Optimizer):
             p0, f0 = x, fx
             biggest, biggest_decrease = 0, 0.0
             for i, u in enumerate(directions):
-                line = yield from self._line_search(x, u, fx, iteration=iteration, index=i)
+                following = directions[i + 1] if i + 1 < n else None  # None: the iteration's end comes next
+                line = yield from self._line_search(x, u, fx, iteration=iteration, index=i, following=following, p0=p0)
                 self.trace.append(line)
                 if fx - line.f_min > biggest_decrease:
                     biggest, biggest_decrease = i, fx - line.f_min
@@ -327,7 +354,8 @@ class Powell(Optimizer):
             replaced = None
             if fe < f0 and _replacement_pays(f0, fn, fe, biggest_decrease):
                 new_direction = (pn - p0) / np.linalg.norm(pn - p0)
-                line = yield from self._line_search(x, new_direction, fx, iteration=iteration, index=-1)
+                line = yield from self._line_search(x, new_direction, fx, iteration=iteration, index=-1,
+                                                    following=directions[0], p0=None)  # fmt: skip
                 self.trace.append(line)
                 x, fx = line.x_min, line.f_min
                 # The direction of largest decrease is dropped; as in Numerical
@@ -340,7 +368,17 @@ class Powell(Optimizer):
             if self.nit >= self._maxiter:
                 return False, f"maxiter={self._maxiter} iterations reached before the f change fell below ftol={ftol:g}"
 
-    def _line_search(self, p: np.ndarray, u: np.ndarray, f_p: float, *, iteration: int, index: int):
+    def _line_search(
+        self,
+        p: np.ndarray,
+        u: np.ndarray,
+        f_p: float,
+        *,
+        iteration: int,
+        index: int,
+        following: np.ndarray | None = None,
+        p0: np.ndarray | None = None,
+    ):
         """Minimises ``f(p + t u)`` over ``t`` by parabolic bracketing (Fig. 3-a).
 
         Args:
@@ -348,6 +386,9 @@ class Powell(Optimizer):
           u: a unit direction, shape (n,).
           f_p: ``f(p)``, already known.
           iteration, index: where this search sits, for the trace.
+          following, p0: the direction searched next (None when the iteration
+            ends next) and the iteration's start; they only feed
+            :meth:`speculate`.
 
         Yields:
           the points it needs (two for a new bracket, one per later step); is
@@ -390,12 +431,15 @@ class Powell(Optimizer):
                 break
             if f[2] < f[1] and f[2] <= f[0]:  # downhill to the right
                 t_new = t[2] + GOLDEN_RATIO * (t[2] - t[1])
+                self._future = [point(t_new + GOLDEN_RATIO * (t_new - t[2]))]  # if it is still downhill
                 (f_new,) = yield [point(t_new)]
                 t, f = (t[1], t[2], t_new), (f[1], f[2], f_new)
             else:  # downhill to the left
                 t_new = t[0] - GOLDEN_RATIO * (t[1] - t[0])
+                self._future = [point(t_new - GOLDEN_RATIO * (t[0] - t_new))]
                 (f_new,) = yield [point(t_new)]
                 t, f = (t_new, t[0], t[1]), (f_new, f[0], f[1])
+            self._future = []
             brackets.append(Bracket(t, f, "expand"))
 
         # "Having the three bracketing points, a quadratic equation in the form
@@ -422,7 +466,9 @@ class Powell(Optimizer):
                 rule = "golden"
             else:
                 trial, rule = vertex, "parabola"
+            self._future = _after_trial(t, tol, probe, point, self._starts(following, p0), trial)
             (f_trial,) = yield [point(trial)]
+            self._future = []
             steps.append(ParabolaStep(brackets[-1], (a, b, c), vertex, trial, f_trial, rule))
             # "By comparison of fitness function at the minimum of this equation,
             # f(-b/2a), and at the middle point, f(x1), the point with less function
@@ -514,6 +560,32 @@ def _replacement_pays(f0: float, fn: float, fe: float, biggest_decrease: float) 
     lhs = 2.0 * (f0 - 2.0 * fn + fe) * ((f0 - fn) - biggest_decrease) ** 2
     rhs = (f0 - fe) ** 2 * biggest_decrease
     return bool(lhs < rhs)
+
+
+def _after_trial(t, tol, probe, point, starts, trial) -> list[np.ndarray]:
+    """Where the line search may go after evaluating ``trial`` in the bracket ``t``, most likely first.
+
+    For each outcome (the trial no better than ``x1``, then better) the
+    bracket's positions are known without the trial's value: if that bracket
+    is below ``tol`` the search ends at its middle (``starts`` gives what
+    comes next), else the next step is a probe or a golden-section point of
+    it, or a parabola vertex, which depends on the value and is not listed.
+    "No better" comes first: in the paper's experiment 148 of 161 trial
+    points were no better than x1 (the fitness is rough at the scale of a
+    closing bracket).
+    """
+    out: list[np.ndarray] = []
+    for better in (False, True):
+        four = sorted((*t, trial))
+        k = four.index(trial if better else t[1])
+        t0, t1, t2 = four[k - 1 : k + 2]
+        if t2 - t0 <= tol:
+            out += starts(point(t1))
+            continue
+        right_is_larger = t2 - t1 > t1 - t0
+        out.append(point(t1 + (probe if right_is_larger else -probe)))
+        out.append(point(t1 + GOLDEN_SECTION * (t2 - t1) if right_is_larger else t1 - GOLDEN_SECTION * (t1 - t0)))
+    return out
 
 
 def _is_bracket(f: tuple[float, float, float]) -> bool:
