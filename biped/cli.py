@@ -447,6 +447,27 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_view(args: argparse.Namespace) -> int:
+    from biped.viewer import view
+
+    if args.replay is not None and args.gains is not None:
+        raise BipedError("--replay plays a saved walk with the gains it was recorded with; drop --gains")
+    sim = _experiment_config(args.config)[0]
+    view(args.gains or "walker", sim=sim, replay=args.replay, port=args.port, host=args.host)
+    print("biped view: stopped", flush=True)
+    return 0
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid port {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must be from 0 to 65535, got {value}")
+    return value
+
+
 # --- parser ---------------------------------------------------------------------
 
 
@@ -548,6 +569,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
     _add_executor_options(p, address=False, what="the walks")
     p.set_defaults(func=cmd_robustness)
+
+    p = sub.add_parser("view", help="the robot in MuJoCo Studio's web viewer: walking live, or a saved walk replayed")
+    p.add_argument("--gains", metavar="NAME|FILE", help="a shipped gain set or a JSON file (default walker)")
+    p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
+    p.add_argument("--replay", metavar="TRAJECTORY.npz", help="play back a walk saved by 'biped walk --out DIR' instead")
+    p.add_argument("--port", type=_port, default=0, metavar="N", help="port to serve on (default 0: the first free one from 8080)")
+    p.add_argument("--host", default="127.0.0.1", metavar="H", help="interface to listen on (default 127.0.0.1; any other prints a warning: the page has no authentication)")
+    p.set_defaults(func=cmd_view)
     return parser
 
 

@@ -1,0 +1,199 @@
+"""A walking episode stepped one control tick at a time: ``biped walk``'s loop, opened up.
+
+:func:`biped.simulate` runs a whole episode in one call.  A viewer needs the
+same episode one tick at a time, so that it can pace the ticks to the wall
+clock, pause between them, let the user push the robot and start over.
+:class:`LiveEpisode` is that loop body, with the same pieces in the same
+order as :func:`biped.simulate`: the model of
+:func:`biped.sim.simulate.episode_model` (the slope as tilted gravity), the
+initial condition, the controller's memory from
+:class:`biped.control.controller.Controller`, and per tick one call of the
+compiled :func:`biped.sim.kernel.episode_tick` followed by
+``control_period / timestep`` physics steps with the torques held.  Left
+alone, its states are bit for bit those of :func:`biped.simulate` for the same
+gains and configuration (``tests/test_viewer.py``).
+
+Unlike :func:`biped.simulate` it does not stop when the robot falls: the
+controller's Robot Falling event switches every motor off (the FSM stays in
+``FALLEN``) and the physics goes on, so the robot comes to rest on the floor
+until :meth:`LiveEpisode.reset` starts the episode over.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from biped.control.config import ControllerConfig
+from biped.control.controller import Controller, controller_params
+from biped.control.fsm import FsmState, Phase
+from biped.control.gains import Gains, load_gains
+from biped.control.tick import MEASUREMENT_SIZE, S_AIRBORNE, S_STEPS, S_SUPPORT
+from biped.errors import BipedError, check_finite_number
+from biped.robot.physics import Physics
+from biped.robot.spec import RobotSpec
+from biped.sim import kernel
+from biped.sim.config import SimConfig
+from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.simulate import control_substeps, episode_model, kernel_geometry
+
+MAX_SLOPE_DEG = 30.0  # degrees, the steepest ground biped.simulate accepts (exclusive)
+
+
+class LiveEpisode:
+    """One episode of ``biped walk``, advanced by :meth:`tick`.
+
+    Args:
+      gains: the controller's parameters, or a name/path for :func:`load_gains`.
+      spec: the robot (default ``RobotSpec()``).
+      controller: the controller's fixed constants (default ``ControllerConfig()``).
+      initial: the initial condition (default ``InitialCondition()``).
+      slope_deg: ground slope in degrees, positive uphill (gravity is tilted).
+      push: optional ``(time_s, impulse_Ns)`` on the torso COM along the
+        ground, as in :func:`biped.simulate`: a constant force over the one
+        control period that contains ``time_s``.
+
+    Attributes:
+      model, data: the MuJoCo model and data it steps (a viewer shows these).
+      period: s, the control period.
+      substeps: physics steps per tick.
+      ticks: control ticks since the last reset.
+      fall_time: s, when Robot Falling fired (None while standing).
+      fall_reason: ``"torso fell"``, ``"left the ground"`` or ``"diverged"``.
+      row: the kernel's record row of the last tick (biped.sim.kernel.R_*:
+        time, qpos and qvel at the start of the tick, then what it did).
+
+    Raises:
+      BipedError: on bad arguments (as :func:`biped.simulate` would).
+    """
+
+    def __init__(
+        self,
+        gains: Gains | str,
+        *,
+        spec: RobotSpec | None = None,
+        controller: ControllerConfig | None = None,
+        initial: InitialCondition | None = None,
+        slope_deg: float = 0.0,
+        push: tuple[float, float] | None = None,
+    ):
+        self.gains = load_gains(gains)
+        self.spec = spec or RobotSpec()
+        self.config = controller or ControllerConfig()
+        self.initial = initial or InitialCondition()
+        slope_deg = check_finite_number(slope_deg, "slope")
+        if abs(slope_deg) >= MAX_SLOPE_DEG:
+            raise BipedError(f"slope must be within +-{MAX_SLOPE_DEG:g} degrees, got {slope_deg}")
+        self.slope_deg = slope_deg
+        self.push = None if push is None else (check_finite_number(push[0], "push time"), check_finite_number(push[1], "push impulse"))
+        self.substeps = control_substeps(self.config, self.spec)
+        self.period = self.config.control_period
+        slope = math.radians(slope_deg)
+        self.model = episode_model(self.spec, slope)
+        self.data = mujoco.MjData(self.model)
+        self.physics = Physics(self.model, self.data, self.spec, slope)
+        self._params = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
+        self._geo = kernel_geometry(self.physics, self.spec, slope)
+        self._meas = np.zeros(MEASUREMENT_SIZE)
+        self._rec = np.zeros((1, kernel.RECORD_SIZE))
+        self.row = self._rec[0]
+        self._torso_id = self.model.body("torso").id
+        self.memory = np.zeros(0)
+        self.reset()
+
+    @classmethod
+    def from_config(cls, gains: Gains | str, sim: SimConfig) -> "LiveEpisode":
+        """The episode ``biped walk --gains GAINS --config F.toml`` simulates (without its duration)."""
+        return cls(
+            gains,
+            spec=sim.robot,
+            controller=sim.controller,
+            initial=sim.initial,
+            slope_deg=sim.episode.slope_deg,
+            push=sim.episode.push,
+        )
+
+    def reset(self) -> None:
+        """Starts the episode over: the initial condition, and the controller as new."""
+        mujoco.mj_resetData(self.model, self.data)
+        apply_initial_condition(self.physics, self.initial, self.spec)
+        mujoco.mj_forward(self.model, self.data)
+        controller = Controller(self.gains, config=self.config, spec=self.spec)
+        controller.reset(FsmState(support=self.initial.support, phase=Phase.BALANCE))
+        self.memory = np.array(controller.snapshot().to_array(), dtype=float)
+        self._start_x = self.physics.measure().leg_state(self.initial.support).ankle_x
+        self._rec[:] = 0.0
+        self.ticks = 0
+        self.fall_time: float | None = None
+        self.fall_reason: str | None = None
+        self._push_tick = None if self.push is None else int(self.push[0] // self.period)
+        self._push_force = 0.0 if self.push is None else self.push[1] / self.period
+
+    @property
+    def time(self) -> float:
+        """s, the simulated time."""
+        return float(self.data.time)
+
+    @property
+    def steps(self) -> int:
+        """Support exchanges since the start."""
+        return int(self.memory[S_STEPS])
+
+    @property
+    def distance(self) -> float:
+        """m, how far the support ankle has moved forward since the start (as in the walk summary)."""
+        support = "right" if self.memory[S_SUPPORT] == 0 else "left"
+        return self.physics.measure().leg_state(support).ankle_x - self._start_x
+
+    @property
+    def diverged(self) -> bool:
+        return self.fall_reason == "diverged"
+
+    def rewind(self, ticks: int, memory: np.ndarray) -> None:
+        """Goes back to tick ``ticks``, whose physics state is already in ``data``.
+
+        Args:
+          ticks: the tick count at that state.
+          memory: the controller's memory then (``memory`` as it was after that tick).
+        """
+        self.memory[:] = memory
+        self.ticks = int(ticks)
+        if self.fall_time is not None and self.fall_time >= self.time:
+            self.fall_time = self.fall_reason = None
+
+    def tick(self) -> None:
+        """One control tick: measure, control, then ``substeps`` physics steps.
+
+        Does nothing once the simulation has diverged (until :meth:`reset`).
+        """
+        if self.diverged:
+            return
+        data = self.data
+        start = data.time
+        status = kernel.episode_tick(
+            data.qpos, data.qvel, data.sensordata, start, self.memory, self._params, self._geo,
+            self._meas, self._rec, 0, data.ctrl,
+        )  # fmt: skip
+        if status & kernel.DIVERGED:
+            self._fell("diverged")
+            return
+        if status & kernel.FELL and self.fall_time is None:
+            airborne = self.memory[S_AIRBORNE] > self.config.max_airborne_time
+            self._fell("left the ground" if airborne else "torso fell")
+        pushing = self.ticks == self._push_tick
+        if pushing:  # added to whatever the user applies with the mouse
+            data.xfrc_applied[self._torso_id, 0] += self._push_force
+        mujoco.mj_step(self.model, data, self.substeps)
+        if pushing:
+            data.xfrc_applied[self._torso_id, 0] -= self._push_force
+        self.ticks += 1
+        # MuJoCo resets the data (time back to 0) when the state turns bad.
+        if data.time < start + 0.5 * self.spec.timestep:
+            self._fell("diverged")
+
+    def _fell(self, reason: str) -> None:
+        if self.fall_time is None or reason == "diverged":
+            self.fall_time = float(self.row[kernel.R_TIME]) if self.ticks else 0.0
+            self.fall_reason = reason

@@ -1,0 +1,99 @@
+"""The Studio viewer plugin: a camera that follows the biped, and the biped panel.
+
+:class:`BipedPanel` runs on Studio's viewer thread.  When the model arrives it
+points the camera at the torso from the side and tracks it (the model's floor
+is 200 m long, so Studio's default camera would frame the floor, not the
+robot).  Every frame it draws a small "biped" window with what the simulation
+side reports (:class:`~biped.viewer.messages.EpisodeStatus`): the gains or
+file shown, the time, the steps and distance so far, and the fall; in a
+replay, a time slider that jumps anywhere in the walk.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import mujoco
+from mujoco.studio import messages, plugin, ux
+from mujoco.studio import app as studio_app
+from mujoco.studio.dear_imgui import dear_imgui as imgui
+
+from biped.viewer.messages import EpisodeStatus, SeekEvent
+
+CAMERA_DISTANCE = 2.4  # m from the torso: the whole 1.2 m robot and a step either side
+CAMERA_ELEVATION = -12.0  # degrees, looking slightly down onto the floor
+CAMERA_AZIMUTH = 90.0  # degrees: from the robot's right side, walking to the right of the picture
+CAMERA_LOOKAT_HEIGHT = 0.45  # m above the floor, about the hips, before tracking takes over
+_WINDOW_POS = (200.0, 40.0)  # px, top left of the biped window when first shown
+_WINDOW_WIDTH = 300.0  # px
+
+
+class BipedPanel(plugin.ViewerPlugin):
+    """Follow camera and status window, on Studio's viewer thread.
+
+    Args:
+      on_init: called with the Studio viewer once it serves (its ``port`` is bound).
+    """
+
+    def __init__(self, *, on_init: Callable[[object], None] | None = None):
+        self._on_init = on_init
+        self._app: studio_app.App | None = None
+        self.status: EpisodeStatus | None = None
+
+    @messages.handler
+    def _on_viewer_init(self, _: plugin.ViewerInitEvent) -> None:
+        if self._on_init is not None:
+            self._on_init(self.viewer)
+
+    @messages.handler
+    def _on_app_init(self, event: studio_app.InitEvent) -> None:
+        self._app = event.app
+
+    @messages.handler(priority=messages.Priority.INTERNAL - 1)  # after the App has aligned its default camera
+    def _on_post_model(self, event: messages.PostModelEvent) -> None:
+        follow_torso(self.viewer.camera, event.model)
+        if self._app is not None:
+            self._app.ux_state.camera_index = ux.TRACKING_CAMERA_IDX
+
+    @messages.handler
+    def _on_status(self, status: EpisodeStatus) -> None:
+        self.status = status
+
+    @messages.handler
+    def _on_build_gui(self, _: messages.BuildGuiEvent) -> None:
+        status = self.status
+        imgui.SetNextWindowPos(imgui.Vec2(*_WINDOW_POS), imgui.Cond.FirstUseEver)
+        imgui.SetNextWindowSize(imgui.Vec2(_WINDOW_WIDTH, 0.0), imgui.Cond.FirstUseEver)
+        expanded, _ = imgui.Begin("biped")
+        if expanded and status is not None:
+            for line in status_lines(status):
+                imgui.TextUnformatted(line)
+            if status.mode == "replay" and status.end_time > 0:
+                changed, t = imgui.SliderFloat("time", status.time, 0.0, status.end_time, "%.2f s")
+                if changed:
+                    self.viewer.send_to_sim(SeekEvent(time=float(t)))
+        imgui.End()  # always, even when collapsed (Dear ImGui's rule)
+
+
+def follow_torso(camera: mujoco.MjvCamera, model: mujoco.MjModel) -> None:
+    """Points ``camera`` at the torso from the side and makes it track the torso."""
+    camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+    camera.trackbodyid = model.body("torso").id
+    camera.fixedcamid = -1
+    camera.distance = CAMERA_DISTANCE
+    camera.azimuth = CAMERA_AZIMUTH
+    camera.elevation = CAMERA_ELEVATION
+    camera.lookat[:] = (0.0, 0.0, CAMERA_LOOKAT_HEIGHT)
+
+
+def status_lines(status: EpisodeStatus) -> list[str]:
+    """The biped window's text, one line each."""
+    what = "gains" if status.mode == "live" else "replay of"
+    lines = [f"{what} {status.source}", f"t = {status.time:.2f} s   steps {status.steps}   {status.distance:.2f} m"]
+    if status.fall_time is not None:
+        lines.append(f"fell at {status.fall_time:.2f} s ({status.fall_reason})")
+        if status.mode == "live":
+            lines.append("Reset (Backspace) starts over")
+    else:
+        lines.append("walking" if status.mode == "live" else "")
+    return [line for line in lines if line]

@@ -1,0 +1,228 @@
+"""Playing a saved walk back in MuJoCo Studio: ``biped view --replay trajectory.npz``.
+
+:class:`Replay` is a ``trajectory.npz`` written by ``biped walk --out DIR``,
+checked (one line and exit 2 for a missing, corrupt or incomplete file).
+:class:`ReplayPlayer` is the Studio simulation plugin that shows it: instead
+of integrating the physics it writes the recorded ``qpos``/``qvel`` of each
+control tick into the data Studio shows, at the wall-clock pace and the speed
+picked in Studio.  What Studio's controls do to it:
+
+* **Pause / Run**, **Speed**, **Step Fwd**: as live; Run at the last frame
+  plays the walk again from the start.
+* **Reset**: back to the first frame.
+* **Scrubbing**: the biped panel's time slider jumps anywhere in the file;
+  Studio's own timeline slider and Step Back go back through what was
+  already played.
+* **Mouse push**: nothing moves; a replay is a recording, not a simulation.
+"""
+
+from __future__ import annotations
+
+import time
+import zipfile
+from pathlib import Path
+from typing import Any, Callable
+
+import mujoco
+import numpy as np
+from mujoco.studio import messages, sim, step_control
+
+from biped.errors import BipedError
+from biped.sim.trajectory import QPOS_NAMES, Trajectory
+from biped.viewer.messages import EpisodeStatus, SeekEvent
+from biped.viewer.pacing import Pacer
+
+_HOW_TO_WRITE = "write one with 'biped walk --out DIR' (DIR/trajectory.npz)"
+
+
+class Replay:
+    """The recorded states of a saved walk, one row per control tick.
+
+    Attributes:
+      time: (N,) s, strictly increasing.
+      qpos, qvel: (N, 9), the generalised state (QPOS_NAMES order) at the start of each tick.
+      summary, info: the walk's summary and what produced it.
+      path: the file it came from.
+    """
+
+    def __init__(self, time: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, *, summary: dict[str, Any],
+                 info: dict[str, Any], support: np.ndarray | None = None, support_ankle_x: np.ndarray | None = None,
+                 path: str = ""):  # fmt: skip
+        self.time, self.qpos, self.qvel = time, qpos, qvel
+        self.summary, self.info, self.path = summary, info, path
+        n = len(time)
+        self._steps = None if support is None or support.shape != (n,) else np.concatenate([[0], np.cumsum(np.diff(support) != 0)])
+        self._ankle_x = None if support_ankle_x is None or support_ankle_x.shape != (n,) else support_ankle_x
+
+    def steps_until(self, frame: int) -> int:
+        """Support exchanges from the start up to row ``frame`` (0 if the file does not say)."""
+        return 0 if self._steps is None else int(self._steps[frame])
+
+    def distance_until(self, frame: int) -> float:
+        """m, the support ankle's forward distance at row ``frame`` (0 if the file does not say)."""
+        return 0.0 if self._ankle_x is None else float(self._ankle_x[frame])
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Replay":
+        """Reads and checks a ``trajectory.npz``.
+
+        Raises:
+          BipedError: if the file is missing, not a trajectory, or lacks the
+            full record (``qpos``, ``qvel``) or has NaNs in it.
+        """
+        path = Path(path)
+        if not path.is_file():
+            what = "is a folder" if path.is_dir() else "does not exist"
+            raise BipedError(f"replay file {str(path)!r} {what}; {_HOW_TO_WRITE}")
+        try:
+            traj = Trajectory.load(path)
+        except (OSError, ValueError, KeyError, EOFError, TypeError, zipfile.BadZipFile) as exc:
+            reason = " ".join(str(exc).split()) or type(exc).__name__
+            raise BipedError(f"replay file {str(path)!r} is not a readable trajectory ({reason[:120]}); {_HOW_TO_WRITE}") from None
+        if traj.qpos is None or traj.qvel is None:
+            raise BipedError(
+                f"replay file {str(path)!r} has no qpos/qvel (it was recorded with record='fitness'); {_HOW_TO_WRITE}"
+            )
+        n = traj.time.shape[0] if traj.time.ndim == 1 else -1
+        width = len(QPOS_NAMES)
+        for name, array in (("qpos", traj.qpos), ("qvel", traj.qvel)):
+            if array.shape != (n, width):
+                raise BipedError(
+                    f"replay file {str(path)!r}: {name} has shape {array.shape}, expected ({n}, {width}) "
+                    f"(one row of {', '.join(QPOS_NAMES)} per time); {_HOW_TO_WRITE}"
+                )
+        if n < 1:
+            raise BipedError(f"replay file {str(path)!r} holds no ticks; {_HOW_TO_WRITE}")
+        arrays = (traj.time, traj.qpos, traj.qvel)
+        if not all(np.issubdtype(a.dtype, np.floating) and np.isfinite(a).all() for a in arrays):
+            raise BipedError(f"replay file {str(path)!r} has non-finite or non-numeric values; {_HOW_TO_WRITE}")
+        if n > 1 and not (np.diff(traj.time) > 0).all():
+            raise BipedError(f"replay file {str(path)!r}: its time column is not increasing; {_HOW_TO_WRITE}")
+        return cls(
+            traj.time, traj.qpos, traj.qvel, summary=traj.summary, info=traj.info, support=traj.support,
+            support_ankle_x=traj.support_ankle_x, path=str(path),
+        )  # fmt: skip
+
+    @property
+    def slope_deg(self) -> float:
+        """The ground slope the walk was simulated on, degrees."""
+        return float(self.info.get("slope_deg") or 0.0)
+
+    @property
+    def period(self) -> float:
+        """s, the control period between two rows."""
+        period = self.info.get("control_period_s")
+        if period:
+            return float(period)
+        return float(np.median(np.diff(self.time))) if len(self.time) > 1 else 0.003
+
+    def __len__(self) -> int:
+        return len(self.time)
+
+    def frame_at(self, t: float) -> int:
+        """The row shown at time ``t`` s: the last one that starts at or before it."""
+        return int(np.clip(np.searchsorted(self.time, t, side="right") - 1, 0, len(self.time) - 1))
+
+
+class ReplayPlayer(step_control.StepControl):
+    """Studio's stepper, showing a recorded walk row by row instead of integrating.
+
+    Args:
+      replay: the walk.
+      model, data: what Studio shows (the robot built from the same RobotSpec).
+      clock: the wall clock in seconds (tests pass a fake one).
+
+    Raises:
+      BipedError: if the trajectory's columns do not fit the model.
+    """
+
+    def __init__(self, replay: Replay, model: mujoco.MjModel, data: mujoco.MjData, *,
+                 clock: Callable[[], float] = time.monotonic):  # fmt: skip
+        super().__init__()
+        if model.nq != replay.qpos.shape[1] or model.nv != replay.qvel.shape[1]:
+            raise BipedError(f"replay file {replay.path!r} does not fit the robot model (nq {model.nq}, nv {model.nv})")
+        self.replay, self.model, self.data = replay, model, data
+        self.pacer = Pacer(replay.period, clock=clock)
+        self.frame = 0
+        self.show(0)
+
+    def show(self, frame: int) -> None:
+        """Writes row ``frame`` into the data (and runs the kinematics for it)."""
+        self.frame = int(np.clip(frame, 0, len(self.replay) - 1))
+        self.data.time = self.replay.time[self.frame]
+        self.data.qpos[:] = self.replay.qpos[self.frame]
+        self.data.qvel[:] = self.replay.qvel[self.frame]
+        mujoco.mj_forward(self.model, self.data)
+        self._shown_time = float(self.data.time)
+
+    @property
+    def at_end(self) -> bool:
+        return self.frame == len(self.replay) - 1
+
+    @messages.handler(priority=messages.Priority.INTERNAL)
+    def _on_step(self, event: messages.StepEvent) -> None:
+        if event.data is not self.data:
+            return
+        with self.handle.send_if_changes(self._snapshot, self.status):
+            self._advance()
+        time.sleep(0.001)  # yield to the viewer thread, as StepControl does
+
+    def _advance(self) -> None:
+        control = self.step_control
+        if float(self.data.time) != self._shown_time:  # Studio's history scrubber put another frame back
+            self.pacer.restart()
+            self.show(self.replay.frame_at(float(self.data.time)))
+        if control.get_pause_state() != sim.PauseState.UNPAUSED:
+            self.pacer.restart()
+            if control.consume_single_step_request():
+                self.show(self.frame + 1)
+            return
+        if self.at_end:  # Run at the end plays it again
+            self.pacer.restart()
+            self.show(0)
+            return
+        n = self.pacer.due(float(self.data.time), control.get_speed())
+        if n:
+            self.show(self.frame + n)
+        self.pacer.advanced(float(self.data.time))
+        if self.at_end:
+            self.handle.dispatch(messages.RequestPauseEvent(pause_state=sim.PauseState.NORMAL_PAUSED))
+
+    def _snapshot(self) -> messages.StepControlSnapshot:
+        """Studio's step-control snapshot, with the speed this player achieves."""
+        return messages.StepControlSnapshot.from_step_control(self.step_control, speed_measured=self.pacer.measured)
+
+    def status(self) -> EpisodeStatus:
+        """What the biped panel shows: the walk so far, up to the frame shown."""
+        replay, frame = self.replay, self.frame
+        summary = replay.summary
+        fall_time = float(summary["balance_time_s"]) if summary.get("fell") and "balance_time_s" in summary else None
+        shown = fall_time is not None and float(self.data.time) >= fall_time
+        return EpisodeStatus(
+            mode="replay",
+            source=Path(replay.path).name,
+            time=round(float(self.data.time), 2),
+            steps=replay.steps_until(frame),
+            distance=round(replay.distance_until(frame), 3),
+            fall_time=fall_time if shown else None,
+            fall_reason=summary.get("fall_reason") if shown else None,
+            end_time=float(replay.time[-1]),
+        )
+
+    @messages.handler
+    def _on_seek(self, event: SeekEvent) -> bool:
+        self.pacer.restart()
+        self.show(self.replay.frame_at(event.time))
+        return True
+
+    @messages.handler(priority=messages.Priority.INTERNAL - 1)  # after ViewerHandle's and SimHistory's
+    def _on_reset(self, _: messages.ResetEvent) -> None:
+        self.pacer.restart()
+        self.show(0)
+
+    @messages.handler
+    def _on_load_model(self, event: messages.LoadModelEvent) -> bool:
+        """Reload goes back to the start; a model dropped on the page is not loaded."""
+        if not event.path:
+            self.handle.dispatch(messages.ResetEvent())
+        return True
