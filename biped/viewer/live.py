@@ -120,6 +120,7 @@ class LiveStepper(step_control.StepControl):
             distance=round(episode.distance, 3),
             fall_time=episode.fall_time,
             fall_reason=episode.fall_reason,
+            speed=round(self.pacer.measured),
         )
 
     # --- starting over ------------------------------------------------------------

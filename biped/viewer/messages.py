@@ -25,6 +25,7 @@ class EpisodeStatus(messages.Snapshot):
       fall_time: s, when Robot Falling fired, or None.
       fall_reason: why it fell, or None.
       end_time: s, the end of a replayed trajectory (0 when live).
+      speed: % of real time achieved over the last half second (negative until measured).
     """
 
     mode: str
@@ -35,6 +36,7 @@ class EpisodeStatus(messages.Snapshot):
     fall_time: float | None = None
     fall_reason: str | None = None
     end_time: float = 0.0
+    speed: float = -1.0
 
 
 @dataclasses.dataclass(frozen=True)

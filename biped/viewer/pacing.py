@@ -35,9 +35,10 @@ class Pacer:
         self.measured = -1.0  # % of real time achieved over the last window; negative until known
 
     def restart(self) -> None:
-        """Forgets the anchor (after a pause, a reset or a jump of the simulated time)."""
+        """Forgets the anchor and the measured speed (after a pause, a reset or a jump of the simulated time)."""
         self._anchor = None
         self._window = None
+        self.measured = -1.0
 
     def due(self, sim_time: float, speed: float) -> int:
         """How many ticks to run now.

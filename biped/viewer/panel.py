@@ -94,6 +94,6 @@ def status_lines(status: EpisodeStatus) -> list[str]:
         lines.append(f"fell at {status.fall_time:.2f} s ({status.fall_reason})")
         if status.mode == "live":
             lines.append("Reset (Backspace) starts over")
-    else:
-        lines.append("walking" if status.mode == "live" else "")
-    return [line for line in lines if line]
+    if status.speed >= 0:
+        lines.append(f"running at {status.speed:.0f} % of real time")
+    return lines

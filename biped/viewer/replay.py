@@ -207,6 +207,7 @@ class ReplayPlayer(step_control.StepControl):
             fall_time=fall_time if shown else None,
             fall_reason=summary.get("fall_reason") if shown else None,
             end_time=float(replay.time[-1]),
+            speed=round(self.pacer.measured),
         )
 
     @messages.handler
