@@ -2,18 +2,22 @@
 
 Any test module can use it::
 
-    from _browser import chromium, screenshot
+    from _browser import chromium, open_page, screenshot
 
     def test_page(tmp_path):
         exe = chromium()                     # the browser's path, or the test is skipped with the reason
-        image = screenshot(url, tmp_path / "page.png", (1200, 800), executable=exe)
+        png = screenshot(url, tmp_path / "page.png", (1200, 800), executable=exe)
+        with open_page(url, (800, 600), executable=exe) as page:   # to interact, or to shoot repeatedly
+            page.wait("document.readyState === 'complete'")
+            page.call("Input.dispatchKeyEvent", type="keyDown", key=" ")
+            page.screenshot(tmp_path / "after.png")
 
 ``.ci/run`` installs Debian's ``chromium`` when it is missing; elsewhere,
 ``BIPED_CHROMIUM`` may name the executable.  WebGL runs on Chromium's
 software renderer (SwiftShader), so no GPU or display is needed.  Chromium is
 driven over the DevTools protocol (with the ``websockets`` package that
-MuJoCo Studio already depends on): the page loads at a fixed window size, the
-screenshot is taken once ``ready`` (a JavaScript expression) holds and
+MuJoCo Studio already depends on): the page loads at a fixed window size,
+:func:`screenshot` waits until ``ready`` (a JavaScript expression) holds and
 ``settle`` seconds have passed, and the browser and its helper processes are
 stopped afterwards.
 """
@@ -21,6 +25,7 @@ stopped afterwards.
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import shutil
@@ -30,6 +35,7 @@ import tempfile
 import time
 import urllib.request
 from pathlib import Path
+from typing import Iterator
 
 import pytest
 
@@ -78,7 +84,8 @@ class _DevTools:
     def __init__(self, ws_url: str):
         from websockets.sync.client import connect
 
-        self._ws = connect(ws_url, max_size=2**27, open_timeout=START_TIMEOUT)
+        self._connection = connect(ws_url, max_size=2**27, open_timeout=START_TIMEOUT)
+        self._ws = self._connection.__enter__()  # websockets wants its connections used as context managers
         self._next = 0
 
     def call(self, method: str, **params):
@@ -95,8 +102,54 @@ class _DevTools:
         result = self.call("Runtime.evaluate", expression=expression, returnByValue=True)
         return result.get("result", {}).get("value")
 
+    def wait(self, ready: str, timeout: float = 60.0) -> None:
+        """Waits until the JavaScript expression ``ready`` is true; TimeoutError after ``timeout`` s."""
+        deadline = time.monotonic() + timeout
+        while not self.evaluate(f"Boolean({ready})"):
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"the page was not ready ({ready}) within {timeout:g} s")
+            time.sleep(0.1)
+
+    def screenshot(self, path: str | Path) -> Path:
+        """Saves a PNG of the page as it is now."""
+        shot = self.call("Page.captureScreenshot", format="png")
+        path = Path(path)
+        path.write_bytes(base64.b64decode(shot["data"]))
+        return path
+
     def close(self) -> None:
-        self._ws.close()
+        self._connection.__exit__(None, None, None)
+
+
+@contextlib.contextmanager
+def open_page(url: str, size: tuple[int, int] = (1200, 800), *, executable: str | None = None) -> Iterator[_DevTools]:
+    """Headless Chromium showing ``url`` at ``size`` (CSS px, scale 1) for the block.
+
+    Yields the page's DevTools connection: ``page.call(method, **params)``
+    sends any DevTools command (``Input.dispatchKeyEvent`` ...),
+    ``page.evaluate(js)`` returns a JavaScript value, ``page.screenshot(path)``
+    saves a PNG.  The browser and all its helper processes are stopped after.
+    """
+    exe = executable or chromium()
+    width, height = size
+    with tempfile.TemporaryDirectory(prefix="biped-chromium-") as profile:
+        proc = subprocess.Popen(
+            [exe, *FLAGS, "--remote-debugging-port=0", f"--user-data-dir={profile}", f"--window-size={width},{height}", "about:blank"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,  # its own process group: stopped with all its helpers below
+        )
+        try:
+            page = _DevTools(_page_socket(Path(profile) / "DevToolsActivePort", proc))
+            try:
+                page.call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1, mobile=False)
+                page.call("Page.enable")
+                page.call("Page.navigate", url=url)
+                yield page
+            finally:
+                page.close()
+        finally:
+            _stop(proc)
 
 
 def screenshot(
@@ -126,35 +179,10 @@ def screenshot(
     Raises:
       TimeoutError: if ``ready`` never became true.
     """
-    exe = executable or chromium()
-    path = Path(path)
-    width, height = size
-    with tempfile.TemporaryDirectory(prefix="biped-chromium-") as profile:
-        proc = subprocess.Popen(
-            [exe, *FLAGS, "--remote-debugging-port=0", f"--user-data-dir={profile}", f"--window-size={width},{height}", "about:blank"],
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            start_new_session=True,  # its own process group: stopped with all its helpers below
-        )
-        try:
-            page = _DevTools(_page_socket(Path(profile) / "DevToolsActivePort", proc))
-            try:
-                page.call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1, mobile=False)
-                page.call("Page.enable")
-                page.call("Page.navigate", url=url)
-                deadline = time.monotonic() + timeout
-                while not page.evaluate(f"Boolean({ready})"):
-                    if time.monotonic() > deadline:
-                        raise TimeoutError(f"{url} was not ready ({ready}) within {timeout:g} s")
-                    time.sleep(0.1)
-                time.sleep(settle)
-                shot = page.call("Page.captureScreenshot", format="png")
-            finally:
-                page.close()
-        finally:
-            _stop(proc)
-    path.write_bytes(base64.b64decode(shot["data"]))
-    return path
+    with open_page(url, size, executable=executable) as page:
+        page.wait(ready, timeout)
+        time.sleep(settle)
+        return page.screenshot(path)
 
 
 def _page_socket(port_file: Path, proc: subprocess.Popen) -> str:

@@ -3,8 +3,8 @@
 :class:`BipedPanel` runs on Studio's viewer thread.  When the model arrives it
 points the camera at the torso from the side and tracks it (the model's floor
 is 200 m long, so Studio's default camera would frame the floor, not the
-robot).  Every frame it draws a small "biped" window with what the simulation
-side reports (:class:`~biped.viewer.messages.EpisodeStatus`): the gains or
+robot), and selects the torso for Studio's mouse push.  Every frame it draws
+a small "biped" window with what the simulation side reports (:class:`~biped.viewer.messages.EpisodeStatus`): the gains or
 file shown, the time, the steps and distance so far, and the fall; in a
 replay, a time slider that jumps anywhere in the walk.
 """
@@ -52,6 +52,7 @@ class BipedPanel(plugin.ViewerPlugin):
     @messages.handler(priority=messages.Priority.INTERNAL - 1)  # after the App has aligned its default camera
     def _on_post_model(self, event: messages.PostModelEvent) -> None:
         follow_torso(self.viewer.camera, event.model)
+        select_torso(self.viewer.perturb, event.model)
         if self._app is not None:
             self._app.ux_state.camera_index = ux.TRACKING_CAMERA_IDX
 
@@ -84,6 +85,19 @@ def follow_torso(camera: mujoco.MjvCamera, model: mujoco.MjModel) -> None:
     camera.azimuth = CAMERA_AZIMUTH
     camera.elevation = CAMERA_ELEVATION
     camera.lookat[:] = (0.0, 0.0, CAMERA_LOOKAT_HEIGHT)
+
+
+def select_torso(perturb: mujoco.MjvPerturb, model: mujoco.MjModel) -> None:
+    """Selects the torso for Studio's mouse perturbation, held at its centre of mass.
+
+    Studio pushes the selected body when the mouse drags with Ctrl held; with
+    the torso selected from the start, Ctrl + right-drag pushes the robot like
+    ``biped walk --push`` does, without first double-clicking the torso
+    (double-clicking another body still selects that one).
+    """
+    torso = model.body("torso").id
+    perturb.select = torso
+    perturb.localpos[:] = model.body_ipos[torso]
 
 
 def status_lines(status: EpisodeStatus) -> list[str]:
