@@ -53,13 +53,14 @@ class FakeClock:
 class Studio:
     """Studio's simulation side as ``biped view`` runs it, with the viewer's messages sent by hand."""
 
-    def __init__(self, stepper, model, data):
+    def __init__(self, stepper, model, data, *, history: bool = True):
         self.viewer, sim_end = launch_thread.make_thread_endpoints()
         self.stepper = stepper
-        self.history = sim_history.SimHistory(min_seconds=30.0)
-        self.handle = viewer_handle.ViewerHandle(sim_end, sim_plugins=[stepper, self.history])
+        self.history = sim_history.SimHistory(min_seconds=30.0)  # live only: a replay is its own history
+        self.handle = viewer_handle.ViewerHandle(sim_end, sim_plugins=[stepper, self.history] if history else [stepper])
         self.handle.set_model(model, data=data)
         self.model, self.data = model, data
+        self.received: dict[type, object] = {}  # the latest snapshot of each type the viewer got
         self.zero_force = np.zeros(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_XFRC_APPLIED))
 
     def frame(self, xfrc: np.ndarray | None = None) -> None:
@@ -67,7 +68,9 @@ class Studio:
         force = self.zero_force if xfrc is None else xfrc
         self.viewer.send_to_sim(messages.PerturbSnapshot(state=force.copy(), state_sig=int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)))
         self.handle.sync()
-        self.viewer.get_sim_events(), self.viewer.get_sim_snapshots()  # the viewer drains what the sim sent
+        self.viewer.get_sim_events()  # the viewer drains what the sim sent
+        for snapshot in self.viewer.get_sim_snapshots():
+            self.received[type(snapshot)] = snapshot
 
     def send(self, message) -> None:
         self.viewer.send_to_sim(message)
@@ -177,8 +180,12 @@ def test_reset_restarts_the_episode_with_the_controller():
     try:
         while episode.steps < 2:
             studio.frame()
+        studio.pause(True)
         studio.send(messages.ResetEvent(key=-1))
         assert episode.ticks == 0 and episode.fall_time is None
+        shown = studio.received[EpisodeStatus]  # what the panel shows, though nothing stepped since
+        assert shown == studio.status() and shown.time == 0.0 and shown.steps == 0
+        studio.pause(False)
         assert np.array_equal(studio.data.qpos, fresh.data.qpos) and np.array_equal(studio.data.qvel, fresh.data.qvel)
         assert np.array_equal(episode.memory, fresh.memory)
         # ... and from there it walks biped walk's walk again
@@ -258,7 +265,7 @@ def replayer(path: Path, clock_step: float = 0.005) -> Studio:
     recorded = Replay.load(path)
     model = episode_model(RobotSpec(), 0.0)
     data = mujoco.MjData(model)
-    return Studio(ReplayPlayer(recorded, model, data, clock=FakeClock(clock_step)), model, data)
+    return Studio(ReplayPlayer(recorded, model, data, clock=FakeClock(clock_step)), model, data, history=False)
 
 
 def test_replay_plays_the_recorded_states_in_order_then_pauses(saved_walk):
@@ -294,6 +301,26 @@ def test_replay_seek_step_and_reset(saved_walk):
         assert player.frame == middle + 1
         studio.send(messages.ResetEvent())
         assert player.frame == 0 and np.array_equal(studio.data.qpos, traj.qpos[0])
+    finally:
+        studio.close()
+
+
+def test_studios_timeline_scrubs_the_whole_recording(saved_walk):
+    """In a replay, Studio's history is the recording: its slider, Step Back and arrows reach every tick."""
+    traj = Trajectory.load(saved_walk)
+    studio = replayer(saved_walk)
+    player = studio.stepper
+    last = len(traj.time) - 1
+    try:
+        studio.frame()
+        told = studio.received[sim_history.SimHistorySnapshot]
+        assert told.size == len(traj.time) and told.tail_time == traj.time[0] and told.head_time == traj.time[-1]
+        studio.send(sim_history.SimHistorySnapshot(index=-last))  # the slider dragged to the start
+        assert player.frame == 0 and np.array_equal(studio.data.qpos, traj.qpos[0])
+        assert player.step_control.get_pause_state() == sim.PauseState.NORMAL_PAUSED
+        studio.send(sim_history.SimHistorySnapshot(index=-last + 10))  # ... ten ticks on
+        assert player.frame == 10 and studio.received[sim_history.SimHistorySnapshot].index == 10 - last
+        assert studio.received[EpisodeStatus].time == round(traj.time[10], 2)  # the panel follows
     finally:
         studio.close()
 

@@ -59,6 +59,7 @@ class LiveStepper(step_control.StepControl):
         self._memory = np.zeros((MEMORY_TICKS, episode.memory.size))
         self._memory_tick = np.full(MEMORY_TICKS, -1, dtype=np.int64)
         self._last_time: float | None = None
+        self._sent: EpisodeStatus | None = None  # the last status sent to the viewer
         self._remember()
 
     # --- Studio's stepping --------------------------------------------------------
@@ -67,9 +68,17 @@ class LiveStepper(step_control.StepControl):
         """Runs the ticks that are due (replaces StepControl's mj_step pacing)."""
         if event.data is not self.episode.data:
             return  # not the biped (nothing else is ever loaded; see _on_load_model)
-        with self.handle.send_if_changes(self._snapshot, self.status):
+        with self._send_if_changes():
             self._advance()
+        self._publish()
         time.sleep(0.001)  # yield to the viewer thread, as StepControl does
+
+    def _publish(self) -> None:
+        """Sends the status to the viewer when it differs from what it was sent last."""
+        status = self.status()
+        if status != self._sent:
+            self._sent = status
+            self.handle.send_to_viewer(status)
 
     def _advance(self) -> None:
         episode, control = self.episode, self.step_control
@@ -132,6 +141,12 @@ class LiveStepper(step_control.StepControl):
         self._remember()
         self.pacer.restart()
         self._last_time = self.episode.time
+        self._publish()
+
+    @messages.handler
+    def _announce(self, _: messages.PostModelEvent) -> None:
+        self._sent = None  # a new model on the viewer: tell it again
+        self._publish()
 
     @messages.handler
     def _on_load_model(self, event: messages.LoadModelEvent) -> bool:

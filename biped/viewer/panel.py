@@ -25,7 +25,7 @@ CAMERA_ELEVATION = -12.0  # degrees, looking slightly down onto the floor
 CAMERA_AZIMUTH = 90.0  # degrees: from the robot's right side, walking to the right of the picture
 CAMERA_LOOKAT_HEIGHT = 0.45  # m above the floor, about the hips, before tracking takes over
 _WINDOW_POS = (200.0, 40.0)  # px, top left of the biped window when first shown
-_WINDOW_WIDTH = 300.0  # px
+_SLIDER_WIDTH = 240.0  # px, the replay's time slider
 
 
 class BipedPanel(plugin.ViewerPlugin):
@@ -39,6 +39,7 @@ class BipedPanel(plugin.ViewerPlugin):
         self._on_init = on_init
         self._app: studio_app.App | None = None
         self.status: EpisodeStatus | None = None
+        self.visible = True  # until its window is closed
 
     @messages.handler
     def _on_viewer_init(self, _: plugin.ViewerInitEvent) -> None:
@@ -63,13 +64,15 @@ class BipedPanel(plugin.ViewerPlugin):
     @messages.handler
     def _on_build_gui(self, _: messages.BuildGuiEvent) -> None:
         status = self.status
+        if not self.visible:
+            return
         imgui.SetNextWindowPos(imgui.Vec2(*_WINDOW_POS), imgui.Cond.FirstUseEver)
-        imgui.SetNextWindowSize(imgui.Vec2(_WINDOW_WIDTH, 0.0), imgui.Cond.FirstUseEver)
-        expanded, _ = imgui.Begin("biped")
+        expanded, self.visible = imgui.Begin("biped", self.visible, int(imgui.WindowFlags.AlwaysAutoResize))
         if expanded and status is not None:
             for line in status_lines(status):
                 imgui.TextUnformatted(line)
             if status.mode == "replay" and status.end_time > 0:
+                imgui.SetNextItemWidth(_SLIDER_WIDTH)
                 changed, t = imgui.SliderFloat("time", status.time, 0.0, status.end_time, "%.2f s")
                 if changed:
                     self.viewer.send_to_sim(SeekEvent(time=float(t)))

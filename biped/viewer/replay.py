@@ -10,9 +10,9 @@ picked in Studio.  What Studio's controls do to it:
 * **Pause / Run**, **Speed**, **Step Fwd**: as live; Run at the last frame
   plays the walk again from the start.
 * **Reset**: back to the first frame.
-* **Scrubbing**: the biped panel's time slider jumps anywhere in the file;
-  Studio's own timeline slider and Step Back go back through what was
-  already played.
+* **Scrubbing**: Studio's timeline (the slider under Step Back / Step Fwd,
+  the Left and Right arrows while paused) is the recording itself, from its
+  first tick to its last; the biped panel's time slider jumps anywhere too.
 * **Mouse push**: nothing moves; a replay is a recording, not a simulation.
 """
 
@@ -25,7 +25,7 @@ from typing import Any, Callable
 
 import mujoco
 import numpy as np
-from mujoco.studio import messages, sim, step_control
+from mujoco.studio import messages, sim, sim_history, step_control
 
 from biped.errors import BipedError
 from biped.sim.trajectory import QPOS_NAMES, Trajectory
@@ -143,6 +143,7 @@ class ReplayPlayer(step_control.StepControl):
             raise BipedError(f"replay file {replay.path!r} does not fit the robot model (nq {model.nq}, nv {model.nv})")
         self.replay, self.model, self.data = replay, model, data
         self.pacer = Pacer(replay.period, clock=clock)
+        self._sent: dict[type, object] = {}  # the last status and history sent to the viewer
         self.frame = 0
         self.show(0)
 
@@ -163,13 +164,39 @@ class ReplayPlayer(step_control.StepControl):
     def _on_step(self, event: messages.StepEvent) -> None:
         if event.data is not self.data:
             return
-        with self.handle.send_if_changes(self._snapshot, self.status):
+        with self._send_if_changes():
             self._advance()
+        self._publish()
         time.sleep(0.001)  # yield to the viewer thread, as StepControl does
+
+    def _publish(self) -> None:
+        """Sends the status and the history to the viewer when they differ from what it was sent last."""
+        for message in (self.status(), self.history()):
+            if self._sent.get(type(message)) != message:
+                self._sent[type(message)] = message
+                self.handle.send_to_viewer(message)
+
+    # --- Studio's timeline is the recording's ---------------------------------------
+    def history(self) -> sim_history.SimHistorySnapshot:
+        """The whole recording as Studio's history: frame 0 the oldest, the last frame its head (index 0)."""
+        last = len(self.replay) - 1
+        return sim_history.SimHistorySnapshot(
+            size=len(self.replay), index=self.frame - last,
+            head_time=float(self.replay.time[-1]), tail_time=float(self.replay.time[0]),
+        )  # fmt: skip
+
+    @messages.handler(priority=messages.Priority.INTERNAL)
+    def _on_scrub(self, snapshot: sim_history.SimHistorySnapshot) -> bool:
+        """Studio's timeline slider, Step Back and the arrow keys: show that frame, paused."""
+        self.pacer.restart()
+        self.show(len(self.replay) - 1 + snapshot.index)
+        self.handle.dispatch(messages.RequestPauseEvent(pause_state=sim.PauseState.NORMAL_PAUSED))
+        self._publish()
+        return True
 
     def _advance(self) -> None:
         control = self.step_control
-        if float(self.data.time) != self._shown_time:  # Studio's history scrubber put another frame back
+        if float(self.data.time) != self._shown_time:  # Studio changed the state (a State panel edit)
             self.pacer.restart()
             self.show(self.replay.frame_at(float(self.data.time)))
         if control.get_pause_state() != sim.PauseState.UNPAUSED:
@@ -214,12 +241,19 @@ class ReplayPlayer(step_control.StepControl):
     def _on_seek(self, event: SeekEvent) -> bool:
         self.pacer.restart()
         self.show(self.replay.frame_at(event.time))
+        self._publish()
         return True
 
-    @messages.handler(priority=messages.Priority.INTERNAL - 1)  # after ViewerHandle's and SimHistory's
+    @messages.handler(priority=messages.Priority.INTERNAL - 1)  # after ViewerHandle's, which zeroes the data
     def _on_reset(self, _: messages.ResetEvent) -> None:
         self.pacer.restart()
         self.show(0)
+        self._publish()
+
+    @messages.handler
+    def _announce(self, _: messages.PostModelEvent) -> None:
+        self._sent.clear()  # a new model on the viewer: tell it everything again
+        self._publish()
 
     @messages.handler
     def _on_load_model(self, event: messages.LoadModelEvent) -> bool:

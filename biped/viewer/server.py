@@ -167,12 +167,9 @@ def view(
         bound["port"] = viewer.port
         served.set()
 
-    plugins = [
-        studio_app.App(studio_app.Config(show_inspector=False)),
-        stepper,
-        sim_history.SimHistory(min_seconds=HISTORY_SECONDS),
-        BipedPanel(on_init=on_init),
-    ]
+    plugins = [studio_app.App(studio_app.Config(show_inspector=False)), stepper, BipedPanel(on_init=on_init)]
+    if replay is None:  # a replay is its own history (ReplayPlayer)
+        plugins.append(sim_history.SimHistory(min_seconds=HISTORY_SECONDS))
     stop = stop or threading.Event()
     with _stop_on_signals(stop), _launch(host, port, plugins) as handle:
         handle.set_model(model, data=data)
