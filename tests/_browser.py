@@ -50,8 +50,11 @@ FLAGS = (
     "--disable-extensions",
     "--mute-audio",
     "--hide-scrollbars",
+    "--disable-breakpad",  # no crash handler processes, which would outlive the process group
+    "--disable-crash-reporter",
 )
 START_TIMEOUT = 30.0  # s for Chromium to open its DevTools port
+CALL_TIMEOUT = 180.0  # s for one DevTools command (a screenshot waits for a frame: software WebGL on a busy machine is slow)
 
 
 def find_chromium() -> str | None:
@@ -92,7 +95,7 @@ class _DevTools:
         self._next += 1
         self._ws.send(json.dumps({"id": self._next, "method": method, "params": params}))
         while True:
-            reply = json.loads(self._ws.recv(timeout=START_TIMEOUT))
+            reply = json.loads(self._ws.recv(timeout=CALL_TIMEOUT))
             if reply.get("id") == self._next:
                 if "error" in reply:
                     raise RuntimeError(f"{method}: {reply['error']}")

@@ -31,8 +31,9 @@ from biped.robot.spec import RobotSpec  # noqa: E402
 from biped.sim.simulate import episode_model  # noqa: E402
 from biped.viewer.panel import CAMERA_DISTANCE  # noqa: E402
 
-WINDOW = (1200, 800)  # px, the browser window (and the README screenshot)
-SHOW_TIMEOUT = 120.0  # s for the robot to appear (software WebGL on a busy 2-core machine is slow)
+WINDOW = (1200, 800)  # px, the README screenshot's browser window
+TEST_WINDOW = (800, 600)  # px, the tests': smaller draws faster in software (0.4 frames/s at 1200x800, 1.0 at 640x480)
+SHOW_TIMEOUT = 240.0  # s for the robot to appear (software WebGL on a busy 2-core machine is slow)
 CENTRE = (0.3, 0.7, 0.2, 0.9)  # the part of the window the camera keeps the torso in: x0, x1, y0, y1 fractions
 
 
@@ -113,7 +114,7 @@ def test_view_serves_the_page_and_chromium_shows_the_walking_robot(tmp_path):
         status, _, model = _get(viewer.url + "model")
         assert status == 200 and model == state_payload.serialize_model_bundle(episode_model(RobotSpec(), 0.0))
 
-        shown_s = capture_viewer(viewer.url, tmp_path / "viewer.png")
+        shown_s = capture_viewer(viewer.url, tmp_path / "viewer.png", size=TEST_WINDOW)
         assert shows_robot(tmp_path / "viewer.png")
 
         code, stop_s = viewer.stop(signal.SIGINT)
@@ -135,7 +136,7 @@ def test_replay_plays_in_the_browser(tmp_path):
     biped.simulate("walker", duration=5.5).save(walk)
     with running_viewer("--replay", walk, "--port", free_port()) as viewer:
         viewer.wait_page()
-        capture_viewer(viewer.url, tmp_path / "replay.png", size=(800, 600))
+        capture_viewer(viewer.url, tmp_path / "replay.png", size=TEST_WINDOW)
         assert shows_robot(tmp_path / "replay.png")
         code, stop_s = viewer.stop(signal.SIGINT)
         assert code == 0 and stop_s < 5.0

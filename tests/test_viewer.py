@@ -284,6 +284,11 @@ def test_replay_plays_the_recorded_states_in_order_then_pauses(saved_walk):
         assert player.step_control.get_pause_state() == sim.PauseState.NORMAL_PAUSED
         assert player.status().steps == traj.summary["steps"]
         assert player.status().distance == round(traj.summary["distance_m"], 3)
+        studio.pause(False)  # Run at the last frame plays it again
+        assert player.frame == 0
+        for _ in range(5):
+            studio.frame()
+        assert 0 < player.frame < len(traj.time) // 2
     finally:
         studio.close()
 
