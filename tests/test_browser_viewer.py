@@ -25,10 +25,11 @@ from PIL import Image
 sys.path.insert(0, str(Path(__file__).parent))  # for the __main__ block below
 
 import biped  # noqa: E402
-from _browser import chromium, open_page  # noqa: E402
+from _browser import chromium  # noqa: E402
+from _devtools import open_page  # noqa: E402
 from _viewer import free_port, running_viewer  # noqa: E402
 from biped.robot.spec import RobotSpec  # noqa: E402
-from biped.sim.simulate import episode_model  # noqa: E402
+from biped.viewer.episode import episode_model  # noqa: E402
 from biped.viewer.panel import CAMERA_DISTANCE  # noqa: E402
 
 WINDOW = (1200, 800)  # px, the README screenshot's browser window
@@ -84,7 +85,7 @@ def capture_viewer(url: str, path: Path, *, size: tuple[int, int] = WINDOW, sett
       AssertionError: if the robot did not show within SHOW_TIMEOUT.
     """
     t0 = time.monotonic()
-    with open_page(url, size, executable=chromium()) as page:
+    with open_page(url, size) as page:
         page.wait("document.readyState === 'complete'", SHOW_TIMEOUT)
         while True:
             time.sleep(1.0)

@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import signal
 import socket
+import urllib.request
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
 from mujoco.studio import launch_thread, messages, sim, sim_history, viewer_handle
+from mujoco.studio.web import state_payload
 
 import biped
 from _cli import assert_one_line_error, run_cli
@@ -26,11 +28,9 @@ from biped.cli import build_parser
 from biped.errors import BipedError
 from biped.robot.spec import RobotSpec
 from biped.sim.config import EpisodeConfig, SimConfig
-from biped.sim.kernel import R_QPOS
-from biped.sim.simulate import episode_model
 from biped.sim.trajectory import Trajectory
 from biped.viewer import DEFAULT_HOST, view
-from biped.viewer.episode import LiveEpisode
+from biped.viewer.episode import LiveEpisode, episode_model
 from biped.viewer.live import LiveStepper
 from biped.viewer.messages import EpisodeStatus, SeekEvent
 from biped.viewer.replay import Replay, ReplayPlayer
@@ -102,7 +102,7 @@ def test_live_episode_reproduces_simulate_bit_for_bit(gains, config):
     rows = []
     for _ in range(len(traj.time)):
         episode.tick()
-        rows.append(episode.row[R_QPOS].copy())
+        rows.append(episode.tick_qpos.copy())
     assert np.array_equal(np.array(rows), traj.qpos)
     if traj.summary["fell"]:
         assert episode.fall_time == traj.summary["balance_time_s"]
@@ -400,7 +400,8 @@ def test_viewer_listens_on_127_0_0_1_only_by_default():
     port = free_port()
     with running_viewer("--port", port) as viewer:
         assert viewer.wait_url() == f"http://127.0.0.1:{port}/"
-        viewer.wait_page()
+        with urllib.request.urlopen(viewer.url + "model", timeout=30) as response:  # as soon as the URL is out:
+            assert response.read() == state_payload.serialize_model_bundle(episode_model(RobotSpec(), 0.0))  # the biped
         assert _listening_addresses(port) == {"0100007F"}  # 127.0.0.1, little-endian hex
         assert "warning" not in "".join(viewer.stderr)
 
@@ -460,4 +461,4 @@ def test_config_is_the_walks_config(tmp_path):
     traj = biped.simulate("walker", **{**sim_config.simulate_kwargs(), "duration": 0.5})
     for _ in range(len(traj.time)):
         episode.tick()
-    assert np.array_equal(episode.row[R_QPOS], traj.qpos[-1])
+    assert np.array_equal(episode.tick_qpos, traj.qpos[-1])

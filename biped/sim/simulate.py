@@ -63,32 +63,6 @@ _CACHE = threading.local()  # per thread: (spec, slope) -> (model, data), reused
 _CACHE_SIZE = 8
 
 
-def episode_model(spec: RobotSpec, slope: float) -> mujoco.MjModel:
-    """A new compiled model of ``spec`` on a ground of ``slope`` rad (positive uphill).
-
-    The floor stays the model's z = 0 plane; the slope tilts gravity, so
-    uphill gravity gains a backward component along the ground.
-    """
-    model = build_model(spec)
-    model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
-    return model
-
-
-def control_substeps(config: ControllerConfig, spec: RobotSpec) -> int:
-    """Physics steps per control tick: ``control_period / timestep``.
-
-    Raises:
-      BipedError: if the control period is not a whole number of timesteps.
-    """
-    substeps = round(config.control_period / spec.timestep)
-    if substeps < 1 or abs(substeps * spec.timestep - config.control_period) > 1e-9:
-        raise BipedError(
-            f"the control period ({config.control_period} s) must be a whole number of physics "
-            f"timesteps ({spec.timestep} s)"
-        )
-    return substeps
-
-
 def _episode_model(spec: RobotSpec, slope: float) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The model (gravity tilted for ``slope`` rad) and a freshly reset MjData for it.
 
@@ -102,7 +76,9 @@ def _episode_model(spec: RobotSpec, slope: float) -> tuple[mujoco.MjModel, mujoc
         model, data = cache.pop(key)
         mujoco.mj_resetData(model, data)
     else:
-        model = episode_model(spec, slope)
+        model = build_model(spec)
+        # Uphill: gravity gains a backward component along the ground.
+        model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
         data = mujoco.MjData(model)
         if len(cache) >= _CACHE_SIZE:
             cache.pop(next(iter(cache)))  # the least recently used
@@ -122,8 +98,8 @@ def _check_push(push) -> tuple[float, float] | None:
     return t, impulse
 
 
-def kernel_geometry(physics: Physics, spec: RobotSpec, slope: float) -> np.ndarray:
-    """The kernel's geometry vector (biped.sim.kernel.GEO_*) for ``physics`` on ``slope`` rad."""
+def _geometry(physics: Physics, spec: RobotSpec, slope: float) -> np.ndarray:
+    """The kernel's geometry vector (biped.sim.kernel.GEO_*)."""
     geo = np.zeros(kernel.GEO_SIZE)
     geo[kernel.GEO_THIGH], geo[kernel.GEO_SHANK] = spec.thigh_length, spec.shank_length
     geo[kernel.GEO_TORSO_HALF], geo[kernel.GEO_SLOPE] = 0.5 * spec.torso_height, slope
@@ -226,7 +202,12 @@ def simulate(
     push = _check_push(push)
     if record not in RECORD_MODES:
         raise BipedError(f"record must be one of {', '.join(RECORD_MODES)}, got {record!r}")
-    substeps = control_substeps(config, spec)
+    substeps = round(config.control_period / spec.timestep)
+    if substeps < 1 or abs(substeps * spec.timestep - config.control_period) > 1e-9:
+        raise BipedError(
+            f"the control period ({config.control_period} s) must be a whole number of physics "
+            f"timesteps ({spec.timestep} s)"
+        )
 
     if stop_after_steps is not None and (
         isinstance(stop_after_steps, bool) or not isinstance(stop_after_steps, int) or stop_after_steps < 1
@@ -259,7 +240,7 @@ def simulate(
     # The arrays the compiled tick works on (biped.sim.kernel).
     st = np.array(snapshot.to_array(), dtype=float)
     params = np.array(controller_params(gains, config, spec), dtype=float)
-    geo = kernel_geometry(physics, spec, slope)
+    geo = _geometry(physics, spec, slope)
     meas = np.zeros(TICK_MEASUREMENT_SIZE)
     rec = np.zeros((n_ticks, kernel.RECORD_SIZE))
     qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl

@@ -4,12 +4,13 @@
 same episode one tick at a time, so that it can pace the ticks to the wall
 clock, pause between them, let the user push the robot and start over.
 :class:`LiveEpisode` is that loop body, with the same pieces in the same
-order as :func:`biped.simulate`: the model of
-:func:`biped.sim.simulate.episode_model` (the slope as tilted gravity), the
+order as :func:`biped.simulate`: the model built from the same
+:class:`~biped.robot.spec.RobotSpec` with the slope as tilted gravity, the
 initial condition, the controller's memory from
-:class:`biped.control.controller.Controller`, and per tick one call of the
-compiled :func:`biped.sim.kernel.episode_tick` followed by
-``control_period / timestep`` physics steps with the torques held.  Left
+:class:`biped.control.controller.Controller`, simulate's own geometry vector
+for the kernel, and per tick one call of the compiled
+:func:`biped.sim.kernel.episode_tick` followed by ``control_period /
+timestep`` physics steps with the torques held.  Left
 alone, its states are bit for bit those of :func:`biped.simulate` for the same
 gains and configuration (``tests/test_viewer.py``).
 
@@ -27,19 +28,45 @@ import mujoco
 import numpy as np
 
 from biped.control.config import ControllerConfig
-from biped.control.controller import Controller, controller_params
+from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains, load_gains
-from biped.control.tick import MEASUREMENT_SIZE, S_AIRBORNE, S_STEPS, S_SUPPORT
+from biped.control.tick import MEASUREMENT_SIZE
 from biped.errors import BipedError, check_finite_number
+from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 from biped.sim import kernel
 from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition, apply_initial_condition
-from biped.sim.simulate import control_substeps, episode_model, kernel_geometry
+from biped.sim.simulate import _geometry as kernel_geometry  # simulate's own, so the kernel sees the same robot
 
 MAX_SLOPE_DEG = 30.0  # degrees, the steepest ground biped.simulate accepts (exclusive)
+
+
+def episode_model(spec: RobotSpec, slope: float) -> mujoco.MjModel:
+    """The robot's model as :func:`biped.simulate` builds it: on a slope of ``slope`` rad, gravity tilted.
+
+    The floor stays the model's z = 0 plane; uphill, gravity gains a backward
+    component along the ground.
+    """
+    model = build_model(spec)
+    model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
+    return model
+
+
+def control_substeps(config: ControllerConfig, spec: RobotSpec) -> int:
+    """Physics steps per control tick, ``control_period / timestep``.
+
+    Raises:
+      BipedError: if the control period is not a whole number of timesteps (as biped.simulate).
+    """
+    substeps = round(config.control_period / spec.timestep)
+    if substeps < 1 or abs(substeps * spec.timestep - config.control_period) > 1e-9:
+        raise BipedError(
+            f"the control period ({config.control_period} s) must be a whole number of physics timesteps ({spec.timestep} s)"
+        )
+    return substeps
 
 
 class LiveEpisode:
@@ -62,8 +89,9 @@ class LiveEpisode:
       ticks: control ticks since the last reset.
       fall_time: s, when Robot Falling fired (None while standing).
       fall_reason: ``"torso fell"``, ``"left the ground"`` or ``"diverged"``.
-      row: the kernel's record row of the last tick (biped.sim.kernel.R_*:
-        time, qpos and qvel at the start of the tick, then what it did).
+      tick_qpos, tick_qvel: the state at the start of the last tick (as
+        biped.simulate records it: a Trajectory's ``qpos[k]`` for tick k).
+      memory: the controller's memory (ControllerSnapshot.to_array layout).
 
     Raises:
       BipedError: on bad arguments (as :func:`biped.simulate` would).
@@ -97,8 +125,9 @@ class LiveEpisode:
         self._params = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
         self._geo = kernel_geometry(self.physics, self.spec, slope)
         self._meas = np.zeros(MEASUREMENT_SIZE)
-        self._rec = np.zeros((1, kernel.RECORD_SIZE))
-        self.row = self._rec[0]
+        self._rec = np.zeros((1, kernel.RECORD_SIZE))  # the kernel records one row per tick; the viewer keeps none
+        self.tick_qpos = np.zeros(self.model.nq)
+        self.tick_qvel = np.zeros(self.model.nv)
         self._torso_id = self.model.body("torso").id
         self.memory = np.zeros(0)
         self.reset()
@@ -124,7 +153,7 @@ class LiveEpisode:
         controller.reset(FsmState(support=self.initial.support, phase=Phase.BALANCE))
         self.memory = np.array(controller.snapshot().to_array(), dtype=float)
         self._start_x = self.physics.measure().leg_state(self.initial.support).ankle_x
-        self._rec[:] = 0.0
+        self.tick_qpos[:], self.tick_qvel[:] = self.data.qpos, self.data.qvel
         self.ticks = 0
         self.fall_time: float | None = None
         self.fall_reason: str | None = None
@@ -137,14 +166,19 @@ class LiveEpisode:
         return float(self.data.time)
 
     @property
+    def controller(self) -> ControllerSnapshot:
+        """The controller's memory, named."""
+        return ControllerSnapshot.from_array(self.memory)
+
+    @property
     def steps(self) -> int:
         """Support exchanges since the start."""
-        return int(self.memory[S_STEPS])
+        return self.controller.state.steps
 
     @property
     def distance(self) -> float:
         """m, how far the support ankle has moved forward since the start (as in the walk summary)."""
-        support = "right" if self.memory[S_SUPPORT] == 0 else "left"
+        support = self.controller.state.support
         return self.physics.measure().leg_state(support).ankle_x - self._start_x
 
     @property
@@ -172,16 +206,17 @@ class LiveEpisode:
             return
         data = self.data
         start = data.time
+        self.tick_qpos[:], self.tick_qvel[:] = data.qpos, data.qvel
         status = kernel.episode_tick(
             data.qpos, data.qvel, data.sensordata, start, self.memory, self._params, self._geo,
             self._meas, self._rec, 0, data.ctrl,
         )  # fmt: skip
         if status & kernel.DIVERGED:
-            self._fell("diverged")
+            self._fell("diverged", start)
             return
         if status & kernel.FELL and self.fall_time is None:
-            airborne = self.memory[S_AIRBORNE] > self.config.max_airborne_time
-            self._fell("left the ground" if airborne else "torso fell")
+            airborne = self.controller.airborne_time > self.config.max_airborne_time
+            self._fell("left the ground" if airborne else "torso fell", start)
         pushing = self.ticks == self._push_tick
         if pushing:  # added to whatever the user applies with the mouse
             data.xfrc_applied[self._torso_id, 0] += self._push_force
@@ -191,9 +226,9 @@ class LiveEpisode:
         self.ticks += 1
         # MuJoCo resets the data (time back to 0) when the state turns bad.
         if data.time < start + 0.5 * self.spec.timestep:
-            self._fell("diverged")
+            self._fell("diverged", start)
 
-    def _fell(self, reason: str) -> None:
+    def _fell(self, reason: str, time: float) -> None:
+        """Robot Falling fired (or the state went bad) on the tick that started at ``time`` s."""
         if self.fall_time is None or reason == "diverged":
-            self.fall_time = float(self.row[kernel.R_TIME]) if self.ticks else 0.0
-            self.fall_reason = reason
+            self.fall_time, self.fall_reason = float(time), reason

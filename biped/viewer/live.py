@@ -20,6 +20,7 @@ period.  What Studio's controls do to it:
   Studio's ``SimHistory`` puts an earlier physics state back; the stepper puts
   the controller's memory of that tick back with it, so running on from there
   walks on.
+* **Noise** (Studio's Inspector): not applied; the controller sets every torque.
 """
 
 from __future__ import annotations

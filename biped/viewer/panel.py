@@ -32,19 +32,15 @@ class BipedPanel(plugin.ViewerPlugin):
     """Follow camera and status window, on Studio's viewer thread.
 
     Args:
-      on_init: called with the Studio viewer once it serves (its ``port`` is bound).
+      on_ready: called with the Studio viewer once it serves the biped (its
+        ``port`` bound, the biped's model in place of Studio's empty start-up one).
     """
 
-    def __init__(self, *, on_init: Callable[[object], None] | None = None):
-        self._on_init = on_init
+    def __init__(self, *, on_ready: Callable[[object], None] | None = None):
+        self._on_ready = on_ready
         self._app: studio_app.App | None = None
         self.status: EpisodeStatus | None = None
         self.visible = True  # until its window is closed
-
-    @messages.handler
-    def _on_viewer_init(self, _: plugin.ViewerInitEvent) -> None:
-        if self._on_init is not None:
-            self._on_init(self.viewer)
 
     @messages.handler
     def _on_app_init(self, event: studio_app.InitEvent) -> None:
@@ -52,10 +48,15 @@ class BipedPanel(plugin.ViewerPlugin):
 
     @messages.handler(priority=messages.Priority.INTERNAL - 1)  # after the App has aligned its default camera
     def _on_post_model(self, event: messages.PostModelEvent) -> None:
+        if mujoco.mj_name2id(event.model, mujoco.mjtObj.mjOBJ_BODY, "torso") < 0:
+            return  # not the biped
         follow_torso(self.viewer.camera, event.model)
         select_torso(self.viewer.perturb, event.model)
         if self._app is not None:
             self._app.ux_state.camera_index = ux.TRACKING_CAMERA_IDX
+        if self._on_ready is not None:  # the web viewer has swapped the biped in (its handler runs first)
+            self._on_ready(self.viewer)
+            self._on_ready = None
 
     @messages.handler
     def _on_status(self, status: EpisodeStatus) -> None:

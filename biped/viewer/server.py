@@ -30,13 +30,13 @@ from typing import Callable, Iterator
 
 import mujoco
 from mujoco.studio import app as studio_app
-from mujoco.studio import launch_thread, sim_history, viewer_handle, viewer_protocol, web_viewer
+from mujoco.studio import endpoints, launch_thread, sim_history, viewer_handle, viewer_protocol, web_viewer
 from mujoco.studio import plugin as studio_plugin
 
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError
 from biped.sim.config import SimConfig
-from biped.sim.simulate import episode_model
+from biped.viewer.episode import episode_model
 from biped.viewer.episode import LiveEpisode
 from biped.viewer.live import LiveStepper
 from biped.viewer.panel import BipedPanel
@@ -56,7 +56,8 @@ UNSAFE_HOST_WARNING = (
 class _WebViewer(web_viewer.WebViewer):
     """Studio's WebViewer, listening on ``host`` instead of on every interface."""
 
-    def __init__(self, config: viewer_protocol.ViewerConfig, endpoint, *, host: str, plugins: list) -> None:
+    def __init__(self, config: viewer_protocol.ViewerConfig, endpoint: endpoints.ViewerEndpoint, *, host: str,
+                 plugins: list[studio_plugin.ViewerPlugin]) -> None:  # fmt: skip
         self._bind_host = host
         super().__init__(config, endpoint, plugins=plugins)
 
@@ -163,11 +164,11 @@ def view(
     served = threading.Event()
     bound: dict[str, int] = {}
 
-    def on_init(viewer) -> None:
+    def on_served(viewer: web_viewer.WebViewer) -> None:
         bound["port"] = viewer.port
         served.set()
 
-    plugins = [studio_app.App(studio_app.Config(show_inspector=False)), stepper, BipedPanel(on_init=on_init)]
+    plugins = [studio_app.App(studio_app.Config(show_inspector=False)), stepper, BipedPanel(on_ready=on_served)]
     if replay is None:  # a replay is its own history (ReplayPlayer)
         plugins.append(sim_history.SimHistory(min_seconds=HISTORY_SECONDS))
     stop = stop or threading.Event()
@@ -194,7 +195,7 @@ def _launch(host: str, port: int, plugins: list) -> Iterator[viewer_handle.Viewe
     config = viewer_protocol.ViewerConfig(title=TITLE, gfx="web", http_port=port)
     viewer_plugins, sim_plugins = studio_plugin.split_plugins(plugins)
 
-    def target(endpoint) -> None:
+    def target(endpoint: endpoints.ViewerEndpoint) -> None:
         viewer_protocol.run_viewer_loop(_WebViewer(config, endpoint, host=host, plugins=viewer_plugins))
 
     try:
