@@ -10,6 +10,7 @@ one, so the tests run faster than real time and always do the same.
 
 from __future__ import annotations
 
+import math
 import signal
 import socket
 import urllib.request
@@ -450,15 +451,16 @@ def test_bad_arguments_are_one_line_exit_2(args, fragment):
 
 
 def test_config_is_the_walks_config(tmp_path):
-    """--config changes the robot the viewer steps, as it changes biped walk's."""
+    """--config changes the robot the viewer serves and steps, as it changes biped walk's."""
+    heavy = SimConfig(robot=RobotSpec(torso_mass=7.0), episode=EpisodeConfig(slope_deg=1.5))
     config = tmp_path / "heavy.toml"
     config.write_text("[robot]\ntorso_mass = 7.0\n[episode]\nslope_deg = 1.5\n")
-    from biped.cli import _experiment_config
-
-    sim_config = _experiment_config(str(config))[0]
-    episode = LiveEpisode.from_config("walker", sim_config)
-    assert episode.model.body("torso").mass[0] == pytest.approx(7.0)
-    traj = biped.simulate("walker", **{**sim_config.simulate_kwargs(), "duration": 0.5})
+    with running_viewer("--config", config, "--port", free_port()) as viewer:
+        with urllib.request.urlopen(viewer.wait_url() + "model", timeout=30) as response:
+            served = response.read()
+    assert served == state_payload.serialize_model_bundle(episode_model(heavy.robot, math.radians(1.5)))
+    episode = LiveEpisode.from_config("walker", heavy)
+    traj = biped.simulate("walker", **{**heavy.simulate_kwargs(), "duration": 0.5})
     for _ in range(len(traj.time)):
         episode.tick()
     assert np.array_equal(episode.tick_qpos, traj.qpos[-1])
