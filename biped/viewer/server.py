@@ -18,6 +18,7 @@ warning when that is not a loopback address.
 from __future__ import annotations
 
 import contextlib
+import errno
 import ipaddress
 import math
 import signal
@@ -48,7 +49,7 @@ STARTUP_TIMEOUT = 30.0  # s to wait for Studio's viewer thread to serve
 TITLE = "biped"
 UNSAFE_HOST_WARNING = (
     "listening on {host}, not only on this machine: the viewer page has no authentication or "
-    "encryption, so anyone who can reach port {port} can watch and control the simulation and see "
+    "encryption, so anyone who can reach {where} can watch and control the simulation and see "
     "your logs and file paths"
 )
 
@@ -103,7 +104,7 @@ def check_listen(host: str, port: int) -> None:
         try:
             sock.bind((host, port))
         except OSError as exc:
-            reason = "is in use" if exc.errno == 98 else f"cannot be used ({exc.strerror})"
+            reason = "is in use" if exc.errno == errno.EADDRINUSE else f"cannot be used ({exc.strerror})"
             raise BipedError(
                 f"port {port} on {host} {reason}; pick another with --port N, or --port 0 for the first free one from 8080"
             ) from None
@@ -116,7 +117,7 @@ def url(host: str, port: int) -> str:
 
 
 def view(
-    gains: Gains | str | None = "walker",
+    gains: Gains | str = "walker",
     *,
     sim: SimConfig | None = None,
     replay: str | Path | None = None,
@@ -150,8 +151,8 @@ def view(
     check_listen(host, port)
     if replay is None:
         episode = LiveEpisode.from_config(load_gains(gains), sim)
-        source = gains if isinstance(gains, str) else "(given)"
-        stepper: studio_plugin.SimPlugin = LiveStepper(episode, source=str(source))
+        source = str(gains) if isinstance(gains, (str, Path)) else "given in Python"
+        stepper: studio_plugin.SimPlugin = LiveStepper(episode, source=source)
         model, data = episode.model, episode.data
     else:
         recorded = Replay.load(replay)
@@ -159,7 +160,8 @@ def view(
         data = mujoco.MjData(model)
         stepper = ReplayPlayer(recorded, model, data)
     if not is_loopback(host):
-        print(f"biped view: warning: {UNSAFE_HOST_WARNING.format(host=host, port=port or 'the printed')}", file=sys.stderr, flush=True)
+        where = f"port {port}" if port else "its port"
+        print(f"biped view: warning: {UNSAFE_HOST_WARNING.format(host=host, where=where)}", file=sys.stderr, flush=True)
 
     served = threading.Event()
     bound: dict[str, int] = {}
