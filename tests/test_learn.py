@@ -169,3 +169,17 @@ def test_a_journal_from_another_version_is_a_one_line_error(tmp_path):
         db.execute("CREATE TABLE evaluations (seq INTEGER PRIMARY KEY, key BLOB, F_t REAL)")
     with pytest.raises(BipedError, match="written by another version of biped"):
         Journal(path)
+
+
+def test_the_papers_learning_ends_in_the_shipped_paper_gains(tmp_path):
+    """`biped learn` with its defaults (on two workers, evaluating ahead) gives the shipped `paper` set.
+
+    Bit for bit on one machine; the shipped set was made on another, where
+    results agree to ~1e-11 (MuJoCo's and numba's floating point), hence rtol.
+    """
+    with Journal(tmp_path / "journal.sqlite") as journal:
+        result = run_learning(LearnConfig(workers=2), journal=journal)
+    assert result.nfev == 318 and result.success and result.message.startswith("converged")
+    np.testing.assert_allclose(result.best.to_vector(), load_gains("paper").to_vector(), rtol=1e-9, atol=0)
+    assert result.best_record["summary"]["steps"] == 6
+    assert result.best_record["fitness"]["F_t"] == pytest.approx(3.9909908, abs=1e-6)

@@ -250,3 +250,23 @@ def test_bad_inputs_raise_biped_error_naming_the_value(kwargs, words):
         powell.minimize(fig3, args.pop("x0"), **args)
     message = str(raised.value)
     assert words in message and "\n" not in message
+
+
+def test_evaluating_ahead_with_idle_workers_changes_nothing_but_the_rounds():
+    from biped.optimize import loop
+
+    rounds = {}
+
+    def counted(key):
+        def evaluate(points):
+            rounds[key] = rounds.get(key, 0) + 1
+            return [rosenbrock(p) for p in points]
+
+        return evaluate
+
+    x0 = [-1.2, 1.0, 0.5]
+    plain = loop.run(powell.Powell(x0), counted(1), max_evals=3000)
+    ahead = loop.run(powell.Powell(x0), counted(2), max_evals=3000, workers=2)
+    assert [(x.tobytes(), f) for x, f in plain.history] == [(x.tobytes(), f) for x, f in ahead.history]
+    assert plain.message == ahead.message and plain.nit == ahead.nit
+    assert ahead.ahead[1] > 0 and rounds[2] < rounds[1]  # some guesses were right, so fewer rounds
