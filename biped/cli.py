@@ -2,8 +2,12 @@
 
 Every user error (bad option, bad file, bad value) ends with one line on
 stderr, ``biped <command>: error: <what and how to fix>``, and exit code 2;
-never a traceback.  Ctrl-C exits with 130 after whatever was already written
-is flushed to disk.
+never a traceback.
+
+Exit codes: 0 done, 2 a user error, 130 Ctrl-C (SIGINT), 143 ``kill``
+(SIGTERM, what ``timeout``, systemd, docker and Slurm send).  Both signals
+stop the command the same way: whatever was already written is flushed to
+disk, worker processes are stopped, and one line on stderr says so.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import signal
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -551,20 +556,59 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Exit codes of a command stopped by a signal: 128 + the signal's number, the shells' convention.
+EXIT_INTERRUPTED = 130  # Ctrl-C, SIGINT
+EXIT_TERMINATED = 143  # kill, SIGTERM
+
+# Commands that journal every finished evaluation in their folder as they go.
+_JOURNALED = ("learn", "sweep", "compare")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread; a KeyboardInterrupt, so every clean-up
+    path that Ctrl-C takes (workers stopped, journal closed) runs for it too."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second kill must not cut the clean-up short
+    raise Terminated
+
+
+def _stopped_line(prog: str, command: str, how: str) -> str:
+    """The one stderr line of a command stopped by Ctrl-C or SIGTERM."""
+    if command in _JOURNALED:
+        return f"{prog}: {how}; everything computed so far is saved"
+    return f"{prog}: {how} before it finished; any output it wrote may be incomplete"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     prog = f"biped {args.command}"
+    # Only the main thread may set handlers (main() called from another thread keeps the default).
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if _in_main_thread() else None
     try:
         return args.func(args)
     except BipedError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print(_stopped_line(prog, args.command, "terminated (SIGTERM)"), file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted; everything computed so far is saved", file=sys.stderr)
-        return 130
+        print(_stopped_line(prog, args.command, "interrupted"), file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         return 0
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _in_main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 if __name__ == "__main__":

@@ -49,6 +49,23 @@ Design choices, and why:
   the whole process group) interrupts only the parent; leaving the ``with``
   block by any exception terminates the workers instead of waiting for
   their chunks, and the :class:`KeyboardInterrupt` propagates.
+* **Nothing outlives the parent.**  If the process that opened the pool dies
+  without closing it (``kill -9``, a segfault, the OOM killer), nothing
+  would tell the workers: they block on the call queue, whose pipe they
+  hold both ends of, and they keep the forkserver (which waits for its last
+  client) and multiprocessing's resource tracker (which waits for its last
+  writer) alive with them, about 190 MB per worker, forever.  A worker's
+  parent is the forkserver, not the user's process, so
+  ``prctl(PR_SET_PDEATHSIG)`` would fire at the wrong death.  Instead each
+  pool has a "lifeline" pipe: the opening process alone holds its write end
+  (the forkserver and the workers get only the read end, which pipes
+  inherited from a fork-and-exec never carry), and a daemon thread in every
+  worker blocks on the read end.  When the opening process dies by any
+  signal, the kernel closes the write end, the read returns end-of-file and
+  the worker exits at once (exit code :data:`ORPHAN_EXIT_CODE`); with the
+  last worker gone the forkserver and the resource tracker see their own
+  pipes close and exit too.  ``tests/test_evaluate.py`` kills a parent with
+  SIGKILL and finds every process it had started gone within seconds.
 """
 
 from __future__ import annotations
@@ -56,7 +73,10 @@ from __future__ import annotations
 import concurrent.futures
 import math
 import multiprocessing
+import multiprocessing.connection
+import os
 import signal
+import threading
 import time
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable, Sequence
@@ -77,17 +97,38 @@ START_METHOD = (
 
 _WORKER_START_TIMEOUT = 120.0  # s; a worker importing fn's module takes < 1 s
 
+#: The exit code of a worker that found the process owning its pool gone.
+ORPHAN_EXIT_CODE = 70  # EX_SOFTWARE of sysexits.h: not a signal, not fn's doing
+
 # In a worker process: the fn this worker evaluates, set by _init_worker.
 _worker_fn: Callable[[Any], Any] | None = None
 
 
+def _watch_lifeline(lifeline: multiprocessing.connection.Connection) -> None:
+    """Worker thread: exits the worker once the pool's owner has died.
+
+    The owner never writes to the lifeline, so the read returns only at
+    end-of-file, when the last write end (the owner's) is closed: by the
+    kernel when the owner dies, or by the owner when it closes the pool
+    after its workers have already exited.
+    """
+    try:
+        lifeline.recv_bytes()
+    except (EOFError, OSError):
+        pass
+    os._exit(ORPHAN_EXIT_CODE)  # no clean-up: nobody is left to report to
+
+
 def _init_worker(
-    fn: Callable[[Any], Any], barrier: multiprocessing.synchronize.Barrier
+    fn: Callable[[Any], Any],
+    barrier: multiprocessing.synchronize.Barrier,
+    lifeline: multiprocessing.connection.Connection,
 ) -> None:
     """Pool initializer: runs once in each worker process."""
     global _worker_fn
     # Ctrl-C is the parent's to handle; it terminates the workers.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_lifeline, args=(lifeline,), name="biped-lifeline", daemon=True).start()
     _worker_fn = fn
     # Hold every worker here until all have started, so that the parent's
     # start-up tasks land one per worker and entry waits for all of them.
@@ -176,6 +217,8 @@ class ProcessEvaluator(Evaluator):
         self._seconds_per_item: float | None = None  # measured by the last map
         self._executor: concurrent.futures.ProcessPoolExecutor | None = None
         self._processes: list[multiprocessing.process.BaseProcess] = []
+        # The write end of the current pool's lifeline (see the module docstring).
+        self._lifeline: multiprocessing.connection.Connection | None = None
 
     @property
     def workers(self) -> int:
@@ -195,11 +238,12 @@ class ProcessEvaluator(Evaluator):
     def _start_pool(self) -> None:
         context = multiprocessing.get_context(START_METHOD)
         barrier = context.Barrier(self._workers)
+        lifeline_read, self._lifeline = context.Pipe(duplex=False)
         executor = concurrent.futures.ProcessPoolExecutor(
             max_workers=self._workers,
             mp_context=context,
             initializer=_init_worker,
-            initargs=(self._fn, barrier),
+            initargs=(self._fn, barrier, lifeline_read),
         )
         self._executor = executor
         try:
@@ -227,6 +271,7 @@ class ProcessEvaluator(Evaluator):
     def _stop_pool(self, *, abort: bool) -> None:
         executor, self._executor = self._executor, None
         if executor is None:
+            self._close_lifeline()
             return
         if abort:
             # Don't wait for running chunks (minutes, maybe): stop them.
@@ -240,6 +285,13 @@ class ProcessEvaluator(Evaluator):
                 process.kill()
                 process.join()
         self._processes = []
+        self._close_lifeline()
+
+    def _close_lifeline(self) -> None:
+        """Closes the lifeline's write end (after the workers are gone: a straggler exits)."""
+        lifeline, self._lifeline = self._lifeline, None
+        if lifeline is not None:
+            lifeline.close()
 
     def _exit_signals(self) -> str:
         """Describes how dead workers ended, e.g. "SIGKILL" (best effort)."""
