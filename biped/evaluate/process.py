@@ -58,9 +58,9 @@ Design choices, and why:
   parent is the forkserver, not the user's process, so
   ``prctl(PR_SET_PDEATHSIG)`` would fire at the wrong death.  Instead each
   pool has a "lifeline" pipe: the opening process alone holds its write end
-  (the forkserver and the workers get only the read end, which pipes
-  inherited from a fork-and-exec never carry), and a daemon thread in every
-  worker blocks on the read end.  When the opening process dies by any
+  (the workers are handed only the read end, as a pool initializer
+  argument, and a pipe is not inherited across exec), and a daemon thread
+  in every worker blocks on the read end.  When the opening process dies by any
   signal, the kernel closes the write end, the read returns end-of-file and
   the worker exits at once (exit code :data:`ORPHAN_EXIT_CODE`); with the
   last worker gone the forkserver and the resource tracker see their own
