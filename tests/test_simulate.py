@@ -1,10 +1,13 @@
 import dataclasses
+import json
+import math
 
 import mujoco
 import numpy as np
 import pytest
 
 from biped.control.fsm import LegMode
+from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError
 from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
@@ -184,3 +187,39 @@ def test_stop_after_steps():
     assert traj.final_state.time == traj.exchange_states[-1].time
     with pytest.raises(BipedError, match="stop_after_steps"):
         simulate("walker", stop_after_steps=0)
+
+
+_P0 = load_gains("p0")
+#: Gains that no sane optimiser proposes but a bracket expansion or a hand-edited file can.
+EXTREME_GAINS = {
+    # eq. (5) with a setpoint near the float range: kp3 e = +inf, ki3 integral = -inf, NaN torque
+    "setpoint at the float range": _P0.replace(theta_sp3=1e308, ki3=-1e3),
+    "huge proportional and speed gains": _P0.replace(kp1=1e12, ka1=1e12, kw1=1e12, kw2=1e12, kp2=1e12, kp3=1e12),
+    "negative gains": _P0.replace(ka1=-_P0.ka1, kw1=-5.0, kp2=-_P0.kp2, kp3=-_P0.kp3, kpo=-_P0.kpo),
+    "every gain -1e300": Gains.from_vector([-1e300] * 13),
+}
+
+
+@pytest.mark.parametrize("name", EXTREME_GAINS)
+def test_extreme_gains_give_a_finite_summary_and_trajectory(name):
+    traj = simulate(EXTREME_GAINS[name])
+    s = traj.summary
+    json.dumps(s, allow_nan=False)  # what walk --json and the journal do
+    for key in ("distance_m", "balance_time_s", "energy_J", "mean_speed_mps"):
+        assert math.isfinite(s[key]), key
+    assert s["cost_of_transport"] is None or math.isfinite(s["cost_of_transport"])
+    assert 0.0 <= s["balance_time_s"] <= s["duration_s"]
+    for field in ("time", "qpos", "qvel", "torque", "work", "support_ankle_x"):
+        assert np.isfinite(getattr(traj, field)).all(), field
+    assert len(traj.time) >= 1  # the pose it fell or diverged in is there to draw
+
+
+def test_a_nan_torque_is_a_divergence_at_its_tick():
+    traj = simulate(EXTREME_GAINS["setpoint at the float range"])
+    s = traj.summary
+    assert s["fell"] and s["fall_reason"] == "diverged"
+    assert "torques are not finite at 0.000 s" in traj.info["divergence"]
+    assert s["balance_time_s"] == 0.0 and s["energy_J"] == 0.0 and s["steps"] == 0
+    assert traj.torque.tolist() == [[0.0, 0.0, 0.0, 0.0]]  # recorded at zero torque, never handed to MuJoCo
+    assert not traj.info["mujoco_warnings"]  # MuJoCo never saw a NaN control
+    assert simulate("p0").info["divergence"] is None

@@ -40,7 +40,8 @@ GEO_SIZE = 14
 # --- status bits returned by episode_tick -----------------------------------------------
 EXCHANGED = 1  # this tick's controller fired Support Exchange
 FELL = 2  # the controller's Robot Falling fired
-DIVERGED = 4  # the state is not finite
+DIVERGED = 4  # the state (qpos, qvel) is not finite: nothing of this tick is recorded
+BAD_TORQUE = 8  # with DIVERGED: the controller's torques are not finite; recorded (and set) as zero
 
 
 @jitable
@@ -64,6 +65,12 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
       meas: scratch space for the measurement vector, shape (22,).
       rec: the record, shape (n_ticks, RECORD_SIZE); row ``k`` is written.
       ctrl: MjData's ctrl, written.
+
+    Returns:
+      The status bits: EXCHANGED and FELL; DIVERGED alone if the state is
+      not finite (then nothing is written); DIVERGED | BAD_TORQUE if the
+      controller's torques are not finite (then ``rec[k]`` and ``ctrl`` hold
+      zero torques).
     """
     x, z, pitch, pitch_rate = qpos[0], qpos[1], qpos[2], qvel[2]
     lt, ls, half, slope = geo[GEO_THIGH], geo[GEO_SHANK], geo[GEO_TORSO_HALF], geo[GEO_SLOPE]
@@ -75,10 +82,14 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
         qpos, qvel, touch, int(geo[GEO_LEFT]), int(geo[GEO_LEFT + 1]), int(geo[GEO_LEFT + 2]),
         int(geo[GEO_LEFT + 3]), int(geo[GEO_LEFT + 4]), x, z, pitch, pitch_rate, lt, ls, slope,
     )  # fmt: skip
+    for j in range(qpos.shape[0]):
+        if not math.isfinite(qpos[j]):
+            return DIVERGED
+    for j in range(qvel.shape[0]):
+        if not math.isfinite(qvel[j]):
+            return DIVERGED
     com_x = x + half * math.sin(pitch)
     com_z = z + half * math.cos(pitch)
-    if not math.isfinite(com_z):
-        return DIVERGED
     meas[T.M_TORSO_PITCH] = pitch - slope
     meas[T.M_COM_Z] = com_z
     block_r, block_l = leg_block(r), leg_block(l)
@@ -88,6 +99,14 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
 
     steps_before = st[T.S_STEPS]
     torques = T.control_tick(meas, st, p)
+    status = 0
+    # Gains near the float range give inf - inf = NaN, which clipping keeps.
+    # MuJoCo would zero such a control and go on; the episode ends instead,
+    # with this tick recorded at zero torque (the pose it diverged in).
+    if not (math.isfinite(torques[0]) and math.isfinite(torques[1])
+            and math.isfinite(torques[2]) and math.isfinite(torques[3])):  # fmt: skip
+        torques = (0.0, 0.0, 0.0, 0.0)
+        status = DIVERGED | BAD_TORQUE
     for j in range(4):
         ctrl[j] = torques[j]
 
@@ -107,7 +126,6 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
     row[33], row[34] = com_x, com_z
     row[R_ANKLE_X] = r[12] if support == 0 else l[12]
 
-    status = 0
     if st[T.S_STEPS] != steps_before:
         status |= EXCHANGED
     if phase == FALLEN:

@@ -5,8 +5,12 @@ model, put the robot in its initial condition, then every control period read
 the measurement, let the controller pick torques, and advance the physics by
 ``Ts / timestep`` steps with the torques held.  The episode ends at
 ``duration`` or when the controller's Robot Falling event fires.  A diverging
-simulation (MuJoCo's NaN/instability warnings) ends as a fall with
-``fall_reason == "diverged"``, never as an exception.
+simulation ends as a fall with ``fall_reason == "diverged"``, never as an
+exception: a state that is not finite, a controller torque that is not
+finite (gains near the float range give inf - inf), MuJoCo resetting an
+unstable state or warning of one.  The episode then ends at the last sound
+tick, ``info["divergence"]`` says what diverged and ``info["mujoco_warnings"]``
+holds MuJoCo's first messages; every number in the summary is finite.
 """
 
 from __future__ import annotations
@@ -149,6 +153,15 @@ def gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: Con
     }
 
 
+def _non_finite_entries(summary: dict[str, object]) -> list[str]:
+    """The summary's numeric entries that are NaN or infinite."""
+    return [
+        key
+        for key, value in summary.items()
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isfinite(value)
+    ]
+
+
 def simulate(
     gains: Gains | str,
     *,
@@ -248,12 +261,14 @@ def simulate(
     exchange_states: list[SimState] = []
     exchanged = False
     fall_reason = None
+    divergence = None  # what diverged, in words
     recorded = 0
     with _captured_mujoco_warnings() as warnings:
         for tick in range(n_ticks + 1):
             # MuJoCo resets the data (time back to 0) when the state turns bad.
             if data.time < t0 + tick * period - half_step:
                 fall_reason = "diverged"
+                divergence = f"MuJoCo reset an unstable state during the tick from {t0 + (tick - 1) * period:.3f} s"
                 break
             if exchanged:  # the Poincaré section: the first tick after a support exchange
                 exchanged = False
@@ -265,6 +280,11 @@ def simulate(
             status = tick_fn(qpos, qvel, touch, data.time, st, params, geo, meas, rec, tick, ctrl)
             if status & kernel.DIVERGED:
                 fall_reason = "diverged"
+                if status & kernel.BAD_TORQUE:  # the tick is recorded, at zero torque
+                    recorded = tick + 1
+                    divergence = f"the controller's torques are not finite at {data.time:.3f} s"
+                else:
+                    divergence = f"the state (qpos, qvel) is not finite at {data.time:.3f} s"
                 break
             recorded = tick + 1
             exchanged = bool(status & kernel.EXCHANGED)
@@ -278,6 +298,7 @@ def simulate(
                 data.xfrc_applied[torso_id, 0] = 0.0
     if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
+        divergence = divergence or "MuJoCo warned of an unstable state"
     rec = rec[:recorded]
     controller_end = ControllerSnapshot.from_array(st)
 
@@ -315,6 +336,12 @@ def simulate(
         "duration_s": duration,
         **gait_quality(rec, physics, spec, config),
     }
+    not_finite = _non_finite_entries(summary)
+    if not_finite:  # not reached since the kernel checks every tick; kept so no NaN ever leaves
+        for key in not_finite:
+            summary[key] = 0.0
+        summary["fell"], summary["fall_reason"] = True, "diverged"
+        divergence = f"{divergence + '; ' if divergence else ''}{', '.join(not_finite)} not finite, reported as 0"
     torso_pitch, thigh = physics.angles(rec[:, kernel.R_QPOS])
     traj = Trajectory(
         time=rec[:, kernel.R_TIME].copy(),
@@ -331,6 +358,7 @@ def simulate(
             "push": list(push) if push else None,
             "slope_deg": slope_deg,
             "mujoco_warnings": warnings[:5],
+            "divergence": divergence,
         },
         exchange_states=exchange_states,
         final_state=final_state,

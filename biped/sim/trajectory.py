@@ -82,7 +82,9 @@ class Trajectory:
         energy_J, cost_of_transport, mean_speed_mps, duration_s, and the
         gait quality: foot_flat_fraction, saturated_fraction,
         joints_out_of_range (see biped.sim.simulate.gait_quality).
-      info: what produced it (gains, duration, push, slope).
+      info: what produced it (gains, duration_s, control_period_s, push,
+        slope_deg), MuJoCo's first warnings (``mujoco_warnings``) and, for a
+        diverged episode, what diverged (``divergence``, else None).
       exchange_states: a :class:`biped.sim.state.SimState` at the first tick
         after each support exchange (the walking cycle's Poincaré section).
       final_state: the SimState the episode ended in (None if it diverged).
