@@ -107,6 +107,13 @@ def format_summary(summary: dict[str, Any], *, title: str | None = None) -> str:
 # --- commands -----------------------------------------------------------------
 
 
+def _check_config_file(path: str) -> None:
+    """A config file must be a regular UTF-8 TOML file of at most MAX_CONFIG_BYTES (not a FIFO, not /dev/zero)."""
+    from biped.inputs import MAX_CONFIG_BYTES, parse_toml, read_text
+
+    parse_toml(read_text(path, what="config file", max_bytes=MAX_CONFIG_BYTES), source=f"config file {path}")
+
+
 def _load_sim_config(path: str | None):
     from biped.experiments.config import SIM_TABLES, check_tables, read_toml, sim_config_from_mapping
 
@@ -114,6 +121,7 @@ def _load_sim_config(path: str | None):
         from biped.experiments.config import SimConfig
 
         return SimConfig()
+    _check_config_file(path)
     data = read_toml(path)
     check_tables(data, SIM_TABLES + ("fitness", "learn"), path)
     return sim_config_from_mapping(data, source=path)
@@ -136,11 +144,16 @@ def cmd_walk(args: argparse.Namespace) -> int:
     from biped.control.gains import load_gains
     from biped.sim.simulate import simulate
 
+    from biped.sim.limits import check_episode
+    from biped.viz.animation import check_gif_length
+
     sim = _load_sim_config(args.config)
     gains = load_gains(args.gains)
     episode = sim.episode
     changes = {}
     if args.duration is not None:
+        check_episode(args.duration, control_period=sim.controller.control_period, timestep=sim.robot.timestep,
+                      name="--duration")
         changes["duration"] = args.duration
     if args.slope is not None:
         changes["slope_deg"] = args.slope
@@ -148,13 +161,18 @@ def cmd_walk(args: argparse.Namespace) -> int:
         changes["push"] = args.push
     if changes:
         episode = dataclasses.replace(episode, **changes)
-    sim = dataclasses.replace(sim, episode=episode)
+    sim = dataclasses.replace(sim, episode=episode)  # checks the push and the robot too
+    if args.out is not None and not args.no_animation:
+        check_gif_length(sim.episode.duration, what="walk.gif")
     out = _out_folder(args.out)
     traj = simulate(gains, **sim.simulate_kwargs())
     if out is not None:
         from biped.experiments.artifacts import write_walk
 
-        write_walk(traj, out, spec=sim.robot, gif=not args.no_animation)
+        try:
+            write_walk(traj, out, spec=sim.robot, gif=not args.no_animation)
+        except OSError as exc:  # a full disk, a read-only folder
+            raise BipedError(f"cannot write the walk into {out}/: {exc.strerror or exc}; free space or give another --out") from None
     if args.json:
         _print_json(traj.summary)
     else:
@@ -174,6 +192,8 @@ def _experiment_config(path: str | None):
         sim_config_from_mapping,
     )
 
+    if path:
+        _check_config_file(path)
     data = read_toml(path) if path else {}
     source = path or "defaults"
     check_tables(data, SIM_TABLES + ("fitness", "learn"), source)
@@ -306,11 +326,10 @@ def _out_folder(text: str | None) -> Path | None:
 
 
 def _episode_duration(value: float | None, default: float) -> float:
-    """``--duration``, or ``default`` without it; one-line error if not positive."""
-    duration = default if value is None else value
-    if duration <= 0:
-        raise BipedError(f"--duration must be > 0 s, got {duration:g}")
-    return duration
+    """``--duration``, or ``default`` without it; one-line error if not positive or too long (biped.sim.limits)."""
+    from biped.sim.limits import check_duration
+
+    return check_duration(default if value is None else value, "--duration")
 
 
 def _prepare_out(out: Path) -> None:
@@ -588,6 +607,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # Only the main thread may set handlers (main() called from another thread keeps the default).
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if _in_main_thread() else None
     try:
+        _check_bounds(args)
         return args.func(args)
     except BipedError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
@@ -603,6 +623,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _check_bounds(args: argparse.Namespace) -> None:
+    """What a command may spawn, checked before it starts: at most 2 local workers per core."""
+    workers = getattr(args, "workers", None)
+    if workers is not None and not getattr(args, "address", None):  # a cluster's count is the cluster's business
+        from biped.evaluate.base import check_local_workers
+
+        check_local_workers(workers, kind=getattr(args, "executor", None) or "process")
 
 
 def _in_main_thread() -> bool:

@@ -44,7 +44,10 @@ def check_finite_number(value: Any, name: str) -> float:
                 f"{name} must be a number, got {value!r} ({type(value).__name__}); "
                 "give a plain decimal such as 1.5"
             ) from None
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an int beyond the float range
+        raise BipedError(f"{name} must be finite, got an integer beyond the float range (1.8e308); give a finite decimal") from None
     if not math.isfinite(value):
         raise BipedError(f"{name} must be finite, got {value!r}; give a finite decimal")
     return value

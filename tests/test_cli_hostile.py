@@ -52,3 +52,65 @@ def test_walk_out_of_a_diverging_walk_writes_everything(nan_torque_gains, tmp_pa
     assert "fell at 0.000 s (diverged)" in proc.stdout
     assert _strict_json((out / "summary.json").read_text())["fall_reason"] == "diverged"
     assert (out / "trajectory.npz").stat().st_size > 0 and (out / "filmstrip.png").stat().st_size > 0
+
+
+# --- unbounded resources: refused before anything is allocated or spawned ---------------
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["walk", "--duration", "1e9"], "more than the 600 s one episode may simulate"),
+        (["walk", "--duration", "100000"], "simulate a longer walk in pieces"),
+        (["analyze", "--duration", "1e9"], "more than the 600 s"),
+        (["robustness", "--duration", "1e9"], "more than the 600 s"),
+        (["walk", "--duration", "600", "--out", "{tmp}/long"], "more than the 1501 a GIF may hold"),
+        (["learn", "--workers", "1000", "--out", "{tmp}/run"], "workers for the process evaluator must be at most"),
+        (["robustness", "--workers", "1000"], "must be at most"),
+        (["learn", "--executor", "ray", "--workers", "1000", "--out", "{tmp}/run"], "ray evaluator must be at most"),
+    ],
+)
+def test_unbounded_requests_are_one_line_exit_2(tmp_path, args, fragment):
+    args = [a.format(tmp=tmp_path) for a in args]
+    assert_one_line_error(run_cli(*args, timeout=60), fragment)
+    assert not (tmp_path / "long").exists() and not (tmp_path / "run").exists()  # nothing was started
+
+
+@pytest.mark.parametrize(
+    "table, fragment",
+    [
+        ("[robot]\ntimestep = 1e-7\n", "55,000,000 physics steps, more than the 6,000,000"),
+        ("[controller]\ncontrol_period = 1e308\n", "control_period must be at most 0.1 s"),
+        ("[episode]\nduration = 1e9\n", "episode.duration 1e+09 s is more than the 600 s"),
+        ("[episode]\nduration = 1e-9\n", "shorter than one control period"),
+    ],
+)
+def test_settings_that_cannot_finish_are_refused(tmp_path, table, fragment):
+    config = tmp_path / "c.toml"
+    config.write_text(table)
+    assert_one_line_error(run_cli("walk", "--config", config, timeout=60), fragment)
+    assert_one_line_error(run_cli("learn", "--config", config, "--out", tmp_path / "run", timeout=60), fragment)
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.fixture()
+def fifo(tmp_path):
+    import os
+
+    path = tmp_path / "pipe"
+    os.mkfifo(path)
+    return path
+
+
+@pytest.mark.parametrize("option, what", [("--gains", "gains file"), ("--config", "config file")])
+def test_a_fifo_or_a_device_is_refused_not_read(fifo, option, what):
+    # reading a FIFO waits for a writer for ever, /dev/zero never ends: both must fail at once
+    assert_one_line_error(run_cli("walk", option, fifo, timeout=30), f"{what} {fifo} is a FIFO (named pipe)")
+    assert_one_line_error(run_cli("walk", option, "/dev/zero", timeout=30), "is a character device")
+
+
+def test_an_oversized_gains_file_is_refused(tmp_path):
+    path = tmp_path / "big.json"
+    gains = load_gains("p0").to_dict()
+    path.write_text(json.dumps({**gains, "padding": "x" * (2 << 20)}))  # 2 MiB
+    assert_one_line_error(run_cli("walk", "--gains", path), "more than the 1 MiB a gains file may have")

@@ -14,6 +14,10 @@ from typing import Any, Mapping
 
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 
+#: The longest control period accepted (s).  A step takes about a second; a
+#: controller must act many times within one (the paper's acts every 3 ms).
+MAX_CONTROL_PERIOD = 0.1  # s
+
 
 @dataclasses.dataclass(frozen=True)
 class ControllerConfig:
@@ -76,6 +80,11 @@ class ControllerConfig:
             if value <= 0:
                 raise BipedError(f"controller.{field.name} must be > 0, got {value}")
             object.__setattr__(self, field.name, value)
+        if self.control_period > MAX_CONTROL_PERIOD:
+            raise BipedError(
+                f"controller.control_period must be at most {MAX_CONTROL_PERIOD:g} s (the paper's is 0.003 s), "
+                f"got {self.control_period:g}"
+            )
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "controller") -> "ControllerConfig":

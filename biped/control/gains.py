@@ -21,6 +21,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from biped.errors import BipedError, check_finite_number
+from biped.inputs import MAX_GAINS_BYTES, parse_json, read_text
 
 
 @dataclasses.dataclass(frozen=True)
@@ -119,6 +120,8 @@ def load_gains(name_or_path: str | Path | Gains) -> Gains:
         return name_or_path
     text_name = str(name_or_path)
     shipped = named_sets()
+    if not text_name.strip():
+        raise BipedError(f"the gains name is empty; use one of {', '.join(shipped)} or a path to a JSON file")
     if text_name in shipped:
         source = f"named gain set {text_name!r}"
         text = (resources.files("biped") / "gains" / f"{text_name}.json").read_text()
@@ -134,14 +137,9 @@ def load_gains(name_or_path: str | Path | Gains) -> Gains:
             else:
                 raise BipedError(f"{text_name} is a folder without best.json; give a gains JSON file")
         source = str(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise BipedError(f"cannot read gains file {path}: {exc.strerror}") from None
-    try:
-        data = json.loads(text, parse_constant=lambda c: float(c))
-    except json.JSONDecodeError as exc:
-        raise BipedError(f"{source} is not valid JSON ({exc.msg} at line {exc.lineno}); fix the file") from None
+        # a regular file of at most MAX_GAINS_BYTES, UTF-8: a FIFO or /dev/zero is refused, not read
+        text = read_text(path, what="gains file", max_bytes=MAX_GAINS_BYTES)
+    data = parse_json(text, source=source)
     if isinstance(data, dict) and "gains" in data:
         data = data["gains"]
         source = f"{source} (its 'gains' entry)"

@@ -131,6 +131,28 @@ class Evaluator(abc.ABC):
         return f"<{type(self).__name__} fn={fn_name} {state}>"
 
 
+#: The most local worker processes per core this process may use.  A
+#: simulation keeps a core busy, so more workers than cores add no speed,
+#: only memory (a worker holds about 190 MB, measured with `ps` on a running
+#: `biped learn`); twice the cores leaves room for workers waiting on I/O.
+MAX_WORKERS_PER_CORE = 2
+
+
+def max_local_workers() -> int:
+    """The most worker processes a local evaluator starts: MAX_WORKERS_PER_CORE x the cores."""
+    return MAX_WORKERS_PER_CORE * cpu_count()
+
+
+def check_local_workers(workers: int | None, *, kind: str) -> None:
+    """Raises BipedError if ``workers`` local processes are more than :func:`max_local_workers`."""
+    if workers is not None and workers > max_local_workers():
+        raise BipedError(
+            f"workers for the {kind} evaluator must be at most {max_local_workers()} "
+            f"({MAX_WORKERS_PER_CORE} per core on this machine's {cpu_count()}), got {workers}; "
+            "more only fill memory (a Ray cluster takes more: --executor ray --address HEAD:6379)"
+        )
+
+
 def check_workers(workers: Any, *, kind: str) -> int | None:
     """Returns ``workers`` as an int >= 1 (or None), or raises BipedError.
 
@@ -140,7 +162,8 @@ def check_workers(workers: Any, *, kind: str) -> int | None:
       kind: the evaluator kind, for the message.
 
     Raises:
-      BipedError: if ``workers`` is not a whole number >= 1.
+      BipedError: if ``workers`` is not a whole number >= 1.  (Local
+        evaluators also bound it from above: :func:`check_local_workers`.)
     """
     if workers is None:
         return None

@@ -82,7 +82,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable, Sequence
 
 from biped.errors import BipedError
-from biped.evaluate.base import Evaluator, check_picklable, check_workers, cpu_count
+from biped.evaluate.base import Evaluator, check_local_workers, check_picklable, check_workers, cpu_count
 
 #: At least this many chunks per worker in one map, for load balance.
 CHUNKS_PER_WORKER = 4
@@ -190,7 +190,8 @@ class ProcessEvaluator(Evaluator):
         (see :func:`auto_chunksize`), from the previous map's time per item.
 
     Raises:
-      BipedError: if ``workers`` or ``chunksize`` is not a whole number >= 1.
+      BipedError: if ``workers`` or ``chunksize`` is not a whole number >= 1,
+        or ``workers`` exceeds :func:`biped.evaluate.base.max_local_workers`.
       TypeError: if ``fn`` is not callable or cannot be pickled.
     """
 
@@ -206,6 +207,7 @@ class ProcessEvaluator(Evaluator):
         super().__init__(fn)
         check_picklable(fn, kind=self.name)
         workers = check_workers(workers, kind=self.name)
+        check_local_workers(workers, kind=self.name)  # 1000 workers would fork until memory runs out
         self._workers = cpu_count() if workers is None else workers
         if chunksize is not None:
             if isinstance(chunksize, bool) or not isinstance(chunksize, int) or chunksize < 1:

@@ -70,7 +70,7 @@ import socket
 from typing import Any, Callable, Sequence
 
 from biped.errors import BipedError
-from biped.evaluate.base import Evaluator, check_picklable, check_workers, cpu_count
+from biped.evaluate.base import Evaluator, check_local_workers, check_picklable, check_workers, cpu_count
 from biped.evaluate.process import auto_chunksize, chunk_bounds
 
 #: Ray's own default: how often a task whose worker died is run again.
@@ -170,6 +170,8 @@ class RayEvaluator(Evaluator):
         import_ray()  # fail now, with the install hint, not on entry
         check_picklable(fn, kind=self.name)
         self._requested_workers = check_workers(workers, kind=self.name)
+        if address is None:  # a local instance starts one worker process per CPU it is given
+            check_local_workers(self._requested_workers, kind=self.name)
         if isinstance(max_retries, bool) or not isinstance(max_retries, int) or max_retries < 0:
             raise BipedError(
                 f"max_retries must be a whole number >= 0, got {max_retries!r}; "

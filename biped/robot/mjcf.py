@@ -14,10 +14,13 @@ about y, so the offset changes nothing in the planar dynamics.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 import mujoco
 
+from biped.errors import BipedError
+from biped.robot.mujoco_messages import collect_warnings
 from biped.robot.spec import RobotSpec
 
 SIDES = ("right", "left")
@@ -133,12 +136,76 @@ def mjcf(spec: RobotSpec | None = None) -> str:
 
 
 @functools.lru_cache(maxsize=16)
-def _compiled(spec: RobotSpec) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(mjcf(spec))
+def _compiled(spec: RobotSpec) -> tuple[mujoco.MjModel | None, str | None]:
+    """(model, None), or (None, what MuJoCo objects to) for a robot it cannot simulate."""
+    with collect_warnings() as warnings:
+        try:
+            model = mujoco.MjModel.from_xml_string(mjcf(spec))
+        except ValueError as exc:  # MuJoCo's compile errors
+            return None, _first_line(str(exc))
+    # Compiling runs MuJoCo's forward dynamics once (for the model's constants);
+    # a warning there means a robot it cannot integrate.
+    if warnings:  # e.g. "Inertia matrix is too close to singular": a robot MuJoCo cannot integrate
+        return None, _first_line(warnings[0])
+    return model, None
+
+
+def _first_line(message: str) -> str:
+    """The first sentence of MuJoCo's message, e.g. "mass and inertia of moving bodies must be ..."."""
+    line = next((text for text in message.strip().splitlines() if text.strip()), message).strip()
+    return line.removeprefix("Error: ").removeprefix("WARNING: ").split(". ")[0].rstrip(".")
+
+
+def check_model(spec: RobotSpec, *, what: str = "the robot") -> None:
+    """Raises BipedError, naming the RobotSpec field to change, if MuJoCo cannot simulate ``spec``.
+
+    MuJoCo refuses a model that does not compile (a mass or inertia below
+    its mjMINVAL, 1e-15) and one whose first forward pass it warns about (a
+    mass so large that the inertia matrix is singular in floating point).
+    The field to blame is found by trying each field that differs from
+    ``RobotSpec()`` at its default value: the ones whose reset makes the
+    robot compile are named.
+
+    Args:
+      spec: the robot.
+      what: how the user knows this robot, for the message.
+
+    Raises:
+      BipedError: naming MuJoCo's objection and the field(s) causing it.
+    """
+    problem = _compiled(spec)[1]
+    if problem is None:
+        return
+    default = RobotSpec()
+    culprits = []
+    for field in dataclasses.fields(spec):
+        value = getattr(spec, field.name)
+        if value == getattr(default, field.name):
+            continue
+        try:
+            fixed = dataclasses.replace(spec, **{field.name: getattr(default, field.name)})
+        except BipedError:  # that value alone is inconsistent with the others
+            continue
+        if _compiled(fixed)[1] is None:
+            culprits.append(f"RobotSpec.{field.name} = {value!r}")
+    if culprits:
+        blame = f"{' or '.join(culprits)} is the cause: give a physically possible value"
+    else:
+        changed = [f.name for f in dataclasses.fields(spec) if getattr(spec, f.name) != getattr(default, f.name)]
+        blame = f"no one field is the cause: change some of RobotSpec.{', RobotSpec.'.join(changed) or '(none)'}"
+    raise BipedError(f"{what} cannot be simulated (MuJoCo: {problem}); {blame}")
 
 
 def build_model(spec: RobotSpec | None = None) -> mujoco.MjModel:
-    """Compiles ``spec`` into a fresh ``mujoco.MjModel`` (a copy the caller may modify)."""
+    """Compiles ``spec`` into a fresh ``mujoco.MjModel`` (a copy the caller may modify).
+
+    Raises:
+      BipedError: if MuJoCo cannot simulate ``spec`` (see :func:`check_model`).
+    """
     import copy
 
-    return copy.copy(_compiled(spec or RobotSpec()))
+    spec = spec or RobotSpec()
+    model = _compiled(spec)[0]
+    if model is None:
+        check_model(spec)
+    return copy.copy(model)

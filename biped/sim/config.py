@@ -12,7 +12,9 @@ from typing import Any
 
 from biped.control.config import ControllerConfig
 from biped.errors import BipedError, check_finite_number
+from biped.robot.mjcf import check_model
 from biped.robot.spec import RobotSpec
+from biped.sim import limits
 from biped.sim.initial import InitialCondition
 
 
@@ -25,9 +27,8 @@ class EpisodeConfig:
     push: tuple[float, float] | None = None  # (time s, impulse N s) on the torso
 
     def __post_init__(self):
-        duration = check_finite_number(self.duration, "episode.duration")
-        if duration <= 0:
-            raise BipedError(f"episode.duration must be > 0 s, got {duration}")
+        # The rest of biped.sim.limits needs the robot and the controller: SimConfig checks it.
+        duration = limits.check_duration(self.duration, "episode.duration")
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "slope_deg", check_finite_number(self.slope_deg, "episode.slope_deg"))
         if self.push is not None:
@@ -106,6 +107,23 @@ class SimConfig:
     initial: InitialCondition = dataclasses.field(default_factory=InitialCondition)
     episode: EpisodeConfig = dataclasses.field(default_factory=EpisodeConfig)
     perturbations: Perturbations = dataclasses.field(default_factory=Perturbations)
+
+    def __post_init__(self):
+        """Checks now what every episode would otherwise fail on later, in a worker.
+
+        Raises:
+          BipedError: for an episode that cannot be simulated
+            (biped.sim.limits), a push outside it, or a robot (the nominal one
+            or a mass-scaled one) that MuJoCo refuses to compile.
+        """
+        period, timestep = self.controller.control_period, self.robot.timestep
+        limits.check_episode(self.episode.duration, control_period=period, timestep=timestep, name="episode.duration")
+        pushes = ([self.episode.push] if self.episode.push else []) + list(self.perturbations.pushes)
+        for t, _ in pushes:
+            limits.check_push_time(t, duration=self.episode.duration, control_period=period)
+        check_model(self.robot)
+        for factor in self.perturbations.mass_scales:
+            check_model(scaled_masses(self.robot, factor), what=f"the robot with every mass x{factor:g}")
 
     def episodes(self, *, extra: float = 0.0) -> list[tuple[str, dict[str, Any]]]:
         """(label, :func:`biped.simulate` keyword arguments) of the nominal and every

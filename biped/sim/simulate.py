@@ -15,10 +15,9 @@ holds MuJoCo's first messages; every number in the summary is finite.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import threading
-from typing import Iterator, Sequence
+from typing import Sequence
 
 import mujoco
 import numpy as np
@@ -32,9 +31,10 @@ from biped.control.tick import S_STEPS as TICK_STEPS
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
 from biped.robot.mjcf import build_model
+from biped.robot.mujoco_messages import collect_warnings
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
-from biped.sim import kernel
+from biped.sim import kernel, limits
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
@@ -49,18 +49,6 @@ _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADCTRL,  # MuJoCo zeroes such a control and goes on
 )
-
-
-@contextlib.contextmanager
-def _captured_mujoco_warnings() -> Iterator[list[str]]:
-    """Collects MuJoCo's warnings instead of letting it print them to stderr."""
-    messages: list[str] = []
-    previous = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(messages.append)
-    try:
-        yield messages
-    finally:
-        mujoco.set_mju_user_warning(previous)
 
 
 _CACHE = threading.local()  # per thread: (spec, slope) -> (model, data), reused across episodes
@@ -179,11 +167,15 @@ def simulate(
 
     Args:
       gains: the controller's parameters, or a name/path for :func:`load_gains`.
-      duration: simulated time T_e in s (the paper's is 5.5).
+      duration: simulated time T_e in s (the paper's is 5.5): at least one
+        control period and at most ``biped.sim.limits.MAX_DURATION`` (600
+        s); it runs ``round(duration / control_period)`` control ticks (see
+        :mod:`biped.sim.limits` for the rule and for longer walks).
       spec: the robot (default ``RobotSpec()``).
       push: optional ``(time_s, impulse_Ns)``, a push on the torso COM along
         the ground, positive forward, applied as a constant force over the
-        one control period that contains ``time_s``.
+        one control period that contains ``time_s``, which must lie inside
+        the episode.
       slope_deg: ground slope in degrees, positive uphill (gravity is tilted).
       controller: the controller's fixed constants (default ``ControllerConfig()``).
       initial: the initial condition (default ``InitialCondition()``).
@@ -206,13 +198,16 @@ def simulate(
     spec = spec or RobotSpec()
     config = controller or ControllerConfig()
     initial = initial or InitialCondition()
-    duration = check_finite_number(duration, "duration")
-    if duration <= 0:
-        raise BipedError(f"duration must be > 0 s, got {duration}")
+    # The episode's cost and length first: bounded before anything is allocated (biped.sim.limits).
+    n_ticks = limits.check_episode(duration, control_period=config.control_period, timestep=spec.timestep)
+    duration = float(duration)
     slope_deg = check_finite_number(slope_deg, "slope")
     if abs(slope_deg) >= 30:
         raise BipedError(f"slope must be within +-30 degrees, got {slope_deg}")
     push = _check_push(push)
+    if push is not None:  # a push outside the episode would never be applied
+        start_time = 0.0 if start is None else float(start.time)
+        limits.check_push_time(push[0], duration=duration, control_period=config.control_period, start=start_time)
     if record not in RECORD_MODES:
         raise BipedError(f"record must be one of {', '.join(RECORD_MODES)}, got {record!r}")
     substeps = round(config.control_period / spec.timestep)
@@ -227,43 +222,44 @@ def simulate(
     ):
         raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
 
-    slope = math.radians(slope_deg)
-    model, data = _episode_model(spec, slope)
-    physics = Physics(model, data, spec, slope)
-    if start is None:
-        apply_initial_condition(physics, initial, spec)
-        mujoco.mj_forward(model, data)
-        controller_state = Controller(gains, config=config, spec=spec)
-        controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
-        snapshot = controller_state.snapshot()
-    else:
-        start.apply(model, data)
-        snapshot = start.controller
-    t0 = float(data.time)
-    x0 = physics.measure().leg_state(snapshot.state.support).ankle_x  # distance counts from here
-    steps_at_start = snapshot.state.steps
+    # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
+    with collect_warnings() as warnings:
+        slope = math.radians(slope_deg)
+        model, data = _episode_model(spec, slope)
+        physics = Physics(model, data, spec, slope)
+        if start is None:
+            apply_initial_condition(physics, initial, spec)
+            mujoco.mj_forward(model, data)
+            controller_state = Controller(gains, config=config, spec=spec)
+            controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
+            snapshot = controller_state.snapshot()
+        else:
+            start.apply(model, data)
+            snapshot = start.controller
+        t0 = float(data.time)
+        x0 = physics.measure().leg_state(snapshot.state.support).ankle_x  # distance counts from here
+        steps_at_start = snapshot.state.steps
 
-    period = config.control_period
-    n_ticks = max(1, round(duration / period))
-    push_tick = None if push is None else int((push[0] - t0) // period)  # push time is on the episode's clock
-    push_force = 0.0 if push is None else push[1] / period
-    torso_id = model.body("torso").id
-    half_step = 0.5 * spec.timestep
+        period = config.control_period
+        # push time is on the episode's clock
+        push_tick = None if push is None else limits.push_tick(push[0], control_period=period, start=t0)
+        push_force = 0.0 if push is None else push[1] / period
+        torso_id = model.body("torso").id
+        half_step = 0.5 * spec.timestep
 
-    # The arrays the compiled tick works on (biped.sim.kernel).
-    st = np.array(snapshot.to_array(), dtype=float)
-    params = np.array(controller_params(gains, config, spec), dtype=float)
-    geo = _geometry(physics, spec, slope)
-    meas = np.zeros(TICK_MEASUREMENT_SIZE)
-    rec = np.zeros((n_ticks, kernel.RECORD_SIZE))
-    qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
-    tick_fn, step = kernel.episode_tick, mujoco.mj_step
-    exchange_states: list[SimState] = []
-    exchanged = False
-    fall_reason = None
-    divergence = None  # what diverged, in words
-    recorded = 0
-    with _captured_mujoco_warnings() as warnings:
+        # The arrays the compiled tick works on (biped.sim.kernel).
+        st = np.array(snapshot.to_array(), dtype=float)
+        params = np.array(controller_params(gains, config, spec), dtype=float)
+        geo = _geometry(physics, spec, slope)
+        meas = np.zeros(TICK_MEASUREMENT_SIZE)
+        rec = np.zeros((n_ticks, kernel.RECORD_SIZE))
+        qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
+        tick_fn, step = kernel.episode_tick, mujoco.mj_step
+        exchange_states: list[SimState] = []
+        exchanged = False
+        fall_reason = None
+        divergence = None  # what diverged, in words
+        recorded = 0
         for tick in range(n_ticks + 1):
             # MuJoCo resets the data (time back to 0) when the state turns bad.
             if data.time < t0 + tick * period - half_step:

@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from biped.control.controller import ControllerSnapshot
+from biped.robot.mujoco_messages import collect_warnings
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,7 +57,8 @@ class SimState:
         data.time = self.time
         data.qpos[:] = self.qpos
         data.qvel[:] = self.qvel
-        mujoco.mj_forward(model, data)
+        with collect_warnings():  # a caller's own collection (simulate's) receives them too
+            mujoco.mj_forward(model, data)
         data.qacc_warmstart[:] = self.qacc_warmstart
         data.sensordata[:] = self.sensordata
 

@@ -14,12 +14,16 @@ way.
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
+import zipfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from biped.errors import BipedError
+from biped.inputs import MAX_TRAJECTORY_BYTES, parse_json, read_bytes
 from biped.robot.mjcf import SIDES
 from biped.robot.physics import actuator_order
 
@@ -125,8 +129,29 @@ class Trajectory:
 
     @classmethod
     def load(cls, path: str | Path) -> "Trajectory":
-        with np.load(path) as f:
-            arrays = {name: f[name] for name in _ARRAYS if name in f.files}
-            summary = json.loads(str(f["summary"]))
-            info = json.loads(str(f["info"]))
+        """Reads a trajectory written by :meth:`save`.
+
+        Raises:
+          BipedError: if ``path`` is not a regular file, is larger (on disk
+            or unpacked) than :data:`biped.inputs.MAX_TRAJECTORY_BYTES`, or
+            is not a trajectory file.
+        """
+        what = "trajectory file"
+        data = read_bytes(path, what=what, max_bytes=MAX_TRAJECTORY_BYTES)
+        try:
+            with zipfile.ZipFile(io.BytesIO(data)) as archive:
+                unpacked = sum(member.file_size for member in archive.infolist())
+            if unpacked > MAX_TRAJECTORY_BYTES:
+                raise BipedError(
+                    f"{what} {path} unpacks to {unpacked / 2**20:.0f} MiB, more than the "
+                    f"{MAX_TRAJECTORY_BYTES / 2**20:.0f} MiB a trajectory may have"
+                )
+            with np.load(io.BytesIO(data), allow_pickle=False) as f:
+                arrays = {name: f[name] for name in _ARRAYS if name in f.files}
+                summary = parse_json(str(f["summary"]), source=f"{path} (its summary)")
+                info = parse_json(str(f["info"]), source=f"{path} (its info)")
+        except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as exc:
+            if isinstance(exc, BipedError):
+                raise
+            raise BipedError(f"{path} is not a trajectory written by biped ({type(exc).__name__}: {exc})") from None
         return cls(summary=summary, info=info, **arrays)

@@ -38,6 +38,7 @@ from PIL import Image, ImageDraw, ImageFont
 from biped.control.fsm import LegMode
 from biped.errors import BipedError, check_finite_number
 from biped.robot.mjcf import SIDES, build_model
+from biped.robot.mujoco_messages import collect_warnings
 from biped.robot.spec import RobotSpec
 from biped.sim.trajectory import Trajectory
 from biped.viz.stick import (
@@ -65,6 +66,28 @@ _CAMERA_SMOOTHING = 0.4  # s, width of the moving average the camera follows the
 _VIEW_BOTTOM = -0.12  # m, lowest z in view
 _TICK_SPACING = 0.1  # m, ground marks that show the camera moving
 _LABEL_SPACING = 0.5  # m, ground marks with a distance label
+#: The most frames a GIF may have.  Pillow holds every frame in memory until
+#: it writes the file (a 20 s walk's 501 frames at 640 x 360 took about
+#: 300 MB and 5.6 s), so 60 s of walk at 25 fps is about 1 GB.
+#: An MP4 streams its frames through ffmpeg and has no such limit.
+MAX_GIF_FRAMES = 1501  # 60 s at 25 fps, the end frame included
+
+
+def check_gif_length(seconds: float, *, fps: float = 25, speed: float = 1.0, what: str = "the GIF") -> None:
+    """Raises BipedError if a GIF of ``seconds`` of trajectory would exceed MAX_GIF_FRAMES.
+
+    Args:
+      seconds: the span of the trajectory animated, s.
+      fps, speed: as for :func:`animate`.
+      what: how the user knows the file, for the message.
+    """
+    frames = len(frame_times(0.0, seconds, fps=fps, speed=speed))
+    if frames > MAX_GIF_FRAMES:
+        longest = (MAX_GIF_FRAMES - 1) * speed / fps
+        raise BipedError(
+            f"{what} of {seconds:g} s would be {frames} frames, more than the {MAX_GIF_FRAMES} a GIF may "
+            f"hold in memory ({longest:g} s at {fps:g} fps); animate at most {longest:g} s, or write an .mp4"
+        )
 
 
 def frame_times(t_start: float, t_end: float, *, fps: float = 25, speed: float = 1.0) -> np.ndarray:
@@ -248,8 +271,9 @@ def animate(
       the path written.
 
     Raises:
-      BipedError: for an unknown suffix, ``.mp4`` without ffmpeg, or a
-        trajectory without ``qpos``.
+      BipedError: for an unknown suffix, ``.mp4`` without ffmpeg, a
+        trajectory without ``qpos``, or a GIF of more than
+        :data:`MAX_GIF_FRAMES` frames.
     """
     path = _check_path(path)
     width, height = _even(width, "width"), _even(height, "height")
@@ -257,6 +281,8 @@ def animate(
     hold_last = _hold(hold_last)
     times = np.asarray(traj.time, dtype=float)
     frame_t = frame_times(times[0], times[-1], fps=fps, speed=speed)
+    if path.suffix.lower() == ".gif":
+        check_gif_length(times[-1] - times[0], fps=fps, speed=speed, what=f"{path.name}")
     points = stick_points(traj, spec)
     index = nearest_ticks(times, frame_t)
     camera = _camera_x(times, points["hip"][:, 0])[index]
@@ -436,7 +462,8 @@ def render_mujoco(
         with renderer:
             for i, cam in zip(index, camera_x):
                 data.qpos[:] = qpos[i]
-                mujoco.mj_forward(model, data)
+                with collect_warnings():  # a diverged pose must not print (or log) MuJoCo's warning
+                    mujoco.mj_forward(model, data)
                 camera.lookat[:] = (cam, 0.0, 0.38)
                 renderer.update_scene(data, camera)
                 _add_ground_marks(renderer.scene, cam, distance)

@@ -1,0 +1,142 @@
+"""What one episode may cost, and how long it is: checked before anything is allocated.
+
+An episode of ``duration`` s at control period Ts runs ``round(duration / Ts)``
+control ticks (:func:`episode_ticks`), and each tick ``Ts / timestep`` physics
+steps.  The simulation allocates its record up front, one row of 36 float64
+(288 bytes) per tick, so a duration is a memory request: ``--duration 1e9``
+would ask for 87 TiB.  :func:`check_episode` refuses, with one line naming
+the limit and what to do instead, an episode
+
+* longer than :data:`MAX_DURATION` (600 s: 200,000 ticks at the paper's
+  3 ms, a 58 MB record; it simulates in about 7 s, `walker` measured);
+* of more than :data:`MAX_TICKS` control ticks or :data:`MAX_PHYSICS_STEPS`
+  physics steps, whatever the duration (a 1e-7 s timestep makes a 5.5 s
+  episode 55 million steps);
+* shorter than one control period (nothing would be simulated, and a
+  summary of 1e-9 s would report a speed of kilometres per second).
+
+A longer walk is simulated in pieces, each continuing from the last one's
+final state, bit for bit as one long episode::
+
+    traj = simulate(gains, duration=600)
+    more = simulate(gains, duration=600, start=traj.final_state)
+
+How many ticks, and when the episode ends: an episode of T s has
+``n = round(T / Ts)`` ticks; the trajectory's rows are at 0, Ts, ...,
+(n - 1) Ts (each tick's state before its controller acts), and the episode
+ends, with its ``final_state``, at n Ts, which is within Ts / 2 of T.  The
+paper's 5.5 s episode is 1833 ticks: rows up to 5.496 s, the final state at
+5.499 s.  A walk that does not fall reports T_b = T, the duration asked for
+(5.5 s), not n Ts.
+"""
+
+from __future__ import annotations
+
+import math
+
+from biped.errors import BipedError, check_finite_number
+
+#: The longest episode one simulation runs (s).
+MAX_DURATION = 600.0  # s
+#: The most control ticks of one episode: MAX_DURATION at the paper's 3 ms.
+MAX_TICKS = 200_000
+#: The most physics steps of one episode: MAX_DURATION at a tenth of the
+#: default 1 ms timestep; at the measured ~8.5 us per step, about a minute.
+MAX_PHYSICS_STEPS = 6_000_000
+
+
+def episode_ticks(duration: float, control_period: float) -> int:
+    """The number of control ticks of an episode: ``round(duration / control_period)``.
+
+    Args:
+      duration: the episode's length T in s (at least one control period).
+      control_period: Ts in s.
+    """
+    return round(duration / control_period)
+
+
+def episode_end(duration: float, control_period: float, *, start: float = 0.0) -> float:
+    """When the episode ends (s): ``start + episode_ticks(...) * control_period``."""
+    return start + episode_ticks(duration, control_period) * control_period
+
+
+def check_duration(duration, name: str = "duration") -> float:
+    """Returns ``duration`` (s) if it is finite, > 0 and at most :data:`MAX_DURATION`.
+
+    Raises:
+      BipedError: naming ``name`` and, for a long one, how to walk longer.
+    """
+    duration = check_finite_number(duration, name)
+    if duration <= 0:
+        raise BipedError(f"{name} must be > 0 s, got {duration:g}")
+    if duration > MAX_DURATION:
+        raise BipedError(
+            f"{name} {duration:g} s is more than the {MAX_DURATION:g} s one episode may simulate; "
+            "simulate a longer walk in pieces (simulate(..., start=traj.final_state), see biped.sim.limits)"
+        )
+    return duration
+
+
+def check_episode(duration, *, control_period: float, timestep: float, name: str = "duration") -> int:
+    """Checks that an episode can be simulated; returns its number of ticks.
+
+    Args:
+      duration: the episode's length in s, as the user gave it.
+      control_period: the controller's period Ts in s.
+      timestep: the physics timestep in s.
+      name: how the user knows the duration, for the message.
+
+    Raises:
+      BipedError: if the duration is not a finite number > 0, is longer than
+        :data:`MAX_DURATION`, shorter than one control period, or the
+        episode would exceed :data:`MAX_TICKS` or :data:`MAX_PHYSICS_STEPS`.
+    """
+    duration = check_duration(duration, name)
+    if duration < control_period:
+        raise BipedError(
+            f"{name} {duration:g} s is shorter than one control period ({control_period:g} s), "
+            f"so nothing would be simulated; give at least {control_period:g} s"
+        )
+    ticks = episode_ticks(duration, control_period)
+    if ticks > MAX_TICKS:
+        raise BipedError(
+            f"{name} {duration:g} s at a {control_period:g} s control period is {ticks:,} control ticks, "
+            f"more than the {MAX_TICKS:,} one episode may have; shorten it or lengthen the control period"
+        )
+    steps = duration / timestep
+    if not math.isfinite(steps) or steps > MAX_PHYSICS_STEPS:
+        raise BipedError(
+            f"{name} {duration:g} s at a {timestep:g} s physics timestep is {steps:,.0f} physics steps, "
+            f"more than the {MAX_PHYSICS_STEPS:,} one episode may take; raise robot.timestep or shorten it"
+        )
+    return ticks
+
+
+def push_tick(push_time: float, *, control_period: float, start: float = 0.0) -> int:
+    """The control tick (0 = the episode's first) over which a push at ``push_time`` s acts."""
+    return int((push_time - start) // control_period)
+
+
+def check_push_time(push_time: float, *, duration: float, control_period: float, start: float = 0.0) -> None:
+    """Checks that a push at ``push_time`` (s, on the episode's clock) falls inside the episode.
+
+    The push acts over the control tick that contains its time
+    (:func:`push_tick`), so it must come at or after ``start`` and before
+    the episode's end (:func:`episode_end`); any other push would never be
+    applied.
+
+    Raises:
+      BipedError: naming the episode's start or end.
+    """
+    tick = push_tick(push_time, control_period=control_period, start=start)
+    if tick < 0:
+        raise BipedError(
+            f"the push at {push_time:g} s comes before the episode starts ({start:g} s), so it would never "
+            "be applied; push at or after the start"
+        )
+    if tick >= episode_ticks(duration, control_period):
+        end = episode_end(duration, control_period, start=start)
+        raise BipedError(
+            f"the push at {push_time:g} s comes after the episode ends ({end:.6g} s: {duration:g} s in "
+            f"{control_period:g} s ticks), so it would never be applied; push earlier or simulate longer"
+        )
