@@ -114,3 +114,103 @@ def test_an_oversized_gains_file_is_refused(tmp_path):
     gains = load_gains("p0").to_dict()
     path.write_text(json.dumps({**gains, "padding": "x" * (2 << 20)}))  # 2 MiB
     assert_one_line_error(run_cli("walk", "--gains", path), "more than the 1 MiB a gains file may have")
+
+
+# --- input classes that used to end in a traceback ----------------------------------------
+
+
+def _p0_text_with_kp1(raw: str) -> str:
+    values = load_gains("p0").to_dict()
+    values["kp1"] = "__X__"
+    return json.dumps(values).replace('"__X__"', raw)
+
+
+@pytest.mark.parametrize(
+    "content, fragment",
+    [
+        (b"\xff\xfe{\x00}", "is not UTF-8 text (byte 0 is 0xff)"),
+        (bytes(range(256)) * 8, "is not UTF-8 text"),  # a binary file
+        (_p0_text_with_kp1("1" * 5000).encode(), "gain kp1 in"),  # more digits than Python converts
+        (_p0_text_with_kp1("1" * 400).encode(), "must be finite"),  # an int beyond the float range
+        (_p0_text_with_kp1("1e999").encode(), "must be finite"),
+        (("[" * 100_000 + "]" * 100_000).encode(), "nests JSON arrays or objects too deeply"),
+        (('{"gains": ' + "{\"a\": " * 50_000 + "1" + "}" * 50_001).encode(), "too deeply"),
+    ],
+)
+def test_hostile_gains_files_are_one_line_exit_2(tmp_path, content, fragment):
+    path = tmp_path / "gains.json"
+    path.write_bytes(content)
+    assert_one_line_error(run_cli("walk", "--gains", path), fragment)
+
+
+@pytest.mark.parametrize(
+    "content, fragment",
+    [
+        (b"\xff\xfe[robot]\n", "is not UTF-8 text"),
+        (bytes(range(256)) * 8, "is not UTF-8 text"),
+        (b"a = " + b"[" * 100_000 + b"]" * 100_000, "nests TOML arrays or tables too deeply"),
+        (b"[robot]\nfoot_mass = " + b"1" * 5000 + b"\n", "holds a number too long to read"),
+        (b"[robot]\nfoot_mass = " + b"1" * 400 + b"\n", "RobotSpec.foot_mass must be finite"),
+        (b"[controller]\ncontrol_period = 1e-300\n", "5.5e+300 control ticks"),  # an overflowing period
+        (b"[controller]\ncontrol_period = 1e308\n", "control_period must be at most 0.1 s"),
+    ],
+)
+def test_hostile_config_files_are_one_line_exit_2(tmp_path, content, fragment):
+    path = tmp_path / "config.toml"
+    path.write_bytes(content)
+    assert_one_line_error(run_cli("walk", "--config", path), fragment)
+
+
+@pytest.mark.parametrize(
+    "robot, fragment",
+    [
+        ("foot_mass = 1e-20", "RobotSpec.foot_mass = 1e-20 is the cause"),  # below MuJoCo's mjMINVAL
+        ("torso_inertia = 1e-30", "RobotSpec.torso_inertia = 1e-30 is the cause"),
+        ("torso_mass = 1e300", "RobotSpec.torso_mass = 1e+300 is the cause"),  # a singular inertia matrix
+        ("foot_mass = 1e20", "RobotSpec.foot_mass = 1e+20 is the cause"),
+    ],
+)
+def test_robots_mujoco_refuses_are_named(tmp_path, robot, fragment):
+    path = tmp_path / "robot.toml"
+    path.write_text(f"[robot]\n{robot}\n")
+    proc = run_cli("walk", "--config", path)
+    assert_one_line_error(proc, fragment)
+    assert "MuJoCo: " in proc.stderr
+    assert_one_line_error(run_cli("model", "--config", path), "is the cause")
+
+
+def test_a_mass_scale_mujoco_refuses_is_named(tmp_path):
+    path = tmp_path / "scales.toml"
+    path.write_text("[perturbations]\nmass_scales = [1e-20]\n")
+    assert_one_line_error(run_cli("learn", "--config", path, "--out", tmp_path / "run"), "mass_scales 1e-20")
+    assert not (tmp_path / "run").exists()
+
+
+def test_walk_out_on_a_full_disk(tmp_path):
+    out = tmp_path / "walk"
+    out.mkdir()
+    (out / "trajectory.npz").symlink_to("/dev/full")  # every write there fails with ENOSPC
+    assert_one_line_error(run_cli("walk", "--duration", "1", "--out", out), "No space left on device")
+
+
+def test_walk_out_into_a_read_only_folder(tmp_path):
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    out = tmp_path / "ro"
+    out.mkdir()
+    walk = [sys.executable, "-m", "biped", "walk", "--duration", "1", "--out", str(out)]
+    if os.geteuid() != 0:
+        out.chmod(0o555)
+        proc = subprocess.run(walk, capture_output=True, text=True, timeout=120)
+    else:  # root writes through permissions: mount a read-only tmpfs there, in a private mount namespace
+        if shutil.which("unshare") is None:
+            pytest.skip("needs unshare(1) to make a read-only folder as root")
+        script = f'mount -t tmpfs -o ro,size=1m tmpfs "{out}" || exit 97; exec "$@"'
+        proc = subprocess.run(["unshare", "--mount", "sh", "-c", script, "sh", *walk],
+                              capture_output=True, text=True, timeout=120, env=dict(os.environ, MPLBACKEND="Agg"))
+        if proc.returncode == 97:
+            pytest.skip(f"cannot mount a read-only tmpfs here: {proc.stderr.strip()}")
+    assert_one_line_error(proc, "Read-only file system" if os.geteuid() == 0 else "Permission denied")

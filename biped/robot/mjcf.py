@@ -156,6 +156,11 @@ def _first_line(message: str) -> str:
     return line.removeprefix("Error: ").removeprefix("WARNING: ").split(". ")[0].rstrip(".")
 
 
+def model_problem(spec: RobotSpec) -> str | None:
+    """What MuJoCo objects to in ``spec`` (the first sentence of its message), or None if it compiles."""
+    return _compiled(spec)[1]
+
+
 def check_model(spec: RobotSpec, *, what: str = "the robot") -> None:
     """Raises BipedError, naming the RobotSpec field to change, if MuJoCo cannot simulate ``spec``.
 
@@ -173,7 +178,7 @@ def check_model(spec: RobotSpec, *, what: str = "the robot") -> None:
     Raises:
       BipedError: naming MuJoCo's objection and the field(s) causing it.
     """
-    problem = _compiled(spec)[1]
+    problem = model_problem(spec)
     if problem is None:
         return
     default = RobotSpec()

@@ -12,7 +12,7 @@ from typing import Any
 
 from biped.control.config import ControllerConfig
 from biped.errors import BipedError, check_finite_number
-from biped.robot.mjcf import check_model
+from biped.robot.mjcf import check_model, model_problem
 from biped.robot.spec import RobotSpec
 from biped.sim import limits
 from biped.sim.initial import InitialCondition
@@ -123,7 +123,12 @@ class SimConfig:
             limits.check_push_time(t, duration=self.episode.duration, control_period=period)
         check_model(self.robot)
         for factor in self.perturbations.mass_scales:
-            check_model(scaled_masses(self.robot, factor), what=f"the robot with every mass x{factor:g}")
+            problem = model_problem(scaled_masses(self.robot, factor))
+            if problem is not None:
+                raise BipedError(
+                    f"perturbations.mass_scales {factor:g} makes a robot MuJoCo cannot simulate "
+                    f"(MuJoCo: {problem}); give a scale nearer 1"
+                )
 
     def episodes(self, *, extra: float = 0.0) -> list[tuple[str, dict[str, Any]]]:
         """(label, :func:`biped.simulate` keyword arguments) of the nominal and every

@@ -45,6 +45,11 @@ MAX_TICKS = 200_000
 MAX_PHYSICS_STEPS = 6_000_000
 
 
+def _count(n: float) -> str:
+    """A count for a message: 55,000,000, or 5.5e+302 when that would be a screenful of digits."""
+    return f"{n:,.0f}" if n < 1e12 else f"{n:.3g}"
+
+
 def episode_ticks(duration: float, control_period: float) -> int:
     """The number of control ticks of an episode: ``round(duration / control_period)``.
 
@@ -100,13 +105,13 @@ def check_episode(duration, *, control_period: float, timestep: float, name: str
     ticks = episode_ticks(duration, control_period)
     if ticks > MAX_TICKS:
         raise BipedError(
-            f"{name} {duration:g} s at a {control_period:g} s control period is {ticks:,} control ticks, "
+            f"{name} {duration:g} s at a {control_period:g} s control period is {_count(ticks)} control ticks, "
             f"more than the {MAX_TICKS:,} one episode may have; shorten it or lengthen the control period"
         )
     steps = duration / timestep
     if not math.isfinite(steps) or steps > MAX_PHYSICS_STEPS:
         raise BipedError(
-            f"{name} {duration:g} s at a {timestep:g} s physics timestep is {steps:,.0f} physics steps, "
+            f"{name} {duration:g} s at a {timestep:g} s physics timestep is {_count(steps)} physics steps, "
             f"more than the {MAX_PHYSICS_STEPS:,} one episode may take; raise robot.timestep or shorten it"
         )
     return ticks
