@@ -54,7 +54,12 @@ def _finite_float(text: str) -> float:
 
 
 def _weights(text: str) -> tuple[float, ...]:
-    return _floats(text, 4, "--weights")
+    weights = _floats(text, 4, "--weights")
+    if not any(weights):  # F_t would be 0 for every gait: the optimizer "converges" at once, on nothing
+        raise argparse.ArgumentTypeError(
+            f"--weights {text!r} are all zero, so every gait scores F_t = 0; give at least one non-zero weight"
+        )
+    return weights
 
 
 def _positive_int(text: str) -> int:

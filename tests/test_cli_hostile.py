@@ -214,3 +214,34 @@ def test_walk_out_into_a_read_only_folder(tmp_path):
         if proc.returncode == 97:
             pytest.skip(f"cannot mount a read-only tmpfs here: {proc.stderr.strip()}")
     assert_one_line_error(proc, "Read-only file system" if os.geteuid() == 0 else "Permission denied")
+
+
+# --- wrong results that used to be accepted without a word --------------------------------
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        # 1e-9 s once "walked the whole episode at 24814 m/s": one tick of 3 ms summarised as 1e-9 s
+        (["walk", "--duration", "1e-9"], "shorter than one control period (0.003 s)"),
+        (["walk", "--duration", "0.002"], "shorter than one control period"),
+        # a push after the end was never applied
+        (["walk", "--push", "6,1"], "the push at 6 s comes after the episode ends (5.499 s"),
+        (["walk", "--duration", "2", "--push", "2.01,1"], "after the episode ends (2.001 s"),  # 667 ticks
+        (["walk", "--push=-1,1"], "comes before the episode starts (0 s)"),
+        (["learn", "--weights", "0,0,0,0", "--out", "{tmp}/run"], "are all zero"),
+        (["compare", "--weights", "0,0,0,0", "--out", "{tmp}/run"], "are all zero"),
+    ],
+)
+def test_meaningless_requests_are_refused(tmp_path, args, fragment):
+    args = [a.format(tmp=tmp_path) for a in args]
+    assert_one_line_error(run_cli(*args), fragment)
+    assert not (tmp_path / "run").exists()
+
+
+def test_the_shortest_walk_is_one_tick_and_honest():
+    proc = run_cli("walk", "--duration", "0.003", "--json")
+    assert proc.returncode == 0, proc.stderr
+    summary = _strict_json(proc.stdout)
+    assert summary["balance_time_s"] == 0.003 and summary["duration_s"] == 0.003
+    assert abs(summary["mean_speed_mps"]) < 1.0  # a robot standing still, not 24814 m/s

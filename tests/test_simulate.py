@@ -223,3 +223,18 @@ def test_a_nan_torque_is_a_divergence_at_its_tick():
     assert traj.torque.tolist() == [[0.0, 0.0, 0.0, 0.0]]  # recorded at zero torque, never handed to MuJoCo
     assert not traj.info["mujoco_warnings"]  # MuJoCo never saw a NaN control
     assert simulate("p0").info["divergence"] is None
+
+
+def test_a_push_outside_the_episode_is_refused(walker):
+    state = walker.exchange_states[3]  # the episode's clock starts at state.time
+    with pytest.raises(BipedError, match="comes before the episode starts"):
+        simulate("walker", duration=1.0, start=state, push=(state.time - 0.5, 1.0))
+    with pytest.raises(BipedError, match="comes after the episode ends"):
+        simulate("walker", duration=1.0, start=state, push=(state.time + 1.01, 1.0))
+    simulate("walker", duration=1.0, start=state, push=(state.time + 0.5, 1.0))  # inside: fine
+
+
+@pytest.mark.parametrize("duration", [1e-9, 0.0029])
+def test_an_episode_shorter_than_one_control_period_is_refused(duration):
+    with pytest.raises(BipedError, match="shorter than one control period"):
+        simulate("p0", duration=duration)
