@@ -245,3 +245,36 @@ def test_the_shortest_walk_is_one_tick_and_honest():
     summary = _strict_json(proc.stdout)
     assert summary["balance_time_s"] == 0.003 and summary["duration_s"] == 0.003
     assert abs(summary["mean_speed_mps"]) < 1.0  # a robot standing still, not 24814 m/s
+
+
+# --- MuJoCo's noise ----------------------------------------------------------------------------
+
+
+def test_a_diverging_walk_leaves_no_mujoco_log_and_a_quiet_stderr(tmp_path):
+    """MuJoCo warns (QACC) on an ankle spring too stiff to integrate; the warning belongs in the trajectory."""
+    import os
+    import subprocess
+    import sys
+
+    from biped.sim.trajectory import Trajectory
+
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    (cwd / "stiff.toml").write_text("[robot]\nankle_stiffness = 1e9\n")
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONWARNINGS="error::RuntimeWarning")  # numpy's warnings fail
+    for extra in (["--json"], ["--out", "walk"]):
+        proc = subprocess.run([sys.executable, "-m", "biped", "walk", "--config", "stiff.toml", "--duration", "1", *extra],
+                              cwd=cwd, env=env, capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stderr == ""
+    traj = Trajectory.load(cwd / "walk" / "trajectory.npz")
+    assert traj.summary["fall_reason"] == "diverged"
+    assert any("The simulation is unstable" in w for w in traj.info["mujoco_warnings"])
+    # MuJoCo warns while compiling a robot this heavy ("Inertia matrix is too close to singular"):
+    # the warning becomes the one error line, not a print and a log file
+    (cwd / "heavy.toml").write_text("[robot]\ntorso_mass = 1e300\n")
+    proc = subprocess.run([sys.executable, "-m", "biped", "walk", "--config", "heavy.toml"],
+                          cwd=cwd, env=env, capture_output=True, text=True, timeout=120)
+    assert_one_line_error(proc, "Inertia matrix is too close to singular")
+    assert proc.stdout == ""
+    assert sorted(p.name for p in cwd.iterdir()) == ["heavy.toml", "stiff.toml", "walk"]  # no MUJOCO_LOG.TXT
