@@ -23,80 +23,15 @@ import pytest
 
 from _cli import run_cli
 from _journals import journal_rows
+from _procs import HAVE_PROC, describe, descendants, wait_until_gone
 
-pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads processes from Linux's /proc")
+pytestmark = pytest.mark.skipif(not HAVE_PROC, reason="reads processes from Linux's /proc")
 
 CONFIG = "[episode]\nduration = 1.5\n"
 MAX_EVALS = 60  # under a second of 2-worker learning: short, yet long enough to be killed half-way
 ARGS = ("--max-evals", str(MAX_EVALS), "--executor", "process", "--workers", "2", "--no-render", "--quiet")
 GONE_WITHIN = 5.0  # s
 _STARTED_TIMEOUT = 120.0  # s; a fresh machine compiles the kernel first (~4 s)
-
-
-def _stat(pid: int) -> tuple[int, int, str, int] | None:
-    """(ppid, pgrp, state, start time in ticks) of ``pid``, None if it does not exist."""
-    try:
-        text = Path(f"/proc/{pid}/stat").read_text()
-    except (FileNotFoundError, ProcessLookupError):
-        return None
-    fields = text.rsplit(")", 1)[1].split()
-    return int(fields[1]), int(fields[2]), fields[0], int(fields[19])
-
-
-def _processes() -> dict[int, tuple[int, int, str, int]]:
-    out = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            stat = _stat(int(entry))
-            if stat is not None:
-                out[int(entry)] = stat
-    return out
-
-
-def _descendants(root: int) -> set[tuple[int, int]]:
-    """(pid, start time) of every live process below ``root``."""
-    table = _processes()
-    found, frontier = set(), [root]
-    while frontier:
-        parent = frontier.pop()
-        for pid, (ppid, _, state, start) in table.items():
-            if ppid == parent and state != "Z" and (pid, start) not in found:
-                found.add((pid, start))
-                frontier.append(pid)
-    return found
-
-
-def _still_running(group: int, started: set[tuple[int, int]]) -> list[int]:
-    """The live (not zombie) processes of process group ``group`` or among ``started``."""
-    table = _processes()
-    alive = {pid for pid, (_, pgrp, state, _) in table.items() if pgrp == group and state != "Z"}
-    alive |= {pid for pid, start in started if pid in table and table[pid][3] == start and table[pid][2] != "Z"}
-    return sorted(alive)
-
-
-def _wait_until_gone(group: int, started: set[tuple[int, int]]) -> str:
-    """Waits up to GONE_WITHIN for the run's processes to end; returns (and kills) those that did not."""
-    deadline = time.monotonic() + GONE_WITHIN
-    while (left := _still_running(group, started)) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    description = _describe(left)
-    for pid in left:  # a failing test must not leave them running either
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-    return description
-
-
-def _describe(pids: list[int]) -> str:
-    lines = []
-    for pid in pids:
-        try:
-            command = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ")[:150].decode()
-            lines.append(f"{pid}: {command}")
-        except OSError:
-            lines.append(f"{pid}: (gone)")
-    return "\n".join(lines)
 
 
 @pytest.fixture(scope="module")
@@ -132,9 +67,9 @@ def _start_and_wait(config: Path, out: Path, stderr: Path) -> tuple[subprocess.P
         assert proc.poll() is None, f"the run ended before it was killed: {stderr.read_text()}"
         assert time.monotonic() < deadline, "the run journaled nothing"
         time.sleep(0.02)
-    started = _descendants(proc.pid)
+    started = descendants(proc.pid)
     # a resource tracker, a forkserver and its two workers
-    assert len(started) >= 4, _describe([pid for pid, _ in started])
+    assert len(started) >= 4, describe([pid for pid, _ in started])
     return proc, started
 
 
@@ -153,7 +88,7 @@ def test_kill_9_leaves_no_process_behind_and_the_run_resumes(config, reference, 
     proc, started = _start_and_wait(config, out, tmp_path / "stderr.txt")
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
-    left = _wait_until_gone(proc.pid, started)
+    left = wait_until_gone(started, within=GONE_WITHIN, group=proc.pid)
     assert not left, f"still running {GONE_WITHIN} s after kill -9:\n{left}"
     _resumes_to(out, reference)
 
@@ -168,6 +103,6 @@ def test_sigterm_is_one_line_exit_143_and_leaves_no_process_behind(config, refer
     assert "Traceback" not in stderr
     lines = stderr.strip().splitlines()
     assert lines == ["biped learn: terminated (SIGTERM); everything computed so far is saved"], stderr
-    left = _wait_until_gone(proc.pid, started)
+    left = wait_until_gone(started, within=GONE_WITHIN, group=proc.pid)
     assert not left, f"still running {GONE_WITHIN} s after SIGTERM:\n{left}"
     _resumes_to(out, reference)

@@ -1,16 +1,19 @@
-"""The Ray evaluator: a local instance, a dying worker, an explicit head node.
+"""The Ray evaluator: a local instance, a dying worker, a cluster head as the README starts it.
 
 Skipped as a whole where Ray is not installed (it is the optional extra
-``biped[ray]``).  About 20 s on 2 cores: one local instance is shared by the
-tests of ``TestLocalInstance``, and one head node is started with
-``ray start`` for the connection test.
+``biped[ray]``, which CI installs).  About 50 s on 2 cores: one local
+instance is shared by the tests of ``TestLocalInstance``, and one head node
+with token authentication is started with ``ray start`` for the cluster
+recipe.
 """
 
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import pathlib
+import secrets
 import shutil
 import socket
 import subprocess
@@ -21,7 +24,9 @@ import time
 import pytest
 
 import _evaluate_helpers as helpers
+import _procs as procs
 import biped
+from _cli import run_cli
 from biped.errors import BipedError
 from biped.evaluate import RayEvaluator, make_evaluator
 
@@ -115,49 +120,68 @@ class TestLocalInstance:
                 ev.map([0, 1])
 
 
-def test_connects_to_a_head_started_with_ray_start(tmp_path, monkeypatch):
-    import ray
+def _start_head(temp_dir: str, port: int, env: dict[str, str], log_path: pathlib.Path) -> subprocess.Popen:
+    """``ray start --head --block`` on 127.0.0.1 with its dashboard off; returns once it is up.
 
-    assert not ray.is_initialized()
-    port = free_port()
-    env = dict(os.environ, **ray_test_env())
-    # Token authentication is Ray's business, tested by Ray; this head lives
-    # for seconds, on a test machine.  (See biped/evaluate/ray.py for a real
-    # cluster.)  The driver must agree with the head, so set both.
-    env["RAY_AUTH_MODE"] = "disabled"
-    for name in ("PYTHONPATH", "RAY_USAGE_STATS_ENABLED", "RAY_AUTH_MODE"):
-        monkeypatch.setenv(name, env[name])
-    # Ray's socket paths must stay short, so not under pytest's tmp_path.
-    temp_dir = tempfile.mkdtemp(prefix="ray", dir="/tmp")
-    log_path = tmp_path / "ray_start.log"
+    --block keeps the head's processes children of this one command, so the
+    test stops exactly this head by its process id (`ray stop` would stop
+    every Ray on the machine, a developer's own included).
+    """
     ray_cli = pathlib.Path(sys.executable).with_name("ray")
     with open(log_path, "w") as log:
-        # --block keeps the head's processes children of this one command,
-        # so the test stops exactly this head (`ray stop` would stop every
-        # Ray on the machine, a developer's own included).
         head = subprocess.Popen(
             [
-                str(ray_cli), "start", "--head", f"--port={port}", "--num-cpus=2",
-                "--include-dashboard=false", "--disable-usage-stats",
-                f"--temp-dir={temp_dir}", "--block",
+                str(ray_cli), "start", "--head", f"--port={port}", "--node-ip-address=127.0.0.1", "--num-cpus=2",
+                "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={temp_dir}", "--block",
             ],
-            stdout=log,
-            stderr=subprocess.STDOUT,
-            env=env,
-        )
-    try:
-        deadline = time.monotonic() + _HEAD_START_TIMEOUT
-        while "Ray runtime started" not in log_path.read_text():
-            assert head.poll() is None, f"ray start failed:\n{log_path.read_text()}"
-            assert time.monotonic() < deadline, f"ray start hung:\n{log_path.read_text()}"
-            time.sleep(0.1)
+            stdout=log, stderr=subprocess.STDOUT, env=env,
+        )  # fmt: skip
+    deadline = time.monotonic() + _HEAD_START_TIMEOUT
+    while "Ray runtime started" not in log_path.read_text():
+        assert head.poll() is None, f"ray start failed:\n{log_path.read_text()}"
+        assert time.monotonic() < deadline, f"ray start hung:\n{log_path.read_text()}"
+        time.sleep(0.1)
+    return head
 
-        with RayEvaluator(helpers.rollout, address=f"127.0.0.1:{port}") as ev:
-            assert ev.owns_ray
-            assert ev.workers == 2  # every CPU of the cluster
-            assert ev.map(ITEMS) == serial_results(helpers.rollout, ITEMS)
-        assert not ray.is_initialized()  # disconnected ...
-        assert head.poll() is None  # ... but the cluster is not ours to stop
+
+@pytest.mark.skipif(not procs.HAVE_PROC, reason="checks the head's processes in Linux's /proc")
+def test_the_readmes_cluster_recipe_with_token_authentication(tmp_path):
+    """The README's recipe: a head with a token, a driver given the token, biped learn --address.
+
+    The head reads the token from a file (RAY_AUTH_TOKEN_PATH), the driver
+    from a variable (RAY_AUTH_TOKEN): the two ways the README gives.  HOME is
+    a temporary folder, so no ~/.ray/auth_token of the developer is read or
+    written.  About 30 s on 2 cores, most of it Ray starting.
+    """
+    # Ray's socket paths must stay short, so not under pytest's tmp_path.
+    temp_dir = tempfile.mkdtemp(prefix="ray", dir="/tmp")
+    token = secrets.token_hex(32)
+    token_file = tmp_path / "auth_token"
+    token_file.write_text(token)
+    token_file.chmod(0o600)
+    base = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
+    base.update(ray_test_env(), HOME=str(tmp_path), MPLBACKEND="Agg")
+    port = free_port()
+    head = _start_head(temp_dir, port, dict(base, RAY_AUTH_MODE="token", RAY_AUTH_TOKEN_PATH=str(token_file)),
+                       tmp_path / "ray_start.log")
+    started = procs.descendants(head.pid)
+    try:
+        config = tmp_path / "short.toml"
+        config.write_text("[episode]\nduration = 1.0\n")
+        learn = ("learn", "--config", config, "--max-evals", "6", "--no-render", "--quiet")
+        serial = run_cli(*learn, "--executor", "serial", "--out", tmp_path / "serial")
+        assert serial.returncode == 0, serial.stderr
+        driver_env = dict(base, RAY_AUTH_MODE="token", RAY_AUTH_TOKEN=token)
+        proc = subprocess.run(
+            [sys.executable, "-m", "biped", *map(str, learn), "--executor", "ray", "--address", f"127.0.0.1:{port}",
+             "--out", str(tmp_path / "cluster")],
+            capture_output=True, text=True, env=driver_env, timeout=120,
+        )  # fmt: skip
+        assert proc.returncode == 0, proc.stderr
+        got = json.loads((tmp_path / "cluster" / "best.json").read_text())
+        want = json.loads((tmp_path / "serial" / "best.json").read_text())
+        assert got["gains"] == want["gains"] and got["fitness"] == want["fitness"]  # bit-identical
+        assert head.poll() is None  # the driver disconnected; the cluster is not its to stop
     finally:
         head.terminate()
         try:
@@ -165,7 +189,9 @@ def test_connects_to_a_head_started_with_ray_start(tmp_path, monkeypatch):
         except subprocess.TimeoutExpired:
             head.kill()
             head.wait()
+        left = procs.wait_until_gone(started, within=20.0)
         shutil.rmtree(temp_dir, ignore_errors=True)
+    assert not left, f"still running after the head was stopped:\n{left}"
 
 
 def test_nothing_listening_at_address_is_a_quick_biped_error():

@@ -3,29 +3,36 @@
 Running on a cluster
 --------------------
 Install the same Python, the same ``biped`` and ``pip install 'biped[ray]'``
-on every machine (workers import ``fn`` by its module name).  Then::
+on every machine (workers import ``fn`` by its module name).  Ray 2.60
+authenticates every connection with a token once the head has one, and a
+process that connects to an explicit address (``ray start --address``, a
+driver's ``ray.init(address=...)``) sends the token only with
+``RAY_AUTH_MODE=token`` set; without it the connection fails after about
+20 s.  So::
 
-    # on the head machine
+    # on the head: a token (written once to ~/.ray/auth_token), then the head
+    export RAY_AUTH_MODE=token
+    ray get-auth-token --generate
     ray start --head --port=6379
-    # on every other machine
+    # every other machine gets the same token: a copy of ~/.ray/auth_token,
+    # or RAY_AUTH_TOKEN=<token>, or RAY_AUTH_TOKEN_PATH=<file holding it>
+    export RAY_AUTH_MODE=token
     ray start --address=HEAD:6379
-    # on the head (or any cluster machine): run biped there
-    biped ... --executor ray --address HEAD:6379
+    # the driver, on any machine of the cluster, with the same settings
+    RAY_AUTH_MODE=token biped ... --executor ray --address HEAD:6379
 
-In Python that is ``make_evaluator("ray", fn, address="HEAD:6379")``.
-``address="auto"`` finds a cluster started on this machine;
-``"ray://HEAD:10001"`` connects from outside the cluster through Ray Client,
-which needs ``pip install 'ray[client]==2.60.0'``.  ``ray stop`` on each
-machine ends the cluster.  By default the evaluator uses every CPU of the
-cluster; ``workers=N`` caps how many items run at once.
-
-Ray 2.60 turns on token authentication for a cluster whose head finds a
-token (``~/.ray/auth_token``, which any earlier local ``ray.init`` creates),
-but a driver connecting to an explicit address sends its token only when
-told to: export ``RAY_AUTH_MODE=token`` (and give every machine the head's
-token, in ``~/.ray/auth_token`` or ``RAY_AUTH_TOKEN``) before starting
-Python.  Without it the connection fails after about 20 s with an
-authentication error.
+Ray's workers inherit the token from their node.  In Python that is
+``make_evaluator("ray", fn, address="HEAD:6379")`` with ``RAY_AUTH_MODE``
+(and the token) in the environment before the evaluator connects.
+``address="auto"`` finds a cluster started on this machine (and turns
+token authentication on by itself if this machine holds a token);
+``"ray://HEAD:10001"`` connects from outside the cluster through Ray
+Client, which needs ``pip install 'ray[client]==2.60.0'``.
+``ray stop`` on each machine ends the cluster.  ``RAY_AUTH_MODE=disabled``
+on every machine, head included, turns authentication off (anyone who
+reaches the ports can then run code).  By default the evaluator uses every
+CPU of the cluster; ``workers=N`` caps how many items run at once.
+``tests/test_evaluate_ray.py`` runs this recipe against a head on 127.0.0.1.
 
 Design choices
 --------------
@@ -255,9 +262,14 @@ class RayEvaluator(Evaluator):
         except (ConnectionError, ray.exceptions.RayError, RuntimeError) as err:
             ray.shutdown()
             reason = (str(err).strip().splitlines() or [type(err).__name__])[0]
+            token_hint = (
+                "" if os.environ.get("RAY_AUTH_MODE", "").lower() == "token"
+                else "; a head with a token needs RAY_AUTH_MODE=token and its token (RAY_AUTH_TOKEN or "
+                "~/.ray/auth_token) here, see biped/evaluate/ray.py"
+            )
             raise BipedError(
                 f"could not connect to the Ray cluster at {address!r}: {reason}; check "
-                "`ray status` on the head, and with token auth export RAY_AUTH_MODE=token"
+                f"`ray status` on the head{token_hint}"
             ) from err
         self._owns_ray = True
 
