@@ -1,4 +1,14 @@
-from biped.control.fsm import Events, FsmState, LegMode, Phase, transition
+import itertools
+
+import numpy as np
+import pytest
+
+from biped.control import tick as T
+from biped.control.config import ControllerConfig
+from biped.control.controller import controller_params
+from biped.control.fsm import BALANCE, FALLEN, LOADING, RELEASE, Events, FsmState, LegMode, Phase, next_phase, transition
+from biped.control.gains import load_gains
+from biped.robot.spec import RobotSpec
 
 
 def test_a_full_step_cycle():
@@ -38,17 +48,6 @@ def test_transition_is_pure():
 
 # --- every event in every phase ---------------------------------------------------------------
 
-import itertools
-
-import numpy as np
-import pytest
-
-from biped.control import tick as T
-from biped.control.config import ControllerConfig
-from biped.control.controller import controller_params
-from biped.control.fsm import BALANCE, FALLEN, LOADING, RELEASE, next_phase
-from biped.control.gains import load_gains
-from biped.robot.spec import RobotSpec
 
 EVENTS = ("exchange", "ready", "swing_ready", "falling")
 # The paper's Fig. 2, one event at a time: the phase each event leads to from each phase
