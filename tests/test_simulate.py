@@ -238,3 +238,44 @@ def test_a_push_outside_the_episode_is_refused(walker):
 def test_an_episode_shorter_than_one_control_period_is_refused(duration):
     with pytest.raises(BipedError, match="shorter than one control period"):
         simulate("p0", duration=duration)
+
+
+def _momentum_x(spec: RobotSpec, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+    """The whole robot's forward momentum (N s) at each row: total mass x COM velocity, from MuJoCo."""
+    model = build_model(spec)
+    data = mujoco.MjData(model)
+    torso = model.body("torso").id  # the root: its subtree is the whole robot
+    out = []
+    for q, v in zip(qpos, qvel):
+        data.qpos[:], data.qvel[:] = q, v
+        mujoco.mj_forward(model, data)
+        mujoco.mj_subtreeVel(model, data)
+        out.append(model.body_subtreemass[torso] * data.subtree_linvel[torso, 0])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("impulse", [3.0, -2.0])
+def test_a_push_changes_the_robots_momentum_by_its_impulse(impulse):
+    """Newton: over the tick of the push the robot's momentum changes by the impulse, and only then.
+
+    On a frictionless floor (friction 1e-9) the push is the only horizontal
+    force, so the momentum change over the push's tick, less the unpushed
+    twin's, is the impulse.  What remains is the integrator's: MuJoCo's
+    semi-implicit step conserves momentum only to first order when a 1000 N
+    force acts over three steps; measured 0.13-0.15 % of the impulse.  The
+    tolerance, 1 %, is seven times that and 200 times smaller than a push
+    three times too strong.
+    """
+    spec = dataclasses.replace(RobotSpec(), friction=1e-9)
+    at = 1.0  # s, inside the tick from 0.999 s
+    plain = simulate("walker", spec=spec, duration=1.2)
+    pushed = simulate("walker", spec=spec, duration=1.2, push=(at, impulse))
+    k = int(np.searchsorted(pushed.time, at, side="right")) - 1  # the tick that contains the push
+    assert pushed.time[k] <= at < pushed.time[k + 1]
+    rows = slice(k - 1, k + 3)  # the ticks before, of and after the push
+    dp_pushed = np.diff(_momentum_x(spec, pushed.qpos[rows], pushed.qvel[rows]))
+    dp_plain = np.diff(_momentum_x(spec, plain.qpos[rows], plain.qvel[rows]))
+    before, during, after = dp_pushed - dp_plain
+    assert during == pytest.approx(impulse, rel=0.01)
+    assert before == 0.0  # identical up to the push
+    assert abs(dp_pushed[2]) < 0.01 * abs(impulse)  # nothing pushes once its tick is over

@@ -1,0 +1,70 @@
+"""How many ticks an episode has, and what one may cost (biped/sim/limits.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from biped.errors import BipedError
+from biped.sim import limits
+from biped.sim.simulate import simulate
+
+TS = 0.003  # s, the paper's control period, ControllerConfig's default
+
+
+@pytest.mark.parametrize("duration", [5.5, 20.0, 2.0, 1.0, 0.0045, 0.003])
+def test_an_episode_runs_round_duration_over_ts_ticks_and_ends_within_half_a_tick(duration):
+    traj = simulate("walker", duration=duration)
+    assert not traj.summary["fell"]
+    n = round(duration / TS)
+    assert len(traj.time) == n  # one row per tick, each the state before the controller acts
+    np.testing.assert_allclose(traj.time, TS * np.arange(n), rtol=0, atol=1e-9)
+    assert traj.final_state.time == pytest.approx(n * TS, abs=1e-9)  # the episode ends after its last tick
+    assert abs(traj.final_state.time - duration) <= TS / 2 + 1e-9
+    assert traj.summary["balance_time_s"] == duration  # T_b of a walk that does not fall: the duration asked for
+
+
+def test_the_papers_episode_is_1833_ticks_ending_at_5_499_s():
+    """The rule as the README's departures state it, for the paper's T_e = 5.5 s."""
+    traj = simulate("walker")
+    assert len(traj.time) == 1833 and limits.episode_ticks(5.5, TS) == 1833
+    assert traj.time[-1] == pytest.approx(5.496) and traj.final_state.time == pytest.approx(5.499)
+    assert limits.episode_end(5.5, TS) == pytest.approx(5.499)
+    assert traj.summary["balance_time_s"] == 5.5
+
+
+def test_a_restart_counts_its_ticks_from_its_start():
+    first = simulate("walker", duration=2.0)
+    rest = simulate("walker", duration=2.0, start=first.final_state)
+    assert len(rest.time) == round(2.0 / TS)
+    assert rest.time[0] == first.final_state.time
+    assert rest.final_state.time == pytest.approx(first.final_state.time + round(2.0 / TS) * TS)
+
+
+@pytest.mark.parametrize(
+    "duration, period, timestep, fragment",
+    [
+        (1e9, TS, 1e-3, "more than the 600 s"),
+        (limits.MAX_DURATION + 1, TS, 1e-3, "simulate a longer walk in pieces"),
+        (1e-9, TS, 1e-3, "shorter than one control period"),
+        (0.0, TS, 1e-3, "must be > 0"),
+        (float("inf"), TS, 1e-3, "must be finite"),
+        (300.0, 1e-3, 1e-3, "300,000 control ticks, more than the 200,000"),
+        (5.5, TS, 1e-7, "55,000,000 physics steps"),
+    ],
+)
+def test_check_episode_refuses_what_cannot_finish(duration, period, timestep, fragment):
+    with pytest.raises(BipedError, match=fragment):
+        limits.check_episode(duration, control_period=period, timestep=timestep)
+
+
+def test_the_longest_episode_is_allowed_with_the_defaults():
+    assert limits.check_episode(limits.MAX_DURATION, control_period=TS, timestep=1e-3) == limits.MAX_TICKS
+
+
+def test_push_times_outside_the_episode():
+    limits.check_push_time(5.496, duration=5.5, control_period=TS)  # the last tick
+    with pytest.raises(BipedError, match=r"after the episode ends \(5.499 s"):
+        limits.check_push_time(5.5, duration=5.5, control_period=TS)
+    with pytest.raises(BipedError, match=r"before the episode starts \(2 s\)"):
+        limits.check_push_time(1.0, duration=5.5, control_period=TS, start=2.0)
