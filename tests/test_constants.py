@@ -1,0 +1,72 @@
+"""The default constants, each pinned against the paper or the reason its docstring gives.
+
+A test that reads a limit back from the config cannot see that limit change:
+these name the value.  Each row is (where, field, value, why); a failure
+names the constant.  To change a default on purpose, change it here too,
+with its new reason.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from biped.control.config import ControllerConfig
+from biped.control.controller import Controller
+from biped.control.fsm import FsmState, Phase
+from biped.control.gains import load_gains
+from biped.fitness import FitnessConfig
+from biped.robot.physics import LegState, Measurement
+from biped.robot.spec import RobotSpec
+from biped.sim.config import EpisodeConfig
+from biped.sim.initial import InitialCondition
+
+PINNED = [
+    # the paper, section II
+    (ControllerConfig, "control_period", 0.003, "the paper's sample time Ts = 3 ms"),
+    (EpisodeConfig, "duration", 5.5, "the paper's total simulation time Te = 5.5 s"),
+    (InitialCondition, "speed", 0.75, "the paper's initial torso velocity of 0.75 m/s"),
+    # Table I is pinned in tests/test_spec.py; the rest of RobotSpec, as documented there
+    (RobotSpec, "timestep", 0.001, "the physics step: three per control period"),
+    (RobotSpec, "heel_offset", 0.050, "the ankle 50 mm in front of the heel, as in a human foot"),
+    (RobotSpec, "ankle_height", 0.050, "the ankle axis 50 mm above the sole"),
+    (RobotSpec, "ankle_stiffness", 10.0, "3 N m at a 0.3 rad deflection, a quarter of the tipping torque"),
+    (RobotSpec, "hip_stiffness", 5.0, "soft enough that the controller sets the posture"),
+    (RobotSpec, "knee_damping", 2.0, "what lets a bent knee land without buckling"),
+    (RobotSpec, "ankle_damping", 2.0, "benchmarks/variants.py: 90 of 300 walked with 2.0, 5 with 0.2"),
+    (RobotSpec, "hip_torque_limit", 40.0, "hip motors"),
+    (RobotSpec, "ankle_torque_limit", 20.0, "ankle motors"),
+    (RobotSpec, "contact_timeconst", 0.005, "five physics steps, the stiffest stable contact"),
+    # ControllerConfig, as documented there
+    (ControllerConfig, "force_filter_tau", 0.015, "smooths a 5-10 ms heel strike spike"),
+    (ControllerConfig, "support_ankle_dorsi_limit", 5.5, "93 % of the 5.9 N m heel tipping torque"),
+    (ControllerConfig, "support_ankle_plantar_limit", 11.5, "93 % of the 12.4 N m toe tipping torque"),
+    (ControllerConfig, "support_ankle_bound", "load", "benchmarks/variants.py: 90 walked with load, 24 constant"),
+    (ControllerConfig, "cop_margin", 0.8, "the centre of pressure within 80 % of the sole's levers"),
+    (ControllerConfig, "contact_threshold", 1.0, "well above solver noise, well below a foot's load"),
+    (ControllerConfig, "ready_lean_tolerance", 0.05, "Support Ready: the leg within 0.05 rad of vertical"),
+    (ControllerConfig, "knee_stretched_tolerance", 0.02, "Knee Stretched: within 0.02 rad of the kneecap"),
+    (ControllerConfig, "fall_height_fraction", 0.7, "Robot Falling: torso COM below 70 % of standing"),
+    (ControllerConfig, "max_airborne_time", 0.03, "Robot Falling: no flight phase; 30 ms for a bouncing heel"),
+    # FitnessConfig's measured normalisers (benchmarks/fitness_constants.py)
+    (FitnessConfig, "max_speed", 1.1, "the fastest 5.5 s walk of 300 random gain sets: 1.112 m/s"),
+    (FitnessConfig, "e_max_step", 18.2, "the median work of a falling step in that sample"),
+    (FitnessConfig, "max_step_rate", 15 / 5.5, "the most steps in that sample: 15 in 5.5 s"),
+]
+
+
+@pytest.mark.parametrize("owner, field, value, why", PINNED, ids=[f"{o.__name__}.{f}" for o, f, _, _ in PINNED])
+def test_default(owner, field, value, why):
+    assert getattr(owner(), field) == value, f"{owner.__name__}.{field} is no longer {value!r} ({why})"
+
+
+def test_robot_falling_fires_after_30_ms_in_the_air():
+    """The airborne limit at work, counted in ticks rather than read back from the config."""
+    controller = Controller(load_gains("p0"))
+    controller.reset(FsmState(support="right", phase=Phase.BALANCE))
+    no_contact = dict.fromkeys(LegState._fields, 0.0)
+    ticks = 0
+    while controller.state.phase != Phase.FALLEN:
+        ticks += 1
+        assert ticks < 1000, "never fell"
+        controller.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, LegState(**no_contact), LegState(**no_contact)))
+    assert ticks == 11  # 10 x 3 ms is not more than 30 ms; 11 x 3 ms = 33 ms is
