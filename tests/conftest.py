@@ -20,3 +20,23 @@ def simulations(monkeypatch):
 
     monkeypatch.setattr(objective_module, "simulate", counting)
     return count
+
+
+@pytest.fixture
+def saved_figures(monkeypatch):
+    """Every matplotlib Figure saved in this process during the test, in order, artists and all.
+
+    A figure test can then check what was drawn (the bars' heights, the
+    curves' data), not only that a PNG was written.
+    """
+    from matplotlib.figure import Figure
+
+    saved = []
+    real = Figure.savefig
+
+    def keeping(self, *args, **kwargs):
+        saved.append(self)
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", keeping)
+    return saved

@@ -1,4 +1,8 @@
+import json
+
+import numpy as np
 import pytest
+from PIL import Image
 
 from _cli import assert_one_line_error, run_cli
 from biped.errors import BipedError
@@ -81,3 +85,72 @@ def test_a_corrupt_best_json_is_named(tmp_path):
     run.mkdir(parents=True)
     (run / "best.json").write_text("{not json")
     assert_one_line_error(run_cli("figure", "fig4", "--from", tmp_path / "sweep"), "cannot read")
+
+
+# --- what the figures draw, not only that a PNG exists ------------------------------------------
+
+
+def _assert_png_of(path, figure, dpi):
+    """The PNG at ``path`` is ``figure`` at ``dpi``: its size in inches times dots per inch (to the pixel)."""
+    with Image.open(path) as image:
+        assert image.format == "PNG"
+        width, height = image.size
+    want_width, want_height = figure.get_size_inches() * dpi
+    assert abs(width - want_width) <= 1 and abs(height - want_height) <= 1, (image.size, (want_width, want_height))
+
+
+def test_fig3_draws_the_line_search_and_the_powell_path(tmp_path, saved_figures):
+    path = make_figure("fig3", out=tmp_path / "fig3.png")
+    (figure,) = saved_figures
+    _assert_png_of(path, figure, 150)
+    line_search, powell_path = figure.axes
+    labels = [line.get_label() for line in line_search.get_lines()]
+    assert {"parabola 1", "parabola 2", "parabola 3"} <= set(labels)
+    assert powell_path.collections  # the contour of f(x, y)
+    assert powell_path.get_aspect() == 1.0
+
+
+@pytest.mark.parametrize("name", ["fig4", "fig5"])
+def test_weight_figures_draw_each_runs_criteria_and_fitness(tmp_path, sweep_dir, saved_figures, name):
+    from biped.experiments.sweep import figure_rows, read_sweep
+
+    path = make_figure(name, source=sweep_dir, out=tmp_path / f"{name}.png")
+    (figure,) = saved_figures
+    _assert_png_of(path, figure, 130)
+    rows = figure_rows(read_sweep(sweep_dir), name)
+    assert len(rows) == 1  # the tiny sweep has one of each figure's W
+    criteria, fitness = figure.axes
+    heights = [bar.get_height() for bar in criteria.patches]
+    assert heights == pytest.approx([rows[0][key] for key in ("F_l", "F_b", "F_e", "F_c")])
+    own, paper = [bar.get_height() for bar in fitness.patches]
+    best = json.loads((sweep_dir / f"w_{'-'.join(f'{w:g}' for w in rows[0]['weights'])}" / "best.json").read_text())
+    assert own == pytest.approx(best["fitness"]["F_t"]) and paper == pytest.approx(rows[0]["F_t_paper"])
+
+
+@pytest.fixture(scope="module")
+def fall_then_walk(tmp_path_factory):
+    """A learn folder whose start (p0) falls within its 2 s episodes (at 1.56 s) and whose best does not."""
+    from biped.experiments.learn import learn_in_folder
+
+    out = tmp_path_factory.mktemp("fig6") / "run"
+    learn_in_folder(out, LearnConfig(max_evals=8, executor="serial"), sim=SimConfig(episode=EpisodeConfig(duration=2.0)),
+                    render=False)
+    return out
+
+
+def test_fig6_draws_the_start_falling_and_the_best_walking(tmp_path, fall_then_walk, saved_figures):
+    run = fall_then_walk
+    best = json.loads((run / "best.json").read_text())
+    assert best["start"]["summary"]["fell"] and not best["summary"]["fell"]
+    path = make_figure("fig6", source=run, out=tmp_path / "fig6.png")
+    (figure,) = saved_figures
+    _assert_png_of(path, figure, 150)  # before_after_filmstrip's dpi
+    before, after = figure.axes
+    for ax, record in ((before, best["start"]), (after, best)):
+        times = [float(t.get_text().split()[0]) for t in ax.texts if t.get_text().endswith(("s", "fell"))]
+        assert len(times) >= 2 and np.all(np.diff(times) > 0)  # frames along the walk, in time order
+        summary = record["summary"]
+        # the last frame is the fall, or the episode's last tick (3 ms before T_b = T)
+        assert times[-1] == pytest.approx(summary["balance_time_s"], abs=0.004)
+        assert ax.texts[-1].get_text().endswith("fell") == summary["fell"]
+        assert len(ax.get_lines()) >= 2 * len(times)  # two legs per frame

@@ -25,3 +25,21 @@ def test_plot_fig3_from_another_start_and_function(tmp_path):
 
 def test_fig3_function_is_the_papers():
     assert powell_figure.fig3_function([1.0, -2.0]) == pytest.approx(1 + 4 + 9)
+
+
+def test_fig3_draws_the_function_the_parabolas_and_the_path(tmp_path, saved_figures):
+    import numpy as np
+    from PIL import Image
+
+    path = powell_figure.plot_fig3(tmp_path / "fig3.png", dpi=60)
+    (figure,) = saved_figures
+    with Image.open(path) as image:
+        assert image.size == (round(11.0 * 60), round(4.8 * 60))  # the 11 x 4.8 in figure at 60 dpi
+    line_search, powell_path = figure.axes
+    curve = next(line for line in line_search.get_lines() if line.get_label() == "f(x)")
+    x, y = curve.get_data()
+    assert len(x) == 400 and np.allclose(y, [powell_figure.line_function(v) for v in x])
+    assert [line.get_label() for line in line_search.get_lines()].count("parabola 1") == 1
+    # panel (b): the run ends at the minimum of x^2 + y^2 + (x - y)^2, drawn as a star
+    star = next(line for line in powell_path.get_lines() if line.get_marker() == "*")
+    assert np.allclose(np.ravel(star.get_data()), 0.0, atol=1e-3)
