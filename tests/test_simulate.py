@@ -279,3 +279,26 @@ def test_a_push_changes_the_robots_momentum_by_its_impulse(impulse):
     assert during == pytest.approx(impulse, rel=0.01)
     assert before == 0.0  # identical up to the push
     assert abs(dp_pushed[2]) < 0.01 * abs(impulse)  # nothing pushes once its tick is over
+
+
+def test_a_trajectory_file_is_read_only_if_it_is_one(tmp_path, p0):
+    import os
+    import zipfile
+
+    from biped.inputs import MAX_TRAJECTORY_BYTES
+
+    os.mkfifo(tmp_path / "fifo.npz")
+    with pytest.raises(BipedError, match="is a FIFO"):
+        Trajectory.load(tmp_path / "fifo.npz")
+    (tmp_path / "text.npz").write_text("not a zip")
+    with pytest.raises(BipedError, match="is not a trajectory written by biped"):
+        Trajectory.load(tmp_path / "text.npz")
+    # a small file that would unpack to more than the limit (a zip bomb) is refused before unpacking
+    with zipfile.ZipFile(tmp_path / "bomb.npz", "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        with archive.open("time.npy", "w", force_zip64=True) as member:
+            chunk = bytes(1 << 20)
+            for _ in range(MAX_TRAJECTORY_BYTES // len(chunk) + 1):
+                member.write(chunk)
+    assert (tmp_path / "bomb.npz").stat().st_size < MAX_TRAJECTORY_BYTES // 100
+    with pytest.raises(BipedError, match="unpacks to 257 MiB, more than the 256 MiB"):
+        Trajectory.load(tmp_path / "bomb.npz")

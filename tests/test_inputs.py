@@ -1,0 +1,69 @@
+"""Reading users' files (biped/inputs.py): only regular files, bounded, UTF-8, safe to parse."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import pytest
+
+from biped.errors import BipedError
+from biped.inputs import parse_json, parse_toml, read_bytes, read_text
+
+
+def test_reads_a_regular_file_up_to_the_limit(tmp_path):
+    path = tmp_path / "f"
+    path.write_bytes(b"x" * 100)
+    assert read_bytes(path, what="file", max_bytes=100) == b"x" * 100
+    with pytest.raises(BipedError, match="is 101 bytes, more than the 100 bytes a file may have"):
+        path.write_bytes(b"x" * 101)
+        read_bytes(path, what="file", max_bytes=100)
+
+
+@pytest.mark.parametrize(
+    "make, fragment",
+    [
+        (lambda p: os.mkfifo(p), r"is a FIFO \(named pipe\), not a regular file"),
+        (lambda p: p.mkdir(), "is a folder"),
+        (lambda p: None, "does not exist"),
+    ],
+)
+def test_refuses_what_is_not_a_regular_file(tmp_path, make, fragment):
+    path = tmp_path / "thing"
+    make(path)
+    with pytest.raises(BipedError, match=fragment):
+        read_bytes(path, what="file", max_bytes=1000)
+
+
+def test_refuses_a_device_without_reading_it():
+    with pytest.raises(BipedError, match="/dev/zero is a character device"):
+        read_bytes("/dev/zero", what="file", max_bytes=1000)
+
+
+def test_text_must_be_utf8(tmp_path):
+    path = tmp_path / "t"
+    path.write_bytes("ok \u00e9".encode())
+    assert read_text(path, what="file", max_bytes=100) == "ok \u00e9"
+    path.write_bytes(b"ok \xe9")  # Latin-1
+    with pytest.raises(BipedError, match=r"is not UTF-8 text \(byte 3 is 0xe9\)"):
+        read_text(path, what="file", max_bytes=100)
+
+
+def test_json_numbers_beyond_the_float_range_become_inf_not_errors():
+    data = parse_json('{"a": 1e999, "b": ' + "9" * 5000 + ', "c": NaN, "d": 12}', source="s")
+    assert data["a"] == math.inf and data["b"] == math.inf and math.isnan(data["c"]) and data["d"] == 12
+
+
+@pytest.mark.parametrize("text, fragment", [("[" * 100_000, "too deeply"), ("{x", "is not valid JSON")])
+def test_json_that_cannot_be_read_is_one_line(text, fragment):
+    with pytest.raises(BipedError, match=fragment):
+        parse_json(text, source="s")
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [("a = " + "[" * 100_000, "too deeply"), ("a = " + "1" * 5000, "too long"), ("[a", "is not valid TOML")],
+)
+def test_toml_that_cannot_be_read_is_one_line(text, fragment):
+    with pytest.raises(BipedError, match=fragment):
+        parse_toml(text, source="s")
