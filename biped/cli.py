@@ -147,9 +147,8 @@ def cmd_walk(args: argparse.Namespace) -> int:
     import dataclasses
 
     from biped.control.gains import load_gains
-    from biped.sim.simulate import simulate
-
     from biped.sim.limits import check_episode
+    from biped.sim.simulate import simulate
     from biped.viz.animation import check_gif_length
 
     sim = _load_sim_config(args.config)
@@ -177,7 +176,9 @@ def cmd_walk(args: argparse.Namespace) -> int:
         try:
             write_walk(traj, out, spec=sim.robot, gif=not args.no_animation)
         except OSError as exc:  # a full disk, a read-only folder
-            raise BipedError(f"cannot write the walk into {out}/: {exc.strerror or exc}; free space or give another --out") from None
+            raise BipedError(
+                f"cannot write the walk into {out}/: {exc.strerror or exc}; free space or give another --out"
+            ) from None
     if args.json:
         _print_json(traj.summary)
     else:
@@ -330,11 +331,13 @@ def _out_folder(text: str | None) -> Path | None:
     return out
 
 
-def _episode_duration(value: float | None, default: float) -> float:
-    """``--duration``, or ``default`` without it; one-line error if not positive or too long (biped.sim.limits)."""
-    from biped.sim.limits import check_duration
+def _episode_duration(value: float | None, default: float, sim) -> float:
+    """``--duration``, or ``default`` without it; one-line error for an episode biped.sim.limits refuses."""
+    from biped.sim.limits import check_episode
 
-    return check_duration(default if value is None else value, "--duration")
+    duration = default if value is None else value
+    check_episode(duration, control_period=sim.controller.control_period, timestep=sim.robot.timestep, name="--duration")
+    return duration
 
 
 def _prepare_out(out: Path) -> None:
@@ -439,7 +442,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
     sim = _experiment_config(args.config)[0]
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
-    duration = _episode_duration(args.duration, ANALYSIS_DURATION)
+    duration = _episode_duration(args.duration, ANALYSIS_DURATION, sim)
     out = _out_folder(args.out)
     analysis = analyze(gains, duration=duration, sim=sim)
     title = f"biped analyze --gains {args.gains} ({duration:g} s)"
@@ -461,7 +464,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     sim = _experiment_config(args.config)[0]
     gains = load_gains(args.gains)
-    duration = _episode_duration(args.duration, DURATION)
+    duration = _episode_duration(args.duration, DURATION, sim)
     out = _out_folder(args.out)
     result = robustness(gains, duration=duration, sim=sim, executor=args.executor or "process", workers=args.workers)
     title = f"biped robustness --gains {args.gains} ({duration:g} s walks)"
