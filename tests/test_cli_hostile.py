@@ -9,16 +9,20 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
+import subprocess
+import sys
 
 import pytest
 
 from _cli import assert_one_line_error, run_cli
 from biped.control.gains import load_gains
+from biped.sim.trajectory import Trajectory
 
 
 def _strict_json(text: str):
     """json.loads that refuses NaN and Infinity, as any other JSON reader would."""
-
     def refuse(constant):
         raise ValueError(f"{constant} is not JSON")
 
@@ -95,8 +99,6 @@ def test_settings_that_cannot_finish_are_refused(tmp_path, table, fragment):
 
 @pytest.fixture()
 def fifo(tmp_path):
-    import os
-
     path = tmp_path / "pipe"
     os.mkfifo(path)
     return path
@@ -194,11 +196,6 @@ def test_walk_out_on_a_full_disk(tmp_path):
 
 
 def test_walk_out_into_a_read_only_folder(tmp_path):
-    import os
-    import shutil
-    import subprocess
-    import sys
-
     out = tmp_path / "ro"
     out.mkdir()
     walk = [sys.executable, "-m", "biped", "walk", "--duration", "1", "--out", str(out)]
@@ -252,11 +249,7 @@ def test_the_shortest_walk_is_one_tick_and_honest():
 
 def test_a_diverging_walk_leaves_no_mujoco_log_and_a_quiet_stderr(tmp_path):
     """MuJoCo warns (QACC) on an ankle spring too stiff to integrate; the warning belongs in the trajectory."""
-    import os
-    import subprocess
-    import sys
 
-    from biped.sim.trajectory import Trajectory
 
     cwd = tmp_path / "cwd"
     cwd.mkdir()
