@@ -249,8 +249,6 @@ def test_the_shortest_walk_is_one_tick_and_honest():
 
 def test_a_diverging_walk_leaves_no_mujoco_log_and_a_quiet_stderr(tmp_path):
     """MuJoCo warns (QACC) on an ankle spring too stiff to integrate; the warning belongs in the trajectory."""
-
-
     cwd = tmp_path / "cwd"
     cwd.mkdir()
     (cwd / "stiff.toml").write_text("[robot]\nankle_stiffness = 1e9\n")
