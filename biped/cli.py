@@ -149,7 +149,6 @@ def cmd_walk(args: argparse.Namespace) -> int:
     from biped.control.gains import load_gains
     from biped.sim.limits import check_episode
     from biped.sim.simulate import simulate
-    from biped.viz.animation import check_gif_length
 
     sim = _load_sim_config(args.config)
     gains = load_gains(args.gains)
@@ -167,6 +166,8 @@ def cmd_walk(args: argparse.Namespace) -> int:
         episode = dataclasses.replace(episode, **changes)
     sim = dataclasses.replace(sim, episode=episode)  # checks the push and the robot too
     if args.out is not None and not args.no_animation:
+        from biped.viz.animation import check_gif_length  # matplotlib: only imported when drawing
+
         check_gif_length(sim.episode.duration, what="walk.gif")
     out = _out_folder(args.out)
     traj = simulate(gains, **sim.simulate_kwargs())

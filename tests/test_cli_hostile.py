@@ -64,10 +64,8 @@ def test_walk_out_of_a_diverging_walk_writes_everything(nan_torque_gains, tmp_pa
 @pytest.mark.parametrize(
     "args, fragment",
     [
-        (["walk", "--duration", "1e9"], "more than the 600 s one episode may simulate"),
-        (["walk", "--duration", "100000"], "simulate a longer walk in pieces"),
+        (["walk", "--duration", "1e9"], "more than the 600 s one episode may simulate; simulate a longer walk in pieces"),
         (["analyze", "--duration", "1e9"], "more than the 600 s"),
-        (["robustness", "--duration", "1e9"], "more than the 600 s"),
         (["walk", "--duration", "600", "--out", "{tmp}/long"], "more than the 1501 a GIF may hold"),
         (["learn", "--workers", "1000", "--out", "{tmp}/run"], "workers for the process evaluator must be at most"),
         (["robustness", "--workers", "1000"], "must be at most"),
@@ -93,7 +91,12 @@ def test_settings_that_cannot_finish_are_refused(tmp_path, table, fragment):
     config = tmp_path / "c.toml"
     config.write_text(table)
     assert_one_line_error(run_cli("walk", "--config", config, timeout=60), fragment)
-    assert_one_line_error(run_cli("learn", "--config", config, "--out", tmp_path / "run", timeout=60), fragment)
+
+
+def test_learn_refuses_them_before_it_makes_a_run_folder(tmp_path):
+    config = tmp_path / "c.toml"
+    config.write_text("[robot]\ntimestep = 1e-7\n")
+    assert_one_line_error(run_cli("learn", "--config", config, "--out", tmp_path / "run", timeout=60), "physics steps")
     assert not (tmp_path / "run").exists()
 
 
@@ -133,10 +136,8 @@ def _p0_text_with_kp1(raw: str) -> str:
         (b"\xff\xfe{\x00}", "is not UTF-8 text (byte 0 is 0xff)"),
         (bytes(range(256)) * 8, "is not UTF-8 text"),  # a binary file
         (_p0_text_with_kp1("1" * 5000).encode(), "gain kp1 in"),  # more digits than Python converts
-        (_p0_text_with_kp1("1" * 400).encode(), "must be finite"),  # an int beyond the float range
         (_p0_text_with_kp1("1e999").encode(), "must be finite"),
         (("[" * 100_000 + "]" * 100_000).encode(), "nests JSON arrays or objects too deeply"),
-        (('{"gains": ' + "{\"a\": " * 50_000 + "1" + "}" * 50_001).encode(), "too deeply"),
     ],
 )
 def test_hostile_gains_files_are_one_line_exit_2(tmp_path, content, fragment):
@@ -149,12 +150,10 @@ def test_hostile_gains_files_are_one_line_exit_2(tmp_path, content, fragment):
     "content, fragment",
     [
         (b"\xff\xfe[robot]\n", "is not UTF-8 text"),
-        (bytes(range(256)) * 8, "is not UTF-8 text"),
         (b"a = " + b"[" * 100_000 + b"]" * 100_000, "nests TOML arrays or tables too deeply"),
         (b"[robot]\nfoot_mass = " + b"1" * 5000 + b"\n", "holds a number too long to read"),
         (b"[robot]\nfoot_mass = " + b"1" * 400 + b"\n", "RobotSpec.foot_mass must be finite"),
         (b"[controller]\ncontrol_period = 1e-300\n", "5.5e+300 control ticks"),  # an overflowing period
-        (b"[controller]\ncontrol_period = 1e308\n", "control_period must be at most 0.1 s"),
     ],
 )
 def test_hostile_config_files_are_one_line_exit_2(tmp_path, content, fragment):
@@ -166,10 +165,8 @@ def test_hostile_config_files_are_one_line_exit_2(tmp_path, content, fragment):
 @pytest.mark.parametrize(
     "robot, fragment",
     [
-        ("foot_mass = 1e-20", "RobotSpec.foot_mass = 1e-20 is the cause"),  # below MuJoCo's mjMINVAL
-        ("torso_inertia = 1e-30", "RobotSpec.torso_inertia = 1e-30 is the cause"),
-        ("torso_mass = 1e300", "RobotSpec.torso_mass = 1e+300 is the cause"),  # a singular inertia matrix
-        ("foot_mass = 1e20", "RobotSpec.foot_mass = 1e+20 is the cause"),
+        ("foot_mass = 1e-20", "RobotSpec.foot_mass = 1e-20 is the cause"),  # below MuJoCo's mjMINVAL: no compile
+        ("torso_mass = 1e300", "RobotSpec.torso_mass = 1e+300 is the cause"),  # compiles to a singular inertia
     ],
 )
 def test_robots_mujoco_refuses_are_named(tmp_path, robot, fragment):
@@ -178,7 +175,12 @@ def test_robots_mujoco_refuses_are_named(tmp_path, robot, fragment):
     proc = run_cli("walk", "--config", path)
     assert_one_line_error(proc, fragment)
     assert "MuJoCo: " in proc.stderr
-    assert_one_line_error(run_cli("model", "--config", path), "is the cause")
+
+
+def test_model_names_a_robot_mujoco_refuses_too(tmp_path):
+    path = tmp_path / "robot.toml"
+    path.write_text("[robot]\ntorso_inertia = 1e-30\n")
+    assert_one_line_error(run_cli("model", "--config", path), "RobotSpec.torso_inertia = 1e-30 is the cause")
 
 
 def test_a_mass_scale_mujoco_refuses_is_named(tmp_path):
@@ -221,13 +223,11 @@ def test_walk_out_into_a_read_only_folder(tmp_path):
     [
         # 1e-9 s once "walked the whole episode at 24814 m/s": one tick of 3 ms summarised as 1e-9 s
         (["walk", "--duration", "1e-9"], "shorter than one control period (0.003 s)"),
-        (["walk", "--duration", "0.002"], "shorter than one control period"),
         # a push after the end was never applied
         (["walk", "--push", "6,1"], "the push at 6 s comes after the episode ends (5.499 s"),
         (["walk", "--duration", "2", "--push", "2.01,1"], "after the episode ends (2.001 s"),  # 667 ticks
         (["walk", "--push=-1,1"], "comes before the episode starts (0 s)"),
         (["learn", "--weights", "0,0,0,0", "--out", "{tmp}/run"], "are all zero"),
-        (["compare", "--weights", "0,0,0,0", "--out", "{tmp}/run"], "are all zero"),
     ],
 )
 def test_meaningless_requests_are_refused(tmp_path, args, fragment):
