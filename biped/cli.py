@@ -2,8 +2,12 @@
 
 Every user error (bad option, bad file, bad value) ends with one line on
 stderr, ``biped <command>: error: <what and how to fix>``, and exit code 2;
-never a traceback.  Ctrl-C exits with 130 after whatever was already written
-is flushed to disk.
+never a traceback.
+
+Exit codes: 0 done, 2 a user error, 130 Ctrl-C (SIGINT), 143 ``kill``
+(SIGTERM, what ``timeout``, systemd, docker and Slurm send).  Both signals
+stop the command the same way: whatever was already written is flushed to
+disk, worker processes are stopped, and one line on stderr says so.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import signal
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -49,7 +54,12 @@ def _finite_float(text: str) -> float:
 
 
 def _weights(text: str) -> tuple[float, ...]:
-    return _floats(text, 4, "--weights")
+    weights = _floats(text, 4, "--weights")
+    if not any(weights):  # F_t would be 0 for every gait: the optimizer "converges" at once, on nothing
+        raise argparse.ArgumentTypeError(
+            f"--weights {text!r} are all zero, so every gait scores F_t = 0; give at least one non-zero weight"
+        )
+    return weights
 
 
 def _positive_int(text: str) -> int:
@@ -133,6 +143,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
     import dataclasses
 
     from biped.control.gains import load_gains
+    from biped.sim.limits import check_episode
     from biped.sim.simulate import simulate
 
     sim = _config(args.config).sim
@@ -140,6 +151,8 @@ def cmd_walk(args: argparse.Namespace) -> int:
     episode = sim.episode
     changes = {}
     if args.duration is not None:
+        check_episode(args.duration, control_period=sim.controller.control_period, timestep=sim.robot.timestep,
+                      name="--duration")
         changes["duration"] = args.duration
     if args.slope is not None:
         changes["slope_deg"] = args.slope
@@ -147,13 +160,22 @@ def cmd_walk(args: argparse.Namespace) -> int:
         changes["push"] = args.push
     if changes:
         episode = dataclasses.replace(episode, **changes)
-    sim = dataclasses.replace(sim, episode=episode)
+    sim = dataclasses.replace(sim, episode=episode)  # checks the push and the robot too
+    if args.out is not None and not args.no_animation:
+        from biped.viz.animation import check_gif_length  # matplotlib: only imported when drawing
+
+        check_gif_length(sim.episode.duration, what="walk.gif")
     out = _out_folder(args.out)
     traj = simulate(gains, **sim.simulate_kwargs())
     if out is not None:
         from biped.experiments.artifacts import write_walk
 
-        write_walk(traj, out, spec=sim.robot, gif=not args.no_animation)
+        try:
+            write_walk(traj, out, spec=sim.robot, gif=not args.no_animation)
+        except OSError as exc:  # a full disk, a read-only folder
+            raise BipedError(
+                f"cannot write the walk into {out}/: {exc.strerror or exc}; free space or give another --out"
+            ) from None
     if args.json:
         _print_json(traj.summary)
     else:
@@ -271,11 +293,12 @@ def _out_folder(text: str | None) -> Path | None:
     return out
 
 
-def _episode_duration(value: float | None, default: float) -> float:
-    """``--duration``, or ``default`` without it; one-line error if not positive."""
+def _episode_duration(value: float | None, default: float, sim) -> float:
+    """``--duration``, or ``default`` without it; one-line error for an episode biped.sim.limits refuses."""
+    from biped.sim.limits import check_episode
+
     duration = default if value is None else value
-    if duration <= 0:
-        raise BipedError(f"--duration must be > 0 s, got {duration:g}")
+    check_episode(duration, control_period=sim.controller.control_period, timestep=sim.robot.timestep, name="--duration")
     return duration
 
 
@@ -379,7 +402,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
     sim = _config(args.config).sim
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
-    duration = _episode_duration(args.duration, ANALYSIS_DURATION)
+    duration = _episode_duration(args.duration, ANALYSIS_DURATION, sim)
     out = _out_folder(args.out)
     analysis = analyze(gains, duration=duration, sim=sim)
     title = f"biped analyze --gains {args.gains} ({duration:g} s)"
@@ -401,7 +424,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     sim = _config(args.config).sim
     gains = load_gains(args.gains)
-    duration = _episode_duration(args.duration, DURATION)
+    duration = _episode_duration(args.duration, DURATION, sim)
     out = _out_folder(args.out)
     result = robustness(gains, duration=duration, sim=sim, executor=args.executor or "process", workers=args.workers)
     title = f"biped robustness --gains {args.gains} ({duration:g} s walks)"
@@ -568,20 +591,69 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Exit codes of a command stopped by a signal: 128 + the signal's number, the shells' convention.
+EXIT_INTERRUPTED = 130  # Ctrl-C, SIGINT
+EXIT_TERMINATED = 143  # kill, SIGTERM
+
+# Commands that journal every finished evaluation in their folder as they go.
+_JOURNALED = ("learn", "sweep", "compare")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread; a KeyboardInterrupt, so every clean-up
+    path that Ctrl-C takes (workers stopped, journal closed) runs for it too."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second kill must not cut the clean-up short
+    raise Terminated
+
+
+def _stopped_line(prog: str, command: str, how: str) -> str:
+    """The one stderr line of a command stopped by Ctrl-C or SIGTERM."""
+    if command in _JOURNALED:
+        return f"{prog}: {how}; everything computed so far is saved"
+    return f"{prog}: {how} before it finished; any output it wrote may be incomplete"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     prog = f"biped {args.command}"
+    # Only the main thread may set handlers (main() called from another thread keeps the default).
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if _in_main_thread() else None
     try:
+        _check_bounds(args)
         return args.func(args)
     except BipedError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print(_stopped_line(prog, args.command, "terminated (SIGTERM)"), file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted; everything computed so far is saved", file=sys.stderr)
-        return 130
+        print(_stopped_line(prog, args.command, "interrupted"), file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         return 0
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _check_bounds(args: argparse.Namespace) -> None:
+    """What a command may spawn, checked before it starts: at most 2 local workers per core."""
+    workers = getattr(args, "workers", None)
+    if workers is not None and not getattr(args, "address", None):  # a cluster's count is the cluster's business
+        from biped.evaluate.base import check_local_workers
+
+        check_local_workers(workers, kind=getattr(args, "executor", None) or "process")
+
+
+def _in_main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 if __name__ == "__main__":

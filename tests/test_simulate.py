@@ -1,10 +1,13 @@
 import dataclasses
+import json
+import math
 
 import mujoco
 import numpy as np
 import pytest
 
 from biped.control.fsm import LegMode
+from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError
 from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
@@ -184,3 +187,118 @@ def test_stop_after_steps():
     assert traj.final_state.time == traj.exchange_states[-1].time
     with pytest.raises(BipedError, match="stop_after_steps"):
         simulate("walker", stop_after_steps=0)
+
+
+_P0 = load_gains("p0")
+#: Gains that no sane optimiser proposes but a bracket expansion or a hand-edited file can.
+EXTREME_GAINS = {
+    # eq. (5) with a setpoint near the float range: kp3 e = +inf, ki3 integral = -inf, NaN torque
+    "setpoint at the float range": _P0.replace(theta_sp3=1e308, ki3=-1e3),
+    "huge proportional and speed gains": _P0.replace(kp1=1e12, ka1=1e12, kw1=1e12, kw2=1e12, kp2=1e12, kp3=1e12),
+    "negative gains": _P0.replace(ka1=-_P0.ka1, kw1=-5.0, kp2=-_P0.kp2, kp3=-_P0.kp3, kpo=-_P0.kpo),
+    "every gain -1e300": Gains.from_vector([-1e300] * 13),
+}
+
+
+@pytest.mark.parametrize("name", EXTREME_GAINS)
+def test_extreme_gains_give_a_finite_summary_and_trajectory(name):
+    traj = simulate(EXTREME_GAINS[name])
+    s = traj.summary
+    json.dumps(s, allow_nan=False)  # what walk --json and the journal do
+    for key in ("distance_m", "balance_time_s", "energy_J", "mean_speed_mps"):
+        assert math.isfinite(s[key]), key
+    assert s["cost_of_transport"] is None or math.isfinite(s["cost_of_transport"])
+    assert 0.0 <= s["balance_time_s"] <= s["duration_s"]
+    for field in ("time", "qpos", "qvel", "torque", "work", "support_ankle_x"):
+        assert np.isfinite(getattr(traj, field)).all(), field
+    assert len(traj.time) >= 1  # the pose it fell or diverged in is there to draw
+
+
+def test_a_nan_torque_is_a_divergence_at_its_tick():
+    traj = simulate(EXTREME_GAINS["setpoint at the float range"])
+    s = traj.summary
+    assert s["fell"] and s["fall_reason"] == "diverged"
+    assert "torques are not finite at 0.000 s" in traj.info["divergence"]
+    assert s["balance_time_s"] == 0.0 and s["energy_J"] == 0.0 and s["steps"] == 0
+    assert traj.torque.tolist() == [[0.0, 0.0, 0.0, 0.0]]  # recorded at zero torque, never handed to MuJoCo
+    assert not traj.info["mujoco_warnings"]  # MuJoCo never saw a NaN control
+    assert simulate("p0").info["divergence"] is None
+
+
+def test_a_push_outside_the_episode_is_refused(walker):
+    state = walker.exchange_states[3]  # the episode's clock starts at state.time
+    with pytest.raises(BipedError, match="comes before the episode starts"):
+        simulate("walker", duration=1.0, start=state, push=(state.time - 0.5, 1.0))
+    with pytest.raises(BipedError, match="comes after the episode ends"):
+        simulate("walker", duration=1.0, start=state, push=(state.time + 1.01, 1.0))
+    simulate("walker", duration=1.0, start=state, push=(state.time + 0.5, 1.0))  # inside: fine
+
+
+@pytest.mark.parametrize("duration", [1e-9, 0.0029])
+def test_an_episode_shorter_than_one_control_period_is_refused(duration):
+    with pytest.raises(BipedError, match="shorter than one control period"):
+        simulate("p0", duration=duration)
+
+
+def _momentum_x(spec: RobotSpec, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+    """The whole robot's forward momentum (N s) at each row: total mass x COM velocity, from MuJoCo."""
+    model = build_model(spec)
+    data = mujoco.MjData(model)
+    torso = model.body("torso").id  # the root: its subtree is the whole robot
+    out = []
+    for q, v in zip(qpos, qvel):
+        data.qpos[:], data.qvel[:] = q, v
+        mujoco.mj_forward(model, data)
+        mujoco.mj_subtreeVel(model, data)
+        out.append(model.body_subtreemass[torso] * data.subtree_linvel[torso, 0])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("impulse", [3.0, -2.0])
+def test_a_push_changes_the_robots_momentum_by_its_impulse(impulse):
+    """Newton: over the tick of the push the robot's momentum changes by the impulse, and only then.
+
+    On a frictionless floor (friction 1e-9) the push is the only horizontal
+    force, so the momentum change over the push's tick, less the unpushed
+    twin's, is the impulse.  What remains is the integrator's: MuJoCo's
+    semi-implicit step conserves momentum only to first order when a 1000 N
+    force acts over three steps; measured 0.13-0.15 % of the impulse.  The
+    tolerance, 1 %, is seven times that and 200 times smaller than a push
+    three times too strong.
+    """
+    spec = dataclasses.replace(RobotSpec(), friction=1e-9)
+    at = 1.0  # s, inside the tick from 0.999 s
+    plain = simulate("walker", spec=spec, duration=1.2)
+    pushed = simulate("walker", spec=spec, duration=1.2, push=(at, impulse))
+    k = int(np.searchsorted(pushed.time, at, side="right")) - 1  # the tick that contains the push
+    assert pushed.time[k] <= at < pushed.time[k + 1]
+    rows = slice(k - 1, k + 3)  # the ticks before, of and after the push
+    dp_pushed = np.diff(_momentum_x(spec, pushed.qpos[rows], pushed.qvel[rows]))
+    dp_plain = np.diff(_momentum_x(spec, plain.qpos[rows], plain.qvel[rows]))
+    before, during, after = dp_pushed - dp_plain
+    assert during == pytest.approx(impulse, rel=0.01)
+    assert before == 0.0  # identical up to the push
+    assert abs(dp_pushed[2]) < 0.01 * abs(impulse)  # nothing pushes once its tick is over
+
+
+def test_a_trajectory_file_is_read_only_if_it_is_one(tmp_path, p0):
+    import os
+    import zipfile
+
+    from biped.inputs import MAX_TRAJECTORY_BYTES
+
+    os.mkfifo(tmp_path / "fifo.npz")
+    with pytest.raises(BipedError, match="is a FIFO"):
+        Trajectory.load(tmp_path / "fifo.npz")
+    (tmp_path / "text.npz").write_text("not a zip")
+    with pytest.raises(BipedError, match="is not a trajectory written by biped"):
+        Trajectory.load(tmp_path / "text.npz")
+    # a small file that would unpack to more than the limit (a zip bomb) is refused before unpacking
+    with zipfile.ZipFile(tmp_path / "bomb.npz", "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        with archive.open("time.npy", "w", force_zip64=True) as member:
+            chunk = bytes(1 << 20)
+            for _ in range(MAX_TRAJECTORY_BYTES // len(chunk) + 1):
+                member.write(chunk)
+    assert (tmp_path / "bomb.npz").stat().st_size < MAX_TRAJECTORY_BYTES // 100
+    with pytest.raises(BipedError, match="unpacks to 257 MiB, more than the 256 MiB"):
+        Trajectory.load(tmp_path / "bomb.npz")

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -37,16 +36,14 @@ from biped.sim.initial import InitialCondition
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Reads a TOML file, raising BipedError for a missing or malformed file."""
-    path = Path(path)
-    if not path.is_file():
-        raise BipedError(f"config file {path} does not exist; give the path of a .toml file")
-    try:
-        return tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise BipedError(f"config file {path} is not valid TOML: {exc}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise BipedError(f"cannot read config file {path}: {exc}") from None
+    """Reads a TOML config file: a regular UTF-8 file of at most ``MAX_CONFIG_BYTES``.
+
+    Raises:
+      BipedError: for a missing, special (a FIFO, a device), oversized, binary or malformed file.
+    """
+    from biped.inputs import MAX_CONFIG_BYTES, parse_toml, read_text
+
+    return parse_toml(read_text(path, what="config file", max_bytes=MAX_CONFIG_BYTES), source=f"config file {path}")
 
 
 def _table(data: Mapping[str, Any], name: str, source: str) -> dict[str, Any]:

@@ -27,7 +27,8 @@ _ANKLE_X = LegState._fields.index("ankle_x")  # in leg_values' fields
 # --- status bits returned by episode_tick -----------------------------------------------
 EXCHANGED = 1  # this tick's controller fired Support Exchange
 FELL = 2  # the controller's Robot Falling fired
-DIVERGED = 4  # the state is not finite
+DIVERGED = 4  # the state (qpos, qvel) is not finite: nothing of this tick is recorded
+BAD_TORQUE = 8  # with DIVERGED: the controller's torques are not finite; recorded (and set) as zero
 
 
 @compiled
@@ -37,12 +38,18 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
     Args:
       qpos, qvel, touch: MjData's qpos, qvel and sensordata (read).
       time: MjData's time, s.
-      st: the controller's memory (tick.S_*), updated in place.
-      p: the controller's parameters (tick.P_*).
-      geo: the geometry vector (GEO_*).
-      meas: scratch space for the measurement vector, shape (22,).
-      rec: the record, shape (n_ticks, RECORD_SIZE); row ``k`` is written.
+      st: the controller's memory (layout STATE), updated in place.
+      p: the controller's parameters (layout PARAMS).
+      geo: the geometry vector (layout GEOMETRY).
+      meas: scratch space for the measurement vector (layout MEASUREMENT).
+      rec: the record, shape (n_ticks, RECORD.size); row ``k`` is written (layout RECORD).
       ctrl: MjData's ctrl, written.
+
+    Returns:
+      The status bits: EXCHANGED and FELL; DIVERGED alone if the state is
+      not finite (then nothing is written); DIVERGED | BAD_TORQUE if the
+      controller's torques are not finite (then ``rec[k]`` and ``ctrl`` hold
+      zero torques).
     """
     x, z, pitch, pitch_rate = qpos[0], qpos[1], qpos[2], qvel[2]
     lt, ls, half, slope = geo[G.thigh], geo[G.shank], geo[G.torso_half], geo[G.slope]
@@ -54,10 +61,14 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
         qpos, qvel, touch, int(geo[G.left]), int(geo[G.left + 1]), int(geo[G.left + 2]),
         int(geo[G.left + 3]), int(geo[G.left + 4]), x, z, pitch, pitch_rate, lt, ls, slope,
     )  # fmt: skip
+    for j in range(qpos.shape[0]):
+        if not math.isfinite(qpos[j]):
+            return DIVERGED
+    for j in range(qvel.shape[0]):
+        if not math.isfinite(qvel[j]):
+            return DIVERGED
     com_x = x + half * math.sin(pitch)
     com_z = z + half * math.cos(pitch)
-    if not math.isfinite(com_z):
-        return DIVERGED
     meas[M.torso_pitch] = pitch - slope
     meas[M.com_z] = com_z
     for j in range(len(LEG_FROM_STATE)):  # the tick's leg block, from leg_values' LegState fields
@@ -66,6 +77,14 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
 
     steps_before = st[S.steps]
     torques = T.control_tick(meas, st, p)
+    status = 0
+    # Gains near the float range give inf - inf = NaN, which clipping keeps.
+    # MuJoCo would zero such a control and go on; the episode ends instead,
+    # with this tick recorded at zero torque (the pose it diverged in).
+    if not (math.isfinite(torques[0]) and math.isfinite(torques[1])
+            and math.isfinite(torques[2]) and math.isfinite(torques[3])):  # fmt: skip
+        torques = (0.0, 0.0, 0.0, 0.0)
+        status = DIVERGED | BAD_TORQUE
     for j in range(4):
         ctrl[j] = torques[j]
 
@@ -85,7 +104,6 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
     row[R.com], row[R.com + 1] = com_x, com_z
     row[R.ankle_x] = r[_ANKLE_X] if support == 0 else l[_ANKLE_X]
 
-    status = 0
     if st[S.steps] != steps_before:
         status |= EXCHANGED
     if phase == FALLEN:

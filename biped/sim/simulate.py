@@ -5,16 +5,19 @@ model, put the robot in its initial condition, then every control period read
 the measurement, let the controller pick torques, and advance the physics by
 ``Ts / timestep`` steps with the torques held.  The episode ends at
 ``duration`` or when the controller's Robot Falling event fires.  A diverging
-simulation (MuJoCo's NaN/instability warnings) ends as a fall with
-``fall_reason == "diverged"``, never as an exception.
+simulation ends as a fall with ``fall_reason == "diverged"``, never as an
+exception: a state that is not finite, a controller torque that is not
+finite (gains near the float range give inf - inf), MuJoCo resetting an
+unstable state or warning of one.  The episode then ends at the last sound
+tick, ``info["divergence"]`` says what diverged and ``info["mujoco_warnings"]``
+holds MuJoCo's first messages; every number in the summary is finite.
 """
 
 from __future__ import annotations
 
-import contextlib
 import math
 import threading
-from typing import Iterator, Sequence
+from typing import Sequence
 
 import mujoco
 import numpy as np
@@ -26,9 +29,10 @@ from biped.control.layout import GEOMETRY, MEASUREMENT, RECORD, STATE
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
 from biped.robot.mjcf import build_model
+from biped.robot.mujoco_messages import collect_warnings
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
-from biped.sim import gait, kernel
+from biped.sim import gait, kernel, limits
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
@@ -43,18 +47,6 @@ _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADCTRL,  # MuJoCo zeroes such a control and goes on
 )
-
-
-@contextlib.contextmanager
-def _captured_mujoco_warnings() -> Iterator[list[str]]:
-    """Collects MuJoCo's warnings instead of letting it print them to stderr."""
-    messages: list[str] = []
-    previous = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(messages.append)
-    try:
-        yield messages
-    finally:
-        mujoco.set_mju_user_warning(previous)
 
 
 _CACHE = threading.local()  # per thread: (spec, slope) -> (model, data), reused across episodes
@@ -123,6 +115,15 @@ def _gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: Co
                              config.contact_threshold)  # fmt: skip
 
 
+def _non_finite_entries(summary: dict[str, object]) -> list[str]:
+    """The summary's numeric entries that are NaN or infinite."""
+    return [
+        key
+        for key, value in summary.items()
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isfinite(value)
+    ]
+
+
 def simulate(
     gains: Gains | str,
     *,
@@ -140,11 +141,15 @@ def simulate(
 
     Args:
       gains: the controller's parameters, or a name/path for :func:`load_gains`.
-      duration: simulated time T_e in s (the paper's is 5.5).
+      duration: simulated time T_e in s (the paper's is 5.5): at least one
+        control period and at most ``biped.sim.limits.MAX_DURATION`` (600
+        s); it runs ``round(duration / control_period)`` control ticks (see
+        :mod:`biped.sim.limits` for the rule and for longer walks).
       spec: the robot (default ``RobotSpec()``).
       push: optional ``(time_s, impulse_Ns)``, a push on the torso COM along
         the ground, positive forward, applied as a constant force over the
-        one control period that contains ``time_s``.
+        one control period that contains ``time_s``, which must lie inside
+        the episode.
       slope_deg: ground slope in degrees, positive uphill (gravity is tilted).
       controller: the controller's fixed constants (default ``ControllerConfig()``).
       initial: the initial condition (default ``InitialCondition()``).
@@ -167,13 +172,16 @@ def simulate(
     spec = spec or RobotSpec()
     config = controller or ControllerConfig()
     initial = initial or InitialCondition()
-    duration = check_finite_number(duration, "duration")
-    if duration <= 0:
-        raise BipedError(f"duration must be > 0 s, got {duration}")
+    # The episode's cost and length first: bounded before anything is allocated (biped.sim.limits).
+    n_ticks = limits.check_episode(duration, control_period=config.control_period, timestep=spec.timestep)
+    duration = float(duration)
     slope_deg = check_finite_number(slope_deg, "slope")
     if abs(slope_deg) >= 30:
         raise BipedError(f"slope must be within +-30 degrees, got {slope_deg}")
     push = _check_push(push)
+    if push is not None:  # a push outside the episode would never be applied
+        start_time = 0.0 if start is None else float(start.time)
+        limits.check_push_time(push[0], duration=duration, control_period=config.control_period, start=start_time)
     if record not in RECORD_MODES:
         raise BipedError(f"record must be one of {', '.join(RECORD_MODES)}, got {record!r}")
     substeps = round(config.control_period / spec.timestep)
@@ -188,46 +196,49 @@ def simulate(
     ):
         raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
 
-    slope = math.radians(slope_deg)
-    model, data = _episode_model(spec, slope)
-    physics = Physics(model, data, spec, slope)
-    if start is None:
-        apply_initial_condition(physics, initial, spec)
-        mujoco.mj_forward(model, data)
-        controller_state = Controller(gains, config=config, spec=spec)
-        controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
-        snapshot = controller_state.snapshot()
-    else:
-        start.apply(model, data)
-        snapshot = start.controller
-    t0 = float(data.time)
-    x0 = physics.measure().leg_state(snapshot.state.support).ankle_x  # distance counts from here
-    steps_at_start = snapshot.state.steps
+    # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
+    with collect_warnings() as warnings:
+        slope = math.radians(slope_deg)
+        model, data = _episode_model(spec, slope)
+        physics = Physics(model, data, spec, slope)
+        if start is None:
+            apply_initial_condition(physics, initial, spec)
+            mujoco.mj_forward(model, data)
+            controller_state = Controller(gains, config=config, spec=spec)
+            controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
+            snapshot = controller_state.snapshot()
+        else:
+            start.apply(model, data)
+            snapshot = start.controller
+        t0 = float(data.time)
+        x0 = physics.measure().leg_state(snapshot.state.support).ankle_x  # distance counts from here
+        steps_at_start = snapshot.state.steps
 
-    period = config.control_period
-    n_ticks = max(1, round(duration / period))
-    push_tick = None if push is None else int((push[0] - t0) // period)  # push time is on the episode's clock
-    push_force = 0.0 if push is None else push[1] / period
-    torso_id = model.body("torso").id
-    half_step = 0.5 * spec.timestep
+        period = config.control_period
+        # push time is on the episode's clock
+        push_tick = None if push is None else limits.push_tick(push[0], control_period=period, start=t0)
+        push_force = 0.0 if push is None else push[1] / period
+        torso_id = model.body("torso").id
+        half_step = 0.5 * spec.timestep
 
-    # The arrays the compiled tick works on (biped.sim.kernel).
-    st = np.array(snapshot.to_array(), dtype=float)
-    params = np.array(controller_params(gains, config, spec), dtype=float)
-    geo = _geometry(physics, spec, slope)
-    meas = np.zeros(MEASUREMENT.size)
-    rec = np.zeros((n_ticks, RECORD.size))
-    qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
-    tick_fn, step = kernel.episode_tick, mujoco.mj_step
-    exchange_states: list[SimState] = []
-    exchanged = False
-    fall_reason = None
-    recorded = 0
-    with _captured_mujoco_warnings() as warnings:
+        # The arrays the compiled tick works on (biped.sim.kernel).
+        st = np.array(snapshot.to_array(), dtype=float)
+        params = np.array(controller_params(gains, config, spec), dtype=float)
+        geo = _geometry(physics, spec, slope)
+        meas = np.zeros(MEASUREMENT.size)
+        rec = np.zeros((n_ticks, RECORD.size))
+        qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
+        tick_fn, step = kernel.episode_tick, mujoco.mj_step
+        exchange_states: list[SimState] = []
+        exchanged = False
+        fall_reason = None
+        divergence = None  # what diverged, in words
+        recorded = 0
         for tick in range(n_ticks + 1):
             # MuJoCo resets the data (time back to 0) when the state turns bad.
             if data.time < t0 + tick * period - half_step:
                 fall_reason = "diverged"
+                divergence = f"MuJoCo reset an unstable state during the tick from {t0 + (tick - 1) * period:.3f} s"
                 break
             if exchanged:  # the Poincaré section: the first tick after a support exchange
                 exchanged = False
@@ -239,6 +250,11 @@ def simulate(
             status = tick_fn(qpos, qvel, touch, data.time, st, params, geo, meas, rec, tick, ctrl)
             if status & kernel.DIVERGED:
                 fall_reason = "diverged"
+                if status & kernel.BAD_TORQUE:  # the tick is recorded, at zero torque
+                    recorded = tick + 1
+                    divergence = f"the controller's torques are not finite at {data.time:.3f} s"
+                else:
+                    divergence = f"the state (qpos, qvel) is not finite at {data.time:.3f} s"
                 break
             recorded = tick + 1
             exchanged = bool(status & kernel.EXCHANGED)
@@ -252,6 +268,7 @@ def simulate(
                 data.xfrc_applied[torso_id, 0] = 0.0
     if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
+        divergence = divergence or "MuJoCo warned of an unstable state"
     rec = rec[:recorded]
     controller_end = ControllerSnapshot.from_array(st)
 
@@ -289,6 +306,12 @@ def simulate(
         "duration_s": duration,
         **_gait_quality(rec, physics, spec, config),
     }
+    not_finite = _non_finite_entries(summary)
+    if not_finite:  # not reached since the kernel checks every tick; kept so no NaN ever leaves
+        for key in not_finite:
+            summary[key] = 0.0
+        summary["fell"], summary["fall_reason"] = True, "diverged"
+        divergence = f"{divergence + '; ' if divergence else ''}{', '.join(not_finite)} not finite, reported as 0"
     torso_pitch, thigh = physics.angles(rec[:, _R_QPOS])
     traj = Trajectory(
         time=rec[:, _R.time].copy(),
@@ -305,6 +328,7 @@ def simulate(
             "push": list(push) if push else None,
             "slope_deg": slope_deg,
             "mujoco_warnings": warnings[:5],
+            "divergence": divergence,
         },
         exchange_states=exchange_states,
         final_state=final_state,
