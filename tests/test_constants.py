@@ -14,7 +14,7 @@ from biped.control.config import ControllerConfig
 from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gains
-from biped.fitness import FitnessConfig
+from biped.criteria import FitnessConfig
 from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.config import EpisodeConfig

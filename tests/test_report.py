@@ -55,7 +55,7 @@ def page_of(folder, **kwargs) -> tuple[str, Page]:
 
 
 def test_learn_report_says_whether_it_walked_with_the_runs_numbers(learn_run):
-    from biped.experiments.learn import verdict
+    from biped.sim.gait import verdict
 
     best = json.loads((learn_run / "best.json").read_text())
     html, page = page_of(learn_run)
@@ -89,7 +89,7 @@ def test_learn_report_has_its_sections_and_no_before_after_without_renders(learn
 
 
 def test_journal_table_lists_the_best_evaluations_with_gains_and_verdict(learn_run):
-    from biped.experiments.learn import verdict
+    from biped.sim.gait import verdict
 
     rows = journal(learn_run)
     _, page = page_of(learn_run, top=4)
@@ -156,7 +156,7 @@ def test_an_empty_journal_says_so(tmp_path):
      "falls at 1.56 s (torso fell) after 4 steps and 0.73 m"),
 ])  # fmt: skip
 def test_describe_walk_follows_the_verdict(summary, expected):
-    from biped.experiments.learn import verdict
+    from biped.sim.gait import verdict
     from biped.report.page import describe_walk
 
     assert describe_walk(summary, verdict(summary)) == expected
