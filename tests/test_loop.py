@@ -45,7 +45,7 @@ class Scripted(Optimizer):
         if not self.hint:
             return []
         later = [p for b in self.batches[len(self.told) + 1 :] for p in b]
-        return later[:n] + [np.array([99.0])]  # and one point never asked for
+        return ([np.array([99.0])] + later)[:n]  # a wrong guess first, then the right ones
 
     def close(self):
         self.closed += 1
@@ -132,6 +132,36 @@ def test_evaluating_ahead_changes_nothing_but_the_batches():
     assert ahead.ahead[1] > 0 and ahead.evaluated == 5
     assert ahead_store.lookup(np.array([99.0])) is None  # never journaled
     assert all(ahead_store.lookup(x) == v for x, v in plain.history)
+
+
+class Later:
+    """A background evaluation that runs only when its result is asked for (or never)."""
+
+    started: list = []
+
+    def __init__(self, items):
+        self.items = list(items)
+        Later.started += [np.asarray(i).tobytes() for i in self.items]
+
+    def done(self):
+        return False
+
+    def result(self):
+        if float(self.items[0][0]) == 5.0:
+            raise RuntimeError("a worker died")  # the loop evaluates it again itself
+        return [float(i[0]) for i in self.items]
+
+
+def test_points_started_in_the_background_are_used_when_asked_and_redone_if_they_failed():
+    batches = [[[1.0]], [[2.0]], [[3.0], [4.0]], [[5.0]], [[0.5]]]
+    plain = loop.run(Scripted(batches), Counter(), max_evals=5)
+    Later.started = []
+    ev = Counter()
+    ahead = loop.run(Scripted(batches, hint=True), ev, max_evals=5, workers=3, submit=Later)
+    assert [(x.tobytes(), v) for x, v in plain.history] == [(x.tobytes(), v) for x, v in ahead.history]
+    assert np.array([2.0]).tobytes() in Later.started and np.array([2.0]).tobytes() not in ev.items  # used, not redone
+    assert np.array([5.0]).tobytes() in ev.items  # its background run failed: evaluated in the loop
+    assert ahead.ahead[1] >= 1 and ahead.evaluated == 5
 
 
 def test_the_callback_sees_each_batch_and_can_stop_the_run():

@@ -85,6 +85,16 @@ class Evaluator(abc.ABC):
             workers died and could not be replaced.
         """
 
+    def submit(self, items: Sequence[Any]) -> "Pending | None":
+        """Starts evaluating ``items`` in the background, if this engine can; None if it cannot.
+
+        For work that may turn out to be useless (points an optimiser *may*
+        ask for next): the caller keeps the handle, never waits for it unless
+        it needs the results, and treats an exception from it as "not
+        evaluated" (evaluating again with :meth:`map`).  The default: None.
+        """
+        return None
+
     def _open(self) -> None:
         """Acquires the workers; called once, on ``with`` entry."""
 
@@ -199,3 +209,15 @@ def cpu_count() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):  # not Linux
         return max(1, os.cpu_count() or 1)
+
+
+class Pending(abc.ABC):
+    """Results being computed in the background (from :meth:`Evaluator.submit`)."""
+
+    @abc.abstractmethod
+    def done(self) -> bool:
+        """True once :meth:`result` would not wait."""
+
+    @abc.abstractmethod
+    def result(self) -> list[Any]:
+        """The results, in input order (waits for them); raises what the evaluation raised."""

@@ -82,7 +82,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable, Sequence
 
 from biped.errors import BipedError
-from biped.evaluate.base import Evaluator, check_local_workers, check_picklable, check_workers, cpu_count
+from biped.evaluate.base import Evaluator, Pending, check_local_workers, check_picklable, check_workers, cpu_count
 
 #: At least this many chunks per worker in one map, for load balance.
 CHUNKS_PER_WORKER = 4
@@ -312,6 +312,13 @@ class ProcessEvaluator(Evaluator):
                 names.add(f"exit code {code}")
         return ", ".join(sorted(names)) or "unknown cause"
 
+    def submit(self, items: Sequence[Any]) -> Pending:
+        """Starts every item on the pool, one task each, and returns at once (see :meth:`Evaluator.submit`)."""
+        self._check_open()
+        if self._executor is None:
+            self._start_pool()
+        return _Futures([self._executor.submit(_evaluate_chunk, [item]) for item in items])
+
     def map(self, items: Sequence[Any]) -> list[Any]:
         self._check_open()
         items = list(items)
@@ -398,3 +405,16 @@ class ProcessEvaluator(Evaluator):
 
 def _succeeded(future: concurrent.futures.Future) -> bool:
     return future.done() and not future.cancelled() and future.exception() is None
+
+
+class _Futures(Pending):
+    """One future per item, of :func:`_evaluate_chunk`."""
+
+    def __init__(self, futures: list[concurrent.futures.Future]):
+        self._futures = futures
+
+    def done(self) -> bool:
+        return all(f.done() for f in self._futures)
+
+    def result(self) -> list[Any]:
+        return [r for f in self._futures for r in f.result()[0]]

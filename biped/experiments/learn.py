@@ -139,6 +139,7 @@ def run_learning(
             store=store,
             callback=progress,
             workers=evaluator.workers if evaluate_ahead else 1,
+            submit=evaluator.submit,
         )
     # the start as the optimiser evaluated it (x0 / unit * unit may differ from x0 by an ulp)
     start_record = store.lookup(scaling.to_gains_vector(x0))

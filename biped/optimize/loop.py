@@ -62,6 +62,11 @@ BatchEvaluate = Callable[[list[Any]], Sequence[Any]]
 """``evaluate(items) -> records``, one record per item, in order (an evaluator's ``map``)."""
 
 Callback = Callable[[Result], "bool | None"]
+
+Submit = Callable[[list[Any]], Any]
+"""``submit(items) -> pending``: starts a batch in the background (an evaluator's ``submit``);
+the pending result has ``done()`` and ``result()``; None means "cannot", and the loop then
+evaluates the batch with the rest of the call."""
 """Called after every tell with the run so far; returning True stops the run."""
 
 
@@ -111,7 +116,8 @@ class Ledger:
     ahead_used: int = 0  # ... and of those, the ones later asked for (counted in simulated)
     batch_sizes: list[int] = dataclasses.field(default_factory=list)  # items per evaluate() call
     _index: dict[bytes, int] = dataclasses.field(default_factory=dict)
-    _ahead: dict[bytes, Any] = dataclasses.field(default_factory=dict)
+    _ahead: dict[bytes, Any] = dataclasses.field(default_factory=dict)  # evaluated ahead, done
+    _running: dict[bytes, tuple[Any, int]] = dataclasses.field(default_factory=dict)  # ahead, in the background
     _best: int = -1
 
     @property
@@ -132,12 +138,21 @@ class Ledger:
                 new[key] = p
         return list(new.items())
 
-    def run_batch(self, points: Sequence[np.ndarray], ahead: Sequence[np.ndarray] = ()) -> tuple[list[float], list[Any], bool]:
+    def run_batch(
+        self,
+        points: Sequence[np.ndarray],
+        *,
+        speculate: Callable[[int], Sequence[np.ndarray]] | None = None,
+        submit: Submit | None = None,
+        workers: int = 1,
+    ) -> tuple[list[float], list[Any], bool]:
         """Values and records of ``points``, and False if the budget cut the batch (then no values).
 
         Args:
           points: the optimiser's batch.
-          ahead: points to evaluate in the same call, kept aside (see the module docstring).
+          speculate: ``speculate(n)``, up to n points to evaluate ahead (see the module docstring).
+          submit: starts items in the background (an evaluator's ``submit``), or None.
+          workers: how many items the evaluation runs at once.
         """
         todo = self.new_points(points)
         complete = len(todo) <= self.remaining
@@ -145,35 +160,50 @@ class Ledger:
         records: dict[bytes, Any] = {}
         new_records: set[bytes] = set()  # evaluated (now or ahead), so the store lacks them
         fresh: list[tuple[bytes, np.ndarray]] = []
+        waiting: list[tuple[bytes, np.ndarray]] = []  # being evaluated ahead, in the background
         for key, p in todo:
             if key in self._ahead:
                 records[key] = self._ahead.pop(key)
                 new_records.add(key)
                 self.ahead_used += 1
-                self.simulated += 1
-                continue
-            known = self.store.lookup(self.to_item(p)) if self.store is not None else None
-            if known is not None:
-                records[key] = known
+            elif key in self._running:
+                waiting.append((key, p))
             else:
-                fresh.append((key, p))
-        extra = self._ahead_points(ahead, {key for key, _ in fresh}) if fresh else []
-        batch = fresh + extra
+                known = self.store.lookup(self.to_item(p)) if self.store is not None else None
+                if known is not None:
+                    records[key] = known
+                else:
+                    fresh.append((key, p))
+        # While this batch waits, idle workers evaluate what may be asked next.
+        idle = workers - len(fresh) - sum(1 for pending, _ in self._running.values() if not pending.done())
+        extra = []
+        if idle > 0 and speculate is not None and (fresh or waiting):
+            extra = self._ahead_points(speculate(idle), {key for key, _ in fresh})[:idle]
+        in_call = []  # evaluated in the same call as the batch, when the engine cannot start them alone
+        for key, p in extra:
+            pending = submit([self.to_item(p)]) if submit is not None else None
+            if pending is None:
+                in_call.append((key, p))
+            else:
+                self._running[key] = (pending, 0)
+        self.ahead_evaluated += len(extra)
+        batch = fresh + in_call
         if batch:
-            items = [self.to_item(p) for _, p in batch]
-            self.batch_sizes.append(len(items))
-            results = list(self.evaluate(items))
-            if len(results) != len(items):
-                from biped.errors import BipedError
-
-                raise BipedError(f"the evaluator returned {len(results)} results for {len(items)} points; it must return one per point")
+            results = self._evaluate(batch)
             for (key, _), record in zip(fresh, results):
                 records[key] = record
                 new_records.add(key)
-            for (key, _), record in zip(extra, results[len(fresh):]):
+            for (key, _), record in zip(in_call, results[len(fresh):]):
                 self._ahead[key] = record
-            self.simulated += len(fresh)
-            self.ahead_evaluated += len(extra)
+        for key, p in waiting:
+            pending, index = self._running.pop(key)
+            try:
+                records[key] = pending.result()[index]
+            except Exception:  # the background evaluation failed (a worker died): evaluate it now
+                records[key] = self._evaluate([(key, p)])[0]
+            new_records.add(key)
+            self.ahead_used += 1
+        self.simulated += len(new_records)
         for key, p in todo:  # the run's evaluation order: the batch's new points, in order
             if self.store is not None and key in new_records:
                 self.store.add(self.to_item(p), records[key])
@@ -183,13 +213,23 @@ class Ledger:
         rows = [self._index[point_key(p)] for p in points]
         return [self.history[k][1] for k in rows], [self.records[k] for k in rows], True
 
+    def _evaluate(self, batch: list[tuple[bytes, np.ndarray]]) -> list[Any]:
+        items = [self.to_item(p) for _, p in batch]
+        self.batch_sizes.append(len(items))
+        results = list(self.evaluate(items))
+        if len(results) != len(items):
+            from biped.errors import BipedError
+
+            raise BipedError(f"the evaluator returned {len(results)} results for {len(items)} points; it must return one per point")
+        return results
+
     def _ahead_points(self, ahead: Sequence[np.ndarray], planned: set[bytes]) -> list[tuple[bytes, np.ndarray]]:
         """The points of ``ahead`` worth evaluating now: not planned, not known, not in the store."""
         out = []
         for p in ahead:
             p = _frozen(p)
             key = p.tobytes()
-            if key in planned or key in self._index or key in self._ahead:
+            if key in planned or key in self._index or key in self._ahead or key in self._running:
                 continue
             if self.store is not None and self.store.lookup(self.to_item(p)) is not None:
                 continue
@@ -236,6 +276,7 @@ def run(
     store: Store | None = None,
     callback: Callback | None = None,
     workers: int = 1,
+    submit: Submit | None = None,
 ) -> Result:
     """Runs ``optimizer`` to its end, its budget, or the callback's stop.
 
@@ -254,6 +295,9 @@ def run(
         True stops the run.
       workers: how many items ``evaluate`` runs at once; with more workers
         than a batch has new points, the idle ones evaluate ahead.
+      submit: starts points ahead in the background (an evaluator's
+        ``submit``), so a batch never waits for a guess; without it, guesses
+        are evaluated in the same call as the batch.
 
     Returns:
       The :class:`Result`: the best point evaluated and its record, every
@@ -274,9 +318,8 @@ def run(
                 success, message = optimizer.success, optimizer.message
                 break
             points = optimizer.ask()
-            idle = workers - len(ledger.new_points(points))
-            ahead = optimizer.speculate(idle) if idle > 0 and ledger.remaining > len(points) else []
-            values, records, complete = ledger.run_batch(points, ahead)
+            values, records, complete = ledger.run_batch(points, speculate=optimizer.speculate, submit=submit,
+                                                         workers=workers)  # fmt: skip
             if not complete:
                 success, message = False, optimizer.budget_message(max_evals)
                 break
