@@ -246,19 +246,16 @@ def cmd_learn(args: argparse.Namespace) -> int:
         )  # fmt: skip
         out = Path(args.out or "runs/learn")
     sim, fitness_config = experiment.sim, experiment.fitness
-    _prepare_out(out)
-    start = None
-    if config.start == "auto":  # search a start with the run's seed (journaled in the run folder, so a resume replays it)
-        from biped.experiments.autostart import auto_start_in_folder
 
-        start, report = auto_start_in_folder(out, config, sim=sim, fitness_config=fitness_config, resume=bool(args.resume))
+    def on_start(report) -> None:
         if not args.quiet:
             print(f"auto start: {report.describe()}", file=sys.stderr)
+
     label = f"learn {config.optimizer}"
     with _LearnProgress(config.max_evals, label, enabled=not args.quiet) as progress:
         result = learn_in_folder(
             out, config, sim=sim, fitness_config=fitness_config, resume=bool(args.resume), progress=progress,
-            render=not args.no_render, start=start,
+            render=not args.no_render, on_start=on_start,
         )
     from biped.sim.gait import verdict
 

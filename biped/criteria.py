@@ -20,7 +20,11 @@ dangerous get a documented guard, so the fitness is always finite:
   natural setpoint): the divisor is ``max(|theta_sp|, setpoint_floor)``
   with the setpoint's sign;
 * eqs. (11), (16) divide by T_b, which is near zero when the robot falls at
-  once: T_b is floored at one control period;
+  once: T_b is floored at one control period.  An episode that balanced not
+  even one control period (it diverged or fell at its very start) has no
+  power and no controller error to average: its F_e and F_c are the worst
+  (``criterion_floor``) and its F_f and F_p 0, so a fall at t = 0 scores below
+  any walk instead of "spending no energy";
 * F_e and F_c are unbounded below (a robot thrashing while it falls burns more
   than P_max, a torso far from a tiny setpoint gives a huge normalised error):
   both are clipped at ``criterion_floor`` (-1), so a runaway term cannot swamp
@@ -229,6 +233,8 @@ def fitness(
     f_c = 1.0 - (iae_h1 + iae_h2) / (2.0 * t_b)
     f_e = max(f_e, cfg.criterion_floor)
     f_c = max(f_c, cfg.criterion_floor)
+    if balance < period:  # not one control period balanced: nothing to average (see the module docstring)
+        f_e = f_c = cfg.criterion_floor
     f_f = float(s.get("foot_flat_fraction", 0.0))
     f_p = periodicity(traj) if cfg.periodic_weight else 0.0
     f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c + cfg.flat_weight * f_f + cfg.periodic_weight * f_p

@@ -135,3 +135,18 @@ def test_periodicity_of_a_falling_walk_is_zero_and_of_an_exact_repeat_is_one():
     )  # the same section point with the legs' roles swapped
     walk.exchange_states = [one, twin] * 5
     assert periodicity(walk) == pytest.approx(1.0)
+
+
+def test_a_fall_at_t0_scores_below_any_walk():
+    """A robot that diverges before its first tick has no power and no controller error to average."""
+    import dataclasses
+
+    traj = simulate("p0", record="fitness")
+    start = dataclasses.replace(traj, summary={**traj.summary, "balance_time_s": 0.0, "fell": True, "fall_reason": "diverged",
+                                               "energy_J": 0.0, "distance_m": 0.0, "steps": 0},
+                                time=traj.time[:0], torso_pitch=traj.torso_pitch[:0], thigh=traj.thigh[:0],
+                                support=traj.support[:0], support_ankle_x=traj.support_ankle_x[:0], work=traj.work[:0])  # fmt: skip
+    at_once = fitness(start)
+    config = FitnessConfig()
+    assert at_once.F_e == at_once.F_c == config.criterion_floor and at_once.F_l == at_once.F_b == 0.0
+    assert at_once.F_t < fitness(traj).F_t  # p0 walks four steps before it falls: better

@@ -29,6 +29,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from biped.control.gains import NAMES, Gains, load_gains
+from biped.errors import BipedError
 from biped.evaluate.objective import GaitObjective
 from biped.evaluate.registry import make_evaluator
 from biped.experiments.config import LearnConfig, to_toml
@@ -176,10 +177,45 @@ def resolved_tables(config: LearnConfig, sim: SimConfig, fitness_config: Fitness
     return tables
 
 
-def run_identity(config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> dict[str, Any]:
-    """The settings that decide a run's result (not where or how fast it runs): its journal's identity."""
+def run_identity(config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig, start: Gains | None = None) -> dict[str, Any]:
+    """Every input that decides a run's result (not where or how fast it runs): its journal's identity.
+
+    The settings, the start gains' values (an edited start file is another
+    run; an automatic start follows from the settings and has its own
+    journal) and the biped version.
+    """
     tables = resolved_tables(config, sim, fitness_config)
-    return {k: v for k, v in tables.items() if k != "learn"} | {"learn": config.result_dict()}
+    if config.start == "auto":
+        start_values: Any = "auto"
+    else:
+        start_values = (start or load_gains(config.start)).to_dict()
+    return {k: v for k, v in tables.items() if k != "learn"} | {
+        "learn": config.result_dict(),
+        "start_gains": start_values,
+        "biped_version": biped_version(),
+    }
+
+
+def biped_version() -> str:
+    """The installed biped's version (``unknown`` for a source tree that is not installed)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("biped")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def check_optimizer_settings(config: LearnConfig, start: Gains | None) -> None:
+    """Builds the run's optimiser once and drops it, so a bad option fails before anything is written.
+
+    Raises:
+      BipedError: naming the option the optimiser refused.
+    """
+    x0 = Scaling.around(start, config.scale).to_scaled(start.to_vector()) if start is not None else np.ones(len(NAMES))
+    optimizer = methods.make_optimizer(config.optimizer, x0, max_evals=config.max_evals, seed=config.seed,
+                                       options=config.optimizer_options())  # fmt: skip
+    optimizer.close()
 
 
 def learn_in_folder(
@@ -192,6 +228,7 @@ def learn_in_folder(
     progress: ProgressFn | None = None,
     render: bool = True,
     start: Gains | None = None,
+    on_start: Callable[[Any], None] | None = None,
 ) -> LearnResult:
     """Runs (or resumes) a learning in ``out`` and writes its results there.
 
@@ -201,24 +238,51 @@ def learn_in_folder(
     ``after_filmstrip.png``, ``before_after.png`` (the paper's Fig. 6),
     ``before.gif``, ``after.gif`` and ``after_trajectory.npz``.
 
+    With ``start = "auto"`` in ``config`` and no ``start`` given, the start is
+    searched first (journaled in the folder, so a resume replays it) and
+    ``on_start(report)`` is called with the search's
+    :class:`~biped.experiments.autostart.StartReport`.
+
     Raises:
       BipedError: if ``out`` already holds a run and ``resume`` is False, or
-        holds a different run's journal.
+        holds a different run's journal, or another process uses it; or a
+        setting is bad (checked before anything is written).
     """
     sim = sim or SimConfig()
     fitness_config = fitness_config or FitnessConfig()
     folder = RunFolder(out)
-    if start is None and config.start == "auto":
-        # a start searched with the run's seed, journaled in the folder, so a resume replays it
-        from biped.experiments.autostart import auto_start_in_folder
-
-        start, _ = auto_start_in_folder(folder.path, config, sim=sim, fitness_config=fitness_config, resume=resume)
+    # Everything is checked before anything is written: the folder, the start, the optimiser's options.
+    folder.check_start(resume=resume)
+    if start is None and config.start != "auto":
+        start = load_gains(config.start)
+    check_optimizer_settings(config, start)
     toml = to_toml(resolved_tables(config, sim, fitness_config),
                    header="The resolved settings of this run (biped learn --config this file reproduces it).")  # fmt: skip
-    with folder.open(run_identity(config, sim, fitness_config), toml, resume=resume) as journal:
-        result = run_learning(config, sim=sim, fitness_config=fitness_config, journal=journal, start=start, progress=progress)
-        rows = list(journal.rows())
-    result.out = folder.path
+    with folder.lock():
+        if start is None:
+            # a start searched with the run's seed, journaled in the folder, so a resume replays it
+            from biped.experiments.autostart import auto_start_in_folder
+
+            start, report = auto_start_in_folder(folder.path, config, sim=sim, fitness_config=fitness_config, resume=resume)
+            if on_start is not None:
+                on_start(report)
+        with folder.open(run_identity(config, sim, fitness_config, start), toml, resume=resume) as journal:
+            result = run_learning(config, sim=sim, fitness_config=fitness_config, journal=journal, start=start,
+                                  progress=progress)  # fmt: skip
+            rows = list(journal.rows())
+        result.out = folder.path
+        try:
+            _write_results(folder, result, rows, config, sim, render=render)
+        except OSError as exc:
+            raise BipedError(
+                f"cannot write the results into {folder.path} ({exc.strerror or exc}: {exc.filename or ''}); every "
+                f"evaluation is in its journal: make room and run biped learn --resume {folder.path}"
+            ) from None
+    return result
+
+
+def _write_results(folder: RunFolder, result: LearnResult, rows: list, config: LearnConfig, sim: SimConfig, *, render: bool) -> None:
+    """best.json, the learning curve and, with ``render``, Fig. 6's filmstrips and animations."""
     folder.write_best({
         "gains": result.best.to_dict(),
         "fitness": result.best_record["fitness"],
@@ -241,7 +305,6 @@ def learn_in_folder(
                    title=f"biped learn: {config.optimizer} from {config.start}, W={list(config.weights)}")  # fmt: skip
     if render:
         write_before_after(result.start, result.best, folder.path, sim=sim)
-    return result
 
 
 def write_before_after(before: Gains, after: Gains, out: Path, *, sim: SimConfig) -> None:

@@ -5,15 +5,28 @@ and ``biped compare``) writes one folder through :class:`RunFolder`::
 
     DIR/config.toml      every setting of the run (biped learn --config DIR/config.toml reproduces it)
     DIR/journal.sqlite   every evaluation, committed as it is known; its meta table holds the
-                         run's identity: the settings that decide its result
+                         run's identity: every input that decides its result (the settings,
+                         the start gains' values, the biped version)
     DIR/best.json        the best gains, their fitness, summary and verdict, the start, the optimizer's message
+    DIR/.lock            held (flock) by the process running the run
 
 The rules:
 
-* A folder holding a journal holds a run: starting another run there is an
+* **Atomic start.**  A run's ``config.toml`` and its journal (with the
+  identity in it) are written to temporary names and renamed into place,
+  the journal last: a folder either holds a whole started run or none, also
+  after a kill or a full disk in the middle.  Everything is validated before
+  anything is written.
+* **A folder holding no evaluation is reusable.**  ``--out DIR`` starts a
+  new run where a journal holds no evaluation (a start that failed); a
+  journal with evaluations is a run, and starting another one there is an
   error that says how to resume it.
-* Resuming needs a journal, and the same identity: the run's settings are
-  compared with the journal's and a difference is an error.
+* **Resume trusts contents, not names.**  Resuming compares the run's
+  identity with the journal's and names the first difference (an edited
+  ``config.toml`` or start gains file, another biped version).
+* **One process per folder.**  The run holds ``DIR/.lock``; a second process
+  gets a one-line error naming the first one's pid, not a database clash.
+  The lock goes with the process, however it ends.
 * :meth:`RunFolder.state` tells a sweep or a comparison whether a run is
   ``"new"``, to ``"resume"`` or ``"done"`` (it has a ``best.json``), before
   any learning starts, so a clash stops a long study at once.
@@ -21,15 +34,19 @@ The rules:
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
+import os
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping, Sequence
 
 from biped.errors import BipedError
 from biped.experiments.journal import JOURNAL_NAME, Journal
 
 CONFIG_NAME = "config.toml"
 BEST_NAME = "best.json"
+LOCK_NAME = ".lock"
 #: The journal meta key that holds a run's identity.
 IDENTITY_KEY = "config"
 
@@ -37,6 +54,29 @@ IDENTITY_KEY = "config"
 def identity_of(tables: Mapping[str, Any]) -> dict[str, Any]:
     """``tables`` as the journal stores and compares them (JSON-normalised: tuples become lists)."""
     return json.loads(json.dumps(tables))
+
+
+def differences(stored: Any, current: Any, path: tuple = ()) -> list[str]:
+    """The leaves where two identities differ, as ``"[table] key: <in the run> in the run, <now> now"`` lines."""
+    if isinstance(stored, dict) and isinstance(current, dict):
+        out = []
+        for key in sorted(set(stored) | set(current), key=str):
+            if key not in stored:
+                out.append(f"{_where(path + (key,))}: absent in the run, {current[key]!r} now")
+            elif key not in current:
+                out.append(f"{_where(path + (key,))}: {stored[key]!r} in the run, absent now")
+            else:
+                out += differences(stored[key], current[key], path + (key,))
+        return out
+    return [] if stored == current else [f"{_where(path)}: {stored!r} in the run, {current!r} now"]
+
+
+def _where(path: tuple) -> str:
+    if not path:
+        return "the settings"
+    if len(path) == 1:
+        return str(path[0])
+    return f"[{path[0]}] " + ".".join(str(p) for p in path[1:])
 
 
 class RunFolder:
@@ -65,8 +105,11 @@ class RunFolder:
         return self.path / BEST_NAME
 
     def holds_run(self) -> bool:
-        """True if a run was started here (it has a journal)."""
-        return self.journal_path.exists()
+        """True if a run with at least one evaluation was started here."""
+        if not self.journal_path.exists():
+            return False
+        with Journal(self.journal_path, readonly=True) as journal:
+            return len(journal) > 0
 
     def is_done(self) -> bool:
         """True if a run finished here (it has a ``best.json``)."""
@@ -76,63 +119,123 @@ class RunFolder:
         """``"new"``, ``"resume"`` or ``"done"`` for a run of ``identity`` in this folder.
 
         Args:
-          identity: the settings that decide the run's result.
-          clash: the error message if the folder holds a run of other settings.
+          identity: the inputs that decide the run's result.
+          clash: the start of the error message if the folder holds a run of other inputs.
 
         Raises:
-          BipedError: ``clash``, if the folder holds a run with another identity.
+          BipedError: ``clash`` and the first difference, if the folder holds a run with another identity.
         """
         if not self.holds_run():
             return "new"
-        with Journal(self.journal_path) as journal:
+        with Journal(self.journal_path, readonly=True) as journal:
             stored = journal.get_meta(IDENTITY_KEY)
-        if stored is not None and stored != identity_of(identity):
-            raise BipedError(clash)
+        diff = differences(stored, identity_of(identity))
+        if diff:
+            raise BipedError(f"{clash} ({diff[0]})")
         return "done" if self.is_done() else "resume"
 
     def check_start(self, *, resume: bool) -> None:
         """Raises BipedError if a new run cannot start here (``resume`` False) or there is none to resume."""
+        if self.path.exists() and not self.path.is_dir():
+            raise BipedError(f"--out {self.path} is a file; give a folder")
         if self.holds_run() and not resume:
             raise BipedError(
                 f"{self.path} already holds a learning run; resume it with --resume {self.path} or choose another --out"
             )
         if resume and not self.holds_run():
             raise BipedError(
-                f"{self.path} holds no learning run to resume (no {JOURNAL_NAME}); start one with --out {self.path}"
+                f"{self.path} holds no learning run to resume (no evaluation in {JOURNAL_NAME}); "
+                f"start one with --out {self.path}"
             )
 
-    def open(self, identity: Mapping[str, Any], config_toml: str, *, resume: bool) -> Journal:
-        """Starts or resumes the run: checks the folder, writes ``config.toml``, returns its open journal.
+    @contextlib.contextmanager
+    def lock(self) -> Iterator[None]:
+        """Holds ``DIR/.lock`` (creating the folder) for as long as the block runs.
+
+        Raises:
+          BipedError: if another process holds it, naming its pid; or the folder cannot be created.
+        """
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            handle = open(self.path / LOCK_NAME, "a+")
+        except OSError as exc:
+            raise BipedError(f"cannot use the folder {self.path}: {exc.strerror or exc}") from None
+        with handle:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                handle.seek(0)
+                holder = handle.read().strip() or "another process"
+                raise BipedError(
+                    f"{self.path} is in use by biped (pid {holder}); wait for it to finish, or use another folder"
+                ) from None
+            handle.seek(0)
+            handle.truncate()
+            handle.write(str(os.getpid()))
+            handle.flush()
+            try:
+                yield
+            finally:
+                handle.seek(0)
+                handle.truncate()
+
+    def open(self, identity: Mapping[str, Any], config_toml: str, *, resume: bool, names: Sequence[str] | None = None) -> Journal:
+        """Starts or resumes the run: checks the folder, writes ``config.toml`` and the journal, returns it open.
+
+        Call it while holding :meth:`lock`.
 
         Args:
-          identity: the settings that decide the run's result (stored in a new
+          identity: the inputs that decide the run's result (stored in a new
             journal, compared with a resumed one's).
           config_toml: the text of ``config.toml``.
           resume: the run is being resumed.
+          names: the journal's variable names (default: the 13 gains).
 
         Raises:
-          BipedError: see :meth:`check_start`; or the journal holds a run of other settings.
+          BipedError: see :meth:`check_start`; or the journal holds a run of other inputs.
         """
         self.check_start(resume=resume)
-        self.path.mkdir(parents=True, exist_ok=True)
-        journal = Journal(self.journal_path)
+        kwargs = {} if names is None else {"names": names}
+        identity = identity_of(identity)
+        if not resume:
+            self._create(identity, config_toml, kwargs)
+        journal = Journal(self.journal_path, **kwargs)
         try:
             stored = journal.get_meta(IDENTITY_KEY)
-            if stored is None:
-                journal.set_meta(IDENTITY_KEY, identity_of(identity))
-            elif identity_of(identity) != stored:
+            diff = differences(stored, identity) if stored is not None else ["no identity"]
+            if diff:
                 raise BipedError(
-                    f"{self.path} was started with other settings than these; resume it with --resume {self.path} alone"
+                    f"{self.path} was started with other inputs than these ({diff[0]}); resume it with its own "
+                    f"{CONFIG_NAME} and start gains as they were, or start a new run with another --out"
                 )
-            self.config_path.write_text(config_toml)
         except BaseException:
             journal.close()
             raise
         return journal
 
+    def _create(self, identity: Mapping[str, Any], config_toml: str, kwargs: Mapping[str, Any]) -> None:
+        """Writes config.toml and an empty journal holding ``identity``, each renamed into place."""
+        tmp_config = self.path / f".{CONFIG_NAME}.part"
+        tmp_journal = self.path / f".{JOURNAL_NAME}.part"
+        try:
+            for stale in (tmp_journal, tmp_journal.with_name(tmp_journal.name + "-wal"),
+                          tmp_journal.with_name(tmp_journal.name + "-shm")):  # fmt: skip
+                stale.unlink(missing_ok=True)
+            tmp_config.write_text(config_toml)
+            with Journal(tmp_journal, **kwargs) as journal:
+                journal.set_meta(IDENTITY_KEY, identity)
+            for old in (self.journal_path.with_name(JOURNAL_NAME + "-wal"), self.journal_path.with_name(JOURNAL_NAME + "-shm")):
+                old.unlink(missing_ok=True)  # an empty journal's side files, from a start that failed
+            os.replace(tmp_config, self.config_path)
+            os.replace(tmp_journal, self.journal_path)
+        except OSError as exc:
+            for tmp in (tmp_config, tmp_journal):
+                tmp.unlink(missing_ok=True)
+            raise BipedError(f"cannot start a run in {self.path}: {exc.strerror or exc}") from None
+
     def rows(self) -> list[dict[str, Any]]:
         """Every journaled evaluation, in order (see :meth:`Journal.rows`)."""
-        with Journal(self.journal_path) as journal:
+        with Journal(self.journal_path, readonly=True) as journal:
             return list(journal.rows())
 
     def write_best(self, best: Mapping[str, Any]) -> Path:
@@ -144,14 +247,16 @@ class RunFolder:
 
     def read_best(self) -> dict[str, Any]:
         """The run's ``best.json``, or a BipedError naming what is missing."""
+        from biped.inputs import MAX_GAINS_BYTES, parse_json, read_text
+
         path = self.best_path
         if not path.is_file():
             raise BipedError(f"{self.path} holds no finished learning run (no {BEST_NAME})")
-        try:
-            best = json.loads(path.read_text())
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise BipedError(f"cannot read {path}: {exc}") from None
+        best = parse_json(read_text(path, what="run result", max_bytes=MAX_GAINS_BYTES), source=str(path))
         missing = [k for k in ("gains", "fitness", "summary", "weights") if k not in best] if isinstance(best, dict) else ["all"]
         if missing:
             raise BipedError(f"{path} is not a best.json written by biped learn (it lacks {missing[0]!r})")
+        for key in ("fitness", "summary"):
+            if not isinstance(best[key], dict):
+                raise BipedError(f"{path} is not a best.json written by biped learn (its {key!r} is not a table)")
         return best

@@ -29,6 +29,7 @@ What holds for every method (the loop's guarantees):
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -198,6 +199,15 @@ def check_options(spec: Method, options: Mapping[str, Any] | None) -> dict[str, 
         raise BipedError(
             f"unknown option {unknown[0]!r} for method {spec.name!r}; valid options: {', '.join(spec.options)}"
         )
+    for name, value in options.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise BipedError(f"option {name!r} of method {spec.name!r} must be finite, got {value!r}")
+        default = spec.options[name]
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise BipedError(f"option {name!r} of method {spec.name!r} must be true or false, got {value!r}")
+        if isinstance(default, (int, float)) and not isinstance(default, bool):
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise BipedError(f"option {name!r} of method {spec.name!r} must be a number, got {value!r}")
     return {**spec.options, **options}
 
 

@@ -96,6 +96,10 @@ class ScipyMinimizer(Optimizer):
             self.success, self.message, self.nit = payload
         else:
             self._pending = None
+            if isinstance(payload, (TypeError, ValueError)):  # SciPy refusing an option's value
+                from biped.errors import BipedError
+
+                raise BipedError(f"SciPy's {self.name} refused its options ({payload}); check [learn.options]") from None
             raise payload
 
     def ask(self) -> list[np.ndarray]:
