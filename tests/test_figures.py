@@ -84,7 +84,7 @@ def test_a_corrupt_best_json_is_named(tmp_path):
     run = tmp_path / "sweep" / "w_1-1-1-1"
     run.mkdir(parents=True)
     (run / "best.json").write_text("{not json")
-    assert_one_line_error(run_cli("figure", "fig4", "--from", tmp_path / "sweep"), "cannot read")
+    assert_one_line_error(run_cli("figure", "fig4", "--from", tmp_path / "sweep"), "best.json is not valid JSON")
 
 
 # --- what the figures draw, not only that a PNG exists ------------------------------------------
