@@ -18,7 +18,12 @@ dangerous get a documented guard, so the fitness is always finite:
 * eqs. (12), (13) divide the error theta_sp - theta by the setpoints
   theta_sp2 and theta_sp3, which may be near zero (an upright torso is a
   natural setpoint): the divisor is ``max(|theta_sp|, setpoint_floor)``
-  with the setpoint's sign;
+  with the setpoint's sign.  The guard acts only near zero: below 0.01 rad
+  (0.6 degrees), ten times less than the smallest range the torso's pitch
+  sweeps within one step in any shipped gait (0.08 rad, ``learned``), so no
+  setpoint a gait can track is affected, the paper's learned theta_sp3 =
+  0.07 rad included, and shrinking a setpoint towards 0.01 rad is penalised
+  as eqs. (12)-(13) say;
 * eqs. (11), (16) divide by T_b, which is near zero when the robot falls at
   once: T_b is floored at one control period.  An episode that balanced not
   even one control period (it diverged or fell at its very start) has no
@@ -75,7 +80,9 @@ class FitnessConfig:
     # n: the maximum expected number of steps in T_e: the most in that sample
     # was 15 steps in 5.5 s, so n = 15 at T_e = 5.5 s, scaled with T_e.
     max_step_rate: float = 15 / 5.5  # steps/s
-    setpoint_floor: float = 0.1  # rad, smallest divisor in eqs. (12)-(13)
+    # The smallest divisor in eqs. (12)-(13): see "Three places ..." above; a
+    # tenth of the smallest per-step torso-pitch range of the shipped gaits.
+    setpoint_floor: float = 0.01  # rad
     criterion_floor: float = -1.0  # lower bound of F_e and F_c
 
     # --- beyond the paper (all off by default; see "Gait terms" above) -----------

@@ -38,7 +38,7 @@ def test_each_criterion_against_a_hand_computation():
     e_max = CFG.e_max_step * CFG.max_step_rate * 5.5  # eq. (10)
     assert f.F_e == pytest.approx(1 - 50.0 * 5.5 / (e_max * 2.1))  # eq. (11)
     iae_h1 = abs(1 - 0.15 / 0.3) * 2.1  # eqs. (12), (14)
-    iae_h2 = abs((0.05 - 0.1) / 0.1) * 2.1  # eqs. (13), (15); theta_sp3 = 0.05 divides as 0.1 rad
+    iae_h2 = abs(1 - 0.1 / 0.05) * 2.1  # eqs. (13), (15), as printed: 0.05 rad is far above the guard
     assert f.F_c == pytest.approx(1 - (iae_h1 + iae_h2) / (2 * 2.1))  # eq. (16)
     assert f.F_t == pytest.approx(3 * f.F_l + 2 * f.F_b + 1 * f.F_e + 1 * f.F_c)  # eq. (6)
 
@@ -58,9 +58,19 @@ def test_weights_weigh_the_criteria():
 def test_setpoint_near_zero_does_not_explode():
     f = fitness(hand_built(sp3=0.0, sp2=1e-12))
     assert all(math.isfinite(v) for v in f)
-    # with the floor, a torso at 0.1 rad against a setpoint of 0 counts as error 1 (not infinity)
-    f2 = fitness(hand_built(sp3=0.0, torso=0.1, sp2=0.3, swing_thigh=0.3))
-    assert f2.F_c == pytest.approx(1 - (0 + 1.0 * 2.1) / (2 * 2.1))
+    # with the floor, a torso at 0.005 rad against a setpoint of 0 counts as error 0.5 (not infinity)
+    f2 = fitness(hand_built(sp3=0.0, torso=0.005, sp2=0.3, swing_thigh=0.3))
+    assert f2.F_c == pytest.approx(1 - (0 + 0.5 * 2.1) / (2 * 2.1))
+
+
+def test_the_setpoint_guard_acts_only_near_zero():
+    """Eq. (13) as printed for every setpoint a gait can track; the floor only below 0.01 rad."""
+    assert CFG.setpoint_floor == 0.01
+    for sp3 in (0.07, 0.03, 0.011):  # the torso 50 % past its setpoint: a normalised error of 0.5, as printed
+        f = fitness(hand_built(sp3=sp3, torso=1.5 * sp3))
+        assert f.F_c == pytest.approx(1 - (abs(1 - 0.15 / 0.3) * 2.1 + 0.5 * 2.1) / (2 * 2.1))
+    smaller = [fitness(hand_built(sp3=sp3, torso=0.06)).F_c for sp3 in (0.07, 0.05, 0.03)]
+    assert smaller == sorted(smaller, reverse=True)  # shrinking theta_sp3 below the pitch is penalised
 
 
 def test_runaway_power_and_errors_are_bounded():
@@ -114,7 +124,7 @@ def test_extra_horizon_scores_balance_over_the_whole_simulation():
 
 
 def test_flat_and_periodic_terms_add_to_the_total():
-    traj = simulate("paper", record="fitness", duration=20.0)
+    traj = simulate("learned", record="fitness", duration=20.0)
     plain = fitness(traj)
     extended = fitness(traj, config=FitnessConfig(flat_weight=2.0, periodic_weight=1.0))
     assert extended.F_f == pytest.approx(traj.summary["foot_flat_fraction"])
@@ -126,7 +136,7 @@ def test_periodicity_of_a_falling_walk_is_zero_and_of_an_exact_repeat_is_one():
     from biped.criteria import periodicity
 
     assert periodicity(simulate("p0", record="fitness")) == 0.0
-    walk = simulate("paper", record="fitness", duration=10.0)
+    walk = simulate("learned", record="fitness", duration=10.0)
     one = walk.exchange_states[4]
     twin = one.replace(
         controller=dataclasses.replace(one.controller, state=dataclasses.replace(one.controller.state, support="left" if one.controller.state.support == "right" else "right")),

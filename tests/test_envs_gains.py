@@ -56,7 +56,7 @@ def test_the_same_gains_give_the_same_result_whatever_the_seed():
 
 
 def test_actions_are_clipped_to_the_box_unless_told_not_to():
-    paper = load_gains("paper").to_vector()  # its kp3 lies above the box
+    paper = load_gains("learned").to_vector()  # its kp3 lies above the box
     kp3 = NAMES.index("kp3")
     assert paper[kp3] > RANGES[kp3].high
     clipped = PassiveBipedGainsEnv(SHORT)

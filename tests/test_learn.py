@@ -106,7 +106,7 @@ def test_a_folder_is_not_overwritten_and_resume_needs_a_run(tmp_path):
     learn_in_folder(tmp_path, LearnConfig(max_evals=3, executor="serial"), sim=SHORT, render=False)
     with pytest.raises(BipedError, match="already holds a learning run"):
         learn_in_folder(tmp_path, LearnConfig(max_evals=3, executor="serial"), sim=SHORT, render=False)
-    with pytest.raises(BipedError, match="other settings"):
+    with pytest.raises(BipedError, match=r"other inputs than these \(\[learn\] seed: 0 in the run, 1 now\)"):
         learn_in_folder(tmp_path, LearnConfig(max_evals=3, executor="serial", seed=1), sim=SHORT, render=False, resume=True)
     with pytest.raises(BipedError, match="no learning run to resume"):
         learn_in_folder(tmp_path / "empty", LearnConfig(), resume=True)
@@ -179,7 +179,7 @@ def test_the_papers_learning_ends_in_the_shipped_paper_gains(tmp_path):
     """
     with Journal(tmp_path / "journal.sqlite") as journal:
         result = run_learning(LearnConfig(workers=2), journal=journal)
-    assert result.nfev == 318 and result.success and result.message.startswith("converged")
+    assert result.nfev == 172 and result.success and result.message.startswith("converged")
     np.testing.assert_allclose(result.best.to_vector(), load_gains("paper").to_vector(), rtol=1e-9, atol=0)
-    assert result.best_record["summary"]["steps"] == 6
-    assert result.best_record["fitness"]["F_t"] == pytest.approx(3.9909908, abs=1e-6)
+    assert result.best_record["summary"]["steps"] == 13
+    assert result.best_record["fitness"]["F_t"] == pytest.approx(2.3628780, abs=1e-6)
