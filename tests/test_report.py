@@ -290,7 +290,7 @@ def _corrupt(folder: Path, what: str) -> None:
 
 
 @pytest.mark.parametrize("what, fragment", [
-    ("journal", "journal.sqlite is not a readable biped journal (file is not a database)"),
+    ("journal", "journal.sqlite is not a usable journal database (file is not a database)"),
     ("journal table", "journal.sqlite is not a readable biped journal (no such table: evaluations)"),
     ("best.json", "best.json (Expecting value"),
     ("best.json object", "it lacks the object 'summary'"),
@@ -335,7 +335,8 @@ def test_file_names_agree_with_the_writers():
 
 
 def test_reading_imports_no_learning_code(studies):
-    """Only the verdict of journal rows imports it (lazily); a robustness folder or the package itself do not."""
+    """Only the verdict of journal rows and the journal's own checks import it (lazily); a robustness folder or the
+    package itself do not."""
     code = (
         "import sys; import biped.report as r; r.read_folder(sys.argv[1]); "
         "print(sorted(m for m in sys.modules if m.startswith(('biped.experiments', 'biped.optimize', 'biped.evaluate'))))"

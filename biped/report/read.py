@@ -150,6 +150,7 @@ def read_journal(path: Path, *, top: int = TOP_DEFAULT) -> tuple[int, float, lis
       BipedError: if the file is no SQLite database or lacks the journal's tables.
     """
     columns = f"seq, gains, {', '.join(CRITERIA)}, summary, wall_s"
+    _check_integrity(path)
     try:
         db = sqlite3.connect(_journal_uri(path), uri=True)
     except sqlite3.Error as exc:
@@ -169,6 +170,18 @@ def read_journal(path: Path, *, top: int = TOP_DEFAULT) -> tuple[int, float, lis
         raise _journal_error(path, f"its stored settings: {exc}") from None
     return (count, float(sim_s), [_evaluation(r, path) for r in best], None if first is None else _evaluation(first, path),
             stored)  # fmt: skip
+
+
+def _check_integrity(path: Path) -> None:
+    """The journal's own checks (a damaged page, a row changed after it was written), as a run's resume makes them."""
+    from biped.experiments.journal import Journal  # the one place the journal's format and checks live
+
+    try:
+        Journal(path, readonly=True).close()
+    except BipedError as exc:
+        if "another version" in str(exc):  # a journal of an older biped: read what it has
+            return
+        raise
 
 
 def read_json(path: Path, *, what: str) -> Any:
