@@ -143,7 +143,10 @@ def check_weights(weights: Sequence[float]) -> tuple[float, float, float, float]
     """Returns ``weights`` as four finite floats, or raises BipedError."""
     if isinstance(weights, str) or not isinstance(weights, Sequence) or len(weights) != 4:
         raise BipedError(f"weights must be four numbers w_l,w_b,w_e,w_c (e.g. 3,2,1,1), got {weights!r}")
-    return tuple(check_finite_number(w, f"weight {name}") for w, name in zip(weights, ("w_l", "w_b", "w_e", "w_c")))
+    checked = tuple(check_finite_number(w, f"weight {name}") for w, name in zip(weights, ("w_l", "w_b", "w_e", "w_c")))
+    if not any(checked):
+        raise BipedError("weights 0,0,0,0 make every gait score 0 (nothing to learn); give at least one non-zero weight")
+    return checked
 
 
 def weights_label(weights: Sequence[float]) -> str:

@@ -133,3 +133,18 @@ def test_the_journal_refuses_values_that_are_not_finite(tmp_path):
     with Journal(tmp_path / "j.sqlite") as journal, pytest.raises(BipedError, match="F_t is nan"):
         journal.add([0.0] * 13, {"fitness": {"F_t": float("nan")}, "summary": {"steps": 1, "fell": True,
                                                                                 "distance_m": 0.0, "balance_time_s": 0.1}})  # fmt: skip
+
+
+def test_all_zero_weights_and_too_many_workers_in_a_config_are_refused_before_anything_is_written(tmp_path):
+    for table, fragment in (("weights = [0, 0, 0, 0]", "weights 0,0,0,0"), ("workers = 1000", "must be at most")):
+        cfg = tmp_path / "bad.toml"
+        cfg.write_text(f"[learn]\n{table}\n")
+        assert_one_line_error(run_cli("learn", "--config", cfg, "--out", tmp_path / "run"), fragment)
+        assert not (tmp_path / "run").exists()
+
+
+def test_a_damaged_best_json_is_named_by_biped_figure(tmp_path):
+    run = tmp_path / "sweep" / "w_1-1-1-1"
+    run.mkdir(parents=True)
+    (run / "best.json").write_text(json.dumps({"gains": {}, "fitness": {"F_l": "x"}, "summary": {}, "weights": [1, 1, 1, 1]}))
+    assert_one_line_error(run_cli("figure", "fig4", "--from", tmp_path / "sweep"), "best.json is damaged")

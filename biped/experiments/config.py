@@ -28,6 +28,7 @@ from biped.control.config import ControllerConfig
 from biped.control.gains import NAMES, PAPER_ORDER
 from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.evaluate.base import check_local_workers
 from biped.evaluate.registry import EVALUATOR_KINDS
 from biped.optimize import methods
 from biped.robot.spec import RobotSpec
@@ -161,6 +162,8 @@ class LearnConfig:
             raise BipedError(f"unknown executor {self.executor!r}; choose one of {', '.join(EVALUATOR_KINDS)}")
         if self.workers is not None and (isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1):
             raise BipedError(f"learn.workers must be an integer >= 1, got {self.workers!r}")
+        if self.executor != "ray" or self.address is None:  # local processes: bounded by the machine
+            check_local_workers(self.workers, kind=self.executor)
         if not isinstance(self.options, Mapping):
             raise BipedError(f"learn.options must be a table of optimizer options, got {self.options!r}")
         known = set(methods.METHODS[self.optimizer].options)

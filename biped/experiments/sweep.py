@@ -131,7 +131,20 @@ def read_best(folder: Path) -> dict[str, Any]:
 
 
 def row_from_best(best: Mapping[str, Any], folder: Path | str) -> dict[str, Any]:
-    """One table row (:data:`COLUMNS`) from a run's ``best.json``."""
+    """One table row (:data:`COLUMNS`) from a run's ``best.json``.
+
+    Raises:
+      BipedError: naming the field of a damaged ``best.json``.
+    """
+    try:
+        return _row(best, folder)
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise BipedError(
+            f"{Path(folder) / BEST_NAME} is damaged ({type(exc).__name__}: {exc}); run its biped learn again or remove it"
+        ) from None
+
+
+def _row(best: Mapping[str, Any], folder: Path | str) -> dict[str, Any]:
     f, s = best["fitness"], best["summary"]
     start = best.get("start", {}).get("fitness", {})
     return {
