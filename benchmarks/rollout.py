@@ -13,6 +13,10 @@ Prints JSON with, all measured in this one run on this machine:
 * ``open_loop_ms``: MuJoCo stepping the same model through the walker's own
   recorded torques (the same motion and contacts, no controller);
 * ``ratio``: evaluation_ms / zero_control_ms, and ``ratio_open_loop``;
+* ``audit_ms``: the part of an evaluation that the summary's energy audit
+  takes (biped.sim.energy: its passes over the walk's record and its two
+  energy evaluations, timed on their own), and ``audit_fraction``, its share
+  of ``evaluation_ms``;
 * the same with a ``cpu_`` prefix, timed with this process's CPU time,
   which load from other processes on a shared machine disturbs far less.
 
@@ -35,6 +39,7 @@ from biped.evaluate.objective import GaitObjective
 from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
+from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.simulate import simulate
 
@@ -89,8 +94,24 @@ def main() -> None:
             data.ctrl[:] = torques[k]
             mujoco.mj_step(model, data, period)
 
+    audit_data = _initial(model, spec)
+    physics = Physics(model, audit_data, spec)
+    legs = [physics.leg_indices(side) for side in ("right", "left")]
+    ends = dict(time=traj.time[-1:] + 0.003, qpos=traj.qpos[-1:], qvel=traj.qvel[-1:])
+
+    def audit():  # what biped.sim.simulate does for the summary's energy_audit
+        start = mechanical_energy(model, audit_data, forward=False)
+        energy_audit(
+            time=np.append(traj.time, ends["time"]), qpos=np.vstack([traj.qpos, ends["qpos"]]),
+            qvel=np.vstack([traj.qvel, ends["qvel"]]), torque=traj.torque, motors=physics.motor_qpos,
+            joints={name: [leg[k] for leg in legs] for k, name in enumerate(JOINTS)},
+            damping=model.dof_damping, push_tick=None, push_force=0.0, torso_half_height=0.5 * spec.torso_height,
+            energy_start=start, energy_end=mechanical_energy(model, audit_data, forward=True),
+        )  # fmt: skip
+
     fns = {
         "evaluation_ms": lambda: objective(gains.to_vector()),
+        "audit_ms": audit,
         "full_record_ms": lambda: simulate(gains, duration=DURATION),
         "zero_control_ms": zero_control,
         "open_loop_ms": open_loop,
@@ -104,6 +125,7 @@ def main() -> None:
             results[label + name] = statistics.median(values)
         results[label + "ratio"] = results[label + "evaluation_ms"] / results[label + "zero_control_ms"]
         results[label + "ratio_open_loop"] = results[label + "evaluation_ms"] / results[label + "open_loop_ms"]
+        results[label + "audit_fraction"] = results[label + "audit_ms"] / results[label + "evaluation_ms"]
     results["simulated_s"] = DURATION
     results["physics_steps"] = n_steps
     results["repeats"] = args.repeats

@@ -31,6 +31,7 @@ from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 from biped.sim import kernel
+from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
@@ -149,6 +150,36 @@ def gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: Con
     }
 
 
+def _audit(model, data, physics, spec, rec, end_time, fall_reason, push_tick, push_force, energy_start):
+    """The summary's energy audit (biped.sim.energy), or None for an episode that diverged at once.
+
+    The episode's last state is ``data``'s (after the final step, or at the
+    fall tick, which no step followed) or, after a divergence, the last sound
+    tick's, which is put back into ``data`` for its energy: the same end as
+    eq. (9)'s work.  Runs last, since it leaves ``data``'s derived quantities
+    (sensors, warm start) changed.
+    """
+    if fall_reason == "diverged":
+        if not len(rec):
+            return None
+        data.qpos[:], data.qvel[:] = rec[-1, kernel.R_QPOS], rec[-1, kernel.R_QVEL]
+    legs = [physics.leg_indices(side) for side in ("right", "left")]
+    return energy_audit(
+        time=np.append(rec[:, kernel.R_TIME], end_time),
+        qpos=np.vstack([rec[:, kernel.R_QPOS], data.qpos]),
+        qvel=np.vstack([rec[:, kernel.R_QVEL], data.qvel]),
+        torque=rec[:, kernel.R_TORQUE],
+        motors=physics.motor_qpos,
+        joints={name: [leg[k] for leg in legs] for k, name in enumerate(JOINTS)},
+        damping=model.dof_damping,
+        push_tick=push_tick,
+        push_force=push_force,
+        torso_half_height=0.5 * spec.torso_height,
+        energy_start=energy_start,
+        energy_end=mechanical_energy(model, data, forward=True),
+    )
+
+
 def simulate(
     gains: Gains | str,
     *,
@@ -226,6 +257,7 @@ def simulate(
     else:
         start.apply(model, data)
         snapshot = start.controller
+    energy_start = mechanical_energy(model, data, forward=False)  # the kinematics are current: no mj_forward
     t0 = float(data.time)
     x0 = physics.measure().leg_state(snapshot.state.support).ankle_x  # distance counts from here
     steps_at_start = snapshot.state.steps
@@ -314,6 +346,7 @@ def simulate(
         "mean_speed_mps": distance / balance_time if balance_time > 0 else 0.0,
         "duration_s": duration,
         **gait_quality(rec, physics, spec, config),
+        "energy_audit": _audit(model, data, physics, spec, rec, end_time, fall_reason, push_tick, push_force, energy_start),
     }
     torso_pitch, thigh = physics.angles(rec[:, kernel.R_QPOS])
     traj = Trajectory(

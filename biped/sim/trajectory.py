@@ -41,6 +41,7 @@ SUMMARY_KEYS = (
     "foot_flat_fraction",
     "saturated_fraction",
     "joints_out_of_range",
+    "energy_audit",
 )
 
 _ARRAYS = (
@@ -81,7 +82,9 @@ class Trajectory:
       summary: steps, distance_m, balance_time_s, fell, fall_reason,
         energy_J, cost_of_transport, mean_speed_mps, duration_s, and the
         gait quality: foot_flat_fraction, saturated_fraction,
-        joints_out_of_range (see biped.sim.simulate.gait_quality).
+        joints_out_of_range (see biped.sim.simulate.gait_quality), and
+        energy_audit (motor, push, damping, mechanical-energy and remaining
+        work in J; see biped.sim.energy).
       info: what produced it (gains, duration, push, slope).
       exchange_states: a :class:`biped.sim.state.SimState` at the first tick
         after each support exchange (the walking cycle's Poincaré section).
