@@ -63,14 +63,33 @@ class ControllerConfig:
     # ("the robot jumps off the ground").  Walking has no flight phase; 30 ms
     # tolerates a foot bouncing at heel strike.
     max_airborne_time: float = 0.03  # s
+    # --- beyond the paper: balance feedback (off by default and in the paper's run) ---
+    # "swing-hip": the swing hip's gait angle becomes theta_sp2 + balance_cd d
+    # + balance_cv v, d the hip's distance ahead of the support ankle and v its
+    # forward speed (SIMBICON's foot placement, Yin et al. 2007; see
+    # biped.control.laws.balance_feedback).  In the paper's law (4) the gait
+    # angle is a constant, so where the next foot lands does not depend on how
+    # far ahead or how fast the robot is.  "off": the paper's laws as they are.
+    balance_feedback: str = "off"  # "off" | "swing-hip"
+    # Gait angle per m the hip is ahead of the support ankle, and per m/s of its
+    # forward speed.  Meant to be learned with the 13 gains (the robust search in
+    # benchmarks/robust_search.py treats them as two more variables).
+    balance_cd: float = 0.0  # rad/m
+    balance_cv: float = 0.0  # rad s/m
 
     def __post_init__(self):
         if self.support_ankle_bound not in ("load", "constant"):
             raise BipedError(
                 f"controller.support_ankle_bound must be 'load' or 'constant', got {self.support_ankle_bound!r}"
             )
+        if self.balance_feedback not in ("off", "swing-hip"):
+            raise BipedError(
+                f"controller.balance_feedback must be 'off' or 'swing-hip', got {self.balance_feedback!r}"
+            )
+        for name in ("balance_cd", "balance_cv"):  # signed gains: any finite value
+            object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         for field in dataclasses.fields(self):
-            if field.name == "support_ankle_bound":
+            if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv"):
                 continue
             value = check_finite_number(getattr(self, field.name), f"controller.{field.name}")
             if value <= 0:

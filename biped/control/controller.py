@@ -84,6 +84,10 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[T.P_HEEL_LEVER] = spec.heel_lever
     p[T.P_ANKLE_STIFFNESS] = spec.ankle_stiffness
     p[T.P_ANKLE_DAMPING] = spec.ankle_damping
+    p[T.P_BALANCE] = 1.0 if config.balance_feedback == "swing-hip" else 0.0
+    p[T.P_BALANCE_CD] = config.balance_cd
+    p[T.P_BALANCE_CV] = config.balance_cv
+    p[T.P_LEG_LENGTH] = spec.thigh_length + spec.shank_length
     return p
 
 

@@ -13,6 +13,8 @@ resets to 0 whenever the joint changes role.
 
 from __future__ import annotations
 
+import math
+
 from biped._jit import jitable
 
 
@@ -113,3 +115,33 @@ def support_hip(
     error = theta_sp3 - torso_pitch
     integral += error * dt
     return kp3 * error + ki3 * integral, integral
+
+
+@jitable
+def balance_feedback(
+    theta_sp2: float, support_leg: float, support_leg_rate: float, leg_length: float, cd: float, cv: float
+) -> float:
+    """Beyond the paper: the swing hip's gait angle moved by SIMBICON-style balance feedback.
+
+    ``theta_sp2_eff = theta_sp2 + cd d + cv v`` (Yin, Loken and van de Panne,
+    SIMBICON, 2007), with ``d`` the hip's horizontal distance ahead of the
+    support ankle and ``v`` its forward speed: a robot that is ahead of its
+    foot or fast places the next foot further forward, which brakes it; one
+    that is behind or slow takes a shorter step.  ``d`` and ``v`` are taken
+    from the support leg's lean as a straight leg of ``leg_length`` (m):
+    ``d = L sin(lean)``, ``v = L cos(lean) lean_rate`` (the support knee is
+    held straight by the kneecap through most of stance).
+
+    Args:
+      theta_sp2: the learned gait angle (rad).
+      support_leg, support_leg_rate: the support leg's forward lean (rad) and rate (rad/s).
+      leg_length: m, hip to ankle with the knee straight.
+      cd: rad/m, the gain on the hip's distance ahead of the ankle.
+      cv: rad/(m/s), the gain on its forward speed.
+
+    Returns:
+      The effective gait angle (rad).
+    """
+    d = leg_length * math.sin(support_leg)
+    v = leg_length * math.cos(support_leg) * support_leg_rate
+    return theta_sp2 + cd * d + cv * v

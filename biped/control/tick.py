@@ -60,7 +60,9 @@ G_KP1, G_KI1, G_KA1, G_KW1, G_KW2, G_KP2, G_KI2, G_THETA_SP2, G_OMEGA_SP2, G_KP3
 P_DT, P_ALPHA, P_CONTACT, P_LEAN_TOL, P_KNEE_TOL, P_FALL_HEIGHT, P_MAX_AIRBORNE = range(13, 20)
 P_DORSI, P_PLANTAR, P_LOAD_BOUND, P_COP_MARGIN, P_HIP_LIMIT, P_ANKLE_LIMIT = range(20, 26)
 P_TOE_LEVER, P_HEEL_LEVER, P_ANKLE_STIFFNESS, P_ANKLE_DAMPING = range(26, 30)
-PARAMS_SIZE = 30
+# beyond the paper: balance feedback on the swing hip's gait angle (laws.balance_feedback)
+P_BALANCE, P_BALANCE_CD, P_BALANCE_CV, P_LEG_LENGTH = range(30, 34)  # 1.0 on / 0.0 off, rad/m, rad s/m, m
+PARAMS_SIZE = 34
 
 
 @jitable
@@ -93,6 +95,24 @@ def tipping_bounds(
     plantar = min(plantar, max(0.0, margin * load * toe_lever - passive))
     dorsi = min(dorsi, max(0.0, margin * load * heel_lever + passive))
     return dorsi, plantar
+
+
+@jitable
+def gait_angle(meas, sup: int, p) -> float:
+    """The swing hip's gait angle (rad): theta_sp2, moved by the balance feedback when it is on.
+
+    ``sup`` is where the support leg's block starts in ``meas``.  Both the
+    swing-hip law (4) and the gait-angle half of the swing leg's readiness
+    event use this angle, so with the feedback on the support ankle is
+    released once the swing thigh reaches the angle it is driven to (with
+    the nominal angle instead, a target moved back could never be reached,
+    and one moved forward would release the robot before its foot is there).
+    """
+    if p[P_BALANCE] > 0.0:
+        return laws.balance_feedback(
+            p[G_THETA_SP2], meas[sup + L_LEG], meas[sup + L_LEG_RATE], p[P_LEG_LENGTH], p[P_BALANCE_CD], p[P_BALANCE_CV]
+        )
+    return p[G_THETA_SP2]
 
 
 @jitable
@@ -132,7 +152,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     )
     swing_ready = (
         phase == BALANCE
-        and ev.gait_angle_reached(meas[swg + L_THIGH], p[G_THETA_SP2])
+        and ev.gait_angle_reached(meas[swg + L_THIGH], gait_angle(meas, sup, p))
         and ev.knee_stretched(meas[swg + L_KNEE], p[P_KNEE_TOL])
     )
     if falling or exchange or ready or swing_ready:
@@ -157,7 +177,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     )
     hip_swg, st[S_I_SWING_HIP] = laws.swing_hip(
         meas[swg + L_THIGH], meas[swg + L_THIGH_RATE], st[S_I_SWING_HIP],
-        p[G_KP2], p[G_KI2], p[G_KW2], p[G_THETA_SP2], p[G_OMEGA_SP2], dt,
+        p[G_KP2], p[G_KI2], p[G_KW2], gait_angle(meas, sup, p), p[G_OMEGA_SP2], dt,
     )  # fmt: skip
     if phase == LOADING:
         ankle_sup = 0.0  # landing: passive until Support Ready
