@@ -91,6 +91,7 @@ def _brief(s: dict) -> dict:
         "mean_speed_mps": round(s["mean_speed_mps"], 4),
         "cost_of_transport": None if s["cost_of_transport"] is None else round(s["cost_of_transport"], 4),
         "foot_flat_fraction": round(s["foot_flat_fraction"], 3),
+        "joints_out_of_range": s["joints_out_of_range"],
         "motor_positive_J": round(audit.get("motor_positive_J", 0.0), 2),
         "damping_J": round(audit.get("damping_J", 0.0), 2),
         "remainder_J": round(audit.get("remainder_J", 0.0), 2),
