@@ -39,7 +39,8 @@ rad for the angle setpoints, 2 for the feedback gains and 1 for the rest;
 a ``--long`` s walk (falls? speed, cost of transport, foot flat, joints out
 of range, energy audit); pushes at the phases and impulses of the grid (not
 the training set's) at support exchange ``--push-step`` of the long walk,
-each followed ``--after`` s; slopes, start speeds, link masses and
+each followed ``--after`` s (``--shift`` moves every push by that many seconds, to see
+how sensitive the verdicts are); slopes, start speeds, link masses and
 frictions, ``--duration`` s walks each.  Reports the largest push survived at
 every phase in each direction (contiguous from 0) and the survived range of
 every axis (contiguous around the nominal value).
@@ -474,6 +475,8 @@ def grid(args) -> dict[str, Any]:
         "long_walk": {k: s[k] for k in ("fell", "balance_time_s", "steps", "distance_m", "mean_speed_mps", "cost_of_transport",
                                         "foot_flat_fraction", "joints_out_of_range", "saturated_fraction", "energy_audit")},  # fmt: skip
     }
+    report["long_walk"]["torso_pitch_rad"] = {"mean": float(np.mean(long.torso_pitch)), "min": float(np.min(long.torso_pitch)),
+                                              "max": float(np.max(long.torso_pitch))}  # fmt: skip
     cases = []
     k = args.push_step
     if len(long.exchange_states) > k + 1:
@@ -483,7 +486,8 @@ def grid(args) -> dict[str, Any]:
         for phase in GRID_PHASES:
             for j in GRID_IMPULSES:
                 for sign in (1.0, -1.0):
-                    cases.append((gains, robot, controller, initial, "push", sign * j, (start, start.time + phase * period, phase), args.after))
+                    t = start.time + phase * period + args.shift
+                    cases.append((gains, robot, controller, initial, "push", sign * j, (start, t, phase), args.after))
     cases += [(gains, robot, controller, initial, "slope", v, None, args.duration) for v in GRID_SLOPES]
     cases += [(gains, robot, controller, initial, "speed", v, None, args.duration) for v in GRID_SPEEDS]
     cases += [(gains, robot, controller, initial, "mass", v, None, args.duration) for v in GRID_MASSES]
@@ -569,6 +573,7 @@ def main() -> None:
     p.add_argument("--long", type=float, default=60.0)
     p.add_argument("--push-step", type=int, default=10)
     p.add_argument("--after", type=float, default=15.0)
+    p.add_argument("--shift", type=float, default=0.0, help="s added to every push time (a sensitivity check)")
     p.add_argument("--duration", type=float, default=20.0)
     p.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
