@@ -88,6 +88,10 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.heel_lever] = spec.heel_lever
     p[P.ankle_stiffness] = spec.ankle_stiffness
     p[P.ankle_damping] = spec.ankle_damping
+    p[P.balance] = 1.0 if config.balance_feedback == "swing-hip" else 0.0
+    p[P.balance_cd] = config.balance_cd
+    p[P.balance_cv] = config.balance_cv
+    p[P.leg_length] = spec.thigh_length + spec.shank_length
     return p
 
 

@@ -102,6 +102,11 @@ PARAMS = Layout("Params", [
     "toe_lever", "heel_lever",  # m
     "ankle_stiffness",  # N m/rad
     "ankle_damping",  # N m s/rad
+    # beyond the paper: balance feedback on the swing hip's gait angle (laws.balance_feedback)
+    "balance",  # 1.0 on, 0.0 off
+    "balance_cd",  # rad/m, per metre the hip is ahead of the support ankle
+    "balance_cv",  # rad s/m, per m/s of the hip's speed over the support ankle
+    "leg_length",  # m, thigh + shank
 ])  # fmt: skip
 
 RECORD = Layout("Record", [

@@ -78,6 +78,24 @@ def tipping_bounds(
 
 
 @jitable
+def gait_angle(meas, sup: int, p) -> float:
+    """The swing hip's gait angle (rad): theta_sp2, moved by the balance feedback when it is on.
+
+    ``sup`` is where the support leg's block starts in ``meas``.  Both the
+    swing-hip law (4) and the gait-angle half of the swing leg's readiness
+    event use this angle, so with the feedback on the support ankle is
+    released once the swing thigh reaches the angle it is driven to (with
+    the nominal angle instead, a target moved back could never be reached,
+    and one moved forward would release the robot before its foot is there).
+    """
+    if p[P.balance] > 0.0:
+        return laws.balance_feedback(
+            p[P.theta_sp2], meas[sup + L.leg], meas[sup + L.leg_rate], p[P.leg_length], p[P.balance_cd], p[P.balance_cv]
+        )
+    return p[P.theta_sp2]
+
+
+@jitable
 def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     """One control period: events -> FSM -> laws -> torques.
 
@@ -114,7 +132,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     )
     swing_ready = (
         phase == BALANCE
-        and ev.gait_angle_reached(meas[swg + L.thigh], p[P.theta_sp2])
+        and ev.gait_angle_reached(meas[swg + L.thigh], gait_angle(meas, sup, p))
         and ev.knee_stretched(meas[swg + L.knee], p[P.knee_tol])
     )
     if falling or exchange or ready or swing_ready:
@@ -139,7 +157,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     )
     hip_swg, st[S.i_swing_hip] = laws.swing_hip(
         meas[swg + L.thigh], meas[swg + L.thigh_rate], st[S.i_swing_hip],
-        p[P.kp2], p[P.ki2], p[P.kw2], p[P.theta_sp2], p[P.omega_sp2], dt,
+        p[P.kp2], p[P.ki2], p[P.kw2], gait_angle(meas, sup, p), p[P.omega_sp2], dt,
     )  # fmt: skip
     if phase == LOADING:
         ankle_sup = 0.0  # landing: passive until Support Ready

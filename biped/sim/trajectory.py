@@ -45,6 +45,7 @@ SUMMARY_KEYS = (
     "foot_flat_fraction",
     "saturated_fraction",
     "joints_out_of_range",
+    "energy_audit",
 )
 
 _ARRAYS = (
@@ -85,7 +86,9 @@ class Trajectory:
       summary: steps, distance_m, balance_time_s, fell, fall_reason,
         energy_J, cost_of_transport, mean_speed_mps, duration_s, and the
         gait quality: foot_flat_fraction, saturated_fraction,
-        joints_out_of_range (see biped.sim.gait.gait_quality).
+        joints_out_of_range (see biped.sim.gait.gait_quality), and
+        energy_audit (motor, push, damping, mechanical-energy and remaining
+        work in J; see biped.sim.energy).
       info: what produced it (gains, duration_s, control_period_s, push,
         slope_deg), MuJoCo's first warnings (``mujoco_warnings``) and, for a
         diverged episode, what diverged (``divergence``, else None).
