@@ -112,20 +112,34 @@ def format_summary(summary: dict[str, Any], *, title: str | None = None) -> str:
 # --- commands -----------------------------------------------------------------
 
 
-def _config(path: str | None, *, experiment: str | None = None):
-    """The :class:`~biped.experiments.config.ExperimentConfig` of ``--config`` (or ``--experiment``), every table validated."""
+def _config(path: str | None, *, experiment: str | None = None, gains: str | None = None):
+    """The :class:`~biped.experiments.config.ExperimentConfig` of ``--config`` (or ``--experiment``), every table validated.
+
+    With ``gains``, a gain set carrying settings (its robot, controller,
+    initial condition) sets them first, and the config changes only the keys it names.
+    """
+    from biped.control.gains import load_gain_set
     from biped.experiments.config import ExperimentConfig
 
+    base = load_gain_set(gains).settings if gains is not None and gains != "auto" else None
     if experiment is not None:
         if path is not None:
             raise BipedError("give either --experiment or --config, not both (an experiment is a shipped config)")
         from biped.experiments.registry import experiment as shipped
 
-        config = shipped(experiment).config()
-    else:
-        config = ExperimentConfig.load(path)
+        path = shipped(experiment).path()
+    config = ExperimentConfig.load(path, base=base)
     config.learn_config(source=f"[learn] of {config.source}")  # a bad [learn] key is an error for every command
     return config
+
+
+def _with_start_settings(experiment, learn_config, path: str | None, *, name: str | None = None):
+    """The config again with the start gain set's settings under it, if the start carries any."""
+    from biped.control.gains import load_gain_set
+
+    if learn_config.start == "auto" or not load_gain_set(learn_config.start).settings:
+        return experiment
+    return _config(path, experiment=name, gains=learn_config.start)
 
 
 def cmd_model(args: argparse.Namespace) -> int:
@@ -146,7 +160,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
     from biped.sim.limits import check_episode
     from biped.sim.simulate import simulate
 
-    sim = _config(args.config).sim
+    sim = _config(args.config, gains=args.gains).sim
     gains = load_gains(args.gains)
     episode = sim.episode
     changes = {}
@@ -240,10 +254,11 @@ def cmd_learn(args: argparse.Namespace) -> int:
         config = experiment.learn_config(source="the learn settings", **where)
     else:
         experiment = _config(args.config, experiment=args.experiment)
-        config = experiment.learn_config(
-            source="the learn settings", weights=args.weights, start=args.start, optimizer=args.optimizer,
-            max_evals=args.max_evals, seed=args.seed, **where,
-        )  # fmt: skip
+        flags = dict(weights=args.weights, start=args.start, optimizer=args.optimizer, max_evals=args.max_evals,
+                     seed=args.seed, **where)  # fmt: skip
+        config = experiment.learn_config(source="the learn settings", **flags)
+        experiment = _with_start_settings(experiment, config, args.config, name=args.experiment)
+        config = experiment.learn_config(source="the learn settings", **flags)
         out = Path(args.out or "runs/learn")
     sim, fitness_config = experiment.sim, experiment.fitness
 
@@ -315,11 +330,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     experiment = _config(args.config)
     sim, fitness_config = experiment.sim, experiment.fitness
     weights_list = DEFAULT_WEIGHTS if args.weights_list is None else parse_weights_list(args.weights_list)
-    config = experiment.learn_config(
-        source="the sweep settings", drop=("weights",),  # every run of the sweep has its own W
-        start=args.start, optimizer=args.optimizer, max_evals=args.max_evals, seed=args.seed,
-        executor=args.executor, workers=args.workers, address=args.address,
-    )  # fmt: skip
+    flags = dict(start=args.start, optimizer=args.optimizer, max_evals=args.max_evals, seed=args.seed,
+                 executor=args.executor, workers=args.workers, address=args.address)  # fmt: skip
+    config = experiment.learn_config(source="the sweep settings", drop=("weights",), **flags)  # each run has its own W
+    experiment = _with_start_settings(experiment, config, args.config)
+    sim, fitness_config = experiment.sim, experiment.fitness
     out = Path(args.out or "runs/sweep")
     _prepare_out(out)
 
@@ -361,10 +376,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise BipedError(f"compare runs every optimizer with its default options; remove options from [learn] in {args.config}")
     config_max_evals = experiment.learn.get("max_evals", DEFAULT_MAX_EVALS)
     max_evals = args.max_evals if args.max_evals is not None else config_max_evals
-    config = experiment.learn_config(
-        source="the compare settings", drop=("optimizer", "seed", "options", "max_evals"),  # set per run
-        start=args.start, weights=args.weights, executor=args.executor, workers=args.workers, address=args.address,
-    )  # fmt: skip
+    flags = dict(start=args.start, weights=args.weights, executor=args.executor, workers=args.workers,
+                 address=args.address)  # fmt: skip
+    drop = ("optimizer", "seed", "options", "max_evals")  # the comparison sets these per run
+    config = experiment.learn_config(source="the compare settings", drop=drop, **flags)
+    experiment = _with_start_settings(experiment, config, args.config)
+    sim, fitness_config = experiment.sim, experiment.fitness
     out = Path(args.out or "runs/compare")
     _prepare_out(out)
 
@@ -397,7 +414,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
     from biped.control.gains import load_gains
 
-    sim = _config(args.config).sim
+    sim = _config(args.config, gains=args.gains).sim
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
     duration = _episode_duration(args.duration, ANALYSIS_DURATION, sim)
     out = _out_folder(args.out)
@@ -419,7 +436,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     from biped.control.gains import load_gains
 
-    sim = _config(args.config).sim
+    sim = _config(args.config, gains=args.gains).sim
     gains = load_gains(args.gains)
     duration = _episode_duration(args.duration, DURATION, sim)
     out = _out_folder(args.out)
@@ -450,7 +467,7 @@ def cmd_view(args: argparse.Namespace) -> int:
 
     if args.replay is not None and args.gains is not None:
         raise BipedError("--replay plays a saved walk with the gains it was recorded with; drop --gains")
-    sim = _config(args.config).sim
+    sim = _config(args.config, gains=None if args.replay else (args.gains or "walker")).sim
     view(args.gains or "walker", sim=sim, replay=args.replay, port=args.port, host=args.host)
     print("biped view: stopped", flush=True)
     return 0

@@ -179,3 +179,22 @@ def test_registry_documents_every_method():
     assert list(METHODS) == ["powell", "scipy-powell", "nelder-mead", "cma", "random"]
     for name, spec in METHODS.items():
         assert spec.name == name and spec.summary and isinstance(dict(spec.options), dict)
+
+
+@pytest.mark.parametrize("bipop", [False, True])
+def test_cma_restarts_grow_the_population_and_are_reproducible(bipop):
+    def rastrigin(v):
+        v = np.asarray(v)
+        return float(10 * v.size + np.sum(v * v - 10 * np.cos(2 * np.pi * v)))
+
+    options = {"sigma0": 0.5, "popsize": 6, "restarts": 3, "bipop": bipop}
+    a = minimize(rastrigin, X0, method="cma", max_evals=3000, seed=5, options=options)
+    b = minimize(rastrigin, X0, method="cma", max_evals=3000, seed=5, options=options)
+    assert same_history(a, b)
+    sizes = [g.nfev - prev.nfev for prev, g in zip(a.trace, a.trace[1:])]
+    assert max(sizes) >= 12  # a restart doubled the population at least once
+    single = minimize(rastrigin, X0, method="cma", max_evals=3000, seed=5, options={"sigma0": 0.5, "popsize": 6})
+    assert a.nfev > single.nfev and a.fun <= single.fun
+    assert "restart" in a.message or a.nfev == 3000
+    first_large = sizes.index(12)
+    assert (min(sizes[first_large:]) < 12) == bipop  # BIPOP goes back to small populations, IPOP never

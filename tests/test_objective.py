@@ -27,7 +27,7 @@ def test_perturbed_episodes_are_combined():
     labels = [e["label"] for e in record["summary"]["episodes"]]
     assert labels == ["nominal", "push 1 s +3 N s", "slope +2 deg", "mass x1.2"]
     each = [
-        fitness(simulate("walker", record="fitness", **kwargs)) for _, kwargs in sim.episodes()
+        fitness(simulate("walker", record="fitness", **e.kwargs)) for e in sim.episodes()
     ]
     assert record["fitness"]["F_t"] == pytest.approx(np.mean([f.F_t for f in each]))
     worst = GaitObjective(sim=SimConfig(episode=SHORT, perturbations=Perturbations(slopes=(2.0,), combine="min")))(vector)

@@ -111,3 +111,12 @@ class ControllerConfig:
 
     def to_dict(self) -> dict[str, float | str]:
         return dataclasses.asdict(self)
+
+
+#: Controller constants that may be learned together with the 13 gains
+#: (``[learn] variables``), each with the smallest magnitude its optimiser unit
+#: is computed from (as the gains' floors in biped.experiments.learn): the
+#: balance feedback's gains start at 0, so their unit is a quarter of 2 rad/m
+#: (2 rad s/m): a gait angle moved by 0.05 rad per 0.1 m of the hip ahead of
+#: the ankle (per 0.1 m/s of its speed).
+LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0}

@@ -107,17 +107,42 @@ def named_sets() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".json"))
 
 
-def load_gains(name_or_path: str | Path | Gains) -> Gains:
-    """Loads gains by shipped name (``"p0"``) or from a JSON file.
+#: The settings a gain set may carry: the tables of the robot, controller and
+#: initial condition it was learned with (``biped walk --gains NAME`` applies them).
+SETTING_TABLES = ("robot", "controller", "initial")
+
+
+@dataclasses.dataclass(frozen=True)
+class GainSet:
+    """Gains and the settings they need.
+
+    Attributes:
+      gains: the 13 gains.
+      settings: table name (:data:`SETTING_TABLES`) -> the keys it sets, as in
+        a TOML config (validated where they are applied, by the config types).
+      source: where it came from, for messages.
+    """
+
+    gains: Gains
+    settings: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)
+    source: str = ""
+
+
+def load_gain_set(name_or_path: str | Path | Gains | GainSet) -> GainSet:
+    """Loads a gain set by shipped name (``"p0"``, ``"robust"``) or from a JSON file.
 
     A file holds either a plain mapping of the 13 names, or an object with a
-    ``gains`` key (as ``best.json`` written by ``biped learn``).
+    ``gains`` key (as ``best.json`` written by ``biped learn``) and optionally
+    ``robot``, ``controller`` and ``initial`` tables: the settings the gains
+    were learned with.
 
     Raises:
       BipedError: for an unknown name, a missing or unreadable file, or bad values.
     """
-    if isinstance(name_or_path, Gains):
+    if isinstance(name_or_path, GainSet):
         return name_or_path
+    if isinstance(name_or_path, Gains):
+        return GainSet(name_or_path, {}, "gains")
     text_name = str(name_or_path)
     shipped = named_sets()
     if not text_name.strip():
@@ -140,8 +165,21 @@ def load_gains(name_or_path: str | Path | Gains) -> Gains:
         # a regular file of at most MAX_GAINS_BYTES, UTF-8: a FIFO or /dev/zero is refused, not read
         text = read_text(path, what="gains file", max_bytes=MAX_GAINS_BYTES)
     data = parse_json(text, source=source)
+    settings: dict[str, dict[str, Any]] = {}
     if isinstance(data, dict) and "gains" in data:
-        data = data["gains"]
-        source = f"{source} (its 'gains' entry)"
-    return Gains.from_mapping(data, source=source)
+        for table in SETTING_TABLES:
+            value = data.get(table)
+            if value is None:
+                continue
+            if not isinstance(value, Mapping):
+                raise BipedError(f"the {table!r} entry of {source} must be a table of settings, got {type(value).__name__}")
+            settings[table] = dict(value)
+        gains = Gains.from_mapping(data["gains"], source=f"{source} (its 'gains' entry)")
+    else:
+        gains = Gains.from_mapping(data, source=source)
+    return GainSet(gains, settings, source)
 
+
+def load_gains(name_or_path: str | Path | Gains | GainSet) -> Gains:
+    """The gains of :func:`load_gain_set` (without the settings they may carry)."""
+    return load_gain_set(name_or_path).gains

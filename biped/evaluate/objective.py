@@ -1,73 +1,195 @@
-"""GaitObjective: gains in, fitness out; the function every evaluator maps.
+"""GaitObjective: learned variables in, fitness out; the function every evaluator maps.
 
-One evaluation is one episode (or the nominal one plus perturbed ones):
-:func:`biped.simulate` with the configured robot, controller and episode
-(recording only what the fitness needs), then :func:`biped.fitness`.  The objective is a frozen, picklable value, so a
-process pool or a Ray cluster can run it anywhere and get bit-identical
-results.
+One evaluation is one episode (the paper's), or the nominal one plus
+perturbed ones (:class:`biped.sim.config.Perturbations`): pushes at clock
+times or at phases of a step, slopes, start speeds, mass scales, frictions.
+Each episode is :func:`biped.simulate` (recording only what the fitness needs)
+scored by :func:`biped.fitness`; the episodes' criteria are combined as the
+perturbations say (mean, worst case or CVaR).  The objective is a frozen,
+picklable value, so a process pool or a Ray cluster can run it anywhere and
+get bit-identical results.
+
+Two ways to evaluate, with identical results:
+
+* ``objective(vector)``: every episode of one candidate in this call (what
+  an evaluator maps when each candidate is one item);
+* :class:`biped.evaluate.episodes.SpreadEvaluation`: the episodes of every
+  candidate spread over the workers (each episode one item), the nominal
+  walks first, since pushes at a step phase restart from them.
+
+Both go through :meth:`GaitObjective.episode` and
+:meth:`GaitObjective.combine`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from typing import Any, Sequence
 
 import numpy as np
 
-from biped.control.gains import Gains
+from biped.control.config import LEARNABLE
+from biped.control.gains import NAMES, Gains
 from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fitness
-from biped.sim.config import SimConfig
+from biped.errors import BipedError
+from biped.sim.config import Episode, SimConfig
 from biped.sim.simulate import simulate
+from biped.sim.state import SimState
 
 
 @dataclasses.dataclass(frozen=True)
 class GaitObjective:
-    """Scores a gains vector (Table II order) by its simulated episodes.
-
-    One episode as the paper, or, with ``sim.perturbations``, the nominal
-    episode plus each perturbed one; their criteria are combined as the
-    perturbations say (mean, or the worst episode's).  Every episode is
-    simulated ``fitness.extra_horizon`` seconds longer than it is scored.
+    """Scores a vector of learned variables by its simulated episodes.
 
     Attributes:
-      sim: what to simulate.
+      sim: what to simulate (and how to perturb it).
       fitness: the fitness normalisers and gait terms.
       weights: W = (w_l, w_b, w_e, w_c).
+      variables: controller constants learned with the 13 gains
+        (:data:`biped.control.config.LEARNABLE`); the vector is the 13 gains
+        in Table II order, then these.
     """
 
     sim: SimConfig = dataclasses.field(default_factory=SimConfig)
     fitness: FitnessConfig = dataclasses.field(default_factory=FitnessConfig)
     weights: tuple[float, float, float, float] = PAPER_WEIGHTS
+    variables: tuple[str, ...] = ()
 
     def __post_init__(self):
         object.__setattr__(self, "weights", check_weights(self.weights))
+        unknown = [v for v in self.variables if v not in LEARNABLE]
+        if unknown:
+            raise BipedError(f"{unknown[0]!r} is not a learnable controller constant; choose from {', '.join(LEARNABLE)}")
+        object.__setattr__(self, "variables", tuple(self.variables))
 
-    def __call__(self, vector: Sequence[float] | np.ndarray) -> dict[str, Any]:
-        """Evaluates one gains vector.
+    @property
+    def names(self) -> tuple[str, ...]:
+        """What each entry of the vector is."""
+        return NAMES + self.variables
+
+    def plan(self) -> list[Episode]:
+        """The episodes of one evaluation, the nominal one first."""
+        return self.sim.episodes(extra=self.fitness.extra_horizon)
+
+    def configure(self, vector: Sequence[float] | np.ndarray) -> tuple[Gains, Any]:
+        """The gains and the controller configuration a vector stands for."""
+        values = np.asarray(vector, dtype=float).reshape(-1)
+        if values.size != len(self.names):
+            raise BipedError(f"a vector of {len(self.names)} learned variables ({' '.join(self.names)}) was expected, "
+                             f"got {values.size} values")  # fmt: skip
+        gains = Gains.from_vector(values[: len(NAMES)])
+        controller = self.sim.controller
+        if self.variables:
+            controller = dataclasses.replace(controller, **dict(zip(self.variables, values[len(NAMES):].tolist())))
+        return gains, controller
+
+    # --- one episode ------------------------------------------------------------------
+
+    def episode(
+        self, vector: Sequence[float] | np.ndarray, index: int, start: SimState | None = None, push: tuple[float, float] | None = None
+    ) -> dict[str, Any]:
+        """Simulates and scores episode ``index`` of :meth:`plan` for ``vector``.
+
+        Args:
+          vector: the learned variables.
+          index: which episode.
+          start, push: for a push at a step phase, the state it starts from and
+            the push (see :meth:`branch`).
 
         Returns:
-          ``{"fitness": {F_l, F_b, F_e, F_c, F_f, F_p, F_t}, "summary": {...}, "wall_s": float}``;
-          the summary is the nominal episode's, with ``episodes`` (label,
-          F_t, fell, balance time of each) when there are perturbed ones.
+          ``{"fitness": Fitness, "summary": {...}, "wall_s": s}``; for the
+          nominal episode also ``"branch"``, what pushes at a step phase need
+          (:meth:`branch`), or None.
         """
-        start = time.perf_counter()
-        gains = Gains.from_vector(vector)
-        scores, summaries = [], []
-        for label, kwargs in self.sim.episodes(extra=self.fitness.extra_horizon):
-            traj = simulate(gains, record="fitness", **kwargs)
-            scores.append(fitness(traj, weights=self.weights, config=self.fitness))
-            summaries.append((label, traj.summary))
-        summary = dict(summaries[0][1])
-        if len(scores) == 1:
+        t0 = time.perf_counter()
+        gains, controller = self.configure(vector)
+        episode = self.plan()[index]
+        kwargs = {**episode.kwargs, "controller": controller}
+        if start is not None:
+            kwargs.update(start=start, push=push)
+        traj = simulate(gains, record="fitness", **kwargs)
+        out: dict[str, Any] = {"fitness": fitness(traj, weights=self.weights, config=self.fitness), "summary": traj.summary}
+        if index == 0:
+            out["branch"] = self._branch_point(traj)
+        out["wall_s"] = time.perf_counter() - t0
+        return out
+
+    def _branch_point(self, traj) -> tuple[SimState, float, float] | None:
+        """The nominal walk's state at exchange ``push_step`` and that step's start time and period, if it has them."""
+        p = self.sim.perturbations
+        if not p.push_phases:
+            return None
+        states = traj.exchange_states
+        k = p.push_step
+        if len(states) < k + 2:
+            return None
+        return states[k], states[k].time, states[k + 1].time - states[k].time
+
+    def branch(self, nominal: dict[str, Any], episode: Episode) -> tuple[SimState, tuple[float, float]] | None:
+        """The start state and the push ``(time, impulse)`` of a push at a step phase, or None if the nominal walk has no such step."""
+        point = nominal.get("branch")
+        if point is None:
+            return None
+        state, t_k, period = point
+        return state, (t_k + episode.phase * period, episode.impulse)
+
+    def stops_early(self, nominal: dict[str, Any]) -> bool:
+        """True if the perturbed episodes are not simulated: early stop is on and the nominal walk fell."""
+        return self.sim.perturbations.early_stop and bool(nominal["summary"]["fell"])
+
+    # --- the evaluation ---------------------------------------------------------------
+
+    def combine(self, results: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
+        """One candidate's record from its episodes' results (in :meth:`plan` order; None: counts as the nominal).
+
+        Returns:
+          ``{"fitness": {F_l ... F_t}, "summary": {...}, "wall_s": s}``; the
+          summary is the nominal episode's, with ``episodes`` (label, F_t,
+          fell, balance time of each) when there are perturbed ones.
+        """
+        plan = self.plan()
+        nominal = results[0]
+        filled = [nominal if r is None else r for r in results]
+        scores = [r["fitness"] for r in filled]
+        summary = dict(nominal["summary"])
+        if len(plan) == 1:
             combined = scores[0]
         else:
-            if self.sim.perturbations.combine == "min":
-                combined = min(scores, key=lambda f: f.F_t)
-            else:
-                combined = Fitness(*(float(np.mean(values)) for values in zip(*scores)))
+            combined = combine_fitness(scores, self.sim.perturbations.combine, self.sim.perturbations.cvar_alpha)
             summary["episodes"] = [
-                {"label": label, "F_t": f.F_t, "fell": s["fell"], "balance_time_s": s["balance_time_s"]}
-                for (label, s), f in zip(summaries, scores)
-            ]
-        return {"fitness": combined.to_dict(), "summary": summary, "wall_s": time.perf_counter() - start}
+                {"label": e.label, "F_t": f.F_t, "fell": r["summary"]["fell"], "balance_time_s": r["summary"]["balance_time_s"],
+                 **({} if raw is not None else {"as_nominal": True})}
+                for e, r, f, raw in zip(plan, filled, scores, results)
+            ]  # fmt: skip
+        wall = float(sum(r["wall_s"] for r in results if r is not None))
+        return {"fitness": combined.to_dict(), "summary": summary, "wall_s": wall}
+
+    def __call__(self, vector: Sequence[float] | np.ndarray) -> dict[str, Any]:
+        """Evaluates one vector: every episode, in this process (see the module docstring)."""
+        plan = self.plan()
+        nominal = self.episode(vector, 0)
+        results: list[dict[str, Any] | None] = [nominal] + [None] * (len(plan) - 1)
+        if not self.stops_early(nominal):
+            for index, episode in enumerate(plan[1:], start=1):
+                if episode.branches:
+                    point = self.branch(nominal, episode)
+                    if point is not None:
+                        results[index] = self.episode(vector, index, *point)
+                else:
+                    results[index] = self.episode(vector, index)
+        return self.combine(results)
+
+
+def combine_fitness(scores: Sequence[Fitness], rule: str, alpha: float) -> Fitness:
+    """The episodes' criteria combined: their ``"mean"``, the worst episode's by F_t (``"min"``),
+    or the mean of the worst ``ceil(alpha n)`` episodes by F_t (``"cvar"``; ties keep the plan's order)."""
+    if rule == "mean":
+        return Fitness(*(float(np.mean(values)) for values in zip(*scores)))
+    if rule == "min":
+        return min(scores, key=lambda f: f.F_t)
+    if rule == "cvar":
+        worst = sorted(scores, key=lambda f: f.F_t)[: max(1, math.ceil(alpha * len(scores)))]
+        return Fitness(*(float(np.mean(values)) for values in zip(*worst)))
+    raise BipedError(f"unknown combination rule {rule!r}; choose mean, min or cvar")

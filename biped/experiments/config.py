@@ -24,7 +24,7 @@ import json
 from pathlib import Path
 from typing import Any, Mapping
 
-from biped.control.config import ControllerConfig
+from biped.control.config import LEARNABLE, ControllerConfig
 from biped.control.gains import NAMES, PAPER_ORDER
 from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
@@ -136,7 +136,8 @@ class LearnConfig:
     max_evals: int = 400  # distinct simulations
     seed: int = 0
     scale: float = 0.25  # one optimiser unit, as a fraction of each start value
-    order: tuple[str, ...] = PAPER_ORDER  # the paper's sequence of variables (Powell methods)
+    order: tuple[str, ...] | None = None  # the sequence of line searches (Powell methods); None: the paper's, then variables
+    variables: tuple[str, ...] = ()  # controller constants learned with the 13 gains (biped.control.config.LEARNABLE)
     options: Mapping[str, Any] = dataclasses.field(default_factory=dict)  # optimiser options
     executor: str = "process"  # serial | process | ray
     workers: int | None = None  # default: every core
@@ -155,8 +156,19 @@ class LearnConfig:
         scale = check_finite_number(self.scale, "learn.scale")
         if scale <= 0:
             raise BipedError(f"learn.scale must be > 0, got {scale}")
-        if sorted(self.order) != sorted(NAMES):
-            raise BipedError(f"learn.order must name each of the 13 gains once: {' '.join(PAPER_ORDER)}")
+        if isinstance(self.variables, str) or not isinstance(self.variables, (list, tuple)):
+            raise BipedError(f"learn.variables must be a list of controller constants, got {self.variables!r}")
+        unknown = [v for v in self.variables if v not in LEARNABLE]
+        if unknown:
+            raise BipedError(f"learn.variables: {unknown[0]!r} is not a learnable controller constant; "
+                             f"choose from {', '.join(LEARNABLE)}")  # fmt: skip
+        if len(set(self.variables)) != len(self.variables):
+            raise BipedError(f"learn.variables names a constant twice: {list(self.variables)}")
+        object.__setattr__(self, "variables", tuple(self.variables))
+        if self.order is None:
+            object.__setattr__(self, "order", PAPER_ORDER + self.variables)
+        if isinstance(self.order, str) or sorted(self.order) != sorted(self.names):
+            raise BipedError(f"learn.order must name each learned variable once: {' '.join(PAPER_ORDER + self.variables)}")
         object.__setattr__(self, "order", tuple(self.order))
         if self.executor not in EVALUATOR_KINDS:
             raise BipedError(f"unknown executor {self.executor!r}; choose one of {', '.join(EVALUATOR_KINDS)}")
@@ -174,10 +186,15 @@ class LearnConfig:
             )
         object.__setattr__(self, "options", dict(self.options))
 
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The learned variables, in the optimiser's vector order: the 13 gains, then ``variables``."""
+        return NAMES + self.variables
+
     def optimizer_options(self) -> dict[str, Any]:
         options = dict(_DEFAULT_OPTIONS.get(self.optimizer, {}))
         if self.optimizer == "powell":
-            options["order"] = [NAMES.index(name) for name in self.order]
+            options["order"] = [self.names.index(name) for name in self.order]
         options.update(self.options)
         return options
 
@@ -188,6 +205,7 @@ class LearnConfig:
             d.pop(name)
         d["weights"] = list(self.weights)
         d["order"] = list(self.order)
+        d["variables"] = list(self.variables)
         return d
 
     @classmethod
@@ -218,8 +236,13 @@ class ExperimentConfig:
     source: str = "defaults"
 
     @classmethod
-    def load(cls, path: str | Path | None) -> "ExperimentConfig":
+    def load(cls, path: str | Path | None, *, base: Mapping[str, Mapping[str, Any]] | None = None) -> "ExperimentConfig":
         """Reads and validates a config file (None: the defaults, the paper's experiment).
+
+        Args:
+          path: the TOML file.
+          base: tables the file's keys go over, key by key (a gain set's
+            settings: a config changes only the keys it names).
 
         Raises:
           BipedError: for a missing or malformed file, an unknown table or key, or a bad value.
@@ -227,6 +250,11 @@ class ExperimentConfig:
         data = read_toml(path) if path is not None else {}
         source = str(path) if path is not None else "defaults"
         check_tables(data, ALL_TABLES, source)
+        for name, table in (base or {}).items():
+            given = data.get(name, {})
+            if not isinstance(given, Mapping):
+                raise BipedError(f"[{name}] in {source} must be a table of key = value lines")
+            data[name] = {**table, **given}
         learn = data.get("learn", {})
         if not isinstance(learn, Mapping):
             raise BipedError(f"[learn] in {source} must be a table")

@@ -24,17 +24,19 @@ from __future__ import annotations
 import dataclasses
 import time
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
 from biped.control.gains import NAMES, Gains, load_gains
 from biped.errors import BipedError
+from biped.evaluate.episodes import EpisodeRunner, SpreadEvaluation
 from biped.evaluate.objective import GaitObjective
 from biped.evaluate.registry import make_evaluator
 from biped.experiments.config import LearnConfig, to_toml
 from biped.experiments.journal import Journal
 from biped.experiments.runfolder import RunFolder
+from biped.control.config import LEARNABLE
 from biped.criteria import FitnessConfig
 from biped.optimize import loop, methods
 from biped.optimize.result import Result
@@ -42,18 +44,18 @@ from biped.sim.config import SimConfig
 from biped.sim.gait import verdict
 
 #: Smallest magnitude a variable's unit is computed from (see the module docstring).
-UNIT_FLOOR = {name: (0.1 if name.startswith("theta") else 1.0) for name in NAMES}
+UNIT_FLOOR = {name: (0.1 if name.startswith("theta") else 1.0) for name in NAMES} | LEARNABLE
 
 @dataclasses.dataclass(frozen=True)
 class Scaling:
-    """The map between gains and the optimiser's scaled coordinates: ``x = z * unit``."""
+    """The map between the learned variables and the optimiser's scaled coordinates: ``x = z * unit``."""
 
-    unit: np.ndarray  # shape (13,), Table II order
+    unit: np.ndarray  # shape (n,): the 13 gains in Table II order, then the learned controller constants
 
     @classmethod
-    def around(cls, start: Gains, scale: float) -> "Scaling":
-        x = start.to_vector()
-        floor = np.array([UNIT_FLOOR[n] for n in NAMES])
+    def around(cls, start: Gains | np.ndarray, scale: float, names: Sequence[str] = NAMES) -> "Scaling":
+        x = start.to_vector() if isinstance(start, Gains) else np.asarray(start, dtype=float)
+        floor = np.array([UNIT_FLOOR[n] for n in names])
         return cls(scale * np.maximum(np.abs(x), floor))
 
     def to_scaled(self, x: np.ndarray) -> np.ndarray:
@@ -78,6 +80,7 @@ class LearnResult:
     wall_s: float
     out: Path | None
     optimizer: Result | None = None  # the optimiser's own result (history, trace)
+    best_controller: dict[str, float] = dataclasses.field(default_factory=dict)  # the learned controller constants
 
 
 ProgressFn = loop.Callback
@@ -122,31 +125,36 @@ def run_learning(
         start, _ = find_start(seed=config.seed, sim=sim, fitness_config=fitness_config, weights=config.weights,
                               executor=config.executor, workers=config.workers, address=config.address)  # fmt: skip
     start = start or load_gains(config.start)
-    objective = objective or GaitObjective(sim=sim, fitness=fitness_config, weights=config.weights)
-    scaling = Scaling.around(start, config.scale)
-    x0 = scaling.to_scaled(start.to_vector())
+    if objective is None:
+        objective = GaitObjective(sim=sim, fitness=fitness_config, weights=config.weights, variables=config.variables)
+    start_vector = np.concatenate([start.to_vector(), [getattr(sim.controller, v) for v in config.variables]])
+    scaling = Scaling.around(start_vector, config.scale, config.names)
+    x0 = scaling.to_scaled(start_vector)
     optimizer = methods.make_optimizer(
         config.optimizer, x0, max_evals=config.max_evals, seed=config.seed, options=config.optimizer_options()
     )
     store = journal if journal is not None else loop.MemoryStore()
     t0 = time.perf_counter()
-    with make_evaluator(config.executor, objective, workers=config.workers, address=config.address) as evaluator:
+    spread = isinstance(objective, GaitObjective) and len(objective.plan()) > 1  # a candidate is many episodes
+    fn = EpisodeRunner(objective) if spread else objective
+    with make_evaluator(config.executor, fn, workers=config.workers, address=config.address) as evaluator:
         result = loop.run(
             optimizer,
-            evaluator.map,
+            SpreadEvaluation(evaluator, objective).map if spread else evaluator.map,
             max_evals=config.max_evals,
             to_item=scaling.to_gains_vector,
             value=negative_fitness,
             store=store,
             callback=progress,
             workers=evaluator.workers if evaluate_ahead else 1,
-            submit=evaluator.submit,
+            submit=None if spread else evaluator.submit,
         )
     # the start as the optimiser evaluated it (x0 / unit * unit may differ from x0 by an ulp)
     start_record = store.lookup(scaling.to_gains_vector(x0))
+    best = scaling.to_gains_vector(result.x)
     return LearnResult(
         start=start,
-        best=Gains.from_vector(scaling.to_gains_vector(result.x)),
+        best=Gains.from_vector(best[: len(NAMES)]),
         best_record=result.record,
         start_record=start_record,
         nfev=result.nfev,
@@ -156,6 +164,7 @@ def run_learning(
         wall_s=time.perf_counter() - t0,
         out=None,
         optimizer=result,
+        best_controller=dict(zip(config.variables, best[len(NAMES):].tolist())),
     )
 
 
@@ -266,7 +275,7 @@ def learn_in_folder(
             start, report = auto_start_in_folder(folder.path, config, sim=sim, fitness_config=fitness_config, resume=resume)
             if on_start is not None:
                 on_start(report)
-        with folder.open(run_identity(config, sim, fitness_config, start), toml, resume=resume) as journal:
+        with folder.open(run_identity(config, sim, fitness_config, start), toml, resume=resume, names=config.names) as journal:
             result = run_learning(config, sim=sim, fitness_config=fitness_config, journal=journal, start=start,
                                   progress=progress)  # fmt: skip
             rows = list(journal.rows())
@@ -281,10 +290,32 @@ def learn_in_folder(
     return result
 
 
+def settings_tables(sim: SimConfig, controller: Mapping[str, float] | None = None) -> dict[str, dict[str, Any]]:
+    """The robot, controller and initial-condition settings of ``sim`` that differ from the defaults, and
+    ``controller`` (learned constants) over them: what a gain set carries so that ``biped walk --gains`` walks
+    it on the robot it was learned on (tables without a difference are left out)."""
+    from biped.control.config import ControllerConfig
+    from biped.robot.spec import RobotSpec
+    from biped.sim.initial import InitialCondition
+
+    out: dict[str, dict[str, Any]] = {}
+    for name, value, default in (("robot", sim.robot, RobotSpec()), ("controller", sim.controller, ControllerConfig()),
+                                 ("initial", sim.initial, InitialCondition())):  # fmt: skip
+        changed = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)
+                   if getattr(value, f.name) != getattr(default, f.name)}  # fmt: skip
+        if name == "controller":
+            changed.update(controller or {})
+        changed = {k: list(v) if isinstance(v, tuple) else v for k, v in changed.items()}
+        if changed:
+            out[name] = changed
+    return out
+
+
 def _write_results(folder: RunFolder, result: LearnResult, rows: list, config: LearnConfig, sim: SimConfig, *, render: bool) -> None:
     """best.json, the learning curve and, with ``render``, Fig. 6's filmstrips and animations."""
     folder.write_best({
         "gains": result.best.to_dict(),
+        **settings_tables(sim, result.best_controller),
         "fitness": result.best_record["fitness"],
         "summary": result.best_record["summary"],
         "verdict": verdict(result.best_record["summary"]),

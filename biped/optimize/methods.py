@@ -90,8 +90,9 @@ METHODS: dict[str, Method] = {
         ),
         Method(
             "cma",
-            "CMA-ES (pycma, ask/tell); sigma0: initial step size; popsize: None for 4 + 3 ln n",
-            {"sigma0": 0.2, "popsize": None},
+            "CMA-ES (pycma, ask/tell); sigma0: initial step size; popsize: None for 4 + 3 ln n; restarts: IPOP "
+            "(or with bipop = true, BIPOP) restarts from restart_from ('start' or 'best')",
+            {"sigma0": 0.2, "popsize": None, "restarts": 0, "bipop": False, "restart_from": "start"},
             lambda x0, rng, o, max_evals: CMA(x0, rng, **o),
             False,
         ),

@@ -17,26 +17,65 @@ from biped.optimize.base import Generation, Optimizer
 
 
 class CMA(Optimizer):
-    """CMA-ES from pycma (``cma.CMAEvolutionStrategy``), whose ask/tell this forwards.
+    """CMA-ES from pycma (``cma.CMAEvolutionStrategy``), whose ask/tell this forwards, with restarts.
 
     The first ask is ``[x0]`` alone (every method's first evaluation is its
-    start); then each ask is one generation.
+    start); then each ask is one generation.  When a strategy stops by its
+    own tests and ``restarts`` remain, a new one starts (IPOP-CMA-ES, Auger &
+    Hansen 2005): from ``x0`` (or the best point so far, ``restart_from =
+    "best"``) with the population doubled each time.  With ``bipop`` the
+    restarts alternate as in BIPOP-CMA-ES (Hansen 2009, pycma's ``fmin``): a
+    large-population restart as IPOP, or a small-population one with
+    ``popsize0 (n_large / popsize0)^(u^2)`` points and step size
+    ``sigma0 10^(-2u)`` (``u`` uniform in [0, 1)), whichever regime has spent
+    fewer evaluations so far.
 
     Args:
       x0: the start point and the initial mean, shape (n,).
       rng: where every random number comes from.
       sigma0: the initial step size, in the coordinates of ``x0`` (> 0).
       popsize: the population size (>= 2); None for pycma's 4 + 3 ln n.
+      restarts: how many restarts after the first run (>= 0).
+      bipop: alternate large and small populations (BIPOP) instead of IPOP.
+      restart_from: "start" (x0) or "best" (the best point told so far).
     """
 
     name = "cma"
 
-    def __init__(self, x0: np.ndarray, rng: np.random.Generator, *, sigma0: float = 0.2, popsize: int | None = None):
+    def __init__(
+        self,
+        x0: np.ndarray,
+        rng: np.random.Generator,
+        *,
+        sigma0: float = 0.2,
+        popsize: int | None = None,
+        restarts: int = 0,
+        bipop: bool = False,
+        restart_from: str = "start",
+    ):
         super().__init__()
         import cma
 
+        self._cma = cma
         self._x0 = np.array(x0, dtype=float)
-        sigma0 = check_positive(sigma0, "sigma0")
+        self._rng = rng
+        self._sigma0 = check_positive(sigma0, "sigma0")
+        self._popsize0 = check_int(popsize, "popsize", minimum=2) if popsize is not None else 4 + int(3 * np.log(self._x0.size))
+        self._fixed_popsize = popsize is not None
+        self._restarts = check_int(restarts, "restarts", minimum=0)
+        if restart_from not in ("start", "best"):
+            raise BipedError(f"restart_from must be 'start' or 'best', got {restart_from!r}")
+        self._restart_from, self._bipop = restart_from, bool(bipop)
+        self._es: Any = None
+        self._runs = 0  # strategies started
+        self._large = 0  # large-population restarts (IPOP's doublings)
+        self._spent = {"large": 0, "small": 0}  # evaluations per BIPOP regime
+        self._regime = "large"
+        self._best: tuple[float, np.ndarray] | None = None
+        self._stops: list[str] = []
+
+    def _start(self, mean: np.ndarray, sigma: float, popsize: int | None) -> None:
+        rng = self._rng
         options: dict[str, Any] = {
             # pycma draws from `randn`; with a custom one and seed=nan it never
             # touches (or reseeds) the global NumPy state.
@@ -47,9 +86,23 @@ class CMA(Optimizer):
             "verb_log": 0,
         }
         if popsize is not None:
-            options["popsize"] = check_int(popsize, "popsize", minimum=2)
-        self._es: Any = None
-        self._make = lambda: cma.CMAEvolutionStrategy(self._x0, sigma0, options)
+            options["popsize"] = popsize
+        self._es = self._cma.CMAEvolutionStrategy(mean, sigma, options)
+        self._runs += 1
+
+    def _restart(self) -> None:
+        """The next strategy (see the class docstring)."""
+        mean = self._x0 if self._restart_from == "start" or self._best is None else self._best[1]
+        if self._bipop and self._large > 0 and self._spent["small"] < self._spent["large"]:
+            u = float(self._rng.random())
+            large = self._popsize0 * 2**self._large
+            popsize = max(2, int(self._popsize0 * (large / (2 * self._popsize0)) ** (u * u)))
+            self._regime = "small"
+            self._start(mean, self._sigma0 * 10 ** (-2 * float(self._rng.random())), popsize)
+            return
+        self._large += 1
+        self._regime = "large"
+        self._start(mean, self._sigma0, self._popsize0 * 2**self._large)
 
     def ask(self) -> list[np.ndarray]:
         if self._es is None:
@@ -58,19 +111,27 @@ class CMA(Optimizer):
 
     def tell(self, points, values, records=None) -> None:
         self._count_new(points)
+        for p, v in zip(points, values):
+            if self._best is None or v < self._best[0]:
+                self._best = (float(v), np.array(p, dtype=float))
         if self._es is None:  # x0 evaluated: start the strategy
-            self._es = self._make()
+            self._start(self._x0, self._sigma0, self._popsize0 if self._fixed_popsize else None)
             return
         self._es.tell(list(points), list(values))
+        self._spent[self._regime] += len(points)
         self.nit += 1
         self.trace.append(Generation(self.nit, self.nfev, float(min(values)), float(self._es.sigma)))
 
     def stop(self) -> bool:
-        if self._es is None or not self._es.stop():
-            return False
-        self.success = True
-        self.message = "CMA-ES stopped: " + ", ".join(f"{key}={value}" for key, value in self._es.stop().items())
-        return True
+        while self._es is not None and self._es.stop():
+            self._stops.append(", ".join(f"{key}={value}" for key, value in self._es.stop().items()))
+            if self._runs > self._restarts:
+                self.success = True
+                runs = f" after {self._runs - 1} restart{'s' if self._runs != 2 else ''}" if self._runs > 1 else ""
+                self.message = f"CMA-ES stopped{runs}: {self._stops[-1]}"
+                return True
+            self._restart()
+        return False
 
 
 DISTRIBUTIONS = ("gaussian", "uniform")

@@ -41,25 +41,55 @@ class EpisodeConfig:
         return {"duration": self.duration, "slope_deg": self.slope_deg, "push": list(self.push) if self.push else None}
 
 
+COMBINE_RULES = ("mean", "min", "cvar")
+
+
 @dataclasses.dataclass(frozen=True)
 class Perturbations:
     """Extra, perturbed episodes that every evaluation also simulates.
 
     Each entry adds one episode that differs from the nominal one in one
-    thing: a push on the torso ``[time s, impulse N s]``, a ground slope
-    (degrees), or all link masses (and inertias) scaled by a factor.  The
-    evaluation's fitness combines the nominal and perturbed episodes'
-    criteria: their mean (``combine = "mean"``), or those of the worst
-    episode by F_t (``"min"``).  Empty by default: one episode, as the paper.
+    thing:
+
+    * ``pushes``: a push on the torso ``[time s, impulse N s]`` at a clock time;
+    * ``push_phases`` x ``push_impulses``: a push at a *phase of a step*: the
+      nominal walk's support exchange ``push_step`` (0-based) starts the
+      episode (its restartable state), which is pushed at ``t_k + phase T_k``
+      (``T_k`` the nominal walk's period of that step, so the push lands in
+      the phase meant whatever the gait's speed) and walks on for
+      ``push_horizon`` s, scored over that time;
+    * ``slopes`` (degrees), ``start_speeds`` (m/s, the initial condition's
+      speed), ``mass_scales`` (every link's mass and inertia), ``frictions``
+      (the ground's sliding coefficient).
+
+    The evaluation's fitness combines the nominal and perturbed episodes'
+    criteria (``combine``): their ``"mean"``; the worst episode's by F_t
+    (``"min"``); or the mean of the worst ``cvar_alpha`` fraction of episodes
+    by F_t, at least one (``"cvar"``, conditional value at risk).  With
+    ``early_stop``, a candidate whose nominal walk falls is not given its
+    perturbed episodes: every one of them counts as that fall (so its
+    combined fitness is the nominal one's), which changes no result of a
+    candidate that does not fall.  A push at a phase that the nominal walk
+    does not reach (fewer than ``push_step + 2`` exchanges) counts as the
+    nominal walk too.  Empty by default: one episode, as the paper.
     """
 
     pushes: tuple[tuple[float, float], ...] = ()
-    slopes: tuple[float, ...] = ()
-    mass_scales: tuple[float, ...] = ()
-    combine: str = "mean"
+    push_phases: tuple[float, ...] = ()  # fractions of the step, in [0, 1)
+    push_impulses: tuple[float, ...] = ()  # N s, + forward
+    push_step: int = 4  # the support exchange the phases count from (0-based)
+    push_horizon: float = 6.0  # s, how long a phase-pushed episode walks on after the exchange
+    slopes: tuple[float, ...] = ()  # degrees
+    start_speeds: tuple[float, ...] = ()  # m/s
+    mass_scales: tuple[float, ...] = ()  # -
+    frictions: tuple[float, ...] = ()  # sliding coefficient
+    combine: str = "mean"  # mean | min | cvar
+    cvar_alpha: float = 0.25  # the worst fraction "cvar" averages
+    early_stop: bool = False
 
     def __post_init__(self):
-        for name in ("pushes", "slopes", "mass_scales"):
+        lists = ("pushes", "push_phases", "push_impulses", "slopes", "start_speeds", "mass_scales", "frictions")
+        for name in lists:
             value = getattr(self, name)
             if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
                 raise BipedError(f"perturbations.{name} must be a list, got {value!r}")
@@ -69,24 +99,75 @@ class Perturbations:
                 raise BipedError(f"perturbations.pushes entries must be [time_s, impulse_Ns], got {push!r}")
             pushes.append(tuple(check_finite_number(v, "perturbations.pushes value") for v in push))
         object.__setattr__(self, "pushes", tuple(pushes))
-        object.__setattr__(self, "slopes", tuple(check_finite_number(v, "perturbations.slopes value") for v in self.slopes))
-        scales = tuple(check_finite_number(v, "perturbations.mass_scales value") for v in self.mass_scales)
-        if any(v <= 0 for v in scales):
-            raise BipedError(f"perturbations.mass_scales must be > 0, got {list(scales)}")
-        object.__setattr__(self, "mass_scales", scales)
-        if self.combine not in ("mean", "min"):
-            raise BipedError(f"perturbations.combine must be 'mean' or 'min', got {self.combine!r}")
+        for name in lists[1:]:
+            object.__setattr__(self, name, tuple(check_finite_number(v, f"perturbations.{name} value") for v in getattr(self, name)))
+        if any(not 0.0 <= p < 1.0 for p in self.push_phases):
+            raise BipedError(f"perturbations.push_phases are fractions of a step in [0, 1), got {list(self.push_phases)}")
+        if bool(self.push_phases) != bool(self.push_impulses):
+            raise BipedError("perturbations.push_phases and push_impulses go together (every phase gets every impulse); "
+                             "give both or neither")  # fmt: skip
+        if isinstance(self.push_step, bool) or not isinstance(self.push_step, int) or self.push_step < 0:
+            raise BipedError(f"perturbations.push_step must be an integer >= 0 (a support exchange), got {self.push_step!r}")
+        object.__setattr__(self, "push_horizon", limits.check_duration(self.push_horizon, "perturbations.push_horizon"))
+        if any(v <= 0 for v in self.mass_scales):
+            raise BipedError(f"perturbations.mass_scales must be > 0, got {list(self.mass_scales)}")
+        if any(v <= 0 for v in self.start_speeds):
+            raise BipedError(f"perturbations.start_speeds must be > 0 m/s, got {list(self.start_speeds)}")
+        if any(v <= 0 for v in self.frictions):
+            raise BipedError(f"perturbations.frictions must be > 0, got {list(self.frictions)}")
+        if any(abs(v) >= 30 for v in self.slopes):
+            raise BipedError(f"perturbations.slopes must be within +-30 degrees, got {list(self.slopes)}")
+        if self.combine not in COMBINE_RULES:
+            raise BipedError(f"perturbations.combine must be one of {', '.join(COMBINE_RULES)}, got {self.combine!r}")
+        alpha = check_finite_number(self.cvar_alpha, "perturbations.cvar_alpha")
+        if not 0.0 < alpha <= 1.0:
+            raise BipedError(f"perturbations.cvar_alpha must be in (0, 1] (the worst fraction averaged), got {alpha}")
+        object.__setattr__(self, "cvar_alpha", alpha)
+        if not isinstance(self.early_stop, bool):
+            raise BipedError(f"perturbations.early_stop must be true or false, got {self.early_stop!r}")
 
     def __len__(self) -> int:
-        return len(self.pushes) + len(self.slopes) + len(self.mass_scales)
+        return (len(self.pushes) + len(self.push_phases) * len(self.push_impulses) + len(self.slopes)
+                + len(self.start_speeds) + len(self.mass_scales) + len(self.frictions))  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "pushes": [list(p) for p in self.pushes],
+            "push_phases": list(self.push_phases),
+            "push_impulses": list(self.push_impulses),
+            "push_step": self.push_step,
+            "push_horizon": self.push_horizon,
             "slopes": list(self.slopes),
+            "start_speeds": list(self.start_speeds),
             "mass_scales": list(self.mass_scales),
+            "frictions": list(self.frictions),
             "combine": self.combine,
+            "cvar_alpha": self.cvar_alpha,
+            "early_stop": self.early_stop,
         }
+
+
+@dataclasses.dataclass(frozen=True)
+class Episode:
+    """One episode of an evaluation.
+
+    Attributes:
+      label: what it is, for summaries ("nominal", "slope +2 deg" ...).
+      kwargs: :func:`biped.simulate` keyword arguments.
+      phase, impulse: for a push at a phase of a step (the episode then starts
+        from the nominal walk's state at support exchange ``push_step`` and is
+        pushed ``phase`` of that step's period later); None otherwise.
+    """
+
+    label: str
+    kwargs: dict[str, Any]
+    phase: float | None = None
+    impulse: float | None = None
+
+    @property
+    def branches(self) -> bool:
+        """True if it starts from the nominal walk's state (a push at a step phase)."""
+        return self.phase is not None
 
 
 def scaled_masses(spec: RobotSpec, factor: float) -> RobotSpec:
@@ -130,17 +211,27 @@ class SimConfig:
                     f"(MuJoCo: {problem}); give a scale nearer 1"
                 )
 
-    def episodes(self, *, extra: float = 0.0) -> list[tuple[str, dict[str, Any]]]:
-        """(label, :func:`biped.simulate` keyword arguments) of the nominal and every
-        perturbed episode, each ``extra`` seconds longer than ``episode.duration``."""
+    def episodes(self, *, extra: float = 0.0) -> list["Episode"]:
+        """The nominal and every perturbed episode (:class:`Episode`), each ``extra`` s longer than it is scored.
+
+        The order is fixed (the nominal one first, then clock pushes, slopes,
+        mass scales, start speeds, frictions, and the pushes at step phases,
+        phase by phase), so a combination over them is reproducible.
+        """
+        p = self.perturbations
         nominal = self.simulate_kwargs()
         nominal["duration"] += extra
-        out = [("nominal", nominal)]
-        out += [(f"push {t:g} s {j:+g} N s", {**nominal, "push": (t, j)}) for t, j in self.perturbations.pushes]
-        out += [(f"slope {d:+g} deg", {**nominal, "slope_deg": d}) for d in self.perturbations.slopes]
-        out += [
-            (f"mass x{f:g}", {**nominal, "spec": scaled_masses(self.robot, f)}) for f in self.perturbations.mass_scales
-        ]
+        out = [Episode("nominal", nominal)]
+        out += [Episode(f"push {t:g} s {j:+g} N s", {**nominal, "push": (t, j)}) for t, j in p.pushes]
+        out += [Episode(f"slope {d:+g} deg", {**nominal, "slope_deg": d}) for d in p.slopes]
+        out += [Episode(f"mass x{f:g}", {**nominal, "spec": scaled_masses(self.robot, f)}) for f in p.mass_scales]
+        out += [Episode(f"start {v:g} m/s", {**nominal, "initial": dataclasses.replace(self.initial, speed=v)})
+                for v in p.start_speeds]  # fmt: skip
+        out += [Episode(f"friction {mu:g}", {**nominal, "spec": dataclasses.replace(self.robot, friction=mu)})
+                for mu in p.frictions]  # fmt: skip
+        branch = {**nominal, "duration": p.push_horizon + extra, "push": None}
+        out += [Episode(f"push {j:+g} N s at phase {phase:g} of step {p.push_step}", branch, phase=phase, impulse=j)
+                for phase in p.push_phases for j in p.push_impulses]  # fmt: skip
         return out
 
     def simulate_kwargs(self) -> dict[str, Any]:

@@ -26,7 +26,7 @@ from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control.fsm import FsmState, Phase
 from biped.control.layout import GEOMETRY, MEASUREMENT, RECORD, STATE
-from biped.control.gains import Gains, load_gains
+from biped.control.gains import Gains, load_gain_set
 from biped.errors import BipedError, check_finite_number
 from biped.robot.mjcf import build_model
 from biped.robot.mujoco_messages import collect_warnings
@@ -171,7 +171,10 @@ def simulate(
     """Simulates one walking episode.
 
     Args:
-      gains: the controller's parameters, or a name/path for :func:`load_gains`.
+      gains: the controller's parameters, or a name/path for
+        :func:`~biped.control.gains.load_gain_set`; a set's settings (its
+        robot, controller, initial condition) apply where ``spec``,
+        ``controller`` or ``initial`` is not given.
       duration: simulated time T_e in s (the paper's is 5.5): at least one
         control period and at most ``biped.sim.limits.MAX_DURATION`` (600
         s); it runs ``round(duration / control_period)`` control ticks (see
@@ -199,10 +202,11 @@ def simulate(
     Raises:
       BipedError: on bad arguments (never for a falling or diverging robot).
     """
-    gains = load_gains(gains)
-    spec = spec or RobotSpec()
-    config = controller or ControllerConfig()
-    initial = initial or InitialCondition()
+    gain_set = load_gain_set(gains)  # a named set or file may carry the settings its gains need
+    gains, settings = gain_set.gains, gain_set.settings
+    spec = spec or RobotSpec.from_mapping(settings.get("robot", {}), source=f"the robot of {gain_set.source}")
+    config = controller or ControllerConfig.from_mapping(settings.get("controller", {}), source=f"the controller of {gain_set.source}")
+    initial = initial or InitialCondition.from_mapping(settings.get("initial", {}), source=f"the initial condition of {gain_set.source}")
     # The episode's cost and length first: bounded before anything is allocated (biped.sim.limits).
     n_ticks = limits.check_episode(duration, control_period=config.control_period, timestep=spec.timestep)
     duration = float(duration)
