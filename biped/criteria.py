@@ -44,6 +44,12 @@ Gait terms, beyond the paper and off by default (they make the
   enough;
 * ``flat_weight`` x F_f, the fraction of stance with the support foot flat
   (``summary["foot_flat_fraction"]``);
+* ``speed_weight`` x F_v, how close the walk's mean speed v (distance over
+  balance time, of the scored episode) is to ``target_speed`` v*:
+  ``F_v = 1 - |v - v*| / v*``, clipped at ``criterion_floor`` like F_e and F_c
+  (1 at the target, 0 standing still or at twice the target); with F_e (power)
+  it makes efficiency at a chosen speed the goal, since at a fixed speed the
+  power is the cost of transport times m g v;
 * ``periodic_weight`` x F_p, the periodicity of the walk's Poincaré return
   map (:func:`periodicity`).
 """
@@ -92,9 +98,11 @@ class FitnessConfig:
     extra_horizon: float = 0.0  # s
     flat_weight: float = 0.0  # weight of F_f, the fraction of stance with the support foot flat
     periodic_weight: float = 0.0  # weight of F_p, the periodicity of the Poincare return map
+    speed_weight: float = 0.0  # weight of F_v, the mean speed's closeness to target_speed
+    target_speed: float = 0.5  # m/s, the v* of F_v (only used with a speed_weight)
 
     def __post_init__(self):
-        may_be_zero = ("extra_horizon", "flat_weight", "periodic_weight")
+        may_be_zero = ("extra_horizon", "flat_weight", "periodic_weight", "speed_weight")
         for field in dataclasses.fields(self):
             value = check_finite_number(getattr(self, field.name), f"fitness.{field.name}")
             object.__setattr__(self, field.name, value)
@@ -123,8 +131,9 @@ class FitnessConfig:
 class Fitness(NamedTuple):
     """The criteria and the total (all dimensionless).
 
-    F_f and F_p are always computed; they count in F_t only with a non-zero
-    ``flat_weight`` / ``periodic_weight``.
+    F_f and F_v are always computed and F_p with a ``periodic_weight``; they
+    count in F_t only with a non-zero ``flat_weight`` / ``periodic_weight`` /
+    ``speed_weight``.
     """
 
     F_l: float
@@ -133,6 +142,7 @@ class Fitness(NamedTuple):
     F_c: float
     F_f: float
     F_p: float
+    F_v: float
     F_t: float
 
     def to_dict(self) -> dict[str, float]:
@@ -247,5 +257,9 @@ def fitness(
         f_e = f_c = cfg.criterion_floor
     f_f = float(s.get("foot_flat_fraction", 0.0))
     f_p = periodicity(traj) if cfg.periodic_weight else 0.0
+    speed = distance / t_b if balance >= period else 0.0
+    f_v = max(1.0 - abs(speed - cfg.target_speed) / cfg.target_speed, cfg.criterion_floor)
     f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c + cfg.flat_weight * f_f + cfg.periodic_weight * f_p
-    return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_t)
+    if cfg.speed_weight:
+        f_t += cfg.speed_weight * f_v
+    return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_t)

@@ -160,3 +160,15 @@ def test_a_fall_at_t0_scores_below_any_walk():
     config = FitnessConfig()
     assert at_once.F_e == at_once.F_c == config.criterion_floor and at_once.F_l == at_once.F_b == 0.0
     assert at_once.F_t < fitness(traj).F_t  # p0 walks four steps before it falls: better
+
+
+def test_the_speed_term_scores_the_distance_to_the_target_speed():
+    traj = hand_built(distance=1.05, t_b=2.1)  # 0.5 m/s over the balance time
+    at = fitness(traj, config=FitnessConfig(speed_weight=2.0, target_speed=0.5))
+    assert at.F_v == pytest.approx(1.0)
+    off = fitness(traj, config=FitnessConfig(speed_weight=2.0, target_speed=0.8))
+    assert off.F_v == pytest.approx(1 - 0.3 / 0.8)
+    plain = fitness(traj)
+    assert off.F_t == pytest.approx(plain.F_t + 2.0 * off.F_v) and plain.F_t == pytest.approx(
+        3 * plain.F_l + 2 * plain.F_b + plain.F_e + plain.F_c)  # off by default: the paper's F_t
+    assert fitness(hand_built(distance=10.0), config=FitnessConfig(target_speed=0.5)).F_v == CFG.criterion_floor
