@@ -53,6 +53,24 @@ def _finite_float(text: str) -> float:
     return value
 
 
+def _float_list(text: str) -> tuple[float, ...]:
+    """A comma-separated list of finite numbers; "none" (or nothing) is the empty list."""
+    if text.strip().lower() in ("", "none"):
+        return ()
+    values = []
+    for part in text.replace(" ", "").split(","):
+        if not part:
+            continue
+        try:
+            value = float(part)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"needs comma-separated numbers, got {part!r} in {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"needs finite numbers, got {part!r}")
+        values.append(value)
+    return tuple(values)
+
+
 def _weights(text: str) -> tuple[float, ...]:
     weights = _floats(text, 4, "--weights")
     if not any(weights):  # F_t would be 0 for every gait: the optimizer "converges" at once, on nothing
@@ -439,9 +457,12 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     sim = _config(args.config, gains=args.gains).sim
     gains = load_gains(args.gains)
-    duration = _episode_duration(args.duration, DURATION, sim)
+    given = _given_tables(args.config)
+    duration = _episode_duration(args.duration, given.get("episode", {}).get("duration", DURATION), sim)
+    grid = _robustness_grid(args, given.get("perturbations", {}), sim)
     out = _out_folder(args.out)
-    result = robustness(gains, duration=duration, sim=sim, executor=args.executor or "process", workers=args.workers)
+    result = robustness(gains, duration=duration, sim=sim, grid=grid, executor=args.executor or "process",
+                        workers=args.workers)  # fmt: skip
     title = f"biped robustness --gains {args.gains} ({duration:g} s walks)"
     if out is not None:
         write_robustness(result, out, title=title)
@@ -453,6 +474,36 @@ def cmd_robustness(args: argparse.Namespace) -> int:
         if out is not None:
             print(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
     return 0
+
+
+def _given_tables(path: str | None) -> dict:
+    """The tables a config file writes itself (not the defaults it leaves), {} without one."""
+    from biped.experiments.config import read_toml
+
+    return read_toml(path) if path is not None else {}
+
+
+def _robustness_grid(args: argparse.Namespace, perturbations: dict, sim):
+    """The grid: the defaults, then the axes a config's [perturbations] names, then the command line's."""
+    import dataclasses
+
+    from biped.experiments.robustness import Grid
+
+    grid: dict = {}
+    for key, axis, to_grid in (("push_impulses", "impulses", None), ("push_phases", "phases", None),
+                               ("push_step", "push_step", None), ("slopes", "slopes", None),
+                               ("start_speeds", "start_speeds", None), ("frictions", "frictions", None),
+                               ("mass_scales", "mass_changes", lambda v: [100.0 * (f - 1.0) for f in v])):  # fmt: skip
+        if key in perturbations:
+            value = getattr(sim.perturbations, key)
+            grid[axis] = to_grid(value) if to_grid else value
+    for axis in ("impulses", "phases", "slopes", "start_speeds", "mass_changes", "frictions"):
+        value = getattr(args, axis)
+        if value is not None:
+            grid[axis] = value
+    if args.push_step is not None:
+        grid["push_step"] = args.push_step
+    return dataclasses.replace(Grid(), **grid)
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -583,10 +634,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the analysis as one JSON object")
     p.set_defaults(func=cmd_analyze)
 
-    p = sub.add_parser("robustness", help="survival of a long walk under pushes, slopes, mass changes and friction")
+    p = sub.add_parser("robustness", help="survival of a long walk under pushes, slopes, start speeds, masses and friction")
     p.add_argument("--gains", default="walker", metavar="NAME|FILE", help="a shipped gain set or a JSON file (default walker)")
-    p.add_argument("--duration", type=_finite_float, metavar="S", help="seconds of every walk (default 20)")
-    p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
+    p.add_argument("--duration", type=_finite_float, metavar="S", help="seconds of every walk (default: the config's [episode] duration, else 20)")
+    p.add_argument("--config", metavar="FILE.toml",
+                   help="config: its robot, controller, initial condition and slope make the nominal walk; the lists of "
+                        "its [perturbations] become the grid's axes")  # fmt: skip
+    p.add_argument("--impulses", type=_float_list, metavar="LIST", help="push impulses, N s, comma-separated, + forward, e.g. --impulses=-4,4 ('none': no pushes)")
+    p.add_argument("--phases", type=_float_list, metavar="LIST", help="push phases, fractions of the step (default eighths)")
+    p.add_argument("--push-step", type=int, metavar="K", help="the support exchange the phases count from (default 5)")
+    p.add_argument("--slopes", type=_float_list, metavar="LIST", help="slopes, degrees, + uphill ('none': no slopes)")
+    p.add_argument("--start-speeds", type=_float_list, metavar="LIST", help="initial speeds, m/s ('none': none)")
+    p.add_argument("--masses", dest="mass_changes", type=_float_list, metavar="LIST", help="mass changes, percent ('none': none)")
+    p.add_argument("--frictions", type=_float_list, metavar="LIST", help="ground friction coefficients ('none': none)")
     p.add_argument("--out", metavar="DIR", help="write robustness.json and survival.png here")
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
     _add_executor_options(p, address=False, what="the walks")

@@ -12,12 +12,16 @@ from biped.experiments import robustness as rb
 from biped.sim.config import SimConfig
 from biped.sim.simulate import simulate
 
-_NONE = {"slopes": (), "mass_changes": (), "frictions": ()}
+_NONE = {"slopes": (), "start_speeds": (), "mass_changes": (), "frictions": ()}
+
+
+def grid(**axes):
+    return rb.Grid(**{"impulses": (), "phases": rb.PUSH_PHASES, **_NONE, **axes})
 
 
 def test_no_push_survives_and_a_huge_push_does_not():
-    result = rb.robustness("walker", duration=4.0, impulses=(0.0, 200.0), phases=(0.0,), push_step=2,
-                           executor="serial", **_NONE)  # fmt: skip
+    result = rb.robustness("walker", duration=4.0, grid=grid(impulses=(0.0, 200.0), phases=(0.0,), push_step=2),
+                           executor="serial")  # fmt: skip
     assert result.nominal["survived"]
     (zero, r0), (huge, r1) = result.cases
     assert (zero.kind, zero.value, huge.value) == ("push", 0.0, 200.0)
@@ -31,16 +35,19 @@ def test_no_push_survives_and_a_huge_push_does_not():
 
 
 def test_slope_mass_and_friction_cases_and_their_ranges(tmp_path):
-    result = rb.robustness("walker", duration=4.0, impulses=(), slopes=(25.0,), mass_changes=(400.0,),
-                           frictions=(0.02,), executor="serial")  # fmt: skip
+    result = rb.robustness("walker", duration=4.0, grid=grid(slopes=(25.0,), start_speeds=(3.0,), mass_changes=(400.0,),
+                           frictions=(0.02,)), executor="serial")  # fmt: skip
     kinds = [(c.kind, c.value) for c, _ in result.cases]
     # every axis gets its nominal value
-    assert kinds == [("slope", 0.0), ("slope", 25.0), ("mass_all", 0.0), ("mass_all", 400.0),
-                     ("mass_torso", 0.0), ("mass_torso", 400.0), ("friction", 0.02), ("friction", 0.8)]  # fmt: skip
+    assert kinds == [("slope", 0.0), ("slope", 25.0), ("start_speed", 0.75), ("start_speed", 3.0), ("mass_all", 0.0),
+                     ("mass_all", 400.0), ("mass_torso", 0.0), ("mass_torso", 400.0), ("friction", 0.02),
+                     ("friction", 0.8)]  # fmt: skip
     ok = {(c.kind, c.value): r["survived"] for c, r in result.cases}
     assert all(ok[(k, v)] for k, v in kinds if v in (0.0, 0.8))
     assert not ok[("slope", 25.0)] and not ok[("mass_all", 400.0)] and not ok[("friction", 0.02)]
+    assert not ok[("start_speed", 3.0)]
     assert result.ranges["slope"] == [0.0, 0.0] and result.ranges["friction"] == [0.8, 0.8]
+    assert result.ranges["start_speed"] == [0.75, 0.75]
     assert result.pushes == {} and result.grid["push"] == []
     paths = rb.write_robustness(result, tmp_path, title="t")
     assert all(p.stat().st_size > 0 for p in paths)
@@ -68,8 +75,7 @@ def test_largest_push_and_contiguous_range_helpers():
 
 
 def test_a_falling_gait_gets_no_pushes_but_a_report():
-    result = rb.robustness("p0", duration=3.0, impulses=(5.0,), slopes=(1.0,), mass_changes=(), frictions=(),
-                           executor="serial")  # fmt: skip
+    result = rb.robustness("p0", duration=3.0, grid=grid(impulses=(5.0,), slopes=(1.0,)), executor="serial")
     assert not result.nominal["survived"] and result.pushes == {} and "no pushes" in result.note
     assert result.ranges["slope"] is None
     assert "does not survive" in rb.format_report(result)
@@ -77,9 +83,11 @@ def test_a_falling_gait_gets_no_pushes_but_a_report():
 
 def test_bad_grids_are_user_errors():
     with pytest.raises(BipedError, match="phases"):
-        rb.robustness("walker", duration=1.0, phases=(1.0,), executor="serial", **_NONE)
+        grid(phases=(1.0,))
     with pytest.raises(BipedError, match="slopes"):
-        rb.robustness("walker", duration=1.0, impulses=(), slopes=(30.0,), mass_changes=(), frictions=(), executor="serial")
+        grid(slopes=(30.0,))
+    with pytest.raises(BipedError, match="start speeds"):
+        grid(start_speeds=(0.0,))
     with pytest.raises(BipedError, match="duration"):
         rb.robustness("walker", duration=-1.0, executor="serial")
 
@@ -105,3 +113,25 @@ def test_cli_robustness_json_and_files(tmp_path):
 )
 def test_cli_robustness_bad_input_is_one_line(args, fragment):
     assert_one_line_error(run_cli("robustness", *args), fragment)
+
+
+def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path):
+    proc = run_cli("robustness", "--gains", "learned", "--duration", "8", "--impulses=-2,2", "--phases", "0,0.5",
+                   "--push-step", "3", "--slopes", "none", "--start-speeds", "0.6,0.9", "--masses", "none",
+                   "--frictions", "none", "--executor", "serial", "--json")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["grid"]["push"] == [-2.0, 2.0] and out["grid"]["phase"] == [0.0, 0.5] and out["grid"]["push_step"] == 3
+    assert set(out["largest_push_Ns"]) == {"0", "0.5", "overall"}
+    assert set(out["ranges"]) == {"start_speed"} and out["grid"]["start_speed"] == [0.6, 0.75, 0.9]
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[episode]\nduration = 6.0\n[perturbations]\npush_phases = [0.25]\npush_impulses = [1.0]\npush_step = 2\n"
+                   "start_speeds = []\nslopes = [1.0]\nmass_scales = [1.1]\nfrictions = []\n")  # fmt: skip
+    proc = run_cli("robustness", "--gains", "learned", "--config", cfg, "--executor", "serial", "--json",
+                   "--start-speeds", "none")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["duration_s"] == 6.0 and out["grid"]["phase"] == [0.25] and out["grid"]["push"] == [1.0]
+    assert out["grid"]["slope"] == [0.0, 1.0] and out["grid"]["mass_all"] == pytest.approx([0.0, 10.0])
+    assert_one_line_error(run_cli("robustness", "--impulses", "1,x"), "needs comma-separated numbers")
+    assert_one_line_error(run_cli("robustness", "--phases", "0.5,1.5"), "push phases must be in [0, 1)")

@@ -1,41 +1,42 @@
-"""How robust is a gait?  Survival of a long walk under pushes, slopes, mass changes and friction.
+"""How robust is a gait?  Survival of a long walk under pushes, slopes, start speeds, masses and friction.
 
 :func:`robustness` simulates one walk per case of a grid (each case changes
 one thing against the nominal walk) through an evaluator, so the cases run
-in parallel, and summarises what the gait survives.
+in parallel, and summarises what the gait survives.  It is the referee of
+the robust learning: its default grid is held out from the shipped
+experiments' training sets (other phases and impulses).
 
-**Survived**: the walk runs its whole duration (default 20 s) without the
-Robot Falling event or a divergence, *and* it is still walking at the end:
-at least one support exchange in the last quarter of the duration (a robot
-that stops and stands has not survived the walk).
+**Survived** (:func:`biped.sim.gait.survived`): the walk runs its whole
+duration (default 20 s) without the Robot Falling event or a divergence,
+*and* it is still walking at the end: at least one support exchange in the
+last quarter of the duration (a robot that stops and stands has not survived).
 
-The grid (defaults in the module constants; every axis can be given):
+The grid (:class:`Grid`; defaults in the module constants; every axis can be
+given, an empty one is not run):
 
 * **Pushes** on the torso COM along the ground (as ``biped walk --push``: a
   constant force over the one 3 ms control period that holds the push
-  time), impulses :data:`PUSH_IMPULSES` (+-0.5 to +-20 N s, finer near
-  zero: 0.5, 1, 1.5, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20; positive forward), each at the phases :data:`PUSH_PHASES` (0, 0.25, 0.5,
-  0.75) of step :data:`PUSH_STEP`: the push time is
-  ``t_k + phase (t_{k+1} - t_k)`` with ``t_k`` the k-th support exchange
-  (0-based) of the unperturbed walk, so phase 0 is the heel strike's first
-  tick.  Step 5 lies after the start's transient and leaves most of the walk
-  to recover.
-* **Slopes** :data:`SLOPES`, degrees, positive uphill (0 and the same
-  magnitudes as the pushes, up to +-20).
-* **Mass changes** :data:`MASS_CHANGES`, percent (-50 to +100 by 10, and
-  +-5), two
-  ways: ``mass_all`` scales every link's mass and inertia (a heavier or
-  lighter robot with the same motors; biped.sim.config.scaled_masses), and
-  ``mass_torso`` the torso's alone (a payload).
-* **Friction** :data:`FRICTIONS`, the ground's sliding coefficient (0.1 to 2;
-  the nominal is RobotSpec.friction = 0.8).
+  time), impulses :data:`PUSH_IMPULSES` (+-0.5 to +-20 N s, finer near zero;
+  positive forward), each at the phases :data:`PUSH_PHASES` (eighths of the
+  step) of step ``push_step``: the push time is ``t_k + phase (t_{k+1} -
+  t_k)`` with ``t_k`` the ``push_step``-th support exchange (0-based) of the
+  unperturbed walk, so phase 0 is the heel strike's first tick.  Step 5 lies after the start's transient and leaves most of the
+  walk to recover.
+* **Slopes** :data:`SLOPES`, degrees, positive uphill.
+* **Start speeds** :data:`START_SPEEDS`, m/s: the initial condition's speed
+  (the paper's 0.75 m/s is the nominal).
+* **Mass changes** :data:`MASS_CHANGES`, percent, two ways: ``mass_all``
+  scales every link's mass and inertia (a heavier or lighter robot with the
+  same motors; biped.sim.config.scaled_masses), and ``mass_torso`` the
+  torso's alone (a payload).
+* **Friction** :data:`FRICTIONS`, the ground's sliding coefficient.
 
-The nominal value of each axis (0 N s, 0 degrees, 0 %, the spec's friction)
-is always in its grid.  Summaries: for pushes, at every phase and overall
-(the smallest over phases), the largest forward and backward impulse such
-that the walk survives every push of that direction up to it (contiguous
-from zero); for slopes, masses and friction, the contiguous range around the
-nominal value that survives.
+The nominal value of each axis (0 N s, the config's slope, 0 %, the initial
+condition's speed, the spec's friction) is always in its grid.  Summaries:
+for pushes, at every phase and overall (the smallest over phases), the
+largest forward and backward impulse such that the walk survives every push
+of that direction up to it (contiguous from zero); for every other axis, the
+contiguous range around the nominal value that survives.
 """
 
 from __future__ import annotations
@@ -49,17 +50,57 @@ import numpy as np
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
 from biped.sim.config import SimConfig, scaled_masses
+from biped.sim.gait import survived
 
-_MAGNITUDES = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)  # finer where gaits give way
+_MAGNITUDES = (0.5, 1.0, 1.5, 2.0, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)  # finer where gaits give way
 PUSH_IMPULSES = tuple(sorted(-m for m in _MAGNITUDES)) + _MAGNITUDES  # N s, + forward
-PUSH_PHASES = (0.0, 0.25, 0.5, 0.75)  # fraction of the step period after the exchange
+PUSH_PHASES = tuple(k / 8 for k in range(8))  # fractions of the step period after the exchange
 PUSH_STEP = 5  # the push phase is measured from this support exchange (0-based)
-SLOPES = tuple(sorted(-m for m in _MAGNITUDES)) + (0.0,) + _MAGNITUDES  # degrees, + uphill
+_SLOPE_MAGNITUDES = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 15.0, 20.0)
+SLOPES = tuple(sorted(-m for m in _SLOPE_MAGNITUDES)) + (0.0,) + _SLOPE_MAGNITUDES  # degrees, + uphill
+START_SPEEDS = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4)  # m/s
 MASS_CHANGES = (-50.0, -40.0, -30.0, -20.0, -10.0, -5.0, 0.0, 5.0) + tuple(float(v) for v in range(10, 101, 10))  # percent
-FRICTIONS = (0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0)  # sliding coefficient
+FRICTIONS = (0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0)  # sliding coefficient
 DURATION = 20.0  # s
-KINDS = ("push", "slope", "mass_all", "mass_torso", "friction")
-UNITS = {"push": "N s", "slope": "degrees", "mass_all": "%", "mass_torso": "%", "friction": "-"}
+KINDS = ("push", "slope", "start_speed", "mass_all", "mass_torso", "friction")
+UNITS = {"push": "N s", "slope": "degrees", "start_speed": "m/s", "mass_all": "%", "mass_torso": "%", "friction": "-"}
+
+
+@dataclasses.dataclass(frozen=True)
+class Grid:
+    """The cases of a robustness test (see the module docstring; units in :data:`UNITS`).
+
+    Every axis is a list of values; an empty one is not run.  Checked on
+    construction: finite values, phases in [0, 1), slopes within +-30
+    degrees, speeds and frictions > 0, mass changes > -100 %.
+    """
+
+    impulses: tuple[float, ...] = PUSH_IMPULSES
+    phases: tuple[float, ...] = PUSH_PHASES
+    push_step: int = PUSH_STEP
+    slopes: tuple[float, ...] = SLOPES
+    start_speeds: tuple[float, ...] = START_SPEEDS
+    mass_changes: tuple[float, ...] = MASS_CHANGES
+    frictions: tuple[float, ...] = FRICTIONS
+
+    def __post_init__(self):
+        for name in ("impulses", "phases", "slopes", "start_speeds", "mass_changes", "frictions"):
+            value = getattr(self, name)
+            if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+                raise BipedError(f"the robustness grid's {name} must be a list of numbers, got {value!r}")
+            object.__setattr__(self, name, tuple(sorted({check_finite_number(v, f"grid {name} value") for v in value})))
+        if isinstance(self.push_step, bool) or not isinstance(self.push_step, int) or self.push_step < 0:
+            raise BipedError(f"push_step must be an integer >= 0, got {self.push_step!r}")
+        if any(not 0 <= p < 1 for p in self.phases):
+            raise BipedError(f"push phases must be in [0, 1), got {list(self.phases)}")
+        if any(abs(v) >= 30 for v in self.slopes):
+            raise BipedError(f"slopes must be within +-30 degrees, got {list(self.slopes)}")
+        if any(v <= 0 for v in self.start_speeds):
+            raise BipedError(f"start speeds must be > 0 m/s, got {list(self.start_speeds)}")
+        if any(v <= -100 for v in self.mass_changes):
+            raise BipedError(f"mass changes must be > -100 %, got {list(self.mass_changes)}")
+        if any(v <= 0 for v in self.frictions):
+            raise BipedError(f"frictions must be > 0, got {list(self.frictions)}")
 RESULT_NAME = "robustness.json"
 FIGURE_NAME = "survival.png"
 
@@ -105,10 +146,10 @@ class CaseRunner:
     def __call__(self, case: Case) -> dict[str, Any]:
         from biped.sim.simulate import simulate
 
+        initial = dataclasses.replace(self.sim.initial, speed=case.value) if case.kind == "start_speed" else self.sim.initial
         traj = simulate(
-            self.gains, duration=self.duration, spec=self.spec(case), controller=self.sim.controller,
-            initial=self.sim.initial, record="fitness",
-            slope_deg=case.value if case.kind == "slope" else self.sim.episode.slope_deg,
+            self.gains, duration=self.duration, spec=self.spec(case), controller=self.sim.controller, initial=initial,
+            record="fitness", slope_deg=case.value if case.kind == "slope" else self.sim.episode.slope_deg,
             push=(case.time, case.value) if case.kind == "push" and case.value != 0 else None,
         )  # fmt: skip
         return outcome(traj, self.duration)
@@ -117,15 +158,15 @@ class CaseRunner:
 def outcome(traj, duration: float) -> dict[str, Any]:
     """A walk's result: survived (see the module doc), fell, fall_reason, balance time, steps, distance."""
     s = traj.summary
-    late = [st.time for st in traj.exchange_states if st.time >= 0.75 * duration]
+    ok, late = survived(s, [st.time for st in traj.exchange_states], duration)
     return {
-        "survived": bool(not s["fell"] and late),
+        "survived": ok,
         "fell": bool(s["fell"]),
         "fall_reason": s["fall_reason"],
         "balance_time_s": float(s["balance_time_s"]),
         "steps": int(s["steps"]),
         "distance_m": float(s["distance_m"]),
-        "late_steps": len(late),
+        "late_steps": late,
     }
 
 
@@ -209,8 +250,8 @@ def _largest_push(impulses: Sequence[float], ok: Sequence[bool], sign: float) ->
     """The largest impulse of ``sign`` such that every push of that sign up to it survived (0 if none)."""
     pairs = sorted(((abs(i), s) for i, s in zip(impulses, ok) if i * sign > 0), key=lambda p: p[0])
     best = 0.0
-    for magnitude, survived in pairs:
-        if not survived:
+    for magnitude, ok_here in pairs:
+        if not ok_here:
             break
         best = magnitude
     return float(sign * best) + 0.0  # no -0.0
@@ -221,12 +262,7 @@ def robustness(
     *,
     duration: float = DURATION,
     sim: SimConfig | None = None,
-    impulses: Sequence[float] = PUSH_IMPULSES,
-    phases: Sequence[float] = PUSH_PHASES,
-    push_step: int = PUSH_STEP,
-    slopes: Sequence[float] = SLOPES,
-    mass_changes: Sequence[float] = MASS_CHANGES,
-    frictions: Sequence[float] = FRICTIONS,
+    grid: Grid | None = None,
     executor: str = "process",
     workers: int | None = None,
 ) -> RobustnessResult:
@@ -236,12 +272,7 @@ def robustness(
       gains: the gains, or a name or file for :func:`load_gains`.
       duration: s, every walk's length (> 0).
       sim: robot, controller, initial condition and slope of the nominal walk.
-      impulses: N s, push impulses (+ forward); empty: no pushes.
-      phases: fractions of the step period in [0, 1) at which each impulse is applied.
-      push_step: the support exchange (0-based) the phase is measured from.
-      slopes: degrees (+ uphill, within +-30); empty: none.
-      mass_changes: percent (> -100); empty: none.
-      frictions: sliding coefficients (> 0); empty: none.
+      grid: the cases (default :class:`Grid`, the held-out grid).
       executor, workers: how the cases run (:func:`biped.evaluate.make_evaluator`).
 
     Returns:
@@ -255,25 +286,20 @@ def robustness(
 
     gains = load_gains(gains)
     sim = sim or SimConfig()
+    grid = grid or Grid()
     duration = check_finite_number(duration, "duration")
     if duration <= 0:
         raise BipedError(f"duration must be > 0 s, got {duration}")
-    if isinstance(push_step, bool) or not isinstance(push_step, int) or push_step < 0:
-        raise BipedError(f"push_step must be an integer >= 0, got {push_step!r}")
-    impulses = [v for v in _values(impulses, "push impulse")]
-    phases = _values(phases, "push phase")
-    if any(not 0 <= p < 1 for p in phases):
-        raise BipedError(f"push phases must be in [0, 1), got {phases}")
-    slopes = _values(slopes, "slope", include=0.0) if len(slopes) else []
-    if any(abs(v) >= 30 for v in slopes):
-        raise BipedError(f"slopes must be within +-30 degrees, got {slopes}")
-    mass_changes = _values(mass_changes, "mass change", include=0.0) if len(mass_changes) else []
-    if any(v <= -100 for v in mass_changes):
-        raise BipedError(f"mass changes must be > -100 %, got {mass_changes}")
-    nominal_friction = sim.robot.friction
-    frictions = _values(frictions, "friction", include=nominal_friction) if len(frictions) else []
-    if any(v <= 0 for v in frictions):
-        raise BipedError(f"frictions must be > 0, got {frictions}")
+    nominals = {"slope": sim.episode.slope_deg, "start_speed": sim.initial.speed, "mass_all": 0.0, "mass_torso": 0.0,
+                "friction": sim.robot.friction}  # fmt: skip
+    axes = {
+        "slope": _values(grid.slopes, "slope", include=nominals["slope"]) if grid.slopes else [],
+        "start_speed": _values(grid.start_speeds, "start speed", include=nominals["start_speed"]) if grid.start_speeds else [],
+        "mass_all": _values(grid.mass_changes, "mass change", include=0.0) if grid.mass_changes else [],
+        "friction": _values(grid.frictions, "friction", include=nominals["friction"]) if grid.frictions else [],
+    }
+    axes["mass_torso"] = axes["mass_all"]
+    impulses, phases, push_step = list(grid.impulses), list(grid.phases), grid.push_step
 
     runner = CaseRunner(gains, sim, duration)
     nominal_traj = simulate(
@@ -281,32 +307,30 @@ def robustness(
         slope_deg=sim.episode.slope_deg, record="fitness",
     )  # fmt: skip
     nominal = outcome(nominal_traj, duration)
-    times = [s.time for s in nominal_traj.exchange_states]
+    states = nominal_traj.exchange_states
     note = ""
     cases: list[Case] = []
     push_times: dict[str, float] = {}
     if impulses and phases:
-        if len(times) > push_step + 1:
-            t_k, period = times[push_step], times[push_step + 1] - times[push_step]
+        if len(states) > push_step + 1:
+            t_k, period = states[push_step].time, states[push_step + 1].time - states[push_step].time
             for phase in phases:
                 t = t_k + phase * period
                 push_times[f"{phase:g}"] = t
                 cases += [Case("push", j, phase=phase, time=t) for j in impulses]
         else:
             note = (
-                f"no pushes: the unperturbed walk has {len(times)} support exchanges, and pushes are placed in "
+                f"no pushes: the unperturbed walk has {len(states)} support exchanges, and pushes are placed in "
                 f"step {push_step} (it needs {push_step + 2})"
             )
-    cases += [Case("slope", v) for v in slopes]
-    cases += [Case(kind, v) for kind in ("mass_all", "mass_torso") for v in mass_changes]
-    cases += [Case("friction", v) for v in frictions]
+    cases += [Case(kind, v) for kind in ("slope", "start_speed", "mass_all", "mass_torso", "friction") for v in axes[kind]]
     with make_evaluator(executor, runner, workers=workers) as evaluator:
         results = evaluator.map(cases) if cases else []
     paired = list(zip(cases, results))
     out = RobustnessResult(
         nominal=nominal, cases=paired, push_times=push_times, pushes={}, ranges={}, duration=duration, note=note,
-        grid={"push": list(impulses) if push_times else [], "phase": list(phases) if push_times else [],
-              "slope": slopes, "mass_all": mass_changes, "mass_torso": mass_changes, "friction": frictions},
+        grid={"push": impulses if push_times else [], "phase": phases if push_times else [], "push_step": push_step,
+              **axes},
     )  # fmt: skip
     if push_times:
         imp, ph, table = out.push_matrix()
@@ -316,7 +340,7 @@ def robustness(
             "forward": min(p["forward"] for p in out.pushes.values()),
             "backward": max(p["backward"] for p in out.pushes.values()),
         }
-    for kind, nominal_value in (("slope", 0.0), ("mass_all", 0.0), ("mass_torso", 0.0), ("friction", nominal_friction)):
+    for kind, nominal_value in nominals.items():
         values, ok = out.survived(kind)
         if values:
             out.ranges[kind] = _contiguous(values, ok, nominal_value)
@@ -332,8 +356,8 @@ def write_robustness(result: RobustnessResult, out: Path, *, title: str = "") ->
     write_json(out / RESULT_NAME, result.to_dict())
     impulses, phases, table = result.push_matrix()
     others = {}
-    for kind, name in (("slope", "slope"), ("mass_all", "mass of every link"), ("mass_torso", "torso mass"),
-                       ("friction", "friction")):  # fmt: skip
+    for kind, name in (("slope", "slope"), ("start_speed", "start speed"), ("mass_all", "mass of every link"),
+                       ("mass_torso", "torso mass"), ("friction", "friction")):  # fmt: skip
         values, ok = result.survived(kind)
         if values:
             others[name] = (values, ok, UNITS[kind])
@@ -359,8 +383,8 @@ def format_report(result: RobustnessResult, *, title: str = "") -> str:
         for phase, p in result.pushes.items():
             label = "overall (any phase)" if phase == "overall" else f"phase {phase}"
             lines.append(f"    {label:<20} forward {p['forward']:+g}   backward {p['backward']:+g}")
-    for kind, label in (("slope", "slope"), ("mass_all", "mass, every link"), ("mass_torso", "mass, torso"),
-                        ("friction", "friction")):  # fmt: skip
+    for kind, label in (("slope", "slope"), ("start_speed", "start speed"), ("mass_all", "mass, every link"),
+                        ("mass_torso", "mass, torso"), ("friction", "friction")):  # fmt: skip
         if kind in result.ranges:
             values, ok = result.survived(kind)
             r = result.ranges[kind]
