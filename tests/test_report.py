@@ -241,11 +241,12 @@ def test_compare_report_has_the_table_every_run_and_links(tmp_path):
 def studies(tmp_path_factory):
     """A robustness study and a limit-cycle analysis written into one folder (small grids, short walks)."""
     from biped.experiments.cycle import analyze, write_analysis
-    from biped.experiments.robustness import robustness, write_robustness
+    from biped.experiments.robustness import Grid, robustness, write_robustness
 
     out = tmp_path_factory.mktemp("studies")
-    result = robustness("walker", duration=3.0, impulses=(1.0, -1.0, 3.0), phases=(0.0, 0.5), push_step=1,
-                        slopes=(1.0,), mass_changes=(10.0,), frictions=(0.5,), executor="serial")  # fmt: skip
+    grid = Grid(impulses=(1.0, -1.0, 3.0), phases=(0.0, 0.5), push_step=1, slopes=(1.0,), start_speeds=(0.7,),
+                mass_changes=(10.0,), frictions=(0.5,))  # fmt: skip
+    result = robustness("walker", duration=3.0, grid=grid, executor="serial")
     write_robustness(result, out)
     write_analysis(analyze("walker", duration=4.0), out)
     return out
