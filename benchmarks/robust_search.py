@@ -2,8 +2,9 @@
 
 Three subcommands, each printing JSON:
 
-``search``: CMA-ES with IPOP restarts (pycma's ask/tell; each restart from the
-best so far with a doubled population) over the 13 gains, and with
+``search``: CMA-ES with IPOP restarts (pycma's ask/tell; a restart when pycma
+stops or ``--stall`` generations bring no better candidate, from the best so far
+with a doubled population) over the 13 gains, and with
 ``--feedback`` also the balance feedback's two gains (controller.balance_cd,
 balance_cv), on a fixed set of perturbed episodes:
 
@@ -43,7 +44,8 @@ each followed ``--after`` s (``--shift`` moves every push by that many seconds, 
 how sensitive the verdicts are); slopes, start speeds, link masses and
 frictions, ``--duration`` s walks each.  Reports the largest push survived at
 every phase in each direction (contiguous from 0) and the survived range of
-every axis (contiguous around the nominal value).
+every axis (contiguous around the nominal value); ``--floquet`` adds ``biped analyze``'s
+largest Floquet multiplier (30 s walk).
 
 ``time``: the wall time of one robust evaluation (the search's episode set)
 at each of ``--timesteps``, serial, in this process.
@@ -80,6 +82,7 @@ from biped.sim.simulate import simulate
 
 FEEDBACK_NAMES = ("balance_cd", "balance_cv")
 ANGLES = ("theta_sp2", "theta_sp3")
+PYCMA_SEED_FOR_ZERO = 424242  # pycma takes seed 0 as "seed from the clock"; --seed 0 means this one
 FEEDBACK_FLOOR = 2.0  # rad/m and rad s/m: the magnitude the feedback gains' unit is computed from, at least
 
 
@@ -162,11 +165,11 @@ def variables(setup: Setup) -> tuple[str, ...]:
     return NAMES + (FEEDBACK_NAMES if setup.feedback else ())
 
 
-def units(start: dict[str, float], names: Sequence[str], scale: float) -> np.ndarray:
+def units(start: dict[str, float], names: Sequence[str], scale: float, feedback_floor: float = 2.0) -> np.ndarray:
     """A search unit per variable: ``scale`` times its start value's magnitude, floored (as biped learn's
     scaling: 0.1 rad for the angle setpoints, 1 for the gains; 2 for the feedback gains, so that from
     zero their unit is 0.5 rad/m and rad s/m at the default scale)."""
-    floors = [0.1 if n in ANGLES else FEEDBACK_FLOOR if n in FEEDBACK_NAMES else 1.0 for n in names]
+    floors = [0.1 if n in ANGLES else feedback_floor if n in FEEDBACK_NAMES else 1.0 for n in names]
     return np.array([scale * max(abs(start[n]), f) for n, f in zip(names, floors)])
 
 
@@ -354,7 +357,7 @@ def search(args) -> dict[str, Any]:
                 row = json.loads(line)
                 cache[row["key"]] = row["result"]
     start_values = _start_values(args.start, setup)
-    unit = units(start_values, names, args.scale)
+    unit = units(start_values, names, args.scale, args.feedback_floor)
     z0 = encode(start_values, names, unit)
     best = {"f": math.inf}
     evaluations = 0
@@ -367,9 +370,12 @@ def search(args) -> dict[str, Any]:
         while evaluations < args.budget:
             es = cma.CMAEvolutionStrategy(
                 x_start, args.sigma,
-                {"popsize": popsize, "seed": args.seed + 1000 * restarts, "verbose": -9, "tolfun": 1e-4, "tolx": 1e-3},
+                # pycma seeds from the clock when given 0, so seed 0's first run takes PYCMA_SEED_FOR_ZERO instead
+                {"popsize": popsize, "seed": args.seed + 1000 * restarts or PYCMA_SEED_FOR_ZERO, "verbose": -9,
+                 "tolfun": 1e-4, "tolx": 1e-3},
             )  # fmt: skip
-            while not es.stop() and evaluations < args.budget:
+            restart_best, stalled = math.inf, 0
+            while not es.stop() and evaluations < args.budget and (args.stall == 0 or stalled < args.stall):
                 zs = es.ask()
                 todo = [z for z in zs if _key(z) not in cache]
                 if todo:
@@ -382,6 +388,8 @@ def search(args) -> dict[str, Any]:
                 es.tell(zs, fs)
                 evaluations += len(zs)
                 i = int(np.argmin(fs))
+                stalled = 0 if fs[i] < restart_best - 1e-6 else stalled + 1
+                restart_best = min(restart_best, fs[i])
                 if fs[i] < best["f"]:
                     best = {"f": fs[i], "z": np.asarray(zs[i]).tolist(), "result": results[i], "evaluations": evaluations}
                 history.append({"evaluations": evaluations, "best_R": -best["f"], "population_best_R": -fs[i], "restart": restarts, "popsize": popsize})
@@ -511,6 +519,22 @@ def grid(args) -> dict[str, Any]:
     report["failed"] = [f"{r['kind']} {r['value']:+g}" + (f" @{r['phase']:g}" if r["phase"] is not None else "")
                         + f" ({r['balance_time_s']:.2f} s)" for r in results if not r["survived"]]  # fmt: skip
     report["cases"] = len(results)
+    if args.floquet:
+        from biped.experiments.limit_cycle import analyze
+        from biped.sim.config import SimConfig
+
+        # biped analyze's 30 s walk; biped.experiments.limit_cycle._energy fails (a shape mismatch) when the
+        # last cycle ends on the walk's last tick, so a second try walks 31 s
+        for duration in (30.0, 31.0):
+            try:
+                cycle = analyze(gains, duration=duration, sim=SimConfig(robot=robot, controller=controller, initial=initial))
+            except ValueError as error:
+                report["floquet"] = {"error": f"{duration:g} s: {error}"}
+                continue
+            report["floquet"] = {"duration_s": duration, "max_floquet": cycle.max_floquet,
+                                 "max_floquet_interval": cycle.max_floquet_interval, "converged": cycle.converged,
+                                 "reason": cycle.reason, "band": cycle.band}  # fmt: skip
+            break
     report["wall_s"] = time.perf_counter() - t0
     return report
 
@@ -562,6 +586,8 @@ def main() -> None:
             p.add_argument("--sigma", type=float, default=0.5, help="CMA-ES step size in search units")
             p.add_argument("--scale", type=float, default=0.25, help="a search unit, as a fraction of each start value")
             p.add_argument("--seed", type=int, default=0)
+            p.add_argument("--stall", type=int, default=12, help="restart after this many generations without a better best (0: never)")
+            p.add_argument("--feedback-floor", type=float, default=FEEDBACK_FLOOR, help="the feedback gains' unit floor (rad/m, rad s/m)")
             p.add_argument("--workers", type=int, default=2)
             p.add_argument("--out", required=True)
             p.add_argument("--quiet", action="store_true")
@@ -574,6 +600,7 @@ def main() -> None:
     p.add_argument("--push-step", type=int, default=10)
     p.add_argument("--after", type=float, default=15.0)
     p.add_argument("--shift", type=float, default=0.0, help="s added to every push time (a sensitivity check)")
+    p.add_argument("--floquet", action="store_true", help="also biped analyze's Floquet multipliers (30 s walk)")
     p.add_argument("--duration", type=float, default=20.0)
     p.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
