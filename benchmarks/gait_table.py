@@ -42,6 +42,7 @@ def row(name: str, report: dict) -> dict:
         "cost_of_transport": walk["cost_of_transport"],
         "push_forward_Ns": push["forward"],
         "push_backward_Ns": push["backward"],
+        "pushes_within_4Ns": report.get("pushes_within_4Ns"),
         "slopes_deg": report["ranges"]["slope"],
         "start_speeds_mps": report["ranges"]["speed"],
         "masses": report["ranges"]["mass"],

@@ -47,6 +47,9 @@ every phase in each direction (contiguous from 0) and the survived range of
 every axis (contiguous around the nominal value); ``--floquet`` adds ``biped analyze``'s
 largest Floquet multiplier (30 s walk).
 
+``compare A.json B.json``: how many verdicts two ``grid`` reports disagree on (a step
+size's or a push shift's effect).
+
 ``time``: the wall time of one robust evaluation (the search's episode set)
 at each of ``--timesteps``, serial, in this process.
 
@@ -56,6 +59,7 @@ Usage:
       [--timestep 0.0015] [--speed-target 0.6] [--w-speed 0.3] [--w-cot 0.3] [--out runs/robust/NAME]
   nice -n 15 python benchmarks/robust_search.py grid --gains FILE [--timestep 0.001] [--workers 2]
   nice -n 15 python benchmarks/robust_search.py time --start FILE [--timesteps 0.001,0.0015]
+  python benchmarks/robust_search.py compare GRID_A.json GRID_B.json
 """
 
 from __future__ import annotations
@@ -511,6 +515,12 @@ def grid(args) -> dict[str, Any]:
         pushes["every phase"] = {"forward": min(p["forward"] for p in pushes.values()),
                                  "backward": max(p["backward"] for p in pushes.values())}  # fmt: skip
     report["largest_push_Ns"] = pushes
+    within = [r for r in results if r["kind"] == "push" and abs(r["value"]) <= 4.0]
+    report["pushes_within_4Ns"] = {
+        direction: {"survived": sum(r["survived"] for r in within if r["value"] * sign > 0),
+                    "of": sum(1 for r in within if r["value"] * sign > 0)}
+        for direction, sign in (("forward", 1.0), ("backward", -1.0))
+    }  # fmt: skip
     nominal = {"slope": 0.0, "speed": initial.speed, "mass": 1.0, "friction": robot.friction}
     report["ranges"] = {
         kind: _range([(r["value"], r["survived"]) for r in results if r["kind"] == kind], nominal[kind])
@@ -537,6 +547,18 @@ def grid(args) -> dict[str, Any]:
             break
     report["wall_s"] = time.perf_counter() - t0
     return report
+
+
+def compare(args) -> dict[str, Any]:
+    """How many verdicts two grid reports (``grid``'s JSON output) disagree on."""
+    def failed(path):
+        report = json.loads(Path(path).read_text())
+        return {f.rsplit(" (", 1)[0] for f in report["failed"]}, report["cases"]
+
+    (a, n), (b, m) = failed(args.a), failed(args.b)
+    differ = sorted(a ^ b)
+    return {"a": args.a, "b": args.b, "cases": [n, m], "failed": [len(a), len(b)], "differ": len(differ),
+            "differ_pushes": sum(1 for f in differ if f.startswith("push")), "cases_that_differ": differ}  # fmt: skip
 
 
 # --- the cost of one evaluation --------------------------------------------------------------
@@ -603,8 +625,11 @@ def main() -> None:
     p.add_argument("--floquet", action="store_true", help="also biped analyze's Floquet multipliers (30 s walk)")
     p.add_argument("--duration", type=float, default=20.0)
     p.add_argument("--workers", type=int, default=2)
+    p = sub.add_parser("compare")
+    p.add_argument("a")
+    p.add_argument("b")
     args = parser.parse_args()
-    result = {"search": search, "grid": grid, "time": timing}[args.command](args)
+    result = {"search": search, "grid": grid, "time": timing, "compare": compare}[args.command](args)
     print(json.dumps(result, indent=1, default=str))
 
 
