@@ -28,12 +28,15 @@ The books thus balance by construction; what makes them worth reading is that
 each term is measured on its own.  ``tests/test_energy.py`` replays episodes
 one physics step at a time and measures the contacts' and kneecap's work
 directly (``qfrc_constraint . dq``): the summary's damping agrees with the
-step-by-step ``b v^2 h`` to about 1e-5 of itself, and its remainder with the
-constraint work to within the semi-implicit integrator's error
-(``benchmarks/energy_audit.py`` measures both over 20 s walks).
+step-by-step ``b v^2 h`` to within 1.2e-3 of itself, and with the constraint
+work so measured the books close to within 2.5 % of the motors' positive
+work, the semi-implicit integrator's own dissipation, which halves with the
+timestep (``benchmarks/energy_audit.py --duration 20``: p0, walker, paper,
+learned).
 
 The audit costs a few vectorised passes over the record and two energy
-evaluations: well under 1 % of an evaluation (``benchmarks/rollout.py``).
+evaluations: 0.9 % of a 5.5 s evaluation (``benchmarks/rollout.py``,
+``audit_fraction``).
 """
 
 from __future__ import annotations
