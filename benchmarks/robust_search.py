@@ -567,7 +567,6 @@ def timing(args) -> dict[str, Any]:
     for ts in _floats(args.timesteps):
         args.timestep = ts
         setup = _setup_from_args(args)
-        names = variables(setup)
         values = _start_values(args.start, setup)
         t = time.perf_counter()
         nom = _run_nominal((values, setup))
