@@ -1,6 +1,6 @@
 """A prototype robust objective and search, and the held-out grid that referees it (issue 9 research).
 
-Three subcommands, each printing JSON:
+Four subcommands, each printing JSON (docs/research/robust_gaits.md has the results):
 
 ``search``: CMA-ES with IPOP restarts (pycma's ask/tell; a restart when pycma
 stops or ``--stall`` generations bring no better candidate, from the best so far
@@ -33,8 +33,12 @@ does not fall is unchanged).  Every evaluation is cached in
 interrupted search resumes by replaying the same deterministic CMA-ES
 against the cache.  Variables are scaled as in ``biped learn``: each divided
 by ``--scale`` (0.25) times the magnitude of its start value, floored at 0.1
-rad for the angle setpoints, 2 for the feedback gains and 1 for the rest;
-``--sigma`` is CMA-ES's step size in those units.
+rad for the angle setpoints, 2 for the feedback gains (``--feedback-floor``)
+and 1 for the rest; ``--sigma`` is CMA-ES's step size in those units.
+``--seed 0`` is pinned to a fixed pycma seed (pycma itself takes 0 as "from
+the clock").  Runs at ``--timestep`` (default 1.5 ms for speed; the findings
+show that on the 0.3 N m s/rad robot it changes verdicts, so search at
+0.001).
 
 ``grid``: the held-out referee at the default 1 ms step (or ``--timestep``):
 a ``--long`` s walk (falls? speed, cost of transport, foot flat, joints out
@@ -55,9 +59,9 @@ at each of ``--timesteps``, serial, in this process.
 
 Usage:
   nice -n 15 python benchmarks/robust_search.py search --start FILE|NAME --config C.toml [--feedback]
-      [--combine cvar] [--alpha 0.3] [--budget 1500] [--popsize 12] [--sigma 0.3] [--seed 0]
-      [--timestep 0.0015] [--speed-target 0.6] [--w-speed 0.3] [--w-cot 0.3] [--out runs/robust/NAME]
-  nice -n 15 python benchmarks/robust_search.py grid --gains FILE [--timestep 0.001] [--workers 2]
+      [--combine mean|min|cvar] [--alpha 0.3] [--budget 1500] [--popsize 12] [--sigma 0.5] [--seed 0]
+      [--stall 12] [--timestep 0.001] [--speed-target 0.65] [--w-speed 0.3] [--w-cot 0.4] --out runs/robust/NAME
+  nice -n 15 python benchmarks/robust_search.py grid --gains FILE [--timestep 0.001] [--workers 2] [--floquet]
   nice -n 15 python benchmarks/robust_search.py time --start FILE [--timesteps 0.001,0.0015]
   python benchmarks/robust_search.py compare GRID_A.json GRID_B.json
 """
