@@ -36,9 +36,8 @@ by ``--scale`` (0.25) times the magnitude of its start value, floored at 0.1
 rad for the angle setpoints, 2 for the feedback gains (``--feedback-floor``)
 and 1 for the rest; ``--sigma`` is CMA-ES's step size in those units.
 ``--seed 0`` is pinned to a fixed pycma seed (pycma itself takes 0 as "from
-the clock").  Runs at ``--timestep`` (default 1.5 ms for speed; the findings
-show that on the 0.3 N m s/rad robot it changes verdicts, so search at
-0.001).
+the clock").  Runs at ``--timestep`` (default 1 ms: on the 0.3 N m s/rad robot a 1.5 ms
+step changes a fifth of the held-out verdicts, see the findings).
 
 ``grid``: the held-out referee at the default 1 ms step (or ``--timestep``):
 a ``--long`` s walk (falls? speed, cost of transport, foot flat, joints out
@@ -604,7 +603,7 @@ def main() -> None:
         p.add_argument("--speed-target", type=float)
         p.add_argument("--w-speed", type=float, default=0.0)
         p.add_argument("--w-cot", type=float, default=0.0)
-        p.add_argument("--timestep", type=float, default=0.0015)
+        p.add_argument("--timestep", type=float, default=0.001)
         if name == "search":
             p.add_argument("--budget", type=int, default=1500)
             p.add_argument("--popsize", type=int, default=12)
