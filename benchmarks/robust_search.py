@@ -533,7 +533,10 @@ def grid(args) -> dict[str, Any]:
                         + f" ({r['balance_time_s']:.2f} s)" for r in results if not r["survived"]]  # fmt: skip
     report["cases"] = len(results)
     if args.floquet:
-        from biped.experiments.limit_cycle import analyze
+        try:  # the module's name on main since the lead's refactor
+            from biped.experiments.cycle import analyze
+        except ImportError:
+            from biped.experiments.limit_cycle import analyze
         from biped.sim.config import SimConfig
 
         # biped analyze's 30 s walk; biped.experiments.limit_cycle._energy fails (a shape mismatch) when the
