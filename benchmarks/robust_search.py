@@ -1,9 +1,10 @@
 """A prototype robust objective and search, and the held-out grid that referees it (issue 9 research).
 
-Three subcommands, each printing JSON:
+Four subcommands, each printing JSON (docs/research/robust_gaits.md has the results):
 
-``search``: CMA-ES with IPOP restarts (pycma's ask/tell; each restart from the
-best so far with a doubled population) over the 13 gains, and with
+``search``: CMA-ES with IPOP restarts (pycma's ask/tell; a restart when pycma
+stops or ``--stall`` generations bring no better candidate, from the best so far
+with a doubled population) over the 13 gains, and with
 ``--feedback`` also the balance feedback's two gains (controller.balance_cd,
 balance_cv), on a fixed set of perturbed episodes:
 
@@ -32,8 +33,11 @@ does not fall is unchanged).  Every evaluation is cached in
 interrupted search resumes by replaying the same deterministic CMA-ES
 against the cache.  Variables are scaled as in ``biped learn``: each divided
 by ``--scale`` (0.25) times the magnitude of its start value, floored at 0.1
-rad for the angle setpoints, 2 for the feedback gains and 1 for the rest;
-``--sigma`` is CMA-ES's step size in those units.
+rad for the angle setpoints, 2 for the feedback gains (``--feedback-floor``)
+and 1 for the rest; ``--sigma`` is CMA-ES's step size in those units.
+``--seed 0`` is pinned to a fixed pycma seed (pycma itself takes 0 as "from
+the clock").  Runs at ``--timestep`` (default 1 ms: on the 0.3 N m s/rad robot a 1.5 ms
+step changes a fifth of the held-out verdicts, see the findings).
 
 ``grid``: the held-out referee at the default 1 ms step (or ``--timestep``):
 a ``--long`` s walk (falls? speed, cost of transport, foot flat, joints out
@@ -43,17 +47,22 @@ each followed ``--after`` s (``--shift`` moves every push by that many seconds, 
 how sensitive the verdicts are); slopes, start speeds, link masses and
 frictions, ``--duration`` s walks each.  Reports the largest push survived at
 every phase in each direction (contiguous from 0) and the survived range of
-every axis (contiguous around the nominal value).
+every axis (contiguous around the nominal value); ``--floquet`` adds ``biped analyze``'s
+largest Floquet multiplier (30 s walk).
+
+``compare A.json B.json``: how many verdicts two ``grid`` reports disagree on (a step
+size's or a push shift's effect).
 
 ``time``: the wall time of one robust evaluation (the search's episode set)
 at each of ``--timesteps``, serial, in this process.
 
 Usage:
   nice -n 15 python benchmarks/robust_search.py search --start FILE|NAME --config C.toml [--feedback]
-      [--combine cvar] [--alpha 0.3] [--budget 1500] [--popsize 12] [--sigma 0.3] [--seed 0]
-      [--timestep 0.0015] [--speed-target 0.6] [--w-speed 0.3] [--w-cot 0.3] [--out runs/robust/NAME]
-  nice -n 15 python benchmarks/robust_search.py grid --gains FILE [--timestep 0.001] [--workers 2]
+      [--combine mean|min|cvar] [--alpha 0.3] [--budget 1500] [--popsize 12] [--sigma 0.5] [--seed 0]
+      [--stall 12] [--timestep 0.001] [--speed-target 0.65] [--w-speed 0.3] [--w-cot 0.4] --out runs/robust/NAME
+  nice -n 15 python benchmarks/robust_search.py grid --gains FILE [--timestep 0.001] [--workers 2] [--floquet]
   nice -n 15 python benchmarks/robust_search.py time --start FILE [--timesteps 0.001,0.0015]
+  python benchmarks/robust_search.py compare GRID_A.json GRID_B.json
 """
 
 from __future__ import annotations
@@ -80,6 +89,7 @@ from biped.sim.simulate import simulate
 
 FEEDBACK_NAMES = ("balance_cd", "balance_cv")
 ANGLES = ("theta_sp2", "theta_sp3")
+PYCMA_SEED_FOR_ZERO = 424242  # pycma takes seed 0 as "seed from the clock"; --seed 0 means this one
 FEEDBACK_FLOOR = 2.0  # rad/m and rad s/m: the magnitude the feedback gains' unit is computed from, at least
 
 
@@ -162,11 +172,11 @@ def variables(setup: Setup) -> tuple[str, ...]:
     return NAMES + (FEEDBACK_NAMES if setup.feedback else ())
 
 
-def units(start: dict[str, float], names: Sequence[str], scale: float) -> np.ndarray:
+def units(start: dict[str, float], names: Sequence[str], scale: float, feedback_floor: float = 2.0) -> np.ndarray:
     """A search unit per variable: ``scale`` times its start value's magnitude, floored (as biped learn's
     scaling: 0.1 rad for the angle setpoints, 1 for the gains; 2 for the feedback gains, so that from
     zero their unit is 0.5 rad/m and rad s/m at the default scale)."""
-    floors = [0.1 if n in ANGLES else FEEDBACK_FLOOR if n in FEEDBACK_NAMES else 1.0 for n in names]
+    floors = [0.1 if n in ANGLES else feedback_floor if n in FEEDBACK_NAMES else 1.0 for n in names]
     return np.array([scale * max(abs(start[n]), f) for n, f in zip(names, floors)])
 
 
@@ -354,7 +364,7 @@ def search(args) -> dict[str, Any]:
                 row = json.loads(line)
                 cache[row["key"]] = row["result"]
     start_values = _start_values(args.start, setup)
-    unit = units(start_values, names, args.scale)
+    unit = units(start_values, names, args.scale, args.feedback_floor)
     z0 = encode(start_values, names, unit)
     best = {"f": math.inf}
     evaluations = 0
@@ -367,9 +377,12 @@ def search(args) -> dict[str, Any]:
         while evaluations < args.budget:
             es = cma.CMAEvolutionStrategy(
                 x_start, args.sigma,
-                {"popsize": popsize, "seed": args.seed + 1000 * restarts, "verbose": -9, "tolfun": 1e-4, "tolx": 1e-3},
+                # pycma seeds from the clock when given 0, so seed 0's first run takes PYCMA_SEED_FOR_ZERO instead
+                {"popsize": popsize, "seed": args.seed + 1000 * restarts or PYCMA_SEED_FOR_ZERO, "verbose": -9,
+                 "tolfun": 1e-4, "tolx": 1e-3},
             )  # fmt: skip
-            while not es.stop() and evaluations < args.budget:
+            restart_best, stalled = math.inf, 0
+            while not es.stop() and evaluations < args.budget and (args.stall == 0 or stalled < args.stall):
                 zs = es.ask()
                 todo = [z for z in zs if _key(z) not in cache]
                 if todo:
@@ -382,6 +395,8 @@ def search(args) -> dict[str, Any]:
                 es.tell(zs, fs)
                 evaluations += len(zs)
                 i = int(np.argmin(fs))
+                stalled = 0 if fs[i] < restart_best - 1e-6 else stalled + 1
+                restart_best = min(restart_best, fs[i])
                 if fs[i] < best["f"]:
                     best = {"f": fs[i], "z": np.asarray(zs[i]).tolist(), "result": results[i], "evaluations": evaluations}
                 history.append({"evaluations": evaluations, "best_R": -best["f"], "population_best_R": -fs[i], "restart": restarts, "popsize": popsize})
@@ -503,6 +518,12 @@ def grid(args) -> dict[str, Any]:
         pushes["every phase"] = {"forward": min(p["forward"] for p in pushes.values()),
                                  "backward": max(p["backward"] for p in pushes.values())}  # fmt: skip
     report["largest_push_Ns"] = pushes
+    within = [r for r in results if r["kind"] == "push" and abs(r["value"]) <= 4.0]
+    report["pushes_within_4Ns"] = {
+        direction: {"survived": sum(r["survived"] for r in within if r["value"] * sign > 0),
+                    "of": sum(1 for r in within if r["value"] * sign > 0)}
+        for direction, sign in (("forward", 1.0), ("backward", -1.0))
+    }  # fmt: skip
     nominal = {"slope": 0.0, "speed": initial.speed, "mass": 1.0, "friction": robot.friction}
     report["ranges"] = {
         kind: _range([(r["value"], r["survived"]) for r in results if r["kind"] == kind], nominal[kind])
@@ -511,8 +532,39 @@ def grid(args) -> dict[str, Any]:
     report["failed"] = [f"{r['kind']} {r['value']:+g}" + (f" @{r['phase']:g}" if r["phase"] is not None else "")
                         + f" ({r['balance_time_s']:.2f} s)" for r in results if not r["survived"]]  # fmt: skip
     report["cases"] = len(results)
+    if args.floquet:
+        try:  # the module's name on main since the lead's refactor
+            from biped.experiments.cycle import analyze
+        except ImportError:
+            from biped.experiments.limit_cycle import analyze
+        from biped.sim.config import SimConfig
+
+        # biped analyze's 30 s walk; biped.experiments.limit_cycle._energy fails (a shape mismatch) when the
+        # last cycle ends on the walk's last tick, so a second try walks 31 s
+        for duration in (30.0, 31.0):
+            try:
+                cycle = analyze(gains, duration=duration, sim=SimConfig(robot=robot, controller=controller, initial=initial))
+            except ValueError as error:
+                report["floquet"] = {"error": f"{duration:g} s: {error}"}
+                continue
+            report["floquet"] = {"duration_s": duration, "max_floquet": cycle.max_floquet,
+                                 "max_floquet_interval": cycle.max_floquet_interval, "converged": cycle.converged,
+                                 "reason": cycle.reason, "band": cycle.band}  # fmt: skip
+            break
     report["wall_s"] = time.perf_counter() - t0
     return report
+
+
+def compare(args) -> dict[str, Any]:
+    """How many verdicts two grid reports (``grid``'s JSON output) disagree on."""
+    def failed(path):
+        report = json.loads(Path(path).read_text())
+        return {f.rsplit(" (", 1)[0] for f in report["failed"]}, report["cases"]
+
+    (a, n), (b, m) = failed(args.a), failed(args.b)
+    differ = sorted(a ^ b)
+    return {"a": args.a, "b": args.b, "cases": [n, m], "failed": [len(a), len(b)], "differ": len(differ),
+            "differ_pushes": sum(1 for f in differ if f.startswith("push")), "cases_that_differ": differ}  # fmt: skip
 
 
 # --- the cost of one evaluation --------------------------------------------------------------
@@ -521,7 +573,6 @@ def timing(args) -> dict[str, Any]:
     for ts in _floats(args.timesteps):
         args.timestep = ts
         setup = _setup_from_args(args)
-        names = variables(setup)
         values = _start_values(args.start, setup)
         t = time.perf_counter()
         nom = _run_nominal((values, setup))
@@ -555,13 +606,15 @@ def main() -> None:
         p.add_argument("--speed-target", type=float)
         p.add_argument("--w-speed", type=float, default=0.0)
         p.add_argument("--w-cot", type=float, default=0.0)
-        p.add_argument("--timestep", type=float, default=0.0015)
+        p.add_argument("--timestep", type=float, default=0.001)
         if name == "search":
             p.add_argument("--budget", type=int, default=1500)
             p.add_argument("--popsize", type=int, default=12)
             p.add_argument("--sigma", type=float, default=0.5, help="CMA-ES step size in search units")
             p.add_argument("--scale", type=float, default=0.25, help="a search unit, as a fraction of each start value")
             p.add_argument("--seed", type=int, default=0)
+            p.add_argument("--stall", type=int, default=12, help="restart after this many generations without a better best (0: never)")
+            p.add_argument("--feedback-floor", type=float, default=FEEDBACK_FLOOR, help="the feedback gains' unit floor (rad/m, rad s/m)")
             p.add_argument("--workers", type=int, default=2)
             p.add_argument("--out", required=True)
             p.add_argument("--quiet", action="store_true")
@@ -574,10 +627,14 @@ def main() -> None:
     p.add_argument("--push-step", type=int, default=10)
     p.add_argument("--after", type=float, default=15.0)
     p.add_argument("--shift", type=float, default=0.0, help="s added to every push time (a sensitivity check)")
+    p.add_argument("--floquet", action="store_true", help="also biped analyze's Floquet multipliers (30 s walk)")
     p.add_argument("--duration", type=float, default=20.0)
     p.add_argument("--workers", type=int, default=2)
+    p = sub.add_parser("compare")
+    p.add_argument("a")
+    p.add_argument("b")
     args = parser.parse_args()
-    result = {"search": search, "grid": grid, "time": timing}[args.command](args)
+    result = {"search": search, "grid": grid, "time": timing, "compare": compare}[args.command](args)
     print(json.dumps(result, indent=1, default=str))
 
 
