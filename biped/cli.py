@@ -296,7 +296,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
     print(format_summary(result.best_record["summary"], title=f"best gains after {result.nfev} evaluations ({result.simulated} simulated now, {result.wall_s:.1f} s): F_t = {f['F_t']:.3f}"))
     extras = "".join(
         f"  {key} {f[key]:.3f}" for key, weight in (("F_f", fitness_config.flat_weight), ("F_p", fitness_config.periodic_weight),
-                            ("F_v", fitness_config.speed_weight)) if weight
+                            ("F_v", fitness_config.speed_weight), ("F_cot", fitness_config.transport_weight)) if weight
     )
     print(f"  criteria            F_l {f['F_l']:.3f}  F_b {f['F_b']:.3f}  F_e {f['F_e']:.3f}  F_c {f['F_c']:.3f}{extras}")
     print(f"  optimizer           {result.message}")

@@ -50,6 +50,10 @@ Gait terms, beyond the paper and off by default (they make the
   (1 at the target, 0 standing still or at twice the target); with F_e (power)
   it makes efficiency at a chosen speed the goal, since at a fixed speed the
   power is the cost of transport times m g v;
+* ``transport_weight`` x F_cot, the cost of transport (eq. 9 work over m g d
+  of the scored episode) counted down from 1: ``F_cot = 1 - CoT``, clipped at
+  ``criterion_floor`` (and the floor for a walk of no distance): energy per
+  metre, where F_e is energy per second;
 * ``periodic_weight`` x F_p, the periodicity of the walk's Poincaré return
   map (:func:`periodicity`).
 """
@@ -63,6 +67,8 @@ from typing import Any, Mapping, NamedTuple, Sequence
 import numpy as np
 
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.robot.spec import RobotSpec
+from biped.sim.gait import cost_of_transport
 from biped.sim.section import SECTION_SCALE, section_vector
 from biped.sim.trajectory import Trajectory
 
@@ -100,9 +106,10 @@ class FitnessConfig:
     periodic_weight: float = 0.0  # weight of F_p, the periodicity of the Poincare return map
     speed_weight: float = 0.0  # weight of F_v, the mean speed's closeness to target_speed
     target_speed: float = 0.5  # m/s, the v* of F_v (only used with a speed_weight)
+    transport_weight: float = 0.0  # weight of F_cot, 1 - the cost of transport
 
     def __post_init__(self):
-        may_be_zero = ("extra_horizon", "flat_weight", "periodic_weight", "speed_weight")
+        may_be_zero = ("extra_horizon", "flat_weight", "periodic_weight", "speed_weight", "transport_weight")
         for field in dataclasses.fields(self):
             value = check_finite_number(getattr(self, field.name), f"fitness.{field.name}")
             object.__setattr__(self, field.name, value)
@@ -131,9 +138,9 @@ class FitnessConfig:
 class Fitness(NamedTuple):
     """The criteria and the total (all dimensionless).
 
-    F_f and F_v are always computed and F_p with a ``periodic_weight``; they
-    count in F_t only with a non-zero ``flat_weight`` / ``periodic_weight`` /
-    ``speed_weight``.
+    F_f, F_v and F_cot are always computed and F_p with a ``periodic_weight``;
+    they count in F_t only with a non-zero ``flat_weight`` /
+    ``periodic_weight`` / ``speed_weight`` / ``transport_weight``.
     """
 
     F_l: float
@@ -143,6 +150,7 @@ class Fitness(NamedTuple):
     F_f: float
     F_p: float
     F_v: float
+    F_cot: float
     F_t: float
 
     def to_dict(self) -> dict[str, float]:
@@ -259,7 +267,13 @@ def fitness(
     f_p = periodicity(traj) if cfg.periodic_weight else 0.0
     speed = distance / t_b if balance >= period else 0.0
     f_v = max(1.0 - abs(speed - cfg.target_speed) / cfg.target_speed, cfg.criterion_floor)
+    default = RobotSpec()  # a trajectory built by hand, without the robot's numbers in its info
+    cot = cost_of_transport(energy, distance, float(traj.info.get("total_mass_kg", default.total_mass)),
+                            float(traj.info.get("gravity", default.gravity)))  # fmt: skip
+    f_cot = cfg.criterion_floor if cot is None else max(1.0 - cot, cfg.criterion_floor)
     f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c + cfg.flat_weight * f_f + cfg.periodic_weight * f_p
     if cfg.speed_weight:
         f_t += cfg.speed_weight * f_v
-    return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_t)
+    if cfg.transport_weight:
+        f_t += cfg.transport_weight * f_cot
+    return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_cot, f_t)

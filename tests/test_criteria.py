@@ -172,3 +172,12 @@ def test_the_speed_term_scores_the_distance_to_the_target_speed():
     assert off.F_t == pytest.approx(plain.F_t + 2.0 * off.F_v) and plain.F_t == pytest.approx(
         3 * plain.F_l + 2 * plain.F_b + plain.F_e + plain.F_c)  # off by default: the paper's F_t
     assert fitness(hand_built(distance=10.0), config=FitnessConfig(target_speed=0.5)).F_v == CFG.criterion_floor
+
+
+def test_the_transport_term_counts_the_cost_of_transport_down_from_one():
+    walk = simulate("learned", record="fitness")
+    f = fitness(walk, config=FitnessConfig(transport_weight=1.5))
+    cot = walk.summary["cost_of_transport"]
+    assert f.F_cot == pytest.approx(1 - cot) and f.F_t == pytest.approx(fitness(walk).F_t + 1.5 * f.F_cot)
+    standing = hand_built(distance=0.0)
+    assert fitness(standing).F_cot == CFG.criterion_floor  # no distance: no cost of transport to speak of

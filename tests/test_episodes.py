@@ -75,7 +75,7 @@ def test_early_stop_skips_a_fallen_candidates_episodes_and_changes_no_walker():
 
 
 def _f(t):
-    return Fitness(t, t, t, t, 0.0, 0.0, 0.0, t)
+    return Fitness(t, t, t, t, 0.0, 0.0, 0.0, 0.0, t)
 
 
 def test_the_combination_rules():

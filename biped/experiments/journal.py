@@ -21,7 +21,7 @@ Schema (one database per run folder, ``journal.sqlite``)::
         seq INTEGER PRIMARY KEY AUTOINCREMENT,      -- evaluation order
         key BLOB UNIQUE,                            -- the variables vector's float64 bytes
         gains TEXT,                                 -- the variables by name, JSON
-        F_l REAL, F_b REAL, F_e REAL, F_c REAL, F_f REAL, F_p REAL, F_v REAL, F_t REAL,
+        F_l REAL, F_b REAL, F_e REAL, F_c REAL, F_f REAL, F_p REAL, F_v REAL, F_cot REAL, F_t REAL,
         steps INTEGER, fell INTEGER, distance_m REAL, balance_time_s REAL,
         summary TEXT,                               -- the walk summary, JSON
         wall_s REAL,                                -- seconds the evaluation took
@@ -46,7 +46,7 @@ from biped.errors import BipedError
 from biped.optimize.base import point_key
 
 JOURNAL_NAME = "journal.sqlite"
-_CRITERIA = ("F_l", "F_b", "F_e", "F_c", "F_f", "F_p", "F_v", "F_t")
+_CRITERIA = ("F_l", "F_b", "F_e", "F_c", "F_f", "F_p", "F_v", "F_cot", "F_t")
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -55,7 +55,7 @@ CREATE TABLE IF NOT EXISTS evaluations (
     key BLOB NOT NULL UNIQUE,
     gains TEXT NOT NULL,
     F_l REAL NOT NULL, F_b REAL NOT NULL, F_e REAL NOT NULL, F_c REAL NOT NULL,
-    F_f REAL NOT NULL, F_p REAL NOT NULL, F_v REAL NOT NULL, F_t REAL NOT NULL,
+    F_f REAL NOT NULL, F_p REAL NOT NULL, F_v REAL NOT NULL, F_cot REAL NOT NULL, F_t REAL NOT NULL,
     steps INTEGER NOT NULL, fell INTEGER NOT NULL, distance_m REAL NOT NULL, balance_time_s REAL NOT NULL,
     summary TEXT NOT NULL,
     wall_s REAL NOT NULL,

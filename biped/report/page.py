@@ -153,14 +153,15 @@ def _weights(run: read.LearnRun) -> dict[str, Any]:
     w = list(w) if isinstance(w, list) and len(w) == 4 else [None] * 4
     fitness = _table(run.config, "fitness")
     return dict(zip(("F_l", "F_b", "F_e", "F_c"), w)) | {"F_f": fitness.get("flat_weight"), "F_p": fitness.get("periodic_weight"),
-                                                           "F_v": fitness.get("speed_weight")}
+                                                           "F_v": fitness.get("speed_weight"),
+                                                           "F_cot": fitness.get("transport_weight")}
 
 
 def _shown_criteria(run: read.LearnRun) -> list[str]:
     """F_l .. F_c and F_t, with F_f, F_p and F_v only where the run weighs them."""
     weights = _weights(run)
     shown = ["F_l", "F_b", "F_e", "F_c"]
-    shown += [c for c in ("F_f", "F_p", "F_v") if finite(weights[c]) and weights[c]]
+    shown += [c for c in ("F_f", "F_p", "F_v", "F_cot") if finite(weights[c]) and weights[c]]
     return shown + ["F_t"]
 
 

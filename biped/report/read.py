@@ -50,7 +50,7 @@ MARKERS = {
     "analysis": (ANALYSIS_NAME, "biped analyze"),
 }
 
-CRITERIA = ("F_l", "F_b", "F_e", "F_c", "F_f", "F_p", "F_v", "F_t")
+CRITERIA = ("F_l", "F_b", "F_e", "F_c", "F_f", "F_p", "F_v", "F_cot", "F_t")
 #: How many of the journal's best evaluations a report lists by default.
 TOP_DEFAULT = 25
 

@@ -58,6 +58,8 @@ class Perturbations:
       (``T_k`` the nominal walk's period of that step, so the push lands in
       the phase meant whatever the gait's speed) and walks on for
       ``push_horizon`` s, scored over that time;
+    * every other perturbed episode walks ``perturbed_duration`` s (default:
+      as long as the nominal one) from the initial condition;
     * ``slopes`` (degrees), ``start_speeds`` (m/s, the initial condition's
       speed), ``mass_scales`` (every link's mass and inertia), ``frictions``
       (the ground's sliding coefficient).
@@ -79,6 +81,7 @@ class Perturbations:
     push_impulses: tuple[float, ...] = ()  # N s, + forward
     push_step: int = 4  # the support exchange the phases count from (0-based)
     push_horizon: float = 6.0  # s, how long a phase-pushed episode walks on after the exchange
+    perturbed_duration: float | None = None  # s, the other perturbed episodes' length (None: the nominal's)
     slopes: tuple[float, ...] = ()  # degrees
     start_speeds: tuple[float, ...] = ()  # m/s
     mass_scales: tuple[float, ...] = ()  # -
@@ -109,6 +112,9 @@ class Perturbations:
         if isinstance(self.push_step, bool) or not isinstance(self.push_step, int) or self.push_step < 0:
             raise BipedError(f"perturbations.push_step must be an integer >= 0 (a support exchange), got {self.push_step!r}")
         object.__setattr__(self, "push_horizon", limits.check_duration(self.push_horizon, "perturbations.push_horizon"))
+        if self.perturbed_duration is not None:
+            object.__setattr__(self, "perturbed_duration",
+                               limits.check_duration(self.perturbed_duration, "perturbations.perturbed_duration"))  # fmt: skip
         if any(v <= 0 for v in self.mass_scales):
             raise BipedError(f"perturbations.mass_scales must be > 0, got {list(self.mass_scales)}")
         if any(v <= 0 for v in self.start_speeds):
@@ -137,6 +143,7 @@ class Perturbations:
             "push_impulses": list(self.push_impulses),
             "push_step": self.push_step,
             "push_horizon": self.push_horizon,
+            "perturbed_duration": self.perturbed_duration,
             "slopes": list(self.slopes),
             "start_speeds": list(self.start_speeds),
             "mass_scales": list(self.mass_scales),
@@ -223,6 +230,8 @@ class SimConfig:
         nominal["duration"] += extra
         out = [Episode("nominal", nominal)]
         out += [Episode(f"push {t:g} s {j:+g} N s", {**nominal, "push": (t, j)}) for t, j in p.pushes]
+        if p.perturbed_duration is not None:  # the rest, from the initial condition, may be shorter
+            nominal = {**nominal, "duration": p.perturbed_duration + extra}
         out += [Episode(f"slope {d:+g} deg", {**nominal, "slope_deg": d}) for d in p.slopes]
         out += [Episode(f"mass x{f:g}", {**nominal, "spec": scaled_masses(self.robot, f)}) for f in p.mass_scales]
         out += [Episode(f"start {v:g} m/s", {**nominal, "initial": dataclasses.replace(self.initial, speed=v)})

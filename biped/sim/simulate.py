@@ -361,6 +361,8 @@ def simulate(
         info={
             "gains": gains.to_dict(),
             "duration_s": duration,
+            "total_mass_kg": spec.total_mass,
+            "gravity": spec.gravity,
             "control_period_s": period,
             "push": list(push) if push else None,
             "slope_deg": slope_deg,
