@@ -261,19 +261,35 @@ def fitness(
     f_c = 1.0 - (iae_h1 + iae_h2) / (2.0 * t_b)
     f_e = max(f_e, cfg.criterion_floor)
     f_c = max(f_c, cfg.criterion_floor)
-    if balance < period:  # not one control period balanced: nothing to average (see the module docstring)
-        f_e = f_c = cfg.criterion_floor
     f_f = float(s.get("foot_flat_fraction", 0.0))
     f_p = periodicity(traj) if cfg.periodic_weight else 0.0
+    if balance < period:  # not one control period balanced: nothing to average (see the module docstring)
+        f_e = f_c = cfg.criterion_floor
+        f_f = f_p = 0.0
     speed = distance / t_b if balance >= period else 0.0
     f_v = max(1.0 - abs(speed - cfg.target_speed) / cfg.target_speed, cfg.criterion_floor)
     default = RobotSpec()  # a trajectory built by hand, without the robot's numbers in its info
     cot = cost_of_transport(energy, distance, float(traj.info.get("total_mass_kg", default.total_mass)),
                             float(traj.info.get("gravity", default.gravity)))  # fmt: skip
     f_cot = cfg.criterion_floor if cot is None else max(1.0 - cot, cfg.criterion_floor)
+    return _scored(w_l, w_b, w_e, w_c, cfg, f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_cot)
+
+
+def _scored(w_l, w_b, w_e, w_c, cfg: FitnessConfig, f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_cot) -> Fitness:
+    """The criteria with their weighted sum, eq. (6) plus the gait terms."""
     f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c + cfg.flat_weight * f_f + cfg.periodic_weight * f_p
     if cfg.speed_weight:
         f_t += cfg.speed_weight * f_v
     if cfg.transport_weight:
         f_t += cfg.transport_weight * f_cot
     return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_cot, f_t)
+
+
+def fall_at_start(*, weights: Sequence[float] = PAPER_WEIGHTS, config: FitnessConfig | None = None) -> Fitness:
+    """The score of an episode that falls at its very start: what :func:`fitness` gives one
+    that balanced less than one control period and went nowhere (F_e, F_c and F_cot at
+    ``criterion_floor``, F_l, F_b, F_f, F_p and F_v 0).  The objective scores an episode it
+    did not simulate with this (biped.sim.config.Perturbations, early stop)."""
+    cfg = config or FitnessConfig()
+    floor = cfg.criterion_floor
+    return _scored(*check_weights(weights), cfg, 0.0, 0.0, floor, floor, 0.0, 0.0, 0.0, floor)

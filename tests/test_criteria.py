@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from biped.errors import BipedError
-from biped.criteria import PAPER_WEIGHTS, FitnessConfig, fitness
+from biped.criteria import PAPER_WEIGHTS, FitnessConfig, fall_at_start, fitness
 from biped.sim.simulate import simulate
 from biped.sim.trajectory import Trajectory
 
@@ -160,6 +160,8 @@ def test_a_fall_at_t0_scores_below_any_walk():
     config = FitnessConfig()
     assert at_once.F_e == at_once.F_c == config.criterion_floor and at_once.F_l == at_once.F_b == 0.0
     assert at_once.F_t < fitness(traj).F_t  # p0 walks four steps before it falls: better
+    for weights, cfg in ((PAPER_WEIGHTS, config), ((0, 1, 0, 0), FitnessConfig(speed_weight=0.3, transport_weight=1.0, flat_weight=0.5))):
+        assert fall_at_start(weights=weights, config=cfg) == fitness(start, weights=weights, config=cfg)  # the unsimulated episode's score
 
 
 def test_the_speed_term_scores_the_distance_to_the_target_speed():
@@ -181,3 +183,4 @@ def test_the_transport_term_counts_the_cost_of_transport_down_from_one():
     assert f.F_cot == pytest.approx(1 - cot) and f.F_t == pytest.approx(fitness(walk).F_t + 1.5 * f.F_cot)
     standing = hand_built(distance=0.0)
     assert fitness(standing).F_cot == CFG.criterion_floor  # no distance: no cost of transport to speak of
+

@@ -9,7 +9,7 @@ import pytest
 
 from _cli import assert_one_line_error, run_cli
 from biped.control.gains import load_gains
-from biped.criteria import Fitness, fitness
+from biped.criteria import Fitness, fall_at_start, fitness
 from biped.errors import BipedError
 from biped.evaluate import make_evaluator
 from biped.evaluate.episodes import EpisodeRunner, SpreadEvaluation
@@ -65,10 +65,13 @@ def test_early_stop_skips_a_fallen_candidates_episodes_and_changes_no_walker():
     stopping = GaitObjective(sim=dataclasses.replace(SIM, perturbations=dataclasses.replace(PERTURBED, early_stop=True)))
     walker, _, p0 = vectors()
     assert stopping(walker)["fitness"] == full(walker)["fitness"]  # walker does not fall in 3 s
-    fallen = stopping(p0)  # p0 falls at 1.56 s: every perturbed episode counts as that fall
-    assert all(e.get("as_nominal") for e in fallen["summary"]["episodes"][1:])
+    fallen = stopping(p0)  # p0 falls at 1.56 s: every perturbed episode scores as a fall at its start
+    assert all(e["not_run"] and e["fell"] for e in fallen["summary"]["episodes"][1:])
     nominal = fitness(simulate("p0", duration=3.0, record="fitness"))
-    assert fallen["fitness"]["F_t"] == pytest.approx(nominal.F_t, abs=1e-12)
+    worst = fall_at_start()
+    n = len(fallen["summary"]["episodes"])
+    assert fallen["fitness"]["F_t"] == pytest.approx((nominal.F_t + (n - 1) * worst.F_t) / n, abs=1e-12)
+    assert fallen["fitness"]["F_t"] < full(p0)["fitness"]["F_t"]  # falling never spares a candidate its episodes
     with make_evaluator("process", EpisodeRunner(stopping), workers=2) as evaluator:
         spread = SpreadEvaluation(evaluator, stopping).map([walker, p0])
     assert [r["fitness"] for r in spread] == [stopping(walker)["fitness"], fallen["fitness"]]

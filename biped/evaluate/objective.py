@@ -32,7 +32,7 @@ import numpy as np
 
 from biped.control.config import LEARNABLE
 from biped.control.gains import NAMES, Gains
-from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fitness
+from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fall_at_start, fitness
 from biped.errors import BipedError
 from biped.sim.config import Episode, SimConfig
 from biped.sim.simulate import simulate
@@ -142,26 +142,32 @@ class GaitObjective:
     # --- the evaluation ---------------------------------------------------------------
 
     def combine(self, results: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
-        """One candidate's record from its episodes' results (in :meth:`plan` order; None: counts as the nominal).
+        """One candidate's record from its episodes' results (in :meth:`plan` order).
+
+        An episode that was not simulated (None: early stop, or a push at a
+        step the nominal walk never reached) scores as a fall at its start
+        (:func:`biped.criteria.fall_at_start`), so falling early can never
+        spare a candidate its harder episodes.
 
         Returns:
           ``{"fitness": {F_l ... F_t}, "summary": {...}, "wall_s": s}``; the
           summary is the nominal episode's, with ``episodes`` (label, F_t,
-          fell, balance time of each) when there are perturbed ones.
+          fell, balance time of each; ``not_run`` for one not simulated) when
+          there are perturbed ones.
         """
         plan = self.plan()
         nominal = results[0]
-        filled = [nominal if r is None else r for r in results]
-        scores = [r["fitness"] for r in filled]
         summary = dict(nominal["summary"])
         if len(plan) == 1:
-            combined = scores[0]
+            combined = nominal["fitness"]
         else:
+            missing = fall_at_start(weights=self.weights, config=self.fitness)
+            scores = [missing if r is None else r["fitness"] for r in results]
             combined = combine_fitness(scores, self.sim.perturbations.combine, self.sim.perturbations.cvar_alpha)
             summary["episodes"] = [
-                {"label": e.label, "F_t": f.F_t, "fell": r["summary"]["fell"], "balance_time_s": r["summary"]["balance_time_s"],
-                 **({} if raw is not None else {"as_nominal": True})}
-                for e, r, f, raw in zip(plan, filled, scores, results)
+                {"label": e.label, "F_t": f.F_t, "fell": True, "balance_time_s": 0.0, "not_run": True} if r is None else
+                {"label": e.label, "F_t": f.F_t, "fell": r["summary"]["fell"], "balance_time_s": r["summary"]["balance_time_s"]}
+                for e, r, f in zip(plan, results, scores)
             ]  # fmt: skip
         wall = float(sum(r["wall_s"] for r in results if r is not None))
         return {"fitness": combined.to_dict(), "summary": summary, "wall_s": wall}

@@ -69,11 +69,11 @@ class Perturbations:
     (``"min"``); or the mean of the worst ``cvar_alpha`` fraction of episodes
     by F_t, at least one (``"cvar"``, conditional value at risk).  With
     ``early_stop``, a candidate whose nominal walk falls is not given its
-    perturbed episodes: every one of them counts as that fall (so its
-    combined fitness is the nominal one's), which changes no result of a
-    candidate that does not fall.  A push at a phase that the nominal walk
-    does not reach (fewer than ``push_step + 2`` exchanges) counts as the
-    nominal walk too.  Empty by default: one episode, as the paper.
+    perturbed episodes: every one of them scores as a fall at its start
+    (biped.criteria.fall_at_start), which changes no result of a candidate
+    that does not fall and keeps falling from sparing a candidate its harder
+    episodes.  A push at a phase that the nominal walk does not reach (fewer
+    than ``push_step + 2`` exchanges) scores so too.  Empty by default: one episode, as the paper.
     """
 
     pushes: tuple[tuple[float, float], ...] = ()
