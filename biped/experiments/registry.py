@@ -46,6 +46,8 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("paper", "section V of the paper: p0, W = [3 2 1 1], the paper's Powell (the defaults)"),
         Experiment("limit-cycle", "a 20 s walk scored with flat foot and periodicity, under pushes, slopes and mass",
                    "limit-cycle.toml"),
+        Experiment("robust", "an efficient gait at 0.65 m/s on a geared robot, learned against pushes at step phases, "
+                   "slopes, start speeds, masses and friction", "robust.toml"),
     )
 }  # fmt: skip
 
