@@ -94,3 +94,17 @@ def test_local_jacobian_has_zero_columns_for_the_forgotten_controller_memory():
     for name in ("support_force", "swing_force", "swing_ankle_integral"):
         assert abs(res.jacobian[:, names.index(name)]).max() < 1e-9, name
     assert abs(res.multipliers[-1]) < 1e-9 and res.failed == ()
+
+
+def test_cycle_energy_is_eq9_and_may_end_on_the_last_tick():
+    traj = simulate("walker", duration=2.0)
+    t_last = float(traj.time[-1])
+    columns = [lc.QPOS_NAMES.index(name) for name in lc.TORQUE_NAMES]
+    by_hand = float(np.abs(traj.torque[:-1] * np.diff(traj.qpos[:, columns], axis=0)).sum())
+    # a cycle that ends after the last recorded state stops at it
+    assert lc._energy(traj, 0.0, t_last + 1.0) == pytest.approx(by_hand, rel=1e-12)
+    assert lc._energy(traj, 0.0, t_last) == pytest.approx(by_hand, rel=1e-12)
+    i0, i1 = np.searchsorted(traj.time, [0.5 - 1e-9, 1.0 - 1e-9])
+    window = float(np.abs(traj.torque[i0:i1] * np.diff(traj.qpos[i0 : i1 + 1, columns], axis=0)).sum())
+    assert lc._energy(traj, 0.5, 1.0) == pytest.approx(window, rel=1e-12) and 0 < window < by_hand
+    assert lc._energy(traj, 0.5, 0.5) == 0.0

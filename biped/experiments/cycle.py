@@ -165,8 +165,9 @@ def _num(value) -> float | None:
 
 
 def _energy(traj: Trajectory, t_start: float, t_end: float) -> float:
-    """Eq. (9) over the ticks in [t_start, t_end): the sum of |tau dtheta| over the motors, J."""
+    """Eq. (9) over the ticks in [t_start, t_end) (at most to the last recorded state): sum |tau dtheta|, J."""
     i0, i1 = np.searchsorted(traj.time, [t_start - 1e-9, t_end - 1e-9])
+    i1 = min(int(i1), len(traj.time) - 1)  # a cycle that ends on the last tick: its end angle is that tick's start
     columns = [QPOS_NAMES.index(name) for name in TORQUE_NAMES]
     angles = traj.qpos[i0 : i1 + 1, columns]
     return float(gait.motor_work_terms(traj.torque[i0:i1], angles).sum())
