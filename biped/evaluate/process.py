@@ -1,71 +1,10 @@
 """A local process pool: one worker process per core, started once per ``with``.
 
-Design choices, and why:
-
-* **Start method: "forkserver"** ("spawn" where there is no forkserver,
-  i.e. Windows).  A forked child inherits the parent's memory *and* the
-  state of its locks, but only the forking thread.  MuJoCo itself is fine in
-  a forked child, but by the time a run evaluates anything the parent may
-  hold other threads (OpenBLAS's pool, a Ray driver, a progress bar, the
-  viewer), and a lock held by one of them at fork time stays locked forever
-  in the child; Python 3.12 warns about exactly this and 3.14 makes
-  forkserver the Linux default.  The forkserver is a clean, single-threaded
-  process started once per Python process; workers are forked from it.
-  Measured on a (busy) 2-core machine with a fn whose module imports numpy
-  and MuJoCo, a 2-worker pool is ready in 0.6-0.8 s with forkserver the
-  first time in a process and 0.25-0.35 s afterwards (the server is then
-  up), against 0.35-0.5 s with spawn and 0.25-0.4 s with fork: paid once per
-  ``with`` block, it is a few simulations' worth.  Like "spawn", it
-  imports the main script in the server, so a script that builds an
-  evaluator must guard its entry point with ``if __name__ == "__main__":``,
-  and ``fn`` must be importable.
-* **Workers start on entry and are reused.**  ``fn`` is shipped once per
-  worker (as the pool initializer's argument), not with every item, and
-  ``__enter__`` waits until every worker has imported it, so start-up cost
-  and start-up failures show up in ``with``, not in the first ``map``.
-* **Chunking.**  Items travel in contiguous chunks.  A chunk holds at most
-  :data:`TARGET_CHUNK_SECONDS` of work, judged by the previous map's time
-  per item, and there are at least :data:`CHUNKS_PER_WORKER` chunks per
-  worker.  So thousands of cheap items cost a few dozen inter-process round
-  trips (about 0.1 ms each) instead of thousands, while 60-100 ms
-  simulations travel one per chunk, the best load balance when some
-  episodes end early by a fall.  (The first map, with nothing measured yet,
-  uses the second rule alone.)  Results are written back by position, so
-  their order is the input order whatever finishes first.
-* **Exceptions from fn** reach the caller as their original type, with the
-  worker's traceback attached as ``__cause__``.  The first failing item in
-  input order wins; the rest of that map is cancelled, and the pool stays
-  usable.
-* **A worker that dies** (killed, segfault, out of memory) breaks a Python
-  process pool for good.  The map then starts a fresh pool and re-evaluates
-  only the chunks that had no result yet, once: ``fn`` is deterministic, so
-  the results are the same as if nothing had happened, and a long
-  optimisation survives a stray ``kill`` or an OOM-killer pick.  If the
-  fresh pool dies too, the cause is almost surely in ``fn`` itself (it
-  would die forever), and ``map`` raises :class:`RuntimeError` naming the
-  items and the exit signal.  The evaluator then starts a new pool for the
-  next ``map``.
-* **Ctrl-C.**  Workers ignore SIGINT, so a terminal Ctrl-C (which signals
-  the whole process group) interrupts only the parent; leaving the ``with``
-  block by any exception terminates the workers instead of waiting for
-  their chunks, and the :class:`KeyboardInterrupt` propagates.
-* **Nothing outlives the parent.**  If the process that opened the pool dies
-  without closing it (``kill -9``, a segfault, the OOM killer), nothing
-  would tell the workers: they block on the call queue, whose pipe they
-  hold both ends of, and they keep the forkserver (which waits for its last
-  client) and multiprocessing's resource tracker (which waits for its last
-  writer) alive with them, about 190 MB per worker, forever.  A worker's
-  parent is the forkserver, not the user's process, so
-  ``prctl(PR_SET_PDEATHSIG)`` would fire at the wrong death.  Instead each
-  pool has a "lifeline" pipe: the opening process alone holds its write end
-  (the workers are handed only the read end, as a pool initializer
-  argument, and a pipe is not inherited across exec), and a daemon thread
-  in every worker blocks on the read end.  When the opening process dies by any
-  signal, the kernel closes the write end, the read returns end-of-file and
-  the worker exits at once (exit code :data:`ORPHAN_EXIT_CODE`); with the
-  last worker gone the forkserver and the resource tracker see their own
-  pipes close and exit too.  ``tests/test_evaluate.py`` kills a parent with
-  SIGKILL and finds every process it had started gone within seconds.
+Workers are forked from a forkserver, started on entry and reused; items travel in
+chunks of bounded work and come back in input order; an exception from ``fn`` reaches
+the caller with its type; a dead worker's chunks are re-run once on a fresh pool;
+workers ignore SIGINT; and a "lifeline" pipe makes every worker exit when the opening
+process dies by any signal.  Why each of these: ``docs/design.md``.
 """
 
 from __future__ import annotations

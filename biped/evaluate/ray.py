@@ -1,70 +1,10 @@
 """Ray: evaluate on a local Ray instance, or on a cluster of machines.
 
-Running on a cluster
---------------------
-Install the same Python, the same ``biped`` and ``pip install 'biped[ray]'``
-on every machine (workers import ``fn`` by its module name).  Ray 2.60
-authenticates every connection with a token once the head has one, and a
-process that connects to an explicit address (``ray start --address``, a
-driver's ``ray.init(address=...)``) sends the token only with
-``RAY_AUTH_MODE=token`` set; without it the connection fails after about
-20 s.  So::
-
-    # on the head: a token (written once to ~/.ray/auth_token), then the head
-    export RAY_AUTH_MODE=token
-    ray get-auth-token --generate
-    ray start --head --port=6379
-    # every other machine gets the same token: a copy of ~/.ray/auth_token,
-    # or RAY_AUTH_TOKEN=<token>, or RAY_AUTH_TOKEN_PATH=<file holding it>
-    export RAY_AUTH_MODE=token
-    ray start --address=HEAD:6379
-    # the driver, on any machine of the cluster, with the same settings
-    RAY_AUTH_MODE=token biped ... --executor ray --address HEAD:6379
-
-Ray's workers inherit the token from their node.  In Python that is
-``make_evaluator("ray", fn, address="HEAD:6379")`` with ``RAY_AUTH_MODE``
-(and the token) in the environment before the evaluator connects.
-``address="auto"`` finds a cluster started on this machine (and turns
-token authentication on by itself if this machine holds a token);
-``"ray://HEAD:10001"`` connects from outside the cluster through Ray
-Client, which needs ``pip install 'ray[client]==2.60.0'``.
-``ray stop`` on each machine ends the cluster.  ``RAY_AUTH_MODE=disabled``
-on every machine, head included, turns authentication off (anyone who
-reaches the ports can then run code).  By default the evaluator uses every
-CPU of the cluster; ``workers=N`` caps how many items run at once.
-``tests/test_evaluate_ray.py`` runs this recipe against a head on 127.0.0.1.
-
-Design choices
---------------
-* **Local by default.**  With no address, ``ray.init`` starts a private
-  instance with ``workers`` CPUs (every core by default), no dashboard, no
-  usage statistics, worker output kept out of the terminal and Ray's own
-  logging at ERROR.  Ray has no loopback-only mode for a node (it
-  advertises the machine's address); it does require the token that it
-  generates for a local instance.  Start-up takes 4-6 s on the 2-core CI
-  machine, and shutdown about 1.5 s.  A ``RAY_ADDRESS`` in the environment
-  is ignored here: no address means a new local instance.
-* **fn is shipped once** (``ray.put``), then every item is one task holding
-  a reference to it; one remote function is created per evaluator.
-* **One task per item**, 1 CPU each.  Per-task overhead is about 1 ms
-  (measured on 2 cores), about 1 % of a 60-100 ms simulation, and it keeps
-  retries per item.
-* **Retries.**  A task whose worker process dies (killed, segfault, out of
-  memory, node lost) is run again by Ray, up to ``max_retries`` times, on
-  a fresh worker; ``fn`` is deterministic, so the result is the same and
-  every item's result is returned exactly once.  Exceptions that ``fn``
-  raises are not retried (they would recur) and reach the caller as their
-  original type; the first one in input order wins and the rest of the map
-  is cancelled.
-* **Results** come back through Ray's object store: equal, bit for bit, to
-  the serial ones, but numpy arrays among them are read-only views (copy
-  one before writing into it).
-* **Ray's lifetime.**  The evaluator shuts Ray down (or disconnects from the
-  cluster) on exit only if it started or connected it; a Ray session that
-  already existed in this process is used and left alone.
-
-This module is named after what it drives; it imports the real ``ray``
-lazily, by absolute name, inside functions.
+With no address a private local instance (every core, no dashboard); with one, a
+cluster that authenticates with a token (``RAY_AUTH_MODE=token``; the recipe is in the
+README and ``docs/design.md``).  ``fn`` is shipped once, each item is one task of one CPU,
+a task whose worker dies is retried, exceptions from ``fn`` are not, and results equal
+the serial ones bit for bit.  The real ``ray`` is imported lazily, by absolute name.
 """
 
 from __future__ import annotations
