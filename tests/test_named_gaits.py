@@ -1,0 +1,58 @@
+"""The research's named gaits (robust, sturdy, efficient, fast): they carry the robot and
+controller settings they were learned with, walk a minute as their provenance says, and a
+config's keys go over those settings one by one."""
+
+import json
+
+import pytest
+
+from _cli import run_cli
+from biped.control.gains import load_gain_set, named_sets
+from biped.experiments.config import ExperimentConfig
+from biped.sim.simulate import simulate
+
+CARRY_SETTINGS = ("robust", "sturdy", "efficient", "fast")
+
+
+@pytest.mark.parametrize("name", CARRY_SETTINGS)
+def test_the_named_gaits_carry_the_geared_robot_and_the_feedback(name):
+    assert name in named_sets()
+    settings = load_gain_set(name).settings
+    assert settings["robot"] == {"hip_damping": 0.3, "knee_damping": 0.3, "ankle_damping": 0.3}
+    assert settings["controller"]["balance_feedback"] == "swing-hip"
+
+
+def test_robust_walks_a_minute_efficiently_at_its_target_speed():
+    summary = simulate("robust", duration=60.0).summary
+    assert not summary["fell"] and summary["balance_time_s"] == 60.0
+    assert 0.6 < summary["mean_speed_mps"] < 0.7  # trained for 0.65 m/s
+    assert summary["cost_of_transport"] < 0.35  # the issue's target; measured 0.309
+    assert summary["foot_flat_fraction"] > 0.5 and summary["joints_out_of_range"] == []
+    audit = summary["energy_audit"]
+    assert audit["damping_J"] < 0.6 * audit["motor_positive_J"]  # 2 N m s/rad would take ~85 %
+
+
+def test_without_its_settings_the_same_gains_walk_another_robot():
+    with_settings = simulate("robust", duration=5.5).summary
+    gains = load_gain_set("robust").gains
+    bare = simulate(gains, duration=5.5).summary  # the default robot: 2 N m s/rad, no feedback
+    assert bare != with_settings
+
+
+def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path):
+    config = tmp_path / "slow_start.toml"
+    config.write_text("[initial]\nspeed = 0.5  # m/s\n\n[robot]\nknee_damping = 0.4\n")
+    merged = ExperimentConfig.load(config, base=load_gain_set("robust").settings).sim
+    assert merged.initial.speed == 0.5
+    assert merged.robot.knee_damping == 0.4 and merged.robot.hip_damping == 0.3  # the gain set's, kept
+    assert merged.controller.balance_feedback == "swing-hip"
+
+    proc = run_cli("walk", "--gains", "robust", "--config", config, "--duration", "3", "--json")
+    assert proc.returncode == 0, proc.stderr
+    walked = json.loads(proc.stdout)
+    by_hand = simulate(load_gain_set("robust").gains, duration=3.0, spec=merged.robot, controller=merged.controller,
+                       initial=merged.initial).summary
+    assert walked["distance_m"] == pytest.approx(by_hand["distance_m"], rel=1e-12)
+    assert walked["steps"] == by_hand["steps"]
+    default_start = json.loads(run_cli("walk", "--gains", "robust", "--duration", "3", "--json").stdout)
+    assert walked["distance_m"] != pytest.approx(default_start["distance_m"], rel=1e-6)
