@@ -285,6 +285,14 @@ def _scored(w_l, w_b, w_e, w_c, cfg: FitnessConfig, f_l, f_b, f_e, f_c, f_f, f_p
     return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_cot, f_t)
 
 
+def with_balance(
+    fit: Fitness, f_b: float, *, weights: Sequence[float] = PAPER_WEIGHTS, config: FitnessConfig | None = None
+) -> Fitness:
+    """``fit`` with its balance criterion F_b replaced by ``f_b`` and F_t summed again (eq. 6)."""
+    cfg = config or FitnessConfig()
+    return _scored(*check_weights(weights), cfg, fit.F_l, float(f_b), fit.F_e, fit.F_c, fit.F_f, fit.F_p, fit.F_v, fit.F_cot)
+
+
 def fall_at_start(*, weights: Sequence[float] = PAPER_WEIGHTS, config: FitnessConfig | None = None) -> Fitness:
     """The score of an episode that falls at its very start: what :func:`fitness` gives one
     that balanced less than one control period and went nowhere (F_e, F_c and F_cot at

@@ -13,7 +13,7 @@ from biped.criteria import Fitness, fall_at_start, fitness
 from biped.errors import BipedError
 from biped.evaluate import make_evaluator
 from biped.evaluate.episodes import EpisodeRunner, SpreadEvaluation
-from biped.evaluate.objective import GaitObjective, combine_fitness
+from biped.evaluate.objective import GaitObjective, combine_fitness, combine_values
 from biped.sim.config import EpisodeConfig, Perturbations, SimConfig
 from biped.sim.simulate import simulate
 
@@ -96,6 +96,38 @@ def test_the_combination_rules():
     assert record["fitness"]["F_t"] == pytest.approx(np.mean(each[: math.ceil(0.2 * len(each))]))
 
 
+def test_combined_balance_takes_every_other_criterion_from_the_nominal_walk():
+    weights, config = (1.0, 2.0, 0.5, 0.25), dataclasses.replace(GaitObjective().fitness, speed_weight=0.3,
+                                                                 transport_weight=1.0, target_speed=0.6)  # fmt: skip
+    walker = load_gains("walker").to_vector()
+    for rule, alpha in (("mean", 0.25), ("min", 0.25), ("cvar", 0.4)):
+        perturbations = dataclasses.replace(PERTURBED, combine=rule, cvar_alpha=alpha)
+        every = GaitObjective(sim=dataclasses.replace(SIM, perturbations=perturbations), weights=weights, fitness=config)
+        balance = GaitObjective(sim=dataclasses.replace(SIM, perturbations=dataclasses.replace(perturbations,
+                                combined="balance")), weights=weights, fitness=config)  # fmt: skip
+        got, all_rule = balance(walker), every(walker)
+        assert got["summary"] == all_rule["summary"]  # the same episodes, combined otherwise
+        nominal = fitness(simulate("walker", duration=3.0, record="fitness"), weights=weights, config=config)
+        balances = []
+        for episode, label in zip(balance.plan(), (e["label"] for e in got["summary"]["episodes"])):
+            assert episode.label == label
+        for index in range(len(balance.plan())):
+            result = balance.episode(walker, index, *(balance.branch(balance.episode(walker, 0), balance.plan()[index])
+                                                      if balance.plan()[index].branches else ()))  # fmt: skip
+            balances.append(result["fitness"].F_b)
+        ordered = sorted(balances)
+        f_b = {"mean": np.mean(balances), "min": ordered[0], "cvar": np.mean(ordered[: math.ceil(alpha * len(ordered))])}[rule]
+        f = got["fitness"]
+        assert f["F_b"] == pytest.approx(f_b, abs=1e-12)
+        for name in ("F_l", "F_e", "F_c", "F_f", "F_p", "F_v", "F_cot"):
+            assert f[name] == getattr(nominal, name), name
+        by_hand = (1.0 * f["F_l"] + 2.0 * f["F_b"] + 0.5 * f["F_e"] + 0.25 * f["F_c"] + 0.3 * f["F_v"] + 1.0 * f["F_cot"])
+        assert f["F_t"] == pytest.approx(by_hand, abs=1e-12)
+    assert combine_values([3.0, -1.0, 2.0, 0.0], "cvar", 0.5) == -0.5
+    with pytest.raises(BipedError, match="unknown combination rule"):
+        combine_values([1.0], "median", 0.5)
+
+
 @pytest.mark.parametrize(
     "table, fragment",
     [
@@ -109,6 +141,7 @@ def test_the_combination_rules():
         ("slopes = [45]", "within +-30 degrees"),
         ("push_horizon = 1e9", "push_horizon"),
         ("early_stop = 'yes'", "early_stop must be true or false"),
+        ("combined = 'some'", "combined must be one of all, balance"),
         ("push_impulses = ['x']\npush_phases = [0.1]", "push_impulses value must be a number"),
     ],
 )

@@ -32,7 +32,7 @@ import numpy as np
 
 from biped.control.config import LEARNABLE
 from biped.control.gains import NAMES, Gains
-from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fall_at_start, fitness
+from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fall_at_start, fitness, with_balance
 from biped.errors import BipedError
 from biped.sim.config import Episode, SimConfig
 from biped.sim.simulate import simulate
@@ -163,7 +163,12 @@ class GaitObjective:
         else:
             missing = fall_at_start(weights=self.weights, config=self.fitness)
             scores = [missing if r is None else r["fitness"] for r in results]
-            combined = combine_fitness(scores, self.sim.perturbations.combine, self.sim.perturbations.cvar_alpha)
+            rule, alpha = self.sim.perturbations.combine, self.sim.perturbations.cvar_alpha
+            if self.sim.perturbations.combined == "balance":
+                f_b = combine_values([f.F_b for f in scores], rule, alpha)
+                combined = with_balance(scores[0], f_b, weights=self.weights, config=self.fitness)
+            else:
+                combined = combine_fitness(scores, rule, alpha)
             summary["episodes"] = [
                 {"label": e.label, "F_t": f.F_t, "fell": True, "balance_time_s": 0.0, "not_run": True} if r is None else
                 {"label": e.label, "F_t": f.F_t, "fell": r["summary"]["fell"], "balance_time_s": r["summary"]["balance_time_s"]}
@@ -186,6 +191,18 @@ class GaitObjective:
                 else:
                     results[index] = self.episode(vector, index)
         return self.combine(results)
+
+
+def combine_values(values: Sequence[float], rule: str, alpha: float) -> float:
+    """One criterion's values combined: their mean, their minimum, or the mean of the lowest
+    ``ceil(alpha n)`` (``"cvar"``)."""
+    if rule == "mean":
+        return float(np.mean(values))
+    if rule == "min":
+        return float(min(values))
+    if rule == "cvar":
+        return float(np.mean(sorted(values)[: max(1, math.ceil(alpha * len(values)))]))
+    raise BipedError(f"unknown combination rule {rule!r}; choose mean, min or cvar")
 
 
 def combine_fitness(scores: Sequence[Fitness], rule: str, alpha: float) -> Fitness:

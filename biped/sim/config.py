@@ -42,6 +42,8 @@ class EpisodeConfig:
 
 
 COMBINE_RULES = ("mean", "min", "cvar")
+#: What the rule combines: every criterion, or the balance F_b alone (the rest from the nominal walk).
+COMBINED = ("all", "balance")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,6 +70,11 @@ class Perturbations:
     criteria (``combine``): their ``"mean"``; the worst episode's by F_t
     (``"min"``); or the mean of the worst ``cvar_alpha`` fraction of episodes
     by F_t, at least one (``"cvar"``, conditional value at risk).  With
+    ``combined = "balance"`` the rule combines the episodes' balance F_b
+    alone (min and cvar by F_b) and every other criterion is the nominal
+    walk's: the perturbations then ask "does it stay up", and how well it
+    walks (power, speed, cost of transport, foot flat) is judged on the
+    unperturbed walk, where a fall's short, costly steps do not count.  With
     ``early_stop``, a candidate whose nominal walk falls is not given its
     perturbed episodes: every one of them scores as a fall at its start
     (biped.criteria.fall_at_start), which changes no result of a candidate
@@ -88,6 +95,7 @@ class Perturbations:
     frictions: tuple[float, ...] = ()  # sliding coefficient
     combine: str = "mean"  # mean | min | cvar
     cvar_alpha: float = 0.25  # the worst fraction "cvar" averages
+    combined: str = "all"  # all | balance: what the rule combines
     early_stop: bool = False
 
     def __post_init__(self):
@@ -125,6 +133,9 @@ class Perturbations:
             raise BipedError(f"perturbations.slopes must be within +-30 degrees, got {list(self.slopes)}")
         if self.combine not in COMBINE_RULES:
             raise BipedError(f"perturbations.combine must be one of {', '.join(COMBINE_RULES)}, got {self.combine!r}")
+        if self.combined not in COMBINED:
+            raise BipedError(f"perturbations.combined must be one of {', '.join(COMBINED)} (what the rule combines), "
+                             f"got {self.combined!r}")  # fmt: skip
         alpha = check_finite_number(self.cvar_alpha, "perturbations.cvar_alpha")
         if not 0.0 < alpha <= 1.0:
             raise BipedError(f"perturbations.cvar_alpha must be in (0, 1] (the worst fraction averaged), got {alpha}")
@@ -150,6 +161,7 @@ class Perturbations:
             "frictions": list(self.frictions),
             "combine": self.combine,
             "cvar_alpha": self.cvar_alpha,
+            "combined": self.combined,
             "early_stop": self.early_stop,
         }
 
