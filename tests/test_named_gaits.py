@@ -3,6 +3,7 @@ controller settings they were learned with, walk a minute as their provenance sa
 config's keys go over those settings one by one."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -56,3 +57,23 @@ def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path):
     assert walked["steps"] == by_hand["steps"]
     default_start = json.loads(run_cli("walk", "--gains", "robust", "--duration", "3", "--json").stdout)
     assert walked["distance_m"] != pytest.approx(default_start["distance_m"], rel=1e-6)
+
+
+def test_robust_is_what_the_robust_experiment_learned():
+    """biped/gains/robust.json is the result of `biped learn --experiment robust`: the experiment's
+    own objective, given the shipped gains and feedback gains, scores what the run recorded."""
+    from biped.evaluate.objective import GaitObjective
+    from biped.experiments.registry import experiment
+
+    shipped = json.loads((Path(__file__).parents[1] / "biped" / "gains" / "robust.json").read_text())
+    config = experiment("robust").config()
+    learn = config.learn_config(source="robust.toml")
+    assert shipped["learned"]["experiment"] == "robust" and shipped["learned"]["start"] == learn.start == "sturdy"
+    assert shipped["learned"]["evaluations"] == learn.max_evals
+    objective = GaitObjective(sim=config.sim, fitness=config.fitness, weights=learn.weights, variables=learn.variables)
+    gain_set = load_gain_set("robust")
+    assert gain_set.settings["robot"] == {k: getattr(config.sim.robot, k) for k in gain_set.settings["robot"]}
+    vector = list(gain_set.gains.to_vector()) + [shipped["controller"][name] for name in learn.variables]
+    record = objective(vector)
+    for name, value in shipped["learned"]["fitness"].items():
+        assert record["fitness"][name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
