@@ -151,7 +151,7 @@ from biped.robot.mjcf import build_model
 from biped.robot.physics import Measurement, Physics
 from biped.sim.config import SimConfig
 from biped.sim.initial import apply_initial_condition
-from biped.sim.simulate import _BAD_STATE_WARNINGS  # one definition of "the state went bad"
+from biped.sim.simulate import BAD_STATE_WARNINGS  # one definition of "the state went bad"
 
 
 M, L = MEASUREMENT.at, LEG.at
@@ -369,7 +369,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         # the warning counters say whether it was a bad state (they are read only after
         # a warning, since reading them costs more than the rest of the check).
         reset_by_mujoco = data.time < self._tick * self.period - 0.5 * self.sim.robot.timestep
-        if reset_by_mujoco or (warnings and any(data.warning[w].number for w in _BAD_STATE_WARNINGS)):
+        if reset_by_mujoco or (warnings and any(data.warning[w].number for w in BAD_STATE_WARNINGS)):
             fall_reason = "diverged"
         else:
             last = self._measurement, self._observation

@@ -42,7 +42,8 @@ RECORD_MODES = ("full", "fitness")
 _R = RECORD.at
 _R_QPOS, _R_QVEL, _R_TOUCH, _R_TORQUE = (RECORD.slice(f) for f in ("qpos", "qvel", "touch", "torque"))
 _R_FILTERED, _R_MODES, _R_COM = (RECORD.slice(f) for f in ("filtered", "modes", "com"))
-_BAD_STATE_WARNINGS = (
+#: MuJoCo warnings that mean the state went bad (a divergence): the episode ends as a fall.
+BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC,
@@ -89,7 +90,7 @@ def _check_push(push) -> tuple[float, float] | None:
     return t, impulse
 
 
-def _geometry(physics: Physics, spec: RobotSpec, slope: float) -> np.ndarray:
+def kernel_geometry(physics: Physics, spec: RobotSpec, slope: float) -> np.ndarray:
     """The kernel's geometry vector (layout GEOMETRY)."""
     geo = np.zeros(GEOMETRY.size)
     g = GEOMETRY.at
@@ -260,7 +261,7 @@ def simulate(
         # The arrays the compiled tick works on (biped.sim.kernel).
         st = np.array(snapshot.to_array(), dtype=float)
         params = np.array(controller_params(gains, config, spec), dtype=float)
-        geo = _geometry(physics, spec, slope)
+        geo = kernel_geometry(physics, spec, slope)
         meas = np.zeros(MEASUREMENT.size)
         rec = np.zeros((n_ticks, RECORD.size))
         qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
@@ -302,7 +303,7 @@ def simulate(
             step(model, data, substeps)
             if tick == push_tick:
                 data.xfrc_applied[torso_id, 0] = 0.0
-    if any(data.warning[w].number for w in _BAD_STATE_WARNINGS):
+    if any(data.warning[w].number for w in BAD_STATE_WARNINGS):
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
         divergence = divergence or "MuJoCo warned of an unstable state"
     rec = rec[:recorded]

@@ -39,7 +39,7 @@ from biped.robot.spec import RobotSpec
 from biped.sim import kernel
 from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition, apply_initial_condition
-from biped.sim.simulate import _geometry as kernel_geometry  # simulate's own, so the kernel sees the same robot
+from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel sees the same robot
 
 MAX_SLOPE_DEG = 30.0  # degrees, the steepest ground biped.simulate accepts (exclusive)
 
