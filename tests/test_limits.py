@@ -68,3 +68,20 @@ def test_push_times_outside_the_episode():
         limits.check_push_time(5.5, duration=5.5, control_period=TS)
     with pytest.raises(BipedError, match=r"before the episode starts \(2 s\)"):
         limits.check_push_time(1.0, duration=5.5, control_period=TS, start=2.0)
+
+
+def test_push_impulses_are_bounded_everywhere_they_enter():
+    from biped.experiments.robustness import Grid
+    from biped.sim.config import Perturbations
+
+    assert limits.check_push_impulse(-limits.MAX_PUSH_IMPULSE) == -1000.0
+    with pytest.raises(BipedError, match=r"push impulse must be within \+-1000 N s.*got 1e\+308"):
+        simulate("walker", duration=0.3, push=(0.1, 1e308))
+    with pytest.raises(BipedError, match="within"):
+        Perturbations(push_phases=(0.5,), push_impulses=(2.0, -5000.0))
+    with pytest.raises(BipedError, match="within"):
+        Perturbations(pushes=((1.0, 1001.0),))
+    with pytest.raises(BipedError, match="within"):
+        Grid(impulses=(1e6,))
+    summary = simulate("walker", duration=1.0, push=(0.2, limits.MAX_PUSH_IMPULSE)).summary  # the bound itself: a fall
+    assert summary["fell"] and all(np.isfinite(v) for v in summary["energy_audit"].values() if isinstance(v, float))

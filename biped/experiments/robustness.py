@@ -51,6 +51,7 @@ from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
 from biped.sim.config import SimConfig, scaled_masses
 from biped.sim.gait import survived
+from biped.sim.limits import check_push_impulse
 
 _MAGNITUDES = (0.5, 1.0, 1.5, 2.0, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)  # finer where gaits give way
 PUSH_IMPULSES = tuple(sorted(-m for m in _MAGNITUDES)) + _MAGNITUDES  # N s, + forward
@@ -93,6 +94,8 @@ class Grid:
             raise BipedError(f"push_step must be an integer >= 0, got {self.push_step!r}")
         if any(not 0 <= p < 1 for p in self.phases):
             raise BipedError(f"push phases must be in [0, 1), got {list(self.phases)}")
+        for impulse in self.impulses:
+            check_push_impulse(impulse, "push impulse")
         if any(abs(v) >= 30 for v in self.slopes):
             raise BipedError(f"slopes must be within +-30 degrees, got {list(self.slopes)}")
         if any(v <= 0 for v in self.start_speeds):

@@ -112,6 +112,8 @@ class Perturbations:
         object.__setattr__(self, "pushes", tuple(pushes))
         for name in lists[1:]:
             object.__setattr__(self, name, tuple(check_finite_number(v, f"perturbations.{name} value") for v in getattr(self, name)))
+        for impulse in self.push_impulses + tuple(p[1] for p in self.pushes):
+            limits.check_push_impulse(impulse, "perturbations push impulse")
         if any(not 0.0 <= p < 1.0 for p in self.push_phases):
             raise BipedError(f"perturbations.push_phases are fractions of a step in [0, 1), got {list(self.push_phases)}")
         if bool(self.push_phases) != bool(self.push_impulses):

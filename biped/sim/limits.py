@@ -43,6 +43,10 @@ MAX_TICKS = 200_000
 #: The most physics steps of one episode: MAX_DURATION at a tenth of the
 #: default 1 ms timestep; at the measured ~8.5 us per step, about a minute.
 MAX_PHYSICS_STEPS = 6_000_000
+#: The largest torso push one episode applies (N s, either sign): it would throw the
+#: whole default robot (13.3 kg) at 75 m/s, far past any fall, while its force over one
+#: control tick stays finite for MuJoCo.  The referee's largest default push is 20 N s.
+MAX_PUSH_IMPULSE = 1000.0  # N s
 
 
 def _count(n: float) -> str:
@@ -145,3 +149,12 @@ def check_push_time(push_time: float, *, duration: float, control_period: float,
             f"the push at {push_time:g} s comes after the episode ends ({end:.6g} s: {duration:g} s in "
             f"{control_period:g} s ticks), so it would never be applied; push earlier or simulate longer"
         )
+
+
+def check_push_impulse(impulse, name: str = "push impulse") -> float:
+    """``impulse`` as a finite float within +-:data:`MAX_PUSH_IMPULSE` N s, or a BipedError."""
+    value = check_finite_number(impulse, name)
+    if abs(value) > MAX_PUSH_IMPULSE:
+        raise BipedError(f"{name} must be within +-{MAX_PUSH_IMPULSE:g} N s (1000 N s throws the default robot at "
+                         f"75 m/s), got {value:g}")  # fmt: skip
+    return value

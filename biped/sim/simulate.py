@@ -84,7 +84,7 @@ def _check_push(push) -> tuple[float, float] | None:
     if isinstance(push, str) or not isinstance(push, Sequence) or len(push) != 2:
         raise BipedError(f"push must be (time in s, impulse in N s), got {push!r}")
     t = check_finite_number(push[0], "push time")
-    impulse = check_finite_number(push[1], "push impulse")
+    impulse = limits.check_push_impulse(push[1], "push impulse")
     if t < 0:
         raise BipedError(f"push time must be >= 0 s, got {t}")
     return t, impulse
