@@ -171,7 +171,12 @@ def test_ctrl_c_stops_the_pool_without_hanging(tmp_path):
     script.write_text(
         textwrap.dedent(
             f"""
+            import signal
             import sys
+            # Ctrl-C as in a terminal: a shell starts background jobs (`cmd &`) with SIGINT ignored,
+            # and Python keeps an inherited SIG_IGN, so without this the test hangs when the suite
+            # itself runs in the background.
+            signal.signal(signal.SIGINT, signal.default_int_handler)
             sys.path[:0] = [{str(TESTS_DIR)!r}, {str(BIPED_ROOT)!r}]
             import _evaluate_helpers as helpers
             from biped.evaluate import ProcessEvaluator
