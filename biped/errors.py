@@ -78,3 +78,20 @@ def dataclass_from_mapping(cls, mapping, *, what: str, source: str):
         return cls(**values)
     except TypeError as exc:  # e.g. a table where a number belongs
         raise BipedError(f"bad value in {source}: {exc}") from None
+
+
+def check_positive(value: Any, name: str) -> float:
+    """``value`` as a float > 0 (see :func:`check_finite_number`), or a BipedError naming ``name``."""
+    value = check_finite_number(value, name)
+    if value <= 0:
+        raise BipedError(f"{name} must be > 0, got {value!r}")
+    return value
+
+
+def check_count(value: Any, name: str, *, minimum: int = 1) -> int:
+    """``value`` as an int >= ``minimum`` (a Python or NumPy integer, not a bool), or a BipedError naming ``name``."""
+    import numpy as np
+
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise BipedError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)

@@ -52,7 +52,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from biped.control.gains import NAMES, Gains
-from biped.errors import BipedError
+from biped.errors import BipedError, check_count
 from biped.evaluate.base import Evaluator
 from biped.evaluate.registry import make_evaluator
 from biped.evaluate.objective import GaitObjective
@@ -220,10 +220,6 @@ class StartNotFound(BipedError):
         self.report = report
 
 
-def _check_count(value: Any, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise BipedError(f"{name} must be an integer >= 1, got {value!r}")
-    return int(value)
 
 
 def search_identity(
@@ -293,9 +289,9 @@ def find_start(
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise BipedError(f"the automatic start's seed must be an integer >= 0, got {seed!r}")
     seed = int(seed)
-    budget = _check_count(budget, "the automatic start's budget")
-    min_steps = _check_count(min_steps, "the automatic start's min_steps")
-    batch = _check_count(batch, "the automatic start's batch")
+    budget = check_count(budget, "the automatic start's budget")
+    min_steps = check_count(min_steps, "the automatic start's min_steps")
+    batch = check_count(batch, "the automatic start's batch")
     if tuple(r.name for r in ranges) != NAMES:
         raise BipedError(f"the automatic start needs one range per gain, in the order {' '.join(NAMES)}")
     sim = sim or SimConfig()

@@ -54,7 +54,7 @@ from typing import Any, Callable, ContextManager, Mapping, Sequence
 import numpy as np
 
 from biped.control.gains import Gains, load_gains
-from biped.errors import BipedError
+from biped.errors import BipedError, check_count
 from biped.experiments.artifacts import write_json
 from biped.experiments.comparison import Comparison, summarize, write_outputs
 from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, run_identity
@@ -102,10 +102,6 @@ def parse_optimizers(text: str) -> tuple[str, ...]:
     return check_optimizers([p.strip() for p in text.split(",") if p.strip()])
 
 
-def _check_count(value: Any, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise BipedError(f"{name} must be an integer >= 1, got {value!r}")
-    return int(value)
 
 
 def planned_seeds(optimizer: str, seeds: int, start: str) -> tuple[int, ...]:
@@ -215,8 +211,8 @@ def run_compare(
         ``base_config``, a bad start, or a run folder holding a run with other settings.
     """
     optimizers = check_optimizers(optimizers)
-    seeds = _check_count(seeds, "seeds")
-    max_evals = _check_count(max_evals, "max_evals")
+    seeds = check_count(seeds, "seeds")
+    max_evals = check_count(max_evals, "max_evals")
     base_config = base_config or LearnConfig()
     if base_config.options:
         raise BipedError("a comparison runs every optimizer with its default options; remove options from [learn]")

@@ -7,12 +7,11 @@ they are given; the global NumPy state is never touched.
 
 from __future__ import annotations
 
-import operator
 from typing import Any
 
 import numpy as np
 
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_count, check_positive
 from biped.optimize.base import Generation, Optimizer
 
 
@@ -60,9 +59,9 @@ class CMA(Optimizer):
         self._x0 = np.array(x0, dtype=float)
         self._rng = rng
         self._sigma0 = check_positive(sigma0, "sigma0")
-        self._popsize0 = check_int(popsize, "popsize", minimum=2) if popsize is not None else 4 + int(3 * np.log(self._x0.size))
+        self._popsize0 = check_count(popsize, "popsize", minimum=2) if popsize is not None else 4 + int(3 * np.log(self._x0.size))
         self._fixed_popsize = popsize is not None
-        self._restarts = check_int(restarts, "restarts", minimum=0)
+        self._restarts = check_count(restarts, "restarts", minimum=0)
         if restart_from not in ("start", "best"):
             raise BipedError(f"restart_from must be 'start' or 'best', got {restart_from!r}")
         self._restart_from, self._bipop = restart_from, bool(bipop)
@@ -170,7 +169,7 @@ class RandomSearch(Optimizer):
         self._rng = rng
         self._distribution = distribution
         self._spread = check_positive(spread, "spread")
-        self._batch = check_int(batch, "batch", minimum=1)
+        self._batch = check_count(batch, "batch", minimum=1)
         self._max_evals = int(max_evals)
         self._told = 0
 
@@ -203,23 +202,4 @@ class RandomSearch(Optimizer):
 # --------------------------------------------------------------------------- checks
 
 
-def check_positive(value: Any, name: str) -> float:
-    """``value`` as a float > 0, or a BipedError naming ``name``."""
-    value = check_finite_number(value, name)
-    if value <= 0:
-        raise BipedError(f"{name} must be > 0, got {value!r}")
-    return value
-
-
-def check_int(value: Any, name: str, *, minimum: int) -> int:
-    """``value`` as an int >= ``minimum``, or a BipedError naming ``name``."""
-    try:
-        if isinstance(value, bool):
-            raise TypeError
-        value = operator.index(value)
-    except TypeError:
-        raise BipedError(f"{name} must be an integer >= {minimum}, got {value!r}") from None
-    if value < minimum:
-        raise BipedError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return value
 

@@ -60,7 +60,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_count, check_finite_number, check_positive
 from biped.optimize.base import Optimizer
 from biped.optimize.result import BatchObjective, Objective, Result
 
@@ -253,13 +253,13 @@ class Powell(Optimizer):
         if not 0.0 < d < 1.0:
             raise BipedError(f"d must be in (0, 1) (the paper's dx = d*x1 with d < 1), got {d!r}; try d=0.1")
         self._d = d
-        self._min_step = _check_positive(min_step, "min_step")
-        self._xtol = _check_positive(xtol, "xtol")
+        self._min_step = check_positive(min_step, "min_step")
+        self._xtol = check_positive(xtol, "xtol")
         ftol = check_finite_number(ftol, "ftol")
         if ftol < 0:
             raise BipedError(f"ftol must be >= 0, got {ftol!r}; try ftol=1e-6")
         self._ftol = ftol
-        self._maxiter = _check_count(maxiter, "maxiter", default=1000 * n)
+        self._maxiter = 1000 * n if maxiter is None else check_count(maxiter, "maxiter")
         self._future: list[np.ndarray] = []  # what the pending step may lead to (speculate)
         self._steps = self._minimize(x)
         self._pending: list[np.ndarray] | None = next(self._steps)
@@ -540,7 +540,7 @@ def minimize(
     from biped.optimize import loop
 
     optimizer = Powell(x0, order=order, d=d, min_step=min_step, xtol=xtol, ftol=ftol, maxiter=maxiter)
-    max_evals = _check_count(max_evals, "max_evals", default=1000 * len(optimizer.ask()[0]))
+    max_evals = 1000 * len(optimizer.ask()[0]) if max_evals is None else check_count(max_evals, "max_evals")
     if callback is not None and not callable(callback):
         raise BipedError(f"callback must be callable or None, got {type(callback).__name__}")
     return loop.run(optimizer, fmap or loop.serial(fun), max_evals=max_evals, callback=callback)
@@ -642,16 +642,3 @@ def _check_order(order: Sequence[int] | None, n: int) -> list[int]:
     return as_list
 
 
-def _check_positive(value: float, name: str) -> float:
-    value = check_finite_number(value, name)
-    if value <= 0:
-        raise BipedError(f"{name} must be > 0, got {value!r}")
-    return value
-
-
-def _check_count(value: int | None, name: str, *, default: int) -> int:
-    if value is None:
-        return default
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise BipedError(f"{name} must be an integer >= 1, got {value!r}")
-    return int(value)

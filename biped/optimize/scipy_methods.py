@@ -20,7 +20,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from biped.optimize.base import Optimizer
-from biped.optimize.population import check_positive
+from biped.errors import check_positive
 
 _STOP = object()  # sent instead of a value: unwind SciPy's call
 
