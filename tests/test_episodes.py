@@ -108,13 +108,10 @@ def test_combined_balance_takes_every_other_criterion_from_the_nominal_walk():
         got, all_rule = balance(walker), every(walker)
         assert got["summary"] == all_rule["summary"]  # the same episodes, combined otherwise
         nominal = fitness(simulate("walker", duration=3.0, record="fitness"), weights=weights, config=config)
-        balances = []
-        for episode, label in zip(balance.plan(), (e["label"] for e in got["summary"]["episodes"])):
-            assert episode.label == label
-        for index in range(len(balance.plan())):
-            result = balance.episode(walker, index, *(balance.branch(balance.episode(walker, 0), balance.plan()[index])
-                                                      if balance.plan()[index].branches else ()))  # fmt: skip
-            balances.append(result["fitness"].F_b)
+        plan, first = balance.plan(), balance.episode(walker, 0)
+        assert [e.label for e in plan] == [e["label"] for e in got["summary"]["episodes"]]
+        balances = [balance.episode(walker, index, *(balance.branch(first, episode) if episode.branches else ()))
+                    ["fitness"].F_b for index, episode in enumerate(plan)]  # fmt: skip
         ordered = sorted(balances)
         f_b = {"mean": np.mean(balances), "min": ordered[0], "cvar": np.mean(ordered[: math.ceil(alpha * len(ordered))])}[rule]
         f = got["fitness"]

@@ -193,6 +193,11 @@ class GaitObjective:
         return self.combine(results)
 
 
+def _worst_count(n: int, alpha: float) -> int:
+    """How many of ``n`` episodes "cvar" averages: the worst ``ceil(alpha n)``, at least one."""
+    return max(1, math.ceil(alpha * n))
+
+
 def combine_values(values: Sequence[float], rule: str, alpha: float) -> float:
     """One criterion's values combined: their mean, their minimum, or the mean of the lowest
     ``ceil(alpha n)`` (``"cvar"``)."""
@@ -201,7 +206,7 @@ def combine_values(values: Sequence[float], rule: str, alpha: float) -> float:
     if rule == "min":
         return float(min(values))
     if rule == "cvar":
-        return float(np.mean(sorted(values)[: max(1, math.ceil(alpha * len(values)))]))
+        return float(np.mean(sorted(values)[: _worst_count(len(values), alpha)]))
     raise BipedError(f"unknown combination rule {rule!r}; choose mean, min or cvar")
 
 
@@ -213,6 +218,6 @@ def combine_fitness(scores: Sequence[Fitness], rule: str, alpha: float) -> Fitne
     if rule == "min":
         return min(scores, key=lambda f: f.F_t)
     if rule == "cvar":
-        worst = sorted(scores, key=lambda f: f.F_t)[: max(1, math.ceil(alpha * len(scores)))]
+        worst = sorted(scores, key=lambda f: f.F_t)[: _worst_count(len(scores), alpha)]
         return Fitness(*(float(np.mean(values)) for values in zip(*worst)))
     raise BipedError(f"unknown combination rule {rule!r}; choose mean, min or cvar")
