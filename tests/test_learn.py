@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 import signal
 import sqlite3
 import subprocess
@@ -183,3 +184,31 @@ def test_the_papers_learning_ends_in_the_shipped_paper_gains(tmp_path):
     np.testing.assert_allclose(result.best.to_vector(), load_gains("paper").to_vector(), rtol=1e-9, atol=0)
     assert result.best_record["summary"]["steps"] == 13
     assert result.best_record["fitness"]["F_t"] == pytest.approx(2.3628780, abs=1e-6)
+
+
+def test_the_after_walk_and_fig6_use_the_best_learned_controller_constants(tmp_path, monkeypatch):
+    """With [learn] variables, the best's balance_cd/cv are part of its gains: the after filmstrip,
+    animation and trajectory (and biped figure fig6) walk them, not the start's."""
+    from biped.experiments import figures
+    from biped.sim.trajectory import Trajectory
+    from biped.viz import filmstrip
+
+    cfg = tmp_path / "feedback.toml"
+    cfg.write_text('[controller]\nbalance_feedback = "swing-hip"\n\n[episode]\nduration = 2.0\n\n'
+                   '[learn]\nstart = "walker"\nvariables = ["balance_cd", "balance_cv"]\noptimizer = "random"\n'
+                   'max_evals = 6\nseed = 3\n')  # fmt: skip
+    run = tmp_path / "run"
+    proc = run_cli("learn", "--config", cfg, "--out", run, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    best = json.loads((run / "best.json").read_text())
+    assert best["controller"]["balance_cd"] != 0.0  # the best's own constants, not the start's 0
+    after = Trajectory.load(run / "after_trajectory.npz")
+    for key in ("steps", "distance_m", "balance_time_s", "energy_J"):
+        assert after.summary[key] == best["summary"][key], key
+
+    drawn = []
+    monkeypatch.setattr(filmstrip, "before_after_filmstrip", lambda b, a, path, **kw: drawn.append((b, a)) or Path(path))
+    figures.fig6(run, tmp_path / "fig6.png")
+    (before_traj, after_traj), = drawn
+    assert after_traj.summary["distance_m"] == best["summary"]["distance_m"]
+    assert before_traj.summary["distance_m"] == best["start"]["summary"]["distance_m"]

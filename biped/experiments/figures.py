@@ -72,7 +72,7 @@ def fig5(source: str | Path | None, out: str | Path | None) -> Path:
 
 def fig6(source: str | Path | None, out: str | Path | None) -> Path:
     """Fig. 6: the start gains falling and the best gains walking, from a learn folder (default ``DIR/fig6.png``)."""
-    from biped.control.gains import Gains
+    from biped.control.gains import Gains, load_gain_set
     from biped.experiments.config import SIM_TABLES, check_tables, read_toml, sim_config_from_mapping
     from biped.experiments.runfolder import CONFIG_NAME
     from biped.experiments.sweep import DEFAULT_WEIGHTS, read_best, run_folder_name
@@ -96,8 +96,10 @@ def fig6(source: str | Path | None, out: str | Path | None) -> Path:
     best_path = folder / "best.json"
     before = Gains.from_mapping(best["start"]["gains"], source=f"the start gains of {best_path}")
     after = Gains.from_mapping(best["gains"], source=f"the best gains of {best_path}")
-    kwargs = sim.simulate_kwargs()
-    traj_before, traj_after = simulate(before, **kwargs), simulate(after, **kwargs)
+    # the best's learned controller constants ([learn] variables) are in best.json, over the run's controller
+    learned = load_gain_set(str(best_path)).settings.get("controller", {})
+    after_sim = sim_config_from_mapping({**data, "controller": {**data.get("controller", {}), **learned}}, source=str(best_path))
+    traj_before, traj_after = simulate(before, **sim.simulate_kwargs()), simulate(after, **after_sim.simulate_kwargs())
     path = Path(out) if out is not None else folder / "fig6.png"
     return before_after_filmstrip(traj_before, traj_after, path, spec=sim.robot)
 

@@ -335,18 +335,24 @@ def _write_results(folder: RunFolder, result: LearnResult, rows: list, config: L
     learning_curve(rows, folder.path / "learning_curve.png",
                    title=f"biped learn: {config.optimizer} from {config.start}, W={list(config.weights)}")  # fmt: skip
     if render:
-        write_before_after(result.start, result.best, folder.path, sim=sim)
+        write_before_after(result.start, result.best, folder.path, sim=sim, after_controller=result.best_controller)
 
 
-def write_before_after(before: Gains, after: Gains, out: Path, *, sim: SimConfig) -> None:
-    """Fig. 6 for a run: filmstrips and animations of the start and the best gains."""
+def write_before_after(
+    before: Gains, after: Gains, out: Path, *, sim: SimConfig, after_controller: Mapping[str, float] | None = None
+) -> None:
+    """Fig. 6 for a run: filmstrips and animations of the start and the best gains.
+
+    ``sim`` is the run's, whose controller holds the start's values of any learned
+    controller constants; ``after_controller`` holds the best's (``LearnResult.best_controller``).
+    """
     from biped.sim.simulate import simulate
     from biped.viz.animation import animate
     from biped.viz.filmstrip import before_after_filmstrip, filmstrip
 
     kwargs = sim.simulate_kwargs()
     traj_before = simulate(before, **kwargs)
-    traj_after = simulate(after, **kwargs)
+    traj_after = simulate(after, **{**kwargs, "controller": dataclasses.replace(sim.controller, **(after_controller or {}))})
     traj_after.save(out / "after_trajectory.npz")
     filmstrip(traj_before, out / "before_filmstrip.png", spec=sim.robot)
     filmstrip(traj_after, out / "after_filmstrip.png", spec=sim.robot)
