@@ -36,6 +36,8 @@ from biped.robot.spec import RobotSpec
 from biped.sim.energy import replay_audit
 from biped.sim.simulate import simulate
 
+from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
+
 
 def audit_one(name: str, duration: float, spec: RobotSpec) -> dict:
     traj = simulate(name, duration=duration, spec=spec)
@@ -67,12 +69,13 @@ def main() -> None:
     parser.add_argument("--gains", default="p0,walker,paper,learned")
     parser.add_argument("--duration", type=float, default=20.0)
     parser.add_argument("--timestep", type=float, default=RobotSpec().timestep)
+    add_json_out(parser)
     args = parser.parse_args()
     spec = dataclasses.replace(RobotSpec(), timestep=args.timestep)
     out = {"duration_s": args.duration, "timestep_s": args.timestep}
     for name in args.gains.split(","):
         out[name] = audit_one(name, args.duration, spec)
-    print(json.dumps(out, indent=2))
+    emit(out, args.json_out)
 
 
 if __name__ == "__main__":

@@ -47,6 +47,8 @@ from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gains
 from biped.sim.simulate import simulate
 
+from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
+
 
 def _episode(env, torques: np.ndarray) -> int:
     env.reset(seed=0)
@@ -99,6 +101,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=10)
     parser.add_argument("--samples", type=int, default=16)
+    add_json_out(parser)
     args = parser.parse_args()
 
     gains = load_gains("walker")
@@ -164,7 +167,7 @@ def main() -> None:
         f"{platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
         f"mujoco {mujoco.__version__}, gymnasium {gymnasium.__version__}"
     )
-    print(json.dumps(results, indent=2, default=float))
+    emit(results, args.json_out, default=float)
 
 
 if __name__ == "__main__":

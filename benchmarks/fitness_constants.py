@@ -26,6 +26,8 @@ import numpy as np
 from biped.control.gains import Gains, load_gains
 from biped.sim.simulate import simulate
 
+from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
+
 DURATION = 5.5  # s
 
 
@@ -48,6 +50,7 @@ def main() -> None:
     parser.add_argument("--around", default="p0")
     parser.add_argument("--spread", type=float, default=0.7)
     parser.add_argument("--seed", type=int, default=0)
+    add_json_out(parser)
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     base = load_gains(args.around).to_vector()
@@ -56,7 +59,7 @@ def main() -> None:
         results = list(pool.map(_episode, samples, chunksize=8))
     falls = [r[3] for r in results if r[0]]
     walks = [r for r in results if not r[0]]
-    print(json.dumps({
+    emit({
         "samples": args.samples,
         "around": args.around,
         "falling_episodes": len(falls),
@@ -65,7 +68,7 @@ def main() -> None:
         "walking_episodes": len(walks),
         "max_speed_mps": round(max(r[2] for r in walks), 3) if walks else None,
         "max_steps": max(r[1] for r in walks) if walks else None,
-    }, indent=2))
+    }, args.json_out)
 
 
 if __name__ == "__main__":

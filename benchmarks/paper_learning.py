@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
+
 
 def learn_once(folder: Path, *, ahead: bool, workers: int) -> dict:
     from biped.control.gains import load_gains
@@ -62,6 +64,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-first-run", action="store_true")
+    add_json_out(parser)
     args = parser.parse_args()
     import biped  # noqa: F401  (warm the kernel cache before timing)
 
@@ -92,7 +95,7 @@ def main() -> None:
     }
     if not args.no_first_run:
         out["first_run_with_compile_s"] = round(first_run_seconds(), 2)
-    print(json.dumps(out, indent=2))
+    emit(out, args.json_out)
 
 
 if __name__ == "__main__":

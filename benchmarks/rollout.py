@@ -43,6 +43,8 @@ from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.simulate import simulate
 
+from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
+
 DURATION = 5.5  # s
 
 
@@ -70,6 +72,7 @@ def _interleaved_ms(fns: dict, repeats: int, clock=time.perf_counter) -> dict[st
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=30)
+    add_json_out(parser)
     args = parser.parse_args()
 
     spec = RobotSpec()
@@ -132,7 +135,7 @@ def main() -> None:
     results["paper_adams_s"] = 165.0  # the paper: about 30 s of ADAMS time per simulated second
     results["speedup_over_paper"] = 165.0 / (results["evaluation_ms"] / 1e3)
     results["machine"] = f"{platform.machine()}, {platform.python_implementation()} {platform.python_version()}, mujoco {mujoco.__version__}"
-    print(json.dumps({k: round(v, 3) if isinstance(v, float) else v for k, v in results.items()}, indent=2))
+    emit({k: round(v, 3) if isinstance(v, float) else v for k, v in results.items()}, args.json_out)
 
 
 if __name__ == "__main__":

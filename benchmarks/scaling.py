@@ -25,6 +25,8 @@ from biped.control.gains import load_gains
 from biped.evaluate import make_evaluator
 from biped.evaluate.objective import GaitObjective
 
+from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
+
 
 def _rates(kind: str, items: list[np.ndarray], rounds: int) -> tuple[float, float, float]:
     """Rollouts per second with 1 and with 2 workers, and the 2-worker speed-up.
@@ -67,6 +69,7 @@ def main() -> None:
     parser.add_argument("--items", type=int, default=96)
     parser.add_argument("--repeats", type=int, default=5, help="rounds per evaluator kind")
     parser.add_argument("--no-ray", action="store_true")
+    add_json_out(parser)
     args = parser.parse_args()
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     rng = np.random.default_rng(0)
@@ -79,7 +82,7 @@ def main() -> None:
         out[f"{kind}_1_worker_rollouts_per_s"] = one
         out[f"{kind}_2_workers_rollouts_per_s"] = two
         out[f"{kind}_speedup"] = speedup
-    print(json.dumps({k: round(v, 3) if isinstance(v, float) else v for k, v in out.items()}, indent=2))
+    emit({k: round(v, 3) if isinstance(v, float) else v for k, v in out.items()}, args.json_out)
 
 
 if __name__ == "__main__":

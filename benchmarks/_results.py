@@ -1,0 +1,60 @@
+"""``--json-out PATH``: a benchmark's printed JSON, also written to a file the docs render.
+
+Every benchmark prints its result as JSON.  With ``--json-out PATH`` it also writes
+``{"command", "measured", "biped_version", "cpus", "result"}`` to PATH, where ``result``
+is exactly what it printed; the documentation's results pages (``docs/results/*.json``,
+rendered by ``docs/_ext/biped_docs.py``) are made this way, so re-measuring a number
+means re-running the command, never editing prose.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import shlex
+import sys
+from pathlib import Path
+from typing import Any
+
+
+def add_json_out(parser: argparse.ArgumentParser) -> None:
+    """Adds ``--json-out PATH`` to a benchmark's parser."""
+    parser.add_argument(
+        "--json-out", metavar="PATH", type=Path,
+        help="also write the JSON with the command, date and biped version to PATH (e.g. docs/results/NAME.json)",
+    )
+
+
+def emit(result: Any, json_out: Path | None, *, indent: int = 2, default=None) -> None:
+    """Prints ``result`` as JSON and, when ``json_out`` is given, writes it there with its provenance.
+
+    Args:
+      result: the benchmark's JSON-ready result.
+      json_out: the ``--json-out`` path, or None.
+      indent: the printed JSON's indent.
+      default: ``json.dumps``'s ``default`` for values JSON does not know (numpy scalars).
+    """
+    print(json.dumps(result, indent=indent, default=default))
+    if json_out is None:
+        return
+    from biped.experiments.learn import biped_version
+
+    argv, skip = [], False
+    for arg in sys.argv[1:]:  # the command that reproduces it, without where it was written
+        if skip:
+            skip = False
+        elif arg == "--json-out":
+            skip = True
+        elif not arg.startswith("--json-out="):
+            argv.append(arg)
+    record = {
+        "command": shlex.join(["python", f"benchmarks/{Path(sys.argv[0]).name}", *argv]),
+        "measured": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "biped_version": biped_version(),
+        "cpus": os.cpu_count(),
+        "result": result,
+    }
+    json_out.parent.mkdir(parents=True, exist_ok=True)
+    json_out.write_text(json.dumps(record, indent=2, default=default) + "\n")
