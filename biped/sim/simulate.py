@@ -16,10 +16,8 @@ holds MuJoCo's first messages; every number in the summary is finite.
 from __future__ import annotations
 
 import math
-import threading
 from typing import Sequence
 
-import mujoco
 import numpy as np
 
 from biped.control.config import ControllerConfig
@@ -28,13 +26,14 @@ from biped.control.fsm import FsmState, Phase
 from biped.control.layout import GEOMETRY, MEASUREMENT, RECORD, STATE
 from biped.control.gains import Gains, load_gain_set
 from biped.errors import BipedError, check_finite_number
-from biped.robot.mjcf import build_model
 from biped.robot.mujoco_messages import collect_warnings
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 from biped.sim import gait, kernel, limits
 from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
-from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.initial import InitialCondition
+from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (BAD_STATE_WARNINGS: importable from here as before)
+from biped.sim.runtime import check_slope, control_substeps
 from biped.sim.state import SimState
 from biped.sim.trajectory import Trajectory
 
@@ -42,42 +41,6 @@ RECORD_MODES = ("full", "fitness")
 _R = RECORD.at
 _R_QPOS, _R_QVEL, _R_TOUCH, _R_TORQUE = (RECORD.slice(f) for f in ("qpos", "qvel", "touch", "torque"))
 _R_FILTERED, _R_MODES, _R_COM = (RECORD.slice(f) for f in ("filtered", "modes", "com"))
-#: MuJoCo warnings that mean the state went bad (a divergence): the episode ends as a fall.
-BAD_STATE_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADQACC,
-    mujoco.mjtWarning.mjWARN_BADCTRL,  # MuJoCo zeroes such a control and goes on
-)
-
-
-_CACHE = threading.local()  # per thread: (spec, slope) -> (model, data), reused across episodes
-_CACHE_SIZE = 8
-
-
-def _episode_model(spec: RobotSpec, slope: float) -> tuple[mujoco.MjModel, mujoco.MjData]:
-    """The model (gravity tilted for ``slope`` rad) and a freshly reset MjData for it.
-
-    Compiling the model and allocating its data cost about 1 ms, ~2 % of an
-    evaluation, so both are kept per thread and reused: ``mj_resetData``
-    returns the data to exactly the state a new MjData has.
-    """
-    cache = _CACHE.__dict__.setdefault("models", {})
-    key = (spec, slope)
-    if key in cache:
-        model, data = cache.pop(key)
-        mujoco.mj_resetData(model, data)
-    else:
-        model = build_model(spec)
-        # Uphill: gravity gains a backward component along the ground.
-        model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
-        data = mujoco.MjData(model)
-        if len(cache) >= _CACHE_SIZE:
-            cache.pop(next(iter(cache)))  # the least recently used
-    cache[key] = (model, data)
-    return model, data
-
-
 def _check_push(push) -> tuple[float, float] | None:
     if push is None:
         return None
@@ -211,21 +174,14 @@ def simulate(
     # The episode's cost and length first: bounded before anything is allocated (biped.sim.limits).
     n_ticks = limits.check_episode(duration, control_period=config.control_period, timestep=spec.timestep)
     duration = float(duration)
-    slope_deg = check_finite_number(slope_deg, "slope")
-    if abs(slope_deg) >= 30:
-        raise BipedError(f"slope must be within +-30 degrees, got {slope_deg}")
+    slope_deg = check_slope(slope_deg)
     push = _check_push(push)
     if push is not None:  # a push outside the episode would never be applied
         start_time = 0.0 if start is None else float(start.time)
         limits.check_push_time(push[0], duration=duration, control_period=config.control_period, start=start_time)
     if record not in RECORD_MODES:
         raise BipedError(f"record must be one of {', '.join(RECORD_MODES)}, got {record!r}")
-    substeps = round(config.control_period / spec.timestep)
-    if substeps < 1 or abs(substeps * spec.timestep - config.control_period) > 1e-9:
-        raise BipedError(
-            f"the control period ({config.control_period} s) must be a whole number of physics "
-            f"timesteps ({spec.timestep} s)"
-        )
+    control_substeps(config, spec)  # a control period that is not whole timesteps: refused before compiling
 
     if stop_after_steps is not None and (
         isinstance(stop_after_steps, bool) or not isinstance(stop_after_steps, int) or stop_after_steps < 1
@@ -234,29 +190,24 @@ def simulate(
 
     # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
     with collect_warnings() as warnings:
-        slope = math.radians(slope_deg)
-        model, data = _episode_model(spec, slope)
-        physics = Physics(model, data, spec, slope)
+        world = EpisodeRuntime(spec, config, slope_deg=slope_deg)
+        world.reset(initial, start=start)
+        model, data, physics, slope = world.model, world.data, world.physics, world.slope
         if start is None:
-            apply_initial_condition(physics, initial, spec)
-            mujoco.mj_forward(model, data)
             controller_state = Controller(gains, config=config, spec=spec)
             controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
             snapshot = controller_state.snapshot()
         else:
-            start.apply(model, data)
             snapshot = start.controller
         energy_start = mechanical_energy(model, data, forward=False)  # the kinematics are current: no mj_forward
-        t0 = float(data.time)
+        t0 = world.t0
         x0 = physics.measure().leg_state(snapshot.state.support).ankle_x  # distance counts from here
         steps_at_start = snapshot.state.steps
 
         period = config.control_period
         # push time is on the episode's clock
-        push_tick = None if push is None else limits.push_tick(push[0], control_period=period, start=t0)
-        push_force = 0.0 if push is None else push[1] / period
-        torso_id = model.body("torso").id
-        half_step = 0.5 * spec.timestep
+        push_tick = None if push is None else world.schedule_push(*push)
+        push_force = world.push_force(push_tick) if push is not None else 0.0
 
         # The arrays the compiled tick works on (biped.sim.kernel).
         st = np.array(snapshot.to_array(), dtype=float)
@@ -265,7 +216,7 @@ def simulate(
         meas = np.zeros(MEASUREMENT.size)
         rec = np.zeros((n_ticks, RECORD.size))
         qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
-        tick_fn, step = kernel.episode_tick, mujoco.mj_step
+        tick_fn, step, reset_by_mujoco = kernel.episode_tick, world.step, world.reset_by_mujoco
         exchange_states: list[SimState] = []
         exchanged = False
         fall_reason = None
@@ -273,7 +224,7 @@ def simulate(
         recorded = 0
         for tick in range(n_ticks + 1):
             # MuJoCo resets the data (time back to 0) when the state turns bad.
-            if data.time < t0 + tick * period - half_step:
+            if reset_by_mujoco(tick):
                 fall_reason = "diverged"
                 divergence = f"MuJoCo reset an unstable state during the tick from {t0 + (tick - 1) * period:.3f} s"
                 break
@@ -298,12 +249,8 @@ def simulate(
             if status & kernel.FELL:
                 fall_reason = "left the ground" if st[STATE.at.airborne] > config.max_airborne_time else "torso fell"
                 break
-            if tick == push_tick:
-                data.xfrc_applied[torso_id, 0] = push_force
-            step(model, data, substeps)
-            if tick == push_tick:
-                data.xfrc_applied[torso_id, 0] = 0.0
-    if any(data.warning[w].number for w in BAD_STATE_WARNINGS):
+            step(tick)
+    if world.warned_bad_state():
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
         divergence = divergence or "MuJoCo warned of an unstable state"
     rec = rec[:recorded]
