@@ -192,9 +192,35 @@ def test_cma_restarts_grow_the_population_and_are_reproducible(bipop):
     b = minimize(rastrigin, X0, method="cma", max_evals=3000, seed=5, options=options)
     assert same_history(a, b)
     sizes = [g.nfev - prev.nfev for prev, g in zip(a.trace, a.trace[1:])]
-    assert max(sizes) >= 12  # a restart doubled the population at least once
+    # the budget ends the third strategy: IPOP doubled twice, BIPOP doubled once and went back to small
+    assert populations(a) == ([6, 12, 24] if not bipop else [6, 12, 6])
     single = minimize(rastrigin, X0, method="cma", max_evals=3000, seed=5, options={"sigma0": 0.5, "popsize": 6})
     assert a.nfev > single.nfev and a.fun <= single.fun
-    assert "restart" in a.message or a.nfev == 3000
+    assert a.nfev == 3000 and a.message.startswith("max_evals=3000")
     first_large = sizes.index(12)
     assert (min(sizes[first_large:]) < 12) == bipop  # BIPOP goes back to small populations, IPOP never
+
+
+def populations(result: Result) -> list[int]:
+    """The population sizes of ``result``'s generations, one entry per run of equal sizes."""
+    sizes = np.diff([1] + [g.nfev for g in result.trace])  # the first evaluation is x0 alone
+    return [int(s) for i, s in enumerate(sizes) if i == 0 or s != sizes[i - 1]]
+
+
+@pytest.mark.parametrize(
+    "options, sizes, restarts",
+    [
+        ({"popsize": 6, "restarts": 0}, [6], ""),
+        ({"popsize": 6, "restarts": 1}, [6, 12], " after 1 restart"),
+        ({"popsize": 6, "restarts": 3}, [6, 12, 24, 48], " after 3 restarts"),  # IPOP: doubled each time
+        ({"restarts": 2}, [8, 16, 32], " after 2 restarts"),  # pycma's 4 + int(3 ln 4) = 8, doubled
+        # BIPOP: a large restart first; then small ones (popsize0 (12 / 12)^(u^2) = 6) while they spent less
+        ({"popsize": 6, "restarts": 3, "bipop": True}, [6, 12, 6], " after 3 restarts"),
+    ],
+)
+def test_cma_restarts_exactly_as_many_times_as_asked(options, sizes, restarts):
+    """With budget to spare, CMA-ES runs restarts + 1 strategies, each stopping by its own tests."""
+    result = minimize(sphere, X0, method="cma", max_evals=50_000, seed=5, options={"sigma0": 0.5, **options})
+    assert populations(result) == sizes
+    assert result.success and result.nfev < 50_000
+    assert result.message.startswith(f"CMA-ES stopped{restarts}: ")
