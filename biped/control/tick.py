@@ -172,7 +172,9 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
                     dorsi, plantar, p[P.cop_margin], p[P.toe_lever], p[P.heel_lever],
                     p[P.ankle_stiffness], p[P.ankle_damping],
                 )  # fmt: skip
-            tipping = ankle_sup <= -dorsi or ankle_sup >= plantar
+            # Clipped only if the command lies beyond a bound: a bound of 0 (a foot
+            # without load) does not clip a command of 0.
+            tipping = ankle_sup < -dorsi or ankle_sup > plantar
             ankle_sup = clip(ankle_sup, -dorsi, plantar)
         else:
             ankle_sup = 0.0  # released: the robot falls forward onto the swing foot
@@ -181,12 +183,14 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
         )
 
     hip_limit, ankle_limit = p[P.hip_limit], p[P.ankle_limit]
+    # A torque is clipped if it lies beyond its limit (a NaN counts too); one
+    # exactly at the limit, 0 at a limit of 0 included, passes unchanged.
     saturated = (
         tipping
-        or not -hip_limit < hip_sup < hip_limit
-        or not -hip_limit < hip_swg < hip_limit
-        or not -ankle_limit < ankle_sup < ankle_limit
-        or not -ankle_limit < ankle_swg < ankle_limit
+        or not -hip_limit <= hip_sup <= hip_limit
+        or not -hip_limit <= hip_swg <= hip_limit
+        or not -ankle_limit <= ankle_sup <= ankle_limit
+        or not -ankle_limit <= ankle_swg <= ankle_limit
     )
     st[S.saturated] = 1.0 if saturated else 0.0
     hip_sup = clip(hip_sup, -hip_limit, hip_limit)

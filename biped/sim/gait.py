@@ -92,7 +92,8 @@ def gait_quality(
     * ``foot_flat_fraction``: fraction of ticks (each tick has a support foot,
       so: of stance) with both heel and toe of the support foot touching;
     * ``saturated_fraction``: fraction of ticks in which a torque was clipped
-      (a motor at its limit, or the support ankle at its tipping bounds);
+      (commanded beyond a motor's limit or the support ankle's tipping bounds;
+      a command at its bound, 0 under a bound of 0 included, is not clipped);
     * ``joints_out_of_range``: the joints that left their range by more than
       :data:`RANGE_TOLERANCE`, as names like ``"ankle_left"``.
 
