@@ -12,7 +12,8 @@ from biped.control.gains import load_gain_set, named_sets
 from biped.experiments.config import ExperimentConfig
 from biped.sim.simulate import simulate
 
-CARRY_SETTINGS = ("robust", "sturdy", "efficient", "fast")
+CARRY_SETTINGS = ("robust", "sturdy", "efficient", "fast", "sturdy-v1", "efficient-v1", "fast-v1")
+GAINS = Path(__file__).parents[1] / "biped" / "gains"
 
 
 @pytest.mark.parametrize("name", CARRY_SETTINGS)
@@ -65,10 +66,10 @@ def test_robust_is_what_the_robust_experiment_learned():
     from biped.evaluate.objective import GaitObjective
     from biped.experiments.registry import experiment
 
-    shipped = json.loads((Path(__file__).parents[1] / "biped" / "gains" / "robust.json").read_text())
+    shipped = json.loads((GAINS / "robust.json").read_text())
     config = experiment("robust").config()
     learn = config.learn_config(source="robust.toml")
-    assert shipped["learned"]["experiment"] == "robust" and shipped["learned"]["start"] == learn.start == "sturdy"
+    assert shipped["learned"]["experiment"] == "robust" and shipped["learned"]["start"] == learn.start == "sturdy-v1"
     assert shipped["learned"]["evaluations"] == learn.max_evals
     objective = GaitObjective(sim=config.sim, fitness=config.fitness, weights=learn.weights, variables=learn.variables)
     gain_set = load_gain_set("robust")
@@ -77,3 +78,14 @@ def test_robust_is_what_the_robust_experiment_learned():
     record = objective(vector)
     for name, value in shipped["learned"]["fitness"].items():
         assert record["fitness"][name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
+
+
+@pytest.mark.parametrize("name", ["sturdy", "efficient", "fast"])
+def test_the_research_sets_before_their_relearning_are_kept_as_v1(name):
+    """NAME-v1 is the research's set (its search record and the removed script's commands) and says
+    that its chain cannot be replayed on the product."""
+    old = json.loads((GAINS / f"{name}-v1.json").read_text())
+    assert old["search"]["timestep_s"] == 0.001 and old["search"]["rule"] == "mean"
+    assert any("cannot be replayed" in line for line in old["provenance"])
+    assert any(line.startswith("nice -n 15 python benchmarks/robust_search.py search") for line in old["provenance"])
+    assert load_gain_set(f"{name}-v1").settings["controller"]["balance_cd"] == old["controller"]["balance_cd"]

@@ -48,6 +48,12 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "limit-cycle.toml"),
         Experiment("robust", "an efficient gait at 0.65 m/s on a geared robot, learned against pushes at step phases, "
                    "slopes, start speeds, masses and friction", "robust.toml"),
+        Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
+                   "(from sturdy-v1)", "sturdy.toml"),
+        Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
+                   "phases (from efficient-v1)", "efficient.toml"),
+        Experiment("fast", "a geared gait towards 1.1 m/s, pushes of +-1.5 N s at step phases (from fast-v1)",
+                   "fast.toml"),
     )
 }  # fmt: skip
 
