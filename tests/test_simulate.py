@@ -183,8 +183,23 @@ def test_exchange_states_are_the_poincare_section(walker):
 
 def test_stop_after_steps():
     traj = simulate("walker", stop_after_steps=2)
-    assert traj.summary["steps"] == 2 and not traj.summary["fell"]
+    s, period = traj.summary, traj.info["control_period_s"]
+    assert s["steps"] == 2 and not s["fell"] and s["fall_reason"] is None
+    assert len(traj.exchange_states) == 2
     assert traj.final_state.time == traj.exchange_states[-1].time
+    # it stops at the first tick after the second exchange: the ticks run, each one control period, are
+    # the balance time (not the 5.5 s asked for), and the speed is over that time
+    assert s["duration_s"] == 5.5
+    assert s["balance_time_s"] == pytest.approx(len(traj.time) * period, abs=1e-12)
+    assert s["balance_time_s"] == pytest.approx(traj.final_state.time, abs=1e-12) and s["balance_time_s"] < 1.5
+    assert s["mean_speed_mps"] == pytest.approx(s["distance_m"] / s["balance_time_s"], rel=1e-12)
+    assert s["energy_J"] == traj.work[-1]
+    # from the first exchange, one more step ends at the same tick, and counts from its start
+    first = traj.exchange_states[0]
+    rest = simulate("walker", start=first, stop_after_steps=1)
+    assert rest.summary["steps"] == 1 and rest.final_state.time == traj.final_state.time
+    assert rest.summary["balance_time_s"] == pytest.approx(traj.final_state.time - first.time, abs=1e-12)
+    assert len(rest.time) == round((traj.final_state.time - first.time) / period)
     with pytest.raises(BipedError, match="stop_after_steps"):
         simulate("walker", stop_after_steps=0)
 
