@@ -184,3 +184,19 @@ def test_the_transport_term_counts_the_cost_of_transport_down_from_one():
     standing = hand_built(distance=0.0)
     assert fitness(standing).F_cot == CFG.criterion_floor  # no distance: no cost of transport to speak of
 
+
+def test_the_transport_term_is_floored_for_a_short_costly_walk():
+    """F_cot = 1 - W / (m g d) against a hand computation, on both sides of its floor (RobotSpec: 13.3 kg, 9.81 m/s^2)."""
+    weight = 13.3 * 9.81  # N
+    costly = hand_built(t_b=0.3, distance=0.05, energy=20.0)  # CoT = 20 / (130.473 x 0.05) = 3.07
+    assert 1 - 20.0 / (weight * 0.05) < -2
+    f = fitness(costly, config=FitnessConfig(transport_weight=2.0))
+    assert f.F_cot == CFG.criterion_floor == -1.0
+    plain = fitness(costly)
+    assert plain.F_cot == -1.0 and f.F_t == pytest.approx(plain.F_t + 2.0 * -1.0, abs=1e-12)
+    assert fitness(costly, config=FitnessConfig(criterion_floor=-0.5)).F_cot == -0.5  # the floor is the config's
+    cheap = hand_built(t_b=0.3, distance=0.05, energy=1.0)  # CoT = 0.153: above the floor, not clipped
+    assert fitness(cheap).F_cot == pytest.approx(1 - 1.0 / (weight * 0.05), rel=1e-12)
+    assert fitness(hand_built(distance=0.02, energy=1.0)).F_cot == pytest.approx(1 - 1.0 / (weight * 0.02), rel=1e-12)
+    assert fitness(hand_built(distance=0.01, energy=1.0)).F_cot == -1.0  # at MIN_COT_DISTANCE: no CoT, the floor
+
