@@ -22,9 +22,7 @@ until :meth:`LiveEpisode.reset` starts the episode over.
 
 from __future__ import annotations
 
-import math
 
-import mujoco
 import numpy as np
 
 from biped.control.config import ControllerConfig
@@ -32,42 +30,17 @@ from biped.control.controller import Controller, ControllerSnapshot, controller_
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains, load_gains
 from biped.control.tick import MEASUREMENT_SIZE
-from biped.errors import BipedError, check_finite_number
-from biped.robot.mjcf import build_model
-from biped.robot.physics import Physics
+from biped.errors import check_finite_number
 from biped.robot.spec import RobotSpec
 from biped.sim import kernel
 from biped.sim.config import SimConfig
-from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.initial import InitialCondition
+from biped.sim.limits import check_push_impulse
+from biped.sim.runtime import EpisodeRuntime, world_model
 from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel sees the same robot
 
-MAX_SLOPE_DEG = 30.0  # degrees, the steepest ground biped.simulate accepts (exclusive)
-
-
-def episode_model(spec: RobotSpec, slope: float) -> mujoco.MjModel:
-    """The robot's model as :func:`biped.simulate` builds it: on a slope of ``slope`` rad, gravity tilted.
-
-    The floor stays the model's z = 0 plane; uphill, gravity gains a backward
-    component along the ground.
-    """
-    model = build_model(spec)
-    model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
-    return model
-
-
-def control_substeps(config: ControllerConfig, spec: RobotSpec) -> int:
-    """Physics steps per control tick, ``control_period / timestep``.
-
-    Raises:
-      BipedError: if the control period is not a whole number of timesteps (as biped.simulate).
-    """
-    substeps = round(config.control_period / spec.timestep)
-    if substeps < 1 or abs(substeps * spec.timestep - config.control_period) > 1e-9:
-        raise BipedError(
-            f"the control period ({config.control_period} s) must be a whole number of physics timesteps ({spec.timestep} s)"
-        )
-    return substeps
-
+#: The model of a recorded walk (the viewer's replay): the runtime's, on the walk's slope in rad.
+episode_model = world_model
 
 class LiveEpisode:
     """One episode of ``biped walk``, advanced by :meth:`tick`.
@@ -111,24 +84,18 @@ class LiveEpisode:
         self.spec = spec or RobotSpec()
         self.config = controller or ControllerConfig()
         self.initial = initial or InitialCondition()
-        slope_deg = check_finite_number(slope_deg, "slope")
-        if abs(slope_deg) >= MAX_SLOPE_DEG:
-            raise BipedError(f"slope must be within +-{MAX_SLOPE_DEG:g} degrees, got {slope_deg}")
-        self.slope_deg = slope_deg
-        self.push = None if push is None else (check_finite_number(push[0], "push time"), check_finite_number(push[1], "push impulse"))
-        self.substeps = control_substeps(self.config, self.spec)
-        self.period = self.config.control_period
-        slope = math.radians(slope_deg)
-        self.model = episode_model(self.spec, slope)
-        self.data = mujoco.MjData(self.model)
-        self.physics = Physics(self.model, self.data, self.spec, slope)
+        self.push = None if push is None else (check_finite_number(push[0], "push time"), check_push_impulse(push[1], "push impulse"))
+        self.world = EpisodeRuntime(self.spec, self.config, slope_deg=slope_deg, shared=False)
+        self.slope_deg = self.world.slope_deg
+        self.substeps, self.period = self.world.substeps, self.world.period
+        self.model, self.data, self.physics = self.world.model, self.world.data, self.world.physics
+        slope = self.world.slope
         self._params = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
         self._geo = kernel_geometry(self.physics, self.spec, slope)
         self._meas = np.zeros(MEASUREMENT_SIZE)
         self._rec = np.zeros((1, kernel.RECORD_SIZE))  # the kernel records one row per tick; the viewer keeps none
         self.tick_qpos = np.zeros(self.model.nq)
         self.tick_qvel = np.zeros(self.model.nv)
-        self._torso_id = self.model.body("torso").id
         self.memory = np.zeros(0)
         self.reset()
 
@@ -146,9 +113,9 @@ class LiveEpisode:
 
     def reset(self) -> None:
         """Starts the episode over: the initial condition, and the controller as new."""
-        mujoco.mj_resetData(self.model, self.data)
-        apply_initial_condition(self.physics, self.initial, self.spec)
-        mujoco.mj_forward(self.model, self.data)
+        self.world.reset(self.initial)
+        if self.push is not None:
+            self.world.schedule_push(*self.push)
         controller = Controller(self.gains, config=self.config, spec=self.spec)
         controller.reset(FsmState(support=self.initial.support, phase=Phase.BALANCE))
         self.memory = np.array(controller.snapshot().to_array(), dtype=float)
@@ -157,8 +124,6 @@ class LiveEpisode:
         self.ticks = 0
         self.fall_time: float | None = None
         self.fall_reason: str | None = None
-        self._push_tick = None if self.push is None else int(self.push[0] // self.period)
-        self._push_force = 0.0 if self.push is None else self.push[1] / self.period
 
     @property
     def time(self) -> float:
@@ -217,12 +182,7 @@ class LiveEpisode:
         if status & kernel.FELL and self.fall_time is None:
             airborne = self.controller.airborne_time > self.config.max_airborne_time
             self._fell("left the ground" if airborne else "torso fell", start)
-        pushing = self.ticks == self._push_tick
-        if pushing:  # added to whatever the user applies with the mouse
-            data.xfrc_applied[self._torso_id, 0] += self._push_force
-        mujoco.mj_step(self.model, data, self.substeps)
-        if pushing:
-            data.xfrc_applied[self._torso_id, 0] -= self._push_force
+        self.world.step(self.ticks)  # the push, if any, adds to whatever the user applies with the mouse
         self.ticks += 1
         # MuJoCo resets the data (time back to 0) when the state turns bad.
         if data.time < start + 0.5 * self.spec.timestep:
