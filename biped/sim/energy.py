@@ -170,37 +170,26 @@ def replay_audit(traj, *, spec=None, initial=None, start=None) -> dict[str, floa
     Raises:
       AssertionError: if the replay leaves the recorded episode.
     """
-    import math
-
-    from biped.robot.mjcf import build_model
-    from biped.robot.physics import Physics
+    from biped.control.config import ControllerConfig
     from biped.robot.spec import RobotSpec
-    from biped.sim.initial import InitialCondition, apply_initial_condition
+    from biped.sim.runtime import EpisodeRuntime
 
     if traj.qpos is None or traj.summary["fall_reason"] == "diverged":
         raise ValueError("replay_audit needs a full record of an episode that did not diverge")
     spec = spec or RobotSpec()
-    slope = math.radians(traj.info["slope_deg"])
-    model = build_model(spec)
-    model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
-    data = mujoco.MjData(model)
-    if start is None:
-        apply_initial_condition(Physics(model, data, spec, slope), initial or InitialCondition(), spec)
-        mujoco.mj_forward(model, data)
-    else:
-        start.apply(model, data)
     period = traj.info["control_period_s"]
-    substeps = round(period / spec.timestep)
+    world = EpisodeRuntime(spec, ControllerConfig(control_period=period), slope_deg=traj.info["slope_deg"], shared=False)
+    world.reset(initial, start=start)
+    model, data = world.model, world.data
     push = traj.info["push"]
-    push_tick = None if push is None else int((push[0] - float(data.time)) // period)
-    push_force = 0.0 if push is None else push[1] / period
+    if push is not None:
+        world.schedule_push(*push)
     # a fall ends the episode at the fall tick, before its step
     stepped = len(traj.time) - (1 if traj.summary["fell"] else 0)
 
     h = model.opt.timestep
     damping = model.dof_damping.copy()
     motors = [model.jnt_qposadr[model.actuator_trnid[a, 0]] for a in range(model.nu)]
-    torso = model.body("torso").id
     jacp = np.zeros((3, model.nv))
     energy_start = mechanical_energy(model, data, forward=False)
     positive = negative = push_work = dissipated = constraint = 0.0
@@ -208,22 +197,19 @@ def replay_audit(traj, *, spec=None, initial=None, start=None) -> dict[str, floa
         if not np.array_equal(data.qpos, traj.qpos[k]):
             raise AssertionError(f"the replay left the recorded episode at tick {k}")
         data.ctrl[:] = traj.torque[k]
-        pushing = k == push_tick
-        if pushing:
-            data.xfrc_applied[torso, 0] = push_force
         tick_work = np.zeros(len(motors))
-        for _ in range(substeps):
-            before = data.qpos.copy()
-            mujoco.mj_step(model, data)
+
+        def audit_substep(before: np.ndarray, push_force: float) -> None:
+            nonlocal dissipated, constraint, push_work, tick_work
             dq = data.qpos - before
             tick_work += traj.torque[k] * dq[motors]
             dissipated += h * float(damping @ data.qvel**2)
             constraint += float(data.qfrc_constraint @ dq)
-            if pushing:  # the kinematics are still the step's start's, where the force acted
-                mujoco.mj_jacBodyCom(model, data, jacp, None, torso)
+            if push_force:  # the kinematics are still the step's start's, where the force acted
+                mujoco.mj_jacBodyCom(model, data, jacp, None, world.torso_id)
                 push_work += float(push_force * jacp[0] @ dq)
-        if pushing:
-            data.xfrc_applied[torso, 0] = 0.0
+
+        world.step_substeps(k, audit_substep)
         positive += float(tick_work[tick_work > 0].sum())
         negative += float(tick_work[tick_work < 0].sum())
     change = mechanical_energy(model, data, forward=True) - energy_start
