@@ -539,25 +539,55 @@ def _port(text: str) -> int:
 
 
 def _add_executor_options(p: argparse.ArgumentParser, *, address: bool = True, what: str = "evaluations") -> None:
-    """--executor, --workers (and --address): where the simulations run."""
-    p.add_argument("--executor", choices=("serial", "process", "ray"), help=f"where {what} run (default process)")
+    """--executor, --workers (and --address): where the simulations run; the kinds are the evaluate registry's."""
+    from biped.evaluate.registry import DEFAULT_KIND, ENGINES
+
+    kinds = "; ".join(f"{name}: {engine.summary}" for name, engine in ENGINES.items())
+    p.add_argument("--executor", choices=tuple(ENGINES), help=f"where {what} run (default {DEFAULT_KIND}; {kinds})")
     p.add_argument("--workers", type=_positive_int, metavar="N", help=f"parallel {what} (default: every core)")
     if address:
-        p.add_argument("--address", metavar="ADDR", help="with --executor ray: the cluster's address (default: start a local one)")
+        takers = " or ".join(name for name, engine in ENGINES.items() if engine.takes_address)
+        p.add_argument("--address", metavar="ADDR", help=f"with --executor {takers}: the cluster's address (default: start a local one)")
+
+
+def _registered(registry: dict, what: str):
+    """An argparse ``type`` that accepts a key of ``registry`` (read when the value is parsed), else one line naming them."""
+
+    def check(text: str) -> str:
+        if text not in registry:
+            raise argparse.ArgumentTypeError(f"unknown {what} {text!r}; choose one of {', '.join(registry)}")
+        return text
+
+    check.__name__ = what  # argparse names the type in its own messages
+    return check
+
+
+def _listing(registry: dict, default: str | None = None) -> str:
+    """``name (default), name, ...`` of a registry, for a flag's help."""
+    return ", ".join(f"{name} (default)" if name == default else name for name in registry)
+
+
+def _summaries(title: str, registry: dict) -> str:
+    """An epilog paragraph: one ``name  summary`` line per registered entry."""
+    import textwrap
+
+    width = max(map(len, registry))
+    return f"{title}:\n" + "\n".join(
+        textwrap.fill(entry.summary, 100, initial_indent=f"  {name:<{width}}  ", subsequent_indent=" " * (width + 4))
+        for name, entry in registry.items()
+    )
 
 
 def _add_learning_options(p: argparse.ArgumentParser, *, budget_default: int) -> None:
-    """--start, --optimizer, --max-evals, --seed: how each learning run learns."""
+    """--start, --optimizer, --max-evals, --seed: how each learning run learns; the optimizers are the registry's."""
+    from biped.experiments.config import LearnConfig
+    from biped.optimize.methods import METHODS
+
     p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0; auto: an automatic start per seed)")
-    p.add_argument("--optimizer", metavar="NAME", help="powell (default), scipy-powell, nelder-mead, cma, random")
+    p.add_argument("--optimizer", type=_registered(METHODS, "optimizer"), choices=tuple(METHODS), metavar="NAME",
+                   help=_listing(METHODS, LearnConfig.optimizer))  # fmt: skip
     p.add_argument("--max-evals", type=_positive_int, metavar="N", help=f"evaluation budget per run (default {budget_default})")
     p.add_argument("--seed", type=int, metavar="K", help="random seed (default 0)")
-
-
-def _experiments() -> list[str]:
-    from biped.experiments.registry import EXPERIMENTS
-
-    return list(EXPERIMENTS)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -583,9 +613,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=cmd_walk)
 
-    p = sub.add_parser("learn", help="learn the gains (default: the paper's experiment)")
+    p = sub.add_parser("learn", help="learn the gains (default: the paper's experiment)",
+                       epilog=_summaries("optimizers", METHODS) + "\n\n" + _summaries("experiments", EXPERIMENTS),
+                       formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     p.add_argument("--config", metavar="FILE.toml", help="config file ([robot] [controller] [initial] [episode] [perturbations] [fitness] [learn])")
-    p.add_argument("--experiment", metavar="NAME", help=f"a shipped experiment: {', '.join(_experiments())}")
+    p.add_argument("--experiment", type=_registered(EXPERIMENTS, "experiment"), choices=tuple(EXPERIMENTS), metavar="NAME",
+                   help=f"a shipped experiment: {_listing(EXPERIMENTS)}")  # fmt: skip
     p.add_argument("--weights", type=_weights, metavar="WL,WB,WE,WC", help="fitness weights (default 3,2,1,1)")
     _add_learning_options(p, budget_default=400)
     p.add_argument("--out", metavar="DIR", help="run folder (default runs/learn)")
@@ -614,7 +647,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_figure)
 
     p = sub.add_parser("compare", help="every optimizer from the same start on the same budget, over seeds")
-    p.add_argument("--optimizers", metavar="LIST", help="comma-separated: powell,scipy-powell,nelder-mead,cma,random (default all)")
+    p.add_argument("--optimizers", metavar="LIST", help=f"comma-separated: {','.join(METHODS)} (default all)")
     p.add_argument("--max-evals", type=_positive_int, metavar="N", help="evaluation budget per run (default 300)")
     p.add_argument("--seeds", type=_positive_int, metavar="K", help="seeds 0..K-1 (default 5; deterministic methods from a fixed start run once)")
     p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0); auto: one automatic start per seed")

@@ -224,3 +224,77 @@ def test_cma_restarts_exactly_as_many_times_as_asked(options, sizes, restarts):
     assert populations(result) == sizes
     assert result.success and result.nfev < 50_000
     assert result.message.startswith(f"CMA-ES stopped{restarts}: ")
+
+
+# --------------------------------------------------------------------------- the registry, iterated
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_every_method_gives_the_same_20_evaluations_through_serial_and_process_executors(method):
+    """dm_control style: everything registered runs ask/tell through the evaluators, bit for bit alike."""
+    from biped.evaluate.registry import make_evaluator
+    from biped.optimize import loop
+    from biped.optimize.methods import make_optimizer
+
+    runs = {}
+    for kind, workers in (("serial", 1), ("process", 2)):
+        with make_evaluator(kind, scipy.optimize.rosen, workers=workers) as evaluator:
+            optimizer = make_optimizer(method, X0, max_evals=20, seed=4)
+            runs[kind] = loop.run(optimizer, evaluator.map, max_evals=20, workers=evaluator.workers,
+                                  submit=evaluator.submit)  # fmt: skip
+    serial, process = runs["serial"], runs["process"]
+    assert serial.nfev == process.nfev == 20
+    assert same_history(serial, process)
+    assert (serial.x.tobytes(), serial.fun, serial.nit, serial.message) == (
+        process.x.tobytes(), process.fun, process.nit, process.message)  # fmt: skip
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_every_method_declares_its_constants_once_with_unit_and_meaning(method):
+    import dataclasses
+
+    from biped.settings import describe
+
+    spec = METHODS[method]
+    rows = list(describe(spec.params))
+    assert spec.options == {row.name: row.default for row in rows}  # the registry reads the dataclass
+    for row in rows:
+        assert row.doc.endswith("."), (method, row.name)
+        assert isinstance(row.unit, str) and (row.unit or row.default is None or isinstance(row.default, (bool, str, int)))
+    params = spec.params()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        setattr(params, rows[0].name, rows[0].default)
+    # an instance passes through unchanged; options go over the defaults; an unknown one is named
+    from biped.optimize.methods import make_optimizer, params as method_params
+
+    assert method_params(spec, params) is params
+    assert method_params(spec, None) == params
+    with pytest.raises(BipedError, match=f"unknown option 'nope' for method '{method}'; valid options: {rows[0].name}"):
+        method_params(spec, {"nope": 1})
+    make_optimizer(method, X0, max_evals=5, options=params).close()
+
+
+def test_a_registered_method_is_known_to_minimize_and_a_name_is_registered_once():
+    import dataclasses
+
+    from biped.optimize.methods import Method, register
+    from biped.optimize.population import RandomSearch, RandomSearchParams
+
+    @dataclasses.dataclass(frozen=True)
+    class NoDefault:
+        spread: float
+
+    spec = Method("random-wide", "random search, twice the spread", RandomSearchParams,
+                  lambda x0, rng, p, max_evals: RandomSearch(x0, rng, max_evals=max_evals, params=p), False)  # fmt: skip
+    try:
+        register(spec)
+        ours = minimize(sphere, X0, method="random-wide", max_evals=30, seed=2, options={"spread": 0.4})
+        theirs = minimize(sphere, X0, method="random", max_evals=30, seed=2, options={"spread": 0.4})
+        assert same_history(ours, theirs) and ours.method == "random-wide"
+        with pytest.raises(BipedError, match="registered already"):
+            register(spec)
+    finally:
+        METHODS.pop("random-wide", None)
+    with pytest.raises(BipedError, match="a default for every field"):
+        register(dataclasses.replace(spec, params=NoDefault))
+    assert "random-wide" not in METHODS

@@ -42,9 +42,13 @@ class Evaluator(abc.ABC):
 
     Attributes:
       name: the kind, as :func:`make_evaluator` spells it.
+      summary: one line for help texts (``biped learn --help``).
+      takes_address: whether it connects to a cluster at an ``address``.
     """
 
     name: ClassVar[str]
+    summary: ClassVar[str] = ""
+    takes_address: ClassVar[bool] = False
 
     def __init__(self, fn: Callable[[Any], Any]):
         if not callable(fn):

@@ -135,6 +135,7 @@ class ProcessEvaluator(Evaluator):
     """
 
     name = "process"
+    summary = "a pool of local worker processes"
 
     def __init__(
         self,

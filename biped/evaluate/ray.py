@@ -104,6 +104,8 @@ class RayEvaluator(Evaluator):
     """
 
     name = "ray"
+    summary = "Ray tasks on a local instance or, with --address, a cluster"
+    takes_address = True
 
     def __init__(
         self,

@@ -16,8 +16,9 @@ from biped.evaluate.process import ProcessEvaluator
 from biped.evaluate.ray import RayEvaluator
 from biped.evaluate.serial import SerialEvaluator
 
-#: The evaluator kinds :func:`make_evaluator` knows, in order of scale.
-ENGINES: dict[str, type[Evaluator]] = {"serial": SerialEvaluator, "process": ProcessEvaluator, "ray": RayEvaluator}
+#: The evaluator kinds :func:`make_evaluator` knows, in order of scale; each class's
+#: ``summary`` is its line in the help texts, which iterate this.
+ENGINES: dict[str, type[Evaluator]] = {e.name: e for e in (SerialEvaluator, ProcessEvaluator, RayEvaluator)}
 EVALUATOR_KINDS = tuple(ENGINES)
 
 #: What a user gets without asking: a local process pool on every core.
@@ -57,11 +58,13 @@ def make_evaluator(
             f"unknown evaluator {kind!r}; choose one of {', '.join(EVALUATOR_KINDS)}"
         )
     workers = check_workers(workers, kind=kind)
-    if address is not None and kind != "ray":
+    engine = ENGINES[kind]
+    if engine.takes_address:
+        return engine(fn, workers=workers, address=address)
+    if address is not None:
+        takers = [name for name, e in ENGINES.items() if e.takes_address]
         raise BipedError(
-            f"address={address!r} only applies to the ray evaluator, not {kind!r}; "
-            "drop the address or choose --executor ray"
+            f"address={address!r} only applies to the {', '.join(takers)} evaluator, not {kind!r}; "
+            f"drop the address or choose --executor {takers[0]}"
         )
-    if kind == "ray":
-        return RayEvaluator(fn, workers=workers, address=address)
-    return ENGINES[kind](fn, workers=workers)
+    return engine(fn, workers=workers)

@@ -25,6 +25,7 @@ class SerialEvaluator(Evaluator):
     """
 
     name = "serial"
+    summary = "in this process, one at a time"
 
     def __init__(self, fn: Callable[[Any], Any], *, workers: int | None = None):
         super().__init__(fn)

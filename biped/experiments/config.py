@@ -115,14 +115,18 @@ def to_toml(tables: Mapping[str, Mapping[str, Any]], *, header: str = "") -> str
 
 # --- the [learn] table ----------------------------------------------------------------
 
-# Optimiser options the learning layer sets unless the config overrides them.
-_DEFAULT_OPTIONS: dict[str, dict[str, Any]] = {
-    # the paper's d < 1; a line search closes at a bracket of ~6 % of the value
-    "powell": {"d": 0.1, "xtol": 0.05, "ftol": 1e-3},
-    "scipy-powell": {"xtol": 0.05, "ftol": 1e-3},
-    "nelder-mead": {"initial_step": 1.0},  # one unit: 25 % of each start value
-    "cma": {"sigma0": 0.5},  # half a unit: ~12 % of each start value
-    "random": {"spread": 1.0},
+# What the learning layer changes in an optimiser's params (biped.optimize, where every default lives
+# once) for its coordinates, in which one unit is `scale` (a quarter) of each start value; [learn.options]
+# goes over these.  A method not listed (or an option not named) keeps its params' default, e.g. Powell's d,
+# the paper's 0.1.
+LINE_XTOL = 0.05  # -, relative: a line search closes at a bracket of ~6 % of the value (x1 ~ 4 units)
+ITERATION_FTOL = 1e-3  # -, relative decrease of F_t per Powell iteration below which the run has converged
+LEARNING_OPTIONS: dict[str, dict[str, Any]] = {
+    "powell": {"xtol": LINE_XTOL, "ftol": ITERATION_FTOL},
+    "scipy-powell": {"xtol": LINE_XTOL, "ftol": ITERATION_FTOL},
+    "nelder-mead": {"initial_step": 1.0},  # units of x: one unit, 25 % of each start value
+    "cma": {"sigma0": 0.5},  # units of x: half a unit, ~12 % of each start value
+    "random": {"spread": 1.0},  # units of x: one unit
 }
 
 
@@ -192,8 +196,10 @@ class LearnConfig:
         return NAMES + self.variables
 
     def optimizer_options(self) -> dict[str, Any]:
-        options = dict(_DEFAULT_OPTIONS.get(self.optimizer, {}))
-        if self.optimizer == "powell":
+        """The options the optimiser runs with: :data:`LEARNING_OPTIONS`, ``order`` (as indices) for a
+        method that takes one, then ``options``; the method's params dataclass holds the rest."""
+        options = dict(LEARNING_OPTIONS.get(self.optimizer, {}))
+        if "order" in methods.METHODS[self.optimizer].options:
             options["order"] = [self.names.index(name) for name in self.order]
         options.update(self.options)
         return options

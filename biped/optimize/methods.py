@@ -20,6 +20,10 @@ What holds for every method (the loop's guarantees):
 * The same ``seed`` gives the same history.  Randomness comes only from
   ``numpy.random.default_rng(seed)``; the global NumPy state is not touched.
 * Objective values that are NaN count as ``+inf`` (worst possible).
+* Each method's constants are one frozen params dataclass (``Method.params``:
+  :class:`~biped.optimize.powell.PowellParams`, ...), where every default,
+  unit and meaning is declared once; ``options`` go over those defaults, and
+  an unknown option is an error, never ignored.
 * The methods work in the coordinates they are given.  Step sizes (``sigma0``,
   ``spread``, Powell's ``min_step``) are absolute in those coordinates, so the
   caller should scale the variables to comparable ranges, about 1 (the
@@ -29,7 +33,6 @@ What holds for every method (the loop's guarantees):
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -37,12 +40,13 @@ import numpy as np
 from biped.errors import BipedError
 from biped.optimize import loop, powell
 from biped.optimize.base import Generation, Optimizer
-from biped.optimize.population import CMA, RandomSearch
+from biped.optimize.params import defaults, from_options
+from biped.optimize.population import CMA, CMAParams, RandomSearch, RandomSearchParams
 from biped.optimize.result import BatchObjective, Objective, Result
-from biped.optimize.scipy_methods import ScipyMinimizer
+from biped.optimize.scipy_methods import NelderMeadParams, ScipyMinimizer, ScipyPowellParams
 
-Factory = Callable[[np.ndarray, np.random.Generator, dict[str, Any], int], Optimizer]
-"""``make(x0, rng, options, max_evals) -> Optimizer``."""
+Factory = Callable[[np.ndarray, np.random.Generator, Any, int], Optimizer]
+"""``make(x0, rng, params, max_evals) -> Optimizer``, ``params`` an instance of the method's params dataclass."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,62 +54,68 @@ class Method:
     """One registered optimiser.
 
     Attributes:
-      name: its key in :data:`METHODS`.
+      name: its key in :data:`METHODS` (what ``--optimizer`` takes).
       summary: one line for help texts.
-      options: every option it accepts, with its default.
-      make: ``make(x0, rng, options, max_evals)``: a fresh optimiser.
+      params: its frozen params dataclass: every option it accepts, each with
+        its default, unit and meaning (:func:`biped.settings.describe` lists them).
+      make: ``make(x0, rng, params, max_evals)``: a fresh optimiser.
       deterministic: its run does not depend on the seed.
     """
 
     name: str
     summary: str
-    options: Mapping[str, Any]
+    params: type
     make: Factory
     deterministic: bool
 
+    @property
+    def options(self) -> dict[str, Any]:
+        """Every option it accepts with its default, read from :attr:`params`."""
+        return defaults(self.params)
 
-METHODS: dict[str, Method] = {
-    m.name: m
-    for m in (
-        Method(
-            "powell",
-            "the paper's Powell method with parabolic bracketing line searches (deterministic)",
-            {"order": None, "d": 0.1, "min_step": 1e-3, "xtol": 1e-4, "ftol": 1e-6, "maxiter": None},
-            lambda x0, rng, o, max_evals: powell.Powell(x0, **o),
-            True,
-        ),
-        Method(
-            "scipy-powell",
-            "scipy.optimize.minimize(method='Powell'), Brent line searches (deterministic)",
-            {"xtol": 1e-4, "ftol": 1e-4, "maxiter": None},
-            lambda x0, rng, o, max_evals: ScipyMinimizer("scipy-powell", "Powell", x0, o, max_evals=max_evals),
-            True,
-        ),
-        Method(
-            "nelder-mead",
-            "scipy.optimize.minimize(method='Nelder-Mead'); initial_step: simplex edge (None: SciPy's 5% of x0)",
-            {"xatol": 1e-4, "fatol": 1e-4, "adaptive": False, "initial_step": None, "maxiter": None},
-            lambda x0, rng, o, max_evals: ScipyMinimizer("nelder-mead", "Nelder-Mead", x0, o, max_evals=max_evals),
-            True,
-        ),
-        Method(
-            "cma",
-            "CMA-ES (pycma, ask/tell); sigma0: initial step size; popsize: None for 4 + 3 ln n; restarts: IPOP "
-            "(or with bipop = true, BIPOP) restarts from restart_from ('start' or 'best')",
-            {"sigma0": 0.2, "popsize": None, "restarts": 0, "bipop": False, "restart_from": "start"},
-            lambda x0, rng, o, max_evals: CMA(x0, rng, **o),
-            False,
-        ),
-        Method(
-            "random",
-            "random search: x0 + spread * N(0, I) ('gaussian') or x0 + U(-spread, spread) ('uniform'), in batches",
-            {"distribution": "gaussian", "spread": 0.2, "batch": 10},
-            lambda x0, rng, o, max_evals: RandomSearch(x0, rng, max_evals=max_evals, **o),
-            False,
-        ),
-    )
-}
-"""Every method :func:`minimize` knows, by name."""
+
+METHODS: dict[str, Method] = {}
+"""Every method :func:`minimize` knows, by name, in registration order (add one with :func:`register`)."""
+
+
+def register(method: Method) -> Method:
+    """Adds ``method`` to :data:`METHODS`, so that :func:`minimize`, ``biped learn --optimizer``,
+    ``biped compare`` and the help texts know it.
+
+    Returns:
+      ``method``.
+
+    Raises:
+      BipedError: if a method of that name is registered already, or
+        ``method.params`` is not a dataclass whose every field has a default.
+    """
+    if method.name in METHODS:
+        raise BipedError(f"an optimizer named {method.name!r} is registered already; choose another name")
+    if not dataclasses.is_dataclass(method.params) or any(
+        f.default is dataclasses.MISSING for f in dataclasses.fields(method.params)
+    ):
+        raise BipedError(f"the params of optimizer {method.name!r} must be a dataclass with a default for every field")
+    METHODS[method.name] = method
+    return method
+
+
+# The five methods, each declared once: name, summary, params dataclass, factory, deterministic.
+register(Method("powell", "the paper's Powell method with parabolic bracketing line searches (deterministic)",
+                powell.PowellParams, lambda x0, rng, p, max_evals: powell.Powell(x0, p), True))
+register(Method("scipy-powell", "scipy.optimize.minimize(method='Powell'), Brent line searches (deterministic)",
+                ScipyPowellParams,
+                lambda x0, rng, p, max_evals: ScipyMinimizer("scipy-powell", "Powell", x0, p, max_evals=max_evals),
+                True))
+register(Method("nelder-mead", "scipy.optimize.minimize(method='Nelder-Mead'); initial_step: simplex edge "
+                "(None: SciPy's 5% of x0)", NelderMeadParams,
+                lambda x0, rng, p, max_evals: ScipyMinimizer("nelder-mead", "Nelder-Mead", x0, p, max_evals=max_evals),
+                True))
+register(Method("cma", "CMA-ES (pycma, ask/tell); sigma0: initial step size; popsize: None for 4 + 3 ln n; "
+                "restarts: IPOP (or with bipop = true, BIPOP) restarts from restart_from ('start' or 'best')",
+                CMAParams, lambda x0, rng, p, max_evals: CMA(x0, rng, p), False))
+register(Method("random", "random search: x0 + spread * N(0, I) ('gaussian') or x0 + U(-spread, spread) "
+                "('uniform'), in batches", RandomSearchParams,
+                lambda x0, rng, p, max_evals: RandomSearch(x0, rng, max_evals=max_evals, params=p), False))
 
 
 def make_optimizer(
@@ -125,7 +135,8 @@ def make_optimizer(
         SciPy's own limits are set above it).
       seed: an integer seed or a ``numpy.random.Generator`` for the random
         methods (ignored by the deterministic ones).
-      options: method options; see ``METHODS[method].options``.
+      options: method options, or an instance of ``METHODS[method].params``;
+        see that dataclass for the names, units and defaults.
 
     Raises:
       BipedError: for an unknown method or option, a non-finite ``x0``, a bad
@@ -134,7 +145,9 @@ def make_optimizer(
     spec = check_method(method)
     max_evals = loop.check_max_evals(max_evals)
     x = powell.check_start_point(x0)
-    return spec.make(x, check_seed(seed), check_options(spec, options), max_evals)
+    optimizer = spec.make(x, check_seed(seed), params(spec, options), max_evals)
+    optimizer.name = spec.name  # a class may serve several registered methods: results name the one asked for
+    return optimizer
 
 
 def minimize(
@@ -162,8 +175,8 @@ def minimize(
       fmap: optional batch evaluator ``fmap(list_of_x) -> list_of_f`` (CMA-ES
         and random search hand it whole populations; the Powell methods hand it
         what is independent); results do not depend on whether it is given.
-      options: method options; see ``METHODS[method].options`` for the names
-        and defaults.
+      options: method options, or an instance of ``METHODS[method].params``;
+        see that dataclass for the names, units and defaults.
       callback: called with the run so far after every batch; returning True
         stops the run (as SciPy's ``callback(intermediate_result)``).
 
@@ -189,27 +202,9 @@ def check_method(method: Any) -> Method:
     return METHODS[method]
 
 
-def check_options(spec: Method, options: Mapping[str, Any] | None) -> dict[str, Any]:
-    """``options`` over ``spec``'s defaults, or a BipedError naming an unknown one."""
-    if options is None:
-        return dict(spec.options)
-    if not isinstance(options, Mapping):
-        raise BipedError(f"options must be a mapping of option names to values, got {type(options).__name__}")
-    unknown = sorted(set(options) - set(spec.options), key=str)
-    if unknown:
-        raise BipedError(
-            f"unknown option {unknown[0]!r} for method {spec.name!r}; valid options: {', '.join(spec.options)}"
-        )
-    for name, value in options.items():
-        if isinstance(value, float) and not math.isfinite(value):
-            raise BipedError(f"option {name!r} of method {spec.name!r} must be finite, got {value!r}")
-        default = spec.options[name]
-        if isinstance(default, bool) and not isinstance(value, bool):
-            raise BipedError(f"option {name!r} of method {spec.name!r} must be true or false, got {value!r}")
-        if isinstance(default, (int, float)) and not isinstance(default, bool):
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-                raise BipedError(f"option {name!r} of method {spec.name!r} must be a number, got {value!r}")
-    return {**spec.options, **options}
+def params(spec: Method, options: Mapping[str, Any] | None) -> Any:
+    """``spec``'s params dataclass with ``options`` over its defaults, or a BipedError naming an unknown one."""
+    return from_options(spec.params, options, method=spec.name)
 
 
 def check_seed(seed: Any) -> np.random.Generator:
@@ -221,4 +216,4 @@ def check_seed(seed: Any) -> np.random.Generator:
     return np.random.default_rng(int(seed))
 
 
-__all__ = ["METHODS", "Generation", "Method", "check_method", "make_optimizer", "minimize"]
+__all__ = ["METHODS", "Generation", "Method", "check_method", "make_optimizer", "minimize", "params", "register"]

@@ -7,12 +7,73 @@ they are given; the global NumPy state is never touched.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
 
 from biped.errors import BipedError, check_count, check_positive
 from biped.optimize.base import Generation, Optimizer
+from biped.settings import setting
+
+RESTART_FROM = ("start", "best")  # where a CMA-ES restart puts its mean
+DISTRIBUTIONS = ("gaussian", "uniform")  # random search's sampling laws
+
+
+@dataclasses.dataclass(frozen=True)
+class CMAParams:
+    """The constants of CMA-ES with restarts, each declared once (pycma's own are its defaults).
+
+    Lengths are in the optimiser's coordinates (the units of ``x``).
+
+    Raises:
+      BipedError: for ``sigma0 <= 0``, ``popsize < 2``, ``restarts < 0`` or an
+        unknown ``restart_from``.
+    """
+
+    sigma0: float = setting(
+        0.2, unit="units of x", doc="The initial step size: the standard deviation of the first "
+        "generation around x0, in every coordinate.")
+    popsize: int | None = setting(
+        None, unit="", doc="Points per generation (>= 2); None: pycma's 4 + 3 ln n.")
+    restarts: int = setting(
+        0, unit="", doc="How many restarts after the first strategy stops by its own tests "
+        "(IPOP-CMA-ES: the population doubles each time).")
+    bipop: bool = setting(
+        False, unit="", doc="Alternate large- and small-population restarts (BIPOP-CMA-ES) instead of IPOP.")
+    restart_from: str = setting(
+        "start", unit="", doc="Where a restart's mean is: 'start' (x0) or 'best' (the best point told so far).")
+
+    def __post_init__(self):
+        object.__setattr__(self, "sigma0", check_positive(self.sigma0, "sigma0"))
+        if self.popsize is not None:
+            object.__setattr__(self, "popsize", check_count(self.popsize, "popsize", minimum=2))
+        object.__setattr__(self, "restarts", check_count(self.restarts, "restarts", minimum=0))
+        if self.restart_from not in RESTART_FROM:
+            raise BipedError(f"restart_from must be 'start' or 'best', got {self.restart_from!r}")
+        object.__setattr__(self, "bipop", bool(self.bipop))
+
+
+@dataclasses.dataclass(frozen=True)
+class RandomSearchParams:
+    """The constants of random search around ``x0``, each declared once.
+
+    Raises:
+      BipedError: for an unknown ``distribution``, ``spread <= 0`` or ``batch < 1``.
+    """
+
+    distribution: str = setting(
+        "gaussian", unit="", doc="'gaussian': x0 + spread N(0, I); 'uniform': x0 + U(-spread, spread).")
+    spread: float = setting(
+        0.2, unit="units of x", doc="The standard deviation (gaussian) or half-width (uniform) of the samples "
+        "around x0, in every coordinate.")
+    batch: int = setting(10, unit="", doc="Points per ask: what the evaluator runs at once.")
+
+    def __post_init__(self):
+        if self.distribution not in DISTRIBUTIONS:
+            raise BipedError(f"distribution must be one of {', '.join(DISTRIBUTIONS)}, got {self.distribution!r}")
+        object.__setattr__(self, "spread", check_positive(self.spread, "spread"))
+        object.__setattr__(self, "batch", check_count(self.batch, "batch", minimum=1))
 
 
 class CMA(Optimizer):
@@ -32,39 +93,25 @@ class CMA(Optimizer):
     Args:
       x0: the start point and the initial mean, shape (n,).
       rng: where every random number comes from.
-      sigma0: the initial step size, in the coordinates of ``x0`` (> 0).
-      popsize: the population size (>= 2); None for pycma's 4 + 3 ln n.
-      restarts: how many restarts after the first run (>= 0).
-      bipop: alternate large and small populations (BIPOP) instead of IPOP.
-      restart_from: "start" (x0) or "best" (the best point told so far).
+      params: the method's constants (:class:`CMAParams`); None for the defaults.
     """
 
     name = "cma"
 
-    def __init__(
-        self,
-        x0: np.ndarray,
-        rng: np.random.Generator,
-        *,
-        sigma0: float = 0.2,
-        popsize: int | None = None,
-        restarts: int = 0,
-        bipop: bool = False,
-        restart_from: str = "start",
-    ):
+    def __init__(self, x0: np.ndarray, rng: np.random.Generator, params: CMAParams | None = None):
         super().__init__()
         import cma
 
+        params = CMAParams() if params is None else params
+        self.params = params
         self._cma = cma
         self._x0 = np.array(x0, dtype=float)
         self._rng = rng
-        self._sigma0 = check_positive(sigma0, "sigma0")
-        self._popsize0 = check_count(popsize, "popsize", minimum=2) if popsize is not None else 4 + int(3 * np.log(self._x0.size))
-        self._fixed_popsize = popsize is not None
-        self._restarts = check_count(restarts, "restarts", minimum=0)
-        if restart_from not in ("start", "best"):
-            raise BipedError(f"restart_from must be 'start' or 'best', got {restart_from!r}")
-        self._restart_from, self._bipop = restart_from, bool(bipop)
+        self._sigma0 = params.sigma0
+        self._popsize0 = params.popsize if params.popsize is not None else 4 + int(3 * np.log(self._x0.size))
+        self._fixed_popsize = params.popsize is not None
+        self._restarts = params.restarts
+        self._restart_from, self._bipop = params.restart_from, params.bipop
         self._es: Any = None
         self._runs = 0  # strategies started
         self._large = 0  # large-population restarts (IPOP's doublings)
@@ -133,9 +180,6 @@ class CMA(Optimizer):
         return False
 
 
-DISTRIBUTIONS = ("gaussian", "uniform")
-
-
 class RandomSearch(Optimizer):
     """Random search around ``x0``: the baseline every method should beat.
 
@@ -147,29 +191,21 @@ class RandomSearch(Optimizer):
       x0: the centre, shape (n,).
       rng: where every random number comes from.
       max_evals: how many points in all, x0 included.
-      distribution, spread, batch: see above; ``batch`` points per ask.
+      params: the method's constants (:class:`RandomSearchParams`); None for the defaults.
     """
 
     name = "random"
 
-    def __init__(
-        self,
-        x0: np.ndarray,
-        rng: np.random.Generator,
-        *,
-        max_evals: int,
-        distribution: str = "gaussian",
-        spread: float = 0.2,
-        batch: int = 10,
-    ):
+    def __init__(self, x0: np.ndarray, rng: np.random.Generator, *, max_evals: int,
+                 params: RandomSearchParams | None = None):  # fmt: skip
         super().__init__()
-        if distribution not in DISTRIBUTIONS:
-            raise BipedError(f"distribution must be one of {', '.join(DISTRIBUTIONS)}, got {distribution!r}")
+        params = RandomSearchParams() if params is None else params
+        self.params = params
         self._x0 = np.array(x0, dtype=float)
         self._rng = rng
-        self._distribution = distribution
-        self._spread = check_positive(spread, "spread")
-        self._batch = check_count(batch, "batch", minimum=1)
+        self._distribution = params.distribution
+        self._spread = params.spread
+        self._batch = params.batch
         self._max_evals = int(max_evals)
         self._told = 0
 
@@ -197,9 +233,3 @@ class RandomSearch(Optimizer):
         self.success = True
         self.message = f"random search used its budget of {self._max_evals} evaluations"
         return True
-
-
-# --------------------------------------------------------------------------- checks
-
-
-

@@ -62,7 +62,9 @@ import numpy as np
 
 from biped.errors import BipedError, check_count, check_finite_number, check_positive
 from biped.optimize.base import Optimizer
+from biped.optimize.params import from_options
 from biped.optimize.result import BatchObjective, Objective, Result
+from biped.settings import setting
 
 GOLDEN_RATIO = (1.0 + math.sqrt(5.0)) / 2.0  # growth of the bracket per expansion step
 GOLDEN_SECTION = 2.0 - GOLDEN_RATIO  # 0.382: fraction of an interval taken by a golden-section step
@@ -203,6 +205,61 @@ class Iteration:
 # --------------------------------------------------------------------------- Powell
 
 
+@dataclasses.dataclass(frozen=True)
+class PowellParams:
+    """The constants of the paper's Powell method, each declared once (as purecma's ``CMAESParameters``).
+
+    Lengths are in the optimiser's coordinates (the units of ``x``); the
+    learning layer scales its variables so that one unit is a quarter of each
+    start value.
+
+    Raises:
+      BipedError: for ``d`` outside (0, 1), an ``order`` that is not a list of
+        integers, a non-positive ``min_step``/``xtol``, a negative ``ftol``,
+        or ``maxiter`` below 1.  (Whether ``order`` is a permutation of
+        ``range(n)`` is checked by :class:`Powell`, which knows ``n``.)
+    """
+
+    order: tuple[int, ...] | None = setting(
+        None, unit="", doc="The sequence in which the unit directions are searched, a permutation of range(n); "
+        "None: the natural order. The paper searches kp1 first.")
+    d: float = setting(
+        0.1, unit="-", doc="The relative initial deviation of a line search, dx = d |x1| with x1 the start's "
+        "coordinate along the direction; the paper's d < 1.")
+    min_step: float = setting(
+        1e-3, unit="units of x", doc="The smallest initial deviation dx, used where d |x1| is smaller "
+        "(a coordinate that is 0).")
+    xtol: float = setting(
+        1e-4, unit="-", doc="A line search stops when its outer bracket x2 - x0 is below xtol (|x1| + 1).")
+    ftol: float = setting(
+        1e-6, unit="-", doc="The run stops when an iteration lowers f by less than ftol (|f0| + |fN|) / 2 "
+        "(plus 1e-25, so that 0 is reachable): the paper's threshold on successive iterations.")
+    maxiter: int | None = setting(
+        None, unit="", doc="The most Powell iterations (N line searches each); None: 1000 n.")
+
+    def __post_init__(self):
+        if self.order is not None:
+            if isinstance(self.order, (str, bytes)):
+                raise BipedError(f"order must be a permutation of the variable indices (integers), got {self.order!r}")
+            try:
+                order = tuple(operator.index(i) for i in self.order)
+            except TypeError:
+                raise BipedError(f"order must be a permutation of the variable indices (integers), got {self.order!r}") from None
+            object.__setattr__(self, "order", order)
+        d = check_finite_number(self.d, "d")
+        if not 0.0 < d < 1.0:
+            raise BipedError(f"d must be in (0, 1) (the paper's dx = d*x1 with d < 1), got {d!r}; try d=0.1")
+        object.__setattr__(self, "d", d)
+        object.__setattr__(self, "min_step", check_positive(self.min_step, "min_step"))
+        object.__setattr__(self, "xtol", check_positive(self.xtol, "xtol"))
+        ftol = check_finite_number(self.ftol, "ftol")
+        if ftol < 0:
+            raise BipedError(f"ftol must be >= 0, got {ftol!r}; try ftol=1e-6")
+        object.__setattr__(self, "ftol", ftol)
+        if self.maxiter is not None:
+            object.__setattr__(self, "maxiter", check_count(self.maxiter, "maxiter"))
+
+
 class Powell(Optimizer):
     """The paper's Powell method as an ask/tell optimiser.
 
@@ -213,53 +270,24 @@ class Powell(Optimizer):
 
     Args:
       x0: the start point, shape (n,), finite.
-      order: the sequence in which the unit directions are searched, a
-        permutation of ``range(n)``; the natural order if None.
-      d: the relative initial deviation of a line search, ``dx = d * |x1|``
-        with ``x1`` the start point's coordinate along the direction
-        (``0 < d < 1``).
-      min_step: the smallest ``dx`` (same units as ``x``), used when
-        ``d * |x1|`` is smaller, e.g. for a coordinate that is 0.
-      xtol: a line search stops when its outer bracket ``x2 - x0`` is below
-        ``xtol * (|x1| + 1)``.
-      ftol: the run stops when an iteration lowers ``f`` by less than
-        ``ftol * (|f0| + |fN|) / 2`` (plus 1e-25, so that 0 is reachable).
-      maxiter: the most iterations (default ``1000 * n``).
+      params: the method's constants (:class:`PowellParams`); None for the defaults.
 
     Raises:
-      BipedError: for a non-finite ``x0``, ``d`` outside (0, 1), an ``order``
-        that is not a permutation, a non-positive ``min_step``/``xtol``, a
-        negative ``ftol``, or ``maxiter`` below 1.
+      BipedError: for a non-finite ``x0`` or an ``order`` that is not a
+        permutation of ``range(n)``.
     """
 
     name = METHOD_NAME
 
-    def __init__(
-        self,
-        x0: Sequence[float] | np.ndarray,
-        *,
-        order: Sequence[int] | None = None,
-        d: float = 0.1,
-        min_step: float = 1e-3,
-        xtol: float = 1e-4,
-        ftol: float = 1e-6,
-        maxiter: int | None = None,
-    ):
+    def __init__(self, x0: Sequence[float] | np.ndarray, params: PowellParams | None = None):
         super().__init__()
         x = check_start_point(x0)
         n = x.size
-        self._order = _check_order(order, n)
-        d = check_finite_number(d, "d")
-        if not 0.0 < d < 1.0:
-            raise BipedError(f"d must be in (0, 1) (the paper's dx = d*x1 with d < 1), got {d!r}; try d=0.1")
-        self._d = d
-        self._min_step = check_positive(min_step, "min_step")
-        self._xtol = check_positive(xtol, "xtol")
-        ftol = check_finite_number(ftol, "ftol")
-        if ftol < 0:
-            raise BipedError(f"ftol must be >= 0, got {ftol!r}; try ftol=1e-6")
-        self._ftol = ftol
-        self._maxiter = 1000 * n if maxiter is None else check_count(maxiter, "maxiter")
+        params = PowellParams() if params is None else params
+        self.params = params
+        self._order = _check_order(params.order, n)
+        self._d, self._min_step, self._xtol, self._ftol = params.d, params.min_step, params.xtol, params.ftol
+        self._maxiter = 1000 * n if params.maxiter is None else params.maxiter
         self._future: list[np.ndarray] = []  # what the pending step may lead to (speculate)
         self._steps = self._minimize(x)
         self._pending: list[np.ndarray] | None = next(self._steps)
@@ -506,28 +534,25 @@ def minimize(
     fun: Objective,
     x0: Sequence[float] | np.ndarray,
     *,
-    order: Sequence[int] | None = None,
-    d: float = 0.1,
-    min_step: float = 1e-3,
-    xtol: float = 1e-4,
-    ftol: float = 1e-6,
     max_evals: int | None = None,
-    maxiter: int | None = None,
     callback: Callable[[Result], bool | None] | None = None,
     fmap: BatchObjective | None = None,
+    **options,
 ) -> Result:
     """Minimises ``fun`` by the paper's Powell method (:class:`Powell` run by :func:`biped.optimize.loop.run`).
 
     Args:
       fun: the objective, ``fun(x) -> float`` for ``x`` of shape (n,).  NaN
         values are treated as ``+inf``.
-      x0, order, d, min_step, xtol, ftol, maxiter: see :class:`Powell`.
+      x0: the start point, shape (n,), finite.
       max_evals: the most distinct evaluations (default ``1000 * n``).
       callback: called with the run so far (a :class:`Result`) after every
         batch of evaluations; returning True stops the run.
       fmap: optional batch evaluator ``fmap(list_of_x) -> list_of_f``.  Every
         group of independent points (the two outer points of a new bracket)
         goes to it in one call; the result is identical with and without it.
+      **options: fields of :class:`PowellParams` (``order``, ``d``,
+        ``min_step``, ``xtol``, ``ftol``, ``maxiter``); an unknown one is an error.
 
     Returns:
       A :class:`Result`; ``x`` is the best point evaluated, ``trace`` holds a
@@ -535,11 +560,12 @@ def minimize(
       every iteration end, in order.
 
     Raises:
-      BipedError: for bad arguments (see :class:`Powell`), or ``max_evals`` below 1.
+      BipedError: for bad arguments (see :class:`PowellParams` and
+        :class:`Powell`), an unknown option, or ``max_evals`` below 1.
     """
     from biped.optimize import loop
 
-    optimizer = Powell(x0, order=order, d=d, min_step=min_step, xtol=xtol, ftol=ftol, maxiter=maxiter)
+    optimizer = Powell(x0, from_options(PowellParams, options, method=METHOD_NAME))
     max_evals = 1000 * len(optimizer.ask()[0]) if max_evals is None else check_count(max_evals, "max_evals")
     if callback is not None and not callable(callback):
         raise BipedError(f"callback must be callable or None, got {type(callback).__name__}")

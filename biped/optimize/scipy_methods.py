@@ -13,16 +13,73 @@ thread.
 
 from __future__ import annotations
 
+import dataclasses
 import queue
 import threading
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
+from biped.errors import check_count, check_finite_number, check_positive
 from biped.optimize.base import Optimizer
-from biped.errors import check_positive
+from biped.settings import setting
 
 _STOP = object()  # sent instead of a value: unwind SciPy's call
+
+
+def _check_tolerances(params: Any, names: tuple[str, ...]) -> None:
+    """Raises BipedError unless the tolerances ``names`` of ``params`` are numbers >= 0 and its maxiter None or >= 1.
+
+    The values are kept as given: SciPy reads them unchanged.
+    """
+    from biped.errors import BipedError
+
+    for name in names:
+        value = check_finite_number(getattr(params, name), name)
+        if value < 0:
+            raise BipedError(f"{name} must be >= 0, got {value!r}")
+    if params.maxiter is not None:
+        object.__setattr__(params, "maxiter", check_count(params.maxiter, "maxiter"))
+
+
+@dataclasses.dataclass(frozen=True)
+class ScipyPowellParams:
+    """The options of ``scipy.optimize.minimize(method="Powell")``, each declared once (SciPy's defaults).
+
+    Raises:
+      BipedError: for a negative tolerance or ``maxiter`` below 1.
+    """
+
+    xtol: float = setting(1e-4, unit="-", doc="Relative tolerance of each Brent line search's point.")
+    ftol: float = setting(1e-4, unit="-", doc="Relative decrease of f per iteration below which the run stops.")
+    maxiter: int | None = setting(None, unit="", doc="The most iterations; None: SciPy's 1000 n.")
+
+    def __post_init__(self):
+        _check_tolerances(self, ("xtol", "ftol"))
+
+
+@dataclasses.dataclass(frozen=True)
+class NelderMeadParams:
+    """The options of ``scipy.optimize.minimize(method="Nelder-Mead")``, each declared once.
+
+    Raises:
+      BipedError: for a negative tolerance, ``initial_step <= 0`` or ``maxiter`` below 1.
+    """
+
+    xatol: float = setting(1e-4, unit="units of x", doc="Absolute spread of the simplex's points below which "
+                           "(with fatol) the run stops.")  # fmt: skip
+    fatol: float = setting(1e-4, unit="units of f", doc="Absolute spread of f over the simplex below which "
+                           "(with xatol) the run stops.")  # fmt: skip
+    adaptive: bool = setting(False, unit="", doc="Adapt the reflection, expansion and contraction factors to "
+                             "the dimension (Gao & Han 2012).")  # fmt: skip
+    initial_step: float | None = setting(None, unit="units of x", doc="The initial simplex's edge: x0 and "
+                                         "x0 + initial_step e_i; None: SciPy's 5 % of each x0 coordinate.")  # fmt: skip
+    maxiter: int | None = setting(None, unit="", doc="The most iterations; None: SciPy's 200 n.")
+
+    def __post_init__(self):
+        _check_tolerances(self, ("xatol", "fatol"))
+        if self.initial_step is not None:
+            object.__setattr__(self, "initial_step", check_positive(self.initial_step, "initial_step"))
 
 
 class _Abandoned(Exception):
@@ -36,22 +93,25 @@ class ScipyMinimizer(Optimizer):
       name: this method's name in the registry ("scipy-powell", "nelder-mead").
       scipy_method: SciPy's name for it ("Powell", "Nelder-Mead").
       x0: the start point, shape (n,).
-      options: SciPy options (``None`` values are left out); ``initial_step``
-        (Nelder-Mead) makes the initial simplex ``x0`` and ``x0 + step e_i``.
+      params: a :class:`ScipyPowellParams` or :class:`NelderMeadParams`; its
+        fields are SciPy's options (``None`` values are left out), except
+        ``initial_step`` (Nelder-Mead), which makes the initial simplex ``x0``
+        and ``x0 + step e_i``.
       max_evals: the loop's budget; SciPy's own ``maxfev`` is set well above it
         (SciPy counts repeated points, which the loop serves from memory) so the
         loop's budget is the one that stops the run.
     """
 
-    def __init__(self, name: str, scipy_method: str, x0: np.ndarray, options: Mapping[str, Any], *, max_evals: int):
+    def __init__(self, name: str, scipy_method: str, x0: np.ndarray, params: Any, *, max_evals: int):
         super().__init__()
         self.name = name
+        self.params = params
         x0 = np.array(x0, dtype=float)
+        options = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
         scipy_options = {key: value for key, value in options.items() if value is not None and key != "initial_step"}
         scipy_options["maxfev"] = 10 * int(max_evals) + 1000
         if options.get("initial_step") is not None:
-            step = check_positive(options["initial_step"], "initial_step")
-            scipy_options["initial_simplex"] = np.vstack([x0, x0 + step * np.eye(x0.size)])
+            scipy_options["initial_simplex"] = np.vstack([x0, x0 + options["initial_step"] * np.eye(x0.size)])
         self._asks: queue.Queue = queue.Queue(maxsize=1)  # SciPy -> caller: ("point", x) or ("done", result)
         self._values: queue.Queue = queue.Queue(maxsize=1)  # caller -> SciPy: a value, or _STOP
         self._thread = threading.Thread(
