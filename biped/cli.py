@@ -613,6 +613,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=cmd_walk)
 
+    from biped.experiments.registry import EXPERIMENTS
+    from biped.optimize.methods import METHODS
+
     p = sub.add_parser("learn", help="learn the gains (default: the paper's experiment)",
                        epilog=_summaries("optimizers", METHODS) + "\n\n" + _summaries("experiments", EXPERIMENTS),
                        formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
