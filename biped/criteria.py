@@ -62,7 +62,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Mapping, NamedTuple, Sequence
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
@@ -71,45 +71,208 @@ from biped.robot.spec import RobotSpec
 from biped.sim.gait import cost_of_transport
 from biped.sim.section import SECTION_SCALE, section_vector
 from biped.sim.trajectory import Trajectory
+from biped.settings import setting
 
 PAPER_WEIGHTS = (3.0, 2.0, 1.0, 1.0)  # W = [w_l w_b w_e w_c], section V's final choice
+#: The paper's weight vector W, in order: a criterion whose ``weight`` is one of these is weighted by W.
+PAPER_WEIGHT_KEYS = ("w_l", "w_b", "w_e", "w_c")
+FLOOR = "floor"  # a criterion's value at a fall at the start: FitnessConfig.criterion_floor
+
+
+class Measures(NamedTuple):
+    """What the criteria of one episode are computed from, measured once (units in the comments).
+
+    ``t_e`` is the scored episode, ``balance`` the balance time over the whole
+    simulation (with ``extra_horizon``), ``t_b`` the balance time within the
+    scored episode floored at one control period; ``distance`` and
+    ``energy`` (eq. 9) are over the scored episode.
+    """
+
+    traj: Trajectory
+    simulated: float  # s, the simulated duration (scored episode plus extra_horizon)
+    t_e: float  # s, the scored episode T_e
+    balance: float  # s, balance time over the simulation
+    t_b: float  # s, max(min(balance, t_e), period)
+    period: float  # s, the control period
+    distance: float  # m, the support ankle's progress in the scored episode
+    energy: float  # J, eq. (9) in the scored episode
+    theta_sp2: float  # rad, the gait angle setpoint the walk used
+    theta_sp3: float  # rad, the torso setpoint the walk used
 
 
 @dataclasses.dataclass(frozen=True)
+class Criterion:
+    """One criterion function, declared once (see :func:`criterion`); everything else iterates :data:`CRITERIA`.
+
+    Attributes:
+      name: its symbol and its key everywhere (``"F_l"``: Fitness field, journal, report, CLI).
+      label: what it measures, a few words ("walked length").
+      equation: where it comes from ("eq. (7)"; "beyond the paper").
+      doc: one line with its formula.
+      weight: how it is weighted: one of :data:`PAPER_WEIGHT_KEYS` (the paper's W)
+        or the name of its :class:`FitnessConfig` weight field (0 by default).
+      compute: ``compute(measures, config) -> float``.
+      at_start: its value for an episode that balanced less than one control
+        period (and for an episode not simulated, :func:`fall_at_start`): a
+        number or :data:`FLOOR` (``criterion_floor``).
+      guarded: True if :func:`fitness` replaces ``compute`` by ``at_start``
+        for such an episode (False where ``compute`` already gives it).
+      lazy: computed only when its weight is non-zero (0 otherwise).
+    """
+
+    name: str
+    label: str
+    equation: str
+    doc: str
+    weight: str
+    compute: Callable[[Measures, "FitnessConfig"], float]
+    at_start: float | str = 0.0
+    guarded: bool = False
+    lazy: bool = False
+
+    @property
+    def paper(self) -> bool:
+        """True if the paper's W weights it (eq. 6)."""
+        return self.weight in PAPER_WEIGHT_KEYS
+
+    def weight_in(self, weights: Sequence[float], config: "FitnessConfig") -> float:
+        """Its weight in a run with paper weights ``weights`` (checked) and ``config``."""
+        if self.paper:
+            return float(weights[PAPER_WEIGHT_KEYS.index(self.weight)])
+        return float(getattr(config, self.weight))
+
+    def start_value(self, config: "FitnessConfig") -> float:
+        return config.criterion_floor if self.at_start == FLOOR else float(self.at_start)
+
+
+#: Every criterion, in declaration order (the order of :class:`Fitness` and of eq. 6's sum).
+CRITERIA: dict[str, Criterion] = {}
+
+
+def criterion(name: str, *, label: str, equation: str, weight: str, at_start: float | str = 0.0,
+              guarded: bool = False, lazy: bool = False):  # fmt: skip
+    """Declares a criterion: decorates its ``compute(measures, config) -> float``, whose
+    docstring's first line is the criterion's one-line doc.  Adding a criterion is this
+    declaration (its weight field, if not the paper's, appears in FitnessConfig by itself)."""
+
+    def register(compute: Callable[[Measures, "FitnessConfig"], float]) -> Callable:
+        if name in CRITERIA or name == "F_t":
+            raise ValueError(f"criterion {name!r} is declared twice")
+        doc = (compute.__doc__ or "").strip().splitlines()[0] if compute.__doc__ else ""
+        CRITERIA[name] = Criterion(name, label, equation, doc, weight, compute, at_start, guarded, lazy)
+        return compute
+
+    return register
+
+
+def _clip(value: float, config: "FitnessConfig") -> float:
+    return max(value, config.criterion_floor)
+
+
+@criterion("F_l", label="walked length", equation="eq. (7)", weight="w_l")
+def _walked_length(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_l = x_ankle^support / x_max, x_max = max_speed T_e."""
+    return m.distance / cfg.x_max(m.t_e)
+
+
+@criterion("F_b", label="balance keeping", equation="eq. (8)", weight="w_b")
+def _balance(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_b = T_b / T_e, the balance time over the whole simulation (extra_horizon included)."""
+    return m.balance / m.simulated
+
+
+@criterion("F_e", label="energy consumption", equation="eqs. (9)-(11)", weight="w_e", at_start=FLOOR, guarded=True)
+def _energy(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_e = 1 - E_sim T_e / (E_max T_b), clipped at criterion_floor."""
+    return _clip(1.0 - m.energy * m.t_e / (cfg.e_max(m.t_e) * m.t_b), cfg)
+
+
+@criterion("F_c", label="controller errors", equation="eqs. (12)-(16)", weight="w_c", at_start=FLOOR, guarded=True)
+def _controller_errors(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_c = 1 - (IAE_h1 + IAE_h2) / (2 T_b), clipped at criterion_floor."""
+    iae_h1, iae_h2 = controller_iae(m.traj, m.theta_sp2, m.theta_sp3, floor=cfg.setpoint_floor, until=m.t_e)
+    return _clip(1.0 - (iae_h1 + iae_h2) / (2.0 * m.t_b), cfg)
+
+
+@criterion("F_f", label="foot flat", equation="beyond the paper", weight="flat_weight", guarded=True)
+def _foot_flat(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_f = the fraction of stance with the support foot flat."""
+    return float(m.traj.summary.get("foot_flat_fraction", 0.0))
+
+
+@criterion("F_p", label="periodicity", equation="beyond the paper", weight="periodic_weight", guarded=True, lazy=True)
+def _periodic(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_p = exp(-median distance of consecutive Poincare section points), see periodicity()."""
+    return periodicity(m.traj)
+
+
+@criterion("F_v", label="speed", equation="beyond the paper", weight="speed_weight")
+def _speed(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_v = 1 - |v - v*| / v*, v the mean speed, v* = target_speed, clipped at criterion_floor."""
+    speed = m.distance / m.t_b if m.balance >= m.period else 0.0
+    return _clip(1.0 - abs(speed - cfg.target_speed) / cfg.target_speed, cfg)
+
+
+@criterion("F_cot", label="cost of transport", equation="beyond the paper", weight="transport_weight", at_start=FLOOR)
+def _transport(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_cot = 1 - E_sim / (m g d), clipped at criterion_floor (the floor for no distance)."""
+    default = RobotSpec()  # a trajectory built by hand, without the robot's numbers in its info
+    info = m.traj.info
+    cot = cost_of_transport(m.energy, m.distance, float(info.get("total_mass_kg", default.total_mass)),
+                            float(info.get("gravity", default.gravity)))  # fmt: skip
+    return cfg.criterion_floor if cot is None else _clip(1.0 - cot, cfg)
+
+
+@criterion("F_u", label="upright torso", equation="beyond the paper", weight="upright_weight", at_start=FLOOR,
+           guarded=True)  # fmt: skip
+def _upright(m: Measures, cfg: "FitnessConfig") -> float:
+    """F_u = 1 - mean |torso pitch| / upright_scale over the scored episode, clipped at criterion_floor."""
+    n = int(np.searchsorted(m.traj.time, m.t_e - 1e-9))
+    pitch = np.abs(m.traj.torso_pitch[:n])
+    return _clip(1.0 - float(pitch.mean()) / cfg.upright_scale, cfg) if n else cfg.criterion_floor
+
+
+#: The weight fields FitnessConfig gets from the criteria beyond the paper's four.
+_WEIGHT_FIELDS = tuple(c for c in CRITERIA.values() if not c.paper)
+
+
+def _with_criterion_weights(cls):
+    """Adds a ``float`` weight field (default 0: off) for every criterion weighted outside W."""
+    for c in _WEIGHT_FIELDS:
+        cls.__annotations__[c.weight] = "float"
+        setattr(cls, c.weight, setting(0.0, unit="-", doc=f"weight of {c.name}, {c.label}: {c.doc} (0: off)"))
+    return cls
+
+
+@dataclasses.dataclass(frozen=True)
+@_with_criterion_weights
 class FitnessConfig:
-    """Normalisers and guards of the fitness (units in the comments)."""
+    """Normalisers and guards of the fitness, and the weights of the criteria beyond the paper's four."""
 
-    # x_max = max_speed * T_e, "the maximum expected distance that robot could
-    # travel during the simulation time": 1.1 m/s is the fastest mean speed
-    # of the 5.5 s walks among 300 random gain sets around p0
-    # (benchmarks/fitness_constants.py: 1.112 m/s), so x_max = 6.05 m.
-    max_speed: float = 1.1  # m/s
-    # E_max^step: "the energy consumed in an unstable energy consuming step in
-    # which the robot is falling": the median work (eq. 9) from the last
-    # support exchange to the fall over the 223 falling episodes of that same
-    # sample (benchmarks/fitness_constants.py: 18.2 J, quartiles 12-23 J).
-    e_max_step: float = 18.2  # J
-    # n: the maximum expected number of steps in T_e: the most in that sample
-    # was 15 steps in 5.5 s, so n = 15 at T_e = 5.5 s, scaled with T_e.
-    max_step_rate: float = 15 / 5.5  # steps/s
-    # The smallest divisor in eqs. (12)-(13): see "Three places ..." above; a
-    # tenth of the smallest per-step torso-pitch range of the shipped gaits.
-    setpoint_floor: float = 0.01  # rad
-    criterion_floor: float = -1.0  # lower bound of F_e and F_c
-
-    # --- beyond the paper (all off by default; see "Gait terms" above) -----------
-    # Seconds simulated after the scored episode: balance is scored over the
-    # whole horizon, everything else over the episode, so a gait that just
-    # survives the episode loses F_b.
-    extra_horizon: float = 0.0  # s
-    flat_weight: float = 0.0  # weight of F_f, the fraction of stance with the support foot flat
-    periodic_weight: float = 0.0  # weight of F_p, the periodicity of the Poincare return map
-    speed_weight: float = 0.0  # weight of F_v, the mean speed's closeness to target_speed
-    target_speed: float = 0.5  # m/s, the v* of F_v (only used with a speed_weight)
-    transport_weight: float = 0.0  # weight of F_cot, 1 - the cost of transport
+    max_speed: float = setting(1.1, unit="m/s", doc=(
+        "x_max = max_speed T_e, eq. (7)'s 'maximum expected distance that robot could travel during the "
+        "simulation time': the fastest mean speed of the 5.5 s walks among 300 random gain sets around p0 "
+        "(benchmarks/fitness_constants.py: 1.112 m/s), so x_max = 6.05 m."))  # fmt: skip
+    e_max_step: float = setting(18.2, unit="J", doc=(
+        "E_max^step, eq. (10): 'the energy consumed in an unstable energy consuming step in which the robot is "
+        "falling': the median work (eq. 9) from the last support exchange to the fall over the 223 falling "
+        "episodes of that sample (quartiles 12-23 J)."))  # fmt: skip
+    max_step_rate: float = setting(15 / 5.5, unit="steps/s", doc=(
+        "n / T_e, eq. (10)'s maximum expected number of steps: the most in that sample was 15 steps in 5.5 s."))
+    setpoint_floor: float = setting(0.01, unit="rad", doc=(
+        "the smallest divisor in eqs. (12)-(13), a tenth of the smallest per-step torso-pitch range of the "
+        "shipped gaits (see the module docstring)."))  # fmt: skip
+    criterion_floor: float = setting(-1.0, unit="-", doc="lower bound of F_e, F_c, F_v, F_cot and F_u (< 1).")
+    extra_horizon: float = setting(0.0, unit="s", doc=(
+        "seconds simulated after the scored episode: F_b is scored over the whole horizon, everything else "
+        "over the episode, so a gait that just survives the episode loses F_b."))  # fmt: skip
+    target_speed: float = setting(0.5, unit="m/s", doc="v* of F_v (used only with a speed_weight).")
+    upright_scale: float = setting(0.5, unit="rad", doc=(
+        "the mean |torso pitch| at which F_u reaches 0: 0.5 rad (29 degrees) lies between an upright walk "
+        "(a person's torso stays within a few degrees) and the 0.71 rad (41 degrees) lean of robust-v1."))  # fmt: skip
 
     def __post_init__(self):
-        may_be_zero = ("extra_horizon", "flat_weight", "periodic_weight", "speed_weight", "transport_weight")
+        may_be_zero = ("extra_horizon",) + tuple(c.weight for c in _WEIGHT_FIELDS)
         for field in dataclasses.fields(self):
             value = check_finite_number(getattr(self, field.name), f"fitness.{field.name}")
             object.__setattr__(self, field.name, value)
@@ -132,36 +295,36 @@ class FitnessConfig:
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "fitness") -> "FitnessConfig":
+        """Builds the config from a ``[fitness]`` table (unknown keys are errors)."""
         return dataclass_from_mapping(cls, mapping, what="fitness parameter", source=source)
 
 
-class Fitness(NamedTuple):
-    """The criteria and the total (all dimensionless).
+_FitnessFields = NamedTuple("_FitnessFields", [(name, float) for name in CRITERIA] + [("F_t", float)])
 
-    F_f, F_v and F_cot are always computed and F_p with a ``periodic_weight``;
-    they count in F_t only with a non-zero ``flat_weight`` /
-    ``periodic_weight`` / ``speed_weight`` / ``transport_weight``.
+
+class Fitness(_FitnessFields):
+    """Every criterion of :data:`CRITERIA` (in its order) and the total F_t, all dimensionless.
+
+    A criterion beyond the paper's four counts in F_t only with a non-zero
+    weight (its FitnessConfig field); F_p is computed only then.
     """
 
-    F_l: float
-    F_b: float
-    F_e: float
-    F_c: float
-    F_f: float
-    F_p: float
-    F_v: float
-    F_cot: float
-    F_t: float
+    __slots__ = ()
 
     def to_dict(self) -> dict[str, float]:
+        """``{name: value}``, the criteria then F_t."""
         return self._asdict()
+
+    def criteria(self) -> dict[str, float]:
+        """``{name: value}`` of the criteria alone (no F_t)."""
+        return {name: getattr(self, name) for name in CRITERIA}
 
 
 def check_weights(weights: Sequence[float]) -> tuple[float, float, float, float]:
     """Returns ``weights`` as four finite floats, or raises BipedError."""
     if isinstance(weights, str) or not isinstance(weights, Sequence) or len(weights) != 4:
         raise BipedError(f"weights must be four numbers w_l,w_b,w_e,w_c (e.g. 3,2,1,1), got {weights!r}")
-    checked = tuple(check_finite_number(w, f"weight {name}") for w, name in zip(weights, ("w_l", "w_b", "w_e", "w_c")))
+    checked = tuple(check_finite_number(w, f"weight {name}") for w, name in zip(weights, PAPER_WEIGHT_KEYS))
     if not any(checked):
         raise BipedError("weights 0,0,0,0 make every gait score 0 (nothing to learn); give at least one non-zero weight")
     return checked
@@ -170,6 +333,12 @@ def check_weights(weights: Sequence[float]) -> tuple[float, float, float, float]
 def weights_label(weights: Sequence[float]) -> str:
     """``[3 2 1 1]``, as the paper writes a weight vector."""
     return "[" + " ".join(f"{float(w):g}" for w in weights) + "]"
+
+
+def weighted(weights: Sequence[float], config: "FitnessConfig") -> dict[str, float]:
+    """``{criterion name: weight}`` of the criteria that carry weight in a run (non-zero only)."""
+    w = check_weights(weights)
+    return {c.name: c.weight_in(w, config) for c in CRITERIA.values() if c.weight_in(w, config)}
 
 
 def _normalised_error(angle: np.ndarray, setpoint: float, floor: float) -> np.ndarray:
@@ -221,10 +390,31 @@ def periodicity(traj: Trajectory) -> float:
     return float(np.exp(-np.median(d)))
 
 
+def measures(traj: Trajectory, config: FitnessConfig) -> Measures:
+    """The :class:`Measures` of one episode's trajectory (see :func:`fitness`)."""
+    s = traj.summary
+    simulated = float(s["duration_s"])
+    t_e = simulated - config.extra_horizon  # the scored episode
+    if t_e <= 0:
+        raise BipedError(
+            f"the episode ({simulated} s) is no longer than fitness.extra_horizon ({config.extra_horizon} s); "
+            "simulate the scored duration plus the horizon"
+        )
+    period = float(traj.info.get("control_period_s", 0.003))
+    balance = float(s["balance_time_s"])
+    distance, energy = float(s["distance_m"]), float(s["energy_J"])
+    if balance > t_e:  # it walked past the scored episode: score its first t_e seconds
+        k = int(np.searchsorted(traj.time, t_e - 1e-9))
+        distance, energy = float(traj.support_ankle_x[k - 1]), float(traj.work[k - 1])
+    gains = traj.info["gains"]
+    return Measures(traj, simulated, t_e, balance, max(min(balance, t_e), period), period, distance, energy,
+                    gains["theta_sp2"], gains["theta_sp3"])  # fmt: skip
+
+
 def fitness(
     traj: Trajectory, *, weights: Sequence[float] = PAPER_WEIGHTS, config: FitnessConfig | None = None
 ) -> Fitness:
-    """Scores one episode with eqs. (6)-(16), and the optional gait terms.
+    """Scores one episode with eqs. (6)-(16), and the criteria beyond the paper.
 
     Args:
       traj: a trajectory from :func:`biped.simulate` (either record mode).
@@ -236,68 +426,43 @@ def fitness(
     Returns:
       :class:`Fitness`, every field finite.
     """
-    w_l, w_b, w_e, w_c = check_weights(weights)
+    w = check_weights(weights)
     cfg = config or FitnessConfig()
-    s = traj.summary
-    simulated = float(s["duration_s"])
-    t_e = simulated - cfg.extra_horizon  # the scored episode
-    if t_e <= 0:
-        raise BipedError(
-            f"the episode ({simulated} s) is no longer than fitness.extra_horizon ({cfg.extra_horizon} s); "
-            "simulate the scored duration plus the horizon"
-        )
-    period = float(traj.info.get("control_period_s", 0.003))
-    balance = float(s["balance_time_s"])
-    distance, energy = float(s["distance_m"]), float(s["energy_J"])
-    if balance > t_e:  # it walked past the scored episode: score its first t_e seconds
-        k = int(np.searchsorted(traj.time, t_e - 1e-9))
-        distance, energy = float(traj.support_ankle_x[k - 1]), float(traj.work[k - 1])
-    t_b = max(min(balance, t_e), period)
-    f_l = distance / cfg.x_max(t_e)
-    f_b = balance / simulated
-    f_e = 1.0 - energy * t_e / (cfg.e_max(t_e) * t_b)
-    gains = traj.info["gains"]
-    iae_h1, iae_h2 = controller_iae(traj, gains["theta_sp2"], gains["theta_sp3"], floor=cfg.setpoint_floor, until=t_e)
-    f_c = 1.0 - (iae_h1 + iae_h2) / (2.0 * t_b)
-    f_e = max(f_e, cfg.criterion_floor)
-    f_c = max(f_c, cfg.criterion_floor)
-    f_f = float(s.get("foot_flat_fraction", 0.0))
-    f_p = periodicity(traj) if cfg.periodic_weight else 0.0
-    if balance < period:  # not one control period balanced: nothing to average (see the module docstring)
-        f_e = f_c = cfg.criterion_floor
-        f_f = f_p = 0.0
-    speed = distance / t_b if balance >= period else 0.0
-    f_v = max(1.0 - abs(speed - cfg.target_speed) / cfg.target_speed, cfg.criterion_floor)
-    default = RobotSpec()  # a trajectory built by hand, without the robot's numbers in its info
-    cot = cost_of_transport(energy, distance, float(traj.info.get("total_mass_kg", default.total_mass)),
-                            float(traj.info.get("gravity", default.gravity)))  # fmt: skip
-    f_cot = cfg.criterion_floor if cot is None else max(1.0 - cot, cfg.criterion_floor)
-    return _scored(w_l, w_b, w_e, w_c, cfg, f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_cot)
+    m = measures(traj, cfg)
+    started = m.balance >= m.period  # balanced at least one control period (see the module docstring)
+    values = {}
+    for c in CRITERIA.values():
+        if c.guarded and not started:
+            values[c.name] = c.start_value(cfg)
+        elif c.lazy and not c.weight_in(w, cfg):
+            values[c.name] = 0.0
+        else:
+            values[c.name] = float(c.compute(m, cfg))
+    return _scored(values, w, cfg)
 
 
-def _scored(w_l, w_b, w_e, w_c, cfg: FitnessConfig, f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_cot) -> Fitness:
-    """The criteria with their weighted sum, eq. (6) plus the gait terms."""
-    f_t = w_l * f_l + w_b * f_b + w_e * f_e + w_c * f_c + cfg.flat_weight * f_f + cfg.periodic_weight * f_p
-    if cfg.speed_weight:
-        f_t += cfg.speed_weight * f_v
-    if cfg.transport_weight:
-        f_t += cfg.transport_weight * f_cot
-    return Fitness(f_l, f_b, f_e, f_c, f_f, f_p, f_v, f_cot, f_t)
+def _scored(values: Mapping[str, float], weights: Sequence[float], cfg: FitnessConfig) -> Fitness:
+    """The criteria with their weighted sum, eq. (6) plus the criteria beyond the paper, summed in
+    :data:`CRITERIA` order over the non-zero weights."""
+    total = 0.0
+    for c in CRITERIA.values():
+        w = c.weight_in(weights, cfg)
+        if w:
+            total += w * values[c.name]
+    return Fitness(*(float(values[name]) for name in CRITERIA), total)
 
 
 def with_balance(
     fit: Fitness, f_b: float, *, weights: Sequence[float] = PAPER_WEIGHTS, config: FitnessConfig | None = None
 ) -> Fitness:
     """``fit`` with its balance criterion F_b replaced by ``f_b`` and F_t summed again (eq. 6)."""
-    cfg = config or FitnessConfig()
-    return _scored(*check_weights(weights), cfg, fit.F_l, float(f_b), fit.F_e, fit.F_c, fit.F_f, fit.F_p, fit.F_v, fit.F_cot)
+    return _scored({**fit.criteria(), "F_b": float(f_b)}, check_weights(weights), config or FitnessConfig())
 
 
 def fall_at_start(*, weights: Sequence[float] = PAPER_WEIGHTS, config: FitnessConfig | None = None) -> Fitness:
-    """The score of an episode that falls at its very start: what :func:`fitness` gives one
-    that balanced less than one control period and went nowhere (F_e, F_c and F_cot at
-    ``criterion_floor``, F_l, F_b, F_f, F_p and F_v 0).  The objective scores an episode it
-    did not simulate with this (biped.sim.config.Perturbations, early stop)."""
+    """The score of an episode that falls at its very start: every criterion at its ``at_start``
+    value (F_e, F_c, F_cot and F_u at ``criterion_floor``, the rest 0), what :func:`fitness`
+    gives one that balanced less than one control period and went nowhere.  The objective
+    scores an episode it did not simulate with this (biped.sim.config.Perturbations, early stop)."""
     cfg = config or FitnessConfig()
-    floor = cfg.criterion_floor
-    return _scored(*check_weights(weights), cfg, 0.0, 0.0, floor, floor, 0.0, 0.0, 0.0, floor)
+    return _scored({c.name: c.start_value(cfg) for c in CRITERIA.values()}, check_weights(weights), cfg)

@@ -16,12 +16,24 @@ TS = 0.003  # s, the paper's control period, ControllerConfig's default
 def test_an_episode_runs_round_duration_over_ts_ticks_and_ends_within_half_a_tick(duration):
     traj = simulate("walker", duration=duration)
     assert not traj.summary["fell"]
-    n = round(duration / TS)
+    n = limits.episode_ticks(duration, TS)
+    assert n == int(duration / TS + 0.5 + 1e-9)  # the nearest whole number of ticks, halves up
     assert len(traj.time) == n  # one row per tick, each the state before the controller acts
     np.testing.assert_allclose(traj.time, TS * np.arange(n), rtol=0, atol=1e-9)
     assert traj.final_state.time == pytest.approx(n * TS, abs=1e-9)  # the episode ends after its last tick
     assert abs(traj.final_state.time - duration) <= TS / 2 + 1e-9
     assert traj.summary["balance_time_s"] == duration  # T_b of a walk that does not fall: the duration asked for
+
+
+@pytest.mark.parametrize("duration, ticks", [(0.0075, 3), (0.0045, 2), (0.0105, 4), (0.0074, 2), (0.0076, 3),
+                                             (1.5, 500), (5.5, 1833), (0.003, 1)])  # fmt: skip
+def test_ticks_round_halves_up_not_to_even(duration, ticks):
+    """Issue 19 item 18: 0.0075 s at 3 ms (2.5 ticks) simulated 2 ticks, as Python's round() does."""
+    assert limits.episode_ticks(duration, TS) == ticks
+    assert limits.simulated_duration(duration, TS) == pytest.approx(ticks * TS, abs=1e-12)
+    traj = simulate("walker", duration=duration)
+    assert len(traj.time) == ticks
+    assert traj.final_state.time == pytest.approx(ticks * TS, abs=1e-9)
 
 
 def test_the_papers_episode_is_1833_ticks_ending_at_5_499_s():

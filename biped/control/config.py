@@ -107,9 +107,11 @@ class ControllerConfig:
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "controller") -> "ControllerConfig":
+        """Builds the config from a ``[controller]`` table; an unknown key or bad value is a BipedError naming ``source``."""
         return dataclass_from_mapping(cls, mapping, what="controller parameter", source=source)
 
     def to_dict(self) -> dict[str, float | str]:
+        """Every field by name (s, N m, ... as each field's comment says), as ``[controller]`` takes them."""
         return dataclasses.asdict(self)
 
 

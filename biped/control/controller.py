@@ -148,6 +148,7 @@ class Controller:
     # --- named views of the memory ---------------------------------------------------
     @property
     def state(self) -> FsmState:
+        """The FSM state after the last tick: phase, support leg and step count."""
         return self.snapshot().state
 
     @property

@@ -114,6 +114,7 @@ class CycleAnalysis:
 
     @property
     def steps(self) -> int:
+        """The steps the analysed walk took (its summary's ``steps``)."""
         return int(self.summary["steps"])
 
     def cycle_mean(self, per_step: Sequence[float]) -> float | None:

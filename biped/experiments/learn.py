@@ -54,14 +54,24 @@ class Scaling:
 
     @classmethod
     def around(cls, start: Gains | np.ndarray, scale: float, names: Sequence[str] = NAMES) -> "Scaling":
+        """The scaling whose unit is ``scale * max(|start|, floor)`` per variable (see the module docstring).
+
+        Args:
+          start: the start gains, or the start vector (13 gains in Table II order, then
+            the learned controller constants named in ``names``).
+          scale: the fraction of each start value one unit is (0.25 by default).
+          names: the variables' names, for their floors (:data:`UNIT_FLOOR`).
+        """
         x = start.to_vector() if isinstance(start, Gains) else np.asarray(start, dtype=float)
         floor = np.array([UNIT_FLOOR[n] for n in names])
         return cls(scale * np.maximum(np.abs(x), floor))
 
     def to_scaled(self, x: np.ndarray) -> np.ndarray:
+        """Raw variables (Table II units), shape (n,), to the optimiser's dimensionless ``z = x / unit``."""
         return np.asarray(x, dtype=float) / self.unit
 
     def to_gains_vector(self, z: np.ndarray) -> np.ndarray:
+        """The optimiser's ``z``, shape (n,), back to raw variables ``x = z * unit`` (Table II units)."""
         return np.asarray(z, dtype=float) * self.unit
 
 

@@ -211,6 +211,7 @@ class RobustnessResult:
         return impulses, phases, table
 
     def to_dict(self) -> dict[str, Any]:
+        """The result as plain JSON types (what ``robustness.json`` holds)."""
         return {
             "duration_s": self.duration,
             "survived_definition": "no fall or divergence within the duration, and at least one support exchange "

@@ -201,6 +201,7 @@ class RobotSpec:
         return out
 
     def to_json(self) -> str:
+        """The spec as a JSON object of :meth:`to_dict` (what ``biped model --json`` prints)."""
         return json.dumps(self.to_dict(), indent=2)
 
     @classmethod

@@ -44,6 +44,7 @@ class InitialCondition:
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "initial") -> "InitialCondition":
+        """Builds the condition from an ``[initial]`` table; an unknown key or bad value is a BipedError naming ``source``."""
         return dataclass_from_mapping(cls, mapping, what="initial-condition key", source=source)
 
 

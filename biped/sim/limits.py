@@ -1,7 +1,7 @@
 """What one episode may cost, and how long it is: checked before anything is allocated.
 
-An episode of ``duration`` s at control period Ts runs ``round(duration / Ts)``
-control ticks (:func:`episode_ticks`), and each tick ``Ts / timestep`` physics
+An episode of ``duration`` s at control period Ts runs ``duration / Ts``
+control ticks, rounded to the nearest with halves up (:func:`episode_ticks`), and each tick ``Ts / timestep`` physics
 steps.  The simulation allocates its record up front, one row of 36 float64
 (288 bytes) per tick, so a duration is a memory request: ``--duration 1e9``
 would ask for 87 TiB.  :func:`check_episode` refuses, with one line naming
@@ -22,7 +22,8 @@ final state, bit for bit as one long episode::
     more = simulate(gains, duration=600, start=traj.final_state)
 
 How many ticks, and when the episode ends: an episode of T s has
-``n = round(T / Ts)`` ticks; the trajectory's rows are at 0, Ts, ...,
+``n = T / Ts`` ticks to the nearest whole number, halves rounded up
+(:func:`episode_ticks`); the trajectory's rows are at 0, Ts, ...,
 (n - 1) Ts (each tick's state before its controller acts), and the episode
 ends, with its ``final_state``, at n Ts, which is within Ts / 2 of T.  The
 paper's 5.5 s episode is 1833 ticks: rows up to 5.496 s, the final state at
@@ -33,6 +34,7 @@ paper's 5.5 s episode is 1833 ticks: rows up to 5.496 s, the final state at
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from biped.errors import BipedError, check_finite_number
 
@@ -54,14 +56,28 @@ def _count(n: float) -> str:
     return f"{n:,.0f}" if n < 1e12 else f"{n:.3g}"
 
 
+#: How close (in ticks) ``T / Ts`` must come to a half for :func:`episode_ticks` to
+#: count it as one: ``0.0045 / 0.003`` is 1.4999999999999998 in floating point.
+HALF_TICK_TOLERANCE = 1e-9  # ticks
+
+
 def episode_ticks(duration: float, control_period: float) -> int:
-    """The number of control ticks of an episode: ``round(duration / control_period)``.
+    """The number of control ticks of an episode: ``T / Ts`` to the nearest whole number, halves up.
+
+    Halves round up (not to even, as Python's ``round`` does), within
+    :data:`HALF_TICK_TOLERANCE`: 0.0075 s at 3 ms is 3 ticks (0.009 s), 0.0045 s
+    is 2, and a duration never simulates more than Ts / 2 short of what was asked.
 
     Args:
       duration: the episode's length T in s (at least one control period).
       control_period: Ts in s.
     """
-    return round(duration / control_period)
+    return math.floor(duration / control_period + 0.5 + HALF_TICK_TOLERANCE)
+
+
+def simulated_duration(duration: float, control_period: float) -> float:
+    """s, the time an episode of ``duration`` s really simulates: its ticks times Ts."""
+    return episode_ticks(duration, control_period) * control_period
 
 
 def episode_end(duration: float, control_period: float, *, start: float = 0.0) -> float:
@@ -158,3 +174,28 @@ def check_push_impulse(impulse, name: str = "push impulse") -> float:
         raise BipedError(f"{name} must be within +-{MAX_PUSH_IMPULSE:g} N s (1000 N s throws the default robot at "
                          f"75 m/s), got {value:g}")  # fmt: skip
     return value
+
+
+def check_config_types(*, spec: Any = None, controller: Any = None, initial: Any = None) -> None:
+    """Checks that the configs given to :func:`biped.simulate` are of their types (or None).
+
+    A dict, say, is refused rather than read as "not given": ``spec={}`` ran the
+    default robot quietly.
+
+    Args:
+      spec: a :class:`~biped.robot.spec.RobotSpec`, or None for the gain set's (or default) robot.
+      controller: a :class:`~biped.control.config.ControllerConfig`, or None.
+      initial: a :class:`~biped.sim.initial.InitialCondition`, or None.
+
+    Raises:
+      BipedError: naming the argument, the type wanted and how to build one from a table.
+    """
+    from biped.control.config import ControllerConfig
+    from biped.robot.spec import RobotSpec
+    from biped.sim.initial import InitialCondition
+
+    for name, value, cls in (("spec", spec, RobotSpec), ("controller", controller, ControllerConfig),
+                             ("initial", initial, InitialCondition)):  # fmt: skip
+        if value is not None and not isinstance(value, cls):
+            raise BipedError(f"{name} must be a {cls.__name__} or None, got {type(value).__name__}; build one with "
+                             f"{cls.__name__}(...) or, from a table of keys, {cls.__name__}.from_mapping({{...}})")  # fmt: skip
