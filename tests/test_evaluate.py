@@ -238,6 +238,20 @@ def test_options_the_kind_does_not_take_are_reported():
         ProcessEvaluator(helpers.cheap, chunksize=0)
 
 
+@pytest.mark.parametrize("command", ["learn", "sweep", "compare", "robustness"])
+def test_every_registered_engine_is_an_executor_choice_with_its_help_line(command, capsys):
+    """The CLI iterates the registry: its --executor choices and help are the engines' names and summaries."""
+    from biped.cli import main
+    from biped.evaluate.registry import ENGINES
+
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--executor {" + ",".join(ENGINES) + "}" in text
+    for name, engine in ENGINES.items():
+        assert engine.name == name and engine.summary and f"{name}: {engine.summary}" in text
+
+
 def test_ray_kind_without_ray_says_how_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)  # makes `import ray` fail
     with pytest.raises(BipedError, match=r"pip install 'biped\[ray\]'"):

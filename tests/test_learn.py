@@ -212,3 +212,82 @@ def test_the_after_walk_and_fig6_use_the_best_learned_controller_constants(tmp_p
     (before_traj, after_traj), = drawn
     assert after_traj.summary["distance_m"] == best["summary"]["distance_m"]
     assert before_traj.summary["distance_m"] == best["start"]["summary"]["distance_m"]
+
+
+# --------------------------------------------------------------------------- optimizers from the registry
+
+
+def test_learning_options_restate_no_params_default():
+    """Every optimizer constant lives once: the learning layer names only what it changes."""
+    from biped.experiments.config import LEARNING_OPTIONS
+    from biped.optimize.methods import METHODS
+
+    assert set(LEARNING_OPTIONS) <= set(METHODS)
+    for method, options in LEARNING_OPTIONS.items():
+        defaults = METHODS[method].options
+        assert set(options) <= set(defaults), method
+        assert all(value != defaults[name] for name, value in options.items()), method
+    config = LearnConfig(optimizer="powell")
+    assert "d" not in config.optimizer_options()  # the paper's d = 0.1 is PowellParams' own default
+    from biped.optimize.methods import params
+
+    assert params(METHODS["powell"], config.optimizer_options()).d == 0.1
+
+
+def test_a_registered_optimizer_is_in_learn_help_and_learns_with_optimizer(tmp_path, capsys):
+    """Registering a method is the one declaration: `biped learn --help` lists it, --optimizer runs it."""
+    import dataclasses
+
+    from biped.cli import main
+    from biped.optimize.base import Optimizer
+    from biped.optimize.methods import METHODS, Method, register
+    from biped.settings import setting
+
+    @dataclasses.dataclass(frozen=True)
+    class NudgeParams:
+        step: float = setting(0.5, unit="units of x", doc="How far the second point is from x0 in every coordinate.")
+
+    class Nudge(Optimizer):
+        """x0, then x0 + step: the smallest method that asks twice."""
+
+        def __init__(self, x0, params):
+            super().__init__()
+            self._points = [[np.array(x0)], [np.array(x0) + params.step]]
+
+        def ask(self):
+            return self._points[0]
+
+        def tell(self, points, values, records=None):
+            self._count_new(points)
+            self._points.pop(0)
+            self.nit += 1
+            if not self._points:
+                self.success, self.message = True, "nudged once"
+
+        def stop(self):
+            return not self._points
+
+    register(Method("nudge", "x0 and x0 + step, for the registry test", NudgeParams,
+                    lambda x0, rng, p, max_evals: Nudge(x0, p), True))  # fmt: skip
+    try:
+        with pytest.raises(SystemExit) as done:
+            main(["learn", "--help"])
+        assert done.value.code == 0
+        help_text = capsys.readouterr().out
+        assert "powell (default), scipy-powell, nelder-mead, cma, random, nudge" in " ".join(help_text.split())
+        assert "nudge x0 and x0 + step, for the registry test" in " ".join(help_text.split())
+
+        cfg = tmp_path / "short.toml"
+        cfg.write_text(SHORT_TOML)
+        out = tmp_path / "run"
+        code = main(["learn", "--config", str(cfg), "--optimizer", "nudge", "--max-evals", "5", "--no-render",
+                     "--quiet", "--out", str(out)])  # fmt: skip
+        assert code == 0, capsys.readouterr().err
+        assert "nudged once" in capsys.readouterr().out
+        assert journal_rows(out / "journal.sqlite") == 2
+        assert 'optimizer = "nudge"' in (out / "config.toml").read_text()
+    finally:
+        METHODS.pop("nudge", None)
+    with pytest.raises(SystemExit) as refused:  # unregistered again: one line, exit 2
+        main(["learn", "--optimizer", "nudge", "--out", str(tmp_path / "gone")])
+    assert refused.value.code == 2 and "unknown optimizer 'nudge'" in capsys.readouterr().err
