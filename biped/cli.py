@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import signal
 import sys
 from pathlib import Path
@@ -197,6 +198,12 @@ def cmd_walk(args: argparse.Namespace) -> int:
         from biped.viz.animation import check_gif_length  # matplotlib: only imported when drawing
 
         check_gif_length(sim.episode.duration, what="walk.gif")
+    if args.video:
+        if args.out is None:
+            raise BipedError("--video writes walk.mp4 into the --out folder; give --out DIR")
+        from biped.robot import gl
+
+        gl.backend()  # where no offscreen OpenGL works: one line and exit 2 before anything is simulated
     out = _out_folder(args.out)
     traj = simulate(gains, **sim.simulate_kwargs())
     if out is not None:
@@ -214,6 +221,15 @@ def cmd_walk(args: argparse.Namespace) -> int:
         print(format_summary(traj.summary, title=f"biped walk --gains {args.gains}"))
         if out is not None:
             print(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif") + ")")
+    if args.video:  # last: the walk's files and summary are kept if the rendering fails
+        from biped.viz.animation import render_mujoco
+
+        try:
+            render_mujoco(traj, out / "walk.mp4", spec=sim.robot)
+        except OSError as exc:
+            raise BipedError(f"cannot write {out}/walk.mp4: {exc.strerror or exc}; free space or give another --out") from None
+        if not args.json:
+            print(f"  wrote {out}/walk.mp4 (MuJoCo's rendering, {gl.backend()})")
     return 0
 
 
@@ -520,9 +536,33 @@ def cmd_view(args: argparse.Namespace) -> int:
     if args.replay is not None and args.gains is not None:
         raise BipedError("--replay plays a saved walk with the gains it was recorded with; drop --gains")
     sim = _config(args.config, gains=None if args.replay else (args.gains or "walker")).sim
-    view(args.gains or "walker", sim=sim, replay=args.replay, port=args.port, host=args.host)
-    print("biped view: stopped", flush=True)
-    return 0
+    gains = args.gains or "walker"
+    if args.screenshot is not None:
+        from biped.viewer.screenshot import Interrupted, screenshot
+
+        try:
+            path = screenshot(args.screenshot, gains, sim=sim, replay=args.replay, at=args.at or 0.0, verbose=args.verbose)
+        except Interrupted as stopped:
+            return _view_stopped(stopped.signal)
+        print(f"wrote {path}")
+        return 0
+    caught = view(gains, sim=sim, replay=args.replay, port=args.port, host=args.host, at=args.at, verbose=args.verbose)
+    return 0 if caught is None else _view_stopped(caught)
+
+
+def _view_stopped(sig: signal.Signals) -> int:
+    """The viewer stopped by Ctrl-C or SIGTERM: one line on stderr, and 130 or 143."""
+    interrupted = sig == signal.SIGINT
+    print(f"biped view: {'interrupted (Ctrl-C)' if interrupted else 'terminated (SIGTERM)'}; the viewer stopped", file=sys.stderr)
+    return EXIT_INTERRUPTED if interrupted else EXIT_TERMINATED
+
+
+def _seconds(text: str) -> float:
+    """A simulated time: a finite number of seconds, 0 or more."""
+    value = _finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 s or later, got {text!r}")
+    return value
 
 
 def _port(text: str) -> int:
@@ -610,6 +650,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables")
     p.add_argument("--out", metavar="DIR", help="write trajectory.npz, summary.json, filmstrip.png and walk.gif here")
     p.add_argument("--no-animation", action="store_true", help="with --out, skip the GIF")
+    p.add_argument("--video", action="store_true",
+                   help="with --out, also write walk.mp4 rendered by MuJoCo offscreen (EGL or OSMesa, found by itself)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=cmd_walk)
 
@@ -698,6 +740,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--replay", metavar="TRAJECTORY.npz", help="play back a walk saved by 'biped walk --out DIR' instead")
     p.add_argument("--port", type=_port, default=0, metavar="N", help="port to serve on (default 0: the first free one from 8080)")
     p.add_argument("--host", default="127.0.0.1", metavar="H", help="interface to listen on (default 127.0.0.1; any other prints a warning: the page has no authentication)")
+    p.add_argument("--at", type=_seconds, metavar="SECONDS", help="start paused at this simulated time (a live walk is simulated up to it first)")
+    p.add_argument("--screenshot", metavar="FILE.png", help="write a PNG of the page drawn by headless Chromium (at --at, default 0 s) and exit; no display needed")
+    p.add_argument("--verbose", action="store_true", help="MuJoCo Studio's own output (banner, web server log) on stderr")
     p.set_defaults(func=cmd_view)
     return parser
 
@@ -715,41 +760,94 @@ class Terminated(KeyboardInterrupt):
     path that Ctrl-C takes (workers stopped, journal closed) runs for it too."""
 
 
-def _on_sigterm(signum, frame) -> None:
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second kill must not cut the clean-up short
-    raise Terminated
+class _Signals:
+    """SIGTERM and SIGINT for one :func:`main`: an exception while the command runs, an exit once it is done.
+
+    Installed first thing in :func:`main`, before the parser (which imports the
+    experiment registry) and before any command imports MuJoCo or numba, so a
+    signal during start-up is one line and 143 or 130 too.  Once the command has
+    an exit status (its work done and printed, or its error line printed), a
+    signal interrupts nothing: the process flushes its output and exits with
+    that status at once (the interpreter's shutdown can take a second).  For
+    ``biped`` itself (``main()`` without arguments) these stay installed
+    through the shutdown; a caller's ``main([...])`` gets its own handlers back.
+    """
+
+    def __init__(self) -> None:
+        self.status: int | None = None  # the command's exit status, once it has one
+        self._previous: dict[int, Any] = {}
+
+    def install(self) -> None:
+        if not _in_main_thread():  # only the main thread may set handlers
+            return
+        self._previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, self._on_signal)
+        # Keep an inherited SIG_IGN: a shell starts background jobs with SIGINT ignored.
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self._previous[signal.SIGINT] = signal.signal(signal.SIGINT, self._on_signal)
+
+    def restore(self) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+        self._previous.clear()
+
+    def _on_signal(self, signum, frame) -> None:
+        if self.status is not None:  # finished: nothing left to interrupt
+            for stream in (sys.stdout, sys.stderr):
+                try:
+                    stream.flush()
+                except (OSError, ValueError):
+                    pass
+            os._exit(self.status)
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second kill must not cut the clean-up short
+        raise Terminated
 
 
-def _stopped_line(prog: str, command: str, how: str) -> str:
+def _stopped_line(prog: str, command: str | None, how: str) -> str:
     """The one stderr line of a command stopped by Ctrl-C or SIGTERM."""
+    if command is None:
+        return f"{prog}: {how} while starting; nothing was written"
     if command in _JOURNALED:
         return f"{prog}: {how}; everything computed so far is saved"
     return f"{prog}: {how} before it finished; any output it wrote may be incomplete"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    prog = f"biped {args.command}"
-    # Only the main thread may set handlers (main() called from another thread keeps the default).
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if _in_main_thread() else None
+    """Runs the ``biped`` command line (``argv`` without the program name; default ``sys.argv[1:]``).
+
+    Returns:
+      The exit status: 0 done, 2 a user error (one line on stderr),
+      130 Ctrl-C, 143 SIGTERM.
+    """
+    signals = _Signals()
+    signals.install()
+    prog, command = "biped", None
     try:
+        args = build_parser().parse_args(argv)
+        prog, command = f"biped {args.command}", args.command
         _check_bounds(args)
-        return args.func(args)
+        status = args.func(args)
     except BipedError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
+        status = 2
     except Terminated:
-        print(_stopped_line(prog, args.command, "terminated (SIGTERM)"), file=sys.stderr)
-        return EXIT_TERMINATED
+        print(_stopped_line(prog, command, "terminated (SIGTERM)"), file=sys.stderr)
+        status = EXIT_TERMINATED
     except KeyboardInterrupt:
-        print(_stopped_line(prog, args.command, "interrupted"), file=sys.stderr)
-        return EXIT_INTERRUPTED
+        print(_stopped_line(prog, command, "interrupted"), file=sys.stderr)
+        status = EXIT_INTERRUPTED
     except BrokenPipeError:
-        return 0
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        status = 0
+    except SystemExit as exc:  # argparse: --help (0), a bad option (2, its one line printed)
+        signals.status = exc.code if isinstance(exc.code, int) else 2
+        if argv is not None:
+            signals.restore()
+        raise
+    signals.status = status
+    if argv is not None:  # a caller's main([...]): its own handlers back
+        signals.restore()
+    return status
 
 
 def _check_bounds(args: argparse.Namespace) -> None:

@@ -208,14 +208,20 @@ def test_animation_rejects_bad_arguments(fall, tmp_path):
         animation.animate(dataclasses.replace(fall, qpos=None), tmp_path / "fall.gif")
 
 
-def test_render_mujoco_without_display_says_which_backend_to_set(fall, tmp_path, monkeypatch):
+def test_render_mujoco_without_any_gl_says_which_backend_to_set(fall, tmp_path, monkeypatch):
+    from biped.robot import gl
+
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     if sys.platform != "linux":
         pytest.skip("the headless check is for Linux")
-    with pytest.raises(BipedError, match="MUJOCO_GL=egl.*libosmesa6"):
+    monkeypatch.setattr(gl, "_chosen", None)
+    monkeypatch.setattr(gl, "_failure", None)
+    monkeypatch.setattr(gl, "probe", lambda name, **_: f"no {name} here")  # a machine without EGL and OSMesa
+    with pytest.raises(BipedError, match="egl: no egl here; osmesa: no osmesa here.*MUJOCO_GL=egl.*libosmesa6"):
         animation.render_mujoco(fall, tmp_path / "fall.gif")
+    assert not (tmp_path / "fall.gif").exists()
 
 
 def test_render_mujoco_with_egl_renders_or_fails_clearly(fall, tmp_path):

@@ -33,14 +33,21 @@ torque beyond its limit is clipped to it, as the motors clip (``info
 | 2 | left hip torque | -40 | 40 | N m |
 | 3 | left ankle torque | -20 | 20 | N m |
 
-The action is not normalised to [-1, 1] (Gymnasium's checker warns about it):
-torques in N m are what the controller's laws produce, so a policy and the
-paper's laws speak the same units.  Wrap it in
-``gymnasium.wrappers.RescaleAction`` for a normalised action.
+With ``normalize_action=True`` the action is ``Box(-1, 1, (4,))`` instead,
+each entry the torque as a fraction of its motor's limit (an entry beyond
+[-1, 1] is clipped), which is what most RL libraries expect.  By default
+the torques are in N m, what the controller's laws produce, so a policy and
+the paper's laws speak the same units.  With ``dtype="float32"`` both the
+action and the observation Box are float32 (the physics stays float64; an
+observation is rounded to float32 when returned).
+
+An action must be 4 finite real numbers: a wrong shape, a NaN, an infinity,
+a complex number or a string is a :class:`~biped.errors.BipedError`, never
+silently truncated.
 
 ## Observation Space
 
-``Box(-inf, inf, (22,), float64)``: the 22 measurements the paper's
+``Box(-inf, inf, (22,), float64)`` (float32 with ``dtype="float32"``): the 22 measurements the paper's
 controller reads at a tick (``biped.control.layout.MEASUREMENT``
 layout, from :meth:`biped.robot.physics.Physics.measure`), nothing more.
 Angles are those of ``biped.robot.physics``: "vertical" is the direction of
@@ -109,6 +116,36 @@ while standing).
 *Truncation* after ``max_episode_duration`` seconds (default
 ``sim.episode.duration``, the paper's T_e = 5.5 s: 1833 steps).
 
+After the step that terminates or truncates, the episode is over: the
+unwrapped env pays no further reward, because a further ``step`` raises
+``gymnasium.error.ResetNeeded`` until ``reset()`` (as does a ``step``
+before the first ``reset``).  Gymnasium's vector envs reset it themselves.
+
+## Arguments
+
+| Argument | Default | Meaning |
+| --- | --- | --- |
+| `sim` | `SimConfig()` | robot, controller constants, initial condition, episode (slope, push) |
+| `max_episode_duration` | `sim.episode.duration` (5.5) | s of simulated time before truncation |
+| `forward_reward_weight` | 1.0 | weight of the torso COM's speed, per m/s |
+| `healthy_reward` | 1.0 | reward of each step that does not end in a fall |
+| `ctrl_cost_weight` | 0.1 | weight of the summed squared relative torques |
+| `reset_noise_scale` | 0.005 | half-width of the uniform noise on the initial condition (m/s, rad) |
+| `normalize_action` | False | action in [-1, 1], a fraction of each motor's limit |
+| `dtype` | `"float64"` | `"float32"` for float32 action and observation Boxes |
+| `render_mode` | None | None or `"rgb_array"` |
+| `width`, `height` | 640, 360 | rendered image size, pixels (at most 960 x 540) |
+
+``reset`` takes ``seed`` and no ``options`` (None or an empty dict; anything
+else is a BipedError).
+
+## Copying and pickling
+
+``copy.deepcopy`` and ``pickle`` copy the whole state (MuJoCo's data, the
+step count, the RNG), so a copy made mid-episode steps exactly as the
+original, bit for bit (``tests/test_envs_torque.py``); its renderer is made
+anew on its first ``render``.
+
 ## Starting State
 
 :func:`biped.sim.initial.apply_initial_condition` with ``sim.initial`` (the
@@ -124,11 +161,19 @@ bit-identical observations.
 
 ## Rendering
 
-``render_mode="rgb_array"`` renders offscreen with ``mujoco.Renderer`` from a
-camera that tracks the torso from the side (``width`` x ``height`` pixels, at
-most 960 x 540, the model's offscreen buffer).  A headless machine needs
-``MUJOCO_GL=egl`` (or ``osmesa``) in the environment before MuJoCo is
-imported.  Nothing else needs rendering.
+``render_mode="rgb_array"`` renders offscreen from a camera that tracks the
+torso from the side (``width`` x ``height`` pixels, at most 960 x 540, the
+model's offscreen buffer) through :class:`biped.robot.gl.Renderer`: with
+``MUJOCO_GL`` unset on a headless machine it finds EGL or OSMesa itself, and
+where no OpenGL works ``render`` raises one :class:`~biped.errors.BipedError`
+naming the fix (every later ``render`` the same, at once), never aborting
+the interpreter.  Nothing else needs rendering.
+
+## Version History
+
+* v0: the torque-level robot of the paper (22 measurements in, 4 torques out);
+  ``normalize_action`` and ``dtype`` options; exact copies; no reward after
+  the episode's end.
 """
 
 from __future__ import annotations
@@ -142,15 +187,18 @@ import gymnasium
 import mujoco
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 
 from biped.control.layout import LEG, MEASUREMENT
 from biped.control.controller import measurement_vector
 from biped.control.events import robot_falling
 from biped.errors import BipedError, check_finite_number
+from biped.robot import gl
 from biped.robot.mjcf import build_model
 from biped.robot.physics import Measurement, Physics
 from biped.sim.config import SimConfig
 from biped.sim.initial import apply_initial_condition
+from biped.sim.limits import episode_ticks
 from biped.sim.simulate import BAD_STATE_WARNINGS  # one definition of "the state went bad"
 
 
@@ -200,6 +248,8 @@ ACTION: tuple[tuple[str, str], ...] = (
 )
 
 DEFAULT_RESET_NOISE_SCALE = 5e-3  # m/s for the speed, rad for the angles (Walker2d's value)
+#: The dtypes the spaces may have (the ``dtype`` argument).
+DTYPES = {"float64": np.float64, "float32": np.float32}
 # The noisy fields of InitialCondition (speed in m/s, the rest in rad).
 _NOISY_FIELDS = ("speed", "support_lean", "torso_pitch", "swing_thigh", "swing_knee")
 # The model's offscreen buffer (biped.robot.mjcf: <global offwidth offheight>), pixels.
@@ -219,6 +269,41 @@ def _mujoco_warnings_into(messages: list[str]) -> Iterator[None]:
         mujoco.set_mju_user_warning(previous)
 
 
+def checked_action(action: Any, size: int, what: str) -> np.ndarray:
+    """``action`` as a float64 vector of ``size`` finite real numbers, or BipedError.
+
+    Args:
+      action: what the agent passed to ``step``.
+      size: the number of entries.
+      what: what the entries are, for the message ("motor torques (N m)").
+
+    Raises:
+      BipedError: for a wrong shape, a complex number, a string, a NaN or an
+        infinity (never truncated silently).
+    """
+    if np.iscomplexobj(action):
+        raise BipedError(f"the action must be {size} real {what}, got complex values {np.asarray(action).tolist()}")
+    try:
+        values = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise BipedError(f"the action must be {size} real {what}, got {ascii(action)[:120]}") from None
+    if values.shape != (size,):
+        raise BipedError(f"the action must be the {size} {what}, got shape {values.shape}")
+    if not np.all(np.isfinite(values)):
+        raise BipedError(f"the action's {what} must be finite, got {values.tolist()}")
+    return values
+
+
+def checked_reset_options(options: Any, env_id: str) -> None:
+    """Refuses reset options: None or an empty dict only (BipedError otherwise)."""
+    if options is None:
+        return
+    if not isinstance(options, dict):
+        raise BipedError(f"reset options must be a dict or None, got {ascii(options)[:80]} ({type(options).__name__})")
+    if options:
+        raise BipedError(f"{env_id} takes no reset options, got {sorted(map(str, options))}")
+
+
 class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     """The passivity-based biped at the torque level (see the module docstring).
 
@@ -234,6 +319,9 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
       ctrl_cost_weight: weight of the summed squared relative torques.
       reset_noise_scale: half-width of the uniform noise on the initial
         condition, in m/s (speed) and rad (angles); 0 for none.
+      normalize_action: the action in [-1, 1], each entry a fraction of its
+        motor's limit, instead of N m.
+      dtype: ``"float64"`` (default) or ``"float32"``, the Boxes' dtype.
       render_mode: ``None`` or ``"rgb_array"``.
       width, height: the rendered image's size in pixels.
 
@@ -243,6 +331,8 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
 
     # render_fps is one frame per step, 1 / Ts: 333 at the default 3 ms (set per instance from its Ts).
     metadata = {"render_modes": ["rgb_array"], "render_fps": 333}
+    _ID = "PassiveBiped-v0"
+    _ACTION_WHAT = "motor torques (N m)"
 
     def __init__(
         self,
@@ -253,6 +343,8 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         healthy_reward: float = 1.0,
         ctrl_cost_weight: float = 0.1,
         reset_noise_scale: float = DEFAULT_RESET_NOISE_SCALE,
+        normalize_action: bool = False,
+        dtype: str = "float64",
         render_mode: str | None = None,
         width: int = 640,
         height: int = 360,
@@ -262,7 +354,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             raise BipedError(f"sim must be a biped.sim.config.SimConfig, got {type(sim).__name__}")
         if len(sim.perturbations):
             raise BipedError(
-                "PassiveBiped-v0 simulates one episode; drop sim.perturbations "
+                f"{self._ID} simulates one episode; drop sim.perturbations "
                 "(they are for biped/PassiveBipedGains-v0)"
             )
         self.sim = sim
@@ -281,43 +373,43 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         if duration <= 0:
             raise BipedError(f"max_episode_duration must be > 0 s, got {duration}")
         self.max_episode_duration = duration
-        self.max_episode_steps = max(1, round(duration / self.period))  # as biped.simulate counts ticks
+        self.max_episode_steps = max(1, episode_ticks(duration, self.period))  # as biped.simulate counts ticks
         self.forward_reward_weight = check_finite_number(forward_reward_weight, "forward_reward_weight")
         self.healthy_reward = check_finite_number(healthy_reward, "healthy_reward")
         self.ctrl_cost_weight = check_finite_number(ctrl_cost_weight, "ctrl_cost_weight")
         self.reset_noise_scale = check_finite_number(reset_noise_scale, "reset_noise_scale")
         if self.reset_noise_scale < 0:
             raise BipedError(f"reset_noise_scale must be >= 0, got {self.reset_noise_scale}")
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise BipedError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if not isinstance(normalize_action, (bool, np.bool_)):
+            raise BipedError(f"normalize_action must be True or False, got {ascii(normalize_action)}")
+        self.normalize_action = bool(normalize_action)
+        key = np.dtype(dtype).name if isinstance(dtype, type) and issubclass(dtype, np.generic) else dtype
+        if not isinstance(key, str) or key not in DTYPES:
+            raise BipedError(f"dtype must be one of {', '.join(DTYPES)}, got {ascii(dtype)}")
+        self.dtype = DTYPES[key]
+        if not isinstance(render_mode, (str, type(None))) or render_mode not in (None, *self.metadata["render_modes"]):
+            raise BipedError(f"render_mode must be None or 'rgb_array', got {ascii(render_mode)}")
         self.render_mode = render_mode
+        for name, value, limit in (("width", width, MAX_RENDER_SIZE[0]), ("height", height, MAX_RENDER_SIZE[1])):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 < value <= limit:
+                raise BipedError(
+                    f"the rendered image's {name} must be a whole number of pixels in 1..{limit} "
+                    f"(at most {MAX_RENDER_SIZE[0]} x {MAX_RENDER_SIZE[1]}), got {ascii(value)}"
+                )
         self.width, self.height = int(width), int(height)
-        if not (0 < self.width <= MAX_RENDER_SIZE[0] and 0 < self.height <= MAX_RENDER_SIZE[1]):
-            raise BipedError(
-                f"the rendered image must be at most {MAX_RENDER_SIZE[0]} x {MAX_RENDER_SIZE[1]} pixels, "
-                f"got {width} x {height}"
-            )
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.period))}
 
-        # The model as biped.simulate builds it: a slope is gravity tilted backwards along the ground.
-        slope = math.radians(sim.episode.slope_deg)
-        self.model = build_model(spec)
-        self.model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
-        self.data = mujoco.MjData(self.model)
-        self.physics = Physics(self.model, self.data, spec, slope)
-        self._torso_id = self.model.body("torso").id
-        push = sim.episode.push
-        self._push_tick = None if push is None else int(push[0] // self.period)
-        self._push_force = 0.0 if push is None else push[1] / self.period  # N over one tick
+        self._build_world()
         self._fall_height = config.fall_height_fraction * spec.standing_torso_com_height  # m
         self._limits = np.array([getattr(spec, field) for _, field in ACTION])  # N m
         self._inverse_limits = 1.0 / self._limits
-
-        self.action_space = spaces.Box(-self._limits, self._limits, dtype=np.float64)
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION),), dtype=np.float64)
-        self._renderer: mujoco.Renderer | None = None
+        self.action_space = self._action_box()
+        n_obs = len(OBSERVATION) + len(self._extra_entries())
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=self.dtype)
+        self._renderer: gl.Renderer | None = None
         self._camera: mujoco.MjvCamera | None = None
         self._tick = 0
+        self._over: str | None = "reset() has not been called yet"  # why step() must wait for a reset
         self._airborne = 0.0  # s, as the controller's S_AIRBORNE
         self._measurement: Measurement | None = None
         self._observation = np.zeros(len(OBSERVATION))
@@ -325,51 +417,37 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     # --- the Gymnasium API ---------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         """Starts an episode from ``sim.initial`` (plus the seeded noise)."""
+        checked_reset_options(options, self._ID)
         super().reset(seed=seed)
-        if options:
-            raise BipedError(f"PassiveBiped-v0 takes no reset options, got {sorted(options)}")
         initial = self.sim.initial
         noise = self.np_random.uniform(-self.reset_noise_scale, self.reset_noise_scale, size=len(_NOISY_FIELDS))
         if self.reset_noise_scale > 0:
             changes = {name: getattr(initial, name) + float(dv) for name, dv in zip(_NOISY_FIELDS, noise)}
             initial = dataclasses.replace(initial, **changes)
-        mujoco.mj_resetData(self.model, self.data)
-        apply_initial_condition(self.physics, initial, self.sim.robot)
-        mujoco.mj_forward(self.model, self.data)
+        self._start(initial)
         self._tick = 0
         self._airborne = 0.0
+        self._over = None
         self._measure()
         self._update_airborne()
-        return self._observation.copy(), self._info(fall_reason=None)
+        self._after_reset()
+        return self._observe(), self._info(fall_reason=None)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """Holds the action's torques (N m) for one control period."""
-        torques = np.asarray(action, dtype=np.float64)
-        if torques.shape != (len(ACTION),):
-            raise BipedError(f"the action must be the {len(ACTION)} motor torques (N m), got shape {torques.shape}")
-        torques = np.clip(torques, -self._limits, self._limits)
-        relative = torques * self._inverse_limits
-        cost = float(relative @ relative)  # a NaN or an infinity stays one in the sum
-        if not math.isfinite(cost):
-            raise BipedError(f"the action's torques must be finite, got {np.asarray(action).tolist()}")
-        x_before = self._measurement.com_x
-        data = self.data
-        data.ctrl[:] = torques
-        pushed = self._tick == self._push_tick
-        if pushed:
-            data.xfrc_applied[self._torso_id, 0] = self._push_force
-        warnings: list[str] = []
-        with _mujoco_warnings_into(warnings):
-            mujoco.mj_step(self.model, data, self.substeps)
-        if pushed:
-            data.xfrc_applied[self._torso_id, 0] = 0.0
-        self._tick += 1
+        """Holds the action's torques for one control period (see the module docstring).
 
-        # MuJoCo resets the data (time back to 0) when the state turns bad, and warns;
-        # the warning counters say whether it was a bad state (they are read only after
-        # a warning, since reading them costs more than the rest of the check).
-        reset_by_mujoco = data.time < self._tick * self.period - 0.5 * self.sim.robot.timestep
-        if reset_by_mujoco or (warnings and any(data.warning[w].number for w in BAD_STATE_WARNINGS)):
+        Raises:
+          BipedError: for an action that is not 4 finite real numbers.
+          gymnasium.error.ResetNeeded: before the first ``reset`` and after
+            the step that ended the episode.
+        """
+        if self._over is not None:
+            raise ResetNeeded(f"{self._ID}: cannot call step(): {self._over}; call reset() first")
+        values = checked_action(action, len(ACTION), self._ACTION_WHAT if not self.normalize_action else "fractions of the motor limits")
+        torques, cost = self._torques(values)
+        x_before = self._measurement.com_x
+        diverged = self._advance(torques)
+        if diverged:
             fall_reason = "diverged"
         else:
             last = self._measurement, self._observation
@@ -382,6 +460,8 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
                 fall_reason = self._fall_reason()
         terminated = fall_reason is not None
         truncated = not terminated and self._tick >= self.max_episode_steps
+        if terminated or truncated:
+            self._over = f"the episode is over ({'terminated: ' + fall_reason if terminated else 'truncated at its duration'})"
 
         x_velocity = (self._measurement.com_x - x_before) / self.period  # m/s
         rewards = {
@@ -391,20 +471,25 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         }
         reward = rewards["reward_forward"] + rewards["reward_survive"] + rewards["reward_ctrl"]
         info = {**self._info(fall_reason), "x_velocity": x_velocity, "torques": torques, **rewards}
-        return self._observation.copy(), reward, terminated, truncated, info
+        self._after_step(terminated or truncated)
+        return self._observe(), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
-        """The current frame, (height, width, 3) uint8, from the side (``render_mode="rgb_array"``)."""
+        """The current frame, (height, width, 3) uint8, from the side (``render_mode="rgb_array"``).
+
+        Raises:
+          BipedError: where no offscreen OpenGL works (:mod:`biped.robot.gl`).
+        """
         if self.render_mode is None:
             gymnasium.logger.warn("render() without a render_mode; make the env with render_mode='rgb_array'")
             return None
         if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+            self._renderer = gl.Renderer(self.model, self.height, self.width)
             self._camera = mujoco.MjvCamera()
             self._camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
             self._camera.trackbodyid = self._torso_id
             self._camera.distance, self._camera.azimuth, self._camera.elevation = _CAMERA_DISTANCE, 90.0, _CAMERA_ELEVATION
-        self._renderer.update_scene(self.data, camera=self._camera)
+        self._renderer.update_scene(self.data, self._camera)
         return self._renderer.render()
 
     def close(self) -> None:
@@ -412,7 +497,95 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             self._renderer.close()
             self._renderer = None
 
+    # --- copying ---------------------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        # Physics holds numpy views into self.data, which a copy would turn into frozen arrays;
+        # it is rebuilt on the copy's own data instead.  A renderer is OpenGL state: made anew.
+        state = dict(self.__dict__)
+        state.update(physics=None, _renderer=None, _camera=None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.physics = Physics(self.model, self.data, self.sim.robot, math.radians(self.sim.episode.slope_deg))
+
+    # --- the physics (the world of the episode) --------------------------------------------
+    def _build_world(self) -> None:
+        """The model as biped.simulate builds it: a slope is gravity tilted backwards along the ground."""
+        spec = self.sim.robot
+        slope = math.radians(self.sim.episode.slope_deg)
+        self.model = build_model(spec)
+        self.model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
+        self.data = mujoco.MjData(self.model)
+        self.physics = Physics(self.model, self.data, spec, slope)
+        self._torso_id = self.model.body("torso").id
+        push = self.sim.episode.push
+        self._push_tick = None if push is None else int(push[0] // self.period)
+        self._push_force = 0.0 if push is None else push[1] / self.period  # N over one tick
+
+    def _start(self, initial) -> None:
+        """Puts the world in the initial condition ``initial``."""
+        mujoco.mj_resetData(self.model, self.data)
+        apply_initial_condition(self.physics, initial, self.sim.robot)
+        mujoco.mj_forward(self.model, self.data)
+
+    def _advance(self, torques: np.ndarray) -> bool:
+        """Holds ``torques`` (N m) over one control tick, with the episode's push; True if it diverged."""
+        data = self.data
+        data.ctrl[:] = torques
+        pushed = self._tick == self._push_tick
+        if pushed:
+            data.xfrc_applied[self._torso_id, 0] = self._push_force
+        warnings: list[str] = []
+        with _mujoco_warnings_into(warnings):
+            mujoco.mj_step(self.model, data, self.substeps)
+        if pushed:
+            data.xfrc_applied[self._torso_id, 0] = 0.0
+        self._tick += 1
+        # MuJoCo resets the data (time back to 0) when the state turns bad, and warns;
+        # the warning counters say whether it was a bad state (they are read only after
+        # a warning, since reading them costs more than the rest of the check).
+        reset_by_mujoco = data.time < self._tick * self.period - 0.5 * self.sim.robot.timestep
+        return bool(reset_by_mujoco or (warnings and any(data.warning[w].number for w in BAD_STATE_WARNINGS)))
+
+    # --- what a subclass changes -------------------------------------------------------------
+    def _action_box(self) -> spaces.Box:
+        """The action space: the motor torques (N m), or fractions of their limits."""
+        if self.normalize_action:
+            return spaces.Box(-1.0, 1.0, shape=(len(ACTION),), dtype=self.dtype)
+        return spaces.Box(-self._limits.astype(self.dtype), self._limits.astype(self.dtype), dtype=self.dtype)
+
+    def _torques(self, action: np.ndarray) -> tuple[np.ndarray, float]:
+        """The applied torques (N m) of a checked action, and the control cost's sum of
+        squared relative torques."""
+        if self.normalize_action:
+            torques = np.clip(action, -1.0, 1.0) * self._limits
+        else:
+            torques = np.clip(action, -self._limits, self._limits)
+        relative = torques * self._inverse_limits
+        return torques, float(relative @ relative)
+
+    def _extra_entries(self) -> tuple[ObservationEntry, ...]:
+        """Observation entries after the 22 measurements (none here)."""
+        return ()
+
+    def _extra_observation(self) -> list[float]:
+        return []
+
+    def _after_reset(self) -> None:
+        """Runs at the end of ``reset``, after the first measurement."""
+
+    def _after_step(self, over: bool) -> None:
+        """Runs at the end of ``step``, after the measurement; ``over`` if the episode ended."""
+
     # --- helpers -------------------------------------------------------------------------
+    def _observe(self) -> np.ndarray:
+        """The observation returned: the measurements (and a subclass's extra entries), in ``dtype``."""
+        extra = self._extra_observation()
+        if extra:
+            return np.concatenate([self._observation, extra]).astype(self.dtype)
+        return self._observation.astype(self.dtype)
+
     def _measure(self) -> None:
         """Reads the controller's measurement into ``_measurement`` and ``_observation``."""
         self._measurement = self.physics.measure()

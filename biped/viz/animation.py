@@ -8,19 +8,17 @@ and draws only the moving artists (robot, ground marks) into the Agg buffer
 ("blitting"); Pillow then writes the text onto the frame.  The 3 ms control ticks are sampled at the video's frame
 rate, so a 5.5 s walk at 25 fps is 138 frames.
 
-:func:`render_mujoco` renders the MuJoCo model itself offscreen.  It needs
-an OpenGL context without a display: ``MUJOCO_GL=egl`` (a GPU driver or
-Mesa's EGL, Debian ``libegl1``) or ``MUJOCO_GL=osmesa`` (Debian
-``libosmesa6``), set before Python starts.
+:func:`render_mujoco` renders the MuJoCo model itself offscreen, through
+:class:`biped.robot.gl.Renderer`: an OpenGL context without a display, EGL
+(a GPU driver or Mesa, Debian ``libegl1``) or OSMesa (Debian
+``libosmesa6``), found by itself when ``MUJOCO_GL`` is unset.
 
-Both write ``.gif`` with Pillow, or ``.mp4`` through ``ffmpeg`` when it is
-on the PATH.
+Both write ``.gif`` with Pillow, or ``.mp4`` through ``ffmpeg`` (the
+PATH's, or the binary of the ``imageio-ffmpeg`` package, a dependency).
 """
 
 from __future__ import annotations
 
-import os
-import platform
 import shutil
 import subprocess
 from pathlib import Path
@@ -37,6 +35,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from biped.control.fsm import LegMode
 from biped.errors import BipedError, check_finite_number
+from biped.robot import gl
 from biped.robot.mjcf import SIDES, build_model
 from biped.robot.mujoco_messages import collect_warnings
 from biped.robot.spec import RobotSpec
@@ -146,7 +145,18 @@ def _check_path(path: str | Path) -> Path:
 
 
 def _ffmpeg() -> str | None:
-    return shutil.which(matplotlib.rcParams["animation.ffmpeg_path"]) or shutil.which("ffmpeg")
+    """The ffmpeg to write MP4 with: matplotlib's setting or the PATH's, else imageio-ffmpeg's own binary."""
+    found = shutil.which(matplotlib.rcParams["animation.ffmpeg_path"]) or shutil.which("ffmpeg")
+    if found:
+        return found
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        return None
+    try:
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError:  # its binary is missing for this platform
+        return None
 
 
 def _camera_x(traj_time: np.ndarray, hip_x: np.ndarray) -> np.ndarray:
@@ -195,8 +205,11 @@ def _write_video(
     frame_ms = 1000.0 / fps
     durations = [frame_ms] * len(images)
     durations[-1] += 1000.0 * hold_last
-    images[0].save(path, save_all=True, append_images=images[1:], duration=durations, loop=0, optimize=False,
-                   disposal=1)
+    from biped.outputs import atomic_open
+
+    with atomic_open(path, "wb") as stream:
+        images[0].save(stream, format="GIF", save_all=True, append_images=images[1:], duration=durations, loop=0,
+                       optimize=False, disposal=1)
     return len(images)
 
 
@@ -204,26 +217,38 @@ def _write_mp4(
     frames: Iterable[np.ndarray], path: Path, *, fps: float, hold_last: float, size: tuple[int, int]
 ) -> int:
     width, height = size
+    # ffmpeg writes to its stdout, the safe writer's temporary file (biped.outputs): it never opens
+    # a path itself, so a link planted at the target is refused, not followed.  A pipe cannot seek
+    # back to write the index first, so the MP4 is fragmented (it plays everywhere all the same).
     command = [
         _ffmpeg(), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
-        "-r", f"{fps}", "-i", "-", "-an", "-pix_fmt", "yuv420p", str(path),
+        "-r", f"{fps}", "-i", "-", "-an", "-pix_fmt", "yuv420p",
+        "-movflags", "frag_keyframe+empty_moov+default_base_moof", "-f", "mp4", "pipe:1",
     ]
-    process = subprocess.Popen(command, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    from biped.outputs import atomic_open
+
     count = 0
-    last = None
-    try:
-        for frame in frames:
-            process.stdin.write(np.ascontiguousarray(frame).tobytes())
-            last = frame
-            count += 1
-        for _ in range(int(round(hold_last * fps))):
-            process.stdin.write(np.ascontiguousarray(last).tobytes())
-        process.stdin.close()
-    except BrokenPipeError:
-        pass
-    error = process.stderr.read().decode(errors="replace").strip()
-    if process.wait() != 0:
-        raise BipedError(f"ffmpeg could not write {path.name!r}: {error.splitlines()[-1] if error else 'no message'}")
+    with atomic_open(path, "wb") as stream:
+        process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=stream, stderr=subprocess.PIPE)
+        last = None
+        try:
+            for frame in frames:
+                process.stdin.write(np.ascontiguousarray(frame).tobytes())
+                last = frame
+                count += 1
+            for _ in range(int(round(hold_last * fps)) if last is not None else 0):
+                process.stdin.write(np.ascontiguousarray(last).tobytes())
+            process.stdin.close()
+        except BrokenPipeError:
+            pass
+        except BaseException:  # a failed render: stop ffmpeg, keep no half video
+            process.kill()
+            process.wait()
+            raise
+        error = process.stderr.read().decode(errors="replace").strip()
+        if process.wait() != 0 or count == 0:
+            reason = error.splitlines()[-1] if error else "no frames" if count == 0 else "no message"
+            raise BipedError(f"ffmpeg could not write {path.name!r}: {reason}")
     return count
 
 
@@ -381,19 +406,6 @@ def _stick_frames(
         yield np.asarray(image)
 
 
-def _check_offscreen_gl() -> None:
-    """Raises BipedError when MuJoCo's chosen OpenGL backend cannot work here (before trying it)."""
-    backend = os.environ.get("MUJOCO_GL", "").strip().lower()
-    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    needs_display = backend in ("", "glfw", "glx", "enable", "enabled", "on", "true", "1")
-    if platform.system() == "Linux" and needs_display and headless:
-        raise BipedError(
-            "render_mujoco needs an offscreen OpenGL context but there is no display and MUJOCO_GL is "
-            f"{backend or 'unset'}; start Python with MUJOCO_GL=egl (GPU driver or Mesa, Debian libegl1) "
-            "or MUJOCO_GL=osmesa (Debian libosmesa6), or use animate() for a stick-figure video"
-        )
-
-
 def render_mujoco(
     traj: Trajectory,
     path: str | Path,
@@ -408,8 +420,8 @@ def render_mujoco(
 ) -> Path:
     """Renders ``traj`` with MuJoCo's own offscreen renderer, side view, camera following.
 
-    Optional: it needs an OpenGL backend chosen before ``mujoco`` is imported,
-    ``MUJOCO_GL=egl`` or ``MUJOCO_GL=osmesa``.
+    Optional: it needs an offscreen OpenGL backend (:mod:`biped.robot.gl`
+    picks EGL or OSMesa when ``MUJOCO_GL`` is unset).
 
     Args:
       traj: a trajectory recorded with ``record="full"``.
@@ -431,20 +443,10 @@ def render_mujoco(
     path = _check_path(path)
     width, height = _even(width, "width"), _even(height, "height")
     qpos = checked_qpos(traj)
-    _check_offscreen_gl()
     model = build_model(spec)
     model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), width)
     model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
-    backend = os.environ.get("MUJOCO_GL", "") or "unset"
-    try:
-        renderer = mujoco.Renderer(model, height=height, width=width)
-    except Exception as error:  # the GL backends raise ImportError, RuntimeError, mujoco.FatalError...
-        raise BipedError(
-            f"MuJoCo could not create an offscreen OpenGL context (MUJOCO_GL={backend}): "
-            f"{str(error).splitlines()[0] if str(error) else type(error).__name__}; "
-            "set MUJOCO_GL=egl (needs libegl1 and a GPU or Mesa driver) or MUJOCO_GL=osmesa "
-            "(needs the Debian package libosmesa6) before starting Python"
-        ) from None
+    renderer = gl.Renderer(model, height=height, width=width)  # one BipedError where no OpenGL works
     times = np.asarray(traj.time, dtype=float)
     index = nearest_ticks(times, frame_times(times[0], times[-1], fps=fps, speed=speed))
     camera_x = _camera_x(times, qpos[:, 0])[index]
