@@ -242,6 +242,8 @@ def test_history_starts_at_x0_and_best_so_far_is_monotone():
         (dict(maxiter=0), "maxiter"),
         (dict(min_step=-1.0), "min_step"),
         (dict(xtol=0.0), "xtol"),
+        (dict(dx=0.1), "unknown option 'dx' for method 'powell'; valid options: order, d, min_step, xtol, ftol, maxiter"),
+        (dict(ftol=-1.0), "ftol must be >= 0"),
     ],
 )
 def test_bad_inputs_raise_biped_error_naming_the_value(kwargs, words):
