@@ -1,0 +1,203 @@
+"""The shipped gaits refereed side by side, and how many verdicts two referee reports disagree on.
+
+Studies that made shipped gain sets live in ``research/``; this one referees
+them with the product's own commands and writes what it measured as JSON
+(``docs/results/gaits_v1_vs_v2.json`` is its output for the research's gaits
+before and after they were re-learned on the product).
+
+``referee NAME...``: for every gain set (a shipped name or a JSON file),
+``biped robustness --gains NAME --json`` (the referee's held-out grid; any
+flags after ``--`` go to it, e.g. a smaller grid) and ``biped walk --gains
+NAME --duration WALK --json`` (default a 60 s walk).  Each gait's entry keeps
+the referee's summary (the nominal walk, the largest push survived at every
+phase, the survived range of every other axis), the labels of the cases it
+did not survive (what ``compare`` reads), and the long walk's speed, cost of
+transport, foot flat fraction and joints out of range; with the commands, so
+every number can be re-made.
+
+``compare A B``: how many of the referee's verdicts two reports disagree on
+(a step size's, a re-learning's or a code change's effect).  A report is a
+``biped robustness --json`` output or ``robustness.json`` (``FILE``), or one
+gait of a ``referee`` document (``FILE:NAME``).
+
+Usage:
+  nice -n 10 python research/gaits.py referee sturdy sturdy-v1 --out runs/gaits.json [--walk 60] [-- --workers 2]
+  python research/gaits.py compare runs/gaits.json:sturdy runs/gaits.json:sturdy-v1
+
+Bad input (an unknown gain set, a failing command, an unreadable report) is
+one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+#: The long walk's summary entries a gait's row keeps.
+WALK_FIELDS = ("fell", "fall_reason", "balance_time_s", "steps", "distance_m", "mean_speed_mps", "cost_of_transport",
+               "foot_flat_fraction", "joints_out_of_range")  # fmt: skip
+WALK_DURATION = 60.0  # s, the long walk (the targets' "walks a minute")
+
+
+class ResearchError(Exception):
+    """Bad input or a failing product command: one line for the user."""
+
+
+def biped_command(*args: str) -> list[str]:
+    """The command line of ``biped ARGS`` run by this interpreter (the product's CLI, ``python -m biped``)."""
+    return [sys.executable, "-m", "biped", *args]
+
+
+def run_json(command: Sequence[str]) -> Any:
+    """Runs a product command that prints one JSON document and returns it.
+
+    Raises:
+      ResearchError: naming the command and its last line on stderr when it fails or prints no JSON.
+    """
+    proc = subprocess.run(list(command), capture_output=True, text=True)
+    shown = shlex.join(["biped", *command[3:]])
+    if proc.returncode != 0:
+        last = (proc.stderr.strip().splitlines() or ["(no message)"])[-1]
+        raise ResearchError(f"{shown} failed (exit {proc.returncode}): {last}")
+    try:
+        return json.loads(proc.stdout)
+    except json.JSONDecodeError:
+        raise ResearchError(f"{shown} printed no JSON document") from None
+
+
+def case_label(case: dict[str, Any]) -> str:
+    """A referee case as one label: ``push +2.5 @0.375``, ``slope -3``, ``friction 0.25``."""
+    label = f"{case['kind']} {case['value']:+g}"
+    return label if case.get("phase") is None else f"{label} @{case['phase']:g}"
+
+
+def failed_cases(report: dict[str, Any]) -> list[str]:
+    """The labels of the cases a ``biped robustness`` report did not survive, in its order."""
+    return [case_label(case) for case in report["cases"] if not case["survived"]]
+
+
+def referee_gait(name: str, *, walk: float = WALK_DURATION, robustness_args: Sequence[str] = ()) -> dict[str, Any]:
+    """One gait's entry: the referee's summary and failed cases, and the long walk's summary.
+
+    Args:
+      name: a shipped gain set or a gains JSON file.
+      walk: s, the long walk's duration.
+      robustness_args: more ``biped robustness`` flags (a grid, ``--workers``).
+    """
+    robustness_cmd = biped_command("robustness", "--gains", name, "--json", *robustness_args)
+    walk_cmd = biped_command("walk", "--gains", name, "--duration", f"{walk:g}", "--json")
+    report = run_json(robustness_cmd)
+    summary = run_json(walk_cmd)
+    return {
+        "commands": [shlex.join(["biped", *robustness_cmd[3:]]), shlex.join(["biped", *walk_cmd[3:]])],
+        "robustness": {
+            "nominal": report["nominal"],
+            "largest_push_Ns": report["largest_push_Ns"],
+            "ranges": report["ranges"],
+            "note": report.get("note"),
+            "cases": len(report["cases"]),
+            "survived": sum(1 for case in report["cases"] if case["survived"]),
+            "failed": failed_cases(report),
+        },
+        "walk": {"duration_s": walk, **{field: summary[field] for field in WALK_FIELDS}},
+    }
+
+
+def referee(names: Sequence[str], *, walk: float = WALK_DURATION, robustness_args: Sequence[str] = ()) -> dict[str, Any]:
+    """The referee document: every gait's entry (:func:`referee_gait`), by name, in the order given."""
+    if not names:
+        raise ResearchError("give at least one gain set to referee, e.g. sturdy sturdy-v1")
+    if len(set(names)) != len(names):
+        raise ResearchError(f"a gain set is named twice: {' '.join(names)}")
+    if not walk > 0:
+        raise ResearchError(f"--walk must be > 0 s, got {walk:g}")
+    return {
+        "about": "biped robustness (the referee's held-out grid) and a long biped walk of each gain set; "
+        "made by research/gaits.py referee",
+        "gaits": {name: referee_gait(name, walk=walk, robustness_args=robustness_args) for name in names},
+    }
+
+
+def load_verdicts(spec: str) -> tuple[set[str], int]:
+    """The failed cases and the number of cases of a report: ``FILE`` (biped robustness JSON) or ``FILE:NAME``.
+
+    Raises:
+      ResearchError: for a missing or malformed file or an unknown gait.
+    """
+    path, _, name = spec.partition(":") if not Path(spec).exists() else (spec, "", "")
+    try:
+        document = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ResearchError(f"no report {path}; give a biped robustness JSON file or FILE:NAME of a referee document") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ResearchError(f"cannot read {path} as JSON ({error}); give a biped robustness or referee JSON file") from None
+    if name:
+        gaits = document.get("gaits", {}) if isinstance(document, dict) else {}
+        if name not in gaits:
+            raise ResearchError(f"{path} has no gait {name!r}; it has: {', '.join(gaits) or 'none'}")
+        entry = gaits[name]["robustness"]
+        return set(entry["failed"]), entry["cases"]
+    if not isinstance(document, dict) or not isinstance(document.get("cases"), list):
+        raise ResearchError(f"{path} is not a biped robustness report (no 'cases'); for a referee document give FILE:NAME")
+    return set(failed_cases(document)), len(document["cases"])
+
+
+def compare(a: str, b: str) -> dict[str, Any]:
+    """How many verdicts reports ``a`` and ``b`` disagree on, and which (survived in one, not in the other)."""
+    (failed_a, n_a), (failed_b, n_b) = load_verdicts(a), load_verdicts(b)
+    differ = sorted(failed_a ^ failed_b)
+    return {
+        "a": a,
+        "b": b,
+        "cases": [n_a, n_b],
+        "failed": [len(failed_a), len(failed_b)],
+        "differ": len(differ),
+        "differ_pushes": sum(1 for label in differ if label.startswith("push")),
+        "only_a_failed": sorted(failed_a - failed_b),
+        "only_b_failed": sorted(failed_b - failed_a),
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    extra: list[str] = []
+    if "--" in argv:
+        i = argv.index("--")
+        argv, extra = argv[:i], argv[i + 1 :]
+    parser = argparse.ArgumentParser(prog="research/gaits.py", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("referee", help="biped robustness and a long walk of each gain set, as one JSON document")
+    p.add_argument("names", nargs="+", metavar="NAME", help="shipped gain sets or gains JSON files")
+    p.add_argument("--walk", type=float, default=WALK_DURATION, help="s, the long walk (default 60)")
+    p.add_argument("--out", help="write the document here (default: print it)")
+    p = sub.add_parser("compare", help="how many verdicts two referee reports disagree on")
+    p.add_argument("a", metavar="A", help="FILE (biped robustness JSON) or FILE:NAME (a gait of a referee document)")
+    p.add_argument("b", metavar="B")
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "referee":
+            result = referee(args.names, walk=args.walk, robustness_args=extra)
+        else:
+            if extra:
+                raise ResearchError(f"compare takes no flags after --: {' '.join(extra)}")
+            result = compare(args.a, args.b)
+    except ResearchError as error:
+        print(f"research/gaits.py: {error}", file=sys.stderr)
+        return 2
+    text = json.dumps(result, indent=2) + "\n"
+    if args.command == "referee" and args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(text)
+        print(f"wrote {args.out}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,83 @@
+"""research/gaits.py: the referee document from the product's own commands, and the verdict comparison."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from _cli import assert_one_line_error, run_cli
+
+RESEARCH = Path(__file__).parents[1] / "research"
+sys.path.insert(0, str(RESEARCH))
+import gaits  # noqa: E402  (research/gaits.py)
+
+#: A tiny grid: one phase of step 1, a push too small and one too large to survive, one slope; 3 s walks.
+TINY = ["--duration", "3", "--push-step", "1", "--phases=0", "--impulses=-20,0.5", "--slopes=1", "--start-speeds=none",
+        "--masses=none", "--frictions=none", "--workers", "1"]  # fmt: skip
+
+
+def _report(*cases):
+    return {"cases": [dict(kind=k, value=v, phase=p, survived=s) for k, v, p, s in cases]}
+
+
+def test_compare_counts_the_verdicts_that_differ(tmp_path):
+    a = _report(("push", 2.5, 0.125, True), ("push", -3.0, 0.0, False), ("slope", -3.0, None, False), ("friction", 0.25, None, True))
+    b = _report(("push", 2.5, 0.125, False), ("push", -3.0, 0.0, False), ("slope", -3.0, None, True), ("friction", 0.25, None, True))
+    (tmp_path / "a.json").write_text(json.dumps(a))
+    (tmp_path / "b.json").write_text(json.dumps(b))
+    result = gaits.compare(str(tmp_path / "a.json"), str(tmp_path / "b.json"))
+    # by hand: a fails push -3 @0 and slope -3; b fails push +2.5 @0.125 and push -3 @0
+    assert result["cases"] == [4, 4] and result["failed"] == [2, 2]
+    assert result["differ"] == 2 and result["differ_pushes"] == 1
+    assert result["only_a_failed"] == ["slope -3"] and result["only_b_failed"] == ["push +2.5 @0.125"]
+    assert gaits.compare(str(tmp_path / "a.json"), str(tmp_path / "a.json"))["differ"] == 0
+
+
+def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_path):
+    out = tmp_path / "gaits.json"
+    proc = subprocess.run([sys.executable, str(RESEARCH / "gaits.py"), "referee", "walker", "--walk", "2", "--out", str(out),
+                           "--", *TINY], capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    entry = json.loads(out.read_text())["gaits"]["walker"]
+    assert entry["commands"][0].startswith("biped robustness --gains walker --json --duration 3")
+    assert entry["commands"][1] == "biped walk --gains walker --duration 2 --json"
+
+    direct = json.loads(run_cli("robustness", "--gains", "walker", "--json", *TINY).stdout)
+    referee = entry["robustness"]
+    assert referee["failed"] == gaits.failed_cases(direct) and referee["cases"] == len(direct["cases"]) == 4
+    assert "push -20 @0" in referee["failed"] and "push +0.5 @0" not in referee["failed"]
+    assert referee["survived"] + len(referee["failed"]) == referee["cases"]
+    assert referee["largest_push_Ns"] == direct["largest_push_Ns"] and referee["ranges"] == direct["ranges"]
+
+    walk = json.loads(run_cli("walk", "--gains", "walker", "--duration", "2", "--json").stdout)
+    assert entry["walk"] == {"duration_s": 2.0, **{field: walk[field] for field in gaits.WALK_FIELDS}}
+
+    (tmp_path / "direct.json").write_text(json.dumps(direct))
+    assert gaits.compare(f"{out}:walker", str(tmp_path / "direct.json"))["differ"] == 0
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["referee", "no-such-gait", "--walk", "1"], "biped robustness --gains no-such-gait --json failed (exit 2)"),
+        (["referee", "walker", "walker"], "named twice"),
+        (["referee", "walker", "--walk", "0"], "--walk must be > 0 s"),
+        (["compare", "missing.json", "other.json"], "no report missing.json"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path, args, fragment):
+    proc = subprocess.run([sys.executable, str(RESEARCH / "gaits.py"), *args], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=300)  # fmt: skip
+    assert_one_line_error(proc, fragment)
+
+
+def test_compare_names_a_missing_gait_of_a_referee_document(tmp_path):
+    path = tmp_path / "doc.json"
+    path.write_text(json.dumps({"gaits": {"sturdy": {"robustness": {"failed": [], "cases": 1}}}}))
+    with pytest.raises(gaits.ResearchError, match="has no gait 'fast'; it has: sturdy"):
+        gaits.compare(f"{path}:sturdy", f"{path}:fast")
+    path.write_text(json.dumps({"nominal": {}}))
+    with pytest.raises(gaits.ResearchError, match="not a biped robustness report"):
+        gaits.load_verdicts(str(path))
