@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import signal
 import socket
+import time
 import urllib.request
 from pathlib import Path
 
@@ -382,6 +383,32 @@ def test_host_defaults_to_loopback():
     assert url("0.0.0.0", 8080) == "http://127.0.0.1:8080/" and url("::1", 8080) == "http://[::1]:8080/"
 
 
+@pytest.mark.parametrize("host", ["127.1", "127.0.0.2", "localhost", "0x7f000001", "::1"])
+def test_every_spelling_of_loopback_is_loopback(host):
+    assert is_loopback(host)
+
+
+@pytest.mark.parametrize("host", ["0.0.0.0", "::", "8.8.8.8", "192.168.1.4", "no such host.invalid"])
+def test_other_hosts_are_not_loopback(host):
+    assert not is_loopback(host)
+
+
+def test_a_host_of_another_machine_is_named_as_such_not_as_a_port_in_use():
+    for port in (0, free_port()):
+        with pytest.raises(BipedError, match="host 8.8.8.8 is not an address of this machine") as info:
+            check_listen("8.8.8.8", port)
+        assert "in use" not in str(info.value)
+    proc = run_cli("view", "--host", "8.8.8.8")
+    assert_one_line_error(proc, "host 8.8.8.8 is not an address of this machine")
+    assert "warning" not in proc.stderr and proc.stdout == ""
+
+
+def test_127_1_serves_without_the_warning():
+    with running_viewer("--host", "127.1", "--port", free_port()) as viewer:
+        viewer.wait_page()
+        assert "warning" not in "".join(viewer.stderr)
+
+
 def _listening_addresses(port: int) -> set[str]:
     """Local addresses (hex, as in /proc/net/tcp{,6}) of the sockets listening on ``port``."""
     found = set()
@@ -405,6 +432,20 @@ def test_viewer_listens_on_127_0_0_1_only_by_default():
             assert response.read() == state_payload.serialize_model_bundle(episode_model(RobotSpec(), 0.0))  # the biped
         assert _listening_addresses(port) == {"0100007F"}  # 127.0.0.1, little-endian hex
         assert "warning" not in "".join(viewer.stderr)
+        viewer.stop(signal.SIGINT)
+    # stdout is the one address: not Studio's banner (its localhost address), its log or its "Model changed"
+    assert viewer.stdout == [f"biped view: serving http://127.0.0.1:{port}/ (Ctrl-C to stop)\n"], viewer.stdout
+    assert "Model changed" not in "".join(viewer.stderr) and "localhost" not in "".join(viewer.stderr)
+
+
+def test_verbose_shows_studios_output_on_stderr_and_stdout_stays_the_address():
+    port = free_port()
+    with running_viewer("--port", port, "--verbose") as viewer:
+        viewer.wait_page()
+        time.sleep(0.5)
+        viewer.stop(signal.SIGINT)
+    assert viewer.stdout == [f"biped view: serving http://127.0.0.1:{port}/ (Ctrl-C to stop)\n"], viewer.stdout
+    assert f"http://localhost:{port}/" in "".join(viewer.stderr)  # Studio's banner
 
 
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="reads Linux's /proc/net/tcp")
@@ -417,14 +458,16 @@ def test_another_host_is_explicit_and_warns():
         assert "warning" in warning and "no authentication" in warning and "0.0.0.0" in warning
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
-def test_signal_stops_it_within_seconds_leaving_no_process(sig):
+@pytest.mark.parametrize("sig, code, how", [(signal.SIGTERM, 143, "terminated (SIGTERM)"), (signal.SIGINT, 130, "interrupted (Ctrl-C)")],
+                         ids=["SIGTERM", "SIGINT"])  # fmt: skip
+def test_signal_stops_it_within_seconds_leaving_no_process(sig, code, how):
     with running_viewer("--port", free_port()) as viewer:
         viewer.wait_page()
-        code, seconds = viewer.stop(sig)
-        assert code == 0 and seconds < 5.0, (code, seconds, viewer.stderr)
+        exit_code, seconds = viewer.stop(sig)
+        assert exit_code == code and seconds < 5.0, (exit_code, seconds, viewer.stderr)
         assert not viewer.group_alive()
-        assert "stopped" in "".join(viewer.stdout) and "Traceback" not in "".join(viewer.stderr)
+    assert viewer.stderr == [f"biped view: {how}; the viewer stopped\n"], viewer.stderr
+    assert len(viewer.stdout) == 1 and viewer.stdout[0].startswith("biped view: serving "), viewer.stdout
 
 
 def test_port_in_use_is_one_line_exit_2():
@@ -444,6 +487,10 @@ def test_port_in_use_is_one_line_exit_2():
         (["--port", "70000"], "must be from 0 to 65535"),
         (["--host", "no such host.invalid"], "cannot listen on host"),
         (["--gains", "walker", "--replay", "x.npz"], "drop --gains"),
+        (["--at", "-1"], "must be 0 s or later"),
+        (["--at", "nan"], "must be finite"),
+        (["--at", "601"], "longer than a live walk may be started at (600 s)"),
+        (["--screenshot", "/no/such/folder/v.png"], "the folder /no/such/folder does not exist"),
     ],
 )
 def test_bad_arguments_are_one_line_exit_2(args, fragment):

@@ -94,6 +94,16 @@ class LiveStepper(step_control.StepControl):
             self.pacer.advanced(episode.time)
         self._last_time = episode.time
 
+    def advance_to(self, time_s: float) -> None:
+        """Runs the episode's ticks, as fast as they compute, until its time reaches ``time_s`` (s).
+
+        For a viewer that starts at a later moment of the walk (``biped view --at``);
+        a walk that falls on the way goes on lying, as it would on screen.
+        """
+        remaining = round((time_s - self.episode.time) / self.episode.period)
+        self._tick(max(0, remaining))
+        self._last_time = self.episode.time
+
     def _tick(self, n: int) -> None:
         for _ in range(n):
             self.episode.tick()

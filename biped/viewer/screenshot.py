@@ -1,0 +1,151 @@
+"""``biped view --screenshot FILE``: a PNG of the viewer's page, drawn by headless Chromium.
+
+For the docs and for users without a display: :func:`screenshot` serves the
+page as :func:`biped.viewer.view` does, on loopback, paused at the simulated
+time asked for (a live walk is simulated up to it first), opens it in
+headless Chromium (:mod:`biped.viewer.browser`, WebGL on the CPU), waits until
+the page has connected and its picture holds still, writes that picture and
+stops the viewer.  Nothing else is left running.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+from pathlib import Path
+
+from biped.control.gains import Gains
+from biped.errors import BipedError
+from biped.outputs import write_bytes
+from biped.sim.config import SimConfig
+from biped.viewer.browser import find_chromium, open_page
+from biped.viewer.server import DEFAULT_HOST, view
+
+SIZE = (1200, 800)  # px, the browser window
+SHOW_TIMEOUT = 300.0  # s for the page to connect and draw (software WebGL on a busy 2-core machine draws a frame in seconds)
+POLL = 1.0  # s between two looks at the page, once it has connected
+STILL_LOOKS = 3  # looks in a row that must show the same picture (the 3D view may be drawn before Studio's windows)
+STATUS_BAR = 64  # px at the bottom of the page: Studio's status bars, whose data rate and frame rate always change
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM stopped a screenshot before it was written.
+
+    Attributes:
+      signal: the signal (SIGINT or SIGTERM).
+    """
+
+    def __init__(self, sig: signal.Signals):
+        super().__init__(sig.name)
+        self.signal = sig
+
+
+def screenshot(
+    png: str | Path,
+    gains: Gains | str = "walker",
+    *,
+    sim: SimConfig | None = None,
+    replay: str | Path | None = None,
+    at: float = 0.0,
+    size: tuple[int, int] = SIZE,
+    timeout: float = SHOW_TIMEOUT,
+    verbose: bool = False,
+) -> Path:
+    """Writes a PNG of the viewer's page with the robot at simulated time ``at``.
+
+    Args:
+      png: the file to write (its folder must exist).
+      gains: the gains of the live walk (a name, a JSON file or a Gains); ignored with ``replay``.
+      sim: the robot, controller, initial condition and episode (default ``SimConfig()``).
+      replay: a trajectory written by ``biped walk --out DIR`` to show instead.
+      at: s of simulated time shown (the viewer paused there).
+      size: px, (width, height) of the browser window, hence of the PNG.
+      timeout: s to wait for the page to connect and hold still.
+      verbose: Studio's own output on stderr (see :func:`biped.viewer.view`).
+
+    Returns:
+      The path written.
+
+    Raises:
+      BipedError: if there is no Chromium, the file cannot be written, the
+        page showed nothing within ``timeout``, or for :func:`biped.viewer.view`'s reasons.
+      Interrupted: if Ctrl-C or SIGTERM stopped it first (nothing is written).
+    """
+    png = Path(png)
+    if png.is_dir():
+        raise BipedError(f"--screenshot {png} is a folder; give a file name such as {png / 'viewer.png'}")
+    if not png.parent.is_dir():
+        raise BipedError(f"--screenshot {png}: the folder {png.parent} does not exist; create it first")
+    width, height = size
+    if not (isinstance(width, int) and isinstance(height, int) and 100 <= width <= 8000 and 100 <= height <= 8000):
+        raise BipedError(f"the screenshot size must be whole pixels from 100 to 8000, got {size!r}")
+    executable = find_chromium()
+    stop, connected = threading.Event(), threading.Event()
+    outcome: dict[str, object] = {}
+
+    def capture(url: str) -> None:
+        try:
+            outcome["png"] = _capture(url, size, executable, timeout, stop, connected)
+        except BaseException as exc:  # handed to the main thread, which raises it
+            outcome["error"] = exc
+        finally:
+            stop.set()
+
+    def on_ready(url: str) -> None:  # on the main thread, which keeps running the viewer meanwhile
+        threading.Thread(target=capture, args=(url,), name="biped-screenshot", daemon=True).start()
+
+    caught = view(gains, sim=sim, replay=replay, port=0, host=DEFAULT_HOST, at=at, verbose=verbose, stop=stop,
+                  on_ready=on_ready, connected=connected)  # fmt: skip
+    if caught is not None:
+        raise Interrupted(caught)
+    if "error" in outcome:
+        error = outcome["error"]
+        if isinstance(error, BipedError):
+            raise error
+        raise BipedError(f"headless Chromium could not draw the viewer's page ({error}); try again, or --verbose") from None
+    if "png" not in outcome:
+        raise BipedError("the viewer stopped before the page was drawn (File > Quit?); run it again")
+    try:
+        return write_bytes(png, outcome["png"])
+    except OSError as exc:
+        raise BipedError(f"cannot write {png} ({exc.strerror}); give a file in a writable folder") from None
+
+
+def _capture(url: str, size: tuple[int, int], executable: str, timeout: float, stop: threading.Event,
+             connected: threading.Event) -> bytes:  # fmt: skip
+    """The page's PNG once it has connected and ``STILL_LOOKS`` looks ``POLL`` s apart show the same picture.
+
+    The whole page is one WebGL canvas (the 3D view and Studio's Dear ImGui
+    windows), so "drawn" is read from the picture: the same ``STILL_LOOKS`` times in a row,
+    the status bars at the bottom aside, and not a blank canvas.
+    """
+    import io
+
+    from PIL import Image
+
+    def still_part(png: bytes) -> bytes:
+        image = Image.open(io.BytesIO(png)).convert("RGB")
+        part = image.crop((0, 0, image.width, max(1, image.height - STATUS_BAR)))
+        blank = all(low == high for low, high in part.getextrema())
+        return b"" if blank else part.tobytes()
+
+    deadline = time.monotonic() + timeout
+    with open_page(url, size, executable=executable) as page:
+        previous, same = b"", 0
+        while not stop.is_set():
+            if time.monotonic() > deadline:
+                raise BipedError(
+                    f"headless Chromium did not show the viewer's page within {timeout:g} s "
+                    f"({'it kept changing' if connected.is_set() else 'it never connected'}); try again on a less busy machine"
+                )
+            time.sleep(POLL)
+            if not connected.is_set():
+                continue
+            shot = page.png()
+            part = still_part(shot)
+            same = same + 1 if part and part == previous else 0
+            if same >= STILL_LOOKS - 1:
+                return shot
+            previous = part
+    raise BipedError("the viewer stopped before the page was drawn")
