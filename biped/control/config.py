@@ -13,6 +13,7 @@ import dataclasses
 from typing import Any, Mapping
 
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.settings import setting
 
 #: The longest control period accepted (s).  A step takes about a second; a
 #: controller must act many times within one (the paper's acts every 3 ms).
@@ -23,63 +24,84 @@ MAX_CONTROL_PERIOD = 0.1  # s
 class ControllerConfig:
     """Fixed controller constants."""
 
-    # The paper's sample time Ts: the controller reads the robot and sets the
-    # torques every 3 ms, holding them in between.
-    control_period: float = 0.003  # s
-    # Time constant of the first-order filter on each foot's contact force
-    # (Support Exchange).  A heel strike is a 5-10 ms spike; 15 ms smooths it
-    # while a real weight transfer (~100 ms) still crosses over within a few ticks.
-    force_filter_tau: float = 0.015  # s
-    # Support-ankle torque bounds (eq. 1).  Past about m g x lever the foot
-    # rolls onto its heel or toe; these are about 93 % of the default robot's
-    # static tipping torques (5.9 N m heel, 12.4 N m toe; RobotSpec's
-    # heel_tipping_torque and toe_tipping_torque), the most the ankle may
-    # ever ask for.
-    support_ankle_dorsi_limit: float = 5.5  # N m, toe-up (leg pushed forward)
-    support_ankle_plantar_limit: float = 11.5  # N m, toe-down (leg pushed back)
-    # How the support ankle's bounds follow the foot's load.  "load": below
-    # the constant limits above, the motor torque is also bounded so that the
-    # total torque on the foot (motor, ankle spring and damper) keeps the
-    # centre of pressure within cop_margin of the sole's levers, at the
-    # foot's measured load; a foot carrying little weight gets little torque.
-    # "constant": the constant limits alone.  `python benchmarks/variants.py
-    # --field controller.support_ankle_bound --values constant,load`
-    # (300 random gains around `walker`, 20 s walks): with "constant" 24 walked
-    # 20 s, their support foot flat for a median 22 % of stance; with "load"
-    # 90 walked, flat for a median 73 %.
-    support_ankle_bound: str = "load"  # "load" | "constant"
-    cop_margin: float = 0.8  # -, fraction of the heel/toe lever the centre of pressure may use
-    # A heel or toe point "touches" above this normal force (Support Ready:
-    # foot flat = both points touch).  Well above the solver's noise (~1e-6 N)
-    # and well below a foot's share of the weight (~130 N).
-    contact_threshold: float = 1.0  # N
-    # Support Ready: "the leg is near a vertical position" once its lean is
-    # within this of vertical (or past it).
-    ready_lean_tolerance: float = 0.05  # rad
-    # Knee Stretched: "the knee angle for the swing leg reached zero", within
-    # this tolerance of the kneecap.
-    knee_stretched_tolerance: float = 0.02  # rad
-    # Robot Falling, first test: the torso COM below this fraction of its
-    # standing height (0.66 m for the default robot, so 0.46 m): lower than
-    # any knee bend seen in walking.
-    fall_height_fraction: float = 0.7  # -
-    # Robot Falling, second test: both feet off the ground for longer than this
-    # ("the robot jumps off the ground").  Walking has no flight phase; 30 ms
-    # tolerates a foot bouncing at heel strike.
-    max_airborne_time: float = 0.03  # s
+    control_period: float = setting(
+        0.003, unit="s",
+        doc="The paper's sample time Ts: the controller reads the robot and sets the torques every 3 ms, "
+        "holding them in between.",
+    )
+    force_filter_tau: float = setting(
+        0.015, unit="s",
+        doc="Time constant of the first-order filter on each foot's contact force (Support Exchange). A heel "
+        "strike is a 5-10 ms spike; 15 ms smooths it while a real weight transfer (about 100 ms) still crosses "
+        "over within a few ticks.",
+    )
+    support_ankle_dorsi_limit: float = setting(
+        5.5, unit="N m",
+        doc="Support-ankle torque bound toe-up (leg pushed forward), eq. (1). Past about m g x lever the foot "
+        "rolls onto its heel; this is about 93 % of the default robot's static tipping torque (5.9 N m, "
+        "RobotSpec.heel_tipping_torque), the most the ankle may ever ask for.",
+    )
+    support_ankle_plantar_limit: float = setting(
+        11.5, unit="N m",
+        doc="Support-ankle torque bound toe-down (leg pushed back), eq. (1): about 93 % of the default robot's "
+        "toe tipping torque (12.4 N m, RobotSpec.toe_tipping_torque).",
+    )
+    support_ankle_bound: str = setting(
+        "load", unit="",
+        doc='How the support ankle\'s bounds follow the foot\'s load: "load" (below the constant limits, the '
+        "motor torque is also bounded so that the total torque on the foot, motor, spring and damper, keeps "
+        "the centre of pressure within cop_margin of the sole's levers at the foot's measured load) or "
+        '"constant" (the constant limits alone). `python benchmarks/variants.py --field '
+        "controller.support_ankle_bound --values constant,load` (300 random gains around `walker`, 20 s "
+        'walks): with "constant" 24 walked, their support foot flat for a median 22 % of stance; with "load" '
+        "90 walked, flat for a median 73 %.",
+    )
+    cop_margin: float = setting(
+        0.8, unit="-", doc="Fraction of the heel and toe levers the centre of pressure may use (\"load\" bound)."
+    )
+    contact_threshold: float = setting(
+        1.0, unit="N",
+        doc="A heel or toe point touches above this normal force (Support Ready: foot flat means both touch). "
+        "Well above the solver's noise (about 1e-6 N) and well below a foot's share of the weight (about 130 N).",
+    )
+    ready_lean_tolerance: float = setting(
+        0.05, unit="rad",
+        doc='Support Ready: "the leg is near a vertical position" once its lean is within this of vertical '
+        "(or past it).",
+    )
+    knee_stretched_tolerance: float = setting(
+        0.02, unit="rad",
+        doc='Knee Stretched: "the knee angle for the swing leg reached zero", within this of the kneecap.',
+    )
+    fall_height_fraction: float = setting(
+        0.7, unit="-",
+        doc="Robot Falling, first test: the torso COM below this fraction of its standing height (0.66 m for "
+        "the default robot, so 0.46 m), lower than any knee bend seen in walking.",
+    )
+    max_airborne_time: float = setting(
+        0.03, unit="s",
+        doc='Robot Falling, second test: both feet off the ground longer than this ("the robot jumps off the '
+        'ground"). Walking has no flight phase; 30 ms tolerates a foot bouncing at heel strike.',
+    )
     # --- beyond the paper: balance feedback (off by default and in the paper's run) ---
-    # "swing-hip": the swing hip's gait angle becomes theta_sp2 + balance_cd d
-    # + balance_cv v, d the hip's distance ahead of the support ankle and v its
-    # forward speed (SIMBICON's foot placement, Yin et al. 2007; see
-    # biped.control.laws.balance_feedback).  In the paper's law (4) the gait
-    # angle is a constant, so where the next foot lands does not depend on how
-    # far ahead or how fast the robot is.  "off": the paper's laws as they are.
-    balance_feedback: str = "off"  # "off" | "swing-hip"
-    # Gait angle per m the hip is ahead of the support ankle, and per m/s of its
-    # forward speed.  Meant to be learned with the 13 gains (the robust search in
-    # benchmarks/robust_search.py treats them as two more variables).
-    balance_cd: float = 0.0  # rad/m
-    balance_cv: float = 0.0  # rad s/m
+    balance_feedback: str = setting(
+        "off", unit="",
+        doc='"swing-hip": the swing hip\'s gait angle becomes theta_sp2 + balance_cd d + balance_cv v, d the '
+        "hip's distance ahead of the support ankle and v its forward speed (SIMBICON's foot placement, Yin et "
+        "al. 2007; biped.control.laws.balance_feedback). In the paper's law (4) the gait angle is a constant, "
+        'so where the next foot lands does not depend on how far ahead or how fast the robot is. "off": the '
+        "paper's laws as they are.",
+    )
+    balance_cd: float = setting(
+        0.0, unit="rad/m",
+        doc="Balance feedback: gait angle per m the hip is ahead of the support ankle. Meant to be learned with "
+        "the 13 gains (`[learn] variables`).",
+    )
+    balance_cv: float = setting(
+        0.0, unit="rad s/m",
+        doc="Balance feedback: gait angle per m/s of the hip's forward speed. Meant to be learned with the 13 "
+        "gains (`[learn] variables`).",
+    )
 
     def __post_init__(self):
         if self.support_ankle_bound not in ("load", "constant"):

@@ -25,6 +25,7 @@ import json
 from typing import Any, Mapping
 
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.settings import setting
 
 GRAVITY = 9.81  # m/s^2
 _MAX_TORQUE = 1e4  # N m; MuJoCo rejects (zeroes) controls above 1e10, and no motor of this robot nears 1e4
@@ -37,68 +38,89 @@ class RobotSpec:
     stiffness in N m/rad, damping in N m s/rad, torques in N m, angles in rad."""
 
     # --- Table I -----------------------------------------------------------
-    foot_mass: float = 0.7  # kg
-    foot_length: float = 0.150  # m, heel to toe
-    foot_width: float = 0.070  # m, across the walking plane (display only)
-    foot_inertia: float = 3.289e-3  # kg m^2
-    shank_mass: float = 1.0  # kg
-    shank_length: float = 0.250  # m, knee to ankle
-    shank_inertia: float = 34.286e-3  # kg m^2
-    thigh_mass: float = 2.45  # kg
-    thigh_length: float = 0.250  # m, hip to knee
-    thigh_inertia: float = 34.286e-3  # kg m^2
-    torso_mass: float = 5.0  # kg
-    torso_width: float = 0.120  # m, front to back
-    torso_height: float = 0.220  # m, the hip is at its bottom, its COM at its middle
-    torso_inertia: float = 200.305e-3  # kg m^2
+    foot_mass: float = setting(0.7, unit="kg", doc="Foot mass (Table I).")
+    foot_length: float = setting(0.150, unit="m", doc="Foot length, heel to toe (Table I).")
+    foot_width: float = setting(0.070, unit="m", doc="Foot width across the walking plane (Table I); display only.")
+    foot_inertia: float = setting(3.289e-3, unit="kg m^2", doc="Foot moment of inertia about its COM (Table I).")
+    shank_mass: float = setting(1.0, unit="kg", doc="Shank mass (Table I).")
+    shank_length: float = setting(0.250, unit="m", doc="Shank length, knee to ankle (Table I).")
+    shank_inertia: float = setting(34.286e-3, unit="kg m^2", doc="Shank moment of inertia about its COM (Table I as printed).")
+    thigh_mass: float = setting(2.45, unit="kg", doc="Thigh mass (Table I).")
+    thigh_length: float = setting(0.250, unit="m", doc="Thigh length, hip to knee (Table I).")
+    thigh_inertia: float = setting(34.286e-3, unit="kg m^2", doc="Thigh moment of inertia about its COM (Table I as printed).")
+    torso_mass: float = setting(5.0, unit="kg", doc="Torso mass (Table I).")
+    torso_width: float = setting(0.120, unit="m", doc="Torso width, front to back (Table I).")
+    torso_height: float = setting(
+        0.220, unit="m", doc="Torso height (Table I); the hip is at its bottom, its COM at its middle."
+    )
+    torso_inertia: float = setting(200.305e-3, unit="kg m^2", doc="Torso moment of inertia about its COM (Table I).")
 
     # --- foot geometry (the paper only gives 150 x 70 mm) ------------------
-    # The ankle sits a third of the foot behind the toe's lever: 50 mm in front
-    # of the heel and 100 mm behind the toe, as in a human foot.  With the
-    # robot's weight (13.3 kg) this puts the tipping torques at about
-    # 5.9 N m (heel) and 12.4 N m (toe): the contact points sit one contact
-    # radius inside the sole's ends.
-    heel_offset: float = 0.050  # m, heel contact point behind the ankle
-    ankle_height: float = 0.050  # m, ankle axis above the sole
-    contact_radius: float = 0.005  # m, radius of the heel and toe contact spheres
+    heel_offset: float = setting(
+        0.050, unit="m",
+        doc="Heel contact point behind the ankle. The ankle sits a third of the foot behind the toe's lever: "
+        "50 mm in front of the heel and 100 mm behind the toe, as in a human foot; with the robot's weight this "
+        "puts the tipping torques at about 5.9 N m (heel) and 12.4 N m (toe).",
+    )
+    ankle_height: float = setting(0.050, unit="m", doc="Ankle axis above the sole.")
+    contact_radius: float = setting(
+        0.005, unit="m",
+        doc="Radius of the heel and toe contact spheres; they sit one radius inside the sole's ends.",
+    )
 
     # --- passive elements --------------------------------------------------
-    # Ankle springs (the paper's Achilles tendon) and torso-thigh springs keep
-    # the feet and torso from over-bending.  Stiffnesses are soft enough that
-    # the controller, not the spring, sets the posture: at the largest ankle
-    # deflection in walking (~0.3 rad) the spring gives 3 N m, a quarter of
-    # the ankle's tipping torque.
-    ankle_stiffness: float = 10.0  # N m/rad, rest angle: foot square to shank
-    hip_stiffness: float = 5.0  # N m/rad, rest angle: thigh in line with torso
-    # Joint damping is not in the paper.  Knee damping of about 2 N m s/rad is
-    # what lets a bent knee land without buckling; hip damping of 2 steadies the
-    # heavy torso under a PI-only support-hip law (measured on the prototype).
-    # Ankle damping of 2 steadies the foot as it lands and rolls:
-    # `python benchmarks/variants.py --field robot.ankle_damping --values 0.2,2.0`
-    # (300 random gains around `walker`, 20 s walks) walked 5 with 0.2, 90 with 2.0.
-    knee_damping: float = 2.0  # N m s/rad
-    hip_damping: float = 2.0  # N m s/rad
-    ankle_damping: float = 2.0  # N m s/rad
-    # The kneecap: a hard stop at 0 rad against reverse bending, and a stop at
-    # full flexion so the shank cannot pass through the thigh.
-    knee_max_flexion: float = 2.6  # rad
-    # Joint ranges used for reporting ("did a joint leave its range"), not stops.
-    hip_range: tuple[float, float] = (-1.0, 1.5)  # rad, extension to flexion
-    ankle_range: tuple[float, float] = (-0.7, 0.7)  # rad, dorsi- to plantarflexion
+    ankle_stiffness: float = setting(
+        10.0, unit="N m/rad",
+        doc="Ankle spring (the paper's Achilles tendon), rest angle with the foot square to the shank. Soft "
+        "enough that the controller, not the spring, sets the posture: at the largest ankle deflection in "
+        "walking (about 0.3 rad) it gives 3 N m, a quarter of the ankle's tipping torque.",
+    )
+    hip_stiffness: float = setting(
+        5.0, unit="N m/rad", doc="Torso-thigh spring, rest angle with the thigh in line with the torso."
+    )
+    knee_damping: float = setting(
+        2.0, unit="N m s/rad",
+        doc="Knee joint damping (not in the paper): about 2 lets a bent knee land without buckling.",
+    )
+    hip_damping: float = setting(
+        2.0, unit="N m s/rad",
+        doc="Hip joint damping: 2 steadies the heavy torso under a PI-only support-hip law (measured on the "
+        "prototype). The robust gaits' geared robot uses 0.3.",
+    )
+    ankle_damping: float = setting(
+        2.0, unit="N m s/rad",
+        doc="Ankle joint damping: 2 steadies the foot as it lands and rolls. `python benchmarks/variants.py "
+        "--field robot.ankle_damping --values 0.2,2.0` (300 random gains around `walker`, 20 s walks) walked "
+        "5 with 0.2, 90 with 2.0.",
+    )
+    knee_max_flexion: float = setting(
+        2.6, unit="rad",
+        doc="The kneecap's second stop, at full flexion, so the shank cannot pass through the thigh "
+        "(the first is a hard stop at 0 rad against reverse bending).",
+    )
+    hip_range: tuple[float, float] = setting(
+        (-1.0, 1.5), unit="rad", doc="Hip range, extension to flexion, for reporting (\"did a joint leave its range\"), not a stop."
+    )
+    ankle_range: tuple[float, float] = setting(
+        (-0.7, 0.7), unit="rad", doc="Ankle range, dorsi- to plantarflexion, for reporting, not a stop."
+    )
 
     # --- actuators (hips and ankles only; knees are passive) ---------------
-    hip_torque_limit: float = 40.0  # N m
-    ankle_torque_limit: float = 20.0  # N m
+    hip_torque_limit: float = setting(40.0, unit="N m", doc="Hip motor torque limit (both directions).")
+    ankle_torque_limit: float = setting(20.0, unit="N m", doc="Ankle motor torque limit (both directions).")
 
     # --- ground and numerics ----------------------------------------------
-    friction: float = 0.8  # sliding friction coefficient, rubber on floor
-    # Contact stiffness as MuJoCo's solref (time constant, damping ratio): a
-    # stiff, critically damped contact; 5 ms is five physics steps, the
-    # shortest MuJoCo integrates stably at 1 ms.
-    contact_timeconst: float = 0.005  # s
-    contact_dampratio: float = 1.0  # -
-    timestep: float = 0.001  # s, physics step (the paper's controller runs every 3 ms)
-    gravity: float = GRAVITY  # m/s^2
+    friction: float = setting(0.8, unit="-", doc="Sliding friction coefficient, rubber on floor.")
+    contact_timeconst: float = setting(
+        0.005, unit="s",
+        doc="Contact stiffness as MuJoCo's solref time constant: a stiff contact; 5 ms is five physics steps, "
+        "the shortest MuJoCo integrates stably at 1 ms.",
+    )
+    contact_dampratio: float = setting(1.0, unit="-", doc="Contact damping ratio (solref): critically damped.")
+    timestep: float = setting(
+        0.001, unit="s", doc="Physics step (the paper's controller runs every 3 ms, `[controller] control_period`)."
+    )
+    gravity: float = setting(GRAVITY, unit="m/s^2", doc="Gravitational acceleration.")
 
     def __post_init__(self):
         for field in dataclasses.fields(self):

@@ -18,18 +18,21 @@ from typing import Any, Mapping
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
+from biped.settings import setting
 
 
 @dataclasses.dataclass(frozen=True)
 class InitialCondition:
     """Posture and speed at t = 0 (angles in rad, in the ground's frame)."""
 
-    speed: float = 0.75  # m/s, torso velocity along the ground (the paper's value)
-    support: str = "right"  # the leg on the ground
-    support_lean: float = 0.0  # rad, support leg's forward lean (0: hip above ankle)
-    torso_pitch: float = 0.0  # rad, forward lean of the torso
-    swing_thigh: float = -0.25  # rad, swing thigh from vertical (behind the hip)
-    swing_knee: float = 0.4  # rad, swing knee flexion
+    speed: float = setting(0.75, unit="m/s", doc="Torso velocity along the ground at t = 0 (the paper's value).")
+    support: str = setting("right", unit="", doc='The leg on the ground: "right" or "left".')
+    support_lean: float = setting(
+        0.0, unit="rad", doc="Support leg's forward lean (0: hip above ankle), within +-0.5 rad."
+    )
+    torso_pitch: float = setting(0.0, unit="rad", doc="Forward lean of the torso.")
+    swing_thigh: float = setting(-0.25, unit="rad", doc="Swing thigh's angle from the vertical (negative: behind the hip).")
+    swing_knee: float = setting(0.4, unit="rad", doc="Swing knee flexion, >= 0 (the kneecap).")
 
     def __post_init__(self):
         if self.support not in ("right", "left"):
