@@ -55,7 +55,18 @@ Gait terms, beyond the paper and off by default (they make the
   ``criterion_floor`` (and the floor for a walk of no distance): energy per
   metre, where F_e is energy per second;
 * ``periodic_weight`` x F_p, the periodicity of the walk's Poincaré return
-  map (:func:`periodicity`).
+  map (:func:`periodicity`);
+* ``upright_weight`` x F_u, how upright the torso is: ``F_u = 1 - mean
+  |torso pitch| / upright_scale`` over the scored episode, clipped at
+  ``criterion_floor`` (1 for a torso that never leans, 0 at a mean lean of
+  ``upright_scale``).
+
+Every criterion is declared once, with :func:`criterion` (its name, label,
+equation, weight and its value at a fall at the start), in :data:`CRITERIA`;
+:class:`Fitness`, the weight fields of :class:`FitnessConfig`, the run
+journal (criteria stored by name), the report and the CLI iterate it.
+Adding a criterion is one declaration (and one test against a hand
+computation).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from biped.errors import BipedError
-from biped.criteria import PAPER_WEIGHTS, FitnessConfig, fall_at_start, fitness
+from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, fall_at_start, fitness
 from biped.sim.simulate import simulate
 from biped.sim.trajectory import Trajectory
 
@@ -200,3 +200,53 @@ def test_the_transport_term_is_floored_for_a_short_costly_walk():
     assert fitness(hand_built(distance=0.02, energy=1.0)).F_cot == pytest.approx(1 - 1.0 / (weight * 0.02), rel=1e-12)
     assert fitness(hand_built(distance=0.01, energy=1.0)).F_cot == -1.0  # at MIN_COT_DISTANCE: no CoT, the floor
 
+
+
+# --- the criteria registry -------------------------------------------------------------
+
+
+def test_every_declared_criterion_is_a_fitness_field_with_a_weight():
+    from biped.criteria import CRITERIA, PAPER_WEIGHT_KEYS
+
+    assert Fitness._fields == (*CRITERIA, "F_t")
+    config_fields = {f.name for f in dataclasses.fields(FitnessConfig)}
+    for c in CRITERIA.values():
+        assert c.weight in PAPER_WEIGHT_KEYS or c.weight in config_fields, c.name
+        assert c.doc and c.label and c.equation
+    assert [c.name for c in CRITERIA.values() if c.paper] == ["F_l", "F_b", "F_e", "F_c"]
+
+
+def test_the_total_is_the_weighted_sum_over_the_registry():
+    from biped.criteria import CRITERIA, weighted
+
+    config = FitnessConfig(flat_weight=0.5, speed_weight=0.25, transport_weight=2.0, upright_weight=1.5, periodic_weight=0.75)
+    traj = simulate("walker", duration=3.0, record="fitness")
+    fit = fitness(traj, weights=(3, 2, 1, 1), config=config)
+    w = weighted((3, 2, 1, 1), config)
+    assert w == {"F_l": 3.0, "F_b": 2.0, "F_e": 1.0, "F_c": 1.0, "F_f": 0.5, "F_p": 0.75, "F_v": 0.25, "F_cot": 2.0, "F_u": 1.5}
+    assert fit.F_t == pytest.approx(sum(w[name] * getattr(fit, name) for name in CRITERIA), abs=1e-12)
+    # off: a weight of zero drops the term, and F_p (lazy) is not even computed
+    plain = fitness(traj, weights=(3, 2, 1, 1))
+    assert plain.F_p == 0.0 and plain.F_t == pytest.approx(3 * plain.F_l + 2 * plain.F_b + plain.F_e + plain.F_c, abs=1e-12)
+
+
+def test_upright_criterion_against_a_hand_computation():
+    config = FitnessConfig(upright_weight=1.0, upright_scale=0.4)
+    traj = simulate("walker", duration=2.0, record="fitness")
+    n = int(np.searchsorted(traj.time, 2.0 - 1e-9))
+    by_hand = 1.0 - np.abs(traj.torso_pitch[:n]).mean() / 0.4
+    fit = fitness(traj, weights=(1, 0, 0, 0), config=config)
+    assert fit.F_u == pytest.approx(max(by_hand, -1.0), abs=1e-12)
+    assert fit.F_t == pytest.approx(fit.F_l + fit.F_u, abs=1e-12)
+    # a torso leaning far past the scale is clipped at the floor
+    assert fitness(traj, config=FitnessConfig(upright_scale=1e-3)).F_u == -1.0
+
+
+def test_fall_at_start_scores_every_criterion_at_its_start_value():
+    from biped.criteria import CRITERIA
+
+    config = FitnessConfig(criterion_floor=-0.5, upright_weight=1.0)
+    worst = fall_at_start(weights=(1, 1, 1, 1), config=config)
+    expected = {name: (-0.5 if name in ("F_e", "F_c", "F_cot", "F_u") else 0.0) for name in CRITERIA}
+    assert worst.criteria() == expected
+    assert worst.F_t == pytest.approx(-0.5 * 3)  # F_e + F_c + F_u

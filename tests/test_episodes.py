@@ -78,7 +78,7 @@ def test_early_stop_skips_a_fallen_candidates_episodes_and_changes_no_walker():
 
 
 def _f(t):
-    return Fitness(t, t, t, t, 0.0, 0.0, 0.0, 0.0, t)
+    return Fitness(**{name: (t if name in ('F_l', 'F_b', 'F_e', 'F_c', 'F_t') else 0.0) for name in Fitness._fields})
 
 
 def test_the_combination_rules():
