@@ -22,18 +22,21 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from biped.control.fsm import LegMode
+from biped.control.gains import load_gain_set
+from biped.experiments.config import ExperimentConfig
+from biped.sim.simulate import simulate
+from biped.sim.trajectory import QPOS_NAMES
 
-from robust_search import load_gait  # noqa: E402 (the sibling script)
 
-from biped.control.fsm import LegMode  # noqa: E402
-from biped.sim.simulate import simulate  # noqa: E402
-from biped.sim.trajectory import QPOS_NAMES  # noqa: E402
+def load_gait(name_or_path: str):
+    """A gain set's gains and the robot, controller and initial condition it carries, as biped walk applies them."""
+    gain_set = load_gain_set(name_or_path)
+    sim = ExperimentConfig.load(None, base=gain_set.settings).sim
+    return gain_set.gains, sim.robot, sim.controller, sim.initial
 
 
 def main() -> None:

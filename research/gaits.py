@@ -12,8 +12,13 @@ NAME --duration WALK --json`` (default a 60 s walk).  Each gait's entry keeps
 the referee's summary (the nominal walk, the largest push survived at every
 phase, the survived range of every other axis), the labels of the cases it
 did not survive (what ``compare`` reads), and the long walk's speed, cost of
-transport, foot flat fraction and joints out of range; with the commands, so
-every number can be re-made.
+transport, foot flat fraction and joints out of range; with ``--analyze``
+also ``biped analyze --gains NAME --json``'s largest Floquet multiplier (the
+walking cycle's local stability); with the commands, so every number can be
+re-made.
+
+``table FILE``: a referee document as a markdown table, one row a gait (it
+replaces the removed benchmarks/gait_table.py).
 
 ``compare A B``: how many of the referee's verdicts two reports disagree on
 (a step size's, a re-learning's or a code change's effect).  A report is a
@@ -23,6 +28,7 @@ gait of a ``referee`` document (``FILE:NAME``).
 Usage:
   nice -n 10 python research/gaits.py referee sturdy sturdy-v1 --out runs/gaits.json [--walk 60] [-- --workers 2]
   python research/gaits.py compare runs/gaits.json:sturdy runs/gaits.json:sturdy-v1
+  python research/gaits.py table runs/gaits.json
 
 Bad input (an unknown gain set, a failing command, an unreadable report) is
 one line on stderr and exit code 2.
@@ -81,19 +87,22 @@ def failed_cases(report: dict[str, Any]) -> list[str]:
     return [case_label(case) for case in report["cases"] if not case["survived"]]
 
 
-def referee_gait(name: str, *, walk: float = WALK_DURATION, robustness_args: Sequence[str] = ()) -> dict[str, Any]:
+def referee_gait(
+    name: str, *, walk: float = WALK_DURATION, robustness_args: Sequence[str] = (), analyze: bool = False
+) -> dict[str, Any]:
     """One gait's entry: the referee's summary and failed cases, and the long walk's summary.
 
     Args:
       name: a shipped gain set or a gains JSON file.
       walk: s, the long walk's duration.
       robustness_args: more ``biped robustness`` flags (a grid, ``--workers``).
+      analyze: also ``biped analyze``'s Floquet multipliers (its default 30 s walk).
     """
     robustness_cmd = biped_command("robustness", "--gains", name, "--json", *robustness_args)
     walk_cmd = biped_command("walk", "--gains", name, "--duration", f"{walk:g}", "--json")
     report = run_json(robustness_cmd)
     summary = run_json(walk_cmd)
-    return {
+    entry: dict[str, Any] = {
         "commands": [shlex.join(["biped", *robustness_cmd[3:]]), shlex.join(["biped", *walk_cmd[3:]])],
         "robustness": {
             "nominal": report["nominal"],
@@ -106,9 +115,17 @@ def referee_gait(name: str, *, walk: float = WALK_DURATION, robustness_args: Seq
         },
         "walk": {"duration_s": walk, **{field: summary[field] for field in WALK_FIELDS}},
     }
+    if analyze:
+        analyze_cmd = biped_command("analyze", "--gains", name, "--json")
+        cycle = run_json(analyze_cmd)
+        entry["commands"].append(shlex.join(["biped", *analyze_cmd[3:]]))
+        entry["cycle"] = {key: cycle[key] for key in ("converged", "reason", "max_floquet", "max_floquet_interval")}
+    return entry
 
 
-def referee(names: Sequence[str], *, walk: float = WALK_DURATION, robustness_args: Sequence[str] = ()) -> dict[str, Any]:
+def referee(
+    names: Sequence[str], *, walk: float = WALK_DURATION, robustness_args: Sequence[str] = (), analyze: bool = False
+) -> dict[str, Any]:
     """The referee document: every gait's entry (:func:`referee_gait`), by name, in the order given."""
     if not names:
         raise ResearchError("give at least one gain set to referee, e.g. sturdy sturdy-v1")
@@ -119,7 +136,7 @@ def referee(names: Sequence[str], *, walk: float = WALK_DURATION, robustness_arg
     return {
         "about": "biped robustness (the referee's held-out grid) and a long biped walk of each gain set; "
         "made by research/gaits.py referee",
-        "gaits": {name: referee_gait(name, walk=walk, robustness_args=robustness_args) for name in names},
+        "gaits": {name: referee_gait(name, walk=walk, robustness_args=robustness_args, analyze=analyze) for name in names},
     }
 
 
@@ -163,6 +180,50 @@ def compare(a: str, b: str) -> dict[str, Any]:
     }
 
 
+def _span(values: Sequence[float] | None) -> str:
+    return "falls" if values is None else f"{values[0]:g} .. {values[1]:g}"
+
+
+def table(path: str) -> str:
+    """A referee document (``referee``'s output) as a markdown table, one row a gait.
+
+    Raises:
+      ResearchError: for a missing or malformed document.
+    """
+    try:
+        gaits = json.loads(Path(path).read_text())["gaits"]
+    except FileNotFoundError:
+        raise ResearchError(f"no referee document {path}; make one with: research/gaits.py referee NAME... --out {path}") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as error:
+        raise ResearchError(f"{path} is not a referee document ({error!r}); make one with research/gaits.py referee") from None
+    head = ["gait", "long walk", "speed (m/s)", "CoT", "push at every phase (N s)", "slopes (deg)", "start speeds (m/s)",
+            "masses (%)", "friction", "foot flat", "joints out of range", "max abs Floquet"]  # fmt: skip
+    rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for name, entry in gaits.items():
+        walk, ref = entry["walk"], entry["robustness"]
+        every = ref["largest_push_Ns"].get("every phase", {})
+        push = f"+{every['forward']:g} / {every['backward']:g}" if every else "-"
+        ranges = ref["ranges"]
+        cycle = entry.get("cycle")
+        floquet = "-" if not cycle or cycle["max_floquet"] is None else f"{cycle['max_floquet']:.2f}"
+        cot = walk["cost_of_transport"]
+        rows.append("| " + " | ".join([
+            f"`{name}`",
+            f"falls at {walk['balance_time_s']:.1f} s" if walk["fell"] else f"walks {walk['duration_s']:g} s",
+            f"{walk['mean_speed_mps']:.3f}",
+            "-" if cot is None else f"{cot:.3f}",
+            push,
+            _span(ranges.get("slope")),
+            _span(ranges.get("start_speed")),
+            _span(ranges.get("mass_all")),
+            _span(ranges.get("friction")),
+            f"{100 * walk['foot_flat_fraction']:.0f} %",
+            ", ".join(walk["joints_out_of_range"]) or "none",
+            floquet,
+        ]) + " |")  # fmt: skip
+    return "\n".join(rows) + "\n"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     extra: list[str] = []
@@ -175,16 +236,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("names", nargs="+", metavar="NAME", help="shipped gain sets or gains JSON files")
     p.add_argument("--walk", type=float, default=WALK_DURATION, help="s, the long walk (default 60)")
     p.add_argument("--out", help="write the document here (default: print it)")
+    p.add_argument("--analyze", action="store_true", help="also biped analyze's largest Floquet multiplier")
     p = sub.add_parser("compare", help="how many verdicts two referee reports disagree on")
     p.add_argument("a", metavar="A", help="FILE (biped robustness JSON) or FILE:NAME (a gait of a referee document)")
     p.add_argument("b", metavar="B")
+    p = sub.add_parser("table", help="a referee document as a markdown table")
+    p.add_argument("path", metavar="FILE", help="a referee document")
     args = parser.parse_args(argv)
     try:
+        if extra and args.command != "referee":
+            raise ResearchError(f"{args.command} takes no flags after --: {' '.join(extra)}")
         if args.command == "referee":
-            result = referee(args.names, walk=args.walk, robustness_args=extra)
+            result = referee(args.names, walk=args.walk, robustness_args=extra, analyze=args.analyze)
+        elif args.command == "table":
+            sys.stdout.write(table(args.path))
+            return 0
         else:
-            if extra:
-                raise ResearchError(f"compare takes no flags after --: {' '.join(extra)}")
             result = compare(args.a, args.b)
     except ResearchError as error:
         print(f"research/gaits.py: {error}", file=sys.stderr)

@@ -37,12 +37,14 @@ def test_compare_counts_the_verdicts_that_differ(tmp_path):
 
 def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_path):
     out = tmp_path / "gaits.json"
-    proc = subprocess.run([sys.executable, str(RESEARCH / "gaits.py"), "referee", "walker", "--walk", "2", "--out", str(out),
-                           "--", *TINY], capture_output=True, text=True, timeout=300)  # fmt: skip
+    proc = subprocess.run([sys.executable, str(RESEARCH / "gaits.py"), "referee", "walker", "--walk", "2", "--analyze",
+                           "--out", str(out), "--", *TINY], capture_output=True, text=True, timeout=300)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     entry = json.loads(out.read_text())["gaits"]["walker"]
     assert entry["commands"][0].startswith("biped robustness --gains walker --json --duration 3")
-    assert entry["commands"][1] == "biped walk --gains walker --duration 2 --json"
+    assert entry["commands"][1:] == ["biped walk --gains walker --duration 2 --json", "biped analyze --gains walker --json"]
+    cycle = json.loads(run_cli("analyze", "--gains", "walker", "--json").stdout)
+    assert entry["cycle"]["max_floquet"] == cycle["max_floquet"] and entry["cycle"]["converged"] == cycle["converged"]
 
     direct = json.loads(run_cli("robustness", "--gains", "walker", "--json", *TINY).stdout)
     referee = entry["robustness"]
@@ -57,6 +59,25 @@ def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_p
     (tmp_path / "direct.json").write_text(json.dumps(direct))
     assert gaits.compare(f"{out}:walker", str(tmp_path / "direct.json"))["differ"] == 0
 
+    row = gaits.table(str(out)).splitlines()[2]
+    assert row.startswith("| `walker` | walks 2 s | ") and f"{walk['mean_speed_mps']:.3f}" in row
+
+
+def test_table_renders_every_column_from_the_document(tmp_path):
+    entry = {
+        "walk": {"duration_s": 60.0, "fell": False, "balance_time_s": 60.0, "mean_speed_mps": 0.6512, "cost_of_transport": 0.3094,
+                 "foot_flat_fraction": 0.664, "joints_out_of_range": []},
+        "robustness": {"largest_push_Ns": {"every phase": {"forward": 2.5, "backward": -2.0}},
+                       "ranges": {"slope": [-3.0, 4.0], "start_speed": [0.4, 0.8], "mass_all": [-20.0, 20.0], "friction": None}},
+        "cycle": {"max_floquet": 0.6612},
+    }  # fmt: skip
+    path = tmp_path / "doc.json"
+    path.write_text(json.dumps({"gaits": {"robust": entry}}))
+    lines = gaits.table(str(path)).splitlines()
+    assert len(lines) == 3 and lines[1].count("---|") == 12
+    assert lines[2] == ("| `robust` | walks 60 s | 0.651 | 0.309 | +2.5 / -2 | -3 .. 4 | 0.4 .. 0.8 | -20 .. 20 | falls | 66 % "
+                        "| none | 0.66 |")  # fmt: skip
+
 
 @pytest.mark.parametrize(
     "args, fragment",
@@ -65,6 +86,8 @@ def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_p
         (["referee", "walker", "walker"], "named twice"),
         (["referee", "walker", "--walk", "0"], "--walk must be > 0 s"),
         (["compare", "missing.json", "other.json"], "no report missing.json"),
+        (["table", "missing.json"], "no referee document missing.json"),
+        (["compare", "a.json", "b.json", "--", "--workers", "1"], "compare takes no flags after --"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, fragment):
