@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from _images import assert_drawn, png_pixels
 from biped.viz import powell_figure
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -11,16 +12,23 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 def test_plot_fig3_writes_a_png(tmp_path):
     path = powell_figure.plot_fig3(tmp_path / "figures" / "fig3.png", dpi=60)
-    data = path.read_bytes()
     assert path == tmp_path / "figures" / "fig3.png"
-    assert data.startswith(PNG_SIGNATURE) and len(data) > 10_000
+    assert path.read_bytes().startswith(PNG_SIGNATURE)
+    pixels = png_pixels(path, size=(round(11.0 * 60), round(4.8 * 60)))  # the 11 x 4.8 in figure at 60 dpi
+    assert_drawn(pixels, min_colours=100)  # two panels: curves, a filled contour, text
+    left, right = pixels[:, : pixels.shape[1] // 2], pixels[:, pixels.shape[1] // 2 :]
+    assert_drawn(left)  # both panels are drawn on
+    assert_drawn(right)
 
 
 def test_plot_fig3_from_another_start_and_function(tmp_path):
     path = powell_figure.plot_fig3(
         tmp_path / "fig3.png", x0=(-2.0, 1.5), line_fun=lambda x: (x - 1.0) ** 4 + x, line_x0=2.0, dpi=50
     )
-    assert path.read_bytes().startswith(PNG_SIGNATURE)
+    pixels = png_pixels(path, size=(round(11.0 * 50), round(4.8 * 50)))
+    assert_drawn(pixels)
+    default = png_pixels(powell_figure.plot_fig3(tmp_path / "default.png", dpi=50))
+    assert default.shape == pixels.shape and (default != pixels).any(axis=-1).mean() > 0.01  # another start, another figure
 
 
 def test_fig3_function_is_the_papers():

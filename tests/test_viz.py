@@ -16,6 +16,7 @@ from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from PIL import Image
 
+from _images import assert_drawn, leg_columns, png_pixels
 from biped.errors import BipedError
 from biped.robot.mjcf import SIDES, build_model
 from biped.robot.spec import RobotSpec
@@ -122,11 +123,14 @@ def test_frame_indices_are_even_in_time_and_end_at_the_last_tick(walk):
 
 def test_filmstrip_writes_a_wide_png(walk, tmp_path):
     path = filmstrip.filmstrip(walk, tmp_path / "strip" / "walk.png", n_frames=8)
-    assert path.stat().st_size > 10_000
-    with Image.open(path) as image:
-        width, height = image.size
+    pixels = png_pixels(path)
+    height, width, _ = pixels.shape
     assert 1000 <= width <= 4000 and 300 <= height <= 1500
     assert width > 2 * height  # a strip along the ground
+    assert_drawn(pixels)
+    for side in ("right", "left"):  # both legs, red and blue, from the strip's start to its end: the robot walked
+        columns = leg_columns(pixels, side)
+        assert columns.size > 200 and columns.min() < 0.2 * width and columns.max() > 0.8 * width, side
 
 
 def test_fall_filmstrip_ends_at_the_fall(fall, tmp_path):
@@ -143,6 +147,10 @@ def test_before_after_filmstrip_has_two_rows(fall, walk, tmp_path):
     with Image.open(single) as one, Image.open(both) as two:
         assert two.size[1] > 1.6 * one.size[1]
         assert abs(two.size[0] - one.size[0]) < 0.2 * one.size[0]
+    pixels = png_pixels(both)
+    for row in (pixels[: pixels.shape[0] // 2], pixels[pixels.shape[0] // 2 :]):  # (a) the fall, (b) the walk
+        assert_drawn(row)
+        assert leg_columns(row, "right").size > 100 and leg_columns(row, "left").size > 100
     with pytest.raises(BipedError):
         filmstrip.before_after_filmstrip(fall, walk, tmp_path / "x.png", n_frames=4, every=1.0)
 
