@@ -5,6 +5,16 @@ os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 
 import pytest
 
+#: Markers that make a test slow by their nature: a browser or a Ray cluster takes seconds to start.
+_SLOW_BY_NATURE = ("browser", "ray")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Browser and Ray tests are also ``slow``, so ``pytest -m "not slow"`` (the fast lane) leaves them out."""
+    for item in items:
+        if any(item.get_closest_marker(name) for name in _SLOW_BY_NATURE) and not item.get_closest_marker("slow"):
+            item.add_marker(pytest.mark.slow)
+
 
 @pytest.fixture
 def simulations(monkeypatch):
