@@ -21,6 +21,8 @@ from test_report import INJECTED, INJECTED_IMG, tamper
 
 from biped.report import write_report
 
+pytestmark = pytest.mark.browser
+
 
 @pytest.fixture(scope="module")
 def learn_run(tmp_path_factory):
@@ -57,10 +59,11 @@ def test_no_script_from_the_folder_runs(learn_run, tmp_path):
 
 
 def _sorting_page(report: Path, out: Path, clicks: list[str]) -> Path:
-    """The report without its CSP, plus a script that clicks the journal's headers and records the column it sorted."""
+    """The report without its CSP, plus a script that clicks the headers of the journal's gains table (one row per
+    evaluation, ties included) and records the column it sorted."""
     html = re.sub(r'<meta http-equiv="Content-Security-Policy"[^>]*>', "", report.read_text())
     script = """<script>
-var table = document.getElementById("table-journal"), heads = Array.prototype.slice.call(table.tHead.rows[0].cells);
+var table = document.getElementById("table-journal-gains"), heads = Array.prototype.slice.call(table.tHead.rows[0].cells);
 var names = heads.map(function (h) { return h.textContent.trim(); }), results = [];
 CLICKS.forEach(function (name) {
   heads[names.indexOf(name)].querySelector("button").click();

@@ -32,6 +32,8 @@ from biped.robot.spec import RobotSpec  # noqa: E402
 from biped.viewer.episode import episode_model  # noqa: E402
 from biped.viewer.panel import CAMERA_DISTANCE  # noqa: E402
 
+pytestmark = pytest.mark.browser
+
 WINDOW = (1200, 800)  # px, the README screenshot's browser window
 TEST_WINDOW = (800, 600)  # px, the tests': smaller draws faster in software (0.4 frames/s at 1200x800, 1.0 at 640x480)
 SHOW_TIMEOUT = 240.0  # s for the robot to appear (software WebGL on a busy 2-core machine is slow)

@@ -30,10 +30,13 @@ from _cli import run_cli
 from biped.errors import BipedError
 from biped.evaluate import RayEvaluator, make_evaluator
 
-pytestmark = pytest.mark.skipif(
-    importlib.util.find_spec("ray") is None,
-    reason="Ray is not installed; pip install 'biped[ray]' to run these tests",
-)
+pytestmark = [
+    pytest.mark.ray,
+    pytest.mark.skipif(
+        importlib.util.find_spec("ray") is None,
+        reason="Ray is not installed; pip install 'biped[ray]' to run these tests",
+    ),
+]
 
 TESTS_DIR = pathlib.Path(__file__).resolve().parent
 BIPED_ROOT = pathlib.Path(biped.__file__).resolve().parents[1]  # installed or not

@@ -7,6 +7,7 @@ import pytest
 from _cli import run_cli
 
 ray = pytest.importorskip("ray", reason="Ray is not installed; pip install 'biped[ray]' to run these tests")
+pytestmark = pytest.mark.ray
 
 SHORT_TOML = "[episode]\nduration = 1.5\n"
 
