@@ -89,3 +89,15 @@ def test_the_research_sets_before_their_relearning_are_kept_as_v1(name):
     assert any("cannot be replayed" in line for line in old["provenance"])
     assert any(line.startswith("nice -n 15 python benchmarks/robust_search.py search") for line in old["provenance"])
     assert load_gain_set(f"{name}-v1").settings["controller"]["balance_cd"] == old["controller"]["balance_cd"]
+
+
+@pytest.mark.parametrize("name", named_sets())
+def test_every_shipped_gain_set_says_where_it_came_from(name):
+    """Its provenance names the biped command that makes it, or says truthfully that none does."""
+    data = json.loads((GAINS / f"{name}.json").read_text())
+    provenance = data["provenance"]
+    assert isinstance(provenance, list) and provenance and all(isinstance(line, str) and line for line in provenance)
+    text = " ".join(provenance)
+    assert "biped learn" in text or "no command makes" in text or "cannot be replayed" in text, text
+    if "learned" in data:  # made by a product experiment: its provenance starts with that command
+        assert provenance[0].startswith(f"biped learn --experiment {data['learned']['experiment']} ")
