@@ -84,3 +84,19 @@ def test_torque_signs_are_anatomical():
     assert right.thigh > 0.001  # the thigh swings forward
     assert right.foot > 0.001  # the toe goes down
     assert right.hip > 0 and right.ankle > 0
+
+
+@pytest.mark.parametrize("motor, joint", [(0, "hip_right"), (1, "ankle_right"), (2, "hip_left"), (3, "ankle_left")])
+def test_each_motor_torque_is_exactly_its_joints_generalised_force(motor, joint):
+    """set_torques(hip_r, ankle_r, hip_l, ankle_l) puts tau on that joint alone, gear +1, unclipped within its limit."""
+    spec = RobotSpec()
+    m = build_model(spec)
+    d = mujoco.MjData(m)
+    p = Physics(m, d, spec)
+    torques = [0.0, 0.0, 0.0, 0.0]
+    torques[motor] = -1.25  # N m; negative too, so a sign flip or an abs() shows
+    p.set_torques(*torques)
+    mujoco.mj_forward(m, d)
+    expected = np.zeros(m.nv)
+    expected[m.jnt_dofadr[m.joint(joint).id]] = -1.25
+    np.testing.assert_array_equal(d.qfrc_actuator, expected)
