@@ -60,24 +60,28 @@ def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path):
     assert walked["distance_m"] != pytest.approx(default_start["distance_m"], rel=1e-6)
 
 
-def test_robust_is_what_the_robust_experiment_learned():
-    """biped/gains/robust.json is the result of `biped learn --experiment robust`: the experiment's
-    own objective, given the shipped gains and feedback gains, scores what the run recorded."""
+LEARNED = {"robust": "sturdy-v1", "sturdy": "sturdy-v1", "efficient": "efficient-v1", "fast": "fast-v1"}
+
+
+@pytest.mark.parametrize("name", LEARNED)
+def test_the_gait_is_what_its_experiment_learned(name):
+    """biped/gains/NAME.json is the result of `biped learn --experiment NAME`: the experiment's own objective,
+    given the shipped gains and feedback gains, scores what the run recorded."""
     from biped.evaluate.objective import GaitObjective
     from biped.experiments.registry import experiment
 
-    shipped = json.loads((GAINS / "robust.json").read_text())
-    config = experiment("robust").config()
-    learn = config.learn_config(source="robust.toml")
-    assert shipped["learned"]["experiment"] == "robust" and shipped["learned"]["start"] == learn.start == "sturdy-v1"
+    shipped = json.loads((GAINS / f"{name}.json").read_text())
+    config = experiment(name).config()
+    learn = config.learn_config(source=f"{name}.toml")
+    assert shipped["learned"]["experiment"] == name and shipped["learned"]["start"] == learn.start == LEARNED[name]
     assert shipped["learned"]["evaluations"] == learn.max_evals
     objective = GaitObjective(sim=config.sim, fitness=config.fitness, weights=learn.weights, variables=learn.variables)
-    gain_set = load_gain_set("robust")
+    gain_set = load_gain_set(name)
     assert gain_set.settings["robot"] == {k: getattr(config.sim.robot, k) for k in gain_set.settings["robot"]}
     vector = list(gain_set.gains.to_vector()) + [shipped["controller"][name] for name in learn.variables]
     record = objective(vector)
-    for name, value in shipped["learned"]["fitness"].items():
-        assert record["fitness"][name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
+    for criterion, value in shipped["learned"]["fitness"].items():
+        assert record["fitness"][criterion] == pytest.approx(value, rel=1e-9, abs=1e-12), criterion
 
 
 @pytest.mark.parametrize("name", ["sturdy", "efficient", "fast"])
