@@ -17,7 +17,8 @@ from biped.envs import gains as gains_module  # noqa: E402
 from biped.envs import torque as torque_module  # noqa: E402
 from biped.envs.torque import OBSERVATION  # noqa: E402
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+# The Gymnasium section moved from the README into the RL tutorial of the docs.
+README = Path(__file__).resolve().parents[1] / "docs" / "tutorials" / "rl.md"
 
 
 def _gym_section() -> str:

@@ -40,6 +40,12 @@ is above the box's 200): evaluate them with ``clip=False``.
 
 (``tests/test_envs.py`` checks this table against ``RANGES``.)
 
+With ``normalize_action=True`` the action is ``Box(-1, 1, (13,))``, mapped
+linearly onto the box (-1 the low bound, 1 the high one; clipped to [-1, 1]
+unless ``clip=False``).  With ``dtype="float32"`` the action and observation
+Boxes are float32.  An action must be 13 finite real numbers: a wrong shape,
+a NaN, a complex number or a string is a BipedError.
+
 ## Observation Space
 
 ``Box(0, 1, (1,), float64)``, always ``[0.0]``.  The bandit has no state; a
@@ -58,14 +64,32 @@ distance, balance time, fall, energy, ...; :func:`biped.simulate`'s) and the
 ## Episode End
 
 Every step terminates the episode (``terminated=True``); reset and step
-again for the next candidate.  Nothing is truncated.
+again for the next candidate (a step before ``reset``, or a second one
+without it, raises ``gymnasium.error.ResetNeeded``).  Nothing is truncated.
+
+## Arguments
+
+| Argument | Default | Meaning |
+| --- | --- | --- |
+| `sim` | `SimConfig()` | what one evaluation simulates (robot, controller, initial condition, episode, perturbations) |
+| `fitness` | `FitnessConfig()` | the fitness normalisers and gait terms |
+| `weights` | (3, 2, 1, 1) | W = (w_l, w_b, w_e, w_c) |
+| `clip` | True | clip actions to the Box, or simulate any finite gains as given |
+| `normalize_action` | False | action in [-1, 1], mapped linearly onto the box |
+| `dtype` | `"float64"` | `"float32"` for float32 Boxes |
 
 ## Starting State and seeding
 
 Nothing is random: the physics is deterministic and the walk starts from
 ``sim.initial`` alone, so the same action gives the same reward and info
 bit for bit whatever the seed.  ``reset(seed=...)`` only seeds
-``np_random``, as Gymnasium asks.
+``np_random``, as Gymnasium asks; ``reset`` takes no ``options``.  A copied
+or pickled env steps as the original (it has no state between walks).
+
+## Version History
+
+* v0: the paper's 13 gains in, one walk per step, F_t out; ``normalize_action``
+  and ``dtype`` options.
 """
 
 from __future__ import annotations
@@ -75,12 +99,14 @@ from typing import Any, Sequence
 import gymnasium
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 
 from biped.control.gains import NAMES
 from biped.errors import BipedError
 from biped.evaluate.objective import GaitObjective
 from biped.experiments.autostart import RANGES  # the one place the bounds come from
 from biped.criteria import PAPER_WEIGHTS, FitnessConfig
+from biped.envs.torque import DTYPES, checked_action, checked_reset_options
 from biped.sim.config import SimConfig
 
 #: The action Box's bounds, Table II order.
@@ -99,6 +125,8 @@ class PassiveBipedGainsEnv(gymnasium.Env[np.ndarray, np.ndarray]):
       fitness: the fitness normalisers and gait terms (default ``FitnessConfig()``).
       weights: W = (w_l, w_b, w_e, w_c), default the paper's (3, 2, 1, 1).
       clip: clip actions to the Box (True) or simulate any finite gains as given.
+      normalize_action: the action in [-1, 1], mapped linearly onto the Box.
+      dtype: ``"float64"`` (default) or ``"float32"``, the Boxes' dtype.
 
     Raises:
       BipedError: on a bad argument.
@@ -115,6 +143,8 @@ class PassiveBipedGainsEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         fitness: FitnessConfig | None = None,
         weights: Sequence[float] = PAPER_WEIGHTS,
         clip: bool = True,
+        normalize_action: bool = False,
+        dtype: str = "float64",
         render_mode: str | None = None,
     ):
         sim = sim if sim is not None else SimConfig()
@@ -124,31 +154,45 @@ class PassiveBipedGainsEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         if not isinstance(fitness, FitnessConfig):
             raise BipedError(f"fitness must be a biped.criteria.FitnessConfig, got {type(fitness).__name__}")
         if render_mode is not None:
-            raise BipedError(f"PassiveBipedGains-v0 renders nothing; make it without render_mode (got {render_mode!r})")
+            raise BipedError(f"PassiveBipedGains-v0 renders nothing; make it without render_mode (got {ascii(render_mode)})")
         self.render_mode = None
         if isinstance(weights, (list, np.ndarray)):
             weights = tuple(np.asarray(weights).tolist())  # check_weights takes a sequence of numbers
         self.objective = GaitObjective(sim=sim, fitness=fitness, weights=weights)
         self.clip = bool(clip)
-        self.action_space = spaces.Box(LOW, HIGH, dtype=np.float64)
-        self.observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float64)
+        if not isinstance(normalize_action, (bool, np.bool_)):
+            raise BipedError(f"normalize_action must be True or False, got {ascii(normalize_action)}")
+        self.normalize_action = bool(normalize_action)
+        key = np.dtype(dtype).name if isinstance(dtype, type) and issubclass(dtype, np.generic) else dtype
+        if not isinstance(key, str) or key not in DTYPES:
+            raise BipedError(f"dtype must be one of {', '.join(DTYPES)}, got {ascii(dtype)}")
+        self.dtype = DTYPES[key]
+        if self.normalize_action:
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(len(NAMES),), dtype=self.dtype)
+        else:
+            self.action_space = spaces.Box(LOW.astype(self.dtype), HIGH.astype(self.dtype), dtype=self.dtype)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=self.dtype)
+        self._ready = False  # reset() was called and no walk simulated since
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        checked_reset_options(options, "PassiveBipedGains-v0")
         super().reset(seed=seed)
-        if options:
-            raise BipedError(f"PassiveBipedGains-v0 takes no reset options, got {sorted(options)}")
-        return np.zeros(1), {}
+        self._ready = True
+        return np.zeros(1, dtype=self.dtype), {}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Simulates one walk with the action's gains; reward F_t, and the episode ends."""
-        gains = np.asarray(action, dtype=np.float64)
-        if gains.shape != (len(NAMES),):
-            raise BipedError(f"the action must be the {len(NAMES)} gains in the order {' '.join(NAMES)}, got shape {gains.shape}")
-        if not np.all(np.isfinite(gains)):
-            raise BipedError(f"the action's gains must be finite, got {gains.tolist()}")
-        if self.clip:
+        if not self._ready:
+            raise ResetNeeded("PassiveBipedGains-v0: cannot call step(): every step is one whole episode; call reset() first")
+        gains = checked_action(action, len(NAMES), f"gains in the order {' '.join(NAMES)}")
+        if self.normalize_action:
+            if self.clip:
+                gains = np.clip(gains, -1.0, 1.0)
+            gains = LOW + (gains + 1.0) * 0.5 * (HIGH - LOW)
+        elif self.clip:
             gains = np.clip(gains, LOW, HIGH)
+        self._ready = False
         result = self.objective(gains)
         criteria = result["fitness"]
         info = {**criteria, "summary": result["summary"], "gains": dict(zip(NAMES, gains.tolist()))}
-        return np.zeros(1), float(criteria["F_t"]), True, False, info
+        return np.zeros(1, dtype=self.dtype), float(criteria["F_t"]), True, False, info

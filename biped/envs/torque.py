@@ -178,10 +178,9 @@ the interpreter.  Nothing else needs rendering.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
-from typing import Any, Iterator, NamedTuple
+from typing import Any, NamedTuple
 
 import gymnasium
 import mujoco
@@ -194,12 +193,11 @@ from biped.control.controller import measurement_vector
 from biped.control.events import robot_falling
 from biped.errors import BipedError, check_finite_number
 from biped.robot import gl
-from biped.robot.mjcf import build_model
-from biped.robot.physics import Measurement, Physics
+from biped.robot.mujoco_messages import collect_warnings
+from biped.robot.physics import Measurement
 from biped.sim.config import SimConfig
-from biped.sim.initial import apply_initial_condition
 from biped.sim.limits import episode_ticks
-from biped.sim.simulate import BAD_STATE_WARNINGS  # one definition of "the state went bad"
+from biped.sim.runtime import EpisodeRuntime, check_slope, control_substeps
 
 
 M, L = MEASUREMENT.at, LEG.at
@@ -256,17 +254,6 @@ _NOISY_FIELDS = ("speed", "support_lean", "torso_pitch", "swing_thigh", "swing_k
 MAX_RENDER_SIZE = (960, 540)
 # The side camera: distance (m) and elevation (degrees) from the torso it tracks.
 _CAMERA_DISTANCE, _CAMERA_ELEVATION = 2.2, -10.0
-
-
-@contextlib.contextmanager
-def _mujoco_warnings_into(messages: list[str]) -> Iterator[None]:
-    """Collects MuJoCo's warnings into ``messages`` instead of stderr (and MUJOCO_LOG.TXT)."""
-    previous = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(messages.append)
-    try:
-        yield
-    finally:
-        mujoco.set_mju_user_warning(previous)
 
 
 def checked_action(action: Any, size: int, what: str) -> np.ndarray:
@@ -360,14 +347,8 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.sim = sim
         spec, config = sim.robot, sim.controller
         self.period = config.control_period  # s per step
-        self.substeps = round(self.period / spec.timestep)
-        if self.substeps < 1 or abs(self.substeps * spec.timestep - self.period) > 1e-9:
-            raise BipedError(
-                f"the control period ({self.period} s) must be a whole number of physics "
-                f"timesteps ({spec.timestep} s)"
-            )
-        if abs(sim.episode.slope_deg) >= 30:
-            raise BipedError(f"slope must be within +-30 degrees, got {sim.episode.slope_deg}")
+        self.substeps = control_substeps(config, spec)
+        check_slope(sim.episode.slope_deg)
         duration = sim.episode.duration if max_episode_duration is None else max_episode_duration
         duration = check_finite_number(duration, "max_episode_duration")
         if duration <= 0:
@@ -499,54 +480,47 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
 
     # --- copying ---------------------------------------------------------------------------
     def __getstate__(self) -> dict[str, Any]:
-        # Physics holds numpy views into self.data, which a copy would turn into frozen arrays;
-        # it is rebuilt on the copy's own data instead.  A renderer is OpenGL state: made anew.
+        # The runtime's Physics holds numpy views into its MjData, which a copy would turn into
+        # frozen arrays: a copy builds its own world and takes the MjData's state into it
+        # instead.  A renderer is OpenGL state: made anew.
         state = dict(self.__dict__)
-        state.update(physics=None, _renderer=None, _camera=None)
+        for name in ("_world", "model", "data", "physics"):
+            del state[name]
+        state.update(_renderer=None, _camera=None, _saved_data=self.data, _saved_t0=self._world.t0)
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
+        saved, t0 = state.pop("_saved_data"), state.pop("_saved_t0")
         self.__dict__.update(state)
-        self.physics = Physics(self.model, self.data, self.sim.robot, math.radians(self.sim.episode.slope_deg))
+        self._build_world()
+        mujoco.mj_copyData(self.data, self.model, saved)
+        self._world.t0 = t0
+        if self.sim.episode.push is not None:
+            self._world.schedule_push(*self.sim.episode.push)
 
-    # --- the physics (the world of the episode) --------------------------------------------
+    # --- the physics: the episode's world (biped.sim.runtime) --------------------------------
     def _build_world(self) -> None:
-        """The model as biped.simulate builds it: a slope is gravity tilted backwards along the ground."""
-        spec = self.sim.robot
-        slope = math.radians(self.sim.episode.slope_deg)
-        self.model = build_model(spec)
-        self.model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
-        self.data = mujoco.MjData(self.model)
-        self.physics = Physics(self.model, self.data, spec, slope)
-        self._torso_id = self.model.body("torso").id
-        push = self.sim.episode.push
-        self._push_tick = None if push is None else int(push[0] // self.period)
-        self._push_force = 0.0 if push is None else push[1] / self.period  # N over one tick
+        """The world as biped.simulate builds it (:class:`~biped.sim.runtime.EpisodeRuntime`, its own)."""
+        sim = self.sim
+        self._world = EpisodeRuntime(sim.robot, sim.controller, slope_deg=sim.episode.slope_deg, shared=False)
+        self.model, self.data, self.physics = self._world.model, self._world.data, self._world.physics
+        self._torso_id = self._world.torso_id
 
     def _start(self, initial) -> None:
-        """Puts the world in the initial condition ``initial``."""
-        mujoco.mj_resetData(self.model, self.data)
-        apply_initial_condition(self.physics, initial, self.sim.robot)
-        mujoco.mj_forward(self.model, self.data)
+        """Puts the world in the initial condition ``initial``, with the episode's push scheduled."""
+        self._world.reset(initial)
+        if self.sim.episode.push is not None:
+            self._world.schedule_push(*self.sim.episode.push)
 
     def _advance(self, torques: np.ndarray) -> bool:
         """Holds ``torques`` (N m) over one control tick, with the episode's push; True if it diverged."""
-        data = self.data
-        data.ctrl[:] = torques
-        pushed = self._tick == self._push_tick
-        if pushed:
-            data.xfrc_applied[self._torso_id, 0] = self._push_force
-        warnings: list[str] = []
-        with _mujoco_warnings_into(warnings):
-            mujoco.mj_step(self.model, data, self.substeps)
-        if pushed:
-            data.xfrc_applied[self._torso_id, 0] = 0.0
+        self.data.ctrl[:] = torques
+        with collect_warnings() as warnings:
+            self._world.step(self._tick)
         self._tick += 1
-        # MuJoCo resets the data (time back to 0) when the state turns bad, and warns;
-        # the warning counters say whether it was a bad state (they are read only after
-        # a warning, since reading them costs more than the rest of the check).
-        reset_by_mujoco = data.time < self._tick * self.period - 0.5 * self.sim.robot.timestep
-        return bool(reset_by_mujoco or (warnings and any(data.warning[w].number for w in BAD_STATE_WARNINGS)))
+        # MuJoCo resets the data (time back to the start) when the state turns bad, and warns;
+        # the warning counters are read only after a warning (reading them costs more than the rest).
+        return bool(self._world.reset_by_mujoco(self._tick) or (warnings and self._world.warned_bad_state()))
 
     # --- what a subclass changes -------------------------------------------------------------
     def _action_box(self) -> spaces.Box:

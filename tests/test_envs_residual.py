@@ -1,0 +1,105 @@
+"""biped/PassiveBipedResidual-v0: the gain set's controller walks; a zero residual is biped.simulate bit for bit."""
+
+import re
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+import biped.envs  # noqa: E402  (registers the ids)
+from biped.envs import residual as residual_module  # noqa: E402
+from biped.envs.residual import EXTRA_OBSERVATION, PassiveBipedResidualEnv  # noqa: E402
+from biped.envs.torque import OBSERVATION  # noqa: E402
+from biped.errors import BipedError  # noqa: E402
+from biped.sim.config import EpisodeConfig, SimConfig  # noqa: E402
+from biped.sim.simulate import simulate  # noqa: E402
+
+CASES = {
+    "robust (its own settings)": ("robust", None, 3.0),
+    "p0 falls": ("p0", SimConfig(), 5.5),
+    "walker pushed uphill": ("walker", SimConfig(episode=EpisodeConfig(slope_deg=3.0, push=(1.2, -4.0), duration=2.0)), 2.0),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_a_zero_residual_reproduces_simulate_bit_for_bit(case):
+    gains, sim, duration = CASES[case]
+    kwargs = {"duration": duration} if sim is None else {**sim.simulate_kwargs(), "duration": duration}
+    traj = simulate(gains, **kwargs)
+    env = PassiveBipedResidualEnv(sim, gains=gains, reset_noise_scale=0.0, max_episode_duration=duration)
+    env.reset(seed=0)
+    qpos, torques = [env.data.qpos.copy()], []
+    while True:
+        obs, _, terminated, truncated, info = env.step(np.zeros(4))
+        qpos.append(env.data.qpos.copy())
+        torques.append(info["torques"])
+        if terminated or truncated:
+            break
+    qpos = np.array(qpos)
+    assert np.array_equal(qpos[: len(traj.qpos)], traj.qpos)
+    assert np.array_equal(np.array(torques), traj.torque[: len(torques)])  # (a fall's last row is its unapplied tick)
+    if traj.summary["fell"]:
+        assert terminated and len(qpos) == len(traj.qpos) and info["fall_reason"] == traj.summary["fall_reason"]
+    else:
+        assert truncated and not terminated and np.array_equal(qpos[-1], traj.final_state.qpos)
+        assert info["steps"] == traj.summary["steps"]
+
+
+def test_the_residual_is_added_to_the_controllers_command_within_its_bound():
+    env = PassiveBipedResidualEnv(reset_noise_scale=0.0)
+    obs, _ = env.reset()
+    limits = np.array([40.0, 20.0, 40.0, 20.0])
+    assert np.array_equal(env.action_space.high, 0.25 * limits)
+    command = obs[len(OBSERVATION) : len(OBSERVATION) + 4]
+    residual = np.array([100.0, -1.0, 2.0, -100.0])  # the first and last beyond the bound
+    _, _, _, _, info = env.step(residual)
+    expected = np.clip(command + np.clip(residual, -0.25 * limits, 0.25 * limits), -limits, limits)
+    assert np.array_equal(info["torques"], expected)
+    bounded = np.clip(residual, -0.25 * limits, 0.25 * limits)
+    assert info["reward_ctrl"] == pytest.approx(-0.1 * float(np.sum((bounded / limits) ** 2)))
+    env.reset()
+    assert env.step(np.zeros(4))[4]["reward_ctrl"] == 0.0  # the controller's own torques cost nothing
+
+
+def test_the_observation_ends_with_the_controllers_command_support_and_phase():
+    env = PassiveBipedResidualEnv(reset_noise_scale=0.0)
+    obs, _ = env.reset()
+    assert obs.shape == env.observation_space.shape == (len(OBSERVATION) + len(EXTRA_OBSERVATION),) == (28,)
+    extra = dict(zip((e.name for e in EXTRA_OBSERVATION), obs[len(OBSERVATION) :]))
+    assert extra["support"] == 0.0 and extra["phase"] == 1.0  # right foot, balance
+    _, _, _, _, info = env.step(np.zeros(4))
+    assert [extra[f"command_{name}"] for name in ("hip_right", "ankle_right", "hip_left", "ankle_left")] == info["torques"].tolist()
+
+
+def test_the_docstring_tables_list_the_extra_observation():
+    rows = re.findall(r"^\| (\d+) \| `(\w+)` \| ([^|]+) \| ([^|]+) \|$", residual_module.__doc__, re.M)
+    assert [(int(i), name, unit.strip(), meaning.strip()) for i, name, unit, meaning in rows] == [
+        (len(OBSERVATION) + i, *entry) for i, entry in enumerate(EXTRA_OBSERVATION)
+    ]
+    for section in ("## Action Space", "## Observation Space", "## Rewards", "## Arguments", "## Version History"):
+        assert section in residual_module.__doc__
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(gains="no-such-set"), "no-such-set"),
+        (dict(gains=5), "gains must be"),
+        (dict(residual_fraction=0.0), "residual_fraction"),
+        (dict(residual_fraction=float("nan")), "residual_fraction"),
+        (dict(residual_fraction=3.0), "residual_fraction"),
+    ],
+)
+def test_bad_arguments_are_one_line_errors(kwargs, message):
+    with pytest.raises(BipedError, match=message) as err:
+        PassiveBipedResidualEnv(**kwargs)
+    assert "\n" not in str(err.value)
+
+
+def test_made_by_gymnasium_with_a_normalised_action():
+    env = gymnasium.make(biped.envs.RESIDUAL_ID, normalize_action=True, residual_fraction=0.5)
+    assert np.all(env.action_space.high == 1.0)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1.0, 0.0, 0.0, 0.0]))
+    assert type(env.unwrapped).__name__ == "PassiveBipedResidualEnv" and info["torques"].shape == (4,)
