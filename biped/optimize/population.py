@@ -17,7 +17,20 @@ from biped.optimize.base import Generation, Optimizer
 from biped.settings import setting
 
 RESTART_FROM = ("start", "best")  # where a CMA-ES restart puts its mean
+#: The largest sigma0 (CMA-ES) or spread (random search): a thousand units of x.  The
+#: learning's unit is a quarter of each start value, so this already samples gains
+#: hundreds of times the start's; far larger steps overflow to inf inside pycma (1e308).
+MAX_STEP = 1e3  # units of x
 DISTRIBUTIONS = ("gaussian", "uniform")  # random search's sampling laws
+
+
+def _check_step(value, name: str) -> float:
+    """A step size > 0 and at most :data:`MAX_STEP`, or a BipedError naming ``name``."""
+    value = check_positive(value, name)
+    if value > MAX_STEP:
+        raise BipedError(f"{name} must be at most {MAX_STEP:g} units of x (one unit is 25 % of each start value), "
+                         f"got {value:g}; give e.g. 0.2")  # fmt: skip
+    return value
 
 
 @dataclasses.dataclass(frozen=True)
@@ -27,7 +40,7 @@ class CMAParams:
     Lengths are in the optimiser's coordinates (the units of ``x``).
 
     Raises:
-      BipedError: for ``sigma0 <= 0``, ``popsize < 2``, ``restarts < 0`` or an
+      BipedError: for ``sigma0 <= 0`` or above :data:`MAX_STEP`, ``popsize < 2``, ``restarts < 0`` or an
         unknown ``restart_from``.
     """
 
@@ -45,7 +58,7 @@ class CMAParams:
         "start", unit="", doc="Where a restart's mean is: 'start' (x0) or 'best' (the best point told so far).")
 
     def __post_init__(self):
-        object.__setattr__(self, "sigma0", check_positive(self.sigma0, "sigma0"))
+        object.__setattr__(self, "sigma0", _check_step(self.sigma0, "sigma0"))
         if self.popsize is not None:
             object.__setattr__(self, "popsize", check_count(self.popsize, "popsize", minimum=2))
         object.__setattr__(self, "restarts", check_count(self.restarts, "restarts", minimum=0))
@@ -59,7 +72,7 @@ class RandomSearchParams:
     """The constants of random search around ``x0``, each declared once.
 
     Raises:
-      BipedError: for an unknown ``distribution``, ``spread <= 0`` or ``batch < 1``.
+      BipedError: for an unknown ``distribution``, ``spread <= 0`` or above :data:`MAX_STEP`, or ``batch < 1``.
     """
 
     distribution: str = setting(
@@ -72,7 +85,7 @@ class RandomSearchParams:
     def __post_init__(self):
         if self.distribution not in DISTRIBUTIONS:
             raise BipedError(f"distribution must be one of {', '.join(DISTRIBUTIONS)}, got {self.distribution!r}")
-        object.__setattr__(self, "spread", check_positive(self.spread, "spread"))
+        object.__setattr__(self, "spread", _check_step(self.spread, "spread"))
         object.__setattr__(self, "batch", check_count(self.batch, "batch", minimum=1))
 
 
