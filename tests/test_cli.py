@@ -4,6 +4,7 @@ import mujoco
 import pytest
 
 from _cli import assert_one_line_error, run_cli
+from _images import LEG_RGB, assert_drawn, colour_mask, gif_frames, leg_columns, png_pixels
 from biped.sim.trajectory import SUMMARY_KEYS
 
 
@@ -99,17 +100,25 @@ def test_config_changes_the_robot(tmp_path):
 
 
 def test_walk_out_writes_trajectory_summary_filmstrip_and_animation(tmp_path):
-    from PIL import Image
-
     from biped.sim.trajectory import Trajectory
 
     proc = run_cli("walk", "--gains", "walker", "--duration", "1.5", "--out", tmp_path)
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["steps"] >= 1 and not summary["fell"]
-    assert Trajectory.load(tmp_path / "trajectory.npz").summary == summary
-    assert Image.open(tmp_path / "filmstrip.png").size[0] > 500
-    assert Image.open(tmp_path / "walk.gif").n_frames > 20
+    traj = Trajectory.load(tmp_path / "trajectory.npz")
+    assert traj.summary == summary
+    strip = png_pixels(tmp_path / "filmstrip.png")
+    assert strip.shape[1] > 500
+    assert_drawn(strip)
+    assert leg_columns(strip, "right").size > 50 and leg_columns(strip, "left").size > 50  # the robot is drawn
+    frames = gif_frames(tmp_path / "walk.gif")
+    assert len(frames) == round((traj.time[-1] - traj.time[0]) * 25) + 1  # 25 frames per second of walk, the end too
+    assert all(f.shape == (360, 640, 3) for f in frames)
+    assert (frames[0] != frames[-1]).any(axis=-1).mean() > 0.001  # the robot moved
+    for frame in (frames[0], frames[-1]):  # both legs, in their colours, on the first and the last frame
+        assert colour_mask(frame, LEG_RGB["right"], tolerance=50).sum() > 20
+        assert colour_mask(frame, LEG_RGB["left"], tolerance=50).sum() > 20
 
 
 def test_the_package_api():
