@@ -15,7 +15,9 @@ did not survive (what ``compare`` reads), and the long walk's speed, cost of
 transport, foot flat fraction and joints out of range; with ``--analyze``
 also ``biped analyze --gains NAME --json``'s largest Floquet multiplier (the
 walking cycle's local stability); with the commands, so every number can be
-re-made.
+re-made.  The document is ``{"command", "measured", "cpus", "load_average",
+"result": {NAME: entry}}``, the shape of every ``docs/results/*.json`` file
+(the docs render its rows).
 
 ``table FILE``: a referee document as a markdown table, one row a gait (it
 replaces the removed benchmarks/gait_table.py).
@@ -37,7 +39,9 @@ one line on stderr and exit code 2.
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
+import os
 import shlex
 import subprocess
 import sys
@@ -126,18 +130,39 @@ def referee_gait(
 def referee(
     names: Sequence[str], *, walk: float = WALK_DURATION, robustness_args: Sequence[str] = (), analyze: bool = False
 ) -> dict[str, Any]:
-    """The referee document: every gait's entry (:func:`referee_gait`), by name, in the order given."""
+    """Every gait's entry (:func:`referee_gait`), by name, in the order given: a referee document's ``result``."""
     if not names:
         raise ResearchError("give at least one gain set to referee, e.g. sturdy sturdy-v1")
     if len(set(names)) != len(names):
         raise ResearchError(f"a gain set is named twice: {' '.join(names)}")
     if not walk > 0:
         raise ResearchError(f"--walk must be > 0 s, got {walk:g}")
+    return {name: referee_gait(name, walk=walk, robustness_args=robustness_args, analyze=analyze) for name in names}
+
+
+def document(result: dict[str, Any], argv: Sequence[str]) -> dict[str, Any]:
+    """A referee document: ``result`` with the command that made it (``argv``, without ``--out``), when and where."""
+    args, skip = [], False
+    for arg in argv:
+        if skip:
+            skip = False
+        elif arg == "--out":
+            skip = True
+        elif not arg.startswith("--out="):
+            args.append(arg)
     return {
-        "about": "biped robustness (the referee's held-out grid) and a long biped walk of each gain set; "
-        "made by research/gaits.py referee",
-        "gaits": {name: referee_gait(name, walk=walk, robustness_args=robustness_args, analyze=analyze) for name in names},
+        "command": shlex.join(["python", "research/gaits.py", *args]),
+        "measured": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "cpus": os.cpu_count(),
+        "load_average": [round(v, 1) for v in os.getloadavg()],  # how shared the machine was
+        "result": result,
     }
+
+
+def _gaits(document: Any, path: str) -> dict[str, Any]:
+    if not isinstance(document, dict) or not isinstance(document.get("result"), dict):
+        raise ResearchError(f"{path} is not a referee document (no 'result'); make one with research/gaits.py referee")
+    return document["result"]
 
 
 def load_verdicts(spec: str) -> tuple[set[str], int]:
@@ -154,7 +179,7 @@ def load_verdicts(spec: str) -> tuple[set[str], int]:
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
         raise ResearchError(f"cannot read {path} as JSON ({error}); give a biped robustness or referee JSON file") from None
     if name:
-        gaits = document.get("gaits", {}) if isinstance(document, dict) else {}
+        gaits = _gaits(document, path)
         if name not in gaits:
             raise ResearchError(f"{path} has no gait {name!r}; it has: {', '.join(gaits) or 'none'}")
         entry = gaits[name]["robustness"]
@@ -191,11 +216,11 @@ def table(path: str) -> str:
       ResearchError: for a missing or malformed document.
     """
     try:
-        gaits = json.loads(Path(path).read_text())["gaits"]
+        gaits = _gaits(json.loads(Path(path).read_text()), path)
     except FileNotFoundError:
         raise ResearchError(f"no referee document {path}; make one with: research/gaits.py referee NAME... --out {path}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as error:
-        raise ResearchError(f"{path} is not a referee document ({error!r}); make one with research/gaits.py referee") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ResearchError(f"cannot read {path} as JSON ({error}); make one with research/gaits.py referee") from None
     head = ["gait", "long walk", "speed (m/s)", "CoT", "push at every phase (N s)", "slopes (deg)", "start speeds (m/s)",
             "masses (%)", "friction", "foot flat", "joints out of range", "max abs Floquet"]  # fmt: skip
     rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -226,6 +251,7 @@ def table(path: str) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    given = list(argv)
     extra: list[str] = []
     if "--" in argv:
         i = argv.index("--")
@@ -247,7 +273,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if extra and args.command != "referee":
             raise ResearchError(f"{args.command} takes no flags after --: {' '.join(extra)}")
         if args.command == "referee":
-            result = referee(args.names, walk=args.walk, robustness_args=extra, analyze=args.analyze)
+            result = document(referee(args.names, walk=args.walk, robustness_args=extra, analyze=args.analyze), given)
         elif args.command == "table":
             sys.stdout.write(table(args.path))
             return 0

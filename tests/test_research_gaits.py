@@ -40,7 +40,10 @@ def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_p
     proc = subprocess.run([sys.executable, str(RESEARCH / "gaits.py"), "referee", "walker", "--walk", "2", "--analyze",
                            "--out", str(out), "--", *TINY], capture_output=True, text=True, timeout=300)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    entry = json.loads(out.read_text())["gaits"]["walker"]
+    record = json.loads(out.read_text())
+    assert record["command"] == "python research/gaits.py referee walker --walk 2 --analyze -- " + " ".join(TINY)
+    assert {"measured", "cpus", "load_average"} <= set(record)
+    entry = record["result"]["walker"]
     assert entry["commands"][0].startswith("biped robustness --gains walker --json --duration 3")
     assert entry["commands"][1:] == ["biped walk --gains walker --duration 2 --json", "biped analyze --gains walker --json"]
     cycle = json.loads(run_cli("analyze", "--gains", "walker", "--json").stdout)
@@ -72,7 +75,7 @@ def test_table_renders_every_column_from_the_document(tmp_path):
         "cycle": {"max_floquet": 0.6612},
     }  # fmt: skip
     path = tmp_path / "doc.json"
-    path.write_text(json.dumps({"gaits": {"robust": entry}}))
+    path.write_text(json.dumps({"result": {"robust": entry}}))
     lines = gaits.table(str(path)).splitlines()
     assert len(lines) == 3 and lines[1].count("---|") == 12
     assert lines[2] == ("| `robust` | walks 60 s | 0.651 | 0.309 | +2.5 / -2 | -3 .. 4 | 0.4 .. 0.8 | -20 .. 20 | falls | 66 % "
@@ -98,7 +101,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args, fragment):
 
 def test_compare_names_a_missing_gait_of_a_referee_document(tmp_path):
     path = tmp_path / "doc.json"
-    path.write_text(json.dumps({"gaits": {"sturdy": {"robustness": {"failed": [], "cases": 1}}}}))
+    path.write_text(json.dumps({"result": {"sturdy": {"robustness": {"failed": [], "cases": 1}}}}))
     with pytest.raises(gaits.ResearchError, match="has no gait 'fast'; it has: sturdy"):
         gaits.compare(f"{path}:sturdy", f"{path}:fast")
     path.write_text(json.dumps({"nominal": {}}))
