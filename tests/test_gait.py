@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from biped.sim import gait
+from biped.task import GaitTask
 from biped.sim.gait import (
     MIN_COT_DISTANCE,
     MIN_STEP_LENGTH,
@@ -24,10 +25,11 @@ from biped.sim.gait import (
     forward_steps,
     gait_quality,
     motor_work_terms,
-    survived,
     verdict,
     walks,
 )
+
+survived = GaitTask.survived  # the referee's definition lives in the Task
 
 
 def summary(*, fell=False, steps=10, distance=3.0, duration=10.0, **extra):

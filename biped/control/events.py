@@ -55,3 +55,13 @@ def robot_falling(com_height: float, airborne_time: float, fall_height: float, m
     """Robot Falling: the torso COM (m above ground) is below ``fall_height``, or
     both feet have been off the ground for longer than ``max_airborne_time`` (s)."""
     return com_height < fall_height or airborne_time > max_airborne_time
+
+
+#: Why an episode ended early: Robot Falling's two conditions, and a simulation that went bad.
+FALL_REASONS = ("torso fell", "left the ground", "diverged")
+
+
+def fall_reason(airborne_time: float, max_airborne_time: float) -> str:
+    """Which of Robot Falling's conditions fired: ``"left the ground"`` if both feet have been
+    off the ground for longer than ``max_airborne_time`` (s), else ``"torso fell"``."""
+    return FALL_REASONS[1] if airborne_time > max_airborne_time else FALL_REASONS[0]

@@ -32,11 +32,12 @@ import numpy as np
 
 from biped.control.config import LEARNABLE
 from biped.control.gains import NAMES, Gains
-from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fall_at_start, fitness, with_balance
+from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fall_at_start, with_balance
 from biped.errors import BipedError
 from biped.sim.config import Episode, SimConfig
 from biped.sim.simulate import simulate
 from biped.sim.state import SimState
+from biped.task import GaitTask
 
 
 @dataclasses.dataclass(frozen=True)
@@ -63,6 +64,11 @@ class GaitObjective:
         if unknown:
             raise BipedError(f"{unknown[0]!r} is not a learnable controller constant; choose from {', '.join(LEARNABLE)}")
         object.__setattr__(self, "variables", tuple(self.variables))
+
+    @property
+    def task(self) -> GaitTask:
+        """What an episode scores (:class:`biped.task.GaitTask`)."""
+        return GaitTask(self.weights, self.fitness, self.sim.controller, self.sim.robot)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -110,7 +116,7 @@ class GaitObjective:
         if start is not None:
             kwargs.update(start=start, push=push)
         traj = simulate(gains, record="fitness", **kwargs)
-        out: dict[str, Any] = {"fitness": fitness(traj, weights=self.weights, config=self.fitness), "summary": traj.summary}
+        out: dict[str, Any] = {"fitness": self.task.score(traj), "summary": traj.summary}
         if index == 0:
             out["branch"] = self._branch_point(traj)
         out["wall_s"] = time.perf_counter() - t0

@@ -6,7 +6,7 @@ in parallel, and summarises what the gait survives.  It is the referee of
 the robust learning: its default grid is held out from the shipped
 experiments' training sets (other phases and impulses).
 
-**Survived** (:func:`biped.sim.gait.survived`): the walk runs its whole
+**Survived** (:meth:`biped.task.GaitTask.survived`): the walk runs its whole
 duration (default 20 s) without the Robot Falling event or a divergence,
 *and* it is still walking at the end: at least one support exchange in the
 last quarter of the duration (a robot that stops and stands has not survived).
@@ -50,7 +50,7 @@ import numpy as np
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
 from biped.sim.config import SimConfig, scaled_masses
-from biped.sim.gait import survived
+from biped.task import GaitTask
 from biped.sim.limits import check_push_impulse
 
 _MAGNITUDES = (0.5, 1.0, 1.5, 2.0, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)  # finer where gaits give way
@@ -159,18 +159,8 @@ class CaseRunner:
 
 
 def outcome(traj, duration: float) -> dict[str, Any]:
-    """A walk's result: survived (see the module doc), fell, fall_reason, balance time, steps, distance."""
-    s = traj.summary
-    ok, late = survived(s, [st.time for st in traj.exchange_states], duration)
-    return {
-        "survived": ok,
-        "fell": bool(s["fell"]),
-        "fall_reason": s["fall_reason"],
-        "balance_time_s": float(s["balance_time_s"]),
-        "steps": int(s["steps"]),
-        "distance_m": float(s["distance_m"]),
-        "late_steps": late,
-    }
+    """A walk's result: the Task's referee verdict (:meth:`biped.task.GaitTask.outcome`)."""
+    return GaitTask().outcome(traj, duration)
 
 
 @dataclasses.dataclass

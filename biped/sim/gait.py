@@ -19,7 +19,7 @@ Each threshold is a named constant with its unit and reason.
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -120,14 +120,3 @@ def gait_quality(
         "saturated_fraction": float(saturated.mean()),
         "joints_out_of_range": out,
     }
-
-
-def survived(summary: Mapping[str, Any], exchange_times: Sequence[float], duration: float) -> tuple[bool, int]:
-    """Whether a walk of ``duration`` s survived, and its support exchanges in the last quarter.
-
-    Survived: no fall or divergence within the duration, and at least one
-    support exchange in its last :data:`SURVIVAL_TAIL` (so a robot that stands
-    still after a push, or shuffles to a stop, does not count).
-    """
-    late = [t for t in exchange_times if t >= (1 - SURVIVAL_TAIL) * duration]
-    return bool(not summary["fell"] and late), len(late)

@@ -22,6 +22,7 @@ import numpy as np
 
 from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
+from biped.control import events
 from biped.control.fsm import FsmState, Phase
 from biped.control.layout import GEOMETRY, MEASUREMENT, RECORD, STATE
 from biped.control.gains import Gains, load_gain_set
@@ -247,7 +248,7 @@ def simulate(
             recorded = tick + 1
             exchanged = bool(status & kernel.EXCHANGED)
             if status & kernel.FELL:
-                fall_reason = "left the ground" if st[STATE.at.airborne] > config.max_airborne_time else "torso fell"
+                fall_reason = events.fall_reason(st[STATE.at.airborne], config.max_airborne_time)
                 break
             step(tick)
     if world.warned_bad_state():

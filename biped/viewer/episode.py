@@ -27,6 +27,7 @@ import numpy as np
 
 from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
+from biped.control.events import fall_reason
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains, load_gains
 from biped.control.tick import MEASUREMENT_SIZE
@@ -180,8 +181,7 @@ class LiveEpisode:
             self._fell("diverged", start)
             return
         if status & kernel.FELL and self.fall_time is None:
-            airborne = self.controller.airborne_time > self.config.max_airborne_time
-            self._fell("left the ground" if airborne else "torso fell", start)
+            self._fell(fall_reason(self.controller.airborne_time, self.config.max_airborne_time), start)
         self.world.step(self.ticks)  # the push, if any, adds to whatever the user applies with the mouse
         self.ticks += 1
         # MuJoCo resets the data (time back to 0) when the state turns bad.
