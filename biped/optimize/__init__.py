@@ -8,17 +8,22 @@
   bracketing line search (section IV.A, Fig. 3), written to be read.
 * :mod:`biped.optimize.population`: CMA-ES (pycma) and random search.
 * :mod:`biped.optimize.scipy_methods`: SciPy's Powell and Nelder-Mead.
-* :mod:`biped.optimize.methods`: the registry :data:`METHODS` and the
-  SciPy-style front :func:`minimize`.
+* :mod:`biped.optimize.methods`: the registry :data:`METHODS` (add a method
+  with :func:`register`) and the SciPy-style front :func:`minimize`.
+* :mod:`biped.optimize.params`: options checked against a method's frozen
+  params dataclass (:class:`~biped.optimize.powell.PowellParams`,
+  :class:`~biped.optimize.population.CMAParams`, ...), where each of its
+  constants is declared once, with its unit and meaning.
 * :mod:`biped.optimize.result`: the one :class:`Result` type they all return.
 
-This package knows nothing about robots: it imports only :mod:`biped.errors`.
+This package knows nothing about robots: it imports only :mod:`biped.errors`
+and :mod:`biped.settings`.
 """
 
 from biped.optimize import powell
 from biped.optimize.base import Generation, Optimizer
 from biped.optimize.loop import run
-from biped.optimize.methods import METHODS, Method, make_optimizer, minimize
+from biped.optimize.methods import METHODS, Method, make_optimizer, minimize, register
 from biped.optimize.result import Result, best_so_far
 
 __all__ = [
@@ -31,5 +36,6 @@ __all__ = [
     "make_optimizer",
     "minimize",
     "powell",
+    "register",
     "run",
 ]
