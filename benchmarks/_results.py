@@ -1,7 +1,7 @@
 """``--json-out PATH``: a benchmark's printed JSON, also written to a file the docs render.
 
 Every benchmark prints its result as JSON.  With ``--json-out PATH`` it also writes
-``{"command", "measured", "biped_version", "cpus", "result"}`` to PATH, where ``result``
+``{"command", "measured", "biped_version", "cpus", "load_average", "result"}`` to PATH, where ``result``
 is exactly what it printed; the documentation's results pages (``docs/results/*.json``,
 rendered by ``docs/_ext/biped_docs.py``) are made this way, so re-measuring a number
 means re-running the command, never editing prose.
@@ -27,7 +27,7 @@ def add_json_out(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def emit(result: Any, json_out: Path | None, *, indent: int = 2, default=None) -> None:
+def emit(result: Any, json_out: Path | None, *, indent: int = 2, default=None, command: str | None = None) -> None:
     """Prints ``result`` as JSON and, when ``json_out`` is given, writes it there with its provenance.
 
     Args:
@@ -35,6 +35,7 @@ def emit(result: Any, json_out: Path | None, *, indent: int = 2, default=None) -
       json_out: the ``--json-out`` path, or None.
       indent: the printed JSON's indent.
       default: ``json.dumps``'s ``default`` for values JSON does not know (numpy scalars).
+      command: the command to record (default: this benchmark's, from ``sys.argv``).
     """
     print(json.dumps(result, indent=indent, default=default))
     if json_out is None:
@@ -50,10 +51,11 @@ def emit(result: Any, json_out: Path | None, *, indent: int = 2, default=None) -
         elif not arg.startswith("--json-out="):
             argv.append(arg)
     record = {
-        "command": shlex.join(["python", f"benchmarks/{Path(sys.argv[0]).name}", *argv]),
+        "command": command or shlex.join(["python", f"benchmarks/{Path(sys.argv[0]).name}", *argv]),
         "measured": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "biped_version": biped_version(),
         "cpus": os.cpu_count(),
+        "load_average": [round(v, 1) for v in os.getloadavg()],  # 1, 5, 15 min: how shared the machine was
         "result": result,
     }
     json_out.parent.mkdir(parents=True, exist_ok=True)
