@@ -13,11 +13,19 @@ import math
 from typing import Any
 
 
+#: Control characters (C0, DEL, C1) as escapes: a user's text quoted in a message (a TOML table
+#: name, a file name) never sends an ESC sequence to the terminal.
+_CONTROLS = {c: f"\\x{c:02x}" for c in (*range(0x20), 0x7F, *range(0x80, 0xA0))}
+
+
 class BipedError(ValueError):
-    """A user-facing error whose message is one line: what is wrong, and the fix."""
+    """A user-facing error whose message is one line: what is wrong, and the fix.
+
+    Whitespace runs become one space; control characters are written as ``\\xNN`` escapes.
+    """
 
     def __init__(self, message: str):
-        super().__init__(" ".join(str(message).split()))
+        super().__init__(" ".join(str(message).split()).translate(_CONTROLS))
 
 
 def check_finite_number(value: Any, name: str) -> float:

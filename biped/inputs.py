@@ -15,13 +15,25 @@ anything is allocated or waited for:
 * text must be UTF-8;
 * JSON numbers that overflow a float become ``inf`` (and are refused as not
   finite by whoever checks the value), integers of any length included;
-  nesting deeper than Python's recursion limit is refused.
+  JSON and TOML nested deeper than :data:`MAX_NESTING` are refused;
+* a TOML file may start with a UTF-8 byte-order mark (Windows editors write one).
+
+Files of a run folder (``biped report``, ``biped view --replay``) are read with
+``within=FOLDER``: a symbolic link that leads out of that folder is refused
+(a ``learning_curve.png`` planted as a link to ``/etc/passwd`` or to
+``/proc/self/environ`` never reaches a report), and so is anything under
+``/proc``, ``/sys`` or ``/dev`` (procfs files claim to be regular and empty).
+Each kind of file has its size bound below, checked with ``fstat`` before a
+byte is read, so a 1 GB sparse GIF is refused at once.  A ``.npz`` is read
+by :func:`load_npz`, which checks every array's header (its shape and dtype)
+against the bound before anything is allocated.
 """
 
 from __future__ import annotations
 
 import errno
 import json
+import math
 import os
 import stat
 import tomllib
@@ -39,6 +51,20 @@ MAX_CONFIG_BYTES = 1 << 20  # 1 MiB
 #: episode biped simulates (biped.sim.limits.MAX_TICKS, 200,000 ticks) saves
 #: 36 float64 and 3 int8 values per tick: 58 MB unpacked.
 MAX_TRAJECTORY_BYTES = 1 << 28  # 256 MiB
+#: Largest JSON result of a run folder read (bytes): best.json ~3 KB, a
+#: robustness.json or analysis.json of a fine grid ~1 MB.
+MAX_RESULT_BYTES = 1 << 26  # 64 MiB
+#: Largest CSV table of a run folder read (bytes): a sweep.csv or runs.csv
+#: has one ~300-byte row per run.
+MAX_TABLE_BYTES = 1 << 26  # 64 MiB
+#: Largest image a report embeds (PNG or GIF, bytes): a figure is ~100 KB,
+#: the longest animation biped writes (biped.viz.animation) ~20 MB.
+MAX_IMAGE_BYTES = 1 << 26  # 64 MiB
+#: Deepest nesting of arrays and tables accepted in JSON and TOML: biped's
+#: own files nest at most 5 deep.
+MAX_NESTING = 64
+#: Folders whose files are not files: procfs, sysfs and devices.
+_PSEUDO_ROOTS = ("/proc", "/sys", "/dev")
 
 _KINDS = {
     stat.S_IFIFO: "a FIFO (named pipe)",
@@ -56,26 +82,54 @@ def _size_text(n: int) -> str:
     return f"{n} bytes"
 
 
-def read_bytes(path: str | os.PathLike, *, what: str, max_bytes: int) -> bytes:
+def confined(path: str | os.PathLike, within: str | os.PathLike, *, what: str) -> Path:
+    """``path`` with its symbolic links resolved, if that stays inside the folder ``within``.
+
+    Args:
+      path: a file of the folder (it need not exist).
+      within: the folder (a run folder) it must stay in; itself may be a link.
+      what: what the file is to the user, for messages.
+
+    Raises:
+      BipedError: if ``path`` leads out of ``within`` or into /proc, /sys or /dev.
+    """
+    real, root = os.path.realpath(path), os.path.realpath(within)
+    if any(real == p or real.startswith(p + os.sep) for p in _PSEUDO_ROOTS):
+        raise BipedError(f"{what} {path} leads to {real}, which is not a file; remove it or replace it by the file")
+    if os.path.commonpath([real, root]) != root:
+        raise BipedError(
+            f"{what} {path} is a link that leads out of {within} (to {real}); biped reads only the folder's own "
+            "files: remove the link or replace it by the file"
+        )
+    return Path(real)
+
+
+def read_bytes(path: str | os.PathLike, *, what: str, max_bytes: int, within: str | os.PathLike | None = None) -> bytes:
     """The contents of the regular file ``path``, at most ``max_bytes`` long.
 
     Args:
       path: the user's path.
       what: what the file is to the user ("gains file"), for messages.
       max_bytes: the largest size accepted.
+      within: a folder ``path`` must stay in, links resolved (see :func:`confined`).
 
     Raises:
       BipedError: if ``path`` is missing, not a regular file (a FIFO, a
-        device, a folder), larger than ``max_bytes`` or unreadable.
+        device, a folder), larger than ``max_bytes``, unreadable, or leads
+        out of ``within``.
     """
     path = Path(path)
+    target = path if within is None else confined(path, within, what=what)
+    nofollow = 0 if within is None else getattr(os, "O_NOFOLLOW", 0)  # the target as checked, not a link swapped in since
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+        fd = os.open(target, os.O_RDONLY | nofollow | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
         raise BipedError(f"{what} {path} does not exist; check the path") from None
     except IsADirectoryError:
         raise BipedError(f"{what} {path} is a folder; give a file") from None
     except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise BipedError(f"{what} {path} was replaced by a link while biped read it; run the command again") from None
         raise BipedError(f"cannot read {what} {path}: {exc.strerror}") from None
     try:
         info = os.fstat(fd)
@@ -105,13 +159,13 @@ def read_bytes(path: str | os.PathLike, *, what: str, max_bytes: int) -> bytes:
         os.close(fd)
 
 
-def read_text(path: str | os.PathLike, *, what: str, max_bytes: int) -> str:
+def read_text(path: str | os.PathLike, *, what: str, max_bytes: int, within: str | os.PathLike | None = None) -> str:
     """:func:`read_bytes`, decoded as UTF-8.
 
     Raises:
       BipedError: as :func:`read_bytes`, or if the file is not UTF-8 text.
     """
-    data = read_bytes(path, what=what, max_bytes=max_bytes)
+    data = read_bytes(path, what=what, max_bytes=max_bytes, within=within)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -131,12 +185,30 @@ def parse_json(text: str, *, source: str) -> Any:
     Raises:
       BipedError: if the text is not JSON or is nested too deeply.
     """
+    too_deep = f"{source} nests JSON arrays or objects too deeply (more than {MAX_NESTING} levels); is it the right file?"
     try:
-        return json.loads(text, parse_constant=float, parse_int=_parse_int)
+        data = json.loads(text, parse_constant=float, parse_int=_parse_int)
     except json.JSONDecodeError as exc:
         raise BipedError(f"{source} is not valid JSON ({exc.msg} at line {exc.lineno}); fix the file") from None
     except RecursionError:
-        raise BipedError(f"{source} nests JSON arrays or objects too deeply to read; is it the right file?") from None
+        raise BipedError(too_deep) from None
+    if _depth(data) > MAX_NESTING:
+        raise BipedError(too_deep)
+    return data
+
+
+def _depth(data: Any) -> int:
+    """How deep lists and dicts nest in ``data`` (0 for a scalar), without recursion."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        children = value.values() if isinstance(value, dict) else value if isinstance(value, list) else None
+        if children is None:
+            continue
+        deepest = max(deepest, level)
+        if level <= MAX_NESTING:  # deeper is refused anyway
+            stack.extend((child, level + 1) for child in children if isinstance(child, (dict, list)))
+    return deepest
 
 
 def _parse_int(text: str) -> int | float:
@@ -147,14 +219,78 @@ def _parse_int(text: str) -> int | float:
 def parse_toml(text: str, *, source: str) -> dict[str, Any]:
     """Parses TOML text from a user's file.
 
+    A leading UTF-8 byte-order mark is skipped.
+
     Raises:
       BipedError: if the text is not TOML or is nested too deeply.
     """
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text.removeprefix("\ufeff"))
     except tomllib.TOMLDecodeError as exc:
         raise BipedError(f"{source} is not valid TOML: {exc}") from None
     except ValueError:  # tomllib's int() of more than 4300 digits
         raise BipedError(f"{source} holds a number too long to read; give a plain decimal such as 1.5") from None
     except RecursionError:
         raise BipedError(f"{source} nests TOML arrays or tables too deeply to read; is it the right file?") from None
+    if _depth(data) > MAX_NESTING:
+        raise BipedError(f"{source} nests TOML arrays or tables too deeply (more than {MAX_NESTING} levels); is it the right file?")
+    return data
+
+
+def load_npz(data: bytes, *, source: str, max_bytes: int) -> dict[str, Any]:
+    """The arrays of an ``.npz`` file's bytes, each header checked before its array is allocated.
+
+    Every member must be a ``.npy`` array of a plain dtype (no objects, so no
+    pickle), whose declared shape times item size fits both ``max_bytes``
+    (all arrays together) and the bytes the member really holds: a header
+    that declares 10**13 elements is refused without allocating them.
+
+    Args:
+      data: the file's contents.
+      source: the file, for messages.
+      max_bytes: the largest total of the arrays, bytes.
+
+    Returns:
+      name (without ``.npy``) -> array.
+
+    Raises:
+      BipedError: if the bytes are not such an archive, or it is too large.
+    """
+    import io
+    import zipfile
+
+    import numpy as np
+
+    fmt = np.lib.format
+    arrays: dict[str, Any] = {}
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            members, total = [], 0
+            for member in archive.infolist():
+                if not member.filename.endswith(".npy"):
+                    raise BipedError(f"{source} holds {member.filename!r}, which is not an array; is it the right file?")
+                with archive.open(member) as stream:
+                    version = fmt.read_magic(stream)
+                    reader = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+                    shape, _, dtype = reader(stream, max_header_size=10_000)
+                    header = stream.tell()
+                if dtype.hasobject:
+                    raise BipedError(f"{source} holds Python objects ({member.filename}); biped reads plain arrays only")
+                size = math.prod(shape) * dtype.itemsize
+                total += size
+                if size > member.file_size - header or total > max_bytes:
+                    raise BipedError(
+                        f"{source}: its array {member.filename[:-4]!r} declares shape {shape} of {dtype} "
+                        f"({_size_text(size)}), more than the file holds or the {_size_text(max_bytes)} allowed; "
+                        "is it the right file?"
+                    )
+                members.append(member.filename)
+            for name in members:
+                with archive.open(name) as stream:
+                    arrays[name[:-4]] = fmt.read_array(stream, allow_pickle=False)
+    except BipedError:
+        raise
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError, TypeError) as exc:
+        reason = " ".join(str(exc).split())[:120] or type(exc).__name__
+        raise BipedError(f"{source} is not an array file written by biped ({type(exc).__name__}: {reason})") from None
+    return arrays

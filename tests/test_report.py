@@ -293,7 +293,7 @@ def _corrupt(folder: Path, what: str) -> None:
 @pytest.mark.parametrize("what, fragment", [
     ("journal", "journal.sqlite is not a usable journal database (file is not a database)"),
     ("journal table", "journal.sqlite is not a readable biped journal (no such table: evaluations)"),
-    ("best.json", "best.json (Expecting value"),
+    ("best.json", "best.json is not valid JSON (Expecting value"),
     ("best.json object", "it lacks the object 'summary'"),
     ("config", "config.toml"),
     ("no journal", "holds a learning run without its journal.sqlite"),

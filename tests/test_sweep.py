@@ -1,9 +1,11 @@
 import csv
 import json
+from pathlib import Path
 
 import pytest
 
 from _cli import assert_one_line_error, run_cli
+from _images import assert_drawn, png_pixels
 from biped.errors import BipedError
 from biped.experiments.learn import LearnConfig
 from biped.experiments.sweep import (
@@ -41,6 +43,28 @@ def test_parse_weights_list_and_folder_names():
     assert run_folder_name((3, 2, 1, 1)) == "w_3-2-1-1"
     assert run_folder_name((1.5, -1, 0, 2)) == "w_1.5-m1-0-2"
     assert paper_weighted(dict(F_l=1, F_b=1, F_e=1, F_c=1)) == 7
+
+
+@pytest.mark.parametrize("a, b", [
+    ((0.1234567, 1, 1, 1), (0.12345671, 1, 1, 1)),  # %g made these one folder
+    ((1e-5, 1, 1, 1), (1.00000001e-5, 1, 1, 1)),
+    ((1, 1, 1, 1e20), (1, 1, 1, 1.0000000000000001e20 * 1.0000001)),
+    ((2, 1, 1, 1), (2.0000000000000004, 1, 1, 1)),  # one ulp apart
+    ((-1.5, 1, 1, 1), (1.5, 1, 1, 1)),
+])  # fmt: skip
+def test_folder_names_are_exact_so_two_weight_vectors_never_share_one(a, b):
+    assert run_folder_name(a) != run_folder_name(b)
+    for w in (a, b):  # and each name reads back as its weights
+        numbers = run_folder_name(w).removeprefix("w_").split("-")
+        assert tuple(float(n.replace("m", "-")) for n in numbers) == tuple(float(x) for x in w)
+    assert run_folder_name((-0.0, 1, 1, 1)) == run_folder_name((0.0, 1, 1, 1)) == "w_0-1-1-1"
+
+
+def test_weights_that_differ_in_the_eighth_digit_learn_in_two_folders(tmp_path):
+    rows = run_sweep(tmp_path, ((0.1234567, 1, 1, 1), (0.12345671, 1, 1, 1)),
+                     LearnConfig(max_evals=2, executor="serial"), sim=SHORT, render=False)  # fmt: skip
+    assert [Path(r["folder"]).name for r in rows] == ["w_0.1234567-1-1-1", "w_0.12345671-1-1-1"]
+    assert [r["weights"][0] for r in rows] == [0.1234567, 0.12345671]
 
 
 @pytest.mark.parametrize(
@@ -85,7 +109,8 @@ def test_sweep_writes_the_table_and_a_rerun_simulates_nothing(tmp_path):
     md = (out / "sweep.md").read_text()
     assert "| [1 1 1 1] |" in md and "| [3 2 1 1] |" in md and "F_t at [3 2 1 1]" in md
     for name in ("sweep.png", "fig4.png", "fig5.png"):
-        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert_drawn(png_pixels(out / name))  # decoded whole, and drawn on
+    assert (png_pixels(out / "fig4.png") != png_pixels(out / "fig5.png")).any()  # two figures, not one twice
     assert read_sweep(out) == rows
 
     before = _counts(out, TWO)

@@ -90,7 +90,10 @@ class Gains:
         return json.dumps(self.to_dict(), indent=2)
 
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(self.to_json() + "\n")
+        """Writes the gains as a JSON file (atomically, never through a symbolic link)."""
+        from biped.outputs import write_text
+
+        write_text(path, self.to_json() + "\n")
 
 
 NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Gains))

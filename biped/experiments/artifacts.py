@@ -7,26 +7,24 @@ import json
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
+from biped.outputs import atomic_open, write_text
 from biped.robot.spec import RobotSpec
 from biped.sim.trajectory import Trajectory
 
 
 def write_json(path: Path, obj) -> None:
-    """Writes ``obj`` as indented JSON atomically (a temp file, then rename)."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=2, allow_nan=False) + "\n")
-    tmp.replace(path)
+    """Writes ``obj`` as indented JSON atomically (:func:`biped.outputs.atomic_open`: never through a link)."""
+    text = json.dumps(obj, indent=2, allow_nan=False) + "\n"  # a value that is not JSON fails before the file is touched
+    write_text(path, text)
 
 
 def write_csv_rows(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> Path:
-    """Writes a CSV table atomically (a temp file, then rename); None cells are left empty."""
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", newline="") as stream:
+    """Writes a CSV table atomically (:func:`biped.outputs.atomic_open`); None cells are left empty."""
+    with atomic_open(path, "w", newline="") as stream:
         writer = csv.writer(stream)
         writer.writerow(header)
         for row in rows:
             writer.writerow(["" if cell is None else cell for cell in row])
-    tmp.replace(path)
     return path
 
 

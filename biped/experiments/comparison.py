@@ -18,6 +18,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from biped.experiments.artifacts import write_csv_rows, write_json
+from biped.outputs import write_text
 from biped.optimize.methods import METHODS
 from biped.sim.gait import WALK_MIN_SPEED, WALK_STEP_PERIOD
 
@@ -214,7 +215,7 @@ def write_outputs(comparison: Comparison, out: str | Path, *, duration: float | 
     out = Path(out)
     written = [write_csv(comparison.table, out / CSV_NAME)]
     md = out / MD_NAME
-    md.write_text(format_markdown(comparison, duration=duration))
+    write_text(md, format_markdown(comparison, duration=duration))
     written.append(md)
     write_json(out / JSON_NAME, comparison.table)
     written.append(out / JSON_NAME)

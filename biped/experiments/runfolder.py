@@ -6,9 +6,10 @@ and ``biped compare``) writes one folder through :class:`RunFolder`::
     DIR/config.toml      every setting of the run (biped learn --config DIR/config.toml reproduces it)
     DIR/journal.sqlite   every evaluation, committed as it is known; its meta table holds the
                          run's identity: every input that decides its result (the settings,
-                         the start gains' values, the biped version)
+                         the start gains' values, the biped version) and a digest of the source
+                         of every module that defines a score (biped.experiments.identity)
     DIR/best.json        the best gains, their fitness, summary and verdict, the start, the optimizer's message
-    DIR/.lock            held (flock) by the process running the run
+    DIR/.lock            held (flock) by the process running the run, removed when it ends
 
 The rules:
 
@@ -23,10 +24,13 @@ The rules:
   error that says how to resume it.
 * **Resume trusts contents, not names.**  Resuming compares the run's
   identity with the journal's and names the first difference (an edited
-  ``config.toml`` or start gains file, another biped version).
+  ``config.toml`` or start gains file, another biped version), and the
+  digests of the scoring modules, naming each module whose source changed.
 * **One process per folder.**  The run holds ``DIR/.lock``; a second process
   gets a one-line error naming the first one's pid, not a database clash.
-  The lock goes with the process, however it ends.
+  The lock goes with the process, however it ends; a run that ends removes
+  the file too (a finished folder holds only the files listed above it and
+  the results), and a process that locked a file removed meanwhile tries again.
 * :meth:`RunFolder.state` tells a sweep or a comparison whether a run is
   ``"new"``, to ``"resume"`` or ``"done"`` (it has a ``best.json``), before
   any learning starts, so a clash stops a long study at once.
@@ -35,6 +39,7 @@ The rules:
 from __future__ import annotations
 
 import contextlib
+import errno
 import fcntl
 import json
 import os
@@ -42,13 +47,17 @@ from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence
 
 from biped.errors import BipedError
+from biped.experiments import identity as scoring
 from biped.experiments.journal import JOURNAL_NAME, Journal
+from biped.outputs import check_target, write_text
 
 CONFIG_NAME = "config.toml"
 BEST_NAME = "best.json"
 LOCK_NAME = ".lock"
 #: The journal meta key that holds a run's identity.
 IDENTITY_KEY = "config"
+#: The journal meta key that holds the scoring modules' digests (biped.experiments.identity).
+SCORE_KEY = "score_modules"
 
 
 def identity_of(tables: Mapping[str, Any]) -> dict[str, Any]:
@@ -108,7 +117,7 @@ class RunFolder:
         """True if a run with at least one evaluation was started here."""
         if not self.journal_path.exists():
             return False
-        with Journal(self.journal_path, readonly=True) as journal:
+        with Journal(self.journal_path, readonly=True, verify=False) as journal:
             return len(journal) > 0
 
     def is_done(self) -> bool:
@@ -127,12 +136,30 @@ class RunFolder:
         """
         if not self.holds_run():
             return "new"
-        with Journal(self.journal_path, readonly=True) as journal:
+        with Journal(self.journal_path, readonly=True, verify=False) as journal:
             stored = journal.get_meta(IDENTITY_KEY)
+            scored = journal.get_meta(SCORE_KEY)
         diff = differences(stored, identity_of(identity))
         if diff:
             raise BipedError(f"{clash} ({diff[0]})")
-        return "done" if self.is_done() else "resume"
+        if self.is_done():
+            return "done"  # a finished run's result is fixed: read back, whatever scores today
+        self._check_scoring(scored)
+        return "resume"
+
+    def _check_scoring(self, stored: Any) -> None:
+        """Raises BipedError naming the scoring modules whose source changed since the run started."""
+        if not isinstance(stored, dict):
+            raise BipedError(
+                f"{self.path} was started by a biped that did not record the source of its scoring modules, so a "
+                "resume could mix two definitions of the score; start a new run with another --out"
+            )
+        changed = scoring.changed_modules(stored, scoring.score_digests())
+        if changed:
+            raise BipedError(
+                f"{self.path} was scored by other code than this biped's ({', '.join(changed)} changed since the run "
+                "started), so a resume would mix two definitions of the score; start a new run with another --out"
+            )
 
     def check_start(self, *, resume: bool) -> None:
         """Raises BipedError if a new run cannot start here (``resume`` False) or there is none to resume."""
@@ -150,34 +177,53 @@ class RunFolder:
 
     @contextlib.contextmanager
     def lock(self) -> Iterator[None]:
-        """Holds ``DIR/.lock`` (creating the folder) for as long as the block runs.
+        """Holds ``DIR/.lock`` (creating the folder) for as long as the block runs, and removes it after.
 
         Raises:
-          BipedError: if another process holds it, naming its pid; or the folder cannot be created.
+          BipedError: if another process holds it, naming its pid; or the folder cannot be created,
+            or ``.lock`` is a symbolic link.
         """
+        path = self.path / LOCK_NAME
         try:
             self.path.mkdir(parents=True, exist_ok=True)
-            handle = open(self.path / LOCK_NAME, "a+")
         except OSError as exc:
             raise BipedError(f"cannot use the folder {self.path}: {exc.strerror or exc}") from None
-        with handle:
+        fd = self._lock_file(path)
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, str(os.getpid()).encode(), 0)
+            yield
+        finally:
+            with contextlib.suppress(OSError):
+                os.unlink(path)  # still held: a process that opened it meanwhile finds it gone and tries again
+            os.close(fd)
+
+    def _lock_file(self, path: Path) -> int:
+        """An open descriptor of ``path``, flock-ed, that is still the file at ``path``."""
+        flags = os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+        while True:
             try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                fd = os.open(path, flags, 0o644)
+            except OSError as exc:
+                if exc.errno == errno.ELOOP:
+                    raise BipedError(f"{path} is a symbolic link; remove it (biped keeps its lock there)") from None
+                raise BipedError(f"cannot use the folder {self.path}: {exc.strerror or exc}") from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                handle.seek(0)
-                holder = handle.read().strip() or "another process"
+                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "another process"
+                os.close(fd)
                 raise BipedError(
                     f"{self.path} is in use by biped (pid {holder}); wait for it to finish, or use another folder"
                 ) from None
-            handle.seek(0)
-            handle.truncate()
-            handle.write(str(os.getpid()))
-            handle.flush()
             try:
-                yield
-            finally:
-                handle.seek(0)
-                handle.truncate()
+                current = os.stat(path, follow_symlinks=False)
+            except FileNotFoundError:
+                current = None
+            held = os.fstat(fd)
+            if current is not None and (current.st_dev, current.st_ino) == (held.st_dev, held.st_ino):
+                return fd
+            os.close(fd)  # the run that held it ended and removed it: lock the new one
 
     def open(self, identity: Mapping[str, Any], config_toml: str, *, resume: bool, names: Sequence[str] | None = None) -> Journal:
         """Starts or resumes the run: checks the folder, writes ``config.toml`` and the journal, returns it open.
@@ -208,6 +254,7 @@ class RunFolder:
                     f"{self.path} was started with other inputs than these ({diff[0]}); resume it with its own "
                     f"{CONFIG_NAME} and start gains as they were, or start a new run with another --out"
                 )
+            self._check_scoring(journal.get_meta(SCORE_KEY))
         except BaseException:
             journal.close()
             raise
@@ -215,28 +262,29 @@ class RunFolder:
 
     def _create(self, identity: Mapping[str, Any], config_toml: str, kwargs: Mapping[str, Any]) -> None:
         """Writes config.toml and an empty journal holding ``identity``, each renamed into place."""
-        tmp_config = self.path / f".{CONFIG_NAME}.part"
         tmp_journal = self.path / f".{JOURNAL_NAME}.part"
         try:
             for stale in (tmp_journal, tmp_journal.with_name(tmp_journal.name + "-wal"),
                           tmp_journal.with_name(tmp_journal.name + "-shm")):  # fmt: skip
                 stale.unlink(missing_ok=True)
-            tmp_config.write_text(config_toml)
             with Journal(tmp_journal, **kwargs) as journal:
                 journal.set_meta(IDENTITY_KEY, identity)
+                journal.set_meta(SCORE_KEY, scoring.score_digests())
             for old in (self.journal_path.with_name(JOURNAL_NAME + "-wal"), self.journal_path.with_name(JOURNAL_NAME + "-shm")):
                 old.unlink(missing_ok=True)  # an empty journal's side files, from a start that failed
-            os.replace(tmp_config, self.config_path)
+            write_text(self.config_path, config_toml)
+            check_target(self.journal_path)
             os.replace(tmp_journal, self.journal_path)
-        except OSError as exc:
-            for tmp in (tmp_config, tmp_journal):
-                tmp.unlink(missing_ok=True)
+        except (OSError, BipedError) as exc:
+            tmp_journal.unlink(missing_ok=True)
+            if isinstance(exc, BipedError):
+                raise
             raise BipedError(f"cannot start a run in {self.path}: {exc.strerror or exc}") from None
 
     def rows(self) -> list[dict[str, Any]]:
         """Every journaled evaluation, in order (see :meth:`Journal.rows`)."""
-        with Journal(self.journal_path, readonly=True) as journal:
-            return list(journal.rows())
+        with Journal(self.journal_path, readonly=True, verify=False) as journal:
+            return list(journal.rows())  # each row checked as it is read
 
     def write_best(self, best: Mapping[str, Any]) -> Path:
         """Writes ``best.json`` atomically."""

@@ -31,6 +31,7 @@ from biped.errors import BipedError
 from biped.experiments.artifacts import write_csv_rows
 from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, run_identity
 from biped.experiments.runfolder import BEST_NAME, RunFolder
+from biped.outputs import write_text
 from biped.sim.gait import verdict
 from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights, weights_label
 from biped.sim.config import SimConfig
@@ -65,12 +66,17 @@ SweepProgress = Callable[[int, int, Weights, str], "ContextManager[ProgressFn | 
 
 
 def _number(w: float) -> str:
-    text = f"{float(w):g}"
+    # repr is the shortest text that reads back as the same float, so two weights never share a name
+    # (%g made 0.1234567 and 0.12345671 one folder); a whole number drops its ".0" (w_3-2-1-1).
+    text = repr(float(w) + 0.0).removesuffix(".0")  # + 0.0: -0.0 is 0
     return text.replace("-", "m")  # a folder name without a leading or doubled '-'
 
 
 def run_folder_name(weights: Sequence[float]) -> str:
-    """The sub-folder of one W's run: ``w_3-2-1-1`` (``m`` for a minus sign)."""
+    """The sub-folder of one W's run: ``w_3-2-1-1``, ``w_0.1234567-1-1-1`` (``m`` for a minus sign).
+
+    Exact: two different weight vectors always get two different folders.
+    """
     return "w_" + "-".join(_number(w) for w in check_weights(weights))
 
 
@@ -245,7 +251,7 @@ def write_outputs(rows: Sequence[Mapping[str, Any]], out: Path) -> list[Path]:
     out = Path(out)
     written = [write_csv(rows, out / CSV_NAME)]
     md = out / MD_NAME
-    md.write_text(format_markdown(rows))
+    write_text(md, format_markdown(rows))
     written.append(md)
     written.append(plot_weight_study(rows, out / PNG_NAME, title="Criteria of the best result per weight vector"))
     for name, title in WEIGHT_FIGURE_TITLES.items():

@@ -44,10 +44,7 @@ _SORT_SCRIPT = "sort.js"
 
 def data_uri(path: Path) -> str:
     """An image file as a ``data:`` URI (base64), so the page needs no other file."""
-    try:
-        payload = base64.b64encode(path.read_bytes()).decode("ascii")
-    except OSError as exc:
-        raise BipedError(f"cannot read {path} ({exc.strerror}); remove it or write it again") from None
+    payload = base64.b64encode(read.read_image(path)).decode("ascii")  # bounded, never through a link out of the folder
     return f"data:{_MIME.get(path.suffix.lower(), 'application/octet-stream')};base64,{payload}"
 
 
@@ -486,10 +483,10 @@ def write_report(folder: str | Path, *, top: int = read.TOP_DEFAULT, sub_reports
             for sub in (study.runs.values() if study else ()):
                 write_report(sub, top=top, sub_reports=False)
     path = run.folder / REPORT_NAME
-    tmp = path.with_name(f".{REPORT_NAME}.tmp")
+    from biped.outputs import write_text  # a temporary file no link can redirect, then a rename
+
     try:
-        tmp.write_text(render(run), encoding="utf-8")
-        tmp.replace(path)
+        write_text(path, render(run))
     except OSError as exc:
         raise BipedError(f"cannot write {path} ({exc.strerror}); make the folder writable") from None
     return path

@@ -1,10 +1,20 @@
 """Reading a run folder: the files that ``biped learn``, ``sweep``, ``compare``, ``robustness`` and ``analyze`` leave.
 
-Only the files are read: the journal with SQLite in read-only mode, the rest
-with json, tomllib and csv.  Nothing of the learning code is imported (a
-report of a run can be made while the run is still writing it, and reading
-a folder costs no numba compilation); the one exception is the gait
-:func:`verdict` of each journal row, imported lazily in that one function.
+Only the files are read: the journal read-only through
+:class:`biped.experiments.journal.Journal` (the one place its format and
+checks live; imported lazily), the rest through :mod:`biped.inputs`, the
+bounded reader of user files, with the run folder as the limit: a file that
+is a symbolic link out of its folder (or into /proc, /sys, /dev) is refused,
+and so is a sweep or comparison member that is a link.  Each kind of file
+has its size bound (JSON results :data:`biped.inputs.MAX_RESULT_BYTES`,
+``config.toml`` :data:`~biped.inputs.MAX_CONFIG_BYTES`, CSV tables
+:data:`~biped.inputs.MAX_TABLE_BYTES`, embedded PNG and GIF images
+:data:`~biped.inputs.MAX_IMAGE_BYTES`), checked before the file is read,
+and JSON and TOML their bounded nesting and digits.  A report reads a
+journal's count, its best ``top`` rows and its first, each row checked as
+it is read: a million-row journal costs what a small one does.  Nothing of
+the learning code is imported (a report of a run can be made while the run
+is still writing it, and reading a folder costs no numba compilation).
 
 A folder's kinds are recognised by their files (:data:`MARKERS`); a folder
 may hold more than one (an ``analyze`` and a ``robustness`` written into the
@@ -16,13 +26,15 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import json
+import io
+import os
 import sqlite3
-import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
 from biped.errors import BipedError
+from biped.inputs import (MAX_CONFIG_BYTES, MAX_IMAGE_BYTES, MAX_RESULT_BYTES, MAX_TABLE_BYTES, confined, parse_json,
+                          parse_toml, read_bytes, read_text)  # fmt: skip
 
 # The file names the writers use (biped.experiments.*; tests/test_report.py checks they agree).
 JOURNAL_NAME = "journal.sqlite"
@@ -123,73 +135,58 @@ class LearnRun:
     figures: dict[str, Path]
 
 
-def _journal_uri(path: Path) -> str:
-    return path.resolve().as_uri() + "?mode=ro"  # percent-encoded, so any folder name is safe in the URI
-
-
 def _journal_error(path: Path, what: str) -> BipedError:
     return BipedError(f"{path} is not a readable biped journal ({what}); point biped report at a run folder biped learn wrote")
 
 
-def _evaluation(row: tuple, path: Path) -> Evaluation:
-    seq, gains, *fitness, summary, wall_s = row
-    try:
-        gains, summary = json.loads(gains), json.loads(summary)
-    except (TypeError, json.JSONDecodeError) as exc:
-        raise _journal_error(path, f"evaluation {seq}: {exc}") from None
-    if not isinstance(gains, dict) or not isinstance(summary, dict):
-        raise _journal_error(path, f"evaluation {seq} holds no gains or summary object")
-    return Evaluation(seq=seq, gains=gains, fitness=dict(zip(CRITERIA, fitness)), summary=summary, wall_s=wall_s,
-                      verdict=verdict(summary))  # fmt: skip
+def _evaluation(row: Mapping[str, Any]) -> Evaluation:
+    """An Evaluation from a checked journal row (biped.experiments.journal.Journal)."""
+    return Evaluation(seq=row["seq"], gains=row["gains"], fitness=row["fitness"], summary=row["summary"],
+                      wall_s=float(row["wall_s"]), verdict=verdict(row["summary"]))  # fmt: skip
 
 
 def read_journal(path: Path, *, top: int = TOP_DEFAULT) -> tuple[int, float, list[Evaluation], Evaluation | None, Any]:
     """Reads a journal read-only: (count, summed wall s, best ``top`` rows, first row, stored config).
 
+    Only the rows shown are read (and each is checked: its digest and its
+    contents), never the whole journal.
+
     Raises:
-      BipedError: if the file is no SQLite database or lacks the journal's tables.
+      BipedError: if the file is no SQLite database, lacks the journal's
+        tables, or a row read fails its checks.
     """
-    columns = f"seq, gains, {', '.join(CRITERIA)}, summary, wall_s"
-    _check_integrity(path)
-    try:
-        db = sqlite3.connect(_journal_uri(path), uri=True)
-    except sqlite3.Error as exc:
-        raise _journal_error(path, str(exc)) from None
-    try:
-        count, sim_s = db.execute("SELECT COUNT(*), COALESCE(SUM(wall_s), 0) FROM evaluations").fetchone()
-        best = db.execute(f"SELECT {columns} FROM evaluations ORDER BY F_t DESC, seq LIMIT ?", (top,)).fetchall()
-        first = db.execute(f"SELECT {columns} FROM evaluations ORDER BY seq LIMIT 1").fetchone()
-        meta = db.execute("SELECT value FROM meta WHERE key = 'config'").fetchone()
-    except sqlite3.Error as exc:
-        raise _journal_error(path, str(exc)) from None
-    finally:
-        db.close()
-    try:
-        stored = json.loads(meta[0]) if meta else None
-    except json.JSONDecodeError as exc:
-        raise _journal_error(path, f"its stored settings: {exc}") from None
-    return (count, float(sim_s), [_evaluation(r, path) for r in best], None if first is None else _evaluation(first, path),
-            stored)  # fmt: skip
-
-
-def _check_integrity(path: Path) -> None:
-    """The journal's own checks (a damaged page, a row changed after it was written), as a run's resume makes them."""
     from biped.experiments.journal import Journal  # the one place the journal's format and checks live
 
+    confined(path, path.parent, what="journal")
     try:
-        Journal(path, readonly=True).close()
-    except BipedError as exc:
-        if "another version" in str(exc):  # a journal of an older biped: read what it has
-            return
-        raise
+        with Journal(path, readonly=True, verify=False) as journal:
+            count, sim_s = len(journal), journal.wall_s()
+            best, first = journal.top(top), journal.first()
+            stored = journal.get_meta("config")
+    except sqlite3.Error as exc:  # a page damaged after it was opened
+        raise _journal_error(path, str(exc)) from None
+    return count, sim_s, [_evaluation(r) for r in best], None if first is None else _evaluation(first), stored
 
 
 def read_json(path: Path, *, what: str) -> Any:
-    """A JSON file, or raises BipedError naming it (``what`` says which command writes it)."""
+    """A JSON file of a run folder, or raises BipedError naming it (``what`` says which command writes it)."""
+    text = read_text(path, what="result file", max_bytes=MAX_RESULT_BYTES, within=path.parent)
     try:
-        return json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise BipedError(f"cannot read {path} ({exc}); it is corrupt: run {what} again or remove it") from None
+        return parse_json(text, source=str(path))
+    except BipedError as exc:
+        raise BipedError(f"{str(exc).removesuffix('; fix the file')}; it is corrupt: run {what} again or remove it") from None
+
+
+def read_image(path: Path) -> bytes:
+    """A PNG or GIF of a run folder, for a report to embed: a file of the folder, at most MAX_IMAGE_BYTES.
+
+    Raises:
+      BipedError: if it leads out of its folder, is too large, or is no PNG or GIF.
+    """
+    data = read_bytes(path, what="figure", max_bytes=MAX_IMAGE_BYTES, within=path.parent)
+    if not data.startswith((b"\x89PNG\r\n\x1a\n", b"GIF87a", b"GIF89a")):
+        raise BipedError(f"figure {path} is not a PNG or GIF image; remove it or run the command that drew it again")
+    return data
 
 
 def _read_best(path: Path) -> dict[str, Any]:
@@ -209,9 +206,9 @@ def _read_best(path: Path) -> dict[str, Any]:
 
 def _read_config(path: Path) -> tuple[str, dict[str, Any]]:
     try:
-        text = path.read_text()
-        return text, tomllib.loads(text)
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        text = read_text(path, what="config file", max_bytes=MAX_CONFIG_BYTES, within=path.parent)
+        return text, parse_toml(text, source=str(path))
+    except BipedError as exc:
         raise BipedError(f"cannot read {path} ({exc}); it is corrupt: remove it (the journal keeps the run's settings)") from None
 
 
@@ -254,15 +251,15 @@ class CsvTable:
 
 def read_csv(path: Path) -> CsvTable:
     """A CSV table with a header line, or raises BipedError naming the file."""
+    text = read_text(path, what="table", max_bytes=MAX_TABLE_BYTES, within=path.parent)
     try:
-        with path.open(newline="") as stream:
-            reader = csv.DictReader(stream)
-            rows = list(reader)
-            header = list(reader.fieldnames or [])
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        rows = list(reader)
+        header = list(reader.fieldnames or [])
+    except csv.Error as exc:
         raise BipedError(f"cannot read {path} ({exc}); it is corrupt: run the command that wrote it again") from None
-    if not header or any(None in row for row in rows):
-        raise BipedError(f"{path} is not a table biped wrote (no header, or a row longer than the header)")
+    if not header or any(None in row or None in row.values() for row in rows):
+        raise BipedError(f"{path} is not a table biped wrote (no header, or a row shorter or longer than the header)")
     return CsvTable(path=path, header=header, rows=rows)
 
 
@@ -277,7 +274,14 @@ def sub_run(folder: Path, recorded: str, depth: int) -> Path | None:
     if len(parts) != depth or any(p in ("..", ".") for p in parts):
         return None
     path = folder.joinpath(*parts)
-    return path if (path / BEST_NAME).is_file() and (path / JOURNAL_NAME).is_file() else None
+    if not ((path / BEST_NAME).is_file() and (path / JOURNAL_NAME).is_file()):
+        return None
+    if os.path.realpath(path) != os.path.join(os.path.realpath(folder), *parts):
+        raise BipedError(
+            f"{path} is a link to another folder ({os.path.realpath(path)}), not a run of {folder}; a report writes "
+            "its page into each run: replace the link by the run's folder or remove it"
+        )
+    return path
 
 
 @dataclasses.dataclass(frozen=True)

@@ -14,9 +14,7 @@ way.
 from __future__ import annotations
 
 import dataclasses
-import io
 import json
-import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -122,39 +120,36 @@ class Trajectory:
 
     def save(self, path: str | Path) -> None:
         """Writes every recorded series and the summary to an ``.npz`` file."""
+        from biped.outputs import atomic_open  # a temporary file no link can redirect, then a rename
+
+        path = Path(path)
+        if path.suffix != ".npz":  # as numpy.savez names a file
+            path = path.with_name(path.name + ".npz")
         arrays = {name: getattr(self, name) for name in _ARRAYS if getattr(self, name) is not None}
-        np.savez_compressed(
-            path,
-            **arrays,
-            summary=np.array(json.dumps(self.summary)),
-            info=np.array(json.dumps(self.info)),
-        )
+        with atomic_open(path, "wb") as stream:
+            np.savez_compressed(stream, **arrays, summary=np.array(json.dumps(self.summary)), info=np.array(json.dumps(self.info)))
 
     @classmethod
-    def load(cls, path: str | Path) -> "Trajectory":
+    def load(cls, path: str | Path, *, within: str | Path | None = None) -> "Trajectory":
         """Reads a trajectory written by :meth:`save`.
 
+        Args:
+          path: the ``.npz`` file.
+          within: a folder the file must stay in, links resolved (:func:`biped.inputs.confined`).
+
         Raises:
-          BipedError: if ``path`` is not a regular file, is larger (on disk
-            or unpacked) than :data:`biped.inputs.MAX_TRAJECTORY_BYTES`, or
-            is not a trajectory file.
+          BipedError: if ``path`` is not a regular file, is larger (on disk,
+            or as its arrays' headers declare them) than
+            :data:`biped.inputs.MAX_TRAJECTORY_BYTES`, or is not a trajectory file.
         """
+        from biped.inputs import load_npz
+
         what = "trajectory file"
-        data = read_bytes(path, what=what, max_bytes=MAX_TRAJECTORY_BYTES)
-        try:
-            with zipfile.ZipFile(io.BytesIO(data)) as archive:
-                unpacked = sum(member.file_size for member in archive.infolist())
-            if unpacked > MAX_TRAJECTORY_BYTES:
-                raise BipedError(
-                    f"{what} {path} unpacks to {unpacked / 2**20:.0f} MiB, more than the "
-                    f"{MAX_TRAJECTORY_BYTES / 2**20:.0f} MiB a trajectory may have"
-                )
-            with np.load(io.BytesIO(data), allow_pickle=False) as f:
-                arrays = {name: f[name] for name in _ARRAYS if name in f.files}
-                summary = parse_json(str(f["summary"]), source=f"{path} (its summary)")
-                info = parse_json(str(f["info"]), source=f"{path} (its info)")
-        except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as exc:
-            if isinstance(exc, BipedError):
-                raise
-            raise BipedError(f"{path} is not a trajectory written by biped ({type(exc).__name__}: {exc})") from None
+        data = read_bytes(path, what=what, max_bytes=MAX_TRAJECTORY_BYTES, within=within)
+        files = load_npz(data, source=f"{what} {path}", max_bytes=MAX_TRAJECTORY_BYTES)  # headers checked first
+        if "summary" not in files or "info" not in files:
+            raise BipedError(f"{path} is not a trajectory written by biped (it has no summary or info)")
+        arrays = {name: files[name] for name in _ARRAYS if name in files}
+        summary = parse_json(str(files["summary"]), source=f"{path} (its summary)")
+        info = parse_json(str(files["info"]), source=f"{path} (its info)")
         return cls(summary=summary, info=info, **arrays)

@@ -117,9 +117,9 @@ class Page:
 
     def screenshot(self, path: str | Path) -> Path:
         """Saves a PNG of the page as it is now to ``path``."""
-        path = Path(path)
-        path.write_bytes(self.png())
-        return path
+        from biped.outputs import write_bytes  # atomic, never through a link
+
+        return write_bytes(path, self.png())
 
     def close(self) -> None:
         self._connection.__exit__(None, None, None)

@@ -75,10 +75,14 @@ class Replay:
             what = "is a folder" if path.is_dir() else "does not exist"
             raise BipedError(f"replay file {str(path)!r} {what}; {_HOW_TO_WRITE}")
         try:
-            traj = Trajectory.load(path)
+            # the reader of run files: bounded, every array header checked before allocating, no link out of its folder
+            traj = Trajectory.load(path, within=path.parent)
+        except BipedError as exc:
+            raise BipedError(f"replay file {str(path)!r}: {exc}; {_HOW_TO_WRITE}") from None
         except (OSError, ValueError, KeyError, EOFError, TypeError, zipfile.BadZipFile) as exc:
             reason = " ".join(str(exc).split()) or type(exc).__name__
             raise BipedError(f"replay file {str(path)!r} is not a readable trajectory ({reason[:120]}); {_HOW_TO_WRITE}") from None
+        _check_record(traj, str(path))
         if traj.qpos is None or traj.qvel is None:
             raise BipedError(
                 f"replay file {str(path)!r} has no qpos/qvel (it was recorded with record='fitness'); {_HOW_TO_WRITE}"
@@ -105,12 +109,12 @@ class Replay:
 
     @property
     def slope_deg(self) -> float:
-        """The ground slope the walk was simulated on, degrees."""
+        """The ground slope the walk was simulated on, degrees (checked by :meth:`load`)."""
         return float(self.info.get("slope_deg") or 0.0)
 
     @property
     def period(self) -> float:
-        """s, the control period between two rows."""
+        """s, the control period between two rows (checked by :meth:`load`)."""
         period = self.info.get("control_period_s")
         if period:
             return float(period)
@@ -122,6 +126,45 @@ class Replay:
     def frame_at(self, t: float) -> int:
         """The row shown at time ``t`` s: the last one that starts at or before it."""
         return int(np.clip(np.searchsorted(self.time, t, side="right") - 1, 0, len(self.time) - 1))
+
+
+def _check_record(traj: Trajectory, path: str) -> None:
+    """The types and ranges of what a replay reads besides the state: its info, summary and step columns.
+
+    Raises:
+      BipedError: naming the first value of the wrong type or out of range.
+    """
+    from biped.control.config import MAX_CONTROL_PERIOD
+    from biped.errors import check_finite_number
+    from biped.sim.runtime import check_slope
+
+    def bad(what: str) -> BipedError:
+        return BipedError(f"replay file {path!r}: {what}; {_HOW_TO_WRITE}")
+
+    for name, value in (("info", traj.info), ("summary", traj.summary)):
+        if not isinstance(value, dict):
+            raise bad(f"its {name} is a JSON {type(value).__name__}, not an object")
+    info, summary = traj.info, traj.summary
+    try:
+        if info.get("slope_deg") is not None:
+            check_slope(info["slope_deg"], "its info's slope_deg")
+        period = info.get("control_period_s")
+        if period is not None:
+            period = check_finite_number(period, "its info's control_period_s")
+            if not 0 < period <= MAX_CONTROL_PERIOD:
+                raise BipedError(f"its info's control_period_s must be in (0, {MAX_CONTROL_PERIOD:g}] s, got {period:g}")
+        if "balance_time_s" in summary:
+            check_finite_number(summary["balance_time_s"], "its summary's balance_time_s")
+    except BipedError as exc:
+        raise bad(str(exc)) from None
+    if not isinstance(summary.get("fell", False), bool):
+        raise bad(f"its summary's fell is {summary['fell']!r}, not true or false")
+    if not isinstance(summary.get("fall_reason"), (str, type(None))):
+        raise bad("its summary's fall_reason is not text")
+    for name in ("support", "support_ankle_x"):
+        column = getattr(traj, name)
+        if column is not None and not (np.issubdtype(column.dtype, np.number) and np.isfinite(column).all()):
+            raise bad(f"its {name} column has non-finite or non-numeric values")
 
 
 class ReplayPlayer(step_control.StepControl):

@@ -22,6 +22,8 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from biped.outputs import save_figure
+
 from biped.errors import BipedError, check_finite_number
 from biped.robot.spec import RobotSpec
 from biped.sim.trajectory import Trajectory
@@ -221,7 +223,7 @@ def filmstrip(
     ax.set_xlabel("x (m)")
     ax.set_title(title if title is not None else _default_title(traj), fontsize=10, loc="left")
     _legend(ax)
-    fig.savefig(path, dpi=dpi)
+    save_figure(fig, path, dpi=dpi)
     return path
 
 
@@ -297,5 +299,5 @@ def before_after_filmstrip(
     _legend(axes[0])
     if title:
         fig.suptitle(title)
-    fig.savefig(path, dpi=dpi)
+    save_figure(fig, path, dpi=dpi)
     return path

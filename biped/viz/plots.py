@@ -11,6 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from biped.outputs import save_figure  # noqa: E402
+
 CRITERIA = ("F_l", "F_b", "F_e", "F_c")
 _COLORS = {"F_l": "#1f77b4", "F_b": "#2ca02c", "F_e": "#d62728", "F_c": "#9467bd", "F_t": "black"}
 
@@ -60,7 +62,7 @@ def learning_curve(rows: Sequence[Mapping], path: str | Path, *, title: str = ""
     handles = ax2.get_legend_handles_labels()[0] + ax3.get_legend_handles_labels()[0]
     ax2.legend(handles, [h.get_label() for h in handles], loc="lower right", fontsize=8, ncol=3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -87,6 +89,6 @@ def criteria_bars(
     if title:
         ax.set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path

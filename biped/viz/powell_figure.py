@@ -30,6 +30,8 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from biped.outputs import save_figure
+
 from biped.optimize import powell
 from biped.optimize.result import Result
 
@@ -87,7 +89,7 @@ def plot_fig3(
     ax_a.set_title("a) one-dimensional optimization by parabola assignment")
     draw_powell_path(ax_b, path_result, fig3_function)
     ax_b.set_title(r"b) Powell's directions on $f(x,y)=x^2+y^2+(x-y)^2$")
-    fig.savefig(path, dpi=dpi)
+    save_figure(fig, path, dpi=dpi)
     return path
 
 

@@ -13,6 +13,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from biped.outputs import save_figure
+
 from biped.errors import BipedError
 from biped.criteria import weights_label
 
@@ -100,7 +102,7 @@ def plot_weight_study(rows: Sequence[Mapping[str, Any]], path: str | Path, *, ti
             ha="center", va="top", fontsize=8, color=_VERDICT_COLORS.get(r["verdict"], "black"),
         )
     fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
+    save_figure(fig, path, dpi=dpi)
     return path
 
 
@@ -150,6 +152,6 @@ def comparison_curves(
         ax.legend(loc="lower right", fontsize=8)
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
