@@ -28,6 +28,7 @@ from biped.control.config import LEARNABLE, ControllerConfig
 from biped.control.gains import NAMES, PAPER_ORDER
 from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.settings import setting
 from biped.evaluate.base import check_local_workers
 from biped.evaluate.registry import EVALUATOR_KINDS
 from biped.optimize import methods
@@ -134,18 +135,32 @@ LEARNING_OPTIONS: dict[str, dict[str, Any]] = {
 class LearnConfig:
     """The ``[learn]`` table: how to learn."""
 
-    start: str = "p0"  # a shipped gain set, a JSON file, or "auto"
-    weights: tuple[float, float, float, float] = PAPER_WEIGHTS
-    optimizer: str = "powell"
-    max_evals: int = 400  # distinct simulations
-    seed: int = 0
-    scale: float = 0.25  # one optimiser unit, as a fraction of each start value
-    order: tuple[str, ...] | None = None  # the sequence of line searches (Powell methods); None: the paper's, then variables
-    variables: tuple[str, ...] = ()  # controller constants learned with the 13 gains (biped.control.config.LEARNABLE)
-    options: Mapping[str, Any] = dataclasses.field(default_factory=dict)  # optimiser options
-    executor: str = "process"  # serial | process | ray
-    workers: int | None = None  # default: every core
-    address: str | None = None  # a Ray cluster's address
+    start: str = setting("p0", unit="", doc='The start gains: a shipped gain set, a JSON file, or "auto" (a random start search).')
+    weights: tuple[float, float, float, float] = setting(
+        PAPER_WEIGHTS, unit="-", doc="W = [w_l w_b w_e w_c] of eq. (6); the paper's final choice is [3 2 1 1]."
+    )
+    optimizer: str = setting("powell", unit="", doc="A registered optimizer (biped.optimize.methods.METHODS); the paper's Powell by default.")
+    max_evals: int = setting(400, unit="evaluations", doc="The budget: the most distinct simulations; never exceeded.")
+    seed: int = setting(0, unit="", doc="Seed of the random methods and of the automatic start.")
+    scale: float = setting(
+        0.25, unit="-", doc="One optimiser unit, as a fraction of each start value (floored at 0.1 rad for the "
+        "angle setpoints, 1 for the others), so gains three orders of magnitude apart are searched alike.",
+    )
+    order: tuple[str, ...] | None = setting(
+        None, unit="", doc="The sequence of line searches of the Powell methods, by variable name; unset: the "
+        "paper's order, then `variables`.",
+    )
+    variables: tuple[str, ...] = setting(
+        (), unit="", doc="Controller constants learned with the 13 gains (biped.control.config.LEARNABLE, e.g. "
+        "balance_cd, balance_cv).",
+    )
+    options: Mapping[str, Any] = setting(
+        unit="", doc="Optimizer options (the optimizer's params below); unknown ones are an error.",
+        default_factory=dict,
+    )
+    executor: str = setting("process", unit="", doc='Where evaluations run: "serial", "process" or "ray".')
+    workers: int | None = setting(None, unit="", doc="Parallel evaluations; unset: every core.")
+    address: str | None = setting(None, unit="", doc="A Ray cluster's address (with executor = \"ray\"); unset: a local instance.")
 
     def __post_init__(self):
         object.__setattr__(self, "weights", check_weights(self.weights))
@@ -216,6 +231,7 @@ class LearnConfig:
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "learn") -> "LearnConfig":
+        """Builds the settings from a ``[learn]`` table; an unknown key or bad value is a BipedError naming ``source``."""
         return dataclass_from_mapping(cls, mapping, what="learn parameter", source=source)
 
 
