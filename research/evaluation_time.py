@@ -6,7 +6,9 @@ the nominal walk and every perturbed episode of the experiment's
 so), here serially in this process, for a gain set (default: the
 experiment's start, with its settings under the experiment's config, as
 ``biped learn`` applies them).  At each time step of ``--timesteps`` (the
-robot's ``timestep``, s) it reports the best of ``--repeat`` wall times, how
+robot's ``timestep``, s) it reports the best of ``--repeat`` wall and CPU
+times (the CPU time is what a free core would take; on a shared machine the
+wall time is longer), how
 many episodes and simulated seconds the evaluation plans (a candidate whose
 nominal walk falls stops early under ``early_stop``: ``nominal_fell`` says so),
 and the fitness the objective gave, so a coarser step's effect on the score
@@ -59,8 +61,8 @@ def evaluation_time(name: str, *, gains: str | None = None, timesteps: Sequence[
       repeat: evaluations per time step; the fastest is reported.
 
     Returns:
-      ``{"experiment", "gains", "timesteps": {f"{dt:g}": {"wall_s", "episodes", "simulated_s", "nominal_fell",
-      "fitness"}}}``.
+      ``{"experiment", "gains", "timesteps": {f"{dt:g}": {"wall_s", "cpu_s", "episodes", "simulated_s",
+      "nominal_fell", "fitness"}}}``.
 
     Raises:
       BipedError: for an unknown experiment or gain set, or a time step the experiment cannot simulate.
@@ -77,13 +79,15 @@ def evaluation_time(name: str, *, gains: str | None = None, timesteps: Sequence[
         objective = GaitObjective(sim=sim, fitness=config.fitness, weights=learn.weights, variables=learn.variables)
         vector = np.concatenate([gain_set.gains.to_vector(), [getattr(sim.controller, v) for v in learn.variables]])
         plan = objective.plan()
-        walls, record = [], None
+        walls, cpus, record = [], [], None
         for _ in range(repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             record = objective(vector)
             walls.append(time.perf_counter() - t0)
+            cpus.append(time.process_time() - c0)
         out["timesteps"][f"{dt:g}"] = {
             "wall_s": min(walls),
+            "cpu_s": min(cpus),  # this process's CPU time: what a core spends, whatever the machine's load
             "episodes": len(plan),
             "simulated_s": float(sum(episode.kwargs["duration"] for episode in plan)),
             "nominal_fell": bool(record["summary"]["fell"]),

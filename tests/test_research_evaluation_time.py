@@ -26,7 +26,7 @@ def test_the_robust_experiment_scores_the_shipped_robust_as_its_run_recorded():
     assert row["simulated_s"] == 12.0 + 7 * 6.0 + 12 * 4.0  # nominal, 7 from the start, 12 pushes at step phases
     for name, value in shipped["learned"]["fitness"].items():
         assert row["fitness"][name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
-    assert row["wall_s"] > 0
+    assert row["wall_s"] > 0 and 0 < row["cpu_s"] < 10 * row["wall_s"]
 
 
 def test_a_coarser_step_is_another_evaluation():
