@@ -29,6 +29,17 @@ def test_learning_curve_draws_every_evaluation_and_the_running_best(tmp_path, sa
     assert list(steps.get_lines()[0].get_ydata()) == [0, 0, 2, 2, 4, 4]
 
 
+def test_learning_curve_draws_the_weighted_criteria_with_their_weights_and_whole_steps(tmp_path, saved_figures):
+    rows = [dict(r, fitness=dict(r["fitness"], F_cot=0.05 * k)) for k, r in enumerate(ROWS)]
+    plots.learning_curve(rows, tmp_path / "curve.png", weights={"F_b": 1.0, "F_cot": 0.5})
+    (figure,) = saved_figures
+    _, criteria, steps = figure.axes
+    assert [line.get_label() for line in criteria.get_lines()] == ["$F_b$ (w 1) of the best", "$F_{cot}$ (w 0.5) of the best"]
+    assert list(criteria.get_lines()[1].get_ydata()) == pytest.approx([0.0, 0.0, 0.1, 0.1, 0.2, 0.2])
+    figure.canvas.draw()
+    assert all(float(t).is_integer() for t in steps.get_yticks()) and all(float(t).is_integer() for t in criteria.get_xticks())
+
+
 def test_criteria_bars_draw_each_value(tmp_path, saved_figures):
     values = [
         {"F_l": 0.3, "F_b": 1.0, "F_e": 0.3, "F_c": 0.7, "F_t": 4.0},

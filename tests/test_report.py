@@ -70,13 +70,134 @@ def test_learn_report_says_whether_it_walked_with_the_runs_numbers(learn_run):
     assert (f"From the start (p0) it falls at {s['balance_time_s']:.2f} s ({s['fall_reason']}) after {s['steps']} steps "
             f"and {s['distance_m']:.2f} m, F_t = {start['fitness']['F_t']:.3f}") in page.text  # fmt: skip
     # the summary and the criteria, start and best side by side
-    walk = page.tables["table0"]
+    walk = page.tables["table1"]  # after the criteria's
     assert walk["head"] == ["", "start", "best"]
     assert ["verdict", start["verdict"], best["verdict"]] in walk["rows"]
-    criteria = page.tables["table1"]
-    assert ["F_t", "–", f"{start['fitness']['F_t']:.3f}", f"{best['fitness']['F_t']:.3f}"] in criteria["rows"]
-    weights = dict((row[0], row[1]) for row in criteria["rows"])
+    criteria = page.tables["table-criteria"]
+    assert criteria["head"] == ["criterion", "what it measures", "from", "weight", "per evaluation", "start", "best"]
+    assert ["F_t", "total fitness, the weighted sum", "eq. (6)", "–", "eq. (6) of the criteria", f"{start['fitness']['F_t']:.3f}",
+            f"{best['fitness']['F_t']:.3f}"] in criteria["rows"]  # fmt: skip
+    weights = dict((row[0], row[3]) for row in criteria["rows"])
     assert [weights[c] for c in ("F_l", "F_b", "F_e", "F_c")] == [f"{w:g}" for w in best["weights"]]
+
+
+def test_each_criterion_has_one_line_with_its_equation_and_how_it_was_combined(learn_run):
+    from biped.criteria import CRITERIA
+
+    best = json.loads((learn_run / "best.json").read_text())
+    _, page = page_of(learn_run)
+    rows = {row[0]: row for row in page.tables["table-criteria"]["rows"]}
+    assert list(rows) == ["F_l", "F_b", "F_e", "F_c", "F_t"]  # the paper's run weighs no other criterion
+    for name in ("F_l", "F_b", "F_e", "F_c"):
+        c = CRITERIA[name]
+        assert rows[name][1] == f"{c.label}: {c.doc}" and rows[name][2] == c.equation
+        assert rows[name][4] == "the nominal walk (one episode)"  # the paper's run has no perturbed episodes
+        assert rows[name][6] == f"{best['fitness'][name]:.3f}"
+    assert [rows[n][2] for n in ("F_l", "F_b")] == ["eq. (7)", "eq. (8)"]
+
+
+def _learn_run(folder: Path, config: dict, summary: dict | None = None):
+    """The LearnRun of ``folder`` with its settings (and its best's summary) replaced."""
+    import dataclasses
+
+    run = read_folder(folder).learn
+    best = dict(run.best, summary=summary) if summary is not None else run.best
+    return dataclasses.replace(run, config=config, best=best)
+
+
+@pytest.mark.parametrize("perturbations, expected", [
+    ({"combine": "mean"}, {"F_l": "mean over 20 episodes", "F_b": "mean over 20 episodes"}),
+    ({"combine": "min"}, {"F_e": "the worst of 20 episodes (by F_t)"}),
+    ({"combine": "cvar", "cvar_alpha": 0.25}, {"F_b": "mean of the worst 5 of 20 episodes by F_t (CVaR, α = 0.25)"}),
+    ({"combine": "mean", "combined": "balance"}, {"F_b": "mean over 20 episodes", "F_l": "the nominal walk's",
+                                                  "F_c": "the nominal walk's"}),
+])  # fmt: skip
+def test_the_page_says_how_the_perturbed_episodes_were_combined(learn_run, perturbations, expected):
+    from biped.report.page import combination
+
+    episodes = [{"label": f"e{k}", "F_t": 1.0, "fell": False, "balance_time_s": 5.5} for k in range(20)]
+    run = _learn_run(learn_run, {"perturbations": perturbations})
+    how = combination(run, {"episodes": episodes})
+    assert {name: how[name] for name in expected} == expected
+    assert combination(run, {"steps": 3}) ["F_b"] == "the nominal walk (one episode)"  # no episodes list: one episode
+
+
+def test_the_verdict_says_whether_the_best_gains_walk_a_minute(learn_run, run_copy):
+    import time
+
+    import biped
+    from biped.report.page import LONG_WALK, _walks, long_walk
+
+    best = json.loads((learn_run / "best.json").read_text())
+    minute = biped.simulate(biped.Gains.from_mapping(best["gains"]), duration=LONG_WALK, record="fitness").summary
+    _, page = page_of(learn_run)
+    if minute["fell"]:
+        assert "For 60 s? No." in page.text
+        assert f"they fall at {minute['balance_time_s']:.2f} s ({minute['fall_reason']}) after {minute['steps']} steps" in page.text
+    # walker walks a minute on the default robot: put its gains and 5.5 s walk in place of the run's best
+    walker = biped.load_gains("walker").to_dict()
+    summary = biped.simulate("walker", duration=5.5).summary
+    minute = biped.simulate("walker", duration=LONG_WALK, record="fitness").summary
+    best.update(gains=walker, summary=summary, verdict="walks")
+    (run_copy / "best.json").write_text(json.dumps(best))
+    _, page = page_of(run_copy)
+    assert "For 60 s? Yes." in page.text
+    assert f"they walk the whole 60 s: {minute['steps']} steps, {minute['distance_m']:.1f} m" in page.text
+    assert [a["class"] for tag, a in page.tags if tag == "div" and "verdict" in a.get("class", "")] == ["verdict walks"]
+    run = read_folder(run_copy).learn
+    t0 = time.perf_counter()
+    assert long_walk(run, _walks(run)[1])["walks"]
+    print(f"the {LONG_WALK:g} s walk of the verdict took {time.perf_counter() - t0:.2f} s")
+
+
+def test_a_walk_that_falls_within_the_minute_is_not_called_walks(learn_run, run_copy):
+    """The paper's trap: the best gains walk the 5.5 s episode and fall at 7.93 s; the verdict must not say Walks."""
+    import biped
+
+    best = json.loads((learn_run / "best.json").read_text())
+    p0 = biped.load_gains("p0").to_dict()  # falls at 1.56 s: stands in for a gait that falls after its episode
+    best.update(gains=p0, summary=dict(best["summary"], fell=False, steps=13, distance_m=4.4, balance_time_s=5.5), verdict="walks")
+    (run_copy / "best.json").write_text(json.dumps(best))
+    _, page = page_of(run_copy)
+    word = page.text.split("Did it walk?")[0]
+    assert "Walks, then falls" in word and "For 60 s? No." in page.text
+    assert [a["class"] for tag, a in page.tags if tag == "div" and "verdict" in a.get("class", "")] == ["verdict stands"]
+
+
+def test_the_run_context_is_on_the_page(learn_run):
+    from biped.experiments.learn import biped_version
+
+    best = json.loads((learn_run / "best.json").read_text())
+    context = best["run"]
+    rows = journal(learn_run)
+    assert context["evaluations_simulated"] == len(rows) and context["evaluations_replayed"] == 0
+    assert context["simulated_s"] == pytest.approx(sum(r["summary"]["balance_time_s"] for r in rows), abs=1e-6)
+    assert context["biped_version"] == biped_version() and context["finished_utc"].endswith("+00:00")
+    _, page = page_of(learn_run)
+    assert f"{len(rows)} in the journal: {len(rows)} simulated, 0 replayed from the journal" in page.text
+    assert f"{context['simulated_s']:.0f} s of robot time" in page.text
+    assert f"{context['wall_s']:.1f} s" in page.text and context["finished_utc"] in page.text and biped_version() in page.text
+    assert "of simulation)" not in page.text  # the old "172 (20.8 s of simulation)" that read as a time
+
+
+def test_ties_are_one_row_and_the_gains_table_lists_each(learn_run):
+    import dataclasses
+
+    from biped.report.page import journal_gains_table, journal_table
+
+    run = read_folder(learn_run).learn
+    first = run.top[0]
+    fitness = dict(first.fitness, F_t=first.fitness["F_t"] + 1.0)  # above every other row
+    tied = [dataclasses.replace(first, seq=first.seq + 100 * k, fitness=fitness, gains=dict(first.gains, kp1=float(k)))
+            for k in range(3)]  # fmt: skip
+    run = dataclasses.replace(run, top=tied + run.top)
+    rows = journal_table(run).rows
+    head = journal_table(run).columns
+    assert [c.text for c in rows[0][:3]] == ["1–3", str(first.seq), "3 tie"]
+    assert rows[1][0].text.split("–")[0] == "4" and rows[1][1].text == str(first.seq)  # the real first row, after the three
+    gains = journal_gains_table(run)
+    assert [r[1].text for r in gains.rows[:3]] == [str(e.seq) for e in tied] and [r[3].text for r in gains.rows[:3]] == ["0", "1", "2"]
+    assert head[:4] == ["rank", "eval", "ties", "F_t"] and "kp1" not in head  # the gains are in their own table
 
 
 def test_learn_report_has_its_sections_and_no_before_after_without_renders(learn_run):
@@ -97,8 +218,10 @@ def test_journal_table_lists_the_best_evaluations_with_gains_and_verdict(learn_r
     assert page.column("table-journal", "eval") == [str(r["seq"]) for r in expected]
     assert page.column("table-journal", "F_t") == [f"{r['F_t']:.3f}" for r in expected]
     assert page.column("table-journal", "verdict") == [verdict(r["summary"]) for r in expected]
-    head = page.tables["table-journal"]["head"]
+    head = page.tables["table-journal-gains"]["head"]
     assert head[-13:] == list(expected[0]["gains"])  # the 13 gains, Table II order
+    assert page.column("table-journal-gains", "eval") == [str(r["seq"]) for r in expected]
+    head = page.tables["table-journal"]["head"]
     sort = page.tables["table-journal"]["sort"]
     k = head.index("F_t")
     assert [float(s[k]) for s in sort] == [r["F_t"] for r in expected]  # sorts by the full value, not the rounded text
@@ -127,6 +250,8 @@ def test_filmstrips_and_animations_are_embedded_and_nothing_is_fetched(run_copy)
         assert f"data:{mime};base64,{base64.b64encode((run_copy / name).read_bytes()).decode()}" in html
     sources = [a["src"] for tag, a in page.tags if "src" in a]
     assert len(sources) == 5 and all(src.startswith("data:") for src in sources)
+    full = [a["href"] for tag, a in page.tags if tag == "a" and a.get("title", "").startswith("full size")]
+    assert full == ["learning_curve.png", "after_filmstrip.png", "before_filmstrip.png", "before.gif", "after.gif"]  # beside the page
     assert not [tag for tag, a in page.tags if tag == "link"]
     assert not [a for tag, a in page.tags if tag == "a" and a["href"].startswith(("http:", "https:", "//"))]
 

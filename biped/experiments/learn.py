@@ -291,7 +291,7 @@ def learn_in_folder(
             rows = list(journal.rows())
         result.out = folder.path
         try:
-            _write_results(folder, result, rows, config, sim, render=render)
+            _write_results(folder, result, rows, config, sim, render=render, fitness_config=fitness_config)
         except OSError as exc:
             raise BipedError(
                 f"cannot write the results into {folder.path} ({exc.strerror or exc}: {exc.filename or ''}); every "
@@ -321,7 +321,36 @@ def settings_tables(sim: SimConfig, controller: Mapping[str, float] | None = Non
     return out
 
 
-def _write_results(folder: RunFolder, result: LearnResult, rows: list, config: LearnConfig, sim: SimConfig, *, render: bool) -> None:
+def run_context(result: LearnResult, rows: list) -> dict[str, Any]:
+    """When, with which biped and at what cost a run was learned (best.json's ``run``, the report's context).
+
+    ``wall_s`` and the simulated/replayed counts are this session's (a resume
+    replays the journal's evaluations instead of simulating them again);
+    ``simulated_s`` is the robot time of every journaled evaluation's episodes,
+    each until it ended (a fall ends one early).
+    """
+    from datetime import datetime, timezone
+
+    simulated_s = 0.0
+    for row in rows:
+        summary = row["summary"]
+        episodes = summary.get("episodes")
+        if isinstance(episodes, list) and episodes:
+            simulated_s += sum(float(e.get("balance_time_s", 0.0)) for e in episodes)
+        else:
+            simulated_s += float(summary["balance_time_s"])
+    return {
+        "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "biped_version": biped_version(),
+        "wall_s": round(result.wall_s, 3),
+        "evaluations_simulated": result.simulated,
+        "evaluations_replayed": result.nfev - result.simulated,
+        "simulated_s": round(simulated_s, 3),
+    }
+
+
+def _write_results(folder: RunFolder, result: LearnResult, rows: list, config: LearnConfig, sim: SimConfig, *, render: bool,
+                   fitness_config: FitnessConfig | None = None) -> None:  # fmt: skip
     """best.json, the learning curve and, with ``render``, Fig. 6's filmstrips and animations."""
     folder.write_best({
         "gains": result.best.to_dict(),
@@ -339,11 +368,15 @@ def _write_results(folder: RunFolder, result: LearnResult, rows: list, config: L
         "optimizer": config.optimizer,
         "optimizer_message": result.message,
         "weights": list(config.weights),
+        "run": run_context(result, rows),
     })  # fmt: skip
+    from biped.criteria import weighted
     from biped.viz.plots import learning_curve
 
-    learning_curve(rows, folder.path / "learning_curve.png",
-                   title=f"biped learn: {config.optimizer} from {config.start}, W={list(config.weights)}")  # fmt: skip
+    weights = weighted(config.weights, fitness_config or FitnessConfig())
+    learning_curve(rows, folder.path / "learning_curve.png", weights=weights,
+                   title=f"biped learn: {config.optimizer} from {config.start}; weights "
+                         + ", ".join(f"{name} {w:g}" for name, w in weights.items()))  # fmt: skip
     if render:
         write_before_after(result.start, result.best, folder.path, sim=sim, after_controller=result.best_controller)
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import base64
 import dataclasses
 import hashlib
+import math
 import os
 from pathlib import Path
 from typing import Any, Mapping
@@ -29,10 +30,11 @@ from urllib.parse import quote
 import jinja2
 from markupsafe import Markup
 
+from biped.criteria import CRITERIA, PAPER_WEIGHT_KEYS, Criterion
 from biped.errors import BipedError
 from biped.report import read
-from biped.report.cells import (MISSING, Cell, Table, cell, finite, fmt, number, percent, short, table, verdict_tag,
-                                weights_label)
+from biped.report.cells import (MISSING, Cell, Table, cell, finite, fmt, number, percent, short, sort_key, table,
+                                verdict_tag, weights_label)
 
 REPORT_NAME = "report.html"
 _MIME = {".png": "image/png", ".gif": "image/gif"}
@@ -49,7 +51,10 @@ def data_uri(path: Path) -> str:
 
 
 def _figure(path: Path | None, caption: str, *, alt: str = "") -> dict[str, str] | None:
-    return None if path is None else {"src": data_uri(path), "caption": caption, "alt": alt or caption, "name": path.name}
+    """A figure for the page: the image embedded, and a link to the full-size file beside the page."""
+    if path is None:
+        return None
+    return {"src": data_uri(path), "caption": caption, "alt": alt or caption, "name": path.name, "href": quote(path.name)}
 
 
 def _link(target: Path, base: Path) -> str:
@@ -117,12 +122,17 @@ def _joints(value: Any) -> str:
     return fmt(value)
 
 
-def _criteria_table(walks: list[tuple[str, Mapping[str, Any]]], weight_of: Mapping[str, Any], shown: list[str]) -> Table:
+def _criteria_table(walks: list[tuple[str, Mapping[str, Any]]], weight_of: Mapping[str, Any], shown: list[str],
+                    combined: Mapping[str, str]) -> Table:  # fmt: skip
+    """One line per criterion: what it measures, its equation, its weight, how the episodes were combined, its values."""
+    info = {c.name: c for c in criteria()}
     rows = []
     for c in shown:
-        rows.append([Cell(c), Cell(short(weight_of[c]) if c in weight_of else MISSING, tag="num")]
-                    + [cell(f.get(c)) for _, f in walks])  # fmt: skip
-    return table(["criterion", "weight"] + [name for name, _ in walks], rows, sortable=False)
+        what = (f"{info[c].label}: {info[c].doc}", info[c].equation) if c in info else ("total fitness, the weighted sum", "eq. (6)")
+        rows.append([Cell(c), Cell(what[0], tag="wrap"), Cell(what[1]), Cell(short(weight_of[c]) if c in weight_of else MISSING, tag="num"),
+                     Cell(combined.get(c, MISSING), tag="wrap")] + [cell(f.get(c)) for _, f in walks])  # fmt: skip
+    return table(["criterion", "what it measures", "from", "weight", "per evaluation"] + [name for name, _ in walks], rows,
+                 sortable=False, id="criteria")  # fmt: skip
 
 
 def _gains_table(start: Mapping[str, Any] | None, best: Mapping[str, Any]) -> Table:
@@ -144,40 +154,104 @@ def _table(config: Mapping[str, Any], name: str) -> Mapping[str, Any]:
     return value if isinstance(value, dict) else {}
 
 
+def criteria() -> list[Criterion]:
+    """Every criterion the page can show, in F_t's order: :data:`biped.criteria.CRITERIA`, the one place they are declared
+    (each with its name, label, equation, one-line doc and how its weight is read)."""
+    return list(CRITERIA.values())
+
+
 def _weights(run: read.LearnRun) -> dict[str, Any]:
-    """The weight of each criterion in F_t: W from [learn] (or best.json), F_f and F_p's from [fitness]."""
+    """The weight of each criterion in F_t: W from [learn] (or best.json), the others' from their [fitness] field."""
     w = _table(run.config, "learn").get("weights", (run.best or {}).get("weights"))
     w = list(w) if isinstance(w, list) and len(w) == 4 else [None] * 4
     fitness = _table(run.config, "fitness")
-    return dict(zip(("F_l", "F_b", "F_e", "F_c"), w)) | {"F_f": fitness.get("flat_weight"), "F_p": fitness.get("periodic_weight"),
-                                                           "F_v": fitness.get("speed_weight"),
-                                                           "F_cot": fitness.get("transport_weight")}
+    return {c.name: w[PAPER_WEIGHT_KEYS.index(c.weight)] if c.paper else fitness.get(c.weight) for c in criteria()}
 
 
 def _shown_criteria(run: read.LearnRun) -> list[str]:
-    """F_l .. F_c and F_t, with F_f, F_p and F_v only where the run weighs them."""
+    """The paper's four criteria and F_t, with the others only where the run weighs them."""
     weights = _weights(run)
-    shown = ["F_l", "F_b", "F_e", "F_c"]
-    shown += [c for c in ("F_f", "F_p", "F_v", "F_cot") if finite(weights[c]) and weights[c]]
-    return shown + ["F_t"]
+    return [c.name for c in criteria() if c.paper or (finite(weights[c.name]) and weights[c.name])] + ["F_t"]
+
+
+_RULES = {"mean": "mean", "min": "worst", "cvar": "CVaR"}
+
+
+def combination(run: read.LearnRun, summary: Mapping[str, Any] | None) -> dict[str, str]:
+    """How each criterion of an evaluation was combined over its episodes ("mean over 20 episodes").
+
+    Args:
+      run: the run (its [perturbations] table says the rule and what it combines).
+      summary: a walk summary of the run; its ``episodes`` list, if any, counts the episodes.
+
+    Returns:
+      ``{criterion: how}`` for every criterion and F_t.
+    """
+    episodes = summary.get("episodes") if isinstance(summary, Mapping) else None
+    n = len(episodes) if isinstance(episodes, list) else 1
+    names = [c.name for c in criteria()]
+    if n <= 1:
+        return {name: "the nominal walk (one episode)" for name in names} | {"F_t": "eq. (6) of the criteria"}
+    perturbations = _table(run.config, "perturbations")
+    rule, alpha = perturbations.get("combine", "mean"), finite(perturbations.get("cvar_alpha"))
+    if rule == "min":
+        how = f"the worst of {n} episodes (by F_t)"
+    elif rule == "cvar" and alpha is not None:
+        worst = max(1, math.ceil(alpha * n - 1e-9))
+        how = f"mean of the worst {worst} of {n} episodes by F_t (CVaR, α = {alpha:g})"
+    else:
+        how = f"mean over {n} episodes"
+    if perturbations.get("combined") == "balance":
+        return {name: how if name == "F_b" else "the nominal walk's" for name in names} | {"F_t": "eq. (6) of these"}
+    return {name: how for name in names} | {"F_t": "eq. (6) of these"}
+
+
+def _tie_key(e: read.Evaluation) -> tuple:
+    """What two evaluations share when they tie: every criterion and the walk's numbers (their gains differ)."""
+    summary = e.summary
+    return (tuple(sorted((k, repr(v)) for k, v in e.fitness.items())),
+            tuple(repr(summary.get(k)) for k in ("steps", "distance_m", "balance_time_s", "fell")))  # fmt: skip
+
+
+def _ties(top: list[read.Evaluation]) -> list[tuple[int, list[read.Evaluation]]]:
+    """The best evaluations grouped into runs of ties (consecutive in rank order), each with its first rank."""
+    groups: list[tuple[int, list[read.Evaluation]]] = []
+    for rank, e in enumerate(top, start=1):
+        if groups and _tie_key(groups[-1][1][0]) == _tie_key(e):
+            groups[-1][1].append(e)
+        else:
+            groups.append((rank, [e]))
+    return groups
 
 
 def journal_table(run: read.LearnRun) -> Table:
-    """The journal's best evaluations: rank, criteria, the walk, its verdict and its 13 gains; sortable."""
+    """The journal's best evaluations: rank, criteria, the walk and its verdict; ties shown once; sortable."""
     criteria = _shown_criteria(run)
+    columns = ["rank", "eval", "ties", "F_t"] + [c for c in criteria if c != "F_t"] + ["verdict", "steps", "distance (m)", "T_b (s)"]
+    rows = []
+    for rank, group in _ties(run.top):
+        e, n = group[0], len(group)
+        ranks = Cell(str(rank) if n == 1 else f"{rank}–{rank + n - 1}", sort=sort_key(rank), tag="num")
+        ties = Cell("" if n == 1 else f"{n} tie", sort=sort_key(n), tag="num")
+        rows.append([ranks, cell(e.seq), ties, cell(e.fitness["F_t"])] + [cell(e.fitness.get(c)) for c in criteria if c != "F_t"]
+                    + [cell(e.verdict), cell(e.summary.get("steps")), cell(e.summary.get("distance_m")),
+                       cell(e.summary.get("balance_time_s"))])  # fmt: skip
+    tied = sum(len(g) for _, g in _ties(run.top) if len(g) > 1)
+    note = (f" Evaluations with the same criteria and walk are one row ({tied} of them tie): 'eval' is the first of them, "
+            "the gains table below lists each." if tied else "")  # fmt: skip
+    return table(columns, rows, id="journal",
+                 caption=f"The {len(run.top)} best of {run.evaluations} evaluations by F_t (click a column to sort).{note}")
+
+
+def journal_gains_table(run: read.LearnRun) -> Table:
+    """The gains of the journal's best evaluations (every one, ties included), Table II order; sortable."""
     names: list[str] = []
     for e in run.top:
         names += [n for n in e.gains if n not in names]
-    columns = ["rank", "eval", "F_t"] + [c for c in criteria if c != "F_t"] + ["verdict", "steps", "distance (m)",
-                                                                           "T_b (s)"] + [str(n) for n in names]
-    rows = []
-    for rank, e in enumerate(run.top, start=1):
-        rows.append([cell(rank), cell(e.seq), cell(e.fitness["F_t"])] + [cell(e.fitness.get(c)) for c in criteria if c != "F_t"]
-                    + [cell(e.verdict), cell(e.summary.get("steps")), cell(e.summary.get("distance_m")),
-                       cell(e.summary.get("balance_time_s"))]
-                    + [cell(e.gains.get(n), None) for n in names])  # fmt: skip
-    return table(columns, rows, id="journal",
-                 caption=f"The {len(run.top)} best of {run.evaluations} evaluations by F_t (click a column to sort).")
+    rows = [[cell(rank), cell(e.seq), cell(e.fitness["F_t"])] + [cell(e.gains.get(n), None) for n in names]
+            for rank, e in enumerate(run.top, start=1)]  # fmt: skip
+    return table(["rank", "eval", "F_t"] + [str(n) for n in names], rows, id="journal-gains",
+                 caption="The gains of the same evaluations, one row each.")
 
 
 def _settings(run: read.LearnRun) -> list[tuple[str, str]]:
@@ -230,6 +304,66 @@ def _walks(run: read.LearnRun) -> tuple[_Walk | None, _Walk | None]:
     return before, after
 
 
+LONG_WALK = 60.0  # s: the verdict also asks whether the best gains walk this long (a minute, as the README's gaits)
+
+
+def long_walk(run: read.LearnRun, walk: _Walk) -> dict[str, Any]:
+    """The best gains walked ``LONG_WALK`` s on the run's robot and episode: did they keep walking?
+
+    The run's settings (``config.toml``, else the journal's) with the best's
+    learned controller constants (best.json's ``[controller]``) over them, as
+    ``biped walk --gains best.json`` walks it.  About 0.3 s of computing.
+
+    Returns:
+      ``{"walks": bool, "text": str}``; ``text`` says why not where it could not be simulated.
+    """
+    from biped.control.gains import NAMES, Gains
+    from biped.experiments.config import sim_config_from_mapping
+    from biped.sim.gait import verdict
+    from biped.sim.simulate import simulate
+
+    tables = {k: dict(v) for k, v in run.config.items() if isinstance(v, dict) and k in ("robot", "controller", "initial", "episode")}
+    learned = (run.best or {}).get("controller")
+    if not isinstance(learned, dict):  # a journal row: the learned constants, if any, beside the 13 gains
+        learned = {k: v for k, v in walk.gains.items() if k not in NAMES}
+    tables["controller"] = {**tables.get("controller", {}), **learned}
+    try:
+        sim = sim_config_from_mapping(tables, source=f"{run.folder}'s settings")
+        gains = Gains.from_mapping({k: v for k, v in walk.gains.items() if k in NAMES}, source=f"the gains of {run.folder}")
+        summary = simulate(gains, **{**sim.simulate_kwargs(), "duration": LONG_WALK, "record": "fitness"}).summary
+    except BipedError as exc:
+        return {"walks": False, "text": f"they could not be walked ({exc})"}
+    outcome = verdict(summary)
+    if outcome == "walks":
+        return {"walks": True, "text": f"they walk the whole {LONG_WALK:g} s: {fmt(summary.get('steps'))} steps, "
+                                       f"{fmt(summary.get('distance_m'), 1, 'm')} at {fmt(summary.get('mean_speed_mps'), 2, 'm/s')}"}
+    if outcome == "falls":
+        reason = summary.get("fall_reason")
+        return {"walks": False, "text": f"they fall at {fmt(summary.get('balance_time_s'), 2, 's')}" + (f" ({reason})" if reason else "")
+                                        + f" after {fmt(summary.get('steps'))} steps"}  # fmt: skip
+    return {"walks": False, "text": f"they stay up but hardly walk ({fmt(summary.get('steps'))} steps)"}
+
+
+def _context(run: read.LearnRun) -> list[tuple[str, str]]:
+    """When, with what and at what cost the run was learned (best.json's ``run``; older runs lack some)."""
+    record = (run.best or {}).get("run")
+    record = record if isinstance(record, dict) else {}
+    simulated, replayed = finite(record.get("evaluations_simulated")), finite(record.get("evaluations_replayed"))
+    items = [("finished", fmt(record.get("finished_utc")) if record.get("finished_utc") else MISSING),
+             ("biped version", fmt(record.get("biped_version")) if record.get("biped_version") else MISSING)]  # fmt: skip
+    wall = finite(record.get("wall_s"))
+    items.append(("wall time", MISSING if wall is None else f"{wall:.1f} s" + (" (the last session)" if replayed else "")))
+    if simulated is not None and replayed is not None:
+        items.append(("evaluations", f"{run.evaluations} in the journal: {simulated:.0f} simulated, {replayed:.0f} replayed "
+                                     "from the journal"))  # fmt: skip
+    else:
+        items.append(("evaluations", f"{run.evaluations} in the journal"))
+    seconds = finite(record.get("simulated_s"))
+    items.append(("simulated time", MISSING if seconds is None else f"{seconds:.0f} s of robot time, every episode until it ended"))
+    items.append(("compute time", f"{run.sim_s:.1f} s, summed over the evaluations (more than the wall time with workers)"))
+    return items
+
+
 def learn_section(run: read.LearnRun) -> dict[str, Any]:
     """Everything the page shows of a learn run."""
     best = run.best or {}
@@ -240,7 +374,7 @@ def learn_section(run: read.LearnRun) -> dict[str, Any]:
         "finished": run.best is not None,
         "evaluations": fmt(best.get("evaluations", run.evaluations)),
         "journaled": run.evaluations,
-        "sim_s": fmt(run.sim_s, 1, "s"),
+        "context": _context(run),
         "stop": fmt(best["optimizer_message"]) if best.get("optimizer_message") else "",
         "settings": _settings(run),
         "config_text": run.config_text,
@@ -248,22 +382,29 @@ def learn_section(run: read.LearnRun) -> dict[str, Any]:
         "start_name": fmt(learn["start"]) if "start" in learn else "",
     }
     if after is not None:
+        combined = combination(run, after.summary)
+        long = long_walk(run, after)
+        shown = after.verdict if after.verdict != "walks" or long["walks"] else "stands"
         section.update(
             verdict=after.verdict, walked=after.verdict == "walks", headline=describe_walk(after.summary, after.verdict),
+            long=long, long_s=f"{LONG_WALK:g}", shown_verdict=shown,
+            word="Walks" if shown == "walks" else ("Walks, then falls" if after.verdict == "walks" else after.verdict.capitalize()),
             F_t=fmt(after.fitness.get("F_t")), steps=fmt(after.summary.get("steps")),
             walks=_walks_table([(w.name, w.summary, w.verdict) for w in walks]),
-            criteria=_criteria_table([(w.name, w.fitness) for w in walks], _weights(run), _shown_criteria(run)),
+            criteria=_criteria_table([(w.name, w.fitness) for w in walks], _weights(run), _shown_criteria(run), combined),
             gains=_gains_table(before.gains if before else None, after.gains),
         )  # fmt: skip
     if before is not None:
         section["start_line"] = f"{describe_walk(before.summary, before.verdict)}, F_t = {fmt(before.fitness.get('F_t'))}"
     figures = run.figures
-    section["curve"] = _figure(figures.get("learning_curve.png"), "Learning curve: F_t of every evaluation, the best so far and its criteria")
-    section["before"] = [f for f in (_figure(figures.get("before_filmstrip.png"), "before: filmstrip"),
-                                      _figure(figures.get("before.gif"), "before: animation")) if f]  # fmt: skip
-    section["after"] = [f for f in (_figure(figures.get("after_filmstrip.png"), "after: filmstrip"),
-                                     _figure(figures.get("after.gif"), "after: animation")) if f]  # fmt: skip
+    section["curve"] = _figure(figures.get("learning_curve.png"), "Learning curve: F_t of every evaluation, the best so far and "
+                                                                  "its criteria")  # fmt: skip
+    section["after_filmstrip"] = _figure(figures.get("after_filmstrip.png"), "After, the best gains: filmstrip")
+    section["thumbnails"] = [f for f in (_figure(figures.get("before_filmstrip.png"), "Before, the start: filmstrip"),
+                                         _figure(figures.get("before.gif"), "Before: animation"),
+                                         _figure(figures.get("after.gif"), "After: animation")) if f]  # fmt: skip
     section["journal"] = journal_table(run) if run.top else None
+    section["journal_gains"] = journal_gains_table(run) if run.top else None
     return section
 
 

@@ -22,14 +22,20 @@ def running_best(values: Sequence[float]) -> np.ndarray:
     return np.maximum.accumulate(np.asarray(values, dtype=float)) if len(values) else np.zeros(0)
 
 
-def learning_curve(rows: Sequence[Mapping], path: str | Path, *, title: str = "") -> Path:
+def learning_curve(rows: Sequence[Mapping], path: str | Path, *, title: str = "",
+                   weights: Mapping[str, float] | None = None) -> Path:  # fmt: skip
     """Plots F_t of every evaluation, the running best, and the best's criteria.
 
     Args:
       rows: journal rows in evaluation order (``{"fitness": {...}, "summary": {...}}``).
       path: the PNG to write.
       title: the figure title.
+      weights: ``{criterion: weight}`` of the criteria that carry weight in the
+        run (:func:`biped.criteria.weighted`): those are plotted, their weights
+        in the legend; None plots F_l .. F_c.
     """
+    from matplotlib.ticker import MaxNLocator
+
     path = Path(path)
     f_t = np.array([r["fitness"]["F_t"] for r in rows], dtype=float)
     n = np.arange(1, f_t.size + 1)
@@ -49,9 +55,13 @@ def learning_curve(rows: Sequence[Mapping], path: str | Path, *, title: str = ""
     ax1.grid(alpha=0.3)
     if title:
         ax1.set_title(title)
-    for c in CRITERIA:
-        values = np.array([rows[i]["fitness"][c] for i in best_idx])
-        ax2.plot(n, values, c=_COLORS[c], label=f"${c[0]}_{c[2]}$ of the best")
+    shown = dict(weights) if weights is not None else {c: None for c in CRITERIA}
+    spare = iter(plt.rcParams["axes.prop_cycle"].by_key()["color"][4:])
+    for c, w in shown.items():
+        values = np.array([rows[i]["fitness"].get(c, np.nan) for i in best_idx], dtype=float)
+        symbol = f"${c[0]}_{c[2:]}$" if len(c) == 3 else f"${c[0]}_{{{c[2:]}}}$"  # F_l, F_{cot}
+        label = symbol + (f" (w {w:g})" if w is not None else "") + " of the best"
+        ax2.plot(n, values, c=_COLORS.get(c) or next(spare, "0.3"), label=label)
     steps = np.array([rows[i]["summary"]["steps"] for i in best_idx])
     ax2.set_xlabel("evaluations (simulations)")
     ax2.set_ylabel("criteria")
@@ -59,6 +69,8 @@ def learning_curve(rows: Sequence[Mapping], path: str | Path, *, title: str = ""
     ax3 = ax2.twinx()
     ax3.step(n, steps, where="post", c="0.4", ls="--", lw=1, label="steps of the best")
     ax3.set_ylabel("steps")
+    ax3.yaxis.set_major_locator(MaxNLocator(integer=True))  # steps are whole
+    ax2.xaxis.set_major_locator(MaxNLocator(integer=True))  # so are evaluations
     handles = ax2.get_legend_handles_labels()[0] + ax3.get_legend_handles_labels()[0]
     ax2.legend(handles, [h.get_label() for h in handles], loc="lower right", fontsize=8, ncol=3)
     fig.tight_layout()
