@@ -18,6 +18,7 @@ import math
 import os
 import signal
 import sys
+import time
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -234,39 +235,86 @@ def cmd_walk(args: argparse.Namespace) -> int:
 
 
 class _LearnProgress:
-    """A live progress bar: evaluations, best F_t and its criteria."""
+    """Progress of one learning on stderr: evaluations, best F_t and its criteria.
 
-    def __init__(self, total: int, label: str, *, enabled: bool = True):
+    On a terminal, a live bar (rich); elsewhere (a pipe, a log file, a CI job)
+    whole plain lines, one per tenth of the budget and one at the end, never
+    cut to a width.  Nothing is shown before the first evaluation, so a run
+    refused at its start prints its one error line and no bar.
+    """
+
+    #: Lines printed on a non-terminal: one per this fraction of the budget.
+    LINE_EVERY = 0.1
+
+    def __init__(self, total: int, label: str, *, enabled: bool = True, stream=None):
+        self.enabled = enabled
+        self._total, self._label = total, label
+        self._stream = stream if stream is not None else sys.stderr
+        self._live = enabled and _is_terminal(self._stream)
+        self._progress = None  # the rich bar, once the first evaluation is in
+        self._task = None
+        self._started = time.monotonic()
+        self._next_line = 1  # the next tenth of the budget that prints a line
+        self._pending: str | None = None  # the last status not yet printed as a line
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, *exc):
+        if self._progress is not None:
+            self._progress.stop()
+        elif self._pending is not None and exc_type is None:  # the run's last state, as a whole line
+            self._print(self._pending)
+
+    def _bar(self):
         from rich.console import Console
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-        self.enabled = enabled
-        self._progress = Progress(
+        progress = Progress(
             TextColumn("[bold]{task.description}"),
             BarColumn(bar_width=24),
             MofNCompleteColumn(),
             TimeElapsedColumn(),
             TextColumn("{task.fields[status]}"),
-            console=Console(stderr=True),
+            console=Console(file=self._stream),
             transient=False,
-            disable=not enabled,
         )
-        self._task = self._progress.add_task(label, total=total, status="")
+        self._task = progress.add_task(self._label, total=self._total, status="")
+        progress.start()
+        return progress
 
-    def __enter__(self):
-        self._progress.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        self._progress.__exit__(*exc)
+    def _print(self, line: str) -> None:
+        print(line, file=self._stream, flush=True)
+        self._pending = None
 
     def __call__(self, run) -> None:
+        if not self.enabled:
+            return
         f, s = run.record["fitness"], run.record["summary"]
         status = (
             f"best F_t {f['F_t']:.3f} (F_l {f['F_l']:.2f} F_b {f['F_b']:.2f} F_e {f['F_e']:.2f} F_c {f['F_c']:.2f}; "
             f"{s['steps']} steps, {'fell' if s['fell'] else 'walks'})"
         )
-        self._progress.update(self._task, completed=run.nfev, status=status)
+        if self._live:
+            if self._progress is None:
+                self._progress = self._bar()
+            self._progress.update(self._task, completed=run.nfev, status=status)
+            return
+        line = f"{self._label} {run.nfev}/{self._total} ({time.monotonic() - self._started:.1f} s): {status}"
+        tenth = math.floor(run.nfev / max(self._total * self.LINE_EVERY, 1e-12))
+        if tenth >= self._next_line:
+            self._next_line = tenth + 1
+            self._print(line)
+        else:
+            self._pending = line
+
+
+def _is_terminal(stream) -> bool:
+    """True if ``stream`` is a terminal (a live bar can redraw there)."""
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
@@ -281,6 +329,11 @@ def cmd_learn(args: argparse.Namespace) -> int:
         if clash:
             raise BipedError(f"--resume takes the run's own settings; drop {clash[0]} (only --executor, --workers, --address may change)")
         out = Path(args.resume)
+        _check_folder(out, "--resume", must_exist=True, fix="give the folder of a learning run (biped learn --out DIR)")
+        from biped.experiments.runfolder import RunFolder
+
+        with RunFolder(out).lock():  # a folder in use says so, with its pid, rather than "holds no run" while it starts
+            pass
         config_path = out / CONFIG_NAME
         if not config_path.is_file():
             raise BipedError(f"{out} holds no learning run to resume (no {CONFIG_NAME}); start one with --out {out}")
@@ -294,6 +347,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
         experiment = _with_start_settings(experiment, config, args.config, name=args.experiment)
         config = experiment.learn_config(source="the learn settings", **flags)
         out = Path(args.out or "runs/learn")
+        _check_folder(out, "--out", must_exist=False, fix="give a folder (it is created if missing)")
     sim, fitness_config = experiment.sim, experiment.fitness
 
     def on_start(report) -> None:
@@ -349,9 +403,43 @@ def _episode_duration(value: float | None, default: float, sim) -> float:
     return duration
 
 
-def _prepare_out(out: Path) -> None:
-    if out.exists() and not out.is_dir():
-        raise BipedError(f"--out {out} is a file; give a folder")
+def _not_a_folder(path: Path) -> str | None:
+    """What ``path`` is when it is not a folder, as the end of a message; None for a folder (or a link to one).
+
+    "does not exist", "is a file, not a folder", "is a device, not a folder"
+    (``/dev/null``), "is a named pipe ...", "is a socket ...", "is a symbolic
+    link to nothing", "lies inside a file ...".
+    """
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return "is a symbolic link to nothing" if os.path.islink(path) else "does not exist"
+    except NotADirectoryError:
+        return "lies inside a file (a part of the path before its last name is not a folder)"
+    except OSError as exc:
+        return f"cannot be examined ({exc.strerror or exc})"
+    if stat.S_ISDIR(mode):
+        return None
+    for test, what in ((stat.S_ISREG, "a file"), (stat.S_ISCHR, "a device"), (stat.S_ISBLK, "a device"),
+                       (stat.S_ISFIFO, "a named pipe"), (stat.S_ISSOCK, "a socket")):  # fmt: skip
+        if test(mode):
+            return f"is {what}, not a folder"
+    return "is not a folder"
+
+
+def _check_folder(path: Path, label: str, *, must_exist: bool, fix: str) -> None:
+    """One line if ``path`` (the user's ``label`` value) is not a folder (or, unless ``must_exist``, missing)."""
+    problem = _not_a_folder(path)
+    if problem is None or (problem == "does not exist" and not must_exist):
+        return
+    raise BipedError(f"{label} {path} {problem}; {fix}".lstrip())
+
+
+def _prepare_out(out: Path, label: str = "--out") -> None:
+    """Creates the output folder ``out``, or one line saying why it cannot be one."""
+    _check_folder(out, label, must_exist=False, fix="give a folder (it is created if missing)")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -395,6 +483,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def cmd_figure(args: argparse.Namespace) -> int:
     from biped.experiments.figures import make_figure
 
+    if args.source is not None:
+        _check_folder(Path(args.source), "--from", must_exist=True, fix="give the folder a biped command wrote with --out")
     path = make_figure(args.name, source=args.source, out=args.out)
     print(f"wrote {path}")
     return 0
@@ -526,6 +616,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     from biped.report import write_report
 
     options = {} if args.top is None else {"top": args.top}
+    _check_folder(Path(args.folder), "", must_exist=True, fix="give the folder a biped command wrote with --out")
     print(f"wrote {write_report(args.folder, **options)}")
     return 0
 
@@ -775,6 +866,7 @@ class _Signals:
 
     def __init__(self) -> None:
         self.status: int | None = None  # the command's exit status, once it has one
+        self.received: int | None = None  # the first signal received while the command ran
         self._previous: dict[int, Any] = {}
 
     def install(self) -> None:
@@ -798,10 +890,20 @@ class _Signals:
                 except (OSError, ValueError):
                     pass
             os._exit(self.status)
+        if self.received is None:
+            self.received = signum
         if signum == signal.SIGINT:
             raise KeyboardInterrupt
         signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second kill must not cut the clean-up short
         raise Terminated
+
+    def stopped(self, prog: str, command: str | None) -> int:
+        """Prints the one line of a command stopped by the signal received; returns its exit status."""
+        if self.received == signal.SIGINT:
+            print(_stopped_line(prog, command, "interrupted"), file=sys.stderr)
+            return EXIT_INTERRUPTED
+        print(_stopped_line(prog, command, "terminated (SIGTERM)"), file=sys.stderr)
+        return EXIT_TERMINATED
 
 
 def _stopped_line(prog: str, command: str | None, how: str) -> str:
@@ -828,17 +930,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog, command = f"biped {args.command}", args.command
         _check_bounds(args)
         status = args.func(args)
+    except KeyboardInterrupt as exc:  # Terminated included
+        if signals.received is None:  # raised by a caller's own handler
+            signals.received = signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT
+        status = signals.stopped(prog, command)
     except BipedError as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        status = 2
-    except Terminated:
-        print(_stopped_line(prog, command, "terminated (SIGTERM)"), file=sys.stderr)
-        status = EXIT_TERMINATED
-    except KeyboardInterrupt:
-        print(_stopped_line(prog, command, "interrupted"), file=sys.stderr)
-        status = EXIT_INTERRUPTED
+        if signals.received is not None:
+            status = signals.stopped(prog, command)
+        else:
+            print(f"{prog}: error: {exc}", file=sys.stderr)
+            status = 2
     except BrokenPipeError:
         status = 0
+    except Exception:
+        # A signal's exception can come back as another: an extension module whose
+        # initialisation it interrupted raises ImportError("initialization failed").
+        if signals.received is None:
+            raise
+        status = signals.stopped(prog, command)
     except SystemExit as exc:  # argparse: --help (0), a bad option (2, its one line printed)
         signals.status = exc.code if isinstance(exc.code, int) else 2
         if argv is not None:
