@@ -49,6 +49,16 @@ def test_the_config_reference_covers_every_table():
         assert f":table: {table}\n" in page
 
 
+def test_every_registered_environment_has_a_page_from_its_docstring():
+    envs = pytest.importorskip("biped.envs")
+    index = (DOCS / "reference" / "envs" / "index.md").read_text()
+    for env_id, entry in envs.ENVIRONMENTS.items():
+        module = entry.split(":")[0]
+        pages = [p for p in (DOCS / "reference" / "envs").glob("*.md") if f"{{docstring}} {module}\n" in p.read_text()]
+        assert len(pages) == 1, f"{env_id}: one docs/reference/envs page with ```{{docstring}} {module}"
+        assert f"`{env_id}`" in pages[0].read_text() and f"\n{pages[0].stem}\n" in index
+
+
 def _examples(page: Path) -> list[tuple[str, str | None]]:
     """The page's python blocks, each with the text block right after it (or None)."""
     blocks = FENCE.findall(page.read_text())
@@ -69,6 +79,7 @@ def _runnable(page: Path) -> bool:
 PAGES = sorted(p for p in (DOCS / "tutorials").glob("*.md")) + sorted(p for p in (DOCS / "howto").glob("*.md"))
 
 
+@pytest.mark.slow  # one fresh interpreter per page
 @pytest.mark.parametrize("page", [p for p in PAGES if _runnable(p)], ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_the_pages_code_examples_run_and_print_what_they_say(page):
     examples = _examples(page)

@@ -26,6 +26,9 @@
 ``criteria-table``
     Every criterion of ``biped.criteria.CRITERIA`` (name, label, equation, weight, formula).
 
+``axes-table``
+    Every perturbation axis of ``biped.sim.axes.AXES`` (key, flag, unit, meaning, referee values).
+
 ``parser-epilog``
     A ``biped`` subcommand's epilog (the registries' listings of ``--help``), preformatted.
 
@@ -194,6 +197,21 @@ class CriteriaTable(_MarkdownDirective):
         return self.render(markdown_table(["criterion", "measures", "from", "weight", "formula"], rows))
 
 
+class AxesTable(_MarkdownDirective):
+    """Every perturbation axis of :data:`biped.sim.axes.AXES`: key, unit, meaning, the referee's values."""
+
+    def run(self):
+        from biped.sim.axes import AXES
+
+        rows = []
+        for a in AXES.values():
+            referee = ", ".join(f"{v:g}" for v in a.referee) if a.referee else "—"
+            rows.append([f"`{a.name}`", f"`{a.key}`, `{a.flag}`", a.unit, a.doc, referee])
+        return self.render(markdown_table(
+            ["axis", "`[perturbations]` key, `biped robustness` flag", "unit", "a value means", "the referee's values"], rows
+        ))
+
+
 class ResultsTable(_MarkdownDirective):
     """A table rendered from ``docs/results/FILE.json``, with the command that measured it."""
 
@@ -321,6 +339,7 @@ def setup(app):
     app.add_directive("config-table", ConfigTable)
     app.add_directive("results-table", ResultsTable)
     app.add_directive("criteria-table", CriteriaTable)
+    app.add_directive("axes-table", AxesTable)
     app.add_directive("parser-epilog", ParserEpilog)
     app.add_directive("docstring", Docstring)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
