@@ -26,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).parent))  # for the __main__ block below
 
 import biped  # noqa: E402
 from _browser import chromium  # noqa: E402
+from _cli import run_cli  # noqa: E402
 from _devtools import open_page  # noqa: E402
 from _viewer import free_port, running_viewer  # noqa: E402
 from biped.robot.spec import RobotSpec  # noqa: E402
@@ -121,7 +122,7 @@ def test_view_serves_the_page_and_chromium_shows_the_walking_robot(tmp_path):
         assert shows_robot(tmp_path / "viewer.png")
 
         code, stop_s = viewer.stop(signal.SIGINT)
-        assert code == 0 and stop_s < 5.0, (code, stop_s, viewer.stderr)
+        assert code == 130 and stop_s < 5.0, (code, stop_s, viewer.stderr)
         assert not viewer.group_alive()
     print(f"page served {served_s:.2f} s after start; robot on screen {shown_s:.1f} s after opening; stopped {stop_s:.2f} s after SIGINT")
 
@@ -142,7 +143,17 @@ def test_replay_plays_in_the_browser(tmp_path):
         capture_viewer(viewer.url, tmp_path / "replay.png", size=TEST_WINDOW)
         assert shows_robot(tmp_path / "replay.png")
         code, stop_s = viewer.stop(signal.SIGINT)
-        assert code == 0 and stop_s < 5.0
+        assert code == 130 and stop_s < 5.0
+
+
+def test_view_screenshot_writes_the_robot_at_the_time_asked(tmp_path):
+    """biped view --screenshot: headless, no browser window of the test's own, the robot on screen, paused at --at."""
+    chromium()
+    png = tmp_path / "viewer.png"
+    proc = run_cli("view", "--screenshot", png, "--at", "1.5", timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == f"wrote {png}\n"  # the one line: no address, no Studio banner or log
+    assert Image.open(png).size == (1200, 800) and shows_robot(png)
 
 
 if __name__ == "__main__":  # the README's screenshot: python tests/test_browser_viewer.py docs/viewer.png

@@ -511,3 +511,34 @@ def test_config_is_the_walks_config(tmp_path):
     for _ in range(len(traj.time)):
         episode.tick()
     assert np.array_equal(episode.tick_qpos, traj.qpos[-1])
+
+
+# --- starting at a later moment, and screenshots ---------------------------------------------------
+
+
+def test_advance_to_reaches_the_walk_of_biped_walk_at_that_time():
+    stepper = LiveStepper(LiveEpisode.from_config("walker", SimConfig()))
+    stepper.advance_to(0.6)
+    traj = biped.simulate("walker", duration=0.6)
+    assert stepper.episode.ticks == len(traj.time)
+    assert np.array_equal(stepper.episode.tick_qpos, traj.qpos[-1])  # the state the last tick started from, bit for bit
+    stepper.advance_to(0.3)  # never backwards
+    assert stepper.episode.ticks == len(traj.time)
+
+
+def test_at_past_the_end_of_a_replay_is_one_line_exit_2(saved_walk):
+    end = float(Trajectory.load(saved_walk).time[-1])
+    assert_one_line_error(run_cli("view", "--replay", saved_walk, "--at", end + 1, "--port", free_port()),
+                          "is past the end of the replayed walk")  # fmt: skip
+
+
+def test_screenshot_without_chromium_is_one_line_exit_2(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PATH=str(tmp_path), PYTHONUNBUFFERED="1")  # no browser on this PATH
+    proc = subprocess.run([sys.executable, "-m", "biped", "view", "--screenshot", tmp_path / "v.png"], capture_output=True,
+                          text=True, env=env, timeout=300)  # fmt: skip
+    assert_one_line_error(proc, "no Chromium on PATH")
+    assert "apt-get install chromium" in proc.stderr and not (tmp_path / "v.png").exists() and proc.stdout == ""
