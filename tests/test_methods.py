@@ -226,6 +226,25 @@ def test_cma_restarts_exactly_as_many_times_as_asked(options, sizes, restarts):
     assert result.message.startswith(f"CMA-ES stopped{restarts}: ")
 
 
+@pytest.mark.parametrize("restart_from", ["start", "best"])
+def test_a_cma_restart_is_centred_on_x0_or_on_the_best_point(restart_from):
+    seen = []
+
+    def recorded(v):
+        seen.append(np.array(v, dtype=float))
+        return sphere(v)
+
+    options = {"sigma0": 0.5, "popsize": 6, "restarts": 1, "restart_from": restart_from}
+    result = minimize(recorded, X0, method="cma", max_evals=50_000, seed=5, options=options)
+    sizes = np.diff([1] + [g.nfev for g in result.trace])
+    first_restarted = int(np.flatnonzero(sizes == 12)[0])  # the restart's first generation: 12 points
+    begin = 1 + int(sizes[:first_restarted].sum())
+    centre = np.mean(seen[begin : begin + 12], axis=0)
+    minimum = np.full(4, 0.3)  # where the first strategy converged: the best point so far
+    target, other = (X0, minimum) if restart_from == "start" else (minimum, X0)
+    assert np.linalg.norm(centre - target) < 0.5 < np.linalg.norm(centre - other)  # |X0 - minimum| = 1.48
+
+
 # --------------------------------------------------------------------------- the registry, iterated
 
 
