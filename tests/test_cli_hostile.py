@@ -17,6 +17,7 @@ import sys
 import pytest
 
 from _cli import assert_one_line_error, run_cli
+from _images import assert_drawn, leg_columns, png_pixels
 from biped.control.gains import load_gains
 from biped.sim.trajectory import Trajectory
 
@@ -55,7 +56,10 @@ def test_walk_out_of_a_diverging_walk_writes_everything(nan_torque_gains, tmp_pa
     assert proc.returncode == 0, proc.stderr
     assert "fell at 0.000 s (diverged)" in proc.stdout
     assert _strict_json((out / "summary.json").read_text())["fall_reason"] == "diverged"
-    assert (out / "trajectory.npz").stat().st_size > 0 and (out / "filmstrip.png").stat().st_size > 0
+    assert (out / "trajectory.npz").stat().st_size > 0
+    strip = png_pixels(out / "filmstrip.png")  # the robot where it diverged, at t = 0, in its legs' colours
+    assert_drawn(strip)
+    assert leg_columns(strip, "right").size > 0 and leg_columns(strip, "left").size > 0
 
 
 # --- unbounded resources: refused before anything is allocated or spawned ---------------

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from _cli import assert_one_line_error, run_cli
+from _images import assert_drawn, png_pixels
 from biped.errors import BipedError
 from biped.experiments.comparison import METRICS, format_stats
 from biped.experiments.compare import (
@@ -65,7 +66,7 @@ def test_every_optimizer_runs_through_compare(tmp_path):
         assert row["F_t"]["mean"] >= best["start"]["fitness"]["F_t"]  # the start is every run's first evaluation
     for name in ("compare.csv", "compare.md", "compare.json", "runs.csv", "compare.png"):
         assert (out / name).is_file()
-    assert (out / "compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert_drawn(png_pixels(out / "compare.png"))  # decoded whole, and drawn on
     with (out / "compare.csv").open() as stream:
         assert [r["optimizer"] for r in csv.DictReader(stream)] == list(methods.METHODS)
     assert json.loads((out / "compare.json").read_text()) == json.loads(json.dumps(comparison.table))

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from _cli import assert_one_line_error, run_cli
+from _images import assert_drawn, png_pixels
 from biped.errors import BipedError
 from biped.sim.simulate import simulate
 from biped.experiments import cycle as lc
@@ -69,8 +70,9 @@ def test_cli_analyze_json_and_files(tmp_path):
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert {"max_floquet", "converged_step", "floquet_multipliers", "fixed_point", "stable", "steps"} <= set(out)
-    for name in (lc.ANALYSIS_NAME,) + lc.FIGURE_NAMES:
-        assert (tmp_path / "a" / name).stat().st_size > 0
+    assert json.loads((tmp_path / "a" / lc.ANALYSIS_NAME).read_text())["max_floquet"] == out["max_floquet"]
+    for name in lc.FIGURE_NAMES:
+        assert_drawn(png_pixels(tmp_path / "a" / name))  # decoded whole, and drawn on
 
 
 @pytest.mark.parametrize(

@@ -5,6 +5,7 @@ import pytest
 from PIL import Image
 
 from _cli import assert_one_line_error, run_cli
+from _images import assert_drawn, leg_columns, png_pixels
 from biped.errors import BipedError
 from biped.experiments.figures import FIGURES, make_figure
 from biped.experiments.learn import LearnConfig
@@ -31,6 +32,8 @@ def test_fig3_from_nothing(tmp_path):
     proc = run_cli("figure", "fig3", "--out", tmp_path / "f3.png")
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "f3.png").read_bytes()[:8] == PNG
+    # the command draws what the API draws, pixel for pixel
+    assert np.array_equal(png_pixels(tmp_path / "f3.png"), png_pixels(make_figure("fig3", out=tmp_path / "api.png")))
 
 
 @pytest.mark.parametrize("name", ["fig4", "fig5"])
@@ -38,13 +41,18 @@ def test_weight_figures_from_a_sweep_folder(tmp_path, sweep_dir, name):
     proc = run_cli("figure", name, "--from", sweep_dir, "--out", tmp_path / f"{name}.png")
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / f"{name}.png").read_bytes()[:8] == PNG
+    api = make_figure(name, source=sweep_dir, out=tmp_path / "api.png")
+    assert np.array_equal(png_pixels(tmp_path / f"{name}.png"), png_pixels(api))  # what the API draws
 
 
 def test_fig6_from_a_learn_folder_defaults_into_it(sweep_dir):
     run = sweep_dir / "w_3-2-1-1"
     proc = run_cli("figure", "fig6", "--from", run)
     assert proc.returncode == 0, proc.stderr
-    assert (run / "fig6.png").read_bytes()[:8] == PNG
+    pixels = png_pixels(run / "fig6.png")
+    for row in (pixels[: pixels.shape[0] // 2], pixels[pixels.shape[0] // 2 :]):  # (a) before, (b) after
+        assert_drawn(row)
+        assert leg_columns(row, "right").size > 0 and leg_columns(row, "left").size > 0
 
 
 def test_unknown_figure_name():

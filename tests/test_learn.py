@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from _cli import assert_one_line_error, run_cli
+from _images import assert_drawn, png_pixels
 from biped.control.gains import NAMES, load_gains
 from biped.errors import BipedError
 from biped.experiments.journal import Journal
@@ -44,7 +45,7 @@ def test_learning_improves_on_p0_and_journals_every_evaluation(tmp_path):
     assert len(rows) == 30
     assert rows[0]["gains"] == pytest.approx(load_gains("p0").to_dict())  # the start is evaluated first
     assert max(r["fitness"]["F_t"] for r in rows) == best["fitness"]["F_t"]
-    assert (tmp_path / "learning_curve.png").stat().st_size > 10_000
+    assert_drawn(png_pixels(tmp_path / "learning_curve.png"))
     assert "[learn]" in (tmp_path / "config.toml").read_text()
 
 

@@ -6,6 +6,7 @@ import pickle
 import pytest
 
 from _cli import assert_one_line_error, run_cli
+from _images import assert_drawn, png_pixels
 from biped.control.gains import load_gains
 from biped.errors import BipedError
 from biped.experiments import robustness as rb
@@ -50,7 +51,9 @@ def test_slope_mass_and_friction_cases_and_their_ranges(tmp_path):
     assert result.ranges["start_speed"] == [0.75, 0.75]
     assert result.pushes == {} and result.grid["push"] == []
     paths = rb.write_robustness(result, tmp_path, title="t")
-    assert all(p.stat().st_size > 0 for p in paths)
+    assert [p.name for p in paths] == [rb.RESULT_NAME, rb.FIGURE_NAME]
+    assert json.loads(paths[0].read_text()) == json.loads(json.dumps(result.to_dict()))  # the result, all of it
+    assert_drawn(png_pixels(paths[1]))  # decoded whole, and drawn on
     assert "slope" in rb.format_report(result)
 
 
