@@ -226,7 +226,7 @@ def table(path: str) -> str:
     rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for name, entry in gaits.items():
         walk, ref = entry["walk"], entry["robustness"]
-        every = ref["largest_push_Ns"].get("every phase", {})
+        every = ref["largest_push_Ns"].get("overall", {})  # the smallest over the phases
         push = f"+{every['forward']:g} / {every['backward']:g}" if every else "-"
         ranges = ref["ranges"]
         cycle = entry.get("cycle")

@@ -35,6 +35,7 @@ def test_compare_counts_the_verdicts_that_differ(tmp_path):
     assert gaits.compare(str(tmp_path / "a.json"), str(tmp_path / "a.json"))["differ"] == 0
 
 
+@pytest.mark.slow
 def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_path):
     out = tmp_path / "gaits.json"
     proc = subprocess.run([sys.executable, str(RESEARCH / "gaits.py"), "referee", "walker", "--walk", "2", "--analyze",
@@ -64,13 +65,15 @@ def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_p
 
     row = gaits.table(str(out)).splitlines()[2]
     assert row.startswith("| `walker` | walks 2 s | ") and f"{walk['mean_speed_mps']:.3f}" in row
+    overall = direct["largest_push_Ns"]["overall"]  # the referee's smallest over the phases
+    assert row.split(" | ")[4] == f"+{overall['forward']:g} / {overall['backward']:g}"
 
 
 def test_table_renders_every_column_from_the_document(tmp_path):
     entry = {
         "walk": {"duration_s": 60.0, "fell": False, "balance_time_s": 60.0, "mean_speed_mps": 0.6512, "cost_of_transport": 0.3094,
                  "foot_flat_fraction": 0.664, "joints_out_of_range": []},
-        "robustness": {"largest_push_Ns": {"every phase": {"forward": 2.5, "backward": -2.0}},
+        "robustness": {"largest_push_Ns": {"overall": {"forward": 2.5, "backward": -2.0}},
                        "ranges": {"slope": [-3.0, 4.0], "start_speed": [0.4, 0.8], "mass_all": [-20.0, 20.0], "friction": None}},
         "cycle": {"max_floquet": 0.6612},
     }  # fmt: skip
@@ -82,6 +85,7 @@ def test_table_renders_every_column_from_the_document(tmp_path):
                         "| none | 0.66 |")  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, fragment",
     [
