@@ -20,7 +20,7 @@ import signal
 import sys
 import time
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, NoReturn, Sequence
 
 from biped.errors import BipedError
 
@@ -842,6 +842,9 @@ def build_parser() -> argparse.ArgumentParser:
 EXIT_INTERRUPTED = 130  # Ctrl-C, SIGINT
 EXIT_TERMINATED = 143  # kill, SIGTERM
 
+#: The subcommands (build_parser's), known before the parser is built.
+_COMMANDS = ("model", "walk", "learn", "sweep", "figure", "compare", "analyze", "robustness", "report", "view")
+
 # Commands that journal every finished evaluation in their folder as they go.
 _JOURNALED = ("learn", "sweep", "compare")
 
@@ -924,7 +927,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     signals = _Signals()
     signals.install()
-    prog, command = "biped", None
+    # What a signal during the parser's imports reports: the command as typed, if it is one.
+    command = next((a for a in (sys.argv[1:] if argv is None else argv) if not str(a).startswith("-")), None)
+    command = command if command in _COMMANDS else None
+    prog = "biped" if command is None else f"biped {command}"
     try:
         args = build_parser().parse_args(argv)
         prog, command = f"biped {args.command}", args.command
@@ -950,13 +956,47 @@ def main(argv: Sequence[str] | None = None) -> int:
         status = signals.stopped(prog, command)
     except SystemExit as exc:  # argparse: --help (0), a bad option (2, its one line printed)
         signals.status = exc.code if isinstance(exc.code, int) else 2
-        if argv is not None:
-            signals.restore()
+        if argv is None:
+            _exit_process(signals.status)
+        signals.restore()
         raise
     signals.status = status
-    if argv is not None:  # a caller's main([...]): its own handlers back
-        signals.restore()
+    if argv is None:  # the biped process itself: it ends here, with this status
+        _exit_process(status)
+    signals.restore()  # a caller's main([...]): its own handlers back
     return status
+
+
+def _exit_process(status: int) -> NoReturn:
+    """Ends the ``biped`` process with ``status``, its command done (or stopped, its line printed).
+
+    Threads are joined and ``atexit`` functions run (multiprocessing's among
+    them), then the process exits without the interpreter's finalisation:
+    that resets every signal to its default action and then takes up to
+    seconds tearing down MuJoCo, numba and matplotlib, so a SIGTERM there
+    killed a command that had already printed everything (``analyze --out``
+    gave 143).  Until the exit a signal exits with ``status`` too
+    (:class:`_Signals`).  It also keeps CPython from turning a handled Ctrl-C
+    into death by SIGINT (it does when the Ctrl-C came while MuJoCo's own
+    module initialisation ran Python code): Ctrl-C is always 130.
+    """
+    import atexit
+    import threading
+
+    def flush() -> None:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # a closed pipe (biped walk | head -1): nothing more to say
+                pass
+
+    flush()
+    for thread in threading.enumerate():
+        if thread is not threading.main_thread() and not thread.daemon:
+            thread.join()
+    atexit._run_exitfuncs()
+    flush()
+    os._exit(status)
 
 
 def _check_bounds(args: argparse.Namespace) -> None:

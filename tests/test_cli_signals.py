@@ -83,6 +83,7 @@ def _resumes_to(out: Path, reference: dict) -> None:
     assert best["gains"] == reference["gains"] and best["fitness"] == reference["fitness"]
 
 
+@pytest.mark.slow
 def test_kill_9_leaves_no_process_behind_and_the_run_resumes(config, reference, tmp_path):
     out = tmp_path / "killed"
     proc, started = _start_and_wait(config, out, tmp_path / "stderr.txt")
@@ -93,6 +94,7 @@ def test_kill_9_leaves_no_process_behind_and_the_run_resumes(config, reference, 
     _resumes_to(out, reference)
 
 
+@pytest.mark.slow
 def test_sigterm_is_one_line_exit_143_and_leaves_no_process_behind(config, reference, tmp_path):
     out = tmp_path / "terminated"
     proc, started = _start_and_wait(config, out, tmp_path / "stderr.txt")
@@ -106,3 +108,112 @@ def test_sigterm_is_one_line_exit_143_and_leaves_no_process_behind(config, refer
     left = wait_until_gone(started, within=GONE_WITHIN, group=proc.pid)
     assert not left, f"still running {GONE_WITHIN} s after SIGTERM:\n{left}"
     _resumes_to(out, reference)
+
+
+# --- signals at any moment of any command (issue 19 item 14) -----------------------------------
+#
+# A test cannot aim a signal at "the first 0.7 s" reliably on a loaded machine, so it waits
+# until the command has installed its handler (its SIGTERM bit in /proc/PID/status's SigCgt:
+# from then on biped, not the interpreter, decides what a signal does) and signals at once,
+# or a little later while the command imports MuJoCo and numba.  Before that moment only
+# the interpreter's own start-up runs (``import biped.cli`` loads neither, see
+# tests/test_public_api.py), which no Python program can answer.
+
+_ENV = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+
+
+def _caught(pid: int, signum: int) -> bool:
+    """True once process ``pid`` has a handler of its own for ``signum``."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("SigCgt:"):
+                return bool(int(line.split()[1], 16) >> (signum - 1) & 1)
+    except (FileNotFoundError, ProcessLookupError):
+        pass
+    return False
+
+
+def _default_sigint() -> None:
+    """In the child: SIGINT as in a terminal (a background shell job would inherit SIG_IGN)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _spawn(args, stdout=subprocess.DEVNULL) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "biped", *map(str, args)], stdout=stdout, stderr=subprocess.PIPE,
+                            text=True, env=_ENV, start_new_session=True, preexec_fn=_default_sigint)  # fmt: skip
+
+
+def _signal_once_ready(proc: subprocess.Popen, signum: int, delay: float) -> tuple[int, str]:
+    deadline = time.monotonic() + _STARTED_TIMEOUT
+    while not _caught(proc.pid, signal.SIGTERM):
+        assert proc.poll() is None, f"ended before it could be signalled: {proc.stderr.read()}"
+        assert time.monotonic() < deadline
+        time.sleep(0.001)
+    time.sleep(delay)
+    proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=120)
+    return proc.returncode, stderr
+
+
+def _command(name: str, tmp_path: Path) -> list:
+    short = tmp_path / "short.toml"
+    short.write_text("[episode]\nduration = 0.5\n")
+    return {
+        "walk": ["walk", "--duration", "3"],
+        "learn": ["learn", "--config", short, "--max-evals", "30", "--executor", "serial", "--no-render", "--out", tmp_path / "run"],
+        "learn-process": ["learn", "--config", short, "--max-evals", "30", "--executor", "process", "--workers", "2",
+                          "--no-render", "--out", tmp_path / "run"],
+        "analyze": ["analyze", "--duration", "8", "--out", tmp_path / "analysis"],
+        "robustness": ["robustness", "--duration", "2", "--impulses", "2", "--phases", "0.5", "--executor", "serial"],
+        "model": ["model", "--json"],
+    }[name]  # fmt: skip
+
+
+@pytest.mark.parametrize("signum, code, how", [(signal.SIGTERM, 143, "terminated (SIGTERM)"), (signal.SIGINT, 130, "interrupted")],
+                         ids=["SIGTERM", "SIGINT"])  # fmt: skip
+@pytest.mark.parametrize("name, delay", [("walk", 0.0), ("learn", 0.3), ("learn-process", 0.6), ("analyze", 0.1),
+                                         ("robustness", 0.2), ("model", 0.0)])  # fmt: skip
+def test_a_signal_during_start_up_is_one_line_and_its_exit_code(name, delay, signum, code, how, tmp_path):
+    proc = _spawn(_command(name, tmp_path))
+    returncode, stderr = _signal_once_ready(proc, signum, delay)
+    if returncode == 0:  # "model" can finish first: then nothing was interrupted
+        assert name == "model" and stderr == ""
+        return
+    assert returncode == code, stderr
+    assert "Traceback" not in stderr
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and how in lines[0] and lines[0].startswith("biped"), stderr
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_a_signal_after_the_command_printed_everything_exits_0(signum, tmp_path):
+    """analyze --out returned 143 after printing everything: the signal came in the interpreter's shutdown."""
+    out = tmp_path / "analysis"
+    proc = _spawn(["analyze", "--duration", "6", "--out", out], stdout=subprocess.PIPE)
+    for line in proc.stdout:
+        if line.startswith("  wrote "):
+            proc.send_signal(signum)  # everything is written and printed: nothing left to interrupt
+            break
+    rest, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    assert stderr == "" and rest == ""
+    assert (out / "analysis.json").is_file()
+
+
+def _loaded(pid: int, library: str) -> bool:
+    try:
+        return library in Path(f"/proc/{pid}/maps").read_text()
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+
+
+def test_a_signal_while_analyze_computes_is_143_and_one_line(tmp_path):
+    proc = _spawn(["analyze", "--duration", "30", "--out", tmp_path / "analysis"])
+    deadline = time.monotonic() + _STARTED_TIMEOUT
+    while not _loaded(proc.pid, "libmujoco"):  # past its imports, into the walk
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.01)
+    returncode, stderr = _signal_once_ready(proc, signal.SIGTERM, 1.0)
+    assert returncode == 143, stderr
+    assert stderr.strip().splitlines() == ["biped analyze: terminated (SIGTERM) before it finished; any output it wrote "
+                                           "may be incomplete"]  # fmt: skip
