@@ -87,11 +87,64 @@ def cache_dir(module: str = "biped.sim.kernel") -> Path | None:
     return folder
 
 
+_warned: set[str] = set()  # the cache folders already warned about in this process
+
+
+def _warn_once(folder: str, what: str, error: BaseException) -> None:
+    """One line on stderr per cache folder and process (none in worker processes: their parent warns)."""
+    import multiprocessing
+
+    if folder in _warned or multiprocessing.parent_process() is not None:
+        return
+    _warned.add(folder)
+    detail = str(error).splitlines()[0][:120] if str(error).strip() else ""
+    print(
+        f"biped: warning: the compiled-code cache in {folder} could not be {what} "
+        f"({type(error).__name__}{': ' + detail if detail else ''}); compiling anew (a few seconds)",
+        file=sys.stderr,
+    )
+
+
+def _resilient(cache_class: type) -> type:
+    """A subclass of numba's per-function cache whose unreadable entries are a cache miss.
+
+    numba loads an index (``.nbi``) and a data file (``.nbc``) with pickle and
+    lets any failure through, so one corrupt file (random bytes, a truncated
+    write, an emptied file) broke every simulation until it was deleted by
+    hand.  Here a failed load empties the index (numba's ``flush``) and
+    reports a miss: the function is compiled again and its entry rewritten.
+    A failed save leaves the cache as it is and the compiled code in use.
+    """
+
+    class ResilientCache(cache_class):
+        def load_overload(self, sig, target_context):
+            try:
+                return super().load_overload(sig, target_context)
+            except Exception as error:  # UnpicklingError, EOFError, ValueError, a bad object file ...
+                _warn_once(str(self.cache_path), "read", error)
+                try:
+                    self.flush()
+                except Exception:  # an unwritable folder: the save below fails quietly too
+                    pass
+                return None
+
+        def save_overload(self, sig, data):
+            try:
+                super().save_overload(sig, data)
+            except Exception as error:
+                _warn_once(str(self.cache_path), "written", error)
+
+    ResilientCache.__name__ = ResilientCache.__qualname__ = f"Resilient{cache_class.__name__}"
+    return ResilientCache
+
+
 def compiled(fn: F) -> F:
     """``fn`` compiled with numba (cached on disk when possible), or ``fn`` itself without numba.
 
     Compiling takes a few seconds, once per source version; every later
-    process loads the cached machine code in a fraction of a second.
+    process loads the cached machine code in a fraction of a second.  A
+    corrupt cache entry is compiled anew, with one warning line
+    (:func:`_resilient`), never an error.
     """
     if not HAVE_NUMBA:
         return fn
@@ -101,6 +154,10 @@ def compiled(fn: F) -> F:
     previous = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = str(folder)  # read when the dispatcher picks its cache locator
     try:
-        return numba.njit(cache=True, nogil=True)(fn)
+        dispatcher = numba.njit(cache=True, nogil=True)(fn)
     finally:
         numba.config.CACHE_DIR = previous
+    cache = getattr(dispatcher, "_cache", None)  # numba's FunctionCache (numba is pinned; tests/test_jit.py checks it)
+    if cache is not None and hasattr(cache, "load_overload"):
+        cache.__class__ = _resilient(type(cache))
+    return dispatcher
