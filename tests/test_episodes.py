@@ -19,7 +19,7 @@ from biped.sim.simulate import simulate
 
 PERTURBED = Perturbations(
     push_phases=(0.2, 0.7), push_impulses=(-2.0, 2.5), push_step=2, push_horizon=2.0,
-    slopes=(1.5,), start_speeds=(0.6,), mass_scales=(1.1,), frictions=(0.5,),
+    slopes=(1.5,), start_speeds=(0.6,), mass_changes=(10.0,), frictions=(0.5,),
 )  # fmt: skip
 SIM = SimConfig(episode=EpisodeConfig(duration=3.0), perturbations=PERTURBED)
 
@@ -125,6 +125,7 @@ def test_combined_balance_takes_every_other_criterion_from_the_nominal_walk():
         combine_values([1.0], "median", 0.5)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "table, fragment",
     [
@@ -139,7 +140,7 @@ def test_combined_balance_takes_every_other_criterion_from_the_nominal_walk():
         ("push_horizon = 1e9", "push_horizon"),
         ("early_stop = 'yes'", "early_stop must be true or false"),
         ("combined = 'some'", "combined must be one of all, balance"),
-        ("push_impulses = ['x']\npush_phases = [0.1]", "push_impulses value must be a number"),
+        ("push_impulses = ['x']\npush_phases = [0.1]", "push_impulses must be a number"),
     ],
 )
 def test_bad_perturbation_settings_are_one_line_errors(tmp_path, table, fragment):

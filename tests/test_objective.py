@@ -20,12 +20,12 @@ def test_one_episode_is_the_papers_fitness():
 
 
 def test_perturbed_episodes_are_combined():
-    perturbations = Perturbations(pushes=((1.0, 3.0),), slopes=(2.0,), mass_scales=(1.2,))
+    perturbations = Perturbations(pushes=((1.0, 3.0),), slopes=(2.0,), mass_changes=(20.0,))
     sim = SimConfig(episode=SHORT, perturbations=perturbations)
     vector = load_gains("walker").to_vector()
     record = GaitObjective(sim=sim)(vector)
     labels = [e["label"] for e in record["summary"]["episodes"]]
-    assert labels == ["nominal", "push 1 s +3 N s", "slope +2 deg", "mass x1.2"]
+    assert labels == ["nominal", "push +3 N s at 1 s", "slope +2 degrees", "mass +20 %"]
     each = [
         fitness(simulate("walker", record="fitness", **e.kwargs)) for e in sim.episodes()
     ]
@@ -51,7 +51,7 @@ def test_scaled_masses_scale_every_link():
     [
         (dict(pushes=((1.0,),)), "pushes entries must be"),
         (dict(slopes=("steep",)), "must be a number"),
-        (dict(mass_scales=(0.0,)), "mass_scales must be > 0"),
+        (dict(mass_changes=(-100.0,)), "mass_changes is a change in percent"),
         (dict(combine="max"), "combine must be"),
         (dict(slopes=3.0), "slopes must be a list"),
     ],

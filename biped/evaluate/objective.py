@@ -34,7 +34,8 @@ from biped.control.config import LEARNABLE
 from biped.control.gains import NAMES, Gains
 from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fall_at_start, with_balance
 from biped.errors import BipedError
-from biped.sim.config import Episode, SimConfig
+from biped.sim.axes import Scenario
+from biped.sim.config import SimConfig
 from biped.sim.simulate import simulate
 from biped.sim.state import SimState
 from biped.task import GaitTask
@@ -75,7 +76,7 @@ class GaitObjective:
         """What each entry of the vector is."""
         return NAMES + self.variables
 
-    def plan(self) -> list[Episode]:
+    def plan(self) -> list[Scenario]:
         """The episodes of one evaluation, the nominal one first."""
         return self.sim.episodes(extra=self.fitness.extra_horizon)
 
@@ -133,7 +134,7 @@ class GaitObjective:
             return None
         return states[k], states[k].time, states[k + 1].time - states[k].time
 
-    def branch(self, nominal: dict[str, Any], episode: Episode) -> tuple[SimState, tuple[float, float]] | None:
+    def branch(self, nominal: dict[str, Any], episode: Scenario) -> tuple[SimState, tuple[float, float]] | None:
         """The start state and the push ``(time, impulse)`` of a push at a step phase, or None if the nominal walk has no such step."""
         point = nominal.get("branch")
         if point is None:

@@ -11,10 +11,12 @@ import dataclasses
 from typing import Any
 
 from biped.control.config import ControllerConfig
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.robot.mjcf import check_model, model_problem
 from biped.robot.spec import RobotSpec
-from biped.sim import limits
+from biped.settings import setting
+from biped.sim import axes, limits
+from biped.sim.axes import AXES, Scenario, check_phases, check_push_step
 from biped.sim.initial import InitialCondition
 
 
@@ -44,27 +46,37 @@ class EpisodeConfig:
 COMBINE_RULES = ("mean", "min", "cvar")
 #: What the rule combines: every criterion, or the balance F_b alone (the rest from the nominal walk).
 COMBINED = ("all", "balance")
+#: Keys of earlier versions, with what replaced them.
+RENAMED = {"mass_scales": "mass_changes, in percent (a scale of 0.9 is a change of -10)"}
+
+
+def _with_axes(cls):
+    """Adds a list field (default empty) for every perturbation axis of :data:`biped.sim.axes.AXES`."""
+    for a in AXES.values():
+        cls.__annotations__[a.key] = "tuple"
+        setattr(cls, a.key, setting(default=(), unit=a.unit, doc=f"{a.doc}; one episode per value"))
+    return cls
 
 
 @dataclasses.dataclass(frozen=True)
+@_with_axes
 class Perturbations:
     """Extra, perturbed episodes that every evaluation also simulates.
 
-    Each entry adds one episode that differs from the nominal one in one
-    thing:
-
-    * ``pushes``: a push on the torso ``[time s, impulse N s]`` at a clock time;
-    * ``push_phases`` x ``push_impulses``: a push at a *phase of a step*: the
-      nominal walk's support exchange ``push_step`` (0-based) starts the
-      episode (its restartable state), which is pushed at ``t_k + phase T_k``
-      (``T_k`` the nominal walk's period of that step, so the push lands in
-      the phase meant whatever the gait's speed) and walks on for
-      ``push_horizon`` s, scored over that time;
-    * every other perturbed episode walks ``perturbed_duration`` s (default:
-      as long as the nominal one) from the initial condition;
-    * ``slopes`` (degrees), ``start_speeds`` (m/s, the initial condition's
-      speed), ``mass_scales`` (every link's mass and inertia), ``frictions``
-      (the ground's sliding coefficient).
+    Each value of each axis of :data:`biped.sim.axes.AXES` adds one episode
+    that differs from the nominal one in that one thing (the same keys and
+    units as the robustness referee's grid): ``pushes`` (``[time s, impulse
+    N s]`` at a clock time), ``slopes`` (degrees), ``mass_changes`` and
+    ``torso_mass_changes`` (percent), ``start_speeds`` (m/s), ``frictions``,
+    ``motor_strength_changes`` (percent), and ``push_impulses`` (N s) at
+    every phase of ``push_phases``: a push at a *phase of a step*: the
+    nominal walk's support exchange ``push_step`` (0-based) starts the
+    episode (its restartable state), which is pushed at ``t_k + phase T_k``
+    (``T_k`` the nominal walk's period of that step, so the push lands in the
+    phase meant whatever the gait's speed) and walks on for ``push_horizon``
+    s, scored over that time.  Every other perturbed episode walks
+    ``perturbed_duration`` s (default: as long as the nominal one) from the
+    initial condition, the clock pushes excepted (as long as the nominal one).
 
     The evaluation's fitness combines the nominal and perturbed episodes'
     criteria (``combine``): their ``"mean"``; the worst episode's by F_t
@@ -83,56 +95,27 @@ class Perturbations:
     than ``push_step + 2`` exchanges) scores so too.  Empty by default: one episode, as the paper.
     """
 
-    pushes: tuple[tuple[float, float], ...] = ()
-    push_phases: tuple[float, ...] = ()  # fractions of the step, in [0, 1)
-    push_impulses: tuple[float, ...] = ()  # N s, + forward
-    push_step: int = 4  # the support exchange the phases count from (0-based)
-    push_horizon: float = 6.0  # s, how long a phase-pushed episode walks on after the exchange
-    perturbed_duration: float | None = None  # s, the other perturbed episodes' length (None: the nominal's)
-    slopes: tuple[float, ...] = ()  # degrees
-    start_speeds: tuple[float, ...] = ()  # m/s
-    mass_scales: tuple[float, ...] = ()  # -
-    frictions: tuple[float, ...] = ()  # sliding coefficient
-    combine: str = "mean"  # mean | min | cvar
-    cvar_alpha: float = 0.25  # the worst fraction "cvar" averages
-    combined: str = "all"  # all | balance: what the rule combines
-    early_stop: bool = False
+    push_phases: tuple[float, ...] = setting((), unit="-", doc="fractions of the step, in [0, 1), for push_impulses")
+    push_step: int = setting(4, unit="", doc="the support exchange (0-based) the push phases count from")
+    push_horizon: float = setting(6.0, unit="s", doc="how long a phase-pushed episode walks on after the exchange")
+    perturbed_duration: float | None = setting(None, unit="s", doc="the length of the other perturbed episodes (None: the nominal's)")
+    combine: str = setting("mean", unit="", doc="mean | min | cvar: how the episodes' criteria are combined")
+    cvar_alpha: float = setting(0.25, unit="-", doc="the worst fraction of episodes that cvar averages")
+    combined: str = setting("all", unit="", doc="all | balance: what the rule combines (see above)")
+    early_stop: bool = setting(False, unit="", doc="a candidate whose nominal walk falls is not given its perturbed episodes")
 
     def __post_init__(self):
-        lists = ("pushes", "push_phases", "push_impulses", "slopes", "start_speeds", "mass_scales", "frictions")
-        for name in lists:
-            value = getattr(self, name)
-            if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
-                raise BipedError(f"perturbations.{name} must be a list, got {value!r}")
-        pushes = []
-        for push in self.pushes:
-            if isinstance(push, (str, bytes)) or not hasattr(push, "__len__") or len(push) != 2:
-                raise BipedError(f"perturbations.pushes entries must be [time_s, impulse_Ns], got {push!r}")
-            pushes.append(tuple(check_finite_number(v, "perturbations.pushes value") for v in push))
-        object.__setattr__(self, "pushes", tuple(pushes))
-        for name in lists[1:]:
-            object.__setattr__(self, name, tuple(check_finite_number(v, f"perturbations.{name} value") for v in getattr(self, name)))
-        for impulse in self.push_impulses + tuple(p[1] for p in self.pushes):
-            limits.check_push_impulse(impulse, "perturbations push impulse")
-        if any(not 0.0 <= p < 1.0 for p in self.push_phases):
-            raise BipedError(f"perturbations.push_phases are fractions of a step in [0, 1), got {list(self.push_phases)}")
+        for a in AXES.values():
+            object.__setattr__(self, a.key, a.values(getattr(self, a.key)))
+        object.__setattr__(self, "push_phases", check_phases(self.push_phases, "perturbations.push_phases"))
         if bool(self.push_phases) != bool(self.push_impulses):
             raise BipedError("perturbations.push_phases and push_impulses go together (every phase gets every impulse); "
                              "give both or neither")  # fmt: skip
-        if isinstance(self.push_step, bool) or not isinstance(self.push_step, int) or self.push_step < 0:
-            raise BipedError(f"perturbations.push_step must be an integer >= 0 (a support exchange), got {self.push_step!r}")
+        check_push_step(self.push_step, "perturbations.push_step")
         object.__setattr__(self, "push_horizon", limits.check_duration(self.push_horizon, "perturbations.push_horizon"))
         if self.perturbed_duration is not None:
             object.__setattr__(self, "perturbed_duration",
                                limits.check_duration(self.perturbed_duration, "perturbations.perturbed_duration"))  # fmt: skip
-        if any(v <= 0 for v in self.mass_scales):
-            raise BipedError(f"perturbations.mass_scales must be > 0, got {list(self.mass_scales)}")
-        if any(v <= 0 for v in self.start_speeds):
-            raise BipedError(f"perturbations.start_speeds must be > 0 m/s, got {list(self.start_speeds)}")
-        if any(v <= 0 for v in self.frictions):
-            raise BipedError(f"perturbations.frictions must be > 0, got {list(self.frictions)}")
-        if any(abs(v) >= 30 for v in self.slopes):
-            raise BipedError(f"perturbations.slopes must be within +-30 degrees, got {list(self.slopes)}")
         if self.combine not in COMBINE_RULES:
             raise BipedError(f"perturbations.combine must be one of {', '.join(COMBINE_RULES)}, got {self.combine!r}")
         if self.combined not in COMBINED:
@@ -146,58 +129,30 @@ class Perturbations:
             raise BipedError(f"perturbations.early_stop must be true or false, got {self.early_stop!r}")
 
     def __len__(self) -> int:
-        return (len(self.pushes) + len(self.push_phases) * len(self.push_impulses) + len(self.slopes)
-                + len(self.start_speeds) + len(self.mass_scales) + len(self.frictions))  # fmt: skip
+        return sum(len(getattr(self, a.key)) * (len(self.push_phases) if a.kind == "phase_push" else 1)
+                   for a in AXES.values())  # fmt: skip
+
+    @classmethod
+    def from_mapping(cls, mapping, *, source: str = "perturbations") -> "Perturbations":
+        """Builds the table from a ``[perturbations]`` mapping (unknown or renamed keys are errors)."""
+        for old, new in RENAMED.items():
+            if hasattr(mapping, "keys") and old in mapping:
+                raise BipedError(f"perturbations.{old} in {source} is now {new}")
+        return dataclass_from_mapping(cls, mapping, what="perturbation", source=source)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "pushes": [list(p) for p in self.pushes],
-            "push_phases": list(self.push_phases),
-            "push_impulses": list(self.push_impulses),
-            "push_step": self.push_step,
-            "push_horizon": self.push_horizon,
-            "perturbed_duration": self.perturbed_duration,
-            "slopes": list(self.slopes),
-            "start_speeds": list(self.start_speeds),
-            "mass_scales": list(self.mass_scales),
-            "frictions": list(self.frictions),
-            "combine": self.combine,
-            "cvar_alpha": self.cvar_alpha,
-            "combined": self.combined,
-            "early_stop": self.early_stop,
-        }
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return {k: ([list(v) if isinstance(v, tuple) else v for v in val] if isinstance(val, tuple) else val)
+                for k, val in out.items()}  # fmt: skip
 
 
-@dataclasses.dataclass(frozen=True)
-class Episode:
-    """One episode of an evaluation.
-
-    Attributes:
-      label: what it is, for summaries ("nominal", "slope +2 deg" ...).
-      kwargs: :func:`biped.simulate` keyword arguments.
-      phase, impulse: for a push at a phase of a step (the episode then starts
-        from the nominal walk's state at support exchange ``push_step`` and is
-        pushed ``phase`` of that step's period later); None otherwise.
-    """
-
-    label: str
-    kwargs: dict[str, Any]
-    phase: float | None = None
-    impulse: float | None = None
-
-    @property
-    def branches(self) -> bool:
-        """True if it starts from the nominal walk's state (a push at a step phase)."""
-        return self.phase is not None
+#: An episode of an evaluation (the name earlier versions used): a :class:`~biped.sim.axes.Scenario`.
+Episode = Scenario
 
 
 def scaled_masses(spec: RobotSpec, factor: float) -> RobotSpec:
     """``spec`` with every link's mass and inertia times ``factor``."""
-    changes = {}
-    for link in ("foot", "shank", "thigh", "torso"):
-        changes[f"{link}_mass"] = getattr(spec, f"{link}_mass") * factor
-        changes[f"{link}_inertia"] = getattr(spec, f"{link}_inertia") * factor
-    return dataclasses.replace(spec, **changes)
+    return axes.scaled_masses(spec, factor)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -216,7 +171,7 @@ class SimConfig:
         Raises:
           BipedError: for an episode that cannot be simulated
             (biped.sim.limits), a push outside it, or a robot (the nominal one
-            or a mass-scaled one) that MuJoCo refuses to compile.
+            or a perturbed one) that MuJoCo refuses to compile.
         """
         period, timestep = self.controller.control_period, self.robot.timestep
         limits.check_episode(self.episode.duration, control_period=period, timestep=timestep, name="episode.duration")
@@ -224,37 +179,43 @@ class SimConfig:
         for t, _ in pushes:
             limits.check_push_time(t, duration=self.episode.duration, control_period=period)
         check_model(self.robot)
-        for factor in self.perturbations.mass_scales:
-            problem = model_problem(scaled_masses(self.robot, factor))
-            if problem is not None:
-                raise BipedError(
-                    f"perturbations.mass_scales {factor:g} makes a robot MuJoCo cannot simulate "
-                    f"(MuJoCo: {problem}); give a scale nearer 1"
-                )
+        for scenario in self.episodes():
+            if scenario.robot is not self.robot:
+                problem = model_problem(scenario.robot)
+                if problem is not None:
+                    a = axes.AXES[scenario.axis]
+                    raise BipedError(
+                        f"perturbations.{a.key} {scenario.value:g} makes a robot MuJoCo cannot simulate "
+                        f"(MuJoCo: {problem}); give a value nearer {a.nominal(self.nominal()):g}"
+                    )
 
-    def episodes(self, *, extra: float = 0.0) -> list["Episode"]:
-        """The nominal and every perturbed episode (:class:`Episode`), each ``extra`` s longer than it is scored.
+    def nominal(self, *, extra: float = 0.0) -> Scenario:
+        """The unperturbed episode, ``extra`` s longer than it is scored."""
+        e = self.episode
+        return Scenario("nominal", self.robot, self.controller, self.initial, e.duration + extra, e.slope_deg, e.push)
 
-        The order is fixed (the nominal one first, then clock pushes, slopes,
-        mass scales, start speeds, frictions, and the pushes at step phases,
-        phase by phase), so a combination over them is reproducible.
+    def episodes(self, *, extra: float = 0.0) -> list[Scenario]:
+        """The nominal and every perturbed episode, each ``extra`` s longer than it is scored.
+
+        The order is fixed (the nominal one first, then the axes of
+        :data:`biped.sim.axes.AXES` in their order, the pushes at step phases
+        last, phase by phase), so a combination over them is reproducible.
         """
         p = self.perturbations
-        nominal = self.simulate_kwargs()
-        nominal["duration"] += extra
-        out = [Episode("nominal", nominal)]
-        out += [Episode(f"push {t:g} s {j:+g} N s", {**nominal, "push": (t, j)}) for t, j in p.pushes]
-        if p.perturbed_duration is not None:  # the rest, from the initial condition, may be shorter
-            nominal = {**nominal, "duration": p.perturbed_duration + extra}
-        out += [Episode(f"slope {d:+g} deg", {**nominal, "slope_deg": d}) for d in p.slopes]
-        out += [Episode(f"mass x{f:g}", {**nominal, "spec": scaled_masses(self.robot, f)}) for f in p.mass_scales]
-        out += [Episode(f"start {v:g} m/s", {**nominal, "initial": dataclasses.replace(self.initial, speed=v)})
-                for v in p.start_speeds]  # fmt: skip
-        out += [Episode(f"friction {mu:g}", {**nominal, "spec": dataclasses.replace(self.robot, friction=mu)})
-                for mu in p.frictions]  # fmt: skip
-        branch = {**nominal, "duration": p.push_horizon + extra, "push": None}
-        out += [Episode(f"push {j:+g} N s at phase {phase:g} of step {p.push_step}", branch, phase=phase, impulse=j)
-                for phase in p.push_phases for j in p.push_impulses]  # fmt: skip
+        nominal = self.nominal(extra=extra)
+        out = [nominal]
+        rest = nominal if p.perturbed_duration is None else nominal.replace(duration=p.perturbed_duration + extra)
+        branch = nominal.replace(duration=p.push_horizon + extra, push=None)
+        for a in axes.AXES.values():
+            values = getattr(p, a.key)
+            if a.kind == "timed_push":
+                out += [axes.case(nominal, a.name, v) for v in values]
+            elif a.kind == "phase_push":
+                out += [axes.case(branch, a.name, j, phase=phase).replace(
+                        label=f"push {j:+g} N s at phase {phase:g} of step {p.push_step}")
+                        for phase in p.push_phases for j in values]  # fmt: skip
+            else:
+                out += [axes.case(rest, a.name, v) for v in values]
         return out
 
     def simulate_kwargs(self) -> dict[str, Any]:
