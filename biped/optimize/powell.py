@@ -248,13 +248,13 @@ class PowellParams:
             object.__setattr__(self, "order", order)
         d = check_finite_number(self.d, "d")
         if not 0.0 < d < 1.0:
-            raise BipedError(f"d must be in (0, 1) (the paper's dx = d*x1 with d < 1), got {d!r}; try d=0.1")
+            raise BipedError(f"d must be in (0, 1) (the paper's dx = d*x1 with d < 1), got {d!r}; try the default, d={PowellParams.d}")
         object.__setattr__(self, "d", d)
         object.__setattr__(self, "min_step", check_positive(self.min_step, "min_step"))
         object.__setattr__(self, "xtol", check_positive(self.xtol, "xtol"))
         ftol = check_finite_number(self.ftol, "ftol")
         if ftol < 0:
-            raise BipedError(f"ftol must be >= 0, got {ftol!r}; try ftol=1e-6")
+            raise BipedError(f"ftol must be >= 0, got {ftol!r}; try the default, ftol={PowellParams.ftol:g}")
         object.__setattr__(self, "ftol", ftol)
         if self.maxiter is not None:
             object.__setattr__(self, "maxiter", check_count(self.maxiter, "maxiter"))
