@@ -156,6 +156,7 @@ def test_every_results_file_records_how_it_was_made():
 
 def test_helpers_render_values_tables_and_docstrings():
     assert biped_docs.lookup({"a": {"b": [10, 20]}}, "a.b.1") == 20
+    assert biped_docs.lookup({"5.5": {"steps": 8}, "5": {}}, "5.5.steps") == 8  # keys with dots
     with pytest.raises(KeyError):
         biped_docs.lookup({"a": {}}, "a.c")
     assert biped_docs.format_value(0.12345, ".2f") == "0.12"
@@ -165,6 +166,7 @@ def test_helpers_render_values_tables_and_docstrings():
     assert biped_docs.parse_column("ratio = a.b:.2f") == ("ratio", "a.b", ".2f")
     assert biped_docs.markdown_table(["a", "b"], [["x|y", "1\n2"]]) == ["| a | b |", "|---|---|", "| x\\|y | 1 2 |"]
     assert biped_docs.myst_from_docstring("  See :func:`biped.simulate` and ``x``.") == "See {func}`biped.simulate` and ``x``."
+    assert biped_docs.display_unit("kg m^2") == "kg\u00a0m\u00b2"
     assert biped_docs.format_default(dataclasses.MISSING) == "(required)"
     assert biped_docs.format_default("load") == '`"load"`' and biped_docs.format_default((1.0, 2.0)) == "`[1.0, 2.0]`"
     rows = {row.name: row for row in describe(RobotSpec)}

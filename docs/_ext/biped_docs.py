@@ -113,15 +113,29 @@ def format_default(value: Any) -> str:
     return f"`{value!r}`"
 
 
+def display_unit(unit: str) -> str:
+    """A unit as a table shows it: powers as superscripts, never broken across lines."""
+    return unit.replace("^2", "\u00b2").replace("^3", "\u00b3").replace(" ", "\u00a0")
+
+
 def lookup(data: Any, path: str) -> Any:
-    """``data["a"]["b"][0]`` for the path ``a.b.0``; KeyError naming the missing part."""
-    for part in path.split("."):
+    """``data["a"]["b"][0]`` for the path ``a.b.0``; KeyError naming the missing part.
+
+    A mapping's key may hold dots itself (``"5.5"``, a duration): at each level the
+    longest run of parts that is a key wins.
+    """
+    parts = path.split(".")
+    while parts:
         if isinstance(data, list):
-            data = data[int(part)]
-        elif isinstance(data, dict) and part in data:
-            data = data[part]
+            data, parts = data[int(parts[0])], parts[1:]
+            continue
+        for n in range(len(parts), 0, -1):
+            key = ".".join(parts[:n])
+            if isinstance(data, dict) and key in data:
+                data, parts = data[key], parts[n:]
+                break
         else:
-            raise KeyError(part)
+            raise KeyError(parts[0])
     return data
 
 
@@ -178,7 +192,7 @@ class ConfigTable(_MarkdownDirective):
                 continue
             if "require-docs" in self.options and not row.doc:
                 self.warn(f"{self.arguments[0]}.{row.name} has no doc: declare it with biped.settings.setting(..., unit=, doc=)")
-            rows.append([f"`{row.name}`", format_default(row.default), row.unit or "", row.doc])
+            rows.append([f"`{row.name}`", format_default(row.default), display_unit(row.unit), row.doc])
         table = self.options.get("table")
         key = f"key in `[{table}]`" if table else "field"
         return self.render(markdown_table([key, "default", "unit", "meaning"], rows))
@@ -206,7 +220,7 @@ class AxesTable(_MarkdownDirective):
         rows = []
         for a in AXES.values():
             referee = ", ".join(f"{v:g}" for v in a.referee) if a.referee else "—"
-            rows.append([f"`{a.name}`", f"`{a.key}`, `{a.flag}`", a.unit, a.doc, referee])
+            rows.append([f"`{a.name}`", f"`{a.key}`, `{a.flag}`", display_unit(a.unit), a.doc, referee])
         return self.render(markdown_table(
             ["axis", "`[perturbations]` key, `biped robustness` flag", "unit", "a value means", "the referee's values"], rows
         ))
@@ -313,6 +327,25 @@ def normalise_docstring(app, what, name, obj, options, lines: list[str]) -> None
             continue
         out.append(_SUBSTITUTION.sub(r"\\|\1\\|", line))
     lines[:] = out
+
+
+def cli_parser():
+    """:func:`biped.cli.build_parser` for sphinx-argparse, without the subcommands' epilogs.
+
+    sphinx-argparse reads a subcommand's epilog as reStructuredText whatever its options
+    say, and the epilogs are preformatted listings (the registries' choices); the
+    ``parser-epilog`` directive shows them as they are instead.
+    """
+    import argparse
+
+    from biped.cli import build_parser
+
+    parser = build_parser()
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for command in action.choices.values():
+                command.epilog = None
+    return parser
 
 
 class ParserEpilog(SphinxDirective):
