@@ -589,26 +589,30 @@ def _given_tables(path: str | None) -> dict:
     return read_toml(path) if path is not None else {}
 
 
+def _add_axis_options(p: argparse.ArgumentParser) -> None:
+    """One flag per axis of the referee's grid (biped.sim.axes.AXES), named after its key, with its unit."""
+    from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP
+
+    for a in AXES.values():
+        if a.kind == "timed_push":
+            continue
+        p.add_argument(a.flag, dest=a.key, type=_float_list, metavar="LIST",
+                       help=f"{a.doc}, {a.unit}, comma-separated ('none': not run)".replace("%", "%%"))  # fmt: skip
+    p.add_argument("--push-phases", type=_float_list, metavar="LIST",
+                   help=f"push phases, fractions of the step (default {len(PUSH_PHASES)} equal parts)")  # fmt: skip
+    p.add_argument("--push-step", type=int, metavar="K", help=f"the support exchange the phases count from (default {PUSH_STEP})")
+
+
 def _robustness_grid(args: argparse.Namespace, perturbations: dict, sim):
-    """The grid: the defaults, then the axes a config's [perturbations] names, then the command line's."""
+    """The grid: the defaults, then the axes a config's [perturbations] names, then the command line's
+    (every axis of biped.sim.axes.AXES, with the same keys everywhere)."""
     import dataclasses
 
     from biped.experiments.robustness import Grid
 
-    grid: dict = {}
-    for key, axis, to_grid in (("push_impulses", "impulses", None), ("push_phases", "phases", None),
-                               ("push_step", "push_step", None), ("slopes", "slopes", None),
-                               ("start_speeds", "start_speeds", None), ("frictions", "frictions", None),
-                               ("mass_scales", "mass_changes", lambda v: [100.0 * (f - 1.0) for f in v])):  # fmt: skip
-        if key in perturbations:
-            value = getattr(sim.perturbations, key)
-            grid[axis] = to_grid(value) if to_grid else value
-    for axis in ("impulses", "phases", "slopes", "start_speeds", "mass_changes", "frictions"):
-        value = getattr(args, axis)
-        if value is not None:
-            grid[axis] = value
-    if args.push_step is not None:
-        grid["push_step"] = args.push_step
+    keys = [f.name for f in dataclasses.fields(Grid)]
+    grid = {key: getattr(sim.perturbations, key) for key in keys if key in perturbations}
+    grid.update({key: getattr(args, key) for key in keys if getattr(args, key, None) is not None})
     return dataclasses.replace(Grid(), **grid)
 
 
@@ -809,13 +813,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="FILE.toml",
                    help="config: its robot, controller, initial condition and slope make the nominal walk; the lists of "
                         "its [perturbations] become the grid's axes")  # fmt: skip
-    p.add_argument("--impulses", type=_float_list, metavar="LIST", help="push impulses, N s, comma-separated, + forward, e.g. --impulses=-4,4 ('none': no pushes)")
-    p.add_argument("--phases", type=_float_list, metavar="LIST", help="push phases, fractions of the step (default eighths)")
-    p.add_argument("--push-step", type=int, metavar="K", help="the support exchange the phases count from (default 5)")
-    p.add_argument("--slopes", type=_float_list, metavar="LIST", help="slopes, degrees, + uphill ('none': no slopes)")
-    p.add_argument("--start-speeds", type=_float_list, metavar="LIST", help="initial speeds, m/s ('none': none)")
-    p.add_argument("--masses", dest="mass_changes", type=_float_list, metavar="LIST", help="mass changes, percent ('none': none)")
-    p.add_argument("--frictions", type=_float_list, metavar="LIST", help="ground friction coefficients ('none': none)")
+    _add_axis_options(p)
     p.add_argument("--out", metavar="DIR", help="write robustness.json and survival.png here")
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
     _add_executor_options(p, address=False, what="the walks")
@@ -893,6 +891,10 @@ class _Signals:
                 except (OSError, ValueError):
                     pass
             os._exit(self.status)
+        from biped import _signals
+
+        if _signals.defer(signum):  # a step that must not be cut in half: raised again at its end
+            return
         if self.received is None:
             self.received = signum
         if signum == signal.SIGINT:

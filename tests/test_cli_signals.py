@@ -164,7 +164,7 @@ def _command(name: str, tmp_path: Path) -> list:
         "learn-process": ["learn", "--config", short, "--max-evals", "30", "--executor", "process", "--workers", "2",
                           "--no-render", "--out", tmp_path / "run"],
         "analyze": ["analyze", "--duration", "8", "--out", tmp_path / "analysis"],
-        "robustness": ["robustness", "--duration", "2", "--impulses", "2", "--phases", "0.5", "--executor", "serial"],
+        "robustness": ["robustness", "--duration", "2", "--push-impulses", "2", "--push-phases", "0.5", "--executor", "serial"],
         "model": ["model", "--json"],
     }[name]  # fmt: skip
 

@@ -94,6 +94,6 @@ def test_push_impulses_are_bounded_everywhere_they_enter():
     with pytest.raises(BipedError, match="within"):
         Perturbations(pushes=((1.0, 1001.0),))
     with pytest.raises(BipedError, match="within"):
-        Grid(impulses=(1e6,))
+        Grid(push_impulses=(1e6,))
     summary = simulate("walker", duration=1.0, push=(0.2, limits.MAX_PUSH_IMPULSE)).summary  # the bound itself: a fall
     assert summary["fell"] and all(np.isfinite(v) for v in summary["energy_audit"].values() if isinstance(v, float))

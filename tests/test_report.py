@@ -20,6 +20,8 @@ from biped.errors import BipedError
 from biped.report import REPORT_NAME, TOP_DEFAULT, read_folder, write_report
 from biped.report import read as report_read
 
+pytestmark = pytest.mark.slow  # every test here runs the CLI or a learning run end to end
+
 EVALS = 6  # a learning run of a few seconds
 
 
@@ -369,8 +371,8 @@ def studies(tmp_path_factory):
     from biped.experiments.robustness import Grid, robustness, write_robustness
 
     out = tmp_path_factory.mktemp("studies")
-    grid = Grid(impulses=(1.0, -1.0, 3.0), phases=(0.0, 0.5), push_step=1, slopes=(1.0,), start_speeds=(0.7,),
-                mass_changes=(10.0,), frictions=(0.5,))  # fmt: skip
+    grid = Grid(push_impulses=(1.0, -1.0, 3.0), push_phases=(0.0, 0.5), push_step=1, slopes=(1.0,), start_speeds=(0.7,),
+                mass_changes=(10.0,), torso_mass_changes=(), frictions=(0.5,), motor_strength_changes=())  # fmt: skip
     result = robustness("walker", duration=3.0, grid=grid, executor="serial")
     write_robustness(result, out)
     write_analysis(analyze("walker", duration=4.0), out)

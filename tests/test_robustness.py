@@ -10,18 +10,21 @@ from _images import assert_drawn, png_pixels
 from biped.control.gains import load_gains
 from biped.errors import BipedError
 from biped.experiments import robustness as rb
+from biped.sim.axes import AXES
 from biped.sim.config import SimConfig
 from biped.sim.simulate import simulate
 
-_NONE = {"slopes": (), "start_speeds": (), "mass_changes": (), "frictions": ()}
+pytestmark = pytest.mark.slow  # every test here runs the CLI or a learning run end to end
+
+_NONE = {a.key: () for a in AXES.values() if a.kind != "timed_push"}  # every axis of the registry off
 
 
 def grid(**axes):
-    return rb.Grid(**{"impulses": (), "phases": rb.PUSH_PHASES, **_NONE, **axes})
+    return rb.Grid(**{"push_phases": rb.PUSH_PHASES, **_NONE, **axes})
 
 
 def test_no_push_survives_and_a_huge_push_does_not():
-    result = rb.robustness("walker", duration=4.0, grid=grid(impulses=(0.0, 200.0), phases=(0.0,), push_step=2),
+    result = rb.robustness("walker", duration=4.0, grid=grid(push_impulses=(0.0, 200.0), push_phases=(0.0,), push_step=2),
                            executor="serial")  # fmt: skip
     assert result.nominal["survived"]
     (zero, r0), (huge, r1) = result.cases
@@ -37,15 +40,15 @@ def test_no_push_survives_and_a_huge_push_does_not():
 
 def test_slope_mass_and_friction_cases_and_their_ranges(tmp_path):
     result = rb.robustness("walker", duration=4.0, grid=grid(slopes=(25.0,), start_speeds=(3.0,), mass_changes=(400.0,),
-                           frictions=(0.02,)), executor="serial")  # fmt: skip
+                           torso_mass_changes=(400.0,), frictions=(0.02,)), executor="serial")  # fmt: skip
     kinds = [(c.kind, c.value) for c, _ in result.cases]
     # every axis gets its nominal value
-    assert kinds == [("slope", 0.0), ("slope", 25.0), ("start_speed", 0.75), ("start_speed", 3.0), ("mass_all", 0.0),
-                     ("mass_all", 400.0), ("mass_torso", 0.0), ("mass_torso", 400.0), ("friction", 0.02),
+    assert kinds == [("slope", 0.0), ("slope", 25.0), ("mass", 0.0), ("mass", 400.0), ("torso_mass", 0.0),
+                     ("torso_mass", 400.0), ("start_speed", 0.75), ("start_speed", 3.0), ("friction", 0.02),
                      ("friction", 0.8)]  # fmt: skip
     ok = {(c.kind, c.value): r["survived"] for c, r in result.cases}
     assert all(ok[(k, v)] for k, v in kinds if v in (0.0, 0.8))
-    assert not ok[("slope", 25.0)] and not ok[("mass_all", 400.0)] and not ok[("friction", 0.02)]
+    assert not ok[("slope", 25.0)] and not ok[("mass", 400.0)] and not ok[("friction", 0.02)]
     assert not ok[("start_speed", 3.0)]
     assert result.ranges["slope"] == [0.0, 0.0] and result.ranges["friction"] == [0.8, 0.8]
     assert result.ranges["start_speed"] == [0.75, 0.75]
@@ -60,9 +63,9 @@ def test_slope_mass_and_friction_cases_and_their_ranges(tmp_path):
 def test_a_mass_change_scales_links_and_the_torso_alone():
     runner = rb.CaseRunner(load_gains("walker"), SimConfig(), 1.0)
     base = SimConfig().robot
-    heavy = runner.spec(rb.Case("mass_all", 50.0))
+    heavy = runner.spec(rb.Case("mass", 50.0))
     assert heavy.shank_mass == pytest.approx(1.5 * base.shank_mass) and heavy.torso_inertia == pytest.approx(1.5 * base.torso_inertia)
-    payload = runner.spec(rb.Case("mass_torso", -20.0))
+    payload = runner.spec(rb.Case("torso_mass", -20.0))
     assert payload.torso_mass == pytest.approx(0.8 * base.torso_mass) and payload.thigh_mass == base.thigh_mass
     assert runner.spec(rb.Case("friction", 0.3)).friction == 0.3
     assert pickle.loads(pickle.dumps(runner)) == runner  # what the process and Ray evaluators need
@@ -78,7 +81,7 @@ def test_largest_push_and_contiguous_range_helpers():
 
 
 def test_a_falling_gait_gets_no_pushes_but_a_report():
-    result = rb.robustness("p0", duration=3.0, grid=grid(impulses=(5.0,), slopes=(1.0,)), executor="serial")
+    result = rb.robustness("p0", duration=3.0, grid=grid(push_impulses=(5.0,), slopes=(1.0,)), executor="serial")
     assert not result.nominal["survived"] and result.pushes == {} and "no pushes" in result.note
     assert result.ranges["slope"] is None
     assert "does not survive" in rb.format_report(result)
@@ -86,11 +89,15 @@ def test_a_falling_gait_gets_no_pushes_but_a_report():
 
 def test_bad_grids_are_user_errors():
     with pytest.raises(BipedError, match="phases"):
-        grid(phases=(1.0,))
+        grid(push_phases=(1.0,))
     with pytest.raises(BipedError, match="slopes"):
         grid(slopes=(30.0,))
-    with pytest.raises(BipedError, match="start speeds"):
+    with pytest.raises(BipedError, match=r"grid.start_speeds must be > 0, got 0"):
         grid(start_speeds=(0.0,))
+    with pytest.raises(BipedError, match=r"grid.mass_changes is a change in percent, in \(-100, 1000\], got -100"):
+        grid(mass_changes=(-100.0,))
+    with pytest.raises(BipedError, match=r"grid.motor_strength_changes is a change in percent"):
+        grid(motor_strength_changes=(5000.0,))
     with pytest.raises(BipedError, match="duration"):
         rb.robustness("walker", duration=-1.0, executor="serial")
 
@@ -119,8 +126,8 @@ def test_cli_robustness_bad_input_is_one_line(args, fragment):
 
 
 def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path):
-    proc = run_cli("robustness", "--gains", "learned", "--duration", "8", "--impulses=-2,2", "--phases", "0,0.5",
-                   "--push-step", "3", "--slopes", "none", "--start-speeds", "0.6,0.9", "--masses", "none",
+    proc = run_cli("robustness", "--gains", "learned", "--duration", "8", "--push-impulses=-2,2", "--push-phases", "0,0.5",
+                   "--push-step", "3", "--slopes", "none", "--start-speeds", "0.6,0.9", "--mass-changes", "none", "--torso-mass-changes", "none", "--motor-strength-changes", "none",
                    "--frictions", "none", "--executor", "serial", "--json")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
@@ -129,12 +136,12 @@ def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path):
     assert set(out["ranges"]) == {"start_speed"} and out["grid"]["start_speed"] == [0.6, 0.75, 0.9]
     cfg = tmp_path / "c.toml"
     cfg.write_text("[episode]\nduration = 6.0\n[perturbations]\npush_phases = [0.25]\npush_impulses = [1.0]\npush_step = 2\n"
-                   "start_speeds = []\nslopes = [1.0]\nmass_scales = [1.1]\nfrictions = []\n")  # fmt: skip
+                   "start_speeds = []\nslopes = [1.0]\nmass_changes = [10.0]\nfrictions = []\n")  # fmt: skip
     proc = run_cli("robustness", "--gains", "learned", "--config", cfg, "--executor", "serial", "--json",
                    "--start-speeds", "none")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert out["duration_s"] == 6.0 and out["grid"]["phase"] == [0.25] and out["grid"]["push"] == [1.0]
-    assert out["grid"]["slope"] == [0.0, 1.0] and out["grid"]["mass_all"] == pytest.approx([0.0, 10.0])
-    assert_one_line_error(run_cli("robustness", "--impulses", "1,x"), "needs comma-separated numbers")
-    assert_one_line_error(run_cli("robustness", "--phases", "0.5,1.5"), "push phases must be in [0, 1)")
+    assert out["grid"]["slope"] == [0.0, 1.0] and out["grid"]["mass"] == pytest.approx([0.0, 10.0])
+    assert_one_line_error(run_cli("robustness", "--push-impulses", "1,x"), "needs comma-separated numbers")
+    assert_one_line_error(run_cli("robustness", "--push-phases", "0.5,1.5"), "push_phases are fractions of a step in [0, 1)")

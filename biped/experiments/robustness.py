@@ -49,68 +49,54 @@ import numpy as np
 
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
-from biped.sim.config import SimConfig, scaled_masses
+from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP, Scenario, check_phases, check_push_step
+from biped.sim.axes import case as perturbed
+from biped.sim.config import SimConfig
 from biped.task import GaitTask
-from biped.sim.limits import check_push_impulse
 
-_MAGNITUDES = (0.5, 1.0, 1.5, 2.0, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)  # finer where gaits give way
-PUSH_IMPULSES = tuple(sorted(-m for m in _MAGNITUDES)) + _MAGNITUDES  # N s, + forward
-PUSH_PHASES = tuple(k / 8 for k in range(8))  # fractions of the step period after the exchange
-PUSH_STEP = 5  # the push phase is measured from this support exchange (0-based)
-_SLOPE_MAGNITUDES = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 15.0, 20.0)
-SLOPES = tuple(sorted(-m for m in _SLOPE_MAGNITUDES)) + (0.0,) + _SLOPE_MAGNITUDES  # degrees, + uphill
-START_SPEEDS = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4)  # m/s
-MASS_CHANGES = (-50.0, -40.0, -30.0, -20.0, -10.0, -5.0, 0.0, 5.0) + tuple(float(v) for v in range(10, 101, 10))  # percent
-FRICTIONS = (0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0)  # sliding coefficient
 DURATION = 20.0  # s
-KINDS = ("push", "slope", "start_speed", "mass_all", "mass_torso", "friction")
-UNITS = {"push": "N s", "slope": "degrees", "start_speed": "m/s", "mass_all": "%", "mass_torso": "%", "friction": "-"}
+#: The referee's case kinds: the axes that are not clock pushes, in registry order.
+KINDS = tuple(a.name for a in AXES.values() if a.kind != "timed_push")
+UNITS = {a.name: a.unit for a in AXES.values()}
+_GRID_AXES = tuple(a for a in AXES.values() if a.kind != "timed_push")
+
+
+def _with_grid_axes(cls):
+    """Adds one field per axis of the referee (its key, its held-out defaults)."""
+    from biped.settings import setting
+
+    for a in _GRID_AXES:
+        cls.__annotations__[a.key] = "tuple"
+        setattr(cls, a.key, setting(default=a.referee, unit=a.unit, doc=a.doc))
+    return cls
 
 
 @dataclasses.dataclass(frozen=True)
+@_with_grid_axes
 class Grid:
-    """The cases of a robustness test (see the module docstring; units in :data:`UNITS`).
+    """The cases of a robustness test: a list of values per axis of :data:`biped.sim.axes.AXES`
+    (the same keys and units as training's ``[perturbations]``; an empty list is not run),
+    with the pushes at ``push_phases`` of step ``push_step``.  Checked on construction by
+    each axis' own check."""
 
-    Every axis is a list of values; an empty one is not run.  Checked on
-    construction: finite values, phases in [0, 1), slopes within +-30
-    degrees, speeds and frictions > 0, mass changes > -100 %.
-    """
-
-    impulses: tuple[float, ...] = PUSH_IMPULSES
-    phases: tuple[float, ...] = PUSH_PHASES
+    push_phases: tuple[float, ...] = PUSH_PHASES
     push_step: int = PUSH_STEP
-    slopes: tuple[float, ...] = SLOPES
-    start_speeds: tuple[float, ...] = START_SPEEDS
-    mass_changes: tuple[float, ...] = MASS_CHANGES
-    frictions: tuple[float, ...] = FRICTIONS
 
     def __post_init__(self):
-        for name in ("impulses", "phases", "slopes", "start_speeds", "mass_changes", "frictions"):
-            value = getattr(self, name)
-            if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
-                raise BipedError(f"the robustness grid's {name} must be a list of numbers, got {value!r}")
-            object.__setattr__(self, name, tuple(sorted({check_finite_number(v, f"grid {name} value") for v in value})))
-        if isinstance(self.push_step, bool) or not isinstance(self.push_step, int) or self.push_step < 0:
-            raise BipedError(f"push_step must be an integer >= 0, got {self.push_step!r}")
-        if any(not 0 <= p < 1 for p in self.phases):
-            raise BipedError(f"push phases must be in [0, 1), got {list(self.phases)}")
-        for impulse in self.impulses:
-            check_push_impulse(impulse, "push impulse")
-        if any(abs(v) >= 30 for v in self.slopes):
-            raise BipedError(f"slopes must be within +-30 degrees, got {list(self.slopes)}")
-        if any(v <= 0 for v in self.start_speeds):
-            raise BipedError(f"start speeds must be > 0 m/s, got {list(self.start_speeds)}")
-        if any(v <= -100 for v in self.mass_changes):
-            raise BipedError(f"mass changes must be > -100 %, got {list(self.mass_changes)}")
-        if any(v <= 0 for v in self.frictions):
-            raise BipedError(f"frictions must be > 0, got {list(self.frictions)}")
+        for a in _GRID_AXES:
+            values = a.values(getattr(self, a.key), where="grid")
+            object.__setattr__(self, a.key, tuple(sorted(set(values))))
+        object.__setattr__(self, "push_phases", tuple(sorted(set(check_phases(self.push_phases, "push_phases")))))
+        check_push_step(self.push_step, "push_step")
+
+
 RESULT_NAME = "robustness.json"
 FIGURE_NAME = "survival.png"
 
 
 @dataclasses.dataclass(frozen=True)
 class Case:
-    """One perturbed walk: ``kind`` (one of KINDS) at ``value`` (its unit in UNITS).
+    """One perturbed walk: axis ``kind`` (one of KINDS) at ``value`` (its unit in UNITS).
 
     ``phase`` and ``time`` (s, on the episode's clock) only for pushes.
     """
@@ -122,9 +108,8 @@ class Case:
 
     @property
     def label(self) -> str:
-        if self.kind == "push":
-            return f"push {self.value:+g} N s at phase {self.phase:g}"
-        return f"{self.kind} {self.value:g} {UNITS[self.kind]}"
+        a = AXES[self.kind]
+        return f"{a.label(self.value)} at phase {self.phase:g}" if a.kind == "phase_push" else a.label(self.value)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -135,26 +120,21 @@ class CaseRunner:
     sim: SimConfig
     duration: float
 
-    def spec(self, case: Case):
-        spec = self.sim.robot
-        if case.kind == "mass_all":
-            return scaled_masses(spec, 1 + case.value / 100)
-        if case.kind == "mass_torso":
-            factor = 1 + case.value / 100
-            return dataclasses.replace(spec, torso_mass=spec.torso_mass * factor, torso_inertia=spec.torso_inertia * factor)
-        if case.kind == "friction":
-            return dataclasses.replace(spec, friction=case.value)
-        return spec
+    def scenario(self, c: Case) -> Scenario:
+        """The walk of case ``c``: the nominal one perturbed along its axis (a push at its time)."""
+        nominal = self.sim.nominal().replace(duration=self.duration, push=None)
+        if AXES[c.kind].kind == "phase_push":
+            return nominal.replace(push=(c.time, c.value) if c.value != 0 else None)
+        return perturbed(nominal, c.kind, c.value)
 
-    def __call__(self, case: Case) -> dict[str, Any]:
+    def spec(self, c: Case):
+        """The robot of case ``c``."""
+        return self.scenario(c).robot
+
+    def __call__(self, c: Case) -> dict[str, Any]:
         from biped.sim.simulate import simulate
 
-        initial = dataclasses.replace(self.sim.initial, speed=case.value) if case.kind == "start_speed" else self.sim.initial
-        traj = simulate(
-            self.gains, duration=self.duration, spec=self.spec(case), controller=self.sim.controller, initial=initial,
-            record="fitness", slope_deg=case.value if case.kind == "slope" else self.sim.episode.slope_deg,
-            push=(case.time, case.value) if case.kind == "push" and case.value != 0 else None,
-        )  # fmt: skip
+        traj = simulate(self.gains, record="fitness", **self.scenario(c).kwargs)
         return outcome(traj, self.duration)
 
 
@@ -284,22 +264,14 @@ def robustness(
     duration = check_finite_number(duration, "duration")
     if duration <= 0:
         raise BipedError(f"duration must be > 0 s, got {duration}")
-    nominals = {"slope": sim.episode.slope_deg, "start_speed": sim.initial.speed, "mass_all": 0.0, "mass_torso": 0.0,
-                "friction": sim.robot.friction}  # fmt: skip
-    axes = {
-        "slope": _values(grid.slopes, "slope", include=nominals["slope"]) if grid.slopes else [],
-        "start_speed": _values(grid.start_speeds, "start speed", include=nominals["start_speed"]) if grid.start_speeds else [],
-        "mass_all": _values(grid.mass_changes, "mass change", include=0.0) if grid.mass_changes else [],
-        "friction": _values(grid.frictions, "friction", include=nominals["friction"]) if grid.frictions else [],
-    }
-    axes["mass_torso"] = axes["mass_all"]
-    impulses, phases, push_step = list(grid.impulses), list(grid.phases), grid.push_step
+    base = sim.nominal()
+    nominals = {a.name: a.nominal(base) for a in _GRID_AXES if a.summary == "range"}
+    axes = {name: _values(getattr(grid, AXES[name].key), name, include=nominal) if getattr(grid, AXES[name].key) else []
+            for name, nominal in nominals.items()}  # fmt: skip
+    impulses, phases, push_step = list(grid.push_impulses), list(grid.push_phases), grid.push_step
 
     runner = CaseRunner(gains, sim, duration)
-    nominal_traj = simulate(
-        gains, duration=duration, spec=sim.robot, controller=sim.controller, initial=sim.initial,
-        slope_deg=sim.episode.slope_deg, record="fitness",
-    )  # fmt: skip
+    nominal_traj = simulate(gains, record="fitness", **base.replace(duration=duration, push=None).kwargs)
     nominal = outcome(nominal_traj, duration)
     states = nominal_traj.exchange_states
     note = ""
@@ -317,7 +289,7 @@ def robustness(
                 f"no pushes: the unperturbed walk has {len(states)} support exchanges, and pushes are placed in "
                 f"step {push_step} (it needs {push_step + 2})"
             )
-    cases += [Case(kind, v) for kind in ("slope", "start_speed", "mass_all", "mass_torso", "friction") for v in axes[kind]]
+    cases += [Case(kind, v) for kind in axes for v in axes[kind]]
     with make_evaluator(executor, runner, workers=workers) as evaluator:
         results = evaluator.map(cases) if cases else []
     paired = list(zip(cases, results))
@@ -350,11 +322,10 @@ def write_robustness(result: RobustnessResult, out: Path, *, title: str = "") ->
     write_json(out / RESULT_NAME, result.to_dict())
     impulses, phases, table = result.push_matrix()
     others = {}
-    for kind, name in (("slope", "slope"), ("start_speed", "start speed"), ("mass_all", "mass of every link"),
-                       ("mass_torso", "torso mass"), ("friction", "friction")):  # fmt: skip
+    for kind in KINDS:
         values, ok = result.survived(kind)
-        if values:
-            others[name] = (values, ok, UNITS[kind])
+        if values and AXES[kind].summary == "range":
+            others[kind.replace("_", " ")] = (values, ok, UNITS[kind])
     figure = survival_map(impulses, phases, table, others, out / FIGURE_NAME, title=title)
     return [out / RESULT_NAME, figure]
 
@@ -377,8 +348,8 @@ def format_report(result: RobustnessResult, *, title: str = "") -> str:
         for phase, p in result.pushes.items():
             label = "overall (any phase)" if phase == "overall" else f"phase {phase}"
             lines.append(f"    {label:<20} forward {p['forward']:+g}   backward {p['backward']:+g}")
-    for kind, label in (("slope", "slope"), ("start_speed", "start speed"), ("mass_all", "mass, every link"),
-                        ("mass_torso", "mass, torso"), ("friction", "friction")):  # fmt: skip
+    for kind in KINDS:
+        label = kind.replace("_", " ")
         if kind in result.ranges:
             values, ok = result.survived(kind)
             r = result.ranges[kind]
