@@ -38,7 +38,7 @@ is above the box's 200): evaluate them with ``clip=False``.
 | 11 | `theta_sp3` | 0 | 0.3 | rad | support hip: the torso lean setpoint (eq. 5) |
 | 12 | `kpo` | 3 | 100 | N m/rad | push-off ankle (eq. 3) |
 
-(``tests/test_envs.py`` checks this table against ``RANGES``.)
+(``tests/test_envs_gains.py`` checks this table against ``RANGES``.)
 
 With ``normalize_action=True`` the action is ``Box(-1, 1, (13,))``, mapped
 linearly onto the box (-1 the low bound, 1 the high one; clipped to [-1, 1]

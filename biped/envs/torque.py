@@ -6,7 +6,7 @@ reads what the controller reads and sets what the controller sets, at the
 controller's rate, so a policy trained here could replace the finite-state
 machine one for one, and the paper's controller itself, fed this
 environment's observations, reproduces :func:`biped.simulate` bit for bit
-(``tests/test_envs.py``).  The conventions follow Gymnasium's MuJoCo
+(``tests/test_envs_torque.py``).  The conventions follow Gymnasium's MuJoCo
 environments (Walker2d-v5): a float64 observation Box, the reward as a sum of
 terms each reported in ``info`` as ``reward_<name>``, a seeded reset noise.
 
@@ -143,7 +143,7 @@ else is a BipedError).
 
 ``copy.deepcopy`` and ``pickle`` copy the whole state (MuJoCo's data, the
 step count, the RNG), so a copy made mid-episode steps exactly as the
-original, bit for bit (``tests/test_envs_torque.py``); its renderer is made
+original, bit for bit (``tests/test_envs_api.py``); its renderer is made
 anew on its first ``render``.
 
 ## Starting State
