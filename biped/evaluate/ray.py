@@ -2,7 +2,7 @@
 
 With no address a private local instance (every core, no dashboard); with one, a
 cluster that authenticates with a token (``RAY_AUTH_MODE=token``; the recipe is in the
-README and ``docs/design.md``).  ``fn`` is shipped once, each item is one task of one CPU,
+README and ``docs/explanation/engines.md``).  ``fn`` is shipped once, each item is one task of one CPU,
 a task whose worker dies is retried, exceptions from ``fn`` are not, and results equal
 the serial ones bit for bit.  The real ``ray`` is imported lazily, by absolute name.
 """

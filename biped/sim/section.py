@@ -10,7 +10,7 @@ support then swing, and the three role integrals).  :func:`section_point`
 and :func:`state_at` map a :class:`~biped.sim.state.SimState` to a point and
 back; :class:`StepMap` is the one-step return map, simulated.  The analysis
 that uses them is :mod:`biped.experiments.cycle` (its design is in
-``docs/limit_cycle.md``).
+``docs/explanation/limit_cycle_design.md``).
 """
 
 from __future__ import annotations
