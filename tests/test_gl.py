@@ -26,6 +26,7 @@ def fresh(monkeypatch):
     return gl
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "value, argv",
     [("bogus", ["-m", "biped", "--help"]), ("\x1b[31mred", ["-c", "import biped.envs, mujoco; print('imported')"])],
@@ -113,11 +114,25 @@ _TRAP = textwrap.dedent(
             print("rendered")
         except BipedError as error:
             print("BipedError:", error)
+    try:  # the env's render goes through the same guard: refused at once, never a second try
+        import gymnasium, biped.envs
+        env = gymnasium.make(biped.envs.TORQUE_ID, render_mode="rgb_array")
+        env.reset(seed=0)
+        for attempt in range(2):
+            try:
+                env.render()
+                print("env rendered")
+            except BipedError as error:
+                print("env BipedError:", error)
+    except ImportError:
+        print("env BipedError: (no gymnasium)")
+        print("env BipedError: (no gymnasium)")
     print("alive")
     """
 )
 
 
+@pytest.mark.slow
 def test_glfw_without_a_display_fails_once_cleanly_and_never_aborts():
     """MuJoCo's trap: GLFW on a headless machine raises FatalError, and a second try aborts Python."""
     if sys.platform != "linux":
@@ -125,10 +140,11 @@ def test_glfw_without_a_display_fails_once_cleanly_and_never_aborts():
     run = subprocess.run([sys.executable, "-c", _TRAP], capture_output=True, text=True, env=_clean_env(MUJOCO_GL="glfw"), timeout=120)
     assert run.returncode == 0, run.stderr[-2000:]
     lines = run.stdout.strip().splitlines()
-    assert lines[-1] == "alive" and len(lines) == 4
+    assert lines[-1] == "alive" and len(lines) == 6
     if lines[0] != "rendered":  # (a machine whose GLFW can make a hidden window renders)
         assert len(set(lines[:3])) == 1 and lines[0].startswith("BipedError: MuJoCo could not create an offscreen OpenGL context")
         assert "MUJOCO_GL=egl" in lines[0]
+        assert lines[3:5] == ["env " + lines[0]] * 2 or lines[3].endswith("(no gymnasium)")
 
 
 _RENDER = textwrap.dedent(
@@ -156,6 +172,7 @@ _RENDER = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_unset_on_a_headless_machine_renders_or_says_why():
     run = subprocess.run([sys.executable, "-c", _RENDER], capture_output=True, text=True, env=_clean_env(), timeout=300)
     assert run.returncode == 0 and run.stderr == "", run.stderr[-2000:]
