@@ -59,6 +59,7 @@ def test_forward_steps_do_not_count_stepping_in_place_or_backwards():
     assert rank_key(s(6, 2.0, 5.5), 3) > rank_key(s(4, 2.0, 5.5), 3)
 
 
+@pytest.mark.slow
 def test_find_start_walks_min_steps_and_is_reproducible_by_seed(simulations):
     gains, report = find_start(seed=0, sim=SHORT, executor="serial")
     assert report.found and forward_steps(report.summary) >= 3
@@ -74,12 +75,14 @@ def test_find_start_walks_min_steps_and_is_reproducible_by_seed(simulations):
     assert record["summary"]["steps"] == report.summary["steps"]
 
 
+@pytest.mark.slow
 def test_the_result_does_not_depend_on_the_executor():
     serial = find_start(seed=2, sim=SHORT, executor="serial")
     pooled = find_start(seed=2, sim=SHORT, executor="process", workers=2)
     assert serial == pooled
 
 
+@pytest.mark.slow
 def test_a_journaled_search_replays_without_simulating(tmp_path, simulations):
     path = tmp_path / "autostart.sqlite"
     with Journal(path) as journal:
@@ -93,6 +96,7 @@ def test_a_journaled_search_replays_without_simulating(tmp_path, simulations):
         find_start(seed=5, sim=SHORT, executor="serial", journal=journal)
 
 
+@pytest.mark.slow
 def test_a_spent_budget_raises_with_the_best_found():
     with pytest.raises(StartNotFound) as info:
         find_start(seed=0, sim=SHORT, executor="serial", min_steps=40, budget=20, batch=8)
@@ -102,6 +106,7 @@ def test_a_spent_budget_raises_with_the_best_found():
     assert not exc.report.found and exc.report.evaluations == 20 and 0 <= exc.report.index < 20
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "kwargs, fragment",
     [({"seed": -1}, "seed must be an integer >= 0"), ({"seed": 0, "budget": 0}, "budget must be"),
@@ -112,6 +117,7 @@ def test_bad_search_settings(kwargs, fragment):
         find_start(sim=SHORT, executor="serial", **kwargs)
 
 
+@pytest.mark.slow
 def test_learn_start_auto_records_the_start_and_resumes_it(tmp_path):
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_TOML)
@@ -138,6 +144,7 @@ def test_learn_start_auto_records_the_start_and_resumes_it(tmp_path):
     assert_one_line_error(proc, "already holds a learning run")
 
 
+@pytest.mark.slow
 def test_learn_table_start_auto(tmp_path):
     cfg = tmp_path / "auto.toml"
     cfg.write_text(SHORT_TOML + "start = 'auto'\n")

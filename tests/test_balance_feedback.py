@@ -84,6 +84,7 @@ np.savez(sys.argv[2], qpos=t.qpos, torque=t.torque)
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not _jit.HAVE_NUMBA, reason="numba is not installed: everything already runs as plain Python")
 def test_compiled_and_plain_python_agree_bit_for_bit_with_the_feedback_on(tmp_path):
     path = tmp_path / "plain.npz"

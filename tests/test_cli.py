@@ -7,6 +7,8 @@ from _cli import assert_one_line_error, run_cli
 from _images import LEG_RGB, assert_drawn, colour_mask, gif_frames, leg_columns, png_pixels
 from biped.sim.trajectory import SUMMARY_KEYS
 
+pytestmark = pytest.mark.slow  # every test here runs the CLI or a learning run end to end
+
 
 def test_walk_json_reports_p0_steps_and_fall_time():
     proc = run_cli("walk", "--json")

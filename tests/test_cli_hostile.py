@@ -21,6 +21,8 @@ from _images import assert_drawn, leg_columns, png_pixels
 from biped.control.gains import load_gains
 from biped.sim.trajectory import Trajectory
 
+pytestmark = pytest.mark.slow  # every test here runs the CLI or a learning run end to end
+
 
 def _strict_json(text: str):
     """json.loads that refuses NaN and Infinity, as any other JSON reader would."""

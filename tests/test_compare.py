@@ -21,6 +21,8 @@ from biped.optimize import methods
 from biped.sim.config import EpisodeConfig, SimConfig
 from _journals import InterruptAt, journal_rows
 
+pytestmark = pytest.mark.slow  # every test here runs the CLI or a learning run end to end
+
 SHORT = SimConfig(episode=EpisodeConfig(duration=1.5))  # a short episode keeps the tests quick
 SERIAL = LearnConfig(executor="serial")
 TWO = ("powell", "cma")  # one deterministic, one random method

@@ -13,6 +13,8 @@ from biped.sim.simulate import simulate
 from biped.experiments import cycle as lc
 from biped.sim import section as sec
 
+pytestmark = pytest.mark.slow  # every test here runs the CLI or a learning run end to end
+
 
 @pytest.fixture(scope="module")
 def walker_8s():

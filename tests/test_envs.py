@@ -27,11 +27,13 @@ def _gym_section() -> str:
     return text[start : text.index("\n## ", start + 1)]
 
 
+@pytest.mark.slow
 def test_importing_biped_does_not_need_gymnasium():
     code = "import sys; sys.modules['gymnasium'] = None; import biped; biped.simulate('p0', duration=0.1)"
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_importing_biped_envs_without_gymnasium_says_how_to_install_it():
     code = (
         "import sys; sys.modules['gymnasium'] = None\n"

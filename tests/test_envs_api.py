@@ -60,6 +60,7 @@ _CHECK_ENV = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_gymnasiums_check_env_passes_for_every_env_headless_with_mujoco_gl_unset():
     env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY")}
     run = subprocess.run([sys.executable, "-c", _CHECK_ENV], capture_output=True, text=True, env=env, timeout=600)

@@ -20,6 +20,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 SHORT = SimConfig(episode=EpisodeConfig(duration=1.5))  # keeps the walks cheap
 
 
+@pytest.mark.slow
 def test_check_env_passes():
     check_env(gymnasium.make(biped.envs.GAINS_ID, sim=SHORT).unwrapped)
 

@@ -116,6 +116,7 @@ def test_reset_noise_moves_the_initial_condition_within_its_scale():
             assert env.data.geom(point).xpos[2] - radius == pytest.approx(0.0, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_check_env_passes():
     check_env(gymnasium.make(biped.envs.TORQUE_ID).unwrapped, skip_render_check=True)
 
@@ -259,6 +260,7 @@ _RENDER_SCRIPT = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_rgb_array_rendering_where_an_offscreen_gl_exists():
     env = dict(os.environ)
     env.setdefault("MUJOCO_GL", "egl")

@@ -166,6 +166,7 @@ def test_evaluator_is_usable_after_workers_died():
             ev.map([0])  # a fresh pool again, not "the pool is broken"
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_the_pool_without_hanging(tmp_path):
     script = tmp_path / "interrupted.py"
     script.write_text(

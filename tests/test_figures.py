@@ -12,6 +12,8 @@ from biped.experiments.learn import LearnConfig
 from biped.experiments.sweep import run_sweep
 from biped.sim.config import EpisodeConfig, SimConfig
 
+pytestmark = pytest.mark.slow  # every test here runs the CLI or a learning run end to end
+
 PNG = b"\x89PNG\r\n\x1a\n"
 
 

@@ -34,6 +34,7 @@ np.savez(sys.argv[2], **out)
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not _jit.HAVE_NUMBA, reason="numba is not installed: everything already runs as plain Python")
 def test_compiled_and_plain_python_give_bit_identical_episodes(tmp_path):
     path = tmp_path / "plain.npz"

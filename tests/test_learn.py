@@ -32,6 +32,7 @@ def test_scaling_is_a_quarter_of_each_start_value():
     assert np.allclose(s.to_gains_vector(z), p0.to_vector())
 
 
+@pytest.mark.slow
 def test_learning_improves_on_p0_and_journals_every_evaluation(tmp_path):
     config = LearnConfig(max_evals=30, executor="serial")
     result = learn_in_folder(tmp_path, config, sim=SHORT, render=False)
@@ -49,6 +50,7 @@ def test_learning_improves_on_p0_and_journals_every_evaluation(tmp_path):
     assert "[learn]" in (tmp_path / "config.toml").read_text()
 
 
+@pytest.mark.slow
 def test_the_paper_order_is_followed():
     seen = []
 
@@ -63,6 +65,7 @@ def test_the_paper_order_is_followed():
     assert moved == {"kp1"}  # the first line search is along kp1, the paper's first variable
 
 
+@pytest.mark.slow
 def test_same_result_from_every_optimizer_seed():
     config = LearnConfig(max_evals=12, executor="serial", optimizer="random", seed=3)
     a = run_learning(config, sim=SHORT)
@@ -76,6 +79,7 @@ def test_verdicts():
     assert verdict(dict(fell=False, steps=0, distance_m=0.05)) == "stands"
 
 
+@pytest.mark.slow
 def test_killed_run_resumes_to_the_same_result(tmp_path):
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_TOML)
@@ -104,6 +108,7 @@ def test_killed_run_resumes_to_the_same_result(tmp_path):
     assert journal_rows(run_dir / "journal.sqlite") == 40  # nothing lost, nothing twice
 
 
+@pytest.mark.slow
 def test_a_folder_is_not_overwritten_and_resume_needs_a_run(tmp_path):
     learn_in_folder(tmp_path, LearnConfig(max_evals=3, executor="serial"), sim=SHORT, render=False)
     with pytest.raises(BipedError, match="already holds a learning run"):
@@ -114,6 +119,7 @@ def test_a_folder_is_not_overwritten_and_resume_needs_a_run(tmp_path):
         learn_in_folder(tmp_path / "empty", LearnConfig(), resume=True)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "toml, fragment",
     [
@@ -134,6 +140,7 @@ def test_bad_learn_config_is_one_line_exit_2(tmp_path, toml, fragment):
     assert not (tmp_path / "run" / "journal.sqlite").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, fragment",
     [
@@ -149,6 +156,7 @@ def test_bad_learn_options(tmp_path, args, fragment):
     assert_one_line_error(run_cli("learn", *args, "--out", tmp_path / "r", "--quiet"), fragment)
 
 
+@pytest.mark.slow
 def test_shipped_experiments_and_their_errors(tmp_path):
     assert_one_line_error(run_cli("learn", "--experiment", "moonwalk", "--out", tmp_path / "r"), "unknown experiment 'moonwalk'")
     cfg = tmp_path / "c.toml"
@@ -173,6 +181,7 @@ def test_a_journal_from_another_version_is_a_one_line_error(tmp_path):
         Journal(path)
 
 
+@pytest.mark.slow
 def test_the_papers_learning_ends_in_the_shipped_paper_gains(tmp_path):
     """`biped learn` with its defaults (on two workers, evaluating ahead) gives the shipped `paper` set.
 
@@ -187,6 +196,7 @@ def test_the_papers_learning_ends_in_the_shipped_paper_gains(tmp_path):
     assert result.best_record["fitness"]["F_t"] == pytest.approx(2.3628780, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_the_after_walk_and_fig6_use_the_best_learned_controller_constants(tmp_path, monkeypatch):
     """With [learn] variables, the best's balance_cd/cv are part of its gains: the after filmstrip,
     animation and trajectory (and biped figure fig6) walk them, not the start's."""

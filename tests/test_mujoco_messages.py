@@ -7,6 +7,7 @@ import sys
 import textwrap
 
 import mujoco
+import pytest
 
 from biped.robot.mjcf import build_model
 from biped.robot.mujoco_messages import collect_warnings
@@ -29,6 +30,7 @@ def test_warnings_are_collected_and_nest():
     assert len(outer) == 2  # its own, and the inner collection's
 
 
+@pytest.mark.slow
 def test_outside_a_collection_a_warning_goes_to_stderr_and_no_file_is_written(tmp_path):
     script = textwrap.dedent("""
         import mujoco

@@ -24,6 +24,7 @@ def test_the_named_gaits_carry_the_geared_robot_and_the_feedback(name):
     assert settings["controller"]["balance_feedback"] == "swing-hip"
 
 
+@pytest.mark.slow
 def test_robust_walks_a_minute_efficiently_at_its_target_speed():
     summary = simulate("robust", duration=60.0).summary
     assert not summary["fell"] and summary["balance_time_s"] == 60.0
@@ -41,6 +42,7 @@ def test_without_its_settings_the_same_gains_walk_another_robot():
     assert bare != with_settings
 
 
+@pytest.mark.slow
 def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path):
     config = tmp_path / "slow_start.toml"
     config.write_text("[initial]\nspeed = 0.5  # m/s\n\n[robot]\nknee_damping = 0.4\n")

@@ -68,6 +68,7 @@ def test_an_unknown_name_is_an_attribute_error():
         biped.simulat  # noqa: B018
 
 
+@pytest.mark.slow
 def test_importing_biped_loads_neither_mujoco_nor_numba():
     code = "import sys, biped, biped.cli; print(sorted(m for m in ('mujoco', 'numba', 'numpy') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

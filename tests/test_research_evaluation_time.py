@@ -35,6 +35,7 @@ def test_a_coarser_step_is_another_evaluation():
     assert rows["0.001"]["fitness"]["F_t"] != rows["0.0015"]["fitness"]["F_t"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, fragment",
     [

@@ -30,6 +30,7 @@ def learn(cfg, out, *more):
     return run_cli("learn", "--config", cfg, "--out", out, "--no-render", "--quiet", *more)
 
 
+@pytest.mark.slow
 def test_a_failed_start_leaves_the_folder_reusable(tmp_path, short):
     out = tmp_path / "run"
     assert_one_line_error(learn(short, out, "--start", "p00"), "no gains named 'p00'")
@@ -43,6 +44,7 @@ def test_a_failed_start_leaves_the_folder_reusable(tmp_path, short):
     assert journal_rows(out / "journal.sqlite") == 4 and (out / "config.toml").is_file()
 
 
+@pytest.mark.slow
 def test_a_journal_without_evaluations_is_a_folder_to_start_again(tmp_path, short):
     """What a kill or a full disk between the journal and the first evaluation leaves."""
     out = tmp_path / "run"
@@ -55,6 +57,7 @@ def test_a_journal_without_evaluations_is_a_folder_to_start_again(tmp_path, shor
     assert journal_rows(out / "journal.sqlite") == 4
 
 
+@pytest.mark.slow
 def test_resume_refuses_other_inputs_and_names_the_difference(tmp_path, short):
     start = tmp_path / "start.json"
     original = json.dumps(load_gains("p0").to_dict())
@@ -71,6 +74,7 @@ def test_resume_refuses_other_inputs_and_names_the_difference(tmp_path, short):
     assert run_cli("learn", "--resume", out, "--quiet", "--no-render").returncode == 0  # as it was: fine
 
 
+@pytest.mark.slow
 def test_a_changed_or_damaged_journal_is_refused(tmp_path, short):
     out = tmp_path / "run"
     assert learn(short, out).returncode == 0
@@ -90,6 +94,7 @@ def test_a_changed_or_damaged_journal_is_refused(tmp_path, short):
     assert_one_line_error(proc, "journal")
 
 
+@pytest.mark.slow
 def test_a_second_process_on_one_folder_is_told_who_holds_it(tmp_path):
     cfg = tmp_path / "slow.toml"
     cfg.write_text("[episode]\nduration = 5.5\n[learn]\nexecutor = 'serial'\nmax_evals = 300\n")
@@ -135,6 +140,7 @@ def test_the_journal_refuses_values_that_are_not_finite(tmp_path):
                                                                                 "distance_m": 0.0, "balance_time_s": 0.1}})  # fmt: skip
 
 
+@pytest.mark.slow
 def test_all_zero_weights_and_too_many_workers_in_a_config_are_refused_before_anything_is_written(tmp_path):
     for table, fragment in (("weights = [0, 0, 0, 0]", "weights 0,0,0,0"), ("workers = 1000", "must be at most")):
         cfg = tmp_path / "bad.toml"
@@ -143,6 +149,7 @@ def test_all_zero_weights_and_too_many_workers_in_a_config_are_refused_before_an
         assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.slow
 def test_a_damaged_best_json_is_named_by_biped_figure(tmp_path):
     run = tmp_path / "sweep" / "w_1-1-1-1"
     run.mkdir(parents=True)

@@ -60,6 +60,7 @@ def test_folder_names_are_exact_so_two_weight_vectors_never_share_one(a, b):
     assert run_folder_name((-0.0, 1, 1, 1)) == run_folder_name((0.0, 1, 1, 1)) == "w_0-1-1-1"
 
 
+@pytest.mark.slow
 def test_weights_that_differ_in_the_eighth_digit_learn_in_two_folders(tmp_path):
     rows = run_sweep(tmp_path, ((0.1234567, 1, 1, 1), (0.12345671, 1, 1, 1)),
                      LearnConfig(max_evals=2, executor="serial"), sim=SHORT, render=False)  # fmt: skip
@@ -83,6 +84,7 @@ def test_bad_weights_lists(text, fragment):
         parse_weights_list(text)
 
 
+@pytest.mark.slow
 def test_sweep_writes_the_table_and_a_rerun_simulates_nothing(tmp_path):
     out = tmp_path / "sweep"
     states = []
@@ -121,6 +123,7 @@ def test_sweep_writes_the_table_and_a_rerun_simulates_nothing(tmp_path):
     assert again == rows and _counts(out, TWO) == before
 
 
+@pytest.mark.slow
 def test_an_interrupted_sweep_resumes_its_half_done_run(tmp_path):
     out = tmp_path / "sweep"
 
@@ -140,12 +143,14 @@ def test_an_interrupted_sweep_resumes_its_half_done_run(tmp_path):
     assert {k: v for k, v in rows[1].items() if k != "folder"} == {k: v for k, v in fresh[0].items() if k != "folder"}
 
 
+@pytest.mark.slow
 def test_a_folder_from_other_settings_is_refused(tmp_path):
     run_sweep(tmp_path, TWO[:1], QUICK, sim=SHORT, render=False)
     with pytest.raises(BipedError, match="w_1-1-1-1 holds a run with other settings"):
         run_sweep(tmp_path, TWO[:1], LearnConfig(max_evals=12, executor="serial"), sim=SHORT, render=False)
 
 
+@pytest.mark.slow
 def test_the_sweep_command(tmp_path):
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_TOML + "weights = [9, 9, 9, 9]\n")  # a config's own W is replaced by the sweep's
@@ -166,6 +171,7 @@ def test_the_sweep_command(tmp_path):
     assert _counts(out, ((1, 1, 1, 1), (1, 2, 1, 1), (3, 2, 1, 1))) == before
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, fragment",
     [

@@ -342,6 +342,7 @@ def _junk(path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "make, fragment",
     [
@@ -393,6 +394,7 @@ def test_other_hosts_are_not_loopback(host):
     assert not is_loopback(host)
 
 
+@pytest.mark.slow
 def test_a_host_of_another_machine_is_named_as_such_not_as_a_port_in_use():
     for port in (0, free_port()):
         with pytest.raises(BipedError, match="host 8.8.8.8 is not an address of this machine") as info:
@@ -403,6 +405,7 @@ def test_a_host_of_another_machine_is_named_as_such_not_as_a_port_in_use():
     assert "warning" not in proc.stderr and proc.stdout == ""
 
 
+@pytest.mark.slow
 def test_127_1_serves_without_the_warning():
     with running_viewer("--host", "127.1", "--port", free_port()) as viewer:
         viewer.wait_page()
@@ -423,6 +426,7 @@ def _listening_addresses(port: int) -> set[str]:
     return found
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="reads Linux's /proc/net/tcp")
 def test_viewer_listens_on_127_0_0_1_only_by_default():
     port = free_port()
@@ -438,6 +442,7 @@ def test_viewer_listens_on_127_0_0_1_only_by_default():
     assert "Model changed" not in "".join(viewer.stderr) and "localhost" not in "".join(viewer.stderr)
 
 
+@pytest.mark.slow
 def test_verbose_shows_studios_output_on_stderr_and_stdout_stays_the_address():
     port = free_port()
     with running_viewer("--port", port, "--verbose") as viewer:
@@ -448,6 +453,7 @@ def test_verbose_shows_studios_output_on_stderr_and_stdout_stays_the_address():
     assert f"http://localhost:{port}/" in "".join(viewer.stderr)  # Studio's banner
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="reads Linux's /proc/net/tcp")
 def test_another_host_is_explicit_and_warns():
     port = free_port("0.0.0.0")
@@ -458,6 +464,7 @@ def test_another_host_is_explicit_and_warns():
         assert "warning" in warning and "no authentication" in warning and "0.0.0.0" in warning
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, code, how", [(signal.SIGTERM, 143, "terminated (SIGTERM)"), (signal.SIGINT, 130, "interrupted (Ctrl-C)")],
                          ids=["SIGTERM", "SIGINT"])  # fmt: skip
 def test_signal_stops_it_within_seconds_leaving_no_process(sig, code, how):
@@ -470,6 +477,7 @@ def test_signal_stops_it_within_seconds_leaving_no_process(sig, code, how):
     assert len(viewer.stdout) == 1 and viewer.stdout[0].startswith("biped view: serving "), viewer.stdout
 
 
+@pytest.mark.slow
 def test_port_in_use_is_one_line_exit_2():
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
@@ -480,6 +488,7 @@ def test_port_in_use_is_one_line_exit_2():
             check_listen("127.0.0.1", port)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, fragment",
     [
@@ -497,6 +506,7 @@ def test_bad_arguments_are_one_line_exit_2(args, fragment):
     assert_one_line_error(run_cli("view", *args), fragment)
 
 
+@pytest.mark.slow
 def test_config_is_the_walks_config(tmp_path):
     """--config changes the robot the viewer serves and steps, as it changes biped walk's."""
     heavy = SimConfig(robot=RobotSpec(torso_mass=7.0), episode=EpisodeConfig(slope_deg=1.5))
@@ -526,12 +536,14 @@ def test_advance_to_reaches_the_walk_of_biped_walk_at_that_time():
     assert stepper.episode.ticks == len(traj.time)
 
 
+@pytest.mark.slow
 def test_at_past_the_end_of_a_replay_is_one_line_exit_2(saved_walk):
     end = float(Trajectory.load(saved_walk).time[-1])
     assert_one_line_error(run_cli("view", "--replay", saved_walk, "--at", end + 1, "--port", free_port()),
                           "is past the end of the replayed walk")  # fmt: skip
 
 
+@pytest.mark.slow
 def test_screenshot_without_chromium_is_one_line_exit_2(tmp_path):
     import os
     import subprocess

@@ -121,6 +121,7 @@ def test_frame_indices_are_even_in_time_and_end_at_the_last_tick(walk):
         filmstrip.frame_indices(walk, n_frames=0)
 
 
+@pytest.mark.slow
 def test_filmstrip_writes_a_wide_png(walk, tmp_path):
     path = filmstrip.filmstrip(walk, tmp_path / "strip" / "walk.png", n_frames=8)
     pixels = png_pixels(path)
@@ -141,6 +142,7 @@ def test_fall_filmstrip_ends_at_the_fall(fall, tmp_path):
         assert min(image.size) > 200
 
 
+@pytest.mark.slow
 def test_before_after_filmstrip_has_two_rows(fall, walk, tmp_path):
     single = filmstrip.filmstrip(walk, tmp_path / "one.png")
     both = filmstrip.before_after_filmstrip(fall, walk, tmp_path / "fig6.png", title="Fig. 6")
@@ -232,6 +234,7 @@ def test_render_mujoco_without_any_gl_says_which_backend_to_set(fall, tmp_path, 
     assert not (tmp_path / "fall.gif").exists()
 
 
+@pytest.mark.slow
 def test_render_mujoco_with_egl_renders_or_fails_clearly(fall, tmp_path):
     """Optional: MuJoCo's own renderer, in a child process started with MUJOCO_GL=egl."""
     source = tmp_path / "short.npz"
