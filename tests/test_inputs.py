@@ -54,6 +54,21 @@ def test_json_numbers_beyond_the_float_range_become_inf_not_errors():
     assert data["a"] == math.inf and data["b"] == math.inf and math.isnan(data["c"]) and data["d"] == 12
 
 
+def test_nesting_up_to_the_limit_is_read_and_one_level_more_is_refused():
+    from biped.inputs import MAX_NESTING
+
+    assert MAX_NESTING == 64
+    deepest = "[" * MAX_NESTING + "1" + "]" * MAX_NESTING
+    assert parse_json(deepest, source="s") is not None
+    assert parse_json('{"a": ' * MAX_NESTING + "1" + "}" * MAX_NESTING, source="s") is not None
+    with pytest.raises(BipedError, match="more than 64 levels"):
+        parse_json("[" + deepest + "]", source="s")
+    toml_deepest = "a = " + "[" * MAX_NESTING + "1" + "]" * MAX_NESTING  # the table itself is one level
+    with pytest.raises(BipedError, match="more than 64 levels"):
+        parse_toml(toml_deepest, source="s")
+    assert parse_toml("a = " + "[" * (MAX_NESTING - 1) + "1" + "]" * (MAX_NESTING - 1), source="s") is not None
+
+
 @pytest.mark.parametrize("text, fragment", [("[" * 100_000, "too deeply"), ("{x", "is not valid JSON")])
 def test_json_that_cannot_be_read_is_one_line(text, fragment):
     with pytest.raises(BipedError, match=fragment):

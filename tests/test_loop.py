@@ -74,6 +74,12 @@ def test_every_point_is_evaluated_once_and_told_in_order():
     assert result.x[0] == 0.0 and result.fun == 0.0 and result.nfev == 4 == result.evaluated
 
 
+def test_of_equal_values_the_first_evaluated_stays_the_best():
+    opt = Scripted([[[1.0]], [[2.0], [3.0]], [[4.0]]])
+    result = loop.run(opt, Counter(lambda p: 5.0), max_evals=10)
+    assert result.fun == 5.0 and result.x[0] == 1.0  # a tie never replaces the best: the start stays
+
+
 def test_a_batch_that_overruns_the_budget_is_cut_and_not_told():
     opt = Scripted([[[5.0]], [[4.0], [0.5], [3.0]], [[1.0]]])
     result = loop.run(opt, Counter(), max_evals=3)

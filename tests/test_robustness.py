@@ -78,6 +78,11 @@ def test_largest_push_and_contiguous_range_helpers():
     assert rb._largest_push(impulses, ok, -1.0) == -1.0  # -2 fails, so -4 does not count
     assert rb._contiguous([-2, -1, 0, 1, 2], [True, False, True, True, False], 0) == [0.0, 1.0]
     assert rb._contiguous([-1, 0, 1], [True, False, True], 0) is None
+    # a range that reaches either end of the grid includes that end
+    assert rb._contiguous([-1, 0, 1, 2], [False, True, True, True], 0) == [0.0, 2.0]
+    assert rb._contiguous([-2, -1, 0, 1], [True, True, True, False], 0) == [-2.0, 0.0]
+    assert rb._contiguous([3, 1, 2], [True, True, True], 1) == [1.0, 3.0]  # in value order, not grid order
+    assert rb._largest_push([1, 2, 4], [True, True, True], 1.0) == 4.0  # every push survived: the largest
 
 
 def test_a_falling_gait_gets_no_pushes_but_a_report():
