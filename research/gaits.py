@@ -205,7 +205,11 @@ def compare(a: str, b: str) -> dict[str, Any]:
     }
 
 
-def _span(values: Sequence[float] | None) -> str:
+def _span(ranges: dict[str, Any], axis: str) -> str:
+    """An axis's survived range; "falls" where the nominal value itself failed, "-" where the grid had no such axis."""
+    if axis not in ranges:
+        return "-"
+    values = ranges[axis]
     return "falls" if values is None else f"{values[0]:g} .. {values[1]:g}"
 
 
@@ -238,10 +242,10 @@ def table(path: str) -> str:
             f"{walk['mean_speed_mps']:.3f}",
             "-" if cot is None else f"{cot:.3f}",
             push,
-            _span(ranges.get("slope")),
-            _span(ranges.get("start_speed")),
-            _span(ranges.get("mass_all")),
-            _span(ranges.get("friction")),
+            _span(ranges, "slope"),
+            _span(ranges, "start_speed"),
+            _span(ranges, "mass_all"),
+            _span(ranges, "friction"),
             f"{100 * walk['foot_flat_fraction']:.0f} %",
             ", ".join(walk["joints_out_of_range"]) or "none",
             floquet,

@@ -13,9 +13,21 @@ RESEARCH = Path(__file__).parents[1] / "research"
 sys.path.insert(0, str(RESEARCH))
 import gaits  # noqa: E402  (research/gaits.py)
 
-#: A tiny grid: one phase of step 1, a push too small and one too large to survive, one slope; 3 s walks.
-TINY = ["--duration", "3", "--push-step", "1", "--phases=0", "--impulses=-20,0.5", "--slopes=1", "--start-speeds=none",
-        "--masses=none", "--frictions=none", "--workers", "1"]  # fmt: skip
+
+def _tiny_grid() -> list[str]:
+    """A tiny grid: one phase of step 1, a push too small and one too large to survive, one slope; 3 s walks.
+    (The flags as this tree's ``biped robustness --help`` names them: the axis registry renamed some.)"""
+    names = run_cli("robustness", "--help").stdout
+    if "--push-impulses" in names:
+        axes = ["--push-phases=0", "--push-impulses=-20,0.5", "--mass-changes=none", "--torso-mass-changes=none"]
+        axes += ["--motor-strength-changes=none"] if "--motor-strength-changes" in names else []
+    else:
+        axes = ["--phases=0", "--impulses=-20,0.5", "--masses=none"]
+    return ["--duration", "3", "--push-step", "1", "--slopes=1", "--start-speeds=none", "--frictions=none", *axes,
+            "--workers", "1"]  # fmt: skip
+
+
+TINY = _tiny_grid()
 
 
 def _report(*cases):
