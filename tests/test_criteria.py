@@ -250,3 +250,33 @@ def test_fall_at_start_scores_every_criterion_at_its_start_value():
     expected = {name: (-0.5 if name in ("F_e", "F_c", "F_cot", "F_u") else 0.0) for name in CRITERIA}
     assert worst.criteria() == expected
     assert worst.F_t == pytest.approx(-0.5 * 3)  # F_e + F_c + F_u
+
+
+def test_periodicity_needs_six_exchanges_and_uses_the_second_half():
+    from biped.criteria import periodicity
+    from biped.sim.section import SECTION_SCALE, section_vector
+
+    walk = simulate("walker", record="fitness")
+    assert len(walk.exchange_states) >= 8
+    five = dataclasses.replace(walk, exchange_states=walk.exchange_states[:5])
+    six = dataclasses.replace(walk, exchange_states=walk.exchange_states[:6])
+    assert periodicity(five) == 0.0
+    points = np.array([section_vector(s) for s in walk.exchange_states[3:6]]) / SECTION_SCALE  # the last 3 of 6
+    d = np.sqrt(np.mean(np.diff(points, axis=0) ** 2, axis=1))
+    assert periodicity(six) == pytest.approx(math.exp(-np.median(d)), rel=1e-12) and 0 < periodicity(six) < 1
+
+
+def test_a_walk_past_the_scored_episode_is_scored_over_its_first_t_e_seconds():
+    """With extra_horizon, T_b is capped at T_e in eqs. (11) and (16), and E and d are taken at T_e."""
+    base = hand_built(t_b=6.0, t_e=6.0)  # 2000 ticks of 3 ms, no fall, simulated 6 s
+    n = base.time.size
+    traj = dataclasses.replace(base, support_ankle_x=np.linspace(0.0, 3.0, n), work=0.01 * np.arange(1, n + 1))
+    cfg = FitnessConfig(extra_horizon=0.5)  # scored: the first 5.5 s
+    f = fitness(traj, config=cfg)
+    k = 1834  # the ticks before 5.5 s: 5.5 / 0.003 = 1833.3
+    energy, distance = 0.01 * k, traj.support_ankle_x[k - 1]
+    assert f.F_b == 1.0  # balanced the whole 6 s simulated
+    assert f.F_l == pytest.approx(distance / (CFG.max_speed * 5.5), rel=1e-12)
+    assert f.F_e == pytest.approx(1 - energy * 5.5 / (CFG.e_max(5.5) * 5.5), rel=1e-12)
+    iae = (abs(1 - 0.15 / 0.3) + abs(1 - 0.1 / 0.05)) * k * 0.003
+    assert f.F_c == pytest.approx(max(1 - iae / (2 * 5.5), CFG.criterion_floor), rel=1e-12)
