@@ -217,3 +217,23 @@ def test_a_signal_while_analyze_computes_is_143_and_one_line(tmp_path):
     assert returncode == 143, stderr
     assert stderr.strip().splitlines() == ["biped analyze: terminated (SIGTERM) before it finished; any output it wrote "
                                            "may be incomplete"]  # fmt: skip
+
+
+@pytest.mark.parametrize("signum, code, group", [(signal.SIGTERM, 143, False), (signal.SIGTERM, 143, True),
+                                                 (signal.SIGINT, 130, True)],
+                         ids=["SIGTERM to biped", "SIGTERM to the group", "Ctrl-C (SIGINT to the group)"])  # fmt: skip
+@pytest.mark.parametrize("delay", [0.0, 0.1])
+def test_a_signal_while_the_workers_start_is_one_line_without_a_worker_traceback(signum, code, group, delay, tmp_path):
+    """A worker still reading its start-up state printed FileNotFoundError (SemLock._rebuild) after the line,
+    and a Ctrl-C during the forkserver's own start-up "Fatal Python error: init_import_site"."""
+    proc = _spawn(_command("learn-process", tmp_path))
+    deadline = time.monotonic() + _STARTED_TIMEOUT
+    while len(descendants(proc.pid)) < 2:  # the resource tracker and the forkserver: the workers come next
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+        time.sleep(0.002)
+    time.sleep(delay)
+    os.killpg(proc.pid, signum) if group else proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == code, stderr
+    assert "Traceback" not in stderr and "Fatal Python error" not in stderr, stderr
+    assert len(stderr.strip().splitlines()) == 1, stderr

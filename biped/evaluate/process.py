@@ -20,6 +20,7 @@ import time
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable, Sequence
 
+from biped import _signals
 from biped.errors import BipedError
 from biped.evaluate.base import Evaluator, Pending, check_local_workers, check_picklable, check_workers, cpu_count
 
@@ -72,6 +73,31 @@ def _init_worker(
     # Hold every worker here until all have started, so that the parent's
     # start-up tasks land one per worker and entry waits for all of them.
     barrier.wait(_WORKER_START_TIMEOUT)
+
+
+def _start_forkserver() -> None:
+    """Starts multiprocessing's forkserver (if it is not running) with Ctrl-C ignored in it.
+
+    A Ctrl-C in a terminal goes to the whole process group; one that came
+    while the forkserver's fresh interpreter started printed "Fatal Python
+    error: init_import_site" and a KeyboardInterrupt traceback under the
+    command's one line.  An ignored signal stays ignored across fork and exec
+    (a blocked one does not: multiprocessing's spawn resets the mask), so
+    SIGINT is ignored here while the forkserver is spawned (a few
+    milliseconds; a Ctrl-C to this process then is lost, and a second one
+    works) and the forkserver, and the workers it forks, ignore it from
+    birth; the pool's owner handles Ctrl-C and stops them.
+    """
+    from multiprocessing import forkserver
+
+    if threading.current_thread() is not threading.main_thread():
+        forkserver.ensure_running()
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _worker_ready() -> None:
@@ -179,6 +205,8 @@ class ProcessEvaluator(Evaluator):
 
     def _start_pool(self) -> None:
         context = multiprocessing.get_context(START_METHOD)
+        if START_METHOD == "forkserver":
+            _start_forkserver()
         barrier = context.Barrier(self._workers)
         lifeline_read, self._lifeline = context.Pipe(duplex=False)
         executor = concurrent.futures.ProcessPoolExecutor(
@@ -191,10 +219,14 @@ class ProcessEvaluator(Evaluator):
         try:
             # Submitting one task per worker before any has started makes the
             # pool create every worker now (non-fork pools grow on demand).
-            ready = [executor.submit(_worker_ready) for _ in range(self._workers)]
-            # Best effort, for terminating workers on abort and naming the
-            # exit signal of a dead one; the attribute is CPython's.
-            self._processes = list((getattr(executor, "_processes", None) or {}).values())
+            # A signal now waits until every worker is spawned and listed (biped._signals): stopped
+            # half-way, a worker still reading its start-up state found the pool's semaphores
+            # removed and printed a traceback; listed, the abort below stops them all first.
+            with _signals.hold():
+                ready = [executor.submit(_worker_ready) for _ in range(self._workers)]
+                # Best effort, for terminating workers on abort and naming the
+                # exit signal of a dead one; the attribute is CPython's.
+                self._processes = list((getattr(executor, "_processes", None) or {}).values())
             for future in ready:
                 future.result()
         except BrokenProcessPool as err:
@@ -215,11 +247,18 @@ class ProcessEvaluator(Evaluator):
         if executor is None:
             self._close_lifeline()
             return
+        # Every worker the pool started, also when a signal stopped _start_pool while it
+        # was spawning them, before it had listed any.
+        self._processes = list((getattr(executor, "_processes", None) or {}).values()) or self._processes
         if abort:
             # Don't wait for running chunks (minutes, maybe): stop them.
             for process in self._processes:
                 if process.is_alive():
                     process.terminate()
+            # ... and wait until they are gone before the pool's semaphores are: a worker still
+            # unpickling its start-up state would find them unlinked and print a traceback.
+            for process in self._processes:
+                process.join(timeout=5.0)
         executor.shutdown(wait=True, cancel_futures=True)
         for process in self._processes:
             process.join(timeout=5.0)
