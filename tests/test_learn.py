@@ -170,6 +170,12 @@ def test_shipped_experiments_and_their_errors(tmp_path):
     data = read_toml(experiment("limit-cycle").path())
     sim, fit = sim_config_from_mapping(data), fitness_config_from_mapping(data)
     assert len(sim.perturbations) == 5 and fit.extra_horizon > 0 and fit.flat_weight > 0
+    # what the file says, value by value (limit-cycle.toml): 20 s scored plus 10 s, under 5 perturbations
+    p = sim.perturbations
+    assert (p.pushes, p.slopes, p.mass_changes, p.combine) == (((8.0, 4.0), (8.0, -4.0)), (2.0, -2.0), (10.0,), "mean")
+    assert (sim.episode.duration, fit.extra_horizon, fit.flat_weight, fit.periodic_weight, fit.setpoint_floor) == (
+        20.0, 10.0, 1.0, 1.0, 0.1)
+    assert len(sim.episodes()) == 6  # the nominal walk and the five perturbed ones
     LearnConfig.from_mapping(data["learn"])  # the experiment's [learn] table is valid
 
 
