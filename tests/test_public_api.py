@@ -151,3 +151,39 @@ def test_a_start_that_is_not_a_sim_state_is_refused(bad):
 
     with pytest.raises(BipedError, match="start must be a SimState"):
         check_start(bad)
+
+
+# --- plain values in what the API returns (issue 18 item 4) ---------------------------------------
+
+
+def test_plain_makes_every_numpy_value_a_python_one_recursively():
+    from biped.sim.gait import plain
+
+    summary = {"fell": np.bool_(True), "steps": np.int64(3), "distance_m": np.float64(0.25), "reason": "torso",
+               "cot": None, "joints": ["ankle_left"], "pair": (np.float32(0.5), 2), "series": np.arange(3.0)}  # fmt: skip
+    out = plain(summary)
+    assert out == {"fell": True, "steps": 3, "distance_m": 0.25, "reason": "torso", "cot": None,
+                   "joints": ["ankle_left"], "pair": (0.5, 2), "series": [0.0, 1.0, 2.0]}  # fmt: skip
+    kinds = {key: type(value) for key, value in out.items()}
+    assert kinds == {"fell": bool, "steps": int, "distance_m": float, "reason": str, "cot": type(None), "joints": list,
+                     "pair": tuple, "series": list}  # fmt: skip
+    assert type(out["pair"][0]) is float and all(type(v) is float for v in out["series"])
+
+
+@pytest.mark.parametrize("gains, duration", [("walker", 1.0), ("p0", 5.5)])  # p0 falls, walker does not
+def test_a_plain_summary_holds_only_python_numbers_whether_the_robot_fell_or_not(gains, duration):
+    from biped.sim.gait import plain
+
+    summary = plain(biped.simulate(gains, duration=duration).summary)
+
+    def walk(value):
+        if isinstance(value, dict):
+            for item in value.values():
+                walk(item)
+        elif isinstance(value, (list, tuple)):
+            for item in value:
+                walk(item)
+        else:
+            assert value is None or type(value) in (bool, int, float, str), (value, type(value))
+
+    walk(summary)

@@ -120,3 +120,30 @@ def gait_quality(
         "saturated_fraction": float(saturated.mean()),
         "joints_out_of_range": out,
     }
+
+
+def plain(value: Any) -> Any:
+    """``value`` with every NumPy scalar and array made a plain Python one, recursively.
+
+    A walk's summary is computed partly with NumPy; a fallen walk's held
+    ``np.float64`` where a standing one held ``float``, which JSON, ``==``
+    against literals and type checks all see.  Dicts, lists and tuples are
+    rebuilt (a tuple stays a tuple); NumPy floats become ``float``, integers
+    ``int``, booleans ``bool``, arrays lists; everything else is returned as is.
+
+    Args:
+      value: a summary, or any JSON-like value.
+
+    Returns:
+      The same structure of plain Python values.
+    """
+    if isinstance(value, dict):
+        return {key: plain(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        items = [plain(item) for item in value]
+        return tuple(items) if isinstance(value, tuple) else items
+    if isinstance(value, np.ndarray):
+        return plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
