@@ -38,7 +38,8 @@ def test_robust_walks_a_minute_efficiently_at_its_target_speed():
 def test_without_its_settings_the_same_gains_walk_another_robot():
     with_settings = simulate("robust", duration=5.5).summary
     gains = load_gain_set("robust").gains
-    bare = simulate(gains, duration=5.5).summary  # the default robot: 2 N m s/rad, no feedback
+    assert simulate(gains, duration=5.5).summary == with_settings  # the gains carry their settings
+    bare = simulate(gains.replace(settings={}), duration=5.5).summary  # the default robot: 2 N m s/rad, no feedback
     assert bare != with_settings
 
 

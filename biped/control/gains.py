@@ -41,10 +41,18 @@ class Gains:
     ki3: float  # N m/(rad s)  support hip I: error removal for the torso azimuth (eq. 5)
     theta_sp3: float  # rad    support hip: torso azimuth setpoint (eq. 5)
     kpo: float  # N m/rad      push-off ankle: pushing the toe to the ground (eq. 3)
+    #: The settings the gains were learned with (table -> keys, :data:`SETTING_TABLES`), as a shipped
+    #: set or a ``best.json`` carries them: ``biped.simulate(load_gains("robust"))`` walks on robust's
+    #: robot.  Not a gain: not in the vector, equality or hash; kept by :meth:`replace`.
+    settings: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self):
         for name in NAMES:
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"gain {name}"))
+        if not isinstance(self.settings, Mapping) or any(t not in SETTING_TABLES or not isinstance(v, Mapping)
+                                                          for t, v in self.settings.items()):  # fmt: skip
+            raise BipedError(f"gain settings must be tables among {', '.join(SETTING_TABLES)}, got {self.settings!r}")
+        object.__setattr__(self, "settings", {t: dict(v) for t, v in self.settings.items()})
 
     def to_vector(self) -> np.ndarray:
         """The 13 values in Table II order, shape (13,)."""
@@ -63,6 +71,7 @@ class Gains:
         return cls(*(float(v) for v in values))
 
     def to_dict(self) -> dict[str, float]:
+        """The 13 gains by name (Table II units), in Table II order."""
         return {name: getattr(self, name) for name in NAMES}
 
     @classmethod
@@ -84,9 +93,11 @@ class Gains:
         return cls(**values)
 
     def replace(self, **changes: float) -> "Gains":
+        """A copy with the named gains changed, e.g. ``g.replace(ka1=60.0)``; the others as they are."""
         return dataclasses.replace(self, **changes)
 
     def to_json(self) -> str:
+        """The gains as a JSON object of the 13 names, as :meth:`save` writes and :func:`load_gains` reads."""
         return json.dumps(self.to_dict(), indent=2)
 
     def save(self, path: str | Path) -> None:
@@ -96,7 +107,7 @@ class Gains:
         write_text(path, self.to_json() + "\n")
 
 
-NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Gains))
+NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Gains) if f.name != "settings")
 
 # Section V: "the best sequence was found as [kp1 ka1 ki1 kw1 kpo kw2 kp2 ki2 kp3 ki3 theta_sp3 theta_sp2 omega_sp2]".
 PAPER_ORDER: tuple[str, ...] = (
@@ -145,7 +156,7 @@ def load_gain_set(name_or_path: str | Path | Gains | GainSet) -> GainSet:
     if isinstance(name_or_path, GainSet):
         return name_or_path
     if isinstance(name_or_path, Gains):
-        return GainSet(name_or_path, {}, "gains")
+        return GainSet(name_or_path, name_or_path.settings, "gains")
     text_name = str(name_or_path)
     shipped = named_sets()
     if not text_name.strip():
@@ -180,9 +191,27 @@ def load_gain_set(name_or_path: str | Path | Gains | GainSet) -> GainSet:
         gains = Gains.from_mapping(data["gains"], source=f"{source} (its 'gains' entry)")
     else:
         gains = Gains.from_mapping(data, source=source)
-    return GainSet(gains, settings, source)
+    return GainSet(dataclasses.replace(gains, settings=settings), settings, source)
 
 
 def load_gains(name_or_path: str | Path | Gains | GainSet) -> Gains:
-    """The gains of :func:`load_gain_set` (without the settings they may carry)."""
+    """The gains of :func:`load_gain_set`, carrying the settings they were learned with (``Gains.settings``)."""
     return load_gain_set(name_or_path).gains
+
+
+def settings_under(settings: Mapping[str, Mapping[str, Any]], tables: Mapping[str, Any]) -> dict[str, Any]:
+    """``tables`` (a config's, as TOML reads it) with a gain set's ``settings`` under them, key by key.
+
+    The one rule of the CLI and the API alike: a gain set's robot, controller
+    and initial settings apply wherever the config does not name the key.
+
+    Raises:
+      BipedError: if a config table that a setting goes under is not a table.
+    """
+    out = dict(tables)
+    for name, table in settings.items():
+        given = out.get(name, {})
+        if not isinstance(given, Mapping):
+            raise BipedError(f"[{name}] must be a table of key = value lines, got {given!r}")
+        out[name] = {**table, **given}
+    return out

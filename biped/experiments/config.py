@@ -24,7 +24,7 @@ import json
 from pathlib import Path
 from typing import Any, Mapping
 
-from biped.control.config import LEARNABLE, ControllerConfig
+from biped.control.config import LEARNABLE
 from biped.control.gains import NAMES, PAPER_ORDER
 from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
@@ -32,9 +32,8 @@ from biped.settings import setting
 from biped.evaluate.base import check_local_workers
 from biped.evaluate.registry import EVALUATOR_KINDS
 from biped.optimize import methods
-from biped.robot.spec import RobotSpec
-from biped.sim.config import EpisodeConfig, Perturbations, SimConfig
-from biped.sim.initial import InitialCondition
+from biped.control.gains import settings_under
+from biped.sim.config import SimConfig
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -70,14 +69,8 @@ SIM_TABLES = ("robot", "controller", "initial", "episode", "perturbations")
 
 
 def sim_config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> SimConfig:
-    """Builds a SimConfig from the ``[robot] [controller] [initial] [episode]`` tables."""
-    return SimConfig(
-        robot=_build(RobotSpec, _table(data, "robot", source), "robot", source),
-        controller=_build(ControllerConfig, _table(data, "controller", source), "controller", source),
-        initial=_build(InitialCondition, _table(data, "initial", source), "initial", source),
-        episode=_build(EpisodeConfig, _table(data, "episode", source), "episode", source),
-        perturbations=_build(Perturbations, _table(data, "perturbations", source), "perturbations", source),
-    )
+    """Builds a SimConfig from the ``[robot] [controller] [initial] [episode] [perturbations]`` tables."""
+    return SimConfig.from_mapping(data, source=source)
 
 
 def fitness_config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> FitnessConfig:
@@ -272,11 +265,11 @@ class ExperimentConfig:
         data = read_toml(path) if path is not None else {}
         source = str(path) if path is not None else "defaults"
         check_tables(data, ALL_TABLES, source)
-        for name, table in (base or {}).items():
-            given = data.get(name, {})
-            if not isinstance(given, Mapping):
-                raise BipedError(f"[{name}] in {source} must be a table of key = value lines")
-            data[name] = {**table, **given}
+        if base:
+            try:
+                data = settings_under(base, data)  # the one rule, biped.control.gains
+            except BipedError as exc:
+                raise BipedError(f"{exc} in {source}") from None
         learn = data.get("learn", {})
         if not isinstance(learn, Mapping):
             raise BipedError(f"[learn] in {source} must be a table")

@@ -191,7 +191,8 @@ def analyze(
       gains: the controller's gains, or a name or file for :func:`load_gains`.
       duration: s of walking (the paper's 5.5 s is too short to tell).
       sim: robot, controller, initial condition and slope (its episode
-        duration and pushes are not used); default ``SimConfig()``.
+        duration and pushes are not used); default: the gain set's settings
+        (:meth:`biped.sim.config.SimConfig.for_gains`), as on the command line.
       tolerance: convergence tolerance, scaled RMS distance (> 0).
       fd_step: finite-difference step, in the tail's standard deviations (> 0).
       fd_points: step multiples per side of each slope (>= 1).
@@ -217,7 +218,7 @@ def analyze(
     fd_step = check_finite_number(fd_step, "fd_step")
     if fd_step <= 0:
         raise BipedError(f"fd_step must be > 0, got {fd_step}")
-    sim = sim or SimConfig()
+    sim = sim or SimConfig.for_gains(gains)  # the gain set's robot, controller and start, as on the command line
     traj = simulate(
         gains, duration=duration, spec=sim.robot, controller=sim.controller, initial=sim.initial,
         slope_deg=sim.episode.slope_deg, record="full",

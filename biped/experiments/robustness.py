@@ -245,7 +245,8 @@ def robustness(
     Args:
       gains: the gains, or a name or file for :func:`load_gains`.
       duration: s, every walk's length (> 0).
-      sim: robot, controller, initial condition and slope of the nominal walk.
+      sim: robot, controller, initial condition and slope of the nominal walk
+        (default: the gain set's settings, :meth:`SimConfig.for_gains`).
       grid: the cases (default :class:`Grid`, the held-out grid).
       executor, workers: how the cases run (:func:`biped.evaluate.make_evaluator`).
 
@@ -259,7 +260,7 @@ def robustness(
     from biped.sim.simulate import simulate
 
     gains = load_gains(gains)
-    sim = sim or SimConfig()
+    sim = sim or SimConfig.for_gains(gains)  # the gain set's robot, controller and start, as on the command line
     grid = grid or Grid()
     duration = check_finite_number(duration, "duration")
     if duration <= 0:

@@ -8,9 +8,10 @@ evaluation simulates.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import Any, Mapping
 
 from biped.control.config import ControllerConfig
+from biped.control.gains import load_gain_set, settings_under
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.robot.mjcf import check_model, model_problem
 from biped.robot.spec import RobotSpec
@@ -188,6 +189,45 @@ class SimConfig:
                         f"perturbations.{a.key} {scenario.value:g} makes a robot MuJoCo cannot simulate "
                         f"(MuJoCo: {problem}); give a value nearer {a.nominal(self.nominal()):g}"
                     )
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], *, gains: Any = None, source: str = "config") -> "SimConfig":
+        """Builds a SimConfig from a config's ``[robot] [controller] [initial] [episode] [perturbations]`` tables.
+
+        Args:
+          data: table name -> keys, as a TOML file reads (other tables are ignored).
+          gains: a gain set (name, file, Gains or GainSet): its robot,
+            controller and initial settings go under the tables' keys, key by
+            key (:func:`biped.control.gains.settings_under`), the rule of the
+            CLI and the API alike.
+          source: where ``data`` came from, for messages.
+
+        Raises:
+          BipedError: naming the first bad table, key or value.
+        """
+        if gains is not None:
+            data = settings_under(load_gain_set(gains).settings, data)
+
+        def build(kind, name):
+            table = data.get(name, {})
+            if not isinstance(table, Mapping):
+                raise BipedError(f"[{name}] in {source} must be a table of key = value lines")
+            where = f"[{name}] of {source}"
+            try:
+                if hasattr(kind, "from_mapping"):
+                    return kind.from_mapping(dict(table), source=where)
+                return dataclass_from_mapping(kind, dict(table), what="key", source=where)
+            except TypeError as exc:
+                raise BipedError(f"bad value in {where}: {exc}") from None
+
+        return cls(robot=build(RobotSpec, "robot"), controller=build(ControllerConfig, "controller"),
+                   initial=build(InitialCondition, "initial"), episode=build(EpisodeConfig, "episode"),
+                   perturbations=build(Perturbations, "perturbations"))  # fmt: skip
+
+    @classmethod
+    def for_gains(cls, gains: Any, tables: Mapping[str, Any] | None = None) -> "SimConfig":
+        """The SimConfig a gain set walks in: its settings, with ``tables`` (a config's) over them key by key."""
+        return cls.from_mapping(tables or {}, gains=gains, source="the config")
 
     def nominal(self, *, extra: float = 0.0) -> Scenario:
         """The unperturbed episode, ``extra`` s longer than it is scored."""

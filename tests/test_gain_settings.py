@@ -1,0 +1,65 @@
+"""A gain set's settings go under a config's keys in one rule, in Python as on the command line."""
+
+import json
+
+import pytest
+
+from _cli import run_cli
+from biped import load_gains, simulate
+from biped.control.gains import load_gain_set, named_sets, settings_under
+from biped.experiments.cycle import analyze
+from biped.experiments.robustness import Grid, robustness
+from biped.sim.axes import AXES
+from biped.sim.config import SimConfig
+
+WITH_SETTINGS = [name for name in named_sets() if load_gain_set(name).settings]
+_OFF = {a.key: () for a in AXES.values() if a.kind != "timed_push"}
+
+
+def test_some_shipped_sets_carry_settings():
+    assert "robust" in WITH_SETTINGS and "p0" not in WITH_SETTINGS
+
+
+@pytest.mark.parametrize("name", WITH_SETTINGS)
+def test_load_gains_keeps_the_settings_and_simulate_walks_with_them(name):
+    gains = load_gains(name)
+    assert gains.settings == load_gain_set(name).settings
+    assert gains == load_gain_set(name).gains and gains.replace(kp1=gains.kp1).settings == gains.settings
+    proc = run_cli("walk", "--gains", name, "--duration", "3", "--json")
+    assert proc.returncode == 0, proc.stderr
+    cli = json.loads(proc.stdout)
+    api = simulate(gains, duration=3.0).summary
+    for key in ("steps", "distance_m", "energy_J", "fell"):
+        assert api[key] == cli[key], key  # bit for bit
+
+
+def test_robust_walks_a_minute_from_python_as_the_readme_says():
+    summary = simulate(load_gains("robust"), duration=60).summary
+    assert not summary["fell"] and summary["steps"] > 60
+
+
+@pytest.mark.parametrize("name", WITH_SETTINGS[:2])
+def test_robustness_and_analyze_from_python_give_what_the_cli_gives(name):
+    grid = Grid(**{**_OFF, "slopes": (2.0,), "mass_changes": (-10.0,)})
+    api = robustness(name, duration=4.0, grid=grid, executor="serial").to_dict()
+    proc = run_cli("robustness", "--gains", name, "--duration", "4", "--executor", "serial", "--json",
+                   *[arg for a in AXES.values() if a.kind != "timed_push" for arg in (a.flag, "none")],
+                   "--slopes", "2", "--mass-changes", "-10")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["cases"] == json.loads(json.dumps(api["cases"]))
+    cycle = analyze(name, duration=6.0)
+    proc = run_cli("analyze", "--gains", name, "--duration", "6", "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["steps"] == cycle.to_dict()["steps"]
+
+
+def test_a_config_key_goes_over_the_gain_sets_setting_key_by_key():
+    settings = load_gain_set("robust").settings
+    merged = settings_under(settings, {"robot": {"knee_damping": 1.0}})
+    assert merged["robot"]["knee_damping"] == 1.0
+    assert {k: v for k, v in merged["robot"].items() if k != "knee_damping"} == {
+        k: v for k, v in settings["robot"].items() if k != "knee_damping"}  # fmt: skip
+    sim = SimConfig.for_gains("robust", {"robot": {"knee_damping": 1.0}})
+    assert sim.robot.knee_damping == 1.0 and sim.robot.hip_damping == settings["robot"]["hip_damping"]
+    assert sim.controller.balance_feedback == settings["controller"]["balance_feedback"]
+    assert SimConfig.for_gains("p0") == SimConfig()
