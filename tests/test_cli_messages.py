@@ -185,6 +185,7 @@ def test_quiet_progress_prints_nothing():
     assert stream.getvalue() == ""
 
 
+@pytest.mark.slow
 def test_learn_through_a_pipe_writes_whole_lines(tmp_path):
     config = tmp_path / "short.toml"
     config.write_text(SHORT)

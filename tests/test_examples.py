@@ -13,6 +13,7 @@ pytest.importorskip("stable_baselines3", reason="the rl extra is not installed (
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "ppo_residual.py"
 
 
+@pytest.mark.slow
 def test_ppo_residual_writes_its_learning_curve(tmp_path):
     out = tmp_path / "ppo.json"
     argv = ["--timesteps", "128", "--n-steps", "64", "--eval-every", "64", "--eval-episodes", "1", "--duration", "0.06"]

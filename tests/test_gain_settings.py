@@ -20,6 +20,7 @@ def test_some_shipped_sets_carry_settings():
     assert "robust" in WITH_SETTINGS and "p0" not in WITH_SETTINGS
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", WITH_SETTINGS)
 def test_load_gains_keeps_the_settings_and_simulate_walks_with_them(name):
     gains = load_gains(name)
@@ -33,11 +34,13 @@ def test_load_gains_keeps_the_settings_and_simulate_walks_with_them(name):
         assert api[key] == cli[key], key  # bit for bit
 
 
+@pytest.mark.slow
 def test_robust_walks_a_minute_from_python_as_the_readme_says():
     summary = simulate(load_gains("robust"), duration=60).summary
     assert not summary["fell"] and summary["steps"] > 60
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", WITH_SETTINGS[:2])
 def test_robustness_and_analyze_from_python_give_what_the_cli_gives(name):
     grid = Grid(**{**_OFF, "slopes": (2.0,), "mass_changes": (-10.0,)})
