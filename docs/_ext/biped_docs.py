@@ -277,7 +277,8 @@ class ResultsTable(_MarkdownDirective):
         if "no-source" not in self.options and "command" in record:
             load = record.get("load_average")
             lines += ["", f"*Measured by `{record['command']}` on {record.get('measured', '?')}, "
-                      f"biped {record.get('biped_version', '?')}, {record.get('cpus', '?')} CPUs"
+                      + (f"biped {record['biped_version']}, " if record.get("biped_version") else "")
+                      + f"{record.get('cpus', '?')} CPUs"
                       + (f", load average {load[0]:g}" if load else "")
                       + f" (`docs/results/{path.name}`).*"]
         return self.render(lines)
