@@ -200,3 +200,14 @@ def test_learn_through_a_pipe_writes_whole_lines(tmp_path):
     assert lines and all(re.fullmatch(pattern, line) for line in lines), proc.stderr
     assert "…" not in proc.stderr and "\x1b" not in proc.stderr
     assert re.fullmatch(pattern, lines[-1]).group(1) == "12"
+
+
+# --- what a walk simulated (issue 19 item 18) ------------------------------------------------------
+
+
+def test_walk_says_what_it_simulated_when_the_duration_is_not_whole_ticks(capsys):
+    code, out, _ = _run(capsys, "walk", "--duration", "0.0075")
+    assert code == 0
+    assert "  simulated            3 control ticks of 0.003 s = 0.009 s (0.0075 s is 2.5 periods" in out
+    code, out, _ = _run(capsys, "walk", "--duration", "0.9")  # 300 ticks exactly: nothing to say
+    assert code == 0 and "simulated " not in out
