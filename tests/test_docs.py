@@ -189,3 +189,15 @@ def test_json_out_writes_the_printed_result_with_its_command(tmp_path, monkeypat
     record = json.loads((tmp_path / "r.json").read_text())
     assert record["command"] == "python benchmarks/rollout.py --repeats 3"
     assert record["result"] == {"ratio": 1.25} and record["cpus"] >= 1 and len(record["load_average"]) == 3
+
+
+@pytest.mark.parametrize("page", sorted((DOCS / "tutorials").glob("*.md")), ids=lambda p: p.name)
+def test_the_tutorials_config_files_load(page, tmp_path):
+    from biped.experiments.config import ExperimentConfig
+
+    for i, (kind, text) in enumerate(FENCE.findall(page.read_text())):
+        if kind == "toml":
+            path = tmp_path / f"{page.stem}-{i}.toml"
+            path.write_text(text)
+            config = ExperimentConfig.load(path)
+            config.learn_config(source=str(path))  # the [learn] table too
