@@ -25,7 +25,10 @@ from _cli import run_cli
 from _journals import journal_rows
 from _procs import HAVE_PROC, describe, descendants, wait_until_gone
 
-pytestmark = pytest.mark.skipif(not HAVE_PROC, reason="reads processes from Linux's /proc")
+pytestmark = [
+    pytest.mark.slow,  # every test here signals a biped command it started
+    pytest.mark.skipif(not HAVE_PROC, reason="reads processes from Linux's /proc"),
+]
 
 CONFIG = "[episode]\nduration = 1.5\n"
 MAX_EVALS = 60  # under a second of 2-worker learning: short, yet long enough to be killed half-way
