@@ -1,4 +1,4 @@
-"""Tests of what a walk did (biped/sim/gait.py) and the referee's use of it.
+"""Tests of what a walk did (biped/sim/gait.py) and the referee's verdict on it (biped/task.py's survived).
 
 Every condition of every judgement is tested on both of its sides, at the
 threshold where the module's constants put it, so an off-by-one, a flipped
