@@ -116,6 +116,14 @@ def cell(value: Any, digits: int | None = 3, *, href: str | None = None, tag: st
     return Cell(text=text, sort=sort_key(value), href=href, tag=tag)
 
 
+def significant(value: Any, digits: int = 4) -> Cell:
+    """A cell of a number to ``digits`` significant digits (``15.68``, ``0.4106``), sorted by its full value."""
+    v = finite(value)
+    if v is None:
+        return cell(value)
+    return Cell(text=f"{v:.{digits}g}", sort=sort_key(value), tag="num")
+
+
 def verdict_tag(value: Any) -> str:
     """The CSS class of a verdict ("walks", "stands", "falls"), or "" for anything else."""
     return value if value in ("walks", "stands", "falls") else ""
@@ -123,13 +131,15 @@ def verdict_tag(value: Any) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class Table:
-    """A table of cells; ``sortable`` ones sort by any column when its header is clicked."""
+    """A table of cells; ``sortable`` ones sort by any column when its header is clicked; ``compact`` ones
+    (many numeric columns) are set tighter so that they fit a 1280 px window."""
 
     columns: list[str]
     rows: list[list[Cell]]
     sortable: bool = True
     caption: str = ""
     id: str = ""
+    compact: bool = False
 
 
 def table(columns: Sequence[str], rows: Iterable[Sequence[Cell]], **kwargs: Any) -> Table:

@@ -33,8 +33,8 @@ from markupsafe import Markup
 from biped.criteria import CRITERIA, PAPER_WEIGHT_KEYS, Criterion
 from biped.errors import BipedError
 from biped.report import read
-from biped.report.cells import (MISSING, Cell, Table, cell, finite, fmt, number, percent, short, sort_key, table,
-                                verdict_tag, weights_label)
+from biped.report.cells import (MISSING, Cell, Table, cell, finite, fmt, number, percent, short, significant, sort_key,
+                                table, verdict_tag, weights_label)
 
 REPORT_NAME = "report.html"
 _MIME = {".png": "image/png", ".gif": "image/gif"}
@@ -248,10 +248,10 @@ def journal_gains_table(run: read.LearnRun) -> Table:
     names: list[str] = []
     for e in run.top:
         names += [n for n in e.gains if n not in names]
-    rows = [[cell(rank), cell(e.seq), cell(e.fitness["F_t"])] + [cell(e.gains.get(n), None) for n in names]
+    rows = [[cell(rank), cell(e.seq), cell(e.fitness["F_t"])] + [significant(e.gains.get(n)) for n in names]
             for rank, e in enumerate(run.top, start=1)]  # fmt: skip
-    return table(["rank", "eval", "F_t"] + [str(n) for n in names], rows, id="journal-gains",
-                 caption="The gains of the same evaluations, one row each.")
+    return table(["rank", "eval", "F_t"] + [str(n) for n in names], rows, id="journal-gains", compact=True,
+                 caption="The gains of the same evaluations, one row each, to 4 significant digits (sorted by the full value).")
 
 
 def _settings(run: read.LearnRun) -> list[tuple[str, str]]:

@@ -23,9 +23,11 @@ from biped.viewer.browser import find_chromium, open_page
 from biped.viewer.server import DEFAULT_HOST, view
 
 SIZE = (1200, 800)  # px, the browser window
-SHOW_TIMEOUT = 300.0  # s for the page to connect and draw (software WebGL on a busy 2-core machine draws a frame in seconds)
+SHOW_TIMEOUT = 600.0  # s for the page to connect and draw (software WebGL on a busy 2-core machine takes minutes)
 POLL = 1.0  # s between two looks at the page, once it has connected
 STILL_LOOKS = 3  # looks in a row that must show the same picture (the 3D view may be drawn before Studio's windows)
+CHANGED_LEVELS = 24  # of 255: a pixel that moved less is the renderer's frame-to-frame jitter (anti-aliasing), not a change
+CHANGED_FRACTION = 0.002  # of the pixels: a picture changed by fewer is the same (a window moving changes far more)
 STATUS_BAR = 64  # px at the bottom of the page: Studio's status bars, whose data rate and frame rate always change
 
 
@@ -103,7 +105,7 @@ def screenshot(
         error = outcome["error"]
         if isinstance(error, BipedError):
             raise error
-        raise BipedError(f"headless Chromium could not draw the viewer's page ({error}); try again, or --verbose") from None
+        raise BipedError(f"headless Chromium could not draw the viewer's page ({error}); try again") from None
     if "png" not in outcome:
         raise BipedError("the viewer stopped before the page was drawn (File > Quit?); run it again")
     try:
@@ -117,22 +119,13 @@ def _capture(url: str, size: tuple[int, int], executable: str, timeout: float, s
     """The page's PNG once it has connected and ``STILL_LOOKS`` looks ``POLL`` s apart show the same picture.
 
     The whole page is one WebGL canvas (the 3D view and Studio's Dear ImGui
-    windows), so "drawn" is read from the picture: the same ``STILL_LOOKS`` times in a row,
-    the status bars at the bottom aside, and not a blank canvas.
+    windows), so "drawn" is read from the picture: the same ``STILL_LOOKS``
+    times in a row (up to the renderer's frame-to-frame jitter, and the status
+    bars at the bottom aside), and not a blank canvas.
     """
-    import io
-
-    from PIL import Image
-
-    def still_part(png: bytes) -> bytes:
-        image = Image.open(io.BytesIO(png)).convert("RGB")
-        part = image.crop((0, 0, image.width, max(1, image.height - STATUS_BAR)))
-        blank = all(low == high for low, high in part.getextrema())
-        return b"" if blank else part.tobytes()
-
+    previous, same = None, 0
     deadline = time.monotonic() + timeout
     with open_page(url, size, executable=executable) as page:
-        previous, same = b"", 0
         while not stop.is_set():
             if time.monotonic() > deadline:
                 raise BipedError(
@@ -142,10 +135,33 @@ def _capture(url: str, size: tuple[int, int], executable: str, timeout: float, s
             time.sleep(POLL)
             if not connected.is_set():
                 continue
-            shot = page.png()
-            part = still_part(shot)
-            same = same + 1 if part and part == previous else 0
+            try:
+                shot = page.png()
+            except TimeoutError:  # no frame within CALL_TIMEOUT (a busy machine): look again until the deadline
+                continue
+            picture = still_part(shot)
+            same = same + 1 if picture is not None and previous is not None and looks_same(picture, previous) else 0
             if same >= STILL_LOOKS - 1:
                 return shot
-            previous = part
+            previous = picture
     raise BipedError("the viewer stopped before the page was drawn")
+
+
+def still_part(png: bytes) -> "np.ndarray | None":
+    """The picture above Studio's status bars as an (h, w, 3) array, or None for a blank canvas."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    image = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+    part = image[: max(1, image.shape[0] - STATUS_BAR)]
+    return None if (part == part[0, 0]).all() else part
+
+
+def looks_same(a: "np.ndarray", b: "np.ndarray") -> bool:
+    """Two pictures differ in at most ``CHANGED_FRACTION`` of their pixels by more than ``CHANGED_LEVELS``."""
+    if a.shape != b.shape:
+        return False
+    changed = (abs(a - b) > CHANGED_LEVELS).any(axis=-1)
+    return float(changed.mean()) <= CHANGED_FRACTION
