@@ -243,6 +243,8 @@ def _upright(m: Measures, cfg: "FitnessConfig") -> float:
     return _clip(1.0 - float(pitch.mean()) / cfg.upright_scale, cfg) if n else cfg.criterion_floor
 
 
+#: The paper's four criteria (eq. 6), the ones its figures 4 and 5 compare.
+PAPER_CRITERIA = tuple(c.name for c in CRITERIA.values() if c.paper)
 #: The weight fields FitnessConfig gets from the criteria beyond the paper's four.
 _WEIGHT_FIELDS = tuple(c for c in CRITERIA.values() if not c.paper)
 

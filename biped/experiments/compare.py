@@ -59,7 +59,7 @@ from biped.experiments.artifacts import write_json
 from biped.experiments.comparison import Comparison, summarize, write_outputs
 from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, run_identity
 from biped.experiments.runfolder import RunFolder
-from biped.criteria import FitnessConfig
+from biped.criteria import PAPER_CRITERIA, FitnessConfig
 from biped.optimize import methods
 from biped.sim.config import SimConfig
 from biped.sim.gait import verdict
@@ -146,7 +146,7 @@ def run_row(folder: str | Path) -> dict[str, Any]:
     return {
         "optimizer": best["optimizer"],
         "seed": info.get("seed", _seed_of(folder)),
-        **{c: float(f[c]) for c in ("F_t", "F_l", "F_b", "F_e", "F_c")},
+        **{c: float(f[c]) for c in ("F_t", *PAPER_CRITERIA)},
         "steps": int(s["steps"]),
         "distance_m": float(s["distance_m"]),
         "balance_time_s": float(s["balance_time_s"]),

@@ -33,7 +33,7 @@ from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, ru
 from biped.experiments.runfolder import BEST_NAME, RunFolder
 from biped.outputs import write_text
 from biped.sim.gait import verdict
-from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights, weights_label
+from biped.criteria import PAPER_CRITERIA, PAPER_WEIGHTS, FitnessConfig, check_weights, weights_label
 from biped.sim.config import SimConfig
 
 Weights = tuple[float, float, float, float]
@@ -128,7 +128,7 @@ def parse_weights_list(text: str) -> tuple[Weights, ...]:
 
 def paper_weighted(fitness: Mapping[str, float]) -> float:
     """F_t of the criteria under the paper's final W = [3 2 1 1] (eq. 6)."""
-    return sum(w * float(fitness[c]) for w, c in zip(PAPER_WEIGHTS, ("F_l", "F_b", "F_e", "F_c")))
+    return sum(w * float(fitness[c]) for w, c in zip(PAPER_WEIGHTS, PAPER_CRITERIA))
 
 
 def read_best(folder: Path) -> dict[str, Any]:
@@ -155,7 +155,7 @@ def _row(best: Mapping[str, Any], folder: Path | str) -> dict[str, Any]:
     start = best.get("start", {}).get("fitness", {})
     return {
         "weights": [float(w) for w in best["weights"]],
-        **{c: float(f[c]) for c in ("F_l", "F_b", "F_e", "F_c", "F_t")},
+        **{c: float(f[c]) for c in (*PAPER_CRITERIA, "F_t")},
         "F_t_paper": paper_weighted(f),
         "steps": int(s["steps"]),
         "distance_m": float(s["distance_m"]),

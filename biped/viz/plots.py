@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 
 from biped.outputs import save_figure  # noqa: E402
 
-CRITERIA = ("F_l", "F_b", "F_e", "F_c")
+from biped.criteria import PAPER_CRITERIA as CRITERIA  # noqa: E402  (the paper's four: F_l .. F_c)
 _COLORS = {"F_l": "#1f77b4", "F_b": "#2ca02c", "F_e": "#d62728", "F_c": "#9467bd", "F_t": "black"}
 
 

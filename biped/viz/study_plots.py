@@ -18,7 +18,7 @@ from biped.outputs import save_figure
 from biped.errors import BipedError
 from biped.criteria import weights_label
 
-_CRITERIA = ("F_l", "F_b", "F_e", "F_c")
+from biped.criteria import PAPER_CRITERIA as _CRITERIA  # Fig. 4 and 5 compare the paper's four
 # The colours of biped.viz.plots, so every criterion looks the same in every figure.
 _COLORS = {"F_l": "#1f77b4", "F_b": "#2ca02c", "F_e": "#d62728", "F_c": "#9467bd", "F_t": "black"}
 _VERDICT_COLORS = {"walks": "#1a7f37", "stands": "#9a6700", "falls": "#b2182b"}
