@@ -122,6 +122,7 @@ class Page:
         return write_bytes(path, self.png())
 
     def close(self) -> None:
+        """Closes the DevTools connection (the browser itself is stopped by :func:`open_page`)."""
         self._connection.__exit__(None, None, None)
 
 
