@@ -59,3 +59,15 @@ def test_scaled_masses_scale_every_link():
 def test_bad_perturbations(kwargs, fragment):
     with pytest.raises(BipedError, match=fragment):
         Perturbations(**kwargs)
+
+
+def test_the_objective_gives_a_fitness_as_biped_fitness_does():
+    from biped import fitness as score
+    from biped.criteria import Fitness
+
+    objective = GaitObjective(sim=SimConfig(episode=SHORT))
+    vector = load_gains("walker").to_vector()
+    fit = objective.score(vector)
+    assert isinstance(fit, Fitness) and all(type(v) is float for v in fit)
+    assert fit == score(simulate("walker", record="fitness", **objective.sim.simulate_kwargs()))
+    assert fit.to_dict() == objective(vector)["fitness"]

@@ -184,6 +184,11 @@ class GaitObjective:
         wall = float(sum(r["wall_s"] for r in results if r is not None))
         return {"fitness": combined.to_dict(), "summary": summary, "wall_s": wall}
 
+    def score(self, vector: Sequence[float] | np.ndarray) -> Fitness:
+        """The combined :class:`~biped.criteria.Fitness` of one vector (every episode, in this process),
+        the type :func:`biped.fitness` returns; ``objective(vector)`` is the evaluators' record around it."""
+        return Fitness(**self(vector)["fitness"])
+
     def __call__(self, vector: Sequence[float] | np.ndarray) -> dict[str, Any]:
         """Evaluates one vector: every episode, in this process (see the module docstring)."""
         plan = self.plan()
