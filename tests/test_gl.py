@@ -83,10 +83,31 @@ def test_no_backend_is_one_error_remembered(fresh, monkeypatch):
 
 
 @pytest.mark.parametrize("value, chosen", [("egl", "egl"), ("osmesa", "osmesa"), ("glfw", "mujoco")])
-def test_a_set_backend_is_taken_as_given(fresh, monkeypatch, value, chosen):
+def test_a_set_backend_is_taken_as_given_once_it_works(fresh, monkeypatch, value, chosen):
     monkeypatch.setenv("MUJOCO_GL", value)
-    monkeypatch.setattr(gl, "probe", lambda *a, **k: pytest.fail("no probe for a chosen backend"))
+    tried = []
+    monkeypatch.setattr(gl, "probe", lambda name, **_: tried.append(name))
     assert gl.backend() == chosen
+    assert tried == ([value] if value in gl.HEADLESS else [])  # only the named one; GLFW needs no child
+
+
+def test_a_set_backend_that_does_not_work_is_one_error_before_any_work(fresh, monkeypatch):
+    monkeypatch.setenv("MUJOCO_GL", "osmesa")
+    monkeypatch.setattr(gl, "probe", lambda name, **_: "NullFunctionError: OSMesaCreateContextExt is undefined")
+    with pytest.raises(BipedError, match=r"^MUJOCO_GL=osmesa does not work here \(osmesa: NullFunctionError: .*libosmesa6"):
+        gl.backend()
+
+
+def test_the_probe_reports_the_childs_error_not_its_noise():
+    # an unknown PYOPENGL_PLATFORM makes mujoco.egl refuse to import: the child says so in one line
+    reason = gl.probe("egl") if os.environ.get("PYOPENGL_PLATFORM") is None else None
+    if reason is None:
+        os.environ["PYOPENGL_PLATFORM"] = "bogus"
+        try:
+            reason = gl.probe("egl")
+        finally:
+            del os.environ["PYOPENGL_PLATFORM"]
+    assert reason.startswith("ImportError: Cannot use EGL rendering platform") and "\n" not in reason
 
 
 def test_disabled_rendering_is_a_clear_error(fresh, monkeypatch):

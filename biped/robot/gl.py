@@ -16,8 +16,10 @@ first imported, and two of its choices are traps:
 So biped renders through :class:`Renderer` here, which does not rely on
 MuJoCo's import-time choice.  The backend (:func:`backend`) is
 
-* the one ``MUJOCO_GL`` names (``egl``, ``osmesa``, or MuJoCo's own default
-  for ``glfw``/``glx``); ``disable`` means no rendering;
+* the one ``MUJOCO_GL`` names: ``egl`` or ``osmesa`` once it has made a
+  context in a child process (so a missing library is one clear error before
+  any work, not a traceback after it), MuJoCo's own default for
+  ``glfw``/``glx``; ``disable`` means no rendering;
 * unset, on Linux without ``DISPLAY`` or ``WAYLAND_DISPLAY``: the first of
   EGL (a GPU driver or Mesa, Debian ``libegl1``) and OSMesa (Debian
   ``libosmesa6``) that can render a frame in a child process (about a
@@ -50,14 +52,20 @@ _HOW = (
     "(Debian libosmesa6) before starting Python"
 )
 _PROBE_TIMEOUT = 60.0  # s for the child that tries a backend (a cold import of mujoco takes ~2 s under load)
-# The child: makes a context with one backend and renders one frame of an empty model.
+# The child: makes a context with one backend and one MjrContext of an empty model, then says
+# how it went on stdout and leaves at once (a failed GLContext's __del__ would print a traceback).
 _PROBE = (
-    "import sys, mujoco, importlib\n"
-    "gl = importlib.import_module('mujoco.' + sys.argv[1]).GLContext(8, 8)\n"
-    "gl.make_current()\n"
-    "m = mujoco.MjModel.from_xml_string('<mujoco/>')\n"
-    "ctx = mujoco.MjrContext(m, mujoco.mjtFontScale.mjFONTSCALE_150.value)\n"
-    "ctx.free(); gl.free(); print('ok')\n"
+    "import os, sys\n"
+    "try:\n"
+    "    import importlib, mujoco\n"
+    "    gl = importlib.import_module('mujoco.' + sys.argv[1]).GLContext(8, 8)\n"
+    "    gl.make_current()\n"
+    "    ctx = mujoco.MjrContext(mujoco.MjModel.from_xml_string('<mujoco/>'), mujoco.mjtFontScale.mjFONTSCALE_150.value)\n"
+    "    ctx.free(); gl.free()\n"
+    "    print('ok', flush=True)\n"
+    "except BaseException as error:\n"
+    "    print('error', type(error).__name__ + ':', ' '.join(str(error).split())[:300], flush=True)\n"
+    "os._exit(0)\n"
 )
 
 _chosen: str | None = None  # the backend once chosen: "egl", "osmesa" or "mujoco" (MuJoCo's own)
@@ -102,15 +110,19 @@ def probe(name: str, *, timeout: float = _PROBE_TIMEOUT) -> str | None:
     Returns:
       None if it made a context, else the child's last line of error (or how it ended).
     """
-    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
-    env["MUJOCO_GL"] = name  # the child imports mujoco with this backend only
+    # The child imports mujoco with this backend; PYOPENGL_PLATFORM stays as this process has it,
+    # since this process's import of the backend will meet it too.
+    env = {**os.environ, "MUJOCO_GL": name}
     try:
         run = subprocess.run([sys.executable, "-c", _PROBE, name], capture_output=True, text=True, env=env, timeout=timeout)
     except (OSError, subprocess.SubprocessError) as error:
         return f"the probe could not run ({type(error).__name__})"
-    if run.returncode == 0 and run.stdout.strip().endswith("ok"):
+    said = run.stdout.strip().splitlines()
+    if run.returncode == 0 and said and said[-1] == "ok":
         return None
-    lines = [line.strip() for line in run.stderr.splitlines() if line.strip()]
+    if said and said[-1].startswith("error "):
+        return said[-1][len("error ") :]
+    lines = [line.strip() for line in run.stderr.splitlines() if line.strip()]  # it crashed
     return lines[-1] if lines else f"the probe ended with exit code {run.returncode}"
 
 
@@ -132,20 +144,19 @@ def backend() -> str:
     if value in DISABLED:
         _failure = f"MuJoCo rendering is off (MUJOCO_GL={value}); {_HOW}"
         raise BipedError(_failure)
-    if value in HEADLESS:
-        _chosen = value
-    elif value or not _headless():
+    if value and value not in HEADLESS or not value and not _headless():
         _chosen = "mujoco"
-    else:
+    else:  # the offscreen backends are tried in a child first, the one named or each in turn
         reasons = []
-        for name in HEADLESS:
+        for name in (value,) if value else HEADLESS:
             reason = probe(name)
             if reason is None:
                 _chosen = name
                 break
             reasons.append(f"{name}: {reason}")
         else:
-            _failure = f"no offscreen OpenGL works here ({'; '.join(reasons)}); {_HOW}"
+            tried = f"MUJOCO_GL={value} does not work here" if value else "no offscreen OpenGL works here"
+            _failure = f"{tried} ({'; '.join(reasons)}); {_HOW}"
             raise BipedError(_failure)
     return _chosen
 
@@ -157,9 +168,12 @@ def _context_class() -> Any:
     import mujoco
 
     name = backend()
-    if name == "mujoco":
-        return getattr(mujoco, "GLContext", None)
-    return importlib.import_module(f"mujoco.{name}").GLContext
+    cls = getattr(mujoco, "GLContext", None) if name == "mujoco" else importlib.import_module(f"mujoco.{name}").GLContext
+    if not isinstance(cls, type):
+        return cls
+    # As mujoco.Renderer does: the Renderer frees its context itself, and a context whose
+    # __init__ failed must not print a traceback from its __del__ later.
+    return type(f"_Owned{cls.__name__}", (cls,), {"__del__": lambda self: None})
 
 
 def _fail(error: BaseException) -> BipedError:
@@ -195,8 +209,9 @@ class Renderer:
             if isinstance(value, bool) or not isinstance(value, int) or not 0 < value <= limit:
                 raise BipedError(f"the image {name} must be a whole number of pixels in 1..{limit} (the model's offscreen buffer), got {value!r}")
         self._gl = self._context = None
-        context_class = _context_class()
+        backend()  # a BipedError of its own where none works
         try:
+            context_class = _context_class()  # importing the backend can fail too (PYOPENGL_PLATFORM, a missing library)
             if context_class is not None:
                 self._gl = context_class(width, height)
                 self._gl.make_current()
