@@ -189,18 +189,23 @@ def test_model_names_a_robot_mujoco_refuses_too(tmp_path):
     assert_one_line_error(run_cli("model", "--config", path), "RobotSpec.torso_inertia = 1e-30 is the cause")
 
 
-def test_a_mass_scale_mujoco_refuses_is_named(tmp_path):
-    path = tmp_path / "scales.toml"
-    path.write_text("[perturbations]\nmass_scales = [1e-20]\n")
-    assert_one_line_error(run_cli("learn", "--config", path, "--out", tmp_path / "run"), "mass_scales 1e-20")
+def test_a_mass_change_mujoco_refuses_is_named(tmp_path):
+    path = tmp_path / "changes.toml"
+    path.write_text("[perturbations]\nmass_changes = [-99.99999999999]\n")  # a mass scale of 1e-13
+    proc = run_cli("learn", "--config", path, "--out", tmp_path / "run")
+    assert_one_line_error(proc, "perturbations.mass_changes -100 makes a robot MuJoCo cannot simulate")
     assert not (tmp_path / "run").exists()
 
 
 def test_walk_out_on_a_full_disk(tmp_path):
-    out = tmp_path / "walk"
-    out.mkdir()
-    (out / "trajectory.npz").symlink_to("/dev/full")  # every write there fails with ENOSPC
-    assert_one_line_error(run_cli("walk", "--duration", "1", "--out", out), "No space left on device")
+    """A file-size limit makes every write past 2000 bytes fail (EFBIG), as a full disk does (ENOSPC)."""
+    import resource
+
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, "-m", "biped", "walk", "--duration", "1", "--out", str(tmp_path / "walk")],
+                          capture_output=True, text=True, env=env, timeout=300,
+                          preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (2000, 2000)))  # fmt: skip
+    assert_one_line_error(proc, "File too large")
 
 
 def test_walk_out_into_a_read_only_folder(tmp_path):
