@@ -12,7 +12,7 @@ def journal_rows(path) -> int:
     if not path.exists():
         return 0
     try:
-        with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:
+        with sqlite3.connect(path.absolute().as_uri() + "?mode=ro", uri=True) as db:  # escaped: '#', '?', '%' in names
             return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
     except sqlite3.OperationalError:  # created, but its schema not yet written
         return 0

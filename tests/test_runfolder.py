@@ -6,6 +6,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -155,3 +156,165 @@ def test_a_damaged_best_json_is_named_by_biped_figure(tmp_path):
     run.mkdir(parents=True)
     (run / "best.json").write_text(json.dumps({"gains": {}, "fitness": {"F_l": "x"}, "summary": {}, "weights": [1, 1, 1, 1]}))
     assert_one_line_error(run_cli("figure", "fig4", "--from", tmp_path / "sweep"), "best.json is damaged")
+
+
+# --- a finished run's files, odd folder names, crafted rows, a full disk, the scoring code ------------------------
+
+
+FINISHED_NO_RENDER = ["best.json", "config.toml", "journal.sqlite", "learning_curve.png", "report.html"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["r#1", "q?x", "p%41"])
+def test_any_folder_name_learns_resumes_and_reports_leaving_only_the_listed_files(tmp_path, short, name):
+    out = tmp_path / name
+    proc = learn(short, out)
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in out.iterdir()) == FINISHED_NO_RENDER  # no .lock, -wal, -shm, .tmp
+    proc = run_cli("learn", "--resume", out, "--quiet", "--no-render")
+    assert proc.returncode == 0, proc.stderr
+    assert run_cli("report", out).returncode == 0
+    assert sorted(p.name for p in out.iterdir()) == FINISHED_NO_RENDER
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([name, "short.toml"])  # no stray 'r' or 'q'
+    assert journal_rows(out / "journal.sqlite") == 4
+
+
+def _craft(path, column, value, seq=2):
+    from biped.experiments import journal as journal_module
+
+    with sqlite3.connect(path) as db:
+        db.execute(f"UPDATE evaluations SET {column} = ? WHERE seq = ?", (value, seq))
+        cols = ", ".join(journal_module._COLUMNS)
+        row = db.execute(f"SELECT {cols} FROM evaluations WHERE seq = ?", (seq,)).fetchone()
+        db.execute("UPDATE evaluations SET digest = ? WHERE seq = ?", (journal_module._digest(row), seq))
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("finished")
+    cfg = tmp / "short.toml"
+    cfg.write_text(SHORT_TOML)
+    assert learn(cfg, tmp / "run").returncode == 0
+    return tmp / "run"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("column, value, fragment", [
+    ("summary", "{not json", "holds summary that are not valid JSON"),
+    ("summary", "[1, 2]", "holds summary that are a JSON list"),
+    ("F_t", float("inf"), "F_t of inf"),
+    ("F_t", "best", "F_t of 'best'"),
+    ("fitness", '{"F_t": NaN}', "criterion that is not a finite number"),
+    ("gains", "[]", "gains that are a JSON list"),
+])  # fmt: skip
+def test_report_and_resume_refuse_a_crafted_row_in_one_line(tmp_path, finished, column, value, fragment):
+    import shutil
+
+    run = Path(shutil.copytree(finished, tmp_path / "run"))
+    _craft(run / "journal.sqlite", column, value, seq=run_rows_top(run))
+    assert_one_line_error(run_cli("report", run), fragment)
+    assert_one_line_error(run_cli("learn", "--resume", run, "--quiet"), fragment)
+
+
+def run_rows_top(run):
+    """The seq of the best row: the one a report shows first."""
+    with sqlite3.connect(run / "journal.sqlite") as db:
+        return db.execute("SELECT seq FROM evaluations ORDER BY F_t DESC, seq LIMIT 1").fetchone()[0]
+
+
+@pytest.mark.slow
+def test_resume_and_report_refuse_settings_stored_as_something_else_than_json(tmp_path, finished):
+    import shutil
+
+    run = Path(shutil.copytree(finished, tmp_path / "run"))
+    with sqlite3.connect(run / "journal.sqlite") as db:
+        db.execute("UPDATE meta SET value = 'not {json' WHERE key = 'config'")
+    assert_one_line_error(run_cli("learn", "--resume", run, "--quiet"), "is not valid JSON")
+    assert_one_line_error(run_cli("report", run), "is not valid JSON")
+
+
+@pytest.mark.slow
+def test_a_full_disk_while_learning_is_one_line_and_resume_continues(tmp_path, short):
+    """The file-size limit (RLIMIT_FSIZE, SIGXFSZ ignored) makes writes fail as a full disk does."""
+    import os
+    import resource
+    import signal
+
+    cfg = tmp_path / "long.toml"
+    cfg.write_text(SHORT_TOML.replace("max_evals = 4", "max_evals = 40"))
+    out = tmp_path / "run"
+
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (256 * 1024, 256 * 1024))  # the journal's log outgrows it mid-run
+
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, "-m", "biped", "learn", "--config", cfg, "--out", out, "--quiet", "--no-render"],
+                          capture_output=True, text=True, preexec_fn=limit, env=env, timeout=300)  # fmt: skip
+    assert_one_line_error(proc, f"biped learn --resume {out}")
+    kept = journal_rows(out / "journal.sqlite")
+    assert 0 < kept < 40
+    proc = run_cli("learn", "--resume", out, "--quiet", "--no-render")  # space freed
+    assert proc.returncode == 0, proc.stderr
+    assert journal_rows(out / "journal.sqlite") == 40
+    assert sorted(p.name for p in out.iterdir()) == FINISHED_NO_RENDER
+
+
+def test_resume_after_the_scoring_code_changed_names_the_module(tmp_path, monkeypatch):
+    from biped.experiments import identity
+
+    folder = RunFolder(tmp_path / "run")
+    with folder.lock():
+        folder.open({"learn": {"seed": 0}}, "", resume=False).close()
+    with Journal(folder.journal_path) as journal:
+        journal.add([0.0] * 13, {"fitness": {"F_t": 1.0}, "summary": {"steps": 1, "fell": False, "distance_m": 1.0,
+                                                                       "balance_time_s": 1.0}})  # fmt: skip
+    folder.open({"learn": {"seed": 0}}, "", resume=True).close()  # the same code: fine
+    real = identity.score_digests()
+    monkeypatch.setattr(identity, "score_digests", lambda: {**real, "biped.criteria": "0" * 64})
+    with pytest.raises(BipedError, match=r"scored by other code than this biped's \(biped.criteria changed") as info:
+        folder.open({"learn": {"seed": 0}}, "", resume=True)
+    assert "--resume" not in str(info.value)
+    with pytest.raises(BipedError, match="biped.criteria changed"):
+        folder.state({"learn": {"seed": 0}}, clash="x")
+
+
+def test_the_digest_follows_a_module_s_source(tmp_path, monkeypatch):
+    from biped.experiments.identity import SCORE_MODULES, changed_modules, score_digests
+
+    assert {"biped.criteria", "biped.control.laws", "biped.evaluate.objective"} <= set(score_digests())
+    assert set(score_digests()) <= set(SCORE_MODULES)
+    module = tmp_path / "scorer_copy.py"
+    module.write_text("def score(x):\n    return x\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    before = score_digests(("scorer_copy", "no_such_module_here"))
+    module.write_text("def score(x):\n    return 2 * x\n")  # an edited copy
+    after = score_digests(("scorer_copy", "no_such_module_here"))
+    assert list(before) == ["scorer_copy"] and changed_modules(before, after) == ["scorer_copy"]
+
+
+def test_a_full_disk_at_the_start_says_nothing_was_started(tmp_path, short):
+    import resource
+    import signal
+
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (16 * 1024, 16 * 1024))
+
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "biped", "learn", "--config", short, "--out", out, "--quiet", "--no-render"],
+                          capture_output=True, text=True, preexec_fn=limit, timeout=300)  # fmt: skip
+    assert_one_line_error(proc, "nothing was started: free space")
+    assert "--resume" not in proc.stderr and list(out.iterdir()) == []
+    assert learn(short, out).returncode == 0
+
+
+def test_a_link_planted_as_the_lock_is_refused(tmp_path):
+    victim = tmp_path / "victim"
+    victim.write_text("precious")
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / ".lock").symlink_to(victim)
+    with pytest.raises(BipedError, match=r"\.lock is a symbolic link"):
+        with RunFolder(tmp_path / "run").lock():
+            pass
+    assert victim.read_text() == "precious"

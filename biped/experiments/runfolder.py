@@ -276,10 +276,13 @@ class RunFolder:
             check_target(self.journal_path)
             os.replace(tmp_journal, self.journal_path)
         except (OSError, BipedError) as exc:
-            tmp_journal.unlink(missing_ok=True)
-            if isinstance(exc, BipedError):
+            for tmp in (tmp_journal, tmp_journal.with_name(tmp_journal.name + "-wal"), tmp_journal.with_name(tmp_journal.name + "-shm")):
+                tmp.unlink(missing_ok=True)
+            if isinstance(exc, BipedError) and "symbolic link" in str(exc):
                 raise
-            raise BipedError(f"cannot start a run in {self.path}: {exc.strerror or exc}") from None
+            reason = exc.strerror if isinstance(exc, OSError) else "the disk refused its journal"
+            raise BipedError(f"cannot start a run in {self.path} ({reason or exc}); nothing was started: "
+                             "free space (or fix the folder) and run the command again") from None  # fmt: skip
 
     def rows(self) -> list[dict[str, Any]]:
         """Every journaled evaluation, in order (see :meth:`Journal.rows`)."""
