@@ -118,6 +118,7 @@ def finished_run(tmp_path_factory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_learn_out_on_an_existing_run_prints_only_its_error(finished_run, capsys):
     config = finished_run.parent / "short.toml"
     code, out, err = _run(capsys, "learn", "--config", config, "--max-evals", "3", "--executor", "serial", "--no-render",

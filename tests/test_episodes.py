@@ -48,6 +48,7 @@ def test_a_push_at_a_step_phase_lands_in_that_phase():
         assert np.sign(after - before) == np.sign(impulse)
 
 
+@pytest.mark.slow
 def test_the_spread_evaluation_is_the_objective_bit_for_bit_on_every_executor():
     objective = GaitObjective(sim=SIM)
     expected = [objective(v) for v in vectors()]
@@ -60,6 +61,7 @@ def test_the_spread_evaluation_is_the_objective_bit_for_bit_on_every_executor():
     assert labels[0] == "nominal" and len(labels) == 1 + len(PERTURBED) == 1 + 4 + 4
 
 
+@pytest.mark.slow
 def test_early_stop_skips_a_fallen_candidates_episodes_and_changes_no_walker():
     full = GaitObjective(sim=SIM)
     stopping = GaitObjective(sim=dataclasses.replace(SIM, perturbations=dataclasses.replace(PERTURBED, early_stop=True)))
@@ -96,6 +98,7 @@ def test_the_combination_rules():
     assert record["fitness"]["F_t"] == pytest.approx(np.mean(each[: math.ceil(0.2 * len(each))]))
 
 
+@pytest.mark.slow
 def test_combined_balance_takes_every_other_criterion_from_the_nominal_walk():
     weights, config = (1.0, 2.0, 0.5, 0.25), dataclasses.replace(GaitObjective().fitness, speed_weight=0.3,
                                                                  transport_weight=1.0, target_speed=0.6)  # fmt: skip

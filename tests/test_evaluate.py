@@ -140,6 +140,7 @@ def test_exception_in_fn_reaches_caller_as_its_type(kind):
         assert ev.map([0, 1, 2]) == [0, 1, 4]
 
 
+@pytest.mark.slow
 def test_dead_worker_is_replaced_and_map_completes(tmp_path):
     marker = tmp_path / "died"
     fn = helpers.DieOnce(marker, victim=5)
@@ -149,6 +150,7 @@ def test_dead_worker_is_replaced_and_map_completes(tmp_path):
         assert ev.map(ITEMS) == serial_results(helpers.rollout, ITEMS)
 
 
+@pytest.mark.slow
 def test_worker_that_always_dies_raises_runtime_error():
     with ProcessEvaluator(helpers.always_die, workers=2) as ev:
         # the other worker may exit otherwise as the broken pool shuts down: SIGKILL is among the causes
@@ -158,6 +160,7 @@ def test_worker_that_always_dies_raises_runtime_error():
         assert ev.map([2]) == [4]
 
 
+@pytest.mark.slow
 def test_evaluator_is_usable_after_workers_died():
     with ProcessEvaluator(helpers.always_die, workers=1) as ev:
         with pytest.raises(RuntimeError):
