@@ -106,7 +106,7 @@ from biped.errors import BipedError
 from biped.evaluate.objective import GaitObjective
 from biped.experiments.autostart import RANGES  # the one place the bounds come from
 from biped.criteria import PAPER_WEIGHTS, FitnessConfig
-from biped.envs.torque import DTYPES, checked_action, checked_reset_options
+from biped.envs.torque import checked_action, checked_dtype, checked_reset_options
 from biped.sim.config import SimConfig
 
 #: The action Box's bounds, Table II order.
@@ -163,10 +163,7 @@ class PassiveBipedGainsEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         if not isinstance(normalize_action, (bool, np.bool_)):
             raise BipedError(f"normalize_action must be True or False, got {ascii(normalize_action)}")
         self.normalize_action = bool(normalize_action)
-        key = np.dtype(dtype).name if isinstance(dtype, type) and issubclass(dtype, np.generic) else dtype
-        if not isinstance(key, str) or key not in DTYPES:
-            raise BipedError(f"dtype must be one of {', '.join(DTYPES)}, got {ascii(dtype)}")
-        self.dtype = DTYPES[key]
+        self.dtype = checked_dtype(dtype)
         if self.normalize_action:
             self.action_space = spaces.Box(-1.0, 1.0, shape=(len(NAMES),), dtype=self.dtype)
         else:

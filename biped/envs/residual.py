@@ -88,6 +88,7 @@ motor's limit), not the controller's torques: a zero action costs nothing.
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
@@ -97,7 +98,7 @@ from biped.control import tick as T
 from biped.control.config import ControllerConfig
 from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
-from biped.control.gains import Gains, load_gain_set
+from biped.control.gains import Gains, GainSet, load_gain_set
 from biped.control.layout import STATE
 from biped.errors import BipedError, check_finite_number
 from biped.envs.torque import ACTION, DEFAULT_RESET_NOISE_SCALE, ObservationEntry, PassiveBipedEnv
@@ -156,7 +157,7 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         self,
         sim: SimConfig | None = None,
         *,
-        gains: str | Gains = DEFAULT_GAINS,
+        gains: str | os.PathLike | Gains | GainSet = DEFAULT_GAINS,
         residual_fraction: float = DEFAULT_RESIDUAL_FRACTION,
         max_episode_duration: float | None = None,
         forward_reward_weight: float = 1.0,
@@ -169,7 +170,7 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         width: int = 640,
         height: int = 360,
     ):
-        if not isinstance(gains, (str, Gains)):
+        if not isinstance(gains, (str, os.PathLike, Gains, GainSet)):
             raise BipedError(f"gains must be a gain set's name, a JSON file's path or a biped.Gains, got {type(gains).__name__}")
         gain_set = load_gain_set(gains)
         fraction = check_finite_number(residual_fraction, "residual_fraction")

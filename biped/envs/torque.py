@@ -281,6 +281,17 @@ def checked_action(action: Any, size: int, what: str) -> np.ndarray:
     return values
 
 
+def checked_dtype(dtype: Any) -> type:
+    """The numpy scalar type of a ``dtype`` argument ("float64", "float32", np.float32 or its np.dtype), or BipedError."""
+    try:
+        key = np.dtype(dtype).name if isinstance(dtype, np.dtype) or (isinstance(dtype, type) and issubclass(dtype, np.generic)) else dtype
+    except TypeError:
+        key = None
+    if not isinstance(key, str) or key not in DTYPES:
+        raise BipedError(f"dtype must be one of {', '.join(DTYPES)}, got {ascii(dtype)}")
+    return DTYPES[key]
+
+
 def checked_reset_options(options: Any, env_id: str) -> None:
     """Refuses reset options: None or an empty dict only (BipedError otherwise)."""
     if options is None:
@@ -364,10 +375,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         if not isinstance(normalize_action, (bool, np.bool_)):
             raise BipedError(f"normalize_action must be True or False, got {ascii(normalize_action)}")
         self.normalize_action = bool(normalize_action)
-        key = np.dtype(dtype).name if isinstance(dtype, type) and issubclass(dtype, np.generic) else dtype
-        if not isinstance(key, str) or key not in DTYPES:
-            raise BipedError(f"dtype must be one of {', '.join(DTYPES)}, got {ascii(dtype)}")
-        self.dtype = DTYPES[key]
+        self.dtype = checked_dtype(dtype)
         if not isinstance(render_mode, (str, type(None))) or render_mode not in (None, *self.metadata["render_modes"]):
             raise BipedError(f"render_mode must be None or 'rgb_array', got {ascii(render_mode)}")
         self.render_mode = render_mode
