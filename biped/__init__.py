@@ -12,7 +12,9 @@ What the command line does, the API does with the same names:
 * ``biped walk``: :func:`simulate`, scored by :func:`fitness`;
 * ``biped learn``: :func:`learn` (in memory; :func:`learn_in_folder` writes a
   run folder as the command does), which maximises a :class:`GaitObjective`
-  over gains mapped by a :class:`Scaling`;
+  over gains mapped by a :class:`Scaling`; ``GaitObjective(...).score(vector)``
+  is the objective's Python entry and returns a :class:`Fitness`, as
+  :func:`fitness` does;
 * ``biped robustness``: :func:`robustness` over a :class:`Grid`;
 * ``biped analyze``: :func:`analyze`, the walking cycle's limit-cycle analysis.
 

@@ -187,3 +187,11 @@ def test_a_plain_summary_holds_only_python_numbers_whether_the_robot_fell_or_not
             assert value is None or type(value) in (bool, int, float, str), (value, type(value))
 
     walk(summary)
+
+
+def test_the_objective_scores_a_vector_as_a_fitness_like_biped_fitness():
+    objective = biped.GaitObjective()
+    gains = biped.load_gains("walker")
+    scored = objective.score(gains.to_vector())
+    assert isinstance(scored, biped.Fitness)
+    assert scored.F_t == pytest.approx(biped.fitness(biped.simulate(gains)).F_t, rel=1e-12)

@@ -4,7 +4,7 @@ Workers are forked from a forkserver, started on entry and reused; items travel 
 chunks of bounded work and come back in input order; an exception from ``fn`` reaches
 the caller with its type; a dead worker's chunks are re-run once on a fresh pool;
 workers ignore SIGINT; and a "lifeline" pipe makes every worker exit when the opening
-process dies by any signal.  Why each of these: ``docs/design.md``.
+process dies by any signal.  Why each of these: ``docs/explanation/engines.md``.
 """
 
 from __future__ import annotations
