@@ -220,6 +220,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
         _print_json(traj.summary)
     else:
         print(format_summary(traj.summary, title=f"biped walk --gains {args.gains}"))
+        print(_ticks_note(sim.episode.duration, sim.controller.control_period), end="")
         if out is not None:
             print(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif") + ")")
     if args.video:  # last: the walk's files and summary are kept if the rendering fails
@@ -364,11 +365,10 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
     f = result.best_record["fitness"]
     print(format_summary(result.best_record["summary"], title=f"best gains after {result.nfev} evaluations ({result.simulated} simulated now, {result.wall_s:.1f} s): F_t = {f['F_t']:.3f}"))
-    extras = "".join(
-        f"  {key} {f[key]:.3f}" for key, weight in (("F_f", fitness_config.flat_weight), ("F_p", fitness_config.periodic_weight),
-                            ("F_v", fitness_config.speed_weight), ("F_cot", fitness_config.transport_weight)) if weight
-    )
-    print(f"  criteria            F_l {f['F_l']:.3f}  F_b {f['F_b']:.3f}  F_e {f['F_e']:.3f}  F_c {f['F_c']:.3f}{extras}")
+    from biped.criteria import PAPER_CRITERIA, weighted
+
+    shown = dict.fromkeys([*PAPER_CRITERIA, *weighted(config.weights, fitness_config)])  # the paper's four, then any weighted
+    print("  criteria           " + "".join(f" {key} {f[key]:.3f} " for key in shown).rstrip())
     print(f"  optimizer           {result.message}")
     what = verdict(result.best_record["summary"])
     if what == "stands":
@@ -376,6 +376,20 @@ def cmd_learn(args: argparse.Namespace) -> int:
               "try another --start or weights that favour F_l")
     print(f"  wrote {out}/best.json (walk it: biped walk --gains {out}/best.json) and {_report(out)}")
     return 0
+
+
+def _ticks_note(duration: float, period: float) -> str:
+    """A line saying what was simulated when that differs from ``duration`` by more than 0.1 %, else "".
+
+    (The paper's 5.5 s at 3 ms simulates 5.499 s: no line; 0.0075 s simulates 3 ticks, 0.009 s.)
+    """
+    from biped.sim.limits import episode_ticks, simulated_duration
+
+    simulated = simulated_duration(duration, period)
+    if abs(simulated - duration) <= 1e-3 * duration + 1e-12:
+        return ""
+    return (f"  simulated            {episode_ticks(duration, period)} control ticks of {period:g} s = {simulated:.6g} s "
+            f"({duration:g} s is {duration / period:.4g} periods; the nearest whole number, halves up)\n")  # fmt: skip
 
 
 def _report(out: Path) -> Path:
