@@ -119,6 +119,7 @@ def finished_run(tmp_path_factory) -> Path:
 
 
 @pytest.mark.slow
+@pytest.mark.slow  # a learning run
 def test_learn_out_on_an_existing_run_prints_only_its_error(finished_run, capsys):
     config = finished_run.parent / "short.toml"
     code, out, err = _run(capsys, "learn", "--config", config, "--max-evals", "3", "--executor", "serial", "--no-render",
@@ -187,6 +188,7 @@ def test_quiet_progress_prints_nothing():
 
 
 @pytest.mark.slow
+@pytest.mark.slow  # a learning run
 def test_learn_through_a_pipe_writes_whole_lines(tmp_path):
     config = tmp_path / "short.toml"
     config.write_text(SHORT)
