@@ -104,7 +104,7 @@ speed (the reward's), the time and the airborne time.
 ## Episode End
 
 *Termination* is the paper's Robot Falling, the same test with the same
-constants as the controller's (:func:`biped.control.events.robot_falling`):
+constants as the controller's (:meth:`biped.task.GaitTask.terminated`):
 the torso COM below ``ControllerConfig.fall_height_fraction`` of its standing
 height, or both feet off the ground (heel and toe forces summed not above
 ``contact_threshold``) for longer than ``max_airborne_time``; or a diverging
@@ -190,7 +190,6 @@ from gymnasium.error import ResetNeeded
 
 from biped.control.layout import LEG, MEASUREMENT
 from biped.control.controller import measurement_vector
-from biped.control.events import robot_falling
 from biped.errors import BipedError, check_finite_number
 from biped.robot import gl
 from biped.robot.mujoco_messages import collect_warnings
@@ -198,6 +197,7 @@ from biped.robot.physics import Measurement
 from biped.sim.config import SimConfig
 from biped.sim.limits import episode_ticks
 from biped.sim.runtime import EpisodeRuntime, check_slope, control_substeps
+from biped.task import GaitTask
 
 
 M, L = MEASUREMENT.at, LEG.at
@@ -389,7 +389,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.period))}
 
         self._build_world()
-        self._fall_height = config.fall_height_fraction * spec.standing_torso_com_height  # m
+        self._task = GaitTask(controller=config, robot=spec)  # when the episode ends: the Task says
         self._limits = np.array([getattr(spec, field) for _, field in ACTION])  # N m
         self._inverse_limits = 1.0 / self._limits
         self.action_space = self._action_box()
@@ -580,10 +580,8 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._airborne = 0.0 if force > config.contact_threshold else self._airborne + self.period
 
     def _fall_reason(self) -> str | None:
-        config = self.sim.controller
-        if not robot_falling(self._measurement.com_z, self._airborne, self._fall_height, config.max_airborne_time):
-            return None
-        return "left the ground" if self._airborne > config.max_airborne_time else "torso fell"
+        """Robot Falling, as the Task defines it (:meth:`biped.task.GaitTask.terminated`), or None."""
+        return self._task.terminated(self._measurement.com_z, self._airborne)
 
     def _info(self, fall_reason: str | None) -> dict[str, Any]:
         m = self._measurement
