@@ -7,7 +7,11 @@ never a traceback.
 Exit codes: 0 done, 2 a user error, 130 Ctrl-C (SIGINT), 143 ``kill``
 (SIGTERM, what ``timeout``, systemd, docker and Slurm send).  Both signals
 stop the command the same way: whatever was already written is flushed to
-disk, worker processes are stopped, and one line on stderr says so.
+disk, worker processes are stopped, and one line on stderr says so.  That
+holds from the first line :func:`main` runs (``import biped.cli`` loads
+neither MuJoCo nor numba, so only the interpreter's own start-up comes
+before) to the process's end: once a command has its exit status, a signal
+ends the process with that status (:func:`_exit_process`).
 """
 
 from __future__ import annotations
