@@ -103,3 +103,13 @@ def test_made_by_gymnasium_with_a_normalised_action():
     env.reset(seed=0)
     _, _, _, _, info = env.step(np.array([1.0, 0.0, 0.0, 0.0]))
     assert type(env.unwrapped).__name__ == "PassiveBipedResidualEnv" and info["torques"].shape == (4,)
+
+
+def test_the_gain_set_may_be_a_path_and_dtype_a_numpy_dtype(tmp_path):
+    from biped.control.gains import load_gains
+
+    path = tmp_path / "mine.json"
+    load_gains("walker").save(path)
+    env = PassiveBipedResidualEnv(gains=path, dtype=np.dtype("float32"))
+    assert env.gains == load_gains("walker") and env.observation_space.dtype == np.float32
+    assert env.reset(seed=0)[0].dtype == np.float32
