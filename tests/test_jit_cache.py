@@ -10,7 +10,10 @@ import pytest
 
 from biped import _jit
 
-pytestmark = pytest.mark.skipif(not _jit.HAVE_NUMBA, reason="numba is missing or disabled: nothing is cached")
+pytestmark = [
+    pytest.mark.slow,  # each test compiles the kernel anew in a fresh process
+    pytest.mark.skipif(not _jit.HAVE_NUMBA, reason="numba is missing or disabled: nothing is cached"),
+]
 
 # A module with one compiled function, as biped.sim.kernel has: compiling it takes about a second.
 _MODULE = textwrap.dedent(
