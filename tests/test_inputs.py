@@ -82,3 +82,23 @@ def test_json_that_cannot_be_read_is_one_line(text, fragment):
 def test_toml_that_cannot_be_read_is_one_line(text, fragment):
     with pytest.raises(BipedError, match=fragment):
         parse_toml(text, source="s")
+
+
+def test_a_config_with_a_utf8_bom_is_read(tmp_path):
+    from biped.experiments.config import read_toml
+
+    path = tmp_path / "bom.toml"
+    path.write_bytes("\ufeff[learn]\nseed = 3\n".encode("utf-8"))
+    assert read_toml(path) == {"learn": {"seed": 3}}
+
+
+@pytest.mark.parametrize("name", ["\\u001b[31mred", "a\\u0007bell", "\\u009b2J"])
+def test_an_unknown_table_name_reaches_the_terminal_escaped(tmp_path, name):
+    from _cli import assert_one_line_error, run_cli
+
+    path = tmp_path / "esc.toml"
+    path.write_text(f'["{name}"]\nx = 1\n')
+    proc = run_cli("learn", "--config", path, "--out", tmp_path / "run")
+    assert_one_line_error(proc, "unknown table")
+    assert not any(ord(c) < 0x20 or 0x7F <= ord(c) < 0xA0 for c in proc.stderr.rstrip("\n"))
+    assert "\\x" in proc.stderr and not (tmp_path / "run").exists()
