@@ -231,7 +231,9 @@ def table(path: str) -> str:
     for name, entry in gaits.items():
         walk, ref = entry["walk"], entry["robustness"]
         every = ref["largest_push_Ns"].get("overall", {})  # the smallest over the phases
-        push = f"+{every['forward']:g} / {every['backward']:g}" if every else "-"
+        forward, backward = every.get("forward"), every.get("backward")
+        push = (f"{'none tried' if forward is None else f'+{forward:g}'} / "
+                f"{'none tried' if backward is None else f'{backward:g}'}") if every else "-"  # fmt: skip
         ranges = ref["ranges"]
         cycle = entry.get("cycle")
         floquet = "-" if not cycle or cycle["max_floquet"] is None else f"{cycle['max_floquet']:.2f}"

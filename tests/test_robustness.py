@@ -150,3 +150,12 @@ def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path):
     assert out["grid"]["slope"] == [0.0, 1.0] and out["grid"]["mass"] == pytest.approx([0.0, 10.0])
     assert_one_line_error(run_cli("robustness", "--push-impulses", "1,x"), "needs comma-separated numbers")
     assert_one_line_error(run_cli("robustness", "--push-phases", "0.5,1.5"), "push_phases are fractions of a step in [0, 1)")
+
+
+def test_a_grid_of_forward_pushes_only_reports_no_backward_push_tried():
+    result = rb.robustness("walker", duration=4.0, grid=grid(push_impulses=(1.0,), push_phases=(0.0,), push_step=2),
+                           executor="serial")  # fmt: skip
+    assert result.pushes["0"]["backward"] is None and result.pushes["overall"]["backward"] is None
+    assert result.pushes["overall"]["forward"] == 1.0
+    assert "backward none tried" in rb.format_report(result)
+    assert json.loads(json.dumps(result.to_dict()))["largest_push_Ns"]["overall"]["backward"] is None

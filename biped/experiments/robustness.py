@@ -151,7 +151,8 @@ class RobustnessResult:
       nominal: the unperturbed walk's result (as every case's: survived, fell, ...).
       cases: every case with its result, in grid order.
       push_times: phase -> push time (s), or {} when the nominal walk has too few steps.
-      pushes: per phase ("0.25") and "overall": {"forward": N s, "backward": N s (negative)}.
+      pushes: per phase ("0.25") and "overall": {"forward": N s, "backward": N s (negative)}; None
+        for a direction the grid has no push in.
       ranges: kind -> [low, high], the contiguous range around nominal that survives (None: not even nominal).
       note: one line on anything not run.
       duration: s.
@@ -220,9 +221,12 @@ def _contiguous(values: Sequence[float], ok: Sequence[bool], nominal: float) -> 
     return [float(v[lo]), float(v[hi])]
 
 
-def _largest_push(impulses: Sequence[float], ok: Sequence[bool], sign: float) -> float:
-    """The largest impulse of ``sign`` such that every push of that sign up to it survived (0 if none)."""
+def _largest_push(impulses: Sequence[float], ok: Sequence[bool], sign: float) -> float | None:
+    """The largest impulse of ``sign`` such that every push of that sign up to it survived (0 if the
+    smallest failed), or None when the grid has no push of that sign (nothing was tried)."""
     pairs = sorted(((abs(i), s) for i, s in zip(impulses, ok) if i * sign > 0), key=lambda p: p[0])
+    if not pairs:
+        return None
     best = 0.0
     for magnitude, ok_here in pairs:
         if not ok_here:
@@ -303,9 +307,10 @@ def robustness(
         imp, ph, table = out.push_matrix()
         for row, phase in zip(table, ph):
             out.pushes[f"{phase:g}"] = {"forward": _largest_push(imp, row, 1.0), "backward": _largest_push(imp, row, -1.0)}
+        phases = list(out.pushes.values())  # every phase has the same impulses: all None or none
         out.pushes["overall"] = {
-            "forward": min(p["forward"] for p in out.pushes.values()),
-            "backward": max(p["backward"] for p in out.pushes.values()),
+            "forward": None if phases[0]["forward"] is None else min(p["forward"] for p in phases),
+            "backward": None if phases[0]["backward"] is None else max(p["backward"] for p in phases),
         }
     for kind, nominal_value in nominals.items():
         values, ok = out.survived(kind)
@@ -348,7 +353,8 @@ def format_report(result: RobustnessResult, *, title: str = "") -> str:
         lines.append("  largest push survived (every smaller push of that direction too), N s:")
         for phase, p in result.pushes.items():
             label = "overall (any phase)" if phase == "overall" else f"phase {phase}"
-            lines.append(f"    {label:<20} forward {p['forward']:+g}   backward {p['backward']:+g}")
+            forward, backward = (("none tried" if v is None else f"{v:+g}") for v in (p["forward"], p["backward"]))
+            lines.append(f"    {label:<20} forward {forward}   backward {backward}")
     for kind in KINDS:
         label = kind.replace("_", " ")
         if kind in result.ranges:

@@ -298,6 +298,7 @@ def simulate(
             summary[key] = 0.0
         summary["fell"], summary["fall_reason"] = True, "diverged"
         divergence = f"{divergence + '; ' if divergence else ''}{', '.join(not_finite)} not finite, reported as 0"
+    summary = gait.plain(summary)  # plain floats and ints, fallen or not
     torso_pitch, thigh = physics.angles(rec[:, _R_QPOS])
     traj = Trajectory(
         time=rec[:, _R.time].copy(),
