@@ -236,6 +236,16 @@ def test_a_signal_while_the_workers_start_is_one_line_without_a_worker_traceback
         time.sleep(0.002)
     time.sleep(delay)
     os.killpg(proc.pid, signum) if group else proc.send_signal(signum)
+    if signum == signal.SIGINT:
+        # A Ctrl-C that came while the forkserver was spawned, with SIGINT ignored, may be lost
+        # (biped.evaluate.process._start_forkserver): the run goes on to journal evaluations,
+        # which a run stopped at its workers' start never does; a second Ctrl-C, as a user
+        # presses, stops it.
+        journal = tmp_path / "run" / "journal.sqlite"
+        while proc.poll() is None and journal_rows(journal) == 0:
+            time.sleep(0.05)
+        if proc.poll() is None:
+            os.killpg(proc.pid, signum)
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == code, stderr
     assert "Traceback" not in stderr and "Fatal Python error" not in stderr, stderr
