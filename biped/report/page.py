@@ -32,6 +32,7 @@ from markupsafe import Markup
 
 from biped.criteria import CRITERIA, PAPER_WEIGHT_KEYS, Criterion
 from biped.errors import BipedError
+from biped.sim.axes import AXES
 from biped.report import read
 from biped.report.cells import (MISSING, Cell, Table, cell, finite, fmt, number, percent, short, significant, sort_key,
                                 table, verdict_tag, weights_label)
@@ -494,8 +495,10 @@ def compare_section(comparison: read.Compare) -> dict[str, Any]:
 
 # --- robustness and limit cycles --------------------------------------------------------------
 
-_RANGE_LABELS = {"slope": ("slope", "°"), "mass_all": ("mass of every link", "%"), "mass_torso": ("torso mass", "%"),
-                 "friction": ("ground friction", "")}  # fmt: skip
+def _range_label(kind: str) -> tuple[str, str]:
+    """A referee axis' label and unit, from the axis registry (biped.sim.axes)."""
+    axis = AXES.get(kind)
+    return (str(kind), "") if axis is None else (axis.name.replace("_", " "), axis.unit)
 
 
 def robustness_section(study: read.Study) -> dict[str, Any]:
@@ -515,7 +518,7 @@ def robustness_section(study: read.Study) -> dict[str, Any]:
     range_rows = []
     ranges = data.get("ranges") if isinstance(data.get("ranges"), dict) else {}
     for kind, r in ranges.items():
-        label, unit = _RANGE_LABELS.get(kind, (str(kind), ""))
+        label, unit = _range_label(str(kind))
         mine = [c for c in cases if isinstance(c, dict) and c.get("kind") == kind]
         ok = sum(1 for c in mine if c.get("survived") is True)
         span = (f"{short(r[0])} .. {short(r[1])}" if isinstance(r, list) and len(r) == 2
