@@ -317,3 +317,30 @@ def test_a_trajectory_file_is_read_only_if_it_is_one(tmp_path, p0):
     assert (tmp_path / "bomb.npz").stat().st_size < MAX_TRAJECTORY_BYTES // 100
     with pytest.raises(BipedError, match="unpacks to 257 MiB, more than the 256 MiB"):
         Trajectory.load(tmp_path / "bomb.npz")
+
+
+def test_api_refuses_wrong_config_types_and_a_bad_start_state_in_one_line():
+    import math
+
+    from biped.errors import BipedError
+
+    for kwargs in ({"spec": {}}, {"controller": {}}, {"initial": {}}):
+        with pytest.raises(BipedError, match=r"must be a \w+ or None, got dict"):
+            simulate("walker", duration=0.1, **kwargs)
+    state = simulate("walker", duration=0.3).final_state
+    with pytest.raises(BipedError, match="time must be finite"):
+        simulate("walker", duration=0.1, start=state.replace(time=math.nan))
+
+
+def test_a_fall_within_a_tenth_of_a_second_reports_no_speed_and_plain_numbers():
+    from biped.sim.simulate import MIN_SPEED_TIME
+    from biped.sim.initial import InitialCondition
+
+    traj = simulate("walker", duration=1.0, initial=InitialCondition(speed=40.0))  # thrown: falls at once
+    s = traj.summary
+    assert s["fell"] and s["balance_time_s"] < MIN_SPEED_TIME  # it leaves the ground within 0.06 s
+    assert s["mean_speed_mps"] == 0.0 and s["distance_m"] != 0.0
+    longer = simulate("p0", duration=3.0).summary  # falls after 1.5 s: its speed is distance over time
+    assert longer["fell"] and longer["mean_speed_mps"] == longer["distance_m"] / longer["balance_time_s"]
+    assert all(type(v) in (int, float, bool, str, type(None), list, dict) for v in s.values())
+    assert type(s["distance_m"]) is float and type(s["steps"]) is int

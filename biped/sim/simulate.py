@@ -35,10 +35,14 @@ from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
 from biped.sim.initial import InitialCondition
 from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (BAD_STATE_WARNINGS: importable from here as before)
 from biped.sim.runtime import check_slope, control_substeps
-from biped.sim.state import SimState
+from biped.sim.state import SimState, check_start
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
+#: The shortest balance time over which the summary reports a mean speed (s): over a fall within the
+#: first ticks, the support ankle's jump when the support switches made +-21 m/s; a tenth of a
+#: second is under a fifth of the shortest step of any shipped gait (0.55 s), so no walk loses its speed.
+MIN_SPEED_TIME = 0.1  # s
 _R = RECORD.at
 _R_QPOS, _R_QVEL, _R_TOUCH, _R_TORQUE = (RECORD.slice(f) for f in ("qpos", "qvel", "touch", "torque"))
 _R_FILTERED, _R_MODES, _R_COM = (RECORD.slice(f) for f in ("filtered", "modes", "com"))
@@ -142,7 +146,7 @@ def simulate(
         ``controller`` or ``initial`` is not given.
       duration: simulated time T_e in s (the paper's is 5.5): at least one
         control period and at most ``biped.sim.limits.MAX_DURATION`` (600
-        s); it runs ``round(duration / control_period)`` control ticks (see
+        s); it runs ``duration / control_period`` control ticks, rounded half up, (see
         :mod:`biped.sim.limits` for the rule and for longer walks).
       spec: the robot (default ``RobotSpec()``).
       push: optional ``(time_s, impulse_Ns)``, a push on the torso COM along
@@ -167,6 +171,9 @@ def simulate(
     Raises:
       BipedError: on bad arguments (never for a falling or diverging robot).
     """
+    limits.check_config_types(spec=spec, controller=controller, initial=initial)  # a dict is not "not given"
+    if start is not None:
+        check_start(start)  # a SimState, finite (its sizes are checked against the model when it is applied)
     gain_set = load_gain_set(gains)  # a named set or file may carry the settings its gains need
     gains, settings = gain_set.gains, gain_set.settings
     spec = spec or RobotSpec.from_mapping(settings.get("robot", {}), source=f"the robot of {gain_set.source}")
@@ -287,7 +294,7 @@ def simulate(
         "fall_reason": fall_reason,
         "energy_J": energy,
         "cost_of_transport": gait.cost_of_transport(energy, distance, spec.total_mass, spec.gravity),
-        "mean_speed_mps": distance / balance_time if balance_time > 0 else 0.0,
+        "mean_speed_mps": distance / balance_time if balance_time >= MIN_SPEED_TIME else 0.0,
         "duration_s": duration,
         **_gait_quality(rec, physics, spec, config),
         "energy_audit": _audit(model, data, physics, spec, rec, end_time, fall_reason, push_tick, push_force, energy_start),
