@@ -19,6 +19,7 @@ def _walk(*args, env=None):
                           capture_output=True, text=True, env=env or _env(), timeout=600)
 
 
+@pytest.mark.slow
 def test_video_writes_a_rendered_mp4_headless_with_mujoco_gl_unset(tmp_path):
     from biped.errors import BipedError
     from biped.robot import gl
@@ -56,6 +57,7 @@ def test_video_needs_out(tmp_path):
     assert run.returncode == 2 and run.stderr.strip() == "biped walk: error: --video writes walk.mp4 into the --out folder; give --out DIR"
 
 
+@pytest.mark.slow
 def test_a_planted_link_at_walk_mp4_is_refused_not_followed(tmp_path):
     from biped.errors import BipedError
     from biped.robot import gl
