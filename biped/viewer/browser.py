@@ -24,6 +24,7 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 import urllib.request
@@ -149,6 +150,7 @@ def open_page(url: str, size: tuple[int, int] = (1200, 800), *, executable: str 
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
             start_new_session=True,  # its own process group: stopped with all its helpers below
+            preexec_fn=_die_with_parent,
         )
         try:
             page = Page(_page_socket(Path(profile) / "DevToolsActivePort", proc))
@@ -161,6 +163,17 @@ def open_page(url: str, size: tuple[int, int] = (1200, 800), *, executable: str 
                 page.close()
         finally:
             _stop(proc)
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: on Linux, the kernel sends it SIGKILL when its parent dies, so a
+    ``kill -9`` of biped (which never reaches the ``finally`` that stops the browser) leaves no
+    Chromium running; its helpers exit when it does."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
 def _page_socket(port_file: Path, proc: subprocess.Popen) -> str:
