@@ -116,6 +116,7 @@ class Trajectory:
 
     @property
     def is_full(self) -> bool:
+        """True if every series was recorded (``record="full"``), False for a fitness-only record."""
         return self.qpos is not None
 
     def save(self, path: str | Path) -> None:
