@@ -306,16 +306,18 @@ def test_a_trajectory_file_is_read_only_if_it_is_one(tmp_path, p0):
     with pytest.raises(BipedError, match="is a FIFO"):
         Trajectory.load(tmp_path / "fifo.npz")
     (tmp_path / "text.npz").write_text("not a zip")
-    with pytest.raises(BipedError, match="is not a trajectory written by biped"):
+    with pytest.raises(BipedError, match="is not an array file written by biped"):
         Trajectory.load(tmp_path / "text.npz")
     # a small file that would unpack to more than the limit (a zip bomb) is refused before unpacking
+    n = MAX_TRAJECTORY_BYTES // 8 + 1  # float64s: just past the bound
     with zipfile.ZipFile(tmp_path / "bomb.npz", "w", compression=zipfile.ZIP_DEFLATED) as archive:
         with archive.open("time.npy", "w", force_zip64=True) as member:
+            np.lib.format.write_array_header_1_0(member, {"descr": "<f8", "fortran_order": False, "shape": (n,)})
             chunk = bytes(1 << 20)
             for _ in range(MAX_TRAJECTORY_BYTES // len(chunk) + 1):
                 member.write(chunk)
     assert (tmp_path / "bomb.npz").stat().st_size < MAX_TRAJECTORY_BYTES // 100
-    with pytest.raises(BipedError, match="unpacks to 257 MiB, more than the 256 MiB"):
+    with pytest.raises(BipedError, match="declares shape .* more than the file holds or the 256 MiB allowed"):
         Trajectory.load(tmp_path / "bomb.npz")
 
 
