@@ -169,8 +169,8 @@ def test_a_walk_that_falls_within_the_minute_is_not_called_walks(learn_run, run_
 def test_the_run_context_is_on_the_page(learn_run):
     from biped.experiments.learn import biped_version
 
-    best = json.loads((learn_run / "best.json").read_text())
-    context = best["run"]
+    assert "run" not in json.loads((learn_run / "best.json").read_text())  # best.json is the same however it was run
+    context = json.loads((learn_run / "run.json").read_text())
     rows = journal(learn_run)
     assert context["evaluations_simulated"] == len(rows) and context["evaluations_replayed"] == 0
     assert context["simulated_s"] == pytest.approx(sum(r["summary"]["balance_time_s"] for r in rows), abs=1e-6)

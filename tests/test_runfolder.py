@@ -161,7 +161,7 @@ def test_a_damaged_best_json_is_named_by_biped_figure(tmp_path):
 # --- a finished run's files, odd folder names, crafted rows, a full disk, the scoring code ------------------------
 
 
-FINISHED_NO_RENDER = ["best.json", "config.toml", "journal.sqlite", "learning_curve.png", "report.html"]
+FINISHED_NO_RENDER = ["best.json", "config.toml", "journal.sqlite", "learning_curve.png", "report.html", "run.json"]
 
 
 @pytest.mark.slow

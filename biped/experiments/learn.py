@@ -321,8 +321,12 @@ def settings_tables(sim: SimConfig, controller: Mapping[str, float] | None = Non
     return out
 
 
+RUN_NAME = "run.json"  # the last session's context: date, version, wall time, evaluations simulated and replayed
+
+
 def run_context(result: LearnResult, rows: list) -> dict[str, Any]:
-    """When, with which biped and at what cost a run was learned (best.json's ``run``, the report's context).
+    """When, with which biped and at what cost a run was learned (``run.json``, the report's context; kept
+    out of ``best.json``, which is the same whether a run was resumed or on which executor it ran).
 
     ``wall_s`` and the simulated/replayed counts are this session's (a resume
     replays the journal's evaluations instead of simulating them again);
@@ -368,8 +372,10 @@ def _write_results(folder: RunFolder, result: LearnResult, rows: list, config: L
         "optimizer": config.optimizer,
         "optimizer_message": result.message,
         "weights": list(config.weights),
-        "run": run_context(result, rows),
     })  # fmt: skip
+    from biped.experiments.artifacts import write_json
+
+    write_json(folder.path / RUN_NAME, run_context(result, rows))
     from biped.criteria import weighted
     from biped.viz.plots import learning_curve
 

@@ -346,9 +346,8 @@ def long_walk(run: read.LearnRun, walk: _Walk) -> dict[str, Any]:
 
 
 def _context(run: read.LearnRun) -> list[tuple[str, str]]:
-    """When, with what and at what cost the run was learned (best.json's ``run``; older runs lack some)."""
-    record = (run.best or {}).get("run")
-    record = record if isinstance(record, dict) else {}
+    """When, with what and at what cost the run was learned (``run.json``; older runs lack it)."""
+    record = run.context or {}
     simulated, replayed = finite(record.get("evaluations_simulated")), finite(record.get("evaluations_replayed"))
     items = [("finished", fmt(record.get("finished_utc")) if record.get("finished_utc") else MISSING),
              ("biped version", fmt(record.get("biped_version")) if record.get("biped_version") else MISSING)]  # fmt: skip

@@ -39,6 +39,7 @@ from biped.inputs import (MAX_CONFIG_BYTES, MAX_IMAGE_BYTES, MAX_RESULT_BYTES, M
 # The file names the writers use (biped.experiments.*; tests/test_report.py checks they agree).
 JOURNAL_NAME = "journal.sqlite"
 BEST_NAME = "best.json"
+RUN_NAME = "run.json"  # biped.experiments.learn.RUN_NAME: the last session's context
 CONFIG_NAME = "config.toml"
 AUTOSTART_NAME = "autostart.json"
 SWEEP_CSV_NAME = "sweep.csv"
@@ -121,6 +122,7 @@ class LearnRun:
       start: the journal's first evaluation (the start), or None for an empty journal.
       autostart: ``autostart.json`` when the start was searched automatically.
       figures: file name -> path of the figures and animations present (:data:`LEARN_FIGURES`).
+      context: ``run.json`` (when, with which biped and at what cost the last session ran), or None.
     """
 
     folder: Path
@@ -133,6 +135,7 @@ class LearnRun:
     start: Evaluation | None
     autostart: dict[str, Any] | None
     figures: dict[str, Path]
+    context: dict[str, Any] | None = None
 
 
 def _journal_error(path: Path, what: str) -> BipedError:
@@ -232,9 +235,10 @@ def read_learn(folder: Path, *, top: int = TOP_DEFAULT) -> LearnRun:
         config_text, config = _read_config(folder / CONFIG_NAME)
     autostart = read_json(folder / AUTOSTART_NAME, what="biped learn --start auto") if (folder / AUTOSTART_NAME).is_file() else None
     figures = {name: folder / name for name in LEARN_FIGURES if (folder / name).is_file()}
+    context = read_json(folder / RUN_NAME, what="biped learn's run context") if (folder / RUN_NAME).is_file() else None
     return LearnRun(folder=folder, best=best, config_text=config_text, config=config, evaluations=count, sim_s=sim_s,
                     top=best_rows, start=first, autostart=autostart if isinstance(autostart, dict) else None,
-                    figures=figures)  # fmt: skip
+                    figures=figures, context=context if isinstance(context, dict) else None)  # fmt: skip
 
 
 # --- sweeps and comparisons --------------------------------------------------------------
