@@ -10,10 +10,7 @@ means re-running the command, never editing prose.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import os
-import shlex
 import sys
 from pathlib import Path
 from typing import Any
@@ -40,23 +37,9 @@ def emit(result: Any, json_out: Path | None, *, indent: int = 2, default=None, c
     print(json.dumps(result, indent=indent, default=default))
     if json_out is None:
         return
-    from biped.experiments.learn import biped_version
+    from biped.outputs import command_line, results_document, write_text
 
-    argv, skip = [], False
-    for arg in sys.argv[1:]:  # the command that reproduces it, without where it was written
-        if skip:
-            skip = False
-        elif arg == "--json-out":
-            skip = True
-        elif not arg.startswith("--json-out="):
-            argv.append(arg)
-    record = {
-        "command": command or shlex.join(["python", f"benchmarks/{Path(sys.argv[0]).name}", *argv]),
-        "measured": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-        "biped_version": biped_version(),
-        "cpus": os.cpu_count(),
-        "load_average": [round(v, 1) for v in os.getloadavg()],  # 1, 5, 15 min: how shared the machine was
-        "result": result,
-    }
+    record = results_document(result, command=command or command_line(f"benchmarks/{Path(sys.argv[0]).name}",
+                                                                      sys.argv[1:], drop="--json-out"))  # fmt: skip
     json_out.parent.mkdir(parents=True, exist_ok=True)
-    json_out.write_text(json.dumps(record, indent=2, default=default) + "\n")
+    write_text(json_out, json.dumps(record, indent=2, default=default) + "\n")

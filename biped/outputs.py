@@ -129,3 +129,40 @@ def save_figure(fig: Any, path: str | os.PathLike, **kwargs: Any) -> Path:
     with atomic_open(path, "wb") as stream:
         fig.savefig(stream, **kwargs)
     return path
+
+
+def command_line(script: str, argv: list[str] | tuple[str, ...], *, drop: str) -> str:
+    """``python SCRIPT ARGV...`` as a shell line, without the option ``drop`` and its value (where the
+    result was written, which reproducing it does not need)."""
+    import shlex
+
+    args, skip = [], False
+    for arg in argv:
+        if skip:
+            skip = False
+        elif arg == drop:
+            skip = True
+        elif not arg.startswith(drop + "="):
+            args.append(arg)
+    return shlex.join(["python", script, *args])
+
+
+def results_document(result: Any, *, command: str) -> dict[str, Any]:
+    """A measured result with its provenance, the shape the documentation's results pages render
+    (``docs/results/*.json``): the command that reproduces it, when, with which biped, on how many
+    CPUs and how loaded (the 1, 5 and 15 min load averages), and the result itself."""
+    import datetime
+    from importlib import metadata
+
+    try:
+        version = metadata.version("biped")
+    except metadata.PackageNotFoundError:
+        version = "unknown"
+    return {
+        "command": command,
+        "measured": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "biped_version": version,
+        "cpus": os.cpu_count(),
+        "load_average": [round(v, 1) for v in os.getloadavg()],
+        "result": result,
+    }

@@ -39,14 +39,14 @@ one line on stderr and exit code 2.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import os
 import shlex
 import subprocess
 import sys
 from pathlib import Path
 from typing import Any, Sequence
+
+from biped.outputs import command_line, results_document
 
 #: The long walk's summary entries a gait's row keeps.
 WALK_FIELDS = ("fell", "fall_reason", "balance_time_s", "steps", "distance_m", "mean_speed_mps", "cost_of_transport",
@@ -142,21 +142,7 @@ def referee(
 
 def document(result: dict[str, Any], argv: Sequence[str]) -> dict[str, Any]:
     """A referee document: ``result`` with the command that made it (``argv``, without ``--out``), when and where."""
-    args, skip = [], False
-    for arg in argv:
-        if skip:
-            skip = False
-        elif arg == "--out":
-            skip = True
-        elif not arg.startswith("--out="):
-            args.append(arg)
-    return {
-        "command": shlex.join(["python", "research/gaits.py", *args]),
-        "measured": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-        "cpus": os.cpu_count(),
-        "load_average": [round(v, 1) for v in os.getloadavg()],  # how shared the machine was
-        "result": result,
-    }
+    return results_document(result, command=command_line("research/gaits.py", list(argv), drop="--out"))
 
 
 def _gaits(document: Any, path: str) -> dict[str, Any]:
