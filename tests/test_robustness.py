@@ -34,7 +34,8 @@ def test_no_push_survives_and_a_huge_push_does_not():
     # the push is placed in step 2 of the nominal walk, at its exchange (phase 0)
     nominal = simulate("walker", duration=4.0, record="fitness")
     assert zero.time == huge.time == pytest.approx(nominal.exchange_states[2].time)
-    assert result.pushes["0"] == {"forward": 0.0, "backward": 0.0} == result.pushes["overall"]
+    # +200 N s fails, so the largest forward push survived is 0; the grid has no backward push to try
+    assert result.pushes["0"] == {"forward": 0.0, "backward": None} == result.pushes["overall"]
     json.dumps(result.to_dict(), allow_nan=False)
 
 

@@ -347,8 +347,8 @@ def _junk(path: Path) -> Path:
     "make, fragment",
     [
         (lambda d: d / "missing.npz", "does not exist"),
-        (lambda d: _junk(d / "junk.npz"), "not a readable trajectory"),
-        (lambda d: _npz(d / "other.npz", x=np.zeros(3)), "not a readable trajectory"),
+        (lambda d: _junk(d / "junk.npz"), "is not an array file written by biped (BadZipFile"),
+        (lambda d: _npz(d / "other.npz", x=np.zeros(3)), "is not a trajectory written by biped (it has no summary or info)"),
         (lambda d: d, "is a folder"),
     ],
     ids=["missing", "corrupt", "not-a-trajectory", "folder"],
