@@ -612,7 +612,7 @@ def _add_axis_options(p: argparse.ArgumentParser) -> None:
     from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP
 
     for a in AXES.values():
-        if a.kind == "timed_push":
+        if not a.refereed:
             continue
         p.add_argument(a.flag, dest=a.key, type=_float_list, metavar="LIST",
                        help=f"{a.doc}, {a.unit}, comma-separated ('none': not run)".replace("%", "%%"))  # fmt: skip

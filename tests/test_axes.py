@@ -21,7 +21,7 @@ def test_every_axis_is_a_training_list_a_referee_axis_and_a_flag():
     for a in AXES.values():
         assert a.key in training, a.name
         assert Perturbations().__getattribute__(a.key) == ()  # training perturbs nothing by default
-        if a.kind != "timed_push":  # the referee pushes at step phases, never at clock times
+        if a.refereed:  # the referee pushes at step phases, never at clock times
             assert a.key in referee and a.flag in flags, a.name
             assert getattr(Grid(), a.key) == tuple(sorted(set(a.referee)))
         assert a.unit is not None and a.doc

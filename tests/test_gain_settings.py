@@ -13,7 +13,7 @@ from biped.sim.axes import AXES
 from biped.sim.config import SimConfig
 
 WITH_SETTINGS = [name for name in named_sets() if load_gain_set(name).settings]
-_OFF = {a.key: () for a in AXES.values() if a.kind != "timed_push"}
+_OFF = {a.key: () for a in AXES.values() if a.refereed}
 
 
 def test_some_shipped_sets_carry_settings():
@@ -46,7 +46,7 @@ def test_robustness_and_analyze_from_python_give_what_the_cli_gives(name):
     grid = Grid(**{**_OFF, "slopes": (2.0,), "mass_changes": (-10.0,)})
     api = robustness(name, duration=4.0, grid=grid, executor="serial").to_dict()
     proc = run_cli("robustness", "--gains", name, "--duration", "4", "--executor", "serial", "--json",
-                   *[arg for a in AXES.values() if a.kind != "timed_push" for arg in (a.flag, "none")],
+                   *[arg for a in AXES.values() if a.refereed for arg in (a.flag, "none")],
                    "--slopes", "2", "--mass-changes", "-10")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["cases"] == json.loads(json.dumps(api["cases"]))

@@ -16,7 +16,7 @@ from biped.sim.simulate import simulate
 
 pytestmark = pytest.mark.slow  # every test here runs the CLI or a learning run end to end
 
-_NONE = {a.key: () for a in AXES.values() if a.kind != "timed_push"}  # every axis of the registry off
+_NONE = {a.key: () for a in AXES.values() if a.refereed}  # every axis of the registry off
 
 
 def grid(**axes):

@@ -56,9 +56,9 @@ from biped.task import GaitTask
 
 DURATION = 20.0  # s
 #: The referee's case kinds: the axes that are not clock pushes, in registry order.
-KINDS = tuple(a.name for a in AXES.values() if a.kind != "timed_push")
+KINDS = tuple(a.name for a in AXES.values() if a.refereed)
 UNITS = {a.name: a.unit for a in AXES.values()}
-_GRID_AXES = tuple(a for a in AXES.values() if a.kind != "timed_push")
+_GRID_AXES = tuple(a for a in AXES.values() if a.refereed)
 
 
 def _with_grid_axes(cls):

@@ -125,6 +125,12 @@ class Axis:
     summary: str = "range"
 
     @property
+    def refereed(self) -> bool:
+        """True if the referee (``biped robustness``) has this axis: every axis but clock-time
+        pushes, which the referee places at phases of a step instead."""
+        return self.kind != "timed_push"
+
+    @property
     def flag(self) -> str:
         """The command line's flag for this axis' values."""
         return "--" + self.key.replace("_", "-")

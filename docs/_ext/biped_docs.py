@@ -220,7 +220,8 @@ class AxesTable(_MarkdownDirective):
         rows = []
         for a in AXES.values():
             referee = ", ".join(f"{v:g}" for v in a.referee) if a.referee else "—"
-            rows.append([f"`{a.name}`", f"`{a.key}`, `{a.flag}`", display_unit(a.unit), a.doc, referee])
+            keys = f"`{a.key}`, `{a.flag}`" if a.refereed else f"`{a.key}` (training only)"
+            rows.append([f"`{a.name}`", keys, display_unit(a.unit), a.doc, referee])
         return self.render(markdown_table(
             ["axis", "`[perturbations]` key, `biped robustness` flag", "unit", "a value means", "the referee's values"], rows
         ))
