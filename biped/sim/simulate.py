@@ -22,7 +22,8 @@ import numpy as np
 
 from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
-from biped.control import events
+from biped.control import events, modulation
+from biped.control.modulation import Modulator
 from biped.control.fsm import FsmState, Phase
 from biped.control.layout import GEOMETRY, MEASUREMENT, RECORD, STATE
 from biped.control.gains import Gains, load_gain_set
@@ -35,6 +36,7 @@ from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
 from biped.sim.initial import InitialCondition
 from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (BAD_STATE_WARNINGS: importable from here as before)
 from biped.sim.runtime import check_slope, control_substeps
+from biped.sim.section import section_point
 from biped.sim.state import SimState, check_start
 from biped.sim.trajectory import Trajectory
 
@@ -136,6 +138,7 @@ def simulate(
     record: str = "full",
     start: SimState | None = None,
     stop_after_steps: int | None = None,
+    modulators: Modulator | Sequence[Modulator] | None = None,
 ) -> Trajectory:
     """Simulates one walking episode.
 
@@ -164,6 +167,10 @@ def simulate(
       stop_after_steps: end the episode (without a fall) at the first tick
         after this many support exchanges; its last ``exchange_states``
         entry is then the ``final_state``.
+      modulators: optional :class:`~biped.control.modulation.Modulator` (or a
+        sequence, applied in order) that adjusts the controller's parameters
+        at support exchanges and ticks (:mod:`biped.control.modulation`);
+        None (the default) leaves them as they are, bit for bit.
 
     Returns:
       The :class:`Trajectory`, with its ``summary``.
@@ -196,6 +203,7 @@ def simulate(
     ):
         raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
 
+    modulator = modulation.chain(modulators)  # None: no hook is called
     # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
     with collect_warnings() as warnings:
         world = EpisodeRuntime(spec, config, slope_deg=slope_deg)
@@ -221,6 +229,10 @@ def simulate(
         st = np.array(snapshot.to_array(), dtype=float)
         params = np.array(controller_params(gains, config, spec), dtype=float)
         geo = kernel_geometry(physics, spec, slope)
+        if modulator is not None:
+            params0 = params.copy()
+            params0.flags.writeable = False
+            modulator.reset(params0)
         meas = np.zeros(MEASUREMENT.size)
         rec = np.zeros((n_ticks, RECORD.size))
         qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
@@ -241,8 +253,12 @@ def simulate(
                 exchange_states.append(SimState.capture(data, ControllerSnapshot.from_array(st)))
                 if stop_after_steps is not None and st[STATE.at.steps] - steps_at_start >= stop_after_steps:
                     break
+                if modulator is not None and tick < n_ticks:
+                    modulator.at_exchange(section_point(exchange_states[-1]), params)
             if tick == n_ticks:
                 break
+            if modulator is not None:
+                modulator.at_tick(tick, float(data.time), params)
             status = tick_fn(qpos, qvel, touch, data.time, st, params, geo, meas, rec, tick, ctrl)
             if status & kernel.DIVERGED:
                 fall_reason = "diverged"

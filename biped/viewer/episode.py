@@ -22,10 +22,13 @@ until :meth:`LiveEpisode.reset` starts the episode over.
 
 from __future__ import annotations
 
+from typing import Sequence
 
 import numpy as np
 
+from biped.control import modulation
 from biped.control.config import ControllerConfig
+from biped.control.modulation import Modulator
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control.events import fall_reason
 from biped.control.fsm import FsmState, Phase
@@ -38,6 +41,8 @@ from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition
 from biped.sim.limits import check_push_impulse
 from biped.sim.runtime import EpisodeRuntime, world_model
+from biped.sim.section import section_point
+from biped.sim.state import SimState
 from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel sees the same robot
 
 #: The model of a recorded walk (the viewer's replay): the runtime's, on the walk's slope in rad.
@@ -55,6 +60,10 @@ class LiveEpisode:
       push: optional ``(time_s, impulse_Ns)`` on the torso COM along the
         ground, as in :func:`biped.simulate`: a constant force over the one
         control period that contains ``time_s``.
+      modulators: optional :class:`~biped.control.modulation.Modulator` (or a
+        sequence) adjusting the controller's parameters at support exchanges
+        and ticks, called as :func:`biped.simulate` calls them; reset with
+        the episode (a :meth:`rewind` keeps their current offsets).
 
     Attributes:
       model, data: the MuJoCo model and data it steps (a viewer shows these).
@@ -80,8 +89,10 @@ class LiveEpisode:
         initial: InitialCondition | None = None,
         slope_deg: float = 0.0,
         push: tuple[float, float] | None = None,
+        modulators: Modulator | Sequence[Modulator] | None = None,
     ):
         self.gains = load_gains(gains)
+        self.modulator = modulation.chain(modulators)
         self.spec = spec or RobotSpec()
         self.config = controller or ControllerConfig()
         self.initial = initial or InitialCondition()
@@ -91,7 +102,9 @@ class LiveEpisode:
         self.substeps, self.period = self.world.substeps, self.world.period
         self.model, self.data, self.physics = self.world.model, self.world.data, self.world.physics
         slope = self.world.slope
-        self._params = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
+        self._params0 = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
+        self._params0.flags.writeable = False
+        self._params = self._params0.copy()
         self._geo = kernel_geometry(self.physics, self.spec, slope)
         self._meas = np.zeros(MEASUREMENT_SIZE)
         self._rec = np.zeros((1, kernel.RECORD_SIZE))  # the kernel records one row per tick; the viewer keeps none
@@ -123,6 +136,10 @@ class LiveEpisode:
         self._start_x = self.physics.measure().leg_state(self.initial.support).ankle_x
         self.tick_qpos[:], self.tick_qvel[:] = self.data.qpos, self.data.qvel
         self.ticks = 0
+        self._exchanged = False
+        if self.modulator is not None:
+            self._params[:] = self._params0
+            self.modulator.reset(self._params0)
         self.fall_time: float | None = None
         self.fall_reason: str | None = None
 
@@ -173,6 +190,10 @@ class LiveEpisode:
         data = self.data
         start = data.time
         self.tick_qpos[:], self.tick_qvel[:] = data.qpos, data.qvel
+        if self.modulator is not None:
+            if self._exchanged:  # the Poincaré section, as biped.simulate captures it
+                self.modulator.at_exchange(section_point(SimState.capture(data, self.controller)), self._params)
+            self.modulator.at_tick(self.ticks, float(start), self._params)
         status = kernel.episode_tick(
             data.qpos, data.qvel, data.sensordata, start, self.memory, self._params, self._geo,
             self._meas, self._rec, 0, data.ctrl,
@@ -180,6 +201,7 @@ class LiveEpisode:
         if status & kernel.DIVERGED:
             self._fell("diverged", start)
             return
+        self._exchanged = bool(status & kernel.EXCHANGED)
         if status & kernel.FELL and self.fall_time is None:
             self._fell(fall_reason(self.controller.airborne_time, self.config.max_airborne_time), start)
         self.world.step(self.ticks)  # the push, if any, adds to whatever the user applies with the mouse
