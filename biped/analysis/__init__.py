@@ -1,1 +1,2 @@
-"""Numerics of return maps, independent of the robot: :mod:`biped.analysis.floquet`."""
+"""Numerics independent of the robot: return maps (:mod:`biped.analysis.floquet`) and
+metastability, the mean first-passage time (:mod:`biped.analysis.metastability`)."""

@@ -1,0 +1,181 @@
+"""The MFPT estimator (biped/analysis/metastability.py) on walkers whose answer is known."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from biped.analysis import metastability as ms
+from biped.errors import BipedError
+
+# --- the interval by hand -------------------------------------------------------------------
+
+
+def test_clopper_pearson_one_of_ten_matches_the_table():
+    # the textbook exact 95 % interval for 1 success in 10 trials: 0.0025 .. 0.4450
+    low, high = ms.hazard_interval(1, 10)
+    assert low == pytest.approx(0.002529, abs=1e-6)
+    assert high == pytest.approx(0.445016, abs=1e-6)
+
+
+def test_no_fall_is_a_one_sided_bound_the_rule_of_three():
+    low, high = ms.hazard_interval(0, 3000)
+    assert low == 0.0
+    assert high == pytest.approx(1 - 0.05 ** (1 / 3000), rel=1e-12)
+    assert high == pytest.approx(-math.log(0.05) / 3000, rel=1e-3)  # the rule of three: -ln 0.05 = 2.996
+    e = ms.mfpt_from_counts(0, 3000, 10, censored=True)
+    assert e.estimate == math.inf and e.high == math.inf
+    assert e.low == pytest.approx(1 / high)
+    assert e.lower_bound_only
+    assert str(e).startswith("MFPT >= 1001 steps (one-sided 95 % bound; 10 walks, 0 falls")
+
+
+def test_every_walk_falling_on_its_first_step_is_an_mfpt_of_one():
+    steps, fell = np.zeros(8, dtype=int), np.ones(8, dtype=bool)
+    e = ms.estimate_mfpt(steps, fell)
+    assert (e.estimate, e.low, e.falls, e.steps, e.censored) == (1.0, 1.0, 8, 8, False)
+    # the upper end: p_low solves p^8 = 0.025
+    assert e.high == pytest.approx(1 / 0.025 ** (1 / 8), rel=1e-9)
+
+
+def test_steps_at_risk_by_hand_with_a_warmup():
+    # walks: fell after 1 (a start fall with K = 3), fell after 3 (1 trial), fell after 10 (8), walked 20 (17),
+    # walked 2 (0: stopped in its warm-up)
+    e = ms.estimate_mfpt([1, 3, 10, 20, 2], [True, True, True, False, False], warmup=3)
+    assert (e.falls, e.steps, e.episodes, e.start_falls, e.censored) == (2, 26, 5, 1, True)
+    assert e.estimate == 13.0 and e.hazard == pytest.approx(2 / 26)
+    assert "after the first 3 of each, 1 start falls" in str(e)
+    # without a warm-up every step is at risk: 2 + 4 + 11 + 20 + 2
+    e0 = ms.estimate_mfpt([1, 3, 10, 20, 2], [True, True, True, False, False])
+    assert (e0.falls, e0.steps) == (3, 39)
+
+
+def test_no_step_at_risk_says_so():
+    e = ms.estimate_mfpt([0, 1], [True, True], warmup=5)
+    assert math.isnan(e.estimate) and e.steps == 0 and e.start_falls == 2
+    assert str(e).startswith("MFPT unknown: no step at risk (2 walks, 0 falls")
+    assert e.to_dict()["estimate"] is None
+
+
+def test_to_dict_is_json_with_none_for_no_bound():
+    e = ms.estimate_mfpt([50, 100], [False, False])
+    d = json.loads(json.dumps(e.to_dict(), allow_nan=False))
+    assert d["estimate"] is None and d["high"] is None and d["lower_bound_only"] is True
+    assert d["low"] == pytest.approx(e.low) and d["summary"] == str(e)
+
+
+@pytest.mark.parametrize(
+    "args, kwargs, message",
+    [
+        (([1, 2], [True]), {}, "steps and fell must be two lists of one length"),
+        (([], []), {}, "no walks"),
+        (([1.5], [True]), {}, "steps must be integers >= 0"),
+        (([-1], [True]), {}, "steps must be integers >= 0"),
+        (([1], [1]), {}, "fell must be booleans"),
+        (([1], [True]), {"warmup": -1}, "warmup must be an integer >= 0"),
+        (([1], [True]), {"confidence": 1.0}, "confidence must lie in (0, 1)"),
+    ],
+)
+def test_bad_walks_are_one_line_errors(args, kwargs, message):
+    with pytest.raises(BipedError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        ms.estimate_mfpt(*args, **kwargs)
+
+
+def test_more_falls_than_steps_is_refused():
+    with pytest.raises(BipedError, match=r"falls \(3\) cannot exceed the steps at risk \(2\)"):
+        ms.hazard_interval(3, 2)
+
+
+# --- synthetic geometric walkers: coverage and bias -----------------------------------------
+
+
+@pytest.mark.parametrize("p, walks, horizon", [(0.01, 20, 300), (0.002, 30, 1000), (0.2, 5, 10)])
+def test_the_interval_covers_a_known_mfpt_and_the_estimate_is_nearly_unbiased(p, walks, horizon):
+    """Geometric steps-to-fall with known p, censored at ``horizon``: over 800 experiments the 95 %
+    interval holds 1/p in >= 93.5 % of them (the binomial SE of 95 % over 800 is 0.8 %), and the mean
+    estimate (experiments with a fall) is within 8 % of 1/p (the ratio estimator's small-sample bias)."""
+    rng = np.random.default_rng(17)
+    hits, estimates = 0, []
+    for _ in range(800):
+        t = rng.geometric(p, size=walks)  # the falling step, 1-based
+        fell = t <= horizon
+        e = ms.estimate_mfpt(np.where(fell, t - 1, horizon), fell)
+        hits += e.low <= 1 / p <= e.high
+        if e.falls:
+            estimates.append(e.estimate)
+    assert hits / 800 >= 0.935
+    assert np.mean(estimates) * p == pytest.approx(1.0, abs=0.08)
+
+
+def test_a_warmup_keeps_the_geometric_hazard():
+    """A walker that falls at hazard 0.3 in its first 5 steps and 0.01 after: K = 5 recovers 1/0.01."""
+    rng = np.random.default_rng(3)
+    n = 4000
+    early = rng.geometric(0.3, size=n)
+    t = np.where(early <= 5, early, 5 + rng.geometric(0.01, size=n))
+    fell = t <= 400
+    steps = np.where(fell, t - 1, 400)
+    e = ms.estimate_mfpt(steps, fell, warmup=5)
+    assert e.low <= 100 <= e.high
+    assert e.start_falls == int(np.sum(early <= 5))
+    assert ms.estimate_mfpt(steps, fell).high < 100  # without it the start's falls bias it down
+
+
+# --- a Markov chain with an absorbing state: MFPT = (I - Q)^-1 1 ----------------------------
+
+
+def _noisy_return_map(n=41, a=0.6, sigma=0.35):
+    """x' = a x + N(0, sigma^2) on [-1, 1] cut into n cells; leaving [-1, 1] is the fall."""
+    edges = np.linspace(-1, 1, n + 1)
+    centers = (edges[:-1] + edges[1:]) / 2
+    from scipy.stats import norm
+
+    cdf = norm.cdf((edges[None, :] - a * centers[:, None]) / sigma)
+    return np.diff(cdf, axis=1), centers
+
+
+def test_mfpt_of_a_one_state_chain_is_one_over_p():
+    assert ms.mfpt_of_chain([[0.99]]) == pytest.approx([100.0])
+    lam, dist = ms.quasi_stationary([[0.99]])
+    assert lam == pytest.approx(0.99) and dist == pytest.approx([1.0])
+
+
+def test_mfpt_of_chain_solves_the_first_step_equation():
+    q, _ = _noisy_return_map()
+    m = ms.mfpt_of_chain(q)
+    np.testing.assert_allclose(m, 1 + q @ m, rtol=1e-12)  # one step, then the MFPT from where it lands
+    assert m.max() > 20 and np.argmax(m) in (19, 20, 21)  # longest from the centre
+
+
+def test_monte_carlo_over_the_chain_matches_the_exact_mfpt():
+    q, _ = _noisy_return_map()
+    exact = ms.mfpt_of_chain(q)[20]  # from the centre cell
+    steps, fell = ms.first_passage_times(q, 20, episodes=3000, horizon=100_000, rng=np.random.default_rng(5))
+    assert fell.all()
+    e = ms.estimate_mfpt(steps, fell)
+    assert e.low <= exact <= e.high
+    se = (steps + 1).std() / math.sqrt(steps.size)
+    assert abs(e.estimate - exact) < 3 * se  # no censoring: steps / falls is the sample mean of T
+
+
+def test_censored_walks_after_a_warmup_estimate_the_metastable_mfpt():
+    """Walks of the chain censored at 200 steps, the first 10 discarded: the estimate is the
+    quasi-stationary MFPT 1 / (1 - lambda) (the hazard once the start is forgotten)."""
+    q, _ = _noisy_return_map()
+    lam, _ = ms.quasi_stationary(q)
+    metastable = 1 / (1 - lam)
+    start = np.zeros(q.shape[0])
+    start[5] = 1.0  # off-centre: a start transient to discard
+    steps, fell = ms.first_passage_times(q, start, episodes=4000, horizon=200, rng=np.random.default_rng(8))
+    assert not fell.all()
+    e = ms.estimate_mfpt(steps, fell, warmup=10)
+    assert e.censored and e.low <= metastable <= e.high
+    assert e.estimate == pytest.approx(metastable, rel=0.05)
+
+
+def test_a_chain_that_never_falls_is_refused():
+    with pytest.raises(BipedError, match="I - Q is singular"):
+        ms.mfpt_of_chain([[1.0, 0.0], [0.0, 0.5]])
+    with pytest.raises(BipedError, match="rows sum to <= 1"):
+        ms.mfpt_of_chain([[0.7, 0.7], [0.0, 0.5]])
