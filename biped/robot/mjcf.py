@@ -8,6 +8,12 @@ ankles only.  Each foot touches the ground at two spheres, heel and toe; they
 are the only geoms that collide, and only with the floor, so the legs pass each
 other in the plane.  A touch sensor around each sphere gives its normal force.
 
+The ground is the plane z = 0, or, for uneven ground, a row of box geoms
+given as runs of constant height ``((x_from, x_to, top), ...)`` (built by
+:meth:`biped.sim.terrain.Terrain.segments`): a box's top is exactly its
+run's height and its sides are the vertical edges of the floor steps.  The
+boxes take the plane's friction, contact softness and collision bits.
+
 Left and right legs are drawn 60 mm apart across the plane; every joint turns
 about y, so the offset changes nothing in the planar dynamics.
 """
@@ -31,6 +37,30 @@ _KNEECAP_SOLREF = "0.005 1"
 # Touch-sensor site radius relative to the contact sphere: large enough to
 # enclose the contact point, small enough to touch nothing else.
 _TOUCH_SITE_SCALE = 1.6
+# m, the ground boxes' half-width across the plane (the plane's is 2 m).
+_GROUND_HALF_WIDTH = 2.0  # m
+# m, how far below the lowest top every ground box reaches.
+_GROUND_DEPTH = 0.5  # m
+
+
+def _ground_xml(s: RobotSpec, ground) -> str:
+    """The floor: the z = 0 plane (``ground`` None) or one box per run of ``ground``."""
+    surface = f'friction="{s.friction} 0.005 0.0001" solref="{s.contact_timeconst} {s.contact_dampratio}"'
+    if ground is None:
+        return f"""
+    <geom name="floor" type="plane" size="100 2 0.1" contype="0" conaffinity="1"
+          {surface}
+          rgba="0.85 0.85 0.8 1"/>"""
+    bottom = min(top for _, _, top in ground) - _GROUND_DEPTH
+    boxes = []
+    for k, (x0, x1, top) in enumerate(ground):
+        # repr: every float written exactly, so a box's top is its run's height to the last bit or so
+        cx, hx, cz, hz = (x0 + x1) / 2, (x1 - x0) / 2, (top + bottom) / 2, (top - bottom) / 2
+        shade = "0.85 0.85 0.8 1" if k % 2 == 0 else "0.78 0.78 0.72 1"  # alternate, so each piece shows
+        boxes.append(f"""
+    <geom name="floor_{k}" type="box" pos="{cx!r} 0 {cz!r}" size="{hx!r} {_GROUND_HALF_WIDTH} {hz!r}"
+          contype="0" conaffinity="1" {surface} rgba="{shade}"/>""")
+    return "".join(boxes)
 
 
 def _leg_xml(spec: RobotSpec, side: str) -> str:
@@ -74,8 +104,9 @@ def _leg_xml(spec: RobotSpec, side: str) -> str:
     </body>"""
 
 
-def mjcf(spec: RobotSpec | None = None) -> str:
-    """Returns the MJCF text of the robot described by ``spec``."""
+def mjcf(spec: RobotSpec | None = None, ground=None) -> str:
+    """Returns the MJCF text of the robot described by ``spec``, on ``ground``
+    (runs ``((x_from, x_to, top), ...)`` in m; None: the z = 0 plane)."""
     s = spec or RobotSpec()
     legs = "".join(_leg_xml(s, side) for side in SIDES)
     actuators = "".join(
@@ -111,10 +142,7 @@ def mjcf(spec: RobotSpec | None = None) -> str:
     <site type="sphere" group="4" rgba="0.2 0.8 0.2 0.3"/>
   </default>
   <worldbody>
-    <light pos="0 -2 3" dir="0 1 -1" directional="true"/>
-    <geom name="floor" type="plane" size="100 2 0.1" contype="0" conaffinity="1"
-          friction="{s.friction} 0.005 0.0001" solref="{s.contact_timeconst} {s.contact_dampratio}"
-          rgba="0.85 0.85 0.8 1"/>
+    <light pos="0 -2 3" dir="0 1 -1" directional="true"/>{_ground_xml(s, ground)}
     <!-- the torso's frame is at the hip axis; the root joints are absolute hip x, hip z, pitch -->
     <body name="torso" pos="0 0 0">
       <joint name="rootx" type="slide" axis="1 0 0"/>
@@ -136,11 +164,11 @@ def mjcf(spec: RobotSpec | None = None) -> str:
 
 
 @functools.lru_cache(maxsize=16)
-def _compiled(spec: RobotSpec) -> tuple[mujoco.MjModel | None, str | None]:
+def _compiled(spec: RobotSpec, ground=None) -> tuple[mujoco.MjModel | None, str | None]:
     """(model, None), or (None, what MuJoCo objects to) for a robot it cannot simulate."""
     with collect_warnings() as warnings:
         try:
-            model = mujoco.MjModel.from_xml_string(mjcf(spec))
+            model = mujoco.MjModel.from_xml_string(mjcf(spec, ground))
         except ValueError as exc:  # MuJoCo's compile errors
             return None, _first_line(str(exc))
     # Compiling runs MuJoCo's forward dynamics once (for the model's constants);
@@ -201,8 +229,13 @@ def check_model(spec: RobotSpec, *, what: str = "the robot") -> None:
     raise BipedError(f"{what} cannot be simulated (MuJoCo: {problem}); {blame}")
 
 
-def build_model(spec: RobotSpec | None = None) -> mujoco.MjModel:
+def build_model(spec: RobotSpec | None = None, ground=None) -> mujoco.MjModel:
     """Compiles ``spec`` into a fresh ``mujoco.MjModel`` (a copy the caller may modify).
+
+    Args:
+      spec: the robot (default ``RobotSpec()``).
+      ground: the floor's runs of constant height ``((x_from, x_to, top), ...)``
+        in m (a tuple, hashable), or None for the z = 0 plane.
 
     Raises:
       BipedError: if MuJoCo cannot simulate ``spec`` (see :func:`check_model`).
@@ -210,7 +243,8 @@ def build_model(spec: RobotSpec | None = None) -> mujoco.MjModel:
     import copy
 
     spec = spec or RobotSpec()
-    model = _compiled(spec)[0]
+    model = _compiled(spec, ground)[0]
     if model is None:
         check_model(spec)
+        raise BipedError(f"the ground cannot be simulated (MuJoCo: {_compiled(spec, ground)[1]}); give a smaller terrain")
     return copy.copy(model)

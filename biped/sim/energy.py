@@ -178,7 +178,12 @@ def replay_audit(traj, *, spec=None, initial=None, start=None) -> dict[str, floa
         raise ValueError("replay_audit needs a full record of an episode that did not diverge")
     spec = spec or RobotSpec()
     period = traj.info["control_period_s"]
-    world = EpisodeRuntime(spec, ControllerConfig(control_period=period), slope_deg=traj.info["slope_deg"], shared=False)
+    from biped.sim.terrain import Terrain
+
+    terrain = traj.info.get("terrain")  # a record from before terrain existed has none: the plane
+    terrain = None if terrain is None else Terrain.from_mapping(terrain, source="the trajectory's info")
+    world = EpisodeRuntime(spec, ControllerConfig(control_period=period), slope_deg=traj.info["slope_deg"],
+                           terrain=terrain, shared=False)  # fmt: skip
     world.reset(initial, start=start)
     model, data = world.model, world.data
     push = traj.info["push"]

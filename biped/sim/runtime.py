@@ -12,6 +12,9 @@ The runtime
 * computes the physics sub-steps of one control tick (``Ts / timestep``);
 * tilts gravity for the slope (the floor stays the model's z = 0 plane;
   uphill, gravity gains a backward component along the ground);
+* shapes the ground by the episode's :class:`~biped.sim.terrain.Terrain`
+  (box geoms whose tops are its heights, in the ground's frame, so steps and
+  rough ground ride on the tilted-gravity slope); flat terrain is the plane;
 * puts the robot in its initial condition, or in a saved :class:`SimState`;
 * applies every disturbance: a push on the torso is a constant force along
   the ground over one control tick (:meth:`schedule_push`), added to whatever
@@ -42,6 +45,7 @@ from biped.robot.spec import RobotSpec
 from biped.sim import limits
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.state import SimState
+from biped.sim.terrain import Terrain, check_terrain
 
 #: MuJoCo warnings that mean the state went bad (a divergence): the episode ends as a fall.
 BAD_STATE_WARNINGS = (
@@ -53,7 +57,7 @@ BAD_STATE_WARNINGS = (
 
 MAX_SLOPE_DEG = 30.0  # degrees, the steepest ground an episode accepts (exclusive)
 
-_CACHE = threading.local()  # per thread: (spec, slope) -> (model, data), reused across episodes
+_CACHE = threading.local()  # per thread: (spec, slope, terrain) -> (model, data), reused across episodes
 _CACHE_SIZE = 8
 
 
@@ -82,23 +86,25 @@ def control_substeps(config: ControllerConfig, spec: RobotSpec) -> int:
     return substeps
 
 
-def world_model(spec: RobotSpec, slope: float) -> mujoco.MjModel:
-    """The robot's model in its world: on a slope of ``slope`` rad (gravity tilted)."""
-    model = build_model(spec)
+def world_model(spec: RobotSpec, slope: float, terrain: Terrain | None = None) -> mujoco.MjModel:
+    """The robot's model in its world: on a slope of ``slope`` rad (gravity tilted), on
+    ``terrain``'s ground (None or flat: the z = 0 plane)."""
+    terrain = check_terrain(terrain)
+    model = build_model(spec, None if terrain is None else terrain.segments())
     model.opt.gravity[:] = (-spec.gravity * math.sin(slope), 0.0, -spec.gravity * math.cos(slope))
     return model
 
 
-def _cached_world(spec: RobotSpec, slope: float) -> tuple[mujoco.MjModel, mujoco.MjData]:
+def _cached_world(spec: RobotSpec, slope: float, terrain: Terrain | None = None) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The model and a freshly reset MjData for it, kept per thread (``mj_resetData``
-    returns the data to exactly the state a new MjData has)."""
+    returns the data to exactly the state a new MjData has); ``terrain`` is None or not flat."""
     cache = _CACHE.__dict__.setdefault("models", {})
-    key = (spec, slope)
+    key = (spec, slope, terrain)
     if key in cache:
         model, data = cache.pop(key)
         mujoco.mj_resetData(model, data)
     else:
-        model = world_model(spec, slope)
+        model = world_model(spec, slope, terrain)
         data = mujoco.MjData(model)
         if len(cache) >= _CACHE_SIZE:
             cache.pop(next(iter(cache)))  # the least recently used
@@ -113,6 +119,8 @@ class EpisodeRuntime:
       spec: the robot.
       controller: the controller's constants (its control period sets the tick).
       slope_deg: ground slope in degrees, positive uphill, within +-30.
+      terrain: the ground's shape (:class:`~biped.sim.terrain.Terrain`);
+        None or a flat one is the plain plane.
       shared: reuse this thread's cached model and data (what an evaluation
         wants); a viewer or an environment that keeps its runtime for long
         passes False and gets its own.
@@ -122,6 +130,7 @@ class EpisodeRuntime:
       physics: named accessors of them (:class:`biped.robot.physics.Physics`).
       period: s, the control period; substeps: physics steps per tick.
       slope: rad.
+      terrain: the Terrain, or None for the plane (a flat Terrain is None).
       t0: s, the clock at the last reset.
 
     Raises:
@@ -129,16 +138,18 @@ class EpisodeRuntime:
         whole number of timesteps.
     """
 
-    def __init__(self, spec: RobotSpec, controller: ControllerConfig, *, slope_deg: float = 0.0, shared: bool = True):
+    def __init__(self, spec: RobotSpec, controller: ControllerConfig, *, slope_deg: float = 0.0,
+                 terrain: Terrain | None = None, shared: bool = True):  # fmt: skip
         self.spec, self.config = spec, controller
         self.slope_deg = check_slope(slope_deg)
         self.slope = math.radians(self.slope_deg)
+        self.terrain = check_terrain(terrain)
         self.substeps = control_substeps(controller, spec)
         self.period = controller.control_period
         if shared:
-            self.model, self.data = _cached_world(spec, self.slope)
+            self.model, self.data = _cached_world(spec, self.slope, self.terrain)
         else:
-            self.model = world_model(spec, self.slope)
+            self.model = world_model(spec, self.slope, self.terrain)
             self.data = mujoco.MjData(self.model)
         self.physics = Physics(self.model, self.data, spec, self.slope)
         self.torso_id = self.model.body("torso").id

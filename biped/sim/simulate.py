@@ -24,8 +24,9 @@ from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control import events, modulation
 from biped.control.modulation import Modulator
+from biped.control.speed import segment_speeds, speed_modulator
 from biped.control.fsm import FsmState, Phase
-from biped.control.layout import GEOMETRY, MEASUREMENT, RECORD, STATE
+from biped.control.layout import GEOMETRY, MEASUREMENT, PARAMS, RECORD, STATE
 from biped.control.gains import Gains, load_gain_set
 from biped.errors import BipedError, check_finite_number
 from biped.robot.mujoco_messages import collect_warnings
@@ -38,6 +39,7 @@ from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (
 from biped.sim.runtime import check_slope, control_substeps
 from biped.sim.section import section_point
 from biped.sim.state import SimState, check_start
+from biped.sim.terrain import Terrain, check_terrain, support_ground
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
@@ -48,6 +50,7 @@ MIN_SPEED_TIME = 0.1  # s
 _R = RECORD.at
 _R_QPOS, _R_QVEL, _R_TOUCH, _R_TORQUE = (RECORD.slice(f) for f in ("qpos", "qvel", "touch", "torque"))
 _R_FILTERED, _R_MODES, _R_COM = (RECORD.slice(f) for f in ("filtered", "modes", "com"))
+_P_FALL_HEIGHT = PARAMS.at.fall_height
 def _check_push(push) -> tuple[float, float] | None:
     if push is None:
         return None
@@ -139,6 +142,7 @@ def simulate(
     start: SimState | None = None,
     stop_after_steps: int | None = None,
     modulators: Modulator | Sequence[Modulator] | None = None,
+    terrain: Terrain | None = None,
 ) -> Trajectory:
     """Simulates one walking episode.
 
@@ -171,6 +175,9 @@ def simulate(
         sequence, applied in order) that adjusts the controller's parameters
         at support exchanges and ticks (:mod:`biped.control.modulation`);
         None (the default) leaves them as they are, bit for bit.
+      terrain: the ground's shape (:class:`~biped.sim.terrain.Terrain`:
+        floor steps, rough ground), in the ground's frame; None or a flat one
+        is the plain plane (bit for bit).
 
     Returns:
       The :class:`Trajectory`, with its ``summary``.
@@ -190,6 +197,7 @@ def simulate(
     n_ticks = limits.check_episode(duration, control_period=config.control_period, timestep=spec.timestep)
     duration = float(duration)
     slope_deg = check_slope(slope_deg)
+    terrain = check_terrain(terrain)  # a flat Terrain is None: the plane
     push = _check_push(push)
     if push is not None:  # a push outside the episode would never be applied
         start_time = 0.0 if start is None else float(start.time)
@@ -203,10 +211,11 @@ def simulate(
     ):
         raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
 
-    modulator = modulation.chain(modulators)  # None: no hook is called
+    speed = speed_modulator(config, spec)  # [controller] speed: a commanded speed (None: none)
+    modulator = modulation.chain(modulators, speed)  # None: no hook is called
     # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
     with collect_warnings() as warnings:
-        world = EpisodeRuntime(spec, config, slope_deg=slope_deg)
+        world = EpisodeRuntime(spec, config, slope_deg=slope_deg, terrain=terrain)
         world.reset(initial, start=start)
         model, data, physics, slope = world.model, world.data, world.physics, world.slope
         if start is None:
@@ -229,6 +238,9 @@ def simulate(
         st = np.array(snapshot.to_array(), dtype=float)
         params = np.array(controller_params(gains, config, spec), dtype=float)
         geo = kernel_geometry(physics, spec, slope)
+        if terrain is not None:  # Robot Falling measures the torso COM above the floor under the support foot
+            fall_height = params[_P_FALL_HEIGHT]
+            params[_P_FALL_HEIGHT] = fall_height + support_ground(terrain, physics, st)
         if modulator is not None:
             params0 = params.copy()
             params0.flags.writeable = False
@@ -253,6 +265,8 @@ def simulate(
                 exchange_states.append(SimState.capture(data, ControllerSnapshot.from_array(st)))
                 if stop_after_steps is not None and st[STATE.at.steps] - steps_at_start >= stop_after_steps:
                     break
+                if terrain is not None:
+                    params[_P_FALL_HEIGHT] = fall_height + support_ground(terrain, physics, st)
                 if modulator is not None and tick < n_ticks:
                     modulator.at_exchange(section_point(exchange_states[-1]), params)
             if tick == n_ticks:
@@ -315,6 +329,9 @@ def simulate(
         **_gait_quality(rec, physics, spec, config),
         "energy_audit": _audit(model, data, physics, spec, rec, end_time, fall_reason, push_tick, push_force, energy_start),
     }
+    if speed is not None:  # each segment's speed after settling against its command
+        summary["speed_command"] = str(speed.command)
+        summary["speed_segments"] = segment_speeds(speed.command, rec[:, _R.time], rec[:, _R.com], end_time)
     not_finite = _non_finite_entries(summary)
     if not_finite:  # not reached since the kernel checks every tick; kept so no NaN ever leaves
         for key in not_finite:
@@ -339,6 +356,7 @@ def simulate(
             "control_period_s": period,
             "push": list(push) if push else None,
             "slope_deg": slope_deg,
+            "terrain": None if terrain is None else terrain.to_dict(),
             "mujoco_warnings": warnings[:5],
             "divergence": divergence,
         },

@@ -1,0 +1,127 @@
+"""Terrain: the ground's height, its boxes in the model, and what the robot meets on it."""
+
+import pickle
+
+import mujoco
+import numpy as np
+import pytest
+
+from biped import simulate
+from biped.control.config import ControllerConfig
+from biped.errors import BipedError
+from biped.robot.spec import RobotSpec
+from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.runtime import EpisodeRuntime, world_model
+from biped.sim.terrain import FLAT_START, Terrain, check_terrain
+
+
+def _boxes(model):
+    ids = [g for g in range(model.ngeom) if model.geom(g).name.startswith("floor_")]
+    return model.geom_pos[ids], model.geom_size[ids], ids
+
+
+# --- the height, by hand ---------------------------------------------------------------------
+def test_floor_steps_add_up_from_their_edge_on():
+    t = Terrain(floor_steps=((1.0, 0.02), (0.5, -0.03)))  # given out of order: sorted
+    assert t.floor_steps == ((0.5, -0.03), (1.0, 0.02))
+    x = [0.0, 0.4999, 0.5, 0.9, 1.0, 5.0]
+    np.testing.assert_allclose(t.height(x), [0.0, 0.0, -0.03, -0.03, -0.01, -0.01], atol=1e-15)
+    assert t.height(0.75) == -0.03 and isinstance(t.height(0.75), float)
+    assert t.height(np.zeros((2, 3))).shape == (2, 3)
+
+
+def test_rough_pieces_are_uniform_in_plus_minus_h_and_seeded():
+    t = Terrain.rough(0.01, seed=3, rough_start=0.2, rough_length=0.1, rough_extent=2.0)
+    pieces = np.random.default_rng(3).uniform(-0.01, 0.01, 20)
+    assert t.pieces == 20
+    np.testing.assert_array_equal(t.rough_heights(), pieces)
+    assert t.height(0.19) == 0.0 and t.height(0.25) == pieces[0] and t.height(0.35) == pieces[1]
+    assert t.height(2.15) == pieces[19] and t.height(2.2) == 0.0  # flat again past the extent
+    assert Terrain.rough(0.01, seed=4).rough_heights()[0] != Terrain.rough(0.01, seed=3).rough_heights()[0]
+    both = Terrain.rough(0.01, seed=3).with_step(1.0, 0.02)
+    assert both.height(1.05) == pytest.approx(0.02 + Terrain.rough(0.01, seed=3).height(1.05))
+
+
+def test_flat_value_hashable_picklable():
+    assert Terrain().is_flat and Terrain.step(0.5, 0.0).is_flat and not Terrain.step(0.5, 0.01).is_flat
+    assert check_terrain(Terrain()) is None and check_terrain(None) is None
+    t = Terrain.rough(0.01, seed=2).with_step(3.0, -0.03)
+    assert pickle.loads(pickle.dumps(t)) == t and hash(t) == hash(Terrain.from_mapping(t.to_dict()))
+
+
+@pytest.mark.parametrize("table, fragment", [
+    ({"floor_steps": [[0.1, 0.01]]}, "terrain.floor_steps x must be in [0.15"),
+    ({"floor_steps": [[1.0, 0.5]]}, "terrain.floor_steps dz must be in [-0.2, 0.2] m, got 0.5"),
+    ({"floor_steps": [[1.0, 0.01], [1.0, 0.02]]}, "two steps at x = 1 m"),
+    ({"floor_steps": [1.0, 0.01]}, "entries must be [x, dz] pairs"),
+    ({"floor_steps": [[1.0, "a"]]}, "terrain.floor_steps dz must be a number"),
+    ({"floor_steps": [[1.0, 0.2], [2.0, 0.2]]}, "beyond +-0.3 m"),
+    ({"rough_height": -0.01}, "terrain.rough_height must be in [0, 0.1] m"),
+    ({"rough_height": float("nan")}, "terrain.rough_height must be finite"),
+    ({"rough_seed": 1.5}, "terrain.rough_seed must be an integer >= 0"),
+    ({"rough_height": 0.01, "rough_length": 0.01, "rough_extent": 500.0}, "50000 rough pieces, at most 20000"),
+    ({"rough_start": 0.0}, "terrain.rough_start must be in [0.15"),
+    ({"bumps": 1}, "unknown terrain key 'bumps' in the test"),
+])  # fmt: skip
+def test_bad_terrain_is_one_line_naming_the_key(table, fragment):
+    with pytest.raises(BipedError) as err:
+        Terrain.from_mapping(table, source="the test")
+    assert fragment in str(err.value) and "\n" not in str(err.value)
+
+
+# --- the model -------------------------------------------------------------------------------
+def test_the_models_box_tops_are_the_height():
+    t = Terrain.rough(0.015, seed=1, rough_extent=5.0).with_step(2.0, -0.03)
+    pos, size, ids = _boxes(world_model(RobotSpec(), 0.0, t))
+    left, right, top = pos[:, 0] - size[:, 0], pos[:, 0] + size[:, 0], pos[:, 2] + size[:, 2]
+    assert len(ids) == len(t.segments()) == t.pieces + 2  # the flat before and after
+    np.testing.assert_allclose(top, t.height((left + right) / 2), atol=1e-12)
+    np.testing.assert_allclose(left[1:], right[:-1], atol=1e-12)  # no gap between boxes
+    assert left[0] <= -100 and right[-1] >= 105
+
+
+def test_a_flat_terrain_is_the_plane_model_bit_for_bit():
+    a = simulate("robust", duration=2.0)
+    b = simulate("robust", duration=2.0, terrain=Terrain(floor_steps=((1.0, 0.0),)))
+    assert a.summary == b.summary and np.array_equal(a.qpos, b.qpos)
+    assert a.info["terrain"] is None and b.info["terrain"] is None
+    assert world_model(RobotSpec(), 0.0, Terrain()).geom("floor").type == mujoco.mjtGeom.mjGEOM_PLANE
+
+
+def test_a_robot_standing_on_a_raised_block_touches_it_at_its_height():
+    """Physics fact: the feet rest on the box top, 40 mm up, and carry the robot's weight."""
+    spec, rise = RobotSpec(), 0.04
+    world = EpisodeRuntime(spec, ControllerConfig(), terrain=Terrain.step(FLAT_START, rise), shared=False)
+    world.reset(InitialCondition(speed=0.0))
+    model, data = world.model, world.data
+    data.qpos[0] += 1.0  # the robot moved 1 m forward, onto the block ...
+    data.qpos[1] += rise  # ... and lifted by its height
+    mujoco.mj_forward(model, data)
+    for _ in range(20):  # 60 ms, standing still at zero torque
+        world.step(0)
+    assert data.ncon >= 2
+    floor = {g for g in range(model.ngeom) if model.geom(g).name.startswith("floor_")}
+    for c in data.contact[: data.ncon]:
+        assert {int(c.geom1), int(c.geom2)} & floor
+        assert c.pos[2] == pytest.approx(rise, abs=1e-3)  # within the contact's mm of softness
+    support = sum(data.sensor(f"touch_{p}_right").data[0] for p in ("heel", "toe"))
+    assert support == pytest.approx(spec.total_mass * spec.gravity, rel=0.2)
+
+
+# --- walking on it ---------------------------------------------------------------------------
+def test_a_one_cm_step_changes_the_walk_and_the_record_names_it():
+    flat = simulate("robust", duration=4.0, record="fitness")
+    for dz in (-0.01, 0.01):
+        t = Terrain.step(1.0, dz)
+        walk = simulate("robust", duration=4.0, record="fitness", terrain=t)
+        assert walk.summary["distance_m"] != flat.summary["distance_m"]
+        assert walk.info["terrain"] == t.to_dict()
+
+
+def test_a_flight_of_steps_down_is_not_a_fall():
+    """Six 3 cm steps down take the torso COM 0.34 m above z = 0, below the 0.46 m of Robot
+    Falling: the test measures it above the floor under the support foot, so the walk goes on."""
+    stairs = Terrain(floor_steps=tuple((1.0 + 0.5 * k, -0.03) for k in range(6)))
+    walk = simulate("robust", duration=10.0, terrain=stairs)
+    assert not walk.summary["fell"]
+    assert walk.torso_com[:, 1].min() < ControllerConfig().fall_height_fraction * RobotSpec().standing_torso_com_height
