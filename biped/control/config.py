@@ -103,7 +103,20 @@ class ControllerConfig:
         "gains (`[learn] variables`).",
     )
 
+    torso_integral: str = setting(
+        "step", unit="",
+        doc='How long the support hip\'s integral of the torso error (law (5), ki3) runs: "step" (the paper\'s: '
+        'it restarts at 0 at every Support Exchange, with the hips\' roles) or "walk" (beyond the paper: it '
+        "belongs to the torso, one body whichever hip holds it, and runs over the whole walk). Reset every "
+        "step, a negative ki3 is a torque ramp within each step rather than an integral, and every learned "
+        "gait of the robust family has one (-40.5 in robust-v1), which leans the torso 0.5 rad past its "
+        'setpoint; with "walk" a negative ki3 runs away and a positive one removes the steady error, so the '
+        "torso's mean pitch is theta_sp3 (docs/explanation/research/upright.md).",
+    )
+
     def __post_init__(self):
+        if self.torso_integral not in ("step", "walk"):
+            raise BipedError(f"controller.torso_integral must be 'step' or 'walk', got {self.torso_integral!r}")
         if self.support_ankle_bound not in ("load", "constant"):
             raise BipedError(
                 f"controller.support_ankle_bound must be 'load' or 'constant', got {self.support_ankle_bound!r}"
@@ -115,7 +128,7 @@ class ControllerConfig:
         for name in ("balance_cd", "balance_cv"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         for field in dataclasses.fields(self):
-            if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv"):
+            if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral"):
                 continue
             value = check_finite_number(getattr(self, field.name), f"controller.{field.name}")
             if value <= 0:

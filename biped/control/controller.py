@@ -92,6 +92,7 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.balance_cd] = config.balance_cd
     p[P.balance_cv] = config.balance_cv
     p[P.leg_length] = spec.thigh_length + spec.shank_length
+    p[P.torso_carry] = 1.0 if config.torso_integral == "walk" else 0.0
     return p
 
 

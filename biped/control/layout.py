@@ -107,6 +107,8 @@ PARAMS = Layout("Params", [
     "balance_cd",  # rad/m, per metre the hip is ahead of the support ankle
     "balance_cv",  # rad s/m, per m/s of the hip's speed over the support ankle
     "leg_length",  # m, thigh + shank
+    # beyond the paper: the support hip's torso integral carried across support exchanges (torso_integral)
+    "torso_carry",  # 1.0 "walk", 0.0 "step" (the paper's reset)
 ])  # fmt: skip
 
 RECORD = Layout("Record", [

@@ -138,7 +138,8 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     if falling or exchange or ready or swing_ready:
         new_phase, new_support, steps = next_phase(phase, support, steps, exchange, ready, swing_ready, falling)
         if new_support != support:  # Support Exchange: both hips take new roles
-            st[S.i_support_hip] = 0.0
+            if p[P.torso_carry] == 0.0:  # torso_integral "walk": the torso's integral is the torso's, kept
+                st[S.i_support_hip] = 0.0
             st[S.i_swing_hip] = 0.0
         if new_phase == BALANCE and phase == LOADING:  # the push-off ankle starts swinging
             st[S.i_swing_ankle] = 0.0
