@@ -179,3 +179,59 @@ def test_a_chain_that_never_falls_is_refused():
         ms.mfpt_of_chain([[1.0, 0.0], [0.0, 0.5]])
     with pytest.raises(BipedError, match="rows sum to <= 1"):
         ms.mfpt_of_chain([[0.7, 0.7], [0.0, 0.5]])
+
+
+# --- the robot on rough ground (biped/experiments/metastability.py) -------------------------
+
+
+def test_mfpt_walks_count_the_steps_each_seed_walks_on_its_own_ground():
+    """Two short walks of robust on +-1 cm: each walk is simulate on Terrain.rough(H, seed) (one
+    definition), and the estimate is the estimator's on their steps."""
+    import biped
+    from biped.control.gains import load_gains
+    from biped.experiments.metastability import MFPTConfig, RoughWalk, mfpt
+    from biped.sim.config import SimConfig
+    from biped.sim.terrain import Terrain
+
+    config = MFPTConfig(height=0.01, seeds=2, duration=10.0, warmup=5)
+    r = mfpt("robust", config, executor="serial")
+    assert config.extent == 15.0 and r.extent == 15.0
+    assert [w["seed"] for w in r.walks] == [0, 1]
+    gains, sim = load_gains("robust"), SimConfig.for_gains("robust")
+    assert RoughWalk(gains, sim, 0.01, 10.0, 15.0).terrain(1) == Terrain.rough(0.01, seed=1, rough_extent=15.0)
+    kwargs = {**sim.nominal().replace(duration=10.0, push=None).kwargs, "terrain": Terrain.rough(0.01, seed=0, rough_extent=15.0)}
+    direct = biped.simulate(gains, record="fitness", **kwargs).summary
+    assert (r.walks[0]["steps"], r.walks[0]["fell"]) == (direct["steps"], direct["fell"])
+    e = ms.estimate_mfpt([w["steps"] for w in r.walks], [w["fell"] for w in r.walks], warmup=5)
+    assert (r.estimate.falls, r.estimate.steps, r.estimate.start_falls) == (e.falls, e.steps, e.start_falls)
+    assert str(r).startswith("MFPT on +-0.01 m rough ground: ")
+    assert f"2 walks, {e.falls} falls after the first 5 steps, {e.start_falls} before" in str(r)
+    d = json.loads(json.dumps(r.to_dict(), allow_nan=False))
+    assert d["height_m"] == 0.01 and d["piece_length_m"] == 0.1 and len(d["walks"]) == 2
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("height", 0.0, r"rough height must be in \(0, 0.1\] m, got 0"),
+        ("height", 0.2, r"rough height must be in \(0, 0.1\] m, got 0.2"),
+        ("height", float("nan"), "rough height must be finite"),
+        ("seeds", 0, "seeds must be an integer >= 1"),
+        ("duration", 601.0, "walk duration 601 s is more than the 600 s"),
+        ("warmup", -1, "warm-up steps must be an integer >= 0"),
+    ],
+)
+def test_bad_mfpt_settings_are_one_line_errors(field, value, message):
+    from biped.experiments.metastability import MFPTConfig
+
+    with pytest.raises(BipedError, match=message):
+        MFPTConfig(**{field: value})
+
+
+def test_the_rough_ground_outlasts_the_walk():
+    from biped.experiments.metastability import REACH_SPEED, MFPTConfig
+    from biped.sim.terrain import MAX_REACH
+
+    assert MFPTConfig(duration=120).extent == 180.0
+    assert MFPTConfig(duration=600).extent == 900.0 <= MAX_REACH  # 1.5 m/s for the longest walk still fits
+    assert REACH_SPEED > 1.2  # faster than the fastest start the referee tries

@@ -1,0 +1,208 @@
+"""Metastability on rough ground: the mean first-passage time (MFPT) of a gait, in steps.
+
+:func:`mfpt` walks the gain set (with its settings, :meth:`SimConfig.for_gains`)
+on rough ground of height ``H`` (pieces 0.1 m long at heights uniform in
+``+-H`` m, :meth:`biped.sim.terrain.Terrain.rough`), one walk of up to
+``duration`` s per seed 0 .. N-1, each seed a fresh stretch of ground,
+through an evaluator (a process pool by default, so the walks use every
+core).  Each walk counts its support exchanges before it falls (the Robot
+Falling event or a divergence) or its time is up; the estimator
+(:func:`biped.analysis.metastability.estimate_mfpt`) turns them into the
+MFPT with its exact 95 % interval, by **Monte Carlo over seeds** (not from a
+Markov chain of the return map), the first :data:`WARMUP_STEPS` steps of
+every walk not at risk (the start's transient; a fall there is reported as a
+start fall).  ``docs/explanation/metastability.md`` says why, and what the
+estimator was validated on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from biped.analysis.metastability import MFPTEstimate, estimate_mfpt
+from biped.control.gains import Gains, load_gains
+from biped.errors import BipedError, check_count, check_finite_number
+from biped.sim import limits
+from biped.sim.config import SimConfig
+from biped.settings import setting
+from biped.sim.terrain import MAX_REACH, MAX_ROUGH_HEIGHT, Terrain
+
+SEEDS = 20  # walks (rough-ground seeds 0 .. SEEDS - 1)
+DURATION = 120.0  # s, each walk's longest
+#: steps of each walk not at risk: the start's transient (``biped analyze`` finds the shipped gaits
+#: within tolerance of their fixed point from step 3 on flat ground) plus two steps of margin.
+WARMUP_STEPS = 5  # steps
+#: m/s, faster than any gait walks: the rough ground reaches REACH_SPEED * duration past its start.
+REACH_SPEED = 1.5  # m/s
+METHOD = "Monte Carlo over rough-ground seeds: geometric MLE (steps at risk / falls), exact Clopper-Pearson interval"
+
+
+@dataclasses.dataclass(frozen=True)
+class RoughWalk:
+    """Walks the gain set on rough ground of one seed (a picklable callable for the evaluators).
+
+    Attributes:
+      gains: the controller's gains.
+      sim: the nominal walk's robot, controller, start, slope (and terrain, which the roughness is added to).
+      height: m, the roughness +-H.
+      duration: s, the walk's longest.
+      extent: m, how far the rough ground reaches past its start.
+    """
+
+    gains: Gains
+    sim: SimConfig
+    height: float
+    duration: float
+    extent: float
+
+    def terrain(self, seed: int) -> Terrain:
+        """The ground of walk ``seed``: the nominal walk's terrain (if any) made rough."""
+        base = self.sim.nominal().kwargs.get("terrain") or Terrain()
+        return dataclasses.replace(base, rough_height=self.height, rough_seed=seed, rough_extent=self.extent)
+
+    def __call__(self, seed: int) -> dict[str, Any]:
+        from biped.sim.simulate import simulate
+
+        kwargs = self.sim.nominal().replace(duration=self.duration, push=None).kwargs
+        kwargs["terrain"] = self.terrain(seed)
+        s = simulate(self.gains, record="fitness", **kwargs).summary
+        return {
+            "seed": seed,
+            "steps": int(s["steps"]),
+            "fell": bool(s["fell"]),
+            "fall_reason": s["fall_reason"],
+            "balance_time_s": float(s["balance_time_s"]),
+            "distance_m": float(s["distance_m"]),
+        }
+
+
+@dataclasses.dataclass(frozen=True)
+class MetastabilityResult:
+    """What :func:`mfpt` found.
+
+    Attributes:
+      height: m, the roughness +-H.
+      duration: s, each walk's longest.
+      estimate: the MFPT and its interval (:class:`~biped.analysis.metastability.MFPTEstimate`).
+      walks: per seed: seed, steps, fell, fall_reason, balance_time_s, distance_m.
+      extent: m, how far each walk's rough ground reached.
+      note: one line on anything to know (walks that stopped stepping), or "".
+    """
+
+    height: float
+    duration: float
+    estimate: MFPTEstimate
+    walks: tuple[dict[str, Any], ...]
+    extent: float
+    note: str = ""
+
+    def __str__(self) -> str:
+        e = self.estimate
+        pct = f"{100 * e.confidence:g} %"
+        head = f"MFPT on +-{self.height:g} m rough ground:"
+        counts = f"{e.episodes} walks, {e.falls} falls"
+        if e.warmup:
+            counts += f" after the first {e.warmup} steps, {e.start_falls} before"
+        if e.steps == 0:
+            return f"{head} unknown, no step at risk ({counts})"
+        low, high, mid = (_steps(v, r) for v, r in ((e.low, math.floor), (e.high, math.ceil), (e.estimate, round)))
+        if e.lower_bound_only:
+            return f"{head} >= {low} steps (one-sided {pct} bound, {counts}, none fell)"
+        return f"{head} {mid} steps ({pct} interval {low}\u2013{high}, {counts})"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON types (the ``metastability`` entry of ``robustness.json``)."""
+        return {
+            "height_m": self.height,
+            "duration_s": self.duration,
+            "rough_extent_m": self.extent,
+            "piece_length_m": Terrain().rough_length,
+            "summary": str(self),
+            "mfpt": self.estimate.to_dict(),
+            "note": self.note,
+            "walks": list(self.walks),
+        }
+
+
+def _steps(x: float, rounding) -> str:
+    return "inf" if math.isinf(x) else str(int(rounding(x))) if x >= 100 else f"{x:.3g}"
+
+
+@dataclasses.dataclass(frozen=True)
+class MFPTConfig:
+    """How :func:`mfpt` measures: the ground's roughness, the walks, the warm-up.
+
+    Raises:
+      BipedError: naming the field that is out of range and the fix.
+    """
+
+    height: float = setting(
+        0.01, unit="m", doc=f"Rough ground's height: pieces 0.1 m long, each uniform in +-height (in (0, {MAX_ROUGH_HEIGHT:g}])."
+    )
+    seeds: int = setting(SEEDS, unit="", doc="Walks, one per rough-ground seed 0 .. seeds - 1 (>= 1).")
+    duration: float = setting(
+        DURATION, unit="s", doc="Each walk's longest (at most 600 s); a walk still up then is right-censored."
+    )
+    warmup: int = setting(
+        WARMUP_STEPS, unit="steps",
+        doc="Steps of each walk not at risk (the start's transient); a fall within them is a start fall, not counted.",
+    )  # fmt: skip
+
+    def __post_init__(self):
+        h = check_finite_number(self.height, "the MFPT's rough height")
+        if not 0.0 < h <= MAX_ROUGH_HEIGHT:
+            raise BipedError(f"the MFPT's rough height must be in (0, {MAX_ROUGH_HEIGHT:g}] m, got {h:g}; "
+                             "e.g. 0.01 for +-1 cm")  # fmt: skip
+        object.__setattr__(self, "height", h)
+        object.__setattr__(self, "seeds", check_count(self.seeds, "the MFPT's seeds"))
+        object.__setattr__(self, "duration", limits.check_duration(self.duration, "the MFPT's walk duration"))
+        object.__setattr__(self, "warmup", check_count(self.warmup, "the MFPT's warm-up steps", minimum=0))
+
+    @property
+    def extent(self) -> float:
+        """m, how far the rough ground reaches: REACH_SPEED * duration (600 s: 900 m of the 1000 m allowed)."""
+        return float(min(math.ceil(REACH_SPEED * self.duration), MAX_REACH - Terrain().rough_start))
+
+
+def mfpt(
+    gains: Gains | str,
+    config: MFPTConfig | None = None,
+    *,
+    sim: SimConfig | None = None,
+    executor: str = "process",
+    workers: int | None = None,
+) -> MetastabilityResult:
+    """The MFPT of the gain set on rough ground (see the module doc).
+
+    Args:
+      gains: the gains, or a name or file for :func:`load_gains`.
+      config: the roughness, the walks and the warm-up (default :class:`MFPTConfig`: +-1 cm,
+        20 walks of up to 120 s, 5 warm-up steps).
+      sim: the nominal walk (default: the gain set's settings, :meth:`SimConfig.for_gains`).
+      executor, workers: how the walks run (:func:`biped.evaluate.make_evaluator`).
+
+    Returns:
+      :class:`MetastabilityResult`.
+
+    Raises:
+      BipedError: for bad arguments.
+    """
+    from biped.evaluate import make_evaluator
+
+    gains = load_gains(gains)
+    sim = sim or SimConfig.for_gains(gains)
+    config = config or MFPTConfig()
+    if not isinstance(config, MFPTConfig):
+        raise BipedError(f"config must be an MFPTConfig, got {type(config).__name__}")
+    runner = RoughWalk(gains, sim, config.height, config.duration, config.extent)
+    with make_evaluator(executor, runner, workers=workers) as evaluator:
+        walks = tuple(evaluator.map(list(range(config.seeds))))
+    estimate = estimate_mfpt([w["steps"] for w in walks], [w["fell"] for w in walks], warmup=config.warmup,
+                             method=METHOD)  # fmt: skip
+    reach = Terrain().rough_start + config.extent
+    outran = [w["seed"] for w in walks if w["distance_m"] > reach]
+    # cannot happen below REACH_SPEED; said rather than flat steps counted silently
+    note = f"walks {outran} outran the rough ground ({reach:g} m)" if outran else ""
+    return MetastabilityResult(config.height, config.duration, estimate, walks, config.extent, note)
