@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Mapping
 
+from biped.control.command import DEFAULT_RATE
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.settings import setting
 
@@ -102,6 +103,39 @@ class ControllerConfig:
         doc="Balance feedback: gait angle per m/s of the hip's forward speed. Meant to be learned with the 13 "
         "gains (`[learn] variables`).",
     )
+    # --- beyond the paper: a commanded walking speed (biped.control.speed; off by default and in the paper's run) ---
+    speed: float | str = setting(
+        "", unit="m/s",
+        doc='The commanded walking speed: a number of m/s, or a schedule "V1@T1,V2@T2,..." (V m/s from T s on; '
+        'the first T is 0 or left out), at most biped.control.command.MAX_SPEED (1.5 m/s). It moves the gain '
+        "schedule (speed_anchors) and the step-level speed tracking (speed_kp, speed_ki) through a modulator. "
+        '"" (the default): no command, the gains as they are.',
+    )
+    speed_rate: float = setting(
+        DEFAULT_RATE, unit="m/s per s",
+        doc="The commanded speed's rate limit: the command the laws see moves toward a schedule's new speed at "
+        "this rate, so no setpoint jumps (0.05 m/s per s is 0.03 m/s over a 0.6 s step; 0.2 m/s takes 4 s).",
+    )
+    speed_anchors: tuple = setting(
+        (), unit="",
+        doc="The gain schedule: gaits learned at a few speeds, each a table of speed (m/s), the 13 gains and "
+        "balance_cd, balance_cv (or those 16 numbers in that order); at a commanded speed the 15 parameters are "
+        "interpolated linearly between the two anchors around it (the end anchor's beyond them). Empty: the gain "
+        "set's own parameters at every speed.",
+    )
+    speed_kp: float = setting(
+        0.0, unit="N m/rad per m/s",
+        doc="Speed tracking, proportional: the push-off gain kpo moves by this per m/s the last step was slower "
+        "than the command, at every support exchange from the fourth on.",
+    )
+    speed_ki: float = setting(
+        0.0, unit="N m/rad per m/s step",
+        doc="Speed tracking, integral: kpo moves by this per m/s of speed error summed over the steps.",
+    )
+    speed_limit: float = setting(
+        8.0, unit="N m/rad",
+        doc="The most the speed tracking moves kpo either way (kpo itself never goes below 0).",
+    )
 
     torso_integral: str = setting(
         "step", unit="",
@@ -127,7 +161,10 @@ class ControllerConfig:
             )
         for name in ("balance_cd", "balance_cv"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
+        _check_speed_fields(self)
         for field in dataclasses.fields(self):
+            if field.name in SPEED_FIELDS:  # checked by _check_speed_fields
+                continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral"):
                 continue
             value = check_finite_number(getattr(self, field.name), f"controller.{field.name}")
@@ -148,6 +185,36 @@ class ControllerConfig:
     def to_dict(self) -> dict[str, float | str]:
         """Every field by name (s, N m, ... as each field's comment says), as ``[controller]`` takes them."""
         return dataclasses.asdict(self)
+
+
+#: The commanded speed's fields, checked by :func:`_check_speed_fields`.
+SPEED_FIELDS = ("speed", "speed_rate", "speed_anchors", "speed_kp", "speed_ki", "speed_limit")
+
+
+def _check_speed_fields(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the commanded speed's fields of ``config``."""
+    from biped.control.command import parse_speed  # light; speed (gains, layout) only when anchors are given
+
+    if config.speed != "":
+        parse_speed(config.speed)  # a one-line BipedError naming the bad token
+        if not isinstance(config.speed, str):
+            object.__setattr__(config, "speed", float(config.speed))
+    for name in ("speed_rate", "speed_limit"):
+        value = check_finite_number(getattr(config, name), f"controller.{name}")
+        if value <= 0:
+            raise BipedError(f"controller.{name} must be > 0, got {value}")
+        object.__setattr__(config, name, value)
+    for name in ("speed_kp", "speed_ki"):
+        value = check_finite_number(getattr(config, name), f"controller.{name}")
+        if value < 0:
+            raise BipedError(f"controller.{name} must be >= 0 (a faster push-off walks faster), got {value}")
+        object.__setattr__(config, name, value)
+    if config.speed_anchors:
+        from biped.control.speed import check_anchors
+
+        object.__setattr__(config, "speed_anchors", check_anchors(config.speed_anchors))
+    else:
+        object.__setattr__(config, "speed_anchors", ())
 
 
 #: Controller constants that may be learned together with the 13 gains

@@ -1,0 +1,179 @@
+"""The commanded speed: the schedule parser, the rate limit, the gain schedule and the speed modulator."""
+
+import math
+
+import numpy as np
+import pytest
+
+from biped.control.command import DEFAULT_RATE, MAX_SPEED, SpeedCommand, format_speed, parse_speed
+from biped.control.config import ControllerConfig
+from biped.control.gains import load_gains
+from biped.control.layout import PARAMS
+from biped.control.speed import SCHEDULED, GainSchedule, SpeedModulator, anchor_table, check_anchors, segment_speeds
+from biped.errors import BipedError
+from biped.sim.simulate import simulate
+
+
+# --- the parser ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("text, segments", [
+    ("0.6", ((0.0, 0.6),)),
+    (0.6, ((0.0, 0.6),)),
+    (1, ((0.0, 1.0),)),
+    ("0.5,0.8@15", ((0.0, 0.5), (15.0, 0.8))),
+    ("0.5@0, 0.8@15 ,0.4@30.5", ((0.0, 0.5), (15.0, 0.8), (30.5, 0.4))),
+    (f"{MAX_SPEED}", ((0.0, MAX_SPEED),)),
+])  # fmt: skip
+def test_the_parser_reads_a_speed_or_a_schedule(text, segments):
+    assert parse_speed(text) == segments
+    assert parse_speed(format_speed(segments)) == segments
+
+
+@pytest.mark.parametrize("text, words", [
+    ("fast", "token 'fast': the speed 'fast' is not a number"),
+    ("0.5,x@3", "token 'x@3': the speed 'x' is not a number"),
+    ("0.5,0.8@soon", "token '0.8@soon': the time 'soon' is not a number"),
+    ("0", "token '0': the speed must be above 0 and at most 1.5 m/s, got 0"),
+    ("-0.3", "the speed must be above 0"),
+    ("2.0", "at most 1.5 m/s, got 2"),
+    ("nan", "the speed must be finite"),
+    ("0.5,inf@3", "the speed must be finite"),
+    ("0.5@2", "the first segment starts at 0 s, got 2 s; write it 0.5 or 0.5@0"),
+    ("0.5,0.8", "token '0.8' has no time: write it V@T"),
+    ("0.5,0.8@10,0.6@10", "the times must increase, 10 s is not after 10 s"),
+    ("0.5,0.8@10,0.6@5", "5 s is not after 10 s"),
+    ("0.5,,0.8@3", "has an empty segment"),
+    ("", "has an empty segment"),
+    (True, "must be a number or a schedule text"),
+])  # fmt: skip
+def test_bad_input_is_one_line_naming_the_token(text, words):
+    with pytest.raises(BipedError) as err:
+        parse_speed(text)
+    message = str(err.value)
+    assert words in message and "\n" not in message
+
+
+def test_the_controller_config_checks_its_speed_fields():
+    assert ControllerConfig().speed == "" and ControllerConfig(speed=0.7).speed == 0.7
+    assert ControllerConfig(speed="0.5,0.8@15").speed == "0.5,0.8@15"
+    with pytest.raises(BipedError, match=r"token '0.8@-1'.*not after 0 s"):
+        ControllerConfig(speed="0.5,0.8@-1")
+    with pytest.raises(BipedError, match="controller.speed_rate must be > 0"):
+        ControllerConfig(speed_rate=0)
+    with pytest.raises(BipedError, match="controller.speed_ki must be >= 0"):
+        ControllerConfig(speed_ki=-1)
+    with pytest.raises(BipedError, match=r"speed_anchors\[0\] is missing 'kp1'"):
+        ControllerConfig(speed_anchors=[{"speed": 0.5}])
+    with pytest.raises(BipedError, match="two anchors at 0.5 m/s"):
+        ControllerConfig(speed_anchors=[[0.5] + [1.0] * 15] * 2)
+
+
+# --- the rate limit ------------------------------------------------------------------------------------
+def test_the_rate_limit_by_hand():
+    c = SpeedCommand.parse("0.5,0.8@10,0.7@13", rate=0.1)
+    assert c.target(9.99) == 0.5 and c.target(10.0) == 0.8 and c.target(13.5) == 0.7
+    assert c.at(0.0) == 0.5 and c.at(10.0) == 0.5
+    assert c.at(11.5) == pytest.approx(0.65)  # 0.5 + 0.1 m/s per s x 1.5 s
+    assert c.at(13.0) == pytest.approx(0.8)  # reached at 13 s: 0.3 m/s at 0.1 m/s per s
+    assert c.at(13.4) == pytest.approx(0.76)
+    assert c.at(14.0) == pytest.approx(0.7) and c.at(100.0) == 0.7  # never past the target
+    c = SpeedCommand.parse("0.5,0.9@10,0.6@12", rate=0.1)  # a change before the ramp ends
+    assert c.at(12.0) == pytest.approx(0.7)
+    assert c.at(12.5) == pytest.approx(0.65) and c.at(13.0) == pytest.approx(0.6)
+    times = np.arange(0.0, 20.0, 0.003)
+    command = np.array([c.at(t) for t in times])
+    assert np.abs(np.diff(command)).max() <= 0.1 * 0.003 + 1e-12  # no jump anywhere
+    assert SpeedCommand.parse("0.5").rate == DEFAULT_RATE
+
+
+def test_a_live_change_appends_a_segment():
+    c = SpeedCommand.parse("0.5", rate=0.1).changed(4.0, 0.55)
+    assert c.segments == ((0.0, 0.5), (4.0, 0.55))
+    assert c.changed(4.0, 0.6).segments == ((0.0, 0.5), (4.0, 0.6))  # the same tick: replaced
+    assert c.at(4.25) == pytest.approx(0.525)
+    with pytest.raises(BipedError, match="the commanded speed must be above 0"):
+        c.changed(5.0, 0.0)
+
+
+# --- the gain schedule ---------------------------------------------------------------------------------
+def _anchor(speed, value):
+    return [speed] + [value + k for k in range(len(SCHEDULED))]
+
+
+def test_interpolation_between_anchors_by_hand():
+    schedule = GainSchedule([_anchor(0.8, 10.0), _anchor(0.4, 2.0)])  # any order: sorted by speed
+    k = np.arange(len(SCHEDULED))
+    assert np.array_equal(schedule.at(0.4), 2.0 + k) and np.array_equal(schedule.at(0.8), 10.0 + k)
+    # at 0.5 m/s: a quarter of the way from 0.4 to 0.8, so 2 + 0.25 x (10 - 2) = 4 for the first parameter
+    assert schedule.at(0.5) == pytest.approx(4.0 + k)
+    assert np.array_equal(schedule.at(0.3), 2.0 + k) and np.array_equal(schedule.at(1.2), 10.0 + k)  # end anchors
+
+
+def test_anchor_tables_and_lists_agree():
+    g = load_gains("sturdy")
+    table = anchor_table(0.64, g, 0.7, -0.4)
+    assert check_anchors([table]) == ((0.64, *g.to_vector(), 0.7, -0.4),)
+    with pytest.raises(BipedError, match="unknown key 'kq1'"):
+        check_anchors([{**table, "kq1": 1.0}])
+
+
+# --- the modulator in a walk ---------------------------------------------------------------------------
+def _measured(traj):
+    return traj.summary["speed_segments"]
+
+
+def test_a_constant_command_at_an_anchor_walks_that_anchor_bit_for_bit():
+    """fast's gains through the schedule (anchors efficient and fast, no tracking) walk as fast does."""
+    fast, efficient = load_gains("fast"), load_gains("efficient")
+    settings = dict(fast.settings["controller"])
+    anchors = [anchor_table(0.45, efficient, 0.29, -1.03), anchor_table(0.74, fast, settings["balance_cd"],
+                                                                      settings["balance_cv"])]  # fmt: skip
+    # The gains handed to simulate are efficient's: the schedule alone makes them fast's.
+    config = ControllerConfig(**{**settings, "speed": 0.74, "speed_anchors": anchors})
+    walked = simulate(efficient.replace(), duration=6.0, controller=config, spec=None)
+    nominal = simulate(fast, duration=6.0)
+    assert np.array_equal(walked.qpos, nominal.qpos) and np.array_equal(walked.torque, nominal.torque)
+    assert walked.summary["distance_m"] == nominal.summary["distance_m"]
+
+
+def test_no_speed_leaves_the_walk_and_its_summary_as_they_were():
+    traj = simulate("sturdy", duration=3.0)
+    assert "speed_segments" not in traj.summary
+
+
+def test_speed_tracking_moves_the_push_off_gain_toward_the_command():
+    """Around sturdy, a slower command lowers kpo at each exchange; PI by hand on the recorded strides."""
+    g = load_gains("sturdy")
+    from biped.robot.spec import RobotSpec
+
+    spec = RobotSpec.from_mapping(g.settings["robot"])
+    modulator = SpeedModulator(SpeedCommand.parse(0.5), None, kp=2.0, ki=3.0, limit=5.0,
+                               thigh=spec.thigh_length, shank=spec.shank_length)  # fmt: skip
+    kpo = []
+
+    class Spy(SpeedModulator.__bases__[0]):
+        def at_tick(self, tick, time, params):
+            kpo.append(params[PARAMS.at.kpo])
+
+    simulate(g, duration=8.0, modulators=[modulator, Spy()])
+    assert modulator.steps and kpo[0] == g.kpo
+    integral, expected = 0.0, g.kpo
+    for n, (_, speed, command) in enumerate(modulator.steps):
+        if n >= 1:  # strides are measured from the third exchange on; the tracking acts from the fourth
+            error = command - speed
+            integral += error
+            raw = 2.0 * error + 3.0 * integral
+            offset = max(-5.0, min(5.0, raw))
+            if offset != raw:  # anti-windup: the integral held where the limit is
+                integral = (offset - 2.0 * error) / 3.0
+            expected = g.kpo + offset
+    assert kpo[-1] == pytest.approx(expected) and kpo[-1] < g.kpo
+
+
+def test_segment_speeds_by_hand():
+    time = np.arange(0.0, 30.0, 0.5)
+    x = np.where(time < 10.0, 0.5 * time, 5.0 + 0.8 * (time - 10.0))
+    rows = segment_speeds(SpeedCommand.parse("0.5,0.8@10"), time, x, 30.0)
+    assert rows[0]["measured_mps"] == pytest.approx(0.5) and rows[0]["to_s"] == 10.0
+    assert rows[1]["measured_mps"] == pytest.approx(0.8) and rows[1]["error"] == pytest.approx(0.0)
+    short = segment_speeds(SpeedCommand.parse("0.5,0.8@10"), time, x, 12.0)
+    assert short[1]["measured_mps"] is None and math.isnan(float("nan"))
