@@ -560,6 +560,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     sim = _config(args.config, gains=args.gains).sim
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
     duration = _episode_duration(args.duration, ANALYSIS_DURATION, sim)
+    if args.design_step_feedback is not None:
+        return _design_step_feedback(args, gains, sim, duration)
     out = _out_folder(args.out)
     analysis = analyze(gains, duration=duration, sim=sim)
     title = f"biped analyze --gains {args.gains} ({duration:g} s)"
@@ -571,6 +573,23 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         print(format_analysis(analysis, title=title))
         if out is not None:
             print(f"  wrote {out}/ ({ANALYSIS_NAME}, {', '.join(FIGURE_NAMES)})")
+    return 0
+
+
+def _design_step_feedback(args: argparse.Namespace, gains, sim, duration: float) -> int:
+    """``biped analyze --design-step-feedback FILE.json``: the design's report, and the gain set with it."""
+    from biped.experiments.step_feedback import design_step_feedback, format_design, write_gain_set
+
+    path = Path(args.design_step_feedback)
+    if path.suffix != ".json" or path.is_dir():
+        raise BipedError(f"--design-step-feedback takes the gain set file to write, FILE.json, got {str(path)!r}")
+    design = design_step_feedback(gains, sim=sim, duration=duration)
+    write_gain_set(path, gains, design, source=str(args.gains))
+    if args.json:
+        _print_json(design.to_dict())
+    else:
+        print(format_design(design, title=f"biped analyze --gains {args.gains} --design-step-feedback ({duration:g} s)"))
+        print(f"  wrote {path} (the gain set with controller.step_feedback)")
     return 0
 
 
@@ -822,7 +841,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_finite_float, metavar="S", help="seconds of walking (default 30)")
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
     p.add_argument("--out", metavar="DIR", help="write analysis.json, phase_portraits.png, convergence.png and steps.png here")
-    p.add_argument("--json", action="store_true", help="print the analysis as one JSON object")
+    p.add_argument("--design-step-feedback", metavar="FILE.json",
+                   help="instead: design the step-to-step feedback (a discrete LQR on the limit cycle's return map, moving "
+                        "theta_sp2, kpo, theta_sp3 at every support exchange) and write the gain set with it here")  # fmt: skip
+    p.add_argument("--json", action="store_true", help="print the analysis (or the design) as one JSON object")
     p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser("robustness", help="survival of a long walk under pushes, slopes, start speeds, masses and friction")

@@ -15,6 +15,7 @@ from typing import Any, Mapping
 from biped.control.command import DEFAULT_RATE
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.settings import setting
+from biped.control.step_feedback import StepFeedbackConfig
 
 #: The longest control period accepted (s).  A step takes about a second; a
 #: controller must act many times within one (the paper's acts every 3 ms).
@@ -147,6 +148,14 @@ class ControllerConfig:
         'setpoint; with "walk" a negative ki3 runs away and a positive one removes the steady error, so the '
         "torso's mean pitch is theta_sp3 (docs/explanation/research/upright.md).",
     )
+    # --- beyond the paper: step-to-step feedback from the limit cycle (off by default) ---
+    step_feedback: StepFeedbackConfig | None = setting(
+        None, unit="",
+        doc="A table (params, coordinates, fixed_point, gain, limit) that moves a few parameters at every support "
+        "exchange by clip(-gain (x - x*), -limit, limit), x the Poincaré-section point "
+        "(biped.control.step_feedback). Designed from the gain set's own limit cycle by `biped analyze "
+        "--design-step-feedback FILE.json`, which writes it into a gain set. Absent: the parameters stay as they are.",
+    )
 
     def __post_init__(self):
         if self.torso_integral not in ("step", "walk"):
@@ -161,11 +170,14 @@ class ControllerConfig:
             )
         for name in ("balance_cd", "balance_cv"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
+        if self.step_feedback is not None and not isinstance(self.step_feedback, StepFeedbackConfig):
+            object.__setattr__(self, "step_feedback", StepFeedbackConfig.from_mapping(self.step_feedback))
         _check_speed_fields(self)
         for field in dataclasses.fields(self):
             if field.name in SPEED_FIELDS:  # checked by _check_speed_fields
                 continue
-            if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral"):
+            if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
+                              "step_feedback"):
                 continue
             value = check_finite_number(getattr(self, field.name), f"controller.{field.name}")
             if value <= 0:
@@ -183,8 +195,12 @@ class ControllerConfig:
         return dataclass_from_mapping(cls, mapping, what="controller parameter", source=source)
 
     def to_dict(self) -> dict[str, float | str]:
-        """Every field by name (s, N m, ... as each field's comment says), as ``[controller]`` takes them."""
-        return dataclasses.asdict(self)
+        """Every field by name (s, N m, ... as each field's comment says), as ``[controller]`` takes them
+        (``step_feedback`` only when there is one, as a table)."""
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "step_feedback"}
+        if self.step_feedback is not None:
+            out["step_feedback"] = self.step_feedback.to_dict()
+        return out
 
 
 #: The commanded speed's fields, checked by :func:`_check_speed_fields`.

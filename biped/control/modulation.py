@@ -78,14 +78,29 @@ class OffsetModulator(Modulator):
         self.names = tuple(names)
         self.index = param_indices(self.names)
         self.offset = np.zeros(len(self.names))
+        self._under = self._written = None  # the entries without this offset, and as it last wrote them
 
     def reset(self, params0: np.ndarray) -> None:
         self.offset = np.zeros(len(self.names))
+        self._under = np.array(params0[self.index], dtype=float)
+        self._written = self._under.copy()
 
     def apply(self, params: np.ndarray, offset: np.ndarray) -> None:
-        """Makes ``offset`` (one value per name, in the params' units) this modulator's current change."""
+        """Makes ``offset`` (one value per name, in the params' units) this modulator's current change.
+
+        An entry no other modulator changed since this one last wrote it
+        becomes exactly its value underneath plus ``offset`` (so a walk
+        restarted at an exchange gets the same bits); one another modulator
+        moved keeps that move.
+        """
         offset = np.asarray(offset, dtype=float)
-        params[self.index] += offset - self.offset
+        current = np.array(params[self.index], dtype=float)
+        if self._under is None:  # apply before any reset: what is there is the value underneath
+            self._under, self._written = current.copy(), current.copy()
+        moved = current != self._written
+        self._under = np.where(moved, current - self.offset, self._under)
+        params[self.index] = self._under + offset
+        self._written = np.array(params[self.index], dtype=float)
         self.offset = offset.copy()
 
 

@@ -24,12 +24,14 @@ import numpy as np
 
 from biped.analysis.floquet import (FloquetResult, convergence, floquet, multiplier_interval, principal_floquet,
                                     scaled_distance)
+from biped.analysis.step_control import input_jacobian
 from biped.control.gains import Gains, load_gains
+from biped.control.modulation import OffsetModulator
 from biped.errors import BipedError, check_finite_number
 from biped.sim import gait
 from biped.sim.config import SimConfig
 from biped.sim.section import (COORDINATES, N_MECHANICAL, SCALE, SECTION_NAMES, SECTION_SCALE, StepMap, schedule,
-                               section_point, section_vector)
+                               section_point, section_vector, state_at)
 from biped.sim.state import SimState
 from biped.sim.trajectory import QPOS_NAMES, TORQUE_NAMES, Trajectory
 
@@ -340,6 +342,73 @@ def analyze(
             "failed": [COORDINATES[j] for j in loc.failed],
         }
     return result
+
+
+# --- the return map's Jacobian in per-step parameter offsets ------------------------------
+
+
+class ParamOffsets(OffsetModulator):
+    """Constant offsets of named PARAMS entries from an episode's first tick (a step held with other parameters)."""
+
+    def __init__(self, names: Sequence[str], offset: Sequence[float]):
+        super().__init__(names)
+        self.value = np.asarray(offset, dtype=float)
+
+    def at_tick(self, tick: int, time: float, params: np.ndarray) -> None:
+        if tick == 0:
+            self.apply(params, self.value)
+
+
+def parameter_jacobian(
+    gains: Gains | str,
+    analysis: CycleAnalysis,
+    names: Sequence[str],
+    steps: Sequence[float],
+    *,
+    sim: SimConfig | None = None,
+    directions: np.ndarray | None = None,
+    points: int = FD_POINTS,
+) -> tuple[np.ndarray, tuple[int, ...]]:
+    """The one-step map's Jacobian in per-step offsets of the PARAMS entries ``names``, at the fixed point.
+
+    From the analysis' fixed point (its mechanical coordinates and
+    controller memory, on the base state its Floquet multipliers were
+    computed from), one step is walked with the parameters moved by ``+-k
+    steps[j]`` (k = 1..``points``) over the whole step; column ``j`` is the
+    least-squares slope (:func:`biped.analysis.step_control.input_jacobian`)
+    of the next section point, in SCALE units and projected on
+    ``directions`` (17, r) when given, per unit of the parameter.
+
+    Returns:
+      ``(jacobian, failed)``: (r or 17, len(names)), and the columns that could not be estimated.
+
+    Raises:
+      BipedError: for an analysis without a fixed point.
+    """
+    from biped.sim.simulate import simulate
+
+    gains = load_gains(gains)
+    sim = sim or SimConfig.for_gains(gains)
+    if not analysis.fixed_point or "base_time_s" not in analysis.fd or analysis.trajectory is None:
+        raise BipedError(f"no fixed point to differentiate at: {analysis.reason}")
+    base = next(s for s in analysis.trajectory.exchange_states if s.time == analysis.fd["base_time_s"])
+    center = np.array([analysis.fixed_point[name] for name in COORDINATES])
+    start = state_at(center, base)
+    z_center = center[:N_MECHANICAL] / SECTION_SCALE
+    horizon = float(5 * max(analysis.step_periods_s[analysis.tail_start :]) + 1.0)
+    project = np.eye(N_MECHANICAL) if directions is None else np.asarray(directions, dtype=float)
+
+    def response(u):
+        traj = simulate(
+            gains, start=start, duration=horizon, stop_after_steps=1, spec=sim.robot, controller=sim.controller,
+            slope_deg=sim.episode.slope_deg, record="fitness", modulators=ParamOffsets(names, u),
+        )  # fmt: skip
+        end = traj.final_state
+        if traj.summary["fell"] or end is None or end.controller.state.support == base.controller.state.support:
+            return None
+        return project.T @ (section_vector(end) / SECTION_SCALE - z_center)
+
+    return input_jacobian(response, np.zeros(len(names)), steps, points=points)
 
 
 # --- files -----------------------------------------------------------------------------

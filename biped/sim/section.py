@@ -20,7 +20,9 @@ from typing import Sequence
 
 import numpy as np
 
+from biped.control.config import ControllerConfig
 from biped.control.gains import Gains
+from biped.control.step_feedback import StepFeedback
 from biped.errors import BipedError
 from biped.sim.config import SimConfig
 from biped.sim.state import SimState
@@ -89,6 +91,22 @@ def state_at(point: Sequence[float], base: SimState) -> SimState:
     forces = (float(x[17]), float(x[18])) if right else (float(x[18]), float(x[17]))
     controller = dataclasses.replace(base.controller, filtered_force=forces, integrals=tuple(float(v) for v in x[19:22]))
     return base.replace(qpos=qpos, qvel=qvel, controller=controller)
+
+
+def step_feedback(config: ControllerConfig) -> StepFeedback | None:
+    """The step-to-step feedback modulator of ``config.step_feedback`` (None when it has none).
+
+    Raises:
+      BipedError: for a coordinate that is not one of :data:`COORDINATES`.
+    """
+    design = config.step_feedback
+    if design is None:
+        return None
+    unknown = [c for c in design.coordinates if c not in COORDINATES]
+    if unknown:
+        raise BipedError(f"controller.step_feedback.coordinates: unknown section coordinate {unknown[0]!r}; "
+                         f"the coordinates are {', '.join(COORDINATES)}")  # fmt: skip
+    return StepFeedback(design, [COORDINATES.index(c) for c in design.coordinates])
 
 
 def schedule(traj: Trajectory) -> tuple:

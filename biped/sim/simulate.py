@@ -37,7 +37,7 @@ from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
 from biped.sim.initial import InitialCondition
 from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (BAD_STATE_WARNINGS: importable from here as before)
 from biped.sim.runtime import check_slope, control_substeps
-from biped.sim.section import section_point
+from biped.sim.section import section_point, step_feedback
 from biped.sim.state import SimState, check_start
 from biped.sim.terrain import Terrain, check_terrain, support_ground
 from biped.sim.trajectory import Trajectory
@@ -212,7 +212,7 @@ def simulate(
         raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
 
     speed = speed_modulator(config, spec)  # [controller] speed: a commanded speed (None: none)
-    modulator = modulation.chain(modulators, speed)  # None: no hook is called
+    modulator = modulation.chain(step_feedback(config), modulators, speed)  # None: no hook is called
     # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
     with collect_warnings() as warnings:
         world = EpisodeRuntime(spec, config, slope_deg=slope_deg, terrain=terrain)
@@ -245,6 +245,8 @@ def simulate(
             params0 = params.copy()
             params0.flags.writeable = False
             modulator.reset(params0)
+            if start is not None and start.at_exchange:  # a section point: its step is fed back as in the walk
+                modulator.at_exchange(section_point(start), params)
         meas = np.zeros(MEASUREMENT.size)
         rec = np.zeros((n_ticks, RECORD.size))
         qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
@@ -262,7 +264,7 @@ def simulate(
                 break
             if exchanged:  # the Poincaré section: the first tick after a support exchange
                 exchanged = False
-                exchange_states.append(SimState.capture(data, ControllerSnapshot.from_array(st)))
+                exchange_states.append(SimState.capture(data, ControllerSnapshot.from_array(st), at_exchange=True))
                 if stop_after_steps is not None and st[STATE.at.steps] - steps_at_start >= stop_after_steps:
                     break
                 if terrain is not None:
@@ -302,7 +304,8 @@ def simulate(
         end_angles = rec[-1:, _R_QPOS][:, motors] if recorded else np.zeros((1, 4))
         final_state = None
     else:
-        final_state = SimState.capture(data, controller_end)
+        at_section = bool(exchange_states) and exchange_states[-1].time == data.time  # stopped after steps
+        final_state = SimState.capture(data, controller_end, at_exchange=at_section)
         if fall_reason is None:
             end_time = float(data.time)
             end_ankle_x = physics.measure().leg_state(controller_end.state.support).ankle_x

@@ -37,6 +37,10 @@ class SimState:
       nbody: the bodies of the model it was taken from (None for a state made
         by hand), so that a state of another robot is refused
         (:func:`check_start`) rather than restarted on this one.
+      at_exchange: taken at the first tick after a support exchange (the
+        Poincaré section, as ``exchange_states`` are): an episode started
+        from it calls its modulators' ``at_exchange`` at its first tick
+        (:mod:`biped.control.modulation`), as the uninterrupted walk did.
     """
 
     time: float
@@ -46,14 +50,16 @@ class SimState:
     sensordata: np.ndarray
     controller: ControllerSnapshot
     nbody: int | None = None
+    at_exchange: bool = False
 
     @classmethod
-    def capture(cls, data: mujoco.MjData, controller: ControllerSnapshot) -> "SimState":
+    def capture(cls, data: mujoco.MjData, controller: ControllerSnapshot, *, at_exchange: bool = False) -> "SimState":
         """The state of ``data`` now, with the controller's memory ``controller`` (copies, not views).
 
         Args:
           data: MuJoCo's data of the episode, at the start of a control tick.
           controller: the controller's memory at that tick, before it acts.
+          at_exchange: the tick is the first after a support exchange.
         """
         return cls(
             time=float(data.time),
@@ -63,6 +69,7 @@ class SimState:
             sensordata=data.sensordata.copy(),
             controller=controller,
             nbody=int(data.model.nbody),
+            at_exchange=at_exchange,
         )
 
     def apply(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:

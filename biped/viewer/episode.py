@@ -41,7 +41,7 @@ from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition
 from biped.sim.limits import check_push_impulse
 from biped.sim.runtime import EpisodeRuntime, world_model
-from biped.sim.section import section_point
+from biped.sim.section import section_point, step_feedback
 from biped.sim.state import SimState
 from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel sees the same robot
 
@@ -92,9 +92,9 @@ class LiveEpisode:
         modulators: Modulator | Sequence[Modulator] | None = None,
     ):
         self.gains = load_gains(gains)
-        self.modulator = modulation.chain(modulators)
         self.spec = spec or RobotSpec()
         self.config = controller or ControllerConfig()
+        self.modulator = modulation.chain(step_feedback(self.config), modulators)
         self.initial = initial or InitialCondition()
         self.push = None if push is None else (check_finite_number(push[0], "push time"), check_push_impulse(push[1], "push impulse"))
         self.world = EpisodeRuntime(self.spec, self.config, slope_deg=slope_deg, shared=False)

@@ -1,0 +1,244 @@
+"""``biped analyze --design-step-feedback``: design the step-to-step feedback of a gain set from its own limit cycle.
+
+Beyond the paper.  :func:`design_step_feedback` walks the gain set, finds
+its limit cycle and the return map's Jacobian ``A`` in the state
+(:func:`biped.experiments.cycle.analyze`: along the principal directions
+the cycle's section points spread in, in SCALE units), estimates the
+Jacobian ``B`` in per-step offsets of a few controller parameters
+(:func:`biped.experiments.cycle.parameter_jacobian`: the same directions,
+from the same base state), and designs a discrete LQR gain
+(:func:`biped.analysis.step_control.dlqr`) with
+
+* ``Q = q I``: every principal direction of the section point (in SCALE
+  units: 0.01 m, 0.05 rad, 0.1 m/s, 0.5 rad/s) costs the same;
+* ``R = r diag(1 / input_scale^2)``: an offset of one :data:`INPUT_SCALE`
+  of a parameter costs what one SCALE unit of the state does.
+
+The gain, mapped back to the section's physical coordinates, is written
+into a copy of the gain set as ``controller.step_feedback``
+(:mod:`biped.control.step_feedback`), with the fixed point, the parameter
+names and the saturation :data:`LIMITS`.  The design and its measurements
+are explained in ``docs/explanation/step_feedback.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from biped.analysis.step_control import Dlqr, dlqr
+from biped.control.gains import load_gain_set
+from biped.control.layout import PARAMS
+from biped.control.step_feedback import StepFeedbackConfig
+from biped.errors import BipedError, check_finite_number
+from biped.experiments.cycle import DURATION, FD_POINTS, analyze, parameter_jacobian
+from biped.sim.config import SimConfig
+from biped.sim.section import N_MECHANICAL, SCALE, SECTION_NAMES
+
+#: The parameters moved by default: the gait angle (where the swing foot lands), the push-off gain
+#: (how much energy the step gets) and the torso's setpoint (where the weight sits).
+PARAMS_DEFAULT = ("theta_sp2", "kpo", "theta_sp3")
+#: A typical per-step offset of each parameter (its unit): the LQR's input unit and the finite-difference
+#: step of B.  0.02 rad of gait angle moves the foot about 1.5 cm (0.74 m leg); 1 N m/rad of kpo is 7 %
+#: of robust's 14.3; 0.02 rad of torso setpoint.
+INPUT_SCALE = {"theta_sp2": 0.02, "kpo": 1.0, "theta_sp3": 0.02, "omega_sp2": 0.5, "balance_cd": 0.1, "balance_cv": 0.1}
+#: The saturation of each offset (its unit): five input units, within which B was measured
+#: (+-1..FD_POINTS steps of one unit each side) to about its range; a hard push's error cannot move
+#: a parameter further.
+LIMIT_UNITS = 4.0  # input units
+Q_WEIGHT = 1.0  # -, per squared SCALE unit of the state
+R_WEIGHT = 1.0  # -, per squared INPUT_SCALE unit of an offset
+
+
+@dataclasses.dataclass
+class StepFeedbackDesign:
+    """What :func:`design_step_feedback` found.
+
+    Attributes:
+      params: the parameters moved.
+      directions: (17, r) the principal directions (SCALE units) the state is reduced to.
+      a, b: (r, r) and (r, m), the Jacobians in the reduced state and in the offsets (input units).
+      lqr: the design, in those units.
+      config: the table shipped with the gain set.
+      analysis: the cycle analysis (a :class:`~biped.experiments.cycle.CycleAnalysis`) it started from.
+      q, r: the weights.
+      input_scale: (m,), each parameter's input unit.
+      b_failed: parameters whose column of B could not be estimated.
+    """
+
+    params: tuple[str, ...]
+    directions: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    lqr: Dlqr
+    config: StepFeedbackConfig
+    analysis: Any
+    q: float
+    r: float
+    input_scale: np.ndarray
+    b_failed: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready record of the design (the Jacobians, weights and multipliers)."""
+
+        def mags(values):
+            return [float(abs(v)) for v in values]
+
+        return {
+            "params": list(self.params),
+            "state_dimension": int(self.a.shape[0]),
+            "jacobian_state_shape": list(self.a.shape),
+            "jacobian_params_shape": list(self.b.shape),
+            "jacobian_state": self.a.tolist(),
+            "jacobian_params": self.b.tolist(),
+            "q": self.q,
+            "r": self.r,
+            "input_scale": dict(zip(self.params, self.input_scale.tolist())),
+            "lqr_gain_reduced": self.lqr.gain.tolist(),
+            "open_loop_magnitudes": mags(self.lqr.open_loop),
+            "closed_loop_magnitudes": mags(self.lqr.closed_loop),
+            "max_open_loop": self.lqr.max_open_loop,
+            "max_closed_loop": self.lqr.max_closed_loop,
+            "b_failed": list(self.b_failed),
+            "step_feedback": self.config.to_dict(),
+        }
+
+
+def design_step_feedback(
+    gains,
+    *,
+    params: Sequence[str] = PARAMS_DEFAULT,
+    sim: SimConfig | None = None,
+    duration: float = DURATION,
+    q: float = Q_WEIGHT,
+    r: float = R_WEIGHT,
+    limit_units: float = LIMIT_UNITS,
+    points: int = FD_POINTS,
+) -> StepFeedbackDesign:
+    """Designs the step-to-step feedback of ``gains`` on its own limit cycle (see the module doc).
+
+    Args:
+      gains: a gain set name, file or Gains.
+      params: PARAMS names to move; each needs an :data:`INPUT_SCALE` entry.
+      sim: the robot, controller and slope (default: the gain set's settings,
+        with any step feedback it already has taken out: the design is of the open loop).
+      duration: s, the walk the limit cycle is found on.
+      q, r: the LQR weights (> 0).
+      limit_units: each offset's saturation, in input units (> 0).
+      points: step multiples per side of each column of B.
+
+    Raises:
+      BipedError: for bad arguments, or a gain set that does not settle into a limit cycle.
+    """
+    gains = load_gain_set(gains).gains
+    params = tuple(params)
+    for name in params:
+        if name not in PARAMS.names:
+            raise BipedError(f"unknown controller parameter {name!r}; the parameters are {', '.join(PARAMS.names)}")
+        if name not in INPUT_SCALE:
+            raise BipedError(f"step feedback has no input unit for {name!r}; it can move {', '.join(INPUT_SCALE)}")
+    q, r, limit_units = (check_finite_number(v, n) for v, n in ((q, "q"), (r, "r"), (limit_units, "limit_units")))
+    if min(q, r, limit_units) <= 0:
+        raise BipedError(f"q, r and limit_units must be > 0, got {q}, {r}, {limit_units}")
+    sim = sim or SimConfig.for_gains(gains)
+    sim = dataclasses.replace(sim, controller=dataclasses.replace(sim.controller, step_feedback=None))
+    analysis = analyze(gains, duration=duration, sim=sim, local=False)
+    if not analysis.converged or not analysis.fd.get("directions"):
+        raise BipedError(f"no limit cycle to design step feedback on: {analysis.reason}")
+    directions = np.array([analysis.fd["directions_matrix"][name] for name in SECTION_NAMES])
+    a = np.array(analysis.fd["jacobian"], dtype=float)
+    scale = np.array([INPUT_SCALE[name] for name in params])
+    b, failed = parameter_jacobian(gains, analysis, params, scale, sim=sim, directions=directions, points=points)
+    if failed:
+        raise BipedError(f"the step map could not be evaluated with {', '.join(params[j] for j in failed)} moved; "
+                         "choose other parameters")  # fmt: skip
+    b = b * scale  # per input unit
+    design = dlqr(a, b, q * np.eye(a.shape[0]), r * np.eye(len(params)))
+    # u / scale = -K V^T (x - x*) / SCALE  =>  u = -(diag(scale) K V^T diag(1 / SCALE)) (x - x*)
+    physical = (scale[:, None] * design.gain) @ directions.T / SCALE[:N_MECHANICAL]
+    center = [analysis.fixed_point[name] for name in SECTION_NAMES]
+    config = StepFeedbackConfig(
+        params=params, coordinates=tuple(SECTION_NAMES), fixed_point=tuple(center),
+        gain=tuple(tuple(float(v) for v in row) for row in physical), limit=tuple(float(v) for v in limit_units * scale),
+    )  # fmt: skip
+    return StepFeedbackDesign(params, directions, a, b, design, config, analysis, q, r, scale,
+                              tuple(params[j] for j in failed))  # fmt: skip
+
+
+def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "") -> dict[str, Any]:
+    """The JSON object of ``gains``' set with ``controller.step_feedback`` = the design's table."""
+    gain_set = load_gain_set(gains)
+    out: dict[str, Any] = {"gains": gain_set.gains.to_dict()}
+    for table, values in gain_set.settings.items():
+        out[table] = dict(values)
+    out["controller"] = {**out.get("controller", {}), "step_feedback": design.config.to_dict()}
+    name = source or gain_set.source
+    out["step_feedback_design"] = {
+        "from": name,
+        "params": list(design.params),
+        "q": design.q,
+        "r": design.r,
+        "jacobian_state_shape": list(design.a.shape),
+        "jacobian_params_shape": list(design.b.shape),
+        "max_open_loop": design.lqr.max_open_loop,
+        "max_closed_loop": design.lqr.max_closed_loop,
+    }
+    out["provenance"] = [
+        f"biped analyze --gains {name} --design-step-feedback FILE.json  (the gains and settings are {name}'s; "
+        "controller.step_feedback is designed from its limit cycle)",
+        *(f"{name}: {line}" for line in _provenance(gain_set.source)),
+    ]
+    return out
+
+
+def _provenance(source: str) -> list[str]:
+    """The provenance lines of the gain set ``source`` (a shipped name or a file), [] if it has none."""
+    from importlib import resources
+
+    from biped.control.gains import named_sets
+
+    try:
+        name = source.split("'")[1] if source.startswith("named gain set") else None
+        path = resources.files("biped") / "gains" / f"{name}.json" if name in named_sets() else Path(source)
+        lines = json.loads(path.read_text()).get("provenance", [])
+    except (OSError, ValueError, IndexError, AttributeError):
+        return []
+    return [line for line in lines if isinstance(line, str)]
+
+
+def format_design(design: StepFeedbackDesign, *, title: str = "") -> str:
+    """A readable report: the Jacobians' sizes, the multipliers open and closed loop, the gain."""
+    d = design
+
+    def mags(values):
+        return ", ".join(f"{abs(v):.3f}" for v in values)
+
+    lines = [title] if title else []
+    rows = [
+        ("limit cycle", d.analysis.reason),
+        ("state", f"{d.a.shape[0]} principal directions of the section's 17 coordinates (SCALE units)"),
+        ("A (state)", f"{d.a.shape[0]} x {d.a.shape[1]}"),
+        ("B (params)", f"{d.b.shape[0]} x {d.b.shape[1]}: {', '.join(d.params)}, per "
+         + ", ".join(f"{s:g}" for s in d.input_scale)),
+        ("weights", f"Q = {d.q:g} I, R = {d.r:g} I (input units)"),
+        ("open loop |lambda|", mags(d.lqr.open_loop)),
+        ("closed loop |lambda|", mags(d.lqr.closed_loop)),
+        ("max |lambda|", f"{d.lqr.max_open_loop:.3f} -> {d.lqr.max_closed_loop:.3f}"),
+        ("saturation", ", ".join(f"{n} +-{v:g}" for n, v in zip(d.params, d.config.limit))),
+    ]
+    width = max(len(k) for k, _ in rows)
+    lines += [f"  {k:<{width}}  {v}" for k, v in rows]
+    return "\n".join(lines)
+
+
+def write_gain_set(path: Path, gains, design: StepFeedbackDesign, *, source: str = "") -> Path:
+    """Writes :func:`gain_set_with` to ``path`` (JSON)."""
+    from biped.experiments.artifacts import write_json
+
+    path = Path(path)
+    write_json(path, gain_set_with(gains, design, source=source))
+    return path

@@ -1,0 +1,196 @@
+"""Step-to-step feedback: the DLQR, the input Jacobian, the [controller] step_feedback table and its modulator."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import biped
+from biped.analysis.step_control import dlqr, input_jacobian
+from biped.control.config import ControllerConfig
+from biped.control.layout import PARAMS
+from biped.control.modulation import Modulator
+from biped.control.step_feedback import StepFeedbackConfig
+from biped.errors import BipedError
+from biped.sim.config import SimConfig
+from biped.sim.section import COORDINATES, SECTION_NAMES, section_point, step_feedback
+
+# --- the discrete LQR, by hand ------------------------------------------------------------
+
+
+def scalar_riccati(a: float) -> tuple[float, float]:
+    """x' = a x + u, Q = R = 1: P = q + a^2 P - a^2 P^2 / (1 + P), i.e. P^2 - a^2 P - 1 = 0; K = a P / (1 + P)."""
+    p = (a * a + math.sqrt(a**4 + 4)) / 2
+    return p, a * p / (1 + p)
+
+
+def test_dlqr_of_an_unstable_scalar_system_is_the_golden_ratio():
+    # a = 2: P = 2 + sqrt 5, K = 2 P / (1 + P) = (1 + sqrt 5) / 2, the closed loop 2 - K = 0.382
+    d = dlqr([[2.0]], [[1.0]], [[1.0]], [[1.0]])
+    assert d.cost[0, 0] == pytest.approx(2 + math.sqrt(5), rel=1e-12)
+    assert d.gain[0, 0] == pytest.approx((1 + math.sqrt(5)) / 2, rel=1e-12)
+    assert d.max_open_loop == 2.0 and d.max_closed_loop == pytest.approx(2 - (1 + math.sqrt(5)) / 2, rel=1e-12)
+
+
+def test_dlqr_of_a_rotated_two_state_system_is_the_rotated_scalar_designs():
+    # two decoupled axes a = 2 and a = 0.5 (B = Q = R = I), seen in a basis rotated by 30 degrees
+    c, s = math.cos(math.pi / 6), math.sin(math.pi / 6)
+    t = np.array([[c, -s], [s, c]])
+    a = t @ np.diag([2.0, 0.5]) @ t.T
+    d = dlqr(a, t, np.eye(2), np.eye(2))
+    (p1, k1), (p2, k2) = scalar_riccati(2.0), scalar_riccati(0.5)
+    assert np.allclose(d.cost, t @ np.diag([p1, p2]) @ t.T, rtol=0, atol=1e-12)
+    assert np.allclose(d.gain, np.diag([k1, k2]) @ t.T, rtol=0, atol=1e-12)  # u = K t^T x in the rotated input
+    assert np.allclose(sorted(np.abs(d.closed_loop)), sorted([0.5 - k2, 2.0 - k1]), rtol=0, atol=1e-12)
+    assert d.max_closed_loop < 1 < d.max_open_loop
+
+
+def test_dlqr_refuses_bad_shapes_and_a_free_input():
+    with pytest.raises(BipedError, match=r"B must be a 2 x n matrix, got shape \(3, 1\)"):
+        dlqr(np.eye(2), np.ones((3, 1)), np.eye(2), np.eye(1))
+    with pytest.raises(BipedError, match="R must be positive definite"):
+        dlqr(np.eye(2), np.ones((2, 1)), np.eye(2), np.zeros((1, 1)))
+
+
+def test_input_jacobian_is_exact_on_a_linear_response_and_skips_missing_samples():
+    b = np.array([[1.0, -2.0], [0.5, 3.0], [0.0, 4.0]])
+    jac, failed = input_jacobian(lambda u: b @ u + 1.0, [0.0, 0.0], [0.1, 0.2], points=3)
+    assert np.allclose(jac, b, rtol=0, atol=1e-12) and failed == ()
+    # the second input's negative side is missing (a fall): a one-sided fit of the same line
+    jac, failed = input_jacobian(lambda u: None if u[1] < 0 else b @ u, [0.0, 0.0], [0.1, 0.2], points=2)
+    assert np.allclose(jac, b, rtol=0, atol=1e-12) and failed == ()
+    jac, failed = input_jacobian(lambda u: None if u[0] != 0 else b @ u, [0.0, 0.0], [0.1, 0.2])
+    assert failed == (0,) and np.all(np.isnan(jac[:, 0])) and np.allclose(jac[:, 1], b[:, 1])
+
+
+# --- the table --------------------------------------------------------------------------------
+
+TABLE = {
+    "params": ["theta_sp2", "kpo"],
+    "coordinates": ["hip_vx", "pitch"],
+    "fixed_point": [0.7, 0.1],
+    "gain": [[0.5, -1.0], [10.0, 0.0]],
+    "limit": [0.05, 2.0],
+}
+
+
+def test_the_offset_is_minus_gain_times_error_clipped_to_the_limit():
+    design = StepFeedbackConfig.from_mapping(TABLE)
+    # x - x* = (0.02, -0.01): u = -(0.5 * 0.02 + 0.01, 10 * 0.02) = (-0.02, -0.2), inside the limits
+    assert np.allclose(design.offset([0.72, 0.09]), [-0.02, -0.2], rtol=0, atol=1e-15)
+    # x - x* = (-0.5, 0): u = (0.25, 5) clipped to (0.05, 2)
+    assert np.array_equal(design.offset([0.2, 0.1]), [0.05, 2.0])
+    assert np.array_equal(design.offset([1.2, 0.1]), [-0.05, -2.0])
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"gain": [[0.5, -1.0]]}, r"step_feedback.gain must be 2 rows \(one per parameter\) of 2 numbers"),
+    ({"params": ["theta_sp9", "kpo"]}, "step_feedback.params: unknown controller parameter 'theta_sp9'"),
+    ({"limit": [0.05, 0.0]}, "every controller.step_feedback.limit must be > 0"),
+    ({"fixed_point": [0.7]}, r"step_feedback.fixed_point must be a list of 2 numbers"),
+    ({"gain": [[0.5, float("nan")], [10.0, 0.0]]}, r"step_feedback.gain\[0\]\[1\] must be finite, got nan"),
+    ({"params": ["kpo", "kpo"]}, "step_feedback.params names an entry twice"),
+    ({"extra": 1}, "unknown controller.step_feedback key 'extra'; known: params, coordinates, fixed_point, gain, limit"),
+])  # fmt: skip
+def test_a_bad_table_is_one_line_naming_the_key(change, message):
+    with pytest.raises(BipedError, match=message) as info:
+        ControllerConfig.from_mapping({"step_feedback": {**TABLE, **change}}, source="the test's controller")
+    assert "\n" not in str(info.value) and "controller.step_feedback" in str(info.value)
+
+
+def test_a_missing_key_names_it_and_the_command_that_writes_a_table():
+    table = {k: v for k, v in TABLE.items() if k != "limit"}
+    with pytest.raises(BipedError, match="controller.step_feedback needs the key 'limit'.*`biped analyze --design-step-feedback FILE.json`"):
+        ControllerConfig(step_feedback=table)
+
+
+def test_an_unknown_section_coordinate_is_refused_when_the_walk_starts():
+    config = ControllerConfig(step_feedback={**TABLE, "coordinates": ["hip_vx", "tilt"]})
+    with pytest.raises(BipedError, match="unknown section coordinate 'tilt'; the coordinates are hip_z, pitch"):
+        biped.simulate("walker", duration=0.1, controller=config)
+
+
+def test_off_by_default_and_absent_from_the_controller_table():
+    assert ControllerConfig().step_feedback is None and step_feedback(ControllerConfig()) is None
+    assert "step_feedback" not in ControllerConfig().to_dict()
+    on = ControllerConfig(step_feedback=TABLE)
+    assert on.to_dict()["step_feedback"] == TABLE
+    assert ControllerConfig.from_mapping(on.to_dict()) == on  # the table round-trips
+
+
+# --- the modulator in a walk -----------------------------------------------------------------
+
+
+class ParamsSpy(Modulator):
+    def __init__(self):
+        self.rows = []
+
+    def at_tick(self, tick, time, params):
+        self.rows.append(params.copy())
+
+
+def test_at_every_exchange_exactly_the_named_params_move_by_the_computed_offset():
+    config = ControllerConfig(step_feedback=TABLE)
+    spy = ParamsSpy()
+    traj = biped.simulate("walker", duration=4.0, controller=config, modulators=spy)
+    plain = biped.simulate("walker", duration=0.003, modulators=(nominal := ParamsSpy()))
+    assert plain.summary["steps"] == 0
+    p0, rows = nominal.rows[0], np.array(spy.rows)
+    idx = [getattr(PARAMS.at, n) for n in TABLE["params"]]
+    cols = [COORDINATES.index(c) for c in TABLE["coordinates"]]
+    states = traj.exchange_states
+    assert len(states) >= 3
+    ticks = np.searchsorted(traj.time, [s.time for s in states])
+    expected = np.tile(p0, (rows.shape[0], 1))
+    for k, (tick, state) in enumerate(zip(ticks, states)):
+        e = section_point(state)[cols] - np.array(TABLE["fixed_point"])  # by hand: -G e, clipped
+        g = np.array(TABLE["gain"])
+        u = np.clip(-g @ e, -np.array(TABLE["limit"]), np.array(TABLE["limit"]))
+        expected[tick:, idx] = p0[idx] + u
+    assert np.allclose(rows, expected, rtol=0, atol=1e-12)
+    assert np.array_equal(rows[: ticks[0]], np.tile(p0, (ticks[0], 1)))  # the first step: nominal
+
+
+def test_restarting_from_an_exchange_state_reproduces_the_fed_back_walk_bit_for_bit():
+    config = ControllerConfig(step_feedback=TABLE)
+    whole = biped.simulate("walker", duration=4.0, controller=config)
+    state = whole.exchange_states[2]
+    assert state.at_exchange
+    rest = biped.simulate("walker", duration=4.0 - state.time, start=state, controller=config)
+    i = np.searchsorted(whole.time, state.time)
+    n = rest.time.size
+    assert np.array_equal(rest.qpos, whole.qpos[i : i + n])
+
+
+def test_a_walk_without_step_feedback_is_unchanged_by_the_new_table_and_flag():
+    plain = biped.simulate("robust", duration=5.5)
+    sim = SimConfig.for_gains("robust")
+    same = biped.simulate("robust", duration=5.5, controller=dataclasses.replace(sim.controller, step_feedback=None))
+    assert np.array_equal(plain.qpos, same.qpos) and plain.summary == same.summary
+
+
+# --- the design on the shipped robust -------------------------------------------------------
+
+
+def test_the_designed_gain_shrinks_robusts_multipliers_and_walks():
+    from biped.experiments.step_feedback import design_step_feedback, gain_set_with
+
+    design = design_step_feedback("robust")
+    r = design.a.shape[0]
+    assert design.a.shape == (r, r) and design.b.shape == (r, 3) and r >= 1
+    assert design.lqr.max_closed_loop < design.lqr.max_open_loop
+    assert np.allclose(sorted(np.abs(np.linalg.eigvals(design.a - design.b @ design.lqr.gain))),
+                       sorted(np.abs(design.lqr.closed_loop)))  # fmt: skip
+    table = design.config
+    assert table.params == ("theta_sp2", "kpo", "theta_sp3") and table.coordinates == SECTION_NAMES
+    assert np.array(table.gain).shape == (3, len(SECTION_NAMES))
+    assert table.limit == pytest.approx((0.08, 4.0, 0.08))
+    data = gain_set_with("robust", design, source="robust")
+    assert data["controller"]["balance_feedback"] == "swing-hip"  # robust's own settings kept
+    walk = biped.simulate(biped.control.gains.Gains.from_mapping(data["gains"]), duration=20.0,
+                          spec=SimConfig.for_gains("robust").robot,
+                          controller=ControllerConfig.from_mapping(data["controller"]))  # fmt: skip
+    assert not walk.summary["fell"]
