@@ -372,7 +372,8 @@ def studies(tmp_path_factory):
 
     out = tmp_path_factory.mktemp("studies")
     grid = Grid(push_impulses=(1.0, -1.0, 3.0), push_phases=(0.0, 0.5), push_step=1, slopes=(1.0,), start_speeds=(0.7,),
-                mass_changes=(10.0,), torso_mass_changes=(), frictions=(0.5,), motor_strength_changes=())  # fmt: skip
+                mass_changes=(10.0,), torso_mass_changes=(), frictions=(0.5,), motor_strength_changes=(),
+                floor_steps=(), rough_heights=())  # fmt: skip
     result = robustness("walker", duration=3.0, grid=grid, executor="serial")
     write_robustness(result, out)
     write_analysis(analyze("walker", duration=4.0), out)

@@ -125,3 +125,83 @@ def test_a_flight_of_steps_down_is_not_a_fall():
     walk = simulate("robust", duration=10.0, terrain=stairs)
     assert not walk.summary["fell"]
     assert walk.torso_com[:, 1].min() < ControllerConfig().fall_height_fraction * RobotSpec().standing_torso_com_height
+
+
+# --- axes, training's perturbations, the referee's grid ---------------------------------------
+def test_the_terrain_axes_check_their_values():
+    from biped.sim.axes import AXES
+
+    assert AXES["floor_step"].values([-0.03, 0.015]) == (-0.03, 0.015)
+    with pytest.raises(BipedError, match=r"perturbations.floor_steps is a floor step's height in m, within \+-0.2"):
+        AXES["floor_step"].values([0.5])
+    with pytest.raises(BipedError, match=r"perturbations.rough_heights is a rough ground's height in m, in \[0, 0.1\]"):
+        AXES["rough"].values([-0.01])
+
+
+def test_the_referee_grid_has_the_terrain_axes_held_out():
+    from biped.experiments.robustness import KINDS, Grid
+    from biped.sim.config import Perturbations
+
+    grid = Grid()
+    assert {"floor_step", "rough"} <= set(KINDS)
+    assert {-0.03, 0.015} <= set(grid.floor_steps) and min(grid.floor_steps) < -0.03 and max(grid.floor_steps) > 0.015
+    assert 0.01 in grid.rough_heights
+    assert not set(grid.rough_seeds) & set(Perturbations().rough_seeds)  # training's seed is not refereed
+
+
+def test_training_perturbations_and_the_terrain_table():
+    from biped.sim.config import Perturbations, SimConfig
+
+    with pytest.raises(BipedError, match="perturbations.floor_steps need push_phases"):
+        Perturbations(floor_steps=(-0.03,))
+    p = Perturbations(floor_steps=(-0.03, 0.015), push_phases=(0.0, 0.5), rough_heights=(0.01,), rough_seeds=(0, 1))
+    assert len(p) == 2 * 2 + 1 * 2
+    sim = SimConfig.from_mapping({"terrain": {"floor_steps": [[2.0, -0.02]]}, "perturbations": p.to_dict()})
+    episodes = sim.episodes()
+    assert all(e.terrain == Terrain.step(2.0, -0.02) or e.axis == "rough" for e in episodes[:5])
+    rough = [e for e in episodes if e.axis == "rough"]
+    assert [e.terrain.rough_seed for e in rough] == [0, 1] and rough[0].terrain.floor_steps == ((2.0, -0.02),)
+    assert [e.label for e in episodes if e.axis == "floor_step"][0] == "floor step -0.03 m at phase 0 of step 4"
+    with pytest.raises(BipedError, match=r"unknown terrain key 'heights' in \[terrain\] of config"):
+        SimConfig.from_mapping({"terrain": {"heights": 1}})
+    # settings without terrain write what they wrote before it existed (a run's identity is unchanged)
+    assert "terrain" not in SimConfig().to_dict() and "rough_seeds" not in SimConfig().to_dict()["perturbations"]
+    assert sim.to_dict()["terrain"]["floor_steps"] == [[2.0, -0.02]]
+
+
+def test_a_floor_step_at_a_phase_is_placed_from_the_nominal_walks_step():
+    """Referee and training put the edge at x_k + toe_offset + phase L_k of the nominal walk's step push_step."""
+    from biped.evaluate.objective import GaitObjective
+    from biped.experiments import robustness as rb
+    from biped.sim.axes import AXES
+    from biped.sim.config import Perturbations, SimConfig
+
+    nominal = simulate("robust", duration=6.0, record="fitness")
+    k, toe = 3, RobotSpec().toe_offset
+    t_k, t_next = nominal.exchange_states[k].time, nominal.exchange_states[k + 1].time
+    i, j = np.searchsorted(nominal.time, [t_k - 1e-9, t_next - 1e-9])
+    x_k, length = nominal.support_ankle_x[i], nominal.support_ankle_x[j] - nominal.support_ankle_x[i]
+    assert 0.3 < length < 0.7
+    off = {a.key: () for a in AXES.values() if a.refereed}
+    grid = rb.Grid(**{**off, "floor_steps": (-0.01,), "rough_heights": (0.005,)}, push_phases=(0.0, 0.5),
+                   push_step=k, rough_seeds=(7,))  # fmt: skip
+    result = rb.robustness("robust", duration=6.0, grid=grid, executor="serial")
+    edges = {c.phase: c.x for c, _ in result.cases if c.kind == "floor_step" and c.x is not None}
+    assert edges == {0.0: pytest.approx(x_k + toe, abs=1e-12), 0.5: pytest.approx(x_k + toe + 0.5 * length, abs=1e-12)}
+    assert [c.seed for c, _ in result.cases if c.kind == "rough"] == [None, 7]
+    values, ok = result.survived("floor_step")
+    assert values == [-0.01, 0.0] and ok[1] and ok[0] == all(r["survived"] for c, r in result.cases if c.value == -0.01)
+
+    sim = SimConfig.for_gains("robust", {"episode": {"duration": 6.0}, "perturbations": Perturbations(
+        floor_steps=(-0.01,), push_phases=(0.5,), push_step=k, push_horizon=2.0).to_dict()})  # fmt: skip
+    objective = GaitObjective(sim=sim)
+    first = objective.episode(_robust_vector(), 0)
+    state, push, terrain = objective.branch(first, objective.plan()[1])
+    assert push is None and state.time == t_k
+    assert terrain.floor_steps == ((pytest.approx(x_k + toe + 0.5 * length, abs=1e-12), -0.01),)
+
+
+def _robust_vector():
+    from biped.control.gains import load_gains
+
+    return load_gains("robust").to_vector()

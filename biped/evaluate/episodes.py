@@ -9,8 +9,8 @@ idle while one worker walks a candidate's twelve episodes.
 
 1. every candidate's nominal walk (with every perturbed episode that does
    not depend on it, unless early stop may drop them);
-2. every remaining episode of every candidate: the pushes at a step phase
-   (which restart from the nominal walk's state at that step), and, with early
+2. every remaining episode of every candidate: the pushes and floor steps at
+   a step phase (which restart from the nominal walk's state at that step), and, with early
    stop, the others of the candidates whose nominal walk did not fall.
 
 Each episode's result is a pure function of its task, and the candidate's
@@ -29,6 +29,7 @@ import numpy as np
 from biped.evaluate.base import Evaluator
 from biped.evaluate.objective import GaitObjective
 from biped.sim.state import SimState
+from biped.sim.terrain import Terrain
 
 
 class EpisodeTask(NamedTuple):
@@ -38,6 +39,7 @@ class EpisodeTask(NamedTuple):
     index: int  # in the objective's plan
     start: SimState | None = None
     push: tuple[float, float] | None = None
+    terrain: Terrain | None = None  # a floor step at a step phase: the ground with its edge placed
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,7 +49,7 @@ class EpisodeRunner:
     objective: GaitObjective
 
     def __call__(self, task: EpisodeTask) -> dict[str, Any]:
-        return self.objective.episode(task.vector, task.index, task.start, task.push)
+        return self.objective.episode(task.vector, task.index, task.start, task.push, task.terrain)
 
 
 class SpreadEvaluation:

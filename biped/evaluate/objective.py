@@ -34,10 +34,11 @@ from biped.control.config import LEARNABLE
 from biped.control.gains import NAMES, Gains
 from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fall_at_start, with_balance
 from biped.errors import BipedError
-from biped.sim.axes import Scenario
+from biped.sim.axes import Scenario, step_at
 from biped.sim.config import SimConfig
 from biped.sim.simulate import simulate
 from biped.sim.state import SimState
+from biped.sim.terrain import Terrain
 from biped.task import GaitTask
 
 
@@ -95,8 +96,9 @@ class GaitObjective:
     # --- one episode ------------------------------------------------------------------
 
     def episode(
-        self, vector: Sequence[float] | np.ndarray, index: int, start: SimState | None = None, push: tuple[float, float] | None = None
-    ) -> dict[str, Any]:
+        self, vector: Sequence[float] | np.ndarray, index: int, start: SimState | None = None,
+        push: tuple[float, float] | None = None, terrain: Terrain | None = None,
+    ) -> dict[str, Any]:  # fmt: skip
         """Simulates and scores episode ``index`` of :meth:`plan` for ``vector``.
 
         Args:
@@ -104,6 +106,8 @@ class GaitObjective:
           index: which episode.
           start, push: for a push at a step phase, the state it starts from and
             the push (see :meth:`branch`).
+          terrain: for a floor step at a step phase, the ground with its edge
+            placed (see :meth:`branch`).
 
         Returns:
           ``{"fitness": Fitness, "summary": {...}, "wall_s": s}``; for the
@@ -116,6 +120,8 @@ class GaitObjective:
         kwargs = {**episode.kwargs, "controller": controller}
         if start is not None:
             kwargs.update(start=start, push=push)
+        if terrain is not None:
+            kwargs.update(terrain=terrain)
         traj = simulate(gains, record="fitness", **kwargs)
         out: dict[str, Any] = {"fitness": self.task.score(traj), "summary": traj.summary}
         if index == 0:
@@ -123,23 +129,29 @@ class GaitObjective:
         out["wall_s"] = time.perf_counter() - t0
         return out
 
-    def _branch_point(self, traj) -> tuple[SimState, float, float] | None:
-        """The nominal walk's state at exchange ``push_step`` and that step's start time and period, if it has them."""
+    def _branch_point(self, traj) -> tuple[SimState, float, float, float, float] | None:
+        """The nominal walk's state at exchange ``push_step``, that step's start time and period, and
+        its stance ankle's x and length (:func:`biped.sim.axes.step_at`), if it has them."""
         p = self.sim.perturbations
         if not p.push_phases:
             return None
-        states = traj.exchange_states
-        k = p.push_step
+        states, k = traj.exchange_states, p.push_step
         if len(states) < k + 2:
             return None
-        return states[k], states[k].time, states[k + 1].time - states[k].time
+        step = step_at(traj, k)  # None where the next exchange is the walk's last tick: no floor step there
+        x_k, length = (None, None) if step is None else step[2:]
+        return states[k], states[k].time, states[k + 1].time - states[k].time, x_k, length
 
-    def branch(self, nominal: dict[str, Any], episode: Scenario) -> tuple[SimState, tuple[float, float]] | None:
-        """The start state and the push ``(time, impulse)`` of a push at a step phase, or None if the nominal walk has no such step."""
+    def branch(self, nominal: dict[str, Any], episode: Scenario) -> tuple | None:
+        """What an episode at a step phase starts from, or None if the nominal walk has no such step:
+        ``(state, (time, impulse))`` for a push, ``(state, None, terrain)`` for a floor step (its
+        edge at the stance ankle's x plus the phase times the step's length)."""
         point = nominal.get("branch")
         if point is None:
             return None
-        state, t_k, period = point
+        state, t_k, period, x_k, length = point
+        if episode.floor_step is not None:
+            return None if x_k is None else (state, None, episode.edge_terrain(x_k, length))
         return state, (t_k + episode.phase * period, episode.impulse)
 
     def stops_early(self, nominal: dict[str, Any]) -> bool:

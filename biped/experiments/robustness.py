@@ -30,6 +30,16 @@ given, an empty one is not run):
   same motors; biped.sim.config.scaled_masses), and ``mass_torso`` the
   torso's alone (a payload).
 * **Friction** :data:`FRICTIONS`, the ground's sliding coefficient.
+* **Floor steps** (m, + up), each met at every phase of ``push_phases`` of
+  step ``push_step``, as the pushes: the edge is at ``x_k + toe_offset +
+  phase L_k`` (:func:`biped.sim.axes.edge_x`), ``x_k`` the unperturbed
+  walk's stance ankle x at exchange ``push_step`` and ``L_k`` that step's
+  length (:func:`biped.sim.axes.step_at`), so over the phases the edge
+  takes every place relative to the next footfall; a height survives if it
+  survives at every phase.
+* **Rough ground** (m): heights uniform in +-H from the start, on every seed
+  of ``rough_seeds`` (held out: training's default seed is 0); a height
+  survives if it survives on every seed.
 
 The nominal value of each axis (0 N s, the config's slope, 0 %, the initial
 condition's speed, the spec's friction) is always in its grid.  Summaries:
@@ -49,9 +59,11 @@ import numpy as np
 
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
-from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP, Scenario, check_phases, check_push_step
+from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP, ROUGH_SEEDS, Scenario, check_phases, check_push_step
+from biped.sim.axes import check_seeds, edge_x, step_at
 from biped.sim.axes import case as perturbed
 from biped.sim.config import SimConfig
+from biped.sim.terrain import Terrain
 from biped.task import GaitTask
 
 DURATION = 20.0  # s
@@ -81,6 +93,7 @@ class Grid:
 
     push_phases: tuple[float, ...] = PUSH_PHASES
     push_step: int = PUSH_STEP
+    rough_seeds: tuple[int, ...] = ROUGH_SEEDS
 
     def __post_init__(self):
         for a in _GRID_AXES:
@@ -88,6 +101,7 @@ class Grid:
             object.__setattr__(self, a.key, tuple(sorted(set(values))))
         object.__setattr__(self, "push_phases", tuple(sorted(set(check_phases(self.push_phases, "push_phases")))))
         check_push_step(self.push_step, "push_step")
+        object.__setattr__(self, "rough_seeds", tuple(sorted(set(check_seeds(self.rough_seeds, "rough_seeds")))))
 
 
 RESULT_NAME = "robustness.json"
@@ -98,18 +112,25 @@ FIGURE_NAME = "survival.png"
 class Case:
     """One perturbed walk: axis ``kind`` (one of KINDS) at ``value`` (its unit in UNITS).
 
-    ``phase`` and ``time`` (s, on the episode's clock) only for pushes.
+    ``phase`` for pushes and floor steps at a phase, ``time`` (s, on the
+    episode's clock) only for pushes, ``x`` (m, the edge) only for floor
+    steps, ``seed`` only for rough ground (none for the nominal value, which
+    is the unperturbed walk).
     """
 
     kind: str
     value: float
     phase: float | None = None
     time: float | None = None
+    x: float | None = None
+    seed: int | None = None
 
     @property
     def label(self) -> str:
         a = AXES[self.kind]
-        return f"{a.label(self.value)} at phase {self.phase:g}" if a.kind == "phase_push" else a.label(self.value)
+        if self.phase is not None:
+            return f"{a.label(self.value)} at phase {self.phase:g}"
+        return a.label(self.value) if self.seed is None else f"{a.label(self.value)} seed {self.seed}"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -123,8 +144,14 @@ class CaseRunner:
     def scenario(self, c: Case) -> Scenario:
         """The walk of case ``c``: the nominal one perturbed along its axis (a push at its time)."""
         nominal = self.sim.nominal().replace(duration=self.duration, push=None)
-        if AXES[c.kind].kind == "phase_push":
+        kind = AXES[c.kind].kind
+        if kind == "phase_push":
             return nominal.replace(push=(c.time, c.value) if c.value != 0 else None)
+        if kind == "phase_step":
+            return nominal if c.x is None else perturbed(nominal, c.kind, c.value, phase=c.phase).replace(
+                terrain=(nominal.terrain or Terrain()).with_step(c.x, c.value), floor_step=None)  # fmt: skip
+        if kind == "seeded":
+            return nominal if c.seed is None else perturbed(nominal, c.kind, c.value, seed=c.seed)
         return perturbed(nominal, c.kind, c.value)
 
     def spec(self, c: Case):
@@ -168,8 +195,14 @@ class RobustnessResult:
     note: str = ""
 
     def survived(self, kind: str) -> tuple[list[float], list[bool]]:
-        """The grid values of ``kind`` and whether each survived (pushes: any phase, first)."""
+        """The grid values of ``kind`` and whether each survived (pushes: any phase, first; floor
+        steps and rough ground: once per value, survived if it survived at every phase or seed)."""
         pairs = [(c.value, r["survived"]) for c, r in self.cases if c.kind == kind]
+        if AXES[kind].kind in ("phase_step", "seeded"):
+            every: dict[float, bool] = {}
+            for v, ok in pairs:
+                every[v] = every.get(v, True) and ok
+            pairs = sorted(every.items())
         return [v for v, _ in pairs], [ok for _, ok in pairs]
 
     def push_matrix(self) -> tuple[list[float], list[float], np.ndarray]:
@@ -193,7 +226,9 @@ class RobustnessResult:
             "ranges": self.ranges,
             "grid": self.grid,
             "note": self.note,
-            "cases": [{"kind": c.kind, "value": c.value, "phase": c.phase, "time_s": c.time, **r} for c, r in self.cases],
+            "cases": [{"kind": c.kind, "value": c.value, "phase": c.phase, "time_s": c.time,
+                       **({} if c.x is None else {"edge_x_m": c.x}), **({} if c.seed is None else {"seed": c.seed}),
+                       **r} for c, r in self.cases],  # fmt: skip
         }
 
 
@@ -294,14 +329,30 @@ def robustness(
                 f"no pushes: the unperturbed walk has {len(states)} support exchanges, and pushes are placed in "
                 f"step {push_step} (it needs {push_step + 2})"
             )
-    cases += [Case(kind, v) for kind in axes for v in axes[kind]]
+    step = step_at(nominal_traj, push_step)
+    for kind in axes:
+        a, nominal_value = AXES[kind], nominals[kind]
+        for v in axes[kind]:
+            if a.kind == "phase_step" and v != nominal_value:
+                if step is None:
+                    continue  # said in the note below
+                _, _, x_k, length = step
+                cases += [Case(kind, v, phase=f, x=edge_x(x_k, length, f, base.robot)) for f in grid.push_phases]
+            elif a.kind == "seeded" and v != nominal_value:
+                cases += [Case(kind, v, seed=seed) for seed in grid.rough_seeds]
+            else:
+                cases.append(Case(kind, v))
+    if step is None and any(AXES[k].kind == "phase_step" and len(axes[k]) > 1 for k in axes):
+        note = (note + "; " if note else "") + (
+            f"no floor steps: the unperturbed walk has {len(states)} support exchanges, and floor steps are placed "
+            f"in step {push_step} (it needs {push_step + 2})")  # fmt: skip
     with make_evaluator(executor, runner, workers=workers) as evaluator:
         results = evaluator.map(cases) if cases else []
     paired = list(zip(cases, results))
     out = RobustnessResult(
         nominal=nominal, cases=paired, push_times=push_times, pushes={}, ranges={}, duration=duration, note=note,
         grid={"push": impulses if push_times else [], "phase": phases if push_times else [], "push_step": push_step,
-              **axes},
+              **axes, **({"rough_seeds": list(grid.rough_seeds)} if axes.get("rough") else {})},
     )  # fmt: skip
     if push_times:
         imp, ph, table = out.push_matrix()

@@ -39,8 +39,10 @@ _KNEECAP_SOLREF = "0.005 1"
 _TOUCH_SITE_SCALE = 1.6
 # m, the ground boxes' half-width across the plane (the plane's is 2 m).
 _GROUND_HALF_WIDTH = 2.0  # m
-# m, how far below the lowest top every ground box reaches.
-_GROUND_DEPTH = 0.5  # m
+# m, where every ground box's bottom lies: below any terrain (biped.sim.terrain keeps |height| <= 0.3 m),
+# and fixed, so a box's size and centre depend on its own run only (not on the lowest point of the
+# whole ground, which would change the rounding of every box, and so the walk, with the ground's extent).
+_GROUND_BOTTOM = -1.0  # m
 
 
 def _ground_xml(s: RobotSpec, ground) -> str:
@@ -51,7 +53,9 @@ def _ground_xml(s: RobotSpec, ground) -> str:
     <geom name="floor" type="plane" size="100 2 0.1" contype="0" conaffinity="1"
           {surface}
           rgba="0.85 0.85 0.8 1"/>"""
-    bottom = min(top for _, _, top in ground) - _GROUND_DEPTH
+    bottom = _GROUND_BOTTOM
+    if min(top for _, _, top in ground) <= bottom:
+        raise BipedError(f"the ground must stay above {bottom:g} m (the ground boxes' bottom)")
     boxes = []
     for k, (x0, x1, top) in enumerate(ground):
         # repr: every float written exactly, so a box's top is its run's height to the last bit or so

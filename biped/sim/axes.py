@@ -20,7 +20,18 @@ Kinds of axis:
 * ``"phase_push"``: values are impulses (N s), each applied at every phase
   of ``push_phases`` of the step that starts at support exchange
   ``push_step`` of the nominal walk (so a push lands in the phase meant
-  whatever the gait's speed).
+  whatever the gait's speed);
+* ``"phase_step"``: values are floor-step heights dz (m), each met at every
+  phase of ``push_phases`` of that same step: the edge is placed at
+  ``x_k + toe_offset + phase L_k`` (:func:`edge_x`), ``x_k`` the stance
+  ankle's x at support exchange ``push_step`` of the nominal walk,
+  ``toe_offset`` the robot's toe reach ahead of the ankle (the stance foot
+  stands clear of the edge) and ``L_k`` that step's length (the next
+  exchange's stance ankle x minus ``x_k``): over the phases the edge takes
+  every place relative to the next footfall, from under the swing foot's
+  path (the foot lands beyond it) to just past the landing toe;
+* ``"seeded"``: values are rough-ground heights H (m), each walked on every
+  seed of ``rough_seeds`` (a value survives where every seed does).
 """
 
 from __future__ import annotations
@@ -34,6 +45,7 @@ from biped.robot.spec import RobotSpec
 from biped.sim import limits
 from biped.sim.initial import InitialCondition
 from biped.sim.runtime import MAX_SLOPE_DEG
+from biped.sim.terrain import MAX_ROUGH_HEIGHT, MAX_STEP, Terrain
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,6 +62,10 @@ class Scenario:
         None: such an episode starts from the nominal walk's state at a
         support exchange (training) or is pushed at the time that phase
         falls on in the nominal walk (the referee); see :meth:`at_time`.
+      terrain: the ground (:class:`~biped.sim.terrain.Terrain`), or None for the plane.
+      floor_step: a floor step met at a phase of a step, ``(phase, dz m)``, or
+        None: its edge is placed from the nominal walk's stance ankle at a
+        support exchange and that step's length (:meth:`edge_terrain`).
       axis, value: the axis that made it from the nominal scenario, and its value.
     """
 
@@ -63,14 +79,18 @@ class Scenario:
     phase_push: tuple[float, float] | None = None
     axis: str | None = None
     value: Any = None
+    terrain: Terrain | None = None
+    floor_step: tuple[float, float] | None = None
 
     @property
     def branches(self) -> bool:
-        """True for a push at a step phase (it depends on the nominal walk's timing)."""
-        return self.phase_push is not None
+        """True for a push or a floor step at a step phase (it depends on the nominal walk)."""
+        return self.phase_push is not None or self.floor_step is not None
 
     @property
     def phase(self) -> float | None:
+        if self.floor_step is not None:
+            return self.floor_step[0]
         return None if self.phase_push is None else self.phase_push[0]
 
     @property
@@ -82,6 +102,13 @@ class Scenario:
         phase, impulse = self.phase_push
         return t_k + phase * period, impulse
 
+    def edge_terrain(self, x_k: float, length: float) -> Terrain:
+        """The terrain of a floor step at a phase, on a step whose stance ankle is at ``x_k`` m
+        (at its support exchange) and that is ``length`` m long: ``terrain`` with an edge of
+        ``dz`` at :func:`edge_x`."""
+        phase, dz = self.floor_step
+        return (self.terrain or Terrain()).with_step(edge_x(x_k, length, phase, self.robot), dz)
+
     def replace(self, **changes) -> "Scenario":
         return dataclasses.replace(self, **changes)
 
@@ -89,7 +116,7 @@ class Scenario:
     def kwargs(self) -> dict[str, Any]:
         """Keyword arguments for :func:`biped.simulate` (a phase push is not among them: see :meth:`at_time`)."""
         return dict(duration=self.duration, spec=self.robot, push=self.push, slope_deg=self.slope_deg,
-                    controller=self.controller, initial=self.initial)  # fmt: skip
+                    controller=self.controller, initial=self.initial, terrain=self.terrain)  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -102,7 +129,7 @@ class Axis:
         the CLI flag (``--`` + key with hyphens): ``"slopes"``.
       unit: the values' unit ("degrees", "%", "N s", "m/s", "-").
       doc: what a value means, one line.
-      kind: ``"value"``, ``"timed_push"`` or ``"phase_push"``.
+      kind: ``"value"``, ``"timed_push"``, ``"phase_push"``, ``"phase_step"`` or ``"seeded"``.
       apply: ``apply(scenario, value) -> scenario``.
       nominal: ``nominal(scenario) -> value`` of the unperturbed scenario (the
         referee always includes it in the axis' values).
@@ -131,6 +158,11 @@ class Axis:
         return self.kind != "timed_push"
 
     @property
+    def phased(self) -> bool:
+        """True if each value is tried at every phase of ``push_phases`` (pushes and floor steps at a phase)."""
+        return self.kind in ("phase_push", "phase_step")
+
+    @property
     def flag(self) -> str:
         """The command line's flag for this axis' values."""
         return "--" + self.key.replace("_", "-")
@@ -139,6 +171,8 @@ class Axis:
         """A case's label: ``"slope +2 degrees"``, ``"push +3 N s at 1.2 s"``."""
         if self.kind == "timed_push":
             return f"push {value[1]:+g} {self.unit} at {value[0]:g} s"
+        if self.kind == "seeded":
+            return f"{self.name.replace('_', ' ')} {value:g} {self.unit}"
         return f"{self.name.replace('_', ' ')} {value:+g} {self.unit}"
 
     def values(self, raw: Any, *, where: str = "perturbations") -> tuple:
@@ -149,7 +183,7 @@ class Axis:
         return tuple(self.check(v, name) for v in raw)
 
 
-#: Every axis, in declaration order (training's episodes follow it, phase pushes last).
+#: Every axis, in declaration order (training's episodes follow it).
 AXES: dict[str, Axis] = {}
 
 
@@ -205,6 +239,20 @@ def _slope(value, name):
 
 def _impulse(value, name):
     return limits.check_push_impulse(value, name)
+
+
+def _step_height(value, name):
+    value = check_finite_number(value, name)
+    if abs(value) > MAX_STEP:
+        raise BipedError(f"{name} is a floor step's height in m, within +-{MAX_STEP:g}, got {value:g}")
+    return value
+
+
+def _rough_height(value, name):
+    value = check_finite_number(value, name)
+    if not 0 <= value <= MAX_ROUGH_HEIGHT:
+        raise BipedError(f"{name} is a rough ground's height in m, in [0, {MAX_ROUGH_HEIGHT:g}], got {value:g}")
+    return value
 
 
 def _timed_push(value, name):
@@ -293,10 +341,78 @@ def _apply_push(scenario: Scenario, value) -> Scenario:
     return scenario.replace(phase_push=tuple(value))  # (phase, impulse)
 
 
+# The referee's floor steps (m): every cm down to -5 cm, finer up (a toe stubs on a step up); -3 cm
+# down and +1.5 cm up are the issue 17 targets.  At 8 phases each, 80 walks.
+_FLOOR_STEPS = (-0.05, -0.04, -0.03, -0.02, -0.01, 0.005, 0.01, 0.015, 0.02, 0.03)
+
+
+@axis("floor_step", key="floor_steps", unit="m", kind="phase_step", nominal=lambda s: 0.0, check=_step_height,
+      referee=_FLOOR_STEPS,
+      doc="a floor step of this height, + up, met at every phase of push_phases of the step that starts at "
+          "support exchange push_step: its edge is at that exchange's stance ankle x + phase x the step's length")  # fmt: skip
+def _apply_floor_step(scenario: Scenario, value) -> Scenario:
+    return scenario.replace(floor_step=tuple(value))  # (phase, dz)
+
+
+@axis("rough", key="rough_heights", unit="m", kind="seeded", nominal=lambda s: 0.0, check=_rough_height,
+      referee=(0.005, 0.01, 0.015, 0.02),
+      doc="rough ground from the start, heights uniform in +-this, pieces 0.1 m long, walked on every seed of "
+          "rough_seeds")  # fmt: skip
+def _apply_rough(scenario: Scenario, value) -> Scenario:
+    height, seed = value
+    terrain = scenario.terrain or Terrain()
+    return scenario.replace(terrain=dataclasses.replace(terrain, rough_height=height, rough_seed=seed))
+
+
+#: The referee's default rough-ground seeds (training's default is 0 alone: these are held out).
+ROUGH_SEEDS = (101, 102, 103)
+
+
+def check_seeds(values: Any, name: str) -> tuple[int, ...]:
+    """Rough-ground seeds: integers >= 0."""
+    if isinstance(values, (str, bytes)) or not isinstance(values, (list, tuple)):
+        raise BipedError(f"{name} must be a list, got {values!r}")
+    for v in values:
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise BipedError(f"{name} are seeds, integers >= 0, got {v!r}")
+    return tuple(values)
+
+
 #: The referee's default push phases: eighths of the step after the exchange.
 PUSH_PHASES = tuple(k / 8 for k in range(8))
 #: The referee's default step the push phases count from (0-based support exchange).
 PUSH_STEP = 5
+
+
+def edge_x(x_k: float, length: float, phase: float, robot: RobotSpec) -> float:
+    """m, where a floor step met at ``phase`` of a step goes: ``x_k + toe_offset + phase * length``,
+    ``x_k`` the stance ankle's x at the step's support exchange, ``length`` the step's length
+    (never before the start's flat, :data:`biped.sim.terrain.FLAT_START`)."""
+    from biped.sim.terrain import FLAT_START
+
+    return max(x_k + robot.toe_offset + phase * length, FLAT_START)
+
+
+def step_at(traj, k: int) -> tuple[float, float, float, float] | None:
+    """``(t_k s, T_k s, x_k m, L_k m)`` of step ``k`` of a walk, or None if it has fewer than ``k + 2`` exchanges.
+
+    ``t_k`` is support exchange ``k``'s time (0-based; its Poincare-section
+    tick), ``T_k`` the step's period (to the next exchange), ``x_k`` the
+    stance ankle's x at it (m, from the start's support ankle: x = 0 at the
+    initial condition) and ``L_k`` the step's length (the next stance
+    ankle's x minus ``x_k``): where the phase pushes and floor steps go.
+    """
+    import numpy as np
+
+    states = traj.exchange_states
+    if len(states) < k + 2:
+        return None
+    t_k, t_next = states[k].time, states[k + 1].time
+    i, j = np.searchsorted(traj.time, [t_k - 1e-9, t_next - 1e-9])
+    x = traj.support_ankle_x
+    if j >= len(x):  # the next exchange is the walk's last tick, not recorded: no length
+        return None
+    return float(t_k), float(t_next - t_k), float(x[i]), float(x[j] - x[i])
 
 
 def check_phases(values: Any, name: str) -> tuple[float, ...]:
@@ -316,12 +432,17 @@ def check_push_step(value: Any, name: str) -> int:
     return value
 
 
-def case(scenario: Scenario, axis_name: str, value: Any, *, phase: float | None = None) -> Scenario:
-    """``scenario`` perturbed along one axis, labelled (a phase push needs its ``phase``)."""
+def case(scenario: Scenario, axis_name: str, value: Any, *, phase: float | None = None,
+         seed: int | None = None) -> Scenario:  # fmt: skip
+    """``scenario`` perturbed along one axis, labelled (a phase push or floor step needs its
+    ``phase``, rough ground its ``seed``)."""
     a = AXES[axis_name]
-    if a.kind == "phase_push":
+    if a.phased:
         out = a.apply(scenario, (phase, value))
         label = f"{a.label(value)} at phase {phase:g}"
+    elif a.kind == "seeded":
+        out = a.apply(scenario, (value, seed))
+        label = f"{a.label(value)} seed {seed}"
     else:
         out = a.apply(scenario, value)
         label = a.label(value)

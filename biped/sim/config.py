@@ -17,8 +17,9 @@ from biped.robot.mjcf import check_model, model_problem
 from biped.robot.spec import RobotSpec
 from biped.settings import setting
 from biped.sim import axes, limits
-from biped.sim.axes import AXES, Scenario, check_phases, check_push_step
+from biped.sim.axes import AXES, Scenario, check_phases, check_push_step, check_seeds
 from biped.sim.initial import InitialCondition
+from biped.sim.terrain import Terrain
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,6 +48,9 @@ class EpisodeConfig:
 COMBINE_RULES = ("mean", "min", "cvar")
 #: What the rule combines: every criterion, or the balance F_b alone (the rest from the nominal walk).
 COMBINED = ("all", "balance")
+#: Keys that to_dict leaves out while they hold their default (added after runs were journalled: an
+#: older run's settings, and so its journal's identity, are unchanged).
+_NEW_KEYS = {"floor_steps": (), "rough_heights": (), "rough_seeds": (0,)}
 #: Keys of earlier versions, with what replaced them.
 RENAMED = {"mass_scales": "mass_changes, in percent (a scale of 0.9 is a change of -10)"}
 
@@ -69,13 +73,19 @@ class Perturbations:
     units as the robustness referee's grid): ``pushes`` (``[time s, impulse
     N s]`` at a clock time), ``slopes`` (degrees), ``mass_changes`` and
     ``torso_mass_changes`` (percent), ``start_speeds`` (m/s), ``frictions``,
-    ``motor_strength_changes`` (percent), and ``push_impulses`` (N s) at
-    every phase of ``push_phases``: a push at a *phase of a step*: the
+    ``motor_strength_changes`` (percent), ``rough_heights`` (m, rough ground
+    from the start, each on every seed of ``rough_seeds``), and
+    ``push_impulses`` (N s) and ``floor_steps`` (m, a floor step's height)
+    at every phase of ``push_phases``: a push, or a floor step's edge, at a *phase of a step*: the
     nominal walk's support exchange ``push_step`` (0-based) starts the
     episode (its restartable state), which is pushed at ``t_k + phase T_k``
     (``T_k`` the nominal walk's period of that step, so the push lands in the
     phase meant whatever the gait's speed) and walks on for ``push_horizon``
-    s, scored over that time.  Every other perturbed episode walks
+    s, scored over that time.  A floor step's edge is put at ``x_k +
+    toe_offset + phase L_k`` (:func:`biped.sim.axes.edge_x`), ``x_k`` the
+    stance ankle's x at that exchange and ``L_k`` the length of the step it
+    starts (the referee's rule too), so the stance foot stands clear of it
+    and over the phases it lies everywhere relative to the next footfall.  Every other perturbed episode walks
     ``perturbed_duration`` s (default: as long as the nominal one) from the
     initial condition, the clock pushes excepted (as long as the nominal one).
 
@@ -96,7 +106,7 @@ class Perturbations:
     than ``push_step + 2`` exchanges) scores so too.  Empty by default: one episode, as the paper.
     """
 
-    push_phases: tuple[float, ...] = setting((), unit="-", doc="fractions of the step, in [0, 1), for push_impulses")
+    push_phases: tuple[float, ...] = setting((), unit="-", doc="fractions of the step, in [0, 1), for push_impulses and floor_steps")
     push_step: int = setting(4, unit="", doc="the support exchange (0-based) the push phases count from")
     push_horizon: float = setting(6.0, unit="s", doc="how long a phase-pushed episode walks on after the exchange")
     perturbed_duration: float | None = setting(None, unit="s", doc="the length of the other perturbed episodes (None: the nominal's)")
@@ -104,12 +114,20 @@ class Perturbations:
     cvar_alpha: float = setting(0.25, unit="-", doc="the worst fraction of episodes that cvar averages")
     combined: str = setting("all", unit="", doc="all | balance: what the rule combines (see above)")
     early_stop: bool = setting(False, unit="", doc="a candidate whose nominal walk falls is not given its perturbed episodes")
+    rough_seeds: tuple[int, ...] = setting((0,), unit="", doc="the seeds every rough_heights value is walked on "
+                                           "(the referee's are 101, 102, 103: held out)")  # fmt: skip
 
     def __post_init__(self):
         for a in AXES.values():
             object.__setattr__(self, a.key, a.values(getattr(self, a.key)))
         object.__setattr__(self, "push_phases", check_phases(self.push_phases, "perturbations.push_phases"))
-        if bool(self.push_phases) != bool(self.push_impulses):
+        object.__setattr__(self, "rough_seeds", check_seeds(self.rough_seeds, "perturbations.rough_seeds"))
+        if self.rough_heights and not self.rough_seeds:
+            raise BipedError("perturbations.rough_heights need rough_seeds (each height is walked on every seed); give one")
+        if self.floor_steps and not self.push_phases:
+            raise BipedError("perturbations.floor_steps need push_phases (each step is met at every phase of step "
+                             "push_step); give them, e.g. [0.0, 0.25, 0.5, 0.75]")  # fmt: skip
+        if bool(self.push_phases) != bool(self.push_impulses) and not self.floor_steps:
             raise BipedError("perturbations.push_phases and push_impulses go together (every phase gets every impulse); "
                              "give both or neither")  # fmt: skip
         check_push_step(self.push_step, "perturbations.push_step")
@@ -130,8 +148,8 @@ class Perturbations:
             raise BipedError(f"perturbations.early_stop must be true or false, got {self.early_stop!r}")
 
     def __len__(self) -> int:
-        return sum(len(getattr(self, a.key)) * (len(self.push_phases) if a.kind == "phase_push" else 1)
-                   for a in AXES.values())  # fmt: skip
+        repeats = {"phase_push": len(self.push_phases), "phase_step": len(self.push_phases), "seeded": len(self.rough_seeds)}
+        return sum(len(getattr(self, a.key)) * repeats.get(a.kind, 1) for a in AXES.values())
 
     @classmethod
     def from_mapping(cls, mapping, *, source: str = "perturbations") -> "Perturbations":
@@ -142,7 +160,8 @@ class Perturbations:
         return dataclass_from_mapping(cls, mapping, what="perturbation", source=source)
 
     def to_dict(self) -> dict[str, Any]:
-        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+               if f.name not in _NEW_KEYS or getattr(self, f.name) != _NEW_KEYS[f.name]}  # fmt: skip
         return {k: ([list(v) if isinstance(v, tuple) else v for v in val] if isinstance(val, tuple) else val)
                 for k, val in out.items()}  # fmt: skip
 
@@ -165,6 +184,7 @@ class SimConfig:
     initial: InitialCondition = dataclasses.field(default_factory=InitialCondition)
     episode: EpisodeConfig = dataclasses.field(default_factory=EpisodeConfig)
     perturbations: Perturbations = dataclasses.field(default_factory=Perturbations)
+    terrain: Terrain = dataclasses.field(default_factory=Terrain)
 
     def __post_init__(self):
         """Checks now what every episode would otherwise fail on later, in a worker.
@@ -192,7 +212,7 @@ class SimConfig:
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], *, gains: Any = None, source: str = "config") -> "SimConfig":
-        """Builds a SimConfig from a config's ``[robot] [controller] [initial] [episode] [perturbations]`` tables.
+        """Builds a SimConfig from a config's ``[robot] [controller] [initial] [episode] [perturbations] [terrain]`` tables.
 
         Args:
           data: table name -> keys, as a TOML file reads (other tables are ignored).
@@ -222,7 +242,7 @@ class SimConfig:
 
         return cls(robot=build(RobotSpec, "robot"), controller=build(ControllerConfig, "controller"),
                    initial=build(InitialCondition, "initial"), episode=build(EpisodeConfig, "episode"),
-                   perturbations=build(Perturbations, "perturbations"))  # fmt: skip
+                   perturbations=build(Perturbations, "perturbations"), terrain=build(Terrain, "terrain"))  # fmt: skip
 
     @classmethod
     def for_gains(cls, gains: Any, tables: Mapping[str, Any] | None = None) -> "SimConfig":
@@ -232,7 +252,8 @@ class SimConfig:
     def nominal(self, *, extra: float = 0.0) -> Scenario:
         """The unperturbed episode, ``extra`` s longer than it is scored."""
         e = self.episode
-        return Scenario("nominal", self.robot, self.controller, self.initial, e.duration + extra, e.slope_deg, e.push)
+        return Scenario("nominal", self.robot, self.controller, self.initial, e.duration + extra, e.slope_deg, e.push,
+                        terrain=None if self.terrain.is_flat else self.terrain)  # fmt: skip
 
     def episodes(self, *, extra: float = 0.0) -> list[Scenario]:
         """The nominal and every perturbed episode, each ``extra`` s longer than it is scored.
@@ -254,6 +275,12 @@ class SimConfig:
                 out += [axes.case(branch, a.name, j, phase=phase).replace(
                         label=f"push {j:+g} N s at phase {phase:g} of step {p.push_step}")
                         for phase in p.push_phases for j in values]  # fmt: skip
+            elif a.kind == "phase_step":
+                out += [axes.case(branch, a.name, dz, phase=phase).replace(
+                        label=f"floor step {dz:+g} m at phase {phase:g} of step {p.push_step}")
+                        for phase in p.push_phases for dz in values]  # fmt: skip
+            elif a.kind == "seeded":
+                out += [axes.case(rest, a.name, v, seed=seed) for seed in p.rough_seeds for v in values]
             else:
                 out += [axes.case(rest, a.name, v) for v in values]
         return out
@@ -267,6 +294,7 @@ class SimConfig:
             slope_deg=self.episode.slope_deg,
             controller=self.controller,
             initial=self.initial,
+            terrain=None if self.terrain.is_flat else self.terrain,
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -276,4 +304,5 @@ class SimConfig:
             "initial": dataclasses.asdict(self.initial),
             "episode": self.episode.to_dict(),
             "perturbations": self.perturbations.to_dict(),
+            **({} if self.terrain == Terrain() else {"terrain": self.terrain.to_dict()}),  # as before terrain existed
         }

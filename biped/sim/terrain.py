@@ -49,8 +49,6 @@ MAX_FLOOR_STEPS = 200  # the most floor steps of one terrain
 MAX_PIECES = 20000  # the most rough pieces of one terrain (each a box geom of the model)
 #: m, how far the first box reaches behind x = 0 and the last beyond the last edge (the plane is 100 m each way).
 GROUND_REACH = 100.0  # m
-#: m, how deep below the lowest top every ground box reaches (deeper than any foot sinks).
-GROUND_DEPTH = 0.5  # m
 
 
 @functools.lru_cache(maxsize=64)
