@@ -205,3 +205,56 @@ def _robust_vector():
     from biped.control.gains import load_gains
 
     return load_gains("robust").to_vector()
+
+
+# --- the viewer and the environment ------------------------------------------------------------
+def test_the_viewers_live_episode_walks_the_terrain_as_simulate_does():
+    from biped.sim.config import SimConfig
+    from biped.viewer.episode import LiveEpisode
+
+    stairs = Terrain(floor_steps=tuple((1.0 + 0.5 * k, -0.03) for k in range(3)))
+    sim = SimConfig.for_gains("robust", {"terrain": stairs.to_dict()})
+    traj = simulate("robust", **{**sim.simulate_kwargs(), "duration": 4.0})
+    episode = LiveEpisode.from_config("robust", sim)
+    rows = []
+    for _ in range(len(traj.time)):
+        episode.tick()
+        rows.append(episode.tick_qpos.copy())
+    assert np.array_equal(np.array(rows), traj.qpos) and episode.fall_time is None
+    pos, size, _ = _boxes(episode.model)  # what the viewer draws: the ground as it is
+    np.testing.assert_allclose(sorted(pos[:, 2] + size[:, 2]), [-0.09, -0.06, -0.03, 0.0], atol=1e-12)
+
+
+def test_the_torque_env_stands_on_the_terrain():
+    from biped.envs.torque import PassiveBipedEnv
+    from biped.sim.config import SimConfig
+
+    env = PassiveBipedEnv(SimConfig(terrain=Terrain.step(0.5, -0.05)), reset_noise_scale=0.0)
+    env.reset(seed=0)
+    assert env.model.ngeom > build_plain_ngeom()
+    _, _, terminated, _, info = env.step(np.zeros(4))
+    assert not terminated and info["fall_reason"] is None
+
+
+def build_plain_ngeom():
+    return world_model(RobotSpec(), 0.0).ngeom
+
+
+def test_a_replayed_walk_shows_the_ground_it_was_walked_on(tmp_path):
+    from biped.viewer.replay import Replay
+    from biped.sim.energy import replay_audit
+
+    t = Terrain.rough(0.01, seed=5).with_step(2.0, -0.02)
+    traj = simulate("robust", duration=2.0, terrain=t)
+    traj.save(tmp_path / "walk.npz")
+    replay = Replay.load(tmp_path / "walk.npz")
+    assert replay.terrain == t
+    audit = replay_audit(traj, spec=RobotSpec.from_mapping(_robust_settings("robot")),
+                         initial=InitialCondition.from_mapping(_robust_settings("initial")))  # fmt: skip
+    assert abs(audit["integrator_J"]) < 0.05 * audit["motor_positive_J"]  # the replay walked the same ground
+
+
+def _robust_settings(table):
+    from biped.control.gains import load_gain_set
+
+    return load_gain_set("robust").settings.get(table, {})

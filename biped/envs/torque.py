@@ -106,7 +106,8 @@ speed (the reward's), the time and the airborne time.
 *Termination* is the paper's Robot Falling, the same test with the same
 constants as the controller's (:meth:`biped.task.GaitTask.terminated`):
 the torso COM below ``ControllerConfig.fall_height_fraction`` of its standing
-height, or both feet off the ground (heel and toe forces summed not above
+height (on ``sim.terrain``'s uneven ground, above the floor under the torso
+COM), or both feet off the ground (heel and toe forces summed not above
 ``contact_threshold``) for longer than ``max_airborne_time``; or a diverging
 simulation (MuJoCo reset a bad state, as :func:`biped.simulate` detects it),
 whose step returns the last sound observation.  ``info["fall_reason"]`` says
@@ -510,7 +511,8 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def _build_world(self) -> None:
         """The world as biped.simulate builds it (:class:`~biped.sim.runtime.EpisodeRuntime`, its own)."""
         sim = self.sim
-        self._world = EpisodeRuntime(sim.robot, sim.controller, slope_deg=sim.episode.slope_deg, shared=False)
+        self._world = EpisodeRuntime(sim.robot, sim.controller, slope_deg=sim.episode.slope_deg, terrain=sim.terrain,
+                                     shared=False)  # fmt: skip
         self.model, self.data, self.physics = self._world.model, self._world.data, self._world.physics
         self._torso_id = self._world.torso_id
 
@@ -580,8 +582,14 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._airborne = 0.0 if force > config.contact_threshold else self._airborne + self.period
 
     def _fall_reason(self) -> str | None:
-        """Robot Falling, as the Task defines it (:meth:`biped.task.GaitTask.terminated`), or None."""
-        return self._task.terminated(self._measurement.com_z, self._airborne)
+        """Robot Falling, as the Task defines it (:meth:`biped.task.GaitTask.terminated`), or None.
+
+        On uneven ground (``sim.terrain``) the torso COM's height counts from
+        the floor under it (no controller here says which foot supports).
+        """
+        m, terrain = self._measurement, self._world.terrain
+        height = m.com_z if terrain is None else m.com_z - terrain.height(m.com_x)
+        return self._task.terminated(height, self._airborne)
 
     def _info(self, fall_reason: str | None) -> dict[str, Any]:
         m = self._measurement

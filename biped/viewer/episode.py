@@ -33,6 +33,7 @@ from biped.control.controller import Controller, ControllerSnapshot, controller_
 from biped.control.events import fall_reason
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains, load_gains
+from biped.control.layout import PARAMS
 from biped.control.tick import MEASUREMENT_SIZE
 from biped.errors import check_finite_number
 from biped.robot.spec import RobotSpec
@@ -43,10 +44,12 @@ from biped.sim.limits import check_push_impulse
 from biped.sim.runtime import EpisodeRuntime, world_model
 from biped.sim.section import section_point, step_feedback
 from biped.sim.state import SimState
+from biped.sim.terrain import Terrain, check_terrain, support_ground
 from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel sees the same robot
 
-#: The model of a recorded walk (the viewer's replay): the runtime's, on the walk's slope in rad.
+#: The model of a recorded walk (the viewer's replay): the runtime's, on the walk's slope in rad and terrain.
 episode_model = world_model
+_P_FALL_HEIGHT = PARAMS.at.fall_height
 
 class LiveEpisode:
     """One episode of ``biped walk``, advanced by :meth:`tick`.
@@ -64,6 +67,8 @@ class LiveEpisode:
         sequence) adjusting the controller's parameters at support exchanges
         and ticks, called as :func:`biped.simulate` calls them; reset with
         the episode (a :meth:`rewind` keeps their current offsets).
+      terrain: the ground's shape (:class:`~biped.sim.terrain.Terrain`), as
+        in :func:`biped.simulate`; the viewer draws the model's ground boxes.
 
     Attributes:
       model, data: the MuJoCo model and data it steps (a viewer shows these).
@@ -90,6 +95,7 @@ class LiveEpisode:
         slope_deg: float = 0.0,
         push: tuple[float, float] | None = None,
         modulators: Modulator | Sequence[Modulator] | None = None,
+        terrain: Terrain | None = None,
     ):
         self.gains = load_gains(gains)
         self.spec = spec or RobotSpec()
@@ -97,7 +103,8 @@ class LiveEpisode:
         self.modulator = modulation.chain(step_feedback(self.config), modulators)
         self.initial = initial or InitialCondition()
         self.push = None if push is None else (check_finite_number(push[0], "push time"), check_push_impulse(push[1], "push impulse"))
-        self.world = EpisodeRuntime(self.spec, self.config, slope_deg=slope_deg, shared=False)
+        self.terrain = check_terrain(terrain)
+        self.world = EpisodeRuntime(self.spec, self.config, slope_deg=slope_deg, terrain=self.terrain, shared=False)
         self.slope_deg = self.world.slope_deg
         self.substeps, self.period = self.world.substeps, self.world.period
         self.model, self.data, self.physics = self.world.model, self.world.data, self.world.physics
@@ -123,6 +130,7 @@ class LiveEpisode:
             initial=sim.initial,
             slope_deg=sim.episode.slope_deg,
             push=sim.episode.push,
+            terrain=sim.terrain,
         )
 
     def reset(self) -> None:
@@ -140,6 +148,7 @@ class LiveEpisode:
         if self.modulator is not None:
             self._params[:] = self._params0
             self.modulator.reset(self._params0)
+        self._ground_fall_height()
         self.fall_time: float | None = None
         self.fall_reason: str | None = None
 
@@ -177,6 +186,7 @@ class LiveEpisode:
         """
         self.memory[:] = memory
         self.ticks = int(ticks)
+        self._ground_fall_height()
         if self.fall_time is not None and self.fall_time >= self.time:
             self.fall_time = self.fall_reason = None
 
@@ -190,6 +200,8 @@ class LiveEpisode:
         data = self.data
         start = data.time
         self.tick_qpos[:], self.tick_qvel[:] = data.qpos, data.qvel
+        if self._exchanged and self.terrain is not None:
+            self._ground_fall_height()
         if self.modulator is not None:
             if self._exchanged:  # the Poincaré section, as biped.simulate captures it
                 self.modulator.at_exchange(section_point(SimState.capture(data, self.controller)), self._params)
@@ -209,6 +221,12 @@ class LiveEpisode:
         # MuJoCo resets the data (time back to 0) when the state turns bad.
         if data.time < start + 0.5 * self.spec.timestep:
             self._fell("diverged", start)
+
+    def _ground_fall_height(self) -> None:
+        """On uneven ground, Robot Falling's threshold above the floor under the support foot (as biped.simulate)."""
+        if self.terrain is not None:
+            nominal = self._params0[_P_FALL_HEIGHT]
+            self._params[_P_FALL_HEIGHT] = nominal + support_ground(self.terrain, self.physics, self.memory)
 
     def _fell(self, reason: str, time: float) -> None:
         """Robot Falling fired (or the state went bad) on the tick that started at ``time`` s."""

@@ -113,6 +113,15 @@ class Replay:
         return float(self.info.get("slope_deg") or 0.0)
 
     @property
+    def terrain(self):
+        """The ground the walk was simulated on (a :class:`~biped.sim.terrain.Terrain`), None for the plane
+        (and for a record from before terrain existed; checked by :meth:`load`)."""
+        from biped.sim.terrain import Terrain
+
+        terrain = self.info.get("terrain")
+        return None if terrain is None else Terrain.from_mapping(terrain, source="the replay's info")
+
+    @property
     def period(self) -> float:
         """s, the control period between two rows (checked by :meth:`load`)."""
         period = self.info.get("control_period_s")
@@ -148,6 +157,12 @@ def _check_record(traj: Trajectory, path: str) -> None:
     try:
         if info.get("slope_deg") is not None:
             check_slope(info["slope_deg"], "its info's slope_deg")
+        if info.get("terrain") is not None:
+            from biped.sim.terrain import Terrain
+
+            if not isinstance(info["terrain"], dict):
+                raise BipedError(f"its info's terrain must be an object, got {type(info['terrain']).__name__}")
+            Terrain.from_mapping(info["terrain"], source="its info's terrain")
         period = info.get("control_period_s")
         if period is not None:
             period = check_finite_number(period, "its info's control_period_s")

@@ -293,7 +293,7 @@ def view(
         model, data = episode.model, episode.data
     else:
         recorded = Replay.load(replay)
-        model = episode_model(sim.robot, math.radians(recorded.slope_deg))
+        model = episode_model(sim.robot, math.radians(recorded.slope_deg), recorded.terrain)
         data = mujoco.MjData(model)
         player = ReplayPlayer(recorded, model, data)
         if at is not None:
