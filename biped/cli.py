@@ -100,6 +100,43 @@ def _push(text: str) -> tuple[float, float]:
     return _floats(text, 2, "--push T,IMPULSE")
 
 
+def _speed(text: str) -> str:
+    """A commanded speed or schedule (biped.control.command.parse_speed), kept as its text."""
+    from biped.control.command import parse_speed
+
+    try:
+        parse_speed(text)
+    except BipedError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
+
+
+_SPEED_HELP = ('commanded speed in m/s, or a schedule "V1@T1,V2@T2,..." (V m/s from T s on), e.g. 0.5,0.8@15; '
+               "the gain set's speed schedule and tracking follow it ([controller] speed)")
+
+
+def _with_speed(sim, speed: str | None):
+    """``sim`` with ``[controller] speed`` set to ``speed`` (None: as it is)."""
+    import dataclasses
+
+    if speed is None:
+        return sim
+    return dataclasses.replace(sim, controller=dataclasses.replace(sim.controller, speed=speed))
+
+
+def format_speed_segments(summary: dict[str, Any]) -> str:
+    """The commanded speed's segments of a walk summary, measured after settling against their command."""
+    lines = [f"  commanded speed   {summary['speed_command']} m/s (each segment from 5 s after its start):"]
+    for seg in summary["speed_segments"]:
+        span = f"{seg['from_s']:.4g}-{seg['to_s']:.4g} s"
+        if seg["measured_mps"] is None:
+            lines.append(f"    {span:<12} command {seg['command_mps']:.3f} m/s  measured n/a (under 1 s after settling)")
+        else:
+            lines.append(f"    {span:<12} command {seg['command_mps']:.3f} m/s  measured {seg['measured_mps']:.3f} m/s"
+                         f"  ({100 * seg['error']:+.1f} %)")  # fmt: skip
+    return "\n".join(lines)
+
+
 def _print_json(obj: Any) -> None:
     print(json.dumps(obj, indent=2, allow_nan=False))
 
@@ -198,7 +235,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
         changes["push"] = args.push
     if changes:
         episode = dataclasses.replace(episode, **changes)
-    sim = dataclasses.replace(sim, episode=episode)  # checks the push and the robot too
+    sim = _with_speed(dataclasses.replace(sim, episode=episode), args.speed)  # checks the push and the robot too
     if args.out is not None and not args.no_animation:
         from biped.viz.animation import check_gif_length  # matplotlib: only imported when drawing
 
@@ -224,6 +261,8 @@ def cmd_walk(args: argparse.Namespace) -> int:
         _print_json(traj.summary)
     else:
         print(format_summary(traj.summary, title=f"biped walk --gains {args.gains}"))
+        if "speed_segments" in traj.summary:
+            print(format_speed_segments(traj.summary))
         print(_ticks_note(sim.episode.duration, sim.controller.control_period), end="")
         if out is not None:
             print(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif") + ")")
@@ -779,6 +818,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_finite_float, metavar="S", help="simulated time in s (default 5.5)")
     p.add_argument("--push", type=_push, metavar="T,IMPULSE", help="push the torso at T s with IMPULSE N s (positive forward)")
     p.add_argument("--slope", type=_finite_float, metavar="DEG", help="ground slope in degrees, positive uphill")
+    p.add_argument("--speed", type=_speed, metavar="V|V1@T1,...", help=_SPEED_HELP)
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables")
     p.add_argument("--out", metavar="DIR", help="write trajectory.npz, summary.json, filmstrip.png and walk.gif here")
     p.add_argument("--no-animation", action="store_true", help="with --out, skip the GIF")

@@ -124,14 +124,22 @@ class ControllerConfig:
         "interpolated linearly between the two anchors around it (the end anchor's beyond them). Empty: the gain "
         "set's own parameters at every speed.",
     )
+    speed_start: float = setting(
+        0.65, unit="m/s",
+        doc="The command the laws see starts at the lower of this and the first commanded speed, then ramps at "
+        "speed_rate: the fastest gaits do not launch from the initial condition (cruise at 0.9 m/s from 0.9 m/s "
+        "fell at 4.5 s; from 0.65 m/s it walked 30 s).",
+    )
     speed_kp: float = setting(
         0.0, unit="N m/rad per m/s",
         doc="Speed tracking, proportional: the push-off gain kpo moves by this per m/s the last step was slower "
         "than the command, at every support exchange from the fourth on.",
     )
     speed_ki: float = setting(
-        0.0, unit="N m/rad per m/s step",
-        doc="Speed tracking, integral: kpo moves by this per m/s of speed error summed over the steps.",
+        5.0, unit="N m/rad per m/s stride",
+        doc="Speed tracking, integral: kpo moves by this per m/s of speed error summed over the strides. Around "
+        "the shipped gaits a stride's speed moves by about 0.02 m/s per N m/rad of kpo, so 5 closes a tenth of "
+        "the error per stride: on robust-v1 with no schedule it holds 0.55-0.75 m/s within 6 % (30 s walks).",
     )
     speed_limit: float = setting(
         8.0, unit="N m/rad",
@@ -154,7 +162,8 @@ class ControllerConfig:
         doc="A table (params, coordinates, fixed_point, gain, limit) that moves a few parameters at every support "
         "exchange by clip(-gain (x - x*), -limit, limit), x the Poincaré-section point "
         "(biped.control.step_feedback). Designed from the gain set's own limit cycle by `biped analyze "
-        "--design-step-feedback FILE.json`, which writes it into a gain set. Absent: the parameters stay as they are.",
+        "--design-step-feedback FILE.json`, which writes it into a gain set. Absent (or \"off\", which takes a gain "
+        "set's out): the parameters stay as they are.",
     )
 
     def __post_init__(self):
@@ -170,6 +179,8 @@ class ControllerConfig:
             )
         for name in ("balance_cd", "balance_cv"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
+        if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
+            object.__setattr__(self, "step_feedback", None)
         if self.step_feedback is not None and not isinstance(self.step_feedback, StepFeedbackConfig):
             object.__setattr__(self, "step_feedback", StepFeedbackConfig.from_mapping(self.step_feedback))
         _check_speed_fields(self)
@@ -204,7 +215,7 @@ class ControllerConfig:
 
 
 #: The commanded speed's fields, checked by :func:`_check_speed_fields`.
-SPEED_FIELDS = ("speed", "speed_rate", "speed_anchors", "speed_kp", "speed_ki", "speed_limit")
+SPEED_FIELDS = ("speed", "speed_rate", "speed_start", "speed_anchors", "speed_kp", "speed_ki", "speed_limit")
 
 
 def _check_speed_fields(config: ControllerConfig) -> None:
@@ -215,7 +226,7 @@ def _check_speed_fields(config: ControllerConfig) -> None:
         parse_speed(config.speed)  # a one-line BipedError naming the bad token
         if not isinstance(config.speed, str):
             object.__setattr__(config, "speed", float(config.speed))
-    for name in ("speed_rate", "speed_limit"):
+    for name in ("speed_rate", "speed_start", "speed_limit"):
         value = check_finite_number(getattr(config, name), f"controller.{name}")
         if value <= 0:
             raise BipedError(f"controller.{name} must be > 0, got {value}")

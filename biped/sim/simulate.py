@@ -218,6 +218,8 @@ def simulate(
         world = EpisodeRuntime(spec, config, slope_deg=slope_deg, terrain=terrain)
         world.reset(initial, start=start)
         model, data, physics, slope = world.model, world.data, world.physics, world.slope
+        if speed is not None:
+            speed.bind(data.qpos)  # the hip's distance at each exchange, for the speed tracking
         if start is None:
             controller_state = Controller(gains, config=config, spec=spec)
             controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))
