@@ -128,7 +128,8 @@ def test_a_constant_command_at_an_anchor_walks_that_anchor_bit_for_bit():
     anchors = [anchor_table(0.45, efficient, 0.29, -1.03), anchor_table(0.74, fast, settings["balance_cd"],
                                                                       settings["balance_cv"])]  # fmt: skip
     # The gains handed to simulate are efficient's: the schedule alone makes them fast's.
-    config = ControllerConfig(**{**settings, "speed": 0.74, "speed_anchors": anchors})
+    config = ControllerConfig(**{**settings, "speed": 0.74, "speed_anchors": anchors, "speed_ki": 0.0,
+                                 "speed_start": 0.74})  # no launch ramp: the command is 0.74 m/s from 0 s
     walked = simulate(efficient.replace(), duration=6.0, controller=config, spec=None)
     nominal = simulate(fast, duration=6.0)
     assert np.array_equal(walked.qpos, nominal.qpos) and np.array_equal(walked.torque, nominal.torque)
@@ -177,3 +178,38 @@ def test_segment_speeds_by_hand():
     assert rows[1]["measured_mps"] == pytest.approx(0.8) and rows[1]["error"] == pytest.approx(0.0)
     short = segment_speeds(SpeedCommand.parse("0.5,0.8@10"), time, x, 12.0)
     assert short[1]["measured_mps"] is None and math.isnan(float("nan"))
+
+
+def test_a_fast_command_launches_from_the_start_speed():
+    c = SpeedCommand.parse("0.9,0.5@20", rate=0.05, start=0.65)
+    assert c.initial == 0.65 and c.at(0.0) == 0.65
+    assert c.at(2.0) == pytest.approx(0.75) and c.at(5.0) == pytest.approx(0.9) and c.at(19.0) == 0.9
+    assert SpeedCommand.parse("0.4", start=0.65).at(0.0) == 0.4  # slower than the start: at once
+    with pytest.raises(BipedError, match="speed_start must be > 0"):
+        ControllerConfig(speed_start=0.0)
+
+
+# --- the command line ----------------------------------------------------------------------------------
+def test_walk_reports_each_segment_against_its_command():
+    from _cli import run_cli
+
+    proc = run_cli("walk", "--gains", "sturdy", "--speed", "0.55,0.7@8", "--duration", "16", "--json")
+    assert proc.returncode == 0, proc.stderr
+    import json
+
+    summary = json.loads(proc.stdout)
+    assert summary["speed_command"] == "0.55,0.7@8"
+    first, second = summary["speed_segments"]
+    assert (first["from_s"], first["to_s"], first["command_mps"]) == (0.0, 8.0, 0.55)
+    assert second["command_mps"] == 0.7 and second["measured_mps"] > first["measured_mps"]
+
+
+@pytest.mark.parametrize("speed, fragment", [
+    ("0.5,x@3", "token 'x@3': the speed 'x' is not a number"),
+    ("0.5,0.8@2,0.6@1", "the times must increase"),
+    ("3", "at most 1.5 m/s"),
+])  # fmt: skip
+def test_bad_speed_on_the_command_line_is_one_line_and_exit_2(speed, fragment):
+    from _cli import assert_one_line_error, run_cli
+
+    assert_one_line_error(run_cli("walk", "--speed", speed), fragment)

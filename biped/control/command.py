@@ -98,7 +98,8 @@ def parse_speed(text: Any) -> tuple[tuple[float, float], ...]:
 
 def format_speed(segments: Sequence[tuple[float, float]]) -> str:
     """The text :func:`parse_speed` reads back to ``segments``: ``"0.5"`` or ``"0.5,0.8@15"``."""
-    return ",".join(f"{v!r}" if k == 0 else f"{v!r}@{t!r}" for k, (t, v) in enumerate(segments))
+    return ",".join(f"{v!r}" if k == 0 else f"{v!r}@{t:g}" if float(f"{t:g}") == t else f"{v!r}@{t!r}"
+                    for k, (t, v) in enumerate(segments))  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,21 +110,28 @@ class SpeedCommand:
       segments: ``((T s, V m/s), ...)``, increasing times, the first at 0 s
         (as :func:`parse_speed` returns).
       rate: m/s per s, how fast the command the laws see may change.
+      start: m/s or None: the command the laws see starts at the lower of
+        this and the first segment's speed, and ramps from there (a walk
+        from standing launches at a moderate speed); None: at the first
+        segment's speed.
     """
 
     segments: tuple[tuple[float, float], ...]
     rate: float = DEFAULT_RATE
+    start: float | None = None
 
     def __post_init__(self):
         if not self.segments or self.segments[0][0] != 0.0:
             raise BipedError(f"a speed command needs segments starting at 0 s, got {self.segments!r}")
         if not math.isfinite(self.rate) or self.rate <= 0:
             raise BipedError(f"controller.speed_rate must be a positive number of m/s per s, got {self.rate!r}")
+        if self.start is not None and not (math.isfinite(self.start) and self.start > 0):
+            raise BipedError(f"controller.speed_start must be a positive number of m/s, got {self.start!r}")
 
     @classmethod
-    def parse(cls, text: Any, rate: float = DEFAULT_RATE) -> "SpeedCommand":
+    def parse(cls, text: Any, rate: float = DEFAULT_RATE, start: float | None = None) -> "SpeedCommand":
         """The command of a speed or schedule (see :func:`parse_speed`)."""
-        return cls(parse_speed(text), float(rate))
+        return cls(parse_speed(text), float(rate), None if start is None else float(start))
 
     def target(self, time: float) -> float:
         """The schedule's speed at ``time`` s (m/s), before the rate limit: a step function."""
@@ -135,16 +143,22 @@ class SpeedCommand:
         return speed
 
     def at(self, time: float) -> float:
-        """The command the laws see at ``time`` s (m/s): from the first segment's speed at 0 s it moves
-        toward each segment's speed at ``rate`` m/s per s, never past it."""
-        command = self.segments[0][1]
+        """The command the laws see at ``time`` s (m/s): from :attr:`initial` at 0 s it moves toward each
+        segment's speed at ``rate`` m/s per s, never past it."""
+        command = self.initial
         for k, (t, v) in enumerate(self.segments):
-            if t >= time:
+            if t >= time and k:
                 break
             end = min(time, self.segments[k + 1][0]) if k + 1 < len(self.segments) else time
             room = self.rate * (end - t)
             command = v if abs(v - command) <= room else command + math.copysign(room, v - command)
         return command
+
+    @property
+    def initial(self) -> float:
+        """The command the laws see at 0 s (m/s)."""
+        first = self.segments[0][1]
+        return first if self.start is None else min(first, self.start)
 
     def settled_at(self, k: int) -> float:
         """When segment ``k``'s command reaches its speed (s), had it started from the previous

@@ -225,7 +225,8 @@ def speed_modulator(config, spec) -> SpeedModulator | None:
     if config.speed == "":
         return None
     schedule = GainSchedule(config.speed_anchors) if config.speed_anchors else None
-    return SpeedModulator(SpeedCommand.parse(config.speed, config.speed_rate), schedule, kp=config.speed_kp,
+    command = SpeedCommand.parse(config.speed, config.speed_rate, config.speed_start)
+    return SpeedModulator(command, schedule, kp=config.speed_kp,
                           ki=config.speed_ki, limit=config.speed_limit, thigh=spec.thigh_length,
                           shank=spec.shank_length)  # fmt: skip
 

@@ -1,0 +1,127 @@
+"""The `cruise` gain set: composed from shipped gaits as a speed schedule, and measured against issue 20's targets.
+
+``compose``: measures each anchor gait's steady speed (the torso's mean speed
+from 5 s to 30 s of a 30 s walk, the way ``biped walk --speed`` reports a
+segment) and writes ``biped/gains/cruise.json``: the anchors ``efficient``,
+``sturdy`` and ``fast`` as learned (biped/gains/*.json) and a fourth, faster
+one made by hand from ``fast`` (kpo + 2 N m/rad, omega_sp2 + 2 rad/s: the two
+parameters that raise its speed most, measured one at a time), the speed
+tracking (``speed_ki``) and the robot and balance settings the anchors share.
+Its own 13 gains are ``fast``'s, so ``biped walk --gains cruise`` without a
+speed walks as ``fast`` does.
+
+``measure``: the targets, with ``biped.simulate`` on the shipped set: the speed
+held over the last 20 s of a 30 s walk at every commanded speed of
+``--speeds``, a schedule (default a change every 15 s over 60 s), the mean
+|torso pitch| and the joints out of range at each speed; prints one JSON
+document (``biped.outputs.results_document``'s shape).
+
+Usage:
+  nice -n 10 python research/cruise.py compose
+  nice -n 10 python research/cruise.py measure [--speeds 0.4,0.45,...] [--schedule "0.5,0.8@15,0.4@30,0.9@45"]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import biped
+from biped.control.config import ControllerConfig
+from biped.control.speed import anchor_table, segment_speeds
+from biped.control.command import SpeedCommand
+
+GAINS = Path(__file__).parents[1] / "biped" / "gains"
+ANCHORS = ("efficient", "sturdy", "fast")
+TOP = {"kpo": 2.0, "omega_sp2": 2.0}  # N m/rad, rad/s: the hand-made fourth anchor's offsets from fast
+TRACKING = {"speed_ki": 5.0, "speed_limit": 12.0, "speed_rate": 0.1}  # N m/rad per m/s stride, N m/rad, m/s per s
+WALK = 30.0  # s
+
+
+def steady_speed(gains, controller: dict) -> float:
+    """m/s, the torso's mean speed from 5 s to the end of a WALK s walk (no speed command, no tracking)."""
+    config = ControllerConfig(**controller)
+    traj = biped.simulate(gains, duration=WALK, controller=config)
+    if traj.summary["fell"]:
+        raise SystemExit(f"an anchor fell at {traj.summary['balance_time_s']:.2f} s")
+    row = segment_speeds(SpeedCommand.parse(1.0), traj.time, traj.torso_com[:, 0], WALK)[0]
+    return row["measured_mps"]
+
+
+def compose() -> dict:
+    fast = biped.load_gains("fast")
+    settings = {t: dict(v) for t, v in fast.settings.items()}
+    anchors = []
+    for name in ANCHORS:
+        g = biped.load_gains(name)
+        c = g.settings["controller"]
+        anchors.append(anchor_table(steady_speed(g, c), g, c["balance_cd"], c["balance_cv"]))
+    top = fast.replace(**{k: getattr(fast, k) + d for k, d in TOP.items()})
+    c = fast.settings["controller"]
+    anchors.append(anchor_table(steady_speed(top, c), top, c["balance_cd"], c["balance_cv"]))
+    doc = {
+        "gains": fast.to_dict(),
+        "robot": settings["robot"],
+        "controller": {**settings["controller"], **TRACKING, "speed_anchors": anchors},
+        "provenance": [
+            "no command makes it by learning: composed by python research/cruise.py compose from the shipped "
+            "efficient, sturdy and fast (each anchor's speed measured over 5-30 s of a 30 s walk) and a fourth "
+            f"anchor made by hand from fast ({', '.join(f'{k} {d:+g}' for k, d in TOP.items())})",
+            "its own 13 gains are fast's: without a commanded speed it walks as fast does",
+        ],
+    }
+    (GAINS / "cruise.json").write_text(json.dumps(doc, indent=2) + "\n")
+    return {"anchors": [{"speed": a["speed"]} for a in anchors]}
+
+
+def walk(speed: str, duration: float) -> dict:
+    from biped.control.gains import load_gain_set
+
+    gs = load_gain_set("cruise")
+    config = ControllerConfig.from_mapping({**gs.settings["controller"], "speed": speed})
+    traj = biped.simulate(gs.gains, duration=duration, controller=config)
+    s = traj.summary
+    settled = traj.time >= 5.0
+    return {
+        "fell": s["fell"], "balance_time_s": s["balance_time_s"], "segments": s["speed_segments"],
+        "mean_abs_pitch_rad": float(np.abs(traj.torso_pitch[settled]).mean()) if settled.any() else None,
+        "joints_out_of_range": s["joints_out_of_range"], "cost_of_transport": s["cost_of_transport"],
+        "energy_J": s["energy_J"], "distance_m": s["distance_m"],
+        "positive_work_J": s["energy_audit"]["motor_positive_J"] if s["energy_audit"] else None,
+    }
+
+
+def measure(speeds, schedule: str) -> dict:
+    out = {"constant": {}, "schedule": None}
+    for v in speeds:
+        out["constant"][f"{v:g}"] = walk(f"{v}", WALK)
+        print(v, out["constant"][f"{v:g}"]["segments"][0], file=sys.stderr, flush=True)
+    out["schedule"] = {"speed": schedule, **walk(schedule, 60.0)}
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="what", required=True)
+    sub.add_parser("compose")
+    m = sub.add_parser("measure")
+    m.add_argument("--speeds", default="0.4,0.45,0.5,0.55,0.6,0.65,0.7,0.75,0.8,0.85,0.9")
+    m.add_argument("--schedule", default="0.5,0.8@15,0.4@30,0.9@45")
+    args = p.parse_args(argv)
+    if args.what == "compose":
+        print(json.dumps(compose(), indent=2))
+    else:
+        from biped.outputs import results_document
+
+        speeds = [float(v) for v in args.speeds.split(",")]
+        command = "python research/cruise.py " + " ".join(sys.argv[1:] if argv is None else argv)
+        print(json.dumps(results_document(measure(speeds, args.schedule), command=command), indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
