@@ -194,3 +194,22 @@ def test_the_designed_gain_shrinks_robusts_multipliers_and_walks():
                           spec=SimConfig.for_gains("robust").robot,
                           controller=ControllerConfig.from_mapping(data["controller"]))  # fmt: skip
     assert not walk.summary["fell"]
+
+
+def test_the_shipped_robust_step_is_its_own_design_and_off_takes_it_out():
+    from biped.control.gains import load_gain_set
+    from biped.experiments.step_feedback import design_step_feedback
+
+    shipped = load_gain_set("robust-step")
+    table = ControllerConfig.from_mapping(shipped.settings["controller"]).step_feedback
+    again = design_step_feedback("robust-step").config  # designed on its own gains, its step feedback taken out
+    assert again.params == table.params and again.coordinates == table.coordinates and again.limit == table.limit
+    assert np.allclose(again.gain, table.gain, rtol=1e-9, atol=0) and np.allclose(again.fixed_point, table.fixed_point)
+    # [controller] step_feedback = "off" walks robust's own walk, bit for bit
+    off = SimConfig.for_gains("robust-step", {"controller": {"step_feedback": "off"}})
+    assert off.controller.step_feedback is None
+    plain = biped.simulate("robust", duration=5.5)
+    same = biped.simulate("robust-step", duration=5.5, controller=off.controller)
+    assert np.array_equal(plain.qpos, same.qpos)
+    fed = biped.simulate("robust-step", duration=5.5)
+    assert not fed.summary["fell"] and not np.array_equal(plain.qpos[: fed.qpos.shape[0]], fed.qpos[: plain.qpos.shape[0]])

@@ -169,8 +169,8 @@ def design_step_feedback(
                               tuple(params[j] for j in failed))  # fmt: skip
 
 
-def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "") -> dict[str, Any]:
-    """The JSON object of ``gains``' set with ``controller.step_feedback`` = the design's table."""
+def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "", path: str = "FILE.json") -> dict[str, Any]:
+    """The JSON object of ``gains``' set with ``controller.step_feedback`` = the design's table (written to ``path``)."""
     gain_set = load_gain_set(gains)
     out: dict[str, Any] = {"gains": gain_set.gains.to_dict()}
     for table, values in gain_set.settings.items():
@@ -188,9 +188,9 @@ def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "") -> dic
         "max_closed_loop": design.lqr.max_closed_loop,
     }
     out["provenance"] = [
-        f"biped analyze --gains {name} --design-step-feedback FILE.json  (the gains and settings are {name}'s; "
+        f"biped analyze --gains {name} --design-step-feedback {path}  (the gains and settings are {name}'s; "
         "controller.step_feedback is designed from its limit cycle)",
-        *(f"{name}: {line}" for line in _provenance(gain_set.source)),
+        *(f"{name}: {line}" for line in _provenance(name)),
     ]
     return out
 
@@ -202,10 +202,10 @@ def _provenance(source: str) -> list[str]:
     from biped.control.gains import named_sets
 
     try:
-        name = source.split("'")[1] if source.startswith("named gain set") else None
-        path = resources.files("biped") / "gains" / f"{name}.json" if name in named_sets() else Path(source)
-        lines = json.loads(path.read_text()).get("provenance", [])
-    except (OSError, ValueError, IndexError, AttributeError):
+        path = resources.files("biped") / "gains" / f"{source}.json" if source in named_sets() else Path(source)
+        data = json.loads(path.read_text())
+        lines = data.get("provenance", []) if isinstance(data, dict) else []
+    except (OSError, ValueError):
         return []
     return [line for line in lines if isinstance(line, str)]
 
@@ -240,5 +240,5 @@ def write_gain_set(path: Path, gains, design: StepFeedbackDesign, *, source: str
     from biped.experiments.artifacts import write_json
 
     path = Path(path)
-    write_json(path, gain_set_with(gains, design, source=source))
+    write_json(path, gain_set_with(gains, design, source=source, path=str(path)))
     return path
