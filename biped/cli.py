@@ -100,6 +100,63 @@ def _push(text: str) -> tuple[float, float]:
     return _floats(text, 2, "--push T,IMPULSE")
 
 
+def _floor_steps(text: str) -> tuple[tuple[float, float], ...]:
+    """``X,DZ`` pairs, comma-separated (``1.5,-0.03`` or ``1.5,-0.03,3,0.015``)."""
+    values = _float_list(text)
+    if not values or len(values) % 2:
+        raise argparse.ArgumentTypeError(f"--floor-step needs X,DZ pairs in m (from X on the floor is DZ higher), got {text!r}")
+    return tuple(zip(values[::2], values[1::2]))
+
+
+def _rough(text: str) -> tuple[float, int]:
+    """``H`` or ``H,SEED``: rough ground of heights uniform in +-H m, seed SEED (default 0)."""
+    parts = [p for p in text.replace(" ", "").split(",") if p]
+    if len(parts) not in (1, 2):
+        raise argparse.ArgumentTypeError(f"--rough needs H or H,SEED (m, an integer >= 0), got {text!r}")
+    height = _finite_float(parts[0])
+    try:
+        seed = int(parts[1]) if len(parts) == 2 else 0
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--rough's SEED must be an integer >= 0, got {parts[1]!r}") from None
+    return height, seed
+
+
+def _int_list(text: str) -> tuple[int, ...]:
+    """A comma-separated list of integers; "none" (or nothing) is the empty list."""
+    if text.strip().lower() in ("", "none"):
+        return ()
+    try:
+        return tuple(int(part) for part in text.replace(" ", "").split(",") if part)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"needs comma-separated integers, got {text!r}") from None
+
+
+_FLOOR_STEP_HELP = ("a floor step: from X m on the floor is DZ m higher (negative: down; X >= 0.15 m, |DZ| <= 0.2 m); "
+                    "X,DZ pairs, comma-separated or the flag repeated, over the config's [terrain]")
+_ROUGH_HELP = "rough ground from 0.2 m on: heights uniform in +-H m (<= 0.1), changing every 0.1 m, seed SEED (default 0)"
+
+
+def _with_terrain(sim, floor_steps, rough):
+    """``sim`` with the command line's --floor-step edges added to its [terrain] and --rough set (None: as it is)."""
+    import dataclasses
+
+    from biped.sim.terrain import Terrain
+
+    if not floor_steps and rough is None:
+        return sim
+    terrain = sim.terrain
+    try:
+        for steps in floor_steps or ():
+            for x, dz in steps:
+                terrain = terrain.with_step(x, dz)
+        if rough is not None:
+            terrain = dataclasses.replace(terrain, rough_height=rough[0], rough_seed=rough[1])
+    except BipedError as exc:
+        flag = "--rough" if rough is not None and "rough" in str(exc) else "--floor-step"
+        raise BipedError(f"{flag}: {exc}") from None
+    return dataclasses.replace(sim, terrain=terrain)
+
+
 def _speed(text: str) -> str:
     """A commanded speed or schedule (biped.control.command.parse_speed), kept as its text."""
     from biped.control.command import parse_speed
@@ -236,6 +293,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
     if changes:
         episode = dataclasses.replace(episode, **changes)
     sim = _with_speed(dataclasses.replace(sim, episode=episode), args.speed)  # checks the push and the robot too
+    sim = _with_terrain(sim, args.floor_step, args.rough)
     if args.out is not None and not args.no_animation:
         from biped.viz.animation import check_gif_length  # matplotlib: only imported when drawing
 
@@ -667,7 +725,7 @@ def _given_tables(path: str | None) -> dict:
 
 def _add_axis_options(p: argparse.ArgumentParser) -> None:
     """One flag per axis of the referee's grid (biped.sim.axes.AXES), named after its key, with its unit."""
-    from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP
+    from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP, ROUGH_SEEDS
 
     for a in AXES.values():
         if not a.refereed:
@@ -677,6 +735,8 @@ def _add_axis_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--push-phases", type=_float_list, metavar="LIST",
                    help=f"push phases, fractions of the step (default {len(PUSH_PHASES)} equal parts)")  # fmt: skip
     p.add_argument("--push-step", type=int, metavar="K", help=f"the support exchange the phases count from (default {PUSH_STEP})")
+    p.add_argument("--rough-seeds", type=_int_list, metavar="LIST",
+                   help=f"the seeds every --rough-heights value is walked on (default {','.join(map(str, ROUGH_SEEDS))})")
 
 
 def _robustness_grid(args: argparse.Namespace, perturbations: dict, sim):
@@ -707,6 +767,9 @@ def cmd_view(args: argparse.Namespace) -> int:
     if args.replay is not None and args.gains is not None:
         raise BipedError("--replay plays a saved walk with the gains it was recorded with; drop --gains")
     sim = _config(args.config, gains=None if args.replay else (args.gains or "walker")).sim
+    if args.replay is not None and (args.floor_step or args.rough is not None):
+        raise BipedError("--replay shows a saved walk on the ground it was walked on; drop --floor-step and --rough")
+    sim = _with_terrain(sim, args.floor_step, args.rough)
     gains = args.gains or "walker"
     if args.screenshot is not None:
         from biped.viewer.screenshot import Interrupted, screenshot
@@ -818,8 +881,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_finite_float, metavar="S", help="simulated time in s (default 5.5)")
     p.add_argument("--push", type=_push, metavar="T,IMPULSE", help="push the torso at T s with IMPULSE N s (positive forward)")
     p.add_argument("--slope", type=_finite_float, metavar="DEG", help="ground slope in degrees, positive uphill")
+    p.add_argument("--floor-step", type=_floor_steps, action="append", metavar="X,DZ", help=_FLOOR_STEP_HELP)
+    p.add_argument("--rough", type=_rough, metavar="H[,SEED]", help=_ROUGH_HELP)
     p.add_argument("--speed", type=_speed, metavar="V|V1@T1,...", help=_SPEED_HELP)
-    p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables")
+    p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] [terrain] tables")
     p.add_argument("--out", metavar="DIR", help="write trajectory.npz, summary.json, filmstrip.png and walk.gif here")
     p.add_argument("--no-animation", action="store_true", help="with --out, skip the GIF")
     p.add_argument("--video", action="store_true",
@@ -907,6 +972,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gains", metavar="NAME|FILE", help="a shipped gain set or a JSON file (default walker)")
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
     p.add_argument("--replay", metavar="TRAJECTORY.npz", help="play back a walk saved by 'biped walk --out DIR' instead")
+    p.add_argument("--floor-step", type=_floor_steps, action="append", metavar="X,DZ", help=_FLOOR_STEP_HELP)
+    p.add_argument("--rough", type=_rough, metavar="H[,SEED]", help=_ROUGH_HELP)
     p.add_argument("--port", type=_port, default=0, metavar="N", help="port to serve on (default 0: the first free one from 8080)")
     p.add_argument("--host", default="127.0.0.1", metavar="H", help="interface to listen on (default 127.0.0.1; any other prints a warning: the page has no authentication)")
     p.add_argument("--at", type=_seconds, metavar="SECONDS", help="start paused at this simulated time (a live walk is simulated up to it first)")

@@ -185,11 +185,11 @@ def test_a_chain_that_never_falls_is_refused():
 
 
 def test_mfpt_walks_count_the_steps_each_seed_walks_on_its_own_ground():
-    """Two short walks of robust on +-1 cm: each walk is simulate on Terrain.rough(H, seed) (one
-    definition), and the estimate is the estimator's on their steps."""
+    """Two short walks of robust on +-1 cm: each walk is simulate on Terrain.rough(H, seed) from the
+    warm-up's end (one definition), and the estimate is the estimator's on their steps."""
     import biped
     from biped.control.gains import load_gains
-    from biped.experiments.metastability import MFPTConfig, RoughWalk, mfpt
+    from biped.experiments.metastability import MFPTConfig, RoughWalk, mfpt, rough_start
     from biped.sim.config import SimConfig
     from biped.sim.terrain import Terrain
 
@@ -198,16 +198,37 @@ def test_mfpt_walks_count_the_steps_each_seed_walks_on_its_own_ground():
     assert config.extent == 15.0 and r.extent == 15.0
     assert [w["seed"] for w in r.walks] == [0, 1]
     gains, sim = load_gains("robust"), SimConfig.for_gains("robust")
-    assert RoughWalk(gains, sim, 0.01, 10.0, 15.0).terrain(1) == Terrain.rough(0.01, seed=1, rough_extent=15.0)
-    kwargs = {**sim.nominal().replace(duration=10.0, push=None).kwargs, "terrain": Terrain.rough(0.01, seed=0, rough_extent=15.0)}
+    assert r.start == rough_start(gains, sim, 5)[0]
+    ground = Terrain.rough(0.01, seed=1, rough_extent=15.0, rough_start=r.start)
+    assert RoughWalk(gains, sim, 0.01, 10.0, 15.0, r.start).terrain(1) == ground
+    kwargs = {**sim.nominal().replace(duration=10.0, push=None).kwargs, "terrain": ground}
     direct = biped.simulate(gains, record="fitness", **kwargs).summary
-    assert (r.walks[0]["steps"], r.walks[0]["fell"]) == (direct["steps"], direct["fell"])
+    assert (r.walks[1]["steps"], r.walks[1]["fell"]) == (direct["steps"], direct["fell"])
     e = ms.estimate_mfpt([w["steps"] for w in r.walks], [w["fell"] for w in r.walks], warmup=5)
-    assert (r.estimate.falls, r.estimate.steps, r.estimate.start_falls) == (e.falls, e.steps, e.start_falls)
-    assert str(r).startswith("MFPT on +-0.01 m rough ground: ")
-    assert f"2 walks, {e.falls} falls after the first 5 steps, {e.start_falls} before" in str(r)
+    assert (r.estimate.falls, r.estimate.steps, r.estimate.start_falls) == (e.falls, e.steps, 0)
+    assert str(r).startswith("MFPT on ±0.01 m rough ground: ")
+    assert f"2 walks, {e.falls} falls after the first 5 steps, 0 before" in str(r)
     d = json.loads(json.dumps(r.to_dict(), allow_nan=False))
     assert d["height_m"] == 0.01 and d["piece_length_m"] == 0.1 and len(d["walks"]) == 2
+
+
+def test_the_warmup_steps_are_on_flat_ground():
+    """The rough ground begins TOE_CLEARANCE past the toe of the stance foot at the nominal walk's
+    5th support exchange: the 5th stance foot stands on the flat and the 6th lands on rough ground."""
+    import biped
+    from biped.control.gains import load_gains
+    from biped.experiments.metastability import TOE_CLEARANCE, rough_start
+    from biped.sim.config import SimConfig
+
+    gains, sim = load_gains("robust"), SimConfig.for_gains("robust")
+    start, note = rough_start(gains, sim, 5)
+    assert note == ""
+    traj = biped.simulate(gains, duration=10.0, **{k: v for k, v in sim.nominal().kwargs.items() if k != "duration"})
+    t = [st.time for st in traj.exchange_states]
+    x = [traj.support_ankle_x[np.searchsorted(traj.time, tk - 1e-9)] for tk in t[:6]]
+    assert start == pytest.approx(x[4] + sim.robot.toe_offset + TOE_CLEARANCE, abs=1e-12)
+    assert x[4] + sim.robot.toe_offset < start < x[5] - sim.robot.heel_offset
+    assert rough_start(gains, sim, 0) == (0.2, "")  # no warm-up: the first footfall is on rough ground
 
 
 @pytest.mark.parametrize(
@@ -235,3 +256,40 @@ def test_the_rough_ground_outlasts_the_walk():
     assert MFPTConfig(duration=120).extent == 180.0
     assert MFPTConfig(duration=600).extent == 900.0 <= MAX_REACH  # 1.5 m/s for the longest walk still fits
     assert REACH_SPEED > 1.2  # faster than the fastest start the referee tries
+
+
+# --- biped robustness --mfpt ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--mfpt-seeds", "3"], "--mfpt-seeds sets up the MFPT on rough ground; give its height too, e.g. --mfpt 0.01"),
+        (["--mfpt-only"], "--mfpt-only sets up the MFPT on rough ground"),
+        (["--mfpt", "0.5"], "the MFPT's rough height must be in (0, 0.1] m, got 0.5"),
+        (["--mfpt", "0.01", "--mfpt-seeds", "0"], "the MFPT's seeds must be an integer >= 1, got 0"),
+        (["--mfpt", "0.01", "--mfpt-duration", "700"], "the MFPT's walk duration 700 s is more than the 600 s"),
+        (["--mfpt", "0.01", "--mfpt-only", "--slopes", "1"], "--mfpt-only runs no grid; drop --slopes or --mfpt-only"),
+    ],
+)
+def test_robustness_mfpt_flags_bad_input_is_one_line(capsys, args, message):
+    from biped import cli
+
+    code = cli.main(["robustness", "--gains", "robust", *args])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and message in err[0], err
+
+
+@pytest.mark.slow
+def test_robustness_mfpt_only_prints_and_writes_the_mfpt(capsys, tmp_path):
+    from biped import cli
+
+    code = cli.main(["robustness", "--gains", "robust", "--duration", "3", "--mfpt", "0.01", "--mfpt-seeds", "2",
+                     "--mfpt-duration", "8", "--mfpt-only", "--executor", "serial", "--out", str(tmp_path / "r")])
+    out = capsys.readouterr().out
+    assert code == 0
+    line = next(s.strip() for s in out.splitlines() if s.strip().startswith("MFPT on"))
+    assert line.startswith("MFPT on ±0.01 m rough ground: ") and "2 walks" in line
+    saved = json.loads((tmp_path / "r" / "robustness.json").read_text())
+    assert saved["metastability"]["summary"] == line
+    assert saved["metastability"]["mfpt"]["episodes"] == 2 and saved["cases"] == []

@@ -258,3 +258,69 @@ def _robust_settings(table):
     from biped.control.gains import load_gain_set
 
     return load_gain_set("robust").settings.get(table, {})
+
+
+# --- the command line ----------------------------------------------------------------------------
+@pytest.mark.parametrize("args, fragment", [
+    (["--floor-step", "0.1,0.01"], "--floor-step: terrain.floor_steps x must be in [0.15, 1000] m, got 0.1"),
+    (["--floor-step", "1,0.01,2"], "--floor-step needs X,DZ pairs in m"),
+    (["--rough", "0.5"], "--rough: terrain.rough_height must be in [0, 0.1] m, got 0.5"),
+    (["--rough", "0.01,x"], "--rough's SEED must be an integer >= 0, got 'x'"),
+])  # fmt: skip
+def test_walk_refuses_bad_terrain_flags_in_one_line(args, fragment):
+    from _cli import assert_one_line_error, run_cli
+
+    assert_one_line_error(run_cli("walk", *args), fragment)
+
+
+def test_walk_flags_and_config_table_walk_the_terrain(tmp_path):
+    import json
+
+    from _cli import run_cli
+
+    config = tmp_path / "ground.toml"
+    config.write_text("[terrain]\nfloor_steps = [[2.0, 0.01]]\n")
+    proc = run_cli("walk", "--gains", "robust", "--duration", "3", "--config", config, "--floor-step", "1,-0.03",
+                   "--floor-step", "1.5,-0.01,2.5,0.005", "--rough", "0.005,4", "--json")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    terrain = Terrain(floor_steps=((1.0, -0.03), (1.5, -0.01), (2.0, 0.01), (2.5, 0.005)), rough_height=0.005, rough_seed=4)
+    assert json.loads(proc.stdout) == simulate("robust", duration=3.0, terrain=terrain).summary
+
+
+# --- drawing -------------------------------------------------------------------------------------
+def _stepped_walk():
+    walk = simulate("robust", duration=3.0, terrain=Terrain.step(1.0, -0.03))
+    assert not walk.summary["fell"] and walk.summary["distance_m"] > 1.6
+    return walk
+
+
+def test_the_filmstrip_draws_the_ground_as_it_is():
+    from matplotlib.figure import Figure
+
+    from biped.viz.filmstrip import draw_filmstrip
+    from biped.viz.stick import GROUND_COLOR
+
+    ax = Figure().add_subplot()
+    draw_filmstrip(ax, _stepped_walk(), x_range=(0.0, 2.0))
+    (outline,) = [line for line in ax.lines if line.get_color() == GROUND_COLOR and len(line.get_xdata()) > 2]
+    np.testing.assert_allclose(outline.get_xdata(), [0.0, 1.0, 1.0, 2.0])
+    np.testing.assert_allclose(outline.get_ydata(), [0.0, 0.0, -0.03, -0.03], atol=1e-15)
+    assert ax.get_ylim()[0] < -0.03 - 0.04  # the lower floor and its band are in view
+
+
+def test_the_animation_draws_the_ground_it_walks_on(tmp_path):
+    from PIL import Image
+
+    from biped.viz.animation import animate
+
+    walk = _stepped_walk()
+    flat = simulate("robust", duration=3.0)
+    frames = {}
+    for name, traj in (("stepped", walk), ("flat", flat)):
+        animate(traj, tmp_path / f"{name}.gif", fps=5, hold_last=0.0)
+        image = Image.open(tmp_path / f"{name}.gif")
+        image.seek(image.n_frames - 1)  # at the end the robot stands past both edges
+        frames[name] = np.asarray(image.convert("L"), dtype=float)
+    # the lower floor: the stepped walk's ground line is some pixels below the flat one's
+    rows = lambda img: np.flatnonzero((img[:, : img.shape[1] // 8] < 160).any(axis=1))  # noqa: E731 dark ground pixels, left edge
+    assert rows(frames["stepped"]).max() > rows(frames["flat"]).max()

@@ -65,11 +65,11 @@ def _build(cls, mapping: Mapping[str, Any], table: str, source: str):
     return dataclass_from_mapping(cls, mapping, what="key", source=where)
 
 
-SIM_TABLES = ("robot", "controller", "initial", "episode", "perturbations")
+SIM_TABLES = ("robot", "controller", "initial", "episode", "perturbations", "terrain")
 
 
 def sim_config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> SimConfig:
-    """Builds a SimConfig from the ``[robot] [controller] [initial] [episode] [perturbations]`` tables."""
+    """Builds a SimConfig from the ``[robot] [controller] [initial] [episode] [perturbations] [terrain]`` tables."""
     return SimConfig.from_mapping(data, source=source)
 
 
@@ -238,7 +238,7 @@ class ExperimentConfig:
     """A whole config file: what to simulate, how to score it, how to learn.
 
     Attributes:
-      sim: the ``[robot] [controller] [initial] [episode] [perturbations]`` tables.
+      sim: the ``[robot] [controller] [initial] [episode] [perturbations] [terrain]`` tables.
       fitness: the ``[fitness]`` table.
       learn: the ``[learn]`` table as written (made a :class:`LearnConfig`, with
         the command line's flags over it, by :meth:`learn_config`).

@@ -9,10 +9,19 @@ core).  Each walk counts its support exchanges before it falls (the Robot
 Falling event or a divergence) or its time is up; the estimator
 (:func:`biped.analysis.metastability.estimate_mfpt`) turns them into the
 MFPT with its exact 95 % interval, by **Monte Carlo over seeds** (not from a
-Markov chain of the return map), the first :data:`WARMUP_STEPS` steps of
-every walk not at risk (the start's transient; a fall there is reported as a
-start fall).  ``docs/explanation/metastability.md`` says why, and what the
-estimator was validated on.
+Markov chain of the return map).
+
+**The warm-up.** The first :data:`WARMUP_STEPS` steps of every walk are not
+at risk: they are the start's transient from the initial condition to the
+limit cycle, and a fall there would measure the start, not metastability.
+So the ground is flat for them: the rough ground begins just past the toe of
+the stance foot at the nominal walk's ``warmup``-th support exchange
+(:func:`rough_start`), every walk is the nominal walk until then, and its
+first footfall on rough ground is step ``warmup + 1``, the first step at
+risk.  A walk that falls within the warm-up anyway (a gait that cannot walk
+that far on the flat) is a *start fall*, reported and not counted.
+``docs/explanation/metastability.md`` says why, and what the estimator was
+validated on.
 """
 
 from __future__ import annotations
@@ -20,6 +29,8 @@ from __future__ import annotations
 import dataclasses
 import math
 from typing import Any
+
+import numpy as np
 
 from biped.analysis.metastability import MFPTEstimate, estimate_mfpt
 from biped.control.gains import Gains, load_gains
@@ -36,6 +47,8 @@ DURATION = 120.0  # s, each walk's longest
 WARMUP_STEPS = 5  # steps
 #: m/s, faster than any gait walks: the rough ground reaches REACH_SPEED * duration past its start.
 REACH_SPEED = 1.5  # m/s
+#: m, the flat ground past the warm-up's last stance toe before the rough ground begins.
+TOE_CLEARANCE = 0.02  # m
 METHOD = "Monte Carlo over rough-ground seeds: geometric MLE (steps at risk / falls), exact Clopper-Pearson interval"
 
 
@@ -49,6 +62,7 @@ class RoughWalk:
       height: m, the roughness +-H.
       duration: s, the walk's longest.
       extent: m, how far the rough ground reaches past its start.
+      start: m, where the rough ground begins (:func:`rough_start`).
     """
 
     gains: Gains
@@ -56,11 +70,13 @@ class RoughWalk:
     height: float
     duration: float
     extent: float
+    start: float
 
     def terrain(self, seed: int) -> Terrain:
-        """The ground of walk ``seed``: the nominal walk's terrain (if any) made rough."""
+        """The ground of walk ``seed``: the nominal walk's terrain (if any) made rough from ``start`` on."""
         base = self.sim.nominal().kwargs.get("terrain") or Terrain()
-        return dataclasses.replace(base, rough_height=self.height, rough_seed=seed, rough_extent=self.extent)
+        return dataclasses.replace(base, rough_height=self.height, rough_seed=seed, rough_extent=self.extent,
+                                   rough_start=self.start)  # fmt: skip
 
     def __call__(self, seed: int) -> dict[str, Any]:
         from biped.sim.simulate import simulate
@@ -88,7 +104,8 @@ class MetastabilityResult:
       estimate: the MFPT and its interval (:class:`~biped.analysis.metastability.MFPTEstimate`).
       walks: per seed: seed, steps, fell, fall_reason, balance_time_s, distance_m.
       extent: m, how far each walk's rough ground reached.
-      note: one line on anything to know (walks that stopped stepping), or "".
+      start: m, where it began (past the warm-up's last stance toe).
+      note: one line on anything to know, or "".
     """
 
     height: float
@@ -96,12 +113,13 @@ class MetastabilityResult:
     estimate: MFPTEstimate
     walks: tuple[dict[str, Any], ...]
     extent: float
+    start: float
     note: str = ""
 
     def __str__(self) -> str:
         e = self.estimate
         pct = f"{100 * e.confidence:g} %"
-        head = f"MFPT on +-{self.height:g} m rough ground:"
+        head = f"MFPT on ±{self.height:g} m rough ground:"
         counts = f"{e.episodes} walks, {e.falls} falls"
         if e.warmup:
             counts += f" after the first {e.warmup} steps, {e.start_falls} before"
@@ -117,6 +135,7 @@ class MetastabilityResult:
         return {
             "height_m": self.height,
             "duration_s": self.duration,
+            "rough_start_m": self.start,
             "rough_extent_m": self.extent,
             "piece_length_m": Terrain().rough_length,
             "summary": str(self),
@@ -166,6 +185,29 @@ class MFPTConfig:
         return float(min(math.ceil(REACH_SPEED * self.duration), MAX_REACH - Terrain().rough_start))
 
 
+def rough_start(gains: Gains, sim: SimConfig, warmup: int) -> tuple[float, str]:
+    """m, where the rough ground begins so that the first ``warmup`` steps are on the flat, and a note.
+
+    The nominal walk (on ``sim``'s own ground) to its ``warmup``-th support
+    exchange: just past that stance foot's toe (TOE_CLEARANCE beyond it).  With
+    ``warmup`` 0, or a nominal walk that falls or stops before it (said in the
+    note), the terrain's default start (the first footfall is on rough ground).
+    """
+    from biped.sim.simulate import simulate
+
+    default = Terrain().rough_start
+    if warmup == 0:
+        return default, ""
+    traj = simulate(gains, record="fitness", stop_after_steps=warmup + 1,  # exchange warmup's tick recorded
+                    **sim.nominal().replace(duration=limits.MAX_DURATION, push=None).kwargs)  # fmt: skip
+    states = traj.exchange_states
+    if len(states) < warmup + 1:
+        return default, (f"the nominal walk makes {min(len(states), warmup)} of the {warmup} warm-up steps on flat ground, so the "
+                         f"rough ground begins at {default:g} m")  # fmt: skip
+    i = int(np.searchsorted(traj.time, states[warmup - 1].time - 1e-9))
+    return max(float(traj.support_ankle_x[i]) + sim.robot.toe_offset + TOE_CLEARANCE, default), ""
+
+
 def mfpt(
     gains: Gains | str,
     config: MFPTConfig | None = None,
@@ -196,13 +238,14 @@ def mfpt(
     config = config or MFPTConfig()
     if not isinstance(config, MFPTConfig):
         raise BipedError(f"config must be an MFPTConfig, got {type(config).__name__}")
-    runner = RoughWalk(gains, sim, config.height, config.duration, config.extent)
+    start, note = rough_start(gains, sim, config.warmup)
+    runner = RoughWalk(gains, sim, config.height, config.duration, config.extent, start)
     with make_evaluator(executor, runner, workers=workers) as evaluator:
         walks = tuple(evaluator.map(list(range(config.seeds))))
     estimate = estimate_mfpt([w["steps"] for w in walks], [w["fell"] for w in walks], warmup=config.warmup,
                              method=METHOD)  # fmt: skip
-    reach = Terrain().rough_start + config.extent
+    reach = start + config.extent
     outran = [w["seed"] for w in walks if w["distance_m"] > reach]
-    # cannot happen below REACH_SPEED; said rather than flat steps counted silently
-    note = f"walks {outran} outran the rough ground ({reach:g} m)" if outran else ""
-    return MetastabilityResult(config.height, config.duration, estimate, walks, config.extent, note)
+    if outran:  # cannot happen below REACH_SPEED; said rather than flat steps counted silently
+        note = "; ".join(filter(None, [note, f"walks {outran} outran the rough ground ({reach:g} m)"]))
+    return MetastabilityResult(config.height, config.duration, estimate, walks, config.extent, start, note)

@@ -59,6 +59,7 @@ import numpy as np
 
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
+from biped.experiments.metastability import MFPTConfig, MetastabilityResult
 from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP, ROUGH_SEEDS, Scenario, check_phases, check_push_step
 from biped.sim.axes import check_seeds, edge_x, step_at
 from biped.sim.axes import case as perturbed
@@ -183,6 +184,7 @@ class RobustnessResult:
       ranges: kind -> [low, high], the contiguous range around nominal that survives (None: not even nominal).
       note: one line on anything not run.
       duration: s.
+      metastability: the MFPT on rough ground (:func:`biped.experiments.metastability.mfpt`), when asked for.
     """
 
     nominal: dict[str, Any]
@@ -193,6 +195,7 @@ class RobustnessResult:
     grid: dict[str, list[float]]
     duration: float
     note: str = ""
+    metastability: MetastabilityResult | None = None
 
     def survived(self, kind: str) -> tuple[list[float], list[bool]]:
         """The grid values of ``kind`` and whether each survived (pushes: any phase, first; floor
@@ -226,6 +229,7 @@ class RobustnessResult:
             "ranges": self.ranges,
             "grid": self.grid,
             "note": self.note,
+            **({} if self.metastability is None else {"metastability": self.metastability.to_dict()}),
             "cases": [{"kind": c.kind, "value": c.value, "phase": c.phase, "time_s": c.time,
                        **({} if c.x is None else {"edge_x_m": c.x}), **({} if c.seed is None else {"seed": c.seed}),
                        **r} for c, r in self.cases],  # fmt: skip
@@ -278,6 +282,7 @@ def robustness(
     grid: Grid | None = None,
     executor: str = "process",
     workers: int | None = None,
+    mfpt: MFPTConfig | None = None,
 ) -> RobustnessResult:
     """Simulates the grid of perturbed walks and summarises what survives (see the module doc).
 
@@ -288,6 +293,8 @@ def robustness(
         (default: the gain set's settings, :meth:`SimConfig.for_gains`).
       grid: the cases (default :class:`Grid`, the held-out grid).
       executor, workers: how the cases run (:func:`biped.evaluate.make_evaluator`).
+      mfpt: also estimate the mean first-passage time on rough ground
+        (:func:`biped.experiments.metastability.mfpt`) with these settings; None: not.
 
     Returns:
       :class:`RobustnessResult`.
@@ -367,6 +374,10 @@ def robustness(
         values, ok = out.survived(kind)
         if values:
             out.ranges[kind] = _contiguous(values, ok, nominal_value)
+    if mfpt is not None:
+        from biped.experiments.metastability import mfpt as estimate_mfpt
+
+        out.metastability = estimate_mfpt(gains, mfpt, sim=sim, executor=executor, workers=workers)
     return out
 
 
@@ -414,6 +425,10 @@ def format_report(result: RobustnessResult, *, title: str = "") -> str:
             islands = [v for v, o in zip(values, ok) if o and (r is None or not r[0] <= v <= r[1])]
             extra = f"; outside it also {', '.join(f'{v:g}' for v in islands)}" if islands else ""
             lines.append(f"  {label:<19} {span(r, UNITS[kind])}   ({sum(ok)} of {len(ok)} survive{extra})")
+    if result.metastability is not None:
+        lines.append(f"  {result.metastability}")
+        if result.metastability.note:
+            lines.append(f"    note: {result.metastability.note}")
     if result.note:
         lines.append(f"  note: {result.note}")
     return "\n".join(lines)

@@ -261,3 +261,25 @@ def support_ground(terrain: Terrain, physics, state) -> float:
 
     side = "right" if state[STATE.at.support] == 0 else "left"
     return terrain.height(physics.measure().leg_state(side).ankle_x)
+
+
+def terrain_of(info: Mapping[str, Any] | None) -> Terrain | None:
+    """The terrain a trajectory was walked on, from its ``info["terrain"]`` (None: the plane, also
+    for a record from before terrain existed)."""
+    table = (info or {}).get("terrain")
+    return None if table is None else check_terrain(Terrain.from_mapping(table, source="the trajectory's info"))
+
+
+def profile(terrain: Terrain | None, x_min: float, x_max: float) -> tuple[np.ndarray, np.ndarray]:
+    """The ground's outline from ``x_min`` to ``x_max`` (m) as a polyline ``(x, z)`` with vertical
+    edges, for drawing (the plane: one flat segment at 0)."""
+    if terrain is None:
+        return np.array([x_min, x_max]), np.zeros(2)
+    edges = terrain.edges()
+    inside = edges[(edges > x_min) & (edges < x_max)]
+    starts = np.concatenate([[x_min], inside])
+    ends = np.concatenate([inside, [x_max]])
+    heights = terrain.height(starts)
+    xs = np.column_stack([starts, ends]).ravel()
+    zs = np.repeat(heights, 2)
+    return xs, zs

@@ -31,6 +31,7 @@ from matplotlib import font_manager
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
 from PIL import Image, ImageDraw, ImageFont
 
 from biped.control.fsm import LegMode
@@ -39,6 +40,7 @@ from biped.robot import gl
 from biped.robot.mjcf import SIDES, build_model
 from biped.robot.mujoco_messages import collect_warnings
 from biped.robot.spec import RobotSpec
+from biped.sim.terrain import profile, terrain_of
 from biped.sim.trajectory import Trajectory
 from biped.viz.stick import (
     GROUND_COLOR,
@@ -352,13 +354,20 @@ def _stick_frames(
     ax.set_xlim(-view_width / 2, view_width / 2)
     ax.set_ylim(_VIEW_BOTTOM, _VIEW_BOTTOM + view_height)
     ax.set_axis_off()
-    # The static background: the ground line and the band under it.
-    ax.axhline(0.0, color=GROUND_COLOR, lw=1.5, zorder=1)
-    ax.axhspan(_VIEW_BOTTOM - 1.0, 0.0, facecolor="#ece7dc", edgecolor="none", zorder=0.5)
+    terrain = terrain_of(traj.info)
+    ground: list = []
+    if terrain is None:  # The static background: the ground line and the band under it.
+        ax.axhline(0.0, color=GROUND_COLOR, lw=1.5, zorder=1)
+        ax.axhspan(_VIEW_BOTTOM - 1.0, 0.0, facecolor="#ece7dc", edgecolor="none", zorder=0.5)
+    else:  # uneven ground moves with the camera: drawn every frame, its steps and rough pieces
+        band = Polygon(np.zeros((3, 2)), closed=True, facecolor="#ece7dc", edgecolor="none", zorder=0.5, animated=True)
+        ax.add_patch(band)
+        (outline,) = ax.plot([], [], color=GROUND_COLOR, lw=1.5, zorder=1, animated=True)
+        ground = [band, outline]
     (ticks,) = ax.plot([], [], "|", color=GROUND_COLOR, ms=6, mew=1.0, zorder=1.1, animated=True)
     (major,) = ax.plot([], [], "|", color=GROUND_COLOR, ms=12, mew=1.5, zorder=1.1, animated=True)
     figure = StickFigure(ax, linewidth=3.0, joint_size=5.0, animated=True)
-    animated = [ticks, major, *figure.artists]
+    animated = [*ground, ticks, major, *figure.artists]
     canvas.draw()
     background = canvas.copy_from_bbox(fig.bbox)
 
@@ -376,11 +385,19 @@ def _stick_frames(
         canvas.restore_region(background)
         lo, hi = cam - view_width / 2, cam + view_width / 2
         marks = np.arange(np.floor(lo / _TICK_SPACING), np.ceil(hi / _TICK_SPACING) + 1) * _TICK_SPACING
-        ticks.set_data(marks - cam, np.zeros_like(marks))
         labelled = np.arange(np.floor(lo / _LABEL_SPACING), np.ceil(hi / _LABEL_SPACING) + 1) * _LABEL_SPACING
-        major.set_data(labelled - cam, np.zeros_like(labelled))
+        if terrain is None:
+            ticks.set_data(marks - cam, np.zeros_like(marks))
+            major.set_data(labelled - cam, np.zeros_like(labelled))
+        else:
+            xs, zs = profile(terrain, lo - 0.05, hi + 0.05)
+            ground[1].set_data(xs - cam, zs)
+            bottom = _VIEW_BOTTOM - 1.0
+            ground[0].set_xy(np.vstack([np.column_stack([xs - cam, zs]), [[xs[-1] - cam, bottom], [xs[0] - cam, bottom]]]))
+            ticks.set_data(marks - cam, terrain.height(marks))
+            major.set_data(labelled - cam, terrain.height(labelled))
         support = int(traj.support[i]) if traj.support is not None else None
-        figure.set_pose(pose_at(points, i), support=support, shift_x=cam)
+        figure.set_pose(pose_at(points, i), support=support, shift_x=cam, terrain=terrain)
         for artist in animated:
             ax.draw_artist(artist)
 
@@ -443,7 +460,8 @@ def render_mujoco(
     path = _check_path(path)
     width, height = _even(width, "width"), _even(height, "height")
     qpos = checked_qpos(traj)
-    model = build_model(spec)
+    terrain = terrain_of(traj.info)
+    model = build_model(spec, None if terrain is None else terrain.segments())  # the ground it was walked on
     model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), width)
     model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
     renderer = gl.Renderer(model, height=height, width=width)  # one BipedError where no OpenGL works

@@ -26,6 +26,7 @@ from biped.outputs import save_figure
 
 from biped.errors import BipedError, check_finite_number
 from biped.robot.spec import RobotSpec
+from biped.sim.terrain import profile, terrain_of
 from biped.sim.trajectory import Trajectory
 from biped.viz.stick import (
     StickFigure,
@@ -131,7 +132,9 @@ def draw_filmstrip(
     fell = bool(traj.summary.get("fell"))
     drawn_x = np.concatenate([points[name][index, 0] for name in points])
     lo, hi = x_range if x_range is not None else (drawn_x.min() - 0.1, drawn_x.max() + 0.1)
-    draw_ground(ax, lo, hi)
+    terrain = terrain_of(traj.info)  # the ground as it was walked on: its steps and rough pieces
+    draw_ground(ax, lo, hi, terrain=terrain)
+    lowest = 0.0 if terrain is None else float(profile(terrain, lo, hi)[1].min())
 
     centre_x = points["hip"][index, 0]
     crowded = len(index) > 1 and np.min(np.abs(np.diff(centre_x))) < _LABEL_GAP
@@ -141,7 +144,8 @@ def draw_filmstrip(
         # Crowded frames fade from old to new, so the latest pose (a fall's end) stands out.
         alpha = 1.0 if not crowded or len(index) == 1 else _FADE + (1.0 - _FADE) * k / (len(index) - 1)
         figure = StickFigure(ax, linewidth=linewidth, alpha=alpha, zorder=3 + 0.01 * k, joint_size=2.4)
-        figure.set_pose(pose_at(points, i), support=int(traj.support[i]) if traj.support is not None else None)
+        figure.set_pose(pose_at(points, i), support=int(traj.support[i]) if traj.support is not None else None,
+                        terrain=terrain)  # fmt: skip
         label = f"{traj.time[i]:.2f} s"
         if last_fall:
             label += "\nfell"
@@ -151,7 +155,7 @@ def draw_filmstrip(
             color=_FALL_COLOR if last_fall else "#222222", fontweight="bold" if last_fall else "normal",
         )
     ax.set_xlim(lo, hi)
-    ax.set_ylim(_BOTTOM, _TOP + (0.07 if crowded else 0.0) + (0.1 if fell else 0.0))
+    ax.set_ylim(min(_BOTTOM, lowest + _BOTTOM), _TOP + (0.07 if crowded else 0.0) + (0.1 if fell else 0.0))
     ax.set_aspect("equal")
     ax.set_yticks([0.0, 0.5])
     ax.set_ylabel("z (m)")
@@ -216,7 +220,9 @@ def filmstrip(
     x_range = (float(xs.min()) - 0.1, float(xs.max()) + 0.1)
     span = x_range[1] - x_range[0]
     width_in = _figure_width(span, width)
-    fig = Figure(figsize=(width_in, _row_height(span, width_in, _TOP + 0.2 - _BOTTOM)), layout="constrained")
+    terrain = terrain_of(traj.info)
+    lowest = 0.0 if terrain is None else min(0.0, float(profile(terrain, *x_range)[1].min()))
+    fig = Figure(figsize=(width_in, _row_height(span, width_in, _TOP + 0.2 - _BOTTOM - lowest)), layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     draw_filmstrip(ax, traj, points=points, n_frames=n_frames, every=every, x_range=x_range)

@@ -29,6 +29,7 @@ from matplotlib.patches import Polygon
 from biped.errors import BipedError
 from biped.robot.mjcf import SIDES, build_model
 from biped.robot.spec import RobotSpec
+from biped.sim.terrain import Terrain, profile
 from biped.sim.trajectory import QPOS_NAMES, Trajectory
 
 #: Corners of the torso box, in outline order.
@@ -220,7 +221,8 @@ class StickFigure:
         return [self.legs["left"], self.feet["left"], self.torso, self.legs["right"], self.feet["right"],
                 self.support_marker]
 
-    def set_pose(self, pose: Mapping[str, np.ndarray], *, support: int | None = None, shift_x: float = 0.0) -> None:
+    def set_pose(self, pose: Mapping[str, np.ndarray], *, support: int | None = None, shift_x: float = 0.0,
+                 terrain: Terrain | None = None) -> None:  # fmt: skip
         """Moves the figure to one pose.
 
         Args:
@@ -228,6 +230,7 @@ class StickFigure:
           support: 0 when the right leg supports, 1 the left (the
             trajectory's ``support``), None to mark no support foot.
           shift_x: subtracted from every x in m (a following camera's position).
+          terrain: the ground walked on (the support mark sits under the floor there), None for the plane.
         """
         shift = np.array([shift_x, 0.0])
 
@@ -246,14 +249,22 @@ class StickFigure:
             self.support_marker.set_data([], [])
         else:
             sole = xy(f"heel_{support_side}", f"toe_{support_side}").mean(axis=0)
-            self.support_marker.set_data([sole[0]], [-0.018])
+            floor = 0.0 if terrain is None else terrain.height(sole[0] + shift_x)
+            self.support_marker.set_data([sole[0]], [floor - 0.018])
 
 
-def draw_ground(ax: Axes, x_min: float, x_max: float, *, depth: float = 0.03, zorder: float = 1.0) -> None:
-    """Draws the ground line z = 0 from ``x_min`` to ``x_max`` (m) with a hatched band below."""
-    ax.axhline(0.0, color=GROUND_COLOR, lw=1.2, zorder=zorder)
+def draw_ground(ax: Axes, x_min: float, x_max: float, *, depth: float = 0.03, zorder: float = 1.0,
+                terrain: Terrain | None = None) -> None:  # fmt: skip
+    """Draws the ground from ``x_min`` to ``x_max`` (m) with a hatched band below: the line z = 0,
+    or ``terrain``'s outline, its floor steps and rough pieces with their vertical edges."""
+    if terrain is None:
+        ax.axhline(0.0, color=GROUND_COLOR, lw=1.2, zorder=zorder)
+        xs, top = np.array([x_min, x_max]), np.zeros(2)
+    else:
+        xs, top = profile(terrain, x_min, x_max)
+        ax.plot(xs, top, color=GROUND_COLOR, lw=1.2, zorder=zorder, solid_joinstyle="miter")
     ax.fill_between(
-        [x_min, x_max], [-depth, -depth], [0.0, 0.0], facecolor="#e9e4da", edgecolor="#b3a995",
+        xs, np.minimum(top.min(), 0.0) - depth, top, facecolor="#e9e4da", edgecolor="#b3a995",
         hatch="////", linewidth=0.0, zorder=zorder - 0.1,
     )
 
