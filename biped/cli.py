@@ -700,10 +700,15 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     given = _given_tables(args.config)
     duration = _episode_duration(args.duration, given.get("episode", {}).get("duration", DURATION), sim)
     grid = _robustness_grid(args, given.get("perturbations", {}), sim)
+    mfpt = _mfpt_config(args)
+    if args.mfpt_only:
+        grid = _without_axes(args, grid)
     out = _out_folder(args.out)
     result = robustness(gains, duration=duration, sim=sim, grid=grid, executor=args.executor or "process",
-                        workers=args.workers)  # fmt: skip
+                        workers=args.workers, mfpt=mfpt)  # fmt: skip
     title = f"biped robustness --gains {args.gains} ({duration:g} s walks)"
+    if mfpt is not None:
+        title += f", MFPT on ±{mfpt.height:g} m rough ground ({mfpt.seeds} walks of up to {mfpt.duration:g} s)"
     if out is not None:
         write_robustness(result, out, title=title)
         _report(out)
@@ -714,6 +719,32 @@ def cmd_robustness(args: argparse.Namespace) -> int:
         if out is not None:
             print(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
     return 0
+
+
+def _mfpt_config(args: argparse.Namespace):
+    """The MFPT's settings from --mfpt H and its --mfpt-* flags (None without --mfpt)."""
+    from biped.experiments.metastability import MFPTConfig
+
+    flags = {"seeds": args.mfpt_seeds, "duration": args.mfpt_duration, "warmup": args.mfpt_warmup}
+    if args.mfpt is None:
+        given = [f"--mfpt-{k}" for k, v in flags.items() if v is not None] + (["--mfpt-only"] if args.mfpt_only else [])
+        if given:
+            raise BipedError(f"{given[0]} sets up the MFPT on rough ground; give its height too, e.g. --mfpt 0.01")
+        return None
+    return MFPTConfig(height=args.mfpt, **{k: v for k, v in flags.items() if v is not None})
+
+
+def _without_axes(args: argparse.Namespace, grid):
+    """--mfpt-only: the grid with no axis (the nominal walk alone); an axis flag beside it is an error."""
+    import dataclasses
+
+    from biped.sim.axes import AXES
+
+    refereed = [a for a in AXES.values() if a.refereed]
+    given = [a.flag for a in refereed if getattr(args, a.key, None) is not None]
+    if given:
+        raise BipedError(f"--mfpt-only runs no grid; drop {given[0]} or --mfpt-only")
+    return dataclasses.replace(grid, **{a.key: () for a in refereed})
 
 
 def _given_tables(path: str | None) -> dict:
@@ -959,6 +990,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="config: its robot, controller, initial condition and slope make the nominal walk; the lists of "
                         "its [perturbations] become the grid's axes")  # fmt: skip
     _add_axis_options(p)
+    p.add_argument("--mfpt", type=_finite_float, metavar="H",
+                   help="also estimate the mean first-passage time (MFPT, in steps, with its 95%% interval) on rough "
+                        "ground of heights uniform in +-H m, changing every 0.1 m, by Monte Carlo over seeds")  # fmt: skip
+    p.add_argument("--mfpt-seeds", type=int, metavar="N", help="walks for the MFPT, on ground seeds 0..N-1 (default 20)")
+    p.add_argument("--mfpt-duration", type=_finite_float, metavar="S", help="each MFPT walk's longest, s (default 120, at most 600)")
+    p.add_argument("--mfpt-warmup", type=int, metavar="K",
+                   help="steps of each MFPT walk not at risk, the start's transient (default 5)")  # fmt: skip
+    p.add_argument("--mfpt-only", action="store_true", help="run the MFPT and the nominal walk only, no grid")
     p.add_argument("--out", metavar="DIR", help="write robustness.json and survival.png here")
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
     _add_executor_options(p, address=False, what="the walks")
