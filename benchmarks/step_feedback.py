@@ -50,7 +50,7 @@ def _measure(gains, sim: SimConfig, *, executor: str, workers: int | None, durat
             "survived": sum(c["survived"] for c in ref["cases"]),
             "pushes": len(pushes),
             "pushes_survived": sum(c["survived"] for c in pushes),
-            "largest_push_Ns": (ref["largest_push_Ns"] or {}).get("overall"),
+            "largest_push_Ns": (ref["largest_push_Ns"] or {}).get("overall") or {"forward": None, "backward": None},
             "ranges": ref["ranges"],
             "nominal_survived": ref["nominal"]["survived"],
         },

@@ -213,3 +213,13 @@ def test_the_shipped_robust_step_is_its_own_design_and_off_takes_it_out():
     assert np.array_equal(plain.qpos, same.qpos)
     fed = biped.simulate("robust-step", duration=5.5)
     assert not fed.summary["fell"] and not np.array_equal(plain.qpos[: fed.qpos.shape[0]], fed.qpos[: plain.qpos.shape[0]])
+
+
+def test_the_table_round_trips_through_a_run_folders_config_toml():
+    from biped.experiments.config import to_toml
+    from biped.inputs import parse_toml
+
+    config = ControllerConfig(step_feedback=TABLE)
+    text = to_toml({"controller": config.to_dict()})
+    assert ControllerConfig.from_mapping(parse_toml(text, source="config.toml")["controller"]) == config
+    assert "step_feedback" not in to_toml({"controller": ControllerConfig().to_dict()})
