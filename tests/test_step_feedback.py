@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -205,10 +207,14 @@ def test_the_shipped_robust_step_is_its_own_design_and_off_takes_it_out():
     again = design_step_feedback("robust-step").config  # designed on its own gains, its step feedback taken out
     assert again.params == table.params and again.coordinates == table.coordinates and again.limit == table.limit
     assert np.allclose(again.gain, table.gain, rtol=1e-9, atol=0) and np.allclose(again.fixed_point, table.fixed_point)
-    # [controller] step_feedback = "off" walks robust's own walk, bit for bit
+    # [controller] step_feedback = "off" walks the same gains and settings without it, bit for bit
     off = SimConfig.for_gains("robust-step", {"controller": {"step_feedback": "off"}})
     assert off.controller.step_feedback is None
-    plain = biped.simulate("robust", duration=5.5)
+    assert shipped.gains.to_dict() == json.loads((Path(biped.__file__).parent / "gains" / "robust-step.json")
+                                                 .read_text())["gains"]  # fmt: skip
+    without = {**shipped.settings["controller"]}
+    del without["step_feedback"]
+    plain = biped.simulate(shipped.gains, duration=5.5, controller=ControllerConfig.from_mapping(without))
     same = biped.simulate("robust-step", duration=5.5, controller=off.controller)
     assert np.array_equal(plain.qpos, same.qpos)
     fed = biped.simulate("robust-step", duration=5.5)
@@ -223,3 +229,20 @@ def test_the_table_round_trips_through_a_run_folders_config_toml():
     text = to_toml({"controller": config.to_dict()})
     assert ControllerConfig.from_mapping(parse_toml(text, source="config.toml")["controller"]) == config
     assert "step_feedback" not in to_toml({"controller": ControllerConfig().to_dict()})
+
+
+@pytest.mark.slow
+def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path):
+    from _cli import assert_one_line_error, run_cli
+
+    from biped.control.gains import load_gain_set
+
+    assert_one_line_error(run_cli("analyze", "--gains", "robust", "--design-step-feedback", tmp_path / "x.txt"),
+                          "--design-step-feedback takes the gain set file to write, FILE.json")  # fmt: skip
+    out = tmp_path / "robust-step.json"
+    # robust-step's own gains and settings (its step feedback taken out): robust's as it shipped with it
+    proc = run_cli("analyze", "--gains", "robust-step", "--design-step-feedback", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "A (state)             3 x 3" in proc.stdout and "max |lambda|          0.595 -> 0.414" in proc.stdout
+    written, shipped = load_gain_set(out), load_gain_set("robust-step")
+    assert written.settings == shipped.settings and written.gains == shipped.gains  # the shipped set is its output
