@@ -219,7 +219,14 @@ def _periodic(m: Measures, cfg: "FitnessConfig") -> float:
 
 @criterion("F_v", label="speed", equation="beyond the paper", weight="speed_weight")
 def _speed(m: Measures, cfg: "FitnessConfig") -> float:
-    """F_v = 1 - |v - v*| / v*, v the mean speed, v* = target_speed, clipped at criterion_floor."""
+    """F_v = 1 - |v - v*| / v*, v the mean speed, v* = target_speed, clipped at criterion_floor; an episode
+    with a commanded speed is scored against its own command: the mean over the command's segments of
+    1 - |v_k - V_k| / V_k, v_k segment k's speed after settling (the criterion floor where it has none)."""
+    segments = m.traj.summary.get("speed_segments")
+    if segments:
+        return float(np.mean([cfg.criterion_floor if s["measured_mps"] is None else
+                              _clip(1.0 - abs(s["measured_mps"] - s["command_mps"]) / s["command_mps"], cfg)
+                              for s in segments]))  # fmt: skip
     speed = m.distance / m.t_b if m.balance >= m.period else 0.0
     return _clip(1.0 - abs(speed - cfg.target_speed) / cfg.target_speed, cfg)
 

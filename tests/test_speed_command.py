@@ -213,3 +213,59 @@ def test_bad_speed_on_the_command_line_is_one_line_and_exit_2(speed, fragment):
     from _cli import assert_one_line_error, run_cli
 
     assert_one_line_error(run_cli("walk", "--speed", speed), fragment)
+
+
+# --- training over commanded speeds --------------------------------------------------------------------
+def test_the_gain_sets_own_gains_as_an_anchor():
+    """speed_self: the gains handed over are the anchor at that speed; halfway to another, the mean."""
+    fast, sturdy = load_gains("fast"), load_gains("sturdy")
+    c = dict(fast.settings["controller"])
+    anchor = anchor_table(0.6, sturdy, 0.7, -0.4)
+    from biped.control.speed import speed_modulator
+    from biped.robot.spec import RobotSpec
+
+    config = ControllerConfig(**c, speed=0.7, speed_self=0.8, speed_anchors=[anchor], speed_ki=0.0, speed_start=1.0)
+    from biped.control.controller import controller_params
+
+    params = np.array(controller_params(fast, config, RobotSpec()))
+    modulator = speed_modulator(config, RobotSpec())
+    params0 = params.copy()
+    modulator.reset(params0)
+    modulator.at_tick(0, 0.0, params)
+    want = 0.5 * (sturdy.to_vector() + fast.to_vector())  # 0.7 m/s: halfway between 0.6 and 0.8
+    got = params[[getattr(PARAMS.at, n) for n in SCHEDULED[:13]]]
+    assert got == pytest.approx(want, rel=1e-12)
+    assert params[PARAMS.at.balance_cd] == pytest.approx(0.5 * (0.7 + c["balance_cd"]))
+    with pytest.raises(BipedError, match="speed_self .0.6 m/s. is the speed of an anchor"):
+        ControllerConfig(**c, speed_self=0.6, speed_anchors=[anchor])
+
+
+def test_the_commanded_speed_axis_sets_each_episodes_command():
+    from biped.sim.axes import AXES, Scenario
+    from biped.robot.spec import RobotSpec
+    from biped.sim.initial import InitialCondition
+
+    a = AXES["commanded_speed"]
+    base = Scenario("nominal", RobotSpec(), ControllerConfig(speed="0.6,0.8@10"), InitialCondition(), 20.0)
+    assert a.key == "commanded_speeds" and a.nominal(base) == 0.6
+    assert a.apply(base, 0.85).controller.speed == 0.85
+    assert a.nominal(base.replace(controller=ControllerConfig())) is None
+    with pytest.raises(BipedError, match=r"perturbations.commanded_speeds must be above 0 and at most 1.5 m/s, got 2"):
+        a.values([0.5, 2.0])
+
+
+def test_f_v_scores_an_episode_against_its_own_command():
+    """By hand: segments 2 % slow and 10 % fast score 1 - mean(0.02, 0.10) = 0.94, whatever target_speed is."""
+    from biped.criteria import FitnessConfig, fitness
+
+    traj = simulate("sturdy", duration=13.0, controller=ControllerConfig(
+        **load_gains("sturdy").settings["controller"], speed="0.6,0.65@6"))  # fmt: skip
+    segments = traj.summary["speed_segments"]
+    assert segments[0]["measured_mps"] is None  # 6 s: under a second left after settling
+    cfg = FitnessConfig(speed_weight=1.0, target_speed=3.0)
+    first = fitness(traj, config=cfg).F_v
+    v = segments[1]["measured_mps"]
+    assert first == pytest.approx(0.5 * (cfg.criterion_floor + 1.0 - abs(v - 0.65) / 0.65))
+    traj.summary["speed_segments"] = [dict(segments[1], measured_mps=0.6 * 0.98, command_mps=0.6),
+                                      dict(segments[1], measured_mps=0.65 * 1.1, command_mps=0.65)]  # fmt: skip
+    assert fitness(traj, config=cfg).F_v == pytest.approx(0.94)

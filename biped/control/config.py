@@ -130,6 +130,12 @@ class ControllerConfig:
         "speed_rate: the fastest gaits do not launch from the initial condition (cruise at 0.9 m/s from 0.9 m/s "
         "fell at 4.5 s; from 0.65 m/s it walked 30 s).",
     )
+    speed_self: float = setting(
+        0.0, unit="m/s",
+        doc="Above 0: the gain set's own 13 gains and balance_cd, balance_cv are one more anchor of the gain "
+        "schedule, at this speed (what `biped learn --experiment cruise` learns: the fastest anchor, trained in the "
+        "schedule it belongs to). 0: they are no anchor; with speed_anchors given they matter only without a speed.",
+    )
     speed_kp: float = setting(
         0.0, unit="N m/rad per m/s",
         doc="Speed tracking, proportional: the push-off gain kpo moves by this per m/s the last step was slower "
@@ -215,7 +221,8 @@ class ControllerConfig:
 
 
 #: The commanded speed's fields, checked by :func:`_check_speed_fields`.
-SPEED_FIELDS = ("speed", "speed_rate", "speed_start", "speed_anchors", "speed_kp", "speed_ki", "speed_limit")
+SPEED_FIELDS = ("speed", "speed_rate", "speed_start", "speed_anchors", "speed_self", "speed_kp", "speed_ki",
+                "speed_limit")
 
 
 def _check_speed_fields(config: ControllerConfig) -> None:
@@ -231,15 +238,22 @@ def _check_speed_fields(config: ControllerConfig) -> None:
         if value <= 0:
             raise BipedError(f"controller.{name} must be > 0, got {value}")
         object.__setattr__(config, name, value)
-    for name in ("speed_kp", "speed_ki"):
+    for name in ("speed_kp", "speed_ki", "speed_self"):
         value = check_finite_number(getattr(config, name), f"controller.{name}")
         if value < 0:
             raise BipedError(f"controller.{name} must be >= 0 (a faster push-off walks faster), got {value}")
         object.__setattr__(config, name, value)
+    from biped.control.command import check_speed
+
+    if config.speed_self:
+        check_speed(config.speed_self, "controller.speed_self")
     if config.speed_anchors:
         from biped.control.speed import check_anchors
 
         object.__setattr__(config, "speed_anchors", check_anchors(config.speed_anchors))
+        if config.speed_self in (a[0] for a in config.speed_anchors):
+            raise BipedError(f"controller.speed_self ({config.speed_self:g} m/s) is the speed of an anchor of "
+                             "speed_anchors; give the gain set's own anchor a speed of its own")  # fmt: skip
     else:
         object.__setattr__(config, "speed_anchors", ())
 

@@ -135,6 +135,8 @@ class SpeedModulator(Modulator):
     Args:
       command: the commanded speed.
       schedule: the gain schedule, or None to keep the gain set's parameters.
+      self_speed: m/s; above 0, the nominal parameters (the gain set's own, at
+        :meth:`reset`) join the schedule as one more anchor at this speed.
       kp: N m/rad per m/s, kpo's change per m/s of the last step's speed error.
       ki: N m/rad per m/s per step, kpo's integral of that error over steps.
       limit: N m/rad, the most the tracking moves kpo either way.
@@ -142,11 +144,13 @@ class SpeedModulator(Modulator):
     """
 
     def __init__(self, command: SpeedCommand, schedule: GainSchedule | None, *, kp: float, ki: float,
-                 limit: float, thigh: float, shank: float):  # fmt: skip
-        self.command, self.schedule = command, schedule
+                 limit: float, thigh: float, shank: float, self_speed: float = 0.0):  # fmt: skip
+        self.command, self.anchors = command, schedule
+        self.self_speed = float(self_speed)
+        self.schedule = schedule
         self.kp, self.ki, self.limit = float(kp), float(ki), float(limit)
         self.thigh, self.shank = float(thigh), float(shank)
-        self.names = SCHEDULED if schedule is not None else ("kpo",)
+        self.names = SCHEDULED if schedule is not None or self.self_speed else ("kpo",)
         self.index = param_indices(self.names)
         self.kpo = self.names.index("kpo")
         self.qpos = None  # the episode's qpos array (bind), for the hip's distance
@@ -161,6 +165,9 @@ class SpeedModulator(Modulator):
     def reset(self, params0: np.ndarray | None) -> None:
         self.written = None if params0 is None else params0[self.index].copy()  # what this modulator last wrote
         self.base = None if params0 is None else params0[self.index].copy()  # the gain set's own values
+        if self.self_speed and self.base is not None:  # the gain set's own anchor joins the schedule
+            own = ((self.self_speed, *self.base),)
+            self.schedule = GainSchedule((self.anchors.anchors if self.anchors is not None else ()) + own)
         self.speed = math.nan  # m/s, the command the parameters were last computed for
         self.integral = 0.0  # m/s steps
         self.tracking = 0.0  # N m/rad, the tracking's kpo offset
@@ -226,7 +233,7 @@ def speed_modulator(config, spec) -> SpeedModulator | None:
         return None
     schedule = GainSchedule(config.speed_anchors) if config.speed_anchors else None
     command = SpeedCommand.parse(config.speed, config.speed_rate, config.speed_start)
-    return SpeedModulator(command, schedule, kp=config.speed_kp,
+    return SpeedModulator(command, schedule, self_speed=config.speed_self, kp=config.speed_kp,
                           ki=config.speed_ki, limit=config.speed_limit, thigh=spec.thigh_length,
                           shank=spec.shank_length)  # fmt: skip
 

@@ -54,6 +54,8 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "phases (from efficient-v1)", "efficient.toml"),
         Experiment("fast", "a geared gait towards 1.1 m/s, pushes of +-1.5 N s at step phases (from fast-v1)",
                    "fast.toml"),
+        Experiment("cruise", "walks at a commanded speed: a gain schedule over efficient, sturdy and fast whose "
+                   "fastest anchor is learned at 0.8-0.9 m/s commands (from cruise-start)", "cruise.toml"),
     )
 }  # fmt: skip
 

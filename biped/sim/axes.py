@@ -364,6 +364,27 @@ def _apply_rough(scenario: Scenario, value) -> Scenario:
     return scenario.replace(terrain=dataclasses.replace(terrain, rough_height=height, rough_seed=seed))
 
 
+def _commanded_speed(value, name):
+    from biped.control.command import check_speed
+
+    return check_speed(value, name)
+
+
+def _nominal_command(scenario: Scenario) -> float | None:
+    """The scenario's commanded speed at its start (m/s), None without one."""
+    from biped.control.command import parse_speed
+
+    speed = scenario.controller.speed
+    return None if speed == "" else parse_speed(speed)[0][1]
+
+
+@axis("commanded_speed", key="commanded_speeds", unit="m/s", nominal=_nominal_command, check=_commanded_speed,
+      doc="the controller's commanded walking speed ([controller] speed), for the whole episode: F_v scores "
+          "each episode against its own command")  # fmt: skip
+def _apply_commanded_speed(scenario: Scenario, value: float) -> Scenario:
+    return scenario.replace(controller=dataclasses.replace(scenario.controller, speed=float(value)))
+
+
 #: The referee's default rough-ground seeds (training's default is 0 alone: these are held out).
 ROUGH_SEEDS = (101, 102, 103)
 
