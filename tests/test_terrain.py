@@ -42,6 +42,16 @@ def test_rough_pieces_are_uniform_in_plus_minus_h_and_seeded():
     assert both.height(1.05) == pytest.approx(0.02 + Terrain.rough(0.01, seed=3).height(1.05))
 
 
+def test_within_cuts_the_rough_ground_and_keeps_its_heights():
+    t = Terrain.rough(0.01, seed=2).with_step(50.0, 0.01)
+    cut = t.within(13.0)  # 12.8 m past rough_start, rounded up to 20 m
+    assert cut.rough_extent == 20.0 and cut.pieces == 200 and cut.floor_steps == t.floor_steps
+    x = np.linspace(0, 20.19, 5001)
+    np.testing.assert_array_equal(cut.height(x), t.height(x))
+    assert t.within(1000.0) is t and Terrain.step(1.0, 0.01).within(0.0) == Terrain.step(1.0, 0.01)
+    assert t.within(0.0).pieces == 1  # never the plane: the ground under the start stays a box
+
+
 def test_flat_value_hashable_picklable():
     assert Terrain().is_flat and Terrain.step(0.5, 0.0).is_flat and not Terrain.step(0.5, 0.01).is_flat
     assert check_terrain(Terrain()) is None and check_terrain(None) is None
@@ -208,11 +218,13 @@ def _robust_vector():
 
 
 # --- the viewer and the environment ------------------------------------------------------------
-def test_the_viewers_live_episode_walks_the_terrain_as_simulate_does():
+@pytest.mark.parametrize("rough", [0.0, 0.005])
+def test_the_viewers_live_episode_walks_the_terrain_as_simulate_does(rough):
+    """Bit for bit, though the viewer builds all 80 m of rough ground and simulate only what 4 s can reach."""
     from biped.sim.config import SimConfig
     from biped.viewer.episode import LiveEpisode
 
-    stairs = Terrain(floor_steps=tuple((1.0 + 0.5 * k, -0.03) for k in range(3)))
+    stairs = Terrain(floor_steps=tuple((1.0 + 0.5 * k, -0.03) for k in range(3)), rough_height=rough, rough_seed=1)
     sim = SimConfig.for_gains("robust", {"terrain": stairs.to_dict()})
     traj = simulate("robust", **{**sim.simulate_kwargs(), "duration": 4.0})
     episode = LiveEpisode.from_config("robust", sim)
@@ -222,7 +234,10 @@ def test_the_viewers_live_episode_walks_the_terrain_as_simulate_does():
         rows.append(episode.tick_qpos.copy())
     assert np.array_equal(np.array(rows), traj.qpos) and episode.fall_time is None
     pos, size, _ = _boxes(episode.model)  # what the viewer draws: the ground as it is
-    np.testing.assert_allclose(sorted(pos[:, 2] + size[:, 2]), [-0.09, -0.06, -0.03, 0.0], atol=1e-12)
+    if not rough:
+        np.testing.assert_allclose(sorted(pos[:, 2] + size[:, 2]), [-0.09, -0.06, -0.03, 0.0], atol=1e-12)
+    else:
+        assert len(pos) == len(stairs.segments()) > len(stairs.within(13.0).segments())
 
 
 def test_the_torque_env_stands_on_the_terrain():

@@ -39,7 +39,7 @@ from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (
 from biped.sim.runtime import check_slope, control_substeps
 from biped.sim.section import section_point, step_feedback
 from biped.sim.state import SimState, check_start
-from biped.sim.terrain import Terrain, check_terrain, support_ground
+from biped.sim.terrain import REACH_SPEED, Terrain, check_terrain, support_ground
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
@@ -215,7 +215,9 @@ def simulate(
     modulator = modulation.chain(step_feedback(config), modulators, speed)  # None: no hook is called
     # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
     with collect_warnings() as warnings:
-        world = EpisodeRuntime(spec, config, slope_deg=slope_deg, terrain=terrain)
+        # The ground is built as far as the robot could get in the episode (biped.sim.terrain.Terrain.within).
+        reach = (0.0 if start is None else float(start.qpos[0])) + REACH_SPEED * duration + 1.0
+        world = EpisodeRuntime(spec, config, slope_deg=slope_deg, terrain=None if terrain is None else terrain.within(reach))
         world.reset(initial, start=start)
         model, data, physics, slope = world.model, world.data, world.physics, world.slope
         if speed is not None:

@@ -49,6 +49,11 @@ MAX_FLOOR_STEPS = 200  # the most floor steps of one terrain
 MAX_PIECES = 20000  # the most rough pieces of one terrain (each a box geom of the model)
 #: m, how far the first box reaches behind x = 0 and the last beyond the last edge (the plane is 100 m each way).
 GROUND_REACH = 100.0  # m
+#: m/s, faster than the robot can move along the ground (its walking limit, a Froude number of 1, is
+#: sqrt(g L) = 2.3 m/s): an episode of T s builds rough ground only up to this speed times T ahead.
+REACH_SPEED = 3.0  # m/s
+#: m, the rough ground an episode builds is a whole number of these (so episodes share cached models).
+REACH_QUANTUM = 10.0  # m
 
 
 @functools.lru_cache(maxsize=64)
@@ -205,6 +210,17 @@ class Terrain:
     def _piece_edges(self) -> np.ndarray:
         """m, the rough pieces' ``pieces + 1`` edges (the last piece may be shorter)."""
         return _piece_edges(self.rough_start, self.rough_length, self.rough_extent, self.pieces)
+
+    def within(self, x: float) -> "Terrain":
+        """This terrain with its rough ground cut after ``x`` m (rounded up to :data:`REACH_QUANTUM`,
+        at least one piece kept): the same heights up to there, so a walk that never gets that far
+        is the same walk, bit for bit, on fewer box geoms (each box costs MuJoCo time at every step:
+        800 of them double an evaluation's)."""
+        if not self.pieces:
+            return self
+        wanted = REACH_QUANTUM * math.ceil(max(x - self.rough_start, 0.0) / REACH_QUANTUM)
+        extent = max(min(self.rough_extent, wanted), min(self.rough_extent, self.rough_length))
+        return self if extent == self.rough_extent else dataclasses.replace(self, rough_extent=extent)
 
     def edges(self) -> np.ndarray:
         """m, every x where the height may change, sorted."""
