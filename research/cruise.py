@@ -1,23 +1,23 @@
-"""The `cruise` gain set: composed from shipped gaits as a speed schedule, and measured against issue 20's targets.
+"""The `cruise` gain set's pieces, and issue 20's targets measured on it.
 
-``compose``: measures each anchor gait's steady speed (the torso's mean speed
-from 5 s to 30 s of a 30 s walk, the way ``biped walk --speed`` reports a
-segment) and writes ``biped/gains/cruise.json``: the anchors ``efficient``,
-``sturdy`` and ``fast`` as learned (biped/gains/*.json) and a fourth, faster
-one made by hand from ``fast`` (kpo + 2 N m/rad, omega_sp2 + 2 rad/s: the two
-parameters that raise its speed most, measured one at a time), the speed
-tracking (``speed_ki``) and the robot and balance settings the anchors share.
-Its own 13 gains are ``fast``'s, so ``biped walk --gains cruise`` without a
-speed walks as ``fast`` does.
+``anchors``: each anchor gait's steady speed (the torso's mean speed from 5 s
+to 30 s of a 30 s walk, the way ``biped walk --speed`` reports a segment) and
+its 16 numbers as ``[controller] speed_anchors`` takes them: the shipped
+``efficient``, ``sturdy`` and ``fast`` (what biped/experiments/cruise.toml
+holds).  ``start``: writes ``biped/gains/cruise-start.json``, ``fast`` with
+kpo + 2 N m/rad and omega_sp2 + 2 rad/s by hand (the two parameters that raise
+fast's speed most, measured one at a time), the start of ``biped learn
+--experiment cruise``, whose best.json is the shipped ``cruise``.
 
-``measure``: the targets, with ``biped.simulate`` on the shipped set: the speed
-held over the last 20 s of a 30 s walk at every commanded speed of
-``--speeds``, a schedule (default a change every 15 s over 60 s), the mean
-|torso pitch| and the joints out of range at each speed; prints one JSON
-document (``biped.outputs.results_document``'s shape).
+``measure``: the targets, with ``biped.simulate`` on the shipped set: at every
+commanded speed of ``--speeds`` a 30 s walk (the speed over its last 20 s, the
+mean |torso pitch| after 5 s, the joints out of range, the cost of transport,
+eq. 9 and positive work only), and a 60 s schedule (default a change every 15 s);
+prints one JSON document (``biped.outputs.results_document``'s shape).
 
 Usage:
-  nice -n 10 python research/cruise.py compose
+  nice -n 10 python research/cruise.py anchors
+  nice -n 10 python research/cruise.py start
   nice -n 10 python research/cruise.py measure [--speeds 0.4,0.45,...] [--schedule "0.5,0.8@15,0.4@30,0.9@45"]
 """
 
@@ -38,7 +38,6 @@ from biped.control.command import SpeedCommand
 GAINS = Path(__file__).parents[1] / "biped" / "gains"
 ANCHORS = ("efficient", "sturdy", "fast")
 TOP = {"kpo": 2.0, "omega_sp2": 2.0}  # N m/rad, rad/s: the hand-made fourth anchor's offsets from fast
-TRACKING = {"speed_ki": 5.0, "speed_limit": 12.0, "speed_rate": 0.1}  # N m/rad per m/s stride, N m/rad, m/s per s
 WALK = 30.0  # s
 
 
@@ -52,30 +51,29 @@ def steady_speed(gains, controller: dict) -> float:
     return row["measured_mps"]
 
 
-def compose() -> dict:
-    fast = biped.load_gains("fast")
-    settings = {t: dict(v) for t, v in fast.settings.items()}
-    anchors = []
+def anchors() -> list[dict]:
+    out = []
     for name in ANCHORS:
         g = biped.load_gains(name)
         c = g.settings["controller"]
-        anchors.append(anchor_table(steady_speed(g, c), g, c["balance_cd"], c["balance_cv"]))
+        out.append({"name": name, **anchor_table(steady_speed(g, c), g, c["balance_cd"], c["balance_cv"])})
+    return out
+
+
+def start() -> dict:
+    fast = biped.load_gains("fast")
     top = fast.replace(**{k: getattr(fast, k) + d for k, d in TOP.items()})
-    c = fast.settings["controller"]
-    anchors.append(anchor_table(steady_speed(top, c), top, c["balance_cd"], c["balance_cv"]))
+    speed = steady_speed(top, fast.settings["controller"])
     doc = {
-        "gains": fast.to_dict(),
-        "robot": settings["robot"],
-        "controller": {**settings["controller"], **TRACKING, "speed_anchors": anchors},
+        "gains": top.to_dict(), "robot": dict(fast.settings["robot"]), "controller": dict(fast.settings["controller"]),
         "provenance": [
-            "no command makes it by learning: composed by python research/cruise.py compose from the shipped "
-            "efficient, sturdy and fast (each anchor's speed measured over 5-30 s of a 30 s walk) and a fourth "
-            f"anchor made by hand from fast ({', '.join(f'{k} {d:+g}' for k, d in TOP.items())})",
-            "its own 13 gains are fast's: without a commanded speed it walks as fast does",
+            f"no command makes it: fast (biped/gains/fast.json) with {', '.join(f'{k} {d:+g}' for k, d in TOP.items())}, "
+            "by hand (the two gains that raise fast's speed most, measured one at a time: research/cruise.py); it "
+            f"walks 30 s at {speed:.3f} m/s; the start of biped learn --experiment cruise"
         ],
     }
-    (GAINS / "cruise.json").write_text(json.dumps(doc, indent=2) + "\n")
-    return {"anchors": [{"speed": a["speed"]} for a in anchors]}
+    (GAINS / "cruise-start.json").write_text(json.dumps(doc, indent=2) + "\n")
+    return {"speed": speed}
 
 
 def walk(speed: str, duration: float) -> dict:
@@ -86,8 +84,11 @@ def walk(speed: str, duration: float) -> dict:
     traj = biped.simulate(gs.gains, duration=duration, controller=config)
     s = traj.summary
     settled = traj.time >= 5.0
+    last = segment_speeds(SpeedCommand.parse(speed), traj.time, traj.torso_com[:, 0], s["balance_time_s"],
+                          settle=duration - 20.0)  # fmt: skip
     return {
         "fell": s["fell"], "balance_time_s": s["balance_time_s"], "segments": s["speed_segments"],
+        "last_20_s": last[-1] if len(last) == 1 else None,
         "mean_abs_pitch_rad": float(np.abs(traj.torso_pitch[settled]).mean()) if settled.any() else None,
         "joints_out_of_range": s["joints_out_of_range"], "cost_of_transport": s["cost_of_transport"],
         "energy_J": s["energy_J"], "distance_m": s["distance_m"],
@@ -107,13 +108,14 @@ def measure(speeds, schedule: str) -> dict:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="what", required=True)
-    sub.add_parser("compose")
+    sub.add_parser("anchors")
+    sub.add_parser("start")
     m = sub.add_parser("measure")
     m.add_argument("--speeds", default="0.4,0.45,0.5,0.55,0.6,0.65,0.7,0.75,0.8,0.85,0.9")
     m.add_argument("--schedule", default="0.5,0.8@15,0.4@30,0.9@45")
     args = p.parse_args(argv)
-    if args.what == "compose":
-        print(json.dumps(compose(), indent=2))
+    if args.what in ("anchors", "start"):
+        print(json.dumps(anchors() if args.what == "anchors" else start(), indent=2))
     else:
         from biped.outputs import results_document
 

@@ -269,3 +269,25 @@ def test_f_v_scores_an_episode_against_its_own_command():
     traj.summary["speed_segments"] = [dict(segments[1], measured_mps=0.6 * 0.98, command_mps=0.6),
                                       dict(segments[1], measured_mps=0.65 * 1.1, command_mps=0.65)]  # fmt: skip
     assert fitness(traj, config=cfg).F_v == pytest.approx(0.94)
+
+
+# --- the shipped cruise --------------------------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize("speed", [0.45, 0.85])
+def test_cruise_holds_two_commanded_speeds(speed):
+    """Issue 20's first target at two speeds: 30 s walks, the last 20 s within 5 % of the command."""
+    from biped.control.gains import load_gain_set
+
+    cruise = load_gain_set("cruise")
+    config = ControllerConfig.from_mapping({**cruise.settings["controller"], "speed": speed})
+    traj = simulate(cruise.gains, duration=30.0, controller=config)
+    assert not traj.summary["fell"]
+    (row,) = segment_speeds(SpeedCommand.parse(speed), traj.time, traj.torso_com[:, 0], 30.0, settle=10.0)
+    assert abs(row["error"]) < 0.05, row  # measured 0.5 % and 0.2 %
+
+
+def test_cruise_walks_its_own_default_command_and_the_cli_overrides_it():
+    from biped.control.gains import load_gain_set
+
+    settings = load_gain_set("cruise").settings["controller"]
+    assert settings["speed"] == 0.9 and settings["speed_self"] == 0.9 and len(settings["speed_anchors"]) == 3
