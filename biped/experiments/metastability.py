@@ -42,12 +42,12 @@ from biped.sim.terrain import MAX_REACH, MAX_ROUGH_HEIGHT, Terrain
 
 SEEDS = 20  # walks (rough-ground seeds 0 .. SEEDS - 1)
 DURATION = 120.0  # s, each walk's longest
-#: steps of each walk not at risk: the start's transient (``biped analyze`` finds the shipped gaits
-#: within tolerance of their fixed point from step 3 on flat ground) plus two steps of margin.
+#: The steps of each walk not at risk, walked on flat ground, the start's transient (``biped analyze
+#: --gains robust`` finds the walk within tolerance of its fixed point from step 3) and two steps more.
 WARMUP_STEPS = 5  # steps
-#: m/s, faster than any gait walks: the rough ground reaches REACH_SPEED * duration past its start.
+#: In m/s, faster than any gait walks, so the rough ground reaches REACH_SPEED * duration past its start.
 REACH_SPEED = 1.5  # m/s
-#: m, the flat ground past the warm-up's last stance toe before the rough ground begins.
+#: In m, the flat ground past the warm-up's last stance toe before the rough ground begins.
 TOE_CLEARANCE = 0.02  # m
 METHOD = "Monte Carlo over rough-ground seeds: geometric MLE (steps at risk / falls), exact Clopper-Pearson interval"
 
