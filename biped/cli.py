@@ -168,6 +168,32 @@ def _speed(text: str) -> str:
     return text
 
 
+def _speed_value(text: str) -> str:
+    """One commanded speed (m/s), no schedule."""
+    text = _speed(text)
+    if "," in text or "@" in text:
+        raise argparse.ArgumentTypeError(f"takes one speed in m/s (the limit cycle of one gait), got the schedule {text!r}")
+    return text
+
+
+def _speed_list(text: str) -> tuple[float, ...]:
+    """Commanded speeds, comma-separated (m/s), each as parse_speed checks it."""
+    from biped.control.command import parse_speed
+
+    speeds = []
+    for part in (p.strip() for p in text.split(",")):
+        try:
+            speeds.append(parse_speed(part)[0][1])
+        except BipedError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    return tuple(speeds)
+
+
+#: analyze --speed: the command starts at its value (no launch ramp).
+_MAX_START = 1.5  # m/s, biped.control.command.MAX_SPEED
+_SPEED_ANALYSIS = ("the limit cycle of the gait the gain schedule gives at this commanded speed (m/s), with the speed "
+                   "tracking off: a return map's state has no room for the tracking's integral, which trims kpo by a "
+                   "constant in a steady walk")
 _SPEED_HELP = ('commanded speed in m/s, or a schedule "V1@T1,V2@T2,..." (V m/s from T s on), e.g. 0.5,0.8@15; '
                "the gain set's speed schedule and tracking follow it ([controller] speed)")
 
@@ -655,13 +681,18 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     from biped.control.gains import load_gains
 
     sim = _config(args.config, gains=args.gains).sim
+    if args.speed is not None:  # the gain schedule's gait at that speed: the tracking off (see _SPEED_ANALYSIS)
+        import dataclasses
+
+        sim = dataclasses.replace(sim, controller=dataclasses.replace(sim.controller, speed=args.speed, speed_kp=0.0,
+                                                                      speed_ki=0.0, speed_start=_MAX_START))  # fmt: skip
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
     duration = _episode_duration(args.duration, ANALYSIS_DURATION, sim)
     if args.design_step_feedback is not None:
         return _design_step_feedback(args, gains, sim, duration)
     out = _out_folder(args.out)
     analysis = analyze(gains, duration=duration, sim=sim)
-    title = f"biped analyze --gains {args.gains} ({duration:g} s)"
+    title = f"biped analyze --gains {args.gains}{'' if args.speed is None else f' --speed {args.speed}'} ({duration:g} s)"
     if out is not None:
         write_analysis(analysis, out, title=title)
     if args.json:
@@ -695,7 +726,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     from biped.control.gains import load_gains
 
-    sim = _config(args.config, gains=args.gains).sim
+    sim = _with_speed(_config(args.config, gains=args.gains).sim, args.speed)
     gains = load_gains(args.gains)
     given = _given_tables(args.config)
     duration = _episode_duration(args.duration, given.get("episode", {}).get("duration", DURATION), sim)
@@ -703,6 +734,8 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     mfpt = _mfpt_config(args)
     if args.mfpt_only:
         grid = _without_axes(args, grid)
+    if args.speeds:
+        return _robustness_per_speed(args, gains, sim, grid, duration, mfpt)
     out = _out_folder(args.out)
     result = robustness(gains, duration=duration, sim=sim, grid=grid, executor=args.executor or "process",
                         workers=args.workers, mfpt=mfpt)  # fmt: skip
@@ -718,6 +751,31 @@ def cmd_robustness(args: argparse.Namespace) -> int:
         print(format_report(result, title=title))
         if out is not None:
             print(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
+    return 0
+
+
+def _robustness_per_speed(args: argparse.Namespace, gains, sim, grid, duration: float, mfpt) -> int:
+    """``biped robustness --speeds LIST``: the referee's grid walked at each commanded speed."""
+    from biped.experiments.robustness import RESULT_NAME, format_report, robustness, write_robustness
+
+    if args.speed is not None:
+        raise BipedError("--speeds walks the grid at each of its speeds; drop --speed")
+    out = _out_folder(args.out)
+    results = {}
+    for speed in args.speeds:
+        at = _with_speed(sim, f"{speed!r}")
+        result = robustness(gains, duration=duration, sim=at, grid=grid, executor=args.executor or "process",
+                            workers=args.workers, mfpt=mfpt)  # fmt: skip
+        title = f"biped robustness --gains {args.gains} --speed {speed:g} ({duration:g} s walks)"
+        if out is not None:
+            write_robustness(result, out / f"speed_{speed:g}", title=title)
+        results[f"{speed:g}"] = result
+        if not args.json:
+            print(format_report(result, title=title))
+    if args.json:
+        _print_json({speed: result.to_dict() for speed, result in results.items()})
+    elif out is not None:
+        print(f"  wrote {out}/speed_V/ ({RESULT_NAME} and the survival map) for V in {', '.join(results)}")
     return 0
 
 
@@ -800,7 +858,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     sim = _config(args.config, gains=None if args.replay else (args.gains or "walker")).sim
     if args.replay is not None and (args.floor_step or args.rough is not None):
         raise BipedError("--replay shows a saved walk on the ground it was walked on; drop --floor-step and --rough")
-    sim = _with_terrain(sim, args.floor_step, args.rough)
+    sim = _with_speed(_with_terrain(sim, args.floor_step, args.rough), args.speed)
     gains = args.gains or "walker"
     if args.screenshot is not None:
         from biped.viewer.screenshot import Interrupted, screenshot
@@ -976,6 +1034,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gains", default="walker", metavar="NAME|FILE", help="a shipped gain set or a JSON file (default walker)")
     p.add_argument("--duration", type=_finite_float, metavar="S", help="seconds of walking (default 30)")
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
+    p.add_argument("--speed", type=_speed_value, metavar="V", help=_SPEED_ANALYSIS)
     p.add_argument("--out", metavar="DIR", help="write analysis.json, phase_portraits.png, convergence.png and steps.png here")
     p.add_argument("--design-step-feedback", metavar="FILE.json",
                    help="instead: design the step-to-step feedback (a discrete LQR on the limit cycle's return map, moving "
@@ -989,6 +1048,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="FILE.toml",
                    help="config: its robot, controller, initial condition and slope make the nominal walk; the lists of "
                         "its [perturbations] become the grid's axes")  # fmt: skip
+    p.add_argument("--speed", type=_speed, metavar="V|V1@T1,...", help=_SPEED_HELP)
+    p.add_argument("--speeds", type=_speed_list, metavar="V1,V2,...",
+                   help="the whole grid at each of these commanded speeds (m/s): a survival map per speed")
     _add_axis_options(p)
     p.add_argument("--mfpt", type=_finite_float, metavar="H",
                    help="also estimate the mean first-passage time (MFPT, in steps, with its 95%% interval) on rough "
@@ -1011,6 +1073,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gains", metavar="NAME|FILE", help="a shipped gain set or a JSON file (default walker)")
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
     p.add_argument("--replay", metavar="TRAJECTORY.npz", help="play back a walk saved by 'biped walk --out DIR' instead")
+    p.add_argument("--speed", type=_speed, metavar="V|V1@T1,...", help=_SPEED_HELP + "; + and - change it live by 0.05 m/s")
     p.add_argument("--floor-step", type=_floor_steps, action="append", metavar="X,DZ", help=_FLOOR_STEP_HELP)
     p.add_argument("--rough", type=_rough, metavar="H[,SEED]", help=_ROUGH_HELP)
     p.add_argument("--port", type=_port, default=0, metavar="N", help="port to serve on (default 0: the first free one from 8080)")

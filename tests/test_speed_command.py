@@ -291,3 +291,31 @@ def test_cruise_walks_its_own_default_command_and_the_cli_overrides_it():
 
     settings = load_gain_set("cruise").settings["controller"]
     assert settings["speed"] == 0.9 and settings["speed_self"] == 0.9 and len(settings["speed_anchors"]) == 3
+
+
+def test_analyze_takes_one_speed_and_robustness_a_list():
+    from _cli import assert_one_line_error, run_cli
+
+    assert_one_line_error(run_cli("analyze", "--speed", "0.5,0.8@10"), "takes one speed in m/s")
+    assert_one_line_error(run_cli("robustness", "--speeds", "0.5,fast"), "the speed 'fast' is not a number")
+    assert_one_line_error(run_cli("robustness", "--speeds", "0.5", "--speed", "0.6", "--slopes", "none"),
+                          "--speeds walks the grid at each of its speeds; drop --speed")  # fmt: skip
+    assert_one_line_error(run_cli("view", "--speed", "0"), "the speed must be above 0")
+
+
+@pytest.mark.slow
+def test_robustness_per_commanded_speed():
+    """A small grid (one push each way at one phase, 8 s walks) at two commanded speeds: one report each."""
+    import json
+
+    from _cli import run_cli
+    from biped.sim.axes import AXES
+
+    none = [arg for a in AXES.values() if a.refereed and a.key != "push_impulses" for arg in (a.flag, "none")]
+    proc = run_cli("robustness", "--gains", "cruise", "--speeds", "0.5,0.8", "--duration", "8", *none,
+                   "--push-impulses=-1,1", "--push-phases", "0.5", "--json", "--executor", "serial")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    reports = json.loads(proc.stdout)
+    assert sorted(reports) == ["0.5", "0.8"]
+    assert all(r["nominal"]["survived"] for r in reports.values())
+    assert reports["0.8"]["nominal"]["distance_m"] > reports["0.5"]["nominal"]["distance_m"]
