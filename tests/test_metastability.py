@@ -293,3 +293,7 @@ def test_robustness_mfpt_only_prints_and_writes_the_mfpt(capsys, tmp_path):
     saved = json.loads((tmp_path / "r" / "robustness.json").read_text())
     assert saved["metastability"]["summary"] == line
     assert saved["metastability"]["mfpt"]["episodes"] == 2 and saved["cases"] == []
+    import html
+
+    page = (tmp_path / "r" / "report.html").read_text()
+    assert "<h3>Metastability</h3><p>" + html.escape(line) + "</p>" in page

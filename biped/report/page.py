@@ -500,6 +500,13 @@ def _range_label(kind: str) -> tuple[str, str]:
     return (str(kind), "") if axis is None else (axis.name.replace("_", " "), axis.unit)
 
 
+def _mfpt_line(meta: Any) -> str:
+    """The MFPT's one line (``biped robustness --mfpt``), its note after it; "" when it was not asked for."""
+    if not isinstance(meta, dict) or not isinstance(meta.get("summary"), str):
+        return ""
+    return meta["summary"] + (f" ({meta['note']})" if isinstance(meta.get("note"), str) and meta["note"] else "")
+
+
 def robustness_section(study: read.Study) -> dict[str, Any]:
     data = study.data
     nominal = data["nominal"]
@@ -534,6 +541,7 @@ def robustness_section(study: read.Study) -> dict[str, Any]:
         "ranges": table(["what changes", "range survived", "unit", "grid values survived"], range_rows, sortable=False,
                         caption="The contiguous range around the nominal value that survives.") if range_rows else None,
         "note": fmt(data.get("note")) if data.get("note") else "",
+        "mfpt": _mfpt_line(data.get("metastability")),
         "figures": [_figure(p, "Survival map: pushes by impulse and phase of the step, slopes, masses, friction") for p in study.figures.values()],
     }  # fmt: skip
 
