@@ -29,6 +29,8 @@ import numpy as np
 from biped.control import modulation
 from biped.control.config import ControllerConfig
 from biped.control.modulation import Modulator
+from biped.control.command import MAX_SPEED
+from biped.control.speed import speed_modulator
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control.events import fall_reason
 from biped.control.fsm import FsmState, Phase
@@ -50,6 +52,9 @@ from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel 
 #: The model of a recorded walk (the viewer's replay): the runtime's, on the walk's slope in rad and terrain.
 episode_model = world_model
 _P_FALL_HEIGHT = PARAMS.at.fall_height
+#: The lowest target change_speed goes to (m/s): a command must stay above 0.
+MIN_COMMAND = 0.05  # m/s
+
 
 class LiveEpisode:
     """One episode of ``biped walk``, advanced by :meth:`tick`.
@@ -100,7 +105,9 @@ class LiveEpisode:
         self.gains = load_gains(gains)
         self.spec = spec or RobotSpec()
         self.config = controller or ControllerConfig()
-        self.modulator = modulation.chain(step_feedback(self.config), modulators)
+        self.speed = speed_modulator(self.config, self.spec)  # [controller] speed (None: no command)
+        self._command0 = None if self.speed is None else self.speed.command  # what reset() starts over with
+        self.modulator = modulation.chain(step_feedback(self.config), modulators, self.speed)
         self.initial = initial or InitialCondition()
         self.push = None if push is None else (check_finite_number(push[0], "push time"), check_push_impulse(push[1], "push impulse"))
         self.terrain = check_terrain(terrain)
@@ -108,6 +115,8 @@ class LiveEpisode:
         self.slope_deg = self.world.slope_deg
         self.substeps, self.period = self.world.substeps, self.world.period
         self.model, self.data, self.physics = self.world.model, self.world.data, self.world.physics
+        if self.speed is not None:
+            self.speed.bind(self.data.qpos)  # the hip's distance at each exchange, as biped.simulate does
         slope = self.world.slope
         self._params0 = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
         self._params0.flags.writeable = False
@@ -145,6 +154,8 @@ class LiveEpisode:
         self.tick_qpos[:], self.tick_qvel[:] = self.data.qpos, self.data.qvel
         self.ticks = 0
         self._exchanged = False
+        if self.speed is not None:  # the command as given, not as the keys changed it
+            self.speed.command = self._command0
         if self.modulator is not None:
             self._params[:] = self._params0
             self.modulator.reset(self._params0)
@@ -172,6 +183,26 @@ class LiveEpisode:
         """m, how far the support ankle has moved forward since the start (as in the walk summary)."""
         support = self.controller.state.support
         return self.physics.measure().leg_state(support).ankle_x - self._start_x
+
+    @property
+    def commanded_speed(self) -> float | None:
+        """m/s, the command the laws see now (rate-limited), or None without a commanded speed."""
+        return None if self.speed is None else self.speed.command.at(self.time)
+
+    @property
+    def measured_speed(self) -> float | None:
+        """m/s, the last stride's speed as the speed tracking measured it, or None before one (or without a command)."""
+        return self.speed.steps[-1][1] if self.speed is not None and self.speed.steps else None
+
+    def change_speed(self, delta: float) -> float | None:
+        """Changes the commanded speed's target by ``delta`` m/s from now on (kept within (0, MAX_SPEED]);
+        the laws see it rate-limited.  Returns the new target, or None without a commanded speed."""
+        if self.speed is None:
+            return None
+        command = self.speed.command
+        target = min(MAX_SPEED, max(MIN_COMMAND, round(command.target(self.time) + delta, 6)))
+        self.speed.command = command.changed(self.time, target)
+        return target
 
     @property
     def diverged(self) -> bool:

@@ -33,7 +33,7 @@ import numpy as np
 from mujoco.studio import messages, sim, step_control
 
 from biped.viewer.episode import LiveEpisode
-from biped.viewer.messages import EpisodeStatus
+from biped.viewer.messages import EpisodeStatus, SpeedEvent
 from biped.viewer.pacing import Pacer
 
 logger = logging.getLogger(__name__)
@@ -141,7 +141,16 @@ class LiveStepper(step_control.StepControl):
             fall_time=episode.fall_time,
             fall_reason=episode.fall_reason,
             speed=round(self.pacer.measured),
+            commanded_speed=None if episode.commanded_speed is None else round(episode.commanded_speed, 3),
+            measured_speed=None if episode.measured_speed is None else round(episode.measured_speed, 3),
         )
+
+    @messages.handler
+    def _on_speed(self, event: SpeedEvent) -> bool:
+        """The panel's + / - : the commanded speed's target moves by the event's delta from now on."""
+        self.episode.change_speed(event.delta)
+        self._publish()
+        return True
 
     # --- starting over ------------------------------------------------------------
     @messages.handler(priority=messages.Priority.INTERNAL - 1)  # after ViewerHandle's and SimHistory's

@@ -26,6 +26,8 @@ class EpisodeStatus(messages.Snapshot):
       fall_reason: why it fell, or None.
       end_time: s, the end of a replayed trajectory (0 when live).
       speed: % of real time achieved over the last half second (negative until measured).
+      commanded_speed: m/s, the commanded walking speed the laws see now, or None without one.
+      measured_speed: m/s, the last stride's speed, or None before one (or without a command).
     """
 
     mode: str
@@ -37,6 +39,8 @@ class EpisodeStatus(messages.Snapshot):
     fall_reason: str | None = None
     end_time: float = 0.0
     speed: float = -1.0
+    commanded_speed: float | None = None
+    measured_speed: float | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,3 +48,10 @@ class SeekEvent(messages.Event):
     """Viewer -> simulation: show the replayed trajectory at ``time`` s (the panel's time slider)."""
 
     time: float
+
+
+@dataclasses.dataclass(frozen=True)
+class SpeedEvent(messages.Event):
+    """Viewer -> simulation: change the commanded walking speed by ``delta`` m/s (the panel's keys and buttons)."""
+
+    delta: float

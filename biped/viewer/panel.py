@@ -18,7 +18,7 @@ from mujoco.studio import messages, plugin, ux
 from mujoco.studio import app as studio_app
 from mujoco.studio.dear_imgui import dear_imgui as imgui
 
-from biped.viewer.messages import EpisodeStatus, SeekEvent
+from biped.viewer.messages import EpisodeStatus, SeekEvent, SpeedEvent
 
 CAMERA_DISTANCE = 2.4  # m from the torso: the whole 1.2 m robot and a step either side
 CAMERA_ELEVATION = -12.0  # degrees, looking slightly down onto the floor
@@ -26,6 +26,8 @@ CAMERA_AZIMUTH = 90.0  # degrees: from the robot's right side, walking to the ri
 CAMERA_LOOKAT_HEIGHT = 0.45  # m above the floor, about the hips, before tracking takes over
 _WINDOW_POS = (200.0, 40.0)  # px, top left of the biped window when first shown
 _SLIDER_WIDTH = 240.0  # px, the replay's time slider
+#: The panel's + and - keys and buttons change the commanded speed by this (m/s).
+SPEED_STEP = 0.05  # m/s
 
 
 class BipedPanel(plugin.ViewerPlugin):
@@ -72,6 +74,15 @@ class BipedPanel(plugin.ViewerPlugin):
         if expanded and status is not None:
             for line in status_lines(status):
                 imgui.TextUnformatted(line)
+            if status.mode == "live" and status.commanded_speed is not None:
+                delta = speed_keys(imgui.IsKeyChordPressed, imgui.GetIO().WantCaptureKeyboard)
+                if imgui.Button(f"-{SPEED_STEP:g} m/s"):
+                    delta = -SPEED_STEP
+                imgui.SameLine()
+                if imgui.Button(f"+{SPEED_STEP:g} m/s"):
+                    delta = SPEED_STEP
+                if delta:
+                    self.viewer.send_to_sim(SpeedEvent(delta=delta))
             if status.mode == "replay" and status.end_time > 0:
                 imgui.SetNextItemWidth(_SLIDER_WIDTH)
                 changed, t = imgui.SliderFloat("time", status.time, 0.0, status.end_time, "%.2f s")
@@ -104,6 +115,20 @@ def select_torso(perturb: mujoco.MjvPerturb, model: mujoco.MjModel) -> None:
     perturb.localpos[:] = model.body_ipos[torso]
 
 
+def speed_keys(pressed: Callable[[int], bool], typing: bool = False) -> float:
+    """m/s, how the keys pressed this frame change the commanded speed: ``+`` (Shift and ``=``) or the
+    keypad's ``+`` raise it by SPEED_STEP, ``_`` (Shift and ``-``) or the keypad's ``-`` lower it; plain
+    ``-`` and ``=`` stay Studio's (its Speed slider).  Nothing while a text field has the keyboard."""
+    if typing:
+        return 0.0
+    shift = int(imgui.Key.Shift)
+    if pressed(int(imgui.Key.KeypadAdd)) or pressed(int(imgui.Key.Equal) | shift):
+        return SPEED_STEP
+    if pressed(int(imgui.Key.KeypadSubtract)) or pressed(int(imgui.Key.Minus) | shift):
+        return -SPEED_STEP
+    return 0.0
+
+
 def status_lines(status: EpisodeStatus) -> list[str]:
     """The biped window's text, one line each."""
     what = "gains" if status.mode == "live" else "replay of"
@@ -112,6 +137,9 @@ def status_lines(status: EpisodeStatus) -> list[str]:
         lines.append(f"fell at {status.fall_time:.2f} s ({status.fall_reason})")
         if status.mode == "live":
             lines.append("Reset (Backspace) starts over")
+    if status.commanded_speed is not None:
+        measured = "-" if status.measured_speed is None else f"{status.measured_speed:.2f}"
+        lines.append(f"speed {measured} m/s, commanded {status.commanded_speed:.2f} m/s   (+ / _ change it)")
     if status.speed >= 0:
         lines.append(f"running at {status.speed:.0f} % of real time")
     return lines
