@@ -8,8 +8,8 @@ For each gain set, up to four variants of the same gains:
 * ``balance off`` and ``balance off + step feedback``, for a set with balance feedback: the
   step feedback is designed on the balance-off walk's own cycle, when it has one.
 
-For each variant it prints the measured max |Floquet multiplier| (``biped analyze``'s, of the
-closed loop when the feedback is on), the design's predicted open- and closed-loop ones, and the
+For each variant it prints the measured max |Floquet multiplier| (``biped analyze``'s over 30 s
+and over 60 s, with their 16-84 % intervals; of the closed loop when the feedback is on), the design's predicted open- and closed-loop ones, and the
 referee's verdicts (``biped robustness``'s default grid, 20 s walks): cases survived, the largest
 push survived at every phase, the contiguous ranges.
 
@@ -39,12 +39,17 @@ def _controller(sim: SimConfig, **changes) -> SimConfig:
 
 def _measure(gains, sim: SimConfig, *, executor: str, workers: int | None, duration: float) -> dict[str, Any]:
     cycle = analyze(gains, sim=sim, local=False)
+    longer = analyze(gains, sim=sim, local=False, duration=60.0)
     ref = robustness(gains, sim=sim, duration=duration, executor=executor, workers=workers).to_dict()
     pushes = [c for c in ref["cases"] if c["kind"] == "push"]
     return {
         "walks": not cycle.summary["fell"],
         "cycle": cycle.reason,
         "max_floquet": cycle.max_floquet,
+        "max_floquet_interval": cycle.max_floquet_interval,
+        "tail_band": cycle.band,
+        "max_floquet_60s": longer.max_floquet,
+        "max_floquet_interval_60s": longer.max_floquet_interval,
         "referee": {
             "cases": len(ref["cases"]),
             "survived": sum(c["survived"] for c in ref["cases"]),

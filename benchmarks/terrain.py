@@ -5,7 +5,8 @@ Prints JSON with, all measured in this one run on this machine:
 * ``cost``: the median wall and CPU time of one 5.5 s walk recorded for the
   fitness (``simulate(record="fitness")``, the evaluation's simulation) of
   ``--gains`` on the plane and on rough ground (+-``--rough`` m, pieces 0.1 m,
-  the default 80 m of it: 800 box geoms), timed in interleaved rounds so that
+  the default 80 m of it: 800 box geoms, of which simulate builds the 200 a
+  5.5 s walk can reach), timed in interleaved rounds so that
   other processes' load falls on both alike, and their ``ratio``; the walk
   must not fall on either (the same simulated time); and ``compile_ms``, the
   one-off cost of building the rough world's model (the runtime caches it);
@@ -28,7 +29,7 @@ from biped.experiments.robustness import Grid, robustness
 from biped.sim.axes import AXES
 from biped.sim.runtime import world_model
 from biped.sim.simulate import simulate
-from biped.sim.terrain import Terrain
+from biped.sim.terrain import REACH_SPEED, Terrain
 from biped.robot.spec import RobotSpec
 
 from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
@@ -58,8 +59,10 @@ def cost(gains: str, rough: float, seed: int, repeats: int) -> dict:
         "flat_ms": lambda: simulate(gains, duration=DURATION, record="fitness"),
         "rough_ms": lambda: simulate(gains, duration=DURATION, record="fitness", terrain=terrain),
     }
-    out: dict[str, object] = {"gains": gains, "rough_height_m": rough, "rough_seed": seed,
-                              "ground_boxes": len(terrain.segments()), "simulated_s": DURATION, "repeats": repeats}  # fmt: skip
+    built = terrain.within(REACH_SPEED * DURATION + 1.0)  # what simulate builds for the episode
+    out: dict[str, object] = {"gains": gains, "rough_height_m": rough, "rough_seed": seed, "simulated_s": DURATION,
+                              "ground_boxes": len(terrain.segments()), "ground_boxes_built": len(built.segments()),
+                              "repeats": repeats}  # fmt: skip
     for label, clock in (("", time.perf_counter), ("cpu_", time.process_time)):
         times = _interleaved(fns, repeats, clock)
         out.update({label + k: round(v, 2) for k, v in times.items()})

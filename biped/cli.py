@@ -131,7 +131,7 @@ def _int_list(text: str) -> tuple[int, ...]:
         raise argparse.ArgumentTypeError(f"needs comma-separated integers, got {text!r}") from None
 
 
-_FLOOR_STEP_HELP = ("a floor step: from X m on the floor is DZ m higher (negative: down; X >= 0.15 m, |DZ| <= 0.2 m); "
+_FLOOR_STEP_HELP = ("a floor step: from X m on the floor is DZ m higher (negative: down; X >= 0.15 m, DZ within +-0.2 m); "
                     "X,DZ pairs, comma-separated or the flag repeated, over the config's [terrain]")
 _ROUGH_HELP = "rough ground from 0.2 m on: heights uniform in +-H m (<= 0.1), changing every 0.1 m, seed SEED (default 0)"
 

@@ -243,6 +243,20 @@ def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path):
     # robust-step's own gains and settings (its step feedback taken out): robust's as it shipped with it
     proc = run_cli("analyze", "--gains", "robust-step", "--design-step-feedback", out)
     assert proc.returncode == 0, proc.stderr
-    assert "A (state)             3 x 3" in proc.stdout and "max |lambda|          0.595 -> 0.414" in proc.stdout
+    assert "A (state)             3 x 3" in proc.stdout and "max |lambda|          0.595 -> 0.323" in proc.stdout
     written, shipped = load_gain_set(out), load_gain_set("robust-step")
     assert written.settings == shipped.settings and written.gains == shipped.gains  # the shipped set is its output
+
+
+def test_the_viewers_episode_feeds_back_as_simulate_does():
+    from biped.viewer.episode import LiveEpisode
+
+    config = ControllerConfig(step_feedback=TABLE)
+    traj = biped.simulate("walker", duration=3.0, controller=config)
+    episode = LiveEpisode("walker", controller=config)
+    rows = []
+    for _ in range(len(traj.time)):
+        episode.tick()
+        rows.append(episode.tick_qpos.copy())
+    assert np.array_equal(np.array(rows), traj.qpos) and len(traj.exchange_states) >= 3
+    assert not np.array_equal(traj.qpos, biped.simulate("walker", duration=3.0).qpos)  # it did feed back

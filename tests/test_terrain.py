@@ -339,3 +339,39 @@ def test_the_animation_draws_the_ground_it_walks_on(tmp_path):
     # the lower floor: the stepped walk's ground line is some pixels below the flat one's
     rows = lambda img: np.flatnonzero((img[:, : img.shape[1] // 8] < 160).any(axis=1))  # noqa: E731 dark ground pixels, left edge
     assert rows(frames["stepped"]).max() > rows(frames["flat"]).max()
+
+
+def test_the_slope_stays_tilted_gravity_on_terrain():
+    t = Terrain.step(1.0, 0.01)
+    model = world_model(RobotSpec(), np.radians(2.0), t)
+    g = RobotSpec().gravity
+    np.testing.assert_allclose(model.opt.gravity, [-g * np.sin(np.radians(2.0)), 0.0, -g * np.cos(np.radians(2.0))])
+    assert len(_boxes(model)[2]) == 2
+    both = simulate("robust", duration=3.0, record="fitness", slope_deg=2.0, terrain=t).summary
+    assert both != simulate("robust", duration=3.0, record="fitness", slope_deg=2.0).summary
+    assert both != simulate("robust", duration=3.0, record="fitness", terrain=t).summary
+
+
+def test_the_referees_report_and_files_carry_the_terrain_axes(tmp_path):
+    import json
+
+    from biped.experiments import robustness as rb
+    from biped.sim.axes import AXES
+
+    off = {a.key: () for a in AXES.values() if a.refereed}
+    grid = rb.Grid(**{**off, "floor_steps": (0.01,), "rough_heights": (0.005,)}, push_phases=(0.0, 0.5), push_step=2,
+                   rough_seeds=(1, 2))  # fmt: skip
+    result = rb.robustness("robust", duration=4.0, grid=grid, executor="serial")
+    assert len(result.cases) == 1 + 2 + 1 + 2  # each nominal once, each value at every phase / seed
+    text = rb.format_report(result)
+    assert "floor step" in text and "rough" in text
+    rb.write_robustness(result, tmp_path)
+    data = json.loads((tmp_path / rb.RESULT_NAME).read_text())
+    assert data["grid"]["floor_step"] == [0.0, 0.01] and data["grid"]["rough_seeds"] == [1, 2]
+    edges = [c["edge_x_m"] for c in data["cases"] if c["kind"] == "floor_step" and c["value"]]
+    seeds = [c["seed"] for c in data["cases"] if c["kind"] == "rough" and c["value"]]
+    assert len(edges) == 2 and edges[0] < edges[1] and seeds == [1, 2]
+    for kind in ("floor_step", "rough"):
+        values, ok = result.survived(kind)
+        expected = [v for v in data["ranges"][kind]] if data["ranges"][kind] else None
+        assert expected is None or (expected[0] in values and expected[1] in values)

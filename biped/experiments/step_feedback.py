@@ -11,8 +11,13 @@ from the same base state), and designs a discrete LQR gain
 
 * ``Q = q I``: every principal direction of the section point (in SCALE
   units: 0.01 m, 0.05 rad, 0.1 m/s, 0.5 rad/s) costs the same;
-* ``R = r diag(1 / input_scale^2)``: an offset of one :data:`INPUT_SCALE`
-  of a parameter costs what one SCALE unit of the state does.
+* ``R = r diag(1 / input_scale^2)``, ``r`` = :data:`R_WEIGHT` = 10: an
+  offset of one :data:`INPUT_SCALE` of a parameter costs what ten SCALE
+  units of the state do.  The section point jitters by about half a SCALE
+  unit from one walk to the next only because events fall on 3 ms ticks;
+  with ``r = 1`` the feedback follows that jitter (measured on robust: the
+  closed loop's max |Floquet| 0.62 over 30 s and 0.88 over 60 s, open loop
+  0.59 and 0.53), with ``r = 10`` it does not (0.39 and 0.43).
 
 The gain, mapped back to the section's physical coordinates, is written
 into a copy of the gain set as ``controller.step_feedback``
@@ -51,7 +56,7 @@ INPUT_SCALE = {"theta_sp2": 0.02, "kpo": 1.0, "theta_sp3": 0.02, "omega_sp2": 0.
 #: a parameter further.
 LIMIT_UNITS = 4.0  # input units
 Q_WEIGHT = 1.0  # -, per squared SCALE unit of the state
-R_WEIGHT = 1.0  # -, per squared INPUT_SCALE unit of an offset
+R_WEIGHT = 10.0  # -, per squared INPUT_SCALE unit of an offset (see the module doc for why not 1)
 
 
 @dataclasses.dataclass

@@ -91,7 +91,7 @@ class Terrain:
     floor_steps: tuple[tuple[float, float], ...] = setting(
         (), unit="m",
         doc=f"Floor-height steps [x, dz]: from x on, the floor is dz higher (cumulative; negative: down). "
-        f"x >= {FLAT_START:g} m (the start stands on the flat), |dz| <= {MAX_STEP:g} m.",
+        f"x >= {FLAT_START:g} m (the start stands on the flat), dz within +-{MAX_STEP:g} m.",
     )
     rough_height: float = setting(
         0.0, unit="m", doc=f"Rough ground: each piece's height is uniform in +-rough_height (0: none; at most {MAX_ROUGH_HEIGHT:g} m)."
