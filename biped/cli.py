@@ -726,12 +726,13 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     from biped.control.gains import load_gains
 
-    sim = _with_speed(_config(args.config, gains=args.gains).sim, args.speed)
+    config = _config(args.config, gains=args.gains)
+    sim = _with_speed(config.sim, args.speed)
     gains = load_gains(args.gains)
     given = _given_tables(args.config)
     duration = _episode_duration(args.duration, given.get("episode", {}).get("duration", DURATION), sim)
     grid = _robustness_grid(args, given.get("perturbations", {}), sim)
-    mfpt = _mfpt_config(args)
+    mfpt = _mfpt_config(args, config.metastability)
     if args.mfpt_only:
         grid = _without_axes(args, grid)
     if args.speeds:
@@ -779,17 +780,22 @@ def _robustness_per_speed(args: argparse.Namespace, gains, sim, grid, duration: 
     return 0
 
 
-def _mfpt_config(args: argparse.Namespace):
-    """The MFPT's settings from --mfpt H and its --mfpt-* flags (None without --mfpt)."""
+def _mfpt_config(args: argparse.Namespace, table):
+    """The MFPT's settings: a config's [metastability] table (``table``, None without one), with --mfpt H
+    and the --mfpt-* flags over it key by key; None (no MFPT) with neither."""
+    import dataclasses
+
     from biped.experiments.metastability import MFPTConfig
 
-    flags = {"seeds": args.mfpt_seeds, "duration": args.mfpt_duration, "warmup": args.mfpt_warmup}
-    if args.mfpt is None:
-        given = [f"--mfpt-{k}" for k, v in flags.items() if v is not None] + (["--mfpt-only"] if args.mfpt_only else [])
-        if given:
-            raise BipedError(f"{given[0]} sets up the MFPT on rough ground; give its height too, e.g. --mfpt 0.01")
+    flags = {"height": args.mfpt, "seeds": args.mfpt_seeds, "duration": args.mfpt_duration, "warmup": args.mfpt_warmup}
+    given = {key: value for key, value in flags.items() if value is not None}
+    if table is None and args.mfpt is None:
+        named = [f"--mfpt-{key}" for key in given] + (["--mfpt-only"] if args.mfpt_only else [])
+        if named:
+            raise BipedError(f"{named[0]} sets up the MFPT on rough ground; give its height too, e.g. --mfpt 0.01 "
+                             "(or a config's [metastability] table)")  # fmt: skip
         return None
-    return MFPTConfig(height=args.mfpt, **{k: v for k, v in flags.items() if v is not None})
+    return dataclasses.replace(table or MFPTConfig(), **given)
 
 
 def _without_axes(args: argparse.Namespace, grid):
@@ -1047,7 +1053,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_finite_float, metavar="S", help="seconds of every walk (default: the config's [episode] duration, else 20)")
     p.add_argument("--config", metavar="FILE.toml",
                    help="config: its robot, controller, initial condition and slope make the nominal walk; the lists of "
-                        "its [perturbations] become the grid's axes")  # fmt: skip
+                        "its [perturbations] become the grid's axes; its [metastability] table asks for the MFPT")  # fmt: skip
     p.add_argument("--speed", type=_speed, metavar="V|V1@T1,...", help=_SPEED_HELP)
     p.add_argument("--speeds", type=_speed_list, metavar="V1,V2,...",
                    help="the whole grid at each of these commanded speeds (m/s): a survival map per speed")

@@ -234,19 +234,34 @@ def test_the_warmup_steps_are_on_flat_ground():
 @pytest.mark.parametrize(
     "field, value, message",
     [
-        ("height", 0.0, r"rough height must be in \(0, 0.1\] m, got 0"),
-        ("height", 0.2, r"rough height must be in \(0, 0.1\] m, got 0.2"),
-        ("height", float("nan"), "rough height must be finite"),
-        ("seeds", 0, "seeds must be an integer >= 1"),
-        ("duration", 601.0, "walk duration 601 s is more than the 600 s"),
-        ("warmup", -1, "warm-up steps must be an integer >= 0"),
+        ("height", 0.0, "rough height (--mfpt, [metastability] height) must be in (0, 0.1] m, got 0;"),
+        ("height", 0.2, "rough height (--mfpt, [metastability] height) must be in (0, 0.1] m, got 0.2;"),
+        ("height", float("nan"), "rough height (--mfpt, [metastability] height) must be finite"),
+        ("seeds", 0, "seeds (--mfpt-seeds, [metastability] seeds) must be an integer >= 1"),
+        ("duration", 601.0, "walk duration (--mfpt-duration, [metastability] duration) 601 s is more than the 600 s"),
+        ("warmup", -1, "warm-up steps (--mfpt-warmup, [metastability] warmup) must be an integer >= 0"),
     ],
 )
 def test_bad_mfpt_settings_are_one_line_errors(field, value, message):
+    import re
+
     from biped.experiments.metastability import MFPTConfig
 
-    with pytest.raises(BipedError, match=message):
+    with pytest.raises(BipedError, match=re.escape(message)):
         MFPTConfig(**{field: value})
+
+
+def test_a_config_metastability_table_is_checked_and_read(tmp_path):
+    from biped.experiments.config import ExperimentConfig
+    from biped.experiments.metastability import MFPTConfig
+
+    good, typo = tmp_path / "good.toml", tmp_path / "typo.toml"
+    good.write_text("[metastability]\nheight = 0.005\nseeds = 3\n")
+    typo.write_text("[metastability]\nheigth = 0.005\n")
+    assert ExperimentConfig.load(good).metastability == MFPTConfig(height=0.005, seeds=3)
+    assert ExperimentConfig.load(None).metastability is None
+    with pytest.raises(BipedError, match=r"unknown key 'heigth' in \[metastability\] of .*typo.toml; known: duration, height"):
+        ExperimentConfig.load(typo)
 
 
 def test_the_rough_ground_outlasts_the_walk():
@@ -266,9 +281,9 @@ def test_the_rough_ground_outlasts_the_walk():
     [
         (["--mfpt-seeds", "3"], "--mfpt-seeds sets up the MFPT on rough ground; give its height too, e.g. --mfpt 0.01"),
         (["--mfpt-only"], "--mfpt-only sets up the MFPT on rough ground"),
-        (["--mfpt", "0.5"], "the MFPT's rough height must be in (0, 0.1] m, got 0.5"),
-        (["--mfpt", "0.01", "--mfpt-seeds", "0"], "the MFPT's seeds must be an integer >= 1, got 0"),
-        (["--mfpt", "0.01", "--mfpt-duration", "700"], "the MFPT's walk duration 700 s is more than the 600 s"),
+        (["--mfpt", "0.5"], "the MFPT's rough height (--mfpt, [metastability] height) must be in (0, 0.1] m, got 0.5"),
+        (["--mfpt", "0.01", "--mfpt-seeds", "0"], "the MFPT's seeds (--mfpt-seeds, [metastability] seeds) must be an integer >= 1, got 0"),
+        (["--mfpt", "0.01", "--mfpt-duration", "700"], "the MFPT's walk duration (--mfpt-duration, [metastability] duration) 700 s is more than the 600 s"),
         (["--mfpt", "0.01", "--mfpt-only", "--slopes", "1"], "--mfpt-only runs no grid; drop --slopes or --mfpt-only"),
     ],
 )
@@ -280,12 +295,24 @@ def test_robustness_mfpt_flags_bad_input_is_one_line(capsys, args, message):
     assert code == 2 and len(err) == 1 and message in err[0], err
 
 
+def test_a_bad_metastability_table_is_one_line(capsys, tmp_path):
+    from biped import cli
+
+    config = tmp_path / "bad.toml"
+    config.write_text("[metastability]\nheight = 0.5\n")
+    code = cli.main(["robustness", "--gains", "robust", "--config", str(config)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "[metastability] height) must be in (0, 0.1] m, got 0.5" in err[0], err
+
+
 @pytest.mark.slow
 def test_robustness_mfpt_only_prints_and_writes_the_mfpt(capsys, tmp_path):
     from biped import cli
 
-    code = cli.main(["robustness", "--gains", "robust", "--duration", "3", "--mfpt", "0.01", "--mfpt-seeds", "2",
-                     "--mfpt-duration", "8", "--mfpt-only", "--executor", "serial", "--out", str(tmp_path / "r")])
+    config = tmp_path / "mfpt.toml"
+    config.write_text("[metastability]\nheight = 0.02\nseeds = 5\nduration = 8\n")  # the flags go over it
+    code = cli.main(["robustness", "--gains", "robust", "--duration", "3", "--config", str(config), "--mfpt", "0.01",
+                     "--mfpt-seeds", "2", "--mfpt-only", "--executor", "serial", "--out", str(tmp_path / "r")])
     out = capsys.readouterr().out
     assert code == 0
     line = next(s.strip() for s in out.splitlines() if s.strip().startswith("MFPT on"))

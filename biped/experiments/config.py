@@ -9,6 +9,7 @@ errors, never ignored)::
     [fitness]      # biped.criteria.FitnessConfig fields
     [episode]      # duration, slope_deg, push = [time, impulse]
     [learn]        # LearnConfig: how to learn (start, weights, optimizer, budget ...)
+    [metastability]  # biped.experiments.metastability.MFPTConfig: biped robustness's MFPT on rough ground
 
 :meth:`ExperimentConfig.load` parses and validates it; each table becomes the
 matching frozen dataclass, so a typo fails at once with a one-line message.
@@ -31,6 +32,7 @@ from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
 from biped.settings import setting
 from biped.evaluate.base import check_local_workers
 from biped.evaluate.registry import EVALUATOR_KINDS
+from biped.experiments.metastability import MFPTConfig
 from biped.optimize import methods
 from biped.control.gains import settings_under
 from biped.sim.config import SimConfig
@@ -230,7 +232,7 @@ class LearnConfig:
 
 
 
-ALL_TABLES = SIM_TABLES + ("fitness", "learn")
+ALL_TABLES = SIM_TABLES + ("fitness", "learn", "metastability")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -242,6 +244,8 @@ class ExperimentConfig:
       fitness: the ``[fitness]`` table.
       learn: the ``[learn]`` table as written (made a :class:`LearnConfig`, with
         the command line's flags over it, by :meth:`learn_config`).
+      metastability: the ``[metastability]`` table (``biped robustness`` estimates the MFPT on
+        rough ground when it is given), None without one.
       source: where it came from, for messages.
     """
 
@@ -249,6 +253,7 @@ class ExperimentConfig:
     fitness: FitnessConfig = dataclasses.field(default_factory=FitnessConfig)
     learn: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     source: str = "defaults"
+    metastability: MFPTConfig | None = None
 
     @classmethod
     def load(cls, path: str | Path | None, *, base: Mapping[str, Mapping[str, Any]] | None = None) -> "ExperimentConfig":
@@ -278,7 +283,9 @@ class ExperimentConfig:
             fitness=fitness_config_from_mapping(data, source=source),
             learn=dict(learn),
             source=source,
-        )
+            metastability=_build(MFPTConfig, _table(data, "metastability", source), "metastability", source)
+            if "metastability" in data else None,
+        )  # fmt: skip
 
     def learn_config(self, *, source: str, drop: tuple[str, ...] = (), **flags: Any) -> LearnConfig:
         """The ``[learn]`` table with the given flags over it (None flags leave the table's value).

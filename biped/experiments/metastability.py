@@ -170,14 +170,14 @@ class MFPTConfig:
     )  # fmt: skip
 
     def __post_init__(self):
-        h = check_finite_number(self.height, "the MFPT's rough height")
+        h = check_finite_number(self.height, "the MFPT's rough height (--mfpt, [metastability] height)")
         if not 0.0 < h <= MAX_ROUGH_HEIGHT:
-            raise BipedError(f"the MFPT's rough height must be in (0, {MAX_ROUGH_HEIGHT:g}] m, got {h:g}; "
+            raise BipedError(f"the MFPT's rough height (--mfpt, [metastability] height) must be in (0, {MAX_ROUGH_HEIGHT:g}] m, got {h:g}; "
                              "e.g. 0.01 for +-1 cm")  # fmt: skip
         object.__setattr__(self, "height", h)
-        object.__setattr__(self, "seeds", check_count(self.seeds, "the MFPT's seeds"))
-        object.__setattr__(self, "duration", limits.check_duration(self.duration, "the MFPT's walk duration"))
-        object.__setattr__(self, "warmup", check_count(self.warmup, "the MFPT's warm-up steps", minimum=0))
+        object.__setattr__(self, "seeds", check_count(self.seeds, "the MFPT's seeds (--mfpt-seeds, [metastability] seeds)"))
+        object.__setattr__(self, "duration", limits.check_duration(self.duration, "the MFPT's walk duration (--mfpt-duration, [metastability] duration)"))
+        object.__setattr__(self, "warmup", check_count(self.warmup, "the MFPT's warm-up steps (--mfpt-warmup, [metastability] warmup)", minimum=0))
 
     @property
     def extent(self) -> float:
