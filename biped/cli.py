@@ -349,7 +349,8 @@ def cmd_walk(args: argparse.Namespace) -> int:
             print(format_speed_segments(traj.summary))
         print(_ticks_note(sim.episode.duration, sim.controller.control_period), end="")
         if out is not None:
-            print(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif") + ")")
+            last = print if args.video else _finish  # the video comes after: not done yet
+            last(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif") + ")")
     if args.video:  # last: the walk's files and summary are kept if the rendering fails
         from biped.viz.animation import render_mujoco
 
@@ -358,7 +359,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise BipedError(f"cannot write {out}/walk.mp4: {exc.strerror or exc}; free space or give another --out") from None
         if not args.json:
-            print(f"  wrote {out}/walk.mp4 (MuJoCo's rendering, {gl.backend()})")
+            _finish(f"  wrote {out}/walk.mp4 (MuJoCo's rendering, {gl.backend()})")
     return 0
 
 
@@ -501,7 +502,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
     if what == "stands":
         print("  warning: the best gait stands still instead of walking (F_b = 1 but hardly any distance); "
               "try another --start or weights that favour F_l")
-    print(f"  wrote {out}/best.json (walk it: biped walk --gains {out}/best.json) and {_report(out)}")
+    _finish(f"  wrote {out}/best.json (walk it: biped walk --gains {out}/best.json) and {_report(out)}")
     return 0
 
 
@@ -700,7 +701,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     else:
         print(format_analysis(analysis, title=title))
         if out is not None:
-            print(f"  wrote {out}/ ({ANALYSIS_NAME}, {', '.join(FIGURE_NAMES)})")
+            _finish(f"  wrote {out}/ ({ANALYSIS_NAME}, {', '.join(FIGURE_NAMES)})")
     return 0
 
 
@@ -751,7 +752,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     else:
         print(format_report(result, title=title))
         if out is not None:
-            print(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
+            _finish(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
     return 0
 
 
@@ -1120,8 +1121,13 @@ class _Signals:
     through the shutdown; a caller's ``main([...])`` gets its own handlers back.
     """
 
-    def __init__(self) -> None:
+    #: The one of the running :func:`main`, for :func:`_finish`.
+    current: "_Signals | None" = None
+
+    def __init__(self, *, process: bool = True) -> None:
         self.status: int | None = None  # the command's exit status, once it has one
+        self.done = False  # the command printed its last line (:func:`_finish`): nothing left to interrupt
+        self.process = process  # main() of the biped process itself (not a caller's main([...]))
         self.received: int | None = None  # the first signal received while the command ran
         self._previous: dict[int, Any] = {}
 
@@ -1140,12 +1146,13 @@ class _Signals:
 
     def _on_signal(self, signum, frame) -> None:
         if self.status is not None:  # finished: nothing left to interrupt
-            for stream in (sys.stdout, sys.stderr):
-                try:
-                    stream.flush()
-                except (OSError, ValueError):
-                    pass
+            _flush_streams()
             os._exit(self.status)
+        if self.done:  # its last line printed, only returning is left: exit 0 (a caller's main([...]) goes on)
+            if self.process:
+                _flush_streams()
+                os._exit(0)
+            return
         from biped import _signals
 
         if _signals.defer(signum):  # a step that must not be cut in half: raised again at its end
@@ -1166,6 +1173,27 @@ class _Signals:
         return EXIT_TERMINATED
 
 
+def _flush_streams() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more to say
+            pass
+
+
+def _finish(*lines: str) -> None:
+    """Prints a command's last lines and marks it done: a signal from then on (while it returns its status
+    and the process ends) interrupts nothing and exits 0, as one after :func:`main` has the status does.
+    A signal while the lines print waits for them (``biped._signals.hold``)."""
+    from biped import _signals
+
+    with _signals.hold():
+        for line in lines:
+            print(line)
+        if _Signals.current is not None:
+            _Signals.current.done = True
+
+
 def _stopped_line(prog: str, command: str | None, how: str) -> str:
     """The one stderr line of a command stopped by Ctrl-C or SIGTERM."""
     if command is None:
@@ -1182,13 +1210,13 @@ def main(argv: Sequence[str] | None = None) -> int:
       The exit status: 0 done, 2 a user error (one line on stderr),
       130 Ctrl-C, 143 SIGTERM.
     """
-    signals = _Signals()
-    signals.install()
     # What a signal during the parser's imports reports: the command as typed, if it is one.
     command = next((a for a in (sys.argv[1:] if argv is None else argv) if not str(a).startswith("-")), None)
     command = command if command in _COMMANDS else None
     prog = "biped" if command is None else f"biped {command}"
+    signals = _Signals.current = _Signals(process=argv is None)
     try:
+        signals.install()  # inside the try: a signal from the moment its handler is set is one line
         args = build_parser().parse_args(argv)
         prog, command = f"biped {args.command}", args.command
         _check_bounds(args)
