@@ -249,7 +249,8 @@ def test_the_commanded_speed_axis_sets_each_episodes_command():
     base = Scenario("nominal", RobotSpec(), ControllerConfig(speed="0.6,0.8@10"), InitialCondition(), 20.0)
     assert a.key == "commanded_speeds" and a.nominal(base) == 0.6
     assert a.apply(base, 0.85).controller.speed == 0.85
-    assert a.nominal(base.replace(controller=ControllerConfig())) is None
+    assert a.nominal(base.replace(controller=ControllerConfig())) == 0.0  # no command
+    assert a.apply(base, 0.0).controller.speed == ""
     with pytest.raises(BipedError, match=r"perturbations.commanded_speeds must be above 0 and at most 1.5 m/s, got 2"):
         a.values([0.5, 2.0])
 

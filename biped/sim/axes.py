@@ -365,24 +365,28 @@ def _apply_rough(scenario: Scenario, value) -> Scenario:
 
 
 def _commanded_speed(value, name):
+    """A commanded speed (m/s, as [controller] speed takes it), or 0: no command."""
     from biped.control.command import check_speed
 
+    if check_finite_number(value, name) == 0:
+        return 0.0
     return check_speed(value, name)
 
 
-def _nominal_command(scenario: Scenario) -> float | None:
-    """The scenario's commanded speed at its start (m/s), None without one."""
+def _nominal_command(scenario: Scenario) -> float:
+    """The scenario's commanded speed at its start (m/s), 0 without one."""
     from biped.control.command import parse_speed
 
     speed = scenario.controller.speed
-    return None if speed == "" else parse_speed(speed)[0][1]
+    return 0.0 if speed == "" else parse_speed(speed)[0][1]
 
 
 @axis("commanded_speed", key="commanded_speeds", unit="m/s", nominal=_nominal_command, check=_commanded_speed,
-      doc="the controller's commanded walking speed ([controller] speed), for the whole episode: F_v scores "
-          "each episode against its own command")  # fmt: skip
+      doc="the controller's commanded walking speed ([controller] speed) for the whole episode, 0 for none: F_v "
+          "scores each episode against its own command")  # fmt: skip
 def _apply_commanded_speed(scenario: Scenario, value: float) -> Scenario:
-    return scenario.replace(controller=dataclasses.replace(scenario.controller, speed=float(value)))
+    speed = "" if value == 0 else float(value)
+    return scenario.replace(controller=dataclasses.replace(scenario.controller, speed=speed))
 
 
 #: The referee's default rough-ground seeds (training's default is 0 alone: these are held out).
