@@ -283,7 +283,7 @@ def first_passage_times(
       rng: the randomness.
 
     Returns:
-      (steps, fell): (episodes,) completed steps of each walk (a fall's own step
+      Two (episodes,) arrays, the completed steps of each walk (a fall's own step
       not counted, as :func:`estimate_mfpt` takes them) and whether it fell.
     """
     q = _check_substochastic(q)
