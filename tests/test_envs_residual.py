@@ -19,6 +19,7 @@ CASES = {
     "robust (its own settings)": ("robust", None, 3.0),
     "p0 falls": ("p0", SimConfig(), 5.5),
     "walker pushed uphill": ("walker", SimConfig(episode=EpisodeConfig(slope_deg=3.0, push=(1.2, -4.0), duration=2.0)), 2.0),
+    "robust-step (its step feedback)": ("robust-step", None, 5.0),
 }
 
 

@@ -23,7 +23,11 @@ same tick that :func:`biped.simulate` runs compiled) has already read the
 current measurement and commanded its torques ``u`` (in the observation).
 The applied torques are ``clip(u + r, -limit, limit)``, where ``r`` is the
 action clipped to ``+-residual_fraction * limit``; then the physics advances
-one control period and the controller reads the new measurement.
+one control period and the controller reads the new measurement.  A gain
+set with step-to-step feedback (``[controller] step_feedback``, e.g.
+``robust-step``) has it applied as :func:`biped.simulate` applies it: its
+parameters move at the first tick after every support exchange
+(:mod:`biped.control.step_feedback`).
 
 ## Action Space
 
@@ -94,9 +98,10 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from biped.control import modulation
 from biped.control import tick as T
 from biped.control.config import ControllerConfig
-from biped.control.controller import Controller
+from biped.control.controller import Controller, ControllerSnapshot
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains, GainSet, load_gain_set
 from biped.control.layout import STATE
@@ -105,6 +110,8 @@ from biped.envs.torque import ACTION, DEFAULT_RESET_NOISE_SCALE, ObservationEntr
 from biped.robot.spec import RobotSpec
 from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition
+from biped.sim.section import section_point, step_feedback
+from biped.sim.state import SimState
 
 DEFAULT_GAINS = "robust"  # walks 60 s at about 0.67 m/s (biped/gains/robust.json)
 DEFAULT_RESIDUAL_FRACTION = 0.25  # of each motor's limit: 10 N m at the hips, 5 N m at the ankles
@@ -192,6 +199,11 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         )
         self._controller = Controller(self.gains, config=self.sim.controller, spec=self.sim.robot)
         self._params = np.array(self._controller.params, dtype=np.float64)
+        self._params0 = self._params.copy()
+        self._params0.flags.writeable = False
+        # [controller] step_feedback, called as biped.simulate calls it (None: no call, bit for bit)
+        self._modulator = modulation.chain(step_feedback(self.sim.controller))
+        self._steps_seen = 0.0
         self._memory = np.zeros(STATE.size)
         self._command = np.zeros(len(ACTION))  # N m, the controller's torques for the coming step
 
@@ -219,6 +231,10 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         """The controller starts balanced on the initial support foot, as in biped.simulate, and decides."""
         self._controller.reset(FsmState(support=self.sim.initial.support, phase=Phase.BALANCE))
         self._memory = np.array(self._controller.memory, dtype=np.float64)
+        if self._modulator is not None:
+            self._params[:] = self._params0
+            self._modulator.reset(self._params0)
+            self._steps_seen = self._memory[_S.steps]
         self._decide()
 
     def _after_step(self, over: bool) -> None:
@@ -226,6 +242,12 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
 
     def _decide(self) -> None:
         """The controller's tick on the current measurement: its torques for the next step."""
+        if self._modulator is not None:
+            if self._memory[_S.steps] != self._steps_seen:  # the first tick after a support exchange
+                self._steps_seen = self._memory[_S.steps]
+                state = SimState.capture(self.data, ControllerSnapshot.from_array(self._memory))
+                self._modulator.at_exchange(section_point(state), self._params)
+            self._modulator.at_tick(self._tick, float(self.data.time), self._params)
         self._command = np.array(T.control_tick(self._observation, self._memory, self._params), dtype=np.float64)
 
     def _info(self, fall_reason: str | None) -> dict[str, Any]:
