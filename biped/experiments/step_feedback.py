@@ -22,7 +22,7 @@ from the same base state), and designs a discrete LQR gain
 The gain, mapped back to the section's physical coordinates, is written
 into a copy of the gain set as ``controller.step_feedback``
 (:mod:`biped.control.step_feedback`), with the fixed point, the parameter
-names and the saturation :data:`LIMITS`.  The design and its measurements
+names and the saturation (:data:`LIMIT_UNITS` input units).  The design and its measurements
 are explained in ``docs/explanation/step_feedback.md``.
 """
 
@@ -48,12 +48,11 @@ from biped.sim.section import N_MECHANICAL, SCALE, SECTION_NAMES
 #: (how much energy the step gets) and the torso's setpoint (where the weight sits).
 PARAMS_DEFAULT = ("theta_sp2", "kpo", "theta_sp3")
 #: A typical per-step offset of each parameter (its unit): the LQR's input unit and the finite-difference
-#: step of B.  0.02 rad of gait angle moves the foot about 1.5 cm (0.74 m leg); 1 N m/rad of kpo is 7 %
+#: step of B.  0.02 rad of gait angle moves the foot about 1 cm (0.5 m leg); 1 N m/rad of kpo is 7 %
 #: of robust's 14.3; 0.02 rad of torso setpoint.
 INPUT_SCALE = {"theta_sp2": 0.02, "kpo": 1.0, "theta_sp3": 0.02, "omega_sp2": 0.5, "balance_cd": 0.1, "balance_cv": 0.1}
-#: The saturation of each offset (its unit): five input units, within which B was measured
-#: (+-1..FD_POINTS steps of one unit each side) to about its range; a hard push's error cannot move
-#: a parameter further.
+#: The saturation of each offset, in input units: B is measured over +-1..FD_POINTS (4) input units,
+#: so a hard push's error cannot move a parameter further than the linear model was measured for.
 LIMIT_UNITS = 4.0  # input units
 Q_WEIGHT = 1.0  # -, per squared SCALE unit of the state
 R_WEIGHT = 10.0  # -, per squared INPUT_SCALE unit of an offset (see the module doc for why not 1)
