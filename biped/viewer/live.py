@@ -26,6 +26,7 @@ period.  What Studio's controls do to it:
 from __future__ import annotations
 
 import logging
+import sys
 import time
 from typing import Callable
 
@@ -147,8 +148,10 @@ class LiveStepper(step_control.StepControl):
 
     @messages.handler
     def _on_speed(self, event: SpeedEvent) -> bool:
-        """The panel's + / - : the commanded speed's target moves by the event's delta from now on."""
-        self.episode.change_speed(event.delta)
+        """The panel's + / - : the commanded speed's target moves by the event's delta from now on (said on stderr)."""
+        target = self.episode.change_speed(event.delta)
+        if target is not None:
+            print(f"biped view: commanded speed {target:.2f} m/s from {self.episode.time:.2f} s", file=sys.stderr, flush=True)
         self._publish()
         return True
 
