@@ -375,3 +375,14 @@ def test_the_referees_report_and_files_carry_the_terrain_axes(tmp_path):
         values, ok = result.survived(kind)
         expected = [v for v in data["ranges"][kind]] if data["ranges"][kind] else None
         assert expected is None or (expected[0] in values and expected[1] in values)
+
+
+def test_the_ground_boxes_leave_the_viewers_camera_outside_and_framing_the_robot():
+    """Studio's camera sits 2.4 m beside the torso and MuJoCo sizes its views by the model's extent."""
+    from biped.viewer.panel import CAMERA_DISTANCE
+
+    plane = world_model(RobotSpec(), 0.0)
+    rough = world_model(RobotSpec(), 0.0, Terrain.rough(0.02, seed=1))
+    _, size, _ = _boxes(rough)
+    assert size[:, 1].max() < CAMERA_DISTANCE and size[:, 1].min() > 0.1  # wider than the feet
+    assert rough.stat.extent == plane.stat.extent and np.array_equal(rough.stat.center, plane.stat.center)

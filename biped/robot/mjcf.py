@@ -37,12 +37,13 @@ _KNEECAP_SOLREF = "0.005 1"
 # Touch-sensor site radius relative to the contact sphere: large enough to
 # enclose the contact point, small enough to touch nothing else.
 _TOUCH_SITE_SCALE = 1.6
-# m, the ground boxes' half-width across the plane (the plane's is 2 m).
-_GROUND_HALF_WIDTH = 2.0  # m
+# m, the ground boxes' half-width across the plane: wider than the feet (60 mm each side), narrower
+# than the viewers' camera distance (2.4 m), which a 2 m half-width (the plane's) would put inside the boxes.
+_GROUND_HALF_WIDTH = 0.5  # m
 # m, where every ground box's bottom lies: below any terrain (biped.sim.terrain keeps |height| <= 0.3 m),
 # and fixed, so a box's size and centre depend on its own run only (not on the lowest point of the
 # whole ground, which would change the rounding of every box, and so the walk, with the ground's extent).
-_GROUND_BOTTOM = -1.0  # m
+_GROUND_BOTTOM = -0.5  # m
 
 
 def _ground_xml(s: RobotSpec, ground) -> str:
@@ -179,6 +180,11 @@ def _compiled(spec: RobotSpec, ground=None) -> tuple[mujoco.MjModel | None, str 
     # a warning there means a robot it cannot integrate.
     if warnings:  # e.g. "Inertia matrix is too close to singular": a robot MuJoCo cannot integrate
         return None, _first_line(warnings[0])
+    if ground is not None and _compiled(spec)[0] is not None:
+        # MuJoCo sizes its views by the model's extent, which 200 m of boxes make hundreds of metres
+        # (a viewer's camera then frames the ground, not the robot): the plane model's, for the display only.
+        plane = _compiled(spec)[0]
+        model.stat.extent, model.stat.center[:] = plane.stat.extent, plane.stat.center
     return model, None
 
 
