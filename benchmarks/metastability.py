@@ -9,12 +9,16 @@ Two parts (``--part``):
   x' = 0.6 x + N(0, 0.35^2) on [-1, 1] as a 41-state absorbing Markov chain: the exact
   MFPT (I - Q)^-1 1 from the centre against the Monte Carlo estimate, and the
   quasi-stationary MFPT 1 / (1 - lambda) against the estimate from censored walks with
-  a 10-step warm-up.
+  a 10-step warm-up. (c) How often the constant-hazard test rejects geometric walkers at 5 %.
 * ``gains``: biped.experiments.metastability.mfpt for each ``--gains`` at each
   ``--heights`` (``--seeds`` walks of up to ``--duration`` s, the default warm-up), with
   the wall time of each.
+* ``hazard``: the constant-hazard check (biped.analysis.metastability.constant_hazard_test)
+  of every row of the ``gains`` results in the ``--from`` files (their walks' steps), no
+  simulation.
 
 Usage: python benchmarks/metastability.py --part validate [--repeats 2000]
+       python benchmarks/metastability.py --part hazard --from docs/results/metastability_gains.json[,...]
        python benchmarks/metastability.py --part gains [--gains walker,robust] [--heights 0.005,0.01]
            [--seeds 20] [--duration 120] [--workers 2]
 """
@@ -75,7 +79,13 @@ def validate(repeats: int) -> dict:
         "quasi_stationary_mfpt": 1 / (1 - lam),
         "censored_4000_walks_of_200_steps_warmup_10": censored.to_dict(),
     }
-    return {"geometric": geometric, "markov_chain": chain}
+    rejected = 0
+    for _ in range(repeats):  # the constant-hazard test's level on geometric walkers (p = 0.02, 20 walks of 200 steps)
+        t = rng.geometric(0.02, size=20)
+        fell = t <= 200
+        rejected += ms.constant_hazard_test(np.where(fell, t - 1, 200), fell).p_value < 0.05
+    hazard = {"p": 0.02, "walks": 20, "horizon": 200, "repeats": repeats, "rejected_at_5_percent": rejected / repeats}
+    return {"geometric": geometric, "markov_chain": chain, "constant_hazard_test": hazard}
 
 
 def gain_sets(names, heights, seeds, duration, workers) -> list[dict]:
@@ -98,9 +108,26 @@ def gain_sets(names, heights, seeds, duration, workers) -> list[dict]:
     return out
 
 
+def hazards(paths) -> list[dict]:
+    import json
+
+    from biped.experiments.metastability import WARMUP_STEPS
+
+    out = []
+    for path in paths:
+        record = json.loads(open(path).read())
+        for row in record.get("result", record):
+            t = ms.constant_hazard_test(row["steps"], row["fell"], warmup=WARMUP_STEPS)
+            out.append({"gains": row["gains"], "height_m": row["height_m"], "source": path, "split_step": t.split,
+                        "early_falls": t.early_falls, "early_steps": t.early_steps, "late_falls": t.late_falls,
+                        "late_steps": t.late_steps, "p_value": t.p_value})  # fmt: skip
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--part", choices=("validate", "gains"), required=True)
+    parser.add_argument("--part", choices=("validate", "gains", "hazard"), required=True)
+    parser.add_argument("--from", dest="sources", default="docs/results/metastability_gains.json")
     parser.add_argument("--repeats", type=int, default=2000)
     parser.add_argument("--gains", default="walker,robust,sturdy,fast,efficient,paper")
     parser.add_argument("--heights", default="0.005,0.01")
@@ -111,6 +138,8 @@ def main() -> None:
     args = parser.parse_args()
     if args.part == "validate":
         result = validate(args.repeats)
+    elif args.part == "hazard":
+        result = hazards(args.sources.split(","))
     else:
         heights = [float(h) for h in args.heights.split(",")]
         result = gain_sets(args.gains.split(","), heights, args.seeds, args.duration, args.workers)

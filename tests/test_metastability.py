@@ -122,6 +122,34 @@ def test_a_warmup_keeps_the_geometric_hazard():
     assert ms.estimate_mfpt(steps, fell).high < 100  # without it the start's falls bias it down
 
 
+def test_the_constant_hazard_test_by_hand():
+    # trials at risk 2, 4, 11, 20, 2 (see above): walks at risk per step 5, 5, 3, 3, 2 x 7, 1 x 9, cumulative
+    # 5, 10, 13, 16, 18, 20 ...: half of 39 is reached at step 6; early: min(t, 6) summed = 20, 2 falls
+    t = ms.constant_hazard_test([1, 3, 10, 20, 2], [True, True, True, False, False])
+    assert (t.split, t.early_falls, t.early_steps, t.late_falls, t.late_steps) == (6, 2, 20, 1, 19)
+    from scipy.stats import binomtest
+
+    assert t.p_value == pytest.approx(binomtest(2, 3, 20 / 39).pvalue)
+    assert str(t) == "constant hazard: falls per step 2/20 in steps 1-6 at risk, 1/19 after; p = 1"
+    assert ms.constant_hazard_test([5, 9], [False, False]).p_value == 1.0
+
+
+def test_the_constant_hazard_test_holds_its_level_and_finds_a_start_transient():
+    rng = np.random.default_rng(11)
+    rejected = 0
+    for _ in range(600):
+        t = rng.geometric(0.02, size=20)
+        fell = t <= 200
+        rejected += ms.constant_hazard_test(np.where(fell, t - 1, 200), fell).p_value < 0.05
+    assert rejected / 600 <= 0.07  # a 5 % test, conservative (binomial SE 0.9 %)
+    early = rng.geometric(0.3, size=400)
+    t = np.where(early <= 5, early, 5 + rng.geometric(0.01, size=400))
+    fell = t <= 400
+    steps = np.where(fell, t - 1, 400)
+    assert ms.constant_hazard_test(steps, fell).p_value < 1e-6  # the start's hazard, not discarded
+    assert ms.constant_hazard_test(steps, fell, warmup=5).p_value > 0.01  # discarded
+
+
 # --- a Markov chain with an absorbing state: MFPT = (I - Q)^-1 1 ----------------------------
 
 
@@ -210,6 +238,8 @@ def test_mfpt_walks_count_the_steps_each_seed_walks_on_its_own_ground():
     assert f"2 walks, {e.falls} falls after the first 5 steps, 0 before" in str(r)
     d = json.loads(json.dumps(r.to_dict(), allow_nan=False))
     assert d["height_m"] == 0.01 and d["piece_length_m"] == 0.1 and len(d["walks"]) == 2
+    assert r.hazard == ms.constant_hazard_test([w["steps"] for w in r.walks], [w["fell"] for w in r.walks], warmup=5)
+    assert d["constant_hazard"]["summary"] == str(r.hazard)
 
 
 def test_the_warmup_steps_are_on_flat_ground():

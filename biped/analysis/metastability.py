@@ -191,6 +191,16 @@ def estimate_mfpt(
     Raises:
       BipedError: for steps that are not integers >= 0, a length mismatch, no walk, a bad warm-up.
     """
+    trials, falls, start = _at_risk(steps, fell, warmup)
+    return mfpt_from_counts(
+        int(falls.sum()), int(trials.sum()), int(trials.size), censored=bool(np.any(~(falls | start))),
+        confidence=confidence, warmup=warmup, start_falls=int(start.sum()), method=method,
+    )  # fmt: skip
+
+
+def _at_risk(steps, fell, warmup) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(trials, falls, start): each walk's step-trials at risk, whether it fell at its last one, and
+    whether it was a start fall (see :func:`estimate_mfpt`); checks the walks."""
     k = np.asarray(steps)
     f = np.asarray(fell)
     if k.ndim != 1 or f.shape != k.shape:
@@ -204,13 +214,65 @@ def estimate_mfpt(
     warmup = check_count(warmup, "warmup", minimum=0)
     k = k.astype(np.int64)
     start = f & (k < warmup)
-    at_risk_falls = f & ~start
     trials = np.where(f, k - warmup + 1, k - warmup)
-    trials = np.where(start, 0, np.maximum(trials, 0))
-    return mfpt_from_counts(
-        int(at_risk_falls.sum()), int(trials.sum()), int(k.size), censored=bool(np.any(~f)), confidence=confidence,
-        warmup=warmup, start_falls=int(start.sum()), method=method,
-    )  # fmt: skip
+    return np.where(start, 0, np.maximum(trials, 0)), f & ~start, start
+
+
+@dataclasses.dataclass(frozen=True)
+class HazardTest:
+    """Is the hazard constant?  The falls of the early and the late step-trials compared.
+
+    Attributes:
+      split: the at-risk step that ends the early part (about half the step-trials on each side).
+      early_falls, early_steps: falls and step-trials at risk in steps 1 .. split (after the warm-up).
+      late_falls, late_steps: the same after it.
+      p_value: two-sided, of the early falls given all falls (1.0 with no fall).
+    """
+
+    split: int
+    early_falls: int
+    early_steps: int
+    late_falls: int
+    late_steps: int
+    p_value: float
+
+    def __str__(self) -> str:
+        rate = lambda f, n: f"{f}/{n}" if n else "-"  # noqa: E731
+        return (f"constant hazard: falls per step {rate(self.early_falls, self.early_steps)} in steps 1-{self.split} "
+                f"at risk, {rate(self.late_falls, self.late_steps)} after; p = {self.p_value:.2g}")  # fmt: skip
+
+
+def constant_hazard_test(
+    steps: Sequence[int] | np.ndarray, fell: Sequence[bool] | np.ndarray, *, warmup: int = 0
+) -> HazardTest:
+    """Tests the geometric model's one assumption: the same hazard early and late in a walk.
+
+    The step-trials at risk are split at the step ``c`` where about half of
+    them lie on each side (counted over every walk), and the falls in steps
+    ``1 .. c`` are compared with the falls after.  Under a constant hazard,
+    given the F falls, the early ones are binomial with F trials and the early
+    share of the step-trials as probability (exact in the Poisson limit of a
+    small hazard); the p-value is that binomial test's, two-sided.  A small p
+    says the hazard changes along the walk (a start transient not yet over, or
+    a gait that drifts), so the MFPT depends on the walks' length.
+
+    Args:
+      steps, fell, warmup: as :func:`estimate_mfpt` takes them.
+
+    Returns:
+      :class:`HazardTest`.
+    """
+    trials, falls, _ = _at_risk(steps, fell, warmup)
+    total = int(trials.sum())
+    if total == 0:
+        return HazardTest(0, 0, 0, 0, 0, 1.0)
+    exposure = np.cumsum(np.bincount(trials, minlength=int(trials.max()) + 1)[::-1])[::-1][1:]  # walks at risk at step j
+    split = int(np.searchsorted(np.cumsum(exposure), total / 2) + 1)
+    early_steps = int(np.minimum(trials, split).sum())
+    early_falls = int(np.sum(falls & (trials <= split)))
+    n_falls = int(falls.sum())
+    p = 1.0 if n_falls == 0 else float(stats.binomtest(early_falls, n_falls, early_steps / total).pvalue)
+    return HazardTest(split, early_falls, early_steps, n_falls - early_falls, total - early_steps, p)
 
 
 def _check_confidence(confidence) -> float:

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from biped.analysis.metastability import MFPTEstimate, estimate_mfpt
+from biped.analysis.metastability import HazardTest, MFPTEstimate, constant_hazard_test, estimate_mfpt
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_count, check_finite_number
 from biped.sim import limits
@@ -105,6 +105,8 @@ class MetastabilityResult:
       walks: per seed: seed, steps, fell, fall_reason, balance_time_s, distance_m.
       extent: m, how far each walk's rough ground reached.
       start: m, where it began (past the warm-up's last stance toe).
+      hazard: the check of the constant hazard the estimate assumes
+        (:func:`~biped.analysis.metastability.constant_hazard_test`).
       note: one line on anything to know, or "".
     """
 
@@ -114,6 +116,7 @@ class MetastabilityResult:
     walks: tuple[dict[str, Any], ...]
     extent: float
     start: float
+    hazard: HazardTest | None = None
     note: str = ""
 
     def __str__(self) -> str:
@@ -140,6 +143,7 @@ class MetastabilityResult:
             "piece_length_m": Terrain().rough_length,
             "summary": str(self),
             "mfpt": self.estimate.to_dict(),
+            "constant_hazard": None if self.hazard is None else {**dataclasses.asdict(self.hazard), "summary": str(self.hazard)},
             "note": self.note,
             "walks": list(self.walks),
         }
@@ -242,10 +246,11 @@ def mfpt(
     runner = RoughWalk(gains, sim, config.height, config.duration, config.extent, start)
     with make_evaluator(executor, runner, workers=workers) as evaluator:
         walks = tuple(evaluator.map(list(range(config.seeds))))
-    estimate = estimate_mfpt([w["steps"] for w in walks], [w["fell"] for w in walks], warmup=config.warmup,
-                             method=METHOD)  # fmt: skip
+    steps, fell = [w["steps"] for w in walks], [w["fell"] for w in walks]
+    estimate = estimate_mfpt(steps, fell, warmup=config.warmup, method=METHOD)
+    hazard = constant_hazard_test(steps, fell, warmup=config.warmup)
     reach = start + config.extent
     outran = [w["seed"] for w in walks if w["distance_m"] > reach]
     if outran:  # cannot happen below REACH_SPEED; said rather than flat steps counted silently
         note = "; ".join(filter(None, [note, f"walks {outran} outran the rough ground ({reach:g} m)"]))
-    return MetastabilityResult(config.height, config.duration, estimate, walks, config.extent, start, note)
+    return MetastabilityResult(config.height, config.duration, estimate, walks, config.extent, start, hazard, note)

@@ -427,6 +427,8 @@ def format_report(result: RobustnessResult, *, title: str = "") -> str:
             lines.append(f"  {label:<19} {span(r, UNITS[kind])}   ({sum(ok)} of {len(ok)} survive{extra})")
     if result.metastability is not None:
         lines.append(f"  {result.metastability}")
+        if result.metastability.hazard is not None and result.metastability.estimate.falls:
+            lines.append(f"    {result.metastability.hazard}")
         if result.metastability.note:
             lines.append(f"    note: {result.metastability.note}")
     if result.note:
