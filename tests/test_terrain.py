@@ -375,6 +375,17 @@ def test_the_referees_report_and_files_carry_the_terrain_axes(tmp_path):
         values, ok = result.survived(kind)
         expected = [v for v in data["ranges"][kind]] if data["ranges"][kind] else None
         assert expected is None or (expected[0] in values and expected[1] in values)
+    # the report counts values, each survived where every one of its phases or seeds is
+    import html
+    import re
+
+    from biped.report import write_report
+
+    page = re.sub(r"\s+", " ", html.unescape(re.sub(r"<[^>]+>", " ", write_report(tmp_path).read_text())))
+    for kind, label in (("floor_step", "floor step"), ("rough", "rough")):
+        values, ok = result.survived(kind)
+        assert re.search(rf"{label} \S+ \.\. \S+ m {sum(ok)} of {len(values)} ", page) or (
+            f"{label} none" in page), label
 
 
 def test_the_ground_boxes_leave_the_viewers_camera_outside_and_framing_the_robot():

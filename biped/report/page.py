@@ -526,7 +526,10 @@ def robustness_section(study: read.Study) -> dict[str, Any]:
     for kind, r in ranges.items():
         label, unit = _range_label(str(kind))
         mine = [c for c in cases if isinstance(c, dict) and c.get("kind") == kind]
-        ok = sum(1 for c in mine if c.get("survived") is True)
+        every: dict = {}  # a value survives where each of its walks does (floor steps: every phase; rough: every seed)
+        for c in mine:
+            every[repr(c.get("value"))] = every.get(repr(c.get("value")), True) and c.get("survived") is True
+        ok, mine = sum(every.values()), list(every)
         span = (f"{short(r[0])} .. {short(r[1])}" if isinstance(r, list) and len(r) == 2
                 else "none (the nominal walk does not survive)")  # fmt: skip
         range_rows.append([Cell(label), Cell(span), Cell(unit), Cell(f"{ok} of {len(mine)}", tag="num")])
