@@ -397,3 +397,25 @@ def test_the_ground_boxes_leave_the_viewers_camera_outside_and_framing_the_robot
     _, size, _ = _boxes(rough)
     assert size[:, 1].max() < CAMERA_DISTANCE and size[:, 1].min() > 0.1  # wider than the feet
     assert rough.stat.extent == plane.stat.extent and np.array_equal(rough.stat.center, plane.stat.center)
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["view", "--replay", "walk.npz", "--rough", "0.01"], "--replay shows a saved walk on the ground it was walked on"),
+    (["robustness", "--gains", "robust", "--rough-heights", "0.5"], "grid.rough_heights is a rough ground's height in m"),
+    (["robustness", "--gains", "robust", "--floor-steps", "-0.3"], "grid.floor_steps is a floor step's height in m"),
+    (["robustness", "--gains", "robust", "--rough-seeds", "1.5"], "needs comma-separated integers, got '1.5'"),
+])  # fmt: skip
+def test_view_and_robustness_refuse_bad_terrain_input_in_one_line(args, fragment):
+    from _cli import assert_one_line_error, run_cli
+
+    assert_one_line_error(run_cli(*args), fragment)
+
+
+def test_a_runs_config_toml_keeps_its_terrain(tmp_path):
+    from biped.experiments.config import ExperimentConfig, to_toml
+    from biped.sim.config import SimConfig
+
+    sim = SimConfig(terrain=Terrain.rough(0.01, seed=4).with_step(2.0, -0.03))
+    path = tmp_path / "config.toml"
+    path.write_text(to_toml(sim.to_dict()))
+    assert ExperimentConfig.load(path).sim == sim
