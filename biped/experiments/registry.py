@@ -48,6 +48,10 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "limit-cycle.toml"),
         Experiment("robust", "an efficient gait at 0.65 m/s on a geared robot, learned against pushes at step phases, "
                    "slopes, start speeds, masses and friction", "robust.toml"),
+        Experiment("robust-v1", "robust as it shipped before issue 17 (from sturdy-v1): its torso leans 0.7 rad",
+                   "robust-v1.toml"),
+        Experiment("upright-a", "stage A of robust (issue 17): an upright torso (torso integral over the walk, F_u), "
+                   "from upright-start", "upright-a.toml"),
         Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
