@@ -691,6 +691,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     duration = _episode_duration(args.duration, ANALYSIS_DURATION, sim)
     if args.design_step_feedback is not None:
         return _design_step_feedback(args, gains, sim, duration)
+    if args.step_feedback_params is not None:
+        raise BipedError("--step-feedback-params chooses what --design-step-feedback moves; give that too")
     out = _out_folder(args.out)
     analysis = analyze(gains, duration=duration, sim=sim)
     title = f"biped analyze --gains {args.gains}{'' if args.speed is None else f' --speed {args.speed}'} ({duration:g} s)"
@@ -707,12 +709,14 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 def _design_step_feedback(args: argparse.Namespace, gains, sim, duration: float) -> int:
     """``biped analyze --design-step-feedback FILE.json``: the design's report, and the gain set with it."""
-    from biped.experiments.step_feedback import design_step_feedback, format_design, write_gain_set
+    from biped.experiments.step_feedback import PARAMS_DEFAULT, design_step_feedback, format_design, write_gain_set
 
     path = Path(args.design_step_feedback)
     if path.suffix != ".json" or path.is_dir():
         raise BipedError(f"--design-step-feedback takes the gain set file to write, FILE.json, got {str(path)!r}")
-    design = design_step_feedback(gains, sim=sim, duration=duration)
+    params = PARAMS_DEFAULT if args.step_feedback_params is None else tuple(
+        name.strip() for name in args.step_feedback_params.split(",") if name.strip())  # fmt: skip
+    design = design_step_feedback(gains, sim=sim, duration=duration, params=params)
     write_gain_set(path, gains, design, source=str(args.gains))
     if args.json:
         _print_json(design.to_dict())
@@ -1046,6 +1050,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--design-step-feedback", metavar="FILE.json",
                    help="instead: design the step-to-step feedback (a discrete LQR on the limit cycle's return map, moving "
                         "theta_sp2, kpo, theta_sp3 at every support exchange) and write the gain set with it here")  # fmt: skip
+    p.add_argument("--step-feedback-params", metavar="LIST",
+                   help="with --design-step-feedback: the parameters it moves, comma-separated, among theta_sp2, kpo, "
+                        "theta_sp3, omega_sp2, balance_cd, balance_cv (default theta_sp2,kpo,theta_sp3)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the analysis (or the design) as one JSON object")
     p.set_defaults(func=cmd_analyze)
 

@@ -246,6 +246,27 @@ def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path):
     assert "A (state)             3 x 3" in proc.stdout and "max |lambda|          0.595 -> 0.323" in proc.stdout
     written, shipped = load_gain_set(out), load_gain_set("robust-step")
     assert written.settings == shipped.settings and written.gains == shipped.gains  # the shipped set is its output
+    proc = run_cli("analyze", "--gains", "robust", "--design-step-feedback", out, "--step-feedback-params", "theta_sp2")
+    assert proc.returncode == 0, proc.stderr
+    assert "B (params)            3 x 1: theta_sp2" in proc.stdout
+    assert load_gain_set(out).settings["controller"]["step_feedback"]["params"] == ["theta_sp2"]
+
+
+def test_the_design_flags_bad_input_is_one_line(tmp_path):
+    from _cli import assert_one_line_error, run_cli
+
+    assert_one_line_error(run_cli("analyze", "--gains", "robust", "--design-step-feedback", tmp_path / "a.json",
+                                  "--step-feedback-params", "theta_sp2,ki3"),
+                          "step feedback cannot move 'ki3'; it can move theta_sp2, kpo, theta_sp3, omega_sp2")  # fmt: skip
+    assert_one_line_error(run_cli("analyze", "--gains", "robust", "--step-feedback-params", "kpo"),
+                          "--step-feedback-params chooses what --design-step-feedback moves; give that too")
+    assert not (tmp_path / "a.json").exists()
+
+
+def test_every_parameter_the_design_can_move_is_a_params_entry():
+    from biped.experiments.step_feedback import INPUT_SCALE, PARAMS_DEFAULT
+
+    assert set(INPUT_SCALE) <= set(PARAMS.names) and set(PARAMS_DEFAULT) <= set(INPUT_SCALE)
 
 
 def test_the_viewers_episode_feeds_back_as_simulate_does():

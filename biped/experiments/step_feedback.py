@@ -37,7 +37,6 @@ import numpy as np
 
 from biped.analysis.step_control import Dlqr, dlqr
 from biped.control.gains import load_gain_set
-from biped.control.layout import PARAMS
 from biped.control.step_feedback import StepFeedbackConfig
 from biped.errors import BipedError, check_finite_number
 from biped.experiments.cycle import DURATION, FD_POINTS, analyze, parameter_jacobian
@@ -140,11 +139,11 @@ def design_step_feedback(
     """
     gains = load_gain_set(gains).gains
     params = tuple(params)
+    if not params:
+        raise BipedError(f"step feedback needs at least one parameter to move; it can move {', '.join(INPUT_SCALE)}")
     for name in params:
-        if name not in PARAMS.names:
-            raise BipedError(f"unknown controller parameter {name!r}; the parameters are {', '.join(PARAMS.names)}")
-        if name not in INPUT_SCALE:
-            raise BipedError(f"step feedback has no input unit for {name!r}; it can move {', '.join(INPUT_SCALE)}")
+        if name not in INPUT_SCALE:  # every one of them is a PARAMS entry (tests/test_step_feedback.py)
+            raise BipedError(f"step feedback cannot move {name!r}; it can move {', '.join(INPUT_SCALE)}")
     q, r, limit_units = (check_finite_number(v, n) for v, n in ((q, "q"), (r, "r"), (limit_units, "limit_units")))
     if min(q, r, limit_units) <= 0:
         raise BipedError(f"q, r and limit_units must be > 0, got {q}, {r}, {limit_units}")
