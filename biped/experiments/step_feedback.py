@@ -191,7 +191,9 @@ def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "", path: 
         "max_closed_loop": design.lqr.max_closed_loop,
     }
     out["provenance"] = [
-        f"biped analyze --gains {name} --design-step-feedback {path}  (the gains and settings are {name}'s; "
+        f"biped analyze --gains {name} --design-step-feedback {path}"
+        + ("" if design.params == PARAMS_DEFAULT else f" --step-feedback-params {','.join(design.params)}")
+        + f"  (the gains and settings are {name}'s; "
         "controller.step_feedback is designed from its limit cycle)",
         *(f"{name}: {line}" for line in _provenance(name)),
     ]
