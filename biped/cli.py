@@ -711,9 +711,16 @@ def _design_step_feedback(args: argparse.Namespace, gains, sim, duration: float)
     """``biped analyze --design-step-feedback FILE.json``: the design's report, and the gain set with it."""
     from biped.experiments.step_feedback import PARAMS_DEFAULT, design_step_feedback, format_design, write_gain_set
 
+    from biped.outputs import check_target
+
     path = Path(args.design_step_feedback)
     if path.suffix != ".json" or path.is_dir():
         raise BipedError(f"--design-step-feedback takes the gain set file to write, FILE.json, got {str(path)!r}")
+    check_target(path)  # a symbolic link is refused before the design runs
+    folder = path.parent
+    if not folder.is_dir():
+        what = "is not a folder" if folder.exists() or any(p.is_file() for p in folder.parents) else "does not exist"
+        raise BipedError(f"--design-step-feedback {path}: {folder} {what}; write the gain set into an existing folder")
     params = PARAMS_DEFAULT if args.step_feedback_params is None else tuple(
         name.strip() for name in args.step_feedback_params.split(",") if name.strip())  # fmt: skip
     design = design_step_feedback(gains, sim=sim, duration=duration, params=params)
@@ -774,7 +781,9 @@ def _robustness_per_speed(args: argparse.Namespace, gains, sim, grid, duration: 
                             workers=args.workers, mfpt=mfpt)  # fmt: skip
         title = f"biped robustness --gains {args.gains} --speed {speed:g} ({duration:g} s walks)"
         if out is not None:
-            write_robustness(result, out / f"speed_{speed:g}", title=title)
+            folder = out / f"speed_{speed:g}"
+            folder.mkdir(exist_ok=True)
+            write_robustness(result, folder, title=title)
         results[f"{speed:g}"] = result
         if not args.json:
             print(format_report(result, title=title))

@@ -305,7 +305,7 @@ def test_analyze_takes_one_speed_and_robustness_a_list():
 
 
 @pytest.mark.slow
-def test_robustness_per_commanded_speed():
+def test_robustness_per_commanded_speed(tmp_path):
     """A small grid (one push each way at one phase, 8 s walks) at two commanded speeds: one report each."""
     import json
 
@@ -314,9 +314,12 @@ def test_robustness_per_commanded_speed():
 
     none = [arg for a in AXES.values() if a.refereed and a.key != "push_impulses" for arg in (a.flag, "none")]
     proc = run_cli("robustness", "--gains", "cruise", "--speeds", "0.5,0.8", "--duration", "8", *none,
-                   "--push-impulses=-1,1", "--push-phases", "0.5", "--json", "--executor", "serial")  # fmt: skip
+                   "--push-impulses=-1,1", "--push-phases", "0.5", "--json", "--executor", "serial",
+                   "--out", tmp_path / "referee")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     reports = json.loads(proc.stdout)
     assert sorted(reports) == ["0.5", "0.8"]
     assert all(r["nominal"]["survived"] for r in reports.values())
     assert reports["0.8"]["nominal"]["distance_m"] > reports["0.5"]["nominal"]["distance_m"]
+    for speed in reports:  # a folder per speed, the same report in it
+        assert json.loads((tmp_path / "referee" / f"speed_{speed}" / "robustness.json").read_text()) == reports[speed]
