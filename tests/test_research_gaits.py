@@ -21,6 +21,7 @@ def _tiny_grid() -> list[str]:
     if "--push-impulses" in names:
         axes = ["--push-phases=0", "--push-impulses=-20,0.5", "--mass-changes=none", "--torso-mass-changes=none"]
         axes += ["--motor-strength-changes=none"] if "--motor-strength-changes" in names else []
+        axes += ["--floor-steps=none", "--rough-heights=none"] if "--floor-steps" in names else []
     else:
         axes = ["--phases=0", "--impulses=-20,0.5", "--masses=none"]
     return ["--duration", "3", "--push-step", "1", "--slopes=1", "--start-speeds=none", "--frictions=none", *axes,

@@ -134,7 +134,8 @@ def test_cli_robustness_bad_input_is_one_line(args, fragment):
 def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path):
     proc = run_cli("robustness", "--gains", "learned", "--duration", "8", "--push-impulses=-2,2", "--push-phases", "0,0.5",
                    "--push-step", "3", "--slopes", "none", "--start-speeds", "0.6,0.9", "--mass-changes", "none", "--torso-mass-changes", "none", "--motor-strength-changes", "none",
-                   "--frictions", "none", "--executor", "serial", "--json")  # fmt: skip
+                   "--frictions", "none", "--floor-steps", "none", "--rough-heights", "none", "--executor", "serial",
+                   "--json")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert out["grid"]["push"] == [-2.0, 2.0] and out["grid"]["phase"] == [0.0, 0.5] and out["grid"]["push_step"] == 3
@@ -144,7 +145,7 @@ def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path):
     cfg.write_text("[episode]\nduration = 6.0\n[perturbations]\npush_phases = [0.25]\npush_impulses = [1.0]\npush_step = 2\n"
                    "start_speeds = []\nslopes = [1.0]\nmass_changes = [10.0]\nfrictions = []\n")  # fmt: skip
     proc = run_cli("robustness", "--gains", "learned", "--config", cfg, "--executor", "serial", "--json",
-                   "--start-speeds", "none")  # fmt: skip
+                   "--start-speeds", "none", "--floor-steps", "none", "--rough-heights", "none")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert out["duration_s"] == 6.0 and out["grid"]["phase"] == [0.25] and out["grid"]["push"] == [1.0]
