@@ -261,6 +261,12 @@ def test_the_design_flags_bad_input_is_one_line(tmp_path):
     assert_one_line_error(run_cli("analyze", "--gains", "robust", "--step-feedback-params", "kpo"),
                           "--step-feedback-params chooses what --design-step-feedback moves; give that too")
     assert not (tmp_path / "a.json").exists()
+    (tmp_path / "file").write_text("")
+    (tmp_path / "link.json").symlink_to(tmp_path / "nowhere")
+    for target, fragment in [(tmp_path / "absent" / "a.json", "absent does not exist"),
+                             (tmp_path / "file" / "a.json", "file is not a folder"),
+                             (tmp_path / "link.json", "is a symbolic link")]:  # fmt: skip
+        assert_one_line_error(run_cli("analyze", "--gains", "robust", "--design-step-feedback", target), fragment)
 
 
 def test_every_parameter_the_design_can_move_is_a_params_entry():
