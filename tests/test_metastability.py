@@ -58,6 +58,12 @@ def test_no_step_at_risk_says_so():
     assert e.to_dict()["estimate"] is None
 
 
+def test_printed_ends_round_outward():
+    assert [ms.format_steps(x, math.floor) for x in (34.69, 5.999, 0.1234, 100.9, math.inf)] == ["34.6", "5.99", "0.123", "100", "inf"]
+    assert [ms.format_steps(x, math.ceil) for x in (34.61, 5.001, 100.1)] == ["34.7", "5.01", "101"]
+    assert ms.format_steps(19.25) == "19.2" and ms.format_steps(1.0) == "1"
+
+
 def test_to_dict_is_json_with_none_for_no_bound():
     e = ms.estimate_mfpt([50, 100], [False, False])
     d = json.loads(json.dumps(e.to_dict(), allow_nan=False))
@@ -292,6 +298,21 @@ def test_a_config_metastability_table_is_checked_and_read(tmp_path):
     assert ExperimentConfig.load(None).metastability is None
     with pytest.raises(BipedError, match=r"unknown key 'heigth' in \[metastability\] of .*typo.toml; known: duration, height"):
         ExperimentConfig.load(typo)
+
+
+def test_the_mfpt_line_of_walks_that_never_fell_is_a_bound():
+    from biped.experiments.metastability import MetastabilityResult
+
+    def line(steps, fell):
+        e = ms.estimate_mfpt(steps, fell, warmup=5)
+        return str(MetastabilityResult(0.01, 120.0, e, (), 180.0, 2.0))
+
+    assert line([165, 170], [False, False]) == "MFPT on ±0.01 m rough ground: >= 108 steps (one-sided 95 % bound, 2 walks, none fell)"
+    assert line([165, 3], [False, True]) == ("MFPT on ±0.01 m rough ground: >= 53.9 steps (one-sided 95 % bound, "
+                                             "2 walks, 0 falls after the first 5 steps, 1 before)")  # fmt: skip
+    # 191 step-trials, 1 fall: low 1 / beta.ppf(0.975, 2, 190) = 34.69 (printed down), high 1 / (1 - 0.975^(1/191)) = 7544.6 (up)
+    assert line([165, 35], [False, True]) == ("MFPT on ±0.01 m rough ground: 191 steps (95 % interval 34.6–7545, "
+                                              "2 walks, 1 falls after the first 5 steps, 0 before)")  # fmt: skip
 
 
 def test_the_rough_ground_outlasts_the_walk():

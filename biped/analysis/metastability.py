@@ -90,8 +90,8 @@ class MFPTEstimate:
         if self.steps == 0:
             return f"MFPT unknown: no step at risk ({tail})"
         if self.lower_bound_only:
-            return f"MFPT >= {_steps(self.low, math.floor)} steps (one-sided {pct} bound; {tail})"
-        return f"MFPT {_steps(self.estimate)} steps ({pct} interval {_steps(self.low, math.floor)}–{_steps(self.high, math.ceil)}; {tail})"
+            return f"MFPT >= {format_steps(self.low, math.floor)} steps (one-sided {pct} bound; {tail})"
+        return f"MFPT {format_steps(self.estimate)} steps ({pct} interval {format_steps(self.low, math.floor)}–{format_steps(self.high, math.ceil)}; {tail})"
 
     def to_dict(self) -> dict:
         """Plain JSON types: the infinite and unknown ends are None."""
@@ -104,10 +104,16 @@ class MFPTEstimate:
         return out
 
 
-def _steps(x: float, rounding=round) -> str:
-    """A step count for reading: whole steps from 100 on (``rounding``: math.floor for a lower end,
-    math.ceil for an upper, so the printed interval holds the computed one), three digits below."""
-    return "inf" if math.isinf(x) else str(int(rounding(x))) if x >= 100 else f"{x:.3g}"
+def format_steps(x: float, rounding=round) -> str:
+    """A step count for reading: whole steps from 100 on, three significant digits below, "inf" for
+    no bound; ``rounding`` is math.floor for a lower end and math.ceil for an upper one, so the
+    printed interval holds the computed one."""
+    if math.isinf(x):
+        return "inf"
+    if x >= 100:
+        return str(int(rounding(x)))
+    scale = 10.0 ** (2 - math.floor(math.log10(x))) if x > 0 else 1.0
+    return f"{rounding(x * scale) / scale:.3g}"
 
 
 def hazard_interval(falls: int, steps: int, *, confidence: float = CONFIDENCE) -> tuple[float, float]:

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from biped.analysis.metastability import HazardTest, MFPTEstimate, constant_hazard_test, estimate_mfpt
+from biped.analysis.metastability import HazardTest, MFPTEstimate, constant_hazard_test, estimate_mfpt, format_steps
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_count, check_finite_number
 from biped.sim import limits
@@ -128,9 +128,10 @@ class MetastabilityResult:
             counts += f" after the first {e.warmup} steps, {e.start_falls} before"
         if e.steps == 0:
             return f"{head} unknown, no step at risk ({counts})"
-        low, high, mid = (_steps(v, r) for v, r in ((e.low, math.floor), (e.high, math.ceil), (e.estimate, round)))
+        low, high, mid = (format_steps(v, r) for v, r in ((e.low, math.floor), (e.high, math.ceil), (e.estimate, round)))
         if e.lower_bound_only:
-            return f"{head} >= {low} steps (one-sided {pct} bound, {counts}, none fell)"
+            counts = counts if e.start_falls else f"{e.episodes} walks, none fell"
+            return f"{head} >= {low} steps (one-sided {pct} bound, {counts})"
         return f"{head} {mid} steps ({pct} interval {low}\u2013{high}, {counts})"
 
     def to_dict(self) -> dict[str, Any]:
@@ -147,10 +148,6 @@ class MetastabilityResult:
             "note": self.note,
             "walks": list(self.walks),
         }
-
-
-def _steps(x: float, rounding) -> str:
-    return "inf" if math.isinf(x) else str(int(rounding(x))) if x >= 100 else f"{x:.3g}"
 
 
 @dataclasses.dataclass(frozen=True)
