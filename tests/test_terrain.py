@@ -419,3 +419,12 @@ def test_a_runs_config_toml_keeps_its_terrain(tmp_path):
     path = tmp_path / "config.toml"
     path.write_text(to_toml(sim.to_dict()))
     assert ExperimentConfig.load(path).sim == sim
+
+
+def test_an_axis_step_that_would_leave_the_bounds_is_refused_with_the_config():
+    from biped.sim.config import Perturbations, SimConfig
+
+    with pytest.raises(BipedError, match=r"perturbations.floor_steps \+0.15 m on a terrain of \+0 to \+0.2 m could reach"):
+        SimConfig(terrain=Terrain.step(1.0, 0.2), perturbations=Perturbations(floor_steps=(0.15,), push_phases=(0.0,)))
+    with pytest.raises(BipedError, match=r"perturbations.rough_heights is a rough ground's height in m, in \[0, 0.1\]"):
+        SimConfig(perturbations=Perturbations(rough_heights=(0.2,)))  # the axis' own check

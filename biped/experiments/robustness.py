@@ -336,6 +336,8 @@ def robustness(
                 f"no pushes: the unperturbed walk has {len(states)} support exchanges, and pushes are placed in "
                 f"step {push_step} (it needs {push_step + 2})"
             )
+    for dz in axes.get("floor_step", ()):
+        (base.terrain or Terrain()).check_step(dz, "grid.floor_steps")
     step = step_at(nominal_traj, push_step)
     for kind in axes:
         a, nominal_value = AXES[kind], nominals[kind]

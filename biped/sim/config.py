@@ -200,6 +200,8 @@ class SimConfig:
         for t, _ in pushes:
             limits.check_push_time(t, duration=self.episode.duration, control_period=period)
         check_model(self.robot)
+        for dz in self.perturbations.floor_steps:  # the edge is placed in a worker: checked here, at once
+            self.terrain.check_step(dz, "perturbations.floor_steps")
         for scenario in self.episodes():
             if scenario.robot is not self.robot:
                 problem = model_problem(scenario.robot)

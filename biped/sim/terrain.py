@@ -211,6 +211,14 @@ class Terrain:
         """m, the rough pieces' ``pieces + 1`` edges (the last piece may be shorter)."""
         return _piece_edges(self.rough_start, self.rough_length, self.rough_extent, self.pieces)
 
+    def check_step(self, dz: float, name: str) -> None:
+        """Raises BipedError naming ``name`` if a floor step of ``dz`` m added anywhere to this
+        terrain could take it beyond +-:data:`MAX_HEIGHT` (an axis' step on a config's terrain)."""
+        lowest, highest = self.bounds()
+        if max(-(lowest + min(dz, 0.0)), highest + max(dz, 0.0)) > MAX_HEIGHT:
+            raise BipedError(f"{name} {dz:+g} m on a terrain of {lowest:+g} to {highest:+g} m could reach beyond "
+                             f"+-{MAX_HEIGHT:g} m; give a smaller step or a flatter [terrain]")  # fmt: skip
+
     def within(self, x: float) -> "Terrain":
         """This terrain with its rough ground cut after ``x`` m (rounded up to :data:`REACH_QUANTUM`,
         at least one piece kept): the same heights up to there, so a walk that never gets that far
