@@ -67,7 +67,7 @@ def _variant(gains, sim: SimConfig, name: str, *, step: bool, args) -> dict[str,
     out: dict[str, Any] = {"variant": name}
     if step:
         try:
-            design = design_step_feedback(gains, sim=sim)
+            design = design_step_feedback(gains, sim=sim, duration=args.design_duration)
         except BipedError as exc:
             return {**out, "designed": False, "why": str(exc)}
         out["design"] = {
@@ -90,6 +90,8 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=20.0, help="s, every referee walk (default 20)")
     parser.add_argument("--executor", default="serial", help="serial (default) or process")
     parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--design-duration", type=float, default=30.0,
+                        help="s of walking the design finds the limit cycle on (default 30, as biped analyze)")
     add_json_out(parser)
     args = parser.parse_args()
     result: dict[str, Any] = {}
@@ -103,6 +105,7 @@ def main() -> None:
             rows += [_variant(gains, off, "balance off", step=False, args=args),
                      _variant(gains, off, "balance off + step feedback", step=True, args=args)]  # fmt: skip
         result[name] = rows
+        result[f"{name} gains"] = gains.to_dict()  # what was measured, should the named set change later
     emit(result, args.json_out)
 
 
