@@ -63,7 +63,8 @@ def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path):
     assert walked["distance_m"] != pytest.approx(default_start["distance_m"], rel=1e-6)
 
 
-LEARNED = {"robust": "sturdy-v1", "robust-v1": "sturdy-v1", "upright-a": "upright-start", "sturdy": "sturdy-v1",
+LEARNED = {"robust": "sturdy-v1", "robust-v1": "sturdy-v1", "upright-a": "upright-start", "upright": "upright-a",
+           "sturdy": "sturdy-v1",
            "efficient": "efficient-v1", "fast": "fast-v1"}
 
 

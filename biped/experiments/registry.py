@@ -52,6 +52,8 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "robust-v1.toml"),
         Experiment("upright-a", "stage A of robust (issue 17): an upright torso (torso integral over the walk, F_u), "
                    "from upright-start", "upright-a.toml"),
+        Experiment("upright", "stage B (issue 17): upright-a learned against pushes of +-3.5 and +-5 N s, slopes and "
+                   "starts at 0.3 and 1.2 m/s; torso 0.23 rad from upright", "upright.toml"),
         Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
