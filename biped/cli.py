@@ -253,6 +253,15 @@ def format_summary(summary: dict[str, Any], *, title: str | None = None) -> str:
     return "\n".join(lines)
 
 
+def format_terrain(terrain: dict[str, Any]) -> str:
+    """The walk's ground, one line (a Trajectory's ``info["terrain"]``)."""
+    parts = [f"floor steps {', '.join(f'{dz:+g} m at {x:g} m' for x, dz in terrain['floor_steps'])}"] if terrain["floor_steps"] else []
+    if terrain["rough_height"]:
+        parts.append(f"rough +-{terrain['rough_height']:g} m (seed {terrain['rough_seed']}, {terrain['rough_length']:g} m pieces "
+                     f"from {terrain['rough_start']:g} m)")  # fmt: skip
+    return f"  {'ground':<19}  {'; '.join(parts)}"  # aligned with format_summary's rows
+
+
 # --- commands -----------------------------------------------------------------
 
 
@@ -347,6 +356,8 @@ def cmd_walk(args: argparse.Namespace) -> int:
         print(format_summary(traj.summary, title=f"biped walk --gains {args.gains}"))
         if "speed_segments" in traj.summary:
             print(format_speed_segments(traj.summary))
+        if traj.info.get("terrain"):
+            print(format_terrain(traj.info["terrain"]))
         print(_ticks_note(sim.episode.duration, sim.controller.control_period), end="")
         if out is not None:
             last = print if args.video else _finish  # the video comes after: not done yet

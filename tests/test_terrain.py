@@ -300,6 +300,8 @@ def test_walk_flags_and_config_table_walk_the_terrain(tmp_path):
     assert proc.returncode == 0, proc.stderr
     terrain = Terrain(floor_steps=((1.0, -0.03), (1.5, -0.01), (2.0, 0.01), (2.5, 0.005)), rough_height=0.005, rough_seed=4)
     assert json.loads(proc.stdout) == simulate("robust", duration=3.0, terrain=terrain).summary
+    text = run_cli("walk", "--gains", "robust", "--duration", "1", "--floor-step", "1,-0.03", "--rough", "0.005,4").stdout
+    assert "  ground               floor steps -0.03 m at 1 m; rough +-0.005 m (seed 4, 0.1 m pieces from 0.2 m)" in text
 
 
 # --- drawing -------------------------------------------------------------------------------------
