@@ -131,7 +131,7 @@ def test_every_results_table_reads_keys_its_file_holds():
         parsed = [biped_docs.parse_column(line) for line in columns]
         if "rows" in options:
             rows = data if options["rows"] == "." else biped_docs.lookup(data, options["rows"])
-            items = dict(rows.items()) if isinstance(rows, dict) else dict(enumerate(rows))
+            items = dict(rows.items()) if isinstance(rows, dict) else {str(i): r for i, r in enumerate(rows)}  # as the directive
             if "keys" in options:
                 items = {k.strip(): items[k.strip()] for k in options["keys"].split(",")}
             for row in items.values():
