@@ -239,6 +239,8 @@ def format_summary(summary: dict[str, Any], *, title: str | None = None) -> str:
         ("cost of transport", "n/a (no distance)" if cot is None else f"{cot:.3f}"),
         ("mean speed", f"{summary['mean_speed_mps']:.3f} m/s"),
     ]
+    if "mean_abs_torso_pitch_rad" in summary:
+        rows.append(("torso pitch", f"{summary['mean_abs_torso_pitch_rad']:.3f} rad mean |lean| from upright"))
     for key, label, of in (
         ("foot_flat_fraction", "support foot flat", "of stance"),
         ("saturated_fraction", "torque clipped", "of the time (motor limit or tipping bound)"),

@@ -72,3 +72,19 @@ def test_a_bad_mode_is_a_one_line_error():
     with pytest.raises(BipedError, match="controller.torso_integral must be 'step' or 'walk', got 'torso'") as info:
         ControllerConfig.from_mapping({"torso_integral": "torso"})
     assert "\n" not in str(info.value)
+
+
+def test_the_walk_summary_reports_the_torso_mean_lean_as_the_upright_term_measures_it():
+    """summary["mean_abs_torso_pitch_rad"] is the mean |pitch| over every control tick, F_u's measure:
+    robust-v1 leans 0.70 rad over 20 s, upright (the walk integral) 0.23 rad."""
+    from biped.criteria import FitnessConfig, fitness
+
+    lean = {}
+    for name in ("robust-v1", "upright"):
+        traj = simulate(name, duration=20.0)
+        value = traj.summary["mean_abs_torso_pitch_rad"]
+        assert value == float(np.abs(traj.torso_pitch).mean())
+        config = FitnessConfig(upright_weight=1.0)
+        assert fitness(traj, config=config).F_u == pytest.approx(1.0 - value / config.upright_scale, rel=1e-9)
+        lean[name] = value
+    assert lean["robust-v1"] > 0.65 and lean["upright"] < 0.25

@@ -332,6 +332,8 @@ def simulate(
         "energy_J": energy,
         "cost_of_transport": gait.cost_of_transport(energy, distance, spec.total_mass, spec.gravity),
         "mean_speed_mps": distance / balance_time if balance_time >= MIN_SPEED_TIME else 0.0,
+        # over every control tick of the record, as F_u (biped.criteria) over the scored episode
+        "mean_abs_torso_pitch_rad": float(np.abs(physics.angles(rec[:, _R_QPOS])[0]).mean()) if len(rec) else 0.0,
         "duration_s": duration,
         **_gait_quality(rec, physics, spec, config),
         "energy_audit": _audit(model, data, physics, spec, rec, end_time, fall_reason, push_tick, push_force, energy_start),

@@ -39,6 +39,7 @@ SUMMARY_KEYS = (
     "energy_J",
     "cost_of_transport",
     "mean_speed_mps",
+    "mean_abs_torso_pitch_rad",
     "duration_s",
     "foot_flat_fraction",
     "saturated_fraction",
@@ -82,7 +83,9 @@ class Trajectory:
       support_ankle_x: (N,) m, the support leg's ankle x, from where it started.
       work: (N,) J, eq. (9)'s work done by the motors up to the end of each tick.
       summary: steps, distance_m, balance_time_s, fell, fall_reason,
-        energy_J, cost_of_transport, mean_speed_mps, duration_s, and the
+        energy_J, cost_of_transport, mean_speed_mps,
+        mean_abs_torso_pitch_rad (rad, the torso's mean lean either way over
+        every control tick), duration_s, and the
         gait quality: foot_flat_fraction, saturated_fraction,
         joints_out_of_range (see biped.sim.gait.gait_quality), and
         energy_audit (motor, push, damping, mechanical-energy and remaining
