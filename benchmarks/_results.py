@@ -12,8 +12,23 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
+
+
+def interleaved_ms(fns: dict, repeats: int, clock: Callable[[], float] = time.perf_counter) -> dict[str, list[float]]:
+    """Times every function once per round, round after round (after one warm-up call each),
+    so that load from other processes falls on all of them alike; returns ms per call."""
+    for fn in fns.values():
+        fn()  # warm-up (and the model cache)
+    times: dict[str, list[float]] = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t = clock()
+            fn()
+            times[name].append(1e3 * (clock() - t))
+    return times
 
 
 def add_json_out(parser: argparse.ArgumentParser) -> None:

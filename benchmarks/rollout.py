@@ -43,7 +43,7 @@ from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.simulate import simulate
 
-from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
+from _results import add_json_out, emit, interleaved_ms  # benchmarks/_results.py: --json-out, timing
 
 DURATION = 5.5  # s
 
@@ -53,20 +53,6 @@ def _initial(model, spec):
     apply_initial_condition(Physics(model, data, spec), InitialCondition(), spec)
     mujoco.mj_forward(model, data)
     return data
-
-
-def _interleaved_ms(fns: dict, repeats: int, clock=time.perf_counter) -> dict[str, list[float]]:
-    """Times every function once per round, round after round, so that load
-    from other processes falls on all of them alike; returns ms per call."""
-    for fn in fns.values():
-        fn()  # warm-up
-    times: dict[str, list[float]] = {name: [] for name in fns}
-    for _ in range(repeats):
-        for name, fn in fns.items():
-            t = clock()
-            fn()
-            times[name].append(1e3 * (clock() - t))
-    return times
 
 
 def main() -> None:
@@ -123,7 +109,7 @@ def main() -> None:
     # Wall time, and this process's CPU time (which other processes' load
     # on a shared machine disturbs far less).
     for label, clock in (("", time.perf_counter), ("cpu_", time.process_time)):
-        times = _interleaved_ms(fns, args.repeats, clock)
+        times = interleaved_ms(fns, args.repeats, clock)
         for name, values in times.items():
             results[label + name] = statistics.median(values)
         results[label + "ratio"] = results[label + "evaluation_ms"] / results[label + "zero_control_ms"]

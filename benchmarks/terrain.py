@@ -32,22 +32,9 @@ from biped.sim.simulate import simulate
 from biped.sim.terrain import REACH_SPEED, Terrain
 from biped.robot.spec import RobotSpec
 
-from _results import add_json_out, emit  # benchmarks/_results.py: --json-out for the docs
+from _results import add_json_out, emit, interleaved_ms  # benchmarks/_results.py: --json-out, timing
 
 DURATION = 5.5  # s, the paper's evaluation
-
-
-def _interleaved(fns: dict, repeats: int, clock) -> dict[str, float]:
-    """Median ms per call of each function, timed round after round."""
-    for fn in fns.values():
-        fn()  # warm-up (and the model cache)
-    times: dict[str, list[float]] = {name: [] for name in fns}
-    for _ in range(repeats):
-        for name, fn in fns.items():
-            t = clock()
-            fn()
-            times[name].append(1e3 * (clock() - t))
-    return {name: statistics.median(values) for name, values in times.items()}
 
 
 def cost(gains: str, rough: float, seed: int, repeats: int) -> dict:
@@ -64,7 +51,7 @@ def cost(gains: str, rough: float, seed: int, repeats: int) -> dict:
                               "ground_boxes": len(terrain.segments()), "ground_boxes_built": len(built.segments()),
                               "repeats": repeats}  # fmt: skip
     for label, clock in (("", time.perf_counter), ("cpu_", time.process_time)):
-        times = _interleaved(fns, repeats, clock)
+        times = {k: statistics.median(v) for k, v in interleaved_ms(fns, repeats, clock).items()}
         out.update({label + k: round(v, 2) for k, v in times.items()})
         out[label + "ratio"] = round(times["rough_ms"] / times["flat_ms"], 3)
     spec = RobotSpec()
