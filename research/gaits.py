@@ -22,6 +22,12 @@ re-made.  The document is ``{"command", "measured", "cpus", "load_average",
 ``table FILE``: a referee document as a markdown table, one row a gait (it
 replaces the removed benchmarks/gait_table.py).
 
+``plot FILE OUT.png``: the trade-off plot of a referee document: every gait's
+cost of transport against its mean speed over the long walk, the marker's size
+and label the largest push it survived at every phase of the step (the
+referee's smallest over the phases, forward / backward); a gait whose long
+walk fell is drawn hollow (it replaces benchmarks/gait_table.py --plot).
+
 ``compare A B``: how many of the referee's verdicts two reports disagree on
 (a step size's, a re-learning's or a code change's effect).  A report is a
 ``biped robustness --json`` output or ``robustness.json`` (``FILE``), or one
@@ -31,6 +37,7 @@ Usage:
   nice -n 10 python research/gaits.py referee sturdy sturdy-v1 --out runs/gaits.json [--walk 60] [-- --workers 2]
   python research/gaits.py compare runs/gaits.json:sturdy runs/gaits.json:sturdy-v1
   python research/gaits.py table runs/gaits.json
+  python research/gaits.py plot runs/gaits.json docs/images/tradeoff.png
 
 Bad input (an unknown gain set, a failing command, an unreadable report) is
 one line on stderr and exit code 2.
@@ -50,7 +57,7 @@ from biped.outputs import command_line, results_document
 
 #: The long walk's summary entries a gait's row keeps.
 WALK_FIELDS = ("fell", "fall_reason", "balance_time_s", "steps", "distance_m", "mean_speed_mps", "cost_of_transport",
-               "foot_flat_fraction", "joints_out_of_range")  # fmt: skip
+               "foot_flat_fraction", "joints_out_of_range", "mean_abs_torso_pitch_rad")  # fmt: skip
 WALK_DURATION = 60.0  # s, the long walk (the targets' "walks a minute")
 
 
@@ -232,13 +239,81 @@ def table(path: str) -> str:
             push,
             _span(ranges, "slope"),
             _span(ranges, "start_speed"),
-            _span(ranges, "mass_all"),
+            _span(ranges, "mass" if "mass" in ranges else "mass_all"),  # the axis registry's name, or the old one
             _span(ranges, "friction"),
             f"{100 * walk['foot_flat_fraction']:.0f} %",
             ", ".join(walk["joints_out_of_range"]) or "none",
             floquet,
         ]) + " |")  # fmt: skip
     return "\n".join(rows) + "\n"
+
+
+def _push_label(entry: dict[str, Any]) -> tuple[str, float]:
+    """A gait's largest push at every phase as a label (``+2.5/-2 N s``) and its size (the smaller magnitude, N s)."""
+    every = entry["robustness"]["largest_push_Ns"].get("overall") or {}
+    forward, backward = every.get("forward"), every.get("backward")
+    label = f"{'-' if forward is None else f'+{forward:g}'}/{'-' if backward is None else f'{backward:g}'} N s"
+    return label, min(abs(forward or 0.0), abs(backward or 0.0))
+
+
+def plot(path: str, out: str) -> list[dict[str, Any]]:
+    """Writes the trade-off plot of a referee document to ``out`` and returns its points, one a gait.
+
+    Each point is ``{"name", "speed_mps", "cost_of_transport", "label", "fell"}`` (the long walk's
+    mean speed and cost of transport; the label the largest push survived at every phase).
+
+    Raises:
+      ResearchError: for a missing or malformed document, or a gait without a cost of transport.
+    """
+    try:
+        gaits = _gaits(json.loads(Path(path).read_text()), path)
+    except FileNotFoundError:
+        raise ResearchError(f"no referee document {path}; make one with: research/gaits.py referee NAME... --out {path}") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ResearchError(f"cannot read {path} as JSON ({error}); make one with research/gaits.py referee") from None
+    if not out.endswith(".png"):
+        raise ResearchError(f"the plot is a PNG: name it OUT.png, got {out}")
+    points = []
+    for name, entry in gaits.items():
+        walk = entry["walk"]
+        if walk.get("cost_of_transport") is None:
+            raise ResearchError(f"gait {name!r} of {path} has no cost of transport (its long walk did not move)")
+        label, size = _push_label(entry)
+        points.append({"name": name, "speed_mps": walk["mean_speed_mps"], "cost_of_transport": walk["cost_of_transport"],
+                       "label": label, "size_Ns": size, "fell": bool(walk["fell"])})  # fmt: skip
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 5), dpi=100)
+    drawn: list[dict[str, Any]] = []  # one label per spot: gaits within 0.005 m/s and 0.005 share it
+    for p in points:
+        same = next((q for q in drawn if abs(q["speed_mps"] - p["speed_mps"]) < 0.005
+                     and abs(q["cost_of_transport"] - p["cost_of_transport"]) < 0.005 and q["label"] == p["label"]), None)
+        if same is not None:
+            same["names"].append(p["name"])
+        else:
+            drawn.append({**p, "names": [p["name"]]})
+        area = 40 + 40 * p["size_Ns"] ** 2
+        face = "none" if p["fell"] else "tab:blue"
+        ax.scatter([p["speed_mps"]], [p["cost_of_transport"]], s=area, facecolors=face, edgecolors="tab:blue", alpha=0.8)
+    for i, p in enumerate(drawn):
+        crowded = any(abs(q["speed_mps"] - p["speed_mps"]) < 0.03 and abs(q["cost_of_transport"] - p["cost_of_transport"]) < 0.03
+                      for q in drawn[:i])  # a label drawn nearby already: this one goes to the left  # fmt: skip
+        ax.annotate("\n".join([*p["names"], p["label"]]), (p["speed_mps"], p["cost_of_transport"]), textcoords="offset points",
+                    xytext=(-10 if crowded else 8, 6), ha="right" if crowded else "left", fontsize=8)  # fmt: skip
+    walk_s = next(iter(gaits.values()))["walk"]["duration_s"]
+    ax.set_xlabel(f"mean speed over {walk_s:g} s (m/s)")
+    ax.set_ylabel("cost of transport (eq. 9 work / m g d)")
+    ax.set_title(f"{Path(path).name}: size and label, the largest push survived at every phase of the step;\n"
+                 "hollow: fell in the long walk", fontsize=9)  # fmt: skip
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out)
+    plt.close(fig)
+    return points
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -260,6 +335,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("b", metavar="B")
     p = sub.add_parser("table", help="a referee document as a markdown table")
     p.add_argument("path", metavar="FILE", help="a referee document")
+    p = sub.add_parser("plot", help="the trade-off plot of a referee document (CoT against speed, pushes survived)")
+    p.add_argument("path", metavar="FILE", help="a referee document")
+    p.add_argument("out", metavar="OUT.png", help="the PNG to write")
     args = parser.parse_args(argv)
     try:
         if extra and args.command != "referee":
@@ -268,6 +346,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             result = document(referee(args.names, walk=args.walk, robustness_args=extra, analyze=args.analyze), given)
         elif args.command == "table":
             sys.stdout.write(table(args.path))
+            return 0
+        elif args.command == "plot":
+            plot(args.path, args.out)
+            print(f"wrote {args.out}", file=sys.stderr)
             return 0
         else:
             result = compare(args.a, args.b)

@@ -124,3 +124,22 @@ def test_compare_names_a_missing_gait_of_a_referee_document(tmp_path):
     path.write_text(json.dumps({"nominal": {}}))
     with pytest.raises(gaits.ResearchError, match="not a biped robustness report"):
         gaits.load_verdicts(str(path))
+
+
+def test_plot_draws_every_gait_at_its_speed_and_cost_with_its_push_label(tmp_path):
+    def entry(speed, cot, forward, backward, fell=False):
+        return {"walk": {"duration_s": 60.0, "fell": fell, "mean_speed_mps": speed, "cost_of_transport": cot},
+                "robustness": {"largest_push_Ns": {"overall": {"forward": forward, "backward": backward}}}}  # fmt: skip
+
+    path = tmp_path / "doc.json"
+    path.write_text(json.dumps({"result": {"robust": entry(0.651, 0.309, 2.5, -2.0), "slow": entry(0.3, 0.5, 1.0, -3.0, True)}}))
+    out = tmp_path / "plots" / "tradeoff.png"
+    points = gaits.plot(str(path), str(out))
+    assert [(p["name"], p["speed_mps"], p["cost_of_transport"], p["label"], p["fell"]) for p in points] == [
+        ("robust", 0.651, 0.309, "+2.5/-2 N s", False), ("slow", 0.3, 0.5, "+1/-3 N s", True)]  # fmt: skip
+    assert [p["size_Ns"] for p in points] == [2.0, 1.0]  # the smaller of the two directions
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(gaits.ResearchError, match="name it OUT.png, got x.svg"):
+        gaits.plot(str(path), "x.svg")
+    with pytest.raises(gaits.ResearchError, match="no referee document"):
+        gaits.plot(str(tmp_path / "missing.json"), str(out))
