@@ -158,6 +158,16 @@ def _gaits(document: Any, path: str) -> dict[str, Any]:
     return document["result"]
 
 
+def _read_gaits(path: str) -> dict[str, Any]:
+    """The gaits of the referee document at ``path`` (ResearchError for a missing or malformed one)."""
+    try:
+        return _gaits(json.loads(Path(path).read_text()), path)
+    except FileNotFoundError:
+        raise ResearchError(f"no referee document {path}; make one with: research/gaits.py referee NAME... --out {path}") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ResearchError(f"cannot read {path} as JSON ({error}); make one with research/gaits.py referee") from None
+
+
 def load_verdicts(spec: str) -> tuple[set[str], int]:
     """The failed cases and the number of cases of a report: ``FILE`` (biped robustness JSON) or ``FILE:NAME``.
 
@@ -212,12 +222,7 @@ def table(path: str) -> str:
     Raises:
       ResearchError: for a missing or malformed document.
     """
-    try:
-        gaits = _gaits(json.loads(Path(path).read_text()), path)
-    except FileNotFoundError:
-        raise ResearchError(f"no referee document {path}; make one with: research/gaits.py referee NAME... --out {path}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ResearchError(f"cannot read {path} as JSON ({error}); make one with research/gaits.py referee") from None
+    gaits = _read_gaits(path)
     head = ["gait", "long walk", "speed (m/s)", "CoT", "push at every phase (N s)", "slopes (deg)", "start speeds (m/s)",
             "masses (%)", "friction", "foot flat", "joints out of range", "max abs Floquet"]  # fmt: skip
     rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -265,12 +270,7 @@ def plot(path: str, out: str) -> list[dict[str, Any]]:
     Raises:
       ResearchError: for a missing or malformed document, or a gait without a cost of transport.
     """
-    try:
-        gaits = _gaits(json.loads(Path(path).read_text()), path)
-    except FileNotFoundError:
-        raise ResearchError(f"no referee document {path}; make one with: research/gaits.py referee NAME... --out {path}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ResearchError(f"cannot read {path} as JSON ({error}); make one with research/gaits.py referee") from None
+    gaits = _read_gaits(path)
     if not out.endswith(".png"):
         raise ResearchError(f"the plot is a PNG: name it OUT.png, got {out}")
     points = []
