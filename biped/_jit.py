@@ -160,4 +160,28 @@ def compiled(fn: F) -> F:
     cache = getattr(dispatcher, "_cache", None)  # numba's FunctionCache (numba is pinned; tests/test_jit.py checks it)
     if cache is not None and hasattr(cache, "load_overload"):
         cache.__class__ = _resilient(type(cache))
+    return _held(dispatcher)
+
+
+def _held(dispatcher):
+    """``dispatcher`` whose compiling (or loading from the cache) holds SIGINT and SIGTERM back.
+
+    numba compiles through llvmlite, which calls back into Python through
+    ctypes (its object-cache hooks); a KeyboardInterrupt raised in such a
+    callback is printed as "Exception ignored" with a traceback and
+    swallowed, and the command ran on and exited 0 after a Ctrl-C.  Inside
+    :func:`biped._signals.hold` the signal waits for the compilation to end
+    (a fraction of a second from the cache, a few seconds without) and is
+    raised then.  Only a call with new argument types compiles: the calls
+    that find their machine code never reach this.
+    """
+    from biped import _signals
+
+    compile_ = dispatcher.compile
+
+    def compile(sig):
+        with _signals.hold():
+            return compile_(sig)
+
+    dispatcher.compile = compile  # numba's _compile_for_args calls self.compile
     return dispatcher

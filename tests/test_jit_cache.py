@@ -113,3 +113,42 @@ def test_a_simulation_survives_a_truncated_kernel_cache(tmp_path):
     run = _run(tmp_path, cache, _SIMULATE)
     assert run.returncode == 0 and run.stdout.split() == first.stdout.split(), run.stderr[-2000:]
     assert len(run.stderr.strip().splitlines()) == 1 and "compiling anew" in run.stderr
+
+
+_SIGNAL_DURING_COMPILE = textwrap.dedent(
+    """
+    import signal, sys
+    sys.path.insert(0, sys.argv[1])
+    from numba.core import event
+    from biped import _signals
+    import tinykernel
+
+    def handler(signum, frame):  # as biped.cli's: a held signal waits, any other interrupts
+        if not _signals.defer(signum):
+            raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+
+    class Interrupt(event.Listener):  # Ctrl-C arrives while numba compiles
+        def on_start(self, ev):
+            signal.raise_signal(signal.SIGINT)
+        def on_end(self, ev):
+            pass
+
+    event.register("numba:compile", Interrupt())
+    try:
+        tinykernel.triangle(100)
+    except KeyboardInterrupt:
+        print("interrupted after compiling:", len(tinykernel.triangle.overloads))
+    """
+)
+
+
+def test_a_signal_while_numba_compiles_waits_for_the_compilation_then_interrupts(tmp_path):
+    # An interrupt inside numba's compilation could land in llvmlite's ctypes callbacks, which print
+    # it as "Exception ignored" and swallow it: the command ran on and exited 0 after Ctrl-C.
+    (tmp_path / "tinykernel.py").write_text(_MODULE)
+    run = _run(tmp_path, tmp_path / "cache", _SIGNAL_DURING_COMPILE)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["interrupted", "after", "compiling:", "1"], run.stdout
+    assert "Exception ignored" not in run.stderr and "Traceback" not in run.stderr, run.stderr
