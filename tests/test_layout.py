@@ -18,7 +18,7 @@ from biped.sim import kernel
 
 @pytest.mark.parametrize(
     "lay, size",
-    [(layout.LEG, 10), (layout.MEASUREMENT, 22), (layout.STATE, 10), (layout.PARAMS, 35), (layout.RECORD, 36),
+    [(layout.LEG, 10), (layout.MEASUREMENT, 22), (layout.STATE, 11), (layout.PARAMS, 38), (layout.RECORD, 36),
      (layout.GEOMETRY, 14)],
 )  # fmt: skip
 def test_every_layout_is_contiguous_and_unique(lay, size):

@@ -104,6 +104,28 @@ class ControllerConfig:
         doc="Balance feedback: gait angle per m/s of the hip's forward speed. Meant to be learned with the 13 "
         "gains (`[learn] variables`).",
     )
+    # --- beyond the paper: swing-leg retraction (off by default and in the paper's run) ---
+    retraction: str = setting(
+        "off", unit="",
+        doc='"release": swing-leg retraction (Wisse, Atkeson and Kloimwieder 2005; Seyfarth et al. 2003). Once '
+        "the swing leg is ready, at the gait angle with its knee stretched (the FSM's RELEASE, when the swing hip "
+        "has passed its setpoint), and retraction_delay s later, the swing hip's setpoint moves back at "
+        "retraction_rate until the foot lands, tracked by law (4)'s gains with the setpoint's own rate as the "
+        "speed setpoint (biped.control.laws.retraction). A floor lower than expected is met later, with a "
+        'steeper leg and a shorter step. "off": the paper\'s law (4) as it is. Ablation: '
+        "docs/explanation/retraction.md.",
+    )
+    retraction_rate: float = setting(
+        1.0, unit="rad/s",
+        doc="Retraction: how fast the swing hip's setpoint moves back (>= 0). 1 rad/s moves it 0.1 rad in 0.1 s, "
+        "about as long as the shipped gaits spend between the swing leg's readiness and heel strike; the "
+        "retraction speeds of Wisse et al.'s and Seyfarth et al.'s models are of this order.",
+    )
+    retraction_delay: float = setting(
+        0.0, unit="s",
+        doc="Retraction: how long after the swing leg is ready the setpoint starts moving (>= 0); 0 starts at "
+        "once, so the whole of RELEASE retracts.",
+    )
     # --- beyond the paper: a commanded walking speed (biped.control.speed; off by default and in the paper's run) ---
     speed: float | str = setting(
         "", unit="m/s",
@@ -185,13 +207,14 @@ class ControllerConfig:
             )
         for name in ("balance_cd", "balance_cv"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
+        _check_retraction(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
             object.__setattr__(self, "step_feedback", None)
         if self.step_feedback is not None and not isinstance(self.step_feedback, StepFeedbackConfig):
             object.__setattr__(self, "step_feedback", StepFeedbackConfig.from_mapping(self.step_feedback))
         _check_speed_fields(self)
         for field in dataclasses.fields(self):
-            if field.name in SPEED_FIELDS:  # checked by _check_speed_fields
+            if field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS:  # checked by their own helpers
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
                               "step_feedback"):
@@ -214,10 +237,28 @@ class ControllerConfig:
     def to_dict(self) -> dict[str, float | str]:
         """Every field by name (s, N m, ... as each field's comment says), as ``[controller]`` takes them
         (``step_feedback`` only when there is one, as a table)."""
-        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "step_feedback"}
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "step_feedback"
+               and (f.name not in RETRACTION_FIELDS or self.retraction != "off")}  # fmt: skip
         if self.step_feedback is not None:
             out["step_feedback"] = self.step_feedback.to_dict()
         return out
+
+
+#: Retraction's fields, checked by :func:`_check_retraction`; :meth:`ControllerConfig.to_dict` leaves them
+#: out while retraction is off (added after runs were journalled: an older run's identity is unchanged).
+RETRACTION_FIELDS = ("retraction", "retraction_rate", "retraction_delay")
+
+
+def _check_retraction(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the retraction fields of ``config``."""
+    if config.retraction not in ("off", "release"):
+        raise BipedError(f"controller.retraction must be 'off' or 'release', got {config.retraction!r}")
+    for name, fix in (("retraction_rate", "the setpoint moves back, never forward"),
+                      ("retraction_delay", "a time after the swing leg is ready")):  # fmt: skip
+        value = check_finite_number(getattr(config, name), f"controller.{name}")
+        if value < 0:
+            raise BipedError(f"controller.{name} must be >= 0 ({fix}), got {value:g}")
+        object.__setattr__(config, name, value)
 
 
 #: The commanded speed's fields, checked by :func:`_check_speed_fields`.

@@ -33,12 +33,15 @@ class ControllerSnapshot:
       filtered_force: (right, left) filtered foot forces, N.
       integrals: (support hip, swing hip, swing ankle) error integrals, rad s.
       airborne_time: s since a foot last touched the ground.
+      release_time: s since the swing leg became ready (RELEASE), the clock of
+        retraction (``[controller] retraction``; 0 while it is off).
     """
 
     state: FsmState
     filtered_force: tuple[float, float]
     integrals: tuple[float, float, float]
     airborne_time: float
+    release_time: float = 0.0
 
     def to_array(self) -> list[float]:
         """The tick's memory vector (layout STATE)."""
@@ -49,6 +52,7 @@ class ControllerSnapshot:
         st[S.force_right], st[S.force_left] = self.filtered_force
         st[S.i_support_hip], st[S.i_swing_hip], st[S.i_swing_ankle] = self.integrals
         st[S.airborne] = self.airborne_time
+        st[S.release_time] = self.release_time
         return st
 
     @classmethod
@@ -63,6 +67,7 @@ class ControllerSnapshot:
             filtered_force=(float(st[S.force_right]), float(st[S.force_left])),
             integrals=(float(st[S.i_support_hip]), float(st[S.i_swing_hip]), float(st[S.i_swing_ankle])),
             airborne_time=float(st[S.airborne]),
+            release_time=float(st[S.release_time]),
         )
 
 
@@ -88,6 +93,9 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.heel_lever] = spec.heel_lever
     p[P.ankle_stiffness] = spec.ankle_stiffness
     p[P.ankle_damping] = spec.ankle_damping
+    p[P.retraction] = 1.0 if config.retraction == "release" else 0.0
+    p[P.retraction_rate] = config.retraction_rate
+    p[P.retraction_delay] = config.retraction_delay
     p[P.balance] = 1.0 if config.balance_feedback == "swing-hip" else 0.0
     p[P.balance_cd] = config.balance_cd
     p[P.balance_cv] = config.balance_cv

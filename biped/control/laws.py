@@ -145,3 +145,55 @@ def balance_feedback(
     d = leg_length * math.sin(support_leg)
     v = leg_length * math.cos(support_leg) * support_leg_rate
     return theta_sp2 + cd * d + cv * v
+
+@jitable
+def retraction(theta_sp2: float, elapsed: float, delay: float, rate: float) -> tuple[float, float]:
+    """Beyond the paper: swing-leg retraction, the swing hip's setpoint moved back late in swing.
+
+    Once the swing leg is ready (at the gait angle with its knee stretched,
+    the FSM's RELEASE) and ``delay`` s have passed, the setpoint of law (4)
+    moves back at ``rate`` until the foot lands (Wisse, Atkeson and
+    Kloimwieder 2005; Seyfarth et al. 2003): a floor lower than expected is
+    met later, with a steeper leg and a shorter step, a higher one earlier,
+    with a longer step.  The setpoint is continuous (no jump at the onset).
+
+    Args:
+      theta_sp2: the gait angle before retraction (rad; the balance feedback's when it is on).
+      elapsed: s since the swing leg became ready.
+      delay: s after that before the setpoint starts moving.
+      rate: rad/s, how fast it moves back (>= 0).
+
+    Returns:
+      (setpoint in rad, its rate in rad/s): ``theta_sp2 - rate (elapsed - delay)`` and ``-rate``
+      once ``elapsed > delay``, else ``theta_sp2`` and 0.
+    """
+    moving = elapsed - delay
+    if moving <= 0.0:
+        return theta_sp2, 0.0
+    return theta_sp2 - rate * moving, -rate
+
+
+@jitable
+def swing_hip_tracking(
+    thigh: float,
+    thigh_rate: float,
+    integral: float,
+    kp2: float,
+    ki2: float,
+    kw2: float,
+    setpoint: float,
+    setpoint_rate: float,
+    dt: float,
+) -> tuple[float, float]:
+    """Law (4) tracking a moving setpoint (retraction): PI on the angle, kw2 on the rate error.
+
+    ``kp2 (setpoint - thigh) + ki2 integral + kw2 (setpoint_rate - thigh_rate)``: the speed term
+    drives the thigh at the setpoint's own rate, where law (4) would drive it to ``omega_sp2``
+    below the gait angle and to rest past it.
+
+    Returns:
+      (hip flexion torque in N m, updated integral of the error in rad s).
+    """
+    error = setpoint - thigh
+    integral += error * dt
+    return kp2 * error + ki2 * integral + kw2 * (setpoint_rate - thigh_rate), integral

@@ -84,6 +84,7 @@ STATE = Layout("State", [
     "i_support_hip", "i_swing_hip", "i_swing_ankle",  # rad s, the role integrals
     "airborne",  # s since a foot last touched the ground
     "saturated",  # 1.0 if the last tick clipped a torque
+    "release_time",  # s since the swing leg became ready (RELEASE), while retraction is on
 ])  # fmt: skip
 
 PARAMS = Layout("Params", [
@@ -102,6 +103,10 @@ PARAMS = Layout("Params", [
     "toe_lever", "heel_lever",  # m
     "ankle_stiffness",  # N m/rad
     "ankle_damping",  # N m s/rad
+    # beyond the paper: swing-leg retraction (laws.retraction)
+    "retraction",  # 1.0 on ("release"), 0.0 off
+    "retraction_rate",  # rad/s, how fast the swing hip's setpoint moves back
+    "retraction_delay",  # s after the swing leg is ready before it starts
     # beyond the paper: balance feedback on the swing hip's gait angle (laws.balance_feedback)
     "balance",  # 1.0 on, 0.0 off
     "balance_cd",  # rad/m, per metre the hip is ahead of the support ankle

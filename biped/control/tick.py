@@ -26,6 +26,11 @@ RELEASE    hip eq. (5), ankle 0   hip eq. (4), ankle eq. (2)
 FALLEN     all torques 0
 =========  =====================  ==========================
 
+With ``[controller] retraction`` on (beyond the paper, off by default), the
+swing hip's setpoint moves back in RELEASE once ``retraction_delay`` s have
+passed (:func:`~biped.control.laws.retraction`), tracked by
+:func:`~biped.control.laws.swing_hip_tracking` instead of eq. (4).
+
 The integral terms belong to roles (support hip, swing hip, swing ankle), so
 an integrator starts from zero whenever a joint takes a new role: both hips
 at Support Exchange, the old support ankle when it starts swinging.
@@ -37,7 +42,7 @@ from biped._jit import jitable
 
 from biped.control import events as ev
 from biped.control import laws
-from biped.control.fsm import BALANCE, FALLEN, LOADING, next_phase
+from biped.control.fsm import BALANCE, FALLEN, LOADING, RELEASE, next_phase
 from biped.control.layout import LEG, MEASUREMENT, PARAMS, STATE
 
 # The arrays' layouts (biped.control.layout): offsets as compile-time constants.
@@ -119,6 +124,8 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     if phase == FALLEN:
         st[S.saturated] = 0.0
         return 0.0, 0.0, 0.0, 0.0
+    if phase == RELEASE and p[P.retraction] > 0.0:  # retraction's clock: s since the swing leg became ready
+        st[S.release_time] += dt
     sup = M.right if support == 0 else M.left
     swg = M.left if support == 0 else M.right
     f_sup = st[S.force_right] if support == 0 else st[S.force_left]
@@ -143,6 +150,8 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
             st[S.i_swing_hip] = 0.0
         if new_phase == BALANCE and phase == LOADING:  # the push-off ankle starts swinging
             st[S.i_swing_ankle] = 0.0
+        if new_phase == RELEASE and p[P.retraction] > 0.0:  # the swing leg is ready: retraction's clock starts
+            st[S.release_time] = 0.0
         phase, support = new_phase, new_support
         st[S.phase], st[S.support], st[S.steps] = phase, support, steps
         if phase == FALLEN:
@@ -156,10 +165,20 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     hip_sup, st[S.i_support_hip] = laws.support_hip(
         meas[M.torso_pitch], st[S.i_support_hip], p[P.kp3], p[P.ki3], p[P.theta_sp3], dt
     )
-    hip_swg, st[S.i_swing_hip] = laws.swing_hip(
-        meas[swg + L.thigh], meas[swg + L.thigh_rate], st[S.i_swing_hip],
-        p[P.kp2], p[P.ki2], p[P.kw2], gait_angle(meas, sup, p), p[P.omega_sp2], dt,
-    )  # fmt: skip
+    if phase == RELEASE and p[P.retraction] > 0.0 and st[S.release_time] > p[P.retraction_delay]:
+        # retraction: beyond the paper, off by default; law (4) below until the onset
+        setpoint, setpoint_rate = laws.retraction(
+            gait_angle(meas, sup, p), st[S.release_time], p[P.retraction_delay], p[P.retraction_rate]
+        )
+        hip_swg, st[S.i_swing_hip] = laws.swing_hip_tracking(
+            meas[swg + L.thigh], meas[swg + L.thigh_rate], st[S.i_swing_hip],
+            p[P.kp2], p[P.ki2], p[P.kw2], setpoint, setpoint_rate, dt,
+        )  # fmt: skip
+    else:
+        hip_swg, st[S.i_swing_hip] = laws.swing_hip(
+            meas[swg + L.thigh], meas[swg + L.thigh_rate], st[S.i_swing_hip],
+            p[P.kp2], p[P.ki2], p[P.kw2], gait_angle(meas, sup, p), p[P.omega_sp2], dt,
+        )  # fmt: skip
     if phase == LOADING:
         ankle_sup = 0.0  # landing: passive until Support Ready
         ankle_swg = laws.push_off(meas[sup + L.leg], p[P.kpo])
