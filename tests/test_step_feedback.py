@@ -275,15 +275,53 @@ def test_every_parameter_the_design_can_move_is_a_params_entry():
     assert set(INPUT_SCALE) <= set(PARAMS.names) and set(PARAMS_DEFAULT) <= set(INPUT_SCALE)
 
 
-def test_the_viewers_episode_feeds_back_as_simulate_does():
+@pytest.mark.parametrize("floor_step", [None, (0.4, -0.02)])
+def test_the_viewers_episode_feeds_back_as_simulate_does(floor_step):
+    from biped.sim.terrain import Terrain
     from biped.viewer.episode import LiveEpisode
 
-    config = ControllerConfig(step_feedback=TABLE)
-    traj = biped.simulate("walker", duration=3.0, controller=config)
-    episode = LiveEpisode("walker", controller=config)
+    # on the step, the table feeds the hip's height back too (measured above the floor it stands on)
+    table = TABLE if floor_step is None else {**TABLE, "coordinates": ["hip_vx", "hip_z"], "fixed_point": [0.7, 0.5],
+                                              "gain": [[0.5, 1.0], [10.0, 0.0]]}  # fmt: skip
+    config = ControllerConfig(step_feedback=table)
+    terrain = None if floor_step is None else Terrain.step(*floor_step)
+    traj = biped.simulate("walker", duration=3.0, controller=config, terrain=terrain)
+    if terrain is not None:
+        assert traj.qpos[-1, 0] > floor_step[0] + 0.3 and not traj.summary["fell"]  # it walked down the step
+    episode = LiveEpisode("walker", controller=config, terrain=terrain)
     rows = []
     for _ in range(len(traj.time)):
         episode.tick()
         rows.append(episode.tick_qpos.copy())
     assert np.array_equal(np.array(rows), traj.qpos) and len(traj.exchange_states) >= 3
     assert not np.array_equal(traj.qpos, biped.simulate("walker", duration=3.0).qpos)  # it did feed back
+
+
+def test_after_a_floor_step_the_fed_back_hip_height_counts_from_the_new_floor():
+    # The section's hip_z is the hip's height above the floor under the support ankle: 2 cm lower
+    # ground is not a 2 cm state error (it would move theta_sp2 at every exchange from there on).
+    from biped.sim.terrain import Terrain
+
+    class Sections(Modulator):
+        def __init__(self):
+            self.points = []
+
+        def at_exchange(self, section, params):
+            self.points.append(section.copy())
+
+    edge, dz = 3.5, -0.02
+    terrain = Terrain.step(edge, dz)
+    seen = Sections()
+    traj = biped.simulate("robust-step", duration=12.0, terrain=terrain, modulators=seen)
+    assert not traj.summary["fell"] and traj.qpos[-1, 0] > edge + 1.0
+    states = traj.exchange_states
+    assert len(seen.points) == len(states) - (states[-1].time >= traj.time[-1])  # (the last one may be the end)
+    x = [states[k].qpos[0] for k in range(len(seen.points))]  # m, the hip's x at each exchange
+    low = [k for k in range(len(x)) if x[k] > edge + 0.6]  # the support foot well past the edge
+    high = [k for k in range(3, len(x)) if x[k] < edge - 0.3]
+    assert len(low) >= 3 and len(high) >= 3
+    fed = np.array([seen.points[k][0] for k in low])
+    raw = np.array([states[k].qpos[1] for k in low])
+    assert np.allclose(fed, raw - dz, rtol=0, atol=1e-12)  # measured above the lower floor
+    before = np.mean([seen.points[k][0] for k in high])
+    assert abs(fed.mean() - before) < 0.005  # the plane's hip height again, not 2 cm less

@@ -20,7 +20,8 @@ the next tick reads:
   of that instant, shape (22,), in the physical units and order of
   :data:`biped.sim.section.COORDINATES` (support/swing terms; the 17
   mechanical coordinates, then the controller's filtered forces and
-  integrals);
+  integrals; ``hip_z`` is the hip's height above the floor under the
+  support ankle, so on floor steps and rough ground it is the plane's);
 * ``at_tick(tick, time, params)`` before every tick (``tick`` counts from 0
   in this episode, ``time`` in s is the tick's start), after ``at_exchange``
   on an exchange tick.

@@ -112,6 +112,7 @@ from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition
 from biped.sim.section import section_point, step_feedback
 from biped.sim.state import SimState
+from biped.sim.terrain import support_ground
 
 DEFAULT_GAINS = "robust"  # walks 60 s at about 0.67 m/s (biped/gains/robust.json)
 DEFAULT_RESIDUAL_FRACTION = 0.25  # of each motor's limit: 10 N m at the hips, 5 N m at the ankles
@@ -246,7 +247,9 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
             if self._memory[_S.steps] != self._steps_seen:  # the first tick after a support exchange
                 self._steps_seen = self._memory[_S.steps]
                 state = SimState.capture(self.data, ControllerSnapshot.from_array(self._memory))
-                self._modulator.at_exchange(section_point(state), self._params)
+                terrain = self._world.terrain
+                ground = 0.0 if terrain is None else support_ground(terrain, self.physics, self._memory)
+                self._modulator.at_exchange(section_point(state, ground), self._params)
             self._modulator.at_tick(self._tick, float(self.data.time), self._params)
         self._command = np.array(T.control_tick(self._observation, self._memory, self._params), dtype=np.float64)
 

@@ -69,24 +69,34 @@ SCALE = np.concatenate([SECTION_SCALE, [10.0, 10.0, 0.01, 0.01, 0.01]])
 _RIGHT, _LEFT = slice(3, 6), slice(6, 9)  # hip, knee, ankle qpos/qvel columns
 
 
-def section_point(state: SimState) -> np.ndarray:
-    """``state`` as a point of the section in support/swing terms (:data:`COORDINATES`), shape (22,)."""
+def section_point(state: SimState, ground: float = 0.0) -> np.ndarray:
+    """``state`` as a point of the section in support/swing terms (:data:`COORDINATES`), shape (22,).
+
+    ``ground`` (m) is the floor's height under the support ankle
+    (:func:`biped.sim.terrain.support_ground`; 0 on the plane): ``hip_z`` is
+    measured above it, so a gait that walks on after a floor step, or on
+    rough ground, has the same section point as on the plane and step-to-step
+    feedback does not read the floor's height as a state error.
+    """
     c = state.controller
     f_right, f_left = c.filtered_force
     forces = (f_right, f_left) if c.state.support == "right" else (f_left, f_right)
-    return np.concatenate([section_vector(state), forces, c.integrals])
+    point = np.concatenate([section_vector(state), forces, c.integrals])
+    point[0] -= ground
+    return point
 
 
-def state_at(point: Sequence[float], base: SimState) -> SimState:
-    """The SimState whose section point is ``point``; support, rootx, time, touch readings,
-    warm start and FSM state are ``base``'s (the inverse of :func:`section_point`)."""
+def state_at(point: Sequence[float], base: SimState, ground: float = 0.0) -> SimState:
+    """The SimState whose section point is ``point`` (its ``hip_z`` above a floor at ``ground`` m);
+    support, rootx, time, touch readings, warm start and FSM state are ``base``'s (the inverse of
+    :func:`section_point`)."""
     x = np.asarray(point, dtype=float)
     if x.shape != (len(COORDINATES),):
         raise BipedError(f"a section point has {len(COORDINATES)} coordinates, got shape {x.shape}")
     right = base.controller.state.support == "right"
     sup, swg = (_RIGHT, _LEFT) if right else (_LEFT, _RIGHT)
     qpos, qvel = base.qpos.copy(), base.qvel.copy()
-    qpos[1:3], qpos[sup], qpos[swg] = x[0:2], x[2:5], x[5:8]
+    qpos[1:3], qpos[sup], qpos[swg] = (x[0] + ground, x[1]), x[2:5], x[5:8]
     qvel[0:3], qvel[sup], qvel[swg] = x[8:11], x[11:14], x[14:17]
     forces = (float(x[17]), float(x[18])) if right else (float(x[18]), float(x[17]))
     controller = dataclasses.replace(base.controller, filtered_force=forces, integrals=tuple(float(v) for v in x[19:22]))

@@ -242,15 +242,17 @@ def simulate(
         st = np.array(snapshot.to_array(), dtype=float)
         params = np.array(controller_params(gains, config, spec), dtype=float)
         geo = kernel_geometry(physics, spec, slope)
+        ground = 0.0  # m, the floor under the support ankle (the plane's 0 without terrain)
         if terrain is not None:  # Robot Falling measures the torso COM above the floor under the support foot
             fall_height = params[_P_FALL_HEIGHT]
-            params[_P_FALL_HEIGHT] = fall_height + support_ground(terrain, physics, st)
+            ground = support_ground(terrain, physics, st)
+            params[_P_FALL_HEIGHT] = fall_height + ground
         if modulator is not None:
             params0 = params.copy()
             params0.flags.writeable = False
             modulator.reset(params0)
             if start is not None and start.at_exchange:  # a section point: its step is fed back as in the walk
-                modulator.at_exchange(section_point(start), params)
+                modulator.at_exchange(section_point(start, ground), params)
         meas = np.zeros(MEASUREMENT.size)
         rec = np.zeros((n_ticks, RECORD.size))
         qpos, qvel, touch, ctrl = data.qpos, data.qvel, data.sensordata, data.ctrl
@@ -272,9 +274,10 @@ def simulate(
                 if stop_after_steps is not None and st[STATE.at.steps] - steps_at_start >= stop_after_steps:
                     break
                 if terrain is not None:
-                    params[_P_FALL_HEIGHT] = fall_height + support_ground(terrain, physics, st)
+                    ground = support_ground(terrain, physics, st)
+                    params[_P_FALL_HEIGHT] = fall_height + ground
                 if modulator is not None and tick < n_ticks:
-                    modulator.at_exchange(section_point(exchange_states[-1]), params)
+                    modulator.at_exchange(section_point(exchange_states[-1], ground), params)
             if tick == n_ticks:
                 break
             if modulator is not None:

@@ -235,7 +235,8 @@ class LiveEpisode:
             self._ground_fall_height()
         if self.modulator is not None:
             if self._exchanged:  # the Poincaré section, as biped.simulate captures it
-                self.modulator.at_exchange(section_point(SimState.capture(data, self.controller)), self._params)
+                ground = 0.0 if self.terrain is None else support_ground(self.terrain, self.physics, self.memory)
+                self.modulator.at_exchange(section_point(SimState.capture(data, self.controller), ground), self._params)
             self.modulator.at_tick(self.ticks, float(start), self._params)
         status = kernel.episode_tick(
             data.qpos, data.qvel, data.sensordata, start, self.memory, self._params, self._geo,
