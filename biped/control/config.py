@@ -289,9 +289,10 @@ def _check_speed_fields(config: ControllerConfig) -> None:
     if config.speed_self:
         check_speed(config.speed_self, "controller.speed_self")
     if config.speed_anchors:
-        from biped.control.speed import check_anchors
+        from biped.control.speed import STRUCTURE, check_anchors
 
-        object.__setattr__(config, "speed_anchors", check_anchors(config.speed_anchors))
+        structure = {k: getattr(config, k) for k in STRUCTURE if hasattr(config, k)}
+        object.__setattr__(config, "speed_anchors", check_anchors(config.speed_anchors, structure=structure))
         if config.speed_self in (a[0] for a in config.speed_anchors):
             raise BipedError(f"controller.speed_self ({config.speed_self:g} m/s) is the speed of an anchor of "
                              "speed_anchors; give the gain set's own anchor a speed of its own")  # fmt: skip

@@ -42,16 +42,60 @@ SCHEDULED = (*GAIN_NAMES, "balance_cd", "balance_cv")
 TRACK_AFTER_STEPS = 3
 
 
-def check_anchors(raw: Any, name: str = "controller.speed_anchors") -> tuple[tuple[float, ...], ...]:
+#: The controller's structure: settings every anchor of a schedule must share with the controller that
+#: schedules them (only the parameters of SCHEDULED are interpolated; these stay the controller's own).
+STRUCTURE = ("balance_feedback", "torso_integral", "torso_damping", "retraction")
+
+
+def anchor_structure(controller: Mapping[str, Any]) -> dict[str, Any]:
+    """The :data:`STRUCTURE` settings of a ``[controller]`` table (a gain set's), the defaults where it has none."""
+    import dataclasses
+
+    from biped.control.config import ControllerConfig
+
+    defaults = {f.name: f.default for f in dataclasses.fields(ControllerConfig)}
+    return {k: controller.get(k, defaults[k]) for k in STRUCTURE if k in defaults}
+
+
+def _gain_set_anchor(item: Mapping[str, Any], where: str) -> tuple[list[Any], dict[str, Any], str]:
+    """An anchor named by a gain set, ``{speed = V, gains = NAME}``: its values, structure and label."""
+    from biped.control.gains import load_gain_set
+
+    unknown = sorted(set(item) - {"speed", "gains"})
+    if unknown:
+        raise BipedError(f"{where}: unknown key {unknown[0]!r} beside 'gains'; an anchor named by a gain set has "
+                         "speed and gains only")  # fmt: skip
+    if "speed" not in item:
+        raise BipedError(f"{where} is missing 'speed' (m/s, the gain set's steady speed: research/cruise.py anchors)")
+    if not isinstance(item["gains"], str):
+        raise BipedError(f"{where}.gains must be a gain set's name or JSON file, got {item['gains']!r}")
+    try:
+        gain_set = load_gain_set(item["gains"])
+    except BipedError as e:
+        raise BipedError(f"{where}.gains: {e}") from None
+    controller = gain_set.settings.get("controller", {})
+    values = [item["speed"], *gain_set.gains.to_vector(), controller.get("balance_cd", 0.0),
+              controller.get("balance_cv", 0.0)]  # fmt: skip
+    return values, anchor_structure(controller), f"gain set {item['gains']!r}"
+
+
+def check_anchors(raw: Any, name: str = "controller.speed_anchors", *,
+                  structure: Mapping[str, Any] | None = None) -> tuple[tuple[float, ...], ...]:  # fmt: skip
     """Anchors as flat tuples ``(speed m/s, then the values of SCHEDULED)``, by increasing speed.
 
     Args:
       raw: a list of anchors, each a table of ``speed`` (m/s) and every name
         of :data:`SCHEDULED` (the 13 gains, ``balance_cd``, ``balance_cv``),
-        or a list of those 16 numbers in that order (what this returns).
+        or a table ``{speed = V, gains = NAME}`` that takes those 15 values
+        from a gain set (a shipped name or a JSON file), or a list of the 16
+        numbers in that order (what this returns).
+      structure: the scheduling controller's :data:`STRUCTURE` settings; an
+        anchor named by a gain set whose own differ is refused (a schedule
+        interpolates gains, not controller structures).
 
     Raises:
-      BipedError: naming the anchor and the key that is missing, unknown or bad.
+      BipedError: naming the anchor and the key that is missing, unknown or bad, or the
+        setting in which a gain set's anchor differs from the controller.
     """
     keys = ("speed", *SCHEDULED)
     if isinstance(raw, (str, bytes)) or not isinstance(raw, Sequence):
@@ -59,7 +103,14 @@ def check_anchors(raw: Any, name: str = "controller.speed_anchors") -> tuple[tup
     anchors = []
     for k, item in enumerate(raw):
         where = f"{name}[{k}]"
-        if isinstance(item, Mapping):
+        if isinstance(item, Mapping) and "gains" in item:
+            values, own, label = _gain_set_anchor(item, where)
+            for key, value in (structure or {}).items():
+                if own.get(key, value) != value:
+                    raise BipedError(f"{where} ({label}) has {key} {own[key]!r}, this controller {value!r}: a "
+                                     "schedule interpolates gains between anchors of one controller; set [controller] "
+                                     f"{key} = {own[key]!r} or use an anchor learned with {value!r}")  # fmt: skip
+        elif isinstance(item, Mapping):
             unknown = sorted(set(item) - set(keys))
             if unknown:
                 raise BipedError(f"{where}: unknown key {unknown[0]!r}; an anchor has {' '.join(keys)}")
