@@ -1,8 +1,14 @@
 """Hostile but realistic input to ``biped walk`` and ``biped model``, as a user types it.
 
-Every case runs the real command line in a subprocess and checks what the
-user sees: exit code 0 with honest output, or exit code 2 with one line on
-stderr that names the value and the fix, never a traceback or a hang.
+Every case runs the command line and checks what the user sees: exit code 0
+with honest output, or exit code 2 with one line on stderr that names the
+value and the fix, never a traceback or a hang.  Cases where a regression
+could hang or flood the machine (huge budgets, FIFOs, devices), or that need
+the process itself (a file-size limit, a read-only mount, the environment's
+warning filters, the working folder MuJoCo logs into), run the real command
+in a subprocess with a timeout; the others run :func:`biped.cli.main` in this
+process (``run_main``: the same streams, exit code and warnings, without a
+process start each).
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ import sys
 
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_cli, run_main
 from _images import assert_drawn, leg_columns, png_pixels
 from biped.control.gains import load_gains
 from biped.sim.trajectory import Trajectory
@@ -43,8 +49,8 @@ def nan_torque_gains(tmp_path):
 # --- divergence is a fall, always finite -------------------------------------------------
 
 
-def test_walk_json_of_a_diverging_walk_is_finite_json(nan_torque_gains):
-    proc = run_cli("walk", "--gains", nan_torque_gains, "--json")
+def test_walk_json_of_a_diverging_walk_is_finite_json(nan_torque_gains, capfd):
+    proc = run_main(capfd, "walk", "--gains", nan_torque_gains, "--json")
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr == ""
     summary = _strict_json(proc.stdout)
@@ -52,9 +58,9 @@ def test_walk_json_of_a_diverging_walk_is_finite_json(nan_torque_gains):
     assert all(math.isfinite(summary[k]) for k in ("distance_m", "balance_time_s", "energy_J", "mean_speed_mps"))
 
 
-def test_walk_out_of_a_diverging_walk_writes_everything(nan_torque_gains, tmp_path):
+def test_walk_out_of_a_diverging_walk_writes_everything(nan_torque_gains, tmp_path, capfd):
     out = tmp_path / "walk"
-    proc = run_cli("walk", "--gains", nan_torque_gains, "--out", out, "--no-animation")
+    proc = run_main(capfd, "walk", "--gains", nan_torque_gains, "--out", out, "--no-animation")
     assert proc.returncode == 0, proc.stderr
     assert "fell at 0.000 s (diverged)" in proc.stdout
     assert _strict_json((out / "summary.json").read_text())["fall_reason"] == "diverged"
@@ -120,11 +126,11 @@ def test_a_fifo_or_a_device_is_refused_not_read(fifo, option, what):
     assert_one_line_error(run_cli("walk", option, "/dev/zero", timeout=30), "is a character device")
 
 
-def test_an_oversized_gains_file_is_refused(tmp_path):
+def test_an_oversized_gains_file_is_refused(tmp_path, capfd):
     path = tmp_path / "big.json"
     gains = load_gains("p0").to_dict()
     path.write_text(json.dumps({**gains, "padding": "x" * (2 << 20)}))  # 2 MiB
-    assert_one_line_error(run_cli("walk", "--gains", path), "more than the 1 MiB a gains file may have")
+    assert_one_line_error(run_main(capfd, "walk", "--gains", path), "more than the 1 MiB a gains file may have")
 
 
 # --- input classes that used to end in a traceback ----------------------------------------
@@ -146,10 +152,10 @@ def _p0_text_with_kp1(raw: str) -> str:
         (("[" * 100_000 + "]" * 100_000).encode(), "nests JSON arrays or objects too deeply"),
     ],
 )
-def test_hostile_gains_files_are_one_line_exit_2(tmp_path, content, fragment):
+def test_hostile_gains_files_are_one_line_exit_2(tmp_path, content, fragment, capfd):
     path = tmp_path / "gains.json"
     path.write_bytes(content)
-    assert_one_line_error(run_cli("walk", "--gains", path), fragment)
+    assert_one_line_error(run_main(capfd, "walk", "--gains", path), fragment)
 
 
 @pytest.mark.parametrize(
@@ -162,10 +168,10 @@ def test_hostile_gains_files_are_one_line_exit_2(tmp_path, content, fragment):
         (b"[controller]\ncontrol_period = 1e-300\n", "5.5e+300 control ticks"),  # an overflowing period
     ],
 )
-def test_hostile_config_files_are_one_line_exit_2(tmp_path, content, fragment):
+def test_hostile_config_files_are_one_line_exit_2(tmp_path, content, fragment, capfd):
     path = tmp_path / "config.toml"
     path.write_bytes(content)
-    assert_one_line_error(run_cli("walk", "--config", path), fragment)
+    assert_one_line_error(run_main(capfd, "walk", "--config", path), fragment)
 
 
 @pytest.mark.parametrize(
@@ -175,24 +181,24 @@ def test_hostile_config_files_are_one_line_exit_2(tmp_path, content, fragment):
         ("torso_mass = 1e300", "RobotSpec.torso_mass = 1e+300 is the cause"),  # compiles to a singular inertia
     ],
 )
-def test_robots_mujoco_refuses_are_named(tmp_path, robot, fragment):
+def test_robots_mujoco_refuses_are_named(tmp_path, robot, fragment, capfd):
     path = tmp_path / "robot.toml"
     path.write_text(f"[robot]\n{robot}\n")
-    proc = run_cli("walk", "--config", path)
+    proc = run_main(capfd, "walk", "--config", path)
     assert_one_line_error(proc, fragment)
     assert "MuJoCo: " in proc.stderr
 
 
-def test_model_names_a_robot_mujoco_refuses_too(tmp_path):
+def test_model_names_a_robot_mujoco_refuses_too(tmp_path, capfd):
     path = tmp_path / "robot.toml"
     path.write_text("[robot]\ntorso_inertia = 1e-30\n")
-    assert_one_line_error(run_cli("model", "--config", path), "RobotSpec.torso_inertia = 1e-30 is the cause")
+    assert_one_line_error(run_main(capfd, "model", "--config", path), "RobotSpec.torso_inertia = 1e-30 is the cause")
 
 
-def test_a_mass_change_mujoco_refuses_is_named(tmp_path):
+def test_a_mass_change_mujoco_refuses_is_named(tmp_path, capfd):
     path = tmp_path / "changes.toml"
     path.write_text("[perturbations]\nmass_changes = [-99.99999999999]\n")  # a mass scale of 1e-13
-    proc = run_cli("learn", "--config", path, "--out", tmp_path / "run")
+    proc = run_main(capfd, "learn", "--config", path, "--out", tmp_path / "run")
     assert_one_line_error(proc, "perturbations.mass_changes -100 makes a robot MuJoCo cannot simulate")
     assert not (tmp_path / "run").exists()
 
@@ -241,14 +247,14 @@ def test_walk_out_into_a_read_only_folder(tmp_path):
         (["learn", "--weights", "0,0,0,0", "--out", "{tmp}/run"], "are all zero"),
     ],
 )
-def test_meaningless_requests_are_refused(tmp_path, args, fragment):
+def test_meaningless_requests_are_refused(tmp_path, args, fragment, capfd):
     args = [a.format(tmp=tmp_path) for a in args]
-    assert_one_line_error(run_cli(*args), fragment)
+    assert_one_line_error(run_main(capfd, *args), fragment)
     assert not (tmp_path / "run").exists()
 
 
-def test_the_shortest_walk_is_one_tick_and_honest():
-    proc = run_cli("walk", "--duration", "0.003", "--json")
+def test_the_shortest_walk_is_one_tick_and_honest(capfd):
+    proc = run_main(capfd, "walk", "--duration", "0.003", "--json")
     assert proc.returncode == 0, proc.stderr
     summary = _strict_json(proc.stdout)
     assert summary["balance_time_s"] == 0.003 and summary["duration_s"] == 0.003
