@@ -1,9 +1,13 @@
+"""The command line end to end.  The first and the help test run ``python -m biped`` in a subprocess (the
+real entry point and exit code); the others run :func:`biped.cli.main` in this process (``run_main``: the
+same streams, exit code and warnings, without a process start each)."""
+
 import json
 
 import mujoco
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_cli, run_main
 from _images import LEG_RGB, assert_drawn, colour_mask, gif_frames, leg_columns, png_pixels
 from biped.sim.trajectory import SUMMARY_KEYS
 
@@ -18,18 +22,18 @@ def test_walk_json_reports_p0_steps_and_fall_time():
     assert summary["fell"] and summary["steps"] >= 3 and summary["balance_time_s"] < 5.5
 
 
-def test_walk_readable_summary():
-    proc = run_cli("walk", "--gains", "walker", "--duration", "2")
+def test_walk_readable_summary(capfd):
+    proc = run_main(capfd, "walk", "--gains", "walker", "--duration", "2")
     assert proc.returncode == 0, proc.stderr
     assert "walked the whole episode" in proc.stdout and "steps" in proc.stdout
 
 
-def test_model_mjcf_loads_and_json_is_the_spec():
-    proc = run_cli("model", "--mjcf")
+def test_model_mjcf_loads_and_json_is_the_spec(capfd):
+    proc = run_main(capfd, "model", "--mjcf")
     assert proc.returncode == 0
     model = mujoco.MjModel.from_xml_string(proc.stdout)
     assert model.body("torso").mass[0] == pytest.approx(5.0)
-    spec = json.loads(run_cli("model", "--json").stdout)
+    spec = json.loads(run_main(capfd, "model", "--json").stdout)
     assert spec["shank_inertia"] == pytest.approx(34.286e-3)
 
 
@@ -56,14 +60,14 @@ def _p0_with_kp1(raw_value: str) -> str:
         ("not json", "not valid JSON"),
     ],
 )
-def test_bad_gains_file_is_one_line_exit_2(tmp_path, text, fragment):
+def test_bad_gains_file_is_one_line_exit_2(tmp_path, text, fragment, capfd):
     path = tmp_path / "g.json"
     path.write_text(text)
-    assert_one_line_error(run_cli("walk", "--gains", path), fragment)
+    assert_one_line_error(run_main(capfd, "walk", "--gains", path), fragment)
 
 
-def test_missing_gains_file(tmp_path):
-    assert_one_line_error(run_cli("walk", "--gains", tmp_path / "none.json"), "no such file")
+def test_missing_gains_file(tmp_path, capfd):
+    assert_one_line_error(run_main(capfd, "walk", "--gains", tmp_path / "none.json"), "no such file")
 
 
 @pytest.mark.parametrize(
@@ -77,34 +81,34 @@ def test_missing_gains_file(tmp_path):
         (["fly"], "invalid choice"),
     ],
 )
-def test_bad_options_are_one_line_exit_2(args, fragment):
-    assert_one_line_error(run_cli(*args), fragment)
+def test_bad_options_are_one_line_exit_2(args, fragment, capfd):
+    assert_one_line_error(run_main(capfd, *args), fragment)
 
 
-def test_bad_config_keys(tmp_path):
+def test_bad_config_keys(tmp_path, capfd):
     cfg = tmp_path / "c.toml"
     cfg.write_text("[robot]\nknee_dampin = 1.0\n")
-    assert_one_line_error(run_cli("walk", "--config", cfg), "unknown robot parameter 'knee_dampin'")
+    assert_one_line_error(run_main(capfd, "walk", "--config", cfg), "unknown robot parameter 'knee_dampin'")
     cfg.write_text("[robot]\nknee_damping = 'soft'\n")
-    assert_one_line_error(run_cli("walk", "--config", cfg), "knee_damping must be a number")
+    assert_one_line_error(run_main(capfd, "walk", "--config", cfg), "knee_damping must be a number")
     cfg.write_text("[robots]\nknee_damping = 1\n")
-    assert_one_line_error(run_cli("walk", "--config", cfg), "unknown table [robots]")
+    assert_one_line_error(run_main(capfd, "walk", "--config", cfg), "unknown table [robots]")
     cfg.write_text("[robot\n")
-    assert_one_line_error(run_cli("walk", "--config", cfg), "not valid TOML")
+    assert_one_line_error(run_main(capfd, "walk", "--config", cfg), "not valid TOML")
 
 
-def test_config_changes_the_robot(tmp_path):
+def test_config_changes_the_robot(tmp_path, capfd):
     cfg = tmp_path / "c.toml"
     cfg.write_text("[robot]\ninertia = 'geometric'\n[episode]\nduration = 1.0\n")
-    proc = run_cli("walk", "--config", cfg, "--json")
+    proc = run_main(capfd, "walk", "--config", cfg, "--json")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["duration_s"] == 1.0
 
 
-def test_walk_out_writes_trajectory_summary_filmstrip_and_animation(tmp_path):
+def test_walk_out_writes_trajectory_summary_filmstrip_and_animation(tmp_path, capfd):
     from biped.sim.trajectory import Trajectory
 
-    proc = run_cli("walk", "--gains", "walker", "--duration", "1.5", "--out", tmp_path)
+    proc = run_main(capfd, "walk", "--gains", "walker", "--duration", "1.5", "--out", tmp_path)
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["steps"] >= 1 and not summary["fell"]

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_cli, run_main
 from _html import Page
 
 from biped.errors import BipedError
@@ -230,10 +230,10 @@ def test_journal_table_lists_the_best_evaluations_with_gains_and_verdict(learn_r
     assert f"The 4 best of {len(rows)} evaluations" in page.text
 
 
-def test_top_defaults_and_the_cli_option(learn_run, run_copy):
+def test_top_defaults_and_the_cli_option(learn_run, run_copy, capfd):
     _, page = page_of(learn_run)
     assert len(page.tables["table-journal"]["rows"]) == min(TOP_DEFAULT, len(journal(learn_run)))
-    proc = run_cli("report", "--top", 2, run_copy)
+    proc = run_main(capfd, "report", "--top", 2, run_copy)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == f"wrote {run_copy / REPORT_NAME}"
     assert len(Page((run_copy / REPORT_NAME).read_text()).tables["table-journal"]["rows"]) == 2
@@ -328,9 +328,9 @@ def test_strings_from_the_folder_render_as_text(run_copy, tmp_path):
 # --- sweeps, comparisons, robustness, analyses --------------------------------------------------
 
 
-def test_sweep_report_links_a_page_per_run(tmp_path):
+def test_sweep_report_links_a_page_per_run(tmp_path, capfd):
     out = tmp_path / "sweep"
-    proc = run_cli("sweep", "--weights-list", "3,2,1,1;1,1,1,1", "--max-evals", 3, "--no-render", "--quiet",
+    proc = run_main(capfd, "sweep", "--weights-list", "3,2,1,1;1,1,1,1", "--max-evals", 3, "--no-render", "--quiet",
                    "--executor", "serial", "--out", out)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     html, page = page_of(out)
@@ -347,9 +347,9 @@ def test_sweep_report_links_a_page_per_run(tmp_path):
         assert base64.b64encode((out / name).read_bytes()).decode() in html
 
 
-def test_compare_report_has_the_table_every_run_and_links(tmp_path):
+def test_compare_report_has_the_table_every_run_and_links(tmp_path, capfd):
     out = tmp_path / "compare"
-    proc = run_cli("compare", "--optimizers", "powell,random", "--seeds", 2, "--max-evals", 3, "--quiet",
+    proc = run_main(capfd, "compare", "--optimizers", "powell,random", "--seeds", 2, "--max-evals", 3, "--quiet",
                    "--executor", "serial", "--out", out)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     table = json.loads((out / "compare.json").read_text())
@@ -426,18 +426,18 @@ def _corrupt(folder: Path, what: str) -> None:
     ("config", "config.toml"),
     ("no journal", "holds a learning run without its journal.sqlite"),
 ])  # fmt: skip
-def test_a_corrupt_run_folder_is_one_line_and_exit_2(run_copy, what, fragment):
+def test_a_corrupt_run_folder_is_one_line_and_exit_2(run_copy, what, fragment, capfd):
     _corrupt(run_copy, what)
-    assert_one_line_error(run_cli("report", run_copy), fragment)
+    assert_one_line_error(run_main(capfd, "report", run_copy), fragment)
     assert not (run_copy / REPORT_NAME).exists()
 
 
-def test_no_folder_or_no_run_is_one_line_and_exit_2(tmp_path):
-    assert_one_line_error(run_cli("report", tmp_path / "missing"), "does not exist")
+def test_no_folder_or_no_run_is_one_line_and_exit_2(tmp_path, capfd):
+    assert_one_line_error(run_main(capfd, "report", tmp_path / "missing"), "does not exist")
     (tmp_path / "a file").write_text("x")
-    assert_one_line_error(run_cli("report", tmp_path / "a file"), "is a file")
+    assert_one_line_error(run_main(capfd, "report", tmp_path / "a file"), "is a file")
     (tmp_path / "empty").mkdir()
-    assert_one_line_error(run_cli("report", tmp_path / "empty"), "holds no biped run: none of journal.sqlite (biped learn)")
+    assert_one_line_error(run_main(capfd, "report", tmp_path / "empty"), "holds no biped run: none of journal.sqlite (biped learn)")
 
 
 def test_read_folder_checks_top(learn_run):

@@ -1,5 +1,7 @@
 """Run folders (biped/experiments/runfolder.py, journal.py): atomic starts, resumes that check contents,
-damaged journals, one process per folder.  Written as a user hits them: the CLI in a subprocess."""
+damaged journals, one process per folder.  Written as a user hits them: the command line, run in this
+process (``run_main``: the same streams and exit code), or in a subprocess where the case needs one (a
+second process on the folder, a file-size limit, a request for a thousand workers)."""
 
 import json
 import sqlite3
@@ -10,8 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_cli, run_main
 from _journals import journal_rows
+from biped import cli
 from biped.control.gains import load_gains
 from biped.errors import BipedError
 from biped.experiments.journal import Journal
@@ -27,71 +30,71 @@ def short(tmp_path):
     return cfg
 
 
-def learn(cfg, out, *more):
-    return run_cli("learn", "--config", cfg, "--out", out, "--no-render", "--quiet", *more)
+def learn(capfd, cfg, out, *more):
+    return run_main(capfd, "learn", "--config", cfg, "--out", out, "--no-render", "--quiet", *more)
 
 
 @pytest.mark.slow
-def test_a_failed_start_leaves_the_folder_reusable(tmp_path, short):
+def test_a_failed_start_leaves_the_folder_reusable(tmp_path, short, capfd):
     out = tmp_path / "run"
-    assert_one_line_error(learn(short, out, "--start", "p00"), "no gains named 'p00'")
+    assert_one_line_error(learn(capfd, short, out, "--start", "p00"), "no gains named 'p00'")
     assert not (out / "journal.sqlite").exists()
     bad = tmp_path / "nan.toml"
     bad.write_text(SHORT_TOML + "[learn.options]\nd = nan\n")
-    assert_one_line_error(learn(bad, out), "must be finite, got nan")
+    assert_one_line_error(learn(capfd, bad, out), "must be finite, got nan")
     assert not (out / "journal.sqlite").exists()
-    proc = learn(short, out)
+    proc = learn(capfd, short, out)
     assert proc.returncode == 0, proc.stderr
     assert journal_rows(out / "journal.sqlite") == 4 and (out / "config.toml").is_file()
 
 
 @pytest.mark.slow
-def test_a_journal_without_evaluations_is_a_folder_to_start_again(tmp_path, short):
+def test_a_journal_without_evaluations_is_a_folder_to_start_again(tmp_path, short, capfd):
     """What a kill or a full disk between the journal and the first evaluation leaves."""
     out = tmp_path / "run"
     out.mkdir()
     with Journal(out / "journal.sqlite"):
         pass  # an empty journal, no config.toml
-    assert_one_line_error(run_cli("learn", "--resume", out, "--quiet"), "no learning run to resume")
-    proc = learn(short, out)
+    assert_one_line_error(run_main(capfd, "learn", "--resume", out, "--quiet"), "no learning run to resume")
+    proc = learn(capfd, short, out)
     assert proc.returncode == 0, proc.stderr
     assert journal_rows(out / "journal.sqlite") == 4
 
 
 @pytest.mark.slow
-def test_resume_refuses_other_inputs_and_names_the_difference(tmp_path, short):
+def test_resume_refuses_other_inputs_and_names_the_difference(tmp_path, short, capfd):
     start = tmp_path / "start.json"
     original = json.dumps(load_gains("p0").to_dict())
     start.write_text(original)
     out = tmp_path / "run"
-    assert learn(short, out, "--start", start).returncode == 0
+    assert learn(capfd, short, out, "--start", start).returncode == 0
     start.write_text(json.dumps({**json.loads(original), "kp1": 11.5}))  # the start file edited
-    assert_one_line_error(run_cli("learn", "--resume", out, "--quiet"), "[start_gains] kp1: 10.0 in the run, 11.5 now")
+    assert_one_line_error(run_main(capfd, "learn", "--resume", out, "--quiet"), "[start_gains] kp1: 10.0 in the run, 11.5 now")
     start.write_text(original)
     config = (out / "config.toml").read_text()
     (out / "config.toml").write_text(config.replace("max_evals = 4", "max_evals = 5"))  # config.toml edited
-    assert_one_line_error(run_cli("learn", "--resume", out, "--quiet"), "[learn] max_evals: 4 in the run, 5 now")
+    assert_one_line_error(run_main(capfd, "learn", "--resume", out, "--quiet"), "[learn] max_evals: 4 in the run, 5 now")
     (out / "config.toml").write_text(config)
-    assert run_cli("learn", "--resume", out, "--quiet", "--no-render").returncode == 0  # as it was: fine
+    assert run_main(capfd, "learn", "--resume", out, "--quiet", "--no-render").returncode == 0  # as it was: fine
 
 
 @pytest.mark.slow
-def test_a_changed_or_damaged_journal_is_refused(tmp_path, short):
+def test_a_changed_or_damaged_journal_is_refused(tmp_path, short, capfd):
     out = tmp_path / "run"
-    assert learn(short, out).returncode == 0
+    assert learn(capfd, short, out).returncode == 0
     db = sqlite3.connect(out / "journal.sqlite")
     db.execute("UPDATE evaluations SET F_t = F_t + 1 WHERE seq = 2")
     db.commit()
     db.close()
-    assert_one_line_error(run_cli("learn", "--resume", out, "--quiet"), "evaluation 2 of the journal")
-    assert_one_line_error(run_cli("report", out), "was changed after it was written")
+    assert_one_line_error(run_main(capfd, "learn", "--resume", out, "--quiet"), "evaluation 2 of the journal")
+    assert_one_line_error(run_main(capfd, "report", out), "was changed after it was written")
     garbled = tmp_path / "garbled"
-    assert learn(short, garbled).returncode == 0
+    assert learn(capfd, short, garbled).returncode == 0
     path = garbled / "journal.sqlite"
     data = bytearray(path.read_bytes())
     data[4096:] = b"\xa5" * (len(data) - 4096)  # every page but the first (the schema) is garbage
     path.write_bytes(bytes(data))
-    proc = run_cli("learn", "--resume", garbled, "--quiet")
+    proc = run_main(capfd, "learn", "--resume", garbled, "--quiet")
     assert_one_line_error(proc, "journal")
 
 
@@ -151,11 +154,11 @@ def test_all_zero_weights_and_too_many_workers_in_a_config_are_refused_before_an
 
 
 @pytest.mark.slow
-def test_a_damaged_best_json_is_named_by_biped_figure(tmp_path):
+def test_a_damaged_best_json_is_named_by_biped_figure(tmp_path, capfd):
     run = tmp_path / "sweep" / "w_1-1-1-1"
     run.mkdir(parents=True)
     (run / "best.json").write_text(json.dumps({"gains": {}, "fitness": {"F_l": "x"}, "summary": {}, "weights": [1, 1, 1, 1]}))
-    assert_one_line_error(run_cli("figure", "fig4", "--from", tmp_path / "sweep"), "best.json is damaged")
+    assert_one_line_error(run_main(capfd, "figure", "fig4", "--from", tmp_path / "sweep"), "best.json is damaged")
 
 
 # --- a finished run's files, odd folder names, crafted rows, a full disk, the scoring code ------------------------
@@ -166,14 +169,14 @@ FINISHED_NO_RENDER = ["best.json", "config.toml", "journal.sqlite", "learning_cu
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["r#1", "q?x", "p%41"])
-def test_any_folder_name_learns_resumes_and_reports_leaving_only_the_listed_files(tmp_path, short, name):
+def test_any_folder_name_learns_resumes_and_reports_leaving_only_the_listed_files(tmp_path, short, name, capfd):
     out = tmp_path / name
-    proc = learn(short, out)
+    proc = learn(capfd, short, out)
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in out.iterdir()) == FINISHED_NO_RENDER  # no .lock, -wal, -shm, .tmp
-    proc = run_cli("learn", "--resume", out, "--quiet", "--no-render")
+    proc = run_main(capfd, "learn", "--resume", out, "--quiet", "--no-render")
     assert proc.returncode == 0, proc.stderr
-    assert run_cli("report", out).returncode == 0
+    assert run_main(capfd, "report", out).returncode == 0
     assert sorted(p.name for p in out.iterdir()) == FINISHED_NO_RENDER
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([name, "short.toml"])  # no stray 'r' or 'q'
     assert journal_rows(out / "journal.sqlite") == 4
@@ -194,7 +197,7 @@ def finished(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("finished")
     cfg = tmp / "short.toml"
     cfg.write_text(SHORT_TOML)
-    assert learn(cfg, tmp / "run").returncode == 0
+    assert cli.main(["learn", "--config", str(cfg), "--out", str(tmp / "run"), "--no-render", "--quiet"]) == 0
     return tmp / "run"
 
 
@@ -207,13 +210,13 @@ def finished(tmp_path_factory):
     ("fitness", '{"F_t": NaN}', "criterion that is not a finite number"),
     ("gains", "[]", "gains that are a JSON list"),
 ])  # fmt: skip
-def test_report_and_resume_refuse_a_crafted_row_in_one_line(tmp_path, finished, column, value, fragment):
+def test_report_and_resume_refuse_a_crafted_row_in_one_line(tmp_path, finished, column, value, fragment, capfd):
     import shutil
 
     run = Path(shutil.copytree(finished, tmp_path / "run"))
     _craft(run / "journal.sqlite", column, value, seq=run_rows_top(run))
-    assert_one_line_error(run_cli("report", run), fragment)
-    assert_one_line_error(run_cli("learn", "--resume", run, "--quiet"), fragment)
+    assert_one_line_error(run_main(capfd, "report", run), fragment)
+    assert_one_line_error(run_main(capfd, "learn", "--resume", run, "--quiet"), fragment)
 
 
 def run_rows_top(run):
@@ -223,18 +226,18 @@ def run_rows_top(run):
 
 
 @pytest.mark.slow
-def test_resume_and_report_refuse_settings_stored_as_something_else_than_json(tmp_path, finished):
+def test_resume_and_report_refuse_settings_stored_as_something_else_than_json(tmp_path, finished, capfd):
     import shutil
 
     run = Path(shutil.copytree(finished, tmp_path / "run"))
     with sqlite3.connect(run / "journal.sqlite") as db:
         db.execute("UPDATE meta SET value = 'not {json' WHERE key = 'config'")
-    assert_one_line_error(run_cli("learn", "--resume", run, "--quiet"), "is not valid JSON")
-    assert_one_line_error(run_cli("report", run), "is not valid JSON")
+    assert_one_line_error(run_main(capfd, "learn", "--resume", run, "--quiet"), "is not valid JSON")
+    assert_one_line_error(run_main(capfd, "report", run), "is not valid JSON")
 
 
 @pytest.mark.slow
-def test_a_full_disk_while_learning_is_one_line_and_resume_continues(tmp_path, short):
+def test_a_full_disk_while_learning_is_one_line_and_resume_continues(tmp_path, short, capfd):
     """The file-size limit (RLIMIT_FSIZE, SIGXFSZ ignored) makes writes fail as a full disk does."""
     import os
     import resource
@@ -254,7 +257,7 @@ def test_a_full_disk_while_learning_is_one_line_and_resume_continues(tmp_path, s
     assert_one_line_error(proc, f"biped learn --resume {out}")
     kept = journal_rows(out / "journal.sqlite")
     assert 0 < kept < 40
-    proc = run_cli("learn", "--resume", out, "--quiet", "--no-render")  # space freed
+    proc = run_main(capfd, "learn", "--resume", out, "--quiet", "--no-render")  # space freed
     assert proc.returncode == 0, proc.stderr
     assert journal_rows(out / "journal.sqlite") == 40
     assert sorted(p.name for p in out.iterdir()) == FINISHED_NO_RENDER
@@ -293,7 +296,7 @@ def test_the_digest_follows_a_module_s_source(tmp_path, monkeypatch):
     assert list(before) == ["scorer_copy"] and changed_modules(before, after) == ["scorer_copy"]
 
 
-def test_a_full_disk_at_the_start_says_nothing_was_started(tmp_path, short):
+def test_a_full_disk_at_the_start_says_nothing_was_started(tmp_path, short, capfd):
     import resource
     import signal
 
@@ -306,7 +309,7 @@ def test_a_full_disk_at_the_start_says_nothing_was_started(tmp_path, short):
                           capture_output=True, text=True, preexec_fn=limit, timeout=300)  # fmt: skip
     assert_one_line_error(proc, "nothing was started: free space")
     assert "--resume" not in proc.stderr and list(out.iterdir()) == []
-    assert learn(short, out).returncode == 0
+    assert learn(capfd, short, out).returncode == 0
 
 
 def test_a_link_planted_as_the_lock_is_refused(tmp_path):
