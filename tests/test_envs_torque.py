@@ -72,8 +72,9 @@ def test_observation_is_the_controllers_measurement_vector():
     env = PassiveBipedEnv()
     obs, _ = env.reset(seed=3)
     for _ in range(5):
-        assert obs.dtype == np.float64 and obs.shape == (len(OBSERVATION),) == (MEASUREMENT.size,)
-        assert np.array_equal(obs, measurement_vector(env.physics.measure()))
+        # the measurement up to the torso rate (MEASUREMENT's last field, the torso damping's input)
+        assert obs.dtype == np.float64 and obs.shape == (len(OBSERVATION),) == (MEASUREMENT.size - 1,)
+        assert np.array_equal(obs, measurement_vector(env.physics.measure())[: len(OBSERVATION)])
         obs, *_ = env.step(np.zeros(4))
     m = env.physics.measure()
     named = dict(zip((e.name for e in OBSERVATION), obs))

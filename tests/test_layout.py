@@ -18,7 +18,7 @@ from biped.sim import kernel
 
 @pytest.mark.parametrize(
     "lay, size",
-    [(layout.LEG, 10), (layout.MEASUREMENT, 22), (layout.STATE, 11), (layout.PARAMS, 38), (layout.RECORD, 36),
+    [(layout.LEG, 10), (layout.MEASUREMENT, 23), (layout.STATE, 11), (layout.PARAMS, 39), (layout.RECORD, 36),
      (layout.GEOMETRY, 14)],
 )  # fmt: skip
 def test_every_layout_is_contiguous_and_unique(lay, size):
@@ -63,6 +63,7 @@ def test_the_kernels_measurement_is_the_controllers_by_name():
                        data.qpos[2], data.qvel[2], spec.thigh_length, spec.shank_length, 0.0)  # fmt: skip
         assert LegState(*v) == m.leg_state(side)
         vec[base : base + layout.LEG.size] = [v[k] for k in layout.LEG_FROM_STATE]
+    vec[layout.MEASUREMENT.at.torso_rate] = data.qvel[2]  # the kernel's torso rate: qvel of the root's pitch
     np.testing.assert_array_equal(vec[2:], np.array(expected)[2:])
     assert [getattr(m.right, f) for f in layout.LEG_FIELDS] == expected[layout.MEASUREMENT.slice("right")]
 

@@ -184,6 +184,14 @@ class ControllerConfig:
         'setpoint; with "walk" a negative ki3 runs away and a positive one removes the steady error, so the '
         "torso's mean pitch is theta_sp3 (docs/explanation/research/upright.md).",
     )
+    torso_damping: float = setting(
+        0.0, unit="N m s/rad",
+        doc="Beyond the paper: a torso-rate damping term in the support hip's law (5), tau = kp3 e + ki3 I - "
+        "torso_damping x the torso pitch's rate (biped.control.laws.support_hip_damped). The paper's law has no "
+        "rate term; the torso's only damping is then the hips' passive damper (0.3 N m s/rad in the robust "
+        "family). Meant to be learned with the 13 gains (`[learn] variables`), so, like the gains, any finite "
+        "value is taken (a negative one feeds the rate back); 0 (the default): the paper's law, bit-identical.",
+    )
     # --- beyond the paper: step-to-step feedback from the limit cycle (off by default) ---
     step_feedback: StepFeedbackConfig | None = setting(
         None, unit="",
@@ -205,7 +213,7 @@ class ControllerConfig:
             raise BipedError(
                 f"controller.balance_feedback must be 'off' or 'swing-hip', got {self.balance_feedback!r}"
             )
-        for name in ("balance_cd", "balance_cv"):  # signed gains: any finite value
+        for name in ("balance_cd", "balance_cv", "torso_damping"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         _check_retraction(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
@@ -217,7 +225,7 @@ class ControllerConfig:
             if field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS:  # checked by their own helpers
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
-                              "step_feedback"):
+                              "step_feedback", "torso_damping"):
                 continue
             value = check_finite_number(getattr(self, field.name), f"controller.{field.name}")
             if value <= 0:
@@ -306,4 +314,4 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: balance feedback's gains start at 0, so their unit is a quarter of 2 rad/m
 #: (2 rad s/m): a gait angle moved by 0.05 rad per 0.1 m of the hip ahead of
 #: the ankle (per 0.1 m/s of its speed).
-LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0}
+LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0}

@@ -101,6 +101,7 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.balance_cv] = config.balance_cv
     p[P.leg_length] = spec.thigh_length + spec.shank_length
     p[P.torso_carry] = 1.0 if config.torso_integral == "walk" else 0.0
+    p[P.torso_kd] = config.torso_damping
     return p
 
 
@@ -108,6 +109,7 @@ def measurement_vector(m: Measurement) -> list[float]:
     """A Measurement as the tick's measurement vector (layout MEASUREMENT)."""
     out = [0.0] * MEASUREMENT.size
     out[M.torso_pitch], out[M.com_z] = m.torso_pitch, m.com_z
+    out[M.torso_rate] = m.torso_rate
     for base, leg in ((M.right, m.right), (M.left, m.left)):
         out[base : base + LEG.size] = [getattr(leg, field) for field in LEG_FIELDS]
     return out

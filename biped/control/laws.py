@@ -118,6 +118,28 @@ def support_hip(
 
 
 @jitable
+def support_hip_damped(
+    torso_pitch: float, torso_rate: float, integral: float, kp3: float, ki3: float, kd3: float, theta_sp3: float,
+    dt: float,
+) -> tuple[float, float]:
+    """Beyond the paper: eq. (5) with a torso-rate damping term (PID on the torso's azimuth).
+
+    ``tau = kp3 e + ki3 I + kd3 (0 - torso_rate)``, ``e = theta_sp3 - torso_pitch``: the torso's only
+    damping in the paper's law is the hip's passive damper; ``kd3`` (``[controller] torso_damping``)
+    brakes the torso's pitch rate whichever way it turns, as a push does.
+
+    Args:
+      torso_rate: the torso pitch's rate (rad/s, forward positive).
+      kd3: N m s/rad, the damping gain.
+
+    Returns:
+      (hip flexion torque in N m, updated integral of the error in rad s).
+    """
+    torque, integral = support_hip(torso_pitch, integral, kp3, ki3, theta_sp3, dt)
+    return torque - kd3 * torso_rate, integral
+
+
+@jitable
 def balance_feedback(
     theta_sp2: float, support_leg: float, support_leg_rate: float, leg_length: float, cd: float, cv: float
 ) -> float:

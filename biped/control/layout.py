@@ -11,7 +11,7 @@ layout         what it holds
 LEG            one leg's block of the measurement (:data:`LEG_FIELDS`, names of
                :class:`biped.robot.physics.LegState` fields)
 MEASUREMENT    what the controller reads each tick: torso pitch, COM height, the
-               right leg's block, the left leg's block
+               right leg's block, the left leg's block, the torso pitch's rate
 STATE          the controller's memory between ticks
 PARAMS         the 13 gains (Table II order), then the controller's fixed constants
 RECORD         one row of an episode's record (one per control tick)
@@ -74,7 +74,10 @@ LEG = Layout("Leg", LEG_FIELDS)
 #: Where each LEG field sits in a LegState (what ``biped.robot.physics.leg_values`` returns).
 LEG_FROM_STATE = tuple(LegState._fields.index(field) for field in LEG_FIELDS)
 
-MEASUREMENT = Layout("Measurement", ["torso_pitch", "com_z", ("right", LEG.size), ("left", LEG.size)])
+MEASUREMENT = Layout("Measurement", [
+    "torso_pitch", "com_z", ("right", LEG.size), ("left", LEG.size),
+    "torso_rate",  # rad/s, the torso pitch's rate (beyond the paper: the torso damping of law (5), torso_damping)
+])  # fmt: skip
 
 STATE = Layout("State", [
     "support",  # 0 right / 1 left
@@ -114,6 +117,8 @@ PARAMS = Layout("Params", [
     "leg_length",  # m, thigh + shank
     # beyond the paper: the support hip's torso integral carried across support exchanges (torso_integral)
     "torso_carry",  # 1.0 "walk", 0.0 "step" (the paper's reset)
+    # beyond the paper: a torso-rate damping term in law (5) (torso_damping)
+    "torso_kd",  # N m s/rad, 0.0 off (the paper's law)
 ])  # fmt: skip
 
 RECORD = Layout("Record", [

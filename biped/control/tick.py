@@ -162,9 +162,15 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
 
     # --- the laws --------------------------------------------------------------------
     tipping = False
-    hip_sup, st[S.i_support_hip] = laws.support_hip(
-        meas[M.torso_pitch], st[S.i_support_hip], p[P.kp3], p[P.ki3], p[P.theta_sp3], dt
-    )
+    if p[P.torso_kd] != 0.0:  # torso_damping: beyond the paper, off by default (the paper's law below)
+        hip_sup, st[S.i_support_hip] = laws.support_hip_damped(
+            meas[M.torso_pitch], meas[M.torso_rate], st[S.i_support_hip], p[P.kp3], p[P.ki3], p[P.torso_kd],
+            p[P.theta_sp3], dt,
+        )  # fmt: skip
+    else:
+        hip_sup, st[S.i_support_hip] = laws.support_hip(
+            meas[M.torso_pitch], st[S.i_support_hip], p[P.kp3], p[P.ki3], p[P.theta_sp3], dt
+        )
     if phase == RELEASE and p[P.retraction] > 0.0 and st[S.release_time] > p[P.retraction_delay]:
         # retraction: beyond the paper, off by default; law (4) below until the onset
         setpoint, setpoint_rate = laws.retraction(

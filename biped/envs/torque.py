@@ -235,7 +235,9 @@ OBSERVATION: tuple[ObservationEntry, ...] = (
     *_leg_entries("right"),
     *_leg_entries("left"),
 )
-assert len(OBSERVATION) == MEASUREMENT.size
+# The observation is the measurement up to the torso rate, which the controller's layout appends after the
+# legs (MEASUREMENT's last field; the torso damping's input): the observation space stays as it was.
+assert len(OBSERVATION) == MEASUREMENT.size - 1 == M.torso_rate
 assert OBSERVATION[M.com_z].name == "com_z" and OBSERVATION[M.left].name == "thigh_left"
 
 #: The action vector: (name, RobotSpec field of its limit), in ``ctrl`` order.
@@ -573,7 +575,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def _measure(self) -> None:
         """Reads the controller's measurement into ``_measurement`` and ``_observation``."""
         self._measurement = self.physics.measure()
-        self._observation = np.array(measurement_vector(self._measurement), dtype=np.float64)
+        self._observation = np.array(measurement_vector(self._measurement)[: len(OBSERVATION)], dtype=np.float64)
 
     def _update_airborne(self) -> None:
         """The time both feet are off the ground, updated as the controller's tick does."""

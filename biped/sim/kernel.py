@@ -71,6 +71,7 @@ def episode_tick(qpos, qvel, touch, time, st, p, geo, meas, rec, k, ctrl):
     com_z = z + half * math.cos(pitch)
     meas[M.torso_pitch] = pitch - slope
     meas[M.com_z] = com_z
+    meas[M.torso_rate] = pitch_rate
     for j in range(len(LEG_FROM_STATE)):  # the tick's leg block, from leg_values' LegState fields
         meas[M.right + j] = r[LEG_FROM_STATE[j]]
         meas[M.left + j] = l[LEG_FROM_STATE[j]]
