@@ -1051,7 +1051,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_figure)
 
     p = sub.add_parser("compare", help="every optimizer from the same start on the same budget, over seeds")
-    p.add_argument("--optimizers", metavar="LIST", help=f"comma-separated: {','.join(METHODS)} (default all)")
+    p.add_argument("--optimizers", metavar="LIST", help=f"comma-separated: {','.join(METHODS)} (default "
+                   f"{','.join(n for n, m in METHODS.items() if m.extra is None)}: the base install's)")  # fmt: skip
     p.add_argument("--max-evals", type=_positive_int, metavar="N", help="evaluation budget per run (default 300)")
     p.add_argument("--seeds", type=_positive_int, metavar="K", help="seeds 0..K-1 (default 5; deterministic methods from a fixed start run once)")
     p.add_argument("--start", metavar="NAME|FILE|auto", help="start gains (default p0); auto: one automatic start per seed")

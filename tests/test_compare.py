@@ -10,6 +10,7 @@ from _images import assert_drawn, png_pixels
 from biped.errors import BipedError
 from biped.experiments.comparison import METRICS, format_stats
 from biped.experiments.compare import (
+    DEFAULT_OPTIMIZERS,
     DETERMINISTIC,
     parse_optimizers,
     planned_seeds,
@@ -58,7 +59,7 @@ def test_seed_policy():
 def test_every_optimizer_runs_through_compare(tmp_path):
     out = tmp_path / "all"
     comparison = run_compare(out, seeds=1, max_evals=8, base_config=SERIAL, sim=SHORT)
-    assert list(comparison.table) == list(methods.METHODS)
+    assert list(comparison.table) == list(DEFAULT_OPTIMIZERS)
     for name, row in comparison.table.items():
         assert row["runs"] == 1 and row["seeds"] == [0]
         assert set(METRICS) <= set(row) and row["F_t"]["n"] == 1
@@ -70,7 +71,7 @@ def test_every_optimizer_runs_through_compare(tmp_path):
         assert (out / name).is_file()
     assert_drawn(png_pixels(out / "compare.png"))  # decoded whole, and drawn on
     with (out / "compare.csv").open() as stream:
-        assert [r["optimizer"] for r in csv.DictReader(stream)] == list(methods.METHODS)
+        assert [r["optimizer"] for r in csv.DictReader(stream)] == list(DEFAULT_OPTIMIZERS)
     assert json.loads((out / "compare.json").read_text()) == json.loads(json.dumps(comparison.table))
     md = (out / "compare.md").read_text()
     assert "| powell | 1 (deterministic) |" in md and "| cma | 1 |" in md

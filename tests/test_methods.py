@@ -10,6 +10,10 @@ from biped.errors import BipedError
 from biped.optimize import METHODS, Result, minimize, powell
 
 X0 = np.array([1.0, -0.5, 0.8, 1.2])
+#: The base install's methods, whose contract the budget-hungry tests below check at full budgets; the
+#: optional ones (Optuna's samplers, ``extra="bo"``: a GP fit per ask) are checked the same way, at budgets
+#: their cost allows, in tests/test_optuna.py.
+BASE = [name for name, spec in METHODS.items() if spec.extra is None]
 
 
 def sphere(v):
@@ -43,7 +47,7 @@ def same_history(a: Result, b: Result) -> bool:
     )
 
 
-@pytest.mark.parametrize("method", sorted(METHODS))
+@pytest.mark.parametrize("method", sorted(BASE))
 def test_every_method_improves_on_the_start_within_its_budget(method):
     fun = Recorder(sphere)
     result = minimize(fun, X0, method=method, max_evals=200, seed=1)
@@ -55,7 +59,7 @@ def test_every_method_improves_on_the_start_within_its_budget(method):
     assert sphere(result.x) == result.fun
 
 
-@pytest.mark.parametrize("method", sorted(METHODS))
+@pytest.mark.parametrize("method", sorted(BASE))
 def test_max_evals_is_respected_exactly(method):
     fun = Recorder(rosenbrock)
     result = minimize(fun, X0, method=method, max_evals=37, seed=0)
@@ -66,7 +70,7 @@ def test_max_evals_is_respected_exactly(method):
         assert "37" in result.message
 
 
-@pytest.mark.parametrize("method", sorted(METHODS))
+@pytest.mark.parametrize("method", sorted(BASE))
 def test_same_seed_gives_the_same_history(method):
     a = minimize(rosenbrock, X0, method=method, max_evals=120, seed=7)
     b = minimize(rosenbrock, X0, method=method, max_evals=120, seed=7)
@@ -91,7 +95,7 @@ def test_global_numpy_random_state_is_untouched(method):
     np.testing.assert_array_equal(np.random.get_state()[1], before)
 
 
-@pytest.mark.parametrize("method", sorted(METHODS))
+@pytest.mark.parametrize("method", sorted(BASE))
 def test_fmap_gives_identical_results(method):
     fun = Recorder(rosenbrock)
     with_fmap = minimize(fun, X0, method=method, max_evals=90, seed=3, fmap=fun.fmap)
@@ -141,7 +145,7 @@ def test_nan_counts_as_infinity():
     def fun(v):
         return float("nan") if v[0] > 1.05 else sphere(v)
 
-    for method in METHODS:
+    for method in BASE:
         result = minimize(fun, X0, method=method, max_evals=80, seed=0)
         values = [f for _, f in result.history]
         assert not any(np.isnan(values)), method
@@ -176,7 +180,8 @@ def test_bad_inputs_raise_biped_error_naming_the_value(kwargs, words):
 
 
 def test_registry_documents_every_method():
-    assert list(METHODS) == ["powell", "scipy-powell", "nelder-mead", "cma", "random"]
+    assert list(METHODS) == ["powell", "scipy-powell", "nelder-mead", "cma", "random", "optuna-gp", "optuna-tpe"]
+    assert BASE == ["powell", "scipy-powell", "nelder-mead", "cma", "random"]
     for name, spec in METHODS.items():
         assert spec.name == name and spec.summary and isinstance(dict(spec.options), dict)
 
@@ -248,7 +253,7 @@ def test_a_cma_restart_is_centred_on_x0_or_on_the_best_point(restart_from):
 # --------------------------------------------------------------------------- the registry, iterated
 
 
-@pytest.mark.parametrize("method", list(METHODS))
+@pytest.mark.parametrize("method", BASE)
 def test_every_method_gives_the_same_20_evaluations_through_serial_and_process_executors(method):
     """dm_control style: everything registered runs ask/tell through the evaluators, bit for bit alike."""
     from biped.evaluate.registry import make_evaluator

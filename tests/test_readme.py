@@ -15,7 +15,7 @@ def test_ci_runs_exactly_the_readmes_test_command():
     assert len(commands) == 1, commands
     ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if line.startswith("python3 -m venv")]
     assert ci == commands
-    assert "[test,ray,gym,docs]" in commands[0] and "sphinx-build -W" in commands[0]  # one install, docs built after the tests
+    assert "[test,ray,gym,docs,bo]" in commands[0] and "sphinx-build -W" in commands[0]  # one install, docs built after the tests
     assert commands[0].index("pytest") < commands[0].index("sphinx-build")
 
 

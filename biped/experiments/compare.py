@@ -64,7 +64,9 @@ from biped.optimize import methods
 from biped.sim.config import SimConfig
 from biped.sim.gait import verdict
 
-DEFAULT_OPTIMIZERS: tuple[str, ...] = tuple(methods.METHODS)
+#: What a comparison runs unless told: every method of the base install (the optional ones, such as
+#: Optuna's samplers of the ``bo`` extra, run when named with ``--optimizers``).
+DEFAULT_OPTIMIZERS: tuple[str, ...] = tuple(name for name, method in methods.METHODS.items() if method.extra is None)
 DEFAULT_MAX_EVALS = 300  # distinct simulations per run
 DEFAULT_SEEDS = 5
 #: The methods whose run does not depend on the seed.
@@ -191,7 +193,8 @@ def run_compare(
 
     Args:
       out: the comparison folder (see the module docstring for its layout).
-      optimizers: names in :data:`biped.optimize.methods.METHODS` (default all five), in table order.
+      optimizers: names in :data:`biped.optimize.methods.METHODS` (default :data:`DEFAULT_OPTIMIZERS`:
+        the five of the base install), in table order.
       seeds: how many seeds, 0 .. seeds-1 (see the module docstring for which runs use them).
       max_evals: the budget of every run, in distinct simulations.
       base_config: every ``[learn]`` setting but optimizer, seed and max_evals

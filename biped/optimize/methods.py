@@ -6,7 +6,10 @@ The registry :data:`METHODS` holds
 * ``"scipy-powell"``: ``scipy.optimize.minimize(method="Powell")`` (Brent line searches);
 * ``"nelder-mead"``: ``scipy.optimize.minimize(method="Nelder-Mead")``;
 * ``"cma"``: CMA-ES from pycma;
-* ``"random"``: random search around ``x0``, the baseline.
+* ``"random"``: random search around ``x0``, the baseline;
+* ``"optuna-gp"``, ``"optuna-tpe"``: Optuna's Gaussian-process (Bayesian
+  optimisation) and TPE samplers in a box around ``x0``
+  (:mod:`biped.optimize.optuna_methods`; the optional ``bo`` extra).
 
 Each is an ask/tell :class:`~biped.optimize.base.Optimizer`
 (:func:`make_optimizer`), run by the one loop :func:`biped.optimize.loop.run`.
@@ -40,6 +43,7 @@ import numpy as np
 from biped.errors import BipedError
 from biped.optimize import loop, powell
 from biped.optimize.base import Generation, Optimizer
+from biped.optimize.optuna_methods import OptunaGPParams, OptunaSampler, OptunaTPEParams
 from biped.optimize.params import defaults, from_options
 from biped.optimize.population import CMA, CMAParams, RandomSearch, RandomSearchParams
 from biped.optimize.result import BatchObjective, Objective, Result
@@ -60,6 +64,10 @@ class Method:
         its default, unit and meaning (:func:`biped.settings.describe` lists them).
       make: ``make(x0, rng, params, max_evals)``: a fresh optimiser.
       deterministic: its run does not depend on the seed.
+      extra: the optional install it needs (``pip install -e ".[EXTRA]"``), or None for
+        the base install; such a method is registered all the same (choosing it without
+        the extra is a one-line error naming the command), but ``biped compare`` runs it
+        only when asked for.
     """
 
     name: str
@@ -67,6 +75,7 @@ class Method:
     params: type
     make: Factory
     deterministic: bool
+    extra: str | None = None
 
     @property
     def options(self) -> dict[str, Any]:
@@ -99,7 +108,7 @@ def register(method: Method) -> Method:
     return method
 
 
-# The five methods, each declared once: name, summary, params dataclass, factory, deterministic.
+# The methods, each declared once: name, summary, params dataclass, factory, deterministic (, extra).
 register(Method("powell", "the paper's Powell method with parabolic bracketing line searches (deterministic)",
                 powell.PowellParams, lambda x0, rng, p, max_evals: powell.Powell(x0, p), True))
 register(Method("scipy-powell", "scipy.optimize.minimize(method='Powell'), Brent line searches (deterministic)",
@@ -116,6 +125,12 @@ register(Method("cma", "CMA-ES (pycma, ask/tell); sigma0: initial step size; pop
 register(Method("random", "random search: x0 + spread * N(0, I) ('gaussian') or x0 + U(-spread, spread) "
                 "('uniform'), in batches", RandomSearchParams,
                 lambda x0, rng, p, max_evals: RandomSearch(x0, rng, max_evals=max_evals, params=p), False))
+register(Method("optuna-gp", "Optuna's GPSampler: Bayesian optimisation with a Gaussian process in the box "
+                "x0 +- spread (needs the bo extra: Optuna and PyTorch)", OptunaGPParams,
+                lambda x0, rng, p, max_evals: OptunaSampler("gp", x0, rng, p, max_evals=max_evals), False, "bo"))
+register(Method("optuna-tpe", "Optuna's multivariate TPESampler in the box x0 +- spread (needs the bo extra: "
+                "Optuna)", OptunaTPEParams,
+                lambda x0, rng, p, max_evals: OptunaSampler("tpe", x0, rng, p, max_evals=max_evals), False, "bo"))
 
 
 def make_optimizer(
