@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import biped.evaluate.objective as objective_module
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_main
 from biped.control.gains import NAMES, load_gains
 from biped.errors import BipedError
 from biped.experiments.autostart import (
@@ -118,11 +118,11 @@ def test_bad_search_settings(kwargs, fragment):
 
 
 @pytest.mark.slow
-def test_learn_start_auto_records_the_start_and_resumes_it(tmp_path):
+def test_learn_start_auto_records_the_start_and_resumes_it(tmp_path, capfd):
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_TOML)
     out = tmp_path / "run"
-    proc = run_cli("learn", "--config", cfg, "--start", "auto", "--seed", "3", "--out", out, "--no-render", "--quiet")
+    proc = run_main(capfd, "learn", "--config", cfg, "--start", "auto", "--seed", "3", "--out", out, "--no-render", "--quiet")
     assert proc.returncode == 0, proc.stderr
     best = json.loads((out / "best.json").read_text())
     expected, report = find_start(seed=3, sim=SHORT, executor="serial")
@@ -133,23 +133,23 @@ def test_learn_start_auto_records_the_start_and_resumes_it(tmp_path):
     searched = journal_rows(out / "autostart.sqlite")
     assert searched == report.evaluations
 
-    proc = run_cli("learn", "--resume", out, "--no-render")
+    proc = run_main(capfd, "learn", "--resume", out, "--no-render")
     assert proc.returncode == 0, proc.stderr
     assert "(0 simulated now" in proc.stdout and "auto start: found after" in proc.stderr
     assert json.loads((out / "best.json").read_text()) == best
     assert journal_rows(out / "autostart.sqlite") == searched
 
     # a second run into the same folder is refused before searching
-    proc = run_cli("learn", "--config", cfg, "--start", "auto", "--out", out, "--quiet", "--no-render")
+    proc = run_main(capfd, "learn", "--config", cfg, "--start", "auto", "--out", out, "--quiet", "--no-render")
     assert_one_line_error(proc, "already holds a learning run")
 
 
 @pytest.mark.slow
-def test_learn_table_start_auto(tmp_path):
+def test_learn_table_start_auto(tmp_path, capfd):
     cfg = tmp_path / "auto.toml"
     cfg.write_text(SHORT_TOML + "start = 'auto'\n")
     out = tmp_path / "run"
-    proc = run_cli("learn", "--config", cfg, "--out", out, "--no-render", "--quiet")
+    proc = run_main(capfd, "learn", "--config", cfg, "--out", out, "--no-render", "--quiet")
     assert proc.returncode == 0, proc.stderr
     expected, _ = find_start(seed=0, sim=SHORT, executor="serial")
     assert json.loads((out / "best.json").read_text())["start"]["gains"] == expected.to_dict()

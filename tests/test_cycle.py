@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_main
 from _images import assert_drawn, png_pixels
 from biped.errors import BipedError
 from biped.sim.simulate import simulate
@@ -67,8 +67,8 @@ def test_format_analysis_is_readable(walker_8s):
 # --- the command line -------------------------------------------------------------------
 
 
-def test_cli_analyze_json_and_files(tmp_path):
-    proc = run_cli("analyze", "--gains", "walker", "--duration", "8", "--json", "--out", tmp_path / "a")
+def test_cli_analyze_json_and_files(tmp_path, capfd):
+    proc = run_main(capfd, "analyze", "--gains", "walker", "--duration", "8", "--json", "--out", tmp_path / "a")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert {"max_floquet", "converged_step", "floquet_multipliers", "fixed_point", "stable", "steps"} <= set(out)
@@ -87,8 +87,8 @@ def test_cli_analyze_json_and_files(tmp_path):
         (("--config", "missing.toml"), "does not exist"),
     ],
 )
-def test_cli_analyze_bad_input_is_one_line(args, fragment, tmp_path):
-    assert_one_line_error(run_cli("analyze", *args, cwd=tmp_path), fragment)
+def test_cli_analyze_bad_input_is_one_line(args, fragment, tmp_path, capfd):
+    assert_one_line_error(run_main(capfd, "analyze", *args, cwd=tmp_path), fragment)
 
 
 def test_local_jacobian_has_zero_columns_for_the_forgotten_controller_memory():

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_main
 from biped.control.gains import load_gains
 from biped.criteria import Fitness, fall_at_start, fitness
 from biped.errors import BipedError
@@ -146,10 +146,10 @@ def test_combined_balance_takes_every_other_criterion_from_the_nominal_walk():
         ("push_impulses = ['x']\npush_phases = [0.1]", "push_impulses must be a number"),
     ],
 )
-def test_bad_perturbation_settings_are_one_line_errors(tmp_path, table, fragment):
+def test_bad_perturbation_settings_are_one_line_errors(tmp_path, table, fragment, capfd):
     cfg = tmp_path / "bad.toml"
     cfg.write_text(f"[perturbations]\n{table}\n")
-    assert_one_line_error(run_cli("learn", "--config", cfg, "--out", tmp_path / "run"), fragment)
+    assert_one_line_error(run_main(capfd, "learn", "--config", cfg, "--out", tmp_path / "run"), fragment)
     assert not (tmp_path / "run").exists()
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_main
 from _images import assert_drawn, leg_columns, png_pixels
 from biped.errors import BipedError
 from biped.experiments.figures import FIGURES, make_figure
@@ -30,8 +30,8 @@ def test_every_paper_figure_is_registered():
     assert list(FIGURES) == ["fig3", "fig4", "fig5", "fig6"]
 
 
-def test_fig3_from_nothing(tmp_path):
-    proc = run_cli("figure", "fig3", "--out", tmp_path / "f3.png")
+def test_fig3_from_nothing(tmp_path, capfd):
+    proc = run_main(capfd, "figure", "fig3", "--out", tmp_path / "f3.png")
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "f3.png").read_bytes()[:8] == PNG
     # the command draws what the API draws, pixel for pixel
@@ -39,17 +39,17 @@ def test_fig3_from_nothing(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["fig4", "fig5"])
-def test_weight_figures_from_a_sweep_folder(tmp_path, sweep_dir, name):
-    proc = run_cli("figure", name, "--from", sweep_dir, "--out", tmp_path / f"{name}.png")
+def test_weight_figures_from_a_sweep_folder(tmp_path, sweep_dir, name, capfd):
+    proc = run_main(capfd, "figure", name, "--from", sweep_dir, "--out", tmp_path / f"{name}.png")
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / f"{name}.png").read_bytes()[:8] == PNG
     api = make_figure(name, source=sweep_dir, out=tmp_path / "api.png")
     assert np.array_equal(png_pixels(tmp_path / f"{name}.png"), png_pixels(api))  # what the API draws
 
 
-def test_fig6_from_a_learn_folder_defaults_into_it(sweep_dir):
+def test_fig6_from_a_learn_folder_defaults_into_it(sweep_dir, capfd):
     run = sweep_dir / "w_3-2-1-1"
-    proc = run_cli("figure", "fig6", "--from", run)
+    proc = run_main(capfd, "figure", "fig6", "--from", run)
     assert proc.returncode == 0, proc.stderr
     pixels = png_pixels(run / "fig6.png")
     for row in (pixels[: pixels.shape[0] // 2], pixels[pixels.shape[0] // 2 :]):  # (a) before, (b) after
@@ -85,16 +85,16 @@ def test_a_sweep_without_fig5_weights(tmp_path, sweep_dir):
         (("fig7",), "invalid choice"),
     ],
 )
-def test_bad_figure_arguments_are_one_line_errors(tmp_path, sweep_dir, args, fragment):
+def test_bad_figure_arguments_are_one_line_errors(tmp_path, sweep_dir, args, fragment, capfd):
     args = [a.format(tmp=tmp_path, sweep=sweep_dir) for a in args]
-    assert_one_line_error(run_cli("figure", *args), fragment)
+    assert_one_line_error(run_main(capfd, "figure", *args), fragment)
 
 
-def test_a_corrupt_best_json_is_named(tmp_path):
+def test_a_corrupt_best_json_is_named(tmp_path, capfd):
     run = tmp_path / "sweep" / "w_1-1-1-1"
     run.mkdir(parents=True)
     (run / "best.json").write_text("{not json")
-    assert_one_line_error(run_cli("figure", "fig4", "--from", tmp_path / "sweep"), "best.json is not valid JSON")
+    assert_one_line_error(run_main(capfd, "figure", "fig4", "--from", tmp_path / "sweep"), "best.json is not valid JSON")
 
 
 # --- what the figures draw, not only that a PNG exists ------------------------------------------

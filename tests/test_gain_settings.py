@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from _cli import run_cli
+from _cli import run_main
 from biped import load_gains, simulate
 from biped.control.gains import load_gain_set, named_sets, settings_under
 from biped.experiments.cycle import analyze
@@ -22,11 +22,11 @@ def test_some_shipped_sets_carry_settings():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", WITH_SETTINGS)
-def test_load_gains_keeps_the_settings_and_simulate_walks_with_them(name):
+def test_load_gains_keeps_the_settings_and_simulate_walks_with_them(name, capfd):
     gains = load_gains(name)
     assert gains.settings == load_gain_set(name).settings
     assert gains == load_gain_set(name).gains and gains.replace(kp1=gains.kp1).settings == gains.settings
-    proc = run_cli("walk", "--gains", name, "--duration", "3", "--json")
+    proc = run_main(capfd, "walk", "--gains", name, "--duration", "3", "--json")
     assert proc.returncode == 0, proc.stderr
     cli = json.loads(proc.stdout)
     api = simulate(gains, duration=3.0).summary
@@ -42,16 +42,16 @@ def test_robust_walks_a_minute_from_python_as_the_readme_says():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", WITH_SETTINGS[:2])
-def test_robustness_and_analyze_from_python_give_what_the_cli_gives(name):
+def test_robustness_and_analyze_from_python_give_what_the_cli_gives(name, capfd):
     grid = Grid(**{**_OFF, "slopes": (2.0,), "mass_changes": (-10.0,)})
     api = robustness(name, duration=4.0, grid=grid, executor="serial").to_dict()
-    proc = run_cli("robustness", "--gains", name, "--duration", "4", "--executor", "serial", "--json",
+    proc = run_main(capfd, "robustness", "--gains", name, "--duration", "4", "--executor", "serial", "--json",
                    *[arg for a in AXES.values() if a.refereed for arg in (a.flag, "none")],
                    "--slopes", "2", "--mass-changes", "-10")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["cases"] == json.loads(json.dumps(api["cases"]))
     cycle = analyze(name, duration=6.0)
-    proc = run_cli("analyze", "--gains", name, "--duration", "6", "--json")
+    proc = run_main(capfd, "analyze", "--gains", name, "--duration", "6", "--json")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["steps"] == cycle.to_dict()["steps"]
 

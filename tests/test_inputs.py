@@ -93,12 +93,12 @@ def test_a_config_with_a_utf8_bom_is_read(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["\\u001b[31mred", "a\\u0007bell", "\\u009b2J"])
-def test_an_unknown_table_name_reaches_the_terminal_escaped(tmp_path, name):
-    from _cli import assert_one_line_error, run_cli
+def test_an_unknown_table_name_reaches_the_terminal_escaped(tmp_path, name, capfd):
+    from _cli import assert_one_line_error, run_main
 
     path = tmp_path / "esc.toml"
     path.write_text(f'["{name}"]\nx = 1\n')
-    proc = run_cli("learn", "--config", path, "--out", tmp_path / "run")
+    proc = run_main(capfd, "learn", "--config", path, "--out", tmp_path / "run")
     assert_one_line_error(proc, "unknown table")
     assert not any(ord(c) < 0x20 or 0x7F <= ord(c) < 0xA0 for c in proc.stderr.rstrip("\n"))
     assert "\\x" in proc.stderr and not (tmp_path / "run").exists()

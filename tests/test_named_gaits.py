@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from _cli import run_cli
+from _cli import run_main
 from biped.control.gains import load_gain_set, named_sets
 from biped.experiments.config import ExperimentConfig
 from biped.sim.simulate import simulate
@@ -44,7 +44,7 @@ def test_without_its_settings_the_same_gains_walk_another_robot():
 
 
 @pytest.mark.slow
-def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path):
+def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path, capfd):
     config = tmp_path / "slow_start.toml"
     config.write_text("[initial]\nspeed = 0.5  # m/s\n\n[robot]\nknee_damping = 0.4\n")
     merged = ExperimentConfig.load(config, base=load_gain_set("robust").settings).sim
@@ -52,14 +52,14 @@ def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path):
     assert merged.robot.knee_damping == 0.4 and merged.robot.hip_damping == 0.3  # the gain set's, kept
     assert merged.controller.balance_feedback == "swing-hip"
 
-    proc = run_cli("walk", "--gains", "robust", "--config", config, "--duration", "3", "--json")
+    proc = run_main(capfd, "walk", "--gains", "robust", "--config", config, "--duration", "3", "--json")
     assert proc.returncode == 0, proc.stderr
     walked = json.loads(proc.stdout)
     by_hand = simulate(load_gain_set("robust").gains, duration=3.0, spec=merged.robot, controller=merged.controller,
                        initial=merged.initial).summary
     assert walked["distance_m"] == pytest.approx(by_hand["distance_m"], rel=1e-12)
     assert walked["steps"] == by_hand["steps"]
-    default_start = json.loads(run_cli("walk", "--gains", "robust", "--duration", "3", "--json").stdout)
+    default_start = json.loads(run_main(capfd, "walk", "--gains", "robust", "--duration", "3", "--json").stdout)
     assert walked["distance_m"] != pytest.approx(default_start["distance_m"], rel=1e-6)
 
 

@@ -5,7 +5,7 @@ import pickle
 
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_main
 from _images import assert_drawn, png_pixels
 from biped.control.gains import load_gains
 from biped.errors import BipedError
@@ -108,8 +108,8 @@ def test_bad_grids_are_user_errors():
         rb.robustness("walker", duration=-1.0, executor="serial")
 
 
-def test_cli_robustness_json_and_files(tmp_path):
-    proc = run_cli("robustness", "--gains", "walker", "--duration", "1", "--executor", "serial", "--json",
+def test_cli_robustness_json_and_files(tmp_path, capfd):
+    proc = run_main(capfd, "robustness", "--gains", "walker", "--duration", "1", "--executor", "serial", "--json",
                    "--out", tmp_path / "r")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
@@ -127,12 +127,12 @@ def test_cli_robustness_json_and_files(tmp_path):
         (("--workers", "0"), "must be >= 1"),
     ],
 )
-def test_cli_robustness_bad_input_is_one_line(args, fragment):
-    assert_one_line_error(run_cli("robustness", *args), fragment)
+def test_cli_robustness_bad_input_is_one_line(args, fragment, capfd):
+    assert_one_line_error(run_main(capfd, "robustness", *args), fragment)
 
 
-def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path):
-    proc = run_cli("robustness", "--gains", "learned", "--duration", "8", "--push-impulses=-2,2", "--push-phases", "0,0.5",
+def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path, capfd):
+    proc = run_main(capfd, "robustness", "--gains", "learned", "--duration", "8", "--push-impulses=-2,2", "--push-phases", "0,0.5",
                    "--push-step", "3", "--slopes", "none", "--start-speeds", "0.6,0.9", "--mass-changes", "none", "--torso-mass-changes", "none", "--motor-strength-changes", "none",
                    "--frictions", "none", "--floor-steps", "none", "--rough-heights", "none", "--executor", "serial",
                    "--json")  # fmt: skip
@@ -144,14 +144,14 @@ def test_cli_grid_options_and_the_configs_episode_and_perturbations(tmp_path):
     cfg = tmp_path / "c.toml"
     cfg.write_text("[episode]\nduration = 6.0\n[perturbations]\npush_phases = [0.25]\npush_impulses = [1.0]\npush_step = 2\n"
                    "start_speeds = []\nslopes = [1.0]\nmass_changes = [10.0]\nfrictions = []\n")  # fmt: skip
-    proc = run_cli("robustness", "--gains", "learned", "--config", cfg, "--executor", "serial", "--json",
+    proc = run_main(capfd, "robustness", "--gains", "learned", "--config", cfg, "--executor", "serial", "--json",
                    "--start-speeds", "none", "--floor-steps", "none", "--rough-heights", "none")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert out["duration_s"] == 6.0 and out["grid"]["phase"] == [0.25] and out["grid"]["push"] == [1.0]
     assert out["grid"]["slope"] == [0.0, 1.0] and out["grid"]["mass"] == pytest.approx([0.0, 10.0])
-    assert_one_line_error(run_cli("robustness", "--push-impulses", "1,x"), "needs comma-separated numbers")
-    assert_one_line_error(run_cli("robustness", "--push-phases", "0.5,1.5"), "push_phases are fractions of a step in [0, 1)")
+    assert_one_line_error(run_main(capfd, "robustness", "--push-impulses", "1,x"), "needs comma-separated numbers")
+    assert_one_line_error(run_main(capfd, "robustness", "--push-phases", "0.5,1.5"), "push_phases are fractions of a step in [0, 1)")
 
 
 def test_a_grid_of_forward_pushes_only_reports_no_backward_push_tried():

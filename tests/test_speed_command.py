@@ -190,10 +190,10 @@ def test_a_fast_command_launches_from_the_start_speed():
 
 
 # --- the command line ----------------------------------------------------------------------------------
-def test_walk_reports_each_segment_against_its_command():
-    from _cli import run_cli
+def test_walk_reports_each_segment_against_its_command(capfd):
+    from _cli import run_main
 
-    proc = run_cli("walk", "--gains", "sturdy", "--speed", "0.55,0.7@8", "--duration", "16", "--json")
+    proc = run_main(capfd, "walk", "--gains", "sturdy", "--speed", "0.55,0.7@8", "--duration", "16", "--json")
     assert proc.returncode == 0, proc.stderr
     import json
 
@@ -209,10 +209,10 @@ def test_walk_reports_each_segment_against_its_command():
     ("0.5,0.8@2,0.6@1", "the times must increase"),
     ("3", "at most 1.5 m/s"),
 ])  # fmt: skip
-def test_bad_speed_on_the_command_line_is_one_line_and_exit_2(speed, fragment):
-    from _cli import assert_one_line_error, run_cli
+def test_bad_speed_on_the_command_line_is_one_line_and_exit_2(speed, fragment, capfd):
+    from _cli import assert_one_line_error, run_main
 
-    assert_one_line_error(run_cli("walk", "--speed", speed), fragment)
+    assert_one_line_error(run_main(capfd, "walk", "--speed", speed), fragment)
 
 
 # --- training over commanded speeds --------------------------------------------------------------------
@@ -305,15 +305,15 @@ def test_analyze_takes_one_speed_and_robustness_a_list():
 
 
 @pytest.mark.slow
-def test_robustness_per_commanded_speed(tmp_path):
+def test_robustness_per_commanded_speed(tmp_path, capfd):
     """A small grid (one push each way at one phase, 8 s walks) at two commanded speeds: one report each."""
     import json
 
-    from _cli import run_cli
+    from _cli import run_main
     from biped.sim.axes import AXES
 
     none = [arg for a in AXES.values() if a.refereed and a.key != "push_impulses" for arg in (a.flag, "none")]
-    proc = run_cli("robustness", "--gains", "cruise", "--speeds", "0.5,0.8", "--duration", "8", *none,
+    proc = run_main(capfd, "robustness", "--gains", "cruise", "--speeds", "0.5,0.8", "--duration", "8", *none,
                    "--push-impulses=-1,1", "--push-phases", "0.5", "--json", "--executor", "serial",
                    "--out", tmp_path / "referee")  # fmt: skip
     assert proc.returncode == 0, proc.stderr

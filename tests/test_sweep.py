@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_main
 from _images import assert_drawn, png_pixels
 from biped.errors import BipedError
 from biped.experiments.learn import LearnConfig
@@ -151,12 +151,12 @@ def test_a_folder_from_other_settings_is_refused(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_sweep_command(tmp_path):
+def test_the_sweep_command(tmp_path, capfd):
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_TOML + "weights = [9, 9, 9, 9]\n")  # a config's own W is replaced by the sweep's
     out = tmp_path / "sweep"
     args = ("sweep", "--config", cfg, "--weights-list", "1,1,1,1;1,2,1,1;3,2,1,1", "--out", out, "--no-render")
-    proc = run_cli(*args, "--json")
+    proc = run_main(capfd, *args, "--json")
     assert proc.returncode == 0, proc.stderr
     rows = json.loads(proc.stdout)
     assert [r["weights"] for r in rows] == [[1, 1, 1, 1], [1, 2, 1, 1], [3, 2, 1, 1]]
@@ -165,7 +165,7 @@ def test_the_sweep_command(tmp_path):
         "fig4.png", "fig5.png", "sweep.csv", "sweep.md", "sweep.png", "w_1-1-1-1", "w_1-2-1-1", "w_3-2-1-1"
     ]
     before = _counts(out, ((1, 1, 1, 1), (1, 2, 1, 1), (3, 2, 1, 1)))
-    proc = run_cli(*args)
+    proc = run_main(capfd, *args)
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.count("skipped") == 3 and "| [1 2 1 1] |" in proc.stdout
     assert _counts(out, ((1, 1, 1, 1), (1, 2, 1, 1), (3, 2, 1, 1))) == before
@@ -182,7 +182,7 @@ def test_the_sweep_command(tmp_path):
         (("--config", "missing.toml"), "missing.toml does not exist"),
     ],
 )
-def test_bad_sweep_arguments_are_one_line_errors(tmp_path, args, fragment):
-    proc = run_cli("sweep", *args, "--out", tmp_path / "s", "--quiet", cwd=tmp_path)
+def test_bad_sweep_arguments_are_one_line_errors(tmp_path, args, fragment, capfd):
+    proc = run_main(capfd, "sweep", *args, "--out", tmp_path / "s", "--quiet", cwd=tmp_path)
     assert_one_line_error(proc, fragment)
     assert not list((tmp_path / "s").glob("w_*"))

@@ -282,25 +282,25 @@ def _robust_settings(table):
     (["--rough", "0.5"], "--rough: terrain.rough_height must be in [0, 0.1] m, got 0.5"),
     (["--rough", "0.01,x"], "--rough's SEED must be an integer >= 0, got 'x'"),
 ])  # fmt: skip
-def test_walk_refuses_bad_terrain_flags_in_one_line(args, fragment):
-    from _cli import assert_one_line_error, run_cli
+def test_walk_refuses_bad_terrain_flags_in_one_line(args, fragment, capfd):
+    from _cli import assert_one_line_error, run_main
 
-    assert_one_line_error(run_cli("walk", *args), fragment)
+    assert_one_line_error(run_main(capfd, "walk", *args), fragment)
 
 
-def test_walk_flags_and_config_table_walk_the_terrain(tmp_path):
+def test_walk_flags_and_config_table_walk_the_terrain(tmp_path, capfd):
     import json
 
-    from _cli import run_cli
+    from _cli import run_main
 
     config = tmp_path / "ground.toml"
     config.write_text("[terrain]\nfloor_steps = [[2.0, 0.01]]\n")
-    proc = run_cli("walk", "--gains", "robust", "--duration", "3", "--config", config, "--floor-step", "1,-0.03",
+    proc = run_main(capfd, "walk", "--gains", "robust", "--duration", "3", "--config", config, "--floor-step", "1,-0.03",
                    "--floor-step", "1.5,-0.01,2.5,0.005", "--rough", "0.005,4", "--json")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     terrain = Terrain(floor_steps=((1.0, -0.03), (1.5, -0.01), (2.0, 0.01), (2.5, 0.005)), rough_height=0.005, rough_seed=4)
     assert json.loads(proc.stdout) == simulate("robust", duration=3.0, terrain=terrain).summary
-    text = run_cli("walk", "--gains", "robust", "--duration", "1", "--floor-step", "1,-0.03", "--rough", "0.005,4").stdout
+    text = run_main(capfd, "walk", "--gains", "robust", "--duration", "1", "--floor-step", "1,-0.03", "--rough", "0.005,4").stdout
     assert "  ground               floor steps -0.03 m at 1 m; rough +-0.005 m (seed 4, 0.1 m pieces from 0.2 m)" in text
 
 
