@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_cli, run_main
 from _images import assert_drawn, png_pixels
 from biped.control.gains import NAMES, load_gains
 from biped.errors import BipedError
@@ -133,10 +133,10 @@ def test_a_folder_is_not_overwritten_and_resume_needs_a_run(tmp_path):
         ("[episode]\nduration = 0\n", "episode.duration must be > 0"),
     ],
 )
-def test_bad_learn_config_is_one_line_exit_2(tmp_path, toml, fragment):
+def test_bad_learn_config_is_one_line_exit_2(tmp_path, toml, fragment, capfd):
     cfg = tmp_path / "bad.toml"
     cfg.write_text(toml)
-    assert_one_line_error(run_cli("learn", "--config", cfg, "--out", tmp_path / "run"), fragment)
+    assert_one_line_error(run_main(capfd, "learn", "--config", cfg, "--out", tmp_path / "run"), fragment)
     assert not (tmp_path / "run" / "journal.sqlite").exists()
 
 
@@ -152,17 +152,17 @@ def test_bad_learn_config_is_one_line_exit_2(tmp_path, toml, fragment):
         (["--resume", "x", "--seed", "2"], "drop --seed"),
     ],
 )
-def test_bad_learn_options(tmp_path, args, fragment):
-    assert_one_line_error(run_cli("learn", *args, "--out", tmp_path / "r", "--quiet"), fragment)
+def test_bad_learn_options(tmp_path, args, fragment, capfd):
+    assert_one_line_error(run_main(capfd, "learn", *args, "--out", tmp_path / "r", "--quiet"), fragment)
 
 
 @pytest.mark.slow
-def test_shipped_experiments_and_their_errors(tmp_path):
-    assert_one_line_error(run_cli("learn", "--experiment", "moonwalk", "--out", tmp_path / "r"), "unknown experiment 'moonwalk'")
+def test_shipped_experiments_and_their_errors(tmp_path, capfd):
+    assert_one_line_error(run_main(capfd, "learn", "--experiment", "moonwalk", "--out", tmp_path / "r"), "unknown experiment 'moonwalk'")
     cfg = tmp_path / "c.toml"
     cfg.write_text("[episode]\nduration = 1.0\n")
     assert_one_line_error(
-        run_cli("learn", "--experiment", "limit-cycle", "--config", cfg, "--out", tmp_path / "r"), "either --experiment or --config"
+        run_main(capfd, "learn", "--experiment", "limit-cycle", "--config", cfg, "--out", tmp_path / "r"), "either --experiment or --config"
     )
     from biped.experiments.registry import experiment
     from biped.experiments.config import read_toml, sim_config_from_mapping, fitness_config_from_mapping

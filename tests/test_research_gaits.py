@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from _cli import assert_one_line_error, run_cli
+from _cli import assert_one_line_error, run_cli, run_main
 
 RESEARCH = Path(__file__).parents[1] / "research"
 sys.path.insert(0, str(RESEARCH))
@@ -49,7 +49,7 @@ def test_compare_counts_the_verdicts_that_differ(tmp_path):
 
 
 @pytest.mark.slow
-def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_path):
+def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_path, capfd):
     out = tmp_path / "gaits.json"
     proc = subprocess.run([sys.executable, str(RESEARCH / "gaits.py"), "referee", "walker", "--walk", "2", "--analyze",
                            "--out", str(out), "--", *TINY], capture_output=True, text=True, timeout=300)  # fmt: skip
@@ -60,7 +60,7 @@ def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_p
     entry = record["result"]["walker"]
     assert entry["commands"][0].startswith("biped robustness --gains walker --json --duration 3")
     assert entry["commands"][1:] == ["biped walk --gains walker --duration 2 --json", "biped analyze --gains walker --json"]
-    cycle = json.loads(run_cli("analyze", "--gains", "walker", "--json").stdout)
+    cycle = json.loads(run_main(capfd, "analyze", "--gains", "walker", "--json").stdout)
     assert entry["cycle"]["max_floquet"] == cycle["max_floquet"] and entry["cycle"]["converged"] == cycle["converged"]
 
     direct = json.loads(run_cli("robustness", "--gains", "walker", "--json", *TINY).stdout)
@@ -70,7 +70,7 @@ def test_referee_runs_the_products_commands_and_compare_reads_its_document(tmp_p
     assert referee["survived"] + len(referee["failed"]) == referee["cases"]
     assert referee["largest_push_Ns"] == direct["largest_push_Ns"] and referee["ranges"] == direct["ranges"]
 
-    walk = json.loads(run_cli("walk", "--gains", "walker", "--duration", "2", "--json").stdout)
+    walk = json.loads(run_main(capfd, "walk", "--gains", "walker", "--duration", "2", "--json").stdout)
     assert entry["walk"] == {"duration_s": 2.0, **{field: walk[field] for field in gaits.WALK_FIELDS}}
 
     (tmp_path / "direct.json").write_text(json.dumps(direct))
