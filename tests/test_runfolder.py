@@ -99,9 +99,11 @@ def test_a_changed_or_damaged_journal_is_refused(tmp_path, short, capfd):
 
 
 @pytest.mark.slow
-def test_a_second_process_on_one_folder_is_told_who_holds_it(tmp_path):
+def test_a_second_process_on_one_folder_is_told_who_holds_it(tmp_path, capfd):
+    # The first process is still learning when the second one looks (60 walks of 5.5 s take it seconds, the
+    # look from this process milliseconds); the resume after the kill learns what is left of the 60.
     cfg = tmp_path / "slow.toml"
-    cfg.write_text("[episode]\nduration = 5.5\n[learn]\nexecutor = 'serial'\nmax_evals = 300\n")
+    cfg.write_text("[episode]\nduration = 5.5\n[learn]\nexecutor = 'serial'\nmax_evals = 60\n")
     out = tmp_path / "run"
     first = subprocess.Popen([sys.executable, "-m", "biped", "learn", "--config", cfg, "--out", out, "--quiet", "--no-render"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
@@ -110,13 +112,15 @@ def test_a_second_process_on_one_folder_is_told_who_holds_it(tmp_path):
         while journal_rows(out / "journal.sqlite") < 1 and time.monotonic() < deadline:
             time.sleep(0.1)
         assert journal_rows(out / "journal.sqlite") >= 1
-        assert_one_line_error(run_cli("learn", "--resume", out, "--quiet"), f"in use by biped (pid {first.pid})")
+        assert_one_line_error(run_main(capfd, "learn", "--resume", out, "--quiet"), f"in use by biped (pid {first.pid})")
+        assert first.poll() is None  # it was still running when it was named
     finally:
         first.kill()
         first.wait()
-    assert run_cli("learn", "--resume", out, "--quiet", "--no-render", "--max-evals", "1").returncode == 2  # flags clash
-    proc = run_cli("learn", "--resume", out, "--quiet", "--no-render")  # the lock went with the killed process
+    assert run_main(capfd, "learn", "--resume", out, "--quiet", "--no-render", "--max-evals", "1").returncode == 2  # flags clash
+    proc = run_main(capfd, "learn", "--resume", out, "--quiet", "--no-render")  # the lock went with the killed process
     assert proc.returncode == 0, proc.stderr
+    assert journal_rows(out / "journal.sqlite") == 60
 
 
 def test_another_biped_version_is_named(tmp_path):
