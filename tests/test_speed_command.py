@@ -294,13 +294,14 @@ def test_cruise_walks_its_own_default_command_and_the_cli_overrides_it():
     assert settings["speed"] == 0.9 and settings["speed_self"] == 0.9 and len(settings["speed_anchors"]) == 3
 
 
-def test_analyze_takes_one_speed_and_robustness_a_list():
-    from _cli import assert_one_line_error, run_cli
+def test_analyze_takes_one_speed_and_robustness_a_list(capfd):
+    from _cli import assert_one_line_error, run_cli, run_main
 
-    assert_one_line_error(run_cli("analyze", "--speed", "0.5,0.8@10"), "takes one speed in m/s")
-    assert_one_line_error(run_cli("robustness", "--speeds", "0.5,fast"), "the speed 'fast' is not a number")
-    assert_one_line_error(run_cli("robustness", "--speeds", "0.5", "--speed", "0.6", "--slopes", "none"),
+    assert_one_line_error(run_main(capfd, "analyze", "--speed", "0.5,0.8@10"), "takes one speed in m/s")
+    assert_one_line_error(run_main(capfd, "robustness", "--speeds", "0.5,fast"), "the speed 'fast' is not a number")
+    assert_one_line_error(run_main(capfd, "robustness", "--speeds", "0.5", "--speed", "0.6", "--slopes", "none"),
                           "--speeds walks the grid at each of its speeds; drop --speed")  # fmt: skip
+    # a process of its own: had the check gone, this process would serve the viewer for ever
     assert_one_line_error(run_cli("view", "--speed", "0"), "the speed must be above 0")
 
 
