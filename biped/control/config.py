@@ -116,10 +116,11 @@ class ControllerConfig:
         "docs/explanation/retraction.md.",
     )
     retraction_rate: float = setting(
-        1.0, unit="rad/s",
-        doc="Retraction: how fast the swing hip's setpoint moves back (>= 0). 1 rad/s moves it 0.1 rad in 0.1 s, "
-        "about as long as the shipped gaits spend between the swing leg's readiness and heel strike; the "
-        "retraction speeds of Wisse et al.'s and Seyfarth et al.'s models are of this order.",
+        2.0, unit="rad/s",
+        doc="Retraction: how fast the swing hip's setpoint moves back (>= 0). 2 rad/s is the ablation's best on "
+        "robust-v1 (docs/explanation/retraction.md: floor steps of -3 to +2 cm survived at every phase, 1 rad/s "
+        "loses the +2 cm step up); the swing leg is ready about 0.15 s before the support exchange there, so "
+        "the setpoint moves back about 0.3 rad. upright falls at 1 rad/s or more.",
     )
     retraction_delay: float = setting(
         0.0, unit="s",
