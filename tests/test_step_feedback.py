@@ -232,33 +232,33 @@ def test_the_table_round_trips_through_a_run_folders_config_toml():
 
 
 @pytest.mark.slow
-def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path):
-    from _cli import assert_one_line_error, run_cli
+def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path, capfd):
+    from _cli import assert_one_line_error, run_main
 
     from biped.control.gains import load_gain_set
 
-    assert_one_line_error(run_cli("analyze", "--gains", "robust", "--design-step-feedback", tmp_path / "x.txt"),
+    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--design-step-feedback", tmp_path / "x.txt"),
                           "--design-step-feedback takes the gain set file to write, FILE.json")  # fmt: skip
     out = tmp_path / "robust-step.json"
     # robust-step's own gains and settings (its step feedback taken out): robust's as it shipped with it
-    proc = run_cli("analyze", "--gains", "robust-step", "--design-step-feedback", out)
+    proc = run_main(capfd, "analyze", "--gains", "robust-step", "--design-step-feedback", out)
     assert proc.returncode == 0, proc.stderr
     assert "A (state)             3 x 3" in proc.stdout and "max |lambda|          0.595 -> 0.323" in proc.stdout
     written, shipped = load_gain_set(out), load_gain_set("robust-step")
     assert written.settings == shipped.settings and written.gains == shipped.gains  # the shipped set is its output
-    proc = run_cli("analyze", "--gains", "robust", "--design-step-feedback", out, "--step-feedback-params", "theta_sp2")
+    proc = run_main(capfd, "analyze", "--gains", "robust", "--design-step-feedback", out, "--step-feedback-params", "theta_sp2")
     assert proc.returncode == 0, proc.stderr
     assert "B (params)            3 x 1: theta_sp2" in proc.stdout
     assert load_gain_set(out).settings["controller"]["step_feedback"]["params"] == ["theta_sp2"]
 
 
-def test_the_design_flags_bad_input_is_one_line(tmp_path):
-    from _cli import assert_one_line_error, run_cli
+def test_the_design_flags_bad_input_is_one_line(tmp_path, capfd):
+    from _cli import assert_one_line_error, run_main
 
-    assert_one_line_error(run_cli("analyze", "--gains", "robust", "--design-step-feedback", tmp_path / "a.json",
+    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--design-step-feedback", tmp_path / "a.json",
                                   "--step-feedback-params", "theta_sp2,ki3"),
                           "step feedback cannot move 'ki3'; it can move theta_sp2, kpo, theta_sp3, omega_sp2")  # fmt: skip
-    assert_one_line_error(run_cli("analyze", "--gains", "robust", "--step-feedback-params", "kpo"),
+    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--step-feedback-params", "kpo"),
                           "--step-feedback-params chooses what --design-step-feedback moves; give that too")
     assert not (tmp_path / "a.json").exists()
     (tmp_path / "file").write_text("")
@@ -266,7 +266,7 @@ def test_the_design_flags_bad_input_is_one_line(tmp_path):
     for target, fragment in [(tmp_path / "absent" / "a.json", "absent does not exist"),
                              (tmp_path / "file" / "a.json", "file is not a folder"),
                              (tmp_path / "link.json", "is a symbolic link")]:  # fmt: skip
-        assert_one_line_error(run_cli("analyze", "--gains", "robust", "--design-step-feedback", target), fragment)
+        assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--design-step-feedback", target), fragment)
 
 
 def test_every_parameter_the_design_can_move_is_a_params_entry():

@@ -407,10 +407,12 @@ def test_the_ground_boxes_leave_the_viewers_camera_outside_and_framing_the_robot
     (["robustness", "--gains", "robust", "--floor-steps", "-0.3"], "grid.floor_steps is a floor step's height in m"),
     (["robustness", "--gains", "robust", "--rough-seeds", "1.5"], "needs comma-separated integers, got '1.5'"),
 ])  # fmt: skip
-def test_view_and_robustness_refuse_bad_terrain_input_in_one_line(args, fragment):
-    from _cli import assert_one_line_error, run_cli
+def test_view_and_robustness_refuse_bad_terrain_input_in_one_line(args, fragment, capfd):
+    from _cli import assert_one_line_error, run_cli, run_main
 
-    assert_one_line_error(run_cli(*args), fragment)
+    # 'biped view' in a process of its own (had the check gone, it would serve for ever); robustness in this one
+    proc = run_cli(*args) if args[0] == "view" else run_main(capfd, *args)
+    assert_one_line_error(proc, fragment)
 
 
 def test_a_runs_config_toml_keeps_its_terrain(tmp_path):

@@ -52,8 +52,10 @@ def test_without_gl_it_is_one_line_and_exit_2_before_simulating(tmp_path):
     assert not out.exists()  # nothing simulated, nothing written
 
 
-def test_video_needs_out(tmp_path):
-    run = _walk("--video")
+def test_video_needs_out(tmp_path, capfd):
+    from _cli import run_main
+
+    run = run_main(capfd, "walk", "--gains", "robust", "--duration", "0.6", "--no-animation", "--video")  # no GL needed
     assert run.returncode == 2 and run.stderr.strip() == "biped walk: error: --video writes walk.mp4 into the --out folder; give --out DIR"
 
 
