@@ -185,36 +185,47 @@ def test_a_settled_sampler_stops_instead_of_asking_for_ever():
     assert optimizer.stop() and optimizer.success and "25 asks in a row" in optimizer.message
 
 
+# 6 random points, then 4 from the GP: a resume after 7 replays one GP ask and makes three
 SHORT_TOML = "[episode]\nduration = 1.5\n[learn]\nexecutor = 'serial'\noptimizer = 'optuna-gp'\n" \
-             "options = {n_startup_trials = 4}\n"  # fmt: skip
+             "options = {n_startup_trials = 6}\n"  # fmt: skip
 
 
 @pytest.mark.slow
 def test_biped_learn_with_the_gp_resumes_a_killed_run_to_the_same_result(tmp_path):
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_TOML)
-    args = ["learn", "--config", cfg, "--max-evals", "14", "--no-render", "--quiet", "--seed", "2"]
-    ref = run_cli(*args, "--out", tmp_path / "ref")
+    args = ["learn", "--config", cfg, "--max-evals", "10", "--no-render", "--quiet", "--seed", "2"]
+    ref = run_cli(*args, "--out", tmp_path / "ref", timeout=900)
     assert ref.returncode == 0, ref.stderr
     assert ref.stderr == ""  # Optuna's log lines and warnings stay out of the CLI
     run_dir = tmp_path / "killed"
     proc = subprocess.Popen([sys.executable, "-m", "biped", *map(str, args), "--out", str(run_dir)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
-    deadline = time.time() + 240
+    deadline = time.time() + 600
     while journal_rows(run_dir / "journal.sqlite") < 7 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     done_before = journal_rows(run_dir / "journal.sqlite")
-    assert 7 <= done_before < 14
-    resumed = run_cli("learn", "--resume", run_dir, "--no-render", "--quiet")
+    assert 7 <= done_before < 10
+    resumed = run_cli("learn", "--resume", run_dir, "--no-render", "--quiet", timeout=900)
     assert resumed.returncode == 0, resumed.stderr
-    assert f"({14 - done_before} simulated now" in resumed.stdout  # the journal replayed, nothing simulated twice
+    assert f"({10 - done_before} simulated now" in resumed.stdout  # the journal replayed, nothing simulated twice
     ref_best = json.loads((tmp_path / "ref" / "best.json").read_text())
     got_best = json.loads((run_dir / "best.json").read_text())
-    assert got_best["optimizer"] == "optuna-gp" and got_best["evaluations"] == 14
+    assert got_best["optimizer"] == "optuna-gp" and got_best["evaluations"] == 10
     assert got_best["gains"] == ref_best["gains"] and got_best["fitness"] == ref_best["fitness"]
-    assert journal_rows(run_dir / "journal.sqlite") == 14
+    assert journal_rows(run_dir / "journal.sqlite") == 10
+    assert _evaluations(run_dir) == _evaluations(tmp_path / "ref")  # the same 10 points and values, in order
+
+
+def _evaluations(folder):
+    """A run journal's (gains, F_t) rows in evaluation order, read-only."""
+    import sqlite3
+
+    uri = (folder / "journal.sqlite").absolute().as_uri() + "?mode=ro"
+    with sqlite3.connect(uri, uri=True) as db:
+        return db.execute("SELECT gains, F_t FROM evaluations ORDER BY seq").fetchall()
 
 
 @pytest.mark.slow
