@@ -19,8 +19,8 @@ prints one JSON document (``biped.outputs.results_document``'s shape).
 
 ``joints [--gains NAME] [--speeds ...] [--set KEY=VALUE ...]``: which joint
 leaves its range in a 30 s walk at each commanded speed, when it first does,
-for how many ticks, its extreme, and whether its leg was then in stance or
-swing; ``--set speed_ki=0`` takes the speed tracking out (is it the schedule
+for how many ticks, its extremes, whether its leg was then in stance or
+swing, and where in the step (fractions of the step from its exchange); ``--set speed_ki=0`` takes the speed tracking out (is it the schedule
 or the tracking?).
 
 Usage:
@@ -127,6 +127,7 @@ def joints(gains: str, speeds, changes: dict) -> dict:
         config = ControllerConfig.from_mapping({**gs.settings["controller"], **changes, "speed": v})
         traj = biped.simulate(gs.gains, duration=WALK, controller=config)
         spec = RobotSpec()
+        exchanges = np.flatnonzero(np.diff(traj.support) != 0) + 1  # the ticks that start a step
         row = {"fell": traj.summary["fell"], "balance_time_s": traj.summary["balance_time_s"], "joints": {}}
         for leg, side in enumerate(("right", "left")):  # support 0: the right leg supports
             for joint, (low, high) in (("hip", spec.hip_range), ("ankle", spec.ankle_range)):
@@ -134,10 +135,15 @@ def joints(gains: str, speeds, changes: dict) -> dict:
                 out_of_range = (q < low - RANGE_TOLERANCE) | (q > high + RANGE_TOLERANCE)
                 if out_of_range.any():
                     stance = traj.support[out_of_range] == leg
+                    ticks = np.flatnonzero(out_of_range)  # where in the step: a fraction of it from its exchange
+                    k = np.searchsorted(exchanges, ticks, side="right") - 1
+                    whole = (k >= 0) & (k + 1 < len(exchanges))
+                    phase = (ticks[whole] - exchanges[k[whole]]) / (exchanges[k[whole] + 1] - exchanges[k[whole]])
                     row["joints"][f"{joint}_{side}"] = {
                         "first_s": float(traj.time[out_of_range][0]), "ticks": int(out_of_range.sum()),
                         "min_rad": float(q.min()), "max_rad": float(q.max()), "range_rad": [low, high],
                         "in_stance_fraction": float(stance.mean()),
+                        "step_phase": [float(phase.min()), float(phase.max())] if phase.size else None,
                     }  # fmt: skip
         out[f"{v:g}"] = row
     return out
