@@ -54,6 +54,10 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "from upright-start", "upright-a.toml"),
         Experiment("upright", "stage B (issue 17): upright-a learned against pushes of +-3.5 and +-5 N s, slopes and "
                    "starts at 0.3 and 1.2 m/s; torso 0.23 rad from upright", "upright.toml"),
+        Experiment("upright-c", "stage C (issue 17): upright learned against pushes of +-2 and +-3 N s early in the step "
+                   "(phases 0.05, 0.2, 0.35) and at 0.7, with the torso damping learned", "upright-c.toml"),
+        Experiment("upright-d", "stage D (issue 17): upright-c learned against pushes of +-1.5 and +-2.5 N s at phases "
+                   "0 to 0.375 of the step and at 0.7", "upright-d.toml"),
         Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
