@@ -143,7 +143,9 @@ class ControllerConfig:
     speed_anchors: tuple = setting(
         (), unit="",
         doc="The gain schedule: gaits learned at a few speeds, each a table of speed (m/s), the 13 gains and "
-        "balance_cd, balance_cv (or those 16 numbers in that order); at a commanded speed the 15 parameters are "
+        "balance_cd, balance_cv (or those 16 numbers in that order, or {speed = V, gains = NAME}: a gain set's "
+        "15, refused in one line when its balance_feedback or torso_integral is not this controller's); at a "
+        "commanded speed the 15 parameters are "
         "interpolated linearly between the two anchors around it (the end anchor's beyond them). Empty: the gain "
         "set's own parameters at every speed.",
     )
