@@ -17,7 +17,7 @@ from biped.optimize.base import Generation, Optimizer
 from biped.settings import setting
 
 RESTART_FROM = ("start", "best")  # where a CMA-ES restart puts its mean
-#: The largest sigma0 (CMA-ES) or spread (random search): a thousand units of x.  The
+#: The largest sigma0 (CMA-ES) or spread (random search and the Optuna box), a thousand units of x.  The
 #: learning's unit is a quarter of each start value, so this already samples gains
 #: hundreds of times the start's; far larger steps overflow to inf inside pycma (1e308).
 MAX_STEP = 1e3  # units of x
