@@ -39,6 +39,9 @@ def _without_timing(comparison):
 
 @pytest.mark.parametrize("name", list(methods.METHODS))
 def test_the_deterministic_set_matches_the_methods(name):
+    if methods.METHODS[name].extra is not None:  # an optional install (CI installs every extra)
+        pytest.importorskip("optuna")
+        pytest.importorskip("torch")
     def fun(x):
         return float(np.sum((x - 1.0) ** 2) + np.sum(np.sin(3 * x)))
 

@@ -295,6 +295,11 @@ def test_every_method_declares_its_constants_once_with_unit_and_meaning(method):
     assert method_params(spec, None) == params
     with pytest.raises(BipedError, match=f"unknown option 'nope' for method '{method}'; valid options: {rows[0].name}"):
         method_params(spec, {"nope": 1})
+    if spec.extra is not None:  # an optional install: built only where it is installed (CI installs every extra)
+        from biped.optimize.optuna_methods import INSTALL, REQUIRES
+
+        for module in REQUIRES["gp" if method == "optuna-gp" else "tpe"]:
+            pytest.importorskip(module, reason=f"the {spec.extra} extra is not installed ({INSTALL})")
     make_optimizer(method, X0, max_evals=5, options=params).close()
 
 
