@@ -1,11 +1,9 @@
 """Anchors of a gain schedule named by gain sets, and the schedule's refusal of anchors of another controller."""
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
+from _cli import assert_one_line_error, run_main
 from biped.control.config import ControllerConfig
 from biped.control.gains import load_gain_set
 from biped.control.speed import STRUCTURE, anchor_structure, anchor_table, check_anchors
@@ -61,14 +59,12 @@ def test_anchors_of_another_controller_are_refused_in_one_line(controller, ancho
         assert w in str(e.value)
 
 
-def test_the_command_line_refuses_a_mixed_schedule_with_exit_2(tmp_path):
+def test_the_command_line_refuses_a_mixed_schedule_with_exit_2(tmp_path, capfd):
     config = tmp_path / "mixed.toml"
     config.write_text('[controller]\nbalance_feedback = "swing-hip"\ntorso_integral = "walk"\n'
                       'speed_anchors = [{speed = 0.66, gains = "upright"}, {speed = 0.64, gains = "sturdy"}]\n')  # fmt: skip
-    proc = subprocess.run([sys.executable, "-m", "biped", "walk", "--config", str(config), "--gains", "upright",
-                           "--duration", "1"], capture_output=True, text=True)  # fmt: skip
-    assert proc.returncode == 2, proc.stderr
-    assert "Traceback" not in proc.stderr and "(gain set 'sturdy') has torso_integral 'step'" in proc.stderr
+    proc = run_main(capfd, "walk", "--config", str(config), "--gains", "upright", "--duration", "1")
+    assert_one_line_error(proc, "(gain set 'sturdy') has torso_integral 'step'")
 
 
 def test_a_schedule_of_one_named_anchor_walks_like_its_numbers():
