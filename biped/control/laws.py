@@ -168,6 +168,7 @@ def balance_feedback(
     v = leg_length * math.cos(support_leg) * support_leg_rate
     return theta_sp2 + cd * d + cv * v
 
+
 @jitable
 def retraction(theta_sp2: float, elapsed: float, delay: float, rate: float) -> tuple[float, float]:
     """Beyond the paper: swing-leg retraction, the swing hip's setpoint moved back late in swing.
