@@ -291,7 +291,9 @@ def test_a_registered_optimizer_is_in_learn_help_and_learns_with_optimizer(tmp_p
             main(["learn", "--help"])
         assert done.value.code == 0
         help_text = capsys.readouterr().out
-        assert "powell (default), scipy-powell, nelder-mead, cma, random, nudge" in " ".join(help_text.split())
+        names = list(METHODS)  # registration order, the new one last (optional methods such as optuna-gp too)
+        assert names[0] == "powell" and names[-1] == "nudge" and {"scipy-powell", "nelder-mead", "cma", "random"} <= set(names)
+        assert "powell (default), " + ", ".join(names[1:]) in " ".join(help_text.split())
         assert "nudge x0 and x0 + step, for the registry test" in " ".join(help_text.split())
 
         cfg = tmp_path / "short.toml"
