@@ -1,6 +1,10 @@
 """Reading run journals from tests without touching them."""
 
+import signal
 import sqlite3
+import subprocess
+import sys
+import time
 
 
 def journal_rows(path) -> int:
@@ -42,3 +46,17 @@ class _Stopper:
     def __call__(self, run):
         if self.nfev is not None and run.nfev >= self.nfev:
             raise KeyboardInterrupt
+
+
+def learn_killed_after(args, run_dir, rows: int, *, within: float) -> int:
+    """Runs ``python -m biped`` with ``args`` and ``--out run_dir``, kills it with SIGKILL once its
+    journal holds ``rows`` evaluations (or after ``within`` s, or when it ends by itself), and
+    returns how many evaluations the journal holds then."""
+    proc = subprocess.Popen([sys.executable, "-m", "biped", *map(str, args), "--out", str(run_dir)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    deadline = time.time() + within
+    while journal_rows(run_dir / "journal.sqlite") < rows and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    return journal_rows(run_dir / "journal.sqlite")

@@ -1,10 +1,6 @@
 import json
 from pathlib import Path
-import signal
 import sqlite3
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
@@ -17,7 +13,7 @@ from biped.experiments.journal import Journal
 from biped.experiments.learn import LearnConfig, Scaling, learn_in_folder, run_learning
 from biped.sim.gait import verdict
 from biped.sim.config import EpisodeConfig, SimConfig
-from _journals import journal_rows
+from _journals import journal_rows, learn_killed_after
 
 SHORT = SimConfig(episode=EpisodeConfig(duration=2.0))  # a short episode keeps the tests quick
 SHORT_TOML = "[episode]\nduration = 2.0\n[learn]\nexecutor = 'serial'\n"
@@ -89,14 +85,7 @@ def test_killed_run_resumes_to_the_same_result(tmp_path):
     assert ref.returncode == 0, ref.stderr
     # the same run, killed with SIGKILL part-way
     run_dir = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "biped", *map(str, args), "--out", str(run_dir)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while journal_rows(run_dir / "journal.sqlite") < 12 and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    done_before = journal_rows(run_dir / "journal.sqlite")
+    done_before = learn_killed_after(args, run_dir, 12, within=120)
     assert 12 <= done_before < 40
     assert not (run_dir / "best.json").exists()
     resumed = run_cli("learn", "--resume", run_dir, "--no-render", "--quiet")

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 
+from _objectives import Recorder
 from biped.errors import BipedError
 from biped.optimize import METHODS, Result, minimize, powell
 
@@ -22,23 +23,6 @@ def sphere(v):
 
 def rosenbrock(v):
     return float(scipy.optimize.rosen(v))
-
-
-class Recorder:
-    """An objective plus an fmap that remember how they were called."""
-
-    def __init__(self, fun):
-        self.fun = fun
-        self.points: list[bytes] = []
-        self.batches: list[int] = []
-
-    def __call__(self, x):
-        self.points.append(np.asarray(x, dtype=float).tobytes())
-        return self.fun(x)
-
-    def fmap(self, xs):
-        self.batches.append(len(xs))
-        return [self(x) for x in xs]
 
 
 def same_history(a: Result, b: Result) -> bool:

@@ -4,16 +4,14 @@ budgets a GP fit per ask allows, and ``biped learn --optimizer optuna-gp`` with 
 from __future__ import annotations
 
 import json
-import signal
-import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 
 from _cli import assert_one_line_error, run_cli
-from _journals import journal_rows
+from _journals import journal_rows, learn_killed_after
+from _objectives import Recorder
 from biped.errors import BipedError
 from biped.optimize import METHODS, minimize
 from biped.optimize.methods import make_optimizer
@@ -35,21 +33,6 @@ def same_history(a, b) -> bool:
     return len(a.history) == len(b.history) and all(
         np.array_equal(xa, xb) and fa == fb for (xa, fa), (xb, fb) in zip(a.history, b.history)
     )
-
-
-class Recorder:
-    """An objective and an fmap that remember their calls."""
-
-    def __init__(self, fun):
-        self.fun, self.points, self.batches = fun, [], []
-
-    def __call__(self, x):
-        self.points.append(np.asarray(x, dtype=float).tobytes())
-        return self.fun(x)
-
-    def fmap(self, xs):
-        self.batches.append(len(xs))
-        return [self(x) for x in xs]
 
 
 @pytest.mark.parametrize("method", OPTUNA)
@@ -199,14 +182,7 @@ def test_biped_learn_with_the_gp_resumes_a_killed_run_to_the_same_result(tmp_pat
     assert ref.returncode == 0, ref.stderr
     assert ref.stderr == ""  # Optuna's log lines and warnings stay out of the CLI
     run_dir = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "biped", *map(str, args), "--out", str(run_dir)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
-    deadline = time.time() + 600
-    while journal_rows(run_dir / "journal.sqlite") < 7 and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    done_before = journal_rows(run_dir / "journal.sqlite")
+    done_before = learn_killed_after(args, run_dir, 7, within=600)
     assert 7 <= done_before < 10
     resumed = run_cli("learn", "--resume", run_dir, "--no-render", "--quiet", timeout=900)
     assert resumed.returncode == 0, resumed.stderr
