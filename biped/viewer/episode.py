@@ -235,8 +235,8 @@ class LiveEpisode:
             self._ground_fall_height()
         if self.modulator is not None:
             if self._exchanged:  # the Poincaré section, as biped.simulate captures it
-                ground = 0.0 if self.terrain is None else support_ground(self.terrain, self.physics, self.memory)
-                self.modulator.at_exchange(section_point(SimState.capture(data, self.controller), ground), self._params)
+                section = section_point(SimState.capture(data, self.controller), self._ground)
+                self.modulator.at_exchange(section, self._params)
             self.modulator.at_tick(self.ticks, float(start), self._params)
         status = kernel.episode_tick(
             data.qpos, data.qvel, data.sensordata, start, self.memory, self._params, self._geo,
@@ -255,10 +255,12 @@ class LiveEpisode:
             self._fell("diverged", start)
 
     def _ground_fall_height(self) -> None:
-        """On uneven ground, Robot Falling's threshold above the floor under the support foot (as biped.simulate)."""
+        """On uneven ground, the floor's height under the support foot (``_ground``, m; 0 on the plane)
+        and Robot Falling's threshold above it (as biped.simulate)."""
+        self._ground = 0.0
         if self.terrain is not None:
-            nominal = self._params0[_P_FALL_HEIGHT]
-            self._params[_P_FALL_HEIGHT] = nominal + support_ground(self.terrain, self.physics, self.memory)
+            self._ground = support_ground(self.terrain, self.physics, self.memory)
+            self._params[_P_FALL_HEIGHT] = self._params0[_P_FALL_HEIGHT] + self._ground
 
     def _fell(self, reason: str, time: float) -> None:
         """Robot Falling fired (or the state went bad) on the tick that started at ``time`` s."""
