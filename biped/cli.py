@@ -1160,6 +1160,8 @@ class _Signals:
         self.process = process  # main() of the biped process itself (not a caller's main([...]))
         self.received: int | None = None  # the first signal received while the command ran
         self._previous: dict[int, Any] = {}
+        self._raised: BaseException | None = None  # the exception the handler raised last
+        self._hook: Any = None  # sys.unraisablehook before install()
 
     def install(self) -> None:
         if not _in_main_thread():  # only the main thread may set handlers
@@ -1168,11 +1170,32 @@ class _Signals:
         # Keep an inherited SIG_IGN: a shell starts background jobs with SIGINT ignored.
         if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
             self._previous[signal.SIGINT] = signal.signal(signal.SIGINT, self._on_signal)
+        self._hook, sys.unraisablehook = sys.unraisablehook, self._on_unraisable
 
     def restore(self) -> None:
         for signum, handler in self._previous.items():
             signal.signal(signum, handler)
         self._previous.clear()
+        if self._hook is not None:
+            sys.unraisablehook, self._hook = self._hook, None
+
+    def _on_unraisable(self, unraisable) -> None:
+        """The signal's exception raised where Python drops exceptions: delivered again, outside.
+
+        A handler runs wherever the main thread is, and that can be a weakref
+        callback (importlib's module locks have one), a ``__del__`` or a ctypes
+        callback: Python prints "Exception ignored in ..." there and goes on,
+        and the command ran to its end and exited 0 after a Ctrl-C.  Here,
+        instead, the signal is sent again once this hook has returned, so its
+        exception comes up in the command's own code.
+        """
+        if self._raised is None or unraisable.exc_value is not self._raised or self.received is None:
+            (self._hook or sys.__unraisablehook__)(unraisable)
+            return
+        self._raised = None
+        if self.received == signal.SIGTERM:  # the handler ignores a second SIGTERM: take this one
+            signal.signal(signal.SIGTERM, self._on_signal)
+        _send_after_return(sys._getframe(), self.received)
 
     def _on_signal(self, signum, frame) -> None:
         if self.status is not None:  # finished: nothing left to interrupt
@@ -1190,9 +1213,11 @@ class _Signals:
         if self.received is None:
             self.received = signum
         if signum == signal.SIGINT:
-            raise KeyboardInterrupt
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second kill must not cut the clean-up short
-        raise Terminated
+            self._raised = KeyboardInterrupt()
+        else:
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second kill must not cut the clean-up short
+            self._raised = Terminated()
+        raise self._raised
 
     def stopped(self, prog: str, command: str | None) -> int:
         """Prints the one line of a command stopped by the signal received; returns its exit status."""
@@ -1201,6 +1226,30 @@ class _Signals:
             return EXIT_INTERRUPTED
         print(_stopped_line(prog, command, "terminated (SIGTERM)"), file=sys.stderr)
         return EXIT_TERMINATED
+
+
+def _send_after_return(frame, signum: int) -> None:
+    """Sends ``signum`` to this process once the main thread has left ``frame`` (a thread polls for it).
+
+    Sent while ``frame`` still runs, its handler could run there, and an
+    exception from an unraisable hook is dropped too.
+    """
+    import threading
+
+    main = threading.main_thread().ident
+
+    def send() -> None:
+        deadline = time.monotonic() + 5.0  # the hook returns in microseconds; never wait for ever
+        while time.monotonic() < deadline:
+            top = sys._current_frames().get(main)
+            while top is not None and top is not frame:
+                top = top.f_back
+            if top is None:  # frame is no longer on the main thread's stack
+                break
+            time.sleep(0.001)
+        os.kill(os.getpid(), signum)
+
+    threading.Thread(target=send, name="biped-signal-again", daemon=True).start()
 
 
 def _flush_streams() -> None:
@@ -1251,6 +1300,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog, command = f"biped {args.command}", args.command
         _check_bounds(args)
         status = args.func(args)
+        if signals.received is not None:  # its exception was dropped and not raised again in time
+            status = signals.stopped(prog, command)
     except KeyboardInterrupt as exc:  # Terminated included
         if signals.received is None:  # raised by a caller's own handler
             signals.received = signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT

@@ -250,3 +250,74 @@ def test_a_signal_while_the_workers_start_is_one_line_without_a_worker_traceback
     assert proc.returncode == code, stderr
     assert "Traceback" not in stderr and "Fatal Python error" not in stderr, stderr
     assert len(stderr.strip().splitlines()) == 1, stderr
+
+
+# --- a signal whose exception Python drops -----------------------------------------------------
+#
+# The handler raises in whatever the main thread runs, and that can be a weakref callback
+# (importlib's module locks have one), a __del__ or a ctypes callback: Python prints
+# "Exception ignored in ..." there and goes on.  `biped robustness` then ran to its end and
+# exited 0 after a Ctrl-C (1 start-up signal in 20).  The handler's exception, dropped, is
+# sent again once the hook that saw it has returned.
+
+_DROPPED = """
+import os, signal, sys, time, weakref
+from biped import cli
+
+signals = cli._Signals(process=False)
+signals.install()
+
+class Thing:
+    pass
+
+def callback(_):
+    signal.raise_signal(signal.{name})  # its handler runs here, and Python drops what it raises
+    for _ in range(1000):
+        pass
+
+thing = Thing()
+ref = weakref.ref(thing, callback)
+try:
+    del thing  # the callback runs now
+    print("past the callback", flush=True)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        time.sleep(0.001)
+    print("never raised")
+except KeyboardInterrupt as exc:
+    print("raised again:", type(exc).__name__, signals.received == signal.{name})
+signals.restore()
+print("hook restored:", sys.unraisablehook is sys.__unraisablehook__)
+"""
+
+
+@pytest.mark.parametrize("name, exception", [("SIGINT", "KeyboardInterrupt"), ("SIGTERM", "Terminated")])
+def test_a_signal_whose_exception_a_weakref_callback_dropped_is_raised_again(name, exception):
+    proc = subprocess.run([sys.executable, "-c", _DROPPED.replace("{name}", name)], capture_output=True, text=True,
+                          env=_ENV, timeout=60, preexec_fn=_default_sigint)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines() == ["past the callback", f"raised again: {exception} True", "hook restored: True"]
+    assert proc.stderr == ""  # no "Exception ignored in: <function callback ...>"
+
+
+def test_other_unraisable_exceptions_still_reach_the_previous_hook():
+    code = """
+import sys, weakref
+from biped import cli
+seen = []
+sys.unraisablehook = lambda u: seen.append(type(u.exc_value).__name__)
+signals = cli._Signals(process=False)
+signals.install()
+class Thing:
+    pass
+def callback(_):
+    raise ValueError("not a signal")
+thing = Thing()
+ref = weakref.ref(thing, callback)
+del thing
+signals.restore()
+print(seen)
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_ENV, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "['ValueError']"
