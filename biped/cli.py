@@ -760,6 +760,9 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     mfpt = _mfpt_config(args, config.metastability)
     if args.mfpt_only:
         grid = _without_axes(args, grid)
+    sampling = _sampling_config(args, config.sampling)
+    if sampling is not None:
+        return _robustness_sampled(args, gains, sim, sampling, duration, mfpt)
     if args.speeds:
         return _robustness_per_speed(args, gains, sim, grid, duration, mfpt)
     out = _out_folder(args.out)
@@ -777,6 +780,61 @@ def cmd_robustness(args: argparse.Namespace) -> int:
         print(format_report(result, title=title))
         if out is not None:
             _finish(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
+    return 0
+
+
+def _sampling_config(args: argparse.Namespace, table):
+    """The random-scenario referee's settings: a config's [sampling] table (``table``, None without
+    one) with --sample N and --sample-seed S over it; None (the grid) with neither."""
+    import dataclasses
+
+    from biped.experiments.sampling import SamplingConfig
+
+    if args.sample is None and table is None:
+        if args.sample_seed is not None:
+            raise BipedError("--sample-seed seeds the random scenarios of --sample; give --sample N too, e.g. --sample 200")
+        return None
+    if args.sample is not None and args.sample < 1:
+        raise BipedError(f"--sample is how many random scenarios to walk, an integer >= 1, got {args.sample}")
+    if args.sample_seed is not None and args.sample_seed < 0:
+        raise BipedError(f"--sample-seed must be an integer >= 0, got {args.sample_seed}")
+    grid_flags = [a.flag for a in _refereed_axes() if getattr(args, a.key, None) is not None]
+    grid_flags += [f for f, k in (("--push-phases", "push_phases"), ("--push-step", "push_step"),
+                                  ("--rough-seeds", "rough_seeds")) if getattr(args, k, None) is not None]  # fmt: skip
+    if grid_flags or args.speeds or args.mfpt_only:
+        flag = grid_flags[0] if grid_flags else ("--speeds" if args.speeds else "--mfpt-only")
+        raise BipedError(f"{flag} sets up the one-axis grid, which --sample does not walk; drop it, or set the "
+                         "random scenarios' ranges in a config's [sampling] table")  # fmt: skip
+    given = {key: value for key, value in (("samples", args.sample), ("seed", args.sample_seed)) if value is not None}
+    return dataclasses.replace(table or SamplingConfig(), **given)
+
+
+def _refereed_axes():
+    from biped.sim.axes import AXES
+
+    return [a for a in AXES.values() if a.refereed]
+
+
+def _robustness_sampled(args: argparse.Namespace, gains, sim, sampling, duration: float, mfpt) -> int:
+    """``biped robustness --sample N``: the random-scenario referee (biped.experiments.sampling)."""
+    from biped.experiments.artifacts import write_json
+    from biped.experiments.robustness import RESULT_NAME
+    from biped.experiments.sampling import format_sampled, sampled
+
+    out = _out_folder(args.out)
+    result = sampled(gains, sampling, duration=duration, sim=sim, executor=args.executor or "process",
+                     workers=args.workers, mfpt=mfpt)  # fmt: skip
+    title = (f"biped robustness --gains {args.gains} --sample {sampling.samples} --sample-seed {sampling.seed} "
+             f"({duration:g} s walks)")  # fmt: skip
+    if out is not None:
+        write_json(out / RESULT_NAME, result.to_dict())
+        _report(out)
+    if args.json:
+        _print_json(result.to_dict())
+    else:
+        print(format_sampled(result, title=title))
+        if out is not None:
+            _finish(f"  wrote {out}/ ({RESULT_NAME}, report.html)")
     return 0
 
 
@@ -1097,6 +1155,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mfpt-warmup", type=int, metavar="K",
                    help="steps of each MFPT walk not at risk, the start's transient (default 5)")  # fmt: skip
     p.add_argument("--mfpt-only", action="store_true", help="run the MFPT and the nominal walk only, no grid")
+    p.add_argument("--sample", type=int, metavar="N",
+                   help="instead of the grid, walk N random scenarios, each with every disturbance at once, drawn from "
+                        "the ranges of a config's [sampling] table (default ranges: pushes 2.5-4 N s, slopes +-3 degrees, "
+                        "starts 0.3-1.2 m/s, masses +-20 %%, ...): the survival fraction with its exact 95 %% interval "
+                        "and which factors the failures had")  # fmt: skip
+    p.add_argument("--sample-seed", type=int, metavar="S", help="the random scenarios' seed (default 0, or [sampling] seed)")
     p.add_argument("--out", metavar="DIR", help="write robustness.json and survival.png here")
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
     _add_executor_options(p, address=False, what="the walks")

@@ -143,6 +143,33 @@ def hazard_interval(falls: int, steps: int, *, confidence: float = CONFIDENCE) -
     return low, high
 
 
+def clopper_pearson(successes: int, trials: int, *, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """The exact two-sided (Clopper–Pearson) interval of a binomial proportion, ``successes`` of ``trials``.
+
+    Each tail holds at most ``(1 - confidence) / 2``: the ends are the Beta
+    quantiles ``B(a/2; k, n-k+1)`` and ``B(1-a/2; k+1, n-k)``, 0 for ``k = 0``
+    and 1 for ``k = n`` (where the other end is then ``(a/2)^(1/n)`` from it).
+    Unlike :func:`hazard_interval` it stays two-sided at ``k = 0``: it is the
+    interval of a survival fraction, where no side is special.
+
+    Args:
+      successes: >= 0, at most ``trials``.
+      trials: > 0.
+      confidence: in (0, 1).
+
+    Returns:
+      (low, high), proportions.
+    """
+    k, n = check_count(successes, "successes", minimum=0), check_count(trials, "trials", minimum=1)
+    confidence = _check_confidence(confidence)
+    if k > n:
+        raise BipedError(f"successes ({k}) cannot exceed the trials ({n})")
+    alpha = 1.0 - confidence
+    low = 0.0 if k == 0 else float(stats.beta.ppf(alpha / 2, k, n - k + 1))
+    high = 1.0 if k == n else float(stats.beta.ppf(1 - alpha / 2, k + 1, n - k))
+    return low, high
+
+
 def mfpt_from_counts(
     falls: int, steps: int, episodes: int, *, censored: bool, confidence: float = CONFIDENCE, warmup: int = 0,
     start_falls: int = 0, method: str = METHOD,

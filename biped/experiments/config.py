@@ -10,6 +10,7 @@ errors, never ignored)::
     [episode]      # duration, slope_deg, push = [time, impulse]
     [learn]        # LearnConfig: how to learn (start, weights, optimizer, budget ...)
     [metastability]  # biped.experiments.metastability.MFPTConfig: biped robustness's MFPT on rough ground
+    [sampling]     # biped.experiments.sampling.SamplingConfig: biped robustness's random-scenario referee
 
 :meth:`ExperimentConfig.load` parses and validates it; each table becomes the
 matching frozen dataclass, so a typo fails at once with a one-line message.
@@ -33,6 +34,7 @@ from biped.settings import setting
 from biped.evaluate.base import check_local_workers
 from biped.evaluate.registry import EVALUATOR_KINDS
 from biped.experiments.metastability import MFPTConfig
+from biped.experiments.sampling import SamplingConfig
 from biped.optimize import methods
 from biped.control.gains import settings_under
 from biped.sim.config import SimConfig
@@ -232,7 +234,7 @@ class LearnConfig:
 
 
 
-ALL_TABLES = SIM_TABLES + ("fitness", "learn", "metastability")
+ALL_TABLES = SIM_TABLES + ("fitness", "learn", "metastability", "sampling")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -246,6 +248,8 @@ class ExperimentConfig:
         the command line's flags over it, by :meth:`learn_config`).
       metastability: the ``[metastability]`` table (``biped robustness`` estimates the MFPT on
         rough ground when it is given), None without one.
+      sampling: the ``[sampling]`` table (``biped robustness`` walks the random-scenario
+        referee, :mod:`biped.experiments.sampling`, when it is given), None without one.
       source: where it came from, for messages.
     """
 
@@ -254,6 +258,7 @@ class ExperimentConfig:
     learn: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     source: str = "defaults"
     metastability: MFPTConfig | None = None
+    sampling: SamplingConfig | None = None
 
     @classmethod
     def load(cls, path: str | Path | None, *, base: Mapping[str, Mapping[str, Any]] | None = None) -> "ExperimentConfig":
@@ -285,6 +290,8 @@ class ExperimentConfig:
             source=source,
             metastability=_build(MFPTConfig, _table(data, "metastability", source), "metastability", source)
             if "metastability" in data else None,
+            sampling=_build(SamplingConfig, _table(data, "sampling", source), "sampling", source)
+            if "sampling" in data else None,
         )  # fmt: skip
 
     def learn_config(self, *, source: str, drop: tuple[str, ...] = (), **flags: Any) -> LearnConfig:

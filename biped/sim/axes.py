@@ -472,3 +472,41 @@ def case(scenario: Scenario, axis_name: str, value: Any, *, phase: float | None 
         out = a.apply(scenario, value)
         label = a.label(value)
     return out.replace(label=label, axis=axis_name, value=value)
+
+
+def combined(scenario: Scenario, values: dict[str, Any], *, label: str | None = None) -> Scenario:
+    """``scenario`` perturbed along several axes at once, each as :func:`case` would alone.
+
+    ``values`` maps an axis name to its value, as that axis' ``apply`` takes
+    it: a number for a ``"value"`` axis, ``(phase, value)`` for a push or a
+    floor step at a phase, ``(height, seed)`` for rough ground, ``(time,
+    impulse)`` for a clock push.  The axes are applied in :data:`AXES` order;
+    each changes only its own part of the scenario (the slope, the robot's
+    masses or friction or motors, the start, the terrain's roughness, the
+    phase push, the floor step), so the disturbances add up: every link's mass
+    change and the torso's multiply (a torso +10 % on every link +10 % is
+    +21 %), rough ground keeps the floor steps and a floor step the rough ground.
+    A push at a clock time and one at a phase are two pushes, which one
+    episode cannot hold: giving both is an error.
+
+    Raises:
+      BipedError: for an axis that does not exist, or both pushes.
+    """
+    unknown = [name for name in values if name not in AXES]
+    if unknown:
+        raise BipedError(f"no perturbation axis {unknown[0]!r}; the axes are {', '.join(AXES)}")
+    if "timed_push" in values and "push" in values:
+        raise BipedError("an episode holds one push: give timed_push (a clock time) or push (a phase), not both")
+    out, labels = scenario, []
+    for name, a in AXES.items():
+        if name not in values:
+            continue
+        value = values[name]
+        out = a.apply(out, value)
+        if a.phased:
+            labels.append(f"{a.label(value[1])} at phase {value[0]:g}")
+        elif a.kind == "seeded":
+            labels.append(f"{a.label(value[0])} seed {value[1]}")
+        else:
+            labels.append(a.label(value))
+    return out.replace(label=label if label is not None else (", ".join(labels) or scenario.label), axis=None, value=None)

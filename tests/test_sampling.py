@@ -1,0 +1,186 @@
+"""The random-scenario referee (biped.experiments.sampling, ``biped robustness --sample``): its draws,
+its interval, combined scenarios, determinism across executors, its input messages."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from biped.analysis.metastability import clopper_pearson
+from biped.errors import BipedError
+from biped.experiments.sampling import ROUGH_SEED_LOW, SampleRunner, SamplingConfig, draw, format_sampled, sampled
+from biped.sim.axes import combined, step_at
+from biped.sim.config import SimConfig
+from biped.sim.simulate import simulate
+from biped.sim.terrain import Terrain
+
+from tests._cli import assert_one_line_error, run_main
+
+OFF = dict(push_impulses="none", slopes="none", start_speeds="none", mass_changes="none", torso_mass_changes="none",
+           frictions="none", motor_strength_changes="none", rough_heights="none", floor_steps="none")  # fmt: skip
+
+
+# --- the interval ---------------------------------------------------------------------------
+
+
+def _binomial_cdf(k: int, n: int, p: float) -> float:
+    return sum(math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(k + 1))
+
+
+@pytest.mark.parametrize("k, n", [(3, 10), (17, 20), (180, 200)])
+def test_clopper_pearson_ends_are_where_each_binomial_tail_is_two_and_a_half_percent(k, n):
+    low, high = clopper_pearson(k, n)
+    assert 1 - _binomial_cdf(k - 1, n, low) == pytest.approx(0.025, abs=1e-9)  # P(X >= k | low)
+    assert _binomial_cdf(k, n, high) == pytest.approx(0.025, abs=1e-9)  # P(X <= k | high)
+    assert low < k / n < high
+
+
+def test_clopper_pearson_at_none_and_all_is_still_two_sided():
+    assert clopper_pearson(0, 10) == (0.0, pytest.approx(1 - 0.025 ** (1 / 10)))
+    assert clopper_pearson(10, 10) == (pytest.approx(0.025 ** (1 / 10)), 1.0)
+    assert clopper_pearson(3, 10) == (pytest.approx(0.06673, abs=1e-5), pytest.approx(0.65245, abs=1e-5))  # the tables' values
+    with pytest.raises(BipedError, match="cannot exceed"):
+        clopper_pearson(11, 10)
+
+
+# --- the draws ------------------------------------------------------------------------------
+
+
+def test_drawn_values_lie_in_their_ranges_and_both_push_signs_come():
+    c = SamplingConfig(samples=60, seed=3)
+    samples = draw(c)
+    ranges = {"slope": c.slopes, "start_speed": c.start_speeds, "mass": c.mass_changes, "torso_mass": c.torso_mass_changes,
+              "friction": c.frictions, "motor_strength": c.motor_strength_changes, "rough": c.rough_heights,
+              "floor_step": c.floor_steps}  # fmt: skip
+    for s in samples:
+        for name, (low, high) in ranges.items():
+            assert low <= s.values[name] <= high, (name, s)
+        assert c.push_impulses[0] <= abs(s.values["push"]) <= c.push_impulses[1]
+        for k, phase in (s.push_at, s.floor_step_at):
+            assert isinstance(k, int) and c.push_steps[0] <= k <= c.push_steps[1] and 0 <= phase < 1
+        assert s.rough_seed >= ROUGH_SEED_LOW
+    pushes = np.array([s.values["push"] for s in samples])
+    assert (pushes > 0).any() and (pushes < 0).any()
+    assert {s.push_at[0] for s in samples} == set(range(c.push_steps[0], c.push_steps[1] + 1))
+    assert len({s.values["slope"] for s in samples}) == 60  # continuous values, none repeated
+    assert draw(SamplingConfig(samples=5, seed=3)) == samples[:5]  # sample i does not depend on N
+
+
+def test_a_switched_off_range_gives_the_nominal_value_and_moves_no_other_draw():
+    sim = SimConfig.for_gains("robust-step")
+    nominal = sim.nominal()
+    off = draw(SamplingConfig(samples=3, **OFF))
+    runner = SampleRunner("robust-step", sim, 2.0)
+    for s in off:
+        assert s.values == {} and s.push_at is None and s.floor_step_at is None and s.rough_seed is None
+        base, placed = runner.scenario(s)
+        assert placed == {}
+        assert base.slope_deg == nominal.slope_deg and base.robot == nominal.robot and base.initial == nominal.initial
+        assert base.terrain == nominal.terrain and base.push is None
+    one = draw(SamplingConfig(samples=3, **{**OFF, "slopes": (-3.0, 3.0)}))
+    every = draw(SamplingConfig(samples=3))
+    assert [s.values["slope"] for s in one] == [s.values["slope"] for s in every]
+    fixed = draw(SamplingConfig(samples=3, **{**OFF, "frictions": (0.6, 0.6)}))
+    assert [s.values["friction"] for s in fixed] == [0.6] * 3
+    assert runner.base(fixed[0]).robot.friction == 0.6
+
+
+# --- combined scenarios ---------------------------------------------------------------------
+
+
+def test_combined_applies_each_axis_and_they_add_up():
+    nominal = SimConfig.for_gains("robust-step").nominal().replace(duration=3.0, push=None)
+    s = combined(nominal, {"slope": 2.0, "mass": 10.0, "torso_mass": 10.0, "friction": 0.6, "timed_push": (1.5, 2.0),
+                           "rough": (0.005, 7), "floor_step": (0.25, -0.01)})  # fmt: skip
+    assert s.slope_deg == 2.0 and s.push == (1.5, 2.0) and s.robot.friction == 0.6
+    assert s.robot.torso_mass == pytest.approx(nominal.robot.torso_mass * 1.21)
+    assert s.robot.thigh_mass == pytest.approx(nominal.robot.thigh_mass * 1.1)
+    assert s.terrain.rough_height == 0.005 and s.terrain.rough_seed == 7 and s.floor_step == (0.25, -0.01)
+    stepped = s.edge_terrain(1.0, 0.4)
+    assert stepped.rough_height == 0.005 and len(stepped.floor_steps) == 1  # the step keeps the rough ground
+    assert "slope +2 degrees" in s.label and "push +2 N s at 1.5 s" in s.label
+    with pytest.raises(BipedError, match="one push"):
+        combined(nominal, {"timed_push": (1.0, 1.0), "push": (0.5, 1.0)})
+
+
+def test_a_push_plus_a_slope_is_neither_alone():
+    nominal = SimConfig.for_gains("robust-step").nominal().replace(duration=2.5, push=None)
+    walks = {}
+    for name, values in {"push": {"timed_push": (1.5, 2.0)}, "slope": {"slope": 2.0},
+                         "both": {"timed_push": (1.5, 2.0), "slope": 2.0}}.items():  # fmt: skip
+        walks[name] = simulate("robust-step", record="full", **combined(nominal, values).kwargs)
+    end = {name: np.concatenate([w.qpos[-1], w.qvel[-1]]) for name, w in walks.items()}
+    assert not np.allclose(end["both"], end["push"]) and not np.allclose(end["both"], end["slope"])
+    before = np.searchsorted(walks["both"].time, 1.5 - 1e-9)  # up to the push, "both" is the slope's walk
+    assert np.array_equal(walks["both"].qpos[:before], walks["slope"].qpos[:before])
+
+
+def test_the_push_and_the_floor_step_go_where_the_walk_without_them_puts_their_phase():
+    sim = SimConfig.for_gains("robust-step")
+    c = SamplingConfig(samples=1, push_steps=(2, 3), **{**OFF, "slopes": (1.0, 1.0), "push_impulses": (2.0, 2.0),
+                                                        "floor_steps": (-0.01, -0.01)})  # fmt: skip
+    (s,) = draw(c)
+    runner = SampleRunner("robust-step", sim, 4.0)
+    first = simulate("robust-step", record="fitness", **runner.base(s).kwargs)
+    scenario, placed = runner.scenario(s)
+    t_k, period, x_k, length = step_at(first, s.push_at[0])
+    assert placed["push_placed"] and scenario.push == (pytest.approx(t_k + s.push_at[1] * period), s.values["push"])
+    _, _, x_k, length = step_at(first, s.floor_step_at[0])
+    assert placed["floor_step_placed"] and scenario.slope_deg == 1.0
+    assert scenario.terrain.floor_steps == ((pytest.approx(x_k + sim.robot.toe_offset + s.floor_step_at[1] * length), -0.01),)
+
+
+# --- the referee ----------------------------------------------------------------------------
+
+
+@pytest.mark.slow  # a process pool's start (~5 s on a loaded 2-core machine)
+def test_verdicts_are_the_same_with_serial_and_process_executors():
+    c = SamplingConfig(samples=4, seed=1, push_steps=(1, 2), start_speeds=(0.6, 0.9))
+    serial = sampled("robust-step", c, duration=3.0, executor="serial").to_dict()
+    process = sampled("robust-step", c, duration=3.0, executor="process", workers=2).to_dict()
+    assert serial == process
+    assert any(x.get("push_placed") for x in serial["samples"]) and len({x["survived"] for x in serial["samples"]}) == 2
+    s = serial["sampled"]
+    assert s["samples"] == 4 and s["survived"] == sum(x["survived"] for x in serial["samples"])
+    assert s["interval"] == list(clopper_pearson(s["survived"], 4))
+    for name, f in s["factors"].items():  # every placed sample is in one half of each factor
+        assert sum(h["n"] for h in f["halves"].values()) <= 4
+        assert sum(h["survived"] for h in f["halves"].values()) <= s["survived"]
+
+
+def test_format_names_the_fraction_interval_and_factors():
+    c = SamplingConfig(samples=2, push_steps=(1, 1), **{**OFF, "slopes": (-1.0, 1.0)})
+    text = format_sampled(sampled("robust-step", c, duration=2.0, executor="serial"))
+    assert "of 2 survive" in text and "95 % interval" in text and "slope" in text
+
+
+# --- bad input ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("table, fragment", [
+    ("slopes = [3, -3]", "sampling.slopes must be [low, high] with low <= high, got [3, -3]"),
+    ("frictions = [0, 1]", "sampling.frictions must be > 0, got 0"),
+    ("slopes = 2", "sampling.slopes must be a range [low, high] or \"none\""),
+    ("push_impulses = [-1, 3]", "sampling.push_impulses is a range of push magnitudes"),
+    ("push_steps = \"none\"", "sampling.push_steps cannot be switched off"),
+    ("rough_heights = [0, 0.5]", "sampling.rough_heights is a rough ground's height"),
+    ("samples = 0", "sampling.samples must be an integer >= 1"),
+    ("colour = 1", "unknown sampling key 'colour'"),
+])  # fmt: skip
+def test_bad_sampling_tables_are_one_line_errors(capfd, tmp_path, table, fragment):
+    config = tmp_path / "s.toml"
+    config.write_text(f"[sampling]\n{table}\n")
+    assert_one_line_error(run_main(capfd, "robustness", "--config", config), fragment)
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (("--sample", "0"), "--sample is how many random scenarios to walk, an integer >= 1, got 0"),
+    (("--sample", "3", "--sample-seed", "-1"), "--sample-seed must be an integer >= 0, got -1"),
+    (("--sample-seed", "4"), "give --sample N too"),
+    (("--sample", "3", "--slopes", "1"), "--slopes sets up the one-axis grid"),
+    (("--sample", "3", "--speeds", "0.6,0.7"), "--speeds sets up the one-axis grid"),
+])  # fmt: skip
+def test_bad_sample_flags_are_one_line_errors(capfd, args, fragment):
+    assert_one_line_error(run_main(capfd, "robustness", *args), fragment)
