@@ -146,8 +146,9 @@ def test_verdicts_are_the_same_with_serial_and_process_executors():
     assert s["samples"] == 4 and s["survived"] == sum(x["survived"] for x in serial["samples"])
     assert s["interval"] == list(clopper_pearson(s["survived"], 4))
     for name, f in s["factors"].items():  # every placed sample is in one half of each factor
-        assert sum(h["n"] for h in f["halves"].values()) <= 4
-        assert sum(h["survived"] for h in f["halves"].values()) <= s["survived"]
+        assert f["lower"]["n"] + f["upper"]["n"] <= 4, name
+        assert f["lower"]["survived"] + f["upper"]["survived"] <= s["survived"], name
+    assert s["factors"]["slope"]["lower"]["n"] + s["factors"]["slope"]["upper"]["n"] == 4
 
 
 def test_format_names_the_fraction_interval_and_factors():

@@ -361,21 +361,22 @@ def breakdown(config: SamplingConfig, samples: list[tuple[Sample, dict[str, Any]
             "unit": f.unit,
             "range": list(r if f.shown is None else f.shown(r)),
             "split": split,
-            "halves": {h: {"n": n, "survived": k, "fraction": (k / n) if n else None} for h, (n, k) in counts.items()},
+            **{side: {"half": h, "n": n, "survived": k, "fraction": (k / n) if n else None}
+               for side, (h, (n, k)) in zip(("lower", "upper"), counts.items())},
             "difference": (s_hi / n_hi - s_lo / n_lo) if n_lo and n_hi else None,
             "fisher_p": p,
-        }
+        }  # fmt: skip
     return out
 
 
 def hurts_most(factors: dict[str, dict[str, Any]]) -> tuple[str, str] | None:
-    """(factor, worse half) whose two halves' survival differ most (ties: the smaller Fisher p), or None."""
+    """(factor, ``"lower"`` or ``"upper"``: its worse half) whose two halves' survival differ most
+    (ties: the smaller Fisher p), or None when no factor's halves differ."""
     rows = [(abs(f["difference"]), -f["fisher_p"], name) for name, f in factors.items() if f["difference"]]
     if not rows:
         return None
     name = max(rows)[2]
-    halves = list(factors[name]["halves"])
-    return name, halves[0] if factors[name]["difference"] > 0 else halves[1]
+    return name, "lower" if factors[name]["difference"] > 0 else "upper"
 
 
 @dataclasses.dataclass
@@ -423,7 +424,7 @@ class SampledResult:
                 "interval_method": f"exact two-sided Clopper-Pearson, {100 * CONFIDENCE:g} %",
                 "ranges": self.config.ranges(),
                 "factors": self.factors,
-                "hurts_most": None if worst is None else {"factor": worst[0], "half": worst[1]},
+                "hurts_most": None if worst is None else {"factor": worst[0], "half": self.factors[worst[0]][worst[1]]["half"]},
             },
             **({} if self.metastability is None else {"metastability": self.metastability.to_dict()}),
             "samples": [{**s.to_dict(), **r} for s, r in self.samples],
@@ -506,14 +507,14 @@ def format_sampled(result: SampledResult, *, title: str = "", failures: int = 10
     if result.factors:
         lines.append("  survival by factor (lower half | upper half of its range; Fisher's exact p):")
         for name, f in result.factors.items():
-            (h0, c0), (h1, c1) = f["halves"].items()
+            (h0, c0), (h1, c1) = ((f[side]["half"], f[side]) for side in ("lower", "upper"))
             unit = f" {f['unit']}" if f["unit"] else ""
             p = "-" if f["fisher_p"] is None else f"{f['fisher_p']:.2g}"
             lines.append(f"    {name:<18} {f['range'][0]:g}..{f['range'][1]:g}{unit}: {h0} {c0['survived']}/{c0['n']} "
                          f"({_pct(c0['fraction'])}) | {h1} {c1['survived']}/{c1['n']} ({_pct(c1['fraction'])}), p {p}")  # fmt: skip
         worst = hurts_most(result.factors)
         if worst is not None:
-            lines.append(f"  hurts most          {worst[0]}, its {worst[1]}")
+            lines.append(f"  hurts most          {worst[0]}, its {result.factors[worst[0]][worst[1]]['half']}")
     failed = [(s, r) for s, r in result.samples if not r["survived"]]
     if failed:
         lines.append(f"  failed samples ({len(failed)}; every sample's values in --json / robustness.json):")
