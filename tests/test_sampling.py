@@ -185,3 +185,17 @@ def test_bad_sampling_tables_are_one_line_errors(capfd, tmp_path, table, fragmen
 ])  # fmt: skip
 def test_bad_sample_flags_are_one_line_errors(capfd, args, fragment):
     assert_one_line_error(run_main(capfd, "robustness", *args), fragment)
+
+
+def test_out_writes_the_sampled_result_and_the_report_shows_it(capfd, tmp_path):
+    out = tmp_path / "run"
+    proc = run_main(capfd, "robustness", "--gains", "robust-step", "--sample", "2", "--duration", "2", "--executor", "serial",
+                    "--out", out)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    import json
+
+    data = json.loads((out / "robustness.json").read_text())
+    assert data["sampled"]["samples"] == 2 and len(data["samples"]) == 2 and data["nominal"]["survived"] in (True, False)
+    assert data["sampled"]["interval"] == list(clopper_pearson(data["sampled"]["survived"], 2))
+    page = (out / "report.html").read_text()
+    assert f"{data['sampled']['survived']} of 2 random scenarios survive" in page and "Random scenarios" in page

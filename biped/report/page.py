@@ -507,6 +507,30 @@ def _mfpt_line(meta: Any) -> str:
     return meta["summary"] + (f" ({meta['note']})" if isinstance(meta.get("note"), str) and meta["note"] else "")
 
 
+def _sampled_part(data: Any) -> dict[str, Any] | None:
+    """``biped robustness --sample``'s survival line and per-factor table; None when it was not run."""
+    if not isinstance(data, dict) or finite(data.get("samples")) is None:
+        return None
+    interval = data.get("interval") if isinstance(data.get("interval"), list) and len(data["interval"]) == 2 else None
+
+    def pct(v):
+        return MISSING if finite(v) is None else f"{100 * v:.1f} %"
+
+    line = (f"{fmt(data.get('survived'))} of {fmt(data.get('samples'))} random scenarios survive ({pct(data.get('fraction'))}"
+            + (f", 95 % interval {pct(interval[0])} to {pct(interval[1])}" if interval else "") + "), every disturbance "
+            f"at once (seed {fmt(data.get('seed'))}).")  # fmt: skip
+    rows = []
+    factors = data.get("factors") if isinstance(data.get("factors"), dict) else {}
+    for name, f in factors.items():
+        f = f if isinstance(f, dict) else {}
+        halves = [f.get(side) if isinstance(f.get(side), dict) else {} for side in ("lower", "upper")]
+        rows.append([Cell(str(name))] + [Cell(f"{fmt(h.get('half'))}: {fmt(h.get('survived'))} of {fmt(h.get('n'))}")
+                                         for h in halves] + [cell(f.get("fisher_p"), None)])  # fmt: skip
+    return {"line": line, "factors": table(["factor", "lower half survived", "upper half survived", "Fisher p"], rows,
+                                           sortable=False, caption="Survival among the samples in each half of a factor's range.")
+            if rows else None}  # fmt: skip
+
+
 def robustness_section(study: read.Study) -> dict[str, Any]:
     data = study.data
     nominal = data["nominal"]
@@ -545,6 +569,7 @@ def robustness_section(study: read.Study) -> dict[str, Any]:
                         caption="The contiguous range around the nominal value that survives.") if range_rows else None,
         "note": fmt(data.get("note")) if data.get("note") else "",
         "mfpt": _mfpt_line(data.get("metastability")),
+        "sampled": _sampled_part(data.get("sampled")),
         "figures": [_figure(p, "Survival map: pushes by impulse and phase of the step, slopes, masses, friction") for p in study.figures.values()],
     }  # fmt: skip
 
