@@ -45,9 +45,7 @@ def row(name: str, samples: int, seed: int, duration: float, workers: int | None
         "better_half": None if worst is None else f"{f[other[worst[1]]]['survived']}/{f[other[worst[1]]]['n']}",
         "fisher_p": None if worst is None else f["fisher_p"],
         "push_not_placed": unplaced,
-        "factors": [{"factor": name, "lower_half": v["lower"]["half"], "upper_half": v["upper"]["half"],
-                     "lower": f"{v['lower']['survived']}/{v['lower']['n']}", "upper": f"{v['upper']['survived']}/{v['upper']['n']}",
-                     **v} for name, v in r.factors.items()],
+        "factors": [{"factor": name, **v} for name, v in r.factors.items()],
         "wall_s": wall,
     }
 

@@ -199,3 +199,19 @@ def test_out_writes_the_sampled_result_and_the_report_shows_it(capfd, tmp_path):
     assert data["sampled"]["interval"] == list(clopper_pearson(data["sampled"]["survived"], 2))
     page = (out / "report.html").read_text()
     assert f"{data['sampled']['survived']} of 2 random scenarios survive" in page and "Random scenarios" in page
+
+
+def test_breakdown_counts_halves_by_hand_and_the_clearest_difference_hurts_most():
+    from biped.experiments.sampling import Sample, breakdown, hurts_most
+
+    c = SamplingConfig(**{**OFF, "slopes": (-2.0, 2.0), "frictions": (0.5, 1.1)})
+    # slope: 10 uphill samples survive, 10 downhill fall; friction: no relation (alternating)
+    samples = [(Sample(i, {"slope": (-1.5 if i < 10 else 1.5), "friction": 0.6 if i % 2 else 1.0}), {"survived": i >= 10})
+               for i in range(20)]  # fmt: skip
+    f = breakdown(c, samples, {"slope": 0.0, "friction": 0.8})
+    assert (f["slope"]["lower"]["n"], f["slope"]["lower"]["survived"], f["slope"]["upper"]["survived"]) == (10, 0, 10)
+    assert f["slope"]["fisher_p"] == pytest.approx(2 / math.comb(20, 10))  # the two tables as extreme as this one
+    assert (f["friction"]["lower"]["survived"], f["friction"]["upper"]["survived"]) == (5, 5)
+    assert f["slope off nominal"]["upper"]["n"] == 20 and f["slope off nominal"]["lower"]["n"] == 0  # |1.5| > 2/2
+    assert f["friction off nominal"]["upper"]["n"] == 20  # |0.6 - 0.8| = |1.0 - 0.8| = 0.2, beyond half of 0.3
+    assert hurts_most(f) == ("slope", "lower")

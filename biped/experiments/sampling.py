@@ -38,8 +38,9 @@ such a sample out of that factor's counts, since its fate was not the push's.
 :meth:`biped.task.GaitTask.survived`) with its exact two-sided 95 %
 Clopper-Pearson interval (:func:`biped.analysis.metastability.clopper_pearson`),
 and per factor the survival among samples with the factor in the lower and
-the upper half of its range, with Fisher's exact test of the two halves: the
-factor whose halves differ most is the one that hurts most.
+the upper half of its range, with Fisher's exact test of the two halves (and,
+for a range around the nominal value, near against far from it): the factor
+whose halves differ most clearly (the smallest p) is the one that hurts most.
 
 Each sample is drawn from its own generator, ``numpy.random.default_rng([seed, i])``,
 so sample i is the same for any N and any executor, and switching one range
@@ -314,9 +315,18 @@ class _Factor:
     shown: Any = None  # shown(range) -> the range the breakdown shows; default the key's range
 
 
-def _factors(config: SamplingConfig) -> list[_Factor]:
-    """The breakdown's factors of ``config`` (those switched on; a zero-width range splits nothing)."""
+def _factors(config: SamplingConfig, nominal: Mapping[str, float]) -> list[_Factor]:
+    """The breakdown's factors of ``config`` (those switched on; a zero-width range splits nothing);
+    ``nominal``: the value axes' nominal values, for the factors "distance from nominal"."""
     out = [_Factor(name, AXES[name].unit, key, lambda s, n=name: s.values.get(n)) for key, name in _VALUE_FACTORS]
+    for key, name in _VALUE_FACTORS:  # a range around the nominal value: both of its ends may hurt
+        r, c = getattr(config, key), nominal.get(name)
+        if r is not None and c is not None and r[0] < c < r[1]:
+            far = max(c - r[0], r[1] - c)
+            out.append(_Factor(f"{name} off nominal", AXES[name].unit, key,
+                               lambda s, n=name, c=c: None if n not in s.values else abs(s.values[n] - c),
+                               split=lambda r, far=far: far / 2, halves=(f"within {far / 2:g} of {c:g}", "farther"),
+                               shown=lambda r, far=far: (0.0, far)))  # fmt: skip
     push, floor = "push_placed", "floor_step_placed"
     out += [
         _Factor("push magnitude", "N s", "push_impulses", lambda s: abs(s.values["push"]) if "push" in s.values else None, push),
@@ -324,7 +334,8 @@ def _factors(config: SamplingConfig) -> list[_Factor]:
                 halves=("backward", "forward"), shown=lambda r: (-r[1], r[1])),
         _Factor("push phase", "", "push_impulses", lambda s: s.push_at[1] if s.push_at else None, push,
                 split=lambda r: 0.5, halves=("phase < 0.5", "phase >= 0.5"), shown=lambda r: (0.0, 1.0)),
-        _Factor("push step", "support exchange", "push_steps", lambda s: s.push_at[0] if s.push_at else None, push),
+        _Factor("push step", "support exchange", "push_impulses", lambda s: s.push_at[0] if s.push_at else None, push,
+                split=lambda r: 0.5 * sum(config.push_steps), shown=lambda r: config.push_steps),
         _Factor("rough", "m", "rough_heights", lambda s: s.values.get("rough", 0.0 if config.rough_heights else None)),
         _Factor("floor step", "m", "floor_steps", lambda s: s.values.get("floor_step"), floor),
         _Factor("floor step phase", "", "floor_steps", lambda s: s.floor_step_at[1] if s.floor_step_at else None, floor,
@@ -333,19 +344,23 @@ def _factors(config: SamplingConfig) -> list[_Factor]:
     return [f for f in out if getattr(config, f.key) is not None]
 
 
-def breakdown(config: SamplingConfig, samples: list[tuple[Sample, dict[str, Any]]]) -> dict[str, dict[str, Any]]:
+def breakdown(config: SamplingConfig, samples: list[tuple[Sample, dict[str, Any]]],
+              nominal: Mapping[str, float] | None = None) -> dict[str, dict[str, Any]]:  # fmt: skip
     """Per factor: survival among the samples in the lower and the upper half of its range (a value
     at the split counts as upper), with Fisher's exact test (two-sided) of the two halves.
 
-    A sample whose push (floor step) was not placed counts for no push (floor step) factor.
+    A value range around its ``nominal`` value (axis name -> value) has a second row, "NAME off
+    nominal": the samples within half the range's larger distance from nominal against those
+    farther (a gait may fail at both ends, which the halves of the range would not show).  A
+    sample whose push (floor step) was not placed counts for no push (floor step) factor.
     """
     from scipy import stats
 
     out: dict[str, dict[str, Any]] = {}
-    for f in _factors(config):
+    for f in _factors(config, nominal or {}):
         r = getattr(config, f.key)
         split = f.split(r) if f.split is not None else 0.5 * (r[0] + r[1])
-        if f.split is None and r[0] == r[1]:
+        if f.split is None and r[0] == r[1] or f.shown is not None and f.shown(r)[0] == f.shown(r)[1]:
             continue  # a zero-width range: every sample has the same value
         counts = {h: [0, 0] for h in f.halves}  # [n, survived]
         for s, res in samples:
@@ -371,11 +386,12 @@ def breakdown(config: SamplingConfig, samples: list[tuple[Sample, dict[str, Any]
 
 def hurts_most(factors: dict[str, dict[str, Any]]) -> tuple[str, str] | None:
     """(factor, ``"lower"`` or ``"upper"``: its worse half) whose two halves' survival differ most
-    (ties: the smaller Fisher p), or None when no factor's halves differ."""
-    rows = [(abs(f["difference"]), -f["fisher_p"], name) for name, f in factors.items() if f["difference"]]
+    clearly: the smallest Fisher p (ties: the larger difference), so that a large difference between
+    a handful of samples does not outrank a smaller one between a hundred; None when no halves differ."""
+    rows = [(f["fisher_p"], -abs(f["difference"]), name) for name, f in factors.items() if f["difference"]]
     if not rows:
         return None
-    name = max(rows)[2]
+    name = min(rows)[2]
     return name, "lower" if factors[name]["difference"] > 0 else "upper"
 
 
@@ -479,7 +495,7 @@ def sampled(
     paired = list(zip(samples, results))
     survived = sum(bool(r["survived"]) for r in results)
     out = SampledResult(config, duration, nominal, paired, survived, clopper_pearson(survived, len(samples)),
-                        breakdown(config, paired))  # fmt: skip
+                        breakdown(config, paired, {name: AXES[name].nominal(base) for _, name in _VALUE_FACTORS}))  # fmt: skip
     if mfpt is not None:
         from biped.experiments.metastability import mfpt as estimate_mfpt
 
@@ -510,7 +526,7 @@ def format_sampled(result: SampledResult, *, title: str = "", failures: int = 10
             (h0, c0), (h1, c1) = ((f[side]["half"], f[side]) for side in ("lower", "upper"))
             unit = f" {f['unit']}" if f["unit"] else ""
             p = "-" if f["fisher_p"] is None else f"{f['fisher_p']:.2g}"
-            lines.append(f"    {name:<18} {f['range'][0]:g}..{f['range'][1]:g}{unit}: {h0} {c0['survived']}/{c0['n']} "
+            lines.append(f"    {name:<24} {f['range'][0]:g}..{f['range'][1]:g}{unit}: {h0} {c0['survived']}/{c0['n']} "
                          f"({_pct(c0['fraction'])}) | {h1} {c1['survived']}/{c1['n']} ({_pct(c1['fraction'])}), p {p}")  # fmt: skip
         worst = hurts_most(result.factors)
         if worst is not None:
