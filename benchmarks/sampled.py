@@ -8,7 +8,7 @@ whole per-factor breakdown, and the wall time.  Every gain set walks the same sc
 (the draws depend on the seed alone).  Each row is also printed to stderr when its gain
 set is done.
 
-Usage: python benchmarks/sampled.py [--gains robust-v1,robust-step,upright-d,sturdy,paper]
+Usage: python benchmarks/sampled.py [--gains upright,robust-v1,robust-step,upright-d,sturdy,paper]
            [--samples 200] [--seed 0] [--duration 20] [--workers 2] [--json-out docs/results/sampled.json]
 """
 
@@ -52,7 +52,7 @@ def row(name: str, samples: int, seed: int, duration: float, workers: int | None
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--gains", default="robust-v1,robust-step,upright-d,sturdy,paper")
+    parser.add_argument("--gains", default="upright,robust-v1,robust-step,upright-d,sturdy,paper")
     parser.add_argument("--samples", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--duration", type=float, default=20.0)
