@@ -215,3 +215,14 @@ def test_breakdown_counts_halves_by_hand_and_the_clearest_difference_hurts_most(
     assert f["slope off nominal"]["upper"]["n"] == 20 and f["slope off nominal"]["lower"]["n"] == 0  # |1.5| > 2/2
     assert f["friction off nominal"]["upper"]["n"] == 20  # |0.6 - 0.8| = |1.0 - 0.8| = 0.2, beyond half of 0.3
     assert hurts_most(f) == ("slope", "lower")
+
+
+def test_a_sample_whose_push_cannot_be_placed_is_its_walk_without_it():
+    from biped.experiments.robustness import outcome
+
+    (s,) = draw(SamplingConfig(samples=1))  # seed 0, sample 0: a 1.12 m/s start that robust-step falls from at once
+    runner = SampleRunner("robust-step", SimConfig.for_gains("robust-step"), 3.0)
+    result = runner(s)
+    assert result["push_placed"] is False and result["floor_step_placed"] is False and not result["survived"]
+    walk = simulate("robust-step", record="fitness", **runner.base(s).kwargs)
+    assert {k: result[k] for k in outcome(walk, 3.0)} == outcome(walk, 3.0)

@@ -28,7 +28,7 @@ ground ...) is simulated first, and the push lands at ``t_k + phase T_k`` of
 that walk (:meth:`~biped.sim.axes.Scenario.at_time`), the floor step's edge at
 ``x_k + toe + phase L_k`` (:meth:`~biped.sim.axes.Scenario.edge_terrain`).
 Then the sample's episode is walked with everything.  So a sample costs two
-walks (one when it has neither a push nor a floor step).  If that first walk
+walks (one when it has neither a push nor a floor step, or when neither could be placed).  If that first walk
 makes too few support exchanges for step k (it fell or stopped first), the
 push (or the floor step) is not placed, the sample is walked without it, and
 its result says so (``push_placed`` false); the per-factor breakdown leaves
@@ -298,8 +298,13 @@ class SampleRunner:
         from biped.experiments.robustness import outcome
         from biped.sim.simulate import simulate
 
-        scenario, placed = self.scenario(s)
-        traj = simulate(self.gains, record="fitness", **scenario.kwargs)
+        phased = "push" in s.values or "floor_step" in s.values
+        first = simulate(self.gains, record="fitness", **self.base(s).kwargs) if phased else None
+        scenario, placed = self.scenario(s, first)
+        if phased and not placed.get("push_placed") and not placed.get("floor_step_placed"):
+            traj = first  # nothing to place: the sample's walk is the first walk (simulate is deterministic)
+        else:
+            traj = simulate(self.gains, record="fitness", **scenario.kwargs)
         return {**outcome(traj, self.duration), **placed}
 
 
