@@ -61,6 +61,8 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("robust-retract", "robust-v1 re-learned with swing-leg retraction on (2 rad/s) and floor steps of "
                    "-3 and +2 cm in its training set; not shipped as a gain set (docs/explanation/retraction.md)",
                    "robust-retract.toml"),
+        Experiment("robust-floor", "robust-v1 re-learned with swing-leg retraction on (2 rad/s), floor steps of -3 "
+                   "and +1.5 cm in its training set and speed and cost weighted up (issue 17)", "robust-floor.toml"),
         Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
