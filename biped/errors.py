@@ -28,6 +28,16 @@ class BipedError(ValueError):
         super().__init__(" ".join(str(message).split()).translate(_CONTROLS))
 
 
+def in_source(exc: BipedError, source: str) -> BipedError:
+    """``exc`` with where its value came from: `` (in SOURCE)`` appended, unless its message names it already.
+
+    What reads a file's table calls this once for every value error of that
+    table, so each message names the file (``sampling.slopes must be within
+    +-30 degrees, got 90 (in [sampling] of run.toml)``), as an unknown key's does.
+    """
+    return exc if source in str(exc) else BipedError(f"{exc} (in {source})")
+
+
 def check_finite_number(value: Any, name: str) -> float:
     """Returns ``value`` as a float, or raises BipedError naming ``name``.
 
@@ -86,6 +96,8 @@ def dataclass_from_mapping(cls, mapping, *, what: str, source: str):
         return cls(**values)
     except TypeError as exc:  # e.g. a table where a number belongs
         raise BipedError(f"bad value in {source}: {exc}") from None
+    except BipedError as exc:  # a bad value (its __post_init__): the message names where it was written
+        raise in_source(exc, source) from None
 
 
 def check_positive(value: Any, name: str) -> float:

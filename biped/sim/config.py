@@ -12,7 +12,7 @@ from typing import Any, Mapping
 
 from biped.control.config import ControllerConfig
 from biped.control.gains import load_gain_set, settings_under
-from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.errors import BipedError, check_finite_number, dataclass_from_mapping, in_source
 from biped.robot.mjcf import check_model, model_problem
 from biped.robot.spec import RobotSpec
 from biped.settings import setting
@@ -242,9 +242,13 @@ class SimConfig:
             except TypeError as exc:
                 raise BipedError(f"bad value in {where}: {exc}") from None
 
-        return cls(robot=build(RobotSpec, "robot"), controller=build(ControllerConfig, "controller"),
-                   initial=build(InitialCondition, "initial"), episode=build(EpisodeConfig, "episode"),
-                   perturbations=build(Perturbations, "perturbations"), terrain=build(Terrain, "terrain"))  # fmt: skip
+        tables = dict(robot=build(RobotSpec, "robot"), controller=build(ControllerConfig, "controller"),
+                      initial=build(InitialCondition, "initial"), episode=build(EpisodeConfig, "episode"),
+                      perturbations=build(Perturbations, "perturbations"), terrain=build(Terrain, "terrain"))  # fmt: skip
+        try:  # what the tables fail on together (an episode too long, a push outside it): named as theirs are
+            return cls(**tables)
+        except BipedError as exc:
+            raise in_source(exc, source) from None
 
     @classmethod
     def for_gains(cls, gains: Any, tables: Mapping[str, Any] | None = None) -> "SimConfig":

@@ -1,0 +1,37 @@
+"""Hostile config files and gains files: every bad value is one line naming the value, the file and the fix.
+
+Each case runs :func:`biped.cli.main` in this process (``run_main``) on a
+command that reads the whole config and simulates nothing (``biped model``
+builds every table), so a case costs milliseconds, not a walk.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from _cli import assert_one_line_error, run_main
+
+
+@pytest.mark.parametrize(
+    "toml, fragment",
+    [
+        # one table's value (the dataclass's own check): the key's message, then the table and file
+        ("[sampling]\nslopes = [0, 90]\n", "sampling.slopes must be within +-30 degrees, got 90 (in [sampling] of "),
+        ("[learn]\nmax_evals = -3\n", "learn.max_evals must be >= 1, got -3; give a positive budget (in [learn] of "),
+        ("[perturbations]\ncvar_alpha = 2\n", "perturbations.cvar_alpha must be in (0, 1]"),
+        ("[metastability]\nheight = -1\n", "must be in (0, 0.1] m, got -1; e.g. 0.01 for +-1 cm (in [metastability] of "),
+        ("[controller]\nspeed_rate = 0\n", "controller.speed_rate must be > 0, got 0.0 (in [controller] of "),
+        ("[initial]\nspeed = nan\n", "initial.speed must be finite, got nan; give a finite decimal (in [initial] of "),
+        ("[robot]\ntimestep = -1\n", "timestep must be > 0, got -1.0 (in [robot] of "),
+        ("[episode]\nduration = 1e9\n", "more than the 600 s one episode may simulate"),
+        # what tables fail on together (SimConfig): the file
+        ("[episode]\nduration = 2\npush = [5, 1]\n", "the push at 5 s comes after the episode ends"),
+    ],
+)
+def test_a_bad_value_in_a_config_table_names_the_file(tmp_path, capfd, toml, fragment):
+    path = tmp_path / "bad.toml"
+    path.write_text(toml)
+    proc = run_main(capfd, "model", "--json", "--config", path)
+    assert_one_line_error(proc, fragment)
+    assert str(path) in proc.stderr, proc.stderr
+    assert proc.stderr.startswith("biped model: error: ")
