@@ -45,7 +45,10 @@ def test_the_deterministic_set_matches_the_methods(name):
     def fun(x):
         return float(np.sum((x - 1.0) ** 2) + np.sum(np.sin(3 * x)))
 
-    runs = [methods.minimize(fun, np.zeros(3), method=name, max_evals=40, seed=s) for s in (0, 1)]
+    # A model-based method (an optional extra: Optuna's samplers) fits its model at every ask, ~1 s each for
+    # the GP: 14 evaluations are its 10 start-up points and 4 asks of the model.
+    budget = 40 if methods.METHODS[name].extra is None else 14
+    runs = [methods.minimize(fun, np.zeros(3), method=name, max_evals=budget, seed=s) for s in (0, 1)]
     same = [tuple(x) for x, _ in runs[0].history] == [tuple(x) for x, _ in runs[1].history]
     assert same == (name in DETERMINISTIC)
 

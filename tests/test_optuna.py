@@ -116,9 +116,11 @@ def _against_random(method, n, seeds, budget, options):
 @pytest.mark.slow
 def test_the_gp_beats_random_search_on_a_5d_quadratic_in_30_evaluations():
     """Random search in the same box is the baseline: a GP that learns nothing from its points would tie it."""
-    runs = _against_random("optuna-gp", 5, (0, 1), 30, {"spread": 1.0, "n_startup_trials": 5})
+    # One seed: each of its 25 GP asks costs ~0.3 s of CPU.  At 20 evaluations the GP only ties random search
+    # (0.058 vs 0.058 on seed 0): the margin below comes from the model, not from the box.
+    runs = _against_random("optuna-gp", 5, (0,), 30, {"spread": 1.0, "n_startup_trials": 5})
     for gp, random in runs:
-        assert gp < 0.25 * random, runs  # measured: 0.0002 vs 0.058 (seed 0), 0.0004 vs 0.35 (seed 1)
+        assert gp < 0.25 * random, runs  # measured: 0.0002 vs 0.058 (seed 0; seed 1: 0.0004 vs 0.35)
 
 
 def test_tpe_beats_random_search_on_a_5d_quadratic_in_60_evaluations():
