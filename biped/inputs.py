@@ -104,6 +104,18 @@ def confined(path: str | os.PathLike, within: str | os.PathLike, *, what: str) -
     return Path(real)
 
 
+def blocking_file(path: str | os.PathLike) -> Path | None:
+    """The file that a part of ``path`` before its last name is (``a.toml`` of ``a.toml/x.png``), or None.
+
+    A path under a file can neither be read nor written (``Not a directory``);
+    the message names that file, the reason a user can fix.
+    """
+    for above in Path(path).parents:
+        if os.path.lexists(above):
+            return None if os.path.isdir(above) else above
+    return None
+
+
 def read_bytes(path: str | os.PathLike, *, what: str, max_bytes: int, within: str | os.PathLike | None = None) -> bytes:
     """The contents of the regular file ``path``, at most ``max_bytes`` long.
 
@@ -127,6 +139,8 @@ def read_bytes(path: str | os.PathLike, *, what: str, max_bytes: int, within: st
         raise BipedError(f"{what} {path} does not exist; check the path") from None
     except IsADirectoryError:
         raise BipedError(f"{what} {path} is a folder; give a file") from None
+    except NotADirectoryError:
+        raise BipedError(f"{what} {path} lies inside the file {blocking_file(path)}, not a folder; check the path") from None
     except OSError as exc:
         if exc.errno == errno.ELOOP:
             raise BipedError(f"{what} {path} was replaced by a link while biped read it; run the command again") from None

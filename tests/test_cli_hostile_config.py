@@ -35,3 +35,22 @@ def test_a_bad_value_in_a_config_table_names_the_file(tmp_path, capfd, toml, fra
     assert_one_line_error(proc, fragment)
     assert str(path) in proc.stderr, proc.stderr
     assert proc.stderr.startswith("biped model: error: ")
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["walk", "--config", "{f}/c.toml"], "config file {f}/c.toml lies inside the file {f}, not a folder; check the path"),
+        (["model", "--config", "{f}/a/c.toml"], "config file {f}/a/c.toml lies inside the file {f}, not a folder"),
+        (["figure", "fig3", "--out", "{f}/x.png"], "--out {f}/x.png lies inside the file {f}, not a folder; give a path in a folder"),
+        (["view", "--screenshot", "{f}/a/x.png"], "--screenshot {f}/a/x.png lies inside the file {f}, not a folder"),
+        (["view", "--replay", "{f}/x.npz"], "replay file '{f}/x.npz' lies inside the file {f}, not a folder"),
+    ],
+)
+def test_a_path_under_a_file_names_that_file(tmp_path, capfd, args, fragment):
+    """The user's path runs through a file (a typo, a file where a folder was meant): that file is named."""
+    blocker = tmp_path / "notes.txt"
+    blocker.write_text("a file, not a folder\n")
+    proc = run_main(capfd, *(a.format(f=blocker) for a in args))
+    assert_one_line_error(proc, fragment.format(f=blocker))
+    assert not (tmp_path / "fig3.png").exists() and sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]

@@ -72,7 +72,11 @@ class Replay:
         """
         path = Path(path)
         if not path.is_file():
-            what = "is a folder" if path.is_dir() else "does not exist"
+            from biped.inputs import blocking_file
+
+            file = blocking_file(path)
+            what = ("is a folder" if path.is_dir() else "does not exist" if file is None
+                    else f"lies inside the file {file}, not a folder")  # fmt: skip
             raise BipedError(f"replay file {str(path)!r} {what}; {_HOW_TO_WRITE}")
         try:
             # the reader of run files: bounded, every array header checked before allocating, no link out of its folder

@@ -77,6 +77,10 @@ def screenshot(
     png = Path(png)
     if png.is_dir():
         raise BipedError(f"--screenshot {png} is a folder; give a file name such as {png / 'viewer.png'}")
+    from biped.inputs import blocking_file
+
+    if (file := blocking_file(png)) is not None:
+        raise BipedError(f"--screenshot {png} lies inside the file {file}, not a folder; give a path in a folder")
     if not png.parent.is_dir():
         raise BipedError(f"--screenshot {png}: the folder {png.parent} does not exist; create it first")
     width, height = size
