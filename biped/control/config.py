@@ -204,6 +204,43 @@ class ControllerConfig:
         "--design-step-feedback FILE.json`, which writes it into a gain set. Absent (or \"off\", which takes a gain "
         "set's out): the parameters stay as they are.",
     )
+    # --- beyond the paper: a start phase for starts at any speed (biped.control.start_phase; off by default) ---
+    start_phase: str = setting(
+        "off", unit="",
+        doc='"speed": for the walk\'s first start_phase_duration s, theta_sp3 moves by start_phase_torso (v0 - '
+        "start_phase_ref) and theta_sp2, kw2, kp2 by start_phase_gait, start_phase_kw2, start_phase_kp2 times "
+        "max(0, v0 - start_phase_ref), v0 the hip's forward speed at the first tick (biped.control.start_phase; "
+        "a walk restarted from a saved state has none). \"off\": the parameters stay as they are.",
+    )
+    start_phase_ref: float = setting(
+        0.75, unit="m/s",
+        doc="Start phase: the start speed that needs no change (the paper's initial 0.75 m/s, where the gaits "
+        "were learned); > 0.",
+    )
+    start_phase_duration: float = setting(
+        0.8, unit="s",
+        doc="Start phase: how long the offsets hold (> 0); 0.8 s is the first two steps of a fast start.",
+    )
+    start_phase_torso: float = setting(
+        0.8, unit="rad s/m",
+        doc="Start phase: torso lean setpoint theta_sp3 per m/s of start speed above start_phase_ref (below: "
+        "leaned back). 0.8 starts robust-v1 from 0.3 m/s (docs/explanation/research/starts.md).",
+    )
+    start_phase_gait: float = setting(
+        1.4, unit="rad s/m",
+        doc="Start phase: gait angle theta_sp2 per m/s of start speed above start_phase_ref (a longer first step "
+        "to brake).",
+    )
+    start_phase_kw2: float = setting(
+        8.5, unit="N m s/rad per m/s",
+        doc="Start phase: swing-hip rate gain kw2 per m/s of start speed above start_phase_ref (a faster swing, "
+        "so the swing leg gets ahead of the support leg in time).",
+    )
+    start_phase_kp2: float = setting(
+        67.0, unit="N m/rad per m/s",
+        doc="Start phase: swing-hip angle gain kp2 per m/s of start speed above start_phase_ref (holds the longer "
+        "step's gait angle).",
+    )
 
     def __post_init__(self):
         if self.torso_integral not in ("step", "walk"):
@@ -219,13 +256,14 @@ class ControllerConfig:
         for name in ("balance_cd", "balance_cv", "torso_damping"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         _check_retraction(self)
+        _check_start_phase(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
             object.__setattr__(self, "step_feedback", None)
         if self.step_feedback is not None and not isinstance(self.step_feedback, StepFeedbackConfig):
             object.__setattr__(self, "step_feedback", StepFeedbackConfig.from_mapping(self.step_feedback))
         _check_speed_fields(self)
         for field in dataclasses.fields(self):
-            if field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS:  # checked by their own helpers
+            if field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS:
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
                               "step_feedback", "torso_damping"):
@@ -249,7 +287,8 @@ class ControllerConfig:
         """Every field by name (s, N m, ... as each field's comment says), as ``[controller]`` takes them
         (``step_feedback`` only when there is one, as a table)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "step_feedback"
-               and (f.name not in RETRACTION_FIELDS or self.retraction != "off")}  # fmt: skip
+               and (f.name not in RETRACTION_FIELDS or self.retraction != "off")
+               and (f.name not in START_FIELDS or self.start_phase != "off")}  # fmt: skip
         if self.step_feedback is not None:
             out["step_feedback"] = self.step_feedback.to_dict()
         return out
@@ -269,6 +308,23 @@ def _check_retraction(config: ControllerConfig) -> None:
         value = check_finite_number(getattr(config, name), f"controller.{name}")
         if value < 0:
             raise BipedError(f"controller.{name} must be >= 0 ({fix}), got {value:g}")
+        object.__setattr__(config, name, value)
+
+
+#: The start phase's fields, checked by :func:`_check_start_phase`; :meth:`ControllerConfig.to_dict` leaves them
+#: out while the start phase is off (added after runs were journalled: an older run's identity is unchanged).
+START_FIELDS = ("start_phase", "start_phase_ref", "start_phase_duration", "start_phase_torso", "start_phase_gait",
+                "start_phase_kw2", "start_phase_kp2")
+
+
+def _check_start_phase(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the start phase's fields of ``config``."""
+    if config.start_phase not in ("off", "speed"):
+        raise BipedError(f"controller.start_phase must be 'off' or 'speed', got {config.start_phase!r}")
+    for name in START_FIELDS[1:]:
+        value = check_finite_number(getattr(config, name), f"controller.{name}")
+        if name in ("start_phase_ref", "start_phase_duration") and value <= 0:
+            raise BipedError(f"controller.{name} must be > 0, got {value:g}")
         object.__setattr__(config, name, value)
 
 

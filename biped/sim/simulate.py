@@ -25,6 +25,7 @@ from biped.control.controller import Controller, ControllerSnapshot, controller_
 from biped.control import events, modulation
 from biped.control.modulation import Modulator
 from biped.control.speed import segment_speeds, speed_modulator
+from biped.control.start_phase import start_phase_modulator
 from biped.control.fsm import FsmState, Phase
 from biped.control.layout import GEOMETRY, MEASUREMENT, PARAMS, RECORD, STATE
 from biped.control.gains import Gains, load_gain_set
@@ -212,7 +213,8 @@ def simulate(
         raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
 
     speed = speed_modulator(config, spec)  # [controller] speed: a commanded speed (None: none)
-    modulator = modulation.chain(step_feedback(config), modulators, speed)  # None: no hook is called
+    start_phase = start_phase_modulator(config) if start is None else None  # [controller] start_phase (None: off)
+    modulator = modulation.chain(step_feedback(config), modulators, speed, start_phase)  # None: no hook is called
     # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
     with collect_warnings() as warnings:
         # The ground is built as far as the robot could get in the episode (biped.sim.terrain.Terrain.within).
@@ -222,6 +224,8 @@ def simulate(
         model, data, physics, slope = world.model, world.data, world.physics, world.slope
         if speed is not None:
             speed.bind(data.qpos)  # the hip's distance at each exchange, for the speed tracking
+        if start_phase is not None:
+            start_phase.bind(data.qvel)  # the hip's forward speed at the first tick
         if start is None:
             controller_state = Controller(gains, config=config, spec=spec)
             controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))

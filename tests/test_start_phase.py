@@ -1,0 +1,86 @@
+"""The start phase (controller.start_phase): offsets from the start speed for a walk's first seconds."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from biped.control.config import ControllerConfig
+from biped.control.gains import load_gain_set
+from biped.control.layout import PARAMS
+from biped.control.start_phase import NAMES, StartPhaseModulator, start_offsets, start_phase_modulator
+from biped.errors import BipedError
+from biped.experiments.config import ExperimentConfig
+from biped.sim.simulate import simulate
+
+LAW = dict(ref=0.75, torso=0.8, gait=1.4, kw2=8.5, kp2=67.0)
+
+
+def test_the_law_matches_a_hand_computation_on_both_sides_of_the_reference():
+    # 1.2 m/s: 0.45 m/s above 0.75; every term moves
+    assert start_offsets(1.2, **LAW) == pytest.approx((0.8 * 0.45, 1.4 * 0.45, 8.5 * 0.45, 67.0 * 0.45), abs=1e-12)
+    # 0.3 m/s: 0.45 below; only the torso setpoint moves (back)
+    assert start_offsets(0.3, **LAW) == pytest.approx((-0.8 * 0.45, 0.0, 0.0, 0.0), abs=1e-12)
+    assert start_offsets(0.75, **LAW) == (0.0, 0.0, 0.0, 0.0)
+
+
+def test_the_modulator_applies_the_offsets_of_the_first_ticks_hip_speed_then_restores_the_bits():
+    params0 = np.arange(PARAMS.size, dtype=float) * 0.37 + 0.11
+    params = params0.copy()
+    m = StartPhaseModulator(duration=0.8, **LAW)
+    qvel = np.array([1.1, 0.0, 0.0])
+    m.bind(qvel)
+    m.reset(params0)
+    index = [PARAMS.names.index(n) for n in NAMES]
+    m.at_tick(0, 0.0, params)
+    qvel[0] = 0.2  # only the first tick's speed counts
+    m.at_tick(1, 0.003, params)
+    assert params[index] == pytest.approx(params0[index] + np.array(start_offsets(1.1, **LAW)), abs=1e-12)
+    m.at_tick(266, 0.798, params)  # still inside the 0.8 s
+    assert params[index] == pytest.approx(params0[index] + np.array(start_offsets(1.1, **LAW)), abs=1e-12)
+    m.at_tick(267, 0.801, params)
+    assert np.array_equal(params, params0)  # bit for bit back
+
+
+def test_config_checks_and_identity():
+    assert start_phase_modulator(ControllerConfig()) is None
+    assert not any(k.startswith("start_phase") for k in ControllerConfig().to_dict())  # off: identities unchanged
+    on = ControllerConfig(start_phase="speed").to_dict()
+    assert on["start_phase"] == "speed" and on["start_phase_kp2"] == 67.0 and on["start_phase_ref"] == 0.75
+    with pytest.raises(BipedError, match=r"controller.start_phase must be 'off' or 'speed', got 'on'"):
+        ControllerConfig(start_phase="on")
+    with pytest.raises(BipedError, match=r"controller.start_phase_duration must be > 0, got 0"):
+        ControllerConfig(start_phase="speed", start_phase_duration=0.0)
+    with pytest.raises(BipedError, match=r"controller.start_phase_gait"):
+        ControllerConfig(start_phase="speed", start_phase_gait=float("nan"))
+
+
+def _robust_v1(start_phase: str):
+    gain_set = load_gain_set("robust-v1")
+    sim = ExperimentConfig.load(None, base=gain_set.settings).sim
+    return gain_set.gains, sim.robot, dataclasses.replace(sim.controller, start_phase=start_phase), sim.initial
+
+
+def test_at_the_reference_speed_the_walk_is_bit_identical_and_a_restart_has_no_start_phase():
+    gains, robot, off, initial = _robust_v1("off")
+    on = dataclasses.replace(off, start_phase="speed")
+    a = simulate(gains, duration=1.5, spec=robot, controller=off, initial=initial)
+    b = simulate(gains, duration=1.5, spec=robot, controller=on, initial=initial)
+    assert initial.speed == 0.75 and np.array_equal(a.qpos, b.qpos) and np.array_equal(a.torque, b.torque)
+    fast = dataclasses.replace(initial, speed=1.2)
+    walk = simulate(gains, duration=1.5, spec=robot, controller=on, initial=fast)
+    start = walk.exchange_states[0]  # inside the start phase's 0.8 s
+    c = simulate(gains, duration=0.5, spec=robot, controller=off, start=start)
+    d = simulate(gains, duration=0.5, spec=robot, controller=on, start=start)
+    assert np.array_equal(c.qpos, d.qpos)
+
+
+@pytest.mark.parametrize("speed", [0.3, 1.2])
+def test_robust_v1_starts_from_0_3_and_1_2_m_s_only_with_the_start_phase(speed):
+    gains, robot, off, initial = _robust_v1("off")
+    start = dataclasses.replace(initial, speed=speed)
+    without = simulate(gains, duration=3.0, spec=robot, controller=off, initial=start, record="fitness")
+    with_ = simulate(gains, duration=3.0, spec=robot, controller=dataclasses.replace(off, start_phase="speed"),
+                     initial=start, record="fitness")  # fmt: skip
+    assert without.summary["fell"] and without.summary["balance_time_s"] < 0.6
+    assert not with_.summary["fell"] and with_.summary["steps"] >= 4
