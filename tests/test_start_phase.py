@@ -84,3 +84,17 @@ def test_robust_v1_starts_from_0_3_and_1_2_m_s_only_with_the_start_phase(speed):
                      initial=start, record="fitness")  # fmt: skip
     assert without.summary["fell"] and without.summary["balance_time_s"] < 0.6
     assert not with_.summary["fell"] and with_.summary["steps"] >= 4
+
+
+def test_the_viewers_episode_walks_the_start_phase_as_simulate_does():
+    from biped.viewer.episode import LiveEpisode
+
+    gains, robot, on, initial = _robust_v1("speed")
+    fast = dataclasses.replace(initial, speed=1.2)
+    traj = simulate(gains, duration=1.0, spec=robot, controller=on, initial=fast)
+    episode = LiveEpisode(gains, spec=robot, controller=on, initial=fast)
+    rows = []
+    for _ in range(len(traj.time)):
+        episode.tick()
+        rows.append(episode.tick_qpos.copy())
+    assert np.array_equal(np.array(rows), traj.qpos)

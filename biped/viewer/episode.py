@@ -31,6 +31,7 @@ from biped.control.config import ControllerConfig
 from biped.control.modulation import Modulator
 from biped.control.command import MAX_SPEED
 from biped.control.speed import speed_modulator
+from biped.control.start_phase import start_phase_modulator
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control.events import fall_reason
 from biped.control.fsm import FsmState, Phase
@@ -107,7 +108,8 @@ class LiveEpisode:
         self.config = controller or ControllerConfig()
         self.speed = speed_modulator(self.config, self.spec)  # [controller] speed (None: no command)
         self._command0 = None if self.speed is None else self.speed.command  # what reset() starts over with
-        self.modulator = modulation.chain(step_feedback(self.config), modulators, self.speed)
+        self.start_phase = start_phase_modulator(self.config)  # [controller] start_phase (None: off)
+        self.modulator = modulation.chain(step_feedback(self.config), modulators, self.speed, self.start_phase)
         self.initial = initial or InitialCondition()
         self.push = None if push is None else (check_finite_number(push[0], "push time"), check_push_impulse(push[1], "push impulse"))
         self.terrain = check_terrain(terrain)
@@ -117,6 +119,8 @@ class LiveEpisode:
         self.model, self.data, self.physics = self.world.model, self.world.data, self.world.physics
         if self.speed is not None:
             self.speed.bind(self.data.qpos)  # the hip's distance at each exchange, as biped.simulate does
+        if self.start_phase is not None:
+            self.start_phase.bind(self.data.qvel)  # the hip's forward speed at the first tick, as biped.simulate does
         slope = self.world.slope
         self._params0 = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
         self._params0.flags.writeable = False
