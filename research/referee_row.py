@@ -76,7 +76,9 @@ def row(gains: str, config: str | None, mfpt: float | None) -> dict:
     }
     if mfpt is not None:
         m = biped("robustness", "--gains", gains, *extra, "--json", "--mfpt", str(mfpt), "--mfpt-only")
-        out["mfpt"] = m.get("metastability")
+        meta = m["metastability"]
+        out["mfpt"] = {"height_m": meta["height_m"], "summary": meta["summary"],
+                       **{k: meta["mfpt"][k] for k in ("estimate", "low", "high", "falls", "episodes", "steps")}}
     out["wall_s"] = round(time.time() - t0, 1)
     return out
 
