@@ -54,3 +54,31 @@ def test_a_path_under_a_file_names_that_file(tmp_path, capfd, args, fragment):
     proc = run_main(capfd, *(a.format(f=blocker) for a in args))
     assert_one_line_error(proc, fragment.format(f=blocker))
     assert not (tmp_path / "fig3.png").exists() and sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
+@pytest.mark.parametrize(
+    "args, toml",
+    [
+        (["walk", "--push", "1e308,1"], None),  # (1e308 - 0) // Ts is inf ticks: int() of it was an OverflowError
+        (["walk", "--push", "1e20,5", "--duration", "1"], None),
+        (["model", "--config", "{c}"], "[perturbations]\npushes = [[1e308, 1]]\n"),
+        (["model", "--config", "{c}"], "[episode]\npush = [1e308, 1]\n"),
+    ],
+)
+def test_a_push_far_beyond_the_episode_is_one_line(tmp_path, capfd, args, toml):
+    config = tmp_path / "c.toml"
+    if toml is not None:
+        config.write_text(toml)
+    proc = run_main(capfd, *(a.format(c=config) for a in args))
+    assert_one_line_error(proc, "comes after the episode ends")
+    assert "so it would never be applied; push earlier or simulate longer" in proc.stderr
+
+
+@pytest.mark.slow  # one evaluation of learning (about a second), then the report
+def test_report_top_beyond_sqlites_integers_lists_every_evaluation(tmp_path, capfd):
+    run = tmp_path / "run"
+    learned = run_main(capfd, "learn", "--max-evals", "1", "--executor", "serial", "--no-render", "--quiet", "--out", run)
+    assert learned.returncode == 0, learned.stderr
+    proc = run_main(capfd, "report", "--top", str(10**23), run)  # was: OverflowError, SQLite's LIMIT is 64-bit
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    assert "The 1 best of 1 evaluations by F_t" in (run / "report.html").read_text()

@@ -387,7 +387,8 @@ class Journal:
 
     def top(self, n: int) -> list[dict[str, Any]]:
         """The ``n`` evaluations of highest F_t (ties: the earlier first), each checked."""
-        return [self._checked(r) for r in list(self._read(_SELECT + " ORDER BY F_t DESC, seq LIMIT ?", (int(n),)))]
+        limit = min(int(n), 2**63 - 1)  # SQLite's largest integer; any more is every row (biped report --top 1e30)
+        return [self._checked(r) for r in list(self._read(_SELECT + " ORDER BY F_t DESC, seq LIMIT ?", (limit,)))]
 
     def first(self) -> dict[str, Any] | None:
         """The first evaluation (the start), checked, or None for an empty journal."""

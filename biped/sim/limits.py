@@ -153,7 +153,8 @@ def check_push_time(push_time: float, *, duration: float, control_period: float,
     Raises:
       BipedError: naming the episode's start or end.
     """
-    tick = push_tick(push_time, control_period=control_period, start=start)
+    push_time = check_finite_number(push_time, "the push time")
+    tick = (push_time - start) // control_period  # push_tick's, as a float: a time near 1e308 s is inf ticks, not an int
     if tick < 0:
         raise BipedError(
             f"the push at {push_time:g} s comes before the episode starts ({start:g} s), so it would never "
