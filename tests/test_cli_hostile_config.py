@@ -82,3 +82,25 @@ def test_report_top_beyond_sqlites_integers_lists_every_evaluation(tmp_path, cap
     proc = run_main(capfd, "report", "--top", str(10**23), run)  # was: OverflowError, SQLite's LIMIT is 64-bit
     assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
     assert "The 1 best of 1 evaluations by F_t" in (run / "report.html").read_text()
+
+
+@pytest.mark.parametrize(
+    "options, fragment",
+    [
+        ('optimizer = "cma"\noptions = {sigma0 = nan}', "learn.options: option 'sigma0' of method 'cma' must be finite, got nan"),
+        ('optimizer = "cma"\noptions = {sigma0 = "abc"}', "learn.options: option 'sigma0' of method 'cma' must be a number"),
+        ('optimizer = "cma"\noptions = {popsize = -1}', "learn.options: popsize must be an integer >= 2, got -1"),
+        ("options = {xtol = -1}", "learn.options: xtol must be > 0, got -1.0"),
+        ("options = {ftol = inf}", "learn.options: option 'ftol' of method 'powell' must be finite, got inf"),
+    ],
+)
+@pytest.mark.parametrize("command", ["walk", "learn"])
+def test_a_bad_optimizer_option_value_is_refused_by_every_command_naming_the_file(tmp_path, capfd, options, fragment, command):
+    """[learn] options' values are checked when the config is read (they were: only when biped learn built its optimiser)."""
+    config = tmp_path / "c.toml"
+    config.write_text(f"[learn]\n{options}\n")
+    extra = ["--out", tmp_path / "run"] if command == "learn" else []
+    proc = run_main(capfd, command, "--config", config, *extra)
+    assert_one_line_error(proc, fragment)
+    assert f"(in [learn] of {config})" in proc.stderr
+    assert not (tmp_path / "run").exists()

@@ -201,6 +201,10 @@ class LearnConfig:
                 f"unknown option {unknown[0]!r} for optimizer {self.optimizer}; it takes: {', '.join(sorted(known))}"
             )
         object.__setattr__(self, "options", dict(self.options))
+        try:  # each option's value, now (every command reads [learn]), not when a run folder is already made
+            methods.params(methods.METHODS[self.optimizer], self.optimizer_options())
+        except BipedError as exc:
+            raise BipedError(f"learn.options: {exc}") from None
 
     @property
     def names(self) -> tuple[str, ...]:
