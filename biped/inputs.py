@@ -16,7 +16,8 @@ anything is allocated or waited for:
 * JSON numbers that overflow a float become ``inf`` (and are refused as not
   finite by whoever checks the value), integers of any length included;
   JSON and TOML nested deeper than :data:`MAX_NESTING` are refused;
-* a TOML file may start with a UTF-8 byte-order mark (Windows editors write one).
+* a TOML or JSON file may start with a UTF-8 byte-order mark (Windows editors write one);
+* a key given twice in one JSON object is refused (JSON readers keep the last without a word).
 
 Files of a run folder (``biped report``, ``biped view --replay``) are read with
 ``within=FOLDER``: a symbolic link that leads out of that folder is refused
@@ -201,13 +202,29 @@ def parse_json(text: str, *, source: str) -> Any:
     """
     too_deep = f"{source} nests JSON arrays or objects too deeply (more than {MAX_NESTING} levels); is it the right file?"
     try:
-        data = json.loads(text, parse_constant=float, parse_int=_parse_int)
+        data = json.loads(text.removeprefix("\ufeff"), parse_constant=float, parse_int=_parse_int, object_pairs_hook=_object)
+    except _DuplicateKey as exc:
+        raise BipedError(f"{source} gives the key {exc.args[0]!r} twice in one object (JSON would keep the last, "
+                         "silently); keep one of them") from None  # fmt: skip
     except json.JSONDecodeError as exc:
         raise BipedError(f"{source} is not valid JSON ({exc.msg} at line {exc.lineno}); fix the file") from None
     except RecursionError:
         raise BipedError(too_deep) from None
     if _depth(data) > MAX_NESTING:
         raise BipedError(too_deep)
+    return data
+
+
+class _DuplicateKey(Exception):
+    """A key given twice in one JSON object (``{"ka1": 50, "ka1": 999}``)."""
+
+
+def _object(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object as a dict, refusing a key given twice (json.loads would keep the last without a word)."""
+    data = dict(pairs)
+    if len(data) < len(pairs):
+        seen = set()
+        raise _DuplicateKey(next(k for k, _ in pairs if k in seen or seen.add(k)))
     return data
 
 

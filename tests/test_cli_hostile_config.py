@@ -104,3 +104,33 @@ def test_a_bad_optimizer_option_value_is_refused_by_every_command_naming_the_fil
     assert_one_line_error(proc, fragment)
     assert f"(in [learn] of {config})" in proc.stderr
     assert not (tmp_path / "run").exists()
+
+
+def _gains_json() -> str:
+    """p0's 13 gains as the inside of a JSON object."""
+    from biped.control.gains import load_gains
+
+    return ", ".join(f'"{k}": {v}' for k, v in load_gains("p0").to_dict().items())
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("{" + _gains_json() + ', "ka1": 999}', "gives the key 'ka1' twice in one object"),  # was: walked with ka1 = 999
+        ('{"gains": {' + _gains_json() + '}, "gains": {}}', "gives the key 'gains' twice in one object"),
+    ],
+)
+def test_a_key_given_twice_in_a_gains_file_is_refused(tmp_path, capfd, text, fragment):
+    path = tmp_path / "g.json"
+    path.write_text(text)
+    proc = run_main(capfd, "walk", "--gains", path, "--duration", "0.1")
+    assert_one_line_error(proc, f"{path} {fragment} (JSON would keep the last, silently); keep one of them")
+
+
+def test_a_gains_file_with_a_byte_order_mark_reads_as_without(tmp_path, capfd):
+    """Windows editors write a UTF-8 BOM; a TOML config with one was read already, a gains JSON was refused."""
+    from biped.control.gains import load_gains
+
+    path = tmp_path / "g.json"
+    path.write_bytes(b"\xef\xbb\xbf{" + _gains_json().encode() + b"}")
+    assert load_gains(path) == load_gains("p0")
