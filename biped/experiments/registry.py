@@ -63,6 +63,8 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "robust-retract.toml"),
         Experiment("robust-floor", "robust-v1 re-learned with swing-leg retraction on (2 rad/s), floor steps of -3 "
                    "and +1.5 cm in its training set and speed and cost weighted up (issue 17)", "robust-floor.toml"),
+        Experiment("robust-start", "robust-v1 with the start phase on ([controller] start_phase) re-learned on starts "
+                   "at 0.3, 0.5, 0.95, 1.0 and 1.2 m/s (issue 17, target 4)", "robust-start.toml"),
         Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
