@@ -134,3 +134,11 @@ def test_a_gains_file_with_a_byte_order_mark_reads_as_without(tmp_path, capfd):
     path = tmp_path / "g.json"
     path.write_bytes(b"\xef\xbb\xbf{" + _gains_json().encode() + b"}")
     assert load_gains(path) == load_gains("p0")
+
+
+@pytest.mark.parametrize("name", ["v.jpg", "v.txt", "v"])
+def test_view_screenshot_refuses_a_name_that_is_not_png_before_it_starts(tmp_path, capfd, name):
+    """It writes PNG bytes whatever the name: v.jpg used to start the viewer (a walk, a browser) instead."""
+    proc = run_main(capfd, "view", "--screenshot", tmp_path / name)
+    assert_one_line_error(proc, f"--screenshot writes a PNG image; give a file name ending in .png, got '{tmp_path / name}'")
+    assert list(tmp_path.iterdir()) == []

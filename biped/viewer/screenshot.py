@@ -79,6 +79,8 @@ def screenshot(
         raise BipedError(f"--screenshot {png} is a folder; give a file name such as {png / 'viewer.png'}")
     from biped.inputs import blocking_file
 
+    if png.suffix.lower() != ".png":  # refused before a walk is simulated and a browser started, not after
+        raise BipedError(f"--screenshot writes a PNG image; give a file name ending in .png, got {str(png)!r}")
     if (file := blocking_file(png)) is not None:
         raise BipedError(f"--screenshot {png} lies inside the file {file}, not a folder; give a path in a folder")
     if not png.parent.is_dir():
