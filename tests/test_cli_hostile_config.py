@@ -142,3 +142,19 @@ def test_view_screenshot_refuses_a_name_that_is_not_png_before_it_starts(tmp_pat
     proc = run_main(capfd, "view", "--screenshot", tmp_path / name)
     assert_one_line_error(proc, f"--screenshot writes a PNG image; give a file name ending in .png, got '{tmp_path / name}'")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "toml, fragment",
+    [
+        ("order = 3", "learn.order must name each learned variable once: kp1 ka1"),  # was: 'int' object is not iterable
+        ("order = [1, 2]", "; got (1, 2) (in [learn] of "),
+        ('address = 5\nexecutor = "ray"', 'learn.address must be text like "127.0.0.1:6379"'),  # was: after the run folder
+    ],
+)
+def test_learn_table_types_are_refused_before_the_run_folder(tmp_path, capfd, toml, fragment):
+    config = tmp_path / "c.toml"
+    config.write_text(f"[learn]\n{toml}\n")
+    proc = run_main(capfd, "learn", "--config", config, "--max-evals", "1", "--quiet", "--no-render", "--out", tmp_path / "run")
+    assert_one_line_error(proc, fragment)
+    assert str(config) in proc.stderr and not (tmp_path / "run").exists()

@@ -183,13 +183,17 @@ class LearnConfig:
         object.__setattr__(self, "variables", tuple(self.variables))
         if self.order is None:
             object.__setattr__(self, "order", PAPER_ORDER + self.variables)
-        if isinstance(self.order, str) or sorted(self.order) != sorted(self.names):
-            raise BipedError(f"learn.order must name each learned variable once: {' '.join(PAPER_ORDER + self.variables)}")
+        if (isinstance(self.order, str) or not isinstance(self.order, (list, tuple))  # order = 3: not a TypeError
+                or not all(isinstance(name, str) for name in self.order) or sorted(self.order) != sorted(self.names)):
+            raise BipedError(f"learn.order must name each learned variable once: {' '.join(PAPER_ORDER + self.variables)}; "
+                             f"got {self.order!r}")  # fmt: skip
         object.__setattr__(self, "order", tuple(self.order))
         if self.executor not in EVALUATOR_KINDS:
             raise BipedError(f"unknown executor {self.executor!r}; choose one of {', '.join(EVALUATOR_KINDS)}")
         if self.workers is not None and (isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1):
             raise BipedError(f"learn.workers must be an integer >= 1, got {self.workers!r}")
+        if self.address is not None and not isinstance(self.address, str):  # refused before a run folder is made
+            raise BipedError(f"learn.address must be text like \"127.0.0.1:6379\" (a Ray cluster's HOST:PORT), got {self.address!r}")
         if self.executor != "ray" or self.address is None:  # local processes: bounded by the machine
             check_local_workers(self.workers, kind=self.executor)
         if not isinstance(self.options, Mapping):
