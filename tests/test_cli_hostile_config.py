@@ -158,3 +158,21 @@ def test_learn_table_types_are_refused_before_the_run_folder(tmp_path, capfd, to
     proc = run_main(capfd, "learn", "--config", config, "--max-evals", "1", "--quiet", "--no-render", "--out", tmp_path / "run")
     assert_one_line_error(proc, fragment)
     assert str(config) in proc.stderr and not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize(
+    "toml, fragment",
+    [  # each was Python's own words: "object of type 'bool' has no len()", "unhashable type: 'dict'"
+        ("[episode]\npush = true\n", "episode.push must be [time_s, impulse_Ns], got True"),
+        ("[episode]\npush = 1.5\n", "episode.push must be [time_s, impulse_Ns], got 1.5"),
+        ("[learn]\noptimizer = {a = 1}\n", "unknown optimizer {'a': 1}; choose one of powell"),
+        ("[learn]\noptimizer = [[1]]\n", "unknown optimizer ([1],); choose one of powell"),  # lists read as tuples
+        ("[learn]\nvariables = [{a = 1}]\n", "learn.variables: {'a': 1} is not a learnable controller constant"),
+    ],
+)
+def test_a_value_of_the_wrong_toml_type_is_named_not_pythons_error(tmp_path, capfd, toml, fragment):
+    path = tmp_path / "bad.toml"
+    path.write_text(toml)
+    proc = run_main(capfd, "model", "--json", "--config", path)
+    assert_one_line_error(proc, fragment)
+    assert str(path) in proc.stderr and "bad value in" not in proc.stderr

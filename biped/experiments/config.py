@@ -161,7 +161,7 @@ class LearnConfig:
 
     def __post_init__(self):
         object.__setattr__(self, "weights", check_weights(self.weights))
-        if self.optimizer not in methods.METHODS:
+        if not isinstance(self.optimizer, str) or self.optimizer not in methods.METHODS:  # a table: not 'unhashable'
             raise BipedError(f"unknown optimizer {self.optimizer!r}; choose one of {', '.join(methods.METHODS)}")
         for name in ("max_evals", "seed"):
             value = getattr(self, name)
@@ -174,7 +174,7 @@ class LearnConfig:
             raise BipedError(f"learn.scale must be > 0, got {scale}")
         if isinstance(self.variables, str) or not isinstance(self.variables, (list, tuple)):
             raise BipedError(f"learn.variables must be a list of controller constants, got {self.variables!r}")
-        unknown = [v for v in self.variables if v not in LEARNABLE]
+        unknown = [v for v in self.variables if not isinstance(v, str) or v not in LEARNABLE]
         if unknown:
             raise BipedError(f"learn.variables: {unknown[0]!r} is not a learnable controller constant; "
                              f"choose from {', '.join(LEARNABLE)}")  # fmt: skip

@@ -36,7 +36,7 @@ class EpisodeConfig:
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "slope_deg", check_finite_number(self.slope_deg, "episode.slope_deg"))
         if self.push is not None:
-            if isinstance(self.push, (str, bytes)) or len(self.push) != 2:
+            if not isinstance(self.push, (list, tuple)) or len(self.push) != 2:  # push = true: not a TypeError
                 raise BipedError(f"episode.push must be [time_s, impulse_Ns], got {self.push!r}")
             push = (check_finite_number(self.push[0], "episode.push time"), check_finite_number(self.push[1], "episode.push impulse"))
             object.__setattr__(self, "push", push)
