@@ -1,5 +1,6 @@
 """biped/PassiveBipedResidual-v0: the gain set's controller walks; a zero residual is biped.simulate bit for bit."""
 
+import dataclasses
 import re
 
 import numpy as np
@@ -20,12 +21,23 @@ CASES = {
     "p0 falls": ("p0", SimConfig(), 5.5),
     "walker pushed uphill": ("walker", SimConfig(episode=EpisodeConfig(slope_deg=3.0, push=(1.2, -4.0), duration=2.0)), 2.0),
     "robust-step (its step feedback)": ("robust-step", None, 5.0),
+    "cruise (its commanded speed)": ("cruise", None, 4.0),
+    "robust-start from 1.1 m/s (its start phase)": ("robust-start", "start 1.1", 3.0),
 }
+
+
+def _sim(gains, sim):
+    """``sim``, where "start V" is the gain set's own settings with the initial speed V m/s."""
+    if not (isinstance(sim, str) and sim.startswith("start ")):
+        return sim
+    own = residual_module._gain_set_sim(residual_module.load_gain_set(gains))
+    return dataclasses.replace(own, initial=dataclasses.replace(own.initial, speed=float(sim.split()[1])))
 
 
 @pytest.mark.parametrize("case", CASES)
 def test_a_zero_residual_reproduces_simulate_bit_for_bit(case):
     gains, sim, duration = CASES[case]
+    sim = _sim(gains, sim)
     kwargs = {"duration": duration} if sim is None else {**sim.simulate_kwargs(), "duration": duration}
     traj = simulate(gains, **kwargs)
     env = PassiveBipedResidualEnv(sim, gains=gains, reset_noise_scale=0.0, max_episode_duration=duration)

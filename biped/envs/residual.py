@@ -27,7 +27,10 @@ one control period and the controller reads the new measurement.  A gain
 set with step-to-step feedback (``[controller] step_feedback``, e.g.
 ``robust-step``) has it applied as :func:`biped.simulate` applies it: its
 parameters move at the first tick after every support exchange
-(:mod:`biped.control.step_feedback`).
+(:mod:`biped.control.step_feedback`).  So do a commanded speed
+(``[controller] speed``, e.g. ``cruise``: :mod:`biped.control.speed`) and a
+start phase (``[controller] start_phase``, e.g. ``robust-start``:
+:mod:`biped.control.start_phase`).
 
 ## Action Space
 
@@ -105,6 +108,8 @@ from biped.control.controller import Controller, ControllerSnapshot
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains, GainSet, load_gain_set
 from biped.control.layout import STATE
+from biped.control.speed import speed_modulator
+from biped.control.start_phase import start_phase_modulator
 from biped.errors import BipedError, check_finite_number
 from biped.envs.torque import ACTION, DEFAULT_RESET_NOISE_SCALE, ObservationEntry, PassiveBipedEnv
 from biped.robot.spec import RobotSpec
@@ -202,8 +207,12 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         self._params = np.array(self._controller.params, dtype=np.float64)
         self._params0 = self._params.copy()
         self._params0.flags.writeable = False
-        # [controller] step_feedback, called as biped.simulate calls it (None: no call, bit for bit)
-        self._modulator = modulation.chain(step_feedback(self.sim.controller))
+        # [controller] step_feedback, speed and start_phase, chained and called as biped.simulate chains and
+        # calls them (None: no call, bit for bit)
+        config = self.sim.controller
+        self._speed = speed_modulator(config, self.sim.robot)
+        self._start_phase = start_phase_modulator(config)
+        self._modulator = modulation.chain(step_feedback(config), self._speed, self._start_phase)
         self._steps_seen = 0.0
         self._memory = np.zeros(STATE.size)
         self._command = np.zeros(len(ACTION))  # N m, the controller's torques for the coming step
@@ -244,6 +253,11 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
     def _decide(self) -> None:
         """The controller's tick on the current measurement: its torques for the next step."""
         if self._modulator is not None:
+            # What they read of the state, bound to this episode's MjData (a copied env has its own).
+            if self._speed is not None:
+                self._speed.bind(self.data.qpos)  # the hip's distance at each exchange
+            if self._start_phase is not None:
+                self._start_phase.bind(self.data.qvel)  # the hip's forward speed at the first tick
             if self._memory[_S.steps] != self._steps_seen:  # the first tick after a support exchange
                 self._steps_seen = self._memory[_S.steps]
                 state = SimState.capture(self.data, ControllerSnapshot.from_array(self._memory))
