@@ -65,6 +65,9 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "and +1.5 cm in its training set and speed and cost weighted up (issue 17)", "robust-floor.toml"),
         Experiment("robust-start", "robust-v1 with the start phase on ([controller] start_phase) re-learned on starts "
                    "at 0.3, 0.5, 0.95, 1.0 and 1.2 m/s (issue 17, target 4)", "robust-start.toml"),
+        Experiment("robust-floor-start", "robust-floor with the start phase on, its constants fitted for robust-floor, "
+                   "re-learned on starts at 0.3, 0.5, 0.95, 1.0 and 1.2 m/s (issue 17, targets 4 and 5)",
+                   "robust-floor-start.toml"),
         Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
