@@ -1016,6 +1016,15 @@ def _registered(registry: dict, what: str):
     return check
 
 
+class _NamesHelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Wraps option help between words only: a hyphenated name (robust-floor-start) is never split over two lines."""
+
+    def _split_lines(self, text, width):
+        import textwrap
+
+        return textwrap.wrap(self._whitespace_matcher.sub(" ", text).strip(), width, break_on_hyphens=False)
+
+
 def _listing(registry: dict, default: str | None = None) -> str:
     """``name (default), name, ...`` of a registry, for a flag's help."""
     return ", ".join(f"{name} (default)" if name == default else name for name in registry)
@@ -1077,7 +1086,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("learn", help="learn the gains (default: the paper's experiment)",
                        epilog=_summaries("optimizers", METHODS) + "\n\n" + _summaries("experiments", EXPERIMENTS),
-                       formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+                       formatter_class=_NamesHelpFormatter)  # fmt: skip
     p.add_argument("--config", metavar="FILE.toml", help="config file ([robot] [controller] [initial] [episode] [perturbations] [fitness] [learn])")
     p.add_argument("--experiment", type=_registered(EXPERIMENTS, "experiment"), choices=tuple(EXPERIMENTS), metavar="NAME",
                    help=f"a shipped experiment: {_listing(EXPERIMENTS)}")  # fmt: skip
