@@ -102,7 +102,7 @@ def test_the_viewers_episode_walks_the_start_phase_as_simulate_does():
 
 def test_robust_floor_start_carries_its_fitted_constants_and_starts_where_the_defaults_fall():
     """robust-floor-start's gain file records the start-phase constants fitted for it (not the defaults);
-    with them it walks 20 s from 1.2 m/s, where its gains with the default constants fall
+    with them it walks 20 s from 1.0 m/s, where its gains with the default constants fall
     (research/floor_start/fit.py)."""
     gain_set = load_gain_set("robust-floor-start")
     fitted = dict(start_phase="speed", start_phase_ref=0.7, start_phase_duration=0.735, start_phase_torso=0.57,
@@ -112,7 +112,7 @@ def test_robust_floor_start_carries_its_fitted_constants_and_starts_where_the_de
     assert sim.controller.retraction == "release" and sim.controller.start_phase_kp2 == 17.0
     defaults = ControllerConfig()
     with_defaults = dataclasses.replace(sim.controller, **{k: getattr(defaults, k) for k in fitted if k != "start_phase"})
-    start = dataclasses.replace(sim.initial, speed=1.2)
+    start = dataclasses.replace(sim.initial, speed=1.0)
     fitted_walk = simulate(gain_set.gains, duration=20.0, spec=sim.robot, controller=sim.controller, initial=start)
     default_walk = simulate(gain_set.gains, duration=20.0, spec=sim.robot, controller=with_defaults, initial=start)
     assert not fitted_walk.summary["fell"] and fitted_walk.exchange_states[-1].time > 15.0
