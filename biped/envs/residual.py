@@ -101,21 +101,18 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from biped.control import modulation
 from biped.control import tick as T
 from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains, GainSet, load_gain_set
 from biped.control.layout import STATE
-from biped.control.speed import speed_modulator
-from biped.control.start_phase import start_phase_modulator
 from biped.errors import BipedError, check_finite_number
 from biped.envs.torque import ACTION, DEFAULT_RESET_NOISE_SCALE, ObservationEntry, PassiveBipedEnv
 from biped.robot.spec import RobotSpec
 from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition
-from biped.sim.section import section_point, step_feedback
+from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState
 from biped.sim.terrain import support_ground
 
@@ -209,10 +206,8 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         self._params0.flags.writeable = False
         # [controller] step_feedback, speed and start_phase, chained and called as biped.simulate chains and
         # calls them (None: no call, bit for bit)
-        config = self.sim.controller
-        self._speed = speed_modulator(config, self.sim.robot)
-        self._start_phase = start_phase_modulator(config)
-        self._modulator = modulation.chain(step_feedback(config), self._speed, self._start_phase)
+        self._hooks = config_modulators(self.sim.controller, self.sim.robot)
+        self._modulator = self._hooks.chain
         self._steps_seen = 0.0
         self._memory = np.zeros(STATE.size)
         self._command = np.zeros(len(ACTION))  # N m, the controller's torques for the coming step
@@ -253,11 +248,7 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
     def _decide(self) -> None:
         """The controller's tick on the current measurement: its torques for the next step."""
         if self._modulator is not None:
-            # What they read of the state, bound to this episode's MjData (a copied env has its own).
-            if self._speed is not None:
-                self._speed.bind(self.data.qpos)  # the hip's distance at each exchange
-            if self._start_phase is not None:
-                self._start_phase.bind(self.data.qvel)  # the hip's forward speed at the first tick
+            self._hooks.bind(self.data)  # what they read of the state: this episode's MjData (a copied env has its own)
             if self._memory[_S.steps] != self._steps_seen:  # the first tick after a support exchange
                 self._steps_seen = self._memory[_S.steps]
                 state = SimState.capture(self.data, ControllerSnapshot.from_array(self._memory))

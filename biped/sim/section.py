@@ -20,8 +20,12 @@ from typing import Sequence
 
 import numpy as np
 
+from biped.control import modulation
 from biped.control.config import ControllerConfig
 from biped.control.gains import Gains
+from biped.control.modulation import Modulator
+from biped.control.speed import SpeedModulator, speed_modulator
+from biped.control.start_phase import StartPhaseModulator, start_phase_modulator
 from biped.control.step_feedback import StepFeedback
 from biped.errors import BipedError
 from biped.sim.config import SimConfig
@@ -117,6 +121,40 @@ def step_feedback(config: ControllerConfig) -> StepFeedback | None:
         raise BipedError(f"controller.step_feedback.coordinates: unknown section coordinate {unknown[0]!r}; "
                          f"the coordinates are {', '.join(COORDINATES)}")  # fmt: skip
     return StepFeedback(design, [COORDINATES.index(c) for c in design.coordinates])
+
+
+@dataclasses.dataclass
+class ConfigModulators:
+    """The parameter modulators a controller's constants ask for, chained as every runtime calls them.
+
+    Attributes:
+      speed: ``[controller] speed``'s modulator (None: no commanded speed).
+      start_phase: ``[controller] start_phase``'s (None: off, or a walk restarted from a saved state).
+      chain: step feedback, the caller's own modulators, the speed and the start phase, in that order
+        (:func:`biped.control.modulation.chain`; None: no hook is called, bit for bit).
+    """
+
+    speed: SpeedModulator | None
+    start_phase: StartPhaseModulator | None
+    chain: Modulator | None
+
+    def bind(self, data) -> None:
+        """Points them at ``data`` (an MjData): the hip's distance (``qpos``) at each exchange for the
+        speed tracking, the hip's forward speed (``qvel``) at the first tick for the start phase."""
+        if self.speed is not None:
+            self.speed.bind(data.qpos)
+        if self.start_phase is not None:
+            self.start_phase.bind(data.qvel)
+
+
+def config_modulators(config: ControllerConfig, spec, extra: Modulator | Sequence[Modulator] | None = None, *,
+                      fresh_start: bool = True) -> ConfigModulators:  # fmt: skip
+    """The modulators of ``config`` (and ``extra``, a caller's), as :func:`biped.simulate`, the viewer's
+    episode and the residual env all chain them; ``fresh_start`` False (a walk from a saved state) has no
+    start phase.  ``spec``: the :class:`~biped.robot.spec.RobotSpec` (its link lengths, for the speed)."""
+    speed = speed_modulator(config, spec)
+    start_phase = start_phase_modulator(config) if fresh_start else None
+    return ConfigModulators(speed, start_phase, modulation.chain(step_feedback(config), extra, speed, start_phase))
 
 
 def schedule(traj: Trajectory) -> tuple:

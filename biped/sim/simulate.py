@@ -22,10 +22,9 @@ import numpy as np
 
 from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
-from biped.control import events, modulation
+from biped.control import events
 from biped.control.modulation import Modulator
-from biped.control.speed import segment_speeds, speed_modulator
-from biped.control.start_phase import start_phase_modulator
+from biped.control.speed import segment_speeds
 from biped.control.fsm import FsmState, Phase
 from biped.control.layout import GEOMETRY, MEASUREMENT, PARAMS, RECORD, STATE
 from biped.control.gains import Gains, load_gain_set
@@ -38,7 +37,7 @@ from biped.sim.energy import JOINTS, energy_audit, mechanical_energy
 from biped.sim.initial import InitialCondition
 from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (BAD_STATE_WARNINGS: importable from here as before)
 from biped.sim.runtime import check_slope, control_substeps
-from biped.sim.section import section_point, step_feedback
+from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState, check_start
 from biped.sim.terrain import REACH_SPEED, Terrain, check_terrain, support_ground
 from biped.sim.trajectory import Trajectory
@@ -212,9 +211,9 @@ def simulate(
     ):
         raise BipedError(f"stop_after_steps must be an integer >= 1, got {stop_after_steps!r}")
 
-    speed = speed_modulator(config, spec)  # [controller] speed: a commanded speed (None: none)
-    start_phase = start_phase_modulator(config) if start is None else None  # [controller] start_phase (None: off)
-    modulator = modulation.chain(step_feedback(config), modulators, speed, start_phase)  # None: no hook is called
+    # step_feedback, the caller's modulators, [controller] speed and start_phase (None: no hook is called)
+    hooks = config_modulators(config, spec, modulators, fresh_start=start is None)
+    speed, modulator = hooks.speed, hooks.chain
     # MuJoCo's warnings (compiling, the initial state, every step) go to the episode's info.
     with collect_warnings() as warnings:
         # The ground is built as far as the robot could get in the episode (biped.sim.terrain.Terrain.within).
@@ -222,10 +221,7 @@ def simulate(
         world = EpisodeRuntime(spec, config, slope_deg=slope_deg, terrain=None if terrain is None else terrain.within(reach))
         world.reset(initial, start=start)
         model, data, physics, slope = world.model, world.data, world.physics, world.slope
-        if speed is not None:
-            speed.bind(data.qpos)  # the hip's distance at each exchange, for the speed tracking
-        if start_phase is not None:
-            start_phase.bind(data.qvel)  # the hip's forward speed at the first tick
+        hooks.bind(data)
         if start is None:
             controller_state = Controller(gains, config=config, spec=spec)
             controller_state.reset(FsmState(support=initial.support, phase=Phase.BALANCE))

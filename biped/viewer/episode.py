@@ -26,12 +26,9 @@ from typing import Sequence
 
 import numpy as np
 
-from biped.control import modulation
 from biped.control.config import ControllerConfig
 from biped.control.modulation import Modulator
 from biped.control.command import MAX_SPEED
-from biped.control.speed import speed_modulator
-from biped.control.start_phase import start_phase_modulator
 from biped.control.controller import Controller, ControllerSnapshot, controller_params
 from biped.control.events import fall_reason
 from biped.control.fsm import FsmState, Phase
@@ -45,7 +42,7 @@ from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition
 from biped.sim.limits import check_push_impulse
 from biped.sim.runtime import EpisodeRuntime, world_model
-from biped.sim.section import section_point, step_feedback
+from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState
 from biped.sim.terrain import Terrain, check_terrain, support_ground
 from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel sees the same robot
@@ -106,10 +103,11 @@ class LiveEpisode:
         self.gains = load_gains(gains)
         self.spec = spec or RobotSpec()
         self.config = controller or ControllerConfig()
-        self.speed = speed_modulator(self.config, self.spec)  # [controller] speed (None: no command)
+        hooks = config_modulators(self.config, self.spec, modulators)  # as biped.simulate chains them
+        self.speed = hooks.speed  # [controller] speed (None: no command)
         self._command0 = None if self.speed is None else self.speed.command  # what reset() starts over with
-        self.start_phase = start_phase_modulator(self.config)  # [controller] start_phase (None: off)
-        self.modulator = modulation.chain(step_feedback(self.config), modulators, self.speed, self.start_phase)
+        self.start_phase = hooks.start_phase  # [controller] start_phase (None: off)
+        self.modulator = hooks.chain
         self.initial = initial or InitialCondition()
         self.push = None if push is None else (check_finite_number(push[0], "push time"), check_push_impulse(push[1], "push impulse"))
         self.terrain = check_terrain(terrain)
@@ -117,10 +115,7 @@ class LiveEpisode:
         self.slope_deg = self.world.slope_deg
         self.substeps, self.period = self.world.substeps, self.world.period
         self.model, self.data, self.physics = self.world.model, self.world.data, self.world.physics
-        if self.speed is not None:
-            self.speed.bind(self.data.qpos)  # the hip's distance at each exchange, as biped.simulate does
-        if self.start_phase is not None:
-            self.start_phase.bind(self.data.qvel)  # the hip's forward speed at the first tick, as biped.simulate does
+        hooks.bind(self.data)  # as biped.simulate binds them
         slope = self.world.slope
         self._params0 = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
         self._params0.flags.writeable = False
