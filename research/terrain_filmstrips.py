@@ -10,8 +10,10 @@ when, steps, distance) with its command as a results document
 The step-down edges sit where ``research/upright_targets.py`` put them: the
 support ankle's x at support exchange 5 plus a phase times the step length
 (``docs/results/upright_targets.json``: ``upright`` 2.904 m + phase x 0.558 m,
-``robust-v1`` = ``robust`` 2.542 m + phase x 0.478 m), at one phase each gait
-survives there and one it does not.
+``robust-v1`` = ``robust`` 2.542 m + phase x 0.478 m; ``robust-floor-start``, measured the same
+way by ``research.upright_targets.edges``, 2.512 m + phase x 0.457 m), at one phase each gait
+survives there and one it does not (``robust-floor-start`` survives every phase: it is shown at
+0.5, where ``robust`` falls).
 
 Usage:
   nice -n 10 python research/terrain_filmstrips.py [--out docs/results/terrain_filmstrips.json] [--images docs/images]
@@ -40,6 +42,11 @@ WALKS = {
     "robust_step_down_falls": ("robust", ("--floor-step", "2.781,-0.03"), "robust, 3 cm step down at phase 0.5"),
     "upright_rough": ("upright", ("--rough", ROUGH), "upright, +-1 cm rough ground, seed 3"),
     "robust_rough": ("robust", ("--rough", ROUGH), "robust, +-1 cm rough ground, seed 3"),
+    # robust-floor-start (issue 17's targets 4, 5, 8): its exchange 5 at 2.512 m, step 0.457 m
+    "robust_floor_start_step_down": ("robust-floor-start", ("--floor-step", "2.740,-0.03"),
+                                     "robust-floor-start, 3 cm step down at phase 0.5"),
+    "robust_floor_start_rough": ("robust-floor-start", ("--rough", ROUGH),
+                                 "robust-floor-start, +-1 cm rough ground, seed 3"),
 }
 
 
