@@ -49,7 +49,9 @@ Gait terms, beyond the paper and off by default (they make the
   ``F_v = 1 - |v - v*| / v*``, clipped at ``criterion_floor`` like F_e and F_c
   (1 at the target, 0 standing still or at twice the target); with F_e (power)
   it makes efficiency at a chosen speed the goal, since at a fixed speed the
-  power is the cost of transport times m g v;
+  power is the cost of transport times m g v; with ``speed_mode = "floor"``
+  the target is a least speed, ``F_v = 1 - max(v* - v, 0) / v*`` (1 at any
+  speed above it);
 * ``transport_weight`` x F_cot, the cost of transport (eq. 9 work over m g d
   of the scored episode) counted down from 1: ``F_cot = 1 - CoT``, clipped at
   ``criterion_floor`` (and the floor for a walk of no distance): energy per
@@ -88,6 +90,8 @@ PAPER_WEIGHTS = (3.0, 2.0, 1.0, 1.0)  # W = [w_l w_b w_e w_c], section V's final
 #: The paper's weight vector W, in order: a criterion whose ``weight`` is one of these is weighted by W.
 PAPER_WEIGHT_KEYS = ("w_l", "w_b", "w_e", "w_c")
 FLOOR = "floor"  # a criterion's value at a fall at the start: FitnessConfig.criterion_floor
+#: FitnessConfig.speed_mode's values: F_v two-sided about target_speed, or one-sided below it.
+SPEED_MODES = ("target", "floor")
 
 
 class Measures(NamedTuple):
@@ -219,7 +223,8 @@ def _periodic(m: Measures, cfg: "FitnessConfig") -> float:
 
 @criterion("F_v", label="speed", equation="beyond the paper", weight="speed_weight")
 def _speed(m: Measures, cfg: "FitnessConfig") -> float:
-    """F_v = 1 - |v - v*| / v*, v the mean speed, v* = target_speed, clipped at criterion_floor; an episode
+    """F_v = 1 - |v - v*| / v*, v the mean speed, v* = target_speed, clipped at criterion_floor (speed_mode
+    "floor": 1 - max(v* - v, 0) / v*, walking faster is not penalised); an episode
     with a commanded speed is scored against its own command: the mean over the command's segments of
     1 - |v_k - V_k| / V_k, v_k segment k's speed after settling (the criterion floor where it has none)."""
     segments = m.traj.summary.get("speed_segments")
@@ -228,6 +233,8 @@ def _speed(m: Measures, cfg: "FitnessConfig") -> float:
                               _clip(1.0 - abs(s["measured_mps"] - s["command_mps"]) / s["command_mps"], cfg)
                               for s in segments]))  # fmt: skip
     speed = m.distance / m.t_b if m.balance >= m.period else 0.0
+    if cfg.speed_mode == "floor":
+        return _clip(1.0 - max(cfg.target_speed - speed, 0.0) / cfg.target_speed, cfg)
     return _clip(1.0 - abs(speed - cfg.target_speed) / cfg.target_speed, cfg)
 
 
@@ -287,13 +294,23 @@ class FitnessConfig:
         "seconds simulated after the scored episode: F_b is scored over the whole horizon, everything else "
         "over the episode, so a gait that just survives the episode loses F_b."))  # fmt: skip
     target_speed: float = setting(0.5, unit="m/s", doc="v* of F_v (used only with a speed_weight).")
+    speed_mode: str = setting("target", unit="", doc=(
+        '"target": F_v = 1 - |v - v*| / v*, walking faster than target_speed costs as much as walking slower; '
+        '"floor": target_speed is a least speed, F_v = 1 - max(v* - v, 0) / v* (1 at or above it, the same '
+        "fall-off below it), so a gait may trade speed above v* for a lower cost of transport. An episode with "
+        "a commanded speed is scored against its command both ways in either mode."))  # fmt: skip
     upright_scale: float = setting(0.5, unit="rad", doc=(
         "the mean |torso pitch| at which F_u reaches 0: 0.5 rad (29 degrees) lies between an upright walk "
         "(a person's torso stays within a few degrees) and the 0.71 rad (41 degrees) lean of robust-v1."))  # fmt: skip
 
     def __post_init__(self):
         may_be_zero = ("extra_horizon",) + tuple(c.weight for c in _WEIGHT_FIELDS)
+        if self.speed_mode not in SPEED_MODES:
+            raise BipedError(f"fitness.speed_mode must be one of {', '.join(map(repr, SPEED_MODES))}, "
+                             f"got {self.speed_mode!r}")  # fmt: skip
         for field in dataclasses.fields(self):
+            if field.name == "speed_mode":
+                continue
             value = check_finite_number(getattr(self, field.name), f"fitness.{field.name}")
             object.__setattr__(self, field.name, value)
             if field.name == "criterion_floor":
@@ -304,6 +321,12 @@ class FitnessConfig:
                 raise BipedError(f"fitness.{field.name} must be > 0, got {value}")
         if self.criterion_floor >= 1:
             raise BipedError(f"fitness.criterion_floor must be < 1, got {self.criterion_floor}")
+
+    def to_dict(self) -> dict[str, float | str]:
+        """Every field by name, as ``[fitness]`` takes them; ``speed_mode`` only when it is not "target" (it
+        came after runs were journalled: an older run's settings, and so its journal's identity, are unchanged)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name != "speed_mode" or self.speed_mode != "target"}  # fmt: skip
 
     def x_max(self, duration: float) -> float:
         """m, eq. (7)'s normaliser for an episode of ``duration`` s."""

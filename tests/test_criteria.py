@@ -176,6 +176,38 @@ def test_the_speed_term_scores_the_distance_to_the_target_speed():
     assert fitness(hand_built(distance=10.0), config=FitnessConfig(target_speed=0.5)).F_v == CFG.criterion_floor
 
 
+def test_the_speed_floor_scores_only_walking_slower_than_the_target():
+    # 1.4 m over 2 s: 0.7 m/s
+    fast, slow, still = hand_built(distance=1.4, t_b=2.0), hand_built(distance=1.2, t_b=2.0), hand_built(distance=0.0)
+    floor = FitnessConfig(speed_weight=3.0, target_speed=0.66, speed_mode="floor")
+    target = FitnessConfig(speed_weight=3.0, target_speed=0.66)
+    assert fitness(fast, config=floor).F_v == 1.0  # above the floor: no penalty
+    assert fitness(fast, config=target).F_v == pytest.approx(1 - (0.7 - 0.66) / 0.66, rel=1e-12)
+    # 0.6 m/s, below the floor: the same linear fall-off as "target" mode
+    assert fitness(slow, config=floor).F_v == pytest.approx(1 - (0.66 - 0.6) / 0.66, rel=1e-12)
+    assert fitness(slow, config=floor).F_v == fitness(slow, config=target).F_v
+    assert fitness(still, config=floor).F_v == 0.0  # standing still: 0, as in "target" mode
+    # 10 m in 2.1 s: "target" clips at the floor (beyond twice the target), "floor" does not count it
+    assert fitness(hand_built(distance=10.0), config=floor).F_v == 1.0
+    assert fitness(fast, config=floor).F_t == pytest.approx(fitness(fast).F_t + 3.0 * 1.0, rel=1e-12)
+
+
+def test_speed_mode_is_checked_and_left_out_of_the_settings_while_it_is_the_default():
+    from biped.experiments.config import fitness_config_from_mapping
+
+    with pytest.raises(BipedError, match="fitness.speed_mode must be one of 'target', 'floor', got 'least'"):
+        FitnessConfig(speed_mode="least")
+    with pytest.raises(BipedError, match=r"speed_mode must be one of 'target', 'floor', got 1.0 \(in \[fitness\] of x.toml\)"):
+        fitness_config_from_mapping({"fitness": {"speed_mode": 1.0}}, source="x.toml")
+    # a run journalled before speed_mode existed keeps its identity: the default is not written
+    assert "speed_mode" not in FitnessConfig().to_dict()
+    everything = dataclasses.asdict(FitnessConfig())
+    assert everything.pop("speed_mode") == "target" and FitnessConfig().to_dict() == everything
+    floor = FitnessConfig(speed_mode="floor", target_speed=0.66)
+    assert floor.to_dict()["speed_mode"] == "floor"
+    assert fitness_config_from_mapping({"fitness": floor.to_dict()}) == floor  # the table reads back
+
+
 def test_the_transport_term_counts_the_cost_of_transport_down_from_one():
     walk = simulate("learned", record="fitness")
     f = fitness(walk, config=FitnessConfig(transport_weight=1.5))

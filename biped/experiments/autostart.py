@@ -238,7 +238,7 @@ def search_identity(
         "seed": seed, "budget": budget, "min_steps": min_steps, "batch": batch,
         "min_step_length": MIN_STEP_LENGTH,
         "ranges": [[r.name, r.low, r.high, r.log] for r in ranges],
-        "sim": sim.to_dict(), "fitness": dataclasses.asdict(fitness_config), "weights": list(weights),
+        "sim": sim.to_dict(), "fitness": fitness_config.to_dict(), "weights": list(weights),
     }))  # fmt: skip
 
 

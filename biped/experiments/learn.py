@@ -189,7 +189,7 @@ def negative_fitness(record: Mapping[str, Any]) -> float:
 def resolved_tables(config: LearnConfig, sim: SimConfig, fitness_config: FitnessConfig) -> dict[str, dict[str, Any]]:
     """Every setting of a run, as TOML tables (what ``config.toml`` holds)."""
     tables = sim.to_dict()
-    tables["fitness"] = dataclasses.asdict(fitness_config)
+    tables["fitness"] = fitness_config.to_dict()
     learn = config.result_dict()
     learn.update(executor=config.executor, workers=config.workers, address=config.address)
     tables["learn"] = learn
