@@ -195,6 +195,29 @@ class ControllerConfig:
         "family). Meant to be learned with the 13 gains (`[learn] variables`), so, like the gains, any finite "
         "value is taken (a negative one feeds the rate back); 0 (the default): the paper's law, bit-identical.",
     )
+    # --- beyond the paper: a swing timing tied to the support leg's rotation (off by default) ---
+    swing_timing: str = setting(
+        "off", unit="",
+        doc='"stance-rate": law (4)\'s swing-speed setpoint becomes omega_sp2 + swing_timing_gain (r - '
+        "swing_timing_ref), r the support leg's lean rate, so a robot tipping forward faster (pushed forward) "
+        "swings its leg faster and one that rotates slower (pushed back) slower (biped.control.laws.swing_timing). "
+        '"stance-energy": the same with r the rate the support leg would have at vertical as an inverted pendulum '
+        "(its orbital energy, biped.control.laws.stance_rate): nearly constant along an unpushed stance, negative "
+        "when the leg would stall before vertical. It moves how fast the swing leg gets to the gait angle, where "
+        "balance_feedback moves where it goes. \"off\": the paper's law (4) as it is "
+        "(docs/explanation/research/swing_timing.md).",
+    )
+    swing_timing_gain: float = setting(
+        0.0, unit="(rad/s)/(rad/s)",
+        doc="Swing timing: swing-speed setpoint per rad/s of the support leg's rate above swing_timing_ref. Meant "
+        "to be learned with the 13 gains (`[learn] variables`); any finite value is taken.",
+    )
+    swing_timing_ref: float = setting(
+        1.2, unit="rad/s",
+        doc="Swing timing: the support leg's rate at which the setpoint is omega_sp2 itself. Learned with "
+        "omega_sp2 it is redundant (omega_sp2 - gain x ref is one constant), so it is not learnable; 1.2 rad/s is "
+        "robust-floor-start's support-leg rate in mid-stance (1.03-1.22 rad/s over BALANCE, mean 1.34 over a step).",
+    )
     # --- beyond the paper: step-to-step feedback from the limit cycle (off by default) ---
     step_feedback: StepFeedbackConfig | None = setting(
         None, unit="",
@@ -256,6 +279,7 @@ class ControllerConfig:
         for name in ("balance_cd", "balance_cv", "torso_damping"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         _check_retraction(self)
+        _check_swing_timing(self)
         _check_start_phase(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
             object.__setattr__(self, "step_feedback", None)
@@ -263,7 +287,8 @@ class ControllerConfig:
             object.__setattr__(self, "step_feedback", StepFeedbackConfig.from_mapping(self.step_feedback))
         _check_speed_fields(self)
         for field in dataclasses.fields(self):
-            if field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS:
+            if (field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS
+                    or field.name in SWING_TIMING_FIELDS):
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
                               "step_feedback", "torso_damping"):
@@ -288,7 +313,8 @@ class ControllerConfig:
         (``step_feedback`` only when there is one, as a table)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "step_feedback"
                and (f.name not in RETRACTION_FIELDS or self.retraction != "off")
-               and (f.name not in START_FIELDS or self.start_phase != "off")}  # fmt: skip
+               and (f.name not in START_FIELDS or self.start_phase != "off")
+               and (f.name not in SWING_TIMING_FIELDS or self.swing_timing != "off")}  # fmt: skip
         if self.step_feedback is not None:
             out["step_feedback"] = self.step_feedback.to_dict()
         return out
@@ -309,6 +335,22 @@ def _check_retraction(config: ControllerConfig) -> None:
         if value < 0:
             raise BipedError(f"controller.{name} must be >= 0 ({fix}), got {value:g}")
         object.__setattr__(config, name, value)
+
+
+#: The swing timing's modes, in the order of the compiled controller's code (0 off).
+SWING_TIMING_MODES = ("off", "stance-rate", "stance-energy")
+#: The swing timing's fields, checked by :func:`_check_swing_timing`; :meth:`ControllerConfig.to_dict` leaves them
+#: out while the swing timing is off (added after runs were journalled: an older run's identity is unchanged).
+SWING_TIMING_FIELDS = ("swing_timing", "swing_timing_gain", "swing_timing_ref")
+
+
+def _check_swing_timing(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the swing timing's fields of ``config``."""
+    if config.swing_timing not in SWING_TIMING_MODES:
+        raise BipedError(f"controller.swing_timing must be one of {', '.join(map(repr, SWING_TIMING_MODES))}, "
+                         f"got {config.swing_timing!r}")  # fmt: skip
+    for name in SWING_TIMING_FIELDS[1:]:
+        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
 
 
 #: The start phase's fields, checked by :func:`_check_start_phase`; :meth:`ControllerConfig.to_dict` leaves them
@@ -372,5 +414,8 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: is computed from (as the gains' floors in biped.experiments.learn): the
 #: balance feedback's gains start at 0, so their unit is a quarter of 2 rad/m
 #: (2 rad s/m): a gait angle moved by 0.05 rad per 0.1 m of the hip ahead of
-#: the ankle (per 0.1 m/s of its speed).
-LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0}
+#: the ankle (per 0.1 m/s of its speed).  The swing timing's gain has a floor of
+#: 8 (rad/s)/(rad/s): law (4)'s kw2 is small in the robust family (0.53 N m s/rad in
+#: robust-floor-start), so a setpoint moved by a few rad/s is a torque of a few tenths of
+#: a N m, and a push moves the support leg's rate by a few tenths of a rad/s.
+LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 8.0}

@@ -14,7 +14,7 @@ import dataclasses
 
 from biped.control import events as ev
 from biped.control import tick as T
-from biped.control.config import ControllerConfig
+from biped.control.config import SWING_TIMING_MODES, ControllerConfig
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains
 from biped.control.layout import LEG, LEG_FIELDS, MEASUREMENT, PARAMS, STATE
@@ -102,6 +102,10 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.leg_length] = spec.thigh_length + spec.shank_length
     p[P.torso_carry] = 1.0 if config.torso_integral == "walk" else 0.0
     p[P.torso_kd] = config.torso_damping
+    p[P.swing_timing] = float(SWING_TIMING_MODES.index(config.swing_timing))
+    p[P.swing_timing_gain] = config.swing_timing_gain
+    p[P.swing_timing_ref] = config.swing_timing_ref
+    p[P.g_over_l] = spec.gravity / (spec.thigh_length + spec.shank_length)
     return p
 
 

@@ -220,3 +220,48 @@ def swing_hip_tracking(
     error = setpoint - thigh
     integral += error * dt
     return kp2 * error + ki2 * integral + kw2 * (setpoint_rate - thigh_rate), integral
+
+
+@jitable
+def stance_rate(support_leg: float, support_leg_rate: float, energy: bool, g_over_l: float) -> float:
+    """Beyond the paper: the support leg's rotation rate that the swing timing (:func:`swing_timing`) reads.
+
+    With ``energy`` false, the support leg's lean rate as it is (rad/s).  With ``energy`` true, the rate
+    the leg would have at vertical as an inverted pendulum of length L: its orbital energy
+    ``rate^2 / 2 + (g/L) cos(lean)`` is conserved along a passive stance, so
+    ``r^2 = rate^2 - 2 (g/L) (1 - cos(lean))``, returned as ``sign(r^2) sqrt(|r^2|)``: nearly constant
+    along an unpushed stance, and negative when the leg would stall before vertical and fall back.
+
+    Args:
+      support_leg, support_leg_rate: the support leg's forward lean (rad) and its rate (rad/s).
+      energy: the pendulum's rate at vertical instead of the rate itself.
+      g_over_l: 1/s^2, gravity over the leg's length (used only with ``energy``).
+
+    Returns:
+      rad/s.
+    """
+    if not energy:
+        return support_leg_rate
+    r2 = support_leg_rate * support_leg_rate - 2.0 * g_over_l * (1.0 - math.cos(support_leg))
+    return math.sqrt(r2) if r2 >= 0.0 else -math.sqrt(-r2)
+
+
+@jitable
+def swing_timing(omega_sp2: float, rate: float, gain: float, ref: float) -> float:
+    """Beyond the paper: law (4)'s swing-speed setpoint moved with the support leg's rotation.
+
+    ``omega_sp2_eff = omega_sp2 + gain (rate - ref)``: a robot tipping forward over its support foot
+    faster than ``ref`` swings its leg faster, so the swing foot lands with its knee stretched; one
+    that rotates slower (a stall after a backward push) swings slower.  ``rate`` is
+    :func:`stance_rate`'s.
+
+    Args:
+      omega_sp2: the learned swing-speed setpoint (rad/s).
+      rate: the support leg's rotation rate (rad/s).
+      gain: (rad/s)/(rad/s).
+      ref: rad/s, the rate at which the setpoint is omega_sp2.
+
+    Returns:
+      The effective swing-speed setpoint (rad/s).
+    """
+    return omega_sp2 + gain * (rate - ref)

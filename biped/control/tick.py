@@ -29,7 +29,9 @@ FALLEN     all torques 0
 With ``[controller] retraction`` on (beyond the paper, off by default), the
 swing hip's setpoint moves back in RELEASE once ``retraction_delay`` s have
 passed (:func:`~biped.control.laws.retraction`), tracked by
-:func:`~biped.control.laws.swing_hip_tracking` instead of eq. (4).
+:func:`~biped.control.laws.swing_hip_tracking` instead of eq. (4).  With ``[controller] swing_timing``
+on (beyond the paper, off by default), eq. (4)'s swing-speed setpoint ``omega_sp2`` moves with the
+support leg's rotation rate (:func:`swing_speed`).
 
 The integral terms belong to roles (support hip, swing hip, swing ankle), so
 an integrator starts from zero whenever a joint takes a new role: both hips
@@ -98,6 +100,19 @@ def gait_angle(meas, sup: int, p) -> float:
             p[P.theta_sp2], meas[sup + L.leg], meas[sup + L.leg_rate], p[P.leg_length], p[P.balance_cd], p[P.balance_cv]
         )
     return p[P.theta_sp2]
+
+
+@jitable
+def swing_speed(meas, sup: int, p) -> float:
+    """Law (4)'s swing-speed setpoint (rad/s): omega_sp2, moved by the swing timing when it is on.
+
+    ``[controller] swing_timing`` (beyond the paper, off by default): ``omega_sp2 + swing_timing_gain
+    (rate - swing_timing_ref)``, the rate the support leg's (:func:`~biped.control.laws.stance_rate`).
+    """
+    if p[P.swing_timing] > 0.0:
+        rate = laws.stance_rate(meas[sup + L.leg], meas[sup + L.leg_rate], p[P.swing_timing] > 1.5, p[P.g_over_l])
+        return laws.swing_timing(p[P.omega_sp2], rate, p[P.swing_timing_gain], p[P.swing_timing_ref])
+    return p[P.omega_sp2]
 
 
 @jitable
@@ -183,7 +198,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     else:
         hip_swg, st[S.i_swing_hip] = laws.swing_hip(
             meas[swg + L.thigh], meas[swg + L.thigh_rate], st[S.i_swing_hip],
-            p[P.kp2], p[P.ki2], p[P.kw2], gait_angle(meas, sup, p), p[P.omega_sp2], dt,
+            p[P.kp2], p[P.ki2], p[P.kw2], gait_angle(meas, sup, p), swing_speed(meas, sup, p), dt,
         )  # fmt: skip
     if phase == LOADING:
         ankle_sup = 0.0  # landing: passive until Support Ready

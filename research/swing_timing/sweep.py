@@ -1,0 +1,73 @@
+"""Swing timing on a gain set without re-learning: the push grid alone and a 60 s walk per setting.
+
+For each MODE:GAIN (``[controller] swing_timing = MODE``, ``swing_timing_gain = GAIN``; ``off`` for
+the gain set as it is) it writes a config, runs ``biped robustness --gains NAME --config C.toml
+--json`` with every axis but the pushes ``none`` (the default push grid: 28 impulses at 8 phases of
+the step from exchange 5) and ``biped walk --gains NAME --config C.toml --duration 60 --json``, and
+prints one JSON line per setting: the largest push survived at every phase (forward / backward),
+per phase, the pushes survived of the grid, and the 60 s walk's speed, CoT, torso pitch and joints
+out of range.
+
+    python research/swing_timing/sweep.py robust-floor-start off stance-rate:4 stance-energy:4 [--ref 1.2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+BIPED = str(Path(sys.executable).with_name("biped"))
+NONE_AXES = ("--slopes", "--mass-changes", "--torso-mass-changes", "--start-speeds", "--frictions",
+             "--motor-strength-changes", "--floor-steps", "--rough-heights", "--commanded-speeds")  # fmt: skip
+
+
+def config_text(mode: str, gain: float, ref: float | None) -> str:
+    if mode == "off":
+        return ""
+    text = f'[controller]\nswing_timing = "{mode}"\nswing_timing_gain = {gain!r}\n'
+    return text + (f"swing_timing_ref = {ref!r}\n" if ref is not None else "")
+
+
+def run_json(args: list[str]) -> dict:
+    out = subprocess.run([BIPED, *args], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def measure(name: str, mode: str, gain: float, ref: float | None, walk: float) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        config = Path(tmp) / "swing.toml"
+        config.write_text(config_text(mode, gain, ref))
+        common = ["--gains", name, "--config", str(config), "--json"]
+        grid = run_json(["robustness", *common, *[x for a in NONE_AXES for x in (a, "none")], "--workers", "1"])
+        w = run_json(["walk", *common, "--duration", str(walk)])
+    w = w.get("summary", w)
+    pushes = [c for c in grid["cases"] if c.get("kind") == "push"]
+    return {
+        "gains": name, "swing_timing": mode, "gain": gain, "ref": ref,
+        "every_phase_Ns": grid["largest_push_Ns"]["overall"],
+        "per_phase_Ns": {k: [v["forward"], v["backward"]] for k, v in grid["largest_push_Ns"].items() if k != "overall"},
+        "pushes_survived": [sum(bool(c["survived"]) for c in pushes), len(pushes)],
+        "nominal_survived": grid["nominal"]["survived"],
+        "walk": {"duration_s": walk, "fell": w["fell"], "speed_mps": w["mean_speed_mps"], "cot": w["cost_of_transport"],
+                 "pitch_rad": w["mean_abs_torso_pitch_rad"], "joints_out_of_range": w["joints_out_of_range"]},
+    }  # fmt: skip
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("name", help="a shipped gain set or a gains JSON file")
+    parser.add_argument("settings", nargs="+", help="off, or MODE:GAIN (stance-rate:4, stance-energy:-2)")
+    parser.add_argument("--ref", type=float, default=None, help="swing_timing_ref, rad/s (default: the setting's)")
+    parser.add_argument("--walk", type=float, default=60.0, help="the walk's duration, s")
+    args = parser.parse_args(argv)
+    for item in args.settings:
+        mode, _, gain = item.partition(":")
+        print(json.dumps(measure(args.name, mode, float(gain or 0.0), args.ref, args.walk)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
