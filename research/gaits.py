@@ -298,22 +298,62 @@ def plot(path: str, out: str) -> list[dict[str, Any]]:
         area = 40 + 40 * p["size_Ns"] ** 2
         face = "none" if p["fell"] else "tab:blue"
         ax.scatter([p["speed_mps"]], [p["cost_of_transport"]], s=area, facecolors=face, edgecolors="tab:blue", alpha=0.8)
-    for i, p in enumerate(drawn):
-        crowded = any(abs(q["speed_mps"] - p["speed_mps"]) < 0.03 and abs(q["cost_of_transport"] - p["cost_of_transport"]) < 0.03
-                      for q in drawn[:i])  # a label drawn nearby already: this one goes to the left  # fmt: skip
-        ax.annotate("\n".join([*p["names"], p["label"]]), (p["speed_mps"], p["cost_of_transport"]), textcoords="offset points",
-                    xytext=(-10 if crowded else 8, 6), ha="right" if crowded else "left", fontsize=8)  # fmt: skip
     walk_s = next(iter(gaits.values()))["walk"]["duration_s"]
     ax.set_xlabel(f"mean speed over {walk_s:g} s (m/s)")
     ax.set_ylabel("cost of transport (eq. 9 work / m g d)")
     ax.set_title(f"{Path(path).name}: size and label, the largest push survived at every phase of the step;\n"
                  "hollow: fell in the long walk", fontsize=9)  # fmt: skip
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    ax.margins(x=0.12, y=0.1)  # room for the labels of the outermost points
+    ax.autoscale_view()
+    fig.tight_layout()  # fixes the axes' size and limits, which the label spots are measured in
+    for p, spot, moved in _label_spots(ax, drawn):
+        ax.annotate("\n".join([*p["names"], p["label"]]), (p["speed_mps"], p["cost_of_transport"]),
+                    xytext=spot, textcoords="axes fraction", ha="left", va="bottom", fontsize=8,
+                    arrowprops={"arrowstyle": "-", "color": "0.3", "lw": 0.8, "shrinkA": 0, "shrinkB": 4} if moved else None)  # fmt: skip
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out)
     plt.close(fig)
     return points
+
+
+def _label_spots(ax, drawn: list[dict[str, Any]]) -> list[tuple[dict[str, Any], tuple[float, float], bool]]:
+    """Where each point's label goes (axes fraction, its lower left corner), and whether it left its point.
+
+    Every label starts just above and to the right of its point; labels whose boxes overlap are pushed
+    apart vertically, half the overlap each, until none do (at most 500 sweeps), and a label that ended
+    more than a quarter line from its start gets a leader line.  Box sizes come from the font's size against
+    the axes' size in points, so they hold for the figure as drawn.
+    """
+    bbox = ax.get_window_extent()
+    width_pt, height_pt = bbox.width * 72 / ax.figure.dpi, bbox.height * 72 / ax.figure.dpi
+    line, char = 8 * 1.25 / height_pt, 8 * 0.6 / width_pt  # an 8 pt font's line height and mean character width
+    to_axes = ax.transData + ax.transAxes.inverted()
+    boxes = []
+    for p in drawn:
+        fx, fy = to_axes.transform((p["speed_mps"], p["cost_of_transport"]))
+        lines = [*p["names"], p["label"]]
+        w, h = char * max(map(len, lines)), line * len(lines)
+        x = min(fx + 0.012, 1.0 - w)  # a label at the right edge goes to the point's left
+        boxes.append([x, fy + 0.012, w, h, fy + 0.012])
+    for _ in range(500):
+        overlaps = 0
+        for i in range(len(boxes)):
+            for j in range(i + 1, len(boxes)):
+                a, b = boxes[i], boxes[j]
+                if a[0] >= b[0] + b[2] or b[0] >= a[0] + a[2]:
+                    continue
+                low, high = (a, b) if a[1] + a[3] / 2 <= b[1] + b[3] / 2 else (b, a)
+                overlap = low[1] + low[3] + 0.004 - high[1]
+                if overlap > 0:
+                    overlaps += 1
+                    low[1] -= overlap / 2
+                    high[1] += overlap / 2
+            box = boxes[i]
+            box[1] = min(max(box[1], 0.0), 1.0 - box[3])  # inside the axes
+        if not overlaps:
+            break
+    return [(p, (b[0], b[1]), abs(b[1] - b[4]) > line / 4) for p, b in zip(drawn, boxes)]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
