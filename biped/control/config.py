@@ -199,24 +199,31 @@ class ControllerConfig:
     swing_timing: str = setting(
         "off", unit="",
         doc='"stance-rate": law (4)\'s swing-speed setpoint becomes omega_sp2 + swing_timing_gain (r - '
-        "swing_timing_ref), r the support leg's lean rate, so a robot tipping forward faster (pushed forward) "
-        "swings its leg faster and one that rotates slower (pushed back) slower (biped.control.laws.swing_timing). "
-        '"stance-energy": the same with r the rate the support leg would have at vertical as an inverted pendulum '
-        "(its orbital energy, biped.control.laws.stance_rate): nearly constant along an unpushed stance, negative "
-        "when the leg would stall before vertical. It moves how fast the swing leg gets to the gait angle, where "
+        "swing_timing_ref) while r >= swing_timing_ref and omega_sp2 + swing_timing_gain_below (r - "
+        "swing_timing_ref) below it, r the support leg's lean rate: with positive gains a robot tipping forward "
+        "faster (pushed forward) swings its leg faster and one that rotates slower (pushed back) slower "
+        '(biped.control.laws.swing_timing). "stance-energy": the same with r the rate the support leg would have '
+        "at vertical as an inverted pendulum (its orbital energy, biped.control.laws.stance_rate), negative when "
+        "the leg would stall before vertical. It moves how fast the swing leg gets to the gait angle, where "
         "balance_feedback moves where it goes. \"off\": the paper's law (4) as it is "
         "(docs/explanation/research/swing_timing.md).",
     )
     swing_timing_gain: float = setting(
         0.0, unit="(rad/s)/(rad/s)",
-        doc="Swing timing: swing-speed setpoint per rad/s of the support leg's rate above swing_timing_ref. Meant "
-        "to be learned with the 13 gains (`[learn] variables`); any finite value is taken.",
+        doc="Swing timing: swing-speed setpoint per rad/s of the support leg's rate while it is at or above "
+        "swing_timing_ref. Meant to be learned with the 13 gains (`[learn] variables`); any finite value is taken.",
+    )
+    swing_timing_gain_below: float = setting(
+        0.0, unit="(rad/s)/(rad/s)",
+        doc="Swing timing: the same while the support leg's rate is below swing_timing_ref (a stalling robot); "
+        "equal to swing_timing_gain, the law is linear. Learnable as swing_timing_gain.",
     )
     swing_timing_ref: float = setting(
         1.2, unit="rad/s",
-        doc="Swing timing: the support leg's rate at which the setpoint is omega_sp2 itself. Learned with "
-        "omega_sp2 it is redundant (omega_sp2 - gain x ref is one constant), so it is not learnable; 1.2 rad/s is "
-        "robust-floor-start's support-leg rate in mid-stance (1.03-1.22 rad/s over BALANCE, mean 1.34 over a step).",
+        doc="Swing timing: the support leg's rate at which the setpoint is omega_sp2 itself. Not learnable (with "
+        "equal gains, learned with omega_sp2, it is redundant: omega_sp2 - gain x ref is one constant); 1.2 rad/s "
+        "is robust-floor-start's support-leg rate in mid-stance (1.03-1.22 rad/s over BALANCE, mean 1.34 over a "
+        "step, 0.5-2.2 within it).",
     )
     # --- beyond the paper: step-to-step feedback from the limit cycle (off by default) ---
     step_feedback: StepFeedbackConfig | None = setting(
@@ -341,7 +348,7 @@ def _check_retraction(config: ControllerConfig) -> None:
 SWING_TIMING_MODES = ("off", "stance-rate", "stance-energy")
 #: The swing timing's fields, checked by :func:`_check_swing_timing`; :meth:`ControllerConfig.to_dict` leaves them
 #: out while the swing timing is off (added after runs were journalled: an older run's identity is unchanged).
-SWING_TIMING_FIELDS = ("swing_timing", "swing_timing_gain", "swing_timing_ref")
+SWING_TIMING_FIELDS = ("swing_timing", "swing_timing_gain", "swing_timing_gain_below", "swing_timing_ref")
 
 
 def _check_swing_timing(config: ControllerConfig) -> None:
@@ -414,8 +421,9 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: is computed from (as the gains' floors in biped.experiments.learn): the
 #: balance feedback's gains start at 0, so their unit is a quarter of 2 rad/m
 #: (2 rad s/m): a gait angle moved by 0.05 rad per 0.1 m of the hip ahead of
-#: the ankle (per 0.1 m/s of its speed).  The swing timing's gain has a floor of
+#: the ankle (per 0.1 m/s of its speed).  The swing timing's gains have a floor of
 #: 8 (rad/s)/(rad/s): law (4)'s kw2 is small in the robust family (0.53 N m s/rad in
 #: robust-floor-start), so a setpoint moved by a few rad/s is a torque of a few tenths of
 #: a N m, and a push moves the support leg's rate by a few tenths of a rad/s.
-LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 8.0}
+LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 8.0,
+                             "swing_timing_gain_below": 8.0}

@@ -104,6 +104,7 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.torso_kd] = config.torso_damping
     p[P.swing_timing] = float(SWING_TIMING_MODES.index(config.swing_timing))
     p[P.swing_timing_gain] = config.swing_timing_gain
+    p[P.swing_timing_gain_below] = config.swing_timing_gain_below
     p[P.swing_timing_ref] = config.swing_timing_ref
     p[P.g_over_l] = spec.gravity / (spec.thigh_length + spec.shank_length)
     return p

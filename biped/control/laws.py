@@ -247,21 +247,23 @@ def stance_rate(support_leg: float, support_leg_rate: float, energy: bool, g_ove
 
 
 @jitable
-def swing_timing(omega_sp2: float, rate: float, gain: float, ref: float) -> float:
+def swing_timing(omega_sp2: float, rate: float, gain: float, gain_below: float, ref: float) -> float:
     """Beyond the paper: law (4)'s swing-speed setpoint moved with the support leg's rotation.
 
-    ``omega_sp2_eff = omega_sp2 + gain (rate - ref)``: a robot tipping forward over its support foot
-    faster than ``ref`` swings its leg faster, so the swing foot lands with its knee stretched; one
-    that rotates slower (a stall after a backward push) swings slower.  ``rate`` is
-    :func:`stance_rate`'s.
+    ``omega_sp2_eff = omega_sp2 + gain (rate - ref)`` while ``rate >= ref``, ``omega_sp2 + gain_below
+    (rate - ref)`` below it (continuous at ``ref``; equal gains make it linear).  With positive gains
+    a robot tipping forward over its support foot faster than ``ref`` swings its leg faster, and one
+    that rotates slower (a stall after a backward push) swings slower; the two sides have their own
+    gains because a push either way asks for its own answer
+    (docs/explanation/research/swing_timing.md).  ``rate`` is :func:`stance_rate`'s.
 
     Args:
       omega_sp2: the learned swing-speed setpoint (rad/s).
       rate: the support leg's rotation rate (rad/s).
-      gain: (rad/s)/(rad/s).
+      gain, gain_below: (rad/s)/(rad/s), above and below ``ref``.
       ref: rad/s, the rate at which the setpoint is omega_sp2.
 
     Returns:
       The effective swing-speed setpoint (rad/s).
     """
-    return omega_sp2 + gain * (rate - ref)
+    return omega_sp2 + (gain if rate >= ref else gain_below) * (rate - ref)

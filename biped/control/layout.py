@@ -121,7 +121,8 @@ PARAMS = Layout("Params", [
     "torso_kd",  # N m s/rad, 0.0 off (the paper's law)
     # beyond the paper: law (4)'s swing-speed setpoint moved by the support leg's rotation (laws.swing_timing)
     "swing_timing",  # 0.0 off, 1.0 "stance-rate", 2.0 "stance-energy"
-    "swing_timing_gain",  # (rad/s)/(rad/s)
+    "swing_timing_gain",  # (rad/s)/(rad/s), the support leg's rate above swing_timing_ref
+    "swing_timing_gain_below",  # (rad/s)/(rad/s), below it
     "swing_timing_ref",  # rad/s, the support leg's rate at which omega_sp2 is unchanged
     "g_over_l",  # 1/s^2, gravity over leg_length ("stance-energy")
 ])  # fmt: skip

@@ -107,11 +107,14 @@ def swing_speed(meas, sup: int, p) -> float:
     """Law (4)'s swing-speed setpoint (rad/s): omega_sp2, moved by the swing timing when it is on.
 
     ``[controller] swing_timing`` (beyond the paper, off by default): ``omega_sp2 + swing_timing_gain
-    (rate - swing_timing_ref)``, the rate the support leg's (:func:`~biped.control.laws.stance_rate`).
+    (rate - swing_timing_ref)`` (``swing_timing_gain_below`` below the reference), the rate the support
+    leg's (:func:`~biped.control.laws.stance_rate`).
     """
     if p[P.swing_timing] > 0.0:
         rate = laws.stance_rate(meas[sup + L.leg], meas[sup + L.leg_rate], p[P.swing_timing] > 1.5, p[P.g_over_l])
-        return laws.swing_timing(p[P.omega_sp2], rate, p[P.swing_timing_gain], p[P.swing_timing_ref])
+        return laws.swing_timing(
+            p[P.omega_sp2], rate, p[P.swing_timing_gain], p[P.swing_timing_gain_below], p[P.swing_timing_ref]
+        )
     return p[P.omega_sp2]
 
 

@@ -1,14 +1,15 @@
 """Swing timing on a gain set without re-learning: the push grid alone and a 60 s walk per setting.
 
-For each MODE:GAIN (``[controller] swing_timing = MODE``, ``swing_timing_gain = GAIN``; ``off`` for
-the gain set as it is) it writes a config, runs ``biped robustness --gains NAME --config C.toml
+For each MODE:GAIN[:BELOW] (``[controller] swing_timing = MODE``, ``swing_timing_gain = GAIN``,
+``swing_timing_gain_below = BELOW``, GAIN if not given: the linear law; ``off`` for the gain set as
+it is) it writes a config, runs ``biped robustness --gains NAME --config C.toml
 --json`` with every axis but the pushes ``none`` (the default push grid: 28 impulses at 8 phases of
 the step from exchange 5) and ``biped walk --gains NAME --config C.toml --duration 60 --json``, and
 prints one JSON line per setting: the largest push survived at every phase (forward / backward),
 per phase, the pushes survived of the grid, and the 60 s walk's speed, CoT, torso pitch and joints
 out of range.
 
-    python research/swing_timing/sweep.py robust-floor-start off stance-rate:4 stance-energy:4 [--ref 1.2]
+    python research/swing_timing/sweep.py robust-floor-start off stance-rate:-3 stance-rate:-3:3 [--ref 1.2]
 """
 
 from __future__ import annotations
@@ -25,10 +26,10 @@ NONE_AXES = ("--slopes", "--mass-changes", "--torso-mass-changes", "--start-spee
              "--motor-strength-changes", "--floor-steps", "--rough-heights", "--commanded-speeds")  # fmt: skip
 
 
-def config_text(mode: str, gain: float, ref: float | None) -> str:
+def config_text(mode: str, gain: float, below: float, ref: float | None) -> str:
     if mode == "off":
         return ""
-    text = f'[controller]\nswing_timing = "{mode}"\nswing_timing_gain = {gain!r}\n'
+    text = f'[controller]\nswing_timing = "{mode}"\nswing_timing_gain = {gain!r}\nswing_timing_gain_below = {below!r}\n'
     return text + (f"swing_timing_ref = {ref!r}\n" if ref is not None else "")
 
 
@@ -37,17 +38,17 @@ def run_json(args: list[str]) -> dict:
     return json.loads(out)
 
 
-def measure(name: str, mode: str, gain: float, ref: float | None, walk: float) -> dict:
+def measure(name: str, mode: str, gain: float, below: float, ref: float | None, walk: float) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         config = Path(tmp) / "swing.toml"
-        config.write_text(config_text(mode, gain, ref))
+        config.write_text(config_text(mode, gain, below, ref))
         common = ["--gains", name, "--config", str(config), "--json"]
         grid = run_json(["robustness", *common, *[x for a in NONE_AXES for x in (a, "none")], "--workers", "1"])
         w = run_json(["walk", *common, "--duration", str(walk)])
     w = w.get("summary", w)
     pushes = [c for c in grid["cases"] if c.get("kind") == "push"]
     return {
-        "gains": name, "swing_timing": mode, "gain": gain, "ref": ref,
+        "gains": name, "swing_timing": mode, "gain": gain, "gain_below": below, "ref": ref,
         "every_phase_Ns": grid["largest_push_Ns"]["overall"],
         "per_phase_Ns": {k: [v["forward"], v["backward"]] for k, v in grid["largest_push_Ns"].items() if k != "overall"},
         "pushes_survived": [sum(bool(c["survived"]) for c in pushes), len(pushes)],
@@ -60,13 +61,15 @@ def measure(name: str, mode: str, gain: float, ref: float | None, walk: float) -
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("name", help="a shipped gain set or a gains JSON file")
-    parser.add_argument("settings", nargs="+", help="off, or MODE:GAIN (stance-rate:4, stance-energy:-2)")
+    parser.add_argument("settings", nargs="+", help="off, or MODE:GAIN[:BELOW] (stance-rate:-3, stance-rate:-3:3)")
     parser.add_argument("--ref", type=float, default=None, help="swing_timing_ref, rad/s (default: the setting's)")
     parser.add_argument("--walk", type=float, default=60.0, help="the walk's duration, s")
     args = parser.parse_args(argv)
     for item in args.settings:
-        mode, _, gain = item.partition(":")
-        print(json.dumps(measure(args.name, mode, float(gain or 0.0), args.ref, args.walk)), flush=True)
+        mode, *gains = item.split(":")
+        gain = float(gains[0]) if gains else 0.0
+        below = float(gains[1]) if len(gains) > 1 else gain
+        print(json.dumps(measure(args.name, mode, gain, below, args.ref, args.walk)), flush=True)
 
 
 if __name__ == "__main__":
