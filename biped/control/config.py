@@ -20,6 +20,9 @@ from biped.control.step_feedback import StepFeedbackConfig
 #: The longest control period accepted (s).  A step takes about a second; a
 #: controller must act many times within one (the paper's acts every 3 ms).
 MAX_CONTROL_PERIOD = 0.1  # s
+#: rad, the largest swing_foot_pitch either way: 1 rad (57 degrees) is far past any use; a foot pitched
+#: further than its ankle's reporting range (+-0.7 rad, RobotSpec.ankle_range) leaves it.
+MAX_FOOT_PITCH = 1.0  # rad
 
 
 @dataclasses.dataclass(frozen=True)
@@ -225,6 +228,23 @@ class ControllerConfig:
         "is robust-floor-start's support-leg rate in mid-stance (1.03-1.22 rad/s over BALANCE, mean 1.34 over a "
         "step, 0.5-2.2 within it).",
     )
+    # --- beyond the paper: the swing foot's clearance on uneven ground (off by default) ---
+    push_off_end: str = setting(
+        "ready", unit="",
+        doc='When the push-off ankle\'s law (3) ends: "ready" (the paper\'s: at Support Ready, so it pushes the toe '
+        "down all through LOADING, also once the foot is in the air, where the toe then hangs a few mm above the "
+        'ground) or "toe-off" (beyond the paper: only while its foot touches the ground, heel or toe above '
+        "contact_threshold; in the air its ankle runs law (2), with swing_foot_pitch, which lifts the toe). On "
+        "+-1 cm rough ground robust-floor-start's lifted push-off toe hit the riser of a higher patch in 113 of "
+        "468 steps, slowing them by 0.09 s, and 15 of its 20 falls began with such a step "
+        "(docs/explanation/research/rough.md).",
+    )
+    swing_foot_pitch: float = setting(
+        0.0, unit="rad",
+        doc="Law (2)'s setpoint for the swing foot's pitch against the ground (toe down positive, as the foot "
+        "angle): 0 (the paper's) keeps the foot parallel to the ground; a negative one lifts the toe "
+        f"(biped.control.laws.swing_ankle_pitched). Within +-{MAX_FOOT_PITCH:g} rad.",
+    )
     # --- beyond the paper: step-to-step feedback from the limit cycle (off by default) ---
     step_feedback: StepFeedbackConfig | None = setting(
         None, unit="",
@@ -287,6 +307,7 @@ class ControllerConfig:
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         _check_retraction(self)
         _check_swing_timing(self)
+        _check_foot_fields(self)
         _check_start_phase(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
             object.__setattr__(self, "step_feedback", None)
@@ -295,7 +316,7 @@ class ControllerConfig:
         _check_speed_fields(self)
         for field in dataclasses.fields(self):
             if (field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS
-                    or field.name in SWING_TIMING_FIELDS):
+                    or field.name in SWING_TIMING_FIELDS or field.name in FOOT_FIELDS):
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
                               "step_feedback", "torso_damping"):
@@ -321,7 +342,8 @@ class ControllerConfig:
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "step_feedback"
                and (f.name not in RETRACTION_FIELDS or self.retraction != "off")
                and (f.name not in START_FIELDS or self.start_phase != "off")
-               and (f.name not in SWING_TIMING_FIELDS or self.swing_timing != "off")}  # fmt: skip
+               and (f.name not in SWING_TIMING_FIELDS or self.swing_timing != "off")
+               and (f.name not in FOOT_FIELDS or getattr(self, f.name) != FOOT_FIELDS[f.name])}  # fmt: skip
         if self.step_feedback is not None:
             out["step_feedback"] = self.step_feedback.to_dict()
         return out
@@ -358,6 +380,25 @@ def _check_swing_timing(config: ControllerConfig) -> None:
                          f"got {config.swing_timing!r}")  # fmt: skip
     for name in SWING_TIMING_FIELDS[1:]:
         object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
+
+
+#: The swing foot's clearance fields with their defaults, checked by :func:`_check_foot_fields`;
+#: :meth:`ControllerConfig.to_dict` leaves each out while it holds its default (added after runs were
+#: journalled: an older run's identity is unchanged).
+FOOT_FIELDS = {"push_off_end": "ready", "swing_foot_pitch": 0.0}
+PUSH_OFF_ENDS = ("ready", "toe-off")
+
+
+def _check_foot_fields(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) push_off_end and swing_foot_pitch of ``config``."""
+    if config.push_off_end not in PUSH_OFF_ENDS:
+        raise BipedError(f"controller.push_off_end must be one of {', '.join(map(repr, PUSH_OFF_ENDS))}, "
+                         f"got {config.push_off_end!r}")  # fmt: skip
+    pitch = check_finite_number(config.swing_foot_pitch, "controller.swing_foot_pitch")
+    if abs(pitch) > MAX_FOOT_PITCH:
+        raise BipedError(f"controller.swing_foot_pitch must be within +-{MAX_FOOT_PITCH:g} rad (toe down positive), "
+                         f"got {pitch:g}; e.g. -0.1 lifts the toe by 0.1 rad")  # fmt: skip
+    object.__setattr__(config, "swing_foot_pitch", pitch)
 
 
 #: The start phase's fields, checked by :func:`_check_start_phase`; :meth:`ControllerConfig.to_dict` leaves them

@@ -107,6 +107,8 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.swing_timing_gain_below] = config.swing_timing_gain_below
     p[P.swing_timing_ref] = config.swing_timing_ref
     p[P.g_over_l] = spec.gravity / (spec.thigh_length + spec.shank_length)
+    p[P.push_off_toe_off] = 1.0 if config.push_off_end == "toe-off" else 0.0
+    p[P.swing_pitch] = config.swing_foot_pitch
     return p
 
 

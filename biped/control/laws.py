@@ -54,6 +54,25 @@ def swing_ankle(foot: float, integral: float, kp1: float, ki1: float, dt: float)
 
 
 @jitable
+def swing_ankle_pitched(
+    foot: float, integral: float, kp1: float, ki1: float, setpoint: float, dt: float
+) -> tuple[float, float]:
+    """Beyond the paper: eq. (2) holding the swing foot at ``setpoint`` instead of parallel to the ground.
+
+    ``tau = kp1 e + ki1 I``, ``e = setpoint - foot`` (``[controller] swing_foot_pitch``, rad in the
+    foot angle's sense, toe down positive: a negative setpoint lifts the toe, so a toe skimming the
+    ground clears a patch higher than the one it left).  With ``setpoint`` 0 it is eq. (2); the
+    tick calls :func:`swing_ankle` then, so the paper's law stays bit for bit.
+
+    Returns:
+      (ankle torque in N m, updated integral of the error in rad s).
+    """
+    error = setpoint - foot
+    integral += error * dt
+    return kp1 * error + ki1 * integral, integral
+
+
+@jitable
 def push_off(new_support_leg: float, kpo: float) -> float:
     """Eq. (3): the previous support ankle pushes its toe to the ground.
 

@@ -125,6 +125,9 @@ PARAMS = Layout("Params", [
     "swing_timing_gain_below",  # (rad/s)/(rad/s), below it
     "swing_timing_ref",  # rad/s, the support leg's rate at which omega_sp2 is unchanged
     "g_over_l",  # 1/s^2, gravity over leg_length ("stance-energy")
+    # beyond the paper: the push-off ends when its foot leaves the ground, and a swing-foot pitch setpoint (eq. 2)
+    "push_off_toe_off",  # 1.0 "toe-off", 0.0 "ready" (the paper's: the push lasts until Support Ready)
+    "swing_pitch",  # rad, eq. (2)'s foot setpoint, toe down positive (0.0: parallel, the paper's)
 ])  # fmt: skip
 
 RECORD = Layout("Record", [

@@ -119,6 +119,21 @@ def swing_speed(meas, sup: int, p) -> float:
 
 
 @jitable
+def swing_ankle(meas, swg: int, st, p, dt: float) -> tuple[float, float]:
+    """Law (2) on the swing foot (``swg``: where its block starts in ``meas``): (torque N m, new integral).
+
+    With ``[controller] swing_foot_pitch`` (beyond the paper, 0 by default) the foot is held at that
+    pitch instead of parallel (:func:`~biped.control.laws.swing_ankle_pitched`); at 0 the paper's law
+    itself runs, bit for bit.
+    """
+    if p[P.swing_pitch] != 0.0:
+        return laws.swing_ankle_pitched(
+            meas[swg + L.foot], st[S.i_swing_ankle], p[P.kp1], p[P.ki1], p[P.swing_pitch], dt
+        )
+    return laws.swing_ankle(meas[swg + L.foot], st[S.i_swing_ankle], p[P.kp1], p[P.ki1], dt)
+
+
+@jitable
 def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     """One control period: events -> FSM -> laws -> torques.
 
@@ -205,7 +220,11 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
         )  # fmt: skip
     if phase == LOADING:
         ankle_sup = 0.0  # landing: passive until Support Ready
-        ankle_swg = laws.push_off(meas[sup + L.leg], p[P.kpo])
+        if p[P.push_off_toe_off] > 0.0 and meas[swg + L.heel_force] + meas[swg + L.toe_force] <= p[P.contact]:
+            # push_off_end "toe-off" (beyond the paper, off by default): nothing to push against in the air
+            ankle_swg, st[S.i_swing_ankle] = swing_ankle(meas, swg, st, p, dt)
+        else:
+            ankle_swg = laws.push_off(meas[sup + L.leg], p[P.kpo])
     else:
         if phase == BALANCE:
             ankle_sup = laws.support_ankle(meas[sup + L.leg], meas[sup + L.leg_rate], p[P.ka1], p[P.kw1])
@@ -222,9 +241,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
             ankle_sup = clip(ankle_sup, -dorsi, plantar)
         else:
             ankle_sup = 0.0  # released: the robot falls forward onto the swing foot
-        ankle_swg, st[S.i_swing_ankle] = laws.swing_ankle(
-            meas[swg + L.foot], st[S.i_swing_ankle], p[P.kp1], p[P.ki1], dt
-        )
+        ankle_swg, st[S.i_swing_ankle] = swing_ankle(meas, swg, st, p, dt)
 
     hip_limit, ankle_limit = p[P.hip_limit], p[P.ankle_limit]
     # A torque is clipped if it lies beyond its limit (a NaN counts too); one
