@@ -463,8 +463,11 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: balance feedback's gains start at 0, so their unit is a quarter of 2 rad/m
 #: (2 rad s/m): a gait angle moved by 0.05 rad per 0.1 m of the hip ahead of
 #: the ankle (per 0.1 m/s of its speed).  The swing timing's gains have a floor of
-#: 8 (rad/s)/(rad/s): law (4)'s kw2 is small in the robust family (0.53 N m s/rad in
-#: robust-floor-start), so a setpoint moved by a few rad/s is a torque of a few tenths of
-#: a N m, and a push moves the support leg's rate by a few tenths of a rad/s.
-LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 8.0,
-                             "swing_timing_gain_below": 8.0}
+#: 40 (rad/s)/(rad/s), a unit of 10: a push of 3 N s moves the support leg's rate by a
+#: few tenths of a rad/s and law (4)'s kw2 is small in the robust family (0.53 N m s/rad
+#: in robust-floor-start), so gains of a few (rad/s)/(rad/s) are what moves the swing
+#: (+-3 moves the pushes survived at single phases by 1 N s,
+#: docs/explanation/research/swing_timing.md); with sigma0 0.03 CMA-ES then steps
+#: them by 0.3, where the gains move by 0.75 % of their values.
+LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 40.0,
+                             "swing_timing_gain_below": 40.0}

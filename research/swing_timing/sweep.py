@@ -34,8 +34,10 @@ def config_text(mode: str, gain: float, below: float, ref: float | None) -> str:
 
 
 def run_json(args: list[str]) -> dict:
-    out = subprocess.run([BIPED, *args], check=True, capture_output=True, text=True).stdout
-    return json.loads(out)
+    done = subprocess.run([BIPED, *args], capture_output=True, text=True)
+    if done.returncode != 0 and not done.stdout.strip():
+        raise SystemExit(f"biped {' '.join(args)}: exit {done.returncode}: {done.stderr.strip()[-2000:]}")
+    return json.loads(done.stdout)
 
 
 def measure(name: str, mode: str, gain: float, below: float, ref: float | None, walk: float) -> dict:
