@@ -50,8 +50,8 @@ FACE_ANGLE = math.pi / 4  # rad
 #: exchange they end in, are one landing (a heel strike bounces for a few ms; the FSM's force filter
 #: takes about 15 ms to hand the support over).
 BOUNCE_GAP = 0.03  # s
-#: m, the ground under a sphere is taken this far behind and ahead of its centre for its clearance
-#: (a sphere over an edge is as close to the higher side as its radius allows).
+#: m, how far before an edge the ground's height is read for the piece that ends there (the height is
+#: right-continuous: at the edge's own x it is already the next piece's).
 _SIDE_TOLERANCE = 1e-9  # m
 
 
