@@ -228,6 +228,27 @@ class ControllerConfig:
         "is robust-floor-start's support-leg rate in mid-stance (1.03-1.22 rad/s over BALANCE, mean 1.34 over a "
         "step, 0.5-2.2 within it).",
     )
+    # --- beyond the paper: a push-off tied to the support leg's rotation (off by default) ---
+    push_off_timing: str = setting(
+        "off", unit="",
+        doc='"stance-rate": law (3)\'s gain becomes kpo (1 + push_off_timing_gain max(push_off_timing_ref - r, 0)), '
+        "r the new support leg's lean rate, never below 0 (biped.control.laws.push_off_gain): a support leg that "
+        "rotates slower than the reference (a stall in LOADING after a backward push) gets a stronger push-off, one "
+        'at or above it the paper\'s. "off": the paper\'s law (3) as it is (docs/explanation/research/swing_timing.md '
+        "section 6).",
+    )
+    push_off_timing_gain: float = setting(
+        0.0, unit="s/rad",
+        doc="Push-off timing: the fraction of kpo added per rad/s of the support leg's rate below "
+        "push_off_timing_ref (1: a leg 0.5 rad/s short pushes 1.5 times as hard). A factor on kpo rather than a "
+        "torque, so one value means the same across gain sets whose kpo differ. Learnable ([learn] variables); any "
+        "finite value is taken (the factor is held at 0 or more: law (3) never pulls).",
+    )
+    push_off_timing_ref: float = setting(
+        1.2, unit="rad/s",
+        doc="Push-off timing: the support leg's rate at and above which law (3) is the paper's; 1.2 rad/s as "
+        "swing_timing_ref (robust-floor-start's support-leg rate in mid-stance). Not learnable.",
+    )
     # --- beyond the paper: the swing foot's clearance on uneven ground (off by default) ---
     push_off_end: str = setting(
         "ready", unit="",
@@ -307,6 +328,7 @@ class ControllerConfig:
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         _check_retraction(self)
         _check_swing_timing(self)
+        _check_push_off_timing(self)
         _check_foot_fields(self)
         _check_start_phase(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
@@ -316,7 +338,8 @@ class ControllerConfig:
         _check_speed_fields(self)
         for field in dataclasses.fields(self):
             if (field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS
-                    or field.name in SWING_TIMING_FIELDS or field.name in FOOT_FIELDS):
+                    or field.name in SWING_TIMING_FIELDS or field.name in FOOT_FIELDS
+                    or field.name in PUSH_OFF_TIMING_FIELDS):
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
                               "step_feedback", "torso_damping"):
@@ -343,6 +366,7 @@ class ControllerConfig:
                and (f.name not in RETRACTION_FIELDS or self.retraction != "off")
                and (f.name not in START_FIELDS or self.start_phase != "off")
                and (f.name not in SWING_TIMING_FIELDS or self.swing_timing != "off")
+               and (f.name not in PUSH_OFF_TIMING_FIELDS or self.push_off_timing != "off")
                and (f.name not in FOOT_FIELDS or getattr(self, f.name) != FOOT_FIELDS[f.name])}  # fmt: skip
         if self.step_feedback is not None:
             out["step_feedback"] = self.step_feedback.to_dict()
@@ -379,6 +403,22 @@ def _check_swing_timing(config: ControllerConfig) -> None:
         raise BipedError(f"controller.swing_timing must be one of {', '.join(map(repr, SWING_TIMING_MODES))}, "
                          f"got {config.swing_timing!r}")  # fmt: skip
     for name in SWING_TIMING_FIELDS[1:]:
+        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
+
+
+#: The push-off timing's modes, in the order of the compiled controller's code (0 off).
+PUSH_OFF_TIMING_MODES = ("off", "stance-rate")
+#: The push-off timing's fields, checked by :func:`_check_push_off_timing`; :meth:`ControllerConfig.to_dict` leaves
+#: them out while it is off (added after runs were journalled: an older run's identity is unchanged).
+PUSH_OFF_TIMING_FIELDS = ("push_off_timing", "push_off_timing_gain", "push_off_timing_ref")
+
+
+def _check_push_off_timing(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the push-off timing's fields of ``config``."""
+    if config.push_off_timing not in PUSH_OFF_TIMING_MODES:
+        raise BipedError(f"controller.push_off_timing must be one of {', '.join(map(repr, PUSH_OFF_TIMING_MODES))}, "
+                         f"got {config.push_off_timing!r}")  # fmt: skip
+    for name in PUSH_OFF_TIMING_FIELDS[1:]:
         object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
 
 
@@ -469,5 +509,7 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: (+-3 moves the pushes survived at single phases by 1 N s,
 #: docs/explanation/research/swing_timing.md); with sigma0 0.03 CMA-ES then steps
 #: them by 0.3, where the gains move by 0.75 % of their values.
+#: The push-off timing's gain has a floor of 4 s/rad (a unit of 1): a stalled support leg is about 1 rad/s short
+#: of the reference, so 1 s/rad doubles its push-off; sigma0 0.03 then steps it by 0.03.
 LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 40.0,
-                             "swing_timing_gain_below": 40.0}
+                             "swing_timing_gain_below": 40.0, "push_off_timing_gain": 4.0}

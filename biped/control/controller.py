@@ -14,7 +14,7 @@ import dataclasses
 
 from biped.control import events as ev
 from biped.control import tick as T
-from biped.control.config import SWING_TIMING_MODES, ControllerConfig
+from biped.control.config import PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES, ControllerConfig
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains
 from biped.control.layout import LEG, LEG_FIELDS, MEASUREMENT, PARAMS, STATE
@@ -109,6 +109,9 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.g_over_l] = spec.gravity / (spec.thigh_length + spec.shank_length)
     p[P.push_off_toe_off] = 1.0 if config.push_off_end == "toe-off" else 0.0
     p[P.swing_pitch] = config.swing_foot_pitch
+    p[P.push_off_timing] = float(PUSH_OFF_TIMING_MODES.index(config.push_off_timing))
+    p[P.push_off_timing_gain] = config.push_off_timing_gain
+    p[P.push_off_timing_ref] = config.push_off_timing_ref
     return p
 
 

@@ -286,3 +286,23 @@ def swing_timing(omega_sp2: float, rate: float, gain: float, gain_below: float, 
       The effective swing-speed setpoint (rad/s).
     """
     return omega_sp2 + (gain if rate >= ref else gain_below) * (rate - ref)
+
+
+@jitable
+def push_off_gain(kpo: float, rate: float, gain: float, ref: float) -> float:
+    """Beyond the paper: law (3)'s gain moved with the new support leg's rotation rate.
+
+    ``kpo_eff = kpo max(1 + gain max(ref - rate, 0), 0)``: a support leg rotating slower than ``ref``
+    (a stall after a backward push) is pushed harder by the trailing ankle, one at or above ``ref``
+    as the paper's; the factor is never negative, so the push never pulls whatever the gain's sign.
+
+    Args:
+      kpo: law (3)'s learned gain (N m/rad).
+      rate: the new support leg's lean rate (rad/s).
+      gain: s/rad, the fraction of kpo added per rad/s below ``ref``.
+      ref: rad/s.
+
+    Returns:
+      The effective push-off gain (N m/rad).
+    """
+    return kpo * max(1.0 + gain * max(ref - rate, 0.0), 0.0)

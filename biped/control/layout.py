@@ -128,6 +128,10 @@ PARAMS = Layout("Params", [
     # beyond the paper: the push-off ends when its foot leaves the ground, and a swing-foot pitch setpoint (eq. 2)
     "push_off_toe_off",  # 1.0 "toe-off", 0.0 "ready" (the paper's: the push lasts until Support Ready)
     "swing_pitch",  # rad, eq. (2)'s foot setpoint, toe down positive (0.0: parallel, the paper's)
+    # beyond the paper: law (3)'s gain moved by the support leg's rotation (laws.push_off_gain)
+    "push_off_timing",  # 0.0 off, 1.0 "stance-rate"
+    "push_off_timing_gain",  # s/rad, the fraction of kpo added per rad/s below push_off_timing_ref
+    "push_off_timing_ref",  # rad/s
 ])  # fmt: skip
 
 RECORD = Layout("Record", [

@@ -31,7 +31,8 @@ swing hip's setpoint moves back in RELEASE once ``retraction_delay`` s have
 passed (:func:`~biped.control.laws.retraction`), tracked by
 :func:`~biped.control.laws.swing_hip_tracking` instead of eq. (4).  With ``[controller] swing_timing``
 on (beyond the paper, off by default), eq. (4)'s swing-speed setpoint ``omega_sp2`` moves with the
-support leg's rotation rate (:func:`swing_speed`).
+support leg's rotation rate (:func:`swing_speed`); with ``[controller] push_off_timing`` on, eq. (3)'s
+gain ``kpo`` grows as the new support leg rotates slower than a reference (:func:`push_off_gain`).
 
 The integral terms belong to roles (support hip, swing hip, swing ankle), so
 an integrator starts from zero whenever a joint takes a new role: both hips
@@ -116,6 +117,19 @@ def swing_speed(meas, sup: int, p) -> float:
             p[P.omega_sp2], rate, p[P.swing_timing_gain], p[P.swing_timing_gain_below], p[P.swing_timing_ref]
         )
     return p[P.omega_sp2]
+
+
+@jitable
+def push_off_gain(meas, sup: int, p) -> float:
+    """Law (3)'s gain (N m/rad): kpo, moved by the push-off timing when it is on.
+
+    ``[controller] push_off_timing`` (beyond the paper, off by default): ``kpo (1 + push_off_timing_gain
+    max(push_off_timing_ref - rate, 0))``, held at 0 or more, the rate the new support leg's lean rate
+    (:func:`~biped.control.laws.push_off_gain`).
+    """
+    if p[P.push_off_timing] > 0.0:
+        return laws.push_off_gain(p[P.kpo], meas[sup + L.leg_rate], p[P.push_off_timing_gain], p[P.push_off_timing_ref])
+    return p[P.kpo]
 
 
 @jitable
@@ -224,7 +238,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
             # push_off_end "toe-off" (beyond the paper, off by default): nothing to push against in the air
             ankle_swg, st[S.i_swing_ankle] = swing_ankle(meas, swg, st, p, dt)
         else:
-            ankle_swg = laws.push_off(meas[sup + L.leg], p[P.kpo])
+            ankle_swg = laws.push_off(meas[sup + L.leg], push_off_gain(meas, sup, p))
     else:
         if phase == BALANCE:
             ankle_sup = laws.support_ankle(meas[sup + L.leg], meas[sup + L.leg_rate], p[P.ka1], p[P.kw1])
