@@ -6,7 +6,6 @@ import os
 import subprocess
 import sys
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -17,10 +16,11 @@ from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gains
 from biped.errors import BipedError
-from biped.robot.mjcf import build_model
-from biped.robot.physics import LegState, Measurement, Physics
+from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
+
+from _replay import assert_the_controller_replays
 
 ON = dict(balance_feedback="swing-hip", balance_cd=0.4, balance_cv=0.25)
 LEG = RobotSpec().thigh_length + RobotSpec().shank_length
@@ -99,14 +99,7 @@ def test_the_controller_object_and_the_kernel_agree_with_the_feedback_on():
     config = ControllerConfig(**ON)
     traj = simulate("walker", duration=2.0, controller=config)
     spec = RobotSpec()
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
-    controller = Controller(load_gains("walker"), config=config)
-    for i in range(len(traj.time)):
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        assert np.array_equal(controller.step(physics.measure()), traj.torque[i]), i
+    assert_the_controller_replays(traj, load_gains("walker"), config, spec)
 
 
 @pytest.mark.parametrize(

@@ -12,6 +12,8 @@ from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
+from _replay import assert_the_controller_replays
+
 
 def leg(**kw):
     values = dict.fromkeys(LegState._fields, 0.0)
@@ -108,23 +110,10 @@ def test_bad_values_are_one_line_errors(key, value, words):
 
 
 def test_the_controller_object_and_the_kernel_agree_with_toe_off_and_a_pitch():
-    import mujoco
-    import numpy as np
-
-    from biped.robot.mjcf import build_model
-    from biped.robot.physics import Physics
-
     gain_set = load_gain_set("robust-floor-start")  # the start phase off: a modulator, which a bare Controller lacks
     config = ControllerConfig(**{**dict(gain_set.settings["controller"]), "start_phase": "off",
                                  "push_off_end": "toe-off", "swing_foot_pitch": -0.05})  # fmt: skip
     spec = RobotSpec(**gain_set.settings["robot"])
     traj = simulate(gain_set.gains, duration=1.5, controller=config, spec=spec)
     assert traj.summary["steps"] >= 2  # a push-off in the air was run
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
-    controller = Controller(gain_set.gains, config=config, spec=spec)
-    for i in range(len(traj.time)):
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        assert np.array_equal(controller.step(physics.measure()), traj.torque[i]), i
+    assert_the_controller_replays(traj, gain_set.gains, config, spec)

@@ -2,7 +2,6 @@
 
 import dataclasses
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -12,10 +11,11 @@ from biped.control.controller import Controller, ControllerSnapshot
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gain_set, load_gains
 from biped.errors import BipedError
-from biped.robot.mjcf import build_model
-from biped.robot.physics import LegState, Measurement, Physics
+from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
+
+from _replay import assert_the_controller_replays
 
 ON = dict(retraction="release", retraction_rate=2.0, retraction_delay=0.006)
 
@@ -125,14 +125,7 @@ def test_the_controller_object_and_the_kernel_agree_with_retraction_on():
     traj = simulate(gains, duration=2.0, controller=config)
     assert (np.asarray(traj.leg_mode) == 4).any()  # it retracted
     spec = RobotSpec(**load_gain_set("robust-v1").settings.get("robot", {}))
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
-    controller = Controller(gains, config=config, spec=spec)
-    for i in range(len(traj.time)):
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        assert np.array_equal(controller.step(physics.measure()), traj.torque[i]), i
+    assert_the_controller_replays(traj, gains, config, spec)
 
 
 def _touchdowns(traj):

@@ -3,7 +3,6 @@
 import dataclasses
 import math
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -13,10 +12,11 @@ from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gain_set, load_gains
 from biped.errors import BipedError
-from biped.robot.mjcf import build_model
-from biped.robot.physics import LegState, Measurement, Physics
+from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
+
+from _replay import assert_the_controller_replays
 
 ON = dict(swing_timing="stance-rate", swing_timing_gain=4.0, swing_timing_gain_below=-2.0, swing_timing_ref=1.2)
 
@@ -98,14 +98,7 @@ def test_the_controller_object_and_the_kernel_agree_with_the_swing_timing_on():
     gains, config, spec = _floor_start(swing_timing="stance-energy", swing_timing_gain=3.0, swing_timing_gain_below=-1.0,
                                        start_phase="off")
     traj = simulate(gains, duration=1.5, controller=config, spec=spec)
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
-    controller = Controller(gains, config=config, spec=spec)
-    for i in range(len(traj.time)):
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        assert np.array_equal(controller.step(physics.measure()), traj.torque[i]), i
+    assert_the_controller_replays(traj, gains, config, spec)
 
 
 def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is_learnable():

@@ -6,7 +6,7 @@ import pytest
 
 from biped.control import laws
 from biped.control.config import LEARNABLE, ControllerConfig
-from biped.control.controller import Controller, measurement_vector
+from biped.control.controller import measurement_vector
 from biped.control.gains import load_gains
 from biped.control.layout import MEASUREMENT
 from biped.errors import BipedError
@@ -14,6 +14,8 @@ from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
+
+from _replay import assert_the_controller_replays
 
 DAMPED = ControllerConfig(torso_damping=2.0)
 
@@ -59,14 +61,7 @@ def test_the_support_hip_torque_in_a_walk_is_the_hand_computed_pid():
 def test_the_controller_object_and_the_kernel_agree_with_the_damping():
     traj = simulate("walker", duration=2.0, controller=DAMPED)
     spec = RobotSpec()
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
-    controller = Controller(load_gains("walker"), config=DAMPED)
-    for i in range(len(traj.time)):
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        assert np.array_equal(controller.step(physics.measure()), traj.torque[i]), i
+    assert_the_controller_replays(traj, load_gains("walker"), DAMPED, spec)
 
 
 def test_the_measurement_carries_the_torso_rate_last():

@@ -1,17 +1,15 @@
 """The opt-in torso integral over the walk (controller.torso_integral): law (5)'s integral not reset at Support Exchange."""
 
-import mujoco
 import numpy as np
 import pytest
 
 from biped.control.config import ControllerConfig
-from biped.control.controller import Controller
 from biped.control.gains import load_gain_set, load_gains
 from biped.errors import BipedError
-from biped.robot.mjcf import build_model
-from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
+
+from _replay import assert_the_controller_replays
 
 WALK = ControllerConfig(torso_integral="walk")
 
@@ -58,14 +56,7 @@ def test_a_negative_ki3_runs_away_over_the_walk_and_a_positive_one_holds_the_set
 def test_the_controller_object_and_the_kernel_agree_with_the_walk_integral():
     traj = simulate("walker", duration=2.0, controller=WALK)
     spec = RobotSpec()
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
-    controller = Controller(load_gains("walker"), config=WALK)
-    for i in range(len(traj.time)):
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        assert np.array_equal(controller.step(physics.measure()), traj.torque[i]), i
+    assert_the_controller_replays(traj, load_gains("walker"), WALK, spec)
 
 
 def test_a_bad_mode_is_a_one_line_error():
