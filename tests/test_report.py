@@ -302,9 +302,12 @@ INJECTED_IMG = "<img src=x onerror=\"document.documentElement.setAttribute('data
 
 
 def tamper(folder: Path) -> None:
-    """Puts markup into a gains value, the optimizer's message and a config string of a run folder."""
+    """Puts markup into the best walk's fall reason, the optimizer's message and a config string of a run folder.
+
+    (Not into a gain: a gain that is not a number is refused in one line, test_a_corrupt_run_folder_...)
+    """
     best = json.loads((folder / "best.json").read_text())
-    best["gains"]["kp1"] = INJECTED
+    best["summary"].update(fell=True, fall_reason=INJECTED)
     best["optimizer_message"] = INJECTED_IMG
     (folder / "best.json").write_text(json.dumps(best))
     config = (folder / "config.toml").read_text()
@@ -411,6 +414,13 @@ def _corrupt(folder: Path, what: str) -> None:
         (folder / "best.json").write_text('{"gains": ')
     elif what == "best.json object":
         (folder / "best.json").write_text('{"gains": {}, "fitness": {}}')
+    elif what in ("best.json NaN gain", "best.json text gain", "best.json missing gain"):
+        best = json.loads((folder / "best.json").read_text())
+        if what == "best.json missing gain":
+            del best["gains"]["kw2"]
+        else:
+            best["gains"]["kp1"] = float("nan") if what == "best.json NaN gain" else "fast"
+        (folder / "best.json").write_text(json.dumps(best))  # json writes the NaN as Python reads it back
     elif what == "config":
         (folder / "config.toml").write_text("[learn\n")
     elif what == "no journal":
@@ -423,12 +433,15 @@ def _corrupt(folder: Path, what: str) -> None:
     ("journal table", "journal.sqlite is not a readable biped journal (no such table: evaluations)"),
     ("best.json", "best.json is not valid JSON (Expecting value"),
     ("best.json object", "it lacks the object 'summary'"),
+    ("best.json NaN gain", "gain kp1 in RUN/best.json (its 'gains' entry) must be finite, got nan"),
+    ("best.json text gain", "gain kp1 in RUN/best.json (its 'gains' entry)"),
+    ("best.json missing gain", "kw2"),
     ("config", "config.toml"),
     ("no journal", "holds a learning run without its journal.sqlite"),
 ])  # fmt: skip
 def test_a_corrupt_run_folder_is_one_line_and_exit_2(run_copy, what, fragment, capfd):
     _corrupt(run_copy, what)
-    assert_one_line_error(run_main(capfd, "report", run_copy), fragment)
+    assert_one_line_error(run_main(capfd, "report", run_copy), fragment.replace("RUN/", f"{run_copy}/"))
     assert not (run_copy / REPORT_NAME).exists()
 
 

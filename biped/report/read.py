@@ -199,6 +199,11 @@ def _read_best(path: Path) -> dict[str, Any]:
     for key in ("gains", "fitness", "summary"):
         if not isinstance(best.get(key), dict):
             raise BipedError(f"{path} is not a best.json written by biped learn (it lacks the object {key!r})")
+    from biped.control.gains import Gains
+
+    # the gains the report shows and walks a minute: a hand-edited or corrupt entry (a NaN, a string, a
+    # missing gain) is told in one line, as `biped walk --gains best.json` tells it, not drawn as a blank
+    Gains.from_mapping(best["gains"], source=f"{path} (its 'gains' entry)")
     if "verdict" not in best:
         best["verdict"] = verdict(best["summary"])
     start = best.get("start")
