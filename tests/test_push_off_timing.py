@@ -2,7 +2,6 @@
 
 import dataclasses
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -12,10 +11,11 @@ from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gain_set, load_gains
 from biped.errors import BipedError
-from biped.robot.mjcf import build_model
-from biped.robot.physics import LegState, Measurement, Physics
+from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
+
+from _replay import assert_the_controller_replays
 
 ON = dict(push_off_timing="stance-rate", push_off_timing_gain=1.5, push_off_timing_ref=1.2)
 
@@ -80,14 +80,7 @@ def test_the_controller_object_and_the_kernel_agree_with_the_push_off_timing_on(
     # the start phase off: it is a modulator of the simulation, which a bare Controller does not run
     gains, config, spec = _floor_start(push_off_timing="stance-rate", push_off_timing_gain=2.0, start_phase="off")
     traj = simulate(gains, duration=1.5, controller=config, spec=spec)
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
-    controller = Controller(gains, config=config, spec=spec)
-    for i in range(len(traj.time)):
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        assert np.array_equal(controller.step(physics.measure()), traj.torque[i]), i
+    assert_the_controller_replays(traj, gains, config, spec)
 
 
 def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is_learnable():
