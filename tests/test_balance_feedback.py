@@ -16,20 +16,14 @@ from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gains
 from biped.errors import BipedError
-from biped.robot.physics import LegState, Measurement
+from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-from _replay import assert_the_controller_replays
+from _controller import assert_the_controller_replays, leg
 
 ON = dict(balance_feedback="swing-hip", balance_cd=0.4, balance_cv=0.25)
 LEG = RobotSpec().thigh_length + RobotSpec().shank_length
-
-
-def leg(**kw):
-    values = dict.fromkeys(LegState._fields, 0.0)
-    values.update(kw)
-    return LegState(**values)
 
 
 def test_the_law_moves_the_gait_angle_with_the_hips_distance_and_speed():

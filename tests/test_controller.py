@@ -4,18 +4,14 @@ from biped.control.config import ControllerConfig
 from biped.control.controller import Controller
 from biped.control.fsm import FsmState, LegMode, Phase
 from biped.control.gains import load_gains
-from biped.robot.physics import LegState, Measurement
+from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
+
+from _controller import leg
 
 GAINS = load_gains("p0")
 CFG = ControllerConfig()
 DT = CFG.control_period
-
-
-def leg(**kw):
-    values = dict.fromkeys(LegState._fields, 0.0)
-    values.update(kw)
-    return LegState(**values)
 
 
 def measurement(right=None, left=None, com_z=0.65, torso_pitch=0.0, time=0.0):

@@ -8,17 +8,11 @@ from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gain_set, load_gains
 from biped.errors import BipedError
-from biped.robot.physics import LegState, Measurement
+from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-from _replay import assert_the_controller_replays
-
-
-def leg(**kw):
-    values = dict.fromkeys(LegState._fields, 0.0)
-    values.update(kw)
-    return LegState(**values)
+from _controller import assert_the_controller_replays, gain_set_parts, leg
 
 
 def test_the_pitched_law_by_hand():
@@ -110,10 +104,9 @@ def test_bad_values_are_one_line_errors(key, value, words):
 
 
 def test_the_controller_object_and_the_kernel_agree_with_toe_off_and_a_pitch():
-    gain_set = load_gain_set("robust-floor-start")  # the start phase off: a modulator, which a bare Controller lacks
-    config = ControllerConfig(**{**dict(gain_set.settings["controller"]), "start_phase": "off",
-                                 "push_off_end": "toe-off", "swing_foot_pitch": -0.05})  # fmt: skip
-    spec = RobotSpec(**gain_set.settings["robot"])
-    traj = simulate(gain_set.gains, duration=1.5, controller=config, spec=spec)
+    # the start phase off: a modulator, which a bare Controller lacks
+    gains, config, spec = gain_set_parts("robust-floor-start", start_phase="off", push_off_end="toe-off",
+                                         swing_foot_pitch=-0.05)  # fmt: skip
+    traj = simulate(gains, duration=1.5, controller=config, spec=spec)
     assert traj.summary["steps"] >= 2  # a push-off in the air was run
-    assert_the_controller_replays(traj, gain_set.gains, config, spec)
+    assert_the_controller_replays(traj, gains, config, spec)

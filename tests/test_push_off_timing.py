@@ -9,28 +9,14 @@ from biped.control import laws
 from biped.control.config import LEARNABLE, ControllerConfig
 from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
-from biped.control.gains import load_gain_set, load_gains
+from biped.control.gains import load_gains
 from biped.errors import BipedError
-from biped.robot.physics import LegState, Measurement
-from biped.robot.spec import RobotSpec
+from biped.robot.physics import Measurement
 from biped.sim.simulate import simulate
 
-from _replay import assert_the_controller_replays
+from _controller import assert_the_controller_replays, gain_set_parts, leg
 
 ON = dict(push_off_timing="stance-rate", push_off_timing_gain=1.5, push_off_timing_ref=1.2)
-
-
-def leg(**kw):
-    values = dict.fromkeys(LegState._fields, 0.0)
-    values.update(kw)
-    return LegState(**values)
-
-
-def _floor_start(**controller):
-    """robust-floor-start's gains and robot, its own controller table with ``controller`` on top."""
-    gain_set = load_gain_set("robust-floor-start")
-    config = ControllerConfig(**{**dict(gain_set.settings["controller"]), **controller})
-    return gain_set.gains, config, RobotSpec(**gain_set.settings.get("robot", {}))
 
 
 def test_the_law_by_hand():
@@ -65,7 +51,7 @@ def test_the_push_off_torque_is_law_3_with_the_moved_gain_tick_by_tick():
 
 def test_off_and_a_zero_gain_are_the_paper_law_bit_for_bit():
     assert ControllerConfig().push_off_timing == "off"
-    gains, config, spec = _floor_start()
+    gains, config, spec = gain_set_parts("robust-floor-start")
     base = simulate(gains, duration=3.0, controller=config, spec=spec)
     for same_config in (dataclasses.replace(config, push_off_timing_gain=5.0, push_off_timing_ref=0.3),  # off: unused
                         dataclasses.replace(config, push_off_timing="stance-rate", push_off_timing_gain=0.0)):  # fmt: skip
@@ -78,7 +64,8 @@ def test_off_and_a_zero_gain_are_the_paper_law_bit_for_bit():
 
 def test_the_controller_object_and_the_kernel_agree_with_the_push_off_timing_on():
     # the start phase off: it is a modulator of the simulation, which a bare Controller does not run
-    gains, config, spec = _floor_start(push_off_timing="stance-rate", push_off_timing_gain=2.0, start_phase="off")
+    gains, config, spec = gain_set_parts("robust-floor-start", push_off_timing="stance-rate", push_off_timing_gain=2.0,
+                                         start_phase="off")
     traj = simulate(gains, duration=1.5, controller=config, spec=spec)
     assert_the_controller_replays(traj, gains, config, spec)
 

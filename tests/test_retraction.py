@@ -11,19 +11,13 @@ from biped.control.controller import Controller, ControllerSnapshot
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gain_set, load_gains
 from biped.errors import BipedError
-from biped.robot.physics import LegState, Measurement
+from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-from _replay import assert_the_controller_replays
+from _controller import assert_the_controller_replays, leg
 
 ON = dict(retraction="release", retraction_rate=2.0, retraction_delay=0.006)
-
-
-def leg(**kw):
-    values = dict.fromkeys(LegState._fields, 0.0)
-    values.update(kw)
-    return LegState(**values)
 
 
 def test_the_law_holds_the_gait_angle_until_the_onset_then_moves_it_back_at_the_rate():

@@ -10,28 +10,15 @@ from biped.control import laws
 from biped.control.config import LEARNABLE, ControllerConfig
 from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
-from biped.control.gains import load_gain_set, load_gains
+from biped.control.gains import load_gains
 from biped.errors import BipedError
-from biped.robot.physics import LegState, Measurement
+from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-from _replay import assert_the_controller_replays
+from _controller import assert_the_controller_replays, gain_set_parts, leg
 
 ON = dict(swing_timing="stance-rate", swing_timing_gain=4.0, swing_timing_gain_below=-2.0, swing_timing_ref=1.2)
-
-
-def leg(**kw):
-    values = dict.fromkeys(LegState._fields, 0.0)
-    values.update(kw)
-    return LegState(**values)
-
-
-def _floor_start(**controller):
-    """robust-floor-start's gains and robot, its own controller table with ``controller`` on top."""
-    gain_set = load_gain_set("robust-floor-start")
-    config = ControllerConfig(**{**dict(gain_set.settings["controller"]), **controller})
-    return gain_set.gains, config, RobotSpec(**gain_set.settings.get("robot", {}))
 
 
 def test_the_laws_by_hand():
@@ -82,7 +69,7 @@ def test_the_swing_hip_torque_is_law_4_with_the_moved_speed_setpoint_tick_by_tic
 
 def test_off_and_a_zero_gain_are_the_paper_law_bit_for_bit():
     assert ControllerConfig().swing_timing == "off"
-    gains, config, spec = _floor_start()
+    gains, config, spec = gain_set_parts("robust-floor-start")
     base = simulate(gains, duration=3.0, controller=config, spec=spec)
     for same_config in (dataclasses.replace(config, swing_timing_gain=5.0, swing_timing_gain_below=1.0, swing_timing_ref=0.3),  # off: unused
                         dataclasses.replace(config, swing_timing="stance-rate", swing_timing_gain=0.0)):  # fmt: skip
@@ -95,8 +82,8 @@ def test_off_and_a_zero_gain_are_the_paper_law_bit_for_bit():
 
 def test_the_controller_object_and_the_kernel_agree_with_the_swing_timing_on():
     # the start phase off: it is a modulator of the simulation, which a bare Controller does not run
-    gains, config, spec = _floor_start(swing_timing="stance-energy", swing_timing_gain=3.0, swing_timing_gain_below=-1.0,
-                                       start_phase="off")
+    gains, config, spec = gain_set_parts("robust-floor-start", swing_timing="stance-energy", swing_timing_gain=3.0,
+                                         swing_timing_gain_below=-1.0, start_phase="off")
     traj = simulate(gains, duration=1.5, controller=config, spec=spec)
     assert_the_controller_replays(traj, gains, config, spec)
 

@@ -17,16 +17,12 @@ from biped.control.gains import NAMES, Gains, load_gains
 from biped.robot.physics import LegState, Measurement
 from biped.sim.simulate import simulate
 
+from _controller import leg
+
 ZERO = Gains.from_vector([0.0] * len(NAMES))
 #: Zero feedback, and a gait angle the swing thigh (at 0) has not reached, so the tick
 #: stays in BALANCE and its support ankle law (1) runs under the tipping bounds.
 BASE = ZERO.replace(theta_sp2=0.3)
-
-
-def leg(**kw) -> LegState:
-    values = dict.fromkeys(LegState._fields, 0.0)
-    values.update(kw)
-    return LegState(**values)
 
 
 def step(gains: Gains, support: LegState, *, config: ControllerConfig | None = None, phase=Phase.BALANCE):

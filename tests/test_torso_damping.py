@@ -15,7 +15,7 @@ from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-from _replay import assert_the_controller_replays
+from _controller import assert_the_controller_replays
 
 DAMPED = ControllerConfig(torso_damping=2.0)
 

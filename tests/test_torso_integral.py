@@ -9,7 +9,7 @@ from biped.errors import BipedError
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-from _replay import assert_the_controller_replays
+from _controller import assert_the_controller_replays
 
 WALK = ControllerConfig(torso_integral="walk")
 
