@@ -31,7 +31,6 @@ Usage: python benchmarks/envs.py [--repeats N] [--samples N]
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import statistics
 import time

@@ -18,7 +18,6 @@ Usage: python benchmarks/fitness_constants.py [--samples 300] [--around p0]
 from __future__ import annotations
 
 import argparse
-import json
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np

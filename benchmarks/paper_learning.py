@@ -15,7 +15,6 @@ cache (the compile).  Prints JSON.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import subprocess

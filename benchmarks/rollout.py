@@ -26,7 +26,6 @@ Usage: python benchmarks/rollout.py [--repeats N]
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import statistics
 import time

@@ -14,7 +14,6 @@ Usage: python benchmarks/scaling.py [--items 96] [--no-ray]
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import time

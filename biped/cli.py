@@ -140,8 +140,6 @@ def _with_terrain(sim, floor_steps, rough):
     """``sim`` with the command line's --floor-step edges added to its [terrain] and --rough set (None: as it is)."""
     import dataclasses
 
-    from biped.sim.terrain import Terrain
-
     if not floor_steps and rough is None:
         return sim
     terrain = sim.terrain

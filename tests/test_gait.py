@@ -12,7 +12,6 @@ import math
 import numpy as np
 import pytest
 
-from biped.sim import gait
 from biped.task import GaitTask
 from biped.sim.gait import (
     MIN_COT_DISTANCE,

@@ -14,7 +14,6 @@ from biped.experiments.sampling import ROUGH_SEED_LOW, SampleRunner, SamplingCon
 from biped.sim.axes import combined, step_at
 from biped.sim.config import SimConfig
 from biped.sim.simulate import simulate
-from biped.sim.terrain import Terrain
 
 from tests._cli import assert_one_line_error, run_main
 

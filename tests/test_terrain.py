@@ -10,7 +10,7 @@ from biped import simulate
 from biped.control.config import ControllerConfig
 from biped.errors import BipedError
 from biped.robot.spec import RobotSpec
-from biped.sim.initial import InitialCondition, apply_initial_condition
+from biped.sim.initial import InitialCondition
 from biped.sim.runtime import EpisodeRuntime, world_model
 from biped.sim.terrain import FLAT_START, Terrain, check_terrain
 
