@@ -83,15 +83,22 @@ class MFPTEstimate:
         return self.falls / self.steps if self.steps else float("nan")
 
     def __str__(self) -> str:
-        pct = f"{100 * self.confidence:g} %"
         tail = f"{self.episodes} walks, {self.falls} falls, {self.steps} steps at risk"
         if self.warmup:
             tail += f" after the first {self.warmup} of each, {self.start_falls} start falls"
         if self.steps == 0:
             return f"MFPT unknown: no step at risk ({tail})"
+        return f"MFPT {self.phrase(tail, '; ')}"
+
+    def phrase(self, counts: str, sep: str = ", ") -> str:
+        """The estimate in words, ``counts`` closing its parenthesis after ``sep``: "X steps (95 % interval
+        L–H, counts)" or, when no walk fell, ">= L steps (one-sided 95 % bound, counts)".  Both this class's
+        ``str`` and the rough-ground result's line (:mod:`biped.experiments.metastability`) are made here."""
+        pct = f"{100 * self.confidence:g} %"
+        low = format_steps(self.low, math.floor)
         if self.lower_bound_only:
-            return f"MFPT >= {format_steps(self.low, math.floor)} steps (one-sided {pct} bound; {tail})"
-        return f"MFPT {format_steps(self.estimate)} steps ({pct} interval {format_steps(self.low, math.floor)}–{format_steps(self.high, math.ceil)}; {tail})"
+            return f">= {low} steps (one-sided {pct} bound{sep}{counts})"
+        return f"{format_steps(self.estimate)} steps ({pct} interval {low}\u2013{format_steps(self.high, math.ceil)}{sep}{counts})"
 
     def to_dict(self) -> dict:
         """Plain JSON types: the infinite and unknown ends are None."""

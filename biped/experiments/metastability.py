@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from biped.analysis.metastability import HazardTest, MFPTEstimate, constant_hazard_test, estimate_mfpt, format_steps
+from biped.analysis.metastability import HazardTest, MFPTEstimate, constant_hazard_test, estimate_mfpt
 from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_count, check_finite_number
 from biped.sim import limits
@@ -121,18 +121,15 @@ class MetastabilityResult:
 
     def __str__(self) -> str:
         e = self.estimate
-        pct = f"{100 * e.confidence:g} %"
         head = f"MFPT on ±{self.height:g} m rough ground:"
         counts = f"{e.episodes} walks, {e.falls} falls"
         if e.warmup:
             counts += f" after the first {e.warmup} steps, {e.start_falls} before"
         if e.steps == 0:
             return f"{head} unknown, no step at risk ({counts})"
-        low, high, mid = (format_steps(v, r) for v, r in ((e.low, math.floor), (e.high, math.ceil), (e.estimate, round)))
-        if e.lower_bound_only:
-            counts = counts if e.start_falls else f"{e.episodes} walks, none fell"
-            return f"{head} >= {low} steps (one-sided {pct} bound, {counts})"
-        return f"{head} {mid} steps ({pct} interval {low}\u2013{high}, {counts})"
+        if e.lower_bound_only and not e.start_falls:
+            counts = f"{e.episodes} walks, none fell"
+        return f"{head} {e.phrase(counts)}"
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON types (the ``metastability`` entry of ``robustness.json``)."""
