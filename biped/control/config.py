@@ -249,6 +249,28 @@ class ControllerConfig:
         doc="Push-off timing: the support leg's rate at and above which law (3) is the paper's; 1.2 rad/s as "
         "swing_timing_ref (robust-floor-start's support-leg rate in mid-stance). Not learnable.",
     )
+    # --- beyond the paper: the new support ankle active in LOADING (off by default) ---
+    loading_ankle: str = setting(
+        "off", unit="",
+        doc='"stance-rate": in LOADING, while the new support foot is flat (heel and toe above contact_threshold), '
+        "its ankle pushes the leg forward by loading_ankle_gain max(loading_ankle_ref - r, 0) N m of "
+        "dorsiflexion, r the support leg's lean rate, bounded as eq. (1)'s (support_ankle_dorsi_limit and, with "
+        'support_ankle_bound "load", the centre of pressure kept on the sole; biped.control.laws.loading_ankle). '
+        "After a backward push the leg stalls behind vertical in LOADING with its foot flat and loaded while the "
+        'trailing foot is already in the air. "off": the paper\'s passive ankle until Support Ready '
+        "(docs/explanation/research/swing_timing.md section 7).",
+    )
+    loading_ankle_gain: float = setting(
+        0.0, unit="N m/(rad/s)",
+        doc="Loading ankle: dorsiflexion torque per rad/s of the support leg's rate below loading_ankle_ref. "
+        "Learnable ([learn] variables); any finite value is taken, a negative one acting as 0 (the ankle pushes a "
+        "stalled leg forward, never back).",
+    )
+    loading_ankle_ref: float = setting(
+        1.0, unit="rad/s",
+        doc="Loading ankle: the support leg's rate at and above which the ankle stays passive in LOADING. Not "
+        "learnable (it and the gain trade against each other).",
+    )
     # --- beyond the paper: the swing foot's clearance on uneven ground (off by default) ---
     push_off_end: str = setting(
         "ready", unit="",
@@ -329,6 +351,7 @@ class ControllerConfig:
         _check_retraction(self)
         _check_swing_timing(self)
         _check_push_off_timing(self)
+        _check_loading_ankle(self)
         _check_foot_fields(self)
         _check_start_phase(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
@@ -339,7 +362,7 @@ class ControllerConfig:
         for field in dataclasses.fields(self):
             if (field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS
                     or field.name in SWING_TIMING_FIELDS or field.name in FOOT_FIELDS
-                    or field.name in PUSH_OFF_TIMING_FIELDS):
+                    or field.name in PUSH_OFF_TIMING_FIELDS or field.name in LOADING_ANKLE_FIELDS):
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
                               "step_feedback", "torso_damping"):
@@ -367,6 +390,7 @@ class ControllerConfig:
                and (f.name not in START_FIELDS or self.start_phase != "off")
                and (f.name not in SWING_TIMING_FIELDS or self.swing_timing != "off")
                and (f.name not in PUSH_OFF_TIMING_FIELDS or self.push_off_timing != "off")
+               and (f.name not in LOADING_ANKLE_FIELDS or self.loading_ankle != "off")
                and (f.name not in FOOT_FIELDS or getattr(self, f.name) != FOOT_FIELDS[f.name])}  # fmt: skip
         if self.step_feedback is not None:
             out["step_feedback"] = self.step_feedback.to_dict()
@@ -419,6 +443,22 @@ def _check_push_off_timing(config: ControllerConfig) -> None:
         raise BipedError(f"controller.push_off_timing must be one of {', '.join(map(repr, PUSH_OFF_TIMING_MODES))}, "
                          f"got {config.push_off_timing!r}")  # fmt: skip
     for name in PUSH_OFF_TIMING_FIELDS[1:]:
+        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
+
+
+#: The loading ankle's modes, in the order of the compiled controller's code (0 off).
+LOADING_ANKLE_MODES = ("off", "stance-rate")
+#: The loading ankle's fields, checked by :func:`_check_loading_ankle`; :meth:`ControllerConfig.to_dict` leaves them
+#: out while it is off (added after runs were journalled: an older run's identity is unchanged).
+LOADING_ANKLE_FIELDS = ("loading_ankle", "loading_ankle_gain", "loading_ankle_ref")
+
+
+def _check_loading_ankle(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the loading ankle's fields of ``config``."""
+    if config.loading_ankle not in LOADING_ANKLE_MODES:
+        raise BipedError(f"controller.loading_ankle must be one of {', '.join(map(repr, LOADING_ANKLE_MODES))}, "
+                         f"got {config.loading_ankle!r}")  # fmt: skip
+    for name in LOADING_ANKLE_FIELDS[1:]:
         object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
 
 
@@ -511,5 +551,7 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: them by 0.3, where the gains move by 0.75 % of their values.
 #: The push-off timing's gain has a floor of 4 s/rad (a unit of 1): a stalled support leg is about 1 rad/s short
 #: of the reference, so 1 s/rad doubles its push-off; sigma0 0.03 then steps it by 0.03.
+#: The loading ankle's gain has a floor of 8 N m/(rad/s) (a unit of 2): a stalled leg is 0.5-1 rad/s short of the
+#: reference and the flat foot has about 3 N m of dorsiflexion to give, so gains of a few N m/(rad/s) use it.
 LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 40.0,
-                             "swing_timing_gain_below": 40.0, "push_off_timing_gain": 4.0}
+                             "swing_timing_gain_below": 40.0, "push_off_timing_gain": 4.0, "loading_ankle_gain": 8.0}

@@ -14,7 +14,7 @@ import dataclasses
 
 from biped.control import events as ev
 from biped.control import tick as T
-from biped.control.config import PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES, ControllerConfig
+from biped.control.config import LOADING_ANKLE_MODES, PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES, ControllerConfig
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains
 from biped.control.layout import LEG, LEG_FIELDS, MEASUREMENT, PARAMS, STATE
@@ -112,6 +112,9 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.push_off_timing] = float(PUSH_OFF_TIMING_MODES.index(config.push_off_timing))
     p[P.push_off_timing_gain] = config.push_off_timing_gain
     p[P.push_off_timing_ref] = config.push_off_timing_ref
+    p[P.loading_ankle] = float(LOADING_ANKLE_MODES.index(config.loading_ankle))
+    p[P.loading_ankle_gain] = config.loading_ankle_gain
+    p[P.loading_ankle_ref] = config.loading_ankle_ref
     return p
 
 

@@ -306,3 +306,27 @@ def push_off_gain(kpo: float, rate: float, gain: float, ref: float) -> float:
       The effective push-off gain (N m/rad).
     """
     return kpo * max(1.0 + gain * max(ref - rate, 0.0), 0.0)
+
+
+@jitable
+def loading_ankle(rate: float, gain: float, ref: float) -> float:
+    """Beyond the paper: the new support ankle in LOADING pushes its leg forward when the leg rotates too slowly.
+
+    ``tau = -gain max(ref - rate, 0)``: a dorsiflexion torque (negative, toe up: on a planted foot it pushes
+    the leg forward, the sense of eq. (1)) proportional to how far the support leg's lean rate is below
+    ``ref``; 0 at or above it, so an unpushed stance that rotates fast enough keeps the paper's passive
+    ankle.  After a backward push the leg stalls behind vertical in LOADING with its foot flat and loaded
+    (about 100 N) while the trailing foot has left the ground (docs/explanation/research/swing_timing.md
+    section 7); this is the torque at a foot on the ground.  The tick bounds it as eq. (1)'s (the "load"
+    bound keeps the centre of pressure on the sole) and applies it only while the foot is flat.
+
+    Args:
+      rate: the support leg's lean rate (rad/s, forward positive).
+      gain: N m/(rad/s); a negative one acts as 0 (a learned gain may cross zero; the ankle never pushes
+        the leg back).
+      ref: rad/s.
+
+    Returns:
+      Ankle plantarflexion torque (N m, so <= 0 here), before the bounds.
+    """
+    return -max(gain, 0.0) * max(ref - rate, 0.0)

@@ -132,6 +132,10 @@ PARAMS = Layout("Params", [
     "push_off_timing",  # 0.0 off, 1.0 "stance-rate"
     "push_off_timing_gain",  # s/rad, the fraction of kpo added per rad/s below push_off_timing_ref
     "push_off_timing_ref",  # rad/s
+    # beyond the paper: the new support ankle active in LOADING (laws.loading_ankle)
+    "loading_ankle",  # 0.0 off, 1.0 "stance-rate"
+    "loading_ankle_gain",  # N m/(rad/s), dorsiflexion per rad/s below loading_ankle_ref
+    "loading_ankle_ref",  # rad/s
 ])  # fmt: skip
 
 RECORD = Layout("Record", [

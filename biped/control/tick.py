@@ -32,7 +32,9 @@ passed (:func:`~biped.control.laws.retraction`), tracked by
 :func:`~biped.control.laws.swing_hip_tracking` instead of eq. (4).  With ``[controller] swing_timing``
 on (beyond the paper, off by default), eq. (4)'s swing-speed setpoint ``omega_sp2`` moves with the
 support leg's rotation rate (:func:`swing_speed`); with ``[controller] push_off_timing`` on, eq. (3)'s
-gain ``kpo`` grows as the new support leg rotates slower than a reference (:func:`push_off_gain`).
+gain ``kpo`` grows as the new support leg rotates slower than a reference (:func:`push_off_gain`); with
+``[controller] loading_ankle`` on, the new support ankle, passive in LOADING in the paper's FSM, pushes its
+leg forward while its foot is flat and the leg rotates slower than a reference (:func:`loading_ankle`).
 
 The integral terms belong to roles (support hip, swing hip, swing ankle), so
 an integrator starts from zero whenever a joint takes a new role: both hips
@@ -130,6 +132,35 @@ def push_off_gain(meas, sup: int, p) -> float:
     if p[P.push_off_timing] > 0.0:
         return laws.push_off_gain(p[P.kpo], meas[sup + L.leg_rate], p[P.push_off_timing_gain], p[P.push_off_timing_ref])
     return p[P.kpo]
+
+
+@jitable
+def support_ankle_bounds(meas, sup: int, p) -> tuple[float, float]:
+    """The support ankle's motor bounds (dorsi, plantar) in N m: the constant limits, and with the "load" bound
+    (``[controller] support_ankle_bound``) those that keep the centre of pressure on the sole (:func:`tipping_bounds`)."""
+    dorsi, plantar = p[P.dorsi], p[P.plantar]
+    if p[P.load_bound] > 0.0:
+        dorsi, plantar = tipping_bounds(
+            meas[sup + L.heel_force] + meas[sup + L.toe_force], meas[sup + L.ankle], meas[sup + L.ankle_rate],
+            dorsi, plantar, p[P.cop_margin], p[P.toe_lever], p[P.heel_lever],
+            p[P.ankle_stiffness], p[P.ankle_damping],
+        )  # fmt: skip
+    return dorsi, plantar
+
+
+@jitable
+def loading_ankle(meas, sup: int, p) -> tuple[float, bool]:
+    """The new support ankle's torque in LOADING (N m) and whether a bound clipped it.
+
+    ``[controller] loading_ankle`` (beyond the paper, off by default: the ankle is passive, 0): while the
+    support foot is flat (heel and toe above the contact threshold), :func:`~biped.control.laws.loading_ankle`
+    on the support leg's lean rate, bounded as eq. (1)'s (:func:`support_ankle_bounds`); 0 while it is not.
+    """
+    if p[P.loading_ankle] > 0.0 and meas[sup + L.heel_force] > p[P.contact] and meas[sup + L.toe_force] > p[P.contact]:
+        torque = laws.loading_ankle(meas[sup + L.leg_rate], p[P.loading_ankle_gain], p[P.loading_ankle_ref])
+        dorsi, plantar = support_ankle_bounds(meas, sup, p)
+        return clip(torque, -dorsi, plantar), torque < -dorsi or torque > plantar
+    return 0.0, False
 
 
 @jitable
@@ -233,7 +264,9 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
             p[P.kp2], p[P.ki2], p[P.kw2], gait_angle(meas, sup, p), swing_speed(meas, sup, p), dt,
         )  # fmt: skip
     if phase == LOADING:
-        ankle_sup = 0.0  # landing: passive until Support Ready
+        ankle_sup = 0.0  # landing: passive until Support Ready (the paper's)
+        if p[P.loading_ankle] > 0.0:  # loading_ankle: beyond the paper, off by default
+            ankle_sup, tipping = loading_ankle(meas, sup, p)
         if p[P.push_off_toe_off] > 0.0 and meas[swg + L.heel_force] + meas[swg + L.toe_force] <= p[P.contact]:
             # push_off_end "toe-off" (beyond the paper, off by default): nothing to push against in the air
             ankle_swg, st[S.i_swing_ankle] = swing_ankle(meas, swg, st, p, dt)
@@ -242,13 +275,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     else:
         if phase == BALANCE:
             ankle_sup = laws.support_ankle(meas[sup + L.leg], meas[sup + L.leg_rate], p[P.ka1], p[P.kw1])
-            dorsi, plantar = p[P.dorsi], p[P.plantar]
-            if p[P.load_bound] > 0.0:
-                dorsi, plantar = tipping_bounds(
-                    meas[sup + L.heel_force] + meas[sup + L.toe_force], meas[sup + L.ankle], meas[sup + L.ankle_rate],
-                    dorsi, plantar, p[P.cop_margin], p[P.toe_lever], p[P.heel_lever],
-                    p[P.ankle_stiffness], p[P.ankle_damping],
-                )  # fmt: skip
+            dorsi, plantar = support_ankle_bounds(meas, sup, p)
             # Clipped only if the command lies beyond a bound: a bound of 0 (a foot
             # without load) does not clip a command of 0.
             tipping = ankle_sup < -dorsi or ankle_sup > plantar
