@@ -62,6 +62,13 @@ def test_printed_ends_round_outward():
     assert [ms.format_steps(x, math.floor) for x in (34.69, 5.999, 0.1234, 100.9, math.inf)] == ["34.6", "5.99", "0.123", "100", "inf"]
     assert [ms.format_steps(x, math.ceil) for x in (34.61, 5.001, 100.1)] == ["34.7", "5.01", "101"]
     assert ms.format_steps(19.25) == "19.2" and ms.format_steps(1.0) == "1"
+    assert ms.format_steps(0.0, math.floor) == "0"  # a lower end of no steps: no log10 of 0
+
+
+@pytest.mark.parametrize("confidence", [0.0, 1.0, -0.5, 1.5])
+def test_a_confidence_outside_the_open_unit_interval_is_refused(confidence):
+    with pytest.raises(BipedError, match=r"confidence must lie in \(0, 1\), got"):
+        ms.estimate_mfpt([20, 30], [True, True], confidence=confidence)
 
 
 def test_to_dict_is_json_with_none_for_no_bound():
@@ -206,6 +213,11 @@ def test_censored_walks_after_a_warmup_estimate_the_metastable_mfpt():
     e = ms.estimate_mfpt(steps, fell, warmup=10)
     assert e.censored and e.low <= metastable <= e.high
     assert e.estimate == pytest.approx(metastable, rel=0.05)
+
+
+def test_a_chain_with_impossible_transitions_is_a_chain():
+    # 0 -> 1 surely, 1 falls with 0.5 or stays: from 1, 2 steps; from 0, one more (zeros are probabilities too)
+    assert ms.mfpt_of_chain([[0.0, 1.0], [0.0, 0.5]]) == pytest.approx([3.0, 2.0])
 
 
 def test_a_chain_that_never_falls_is_refused():
