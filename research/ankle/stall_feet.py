@@ -39,7 +39,10 @@ def run(controller: dict, phase: float, impulse: float, verbose: bool) -> dict:
     gain_set = load_gain_set("robust-floor-start")
     config = ControllerConfig(**{**dict(gain_set.settings["controller"]), **controller})
     spec = RobotSpec(**gain_set.settings.get("robot", {}))
-    t_k, period, _, _ = step_at(simulate(gain_set.gains, duration=8.0, controller=config, spec=spec), 5)
+    at = step_at(simulate(gain_set.gains, duration=8.0, controller=config, spec=spec), 5)
+    if at is None:
+        raise SystemExit(f"the unpushed walk with {controller} takes no 6 steps in 8 s (it falls): no push time")
+    t_k, period, _, _ = at
     push = t_k + phase * period
     traj = simulate(gain_set.gains, duration=8.0, controller=config, spec=spec, push=(push, impulse))
     model = build_model(spec)
