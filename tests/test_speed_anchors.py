@@ -52,6 +52,8 @@ def test_the_structure_of_a_gain_set_and_its_defaults():
          ["push_off_end 'ready'", "this controller 'toe-off'"]),
         ({"balance_feedback": "swing-hip", "push_off_timing": "stance-rate"}, [{"speed": 0.64, "gains": "sturdy"}],
          ["push_off_timing 'off'", "this controller 'stance-rate'"]),
+        ({"balance_feedback": "swing-hip", "loading_ankle": "stance-rate"}, [{"speed": 0.64, "gains": "sturdy"}],
+         ["loading_ankle 'off'", "this controller 'stance-rate'"]),
         ({}, [{"gains": "sturdy"}], ["speed_anchors[0] is missing 'speed'"]),
         ({}, [{"speed": 0.6, "gains": "sturdy", "kp1": 3.0}], ["unknown key 'kp1' beside 'gains'"]),
         ({}, [{"speed": 0.6, "gains": "no-such-set"}], ["speed_anchors[0].gains", "no gains named 'no-such-set'"]),

@@ -11,15 +11,22 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 
 import numpy as np
 
+from biped.control.config import ControllerConfig
 from biped.control.fsm import LegMode
+from biped.control.gains import load_gain_set
+from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-sys.path.insert(0, "tests")
-from _controller import gain_set_parts  # noqa: E402
+
+
+def gain_set_parts(name: str, **controller):
+    """A shipped gain set's gains and robot, and its own controller table with ``controller`` on top."""
+    gain_set = load_gain_set(name)
+    config = ControllerConfig(**{**dict(gain_set.settings["controller"]), **controller})
+    return gain_set.gains, config, RobotSpec(**gain_set.settings.get("robot", {}))
 
 
 def main(argv=None) -> None:
