@@ -58,6 +58,9 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "(phases 0.05, 0.2, 0.35) and at 0.7, with the torso damping learned", "upright-c.toml"),
         Experiment("upright-d", "stage D (issue 17): upright-c learned against pushes of +-1.5 and +-2.5 N s at phases "
                    "0 to 0.375 of the step and at 0.7", "upright-d.toml"),
+        Experiment("upright-e", "stage E (issue 17, target 1): upright-e-start (upright-d with theta_sp3 0.05 and a start "
+                   "phase leaning the torso forward) learned on upright-d's training set with the upright term weighted 3",
+                   "upright-e.toml"),
         Experiment("robust-retract", "robust-v1 re-learned with swing-leg retraction on (2 rad/s) and floor steps of "
                    "-3 and +2 cm in its training set; not shipped as a gain set (docs/explanation/retraction.md)",
                    "robust-retract.toml"),
