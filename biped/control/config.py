@@ -271,6 +271,29 @@ class ControllerConfig:
         doc="Loading ankle: the support leg's rate at and above which the ankle stays passive in LOADING. Not "
         "learnable (it and the gain trade against each other).",
     )
+    # --- beyond the paper: the push-off set by the previous step's duration (off by default) ---
+    push_off_step: str = setting(
+        "off", unit="",
+        doc='"duration": at every support exchange, law (3)\'s gain kpo is moved for the step that follows by '
+        "clip(push_off_step_gain (T - push_off_step_ref), -push_off_step_limit, push_off_step_limit), T the "
+        "duration of the step that just ended, kpo held at 0 or more (biped.control.push_off_step, a modulator: "
+        "the compiled tick is unchanged). With a negative gain a slowed step on rough ground is followed by a "
+        "softer push-off. \"off\": kpo as it is (docs/explanation/research/rough.md section 7).",
+    )
+    push_off_step_gain: float = setting(
+        0.0, unit="N m/rad per s",
+        doc="Push-off step: kpo's offset per s the previous step lasted beyond push_off_step_ref (-60: a step "
+        "0.1 s slow takes 6 N m/rad off the next push-off). Any finite value.",
+    )
+    push_off_step_ref: float = setting(
+        0.66, unit="s",
+        doc="Push-off step: the step duration after which kpo is unchanged (> 0); 0.66 s is robust-floor-start's "
+        "mean step on +-1 cm rough ground with the swing-foot clearance (0.662 s without a toe stub).",
+    )
+    push_off_step_limit: float = setting(
+        8.0, unit="N m/rad",
+        doc="Push-off step: the largest offset either way (> 0); 8 N m/rad is 57 % of robust-floor-start's kpo.",
+    )
     # --- beyond the paper: the swing foot's clearance on uneven ground (off by default) ---
     push_off_end: str = setting(
         "ready", unit="",
@@ -353,6 +376,7 @@ class ControllerConfig:
         _check_push_off_timing(self)
         _check_loading_ankle(self)
         _check_foot_fields(self)
+        _check_push_off_step(self)
         _check_start_phase(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
             object.__setattr__(self, "step_feedback", None)
@@ -360,6 +384,8 @@ class ControllerConfig:
             object.__setattr__(self, "step_feedback", StepFeedbackConfig.from_mapping(self.step_feedback))
         _check_speed_fields(self)
         for field in dataclasses.fields(self):
+            if field.name in PUSH_OFF_STEP_FIELDS:
+                continue
             if (field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS
                     or field.name in SWING_TIMING_FIELDS or field.name in FOOT_FIELDS
                     or field.name in PUSH_OFF_TIMING_FIELDS or field.name in LOADING_ANKLE_FIELDS):
@@ -391,10 +417,27 @@ class ControllerConfig:
                and (f.name not in SWING_TIMING_FIELDS or self.swing_timing != "off")
                and (f.name not in PUSH_OFF_TIMING_FIELDS or self.push_off_timing != "off")
                and (f.name not in LOADING_ANKLE_FIELDS or self.loading_ankle != "off")
+               and (f.name not in PUSH_OFF_STEP_FIELDS or self.push_off_step != "off")
                and (f.name not in FOOT_FIELDS or getattr(self, f.name) != FOOT_FIELDS[f.name])}  # fmt: skip
         if self.step_feedback is not None:
             out["step_feedback"] = self.step_feedback.to_dict()
         return out
+
+
+#: The push-off step law's fields, checked by :func:`_check_push_off_step`; :meth:`ControllerConfig.to_dict`
+#: leaves them out while it is off (added after runs were journalled: an older run's identity is unchanged).
+PUSH_OFF_STEP_FIELDS = ("push_off_step", "push_off_step_gain", "push_off_step_ref", "push_off_step_limit")
+
+
+def _check_push_off_step(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the push-off step law's fields of ``config``."""
+    if config.push_off_step not in ("off", "duration"):
+        raise BipedError(f"controller.push_off_step must be 'off' or 'duration', got {config.push_off_step!r}")
+    for name in PUSH_OFF_STEP_FIELDS[1:]:
+        value = check_finite_number(getattr(config, name), f"controller.{name}")
+        if name != "push_off_step_gain" and value <= 0:
+            raise BipedError(f"controller.{name} must be > 0, got {value:g}")
+        object.__setattr__(config, name, value)
 
 
 #: Retraction's fields, checked by :func:`_check_retraction`; :meth:`ControllerConfig.to_dict` leaves them

@@ -24,6 +24,7 @@ from biped.control import modulation
 from biped.control.config import ControllerConfig
 from biped.control.gains import Gains
 from biped.control.modulation import Modulator
+from biped.control.push_off_step import push_off_step_modulator
 from biped.control.speed import SpeedModulator, speed_modulator
 from biped.control.start_phase import StartPhaseModulator, start_phase_modulator
 from biped.control.step_feedback import StepFeedback
@@ -130,8 +131,8 @@ class ConfigModulators:
     Attributes:
       speed: ``[controller] speed``'s modulator (None: no commanded speed).
       start_phase: ``[controller] start_phase``'s (None: off, or a walk restarted from a saved state).
-      chain: step feedback, the caller's own modulators, the speed and the start phase, in that order
-        (:func:`biped.control.modulation.chain`; None: no hook is called, bit for bit).
+      chain: step feedback, the push-off step law, the caller's own modulators, the speed and the start
+        phase, in that order (:func:`biped.control.modulation.chain`; None: no hook is called, bit for bit).
     """
 
     speed: SpeedModulator | None
@@ -154,7 +155,8 @@ def config_modulators(config: ControllerConfig, spec, extra: Modulator | Sequenc
     start phase.  ``spec``: the :class:`~biped.robot.spec.RobotSpec` (its link lengths, for the speed)."""
     speed = speed_modulator(config, spec)
     start_phase = start_phase_modulator(config) if fresh_start else None
-    return ConfigModulators(speed, start_phase, modulation.chain(step_feedback(config), extra, speed, start_phase))
+    return ConfigModulators(speed, start_phase, modulation.chain(step_feedback(config), push_off_step_modulator(config),
+                                                                 extra, speed, start_phase))  # fmt: skip
 
 
 def schedule(traj: Trajectory) -> tuple:
