@@ -271,6 +271,32 @@ class ControllerConfig:
         doc="Loading ankle: the support leg's rate at and above which the ankle stays passive in LOADING. Not "
         "learnable (it and the gain trade against each other).",
     )
+    # --- beyond the paper: the swing leg's target tied to the support leg's lean (off by default) ---
+    mirror_step: str = setting(
+        "off", unit="",
+        doc='"stance-lean": while the support leg turns slower than mirror_step_ref, the swing hip\'s gait angle '
+        "(after the balance feedback) is capped at mirror_step_gain |lean| + mirror_step_offset, lean the support "
+        "leg's (biped.control.laws.mirror_step): after a stall the swing foot lands about as far ahead as the hip "
+        "is past the rear foot, and while the hip is still behind its foot a straight swing leg stays clear of the "
+        'ground (its angle above |lean|). "off": the gait angle as it is '
+        "(docs/explanation/research/swing_timing.md section 8).",
+    )
+    mirror_step_gain: float = setting(
+        1.0, unit="rad/rad",
+        doc="Mirror step: the cap's rise per rad of the support leg's |lean| (1: the swing leg mirrors the support "
+        "leg). Learnable ([learn] variables); any finite value.",
+    )
+    mirror_step_offset: float = setting(
+        0.25, unit="rad",
+        doc="Mirror step: the cap with the support leg vertical (0.25 rad lifts a straight 0.55 m swing leg's foot "
+        "0.017 m over the support foot's level). Learnable ([learn] variables); any finite value.",
+    )
+    mirror_step_ref: float = setting(
+        0.8, unit="rad/s",
+        doc="Mirror step: the support leg's lean rate at and above which the gait angle is not capped (with the "
+        "defaults the cap never binds in robust-floor-start's unpushed walk after its first 3 s: "
+        "research/mirror/unpushed_use.py). Not learnable.",
+    )
     # --- beyond the paper: the push-off set by the previous step's duration (off by default) ---
     push_off_step: str = setting(
         "off", unit="",
@@ -375,6 +401,7 @@ class ControllerConfig:
         _check_swing_timing(self)
         _check_push_off_timing(self)
         _check_loading_ankle(self)
+        _check_mirror_step(self)
         _check_foot_fields(self)
         _check_push_off_step(self)
         _check_start_phase(self)
@@ -388,7 +415,8 @@ class ControllerConfig:
                 continue
             if (field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS
                     or field.name in SWING_TIMING_FIELDS or field.name in FOOT_FIELDS
-                    or field.name in PUSH_OFF_TIMING_FIELDS or field.name in LOADING_ANKLE_FIELDS):
+                    or field.name in PUSH_OFF_TIMING_FIELDS or field.name in LOADING_ANKLE_FIELDS
+                    or field.name in MIRROR_STEP_FIELDS):
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
                               "step_feedback", "torso_damping"):
@@ -417,6 +445,7 @@ class ControllerConfig:
                and (f.name not in SWING_TIMING_FIELDS or self.swing_timing != "off")
                and (f.name not in PUSH_OFF_TIMING_FIELDS or self.push_off_timing != "off")
                and (f.name not in LOADING_ANKLE_FIELDS or self.loading_ankle != "off")
+               and (f.name not in MIRROR_STEP_FIELDS or self.mirror_step != "off")
                and (f.name not in PUSH_OFF_STEP_FIELDS or self.push_off_step != "off")
                and (f.name not in FOOT_FIELDS or getattr(self, f.name) != FOOT_FIELDS[f.name])}  # fmt: skip
         if self.step_feedback is not None:
@@ -502,6 +531,22 @@ def _check_loading_ankle(config: ControllerConfig) -> None:
         raise BipedError(f"controller.loading_ankle must be one of {', '.join(map(repr, LOADING_ANKLE_MODES))}, "
                          f"got {config.loading_ankle!r}")  # fmt: skip
     for name in LOADING_ANKLE_FIELDS[1:]:
+        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
+
+
+#: The mirror step's modes, in the order of the compiled controller's code (0 off).
+MIRROR_STEP_MODES = ("off", "stance-lean")
+#: The mirror step's fields, checked by :func:`_check_mirror_step`; :meth:`ControllerConfig.to_dict` leaves them
+#: out while it is off (added after runs were journalled: an older run's identity is unchanged).
+MIRROR_STEP_FIELDS = ("mirror_step", "mirror_step_gain", "mirror_step_offset", "mirror_step_ref")
+
+
+def _check_mirror_step(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the mirror step's fields of ``config``."""
+    if config.mirror_step not in MIRROR_STEP_MODES:
+        raise BipedError(f"controller.mirror_step must be one of {', '.join(map(repr, MIRROR_STEP_MODES))}, "
+                         f"got {config.mirror_step!r}")  # fmt: skip
+    for name in MIRROR_STEP_FIELDS[1:]:
         object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
 
 
@@ -596,5 +641,8 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: of the reference, so 1 s/rad doubles its push-off; sigma0 0.03 then steps it by 0.03.
 #: The loading ankle's gain has a floor of 8 N m/(rad/s) (a unit of 2): a stalled leg is 0.5-1 rad/s short of the
 #: reference and the flat foot has about 3 N m of dorsiflexion to give, so gains of a few N m/(rad/s) use it.
+#: The mirror step's gain and offset have floors of 2 rad/rad and 1 rad (units of 0.5 rad/rad and 0.25 rad): sigma0
+#: 0.03 then moves the cap by about 0.01 rad at the stall (|lean| 0-0.4 rad), 2 % of the gait angle.
 LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 40.0,
-                             "swing_timing_gain_below": 40.0, "push_off_timing_gain": 4.0, "loading_ankle_gain": 8.0}
+                             "swing_timing_gain_below": 40.0, "push_off_timing_gain": 4.0, "loading_ankle_gain": 8.0,
+                             "mirror_step_gain": 2.0, "mirror_step_offset": 1.0}

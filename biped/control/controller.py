@@ -14,7 +14,9 @@ import dataclasses
 
 from biped.control import events as ev
 from biped.control import tick as T
-from biped.control.config import LOADING_ANKLE_MODES, PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES, ControllerConfig
+from biped.control.config import (
+    LOADING_ANKLE_MODES, MIRROR_STEP_MODES, PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES, ControllerConfig,
+)  # fmt: skip
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains
 from biped.control.layout import LEG, LEG_FIELDS, MEASUREMENT, PARAMS, STATE
@@ -115,6 +117,10 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.loading_ankle] = float(LOADING_ANKLE_MODES.index(config.loading_ankle))
     p[P.loading_ankle_gain] = config.loading_ankle_gain
     p[P.loading_ankle_ref] = config.loading_ankle_ref
+    p[P.mirror_step] = float(MIRROR_STEP_MODES.index(config.mirror_step))
+    p[P.mirror_step_gain] = config.mirror_step_gain
+    p[P.mirror_step_offset] = config.mirror_step_offset
+    p[P.mirror_step_ref] = config.mirror_step_ref
     return p
 
 

@@ -330,3 +330,30 @@ def loading_ankle(rate: float, gain: float, ref: float) -> float:
       Ankle plantarflexion torque (N m, so <= 0 here), before the bounds.
     """
     return -max(gain, 0.0) * max(ref - rate, 0.0)
+
+
+@jitable
+def mirror_step(theta_sp2: float, lean: float, rate: float, gain: float, offset: float, ref: float) -> float:
+    """Beyond the paper: the swing leg's gait angle capped by the support leg's lean while the stance is slow.
+
+    ``min(theta_sp2, gain |lean| + offset)`` while ``rate < ref``, else ``theta_sp2``.  After an early backward
+    push the support leg stalls behind vertical while the swing leg waits at its full gait angle; once the leg
+    gets over its foot the machine releases and that foot lands far ahead of a hip that has just crawled over
+    the rear foot, and the robot falls back (docs/explanation/research/swing_timing.md sections 7-8).  With
+    straight legs of one length the swing foot meets the support foot's level where its angle equals the support
+    leg's (a mirrored step), and is above it while its angle exceeds ``|lean|``: a cap rising with ``|lean|``
+    lands the foot about as far ahead as the hip is past the rear foot once ``lean > 0``, and keeps the foot off
+    the ground behind while ``lean < 0`` (a cap on the signed lean scuffs it there).
+
+    Args:
+      theta_sp2: the gait angle before the cap (rad; the balance feedback's when it is on).
+      lean, rate: the support leg's forward lean (rad) and lean rate (rad/s).
+      gain: rad/rad; offset: rad, the cap with the support leg vertical.
+      ref: rad/s, the rate at and above which the gait angle is not capped.
+
+    Returns:
+      The gait angle (rad).
+    """
+    if rate >= ref:
+        return theta_sp2
+    return min(theta_sp2, gain * abs(lean) + offset)

@@ -97,12 +97,20 @@ def gait_angle(meas, sup: int, p) -> float:
     released once the swing thigh reaches the angle it is driven to (with
     the nominal angle instead, a target moved back could never be reached,
     and one moved forward would release the robot before its foot is there).
+    With ``[controller] mirror_step`` on (beyond the paper, off by default) the angle is then capped by the
+    support leg's lean while it turns slowly (:func:`~biped.control.laws.mirror_step`).
     """
+    theta = p[P.theta_sp2]
     if p[P.balance] > 0.0:
-        return laws.balance_feedback(
-            p[P.theta_sp2], meas[sup + L.leg], meas[sup + L.leg_rate], p[P.leg_length], p[P.balance_cd], p[P.balance_cv]
+        theta = laws.balance_feedback(
+            theta, meas[sup + L.leg], meas[sup + L.leg_rate], p[P.leg_length], p[P.balance_cd], p[P.balance_cv]
         )
-    return p[P.theta_sp2]
+    if p[P.mirror_step] > 0.0:  # mirror_step: beyond the paper, off by default
+        theta = laws.mirror_step(
+            theta, meas[sup + L.leg], meas[sup + L.leg_rate], p[P.mirror_step_gain], p[P.mirror_step_offset],
+            p[P.mirror_step_ref],
+        )  # fmt: skip
+    return theta
 
 
 @jitable
