@@ -3,7 +3,8 @@
 docs/explanation/research/upright.md section 5: upright-d's gains walk on with a torso setpoint far
 below their learned 0.179 rad once the walk is under way, but from the default 0.75 m/s start a
 setpoint below about 0.14 rad falls in the first step; the start phase leaning the torso forward for
-the walk's first 0.8 s (upright-e-start) lets them start, and upright-e is that start learned.
+the walk's first 0.8 s (upright-e-start) lets them start, and upright-e is that start learned
+(upright-f: upright-e learned again with smaller pushes and the floor steps).
 """
 
 import pytest
@@ -31,8 +32,9 @@ def test_from_the_default_start_a_low_setpoint_falls_in_the_first_step_without_t
 
 
 @pytest.mark.slow
-def test_upright_e_walks_a_minute_with_its_torso_within_the_target():
-    summary = simulate("upright-e", duration=60.0).summary
+@pytest.mark.parametrize("name", ["upright-e", "upright-f"])
+def test_upright_e_and_f_walk_a_minute_with_their_torso_within_the_target(name):
+    summary = simulate(name, duration=60.0).summary
     assert not summary["fell"] and summary["balance_time_s"] == pytest.approx(60.0)
     assert summary["mean_abs_torso_pitch_rad"] <= 0.15  # issue 17, target 1
     assert summary["mean_speed_mps"] >= 0.6 and summary["joints_out_of_range"] == []

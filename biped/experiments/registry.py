@@ -61,6 +61,8 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("upright-e", "stage E (issue 17, target 1): upright-e-start (upright-d with theta_sp3 0.05 and a start "
                    "phase leaning the torso forward) learned on upright-d's training set with the upright term weighted 3",
                    "upright-e.toml"),
+        Experiment("upright-f", "stage F (issue 17): upright-e learned with pushes of +-0.5 N s added to upright-e's "
+                   "and floor steps of -3 and +1.5 cm", "upright-f.toml"),
         Experiment("robust-retract", "robust-v1 re-learned with swing-leg retraction on (2 rad/s) and floor steps of "
                    "-3 and +2 cm in its training set; not shipped as a gain set (docs/explanation/retraction.md)",
                    "robust-retract.toml"),
