@@ -1,4 +1,4 @@
-"""The swing leg through a stall: per 30 ms, the support leg's lean and rate, the swing thigh, knee, leg angle and
+"""The swing leg through a stall: per 30 ms, the support leg's lean, rate and knee, the swing thigh, knee, leg angle and
 load, the gait angle with the mirror step off and on, and the swing hip's torque.
 
 robust-floor-start (its own controller table, CONTROLLER on top: a Python dict literal of ``[controller]`` keys),
@@ -63,7 +63,7 @@ def main(argv=None) -> None:
         s = next((k for k, x in enumerate(modes) if x in (LegMode.LANDING, LegMode.BALANCE, LegMode.RELEASED)), 0)
         support, swing = (m.right, m.left) if s == 0 else (m.left, m.right)
         sup = MEASUREMENT.at.right if s == 0 else MEASUREMENT.at.left
-        print(f"{t:.3f} {modes[s].name[:4]} support lean {support.leg:+.3f} rate {support.leg_rate:+.2f} | swing "
+        print(f"{t:.3f} {modes[s].name[:4]} support lean {support.leg:+.3f} rate {support.leg_rate:+.2f} knee {support.knee:+.3f} | swing "
               f"thigh {swing.thigh:+.3f} knee {swing.knee:+.3f} leg {swing.leg:+.3f} "
               f"load {swing.heel_force + swing.toe_force:4.0f} | gait off {T.gait_angle(meas, sup, p_off):+.3f} "
               f"on {T.gait_angle(meas, sup, p_on):+.3f} | swing hip {traj.torque[i, 0 if s == 1 else 2]:+.2f} N m")
