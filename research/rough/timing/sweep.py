@@ -2,8 +2,9 @@
 
     python research/rough/timing/sweep.py rfs rfs+clear rfs+st:-3:0 rfs+clear+sf rough-a-clear+st:3:0 ...
 
-A variant is a base, ``rfs`` (robust-floor-start) or ``rough-a`` (research/rough/rough-a_best.json,
-which has the clearance on), then modifiers over its [controller] table, key by key:
+A variant is a base, ``rfs`` (robust-floor-start), ``rough-a`` (research/rough/rough-a_best.json,
+which has the clearance on) or ``rough-b`` (timing/rough-b_best.json: clearance and push_off_step on),
+then modifiers over its [controller] table, key by key:
 
 * ``+clear``: the swing-foot clearance, push_off_end = "toe-off", swing_foot_pitch = -0.05
   (research/rough/clearance.toml); ``-clear``: the paper's, "ready" and 0 (timing/noclearance.toml).
@@ -32,8 +33,9 @@ from biped.experiments.metastability import MFPTConfig, mfpt
 from biped.sim.config import SimConfig
 
 HERE = Path(__file__).resolve().parent
-BASES = {"rfs": "robust-floor-start", "rough-a": str(HERE.parent / "rough-a_best.json")}
-HAS_CLEARANCE = {"rfs": False, "rough-a": True}
+BASES = {"rfs": "robust-floor-start", "rough-a": str(HERE.parent / "rough-a_best.json"),
+         "rough-b": str(HERE / "rough-b_best.json")}  # fmt: skip
+HAS_CLEARANCE = {"rfs": False, "rough-a": True, "rough-b": True}
 CLEAR = {"push_off_end": "toe-off", "swing_foot_pitch": -0.05}
 NO_CLEAR = {"push_off_end": "ready", "swing_foot_pitch": 0.0}
 SF = {("rfs", False): "sf_rfs.json", ("rfs", True): "sf_rfs_clearance.json",
