@@ -7,7 +7,7 @@ import pytest
 
 from _cli import assert_one_line_error, run_cli, run_main
 from _images import assert_drawn, png_pixels
-from biped.control.gains import NAMES, load_gains
+from biped.control.gains import NAMES, PAPER_ORDER, load_gains
 from biped.errors import BipedError
 from biped.experiments.journal import Journal
 from biped.experiments.learn import LearnConfig, Scaling, learn_in_folder, run_learning
@@ -218,6 +218,20 @@ def test_the_after_walk_and_fig6_use_the_best_learned_controller_constants(tmp_p
     (before_traj, after_traj), = drawn
     assert after_traj.summary["distance_m"] == best["summary"]["distance_m"]
     assert before_traj.summary["distance_m"] == best["start"]["summary"]["distance_m"]
+
+
+def test_powell_with_learned_controller_constants_takes_an_order_over_all_of_them():
+    """The pre-flight check builds the optimiser at the run's size (13 gains + [learn] variables): Powell's
+    order naming all 15 is taken (it was checked against 13 and refused), and one naming 14 is refused."""
+    from biped.experiments.learn import check_optimizer_settings
+
+    order = ("theta_sp3",) + tuple(n for n in PAPER_ORDER if n != "theta_sp3") + ("balance_cv", "balance_cd")
+    config = LearnConfig(optimizer="powell", variables=("balance_cd", "balance_cv"), order=order, max_evals=3)
+    assert config.optimizer_options()["order"][-2:] == [14, 13]
+    check_optimizer_settings(config, load_gains("walker"), SimConfig())  # no error
+    check_optimizer_settings(config, None)  # an automatic start: the scaled ones, at the same size
+    with pytest.raises(BipedError, match="learn.order must name each learned variable once"):
+        LearnConfig(optimizer="powell", variables=("balance_cd", "balance_cv"), order=order[:-1])
 
 
 # --------------------------------------------------------------------------- optimizers from the registry

@@ -225,13 +225,22 @@ def biped_version() -> str:
         return "unknown"
 
 
-def check_optimizer_settings(config: LearnConfig, start: Gains | None) -> None:
+def check_optimizer_settings(config: LearnConfig, start: Gains | None, sim: SimConfig | None = None) -> None:
     """Builds the run's optimiser once and drops it, so a bad option fails before anything is written.
+
+    Its start vector is the run's: the 13 gains, then the learned controller constants (``config.variables``,
+    their values from ``sim``), so an option sized by the vector (Powell's ``order``) is checked at the run's
+    size.  With no ``start`` (an automatic one, searched later) every scaled coordinate is 1.
 
     Raises:
       BipedError: naming the option the optimiser refused.
     """
-    x0 = Scaling.around(start, config.scale).to_scaled(start.to_vector()) if start is not None else np.ones(len(NAMES))
+    if start is None:
+        x0 = np.ones(len(config.names))
+    else:
+        controller = (sim or SimConfig()).controller
+        vector = np.concatenate([start.to_vector(), [getattr(controller, v) for v in config.variables]])
+        x0 = Scaling.around(vector, config.scale, config.names).to_scaled(vector)
     optimizer = methods.make_optimizer(config.optimizer, x0, max_evals=config.max_evals, seed=config.seed,
                                        options=config.optimizer_options())  # fmt: skip
     optimizer.close()
@@ -274,7 +283,7 @@ def learn_in_folder(
     folder.check_start(resume=resume)
     if start is None and config.start != "auto":
         start = load_gains(config.start)
-    check_optimizer_settings(config, start)
+    check_optimizer_settings(config, start, sim)
     toml = to_toml(resolved_tables(config, sim, fitness_config),
                    header="The resolved settings of this run (biped learn --config this file reproduces it).")  # fmt: skip
     with folder.lock():
