@@ -65,7 +65,8 @@ class PushOffStepModulator(OffsetModulator):
             duration = time - self.last
             self.durations.append(duration)
             kpo = float(params[self.index[0]]) - float(self.offset[0])  # kpo without this modulator's offset
-            self.apply(params, np.array([push_off_offset(duration, kpo, gain=self.gain, ref=self.ref, limit=self.limit)]))
+            offset = push_off_offset(duration, kpo, gain=self.gain, ref=self.ref, limit=self.limit)
+            self.apply(params, np.array([offset]))
         self.last = time
 
 
