@@ -56,6 +56,8 @@ def test_the_structure_of_a_gain_set_and_its_defaults():
          ["loading_ankle 'off'", "this controller 'stance-rate'"]),
         ({"balance_feedback": "swing-hip", "mirror_step": "stance-lean"}, [{"speed": 0.64, "gains": "sturdy"}],
          ["mirror_step 'off'", "this controller 'stance-lean'"]),
+        ({"balance_feedback": "swing-hip", "knee_hold": "loading"}, [{"speed": 0.64, "gains": "sturdy"}],
+         ["knee_hold 'off'", "this controller 'loading'"]),
         ({}, [{"gains": "sturdy"}], ["speed_anchors[0] is missing 'speed'"]),
         ({}, [{"speed": 0.6, "gains": "sturdy", "kp1": 3.0}], ["unknown key 'kp1' beside 'gains'"]),
         ({}, [{"speed": 0.6, "gains": "no-such-set"}], ["speed_anchors[0].gains", "no gains named 'no-such-set'"]),

@@ -297,6 +297,25 @@ class ControllerConfig:
         "defaults the cap never binds in robust-floor-start's unpushed walk after its first 3 s: "
         "research/mirror/unpushed_use.py). Not learnable.",
     )
+    # --- beyond the paper: the support hip holding the stance knee straight in LOADING (off by default) ---
+    knee_hold: str = setting(
+        "off", unit="",
+        doc='"loading": in LOADING, while the support knee is bent more than knee_hold_threshold, the support hip\'s '
+        "torque (eq. (5)) is lowered by knee_hold_gain x the knee's flexion (biped.control.laws.knee_hold): the "
+        "hip's reaction turns the thigh back over the shank and stretches the passive knee. After a backward push "
+        "the support leg stalls behind vertical in LOADING and its knee folds (0.02 -> 1.07 rad before the swing "
+        'foot lands). "off": eq. (5) alone (docs/explanation/research/swing_timing.md sections 8-9).',
+    )
+    knee_hold_gain: float = setting(
+        20.0, unit="N m/rad",
+        doc="Knee hold: the support hip's torque taken off per rad of support knee flexion. Learnable ([learn] "
+        "variables); any finite value is taken, a negative one acting as 0 (it stretches the knee, never bends it).",
+    )
+    knee_hold_threshold: float = setting(
+        0.02, unit="rad",
+        doc="Knee hold: the support knee flexion above which the hold acts (below it the kneecap holds the knee). "
+        "Not learnable; any finite value.",
+    )
     # --- beyond the paper: the push-off set by the previous step's duration (off by default) ---
     push_off_step: str = setting(
         "off", unit="",
@@ -402,6 +421,7 @@ class ControllerConfig:
         _check_push_off_timing(self)
         _check_loading_ankle(self)
         _check_mirror_step(self)
+        _check_knee_hold(self)
         _check_foot_fields(self)
         _check_push_off_step(self)
         _check_start_phase(self)
@@ -416,7 +436,7 @@ class ControllerConfig:
             if (field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS
                     or field.name in SWING_TIMING_FIELDS or field.name in FOOT_FIELDS
                     or field.name in PUSH_OFF_TIMING_FIELDS or field.name in LOADING_ANKLE_FIELDS
-                    or field.name in MIRROR_STEP_FIELDS):
+                    or field.name in MIRROR_STEP_FIELDS or field.name in KNEE_HOLD_FIELDS):
                 continue
             if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
                               "step_feedback", "torso_damping"):
@@ -446,6 +466,7 @@ class ControllerConfig:
                and (f.name not in PUSH_OFF_TIMING_FIELDS or self.push_off_timing != "off")
                and (f.name not in LOADING_ANKLE_FIELDS or self.loading_ankle != "off")
                and (f.name not in MIRROR_STEP_FIELDS or self.mirror_step != "off")
+               and (f.name not in KNEE_HOLD_FIELDS or self.knee_hold != "off")
                and (f.name not in PUSH_OFF_STEP_FIELDS or self.push_off_step != "off")
                and (f.name not in FOOT_FIELDS or getattr(self, f.name) != FOOT_FIELDS[f.name])}  # fmt: skip
         if self.step_feedback is not None:
@@ -550,6 +571,22 @@ def _check_mirror_step(config: ControllerConfig) -> None:
         object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
 
 
+#: The knee hold's modes, in the order of the compiled controller's code (0 off).
+KNEE_HOLD_MODES = ("off", "loading")
+#: The knee hold's fields, checked by :func:`_check_knee_hold`; :meth:`ControllerConfig.to_dict` leaves them out
+#: while it is off (added after runs were journalled: an older run's identity is unchanged).
+KNEE_HOLD_FIELDS = ("knee_hold", "knee_hold_gain", "knee_hold_threshold")
+
+
+def _check_knee_hold(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the knee hold's fields of ``config``."""
+    if config.knee_hold not in KNEE_HOLD_MODES:
+        raise BipedError(f"controller.knee_hold must be one of {', '.join(map(repr, KNEE_HOLD_MODES))}, "
+                         f"got {config.knee_hold!r}")  # fmt: skip
+    for name in KNEE_HOLD_FIELDS[1:]:
+        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
+
+
 #: The swing foot's clearance fields with their defaults, checked by :func:`_check_foot_fields`;
 #: :meth:`ControllerConfig.to_dict` leaves each out while it holds its default (added after runs were
 #: journalled: an older run's identity is unchanged).
@@ -643,6 +680,7 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: reference and the flat foot has about 3 N m of dorsiflexion to give, so gains of a few N m/(rad/s) use it.
 #: The mirror step's gain and offset have floors of 2 rad/rad and 1 rad (units of 0.5 rad/rad and 0.25 rad): sigma0
 #: 0.03 then moves the cap by about 0.01 rad at the stall (|lean| 0-0.4 rad), 2 % of the gait angle.
+#: The knee hold's gain has a floor of 20 N m/rad (its measured working value): sigma0 0.03 then steps it by 0.6.
 LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 40.0,
                              "swing_timing_gain_below": 40.0, "push_off_timing_gain": 4.0, "loading_ankle_gain": 8.0,
-                             "mirror_step_gain": 2.0, "mirror_step_offset": 1.0}
+                             "mirror_step_gain": 2.0, "mirror_step_offset": 1.0, "knee_hold_gain": 20.0}

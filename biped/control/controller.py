@@ -15,7 +15,7 @@ import dataclasses
 from biped.control import events as ev
 from biped.control import tick as T
 from biped.control.config import (
-    LOADING_ANKLE_MODES, MIRROR_STEP_MODES, PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES, ControllerConfig,
+    KNEE_HOLD_MODES, LOADING_ANKLE_MODES, MIRROR_STEP_MODES, PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES, ControllerConfig,
 )  # fmt: skip
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains
@@ -121,6 +121,9 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.mirror_step_gain] = config.mirror_step_gain
     p[P.mirror_step_offset] = config.mirror_step_offset
     p[P.mirror_step_ref] = config.mirror_step_ref
+    p[P.knee_hold] = float(KNEE_HOLD_MODES.index(config.knee_hold))
+    p[P.knee_hold_gain] = config.knee_hold_gain
+    p[P.knee_hold_threshold] = config.knee_hold_threshold
     return p
 
 

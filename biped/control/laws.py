@@ -357,3 +357,26 @@ def mirror_step(theta_sp2: float, lean: float, rate: float, gain: float, offset:
     if rate >= ref:
         return theta_sp2
     return min(theta_sp2, gain * abs(lean) + offset)
+
+
+@jitable
+def knee_hold(hip_sup: float, knee: float, gain: float, threshold: float) -> float:
+    """Beyond the paper: the support hip's torque lowered to hold the stance knee straight.
+
+    ``hip_sup - max(gain, 0) knee`` while ``knee > threshold``, else ``hip_sup``.  The robot has no knee motor;
+    after a backward push the support leg stalls behind vertical in LOADING and its passive knee folds
+    (0.02 -> 1.07 rad in 0.3 s), Support Ready fires over a crouched hip and the swing foot lands early
+    (docs/explanation/research/swing_timing.md sections 8-9).  Taking torque off the support hip in proportion
+    to the flexion keeps the knee straight through that stall (section 8's trial, section 9's measurements).
+
+    Args:
+      hip_sup: the support hip's torque from eq. (5) (N m).
+      knee: the support knee's flexion (rad, 0 straight, positive bent).
+      gain: N m/rad (a negative one acts as 0); threshold: rad, the flexion above which the hold acts.
+
+    Returns:
+      The support hip's torque (N m), before its limit.
+    """
+    if knee > threshold:
+        return hip_sup - max(gain, 0.0) * knee
+    return hip_sup

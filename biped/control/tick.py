@@ -34,7 +34,9 @@ on (beyond the paper, off by default), eq. (4)'s swing-speed setpoint ``omega_sp
 support leg's rotation rate (:func:`swing_speed`); with ``[controller] push_off_timing`` on, eq. (3)'s
 gain ``kpo`` grows as the new support leg rotates slower than a reference (:func:`push_off_gain`); with
 ``[controller] loading_ankle`` on, the new support ankle, passive in LOADING in the paper's FSM, pushes its
-leg forward while its foot is flat and the leg rotates slower than a reference (:func:`loading_ankle`).
+leg forward while its foot is flat and the leg rotates slower than a reference (:func:`loading_ankle`); with
+``[controller] knee_hold`` on, the support hip's torque in LOADING is lowered in proportion to the support
+knee's flexion (:func:`~biped.control.laws.knee_hold`).
 
 The integral terms belong to roles (support hip, swing hip, swing ankle), so
 an integrator starts from zero whenever a joint takes a new role: both hips
@@ -272,6 +274,8 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
             p[P.kp2], p[P.ki2], p[P.kw2], gait_angle(meas, sup, p), swing_speed(meas, sup, p), dt,
         )  # fmt: skip
     if phase == LOADING:
+        if p[P.knee_hold] > 0.0:  # knee_hold: beyond the paper, off by default
+            hip_sup = laws.knee_hold(hip_sup, meas[sup + L.knee], p[P.knee_hold_gain], p[P.knee_hold_threshold])
         ankle_sup = 0.0  # landing: passive until Support Ready (the paper's)
         if p[P.loading_ankle] > 0.0:  # loading_ankle: beyond the paper, off by default
             ankle_sup, tipping = loading_ankle(meas, sup, p)
