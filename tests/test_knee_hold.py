@@ -57,6 +57,12 @@ def test_the_support_hip_torque_tick_by_tick():
         torques[name + " balance"] = c.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, leg(thigh=0.3, knee=0.2), left))[2]
         assert c.state.phase == Phase.BALANCE
     assert torques["on balance"] == torques["off balance"]
+    c = Controller(g, config=ControllerConfig(**{**ON, "knee_hold": "support"}))  # "support": in BALANCE too
+    c.reset(FsmState(support="left", phase=Phase.BALANCE))
+    left = leg(heel_force=60.0, toe_force=40.0, leg=0.05, leg_rate=0.5, knee=0.4)
+    support = c.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, leg(thigh=0.3, knee=0.2), left))[2]
+    assert c.state.phase == Phase.BALANCE
+    assert support == pytest.approx(torques["off balance"] - 20.0 * 0.4, abs=1e-12)
 
 
 def test_off_is_the_paper_law_bit_for_bit_and_a_zero_gain_changes_nothing():
@@ -79,6 +85,9 @@ def test_the_controller_object_and_the_kernel_agree_with_the_knee_hold_on():
     plain = simulate(gains, duration=1.5, controller=dataclasses.replace(config, knee_hold="off"), spec=spec)
     assert not np.array_equal(traj.torque, plain.torque)  # it did act
     assert_the_controller_replays(traj, gains, config, spec)
+    support = dataclasses.replace(config, knee_hold="support")
+    traj = simulate(gains, duration=1.5, controller=support, spec=spec)
+    assert_the_controller_replays(traj, gains, support, spec)
 
 
 def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is_learnable():
@@ -93,7 +102,7 @@ def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is
 @pytest.mark.parametrize(
     "table, message",
     [
-        ({"knee_hold": "on"}, "controller.knee_hold must be one of 'off', 'loading', got 'on'"),
+        ({"knee_hold": "on"}, "controller.knee_hold must be one of 'off', 'loading', 'support', got 'on'"),
         ({"knee_hold_gain": float("inf")}, "controller.knee_hold_gain must be finite"),
         ({"knee_hold_threshold": "small"}, "controller.knee_hold_threshold must be a number, got 'small'"),
     ],

@@ -304,7 +304,8 @@ class ControllerConfig:
         "torque (eq. (5)) is lowered by knee_hold_gain x the knee's flexion (biped.control.laws.knee_hold): the "
         "hip's reaction turns the thigh back over the shank and stretches the passive knee. After a backward push "
         "the support leg stalls behind vertical in LOADING and its knee folds (0.02 -> 1.07 rad before the swing "
-        'foot lands). "off": eq. (5) alone (docs/explanation/research/swing_timing.md sections 8-9).',
+        'foot lands). "support": the same in every support phase (LOADING, BALANCE, RELEASE). "off": eq. (5) alone '
+        "(docs/explanation/research/swing_timing.md sections 8-9).",
     )
     knee_hold_gain: float = setting(
         20.0, unit="N m/rad",
@@ -572,7 +573,7 @@ def _check_mirror_step(config: ControllerConfig) -> None:
 
 
 #: The knee hold's modes, in the order of the compiled controller's code (0 off).
-KNEE_HOLD_MODES = ("off", "loading")
+KNEE_HOLD_MODES = ("off", "loading", "support")
 #: The knee hold's fields, checked by :func:`_check_knee_hold`; :meth:`ControllerConfig.to_dict` leaves them out
 #: while it is off (added after runs were journalled: an older run's identity is unchanged).
 KNEE_HOLD_FIELDS = ("knee_hold", "knee_hold_gain", "knee_hold_threshold")

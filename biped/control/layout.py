@@ -142,7 +142,7 @@ PARAMS = Layout("Params", [
     "mirror_step_offset",  # rad, the cap with the support leg vertical
     "mirror_step_ref",  # rad/s, the support leg's rate at and above which there is no cap
     # beyond the paper: the support hip holding the stance knee straight in LOADING (laws.knee_hold)
-    "knee_hold",  # 0.0 off, 1.0 "loading"
+    "knee_hold",  # 0.0 off, 1.0 "loading", 2.0 "support"
     "knee_hold_gain",  # N m/rad, the support hip's torque taken off per rad of support knee flexion
     "knee_hold_threshold",  # rad, the support knee flexion above which the hold acts
 ])  # fmt: skip

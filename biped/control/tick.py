@@ -273,9 +273,10 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
             meas[swg + L.thigh], meas[swg + L.thigh_rate], st[S.i_swing_hip],
             p[P.kp2], p[P.ki2], p[P.kw2], gait_angle(meas, sup, p), swing_speed(meas, sup, p), dt,
         )  # fmt: skip
+    if p[P.knee_hold] > 0.0 and (phase == LOADING or p[P.knee_hold] > 1.0):
+        # knee_hold: beyond the paper, off by default; "loading" (1) in LOADING, "support" (2) in every support phase
+        hip_sup = laws.knee_hold(hip_sup, meas[sup + L.knee], p[P.knee_hold_gain], p[P.knee_hold_threshold])
     if phase == LOADING:
-        if p[P.knee_hold] > 0.0:  # knee_hold: beyond the paper, off by default
-            hip_sup = laws.knee_hold(hip_sup, meas[sup + L.knee], p[P.knee_hold_gain], p[P.knee_hold_threshold])
         ankle_sup = 0.0  # landing: passive until Support Ready (the paper's)
         if p[P.loading_ankle] > 0.0:  # loading_ankle: beyond the paper, off by default
             ankle_sup, tipping = loading_ankle(meas, sup, p)
