@@ -418,11 +418,8 @@ class ControllerConfig:
         for name in ("balance_cd", "balance_cv", "torso_damping"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         _check_retraction(self)
-        _check_swing_timing(self)
-        _check_push_off_timing(self)
-        _check_loading_ankle(self)
-        _check_mirror_step(self)
-        _check_knee_hold(self)
+        for modes, fields in MODAL_LAWS:  # swing_timing, push_off_timing, loading_ankle, mirror_step, knee_hold
+            _check_modal_law(self, modes, fields)
         _check_foot_fields(self)
         _check_push_off_step(self)
         _check_start_phase(self)
@@ -432,15 +429,7 @@ class ControllerConfig:
             object.__setattr__(self, "step_feedback", StepFeedbackConfig.from_mapping(self.step_feedback))
         _check_speed_fields(self)
         for field in dataclasses.fields(self):
-            if field.name in PUSH_OFF_STEP_FIELDS:
-                continue
-            if (field.name in SPEED_FIELDS or field.name in RETRACTION_FIELDS or field.name in START_FIELDS
-                    or field.name in SWING_TIMING_FIELDS or field.name in FOOT_FIELDS
-                    or field.name in PUSH_OFF_TIMING_FIELDS or field.name in LOADING_ANKLE_FIELDS
-                    or field.name in MIRROR_STEP_FIELDS or field.name in KNEE_HOLD_FIELDS):
-                continue
-            if field.name in ("support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral",
-                              "step_feedback", "torso_damping"):
+            if field.name in _CHECKED_APART:
                 continue
             value = check_finite_number(getattr(self, field.name), f"controller.{field.name}")
             if value <= 0:
@@ -460,15 +449,9 @@ class ControllerConfig:
     def to_dict(self) -> dict[str, float | str]:
         """Every field by name (s, N m, ... as each field's comment says), as ``[controller]`` takes them
         (``step_feedback`` only when there is one, as a table)."""
+        off = {name for fields in OPT_IN_FIELDS if getattr(self, fields[0]) == "off" for name in fields}
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "step_feedback"
-               and (f.name not in RETRACTION_FIELDS or self.retraction != "off")
-               and (f.name not in START_FIELDS or self.start_phase != "off")
-               and (f.name not in SWING_TIMING_FIELDS or self.swing_timing != "off")
-               and (f.name not in PUSH_OFF_TIMING_FIELDS or self.push_off_timing != "off")
-               and (f.name not in LOADING_ANKLE_FIELDS or self.loading_ankle != "off")
-               and (f.name not in MIRROR_STEP_FIELDS or self.mirror_step != "off")
-               and (f.name not in KNEE_HOLD_FIELDS or self.knee_hold != "off")
-               and (f.name not in PUSH_OFF_STEP_FIELDS or self.push_off_step != "off")
+               and f.name not in off
                and (f.name not in FOOT_FIELDS or getattr(self, f.name) != FOOT_FIELDS[f.name])}  # fmt: skip
         if self.step_feedback is not None:
             out["step_feedback"] = self.step_feedback.to_dict()
@@ -508,83 +491,34 @@ def _check_retraction(config: ControllerConfig) -> None:
         object.__setattr__(config, name, value)
 
 
-#: The swing timing's modes, in the order of the compiled controller's code (0 off).
+#: The modal laws' modes, in the order of the compiled controller's code (0 off), and their fields, the mode's
+#: own first (:data:`MODAL_LAWS`; :meth:`ControllerConfig.to_dict` leaves a law's fields out while it is off).
 SWING_TIMING_MODES = ("off", "stance-rate", "stance-energy")
-#: The swing timing's fields, checked by :func:`_check_swing_timing`; :meth:`ControllerConfig.to_dict` leaves them
-#: out while the swing timing is off (added after runs were journalled: an older run's identity is unchanged).
 SWING_TIMING_FIELDS = ("swing_timing", "swing_timing_gain", "swing_timing_gain_below", "swing_timing_ref")
-
-
-def _check_swing_timing(config: ControllerConfig) -> None:
-    """Checks (and canonicalises, in place) the swing timing's fields of ``config``."""
-    if config.swing_timing not in SWING_TIMING_MODES:
-        raise BipedError(f"controller.swing_timing must be one of {', '.join(map(repr, SWING_TIMING_MODES))}, "
-                         f"got {config.swing_timing!r}")  # fmt: skip
-    for name in SWING_TIMING_FIELDS[1:]:
-        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
-
-
-#: The push-off timing's modes, in the order of the compiled controller's code (0 off).
 PUSH_OFF_TIMING_MODES = ("off", "stance-rate")
-#: The push-off timing's fields, checked by :func:`_check_push_off_timing`; :meth:`ControllerConfig.to_dict` leaves
-#: them out while it is off (added after runs were journalled: an older run's identity is unchanged).
 PUSH_OFF_TIMING_FIELDS = ("push_off_timing", "push_off_timing_gain", "push_off_timing_ref")
-
-
-def _check_push_off_timing(config: ControllerConfig) -> None:
-    """Checks (and canonicalises, in place) the push-off timing's fields of ``config``."""
-    if config.push_off_timing not in PUSH_OFF_TIMING_MODES:
-        raise BipedError(f"controller.push_off_timing must be one of {', '.join(map(repr, PUSH_OFF_TIMING_MODES))}, "
-                         f"got {config.push_off_timing!r}")  # fmt: skip
-    for name in PUSH_OFF_TIMING_FIELDS[1:]:
-        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
-
-
-#: The loading ankle's modes, in the order of the compiled controller's code (0 off).
 LOADING_ANKLE_MODES = ("off", "stance-rate")
-#: The loading ankle's fields, checked by :func:`_check_loading_ankle`; :meth:`ControllerConfig.to_dict` leaves them
-#: out while it is off (added after runs were journalled: an older run's identity is unchanged).
 LOADING_ANKLE_FIELDS = ("loading_ankle", "loading_ankle_gain", "loading_ankle_ref")
-
-
-def _check_loading_ankle(config: ControllerConfig) -> None:
-    """Checks (and canonicalises, in place) the loading ankle's fields of ``config``."""
-    if config.loading_ankle not in LOADING_ANKLE_MODES:
-        raise BipedError(f"controller.loading_ankle must be one of {', '.join(map(repr, LOADING_ANKLE_MODES))}, "
-                         f"got {config.loading_ankle!r}")  # fmt: skip
-    for name in LOADING_ANKLE_FIELDS[1:]:
-        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
-
-
-#: The mirror step's modes, in the order of the compiled controller's code (0 off).
 MIRROR_STEP_MODES = ("off", "stance-lean")
-#: The mirror step's fields, checked by :func:`_check_mirror_step`; :meth:`ControllerConfig.to_dict` leaves them
-#: out while it is off (added after runs were journalled: an older run's identity is unchanged).
 MIRROR_STEP_FIELDS = ("mirror_step", "mirror_step_gain", "mirror_step_offset", "mirror_step_ref")
-
-
-def _check_mirror_step(config: ControllerConfig) -> None:
-    """Checks (and canonicalises, in place) the mirror step's fields of ``config``."""
-    if config.mirror_step not in MIRROR_STEP_MODES:
-        raise BipedError(f"controller.mirror_step must be one of {', '.join(map(repr, MIRROR_STEP_MODES))}, "
-                         f"got {config.mirror_step!r}")  # fmt: skip
-    for name in MIRROR_STEP_FIELDS[1:]:
-        object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
-
-
-#: The knee hold's modes, in the order of the compiled controller's code (0 off).
 KNEE_HOLD_MODES = ("off", "loading", "support")
-#: The knee hold's fields, checked by :func:`_check_knee_hold`; :meth:`ControllerConfig.to_dict` leaves them out
-#: while it is off (added after runs were journalled: an older run's identity is unchanged).
 KNEE_HOLD_FIELDS = ("knee_hold", "knee_hold_gain", "knee_hold_threshold")
 
+#: The opt-in laws that are a mode ("off" first, then the modes in the order of the compiled controller's code) and
+#: numbers that may take any finite value, as (modes, fields) with the mode's own field first.
+MODAL_LAWS = ((SWING_TIMING_MODES, SWING_TIMING_FIELDS), (PUSH_OFF_TIMING_MODES, PUSH_OFF_TIMING_FIELDS),
+              (LOADING_ANKLE_MODES, LOADING_ANKLE_FIELDS), (MIRROR_STEP_MODES, MIRROR_STEP_FIELDS),
+              (KNEE_HOLD_MODES, KNEE_HOLD_FIELDS))  # fmt: skip
 
-def _check_knee_hold(config: ControllerConfig) -> None:
-    """Checks (and canonicalises, in place) the knee hold's fields of ``config``."""
-    if config.knee_hold not in KNEE_HOLD_MODES:
-        raise BipedError(f"controller.knee_hold must be one of {', '.join(map(repr, KNEE_HOLD_MODES))}, "
-                         f"got {config.knee_hold!r}")  # fmt: skip
-    for name in KNEE_HOLD_FIELDS[1:]:
+
+def _check_modal_law(config: ControllerConfig, modes: tuple[str, ...], fields: tuple[str, ...]) -> None:
+    """Checks (and canonicalises, in place) one opt-in law of :data:`MODAL_LAWS`: its mode is one of ``modes``,
+    its other ``fields`` finite numbers."""
+    mode = fields[0]
+    if getattr(config, mode) not in modes:
+        raise BipedError(f"controller.{mode} must be one of {', '.join(map(repr, modes))}, "
+                         f"got {getattr(config, mode)!r}")  # fmt: skip
+    for name in fields[1:]:
         object.__setattr__(config, name, check_finite_number(getattr(config, name), f"controller.{name}"))
 
 
@@ -627,6 +561,16 @@ def _check_start_phase(config: ControllerConfig) -> None:
 #: The commanded speed's fields, checked by :func:`_check_speed_fields`.
 SPEED_FIELDS = ("speed", "speed_rate", "speed_start", "speed_anchors", "speed_self", "speed_kp", "speed_ki",
                 "speed_limit")
+
+#: The opt-in laws' fields, each group's mode field first: :meth:`ControllerConfig.to_dict` leaves a group out
+#: while its mode is "off" (each was added after runs were journalled: an older run's identity is unchanged).
+OPT_IN_FIELDS = (RETRACTION_FIELDS, START_FIELDS, *(fields for _, fields in MODAL_LAWS), PUSH_OFF_STEP_FIELDS)
+#: The fields ControllerConfig's own checks handle (the rest must be numbers > 0).
+_CHECKED_APART = frozenset(
+    [name for fields in OPT_IN_FIELDS for name in fields] + list(SPEED_FIELDS) + list(FOOT_FIELDS)
+    + ["support_ankle_bound", "balance_feedback", "balance_cd", "balance_cv", "torso_integral", "step_feedback",
+       "torso_damping"]
+)  # fmt: skip
 
 
 def _check_speed_fields(config: ControllerConfig) -> None:
