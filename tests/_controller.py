@@ -1,14 +1,16 @@
-"""Helpers for the controller's tests: a leg's measurement, a gain set's parts, and the Python controller
-replayed against the compiled kernel tick by tick."""
+"""Helpers for the controller's tests: a leg's measurement, a gain set's parts, the Python controller
+replayed against the compiled kernel tick by tick, and an opt-in law's config table and errors."""
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from biped.control.config import ControllerConfig
 from biped.control.controller import Controller
 from biped.control.gains import Gains, load_gain_set
+from biped.errors import BipedError
 from biped.robot.mjcf import build_model
 from biped.robot.physics import LegState, Physics
 from biped.robot.spec import RobotSpec
@@ -19,6 +21,22 @@ def leg(**kw) -> LegState:
     values = dict.fromkeys(LegState._fields, 0.0)
     values.update(kw)
     return LegState(**values)
+
+
+def assert_left_out_while_off(prefix: str, on: dict) -> None:
+    """An opt-in law's fields (named ``prefix...``) are not in the default config's table, so a run journalled
+    before the law existed keeps its identity, and with the law ``on`` the table holds them and reads back."""
+    assert not any(k.startswith(prefix) for k in ControllerConfig().to_dict())
+    table = ControllerConfig(**on).to_dict()
+    assert {k: table[k] for k in on} == on
+    assert ControllerConfig.from_mapping(table) == ControllerConfig(**on)
+
+
+def assert_one_line_config_error(table: dict, message: str) -> None:
+    """A ``[controller]`` table is refused with one line that starts with ``message``."""
+    with pytest.raises(BipedError) as info:
+        ControllerConfig.from_mapping(table)
+    assert str(info.value).startswith(message) and "\n" not in str(info.value)
 
 
 def gain_set_parts(name: str, **controller) -> tuple[Gains, ControllerConfig, RobotSpec]:

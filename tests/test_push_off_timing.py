@@ -10,11 +10,12 @@ from biped.control.config import LEARNABLE, ControllerConfig
 from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gains
-from biped.errors import BipedError
 from biped.robot.physics import Measurement
 from biped.sim.simulate import simulate
 
-from _controller import assert_the_controller_replays, gain_set_parts, leg
+from _controller import (
+    assert_left_out_while_off, assert_one_line_config_error, assert_the_controller_replays, gain_set_parts, leg,
+)
 
 ON = dict(push_off_timing="stance-rate", push_off_timing_gain=1.5, push_off_timing_ref=1.2)
 
@@ -72,10 +73,7 @@ def test_the_controller_object_and_the_kernel_agree_with_the_push_off_timing_on(
 
 def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is_learnable():
     """A run journalled before the push-off timing existed keeps its identity."""
-    assert not any(k.startswith("push_off_timing") for k in ControllerConfig().to_dict())
-    table = ControllerConfig(**ON).to_dict()
-    assert {k: table[k] for k in ON} == ON
-    assert ControllerConfig.from_mapping(table) == ControllerConfig(**ON)
+    assert_left_out_while_off("push_off_timing", ON)
     assert "push_off_timing_gain" in LEARNABLE and "push_off_timing_ref" not in LEARNABLE
 
 
@@ -88,6 +86,4 @@ def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is
     ],
 )  # fmt: skip
 def test_bad_settings_are_one_line_errors(table, message):
-    with pytest.raises(BipedError) as info:
-        ControllerConfig.from_mapping(table)
-    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+    assert_one_line_config_error(table, message)

@@ -10,12 +10,11 @@ from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gain_set, load_gains
-from biped.errors import BipedError
 from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-from _controller import assert_the_controller_replays, leg
+from _controller import assert_left_out_while_off, assert_one_line_config_error, assert_the_controller_replays, leg
 
 ON = dict(retraction="release", retraction_rate=2.0, retraction_delay=0.006)
 
@@ -86,10 +85,7 @@ def test_a_gait_whose_foot_lands_before_the_swing_leg_is_ready_never_retracts():
 
 def test_the_settings_are_left_out_of_the_config_table_while_off():
     """A run journalled before retraction existed keeps its identity."""
-    assert not any(k.startswith("retraction") for k in ControllerConfig().to_dict())
-    table = ControllerConfig(**ON).to_dict()
-    assert {k: table[k] for k in ON} == ON
-    assert ControllerConfig.from_mapping(table) == ControllerConfig(**ON)
+    assert_left_out_while_off("retraction", ON)
 
 
 @pytest.mark.parametrize(
@@ -103,9 +99,7 @@ def test_the_settings_are_left_out_of_the_config_table_while_off():
     ],
 )  # fmt: skip
 def test_bad_settings_are_one_line_errors(table, message):
-    with pytest.raises(BipedError) as info:
-        ControllerConfig.from_mapping(table)
-    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+    assert_one_line_config_error(table, message)
 
 
 def test_the_snapshot_carries_the_retraction_clock():

@@ -11,12 +11,13 @@ from biped.control.config import LEARNABLE, ControllerConfig
 from biped.control.controller import Controller
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import load_gains
-from biped.errors import BipedError
 from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.simulate import simulate
 
-from _controller import assert_the_controller_replays, gain_set_parts, leg
+from _controller import (
+    assert_left_out_while_off, assert_one_line_config_error, assert_the_controller_replays, gain_set_parts, leg,
+)
 
 ON = dict(swing_timing="stance-rate", swing_timing_gain=4.0, swing_timing_gain_below=-2.0, swing_timing_ref=1.2)
 
@@ -90,10 +91,7 @@ def test_the_controller_object_and_the_kernel_agree_with_the_swing_timing_on():
 
 def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is_learnable():
     """A run journalled before the swing timing existed keeps its identity."""
-    assert not any(k.startswith("swing_timing") for k in ControllerConfig().to_dict())
-    table = ControllerConfig(**ON).to_dict()
-    assert {k: table[k] for k in ON} == ON
-    assert ControllerConfig.from_mapping(table) == ControllerConfig(**ON)
+    assert_left_out_while_off("swing_timing", ON)
     assert {"swing_timing_gain", "swing_timing_gain_below"} <= set(LEARNABLE) and "swing_timing_ref" not in LEARNABLE
 
 
@@ -106,6 +104,4 @@ def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is
     ],
 )  # fmt: skip
 def test_bad_settings_are_one_line_errors(table, message):
-    with pytest.raises(BipedError) as info:
-        ControllerConfig.from_mapping(table)
-    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+    assert_one_line_config_error(table, message)
