@@ -18,56 +18,37 @@ out of range.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
-import subprocess
-import sys
-import tempfile
 from pathlib import Path
 
-BIPED = str(Path(sys.executable).with_name("biped"))
-NONE_AXES = ("--slopes", "--mass-changes", "--torso-mass-changes", "--start-speeds", "--frictions",
-             "--motor-strength-changes", "--floor-steps", "--rough-heights", "--commanded-speeds")  # fmt: skip
+# The measurement itself (a config of [controller] keys, the push grid and the walk) is research/ankle/sweep.py's.
+_spec = importlib.util.spec_from_file_location("ankle_sweep", Path(__file__).parents[1] / "ankle" / "sweep.py")
+_ankle_sweep = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_ankle_sweep)
 
 
-def config_text(mode: str, gain: float, below: float, ref: float | None, po: float | None = None,
-                po_ref: float | None = None) -> str:
-    text = ""
+def controller_keys(mode: str, gain: float, below: float, ref: float | None, po: float | None = None,
+                    po_ref: float | None = None) -> dict:
+    """The [controller] keys of one setting, in the order the config lists them."""
+    keys = {}
     if mode != "off":
-        text = f'swing_timing = "{mode}"\nswing_timing_gain = {gain!r}\nswing_timing_gain_below = {below!r}\n'
-        text += f"swing_timing_ref = {ref!r}\n" if ref is not None else ""
+        keys.update(swing_timing=mode, swing_timing_gain=gain, swing_timing_gain_below=below)
+        if ref is not None:
+            keys["swing_timing_ref"] = ref
     if po is not None:
-        text += f'push_off_timing = "stance-rate"\npush_off_timing_gain = {po!r}\n'
-        text += f"push_off_timing_ref = {po_ref!r}\n" if po_ref is not None else ""
-    return "[controller]\n" + text if text else ""
-
-
-def run_json(args: list[str]) -> dict:
-    done = subprocess.run([BIPED, *args], capture_output=True, text=True)
-    if done.returncode != 0 and not done.stdout.strip():
-        raise SystemExit(f"biped {' '.join(args)}: exit {done.returncode}: {done.stderr.strip()[-2000:]}")
-    return json.loads(done.stdout)
+        keys.update(push_off_timing="stance-rate", push_off_timing_gain=po)
+        if po_ref is not None:
+            keys["push_off_timing_ref"] = po_ref
+    return keys
 
 
 def measure(name: str, mode: str, gain: float, below: float, ref: float | None, walk: float,
             po: float | None = None, po_ref: float | None = None) -> dict:
-    with tempfile.TemporaryDirectory() as tmp:
-        config = Path(tmp) / "swing.toml"
-        config.write_text(config_text(mode, gain, below, ref, po, po_ref))
-        common = ["--gains", name, "--config", str(config), "--json"]
-        grid = run_json(["robustness", *common, *[x for a in NONE_AXES for x in (a, "none")], "--workers", "1"])
-        w = run_json(["walk", *common, "--duration", str(walk)])
-    w = w.get("summary", w)
-    pushes = [c for c in grid["cases"] if c.get("kind") == "push"]
-    return {
-        "gains": name, "swing_timing": mode, "gain": gain, "gain_below": below, "ref": ref,
-        "push_off_timing_gain": po, "push_off_timing_ref": po_ref,
-        "every_phase_Ns": grid["largest_push_Ns"]["overall"],
-        "per_phase_Ns": {k: [v["forward"], v["backward"]] for k, v in grid["largest_push_Ns"].items() if k != "overall"},
-        "pushes_survived": [sum(bool(c["survived"]) for c in pushes), len(pushes)],
-        "nominal_survived": grid["nominal"]["survived"],
-        "walk": {"duration_s": walk, "fell": w["fell"], "speed_mps": w["mean_speed_mps"], "cot": w["cost_of_transport"],
-                 "pitch_rad": w["mean_abs_torso_pitch_rad"], "joints_out_of_range": w["joints_out_of_range"]},
-    }  # fmt: skip
+    measured = _ankle_sweep.measure(name, controller_keys(mode, gain, below, ref, po, po_ref), walk)
+    del measured["gains"], measured["controller"]
+    return {"gains": name, "swing_timing": mode, "gain": gain, "gain_below": below, "ref": ref,
+            "push_off_timing_gain": po, "push_off_timing_ref": po_ref, **measured}  # fmt: skip
 
 
 def main(argv=None) -> None:
