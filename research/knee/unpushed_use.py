@@ -17,55 +17,26 @@ import json
 import sys
 from pathlib import Path
 
-import mujoco
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ankle"))
-from sweep import parse  # noqa: E402  (research/ankle/sweep.py's SETTING syntax)
+from replay import support_ticks, walk_pair  # noqa: E402  (research/ankle/replay.py)
 
-from biped.control.config import ControllerConfig
-from biped.control.controller import measurement_vector
-from biped.control.fsm import LegMode
-from biped.control.gains import load_gain_set
-from biped.control.layout import LEG, MEASUREMENT
-from biped.robot.mjcf import build_model
-from biped.robot.physics import Physics
-from biped.robot.spec import RobotSpec
-from biped.sim.simulate import simulate
+from biped.control.fsm import LegMode  # noqa: E402
+from biped.control.layout import LEG  # noqa: E402
 
 
 def measure(setting: str, duration: float, start: float) -> dict:
-    gain_set = load_gain_set("robust-floor-start")
-    base = dict(gain_set.settings["controller"])
-    config = ControllerConfig(**{**base, **parse(setting)})
-    off = ControllerConfig(**{**base, **parse(setting), "knee_hold": "off"})
-    spec = RobotSpec(**gain_set.settings.get("robot", {}))
-    traj = simulate(gain_set.gains, duration=duration, controller=config, spec=spec)
-    plain = simulate(gain_set.gains, duration=duration, controller=off, spec=spec)
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
+    pair = walk_pair(setting, "knee_hold", duration)
     loading, acts, worst_knee = 0, 0, 0.0
-    for i in range(len(traj.time)):
-        if traj.time[i] < start:
-            continue
-        modes = [LegMode(int(m)) for m in traj.leg_mode[i]]
-        support = next((k for k, m in enumerate(modes) if m == LegMode.LANDING), None)
-        if support is None:
-            continue
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        meas = np.array(measurement_vector(physics.measure()))
-        sup = MEASUREMENT.at.right if support == 0 else MEASUREMENT.at.left
+    for _, meas, sup in support_ticks(pair.traj, pair.spec, start, (LegMode.LANDING,)):
         knee = float(meas[sup + LEG.at.knee])
         loading += 1
-        if knee > config.knee_hold_threshold:
+        if knee > pair.config.knee_hold_threshold:
             acts += 1
             worst_knee = max(worst_knee, knee)
     return {"setting": setting, "from_s": start, "duration_s": duration, "loading_ticks": loading,
             "hold_acts_ticks": acts, "largest_knee_rad": round(worst_knee, 4),
-            "largest_hold_Nm": round(max(config.knee_hold_gain, 0.0) * worst_knee, 3), "fell": traj.summary["fell"],
-            "same_torques_as_off": bool(len(traj.time) == len(plain.time) and np.array_equal(traj.torque, plain.torque))}
+            "largest_hold_Nm": round(max(pair.config.knee_hold_gain, 0.0) * worst_knee, 3),
+            "fell": pair.traj.summary["fell"], "same_torques_as_off": pair.same_torques()}
 
 
 def main(argv=None) -> None:

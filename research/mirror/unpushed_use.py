@@ -16,56 +16,29 @@ import json
 import sys
 from pathlib import Path
 
-import mujoco
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ankle"))
-from sweep import parse  # noqa: E402  (research/ankle/sweep.py's SETTING syntax)
+from replay import support_ticks, walk_pair  # noqa: E402  (research/ankle/replay.py)
 
-from biped.control import tick as T
-from biped.control.config import ControllerConfig
-from biped.control.controller import controller_params, measurement_vector
-from biped.control.fsm import LegMode
-from biped.control.gains import load_gain_set
-from biped.control.layout import MEASUREMENT
-from biped.robot.mjcf import build_model
-from biped.robot.physics import Physics
-from biped.robot.spec import RobotSpec
-from biped.sim.simulate import simulate
+from biped.control import tick as T  # noqa: E402
+from biped.control.controller import controller_params  # noqa: E402
+from biped.control.fsm import LegMode  # noqa: E402
 
 
 def measure(setting: str, duration: float, start: float) -> dict:
-    gain_set = load_gain_set("robust-floor-start")
-    base = dict(gain_set.settings["controller"])
-    config = ControllerConfig(**{**base, **parse(setting)})
-    off = ControllerConfig(**{**base, **parse(setting), "mirror_step": "off"})
-    spec = RobotSpec(**gain_set.settings.get("robot", {}))
-    traj = simulate(gain_set.gains, duration=duration, controller=config, spec=spec)
-    plain = simulate(gain_set.gains, duration=duration, controller=off, spec=spec)
-    p_on, p_off = controller_params(gain_set.gains, config, spec), controller_params(gain_set.gains, off, spec)
-    model = build_model(spec)
-    data = mujoco.MjData(model)
-    physics = Physics(model, data, spec)
+    pair = walk_pair(setting, "mirror_step", duration)
+    p_on = controller_params(pair.gains, pair.config, pair.spec)
+    p_off = controller_params(pair.gains, pair.off, pair.spec)
     binds, ticks, worst = {}, 0, 0.0
-    for i in range(len(traj.time)):
-        if traj.time[i] < start:
-            continue
-        modes = [LegMode(int(m)) for m in traj.leg_mode[i]]
-        support = next((k for k, m in enumerate(modes) if m in (LegMode.LANDING, LegMode.BALANCE, LegMode.RELEASED)), None)
-        if support is None:
-            continue
-        data.qpos[:], data.qvel[:] = traj.qpos[i], traj.qvel[i]
-        data.sensordata[:] = traj.contact_force[i]
-        meas = np.array(measurement_vector(physics.measure()))
-        sup = MEASUREMENT.at.right if support == 0 else MEASUREMENT.at.left
+    for mode, meas, sup in support_ticks(pair.traj, pair.spec, start,
+                                         (LegMode.LANDING, LegMode.BALANCE, LegMode.RELEASED)):
         ticks += 1
         cut = T.gait_angle(meas, sup, p_off) - T.gait_angle(meas, sup, p_on)
         if cut > 0.0:
-            binds[modes[support].name] = binds.get(modes[support].name, 0) + 1
+            binds[mode.name] = binds.get(mode.name, 0) + 1
             worst = max(worst, cut)
     return {"setting": setting, "from_s": start, "duration_s": duration, "support_ticks": ticks, "binds": binds,
-            "largest_cut_rad": round(worst, 4), "fell": traj.summary["fell"],
-            "same_torques_as_off": bool(len(traj.time) == len(plain.time) and np.array_equal(traj.torque, plain.torque))}
+            "largest_cut_rad": round(worst, 4), "fell": pair.traj.summary["fell"],
+            "same_torques_as_off": pair.same_torques()}
 
 
 def main(argv=None) -> None:
