@@ -1369,6 +1369,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         signals.install()  # inside the try: a signal from the moment its handler is set is one line
         args = build_parser().parse_args(argv)
         prog, command = f"biped {args.command}", args.command
+        _check_paths(args)
         _check_bounds(args)
         status = args.func(args)
         if signals.received is not None:  # its exception was dropped and not raised again in time
@@ -1447,6 +1448,25 @@ def _exit_process(status: int) -> NoReturn:
     atexit._run_exitfuncs()
     flush()
     os._exit(status)
+
+
+#: The options that name a file or a folder (argparse dest -> flag).  An empty one (``--out ""``, an unset
+#: shell variable) was read as the current folder or as no option at all: ``learn --resume ""`` started a
+#: new 400-evaluation run in runs/learn, ``walk --out ""`` wrote its four files into the working folder.
+_PATH_OPTIONS = {"out": "--out", "resume": "--resume", "config": "--config", "gains": "--gains", "start": "--start",
+                 "source": "--from", "replay": "--replay", "screenshot": "--screenshot",
+                 "design_step_feedback": "--design-step-feedback", "folder": "DIR"}
+
+
+def _check_paths(args: argparse.Namespace) -> None:
+    """One line for a path option given as empty text (or only spaces)."""
+    for dest, flag in _PATH_OPTIONS.items():
+        value = getattr(args, dest, None)
+        if isinstance(value, str) and not value.strip():
+            if flag == "DIR":
+                raise BipedError(f"DIR is empty ({value!r}); give the folder a biped command wrote with --out")
+            raise BipedError(f"{flag} is empty ({value!r}), as an unset shell variable gives; "
+                             f"give a path (or a name), or drop {flag} for its default")
 
 
 def _check_bounds(args: argparse.Namespace) -> None:

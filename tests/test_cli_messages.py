@@ -89,6 +89,24 @@ def test_a_missing_folder_that_must_exist_says_so(command, tmp_path, capsys):
     _one_line(capsys, [*command, tmp_path / "absent"], "does not exist")
 
 
+@pytest.mark.parametrize("args, flag", [
+    (("learn", "--resume", ""), "--resume"),  # was: a new 400-evaluation run in runs/learn
+    (("learn", "--max-evals", "1", "--out", ""), "--out"),  # was: runs/learn, the default
+    (("walk", "--duration", "0.1", "--out", ""), "--out"),  # was: four files in the working folder
+    (("analyze", "--duration", "1", "--out", " "), "--out"),
+    (("robustness", "--out", ""), "--out"),
+    (("view", "--gains", "", "--screenshot", "v.png"), "--gains"),  # was: the default walker, silently
+    (("walk", "--config", ""), "--config"),  # was: "config file . is a folder"
+    (("report", ""), "DIR is empty"),
+], ids=lambda a: " ".join(a) if isinstance(a, tuple) else a)  # fmt: skip
+def test_an_empty_path_is_refused_before_anything_runs(args, flag, tmp_path, monkeypatch, capsys):
+    """An unset shell variable (``--out "$RUN"``) is an empty path: named, not read as the working folder or as no option."""
+    monkeypatch.chdir(tmp_path)
+    line = _one_line(capsys, list(args), f"{flag} is empty" if flag.startswith("-") else flag)
+    assert "give a path" in line or "give the folder" in line
+    assert list(tmp_path.iterdir()) == []  # nothing written, no runs/learn
+
+
 def test_every_subcommand_is_known_before_the_parser_is_built():
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
