@@ -43,7 +43,7 @@ from biped.control.config import ControllerConfig
 from biped.errors import BipedError, check_finite_number
 from biped.robot.spec import RobotSpec
 from biped.sim import limits
-from biped.sim.initial import InitialCondition
+from biped.sim.initial import MAX_START_SPEED, InitialCondition
 from biped.sim.runtime import MAX_SLOPE_DEG
 from biped.sim.terrain import MAX_ROUGH_HEIGHT, MAX_STEP, Terrain
 
@@ -222,6 +222,15 @@ def _positive(value, name):
     return value
 
 
+def _start_speed(value, name):
+    """A start speed: > 0 and at most :data:`biped.sim.initial.MAX_START_SPEED`."""
+    value = _positive(value, name)
+    if value > MAX_START_SPEED:
+        raise BipedError(f"{name} must be at most {MAX_START_SPEED:g} m/s, got {value:g}; from {MAX_START_SPEED:g} m/s "
+                         "every walk ends within 0.07 s (the referee's starts are 0.2-1.4 m/s)")
+    return value
+
+
 def _change(value, name):
     """A change in percent: more than -100 % (nothing left) and at most +1000 %."""
     value = check_finite_number(value, name)
@@ -310,7 +319,7 @@ def _apply_torso_mass(scenario: Scenario, value: float) -> Scenario:
     return scenario.replace(robot=scaled_masses(scenario.robot, _scale(value), ("torso",)))
 
 
-@axis("start_speed", key="start_speeds", unit="m/s", nominal=lambda s: s.initial.speed, check=_positive,
+@axis("start_speed", key="start_speeds", unit="m/s", nominal=lambda s: s.initial.speed, check=_start_speed,
       referee=(0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4),
       doc="the initial condition's forward speed (the paper's is 0.75 m/s)")  # fmt: skip
 def _apply_start_speed(scenario: Scenario, value: float) -> Scenario:

@@ -21,11 +21,18 @@ from biped.robot.spec import RobotSpec
 from biped.settings import setting
 
 
+#: m/s, the largest start speed either way.  Measured on p0 and robust-floor-start (2 s walks,
+#: research/hostile/start_speeds.py): every start beyond the referee's 1.4 m/s falls within 0.4 s, from
+#: 5 m/s on the walk ends within 0.07 s (the robot leaves the ground or the torso falls), and 1e4 m/s
+#: diverges at the first tick.
+MAX_START_SPEED = 5.0
+
+
 @dataclasses.dataclass(frozen=True)
 class InitialCondition:
     """Posture and speed at t = 0 (angles in rad, in the ground's frame)."""
 
-    speed: float = setting(0.75, unit="m/s", doc="Torso velocity along the ground at t = 0 (the paper's value).")
+    speed: float = setting(0.75, unit="m/s", doc="Torso velocity along the ground at t = 0 (the paper's value), within +-5 m/s.")
     support: str = setting("right", unit="", doc='The leg on the ground: "right" or "left".')
     support_lean: float = setting(
         0.0, unit="rad", doc="Support leg's forward lean (0: hip above ankle), within +-0.5 rad."
@@ -40,6 +47,9 @@ class InitialCondition:
         for field in dataclasses.fields(self):
             if field.name != "support":
                 object.__setattr__(self, field.name, check_finite_number(getattr(self, field.name), f"initial.{field.name}"))
+        if abs(self.speed) > MAX_START_SPEED:
+            raise BipedError(f"initial.speed must be within +-{MAX_START_SPEED:g} m/s, got {self.speed:g}; from "
+                             f"{MAX_START_SPEED:g} m/s every walk ends within 0.07 s (the referee's starts are 0.2-1.4 m/s)")
         if self.swing_knee < 0:
             raise BipedError(f"initial.swing_knee must be >= 0 (the kneecap), got {self.swing_knee}")
         if abs(self.support_lean) >= 0.5:
