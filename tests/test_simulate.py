@@ -336,9 +336,9 @@ def test_api_refuses_wrong_config_types_and_a_bad_start_state_in_one_line():
 
 def test_a_fall_within_a_tenth_of_a_second_reports_no_speed_and_plain_numbers():
     from biped.sim.simulate import MIN_SPEED_TIME
-    from biped.sim.initial import InitialCondition
+    from biped.sim.initial import MAX_START_SPEED, InitialCondition
 
-    traj = simulate("walker", duration=1.0, initial=InitialCondition(speed=40.0))  # thrown: falls at once
+    traj = simulate("walker", duration=1.0, initial=InitialCondition(speed=MAX_START_SPEED))  # thrown: falls at once
     s = traj.summary
     assert s["fell"] and s["balance_time_s"] < MIN_SPEED_TIME  # it leaves the ground within 0.06 s
     assert s["mean_speed_mps"] == 0.0 and s["distance_m"] != 0.0
