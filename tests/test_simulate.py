@@ -240,6 +240,33 @@ def test_a_nan_torque_is_a_divergence_at_its_tick():
     assert simulate("p0").info["divergence"] is None
 
 
+
+def _numbers(table, prefix=""):
+    for key, value in table.items():
+        if isinstance(value, dict):
+            yield from _numbers(value, f"{prefix}{key}.")
+        elif isinstance(value, float):
+            yield f"{prefix}{key}", value
+
+
+@pytest.mark.parametrize("field, audit_key", [("thigh_mass", "mechanical_energy_change_J"), ("hip_damping", "damping_J")])
+def test_an_energy_audit_beyond_the_float_range_is_a_divergence_with_a_finite_summary(field, audit_key):
+    """A thigh of 1e308 kg has an infinite potential energy (inf - inf: a NaN change), a damping of 1e308 an infinite
+    dissipation: the walk's state stays finite, so only the audit overflowed, and biped walk --json then raised
+    ValueError (NaN is not JSON) with a traceback."""
+    import warnings
+
+    spec = dataclasses.replace(RobotSpec(), **{field: 1e308})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's overflow warnings are not the user's business
+        traj = simulate("p0", spec=spec, duration=0.3)
+    s = traj.summary
+    assert s["fell"] and s["fall_reason"] == "diverged"
+    assert all(math.isfinite(v) for _, v in _numbers(s)), dict(_numbers(s))
+    assert f"energy_audit.{audit_key}" in traj.info["divergence"] and "not finite, reported as 0" in traj.info["divergence"]
+    assert s["energy_audit"][audit_key] == 0.0
+    json.dumps(s, allow_nan=False)  # what biped walk --json prints
+
 def test_a_push_outside_the_episode_is_refused(walker):
     state = walker.exchange_states[3]  # the episode's clock starts at state.time
     with pytest.raises(BipedError, match="comes before the episode starts"):

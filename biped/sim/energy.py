@@ -106,6 +106,13 @@ def energy_audit(
     Returns:
       The mapping described in the module docstring (AUDIT_KEYS), in J.
     """
+    with np.errstate(over="ignore", invalid="ignore"):  # a robot near the float range: simulate reports it diverged
+        return _audit(time, qpos, qvel, torque, motors, joints, damping, push_tick, push_force, torso_half_height,
+                      energy_start, energy_end)
+
+
+def _audit(time, qpos, qvel, torque, motors, joints, damping, push_tick, push_force, torso_half_height, energy_start,
+           energy_end) -> dict[str, object]:
     work = torque * np.diff(qpos[:, motors], axis=0)  # (N, 4), J per motor and tick
     positive = float(work[work > 0].sum())
     negative = float(work[work < 0].sum())

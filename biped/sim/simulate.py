@@ -90,13 +90,23 @@ def _gait_quality(rec: np.ndarray, physics: Physics, spec: RobotSpec, config: Co
                              config.contact_threshold)  # fmt: skip
 
 
-def _non_finite_entries(summary: dict[str, object]) -> list[str]:
-    """The summary's numeric entries that are NaN or infinite."""
-    return [
-        key
-        for key, value in summary.items()
-        if isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isfinite(value)
-    ]
+def _non_finite_entries(summary: dict[str, object], prefix: str = "") -> list[str]:
+    """The summary's numeric entries that are NaN or infinite, those of its nested tables included
+    (``energy_audit.remainder_J``: a robot of 1e308 kg has an infinite energy, inf - inf is NaN)."""
+    bad = []
+    for key, value in summary.items():
+        if isinstance(value, dict):
+            bad += _non_finite_entries(value, f"{prefix}{key}.")
+        elif isinstance(value, (int, float, np.floating)) and not isinstance(value, bool) and not math.isfinite(value):
+            bad.append(f"{prefix}{key}")
+    return bad
+
+
+def _set_entry(summary: dict[str, object], dotted: str, value: float) -> None:
+    *tables, key = dotted.split(".")
+    for table in tables:
+        summary = summary[table]
+    summary[key] = value
 
 
 def _audit(model, data, physics, spec, rec, end_time, fall_reason, push_tick, push_force, energy_start):
@@ -345,9 +355,9 @@ def simulate(
         summary["speed_command"] = str(speed.command)
         summary["speed_segments"] = segment_speeds(speed.command, rec[:, _R.time], rec[:, _R.com], end_time)
     not_finite = _non_finite_entries(summary)
-    if not_finite:  # not reached since the kernel checks every tick; kept so no NaN ever leaves
+    if not_finite:  # the kernel checks the state every tick; a sound state can still overflow the audit's energies
         for key in not_finite:
-            summary[key] = 0.0
+            _set_entry(summary, key, 0.0)
         summary["fell"], summary["fall_reason"] = True, "diverged"
         divergence = f"{divergence + '; ' if divergence else ''}{', '.join(not_finite)} not finite, reported as 0"
     summary = gait.plain(summary)  # plain floats and ints, fallen or not
