@@ -1,5 +1,7 @@
 """biped.sim.initial: the initial condition's checks (the posture itself is tested through test_simulate)."""
 
+import re
+
 import pytest
 
 from biped.errors import BipedError
@@ -39,3 +41,19 @@ def test_the_start_speed_axis_refuses_it_by_its_name(where):
 
         with pytest.raises(BipedError, match=r"sampling.start_speeds must be at most 5 m/s, got 1e\+06"):
             SamplingConfig(start_speeds=(0.3, 1e6))
+
+
+@pytest.mark.parametrize("name", ["torso_pitch", "swing_thigh", "swing_knee"])
+@pytest.mark.parametrize("angle", [1e6, 3.2, 180.0])
+def test_an_initial_angle_beyond_half_a_turn_is_refused(name, angle):
+    """1e6 rad diverged at the first tick, 180 (degrees meant) fell at once: both were walked without a word."""
+    with pytest.raises(BipedError, match=rf"initial.{name} must be within \+-pi rad .*got {re.escape(f'{angle:g}')}; give the angle in radians"):
+        InitialCondition(**{name: angle})
+    if name != "swing_knee":
+        with pytest.raises(BipedError, match=rf"initial.{name} must be within \+-pi rad"):
+            InitialCondition(**{name: -angle})
+
+
+@pytest.mark.parametrize("name", ["torso_pitch", "swing_thigh", "swing_knee"])
+def test_initial_angles_up_to_pi_are_kept(name):
+    assert getattr(InitialCondition(**{name: 3.14}), name) == 3.14

@@ -37,9 +37,9 @@ class InitialCondition:
     support_lean: float = setting(
         0.0, unit="rad", doc="Support leg's forward lean (0: hip above ankle), within +-0.5 rad."
     )
-    torso_pitch: float = setting(0.0, unit="rad", doc="Forward lean of the torso.")
-    swing_thigh: float = setting(-0.25, unit="rad", doc="Swing thigh's angle from the vertical (negative: behind the hip).")
-    swing_knee: float = setting(0.4, unit="rad", doc="Swing knee flexion, >= 0 (the kneecap).")
+    torso_pitch: float = setting(0.0, unit="rad", doc="Forward lean of the torso, within +-pi.")
+    swing_thigh: float = setting(-0.25, unit="rad", doc="Swing thigh's angle from the vertical (negative: behind the hip), within +-pi.")
+    swing_knee: float = setting(0.4, unit="rad", doc="Swing knee flexion, from 0 (the kneecap) to pi.")
 
     def __post_init__(self):
         if self.support not in ("right", "left"):
@@ -52,6 +52,10 @@ class InitialCondition:
                              f"{MAX_START_SPEED:g} m/s every walk ends within 0.07 s (the referee's starts are 0.2-1.4 m/s)")
         if self.swing_knee < 0:
             raise BipedError(f"initial.swing_knee must be >= 0 (the kneecap), got {self.swing_knee}")
+        for name in ("torso_pitch", "swing_thigh", "swing_knee"):  # 1e6 rad diverged at the first tick
+            if abs(getattr(self, name)) > math.pi:
+                raise BipedError(f"initial.{name} must be within +-pi rad (half a turn either way), got {getattr(self, name):g}; "
+                                 "give the angle in radians, not degrees")
         if abs(self.support_lean) >= 0.5:
             raise BipedError(f"initial.support_lean must be within +-0.5 rad, got {self.support_lean}")
 
