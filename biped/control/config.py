@@ -403,6 +403,38 @@ class ControllerConfig:
         doc="Start phase: swing-hip angle gain kp2 per m/s of start speed above start_phase_ref (holds the longer "
         "step's gait angle).",
     )
+    # --- beyond the paper: a fast start's first swing (biped.control.start_phase; off by default) ---
+    fast_start: str = setting(
+        "off", unit="",
+        doc='"speed": for the walk\'s first fast_start_duration s, the swing hip\'s speed setpoint omega_sp2, its '
+        "gait angle theta_sp2 and the torso's angle gain kp3 move by fast_start_omega, fast_start_gait and "
+        "fast_start_kp3 times max(0, v0 - fast_start_ref), v0 the hip's forward speed at the first tick: a fast "
+        "start swings its first leg faster and further while the support hip lets the torso pitch "
+        "(biped.control.start_phase; a walk restarted from a saved state has none; independent of start_phase). "
+        '"off": the parameters stay as they are.',
+    )
+    fast_start_ref: float = setting(
+        0.75, unit="m/s",
+        doc="Fast start: the start speed above which the offsets act (the paper's initial 0.75 m/s); > 0.",
+    )
+    fast_start_duration: float = setting(
+        0.3, unit="s",
+        doc="Fast start: how long the offsets hold (> 0); 0.3 s is about the first swing of a 1.2 m/s start.",
+    )
+    fast_start_omega: float = setting(
+        30.0, unit="rad/s per m/s",
+        doc="Fast start: the swing hip's speed setpoint omega_sp2 per m/s of start speed above fast_start_ref "
+        "(30 starts upright-f from 0.8-1.2 m/s, docs/explanation/research/upright.md section 6).",
+    )
+    fast_start_gait: float = setting(
+        0.8, unit="rad s/m",
+        doc="Fast start: the gait angle theta_sp2 per m/s of start speed above fast_start_ref (a longer first step).",
+    )
+    fast_start_kp3: float = setting(
+        -60.0, unit="N m/rad per m/s",
+        doc="Fast start: the support hip's torso angle gain kp3 per m/s of start speed above fast_start_ref "
+        "(negative: a softer torso, which pitches forward instead of holding the support leg back).",
+    )
 
     def __post_init__(self):
         if self.torso_integral not in ("step", "walk"):
@@ -423,6 +455,7 @@ class ControllerConfig:
         _check_foot_fields(self)
         _check_push_off_step(self)
         _check_start_phase(self)
+        _check_fast_start(self)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
             object.__setattr__(self, "step_feedback", None)
         if self.step_feedback is not None and not isinstance(self.step_feedback, StepFeedbackConfig):
@@ -558,13 +591,31 @@ def _check_start_phase(config: ControllerConfig) -> None:
         object.__setattr__(config, name, value)
 
 
+#: The fast start's fields, checked by :func:`_check_fast_start`; :meth:`ControllerConfig.to_dict` leaves them
+#: out while the fast start is off (added after runs were journalled: an older run's identity is unchanged).
+FAST_START_FIELDS = ("fast_start", "fast_start_ref", "fast_start_duration", "fast_start_omega", "fast_start_gait",
+                     "fast_start_kp3")
+
+
+def _check_fast_start(config: ControllerConfig) -> None:
+    """Checks (and canonicalises, in place) the fast start's fields of ``config``."""
+    if config.fast_start not in ("off", "speed"):
+        raise BipedError(f"controller.fast_start must be 'off' or 'speed', got {config.fast_start!r}")
+    for name in FAST_START_FIELDS[1:]:
+        value = check_finite_number(getattr(config, name), f"controller.{name}")
+        if name in ("fast_start_ref", "fast_start_duration") and value <= 0:
+            raise BipedError(f"controller.{name} must be > 0, got {value:g}")
+        object.__setattr__(config, name, value)
+
+
 #: The commanded speed's fields, checked by :func:`_check_speed_fields`.
 SPEED_FIELDS = ("speed", "speed_rate", "speed_start", "speed_anchors", "speed_self", "speed_kp", "speed_ki",
                 "speed_limit")
 
 #: The opt-in laws' fields, each group's mode field first: :meth:`ControllerConfig.to_dict` leaves a group out
 #: while its mode is "off" (each was added after runs were journalled: an older run's identity is unchanged).
-OPT_IN_FIELDS = (RETRACTION_FIELDS, START_FIELDS, *(fields for _, fields in MODAL_LAWS), PUSH_OFF_STEP_FIELDS)
+OPT_IN_FIELDS = (RETRACTION_FIELDS, START_FIELDS, FAST_START_FIELDS, *(fields for _, fields in MODAL_LAWS),
+                 PUSH_OFF_STEP_FIELDS)  # fmt: skip
 #: The fields ControllerConfig's own checks handle (the rest must be numbers > 0).
 _CHECKED_APART = frozenset(
     [name for fields in OPT_IN_FIELDS for name in fields] + list(SPEED_FIELDS) + list(FOOT_FIELDS)

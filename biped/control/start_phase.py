@@ -21,6 +21,15 @@ At v0 = v_ref every offset is 0.  A walk restarted from a saved state (a push or
 replayed from an exchange) has no start phase.  The defaults are robust-v1's, fitted by hand on
 the referee's start speeds (research/starts/start_phase_law.py): 0.75 m/s, 0.8 s, 0.8 rad per
 m/s, 1.4 rad, 8.5 N m s/rad and 67 N m/rad per m/s above 0.75 m/s.
+
+The fast start, ``[controller] fast_start = "speed"`` (off by default, independent of the start
+phase), is a second such modulator for the upright family (:class:`FastStartModulator`): for the
+walk's first ``fast_start_duration`` s it moves the swing hip's speed setpoint ``omega_sp2``, the
+gait angle ``theta_sp2`` and the support hip's torso gain ``kp3`` by ``fast_start_omega``,
+``fast_start_gait`` and ``fast_start_kp3`` times max(0, v0 - ``fast_start_ref``).  Its defaults
+(0.75 m/s, 0.3 s, 30 rad/s, 0.8 rad and -60 N m/rad per m/s) start upright-f from every 0.025 m/s
+in 0.2-1.2 m/s (docs/explanation/research/upright.md section 6); at and below the reference the
+walk is bit for bit the one without it.
 """
 
 from __future__ import annotations
@@ -52,12 +61,21 @@ class StartPhaseModulator(OffsetModulator):
         coefficients per m/s).
     """
 
+    names = NAMES  # the PARAMS entries it moves
+
     def __init__(self, *, ref: float, duration: float, torso: float, gait: float, kw2: float, kp2: float):
-        super().__init__(NAMES)
+        self._setup(ref, duration, {"torso": torso, "gait": gait, "kw2": kw2, "kp2": kp2})
+
+    def _setup(self, ref: float, duration: float, coefficients: dict[str, float]) -> None:
+        OffsetModulator.__init__(self, self.names)
         self.ref, self.duration = ref, duration
-        self.coefficients = {"torso": torso, "gait": gait, "kw2": kw2, "kp2": kp2}
+        self.coefficients = coefficients
         self.qvel = None
         self.end = None  # s, when the offsets go back to 0 (None: not started or over)
+
+    def offsets(self, v0: float) -> tuple[float, ...]:
+        """The offsets on :attr:`names` for a start at ``v0`` m/s."""
+        return start_offsets(v0, ref=self.ref, **self.coefficients)
 
     def bind(self, qvel: np.ndarray) -> None:
         """Reads the hip's forward speed (m/s) from ``qvel[0]`` (the root's velocity along the ground) at the first tick."""
@@ -70,11 +88,56 @@ class StartPhaseModulator(OffsetModulator):
     def at_tick(self, tick: int, time: float, params: np.ndarray) -> None:
         if tick == 0:
             v0 = float(self.qvel[0])
-            self.apply(params, np.array(start_offsets(v0, ref=self.ref, **self.coefficients)))
+            self.apply(params, np.array(self.offsets(v0)))
             self.end = time + self.duration
         elif self.end is not None and time >= self.end:
-            self.apply(params, np.zeros(len(NAMES)))
+            self.apply(params, np.zeros(len(self.names)))
             self.end = None
+
+
+#: The parameters the fast start moves, in the order of :func:`fast_start_offsets`.
+FAST_NAMES = ("omega_sp2", "theta_sp2", "kp3")
+
+
+def fast_start_offsets(v0: float, *, ref: float, omega: float, gait: float, kp3: float) -> tuple[float, ...]:
+    """The fast start's offsets on :data:`FAST_NAMES` (rad/s, rad, N m/rad) for a start at ``v0`` m/s:
+    ``omega``, ``gait`` and ``kp3`` times ``max(0, v0 - ref)`` (each coefficient per m/s)."""
+    fast = max(0.0, float(v0) - ref)
+    return (omega * fast, gait * fast, kp3 * fast)
+
+
+class FastStartModulator(StartPhaseModulator):
+    """Applies :func:`fast_start_offsets` of the hip's forward speed at the first tick until ``duration`` s later.
+
+    ``[controller] fast_start = "speed"`` (off by default; issue 17, target 4 for the upright family,
+    docs/explanation/research/upright.md section 6).  From 0.85 m/s up, upright-f's first swing leg does
+    not get ahead of its support leg: the support hip holds the upright torso back against the whole
+    robot's initial rotation about the ankle, the hip slows (1.2 -> 0.69 m/s in 0.135 s at a 1.2 m/s
+    start) and the swing foot strikes the ground with its knee bent, or its knee folds.  No start phase
+    offset on theta_sp3, theta_sp2, kw2 and kp2 starts it there (research/upright_g/screen_wide.jsonl);
+    a faster swing setpoint with a softer torso gain for the first 0.3 s does.
+
+    Args:
+      ref, duration, omega, gait, kp3: the ``[controller] fast_start_*`` settings (m/s, s, the
+        coefficients per m/s).
+    """
+
+    names = FAST_NAMES
+
+    def __init__(self, *, ref: float, duration: float, omega: float, gait: float, kp3: float):
+        self._setup(ref, duration, {"omega": omega, "gait": gait, "kp3": kp3})
+
+    def offsets(self, v0: float) -> tuple[float, ...]:
+        return fast_start_offsets(v0, ref=self.ref, **self.coefficients)
+
+
+def fast_start_modulator(config) -> FastStartModulator | None:
+    """The fast start of ``config`` (a :class:`~biped.control.config.ControllerConfig`), None when it is off."""
+    if config.fast_start == "off":
+        return None
+    return FastStartModulator(ref=config.fast_start_ref, duration=config.fast_start_duration,
+                              omega=config.fast_start_omega, gait=config.fast_start_gait,
+                              kp3=config.fast_start_kp3)  # fmt: skip
 
 
 def start_phase_modulator(config) -> StartPhaseModulator | None:

@@ -26,7 +26,7 @@ from biped.control.gains import Gains
 from biped.control.modulation import Modulator
 from biped.control.push_off_step import push_off_step_modulator
 from biped.control.speed import SpeedModulator, speed_modulator
-from biped.control.start_phase import StartPhaseModulator, start_phase_modulator
+from biped.control.start_phase import FastStartModulator, StartPhaseModulator, fast_start_modulator, start_phase_modulator
 from biped.control.step_feedback import StepFeedback
 from biped.errors import BipedError
 from biped.sim.config import SimConfig
@@ -131,21 +131,25 @@ class ConfigModulators:
     Attributes:
       speed: ``[controller] speed``'s modulator (None: no commanded speed).
       start_phase: ``[controller] start_phase``'s (None: off, or a walk restarted from a saved state).
-      chain: step feedback, the push-off step law, the caller's own modulators, the speed and the start
-        phase, in that order (:func:`biped.control.modulation.chain`; None: no hook is called, bit for bit).
+      chain: step feedback, the push-off step law, the caller's own modulators, the speed, the start
+        phase and the fast start, in that order (:func:`biped.control.modulation.chain`; None: no hook is
+        called, bit for bit).
+      fast_start: ``[controller] fast_start``'s (None: off, or a walk restarted from a saved state).
     """
 
     speed: SpeedModulator | None
     start_phase: StartPhaseModulator | None
     chain: Modulator | None
+    fast_start: FastStartModulator | None = None
 
     def bind(self, data) -> None:
         """Points them at ``data`` (an MjData): the hip's distance (``qpos``) at each exchange for the
         speed tracking, the hip's forward speed (``qvel``) at the first tick for the start phase."""
         if self.speed is not None:
             self.speed.bind(data.qpos)
-        if self.start_phase is not None:
-            self.start_phase.bind(data.qvel)
+        for first_tick in (self.start_phase, self.fast_start):
+            if first_tick is not None:
+                first_tick.bind(data.qvel)
 
 
 def config_modulators(config: ControllerConfig, spec, extra: Modulator | Sequence[Modulator] | None = None, *,
@@ -155,8 +159,10 @@ def config_modulators(config: ControllerConfig, spec, extra: Modulator | Sequenc
     start phase.  ``spec``: the :class:`~biped.robot.spec.RobotSpec` (its link lengths, for the speed)."""
     speed = speed_modulator(config, spec)
     start_phase = start_phase_modulator(config) if fresh_start else None
+    fast_start = fast_start_modulator(config) if fresh_start else None
     return ConfigModulators(speed, start_phase, modulation.chain(step_feedback(config), push_off_step_modulator(config),
-                                                                 extra, speed, start_phase))  # fmt: skip
+                                                                 extra, speed, start_phase, fast_start),
+                            fast_start)  # fmt: skip
 
 
 def schedule(traj: Trajectory) -> tuple:
