@@ -274,14 +274,15 @@ def _config(path: str | None, *, experiment: str | None = None, gains: str | Non
     from biped.control.gains import load_gain_set
     from biped.experiments.config import ExperimentConfig
 
-    base = load_gain_set(gains).settings if gains is not None and gains != "auto" else None
+    gain_set = load_gain_set(gains) if gains is not None and gains != "auto" else None
+    base = gain_set.settings if gain_set is not None else None
     if experiment is not None:
         if path is not None:
             raise BipedError("give either --experiment or --config, not both (an experiment is a shipped config)")
         from biped.experiments.registry import experiment as shipped
 
         path = shipped(experiment).path()
-    config = ExperimentConfig.load(path, base=base)
+    config = ExperimentConfig.load(path, base=base, base_source=gain_set.source if gain_set is not None else None)
     config.learn_config(source=f"[learn] of {config.source}")  # a bad [learn] key is an error for every command
     return config
 

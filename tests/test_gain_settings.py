@@ -66,3 +66,50 @@ def test_a_config_key_goes_over_the_gain_sets_setting_key_by_key():
     assert sim.robot.knee_damping == 1.0 and sim.robot.hip_damping == settings["robot"]["hip_damping"]
     assert sim.controller.balance_feedback == settings["controller"]["balance_feedback"]
     assert SimConfig.for_gains("p0") == SimConfig()
+
+
+def _gain_file(tmp_path, **tables):
+    path = tmp_path / "g.json"
+    path.write_text(json.dumps({"gains": load_gains("p0").to_dict(), **tables}))
+    return path
+
+
+@pytest.mark.parametrize("tables, fragment", [
+    ({"robot": {"foot_mass": "x"}}, "RobotSpec.foot_mass must be a number, got 'x'"),
+    ({"robot": {"nope": 1}}, "unknown robot parameter 'nope' in the 'robot' entry of {g}"),
+    ({"controller": {"control_period": -1}}, "controller.control_period must be > 0"),
+    ({"initial": {"speed": 1e6}}, "initial.speed must be within +-5 m/s"),
+])  # fmt: skip
+@pytest.mark.parametrize("command", ["walk", "analyze", "learn"])
+def test_a_bad_setting_in_a_gains_file_names_that_file_not_the_config(tmp_path, capfd, tables, fragment, command):
+    """Was: "... (in [robot] of defaults)" -- a config the user never wrote, or the --config that does not hold it."""
+    from _cli import assert_one_line_error
+
+    gains = _gain_file(tmp_path, **tables)
+    config = tmp_path / "c.toml"
+    config.write_text("[robot]\nhip_damping = 0.3\n")
+    args = {"walk": ["walk", "--gains", gains, "--duration", "0.1"], "analyze": ["analyze", "--gains", gains, "--config", config],
+            "learn": ["learn", "--start", gains, "--max-evals", "1", "--out", tmp_path / "run"]}[command]  # fmt: skip
+    proc = run_main(capfd, *args)
+    assert_one_line_error(proc, fragment.format(g=gains))
+    table = next(iter(tables))
+    assert f"(in the '{table}' entry of {gains})" in proc.stderr or f"in the '{table}' entry of {gains};" in proc.stderr
+    assert "defaults" not in proc.stderr and str(config) not in proc.stderr
+    assert not (tmp_path / "run").exists()
+
+
+def test_a_config_key_over_a_bad_gain_setting_still_walks(tmp_path):
+    """The gain file's foot_mass = "x" is never used where the config names foot_mass: no error, as before."""
+    gains = _gain_file(tmp_path, robot={"foot_mass": "x", "hip_damping": 0.3})
+    sim = SimConfig.from_mapping({"robot": {"foot_mass": 0.2}}, gains=str(gains))
+    assert sim.robot.foot_mass == 0.2 and sim.robot.hip_damping == 0.3
+
+
+def test_the_api_names_the_gains_file_too(tmp_path):
+    from biped.errors import BipedError
+
+    gains = _gain_file(tmp_path, controller={"control_period": -1})
+    with pytest.raises(BipedError, match=r"control_period must be > 0, got -1.0 \(in the 'controller' entry of .*g.json\)"):
+        SimConfig.for_gains(str(gains))
+    with pytest.raises(BipedError, match=r"\(in the 'controller' settings the gains carry\)"):
+        SimConfig.for_gains(load_gains(gains))

@@ -37,7 +37,7 @@ from biped.experiments.metastability import MFPTConfig
 from biped.experiments.sampling import SamplingConfig
 from biped.optimize import methods
 from biped.control.gains import settings_under
-from biped.sim.config import SimConfig
+from biped.sim.config import SimConfig, blame_gain_settings
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -269,13 +269,15 @@ class ExperimentConfig:
     sampling: SamplingConfig | None = None
 
     @classmethod
-    def load(cls, path: str | Path | None, *, base: Mapping[str, Mapping[str, Any]] | None = None) -> "ExperimentConfig":
+    def load(cls, path: str | Path | None, *, base: Mapping[str, Mapping[str, Any]] | None = None,
+             base_source: str | None = None) -> "ExperimentConfig":
         """Reads and validates a config file (None: the defaults, the paper's experiment).
 
         Args:
           path: the TOML file.
           base: tables the file's keys go over, key by key (a gain set's
             settings: a config changes only the keys it names).
+          base_source: where ``base`` came from (the gain file), for a bad value of its own.
 
         Raises:
           BipedError: for a missing or malformed file, an unknown table or key, or a bad value.
@@ -283,6 +285,7 @@ class ExperimentConfig:
         data = read_toml(path) if path is not None else {}
         source = str(path) if path is not None else "defaults"
         check_tables(data, ALL_TABLES, source)
+        written = data
         if base:
             try:
                 data = settings_under(base, data)  # the one rule, biped.control.gains
@@ -291,8 +294,14 @@ class ExperimentConfig:
         learn = data.get("learn", {})
         if not isinstance(learn, Mapping):
             raise BipedError(f"[learn] in {source} must be a table")
+        try:
+            sim = sim_config_from_mapping(data, source=source)
+        except BipedError as exc:
+            if not base or base_source is None:
+                raise
+            raise blame_gain_settings(exc, base, written, base_source) from None
         return cls(
-            sim=sim_config_from_mapping(data, source=source),
+            sim=sim,
             fitness=fitness_config_from_mapping(data, source=source),
             learn=dict(learn),
             source=source,

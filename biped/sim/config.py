@@ -175,6 +175,31 @@ def scaled_masses(spec: RobotSpec, factor: float) -> RobotSpec:
     return axes.scaled_masses(spec, factor)
 
 
+def blame_gain_settings(exc: BipedError, settings: Mapping[str, Mapping[str, Any]], tables: Mapping[str, Any],
+                        gain_source: str) -> BipedError:
+    """The error to show when a config with a gain set's settings under it (``settings_under``) failed as ``exc``.
+
+    The merged tables name the config (or "defaults") as the source, so a bad value that the gain
+    file carries was blamed on a config that does not hold it.  Each of the gain set's own tables, less
+    the keys the config names over it, is checked alone: if one fails, its error (naming the gain file)
+    is the one returned; otherwise ``exc``.
+    """
+    for name, kind in (("robot", RobotSpec), ("controller", ControllerConfig), ("initial", InitialCondition)):
+        table = settings.get(name)
+        if not table:
+            continue
+        given = tables.get(name, {})
+        own = {key: value for key, value in table.items() if not isinstance(given, Mapping) or key not in given}
+        where = f"the {name!r} entry of {gain_source}" if gain_source != "gains" else f"the {name!r} settings the gains carry"
+        try:
+            kind.from_mapping(own, source=where)
+        except BipedError as own_exc:
+            return in_source(own_exc, where)
+        except TypeError as own_exc:
+            return BipedError(f"bad value in {where}: {own_exc}")
+    return exc
+
+
 @dataclasses.dataclass(frozen=True)
 class SimConfig:
     """Everything that defines one evaluation's episodes apart from the gains."""
@@ -228,7 +253,11 @@ class SimConfig:
           BipedError: naming the first bad table, key or value.
         """
         if gains is not None:
-            data = settings_under(load_gain_set(gains).settings, data)
+            gain_set = load_gain_set(gains)
+            try:
+                return cls.from_mapping(settings_under(gain_set.settings, data), source=source)
+            except BipedError as exc:
+                raise blame_gain_settings(exc, gain_set.settings, data, gain_set.source) from None
 
         def build(kind, name):
             table = data.get(name, {})
