@@ -108,6 +108,19 @@ def test_bad_grids_are_user_errors():
         rb.robustness("walker", duration=-1.0, executor="serial")
 
 
+@pytest.mark.parametrize("kwargs, fragment", [
+    (dict(grid="x"), "robustness's grid must be a Grid (biped.Grid(slopes=..., ...)) or None, got str 'x'"),  # an AttributeError
+    (dict(grid={}), "robustness's grid must be a Grid"),  # was: the whole default grid, {} being "not given"
+    (dict(sim={}), "robustness's sim must be a SimConfig (SimConfig.for_gains(gains)"),
+    (dict(sim="robust"), "got str 'robust'"),
+    (dict(mfpt=0.01), "robustness's mfpt must be a MFPTConfig"),
+])  # fmt: skip
+def test_robustness_arguments_of_the_wrong_type_are_one_line(kwargs, fragment):
+    with pytest.raises(BipedError) as err:
+        rb.robustness("walker", executor="serial", **kwargs)
+    assert fragment in str(err.value) and "\n" not in str(err.value)
+
+
 def test_cli_robustness_json_and_files(tmp_path, capfd):
     proc = run_main(capfd, "robustness", "--gains", "walker", "--duration", "1", "--executor", "serial", "--json",
                    "--out", tmp_path / "r")  # fmt: skip

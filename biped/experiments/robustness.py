@@ -305,6 +305,11 @@ def robustness(
     from biped.evaluate import make_evaluator
     from biped.sim.simulate import simulate
 
+    for name, value, kind, how in (("sim", sim, SimConfig, "SimConfig.for_gains(gains) or SimConfig.from_mapping(tables)"),
+                                   ("grid", grid, Grid, "biped.Grid(slopes=..., ...)"),
+                                   ("mfpt", mfpt, MFPTConfig, "biped.experiments.metastability.MFPTConfig(...)")):
+        if value is not None and not isinstance(value, kind):  # {} was "not given", a str an AttributeError
+            raise BipedError(f"robustness's {name} must be a {kind.__name__} ({how}) or None, got {type(value).__name__} {value!r:.40}")
     gains = load_gains(gains)
     sim = sim or SimConfig.for_gains(gains)  # the gain set's robot, controller and start, as on the command line
     grid = grid or Grid()
