@@ -44,6 +44,19 @@ def test_bad_values_name_the_field(change, fragment):
         dataclasses.replace(RobotSpec(), **change)
 
 
+@pytest.mark.parametrize("name", ["foot_length", "foot_width", "shank_length", "thigh_length", "torso_width",
+                                  "torso_height", "heel_offset", "ankle_height", "contact_radius"])
+def test_every_length_beyond_10_m_is_refused_naming_the_unit(name):
+    """A shank of 250 (mm meant) or 1e6 m was simulated as given: the robot stood on a 1000 km leg."""
+    with pytest.raises(BipedError, match=rf"RobotSpec.{name} must be at most 10 m, got 250; lengths are in m \(the default is "):
+        dataclasses.replace(RobotSpec(), **{name: 250.0})
+
+
+def test_lengths_up_to_10_m_are_kept():
+    spec = dataclasses.replace(RobotSpec(), shank_length=10.0, thigh_length=10.0, torso_height=10.0, foot_length=10.0)
+    assert (spec.shank_length, spec.foot_length) == (10.0, 10.0)
+
+
 def test_from_mapping():
     s = RobotSpec.from_mapping({"knee_damping": 1.5, "inertia": "geometric", "hip_range": [-0.5, 1.0]})
     assert s.knee_damping == 1.5 and s.hip_range == (-0.5, 1.0)

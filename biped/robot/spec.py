@@ -25,15 +25,18 @@ import json
 from typing import Any, Mapping
 
 from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
-from biped.settings import setting
+from biped.settings import UNIT, setting
 
 GRAVITY = 9.81  # m/s^2
 _MAX_TORQUE = 1e4  # N m; MuJoCo rejects (zeroes) controls above 1e10, and no motor of this robot nears 1e4
+#: m, the longest length of any part (a field in m): 40 times the paper's leg.  A shank of 250 (mm meant)
+#: or 1e6 m was simulated as given: a leg a thousand kilometres long stands for the 0.3 s a walk lasts.
+MAX_LENGTH = 10.0
 
 
 @dataclasses.dataclass(frozen=True)
 class RobotSpec:
-    """The physical robot.  All lengths in m, masses in kg, inertias in kg m^2
+    """The physical robot.  All lengths in m (each at most 10 m, :data:`MAX_LENGTH`), masses in kg, inertias in kg m^2
     (about the link's own centre of mass, for rotation in the walking plane),
     stiffness in N m/rad, damping in N m s/rad, torques in N m, angles in rad."""
 
@@ -141,6 +144,10 @@ class RobotSpec:
                     raise BipedError(f"RobotSpec.{field.name} must be >= 0, got {value}")
             elif value <= 0:
                 raise BipedError(f"RobotSpec.{field.name} must be > 0, got {value}")
+        for field in dataclasses.fields(self):
+            if field.metadata.get(UNIT) == "m" and getattr(self, field.name) > MAX_LENGTH:
+                raise BipedError(f"RobotSpec.{field.name} must be at most {MAX_LENGTH:g} m, got {getattr(self, field.name):g}; "
+                                 f"lengths are in m (the default is {field.default:g} m)")
         for name in ("hip_torque_limit", "ankle_torque_limit"):
             if getattr(self, name) > _MAX_TORQUE:
                 raise BipedError(f"RobotSpec.{name} must be at most {_MAX_TORQUE:g} N m, got {getattr(self, name):g}")
