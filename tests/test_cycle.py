@@ -59,6 +59,13 @@ def test_analyze_too_short_a_walk_and_bad_arguments():
         lc.analyze("nope")
 
 
+@pytest.mark.parametrize("sim", ["robust", {}])
+def test_analyze_refuses_a_sim_that_is_not_a_sim_config(sim):
+    """'robust' was an AttributeError ('str' object has no attribute 'robot'); {} was taken as not given."""
+    with pytest.raises(BipedError, match=r"analyze's sim must be a SimConfig \(SimConfig.for_gains\(gains\)\) or None, got "):
+        lc.analyze("walker", sim=sim)
+
+
 def test_format_analysis_is_readable(walker_8s):
     text = lc.format_analysis(walker_8s, title="t")
     assert "max |lambda|" in text and "Floquet multipliers" in text and "cost of transport" in text

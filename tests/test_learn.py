@@ -313,3 +313,28 @@ def test_a_registered_optimizer_is_in_learn_help_and_learns_with_optimizer(tmp_p
     with pytest.raises(SystemExit) as refused:  # unregistered again: one line, exit 2
         main(["learn", "--optimizer", "nudge", "--out", str(tmp_path / "gone")])
     assert refused.value.code == 2 and "unknown optimizer 'nudge'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, fragment", [
+    ((load_gains("p0"), float("nan")), "the scaling's scale must be finite, got nan"),  # was: every unit NaN, silently
+    ((load_gains("p0"), -0.25), "the scaling's scale must be > 0"),
+    (("p0", 0.25), "Scaling.around needs biped.Gains or a vector of numbers as its start, got 'p0'"),
+    (([1.0, 2.0], 0.25), "Scaling.around's start must be 13 finite numbers (kp1, "),
+    (([float("nan")] * 13, 0.25), "Scaling.around's start must be 13 finite numbers"),
+])  # fmt: skip
+def test_scaling_refuses_a_bad_scale_or_start_in_one_line(args, fragment):
+    with pytest.raises(BipedError) as err:
+        Scaling.around(*args)
+    assert fragment in str(err.value)
+
+
+@pytest.mark.parametrize("args, kwargs, fragment", [
+    (("powell",), {}, "the learning's config must be a biped LearnConfig, got str 'powell'"),  # an AttributeError
+    ((LearnConfig(max_evals=1),), dict(sim={}), "the learning's sim must be a biped SimConfig, got dict"),
+    ((LearnConfig(max_evals=1),), dict(start="p0"), "start must be a biped Gains (a name or file: load_gains(...)"),
+    ((LearnConfig(max_evals=1),), dict(fitness_config="x"), "fitness_config must be a biped FitnessConfig"),
+])  # fmt: skip
+def test_run_learning_arguments_of_the_wrong_type_are_one_line(args, kwargs, fragment):
+    with pytest.raises(BipedError) as err:
+        run_learning(*args, **kwargs)
+    assert fragment in str(err.value) and "\n" not in str(err.value)

@@ -108,3 +108,14 @@ def test_build_model_returns_independent_copies():
     a, b = build_model(), build_model()
     a.opt.gravity[:] = 0
     assert b.opt.gravity[2] == pytest.approx(-9.81)
+
+
+@pytest.mark.parametrize("call", ["mjcf", "build_model"])
+@pytest.mark.parametrize("spec", ["p0", 3, {"foot_mass": 1.0}])
+def test_a_robot_that_is_not_a_robot_spec_is_one_line(call, spec):
+    """Was an AttributeError ('str' object has no attribute 'contact_radius'), or in build_model a TypeError from check_model."""
+    from biped.errors import BipedError
+    from biped.robot import mjcf as module
+
+    with pytest.raises(BipedError, match=rf"the robot must be a biped.RobotSpec or None, got {type(spec).__name__} "):
+        getattr(module, call)(spec)

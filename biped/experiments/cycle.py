@@ -220,6 +220,8 @@ def analyze(
     fd_step = check_finite_number(fd_step, "fd_step")
     if fd_step <= 0:
         raise BipedError(f"fd_step must be > 0, got {fd_step}")
+    if sim is not None and not isinstance(sim, SimConfig):  # 'x' was an AttributeError, {} taken as not given
+        raise BipedError(f"analyze's sim must be a SimConfig (SimConfig.for_gains(gains)) or None, got {type(sim).__name__} {sim!r:.40}")
     sim = sim or SimConfig.for_gains(gains)  # the gain set's robot, controller and start, as on the command line
     traj = simulate(
         gains, duration=duration, spec=sim.robot, controller=sim.controller, initial=sim.initial,

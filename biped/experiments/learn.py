@@ -29,7 +29,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from biped.control.gains import NAMES, Gains, load_gains
-from biped.errors import BipedError
+from biped.errors import BipedError, check_positive
 from biped.evaluate.episodes import EpisodeRunner, SpreadEvaluation
 from biped.evaluate.objective import GaitObjective
 from biped.evaluate.registry import make_evaluator
@@ -62,7 +62,13 @@ class Scaling:
           scale: the fraction of each start value one unit is (0.25 by default).
           names: the variables' names, for their floors (:data:`UNIT_FLOOR`).
         """
-        x = start.to_vector() if isinstance(start, Gains) else np.asarray(start, dtype=float)
+        scale = check_positive(scale, "the scaling's scale")  # a NaN scale made every unit NaN, silently
+        try:
+            x = start.to_vector() if isinstance(start, Gains) else np.asarray(start, dtype=float)
+        except (TypeError, ValueError):
+            raise BipedError(f"Scaling.around needs biped.Gains or a vector of numbers as its start, got {start!r:.40}") from None
+        if x.shape != (len(names),) or not np.all(np.isfinite(x)):
+            raise BipedError(f"Scaling.around's start must be {len(names)} finite numbers ({', '.join(names)}), got {x.tolist()!r:.80}")
         floor = np.array([UNIT_FLOOR[n] for n in names])
         return cls(scale * np.maximum(np.abs(x), floor))
 
@@ -127,6 +133,11 @@ def run_learning(
     Returns:
       A :class:`LearnResult`.
     """
+    for name, value, kind in (("config", config, LearnConfig), ("sim", sim, SimConfig), ("fitness_config", fitness_config, FitnessConfig),
+                              ("start", start, Gains)):  # fmt: skip
+        if (value is not None or name == "config") and not isinstance(value, kind):  # was an AttributeError
+            hint = " (a name or file: load_gains(...), or LearnConfig(start=...))" if name == "start" else ""
+            raise BipedError(f"the learning's {name} must be a biped {kind.__name__}{hint}, got {type(value).__name__} {value!r:.40}")
     sim = sim or SimConfig()
     fitness_config = fitness_config or FitnessConfig()
     if start is None and config.start == "auto":

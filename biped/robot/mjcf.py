@@ -109,9 +109,15 @@ def _leg_xml(spec: RobotSpec, side: str) -> str:
     </body>"""
 
 
+def _check_spec(spec) -> None:
+    if spec is not None and not isinstance(spec, RobotSpec):  # 'x' was an AttributeError (no contact_radius)
+        raise BipedError(f"the robot must be a biped.RobotSpec or None, got {type(spec).__name__} {spec!r:.40}")
+
+
 def mjcf(spec: RobotSpec | None = None, ground=None) -> str:
     """Returns the MJCF text of the robot described by ``spec``, on ``ground``
     (runs ``((x_from, x_to, top), ...)`` in m; None: the z = 0 plane)."""
+    _check_spec(spec)
     s = spec or RobotSpec()
     legs = "".join(_leg_xml(s, side) for side in SIDES)
     actuators = "".join(
@@ -252,6 +258,7 @@ def build_model(spec: RobotSpec | None = None, ground=None) -> mujoco.MjModel:
     """
     import copy
 
+    _check_spec(spec)
     spec = spec or RobotSpec()
     model = _compiled(spec, ground)[0]
     if model is None:
