@@ -338,3 +338,21 @@ def test_run_learning_arguments_of_the_wrong_type_are_one_line(args, kwargs, fra
     with pytest.raises(BipedError) as err:
         run_learning(*args, **kwargs)
     assert fragment in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("scale", [10.01, 1e6, 1e308])
+def test_a_learn_scale_beyond_10_is_refused_before_the_run_folder(scale, tmp_path, capfd):
+    """1e308 overflowed every unit: the run folder was made, then 'gain kp1 must be finite, got nan' and two
+    numpy warnings (five lines); 1e6 learned with steps of 1e5 times each gain."""
+    config = tmp_path / "c.toml"
+    config.write_text(f"[learn]\nscale = {scale!r}\n")
+    proc = run_main(capfd, "learn", "--config", config, "--max-evals", "2", "--executor", "serial", "--quiet",
+                    "--no-render", "--out", tmp_path / "run")  # fmt: skip
+    assert_one_line_error(proc, f"learn.scale must be at most 10, got {scale:g}; at 10 Powell's first step")
+    assert not (tmp_path / "run").exists()
+    assert LearnConfig(scale=10.0).scale == 10.0
+
+
+def test_scaling_units_beyond_the_float_range_are_one_line():
+    with pytest.raises(BipedError, match="the scaling's units overflow the float range"):
+        Scaling.around(load_gains("p0"), 1e308)

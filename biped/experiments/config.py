@@ -117,6 +117,9 @@ def to_toml(tables: Mapping[str, Mapping[str, Any]], *, header: str = "") -> str
 # once) for its coordinates, in which one unit is `scale` (a quarter) of each start value; [learn.options]
 # goes over these.  A method not listed (or an option not named) keeps its params' default, e.g. Powell's d,
 # the paper's 0.1.
+#: -, the largest learn.scale: one unit ten times each start value, so that Powell's first step (d = 0.1 unit,
+#: the paper's) changes a gain by its own size.
+MAX_SCALE = 10.0
 LINE_XTOL = 0.05  # -, relative: a line search closes at a bracket of ~6 % of the value (x1 ~ 4 units)
 ITERATION_FTOL = 1e-3  # -, relative decrease of F_t per Powell iteration below which the run has converged
 LEARNING_OPTIONS: dict[str, dict[str, Any]] = {
@@ -141,7 +144,7 @@ class LearnConfig:
     seed: int = setting(0, unit="", doc="Seed of the random methods and of the automatic start.")
     scale: float = setting(
         0.25, unit="-", doc="One optimiser unit, as a fraction of each start value (floored at 0.1 rad for the "
-        "angle setpoints, 1 for the others), so gains three orders of magnitude apart are searched alike.",
+        "angle setpoints, 1 for the others), so gains three orders of magnitude apart are searched alike; at most 10.",
     )
     order: tuple[str, ...] | None = setting(
         None, unit="", doc="The sequence of line searches of the Powell methods, by variable name; unset: the "
@@ -172,6 +175,9 @@ class LearnConfig:
         scale = check_finite_number(self.scale, "learn.scale")
         if scale <= 0:
             raise BipedError(f"learn.scale must be > 0, got {scale}")
+        if scale > MAX_SCALE:  # 1e308 overflowed every unit: the run folder was made, then "gain kp1 must be finite, got nan"
+            raise BipedError(f"learn.scale must be at most {MAX_SCALE:g}, got {scale:g}; at {MAX_SCALE:g} Powell's first step "
+                             "(0.1 unit) is already each start value itself (the default is 0.25)")
         if isinstance(self.variables, str) or not isinstance(self.variables, (list, tuple)):
             raise BipedError(f"learn.variables must be a list of controller constants, got {self.variables!r}")
         unknown = [v for v in self.variables if not isinstance(v, str) or v not in LEARNABLE]

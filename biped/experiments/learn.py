@@ -70,7 +70,12 @@ class Scaling:
         if x.shape != (len(names),) or not np.all(np.isfinite(x)):
             raise BipedError(f"Scaling.around's start must be {len(names)} finite numbers ({', '.join(names)}), got {x.tolist()!r:.80}")
         floor = np.array([UNIT_FLOOR[n] for n in names])
-        return cls(scale * np.maximum(np.abs(x), floor))
+        with np.errstate(over="ignore"):
+            unit = scale * np.maximum(np.abs(x), floor)
+        if not np.all(np.isfinite(unit)):
+            raise BipedError(f"the scaling's units overflow the float range (scale {scale:g} times a start value up to "
+                             f"{np.abs(x).max():g}); give a smaller scale")
+        return cls(unit)
 
     def to_scaled(self, x: np.ndarray) -> np.ndarray:
         """Raw variables (Table II units), shape (n,), to the optimiser's dimensionless ``z = x / unit``."""
