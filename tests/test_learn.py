@@ -356,3 +356,15 @@ def test_a_learn_scale_beyond_10_is_refused_before_the_run_folder(scale, tmp_pat
 def test_scaling_units_beyond_the_float_range_are_one_line():
     with pytest.raises(BipedError, match="the scaling's units overflow the float range"):
         Scaling.around(load_gains("p0"), 1e308)
+
+
+@pytest.mark.parametrize("optimizer, options", [("powell", "{min_step = 1e308}"), ("nelder-mead", "{initial_step = 1e308}")])
+def test_an_optimiser_step_beyond_the_float_range_is_one_line_and_keeps_the_journal(optimizer, options, tmp_path, capfd):
+    """Was: a NumPy overflow warning, then 'gain kp1 must be finite, got inf' (two or three lines)."""
+    config = tmp_path / "c.toml"
+    config.write_text(f'[episode]\nduration = 0.5\n[learn]\noptimizer = "{optimizer}"\noptions = {options}\n')
+    proc = run_main(capfd, "learn", "--config", config, "--max-evals", "2", "--executor", "serial", "--quiet",
+                    "--no-render", "--out", tmp_path / "run")  # fmt: skip
+    assert_one_line_error(proc, "the optimiser stepped to kp1 = ")
+    assert "beyond the float range; give [learn] options with smaller steps" in proc.stderr
+    assert journal_rows(tmp_path / "run" / "journal.sqlite") == 1  # the start's evaluation is kept

@@ -82,8 +82,21 @@ class Scaling:
         return np.asarray(x, dtype=float) / self.unit
 
     def to_gains_vector(self, z: np.ndarray) -> np.ndarray:
-        """The optimiser's ``z``, shape (n,), back to raw variables ``x = z * unit`` (Table II units)."""
-        return np.asarray(z, dtype=float) * self.unit
+        """The optimiser's ``z``, shape (n,), back to raw variables ``x = z * unit`` (Table II units).
+
+        Raises:
+          BipedError: for a ``z`` whose variables overflow the float range (an option's step of 1e308 units),
+            which was a NumPy overflow warning, then "gain kp1 must be finite, got inf".
+        """
+        z = np.asarray(z, dtype=float)
+        with np.errstate(over="ignore", invalid="ignore"):
+            x = z * self.unit
+        if not np.all(np.isfinite(x)):
+            i = int(np.flatnonzero(~np.isfinite(x))[0])
+            name = NAMES[i] if i < len(NAMES) else f"learned variable {i + 1}"
+            raise BipedError(f"the optimiser stepped to {name} = {x[i]:g} ({z[i]:g} units of {self.unit[i]:g}), beyond the "
+                             "float range; give [learn] options with smaller steps (min_step, initial_step, sigma0, spread)")
+        return x
 
 
 @dataclasses.dataclass
