@@ -1,0 +1,709 @@
+"""A throwaway hostile-input driver over every ``biped`` command, config key and Python API entry point.
+
+Prints one JSON line per probe::
+
+    {"kind": "cli", "probe": "walk --duration nan", "expect": "error", "rc": 2, "traceback": false,
+     "lines": 1, "last": "biped walk: error: ...", "verdict": "ok"}
+
+``verdict`` is ``ok`` (an expected error: exit 2, one line, no traceback; or an accepted valid input),
+``traceback`` (an exception escaped), ``rc`` (a wrong exit code), ``lines`` (an error of more than one
+line), ``accepted`` (nonsense accepted without a word), ``nonfinite`` (a NaN or inf in a result) or ``diverged``
+(a walk of an accepted setting that diverged: a value the config should have refused).
+The last line is a summary: probes run, and failures by verdict.
+
+Each CLI probe runs :func:`biped.cli.main` in this process (its streams captured, an alarm as its
+timeout), so a probe costs milliseconds; run it niced::
+
+    nice -n 10 .venv/bin/python research/hostile/probe.py [--only cli|config|files|api|learn] [--failures] [--walk-ranges]
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import dataclasses
+import io
+import json
+import math
+import os
+import shutil
+import signal
+import sys
+import tempfile
+import traceback
+from pathlib import Path
+
+TMP = Path(tempfile.mkdtemp(prefix="biped_probe_"))
+RESULTS: list[dict] = []
+SHOW_ALL = True
+
+
+class ProbeTimeout(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise ProbeTimeout()
+
+
+def _emit(record: dict) -> None:
+    RESULTS.append(record)
+    if SHOW_ALL or record["verdict"] != "ok":
+        print(json.dumps(record), flush=True)
+
+
+def _nonfinite(text: str) -> bool:
+    return any(word in text for word in ("NaN", "Infinity", " nan", " inf"))
+
+
+def cli(*args, expect: str = "error", timeout: int = 60, check_output=None) -> dict:
+    """Runs ``biped ARGS``; ``expect`` "error" (exit 2, one line) or "ok" (exit 0) or "any"."""
+    from biped import cli as cli_module
+
+    argv = [str(a) for a in args]
+    out, err = io.StringIO(), io.StringIO()
+    tb = False
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(timeout)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                rc = cli_module.main(argv)
+            except SystemExit as exc:
+                rc = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    except ProbeTimeout:
+        rc, tb = "timeout", False
+    except BaseException:  # what the process would print as a traceback
+        rc, tb = 1, True
+        err.write(traceback.format_exc())
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    stderr = err.getvalue()
+    lines = [line for line in stderr.strip().splitlines() if line.strip()]
+    tb = tb or "Traceback" in stderr
+    if tb:
+        verdict = "traceback"
+    elif rc == "timeout":
+        verdict = "timeout"
+    elif rc not in (0, 2):  # whatever the expectation: an error is exit 2
+        verdict = "rc"
+    elif rc == 2 and len(lines) != 1:
+        verdict = "lines"
+    elif expect == "error" and rc == 0:
+        verdict = "accepted"
+    elif expect == "error" and rc != 2:
+        verdict = "rc"
+    elif expect == "error" and len(lines) != 1:
+        verdict = "lines"
+    elif expect == "ok" and rc != 0:
+        verdict = "rc"
+    elif rc == 0 and _nonfinite(out.getvalue()):
+        verdict = "nonfinite"
+    elif rc == 0 and check_output is not None and not check_output(out.getvalue()):
+        verdict = "accepted"
+    else:
+        verdict = "ok"
+    if rc == 0 and verdict == "ok":
+        try:
+            summary = json.loads(out.getvalue())
+            if isinstance(summary, dict) and "fall_reason" in summary:
+                verdict = "diverged" if summary["fall_reason"] == "diverged" else "ok"
+                lines = [f"fall_reason {summary['fall_reason']} at {summary.get('balance_time_s')} s"]
+        except ValueError:
+            pass
+    shown = []
+    for a in argv:  # a config written for the probe is shown by its text
+        path = Path(a)
+        shown.append(f"<{path.read_text().strip()}>" if a.startswith(str(TMP)) and a.endswith(".toml") and path.is_file()
+                     else a)
+    record = dict(kind="cli", probe=" ".join(shown).replace(str(TMP), "$TMP"), expect=expect, rc=rc, traceback=tb,
+                  lines=len(lines), last=(lines[-1] if lines else "")[:300].replace(str(TMP), "$TMP"), verdict=verdict)
+    _emit(record)
+    return record
+
+
+def api(name: str, fn, *, expect: str = "error", check=None, timeout: int = 60, allow: type | None = None) -> dict:
+    """Calls ``fn()``; an expected error is a one-line BipedError."""
+    from biped.errors import BipedError
+
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(timeout)
+    result, exc_type, message = None, None, ""
+    try:
+        result = fn()
+    except ProbeTimeout:
+        exc_type = "timeout"
+    except BipedError as exc:
+        exc_type, message = "BipedError", str(exc)
+    except BaseException as exc:
+        if allow is not None and isinstance(exc, allow):
+            exc_type, message = "BipedError", f"({type(exc).__name__}) {exc}"
+        else:
+            exc_type, message = type(exc).__name__, f"{exc}"
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    if exc_type == "timeout":
+        verdict = "timeout"
+    elif exc_type not in (None, "BipedError"):
+        verdict = "traceback"  # what a researcher sees: Python's own error, not the one line
+    elif expect == "error" and exc_type is None:
+        verdict = "accepted"
+    elif exc_type == "BipedError" and "\n" in message:
+        verdict = "lines"
+    elif expect == "ok" and exc_type is not None:
+        verdict = "rc"
+    elif exc_type is None and check is not None and not check(result):
+        verdict = "nonfinite"
+    else:
+        verdict = "ok"
+    record = dict(kind="api", probe=name, expect=expect, error=exc_type, last=message[:300].replace(str(TMP), "$TMP"),
+                  verdict=verdict)
+    _emit(record)
+    return record
+
+
+# --- the command line's options ----------------------------------------------------------------
+
+BAD_NUMBERS = ["nan", "inf", "-inf", "abc", "", "1e999", "0x10"]
+
+
+#: robustness with every grid axis off and short serial walks: an accepted probe costs a second, not the grid.
+ROB_AXES = ("--slopes", "--mass-changes", "--torso-mass-changes", "--start-speeds", "--frictions",
+            "--motor-strength-changes", "--push-impulses", "--floor-steps", "--rough-heights", "--commanded-speeds")
+
+
+def rob(*args, **kwargs):
+    given = {a.split("=")[0] for a in map(str, args)}
+    base = [f"{a}=none" for a in ROB_AXES if a not in given]
+    return cli("robustness", *args, *base, "--executor", "serial", *([] if "--duration" in given else ["--duration", "0.3"]),
+               **kwargs)
+
+
+def probe_cli() -> None:
+    out = TMP / "cli_out"
+    # every float option of every command with non-numbers
+    float_options = {
+        "walk": ["--duration", "--slope"],
+        "analyze": ["--duration"],
+        "robustness": ["--duration", "--mfpt", "--mfpt-duration"],
+        "view": ["--at"],
+    }
+    for command, options in float_options.items():
+        for option in options:
+            for bad in BAD_NUMBERS:
+                extra = ["--screenshot", TMP / "x.png"] if command == "view" else []
+                if command == "robustness":
+                    rob(f"{option}={bad}", timeout=30)
+                else:
+                    cli(command, f"{option}={bad}", *extra, timeout=30)
+    # out-of-range numbers
+    for args in (["walk", "--duration", "-1"], ["walk", "--duration", "0"], ["walk", "--slope", "90", "--duration", "0.3"],
+                 ["walk", "--slope", "1e6", "--duration", "0.3"], ["walk", "--slope", "-45", "--duration", "0.3"],
+                 ["analyze", "--duration", "-5"], ["analyze", "--duration", "0"],
+                 ["view", "--at", "-1", "--screenshot", TMP / "x.png"], ["view", "--at", "1e9", "--screenshot", TMP / "x.png"],
+                 ["view", "--port", "-1", "--screenshot", TMP / "x.png"], ["view", "--port", "70000", "--screenshot", TMP / "x.png"],
+                 ["view", "--port", "abc", "--screenshot", TMP / "x.png"], ["view", "--host", "", "--screenshot", TMP / "x.png"]):
+        cli(*args, timeout=120 if "--host" in args else 30, expect="any" if "--host" in args else "error")  # a screenshot serves on no host
+    for args in (["--duration", "-1"], ["--duration", "0"], ["--mfpt", "-0.01"], ["--mfpt", "0"], ["--mfpt", "5"],
+                 ["--mfpt", "0.01", "--mfpt-duration", "-1"], ["--mfpt", "0.01", "--mfpt-duration", "1e6"],
+                 ["--mfpt-only"], ["--mfpt-seeds", "3"], ["--sample", "1", "--mfpt-only"]):
+        rob(*args, timeout=30)
+    # integer options
+    int_options = {
+        "learn": ["--max-evals", "--seed", "--workers"],
+        "sweep": ["--max-evals", "--seed", "--workers"],
+        "compare": ["--max-evals", "--seeds", "--workers"],
+        "robustness": ["--push-step", "--mfpt-seeds", "--mfpt-warmup", "--sample", "--sample-seed", "--workers"],
+        "report": ["--top"],
+    }
+    for command, options in int_options.items():
+        for option in options:
+            for bad in ("abc", "1.5", "-1", "nan", "", "1e3"):
+                positional = [TMP / "nowhere"] if command == "report" else []
+                extra = (["--out", out / command, "--executor", "serial", "--quiet", "--max-evals", "1"]
+                         if command in ("learn", "sweep", "compare") and option != "--max-evals" else [])
+                if command == "compare":
+                    extra += ["--optimizers", "powell"] + (["--seeds", "1"] if option != "--seeds" else [])
+                if command == "robustness":
+                    rob(f"{option}={bad}", timeout=30)
+                else:
+                    cli(command, *positional, f"{option}={bad}", *extra, timeout=30)
+    cli("learn", "--seed", str(2**70), "--max-evals", "1", "--executor", "serial", "--quiet", "--no-render",
+        "--out", out / "bigseed", expect="any", timeout=30)
+    rob("--sample-seed", str(2**70), "--sample", "1", expect="any", timeout=30)
+    rob("--rough-seeds", str(2**70), "--rough-heights", "0.01", expect="any", timeout=30)
+    # list options
+    for option in ("--slopes", "--mass-changes", "--torso-mass-changes", "--start-speeds", "--frictions",
+                   "--motor-strength-changes", "--push-impulses", "--floor-steps", "--rough-heights",
+                   "--commanded-speeds", "--push-phases", "--speeds", "--rough-seeds"):
+        for bad in ("nan", "1,abc", "inf", "1e999", "1;2"):
+            rob(f"{option}={bad}", timeout=30)
+    for args in (["--push-phases", "1"], ["--push-phases", "-0.1"], ["--push-phases", "1.5"], ["--frictions", "-1"],
+                 ["--frictions", "0"], ["--start-speeds", "1e6"], ["--mass-changes", "-100"], ["--mass-changes", "-200"],
+                 ["--torso-mass-changes", "-100"], ["--motor-strength-changes", "-200"], ["--rough-heights", "-0.01"],
+                 ["--rough-heights", "5"], ["--floor-steps", "5"], ["--commanded-speeds", "1e6"], ["--speeds", "1e6"],
+                 ["--slopes", "90"], ["--push-impulses", "1e9"], ["--rough-seeds", "-1"], ["--sample", "0"]):
+        rob(*args, timeout=30)
+    # pairs and schedules
+    for args in (["--push", "1"], ["--push", "1,2,3"], ["--push", "nan,1"], ["--push", "1,inf"], ["--push", "a,b"],
+                 ["--push", "1,1e9"], ["--floor-step", "1"], ["--floor-step", "nan,0.01"], ["--floor-step", "0,0.01"],
+                 ["--floor-step", "1,5"], ["--floor-step", "1,-5"], ["--rough", "nan"], ["--rough", "-0.01"],
+                 ["--rough", "5"], ["--rough", "0.01,-1"], ["--rough", "0.01,1.5"], ["--rough", "0.01,1,2"],
+ ["--speed", "nan"], ["--speed", "1e6"], ["--speed", "-1"],
+                 ["--speed", "abc"], ["--speed", "0.5@nan"], ["--speed", "0.5@-1"], ["--speed", "0.5@1,0.6@0.5"],
+                 ["--speed", "@"], ["--speed", ","], ["--speed", "0.5@1e9"]):
+        cli("walk", *args, "--duration", "0.1", timeout=30)
+    for args in (["--weights", "1,2,3"], ["--weights", "nan,1,1,1"], ["--weights", "1,1,1,inf"], ["--weights", "-1,-1,-1,-1"],
+                 ["--optimizer", "nope"], ["--optimizer", ""], ["--start", "nope"], ["--start", ""],
+                 ["--experiment", "nope"], ["--experiment", ""], ["--executor", "nope"], ["--address", "garbage"]):
+        cli("learn", *args, "--max-evals", "1", "--quiet", "--no-render", "--out", out / "learn_bad",
+            *([] if "--executor" in args else ["--executor", "serial"]), timeout=30)
+    for args in (["--weights-list", "1,2"], ["--weights-list", ""], ["--weights-list", "nan,1,1,1"],
+                 ["--weights-list", "0,0,0,0"], ["--weights-list", "a"]):
+        cli("sweep", *args, "--max-evals", "1", "--quiet", "--no-render", "--executor", "serial", "--out", out / "sweep_bad",
+            timeout=30)
+    for args in (["--optimizers", "nope"], ["--optimizers", ""], ["--optimizers", ",,"], ["--optimizers", "powell,powell"],
+                 ["--weights", "0,0,0,0"], ["--seeds", "0"]):
+        extra = [] if "--optimizers" in args else ["--optimizers", "powell"]
+        extra += [] if "--seeds" in args else ["--seeds", "1"]
+        cli("compare", *args, *extra, "--max-evals", "1", "--quiet", "--executor", "serial", "--out", out / "compare_bad",
+            timeout=30)
+    for args in (["--speed", "nan"], ["--speed", "1e6"], ["--speed", "0.5,0.6"], ["--step-feedback-params", "nope"],
+                 ["--step-feedback-params", ""], ["--design-step-feedback", TMP / "missing.json"]):
+        cli("analyze", *args, "--duration", "1", timeout=60)
+    cli("figure", "nope", timeout=30)
+    cli("figure", "fig4", "--from", TMP / "missing", timeout=30)
+    cli("figure", "fig4", "--from", TMP, timeout=30)  # an empty folder
+    cli("figure", "fig3", "--out", TMP / "x.jpg", expect="ok", timeout=60)  # matplotlib writes a real JPEG
+    cli("figure", "fig3", "--out", TMP, timeout=30)  # a folder where a file goes
+    cli("model", "--mjcf", "--json", timeout=30)
+    for command in ("walk", "analyze", "view"):
+        cli(command, "--gains", "nope", *(["--screenshot", TMP / "x.png"] if command == "view" else []), timeout=30)
+        cli(command, "--gains", "", *(["--screenshot", TMP / "x.png"] if command == "view" else []), timeout=30)
+    rob("--gains", "nope", timeout=30)
+    rob("--gains", "", timeout=30)
+    cli("report", TMP / "missing", timeout=30)
+    cli("report", TMP / "empty_folder_that_does_not_exist_yet", timeout=30)
+    cli("view", "--replay", TMP / "missing.npz", "--screenshot", TMP / "x.png", timeout=30)
+    for args in (["walk", "--out", ""], ["analyze", "--out", "", "--duration", "1"], ["learn", "--resume", ""],
+                 ["learn", "--out", "", "--max-evals", "1", "--executor", "serial", "--quiet", "--no-render"],
+                 ["walk", "--config", ""], ["walk", "--gains", " "], ["report", ""], ["figure", "fig4", "--from", ""],
+                 ["view", "--gains", "", "--screenshot", TMP / "x.png"], ["view", "--replay", "", "--screenshot", TMP / "x.png"],
+                 ["view", "--screenshot", ""], ["analyze", "--design-step-feedback", ""],
+                 ["learn", "--start", "", "--max-evals", "1", "--executor", "serial", "--out", TMP / "o3"]):
+        cli(*args, timeout=30)
+    if any((TMP / "cwd").iterdir()):
+        _emit(dict(kind="cli", probe="the working folder", verdict="accepted",
+                   last=f"written there: {sorted(p.name for p in (TMP / 'cwd').iterdir())}"))
+
+
+# --- every config table and key ----------------------------------------------------------------
+
+
+def _tables():
+    from biped.control.config import ControllerConfig
+    from biped.criteria import FitnessConfig
+    from biped.experiments.config import LearnConfig
+    from biped.experiments.metastability import MFPTConfig
+    from biped.experiments.sampling import SamplingConfig
+    from biped.robot.spec import RobotSpec
+    from biped.sim.config import EpisodeConfig, Perturbations
+    from biped.sim.initial import InitialCondition
+    from biped.sim.terrain import Terrain
+
+    return {"robot": RobotSpec, "controller": ControllerConfig, "initial": InitialCondition, "episode": EpisodeConfig,
+            "perturbations": Perturbations, "terrain": Terrain, "fitness": FitnessConfig, "learn": LearnConfig,
+            "metastability": MFPTConfig, "sampling": SamplingConfig}
+
+
+#: TOML values of the wrong kind for a number, and whether each must be refused for a field of this type.
+WRONG_KIND = ['"abc"', "nan", "inf", "-inf", "true", "{a = 1}", "[[1]]", "1e999"]
+
+
+def _config(text: str) -> Path:
+    path = TMP / f"c{len(RESULTS)}.toml"
+    path.write_text(text)
+    return path
+
+
+def probe_config(walk_ranges: bool) -> None:
+    import typing
+
+    tables = _tables()
+    # whole-table kinds
+    for table in tables:
+        for body in (f"{table} = 1\n", f"{table} = [1]\n", f"{table} = \"x\"\n", f"[{table}]\nnope = 1\n",
+                     f"[{table}.sub]\na = 1\n"):
+            cli("model", "--json", "--config", _config(body), timeout=30)
+    for body in ("", "[nope]\n", "[robot\n", "= 1\n", "[robot]\n[robot]\n", "[robot]\nfoot_mass = 1\nfoot_mass = 2\n"):
+        cli("model", "--json", "--config", _config(body), expect="ok" if body == "" else "error", timeout=30)
+    for table, cls in tables.items():
+        for f in dataclasses.fields(cls):
+            if not f.init:
+                continue
+            type_text = str(f.type)
+            numeric = any(word in type_text for word in ("float", "int")) and "str" not in type_text
+            sequence = "tuple" in type_text or "Sequence" in type_text or "list" in type_text
+            boolean = type_text.strip() == "bool"
+            for value in WRONG_KIND:
+                if value == "true" and boolean:
+                    continue
+                if value == '"abc"' and not (numeric or boolean):
+                    expect = "any"
+                elif value in ("{a = 1}", "[[1]]") and not (numeric or boolean or sequence):
+                    expect = "any"
+                elif not (numeric or boolean or sequence):
+                    expect = "any"
+                else:
+                    expect = "error"
+                cli("model", "--json", "--config", _config(f"[{table}]\n{f.name} = {value}\n"), expect=expect, timeout=30)
+                if sequence and value not in ("{a = 1}", "[[1]]"):
+                    cli("model", "--json", "--config", _config(f"[{table}]\n{f.name} = [{value}]\n"), expect=expect, timeout=30)
+            if walk_ranges and table in ("robot", "controller", "initial", "episode", "terrain", "perturbations"):
+                for value in ("-1", "0", "1e6", "-1e6", "1e308"):
+                    if sequence:
+                        value = f"[{value}]"
+                    cli("walk", "--duration", "0.3", "--json", "--config", _config(f"[{table}]\n{f.name} = {value}\n"),
+                        expect="any", timeout=60)
+
+
+# --- files: gains JSON, config TOML, run folders ----------------------------------------------------
+
+
+def probe_files(run: Path | None) -> None:
+    from biped.control.gains import load_gains
+
+    p0 = load_gains("p0").to_dict()
+    gains_bodies = {
+        "empty": "", "spaces": "   \n", "truncated": json.dumps(p0)[:40], "list": "[1, 2, 3]", "string": '"p0"',
+        "null": "null", "number": "3", "missing_key": json.dumps({k: v for k, v in p0.items() if k != "kp1"}),
+        "extra_key": json.dumps({**p0, "kp99": 1}), "nan": json.dumps({**p0, "kp1": float("nan")}),
+        "inf": json.dumps({**p0, "kp1": float("inf")}), "string_value": json.dumps({**p0, "kp1": "1.0"}),
+        "bool_value": json.dumps({**p0, "kp1": True}), "null_value": json.dumps({**p0, "kp1": None}),
+        "list_value": json.dumps({**p0, "kp1": [1]}), "dict_value": json.dumps({**p0, "kp1": {}}),
+        "gains_list": json.dumps({"gains": [1, 2]}), "gains_null": json.dumps({"gains": None}),
+        "settings_bad": json.dumps({"gains": p0, "robot": {"foot_mass": "x"}}),
+        "settings_nan": json.dumps({"gains": p0, "controller": {"speed_rate": float("nan")}}),
+        "settings_list": json.dumps({"gains": p0, "robot": [1]}),
+        "settings_unknown_key": json.dumps({"gains": p0, "initial": {"nope": 1}}),
+        "settings_start_speed": json.dumps({"gains": p0, "initial": {"speed": 1e6}}),
+        "gains_nested_bad": json.dumps({"gains": {**p0, "kp1": "x"}}),
+        "huge_value": json.dumps({**p0, "kp1": 1e308}),
+    }
+    for label, body in gains_bodies.items():
+        path = TMP / f"gains_{label}.json"
+        path.write_text(body)
+        cli("walk", "--gains", path, "--duration", "0.1", "--json", expect="any" if label == "huge_value" else "error",
+            timeout=30)
+        # load_gains keeps a set's settings as written (validated where they are applied: walk above, simulate)
+        lenient = label == "huge_value" or label.startswith("settings_")
+        api(f"load_gains({label})", lambda path=path: load_gains(path), expect="any" if lenient else "error")
+    (TMP / "gdir.json").mkdir(exist_ok=True)
+    cli("walk", "--gains", TMP / "gdir.json", timeout=30)
+    cli("walk", "--config", TMP / "gdir.json", timeout=30)
+    cli("walk", "--config", TMP / "missing.toml", timeout=30)
+    cli("walk", "--gains", TMP / "missing.json", timeout=30)
+    cli("learn", "--start", TMP / "gains_truncated.json", "--max-evals", "1", "--out", TMP / "o1", timeout=30)
+    cli("learn", "--start", TMP / "gdir.json", "--max-evals", "1", "--out", TMP / "o2", timeout=30)
+    cli("analyze", "--design-step-feedback", TMP / "gains_truncated.json", timeout=30)
+    cli("analyze", "--design-step-feedback", TMP / "gdir.json", timeout=30)
+    # replay files
+    for label, body in {"empty": b"", "text": b"hello", "zip_garbage": b"PK\x03\x04garbage"}.items():
+        path = TMP / f"replay_{label}.npz"
+        path.write_bytes(body)
+        cli("view", "--replay", path, "--screenshot", TMP / "x.png", timeout=30)
+    cli("view", "--replay", TMP, "--screenshot", TMP / "x.png", timeout=30)
+    import numpy as np
+
+    np.savez(TMP / "replay_wrong.npz", a=np.zeros(3))
+    cli("view", "--replay", TMP / "replay_wrong.npz", "--screenshot", TMP / "x.png", timeout=30)
+    # run folders, damaged
+    if run is None:
+        return
+    damages = {
+        "journal_empty": ("journal.sqlite", b""), "journal_text": ("journal.sqlite", b"not a database at all" * 10),
+        "journal_truncated": ("journal.sqlite", None), "best_empty": ("best.json", b""),
+        "best_truncated": ("best.json", None), "best_list": ("best.json", b"[]"), "run_empty": ("run.json", b""),
+        "run_truncated": ("run.json", None), "run_list": ("run.json", b"[1]"), "config_empty": ("config.toml", b""),
+        "config_bad": ("config.toml", b"[robot\n"), "config_gone": ("config.toml", "delete"),
+        "journal_gone": ("journal.sqlite", "delete"), "best_gone": ("best.json", "delete"),
+        "run_gone": ("run.json", "delete"), "journal_dir": ("journal.sqlite", "dir"), "best_dir": ("best.json", "dir"),
+    }
+    for label, (name, body) in damages.items():
+        folder = TMP / f"run_{label}"
+        shutil.copytree(run, folder)
+        target = folder / name
+        if body is None:
+            data = target.read_bytes()
+            target.write_bytes(data[: len(data) // 2])
+        elif body == "delete":
+            target.unlink()
+        elif body == "dir":
+            target.unlink()
+            target.mkdir()
+        else:
+            target.write_bytes(body)
+        before = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
+        cli("report", folder, expect="any", timeout=60)
+        cli("learn", "--resume", folder, "--max-evals", "3", "--executor", "serial", "--quiet", "--no-render",
+            expect="any", timeout=60)
+        after = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
+        lost = sorted(n for n in before if n in ("journal.sqlite", "best.json") and n not in after)
+        if lost:
+            _emit(dict(kind="files", probe=f"resume {label}", verdict="lost", last=f"lost {lost}"))
+        cli("figure", "fig3", "--from", folder, "--out", TMP / f"fig_{label}.png", expect="any", timeout=60)
+        cli("walk", "--gains", folder / "best.json", "--duration", "0.1", expect="any", timeout=30)
+    # the other commands' output folders, damaged, read back by report, figure and view
+    outs = {"analyze": (["analyze", "--duration", "6", "--out", TMP / "an"], TMP / "an", "analysis.json"),
+            "robustness": (["robustness", "--slopes", "1", *[f"{a}=none" for a in ROB_AXES if a != "--slopes"],
+                            "--executor", "serial", "--duration", "1", "--out", TMP / "rb"], TMP / "rb", "robustness.json"),
+            "walk": (["walk", "--duration", "1", "--no-animation", "--out", TMP / "wk"], TMP / "wk", "trajectory.npz")}
+    for label, (args, folder, name) in outs.items():
+        if cli(*args, expect="ok", timeout=120)["rc"] != 0:
+            continue
+        good = (folder / name).read_bytes()
+        for damage, body in (("empty", b""), ("truncated", good[: len(good) // 2]), ("garbage", b"\x00\xff" * 50),
+                             ("json_list", b"[]"), ("json_nan", b'{"a": NaN}')):
+            (folder / name).write_bytes(body)
+            cli("report", folder, expect="any", timeout=60)
+            if label == "walk":
+                cli("view", "--replay", folder / name, "--screenshot", TMP / "r.png", expect="error", timeout=60)
+        (folder / name).write_bytes(good)
+    cli("learn", "--resume", TMP / "missing_run", timeout=30)
+    cli("learn", "--resume", TMP / "gains_empty.json", timeout=30)
+    cli("report", TMP / "gains_empty.json", timeout=30)
+
+
+# --- learning: every optimizer's every option at extreme values, two evaluations each ---------------------
+
+
+def probe_learn() -> None:
+    """``biped learn`` on each method's option at -1, 0, 1e6, 1e308 (and the [learn] scalars): a refusal must
+    come before the run folder; an accepted value must learn without a NaN, a warning or a second line."""
+    from biped.optimize import methods
+
+    cases = [("", f"{key} = {value}") for key in ("scale", "max_evals", "seed") for value in ("1e6", "1e308", "0")]
+    for name, method in methods.METHODS.items():
+        if name.startswith("optuna"):
+            try:
+                import optuna  # noqa: F401
+            except ImportError:
+                continue
+        for f in dataclasses.fields(method.params):
+            for value in ("-1", "0", "1e6", "1e308", "0.5"):
+                cases.append((name, f"options = {{{f.name} = {value}}}"))
+    for n, (name, line) in enumerate(cases):
+        config = TMP / f"learn{n}.toml"
+        config.write_text("[episode]\nduration = 0.5\n[learn]\n" + (f'optimizer = "{name}"\n' if name else "") + line + "\n")
+        out = TMP / f"learn_run{n}"
+        record = cli("learn", "--config", config, "--max-evals", "2", "--executor", "serial", "--quiet", "--no-render",
+                     "--out", out, expect="any", timeout=120)
+        if record["rc"] == 2 and out.exists() and _evaluations(out / "journal.sqlite") == 0:
+            _emit(dict(kind="cli", probe=record["probe"] + " (an empty run folder made before the error)", verdict="accepted",
+                       last=record["last"]))
+
+
+def _evaluations(journal: Path) -> int:
+    """How many evaluations a run's journal keeps (an error after the start's evaluation keeps it: not a failure)."""
+    import sqlite3
+
+    if not journal.is_file():
+        return 0
+    with contextlib.closing(sqlite3.connect(f"file:{journal}?mode=ro", uri=True)) as db:
+        return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
+
+
+# --- the Python API --------------------------------------------------------------------------------------
+
+
+def _finite_traj(traj) -> bool:
+    s = traj.summary
+    return all(math.isfinite(v) for v in s.values() if isinstance(v, float))
+
+
+def probe_api() -> None:
+    import numpy as np
+
+    import biped
+    from biped.control.config import ControllerConfig
+    from biped.control.gains import Gains, load_gains
+    from biped.robot.spec import RobotSpec
+    from biped.sim.initial import InitialCondition
+
+    p0 = load_gains("p0")
+    values = p0.to_dict()
+    nan = float("nan")
+    for bad in (nan, float("inf"), "1.0", None, True, [1.0], np.float64("nan"), 1e308, -1e308):
+        api(f"Gains(kp1={bad!r})", lambda bad=bad: Gains(**{**values, "kp1": bad}),
+            expect="any" if isinstance(bad, float) and math.isfinite(bad) else "error")
+        api(f"p0.replace(kp1={bad!r})", lambda bad=bad: p0.replace(kp1=bad),
+            expect="any" if isinstance(bad, float) and math.isfinite(bad) else "error")
+    api("Gains() missing", lambda: Gains(kp1=1.0), allow=TypeError)  # Python's own signature errors: left as they are
+    api("Gains(**values, nope=1)", lambda: Gains(**values, nope=1), allow=TypeError)
+    for bad in (None, 3, 3.5, [1], {"kp1": 1}, "", "nope", Path("/nonexistent.json"), Path("/")):
+        api(f"load_gains({bad!r})", lambda bad=bad: load_gains(bad))
+    for field in ("control_period", "speed_rate"):
+        for bad in (nan, float("inf"), "x", None, True, [1], -1.0, 0.0):
+            api(f"ControllerConfig({field}={bad!r})", lambda field=field, bad=bad: ControllerConfig(**{field: bad}))
+    for field in ("foot_mass", "timestep", "torso_mass", "friction"):
+        for bad in (nan, float("inf"), "x", None, True, -1.0, 0.0):
+            api(f"RobotSpec({field}={bad!r})", lambda field=field, bad=bad: RobotSpec(**{field: bad}))
+    for field in [f.name for f in dataclasses.fields(InitialCondition)]:
+        for bad in (nan, "x", None, True, 1e6):
+            api(f"InitialCondition({field}={bad!r})", lambda field=field, bad=bad: InitialCondition(**{field: bad}))
+    sim_bad = [("duration", nan), ("duration", -1.0), ("duration", 0.0), ("duration", "5"), ("duration", None),
+               ("duration", True), ("slope_deg", nan), ("slope_deg", "1"), ("slope_deg", None), ("slope_deg", 90.0),
+               ("push", (nan, 1.0)), ("push", (1.0, nan)), ("push", (1.0,)), ("push", "1,1"), ("push", (-1.0, 1.0)),
+               ("push", (1.0, 1e12)), ("push", [1.0, 2.0, 3.0]), ("record", "nope"), ("record", None),
+               ("stop_after_steps", -1), ("stop_after_steps", 0), ("stop_after_steps", 1.5), ("stop_after_steps", "2"),
+               ("stop_after_steps", nan), ("spec", "robot"), ("controller", {}), ("initial", 3), ("terrain", "flat"),
+               ("start", "state"), ("modulators", 5)]
+    for key, bad in sim_bad:
+        api(f"simulate(p0, {key}={bad!r})", lambda key=key, bad=bad: biped.simulate(p0, **{"duration": 0.3, key: bad}),
+            check=_finite_traj)
+    api("simulate('nope')", lambda: biped.simulate("nope", duration=0.1))
+    api("simulate(None)", lambda: biped.simulate(None, duration=0.1))
+    api("simulate(3)", lambda: biped.simulate(3, duration=0.1))
+    api("simulate(dict)", lambda: biped.simulate(values, duration=0.1))
+    api("fitness(None)", lambda: biped.fitness(None))
+    api("fitness('x')", lambda: biped.fitness("x"))
+    # robustness
+    from biped.experiments.robustness import Grid
+
+    for key, bad in (("slopes", (nan,)), ("slopes", "1"), ("frictions", (-1.0,)), ("frictions", (0.0,)),
+                     ("start_speeds", (1e6,)), ("push_phases", (1.0,)), ("push_phases", (-0.5,)), ("mass_changes", (-100.0,)),
+                     ("push_impulses", (nan,)), ("rough_heights", (-1.0,)), ("push_step", 1.5),
+                     ("push_step", "5"), ("rough_seeds", (-1,)), ("rough_seeds", (1.5,)), ("slopes", None),
+                     ("commanded_speeds", (nan,)), ("floor_steps", (5.0,))):
+        api(f"Grid({key}={bad!r})", lambda key=key, bad=bad: Grid(**{key: bad}))
+    for key, bad in (("duration", nan), ("duration", -1.0), ("duration", "5"), ("executor", "nope"), ("workers", 0),
+                     ("workers", -1), ("workers", 1.5), ("grid", "x"), ("sim", "x"), ("mfpt", "x")):
+        api(f"robustness(p0, {key}={bad!r})",
+            lambda key=key, bad=bad: biped.robustness(p0, **{"grid": Grid(**{k: () for k in _grid_axes()}), "executor": "serial",
+                                                              "duration": 0.3, key: bad}), timeout=60)
+    api("robustness('nope')", lambda: biped.robustness("nope", executor="serial"))
+    # analyze
+    for key, bad in (("duration", nan), ("duration", -1.0), ("duration", 1e9)):
+        api(f"analyze(walker, {key}={bad!r})", lambda key=key, bad=bad: biped.analyze("walker", **{key: bad}))
+    # learn
+    for key, bad in (("max_evals", 0), ("max_evals", nan), ("max_evals", "3"), ("seed", nan), ("seed", "0"),
+                     ("optimizer", "nope"), ("weights", (nan, 1, 1, 1)), ("weights", (0, 0, 0, 0)), ("weights", (1, 1))):
+        api(f"LearnConfig({key}={bad!r})", lambda key=key, bad=bad: biped.LearnConfig(**{key: bad}))
+    # learning, the objective, the files a researcher loads
+    from biped.evaluate.objective import GaitObjective
+    from biped.experiments.learn import learn_in_folder, run_learning
+    from biped.robot.mjcf import build_model, mjcf
+    from biped.sim.trajectory import Trajectory
+
+    short = biped.LearnConfig(max_evals=1, executor="serial")
+    api("run_learning('x')", lambda: run_learning("x"))
+    api("run_learning(config, sim='x')", lambda: run_learning(short, sim="x"))
+    api("run_learning(config, start='p0')", lambda: run_learning(short, start="p0"))
+    (TMP / "a_file").write_text("x")
+    api("learn_in_folder(file)", lambda: learn_in_folder(TMP / "a_file", short))
+    api("GaitObjective(weights=(nan,1,1,1))", lambda: GaitObjective(weights=(nan, 1, 1, 1)))
+    api("GaitObjective().score([nan]*13)", lambda: GaitObjective().score([nan] * 13))
+    api("GaitObjective().score([1]*3)", lambda: GaitObjective().score([1.0] * 3))
+    api("GaitObjective().score('x')", lambda: GaitObjective().score("x"))
+    api("Trajectory.load(missing)", lambda: Trajectory.load(TMP / "missing.npz"))
+    (TMP / "bad.npz").write_bytes(b"garbage")
+    api("Trajectory.load(garbage)", lambda: Trajectory.load(TMP / "bad.npz"))
+    api("build_model('x')", lambda: build_model("x"))
+    api("mjcf(3)", lambda: mjcf(3))
+    api("analyze('walker', duration='5')", lambda: biped.analyze("walker", duration="5"))
+    api("analyze('walker', fd_points=0)", lambda: biped.analyze("walker", duration=5, fd_points=0))
+    api("analyze('walker', tolerance=nan)", lambda: biped.analyze("walker", duration=5, tolerance=nan))
+    api("analyze('walker', fd_step=-1)", lambda: biped.analyze("walker", duration=5, fd_step=-1.0))
+    api("analyze('walker', sim='x')", lambda: biped.analyze("walker", sim="x"))
+    api("FitnessConfig(nope=1)", lambda: biped.FitnessConfig(nope=1), allow=TypeError)
+    api("Scaling.around(start='x', 0.25)", lambda: biped.Scaling.around("x", 0.25))
+    api("Scaling.around(p0, nan)", lambda: biped.Scaling.around(p0, nan))
+    # the Gymnasium environments
+    try:
+        import gymnasium  # noqa: F401
+
+        import biped.envs as envs
+    except ImportError:
+        return
+    api("PassiveBipedResidualEnv(gains='nope')", lambda: envs.PassiveBipedResidualEnv(gains="nope"))
+    api("PassiveBipedResidualEnv(gains=3)", lambda: envs.PassiveBipedResidualEnv(gains=3))
+    api("PassiveBipedResidualEnv(residual_fraction=nan)", lambda: envs.PassiveBipedResidualEnv(residual_fraction=nan))
+    api("PassiveBipedGainsEnv(weights=(nan, 1, 1, 1))", lambda: envs.PassiveBipedGainsEnv(weights=(nan, 1, 1, 1)))
+    api("PassiveBipedGainsEnv(weights=(0, 0, 0, 0))", lambda: envs.PassiveBipedGainsEnv(weights=(0, 0, 0, 0)))
+    api("PassiveBipedGainsEnv(sim='x')", lambda: envs.PassiveBipedGainsEnv(sim="x"))
+    for cls in (envs.PassiveBipedEnv, envs.PassiveBipedResidualEnv, envs.PassiveBipedGainsEnv):
+        api(f"{cls.__name__}(sim={{}})", lambda cls=cls: cls(sim={}))
+        keys = [("render_mode", "nope"), ("dtype", "int8"), ("normalize_action", "yes")]
+        if cls is not envs.PassiveBipedGainsEnv:
+            keys += [("max_episode_duration", nan), ("max_episode_duration", -1.0), ("max_episode_duration", 0.0),
+                     ("max_episode_duration", "5"), ("reset_noise_scale", -1.0), ("ctrl_cost_weight", nan),
+                     ("width", 0), ("height", 10**6)]
+        for key, bad in keys:
+            api(f"{cls.__name__}({key}={bad!r})", lambda cls=cls, key=key, bad=bad: cls(**{key: bad}))
+        try:
+            env = cls()
+            env.reset(seed=0)
+        except Exception as exc:  # the constructor itself
+            _emit(dict(kind="api", probe=f"{cls.__name__}()", verdict="traceback", last=repr(exc)[:300]))
+            continue
+        shape = env.action_space.shape
+        for label, action in (("nan", np.full(shape, nan)), ("inf", np.full(shape, np.inf)),
+                              ("wrong_shape", np.zeros(tuple(s + 1 for s in shape) or (2,))), ("string", "x"),
+                              ("None", None), ("huge", np.full(shape, 1e30)), ("list", [0.0] * int(np.prod(shape)))):
+            def step(env=env, action=action):
+                env.reset(seed=0)
+                obs, reward, terminated, truncated, info = env.step(action)
+                return obs, reward
+            expect = "any" if label in ("huge", "list") else "error"
+            api(f"{cls.__name__}.step({label})", step, expect=expect,
+                check=lambda r: bool(np.all(np.isfinite(r[0]))) and math.isfinite(float(r[1])))
+        # reset(seed=-1 / 1.5 / 'a') raise Gymnasium's own error.Error (its reset's contract): not probed
+        api(f"{cls.__name__}.reset(options=nope)", lambda env=env: env.reset(options={"nope": 1}))
+        api(f"{cls.__name__}.reset(options=list)", lambda env=env: env.reset(options=[1]))
+
+
+def _grid_axes():
+    from biped.experiments.robustness import Grid
+
+    return [f.name for f in dataclasses.fields(Grid) if "tuple" in str(f.type) or "Sequence" in str(f.type)]
+
+
+def main() -> None:
+    global SHOW_ALL
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", choices=("cli", "config", "files", "api", "learn"), action="append")
+    parser.add_argument("--failures", action="store_true", help="print only the probes that failed")
+    parser.add_argument("--walk-ranges", action="store_true", help="also walk every sim key at -1, 0, 1e6, -1e6, 1e308")
+    args = parser.parse_args()
+    SHOW_ALL = not args.failures
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    only = set(args.only or ("cli", "config", "files", "api", "learn"))
+    cwd = TMP / "cwd"  # a probe that writes into the working folder (--out "") writes here, and is seen
+    cwd.mkdir()
+    os.chdir(cwd)
+    try:
+        if "cli" in only:
+            probe_cli()
+        if "config" in only:
+            probe_config(args.walk_ranges)
+        if "files" in only:
+            run = TMP / "run"
+            cli("learn", "--max-evals", "2", "--executor", "serial", "--no-render", "--quiet", "--out", run, expect="ok",
+                timeout=120)
+            probe_files(run if (run / "journal.sqlite").exists() else None)
+        if "api" in only:
+            probe_api()
+        if "learn" in only:
+            probe_learn()
+    finally:
+        counts: dict[str, int] = {}
+        for r in RESULTS:
+            counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+        print(json.dumps({"summary": True, "probes": len(RESULTS), "verdicts": counts}), flush=True)
+        shutil.rmtree(TMP, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
