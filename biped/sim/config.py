@@ -22,6 +22,12 @@ from biped.sim.initial import InitialCondition
 from biped.sim.terrain import Terrain
 
 
+#: The most episodes one evaluation may simulate (the nominal one and every perturbed one): 18 times the
+#: 56 of the largest config in this repository (research/upright_g/g2.toml), a minute of walks per
+#: evaluation on one core; a million (1000 push impulses at 1000 phases) took a minute only to be listed.
+MAX_EPISODES = 1000
+
+
 @dataclasses.dataclass(frozen=True)
 class EpisodeConfig:
     """What one evaluation simulates."""
@@ -146,6 +152,11 @@ class Perturbations:
         object.__setattr__(self, "cvar_alpha", alpha)
         if not isinstance(self.early_stop, bool):
             raise BipedError(f"perturbations.early_stop must be true or false, got {self.early_stop!r}")
+        if len(self) + 1 > MAX_EPISODES:  # 1000 impulses x 1000 phases: a million walks per evaluation, a minute to list
+            raise BipedError(f"[perturbations] makes {len(self) + 1:,} episodes per evaluation (the nominal one and "
+                             f"{len(self):,} perturbed: every push_impulses and floor_steps value at every push_phases "
+                             f"value, every rough_heights value on every rough_seeds one), more than the {MAX_EPISODES:,} "
+                             "one evaluation may simulate; give fewer values")
 
     def __len__(self) -> int:
         repeats = {"phase_push": len(self.push_phases), "phase_step": len(self.push_phases), "seeded": len(self.rough_seeds)}
