@@ -387,3 +387,13 @@ def test_robustness_mfpt_only_prints_and_writes_the_mfpt(capsys, tmp_path):
 
     page = (tmp_path / "r" / "report.html").read_text()
     assert "<h3>Metastability</h3><p>" + html.escape(line) + "</p>" in page
+
+
+@pytest.mark.parametrize("seeds", [1001, 10**9])
+def test_more_than_1000_mfpt_seeds_are_refused_before_any_walk(seeds):
+    """--mfpt-seeds 1000000000 built a list of a billion seeds (gigabytes) before its first walk."""
+    from biped.experiments.metastability import MAX_SEEDS, MFPTConfig
+
+    with pytest.raises(BipedError, match=rf"must be at most 1,000 \(50 times the default 20\), got {seeds:,}"):
+        MFPTConfig(height=0.01, seeds=seeds)
+    assert MFPTConfig(height=0.01, seeds=MAX_SEEDS).seeds == 1000

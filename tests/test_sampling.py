@@ -225,3 +225,14 @@ def test_a_sample_whose_push_cannot_be_placed_is_its_walk_without_it():
     assert result["push_placed"] is False and result["floor_step_placed"] is False and not result["survived"]
     walk = simulate("robust-step", record="fitness", **runner.base(s).kwargs)
     assert {k: result[k] for k in outcome(walk, 3.0)} == outcome(walk, 3.0)
+
+
+@pytest.mark.parametrize("samples", [10_001, 10**9])
+def test_more_than_10000_samples_are_refused(samples):
+    """--sample 1000000000 walked for ever."""
+    from biped.errors import BipedError
+    from biped.experiments.sampling import MAX_SAMPLES, SamplingConfig
+
+    with pytest.raises(BipedError, match=rf"sampling.samples \(--sample\) must be at most 10,000 \(50 times the default 200\), got {samples:,}"):
+        SamplingConfig(samples=samples)
+    assert SamplingConfig(samples=MAX_SAMPLES).samples == 10_000

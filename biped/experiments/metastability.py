@@ -41,6 +41,7 @@ from biped.settings import setting
 from biped.sim.terrain import MAX_REACH, MAX_ROUGH_HEIGHT, Terrain
 
 SEEDS = 20  # walks (rough-ground seeds 0 .. SEEDS - 1)
+MAX_SEEDS = 1000  # walks, 50 times SEEDS (research uses up to 40)
 DURATION = 120.0  # s, each walk's longest
 #: The steps of each walk not at risk, walked on flat ground, the start's transient (``biped analyze
 #: --gains robust`` finds the walk within tolerance of its fixed point from step 3) and two steps more.
@@ -158,7 +159,7 @@ class MFPTConfig:
     height: float = setting(
         0.01, unit="m", doc=f"Rough ground's height: pieces 0.1 m long, each uniform in +-height (in (0, {MAX_ROUGH_HEIGHT:g}])."
     )
-    seeds: int = setting(SEEDS, unit="", doc="Walks, one per rough-ground seed 0 .. seeds - 1 (>= 1).")
+    seeds: int = setting(SEEDS, unit="", doc="Walks, one per rough-ground seed 0 .. seeds - 1 (1 to 1000).")
     duration: float = setting(
         DURATION, unit="s", doc="Each walk's longest (at most 600 s); a walk still up then is right-censored."
     )
@@ -174,6 +175,9 @@ class MFPTConfig:
                              "e.g. 0.01 for +-1 cm")  # fmt: skip
         object.__setattr__(self, "height", h)
         object.__setattr__(self, "seeds", check_count(self.seeds, "the MFPT's seeds (--mfpt-seeds, [metastability] seeds)"))
+        if self.seeds > MAX_SEEDS:  # 1e9 listed a billion seeds before the first walk: memory, not an answer
+            raise BipedError(f"the MFPT's seeds (--mfpt-seeds, [metastability] seeds) must be at most {MAX_SEEDS:,} "
+                             f"(50 times the default {SEEDS}), got {self.seeds:,}; each seed is a walk of up to the MFPT's duration")
         object.__setattr__(self, "duration", limits.check_duration(self.duration, "the MFPT's walk duration (--mfpt-duration, [metastability] duration)"))
         object.__setattr__(self, "warmup", check_count(self.warmup, "the MFPT's warm-up steps (--mfpt-warmup, [metastability] warmup)", minimum=0))
 

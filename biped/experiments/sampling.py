@@ -62,6 +62,7 @@ from biped.sim.axes import AXES, Scenario, check_push_step, combined, edge_x, st
 from biped.sim.config import SimConfig
 
 SAMPLES = 200  # episodes
+MAX_SAMPLES = 10_000  # episodes, 50 times SAMPLES
 #: The rough-ground seeds of the samples are drawn in [ROUGH_SEED_LOW, 2^31): held out from training's
 #: seed 0, the referee grid's 101-103 and the MFPT's 0 .. seeds - 1.
 ROUGH_SEED_LOW = 1_000_000
@@ -118,7 +119,7 @@ class SamplingConfig:
       BipedError: naming the ``sampling.<key>``, the value and the fix.
     """
 
-    samples: int = setting(SAMPLES, unit="episodes", doc="How many episodes to draw and walk (>= 1).")
+    samples: int = setting(SAMPLES, unit="episodes", doc="How many episodes to draw and walk (1 to 10,000).")
     seed: int = setting(0, unit="", doc="The draws' seed: sample i comes from numpy.random.default_rng([seed, i]) (an integer >= 0).")
     push_impulses: Any = setting(
         (2.5, 4.0), unit="N s",
@@ -158,6 +159,9 @@ class SamplingConfig:
 
     def __post_init__(self):
         object.__setattr__(self, "samples", check_count(self.samples, "sampling.samples"))
+        if self.samples > MAX_SAMPLES:  # --sample 1000000000 walked for ever
+            raise BipedError(f"sampling.samples (--sample) must be at most {MAX_SAMPLES:,} (50 times the default {SAMPLES}), "
+                             f"got {self.samples:,}; each sample is a whole walk")
         object.__setattr__(self, "seed", check_count(self.seed, "sampling.seed", minimum=0))
         object.__setattr__(self, "push_impulses", _range(self.push_impulses, "push_impulses", _magnitude))
         steps = _range(self.push_steps, "push_steps", check_push_step)
