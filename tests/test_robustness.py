@@ -174,3 +174,13 @@ def test_a_grid_of_forward_pushes_only_reports_no_backward_push_tried():
     assert result.pushes["overall"]["forward"] == 1.0
     assert "backward none tried" in rb.format_report(result)
     assert json.loads(json.dumps(result.to_dict()))["largest_push_Ns"]["overall"]["backward"] is None
+
+
+def test_a_grid_of_more_than_20000_cases_is_refused_and_an_empty_one_stays_empty():
+    """1000 push impulses at 1000 phases was a million walks, started without a word."""
+    impulses, phases = tuple(0.01 * i for i in range(1, 1001)), tuple(i / 1000 for i in range(1000))
+    with pytest.raises(BipedError, match=r"the robustness grid has 1,0\d\d,\d\d\d cases .* more than 20,000 \(about 50 times the referee's 413\)"):
+        rb.Grid(push_impulses=impulses, push_phases=phases)
+    assert rb.Grid().size == 413
+    empty = rb.Grid(**{a.key: () for a in rb._GRID_AXES})
+    assert empty.size == 0 and empty  # truthy: robustness(grid=empty) walks the nominal only, not Grid()

@@ -74,6 +74,10 @@ UNITS = {a.name: a.unit for a in AXES.values()}
 _GRID_AXES = tuple(a for a in AXES.values() if a.refereed)
 
 
+#: The most cases a robustness grid may have: about 50 times the referee's 413 (Grid()).
+MAX_CASES = 20_000
+
+
 def _with_grid_axes(cls):
     """Adds one field per axis of the referee (its key, its held-out defaults)."""
     from biped.settings import setting
@@ -103,6 +107,16 @@ class Grid:
         object.__setattr__(self, "push_phases", tuple(sorted(set(check_phases(self.push_phases, "push_phases")))))
         check_push_step(self.push_step, "push_step")
         object.__setattr__(self, "rough_seeds", tuple(sorted(set(check_seeds(self.rough_seeds, "rough_seeds")))))
+        if self.size > MAX_CASES:  # --push-impulses x --push-phases of 1000 values each: a million walks, for days
+            raise BipedError(f"the robustness grid has {self.size:,} cases (every push_impulses and floor_steps value at "
+                             f"every push_phases value, every rough_heights value on every rough_seeds one), more than "
+                             f"{MAX_CASES:,} (about 50 times the referee's 413); give fewer values")
+
+    @property
+    def size(self) -> int:
+        """The perturbed walks of the grid (the nominal one not counted); not __len__, so an empty grid stays truthy."""
+        repeats = {"phase_push": len(self.push_phases), "phase_step": len(self.push_phases), "seeded": len(self.rough_seeds)}
+        return sum(len(getattr(self, a.key)) * repeats.get(a.kind, 1) for a in _GRID_AXES)
 
 
 RESULT_NAME = "robustness.json"
