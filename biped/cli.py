@@ -841,8 +841,14 @@ def _robustness_per_speed(args: argparse.Namespace, gains, sim, grid, duration: 
     """``biped robustness --speeds LIST``: the referee's grid walked at each commanded speed."""
     from biped.experiments.robustness import RESULT_NAME, format_report, robustness, write_robustness
 
+    from biped.experiments.robustness import MAX_CASES
+
     if args.speed is not None:
         raise BipedError("--speeds walks the grid at each of its speeds; drop --speed")
+    speeds = len(set(args.speeds))
+    if speeds * (grid.size + 1) > MAX_CASES:  # 10,000 speeds were 4 million walks, started without a word
+        raise BipedError(f"--speeds walks the grid's {grid.size + 1:,} cases (the nominal one too) at each of its {speeds:,} "
+                         f"speeds, {speeds * (grid.size + 1):,} walks, more than {MAX_CASES:,}; give fewer speeds or grid values")
     out = _out_folder(args.out)
     results = {}
     for speed in args.speeds:

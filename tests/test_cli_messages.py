@@ -232,3 +232,11 @@ def test_walk_says_what_it_simulated_when_the_duration_is_not_whole_ticks(capsys
     assert "  simulated            3 control ticks of 0.003 s = 0.009 s (0.0075 s is 2.5 periods" in out
     code, out, _ = _run(capsys, "walk", "--duration", "0.9")  # 300 ticks exactly: nothing to say
     assert code == 0 and "simulated " not in out
+
+
+def test_robustness_speeds_times_the_grid_beyond_20000_walks_is_refused(tmp_path, capsys):
+    """60 speeds x the referee's 414 cases: 24,840 walks, started without a word (--out made first)."""
+    speeds = ",".join(f"{0.3 + 0.01 * i:.2f}" for i in range(60))
+    _one_line(capsys, ["robustness", "--speeds", speeds, "--out", tmp_path / "r"],
+              "--speeds walks the grid's 414 cases (the nominal one too) at each of its 60 speeds, 24,840 walks, more than 20,000")
+    assert not (tmp_path / "r").exists()
