@@ -230,6 +230,16 @@ def probe_cli() -> None:
                     rob(f"{option}={bad}", timeout=30)
                 else:
                     cli(command, *positional, f"{option}={bad}", *extra, timeout=30)
+    # unbounded work: refused before the first walk
+    many = ",".join(f"{0.01 * i:.2f}" for i in range(1, 1001))
+    phases = ",".join(f"{i / 1000:.3f}" for i in range(1000))
+    cli("robustness", "--push-impulses", many, "--push-phases", phases, "--executor", "serial", timeout=60)
+    cli("robustness", "--speeds", ",".join(f"{0.3 + 0.01 * i:.2f}" for i in range(60)), "--executor", "serial", timeout=60)
+    rob("--sample", "1000000000", timeout=60)
+    rob("--mfpt", "0.01", "--mfpt-seeds", "1000000000", "--mfpt-only", timeout=60)
+    big = TMP / "big.toml"
+    big.write_text(f"[perturbations]\npush_impulses = [{many}]\npush_phases = [{phases}]\n")
+    cli("model", "--json", "--config", big, timeout=60)
     cli("learn", "--seed", str(2**70), "--max-evals", "1", "--executor", "serial", "--quiet", "--no-render",
         "--out", out / "bigseed", expect="any", timeout=30)
     rob("--sample-seed", str(2**70), "--sample", "1", expect="any", timeout=30)
