@@ -217,3 +217,13 @@ def test_an_unreadable_journal_is_a_one_line_error(tmp_path):
         db.execute("CREATE TABLE evaluations (seq INTEGER PRIMARY KEY, key BLOB)")
     with pytest.raises(BipedError, match="written by another version of biped"):
         run_compare(tmp_path, ("random",), seeds=1, max_evals=4, base_config=SERIAL, sim=SHORT)
+
+
+@pytest.mark.parametrize("seeds", [251, 10**9])
+def test_more_than_250_seeds_are_refused_before_any_folder(seeds, tmp_path):
+    """--seeds 1000000000 planned a billion runs in memory: a MemoryError traceback, or the machine's memory."""
+    from biped.experiments.compare import run_compare
+
+    with pytest.raises(BipedError, match=rf"--seeds \(the comparison's seeds\) must be at most 250 \(50 times the default 5\), got {seeds:,}"):
+        run_compare(tmp_path / "c", ["cma"], seeds=seeds, max_evals=1)
+    assert not (tmp_path / "c").exists()

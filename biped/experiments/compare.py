@@ -69,6 +69,7 @@ from biped.sim.gait import verdict
 DEFAULT_OPTIMIZERS: tuple[str, ...] = tuple(name for name, method in methods.METHODS.items() if method.extra is None)
 DEFAULT_MAX_EVALS = 300  # distinct simulations per run
 DEFAULT_SEEDS = 5
+MAX_SEEDS = 250  # 50 times DEFAULT_SEEDS
 #: The methods whose run does not depend on the seed.
 DETERMINISTIC = frozenset(name for name, method in methods.METHODS.items() if method.deterministic)
 
@@ -215,6 +216,9 @@ def run_compare(
     """
     optimizers = check_optimizers(optimizers)
     seeds = check_count(seeds, "seeds")
+    if seeds > MAX_SEEDS:  # --seeds 1000000000 planned a billion runs in memory (a MemoryError traceback)
+        raise BipedError(f"--seeds (the comparison's seeds) must be at most {MAX_SEEDS} (50 times the default {DEFAULT_SEEDS}), "
+                         f"got {seeds:,}; each seed is one learning run per random optimizer")
     max_evals = check_count(max_evals, "max_evals")
     base_config = base_config or LearnConfig()
     if base_config.options:
