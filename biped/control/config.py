@@ -454,8 +454,8 @@ class ControllerConfig:
             _check_modal_law(self, modes, fields)
         _check_foot_fields(self)
         _check_push_off_step(self)
-        _check_start_phase(self)
-        _check_fast_start(self)
+        for fields in (START_FIELDS, FAST_START_FIELDS):
+            _check_first_tick_law(self, fields)
         if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
             object.__setattr__(self, "step_feedback", None)
         if self.step_feedback is not None and not isinstance(self.step_feedback, StepFeedbackConfig):
@@ -574,36 +574,27 @@ def _check_foot_fields(config: ControllerConfig) -> None:
     object.__setattr__(config, "swing_foot_pitch", pitch)
 
 
-#: The start phase's fields, checked by :func:`_check_start_phase`; :meth:`ControllerConfig.to_dict` leaves them
+#: The start phase's fields, checked by :func:`_check_first_tick_law`; :meth:`ControllerConfig.to_dict` leaves them
 #: out while the start phase is off (added after runs were journalled: an older run's identity is unchanged).
 START_FIELDS = ("start_phase", "start_phase_ref", "start_phase_duration", "start_phase_torso", "start_phase_gait",
                 "start_phase_kw2", "start_phase_kp2")
 
-
-def _check_start_phase(config: ControllerConfig) -> None:
-    """Checks (and canonicalises, in place) the start phase's fields of ``config``."""
-    if config.start_phase not in ("off", "speed"):
-        raise BipedError(f"controller.start_phase must be 'off' or 'speed', got {config.start_phase!r}")
-    for name in START_FIELDS[1:]:
-        value = check_finite_number(getattr(config, name), f"controller.{name}")
-        if name in ("start_phase_ref", "start_phase_duration") and value <= 0:
-            raise BipedError(f"controller.{name} must be > 0, got {value:g}")
-        object.__setattr__(config, name, value)
-
-
-#: The fast start's fields, checked by :func:`_check_fast_start`; :meth:`ControllerConfig.to_dict` leaves them
+#: The fast start's fields, checked by :func:`_check_first_tick_law`; :meth:`ControllerConfig.to_dict` leaves them
 #: out while the fast start is off (added after runs were journalled: an older run's identity is unchanged).
 FAST_START_FIELDS = ("fast_start", "fast_start_ref", "fast_start_duration", "fast_start_omega", "fast_start_gait",
                      "fast_start_kp3")
 
 
-def _check_fast_start(config: ControllerConfig) -> None:
-    """Checks (and canonicalises, in place) the fast start's fields of ``config``."""
-    if config.fast_start not in ("off", "speed"):
-        raise BipedError(f"controller.fast_start must be 'off' or 'speed', got {config.fast_start!r}")
-    for name in FAST_START_FIELDS[1:]:
+def _check_first_tick_law(config: ControllerConfig, fields: tuple[str, ...]) -> None:
+    """Checks (and canonicalises, in place) the fields of a law read at the walk's first tick (the start phase,
+    the fast start): its mode ``fields[0]`` is "off" or "speed", then its reference speed and duration (> 0) and
+    its coefficients (finite numbers)."""
+    mode = fields[0]
+    if getattr(config, mode) not in ("off", "speed"):
+        raise BipedError(f"controller.{mode} must be 'off' or 'speed', got {getattr(config, mode)!r}")
+    for name in fields[1:]:
         value = check_finite_number(getattr(config, name), f"controller.{name}")
-        if name in ("fast_start_ref", "fast_start_duration") and value <= 0:
+        if name in (f"{mode}_ref", f"{mode}_duration") and value <= 0:
             raise BipedError(f"controller.{name} must be > 0, got {value:g}")
         object.__setattr__(config, name, value)
 
