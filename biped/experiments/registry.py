@@ -73,6 +73,8 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("robust-floor-start", "robust-floor with the start phase on, its constants fitted for robust-floor, "
                    "re-learned on starts at 0.3, 0.5, 0.95, 1.0 and 1.2 m/s (issue 17, targets 4 and 5)",
                    "robust-floor-start.toml"),
+        Experiment("robust-hold", "robust-floor-start re-learned with the loading ankle and the knee hold on against "
+                   "backward pushes of -3.5 and -4 N s early in the step (issue 17, target 3)", "robust-hold.toml"),
         Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
