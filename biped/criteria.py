@@ -469,6 +469,11 @@ def fitness(
     Returns:
       :class:`Fitness`, every field finite.
     """
+    if not isinstance(traj, Trajectory):  # None was "'NoneType' object has no attribute 'summary'"
+        raise BipedError(f"fitness scores a biped.simulate trajectory, got {type(traj).__name__} {traj!r:.40}")
+    if config is not None and not isinstance(config, FitnessConfig):
+        raise BipedError(f"fitness's config must be a FitnessConfig (FitnessConfig.from_mapping(table)) or None, "
+                         f"got {type(config).__name__} {config!r:.40}")
     w = check_weights(weights)
     cfg = config or FitnessConfig()
     m = measures(traj, cfg)

@@ -102,6 +102,17 @@ def test_bad_fitness_config():
         FitnessConfig.from_mapping({"x_max": 5.0})
 
 
+@pytest.mark.parametrize("traj, config, fragment", [
+    (None, None, "fitness scores a biped.simulate trajectory, got NoneType"),
+    ("walk.npz", None, "fitness scores a biped.simulate trajectory, got str"),
+    ("hand", {"max_speed": 2.0}, "fitness's config must be a FitnessConfig"),
+])
+def test_a_wrong_argument_is_one_line(traj, config, fragment):
+    with pytest.raises(BipedError) as info:
+        fitness(hand_built() if traj == "hand" else traj, config=config)
+    assert str(info.value).startswith(fragment) and "\n" not in str(info.value)
+
+
 def test_paper_weights():
     assert PAPER_WEIGHTS == (3, 2, 1, 1)
 

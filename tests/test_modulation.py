@@ -153,3 +153,10 @@ def test_modulators_pickle():
     m = Shift(("theta_sp2",), [0.01])
     again = pickle.loads(pickle.dumps(chain(m, Modulator())))
     assert again.modulators[0].names == ("theta_sp2",) and np.array_equal(again.modulators[0].per_step, [0.01])
+
+
+@pytest.mark.parametrize("modulators", [5, 2.5, "speed"])
+def test_modulators_that_are_not_modulators_are_one_line(modulators):
+    with pytest.raises(biped.BipedError) as info:
+        biped.simulate("p0", duration=0.1, modulators=modulators)
+    assert str(info.value).startswith("modulators must be a biped.control.modulation.Modulator, a sequence of them or None")

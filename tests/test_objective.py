@@ -61,6 +61,17 @@ def test_bad_perturbations(kwargs, fragment):
         Perturbations(**kwargs)
 
 
+@pytest.mark.parametrize("vector, fragment", [
+    ("x", "an objective's vector must be numbers"),
+    (["kp1"] * 13, "an objective's vector must be numbers"),
+    ([[1.0] * 13, [2.0] * 13], "an objective's vector must be one flat sequence of numbers, got shape (2, 13)"),
+])
+def test_a_vector_that_is_not_numbers_is_one_line(vector, fragment):
+    with pytest.raises(BipedError) as info:
+        GaitObjective(sim=SimConfig(episode=SHORT)).score(vector)
+    assert str(info.value).startswith(fragment) and "\n" not in str(info.value)
+
+
 def test_the_objective_gives_a_fitness_as_biped_fitness_does():
     from biped import fitness as score
     from biped.criteria import Fitness

@@ -137,6 +137,9 @@ def chain(*items: Modulator | Iterable[Modulator] | None) -> Chain | None:
     for item in items:
         if item is None:
             continue
+        if not isinstance(item, (Modulator, Iterable)) or isinstance(item, (str, bytes)):  # 5 was 'int' object is not iterable
+            raise BipedError(f"modulators must be a biped.control.modulation.Modulator, a sequence of them or None, "
+                             f"got {type(item).__name__} {item!r:.40}")
         for m in (item,) if isinstance(item, Modulator) else item:
             if isinstance(m, Chain):
                 found.extend(m.modulators)

@@ -203,6 +203,7 @@ class GaitObjective:
 
     def __call__(self, vector: Sequence[float] | np.ndarray) -> dict[str, Any]:
         """Evaluates one vector: every episode, in this process (see the module docstring)."""
+        _check_vector(vector)
         plan = self.plan()
         nominal = self.episode(vector, 0)
         results: list[dict[str, Any] | None] = [nominal] + [None] * (len(plan) - 1)
@@ -215,6 +216,16 @@ class GaitObjective:
                 else:
                     results[index] = self.episode(vector, index)
         return self.combine(results)
+
+
+def _check_vector(vector) -> None:
+    """One line for a vector that is not a flat sequence of numbers ("x" was "could not convert string to float")."""
+    try:
+        x = np.asarray(vector, dtype=float)
+    except (TypeError, ValueError):
+        raise BipedError(f"an objective's vector must be numbers (the 13 gains, then any [learn] variables), got {vector!r:.60}") from None
+    if x.ndim != 1:
+        raise BipedError(f"an objective's vector must be one flat sequence of numbers, got shape {x.shape}")
 
 
 def _worst_count(n: int, alpha: float) -> int:
