@@ -153,8 +153,10 @@ def test_dead_worker_is_replaced_and_map_completes(tmp_path):
 @pytest.mark.slow
 def test_worker_that_always_dies_raises_runtime_error():
     with ProcessEvaluator(helpers.always_die, workers=2) as ev:
-        # the other worker may exit otherwise as the broken pool shuts down: SIGKILL is among the causes
-        with pytest.raises(RuntimeError, match=r"died \([^)]*SIGKILL[^)]*\).*serial evaluator"):
+        # the other worker may exit otherwise as the broken pool shuts down: SIGKILL is among the causes, or
+        # 255, what multiprocessing.popen_forkserver reports when a worker's status can no longer be read from
+        # the forkserver (seen once in a CI run, 2026-12-21, as the only cause given)
+        with pytest.raises(RuntimeError, match=r"died \([^)]*(SIGKILL|exit code 255)[^)]*\).*serial evaluator"):
             ev.map(range(4))
     with ProcessEvaluator(helpers.fail_on_three, workers=1) as ev:
         assert ev.map([2]) == [4]
