@@ -7,8 +7,10 @@ then rebuild the controller's measurement vector at every support tick from the 
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
-from collections.abc import Iterator
+import json
+from collections.abc import Callable, Iterator
 
 import mujoco
 import numpy as np
@@ -71,3 +73,14 @@ def support_ticks(traj, spec: RobotSpec, start: float, modes: tuple) -> Iterator
         data.sensordata[:] = traj.contact_force[i]
         meas = np.array(measurement_vector(physics.measure()))
         yield leg_modes[support], meas, MEASUREMENT.at.right if support == 0 else MEASUREMENT.at.left
+
+
+def main(measure: Callable[[str, float, float], dict], doc: str, argv=None) -> None:
+    """The scripts' command line: SETTING... [--duration S] [--from S], one JSON line of ``measure`` per setting."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("settings", nargs="+")
+    parser.add_argument("--duration", type=float, default=20.0)
+    parser.add_argument("--from", dest="start", type=float, default=3.0, help="s; ticks before are the start")
+    args = parser.parse_args(argv)
+    for setting in args.settings:
+        print(json.dumps(measure(setting, args.duration, args.start)), flush=True)

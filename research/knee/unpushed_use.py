@@ -12,13 +12,11 @@ equal those of the walk with ``knee_hold = "off"`` (bit for bit).
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ankle"))
-from replay import support_ticks, walk_pair  # noqa: E402  (research/ankle/replay.py)
+from replay import main, support_ticks, walk_pair  # noqa: E402  (research/ankle/replay.py)
 
 from biped.control.fsm import LegMode  # noqa: E402
 from biped.control.layout import LEG  # noqa: E402
@@ -39,15 +37,5 @@ def measure(setting: str, duration: float, start: float) -> dict:
             "fell": pair.traj.summary["fell"], "same_torques_as_off": pair.same_torques()}
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("settings", nargs="+")
-    parser.add_argument("--duration", type=float, default=20.0)
-    parser.add_argument("--from", dest="start", type=float, default=3.0, help="s; ticks before are the start")
-    args = parser.parse_args(argv)
-    for setting in args.settings:
-        print(json.dumps(measure(setting, args.duration, args.start)), flush=True)
-
-
 if __name__ == "__main__":
-    main()
+    main(measure, __doc__)

@@ -11,13 +11,11 @@ torques equal those of the walk without the setting (bit for bit).
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ankle"))
-from replay import support_ticks, walk_pair  # noqa: E402  (research/ankle/replay.py)
+from replay import main, support_ticks, walk_pair  # noqa: E402  (research/ankle/replay.py)
 
 from biped.control import tick as T  # noqa: E402
 from biped.control.controller import controller_params  # noqa: E402
@@ -41,15 +39,5 @@ def measure(setting: str, duration: float, start: float) -> dict:
             "same_torques_as_off": pair.same_torques()}
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("settings", nargs="+")
-    parser.add_argument("--duration", type=float, default=20.0)
-    parser.add_argument("--from", dest="start", type=float, default=3.0, help="s; ticks before are the start")
-    args = parser.parse_args(argv)
-    for setting in args.settings:
-        print(json.dumps(measure(setting, args.duration, args.start)), flush=True)
-
-
 if __name__ == "__main__":
-    main()
+    main(measure, __doc__)
