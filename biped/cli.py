@@ -839,9 +839,7 @@ def _robustness_sampled(args: argparse.Namespace, gains, sim, sampling, duration
 
 def _robustness_per_speed(args: argparse.Namespace, gains, sim, grid, duration: float, mfpt) -> int:
     """``biped robustness --speeds LIST``: the referee's grid walked at each commanded speed."""
-    from biped.experiments.robustness import RESULT_NAME, format_report, robustness, write_robustness
-
-    from biped.experiments.robustness import MAX_CASES
+    from biped.experiments.robustness import MAX_CASES, RESULT_NAME, format_report, robustness, write_robustness
 
     if args.speed is not None:
         raise BipedError("--speeds walks the grid at each of its speeds; drop --speed")
