@@ -61,7 +61,7 @@ from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_finite_number
 from biped.experiments.metastability import MFPTConfig, MetastabilityResult
 from biped.sim.axes import AXES, PUSH_PHASES, PUSH_STEP, ROUGH_SEEDS, Scenario, check_phases, check_push_step
-from biped.sim.axes import check_seeds, edge_x, step_at
+from biped.sim.axes import case_count, check_seeds, edge_x, step_at
 from biped.sim.axes import case as perturbed
 from biped.sim.config import SimConfig
 from biped.sim.terrain import Terrain
@@ -115,8 +115,7 @@ class Grid:
     @property
     def size(self) -> int:
         """The perturbed walks of the grid (the nominal one not counted); not __len__, so an empty grid stays truthy."""
-        repeats = {"phase_push": len(self.push_phases), "phase_step": len(self.push_phases), "seeded": len(self.rough_seeds)}
-        return sum(len(getattr(self, a.key)) * repeats.get(a.kind, 1) for a in _GRID_AXES)
+        return case_count(self, _GRID_AXES)
 
 
 RESULT_NAME = "robustness.json"

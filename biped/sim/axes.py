@@ -208,6 +208,15 @@ def by_key(key: str) -> Axis:
     raise KeyError(key)
 
 
+def case_count(table, axes) -> int:
+    """How many perturbed walks ``table`` makes over ``axes``: each value of an axis once, at every
+    ``push_phases`` value for the phased ones, on every ``rough_seeds`` value for the seeded ones.
+    ``table`` is anything with an attribute per axis key and those two (a ``[perturbations]`` table,
+    a robustness grid)."""
+    repeats = {"phase_push": len(table.push_phases), "phase_step": len(table.push_phases), "seeded": len(table.rough_seeds)}
+    return sum(len(getattr(table, a.key)) * repeats.get(a.kind, 1) for a in axes)
+
+
 # --- value checks -----------------------------------------------------------------------
 
 

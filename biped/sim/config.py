@@ -159,8 +159,7 @@ class Perturbations:
                              "one evaluation may simulate; give fewer values")
 
     def __len__(self) -> int:
-        repeats = {"phase_push": len(self.push_phases), "phase_step": len(self.push_phases), "seeded": len(self.rough_seeds)}
-        return sum(len(getattr(self, a.key)) * repeats.get(a.kind, 1) for a in AXES.values())
+        return axes.case_count(self, AXES.values())
 
     @classmethod
     def from_mapping(cls, mapping, *, source: str = "perturbations") -> "Perturbations":
