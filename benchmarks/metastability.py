@@ -19,7 +19,7 @@ Two parts (``--part``):
 
 Usage: python benchmarks/metastability.py --part validate [--repeats 2000]
        python benchmarks/metastability.py --part hazard --from docs/results/metastability_gains.json[,...]
-       python benchmarks/metastability.py --part gains [--gains walker,robust] [--heights 0.005,0.01]
+       python benchmarks/metastability.py --part gains [--gains walker,robust-v1] [--heights 0.005,0.01]
            [--seeds 20] [--duration 120] [--workers 2]
 """
 
@@ -129,7 +129,7 @@ def main() -> None:
     parser.add_argument("--part", choices=("validate", "gains", "hazard"), required=True)
     parser.add_argument("--from", dest="sources", default="docs/results/metastability_gains.json")
     parser.add_argument("--repeats", type=int, default=2000)
-    parser.add_argument("--gains", default="walker,robust,sturdy,fast,efficient,paper")
+    parser.add_argument("--gains", default="walker,robust-v1,sturdy,fast,efficient,paper")
     parser.add_argument("--heights", default="0.005,0.01")
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--duration", type=float, default=120.0)

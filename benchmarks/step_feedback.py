@@ -2,7 +2,7 @@
 
 For each gain set, up to four variants of the same gains:
 
-* ``as shipped``: its own controller (robust: with its swing-hip balance feedback);
+* ``as shipped``: its own controller (robust-v1: with its swing-hip balance feedback);
 * ``+ step feedback``: the same, with the DLQR step feedback designed on its limit cycle
   (biped.experiments.step_feedback, the defaults of ``biped analyze --design-step-feedback``);
 * ``balance off`` and ``balance off + step feedback``, for a set with balance feedback: the
@@ -13,7 +13,7 @@ and over 60 s, with their 16-84 % intervals; of the closed loop when the feedbac
 referee's verdicts (``biped robustness``'s default grid, 20 s walks): cases survived, the largest
 push survived at every phase, the contiguous ranges.
 
-    nice -n 10 python benchmarks/step_feedback.py --gains robust learned --json-out docs/results/step_feedback.json
+    nice -n 10 python benchmarks/step_feedback.py --gains robust-v1 learned --json-out docs/results/step_feedback.json
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ def _variant(gains, sim: SimConfig, name: str, *, step: bool, args) -> dict[str,
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--gains", nargs="+", default=["robust"], help="gain sets (default robust)")
+    parser.add_argument("--gains", nargs="+", default=["robust-v1"], help="gain sets (default robust-v1)")
     parser.add_argument("--duration", type=float, default=20.0, help="s, every referee walk (default 20)")
     parser.add_argument("--executor", default="serial", help="serial (default) or process")
     parser.add_argument("--workers", type=int, default=None)

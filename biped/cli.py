@@ -1039,7 +1039,8 @@ def _summaries(title: str, registry: dict) -> str:
 
     width = max(map(len, registry))
     return f"{title}:\n" + "\n".join(
-        textwrap.fill(entry.summary, 100, initial_indent=f"  {name:<{width}}  ", subsequent_indent=" " * (width + 4))
+        textwrap.fill(entry.summary, 100, initial_indent=f"  {name:<{width}}  ", subsequent_indent=" " * (width + 4),
+                      break_on_hyphens=False)  # a hyphenated name (robust-floor-start) stays on one line
         for name, entry in registry.items()
     )
 

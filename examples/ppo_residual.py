@@ -1,7 +1,9 @@
 """PPO (Stable-Baselines3) on ``biped/PassiveBipedResidual-v0``: a learning curve against the controller alone.
 
-The residual env starts every policy from a walking gait (the ``robust``
-gain set's controller) and lets PPO add bounded torques on top.  This script
+The residual env starts every policy from a walking gait (here the ``robust-v1``
+gain set's controller, the ``robust`` the shipped curve was measured on before issue
+17 re-shipped it; the env's default is today's ``robust``) and lets PPO add bounded
+torques on top.  This script
 trains PPO for a short budget and evaluates, every ``--eval-every`` steps,
 the deterministic policy on the same seeded episodes as the controller alone
 (a zero residual), then prints the curve as JSON and, with ``--json-out``,
@@ -121,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         curve.append({"timesteps": int(model.num_timesteps), **evaluate(policy, eval_env, seeds)})
     result = {
         "env": "biped/PassiveBipedResidual-v0",
-        "env_kwargs": {**ENV_KWARGS, "max_episode_duration": args.duration, "gains": "robust"},
+        "env_kwargs": {**ENV_KWARGS, "max_episode_duration": args.duration, "gains": "robust-v1"},
         "algorithm": f"PPO (stable-baselines3 defaults but n_steps {args.n_steps}, batch {min(128, args.n_steps)}, net [64, 64], log_std_init -1)",
         "seed": args.seed,
         "eval_seeds": seeds,

@@ -10,10 +10,11 @@ when, steps, distance) with its command as a results document
 The step-down edges sit where ``research/upright_targets.py`` put them: the
 support ankle's x at support exchange 5 plus a phase times the step length
 (``docs/results/upright_targets.json``: ``upright`` 2.904 m + phase x 0.558 m,
-``robust-v1`` = ``robust`` 2.542 m + phase x 0.478 m; ``robust-floor-start``, measured the same
-way by ``research.upright_targets.edges``, 2.512 m + phase x 0.457 m), at one phase each gait
-survives there and one it does not (``robust-floor-start`` survives every phase: it is shown at
-0.5, where ``robust`` falls).
+``robust-v1`` (the ``robust`` shipped until issue 17) 2.542 m + phase x 0.478 m; ``robust-floor-start``
+and issue 17's ``robust``, measured the same way by ``research.upright_targets.edges``, 2.512 m + phase
+x 0.457 m and 2.506 m + phase x 0.458 m), at one phase each gait survives there and one it does not
+(``robust-floor-start`` and ``robust`` survive every phase: they are shown at 0.5, where ``robust-v1``
+falls).
 
 Usage:
   nice -n 10 python research/terrain_filmstrips.py [--out docs/results/terrain_filmstrips.json] [--images docs/images]
@@ -38,15 +39,18 @@ ROUGH = "0.01,3"  # +-1 cm, changing every 0.1 m, seed 3 (the uneven-ground how-
 WALKS = {
     "upright_step_down_survives": ("upright", ("--floor-step", "3.183,-0.03"), "upright, 3 cm step down at phase 0.5"),
     "upright_step_down_falls": ("upright", ("--floor-step", "2.904,-0.03"), "upright, 3 cm step down at phase 0"),
-    "robust_step_down_survives": ("robust", ("--floor-step", "2.542,-0.03"), "robust, 3 cm step down at phase 0"),
-    "robust_step_down_falls": ("robust", ("--floor-step", "2.781,-0.03"), "robust, 3 cm step down at phase 0.5"),
+    "robust_step_down_survives": ("robust-v1", ("--floor-step", "2.542,-0.03"), "robust-v1, 3 cm step down at phase 0"),
+    "robust_step_down_falls": ("robust-v1", ("--floor-step", "2.781,-0.03"), "robust-v1, 3 cm step down at phase 0.5"),
     "upright_rough": ("upright", ("--rough", ROUGH), "upright, +-1 cm rough ground, seed 3"),
-    "robust_rough": ("robust", ("--rough", ROUGH), "robust, +-1 cm rough ground, seed 3"),
+    "robust_rough": ("robust-v1", ("--rough", ROUGH), "robust-v1, +-1 cm rough ground, seed 3"),
     # robust-floor-start (issue 17's targets 4, 5, 8): its exchange 5 at 2.512 m, step 0.457 m
     "robust_floor_start_step_down": ("robust-floor-start", ("--floor-step", "2.740,-0.03"),
                                      "robust-floor-start, 3 cm step down at phase 0.5"),
     "robust_floor_start_rough": ("robust-floor-start", ("--rough", ROUGH),
                                  "robust-floor-start, +-1 cm rough ground, seed 3"),
+    # issue 17's re-shipped robust (= robust-hold): its exchange 5 at 2.506 m, step 0.458 m
+    "robust_hold_step_down": ("robust", ("--floor-step", "2.735,-0.03"), "robust (issue 17), 3 cm step down at phase 0.5"),
+    "robust_hold_rough": ("robust", ("--rough", ROUGH), "robust (issue 17), +-1 cm rough ground, seed 3"),
 }
 
 

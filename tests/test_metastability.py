@@ -240,10 +240,10 @@ def test_mfpt_walks_count_the_steps_each_seed_walks_on_its_own_ground():
     from biped.sim.terrain import Terrain
 
     config = MFPTConfig(height=0.01, seeds=2, duration=10.0, warmup=5)
-    r = mfpt("robust", config, executor="serial")
+    r = mfpt("robust-v1", config, executor="serial")
     assert config.extent == 15.0 and r.extent == 15.0
     assert [w["seed"] for w in r.walks] == [0, 1]
-    gains, sim = load_gains("robust"), SimConfig.for_gains("robust")
+    gains, sim = load_gains("robust-v1"), SimConfig.for_gains("robust-v1")
     assert r.start == rough_start(gains, sim, 5)[0]
     ground = Terrain.rough(0.01, seed=1, rough_extent=15.0, rough_start=r.start)
     assert RoughWalk(gains, sim, 0.01, 10.0, 15.0, r.start).terrain(1) == ground
@@ -268,7 +268,7 @@ def test_the_warmup_steps_are_on_flat_ground():
     from biped.experiments.metastability import TOE_CLEARANCE, rough_start
     from biped.sim.config import SimConfig
 
-    gains, sim = load_gains("robust"), SimConfig.for_gains("robust")
+    gains, sim = load_gains("robust-v1"), SimConfig.for_gains("robust-v1")
     start, note = rough_start(gains, sim, 5)
     assert note == ""
     traj = biped.simulate(gains, duration=10.0, **{k: v for k, v in sim.nominal().kwargs.items() if k != "duration"})
@@ -353,7 +353,7 @@ def test_the_rough_ground_outlasts_the_walk():
 def test_robustness_mfpt_flags_bad_input_is_one_line(capsys, args, message):
     from biped import cli
 
-    code = cli.main(["robustness", "--gains", "robust", *args])
+    code = cli.main(["robustness", "--gains", "robust-v1", *args])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and message in err[0], err
 
@@ -363,7 +363,7 @@ def test_a_bad_metastability_table_is_one_line(capsys, tmp_path):
 
     config = tmp_path / "bad.toml"
     config.write_text("[metastability]\nheight = 0.5\n")
-    code = cli.main(["robustness", "--gains", "robust", "--config", str(config)])
+    code = cli.main(["robustness", "--gains", "robust-v1", "--config", str(config)])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "[metastability] height) must be in (0, 0.1] m, got 0.5" in err[0], err
 
@@ -374,7 +374,7 @@ def test_robustness_mfpt_only_prints_and_writes_the_mfpt(capsys, tmp_path):
 
     config = tmp_path / "mfpt.toml"
     config.write_text("[metastability]\nheight = 0.02\nseeds = 5\nduration = 8\n")  # the flags go over it
-    code = cli.main(["robustness", "--gains", "robust", "--duration", "3", "--config", str(config), "--mfpt", "0.01",
+    code = cli.main(["robustness", "--gains", "robust-v1", "--duration", "3", "--config", str(config), "--mfpt", "0.01",
                      "--mfpt-seeds", "2", "--mfpt-only", "--executor", "serial", "--out", str(tmp_path / "r")])
     out = capsys.readouterr().out
     assert code == 0

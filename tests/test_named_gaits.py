@@ -28,8 +28,8 @@ def test_the_named_gaits_carry_the_geared_robot_and_the_feedback(name):
 def test_robust_walks_a_minute_efficiently_at_its_target_speed():
     summary = simulate("robust", duration=60.0).summary
     assert not summary["fell"] and summary["balance_time_s"] == 60.0
-    assert 0.6 < summary["mean_speed_mps"] < 0.7  # trained for 0.65 m/s
-    assert summary["cost_of_transport"] < 0.35  # the issue's target; measured 0.309
+    assert 0.6 < summary["mean_speed_mps"] < 0.7  # trained for 0.70 m/s on its 12 s walk; measured 0.668 over 60 s
+    assert summary["cost_of_transport"] < 0.35  # issue 9's target; measured 0.328 (robust-v1 0.325)
     assert summary["foot_flat_fraction"] > 0.5 and summary["joints_out_of_range"] == []
     audit = summary["energy_audit"]
     assert audit["damping_J"] < 0.6 * audit["motor_positive_J"]  # 2 N m s/rad would take ~85 %
@@ -63,7 +63,7 @@ def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path, capfd):
     assert walked["distance_m"] != pytest.approx(default_start["distance_m"], rel=1e-6)
 
 
-LEARNED = {"robust": "sturdy-v1", "robust-v1": "sturdy-v1", "upright-a": "upright-start", "upright": "upright-a",
+LEARNED = {"robust": "robust-floor-start", "robust-v1": "sturdy-v1", "upright-a": "upright-start", "upright": "upright-a",
            "upright-c": "upright", "upright-d": "upright-c", "upright-e": "upright-e-start", "upright-f": "upright-e",
            "robust-floor": "robust-v1", "robust-start": "robust-v1",
            "robust-floor-start": "robust-floor", "robust-hold": "robust-floor-start",

@@ -16,13 +16,13 @@ sys.path.insert(0, str(RESEARCH))
 import evaluation_time  # noqa: E402  (research/evaluation_time.py)
 
 
-def test_the_robust_experiment_scores_the_shipped_robust_as_its_run_recorded():
+def test_the_robust_v1_experiment_scores_the_shipped_robust_v1_as_its_run_recorded():
     """At the experiment's own step the timed evaluation is the objective biped learn ran: for the shipped
-    `robust` it gives the fitness the run recorded in biped/gains/robust.json."""
-    shipped = json.loads((Path(__file__).parents[1] / "biped" / "gains" / "robust.json").read_text())
-    result = evaluation_time.evaluation_time("robust", gains="robust", timesteps=[0.001])
+    `robust-v1` it gives the fitness the run recorded in biped/gains/robust-v1.json."""
+    shipped = json.loads((Path(__file__).parents[1] / "biped" / "gains" / "robust-v1.json").read_text())
+    result = evaluation_time.evaluation_time("robust-v1", gains="robust-v1", timesteps=[0.001])
     row = result["timesteps"]["0.001"]
-    assert result["gains"] == "robust" and row["episodes"] == 20 and not row["nominal_fell"]
+    assert result["gains"] == "robust-v1" and row["episodes"] == 20 and not row["nominal_fell"]
     assert row["simulated_s"] == 12.0 + 7 * 6.0 + 12 * 4.0  # nominal, 7 from the start, 12 pushes at step phases
     for name, value in shipped["learned"]["fitness"].items():
         assert row["fitness"][name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
@@ -40,10 +40,10 @@ def test_a_coarser_step_is_another_evaluation():
     "args, fragment",
     [
         (["moonwalk"], "unknown experiment 'moonwalk'"),
-        (["robust", "--timesteps", "0.001,fast"], "got 'fast'"),
-        (["robust", "--timesteps", "2"], "seconds in (0, 1)"),
-        (["robust", "--repeat", "0"], "--repeat must be an integer >= 1"),
-        (["robust", "--gains", "nowhere.json"], "no gains named 'nowhere.json'"),
+        (["robust-v1", "--timesteps", "0.001,fast"], "got 'fast'"),
+        (["robust-v1", "--timesteps", "2"], "seconds in (0, 1)"),
+        (["robust-v1", "--repeat", "0"], "--repeat must be an integer >= 1"),
+        (["robust-v1", "--gains", "nowhere.json"], "no gains named 'nowhere.json'"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, fragment):

@@ -168,9 +168,9 @@ def test_restarting_from_an_exchange_state_reproduces_the_fed_back_walk_bit_for_
 
 
 def test_a_walk_without_step_feedback_is_unchanged_by_the_new_table_and_flag():
-    plain = biped.simulate("robust", duration=5.5)
-    sim = SimConfig.for_gains("robust")
-    same = biped.simulate("robust", duration=5.5, controller=dataclasses.replace(sim.controller, step_feedback=None))
+    plain = biped.simulate("robust-v1", duration=5.5)
+    sim = SimConfig.for_gains("robust-v1")
+    same = biped.simulate("robust-v1", duration=5.5, controller=dataclasses.replace(sim.controller, step_feedback=None))
     assert np.array_equal(plain.qpos, same.qpos) and plain.summary == same.summary
 
 
@@ -180,7 +180,7 @@ def test_a_walk_without_step_feedback_is_unchanged_by_the_new_table_and_flag():
 def test_the_designed_gain_shrinks_robusts_multipliers_and_walks():
     from biped.experiments.step_feedback import design_step_feedback, gain_set_with
 
-    design = design_step_feedback("robust")
+    design = design_step_feedback("robust-v1")
     r = design.a.shape[0]
     assert design.a.shape == (r, r) and design.b.shape == (r, 3) and r >= 1
     assert design.lqr.max_closed_loop < design.lqr.max_open_loop
@@ -190,10 +190,10 @@ def test_the_designed_gain_shrinks_robusts_multipliers_and_walks():
     assert table.params == ("theta_sp2", "kpo", "theta_sp3") and table.coordinates == SECTION_NAMES
     assert np.array(table.gain).shape == (3, len(SECTION_NAMES))
     assert table.limit == pytest.approx((0.08, 4.0, 0.08))
-    data = gain_set_with("robust", design, source="robust")
+    data = gain_set_with("robust-v1", design, source="robust-v1")
     assert data["controller"]["balance_feedback"] == "swing-hip"  # robust's own settings kept
     walk = biped.simulate(biped.control.gains.Gains.from_mapping(data["gains"]), duration=20.0,
-                          spec=SimConfig.for_gains("robust").robot,
+                          spec=SimConfig.for_gains("robust-v1").robot,
                           controller=ControllerConfig.from_mapping(data["controller"]))  # fmt: skip
     assert not walk.summary["fell"]
 
@@ -237,7 +237,7 @@ def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path, capfd)
 
     from biped.control.gains import load_gain_set
 
-    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--design-step-feedback", tmp_path / "x.txt"),
+    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust-v1", "--design-step-feedback", tmp_path / "x.txt"),
                           "--design-step-feedback takes the gain set file to write, FILE.json")  # fmt: skip
     out = tmp_path / "robust-step.json"
     # robust-step's own gains and settings (its step feedback taken out): robust's as it shipped with it
@@ -246,7 +246,7 @@ def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path, capfd)
     assert "A (state)             3 x 3" in proc.stdout and "max |lambda|          0.595 -> 0.323" in proc.stdout
     written, shipped = load_gain_set(out), load_gain_set("robust-step")
     assert written.settings == shipped.settings and written.gains == shipped.gains  # the shipped set is its output
-    proc = run_main(capfd, "analyze", "--gains", "robust", "--design-step-feedback", out, "--step-feedback-params", "theta_sp2")
+    proc = run_main(capfd, "analyze", "--gains", "robust-v1", "--design-step-feedback", out, "--step-feedback-params", "theta_sp2")
     assert proc.returncode == 0, proc.stderr
     assert "B (params)            3 x 1: theta_sp2" in proc.stdout
     assert load_gain_set(out).settings["controller"]["step_feedback"]["params"] == ["theta_sp2"]
@@ -255,10 +255,10 @@ def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path, capfd)
 def test_the_design_flags_bad_input_is_one_line(tmp_path, capfd):
     from _cli import assert_one_line_error, run_main
 
-    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--design-step-feedback", tmp_path / "a.json",
+    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust-v1", "--design-step-feedback", tmp_path / "a.json",
                                   "--step-feedback-params", "theta_sp2,ki3"),
                           "step feedback cannot move 'ki3'; it can move theta_sp2, kpo, theta_sp3, omega_sp2")  # fmt: skip
-    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--step-feedback-params", "kpo"),
+    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust-v1", "--step-feedback-params", "kpo"),
                           "--step-feedback-params chooses what --design-step-feedback moves; give that too")
     assert not (tmp_path / "a.json").exists()
     (tmp_path / "file").write_text("")
@@ -266,7 +266,7 @@ def test_the_design_flags_bad_input_is_one_line(tmp_path, capfd):
     for target, fragment in [(tmp_path / "absent" / "a.json", "absent does not exist"),
                              (tmp_path / "file" / "a.json", "file is not a folder"),
                              (tmp_path / "link.json", "is a symbolic link")]:  # fmt: skip
-        assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--design-step-feedback", target), fragment)
+        assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust-v1", "--design-step-feedback", target), fragment)
 
 
 def test_every_parameter_the_design_can_move_is_a_params_entry():

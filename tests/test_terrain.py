@@ -91,8 +91,8 @@ def test_the_models_box_tops_are_the_height():
 
 
 def test_a_flat_terrain_is_the_plane_model_bit_for_bit():
-    a = simulate("robust", duration=2.0)
-    b = simulate("robust", duration=2.0, terrain=Terrain(floor_steps=((1.0, 0.0),)))
+    a = simulate("robust-v1", duration=2.0)
+    b = simulate("robust-v1", duration=2.0, terrain=Terrain(floor_steps=((1.0, 0.0),)))
     assert a.summary == b.summary and np.array_equal(a.qpos, b.qpos)
     assert a.info["terrain"] is None and b.info["terrain"] is None
     assert world_model(RobotSpec(), 0.0, Terrain()).geom("floor").type == mujoco.mjtGeom.mjGEOM_PLANE
@@ -120,10 +120,10 @@ def test_a_robot_standing_on_a_raised_block_touches_it_at_its_height():
 
 # --- walking on it ---------------------------------------------------------------------------
 def test_a_one_cm_step_changes_the_walk_and_the_record_names_it():
-    flat = simulate("robust", duration=4.0, record="fitness")
+    flat = simulate("robust-v1", duration=4.0, record="fitness")
     for dz in (-0.01, 0.01):
         t = Terrain.step(1.0, dz)
-        walk = simulate("robust", duration=4.0, record="fitness", terrain=t)
+        walk = simulate("robust-v1", duration=4.0, record="fitness", terrain=t)
         assert walk.summary["distance_m"] != flat.summary["distance_m"]
         assert walk.info["terrain"] == t.to_dict()
 
@@ -132,7 +132,7 @@ def test_a_flight_of_steps_down_is_not_a_fall():
     """Six 3 cm steps down take the torso COM 0.34 m above z = 0, below the 0.46 m of Robot
     Falling: the test measures it above the floor under the support foot, so the walk goes on."""
     stairs = Terrain(floor_steps=tuple((1.0 + 0.5 * k, -0.03) for k in range(6)))
-    walk = simulate("robust", duration=10.0, terrain=stairs)
+    walk = simulate("robust-v1", duration=10.0, terrain=stairs)
     assert not walk.summary["fell"]
     assert walk.torso_com[:, 1].min() < ControllerConfig().fall_height_fraction * RobotSpec().standing_torso_com_height
 
@@ -186,7 +186,7 @@ def test_a_floor_step_at_a_phase_is_placed_from_the_nominal_walks_step():
     from biped.sim.axes import AXES
     from biped.sim.config import Perturbations, SimConfig
 
-    nominal = simulate("robust", duration=6.0, record="fitness")
+    nominal = simulate("robust-v1", duration=6.0, record="fitness")
     k, toe = 3, RobotSpec().toe_offset
     t_k, t_next = nominal.exchange_states[k].time, nominal.exchange_states[k + 1].time
     i, j = np.searchsorted(nominal.time, [t_k - 1e-9, t_next - 1e-9])
@@ -195,14 +195,14 @@ def test_a_floor_step_at_a_phase_is_placed_from_the_nominal_walks_step():
     off = {a.key: () for a in AXES.values() if a.refereed}
     grid = rb.Grid(**{**off, "floor_steps": (-0.01,), "rough_heights": (0.005,)}, push_phases=(0.0, 0.5),
                    push_step=k, rough_seeds=(7,))  # fmt: skip
-    result = rb.robustness("robust", duration=6.0, grid=grid, executor="serial")
+    result = rb.robustness("robust-v1", duration=6.0, grid=grid, executor="serial")
     edges = {c.phase: c.x for c, _ in result.cases if c.kind == "floor_step" and c.x is not None}
     assert edges == {0.0: pytest.approx(x_k + toe, abs=1e-12), 0.5: pytest.approx(x_k + toe + 0.5 * length, abs=1e-12)}
     assert [c.seed for c, _ in result.cases if c.kind == "rough"] == [None, 7]
     values, ok = result.survived("floor_step")
     assert values == [-0.01, 0.0] and ok[1] and ok[0] == all(r["survived"] for c, r in result.cases if c.value == -0.01)
 
-    sim = SimConfig.for_gains("robust", {"episode": {"duration": 6.0}, "perturbations": Perturbations(
+    sim = SimConfig.for_gains("robust-v1", {"episode": {"duration": 6.0}, "perturbations": Perturbations(
         floor_steps=(-0.01,), push_phases=(0.5,), push_step=k, push_horizon=2.0).to_dict()})  # fmt: skip
     objective = GaitObjective(sim=sim)
     first = objective.episode(_robust_vector(), 0)
@@ -214,7 +214,7 @@ def test_a_floor_step_at_a_phase_is_placed_from_the_nominal_walks_step():
 def _robust_vector():
     from biped.control.gains import load_gains
 
-    return load_gains("robust").to_vector()
+    return load_gains("robust-v1").to_vector()
 
 
 # --- the viewer and the environment ------------------------------------------------------------
@@ -225,9 +225,9 @@ def test_the_viewers_live_episode_walks_the_terrain_as_simulate_does(rough):
     from biped.viewer.episode import LiveEpisode
 
     stairs = Terrain(floor_steps=tuple((1.0 + 0.5 * k, -0.03) for k in range(3)), rough_height=rough, rough_seed=1)
-    sim = SimConfig.for_gains("robust", {"terrain": stairs.to_dict()})
-    traj = simulate("robust", **{**sim.simulate_kwargs(), "duration": 4.0})
-    episode = LiveEpisode.from_config("robust", sim)
+    sim = SimConfig.for_gains("robust-v1", {"terrain": stairs.to_dict()})
+    traj = simulate("robust-v1", **{**sim.simulate_kwargs(), "duration": 4.0})
+    episode = LiveEpisode.from_config("robust-v1", sim)
     rows = []
     for _ in range(len(traj.time)):
         episode.tick()
@@ -260,7 +260,7 @@ def test_a_replayed_walk_shows_the_ground_it_was_walked_on(tmp_path):
     from biped.sim.energy import replay_audit
 
     t = Terrain.rough(0.01, seed=5).with_step(2.0, -0.02)
-    traj = simulate("robust", duration=2.0, terrain=t)
+    traj = simulate("robust-v1", duration=2.0, terrain=t)
     traj.save(tmp_path / "walk.npz")
     replay = Replay.load(tmp_path / "walk.npz")
     assert replay.terrain == t
@@ -272,7 +272,7 @@ def test_a_replayed_walk_shows_the_ground_it_was_walked_on(tmp_path):
 def _robust_settings(table):
     from biped.control.gains import load_gain_set
 
-    return load_gain_set("robust").settings.get(table, {})
+    return load_gain_set("robust-v1").settings.get(table, {})
 
 
 # --- the command line ----------------------------------------------------------------------------
@@ -295,18 +295,18 @@ def test_walk_flags_and_config_table_walk_the_terrain(tmp_path, capfd):
 
     config = tmp_path / "ground.toml"
     config.write_text("[terrain]\nfloor_steps = [[2.0, 0.01]]\n")
-    proc = run_main(capfd, "walk", "--gains", "robust", "--duration", "3", "--config", config, "--floor-step", "1,-0.03",
+    proc = run_main(capfd, "walk", "--gains", "robust-v1", "--duration", "3", "--config", config, "--floor-step", "1,-0.03",
                    "--floor-step", "1.5,-0.01,2.5,0.005", "--rough", "0.005,4", "--json")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     terrain = Terrain(floor_steps=((1.0, -0.03), (1.5, -0.01), (2.0, 0.01), (2.5, 0.005)), rough_height=0.005, rough_seed=4)
-    assert json.loads(proc.stdout) == simulate("robust", duration=3.0, terrain=terrain).summary
-    text = run_main(capfd, "walk", "--gains", "robust", "--duration", "1", "--floor-step", "1,-0.03", "--rough", "0.005,4").stdout
+    assert json.loads(proc.stdout) == simulate("robust-v1", duration=3.0, terrain=terrain).summary
+    text = run_main(capfd, "walk", "--gains", "robust-v1", "--duration", "1", "--floor-step", "1,-0.03", "--rough", "0.005,4").stdout
     assert "  ground               floor steps -0.03 m at 1 m; rough +-0.005 m (seed 4, 0.1 m pieces from 0.2 m)" in text
 
 
 # --- drawing -------------------------------------------------------------------------------------
 def _stepped_walk():
-    walk = simulate("robust", duration=3.0, terrain=Terrain.step(1.0, -0.03))
+    walk = simulate("robust-v1", duration=3.0, terrain=Terrain.step(1.0, -0.03))
     assert not walk.summary["fell"] and walk.summary["distance_m"] > 1.6
     return walk
 
@@ -331,7 +331,7 @@ def test_the_animation_draws_the_ground_it_walks_on(tmp_path):
     from biped.viz.animation import animate
 
     walk = _stepped_walk()
-    flat = simulate("robust", duration=3.0)
+    flat = simulate("robust-v1", duration=3.0)
     frames = {}
     for name, traj in (("stepped", walk), ("flat", flat)):
         animate(traj, tmp_path / f"{name}.gif", fps=5, hold_last=0.0)
@@ -349,9 +349,9 @@ def test_the_slope_stays_tilted_gravity_on_terrain():
     g = RobotSpec().gravity
     np.testing.assert_allclose(model.opt.gravity, [-g * np.sin(np.radians(2.0)), 0.0, -g * np.cos(np.radians(2.0))])
     assert len(_boxes(model)[2]) == 2
-    both = simulate("robust", duration=3.0, record="fitness", slope_deg=2.0, terrain=t).summary
-    assert both != simulate("robust", duration=3.0, record="fitness", slope_deg=2.0).summary
-    assert both != simulate("robust", duration=3.0, record="fitness", terrain=t).summary
+    both = simulate("robust-v1", duration=3.0, record="fitness", slope_deg=2.0, terrain=t).summary
+    assert both != simulate("robust-v1", duration=3.0, record="fitness", slope_deg=2.0).summary
+    assert both != simulate("robust-v1", duration=3.0, record="fitness", terrain=t).summary
 
 
 def test_the_referees_report_and_files_carry_the_terrain_axes(tmp_path):
@@ -363,7 +363,7 @@ def test_the_referees_report_and_files_carry_the_terrain_axes(tmp_path):
     off = {a.key: () for a in AXES.values() if a.refereed}
     grid = rb.Grid(**{**off, "floor_steps": (0.01,), "rough_heights": (0.005,)}, push_phases=(0.0, 0.5), push_step=2,
                    rough_seeds=(1, 2))  # fmt: skip
-    result = rb.robustness("robust", duration=4.0, grid=grid, executor="serial")
+    result = rb.robustness("robust-v1", duration=4.0, grid=grid, executor="serial")
     assert len(result.cases) == 1 + 2 + 1 + 2  # each nominal once, each value at every phase / seed
     text = rb.format_report(result)
     assert "floor step" in text and "rough" in text
@@ -403,9 +403,9 @@ def test_the_ground_boxes_leave_the_viewers_camera_outside_and_framing_the_robot
 
 @pytest.mark.parametrize("args, fragment", [
     (["view", "--replay", "walk.npz", "--rough", "0.01"], "--replay shows a saved walk on the ground it was walked on"),
-    (["robustness", "--gains", "robust", "--rough-heights", "0.5"], "grid.rough_heights is a rough ground's height in m"),
-    (["robustness", "--gains", "robust", "--floor-steps", "-0.3"], "grid.floor_steps is a floor step's height in m"),
-    (["robustness", "--gains", "robust", "--rough-seeds", "1.5"], "needs comma-separated integers, got '1.5'"),
+    (["robustness", "--gains", "robust-v1", "--rough-heights", "0.5"], "grid.rough_heights is a rough ground's height in m"),
+    (["robustness", "--gains", "robust-v1", "--floor-steps", "-0.3"], "grid.floor_steps is a floor step's height in m"),
+    (["robustness", "--gains", "robust-v1", "--rough-seeds", "1.5"], "needs comma-separated integers, got '1.5'"),
 ])  # fmt: skip
 def test_view_and_robustness_refuse_bad_terrain_input_in_one_line(args, fragment, capfd):
     from _cli import assert_one_line_error, run_cli, run_main

@@ -46,9 +46,11 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("paper", "section V of the paper: p0, W = [3 2 1 1], the paper's Powell (the defaults)"),
         Experiment("limit-cycle", "a 20 s walk scored with flat foot and periodicity, under pushes, slopes and mass",
                    "limit-cycle.toml"),
-        Experiment("robust", "an efficient gait at 0.65 m/s on a geared robot, learned against pushes at step phases, "
-                   "slopes, start speeds, masses and friction", "robust.toml"),
-        Experiment("robust-v1", "robust as it shipped before issue 17 (from sturdy-v1): its torso leans 0.7 rad",
+        Experiment("robust", "the shipped robust gait, the same run as robust-hold (issue 17): robust-floor-start "
+                   "re-learned with the loading ankle and the knee hold against early pushes, floor steps, starts "
+                   "of 0.3-1.2 m/s, slopes, masses and friction", "robust.toml"),
+        Experiment("robust-v1", "robust as it shipped before issue 17: an efficient gait at 0.65 m/s learned from "
+                   "sturdy-v1 against pushes, slopes, starts, masses and friction; its torso leans 0.7 rad",
                    "robust-v1.toml"),
         Experiment("upright-a", "stage A of robust (issue 17): an upright torso (torso integral over the walk, F_u), "
                    "from upright-start", "upright-a.toml"),
