@@ -13,7 +13,7 @@ enters the laws through one modulator (:mod:`biped.control.modulation`),
   (two steps) is measured, the hip's progress since two exchanges back over
   that time, and a PI law on the error between the command and that speed
   moves the push-off gain kpo, the parameter the
-  step speed answers to most and monotonically (around ``robust`` kpo +-6 N
+  step speed answers to most and monotonically (around ``robust-v1`` kpo +-6 N
   m/rad moves the 30 s speed from 0.53 to 0.78 m/s, theta_sp2 +-0.1 rad only
   from 0.58 to 0.67 and falls at +0.1; docs/tutorials/speed.md).
 

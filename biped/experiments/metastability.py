@@ -44,7 +44,7 @@ SEEDS = 20  # walks (rough-ground seeds 0 .. SEEDS - 1)
 MAX_SEEDS = 1000  # walks, 50 times SEEDS (research uses up to 40)
 DURATION = 120.0  # s, each walk's longest
 #: The steps of each walk not at risk, walked on flat ground, the start's transient (``biped analyze
-#: --gains robust`` finds the walk within tolerance of its fixed point from step 3) and two steps more.
+#: --gains robust-v1`` finds the walk within tolerance of its fixed point from step 3) and two steps more.
 WARMUP_STEPS = 5  # steps
 #: In m/s, faster than any gait walks, so the rough ground reaches REACH_SPEED * duration past its start.
 REACH_SPEED = 1.5  # m/s

@@ -77,7 +77,7 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "robust-floor-start.toml"),
         Experiment("robust-hold", "robust-floor-start re-learned with the loading ankle and the knee hold on against "
                    "backward pushes of -3.5 and -4 N s early in the step (issue 17, target 3)", "robust-hold.toml"),
-        Experiment("sturdy", "the most push-tolerant geared gait: robust's training set, cost of transport weighted 0.4 "
+        Experiment("sturdy", "the most push-tolerant geared gait: robust-v1's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
                    "phases (from efficient-v1)", "efficient.toml"),

@@ -15,7 +15,7 @@ from the same base state), and designs a discrete LQR gain
   offset of one :data:`INPUT_SCALE` of a parameter costs what ten SCALE
   units of the state do.  The section point jitters by about half a SCALE
   unit from one walk to the next only because events fall on 3 ms ticks;
-  with ``r = 1`` the feedback follows that jitter (measured on robust: the
+  with ``r = 1`` the feedback follows that jitter (measured on robust-v1: the
   closed loop's max |Floquet| 0.62 over 30 s and 0.88 over 60 s, open loop
   0.59 and 0.53), with ``r = 10`` it does not (0.39 and 0.43).
 
@@ -48,7 +48,7 @@ from biped.sim.section import N_MECHANICAL, SCALE, SECTION_NAMES
 PARAMS_DEFAULT = ("theta_sp2", "kpo", "theta_sp3")
 #: A typical per-step offset of each parameter (its unit): the LQR's input unit and the finite-difference
 #: step of B.  0.02 rad of gait angle moves the foot about 1 cm (0.5 m leg); 1 N m/rad of kpo is 7 %
-#: of robust's 14.3; 0.02 rad of torso setpoint.
+#: of robust-v1's 14.3; 0.02 rad of torso setpoint.
 INPUT_SCALE = {"theta_sp2": 0.02, "kpo": 1.0, "theta_sp3": 0.02, "omega_sp2": 0.5, "balance_cd": 0.1, "balance_cv": 0.1}
 #: The saturation of each offset, in input units: B is measured over +-1..FD_POINTS (4) input units,
 #: so a hard push's error cannot move a parameter further than the linear model was measured for.
