@@ -113,3 +113,16 @@ def test_every_shipped_gain_set_says_where_it_came_from(name):
     assert "biped learn" in text or "no command makes" in text or "cannot be replayed" in text, text
     if "learned" in data:  # made by a product experiment: its provenance starts with that command
         assert provenance[0].startswith(f"biped learn --experiment {data['learned']['experiment']} ")
+
+
+def test_the_reshipped_robust_is_robust_holds_run_and_robust_v1_keeps_issue_9s():
+    """Issue 17 re-shipped `robust` as robust-hold's gains: the same gains and settings, made by an experiment
+    whose every table is robust-hold's; robust-v1 is the `robust` of issue 9, its experiment from sturdy-v1."""
+    from biped.experiments.registry import experiment
+
+    robust, hold, v1 = (load_gain_set(name) for name in ("robust", "robust-hold", "robust-v1"))
+    assert robust.gains == hold.gains and robust.settings == hold.settings
+    assert robust.gains != v1.gains and v1.settings["controller"].get("knee_hold") is None
+    new, same = experiment("robust").config(), experiment("robust-hold").config()
+    assert (new.sim, new.fitness, new.learn) == (same.sim, same.fitness, same.learn)
+    assert experiment("robust-v1").config().learn_config(source="robust-v1.toml").start == "sturdy-v1"
