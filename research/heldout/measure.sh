@@ -2,6 +2,7 @@
 # The sampled referee (seeds 0 and 1, 200 scenarios of 20 s, one worker) of robust-hold, robust-hold with the
 # swing timing of research/push3/swing-3.toml as a config, and rough-all's learned best, then rough-all's
 # referee row; one job after the other (docs/explanation/research/heldout.md sections 2-3).
+# research/heldout/rough-all_best.json is runs/heldout-rough-all/best.json of rough-all.toml's run, copied.
 #   nice -n 10 sh research/heldout/measure.sh
 set -e
 B=.venv/bin/biped
