@@ -163,9 +163,12 @@ def _command(name: str, tmp_path: Path) -> list:
     short.write_text("[episode]\nduration = 0.5\n")
     return {
         "walk": ["walk", "--duration", "3"],
-        "learn": ["learn", "--config", short, "--max-evals", "30", "--executor", "serial", "--no-render", "--out", tmp_path / "run"],
-        "learn-process": ["learn", "--config", short, "--max-evals", "30", "--executor", "process", "--workers", "2",
-                          "--no-render", "--out", tmp_path / "run"],
+        # --quiet and a budget no run finishes before its signal: 30 evaluations of 0.5 s walks took 0.4 s on an idle
+        # machine, so the signal came after the progress lines (or after the end), not during start-up
+        "learn": ["learn", "--config", short, "--max-evals", "1000", "--executor", "serial", "--no-render", "--quiet",
+                  "--out", tmp_path / "run"],
+        "learn-process": ["learn", "--config", short, "--max-evals", "1000", "--executor", "process", "--workers", "2",
+                          "--no-render", "--quiet", "--out", tmp_path / "run"],
         "analyze": ["analyze", "--duration", "8", "--out", tmp_path / "analysis"],
         "robustness": ["robustness", "--duration", "2", "--push-impulses", "2", "--push-phases", "0.5", "--executor", "serial"],
         "model": ["model", "--json"],
