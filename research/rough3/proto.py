@@ -13,9 +13,7 @@ sweep.py's walks).  Appends to research/rough3/proto.jsonl.  Research code, not 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib.util
-import json
 import sys
 import time
 from pathlib import Path
@@ -31,29 +29,12 @@ def _load(name: str, path: Path):
     return module
 
 
-PreviousStep = _load("rough_timing_proto", HERE.parent / "rough" / "timing" / "proto.py").PreviousStep
-parse = _load("rough3_sweep", HERE / "sweep.py").parse
+mfpt_walk = _load("rough_timing_proto", HERE.parent / "rough" / "timing" / "proto.py").mfpt_walk
+_sweep = _load("rough3_sweep", HERE / "sweep.py")
+parse, emit = _sweep.parse, _sweep._timing.emit
 
 from biped.analysis.metastability import estimate_mfpt  # noqa: E402
 from biped.control.gains import load_gains  # noqa: E402
-from biped.experiments.metastability import MFPTConfig, RoughWalk, rough_start  # noqa: E402
-from biped.sim.config import SimConfig  # noqa: E402
-from biped.sim.simulate import simulate  # noqa: E402
-
-
-@dataclasses.dataclass(frozen=True)
-class Walk:
-    runner: RoughWalk
-    law: tuple
-
-    def __call__(self, seed):
-        names, c, ref, limits, signal = self.law
-        kwargs = self.runner.sim.nominal().replace(duration=self.runner.duration, push=None).kwargs
-        kwargs["terrain"] = self.runner.terrain(seed)
-        spec = self.runner.sim.robot
-        mods = [PreviousStep(names, c, ref, limits, signal, (spec.thigh_length, spec.shank_length))] if names else None
-        s = simulate(self.runner.gains, record="fitness", modulators=mods, **kwargs).summary
-        return {"seed": seed, "steps": int(s["steps"]), "fell": bool(s["fell"])}
 
 
 def main(argv=None) -> int:
@@ -72,21 +53,15 @@ def main(argv=None) -> int:
     names = [t.split(":")[0] for t in args.terms]
     c = [float(t.split(":")[1]) for t in args.terms]
     limits = [args.limit * abs(v) * 0.1 for v in c]
-    gains = load_gains(args.gains)
-    sim = SimConfig.for_gains(gains, {"controller": controller} if controller else None)
-    config = MFPTConfig(height=args.height, seeds=args.seeds)
-    start, _ = rough_start(gains, sim, config.warmup)
-    runner = RoughWalk(gains, sim, config.height, config.duration, config.extent, start)
+    law = (names, c, args.ref, limits, args.signal)
+    walk, config = mfpt_walk(load_gains(args.gains), controller, law, args.height, args.seeds)
     t0 = time.time()
-    walk = Walk(runner, (names, c, args.ref, limits, args.signal))
     walks = [walk(seed) for seed in range(args.seeds)]
     est = estimate_mfpt([w["steps"] for w in walks], [w["fell"] for w in walks], warmup=config.warmup)
     line = {"variant": args.variant, "gains": args.gains, "signal": args.signal, "terms": args.terms, "ref": args.ref,
             "limit": args.limit, "seeds": args.seeds, "estimate": est.estimate, "low": est.low, "high": est.high,
             "falls": est.falls, "steps": [w["steps"] for w in walks], "wall_s": round(time.time() - t0)}  # fmt: skip
-    print(json.dumps(line), flush=True)
-    with open(args.out, "a") as f:
-        f.write(json.dumps(line) + "\n")
+    emit(line, args.out)
     return 0
 
 

@@ -19,16 +19,25 @@ which is what ``biped robustness --gains G --config C.toml --mfpt H --mfpt-only`
 from __future__ import annotations
 
 import argparse
-import json
-import time
+import importlib.util
+import sys
 from pathlib import Path
 
-from biped.analysis.metastability import estimate_mfpt
 from biped.control.gains import load_gains
-from biped.experiments.metastability import MFPTConfig, mfpt
-from biped.sim.config import SimConfig
 
 HERE = Path(__file__).resolve().parent
+
+
+def _load(name: str, path: Path):
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+#: research/rough/timing/sweep.py: its KEY=VALUE modifier, its MFPT line's entries and its JSON-line output
+_timing = _load("rough_timing_sweep", HERE.parent / "rough" / "timing" / "sweep.py")
 CLEAR = {"push_off_end": "toe-off", "swing_foot_pitch": -0.05}
 POS = {"push_off_step": "duration", "push_off_step_gain": -60.0, "push_off_step_ref": 0.66, "push_off_step_limit": 8.0}
 
@@ -44,11 +53,7 @@ def parse(spec: str) -> dict:
         elif mod == "none":
             pass
         elif "=" in mod:
-            key, value = mod.split("=", 1)
-            try:
-                controller[key] = float(value)
-            except ValueError:
-                controller[key] = value
+            controller.update(_timing.key_value(mod))
         else:
             raise SystemExit(f"unknown modifier {mod!r} in {spec!r}")
     return controller
@@ -65,20 +70,9 @@ def main(argv=None) -> int:
     gains = load_gains(args.gains)
     for spec in args.variants:
         controller = parse(spec)
-        sim = SimConfig.for_gains(gains, {"controller": controller} if controller else None)
-        config = MFPTConfig(height=args.height, seeds=args.seeds)
-        start = time.time()
-        result = mfpt(gains, config, sim=sim, executor="serial")
-        walks = result.walks
-        first = estimate_mfpt([w["steps"] for w in walks[:20]], [w["fell"] for w in walks[:20]], warmup=config.warmup)
         line = {"variant": spec, "gains": args.gains, "controller": controller, "height": args.height,
-                "seeds": args.seeds, "summary": str(result), "estimate": result.estimate.estimate,
-                "low": result.estimate.low, "high": result.estimate.high, "falls": result.estimate.falls,
-                "first20": {"estimate": first.estimate, "low": first.low, "high": first.high, "falls": first.falls},
-                "steps": [w["steps"] for w in walks], "wall_s": round(time.time() - start)}  # fmt: skip
-        print(json.dumps(line), flush=True)
-        with open(args.out, "a") as f:
-            f.write(json.dumps(line) + "\n")
+                "seeds": args.seeds, **_timing.measure(gains, controller, args.height, args.seeds)}  # fmt: skip
+        _timing.emit(line, args.out)
     return 0
 
 

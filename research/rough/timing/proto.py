@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 import time
 from pathlib import Path
@@ -32,7 +31,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from sweep import parse  # noqa: E402
+from sweep import emit, parse  # noqa: E402
 
 from biped.analysis.metastability import estimate_mfpt  # noqa: E402
 from biped.control.gains import load_gains  # noqa: E402
@@ -103,9 +102,18 @@ class Walk:
         kwargs = self.runner.sim.nominal().replace(duration=self.runner.duration, push=None).kwargs
         kwargs["terrain"] = self.runner.terrain(seed)
         spec = self.runner.sim.robot
-        mod = PreviousStep(names, c, ref, limits, signal, (spec.thigh_length, spec.shank_length))
-        s = simulate(self.runner.gains, record="fitness", modulators=mod, **kwargs).summary
+        # no terms: the plain walk (an empty PreviousStep walks bit for bit the same)
+        mods = [PreviousStep(names, c, ref, limits, signal, (spec.thigh_length, spec.shank_length))] if names else None
+        s = simulate(self.runner.gains, record="fitness", modulators=mods, **kwargs).summary
         return {"seed": seed, "steps": int(s["steps"]), "fell": bool(s["fell"])}
+
+
+def mfpt_walk(gains, controller: dict, law: tuple, height: float, seeds: int) -> tuple[Walk, MFPTConfig]:
+    """The MFPT's walk of ``gains`` with ``controller`` over its table and ``law``'s terms, and its config."""
+    sim = SimConfig.for_gains(gains, {"controller": controller} if controller else None)
+    config = MFPTConfig(height=height, seeds=seeds)
+    start, _ = rough_start(gains, sim, config.warmup)
+    return Walk(RoughWalk(gains, sim, config.height, config.duration, config.extent, start), law), config
 
 
 def main(argv=None) -> int:
@@ -124,13 +132,8 @@ def main(argv=None) -> int:
     names = [t.split(":")[0] for t in args.terms]
     c = [float(t.split(":")[1]) for t in args.terms]
     limits = [args.limit * abs(v) * 0.1 for v in c]
-    gains = load_gains(name)
-    sim = SimConfig.for_gains(gains, {"controller": controller} if controller else None)
-    config = MFPTConfig(height=args.height, seeds=args.seeds)
-    start, _ = rough_start(gains, sim, config.warmup)
-    runner = RoughWalk(gains, sim, config.height, config.duration, config.extent, start)
+    walk, config = mfpt_walk(load_gains(name), controller, (names, c, args.ref, limits, args.signal), args.height, args.seeds)
     t0 = time.time()
-    walk = Walk(runner, (names, c, args.ref, limits, args.signal))
     walks = [walk(seed) for seed in range(args.seeds)]
     est = estimate_mfpt([w["steps"] for w in walks], [w["fell"] for w in walks], warmup=config.warmup)
     first = estimate_mfpt([w["steps"] for w in walks[:20]], [w["fell"] for w in walks[:20]], warmup=config.warmup)
@@ -138,9 +141,7 @@ def main(argv=None) -> int:
             "estimate": est.estimate, "low": est.low, "high": est.high, "falls": est.falls,
             "first20": {"estimate": first.estimate, "low": first.low, "high": first.high},
             "steps": [w["steps"] for w in walks], "wall_s": round(time.time() - t0)}  # fmt: skip
-    print(json.dumps(line), flush=True)
-    with open(args.out, "a") as f:
-        f.write(json.dumps(line) + "\n")
+    emit(line, args.out)
     return 0
 
 

@@ -63,15 +63,41 @@ def parse(spec: str) -> tuple[str, dict, bool]:
         elif mod == "sf":
             sf = True
         elif "=" in mod:
-            key, value = mod.split("=", 1)
-            try:
-                controller[key] = float(value)
-            except ValueError:
-                controller[key] = value
+            controller.update(key_value(mod))
         else:
             raise SystemExit(f"unknown modifier {mod!r} in {spec!r}")
     gains = str(HERE / SF[(base, clear)]) if sf else BASES[base]
     return gains, controller, clear
+
+
+def key_value(mod: str) -> dict:
+    """``KEY=VALUE`` as {KEY: VALUE}, VALUE a number if it parses as one."""
+    key, value = mod.split("=", 1)
+    try:
+        return {key: float(value)}
+    except ValueError:
+        return {key: value}
+
+
+def measure(gains, controller: dict, height: float, seeds: int) -> dict:
+    """The MFPT entries of a variant's line: ``gains`` with ``controller`` over its table, ``seeds`` walks."""
+    sim = SimConfig.for_gains(gains, {"controller": controller} if controller else None)
+    config = MFPTConfig(height=height, seeds=seeds)
+    start = time.time()
+    result = mfpt(gains, config, sim=sim, executor="serial")
+    walks = result.walks
+    first = estimate_mfpt([w["steps"] for w in walks[:20]], [w["fell"] for w in walks[:20]], warmup=config.warmup)
+    return {"summary": str(result), "estimate": result.estimate.estimate,
+            "low": result.estimate.low, "high": result.estimate.high, "falls": result.estimate.falls,
+            "first20": {"estimate": first.estimate, "low": first.low, "high": first.high, "falls": first.falls},
+            "steps": [w["steps"] for w in walks], "wall_s": round(time.time() - start)}  # fmt: skip
+
+
+def emit(line: dict, out: str) -> None:
+    """Prints a JSON line and appends it to ``out``."""
+    print(json.dumps(line), flush=True)
+    with open(out, "a") as f:
+        f.write(json.dumps(line) + "\n")
 
 
 def main(argv=None) -> int:
@@ -83,21 +109,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     for spec in args.variants:
         name, controller, clear = parse(spec)
-        gains = load_gains(name)
-        sim = SimConfig.for_gains(gains, {"controller": controller} if controller else None)
-        config = MFPTConfig(height=args.height, seeds=args.seeds)
-        start = time.time()
-        result = mfpt(gains, config, sim=sim, executor="serial")
-        walks = result.walks
-        first = estimate_mfpt([w["steps"] for w in walks[:20]], [w["fell"] for w in walks[:20]], warmup=config.warmup)
         line = {"variant": spec, "gains": name, "controller": controller, "clearance": clear, "height": args.height,
-                "seeds": args.seeds, "summary": str(result), "estimate": result.estimate.estimate,
-                "low": result.estimate.low, "high": result.estimate.high, "falls": result.estimate.falls,
-                "first20": {"estimate": first.estimate, "low": first.low, "high": first.high, "falls": first.falls},
-                "steps": [w["steps"] for w in walks], "wall_s": round(time.time() - start)}  # fmt: skip
-        print(json.dumps(line), flush=True)
-        with open(args.out, "a") as f:
-            f.write(json.dumps(line) + "\n")
+                "seeds": args.seeds, **measure(load_gains(name), controller, args.height, args.seeds)}  # fmt: skip
+        emit(line, args.out)
     return 0
 
 
