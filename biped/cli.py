@@ -372,6 +372,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
             raise BipedError(f"cannot write {out}/walk.mp4: {exc.strerror or exc}; free space or give another --out") from None
         if not args.json:
             _finish(f"  wrote {out}/walk.mp4 (MuJoCo's rendering, {gl.backend()})")
+    _refuse_divergence(traj.summary, traj.info, gains, sim, kept=out, gains_source=args.gains)
     return 0
 
 
@@ -537,6 +538,43 @@ def _report(out: Path) -> Path:
     from biped.report import write_report
 
     return write_report(out)
+
+
+def _refuse_divergence(summary: dict[str, Any], info: dict[str, Any], gains, sim, *, kept: Path | None = None,
+                       gains_source: str | None = None) -> None:
+    """A walk whose simulation diverged is an error (one line, exit 2), raised after its results are printed and written.
+
+    A divergence is not a fall the robot took: the numbers stopped being numbers, so the
+    walk says nothing about the gait.  Learning and the robustness grid still score such a
+    candidate or case as a fall (``fall_reason == "diverged"``); a command that walks once
+    says what diverged and what to change.  The line names the largest gain when the torques
+    were not finite and that gain is beyond any the controller meant (|value| >= 1e6); when the
+    state diverged, the ``[robot]`` values that differ from the robot of ``gains_source`` (the
+    ``--gains`` the walk started from), since a config's robot value is the usual cause.
+    """
+    if summary.get("fall_reason") != "diverged":
+        return
+    what = info.get("divergence") or "MuJoCo warned of an unstable state"
+    if "torques" in what:
+        name, value = max(gains.to_dict().items(), key=lambda item: abs(item[1]))
+        culprit = f" (the largest gain is {name} = {value:g})" if abs(value) >= 1e6 else ""
+        fix = f"a gain or [controller] value is too large for the arithmetic{culprit}; give values of a sane size"
+    else:
+        changed = _changed_robot_values(sim.robot, gains_source)
+        values = f"the [robot] values you changed ({', '.join(changed)})" if changed else "a start, push or terrain value"
+        fix = (f"{values} may be beyond what MuJoCo integrates at the {sim.robot.timestep:g} s step; check them, "
+               "or take a smaller [robot] timestep")  # fmt: skip
+    where = f"; what it simulated is in {kept}/" if kept is not None else ""
+    raise BipedError(f"the simulation diverged: {what}{where}; {fix}")
+
+
+def _changed_robot_values(robot, gains_source: str | None) -> list[str]:
+    """``name = value`` of each field of ``robot`` that differs from the robot ``--gains`` (with no config) walks."""
+    import dataclasses
+
+    base = _config(None, gains=gains_source).sim.robot
+    return [f"{f.name} = {getattr(robot, f.name)!r}" for f in dataclasses.fields(robot)
+            if getattr(robot, f.name) != getattr(base, f.name)]  # fmt: skip
 
 
 def _out_folder(text: str | None) -> Path | None:
@@ -716,6 +754,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         print(format_analysis(analysis, title=title))
         if out is not None:
             _finish(f"  wrote {out}/ ({ANALYSIS_NAME}, {', '.join(FIGURE_NAMES)})")
+    if analysis.trajectory is not None:
+        _refuse_divergence(analysis.summary, analysis.trajectory.info, gains, sim, kept=out, gains_source=args.gains)
     return 0
 
 

@@ -10,10 +10,18 @@ _SLOW_BY_NATURE = ("browser", "ray")
 
 
 def pytest_collection_modifyitems(config, items):
-    """Browser and Ray tests are also ``slow``, so ``pytest -m "not slow"`` (the fast lane) leaves them out."""
+    """Browser and Ray tests are also ``slow``, so ``pytest -m "not slow"`` (the fast lane) leaves them out.
+
+    Under pytest-xdist (``-n 2 --dist loadgroup`` in pyproject.toml) the browser tests share one worker,
+    and so do the Ray tests: two headless Chromiums started at once on a 2-core machine made one abort
+    before it opened DevTools (seen once), and two local Ray clusters would contend for the same ports.
+    """
     for item in items:
-        if any(item.get_closest_marker(name) for name in _SLOW_BY_NATURE) and not item.get_closest_marker("slow"):
+        natures = [name for name in _SLOW_BY_NATURE if item.get_closest_marker(name)]
+        if natures and not item.get_closest_marker("slow"):
             item.add_marker(pytest.mark.slow)
+        if natures:
+            item.add_marker(pytest.mark.xdist_group(natures[0]))
 
 
 @pytest.fixture

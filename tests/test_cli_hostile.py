@@ -46,28 +46,47 @@ def nan_torque_gains(tmp_path):
     return path
 
 
-# --- divergence is a fall, always finite -------------------------------------------------
+# --- divergence: finite results, kept, then one error line ---------------------------------
+
+_TORQUES_DIVERGED = ("biped walk: error: the simulation diverged: the controller's torques are not finite at 0.000 s")
 
 
-def test_walk_json_of_a_diverging_walk_is_finite_json(nan_torque_gains, capfd):
+def test_walk_json_of_a_diverging_walk_is_finite_json_then_one_error_line(nan_torque_gains, capfd):
     proc = run_main(capfd, "walk", "--gains", nan_torque_gains, "--json")
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == ""
-    summary = _strict_json(proc.stdout)
+    assert_one_line_error(proc, _TORQUES_DIVERGED)
+    # the line names the gain beyond any the controller meant, and the fix
+    assert "(the largest gain is theta_sp3 = 1e+308); give values of a sane size" in proc.stderr
+    summary = _strict_json(proc.stdout)  # what was computed is still printed, as finite JSON
     assert summary["fell"] and summary["fall_reason"] == "diverged"
     assert all(math.isfinite(summary[k]) for k in ("distance_m", "balance_time_s", "energy_J", "mean_speed_mps"))
 
 
-def test_walk_out_of_a_diverging_walk_writes_everything(nan_torque_gains, tmp_path, capfd):
+def test_walk_out_of_a_diverging_walk_writes_everything_then_fails(nan_torque_gains, tmp_path, capfd):
     out = tmp_path / "walk"
     proc = run_main(capfd, "walk", "--gains", nan_torque_gains, "--out", out, "--no-animation")
-    assert proc.returncode == 0, proc.stderr
+    assert_one_line_error(proc, f"{_TORQUES_DIVERGED}; what it simulated is in {out}/;")
     assert "fell at 0.000 s (diverged)" in proc.stdout
     assert _strict_json((out / "summary.json").read_text())["fall_reason"] == "diverged"
     assert (out / "trajectory.npz").stat().st_size > 0
     strip = png_pixels(out / "filmstrip.png")  # the robot where it diverged, at t = 0, in its legs' colours
     assert_drawn(strip)
     assert leg_columns(strip, "right").size > 0 and leg_columns(strip, "left").size > 0
+
+
+def test_a_large_gain_that_does_not_diverge_is_not_named(capfd, tmp_path):
+    """Only a divergence is an error: p0 with kp1 = 1e6 walks and falls, exit 0, no error line."""
+    path = tmp_path / "stiff_gain.json"
+    path.write_text(json.dumps(load_gains("p0").replace(kp1=1e6).to_dict()))
+    proc = run_main(capfd, "walk", "--gains", path, "--duration", "1", "--json")
+    summary = _strict_json(proc.stdout)
+    assert summary["fall_reason"] != "diverged"
+    assert proc.returncode == 0 and proc.stderr == ""
+
+
+def test_analyze_of_a_diverging_walk_reports_then_fails(nan_torque_gains, capfd):
+    proc = run_main(capfd, "analyze", "--gains", nan_torque_gains, "--duration", "1")
+    assert_one_line_error(proc, "biped analyze: error: the simulation diverged: the controller's torques are not finite")
+    assert "fell at 0.00 s (diverged)" in proc.stdout
 
 
 # --- unbounded resources: refused before anything is allocated or spawned ---------------
@@ -273,8 +292,10 @@ def test_a_diverging_walk_leaves_no_mujoco_log_and_a_quiet_stderr(tmp_path):
     for extra in (["--json"], ["--out", "walk"]):
         proc = subprocess.run([sys.executable, "-m", "biped", "walk", "--config", "stiff.toml", "--duration", "1", *extra],
                               cwd=cwd, env=env, capture_output=True, text=True, timeout=120)
-        assert proc.returncode == 0, proc.stderr
-        assert proc.stderr == ""
+        # the one error line names the robot value the config changed, and the fix; MuJoCo's own warning stays out
+        assert_one_line_error(proc, "the simulation diverged: MuJoCo reset an unstable state during the tick from 0.000 s")
+        assert ("the [robot] values you changed (ankle_stiffness = 1000000000.0) may be beyond what MuJoCo integrates "
+                "at the 0.001 s step; check them, or take a smaller [robot] timestep") in proc.stderr
     traj = Trajectory.load(cwd / "walk" / "trajectory.npz")
     assert traj.summary["fall_reason"] == "diverged"
     assert any("The simulation is unstable" in w for w in traj.info["mujoco_warnings"])
