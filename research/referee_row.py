@@ -65,8 +65,9 @@ def row(gains: str, config: str | None, mfpt: float | None) -> dict:
                      "positive_work_cot": None if positive is None else round(positive, 4),
                      "joints_out_of_range": walk.get("joints_out_of_range"),
                      "torso_pitch_rad": round(walk["mean_abs_torso_pitch_rad"], 4)},
-        "pushes_every_phase_Ns": {"forward": min(forward) if None not in forward else None,
-                                  "backward": max(backward) if None not in backward else None},
+        # no phase at all (a gait that falls before the pushed step): nothing survived at every phase
+        "pushes_every_phase_Ns": {"forward": min(forward) if forward and None not in forward else None,
+                                  "backward": max(backward) if backward and None not in backward else None},
         "floor_steps_phases": {k: f"{s}/{n}" for k, (s, n) in sorted(floor.items())},
         "ranges": ref["ranges"],
         "cases_survived": sum(bool(c["survived"]) for c in ref["cases"]),
