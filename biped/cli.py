@@ -293,7 +293,29 @@ def _with_start_settings(experiment, learn_config, path: str | None, *, name: st
 
     if learn_config.start == "auto" or not load_gain_set(learn_config.start).settings:
         return experiment
+    changed = _start_settings_changed(None if experiment.source == "defaults" else experiment.source, learn_config.start)
+    if changed:
+        print(f"biped learn: note: the config changes settings of the start {learn_config.start}: {'; '.join(changed)} "
+              "(delete a key from the config to learn from the start's value)", file=sys.stderr)  # fmt: skip
     return _config(path, experiment=name, gains=learn_config.start)
+
+
+def _start_settings_changed(path: str | None, start: str) -> list[str]:
+    """``[table] key: start's -> config's`` for each setting the config file writes over a different value of the start.
+
+    A learning that continues from a learned gain set usually means to keep its learned
+    constants (a law's gain, the balance feedback's); a copy of the experiment that learned
+    it still holds the values that run started from, which would quietly replace them.
+    """
+    from biped.control.gains import load_gain_set
+    from biped.experiments.config import read_toml
+
+    if path is None:
+        return []
+    written, settings = read_toml(path), load_gain_set(start).settings
+    return [f"[{table}] {key} {settings[table][key]!r} -> {value!r}"
+            for table, values in written.items() if table in settings and isinstance(values, dict)
+            for key, value in values.items() if key in settings[table] and settings[table][key] != value]  # fmt: skip
 
 
 def cmd_model(args: argparse.Namespace) -> int:

@@ -168,6 +168,29 @@ def test_shipped_experiments_and_their_errors(tmp_path, capfd):
     LearnConfig.from_mapping(data["learn"])  # the experiment's [learn] table is valid
 
 
+@pytest.mark.slow
+def test_a_config_that_changes_its_starts_learned_settings_says_so_and_one_that_keeps_them_is_quiet(tmp_path, capfd):
+    """A copy of robust.toml that continues from robust would replace robust's learned law gains with 20."""
+    from biped.control.gains import load_gain_set
+
+    learned = load_gain_set("robust").settings["controller"]
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(SHORT_TOML + "start = 'robust'\nmax_evals = 1\n[controller]\nloading_ankle_gain = 20.0\n"
+                   f"knee_hold_gain = {learned['knee_hold_gain']!r}\n[perturbations]\n")
+    proc = run_main(capfd, "learn", "--config", cfg, "--out", tmp_path / "r", "--quiet", "--no-render")
+    assert proc.returncode == 0, proc.stderr
+    # one line, naming the one value the config changes (knee_hold_gain is written as learned: not named)
+    assert proc.stderr.splitlines() == [
+        f"biped learn: note: the config changes settings of the start robust: [controller] loading_ankle_gain "
+        f"{learned['loading_ankle_gain']!r} -> 20.0 (delete a key from the config to learn from the start's value)"]
+    best = json.loads((tmp_path / "r" / "best.json").read_text())
+    assert best["controller"]["loading_ankle_gain"] == 20.0  # the config's value is the one learned from, as said
+    assert best["controller"]["knee_hold_gain"] == learned["knee_hold_gain"]
+    cfg.write_text(SHORT_TOML + "start = 'robust'\nmax_evals = 1\n[perturbations]\n")  # the start's values
+    proc = run_main(capfd, "learn", "--config", cfg, "--out", tmp_path / "r2", "--quiet", "--no-render")
+    assert proc.returncode == 0 and proc.stderr == ""
+
+
 def test_a_journal_from_another_version_is_a_one_line_error(tmp_path):
     path = tmp_path / "journal.sqlite"
     with sqlite3.connect(path) as db:

@@ -127,7 +127,7 @@ class Terrain:
                 raise BipedError(f"terrain.floor_steps has two steps at x = {a:g} m; give each edge once (add their dz)")
         object.__setattr__(self, "floor_steps", tuple(checked))
         object.__setattr__(self, "rough_height", _number(self.rough_height, "terrain.rough_height", 0.0, MAX_ROUGH_HEIGHT,
-                                                         "give a smaller roughness"))  # fmt: skip
+                                                         "give a height of 0 (flat) up to the bound"))  # fmt: skip
         seed = self.rough_seed
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise BipedError(f"terrain.rough_seed must be an integer >= 0, got {seed!r}")
