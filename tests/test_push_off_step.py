@@ -4,12 +4,14 @@ import numpy as np
 import pytest
 
 from _controller import gain_set_parts
-from biped.control.config import ControllerConfig
+from biped.control.config import LEARNABLE, ControllerConfig
 from biped.control.layout import PARAMS
 from biped.control.push_off_step import PushOffStepModulator, push_off_offset, push_off_step_modulator
 from biped.control.speed import STRUCTURE
 from biped.errors import BipedError
+from biped.evaluate.objective import GaitObjective
 from biped.sim.section import config_modulators
+from biped.sim.config import EpisodeConfig, SimConfig
 from biped.sim.simulate import simulate
 
 LAW = dict(gain=-60.0, ref=0.66, limit=8.0)
@@ -89,3 +91,19 @@ def test_a_walk_with_the_law_on_feeds_back_its_own_step_durations():
     assert mine.durations == pytest.approx(np.diff(times), abs=1e-9)
     assert not np.array_equal(on.qpos, off.qpos)
     assert law.gain == -60.0
+
+
+def test_the_gain_is_learnable_and_a_candidates_value_is_the_one_the_law_applies():
+    """GaitObjective puts the vector's last entry into the config the modulator is built from, per candidate."""
+    assert "push_off_step_gain" in LEARNABLE and "push_off_step_ref" not in LEARNABLE
+    gains, config, spec = gain_set_parts("robust-floor-start", push_off_step="duration")
+    sim = SimConfig(robot=spec, controller=config, episode=EpisodeConfig(duration=3.0))
+    objective = GaitObjective(sim=sim, variables=("push_off_step_gain",))
+    assert objective.names[-1] == "push_off_step_gain"
+    for value in (0.0, -60.0):
+        record = objective(np.append(gains.to_vector(), value))
+        walk = simulate(gains, controller=ControllerConfig(**{**config.to_dict(), "push_off_step_gain": value}),
+                        spec=spec, duration=3.0)  # fmt: skip
+        assert record["summary"]["distance_m"] == walk.summary["distance_m"]
+    zero, sixty = (objective(np.append(gains.to_vector(), v))["summary"]["distance_m"] for v in (0.0, -60.0))
+    assert zero != sixty  # the value learned is the value walked

@@ -668,6 +668,9 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: The mirror step's gain and offset have floors of 2 rad/rad and 1 rad (units of 0.5 rad/rad and 0.25 rad): sigma0
 #: 0.03 then moves the cap by about 0.01 rad at the stall (|lean| 0-0.4 rad), 2 % of the gait angle.
 #: The knee hold's gain has a floor of 20 N m/rad (its measured working value): sigma0 0.03 then steps it by 0.6.
+#: The push-off step's gain has a floor of 40 N m/rad per s: its working values are -60 to -90 (rough.md sections 7
+#: and 12; a quarter of -90 is 22.5), so sigma0 0.03 steps it by 1.2, 0.12 N m/rad of kpo for a step 0.1 s slow.
 LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 40.0,
                              "swing_timing_gain_below": 40.0, "push_off_timing_gain": 4.0, "loading_ankle_gain": 8.0,
-                             "mirror_step_gain": 2.0, "mirror_step_offset": 1.0, "knee_hold_gain": 20.0}
+                             "mirror_step_gain": 2.0, "mirror_step_offset": 1.0, "knee_hold_gain": 20.0,
+                             "push_off_step_gain": 40.0}
