@@ -11,6 +11,9 @@ A variant is modifiers joined by ``+`` over the product's design (``biped analyz
 * ``deadbeat``: instead of the LQR, the least-squares deadbeat gain K = pinv(B) A (A - B K is A's
   part outside B's range: the fastest the m inputs can cancel the state);
 * ``x=F``: the gain (LQR or deadbeat) times F;
+* ``tol=T``: the cycle's convergence tolerance the design needs (biped.experiments.cycle.TOLERANCE = 1
+  scaled RMS unit; with the swing-foot clearance robust's tail jitters past 1 now and then, and the
+  product refuses to design: this passes ``tolerance=T`` to its cycle analysis);
 * ``cfg=FILE.toml``: a config over robust's settings ([controller] ...), for the design and every walk
   (e.g. research/rough3/push_off_step_refit.toml, target 6's best laws).
 
@@ -56,7 +59,7 @@ STARTS = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4)  # m
 
 def parse(spec: str) -> dict:
     v = {"off": False, "r": R_WEIGHT, "q": Q_WEIGHT, "lim": LIMIT_UNITS, "dur": 30.0, "p": PARAMS_DEFAULT,
-         "deadbeat": False, "x": 1.0, "cfg": None}  # fmt: skip
+         "deadbeat": False, "x": 1.0, "cfg": None, "tol": 1.0}  # fmt: skip
     for mod in spec.split("+"):
         if mod in ("base", ""):
             continue
@@ -85,6 +88,11 @@ def base_sim(cfg: str | None) -> SimConfig:
 def design(v: dict, sim: SimConfig) -> tuple[StepFeedbackConfig | None, dict]:
     if v["off"]:
         return None, {}
+    import functools
+
+    import biped.experiments.step_feedback as product
+
+    product.analyze = functools.partial(analyze, tolerance=v["tol"])  # the product's own analysis, its tolerance given
     d = design_step_feedback(GAINS, params=v["p"], sim=sim, duration=v["dur"], q=v["q"], r=v["r"], limit_units=v["lim"])
     info = {"state_dimension": int(d.a.shape[0]), "model_open": d.lqr.max_open_loop}
     if v["deadbeat"]:
@@ -127,7 +135,7 @@ def measure(spec: str, seeds: int, with_grid: bool) -> dict:
         write_json(out, data)
         line["gain_set"] = str(out.relative_to(HERE.parent.parent))
     gains = load_gains(GAINS)
-    cyc = analyze(gains, sim=sim, local=False)
+    cyc = analyze(gains, sim=sim, local=False, tolerance=v["tol"])
     line["floquet_30s"] = cyc.max_floquet
     line["cycle"] = cyc.reason
     m = mfpt(gains, MFPTConfig(height=0.01, seeds=seeds), sim=sim, executor="serial")
