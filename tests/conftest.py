@@ -13,8 +13,8 @@ def pytest_collection_modifyitems(config, items):
     """Browser and Ray tests are also ``slow``, so ``pytest -m "not slow"`` (the fast lane) leaves them out.
 
     Under pytest-xdist (``-n 2 --dist loadgroup`` in pyproject.toml) the browser tests share one worker,
-    and so do the Ray tests: two headless Chromiums started at once on a 2-core machine made one abort
-    before it opened DevTools (seen once), and two local Ray clusters would contend for the same ports.
+    and so do the Ray tests: a browser test's software WebGL takes a core and its waits were sized for one
+    browser at a time, and two local Ray clusters would contend for the same ports.
     """
     for item in items:
         natures = [name for name in _SLOW_BY_NATURE if item.get_closest_marker(name)]

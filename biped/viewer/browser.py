@@ -47,6 +47,13 @@ FLAGS = (
     "--disable-breakpad",  # no crash handler processes, which would outlive the process group
     "--disable-crash-reporter",
 )
+#: Chromium puts its singleton socket at $TMPDIR/.org.chromium.Chromium.XXXXXX/SingletonSocket, and a Unix
+#: socket's path holds at most 107 bytes: with a TMPDIR of 63 characters or more Chromium 14x aborts (SIGABRT)
+#: before it opens DevTools (measured: 62 opens, 63 aborts; pytest-xdist's tmp_path folders are that long).
+MAX_TMPDIR = 62
+#: A TMPDIR longer than this is swapped for the first writable of :data:`SHORT_TMPDIRS` in Chromium's environment.
+SHORT_ENOUGH = 40
+SHORT_TMPDIRS = ("/tmp", "/var/tmp", "/dev/shm")
 START_TIMEOUT = 30.0  # s for Chromium to open its DevTools port
 CALL_TIMEOUT = 180.0  # s for one DevTools command (a screenshot waits for a frame: software WebGL on a busy machine is slow)
 
@@ -140,13 +147,16 @@ def open_page(url: str, size: tuple[int, int] = (1200, 800), *, executable: str 
       The page's DevTools connection.
 
     Raises:
-      BipedError: if there is no Chromium.
+      BipedError: if there is no Chromium, or no temporary folder short enough for it
+        (:func:`chromium_environment`).
     """
     exe = executable or find_chromium()
     width, height = size
+    env = chromium_environment()
     with tempfile.TemporaryDirectory(prefix="biped-chromium-") as profile:
         proc = subprocess.Popen(
             [exe, *FLAGS, "--remote-debugging-port=0", f"--user-data-dir={profile}", f"--window-size={width},{height}", "about:blank"],
+            env=env,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
             start_new_session=True,  # its own process group: stopped with all its helpers below
@@ -163,6 +173,25 @@ def open_page(url: str, size: tuple[int, int] = (1200, 800), *, executable: str 
                 page.close()
         finally:
             _stop(proc)
+
+
+def chromium_environment(environ: dict[str, str] | None = None) -> dict[str, str]:
+    """The environment Chromium runs in: ``environ`` (default ``os.environ``) with a TMPDIR short enough for its socket.
+
+    Raises:
+      BipedError: if the temporary folder is too long and no short folder is writable.
+    """
+    env = dict(os.environ if environ is None else environ)
+    tmp = env.get("TMPDIR") or tempfile.gettempdir()
+    if len(tmp) <= SHORT_ENOUGH:
+        return env
+    for folder in SHORT_TMPDIRS:
+        if os.path.isdir(folder) and os.access(folder, os.W_OK | os.X_OK):
+            return {**env, "TMPDIR": folder}
+    if len(tmp) <= MAX_TMPDIR:
+        return env
+    raise BipedError(f"the temporary folder {tmp} is {len(tmp)} characters long and Chromium's socket path allows "
+                     f"{MAX_TMPDIR}; set TMPDIR to a shorter writable folder")  # fmt: skip
 
 
 def _die_with_parent() -> None:
