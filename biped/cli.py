@@ -766,7 +766,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.step_feedback_params is not None:
         raise BipedError("--step-feedback-params chooses what --design-step-feedback moves; give that too")
     out = _out_folder(args.out)
-    analysis = analyze(gains, duration=duration, sim=sim)
+    analysis = analyze(gains, duration=duration, sim=sim, **_tolerance(args))
     title = f"biped analyze --gains {args.gains}{'' if args.speed is None else f' --speed {args.speed}'} ({duration:g} s)"
     if out is not None:
         write_analysis(analysis, out, title=title)
@@ -779,6 +779,15 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if analysis.trajectory is not None:
         _refuse_divergence(analysis.summary, analysis.trajectory.info, gains, sim, kept=out, gains_source=args.gains)
     return 0
+
+
+def _tolerance(args: argparse.Namespace) -> dict:
+    """``biped analyze --tolerance T`` as the keyword analyze and the design take ({} without it: their default)."""
+    if args.tolerance is None:
+        return {}
+    if args.tolerance <= 0:
+        raise BipedError(f"--tolerance is a distance in scaled RMS units and must be > 0, got {args.tolerance:g}; the default is 1")
+    return {"tolerance": args.tolerance}
 
 
 def _design_step_feedback(args: argparse.Namespace, gains, sim, duration: float) -> int:
@@ -797,7 +806,7 @@ def _design_step_feedback(args: argparse.Namespace, gains, sim, duration: float)
         raise BipedError(f"--design-step-feedback {path}: {folder} {what}; write the gain set into an existing folder")
     params = PARAMS_DEFAULT if args.step_feedback_params is None else tuple(
         name.strip() for name in args.step_feedback_params.split(",") if name.strip())  # fmt: skip
-    design = design_step_feedback(gains, sim=sim, duration=duration, params=params)
+    design = design_step_feedback(gains, sim=sim, duration=duration, params=params, **_tolerance(args))
     write_gain_set(path, gains, design, source=str(args.gains))
     if args.json:
         _print_json(design.to_dict())
@@ -841,6 +850,10 @@ def cmd_robustness(args: argparse.Namespace) -> int:
         print(format_report(result, title=title))
         if out is not None:
             _finish(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
+    if result.nominal.get("fall_reason") == "diverged":  # after the results: they are printed and kept
+        raise BipedError(f"the nominal walk's simulation diverged at {result.nominal['balance_time_s']:.3f} s, so the "
+                         f"grid's cases say nothing of the gait; biped walk --gains {args.gains} (with the same "
+                         "--config) says what diverged and what to change")  # fmt: skip
     return 0
 
 
@@ -1209,6 +1222,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step-feedback-params", metavar="LIST",
                    help="with --design-step-feedback: the parameters it moves, comma-separated, among theta_sp2, kpo, "
                         "theta_sp3, omega_sp2, balance_cd, balance_cv (default theta_sp2,kpo,theta_sp3)")  # fmt: skip
+    p.add_argument("--tolerance", type=_finite_float, metavar="T",
+                   help="how close every section point of the walk's tail must stay to the fixed point for a limit "
+                        "cycle, scaled RMS units (default 1; with the swing-foot clearance robust's tail strays to "
+                        "about 1.9 now and then, and --design-step-feedback needs 2)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the analysis (or the design) as one JSON object")
     p.set_defaults(func=cmd_analyze)
 

@@ -89,6 +89,18 @@ def test_analyze_of_a_diverging_walk_reports_then_fails(nan_torque_gains, capfd)
     assert "fell at 0.00 s (diverged)" in proc.stdout
 
 
+def test_robustness_whose_nominal_walk_diverges_reports_then_fails(nan_torque_gains, tmp_path, capfd):
+    none = [arg for axis in ("push-impulses", "slopes", "start-speeds", "mass-changes", "torso-mass-changes", "frictions",
+                             "motor-strength-changes", "floor-steps", "rough-heights", "commanded-speeds")
+            for arg in (f"--{axis}", "none")]  # fmt: skip
+    out = tmp_path / "rob"
+    proc = run_main(capfd, "robustness", "--gains", nan_torque_gains, "--duration", "1", "--out", out, *none)
+    assert_one_line_error(proc, "biped robustness: error: the nominal walk's simulation diverged at 0.000 s, so the grid's "
+                                f"cases say nothing of the gait; biped walk --gains {nan_torque_gains} (with the same --config)")
+    assert "does not survive 1 s" in proc.stdout
+    assert _strict_json((out / "robustness.json").read_text())["nominal"]["fall_reason"] == "diverged"  # kept
+
+
 # --- unbounded resources: refused before anything is allocated or spawned ---------------
 
 
