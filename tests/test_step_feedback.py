@@ -269,6 +269,34 @@ def test_the_design_flags_bad_input_is_one_line(tmp_path, capfd):
         assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust-v1", "--design-step-feedback", target), fragment)
 
 
+@pytest.mark.slow
+def test_a_tail_that_strays_past_the_tolerance_is_designed_with_a_larger_one(tmp_path, capfd):
+    """robust with the swing-foot clearance: now and then a step lands 1.5-1.9 scaled units off its cycle."""
+    from _cli import assert_one_line_error, run_main
+
+    from biped.control.gains import load_gain_set
+
+    config = tmp_path / "clearance.toml"
+    config.write_text('[controller]\npush_off_end = "toe-off"\nswing_foot_pitch = -0.05\n')
+    out = tmp_path / "sf.json"
+    args = ("analyze", "--gains", "robust", "--config", config, "--design-step-feedback", out)
+    refused = run_main(capfd, *args)
+    assert_one_line_error(refused, "no limit cycle to design step feedback on: the section points do not settle within 1 "
+                                   "of the fixed point")  # fmt: skip
+    assert "a larger tolerance (biped analyze --tolerance) accepts" in refused.stderr
+    assert not out.exists()
+    proc = run_main(capfd, *args, "--tolerance", "2", "--json")
+    assert proc.returncode == 0, proc.stderr
+    design = json.loads(proc.stdout)
+    assert design["tolerance"] == 2.0 and design["state_dimension"] == 7  # 5 without the clearance
+    assert design["max_closed_loop"] < design["max_open_loop"]
+    written = json.loads(out.read_text())
+    assert "--tolerance 2" in written["provenance"][0]
+    assert load_gain_set(out).settings["controller"]["step_feedback"]["params"] == ["theta_sp2", "kpo", "theta_sp3"]
+    assert_one_line_error(run_main(capfd, "analyze", "--gains", "robust", "--tolerance", "0"),
+                          "--tolerance is a distance in scaled RMS units and must be > 0, got 0; the default is 1")
+
+
 def test_every_parameter_the_design_can_move_is_a_params_entry():
     from biped.experiments.step_feedback import INPUT_SCALE, PARAMS_DEFAULT
 

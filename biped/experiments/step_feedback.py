@@ -39,7 +39,7 @@ from biped.analysis.step_control import Dlqr, dlqr
 from biped.control.gains import load_gain_set
 from biped.control.step_feedback import StepFeedbackConfig
 from biped.errors import BipedError, check_finite_number
-from biped.experiments.cycle import DURATION, FD_POINTS, analyze, parameter_jacobian
+from biped.experiments.cycle import DURATION, FD_POINTS, TOLERANCE, analyze, parameter_jacobian
 from biped.sim.config import SimConfig
 from biped.sim.section import N_MECHANICAL, SCALE, SECTION_NAMES
 
@@ -71,6 +71,7 @@ class StepFeedbackDesign:
       q, r: the weights.
       input_scale: (m,), each parameter's input unit.
       b_failed: parameters whose column of B could not be estimated.
+      tolerance: the cycle's convergence tolerance the design was made with (scaled RMS).
     """
 
     params: tuple[str, ...]
@@ -84,6 +85,7 @@ class StepFeedbackDesign:
     r: float
     input_scale: np.ndarray
     b_failed: tuple[str, ...] = ()
+    tolerance: float = TOLERANCE
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready record of the design (the Jacobians, weights and multipliers)."""
@@ -107,6 +109,7 @@ class StepFeedbackDesign:
             "max_open_loop": self.lqr.max_open_loop,
             "max_closed_loop": self.lqr.max_closed_loop,
             "b_failed": list(self.b_failed),
+            "tolerance": self.tolerance,
             "step_feedback": self.config.to_dict(),
         }
 
@@ -121,6 +124,7 @@ def design_step_feedback(
     r: float = R_WEIGHT,
     limit_units: float = LIMIT_UNITS,
     points: int = FD_POINTS,
+    tolerance: float = TOLERANCE,
 ) -> StepFeedbackDesign:
     """Designs the step-to-step feedback of ``gains`` on its own limit cycle (see the module doc).
 
@@ -133,6 +137,12 @@ def design_step_feedback(
       q, r: the LQR weights (> 0).
       limit_units: each offset's saturation, in input units (> 0).
       points: step multiples per side of each column of B.
+      tolerance: how close (scaled RMS, > 0) every section point of the walk's tail must stay to the
+        fixed point for it to count as a limit cycle (:func:`biped.experiments.cycle.analyze`'s,
+        default 1).  With the swing-foot clearance (``push_off_end = "toe-off"``) robust's tail
+        stays near its cycle but a step now and then lands 1.5-1.9 away (the event falls on
+        another tick), and the default refuses the design; 2 designs it
+        (docs/explanation/step_feedback.md, "On the re-shipped robust").
 
     Raises:
       BipedError: for bad arguments, or a gain set that does not settle into a limit cycle.
@@ -149,9 +159,10 @@ def design_step_feedback(
         raise BipedError(f"q, r and limit_units must be > 0, got {q}, {r}, {limit_units}")
     sim = sim or SimConfig.for_gains(gains)
     sim = dataclasses.replace(sim, controller=dataclasses.replace(sim.controller, step_feedback=None))
-    analysis = analyze(gains, duration=duration, sim=sim, local=False)
+    analysis = analyze(gains, duration=duration, sim=sim, local=False, tolerance=tolerance)
     if not analysis.converged or not analysis.fd.get("directions"):
-        raise BipedError(f"no limit cycle to design step feedback on: {analysis.reason}")
+        hint = "" if analysis.converged else "; a larger tolerance (biped analyze --tolerance) accepts a tail that strays further"
+        raise BipedError(f"no limit cycle to design step feedback on: {analysis.reason}{hint}")
     directions = np.array([analysis.fd["directions_matrix"][name] for name in SECTION_NAMES])
     a = np.array(analysis.fd["jacobian"], dtype=float)
     scale = np.array([INPUT_SCALE[name] for name in params])
@@ -169,7 +180,7 @@ def design_step_feedback(
         gain=tuple(tuple(float(v) for v in row) for row in physical), limit=tuple(float(v) for v in limit_units * scale),
     )  # fmt: skip
     return StepFeedbackDesign(params, directions, a, b, design, config, analysis, q, r, scale,
-                              tuple(params[j] for j in failed))  # fmt: skip
+                              tuple(params[j] for j in failed), analysis.tolerance)  # fmt: skip
 
 
 def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "", path: str = "FILE.json") -> dict[str, Any]:
@@ -193,6 +204,7 @@ def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "", path: 
     out["provenance"] = [
         f"biped analyze --gains {name} --design-step-feedback {path}"
         + ("" if design.params == PARAMS_DEFAULT else f" --step-feedback-params {','.join(design.params)}")
+        + ("" if design.tolerance == TOLERANCE else f" --tolerance {design.tolerance:g}")
         + f"  (the gains and settings are {name}'s; "
         "controller.step_feedback is designed from its limit cycle)",
         *(f"{name}: {line}" for line in _provenance(name)),
