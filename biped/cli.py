@@ -538,6 +538,11 @@ def cmd_learn(args: argparse.Namespace) -> int:
         print("  warning: the best gait stands still instead of walking (F_b = 1 but hardly any distance); "
               "try another --start or weights that favour F_l")
     _finish(f"  wrote {out}/best.json (walk it: biped walk --gains {out}/best.json) and {_report(out)}")
+    summary = result.best_record["summary"]
+    if summary.get("fall_reason") == "diverged":  # after the run folder is complete: nothing is lost
+        raise BipedError(f"the best candidate's simulation diverged at {summary['balance_time_s']:.3f} s, so the run learned "
+                         f"no gait (it is kept in {out}/); biped walk --gains {out}/best.json says what diverged and "
+                         "what to change")  # fmt: skip
     return 0
 
 
@@ -591,12 +596,18 @@ def _refuse_divergence(summary: dict[str, Any], info: dict[str, Any], gains, sim
 
 
 def _changed_robot_values(robot, gains_source: str | None) -> list[str]:
-    """``name = value`` of each field of ``robot`` that differs from the robot ``--gains`` (with no config) walks."""
+    """``name = value`` of each field of ``robot`` that differs from the robot ``--gains`` (with no config) walks,
+    or else from the default robot (a learned ``best.json`` carries the robot it was learned on)."""
     import dataclasses
 
-    base = _config(None, gains=gains_source).sim.robot
-    return [f"{f.name} = {getattr(robot, f.name)!r}" for f in dataclasses.fields(robot)
-            if getattr(robot, f.name) != getattr(base, f.name)]  # fmt: skip
+    from biped.robot.spec import RobotSpec
+
+    for base in (_config(None, gains=gains_source).sim.robot, RobotSpec()):  # a best.json carries its robot: then the default's
+        changed = [f"{f.name} = {getattr(robot, f.name)!r}" for f in dataclasses.fields(robot)
+                   if getattr(robot, f.name) != getattr(base, f.name)]  # fmt: skip
+        if changed:
+            return changed
+    return []
 
 
 def _out_folder(text: str | None) -> Path | None:

@@ -101,6 +101,19 @@ def test_robustness_whose_nominal_walk_diverges_reports_then_fails(nan_torque_ga
     assert _strict_json((out / "robustness.json").read_text())["nominal"]["fall_reason"] == "diverged"  # kept
 
 
+def test_learning_whose_best_diverges_keeps_the_run_then_fails_and_walk_names_the_robot_value(tmp_path, capfd):
+    config = tmp_path / "stiff.toml"
+    config.write_text("[robot]\nankle_stiffness = 1e9\n[episode]\nduration = 0.5\n[learn]\nexecutor = 'serial'\nmax_evals = 2\n")
+    out = tmp_path / "run"
+    proc = run_main(capfd, "learn", "--config", config, "--out", out, "--quiet", "--no-render")
+    assert_one_line_error(proc, f"the best candidate's simulation diverged at 0.000 s, so the run learned no gait (it is kept "
+                                f"in {out}/); biped walk --gains {out}/best.json says what diverged")
+    assert json.loads((out / "best.json").read_text())["robot"]["ankle_stiffness"] == 1e9  # the run folder is whole
+    proc = run_main(capfd, "walk", "--gains", out / "best.json", "--duration", "0.5")
+    # best.json carries the robot it was learned on: the value named is the one that differs from the default robot
+    assert_one_line_error(proc, "the [robot] values you changed (ankle_stiffness = 1000000000.0) may be beyond")
+
+
 # --- unbounded resources: refused before anything is allocated or spawned ---------------
 
 
