@@ -13,7 +13,7 @@ A variant is modifiers joined by ``+`` over the product's design (``biped analyz
 * ``x=F``: the gain (LQR or deadbeat) times F;
 * ``tol=T``: the cycle's convergence tolerance the design needs (biped.experiments.cycle.TOLERANCE = 1
   scaled RMS unit; with the swing-foot clearance robust's tail jitters past 1 now and then, and the
-  product refuses to design: this passes ``tolerance=T`` to its cycle analysis);
+  product refuses to design: this is ``biped analyze --tolerance T``'s ``tolerance=T``);
 * ``cfg=FILE.toml``: a config over robust's settings ([controller] ...), for the design and every walk
   (e.g. research/rough3/push_off_step_refit.toml, target 6's best laws).
 
@@ -88,12 +88,8 @@ def base_sim(cfg: str | None) -> SimConfig:
 def design(v: dict, sim: SimConfig) -> tuple[StepFeedbackConfig | None, dict]:
     if v["off"]:
         return None, {}
-    import functools
-
-    import biped.experiments.step_feedback as product
-
-    product.analyze = functools.partial(analyze, tolerance=v["tol"])  # the product's own analysis, its tolerance given
-    d = design_step_feedback(GAINS, params=v["p"], sim=sim, duration=v["dur"], q=v["q"], r=v["r"], limit_units=v["lim"])
+    d = design_step_feedback(GAINS, params=v["p"], sim=sim, duration=v["dur"], q=v["q"], r=v["r"], limit_units=v["lim"],
+                             tolerance=v["tol"])  # fmt: skip
     info = {"state_dimension": int(d.a.shape[0]), "model_open": d.lqr.max_open_loop}
     if v["deadbeat"]:
         k = np.linalg.pinv(d.b) @ d.a
