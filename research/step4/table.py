@@ -18,6 +18,7 @@ HERE = Path(__file__).resolve().parent
 ORDER = ["off", "base", "r=1", "r=0.1", "lim=2", "r=1+lim=8", "dur=60", "deadbeat", "deadbeat+x=0.5", "p=theta_sp2", "p=kpo",
          "p=theta_sp2,kpo,theta_sp3,omega_sp2", "p=theta_sp2,kpo,theta_sp3,balance_cd,balance_cv",
          "off+cfg=research/rough3/clearance.toml", "cfg=research/rough3/clearance.toml+tol=2",
+         "cfg=research/rough3/clearance.toml+tol=2+r=1", "cfg=research/rough3/clearance.toml+tol=2+p=kpo",
          "cfg=research/rough3/push_off_step_refit.toml", "cfg=research/rough3/push_off_step_refit.toml+tol=2",
          "cfg=research/rough3/push_off_step_refit.toml+tol=2+r=1"]  # fmt: skip
 

@@ -12,3 +12,8 @@ $V $C+tol=2 off+$C r=0.1 p=kpo p=theta_sp2,kpo,theta_sp3,balance_cd,balance_cv
 $V off base r=1 dur=60
 # the push-off step law (target 6's best) with the step feedback, on 60 walks (rough3's 60 walks without it: 196, 142-279)
 nice -n 10 .venv/bin/python research/step4/variants.py --no-grid --seeds 60 cfg=research/rough3/push_off_step_refit.toml+tol=2
+# more of the clearance with the step feedback, and 60 walks of the two 20-walk variants above robust's 28.85
+C2=$C+tol=2
+$V $C2+r=1 $C2+p=kpo
+$V --no-grid --seeds 60 dur=60 p=kpo
+$V --no-grid --seeds 60 $C2+p=kpo
