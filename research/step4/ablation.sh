@@ -20,3 +20,9 @@ $B robustness --gains $D/robust_sf.json $S > $D/sampled_sf_seed0.json; uptime
 # robust with balance_feedback = "off" falls at 1.9 s, so it has no cycle of its own to design on)
 $P research/referee_row.py robust --config $D/balance_off.toml --mfpt 0.01 --out $D/referee_both_off.json > /dev/null; uptime
 $P research/referee_row.py $D/robust_sf.json --config $D/balance_off.toml --mfpt 0.01 --out $D/referee_sf_balance_off.json > /dev/null; uptime
+# the one variant near a gain on rough ground: robust with the swing-foot clearance and the step feedback designed
+# for it (biped analyze --gains robust --config research/rough3/clearance.toml --design-step-feedback F.json --tolerance 2;
+# research/step4/variants.py's cfg=research/rough3/clearance.toml+tol=2 wrote the same table)
+G=$D/variants/cfg-research_rough3_clearance.toml+tol-2.json
+$P research/referee_row.py $G --config research/rough3/clearance.toml --mfpt 0.01 --out $D/referee_clearance_sf.json > /dev/null; uptime
+$B robustness --gains $G --config research/rough3/clearance.toml $S > $D/sampled_clearance_sf_seed0.json; uptime
