@@ -818,7 +818,7 @@ def _design_step_feedback(args: argparse.Namespace, gains, sim, duration: float)
     params = PARAMS_DEFAULT if args.step_feedback_params is None else tuple(
         name.strip() for name in args.step_feedback_params.split(",") if name.strip())  # fmt: skip
     design = design_step_feedback(gains, sim=sim, duration=duration, params=params, **_tolerance(args))
-    write_gain_set(path, gains, design, source=str(args.gains))
+    write_gain_set(path, gains, design, source=str(args.gains), sim=sim, config_source=args.config)
     if args.json:
         _print_json(design.to_dict())
     else:

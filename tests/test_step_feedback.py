@@ -198,6 +198,28 @@ def test_the_designed_gain_shrinks_robusts_multipliers_and_walks():
     assert not walk.summary["fell"]
 
 
+def test_a_design_under_a_config_writes_the_configs_settings_so_the_file_walks_the_designed_cycle(tmp_path):
+    """Designed on robust-v1 with [robot] friction 0.9, the file carries friction 0.9: walked alone it is the design's walk."""
+    from biped.control.gains import load_gain_set
+    from biped.experiments.step_feedback import design_step_feedback, write_gain_set
+
+    sim = SimConfig.for_gains("robust-v1", {"robot": {"friction": 0.9}})
+    design = design_step_feedback("robust-v1", sim=sim, duration=20.0)
+    path = write_gain_set(tmp_path / "sf.json", "robust-v1", design, source="robust-v1", sim=sim, config_source="c.toml")
+    data = json.loads(path.read_text())
+    own = load_gain_set("robust-v1").settings
+    assert data["robot"] == {**own["robot"], "friction": 0.9}  # only what the config changed is added
+    assert {k: v for k, v in data["controller"].items() if k != "step_feedback"} == own["controller"]
+    assert "initial" not in data  # the config left the start alone
+    assert "--config c.toml  (the gains and settings are robust-v1's, with c.toml's where they differ;" in data["provenance"][0]
+    alone = SimConfig.for_gains(str(path))
+    assert alone.robot == sim.robot and alone.controller.step_feedback == design.config
+    designed = dataclasses.replace(sim, controller=dataclasses.replace(sim.controller, step_feedback=design.config))
+    a = biped.simulate(load_gain_set(str(path)).gains, **{**alone.simulate_kwargs(), "duration": 5.0})
+    b = biped.simulate(load_gain_set("robust-v1").gains, **{**designed.simulate_kwargs(), "duration": 5.0})
+    assert np.array_equal(a.qpos, b.qpos)
+
+
 def test_the_shipped_robust_step_is_its_own_design_and_off_takes_it_out():
     from biped.control.gains import load_gain_set
     from biped.experiments.step_feedback import design_step_feedback

@@ -183,12 +183,31 @@ def design_step_feedback(
                               tuple(params[j] for j in failed), analysis.tolerance)  # fmt: skip
 
 
-def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "", path: str = "FILE.json") -> dict[str, Any]:
-    """The JSON object of ``gains``' set with ``controller.step_feedback`` = the design's table (written to ``path``)."""
+def _setting_tables(sim: SimConfig) -> dict[str, dict[str, Any]]:
+    """``sim``'s robot, controller and initial condition as gain-set setting tables (JSON-ready, every key)."""
+    initial = {f.name: getattr(sim.initial, f.name) for f in dataclasses.fields(sim.initial)}
+    return {"robot": sim.robot.to_dict(), "controller": sim.controller.to_dict(), "initial": initial}
+
+
+def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "", path: str = "FILE.json",
+                  sim: SimConfig | None = None, config_source: str | None = None) -> dict[str, Any]:
+    """The JSON object of ``gains``' set with ``controller.step_feedback`` = the design's table (written to ``path``).
+
+    With ``sim`` (what the design walked: the gain set's settings with a config's over them),
+    every setting where ``sim`` differs from the gain set's own is written too, so the file
+    walks the limit cycle the gain was designed on without the config (``config_source``, for
+    the provenance line).
+    """
     gain_set = load_gain_set(gains)
     out: dict[str, Any] = {"gains": gain_set.gains.to_dict()}
     for table, values in gain_set.settings.items():
         out[table] = dict(values)
+    if sim is not None:
+        new, own = _setting_tables(sim), _setting_tables(SimConfig.for_gains(gains))
+        for table, values in new.items():
+            for key, value in values.items():
+                if key != "step_feedback" and value != own[table].get(key):
+                    out.setdefault(table, {})[key] = value
     out["controller"] = {**out.get("controller", {}), "step_feedback": design.config.to_dict()}
     name = source or gain_set.source
     out["step_feedback_design"] = {
@@ -205,8 +224,10 @@ def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "", path: 
         f"biped analyze --gains {name} --design-step-feedback {path}"
         + ("" if design.params == PARAMS_DEFAULT else f" --step-feedback-params {','.join(design.params)}")
         + ("" if design.tolerance == TOLERANCE else f" --tolerance {design.tolerance:g}")
-        + f"  (the gains and settings are {name}'s; "
-        "controller.step_feedback is designed from its limit cycle)",
+        + ("" if config_source is None else f" --config {config_source}")
+        + f"  (the gains and settings are {name}'s"
+        + ("" if config_source is None else f", with {config_source}'s where they differ")
+        + "; controller.step_feedback is designed from its limit cycle)",
         *(f"{name}: {line}" for line in _provenance(name)),
     ]
     return out
@@ -252,10 +273,11 @@ def format_design(design: StepFeedbackDesign, *, title: str = "") -> str:
     return "\n".join(lines)
 
 
-def write_gain_set(path: Path, gains, design: StepFeedbackDesign, *, source: str = "") -> Path:
+def write_gain_set(path: Path, gains, design: StepFeedbackDesign, *, source: str = "", sim: SimConfig | None = None,
+                   config_source: str | None = None) -> Path:
     """Writes :func:`gain_set_with` to ``path`` (JSON)."""
     from biped.experiments.artifacts import write_json
 
     path = Path(path)
-    write_json(path, gain_set_with(gains, design, source=source, path=str(path)))
+    write_json(path, gain_set_with(gains, design, source=source, path=str(path), sim=sim, config_source=config_source))
     return path
