@@ -285,6 +285,28 @@ def test_upright_criterion_against_a_hand_computation():
     assert fitness(traj, config=FitnessConfig(upright_scale=1e-3)).F_u == -1.0
 
 
+def test_an_episode_of_exactly_one_control_period_is_scored_not_given_its_start_values():
+    """T_b = one control period is the least balance eqs. (11) and (16) divide by: it is scored by them."""
+    from biped.control.gains import load_gains
+
+    traj = simulate(load_gains("p0"), duration=0.003)
+    s, cfg = traj.summary, FitnessConfig()
+    assert s["balance_time_s"] == traj.info["control_period_s"] == 0.003
+    fit = fitness(traj)
+    by_hand = 1.0 - s["energy_J"] * s["duration_s"] / (cfg.e_max(s["duration_s"]) * s["balance_time_s"])  # eq. (11)
+    assert fit.F_e == pytest.approx(by_hand, rel=1e-12) and fit.F_e > cfg.criterion_floor
+
+
+def test_a_criterion_declared_twice_or_named_f_t_is_refused():
+    from biped.criteria import CRITERIA, criterion
+
+    before = dict(CRITERIA)
+    for name in ("F_l", "F_t"):
+        with pytest.raises(ValueError, match=f"criterion '{name}' is declared twice"):
+            criterion(name, label="x", equation="x", weight="w_l")(lambda m, c: 0.0)
+    assert CRITERIA == before
+
+
 def test_fall_at_start_scores_every_criterion_at_its_start_value():
     from biped.criteria import CRITERIA
 
