@@ -272,3 +272,42 @@ def test_evaluating_ahead_with_idle_workers_changes_nothing_but_the_rounds():
     assert [(x.tobytes(), f) for x, f in plain.history] == [(x.tobytes(), f) for x, f in ahead.history]
     assert plain.message == ahead.message and plain.nit == ahead.nit
     assert ahead.ahead[1] > 0 and rounds[2] < rounds[1]  # some guesses were right, so fewer rounds
+
+
+# --- the trace's own arithmetic and the stopping rule (pinned after a mutation sample) ---------
+
+
+def _rough(v):
+    """Rosenbrock with a ripple: brackets whose parabola opens downwards happen."""
+    return rosenbrock(v) + 0.01 * float(np.sin(40.0 * np.asarray(v)).sum())
+
+
+@pytest.mark.parametrize("ftol", [powell.PowellParams().ftol, 0.1])  # 0.1: it stops on a decrease, not on none
+def test_the_run_stops_at_the_first_iteration_whose_decrease_is_within_ftol(ftol):
+    """Section V: 'until the difference of function value between two successive iterations is less than a threshold'."""
+    result = powell.minimize(rosenbrock, [-1.2, 1.0], ftol=ftol)
+
+    def within(it):
+        return it.fn >= it.f0 or 2.0 * (it.f0 - it.fn) <= ftol * (abs(it.f0) + abs(it.fn)) + powell._TINY
+
+    its = iterations(result)
+    assert len(its) >= 2 and within(its[-1]) and not any(within(it) for it in its[:-1])
+    assert result.message.startswith("converged: the last iteration lowered f by")
+
+
+def test_every_line_search_ends_at_its_own_point_and_each_parabola_step_tries_its_vertex():
+    result = powell.minimize(_rough, [-1.2, 1.0, 0.5])
+    searches = line_searches(result)
+    for ls in searches:
+        np.testing.assert_array_equal(ls.point(ls.t_min), ls.start + ls.t_min * ls.direction)
+        np.testing.assert_allclose(ls.point(ls.t_min), ls.x_min, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(ls.point(np.array([0.0, ls.t_min])), [ls.start, ls.point(ls.t_min)])
+    steps = [step for ls in searches for step in ls.steps]
+    assert {step.rule for step in steps} >= {"parabola", "probe"}
+    for step in steps:
+        a, b, _ = step.coefficients
+        assert a > 0 and step.vertex == -b / (2.0 * a)  # a bracket (x1 below both ends) opens upwards
+        bracket = step.bracket.t
+        assert bracket[0] < step.trial < bracket[2]
+        if step.rule == "parabola":
+            assert step.trial == step.vertex
