@@ -311,3 +311,47 @@ def test_every_line_search_ends_at_its_own_point_and_each_parabola_step_tries_it
         assert bracket[0] < step.trial < bracket[2]
         if step.rule == "parabola":
             assert step.trial == step.vertex
+
+
+def _asks_with_their_speculation(fun, x0):
+    """Drives Powell by ask/tell as biped.optimize.loop does; each asked batch with what speculate(4) said,
+    while the batch before it was being evaluated, and the kind of its first point read from the trace."""
+    opt = powell.Powell(np.array(x0, dtype=float))
+    asks, guess = [], []
+    while not opt.stop():
+        points = opt.ask()
+        if guess:
+            asks.append((points, any(np.array_equal(points[0], g) for g in guess)))
+        guess = opt.speculate(4)
+        opt.tell(points, [fun(p) for p in points])
+    kind = {}
+    for record in opt.trace:
+        if isinstance(record, powell.LineSearch):
+            for bracket in record.brackets:
+                for t in bracket.t:
+                    kind.setdefault(record.point(t).tobytes(), bracket.stage)
+            for step in record.steps:
+                kind[record.point(step.trial).tobytes()] = step.rule
+        elif record.fe is not None:
+            kind.setdefault((2.0 * record.pn - record.p0).tobytes(), "extrapolated")
+    return [(kind.get(points[0].tobytes(), "?"), len(points), hit) for points, hit in asks]
+
+
+@pytest.mark.parametrize("fun, x0", [(fig3, (-2.0, 1.5)), (rosenbrock, [-1.2, 1.0, -1.2]), (_rough, [-1.2, 1.0, 0.5])],
+                         ids=["fig3", "rosenbrock-3D", "rippled"])  # fmt: skip
+def test_speculate_names_every_point_that_does_not_depend_on_the_pending_value_and_never_a_vertex(fun, x0):
+    """speculate's contract (its docstring): the probe, the expansion, the next line search's start and
+    2 P_N - P_0 are guessed; a parabola vertex depends on the value and is never guessed."""
+    asks = _asks_with_their_speculation(fun, x0)
+    kinds = {k for k, _, _ in asks}
+    assert {"parabola", "probe", "start"} <= kinds and "?" not in kinds
+    for kind, size, hit in asks:
+        if kind in ("probe", "expand", "extrapolated", "golden"):
+            assert hit, kind
+        if kind == "parabola":
+            assert not hit
+    starts = [hit for kind, size, hit in asks if kind == "start"]
+    assert all(size == 2 for kind, size, _ in asks if kind == "start")  # x1 - dx and x1 + dx together
+    # a line search's start is guessed when the bracket before it closes either way (measured: 3 of 4, 56 of 63 and
+    # 51 of 60 here); one that opens after a parabola vertex is not
+    assert sum(starts) >= 0.75 * len(starts)
