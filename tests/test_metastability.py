@@ -299,6 +299,19 @@ def test_bad_mfpt_settings_are_one_line_errors(field, value, message):
         MFPTConfig(**{field: value})
 
 
+def test_the_height_bound_is_inclusive_and_the_rough_ground_reaches_1_5_m_per_s_of_walk():
+    from biped.experiments.metastability import REACH_SPEED, MFPTConfig
+    from biped.sim.terrain import MAX_REACH, MAX_ROUGH_HEIGHT, Terrain
+
+    assert MFPTConfig(height=MAX_ROUGH_HEIGHT).height == MAX_ROUGH_HEIGHT  # (0, 0.1] m: 0.1 itself is allowed
+    with pytest.raises(BipedError, match=r"must be in \(0, 0.1\] m, got 0.1001"):
+        MFPTConfig(height=0.1001)
+    assert MFPTConfig(duration=30.0).extent == math.ceil(REACH_SPEED * 30.0) == 45.0  # m: 1.5 m/s for 30 s
+    longest = MFPTConfig(duration=600.0)
+    assert REACH_SPEED * 600.0 == 900.0 < MAX_REACH - Terrain().rough_start
+    assert longest.extent == 900.0  # the longest walk's ground stays within the terrain's reach
+
+
 def test_a_config_metastability_table_is_checked_and_read(tmp_path):
     from biped.experiments.config import ExperimentConfig
     from biped.experiments.metastability import MFPTConfig
