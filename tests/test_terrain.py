@@ -1,6 +1,7 @@
 """Terrain: the ground's height, its boxes in the model, and what the robot meets on it."""
 
 import pickle
+import re
 
 import mujoco
 import numpy as np
@@ -116,6 +117,48 @@ def test_a_robot_standing_on_a_raised_block_touches_it_at_its_height():
         assert c.pos[2] == pytest.approx(rise, abs=1e-3)  # within the contact's mm of softness
     support = sum(data.sensor(f"touch_{p}_right").data[0] for p in ("heel", "toe"))
     assert support == pytest.approx(spec.total_mass * spec.gravity, rel=0.2)
+
+
+def test_the_support_ground_is_the_floor_under_the_support_ankle_read_from_the_controller_state():
+    """Robot Falling's threshold rides on this height: a step between the feet tells the two legs apart."""
+    from biped.control.layout import STATE
+    from biped.sim.terrain import support_ground
+
+    spec = RobotSpec()
+    world = EpisodeRuntime(spec, ControllerConfig(), shared=False)
+    world.reset(InitialCondition())
+    world.data.qpos[0] += 1.0  # the robot 1 m forward, past the start's flat
+    mujoco.mj_forward(world.model, world.data)
+    right, left = (world.physics.measure().leg_state(side).ankle_x for side in ("right", "left"))
+    assert right - left > 0.1 and left > FLAT_START
+    terrain = Terrain.step((right + left) / 2.0, 0.02)  # the right ankle above the step's top, the left below it
+    assert terrain.height(right) == 0.02 and terrain.height(left) == 0.0
+    state = np.zeros(STATE.size)
+    for support, ankle in ((0, right), (1, left)):
+        state[STATE.at.support] = support
+        assert support_ground(terrain, world.physics, state) == terrain.height(ankle)
+    state[STATE.at.support] = 0
+    on_right = support_ground(terrain, world.physics, state)
+    state[STATE.at.support] = 1
+    assert on_right != support_ground(terrain, world.physics, state)  # the step lies between the ankles
+
+
+def test_a_step_on_rough_ground_is_bounded_by_their_sum_and_a_string_of_steps_is_refused():
+    from biped.sim.terrain import MAX_HEIGHT
+
+    rough = Terrain(rough_height=0.05, rough_seed=3)
+    lowest, highest = rough.bounds()
+    rough.check_step(MAX_HEIGHT - highest, "the axis' step")  # reaches MAX_HEIGHT exactly: allowed
+    rough.check_step(-(MAX_HEIGHT + lowest), "the axis' step")
+    for dz in (MAX_HEIGHT - highest + 1e-3, -(MAX_HEIGHT + lowest) - 1e-3):
+        message = f"the axis' step {dz:+g} m on a terrain of {lowest:+g} to {highest:+g} m could reach beyond +-{MAX_HEIGHT:g} m"
+        with pytest.raises(BipedError, match=re.escape(message)):
+            rough.check_step(dz, "the axis' step")
+    for steps in ("1.0,0.02", 5):
+        with pytest.raises(BipedError, match=re.escape(f"terrain.floor_steps must be a list of [x, dz] pairs in m, got {steps!r}")):
+            Terrain(floor_steps=steps)
+    edges = rough._piece_edges()
+    assert not edges.flags.writeable and not rough.rough_heights().flags.writeable  # cached, shared: read-only
 
 
 # --- walking on it ---------------------------------------------------------------------------
