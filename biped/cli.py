@@ -17,6 +17,7 @@ ends the process with that status (:func:`_exit_process`).
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import math
 import os
@@ -34,6 +35,24 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):  # noqa: D401 - argparse's signature
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+    def parse_args(self, args=None, namespace=None):  # noqa: D401 - argparse's signature
+        """argparse's, but an unknown option is the subcommand's error, with the nearest known ones."""
+        namespace, extras = self.parse_known_args(args, namespace)
+        if extras:
+            parser = self
+            actions = [a for a in self._actions if isinstance(a, argparse._SubParsersAction)]
+            command = getattr(namespace, "command", None)
+            if actions and command in actions[0].choices:
+                parser = actions[0].choices[command]
+            known = [o[2:] for a in parser._actions for o in a.option_strings if o.startswith("--")]
+            hints = []
+            for extra in extras:
+                if extra.startswith("--"):  # compared without the dashes, which every option shares
+                    hints += difflib.get_close_matches(extra[2:].split("=", 1)[0], known, n=2, cutoff=0.7)
+            hint = f"; did you mean {' or '.join('--' + h for h in dict.fromkeys(hints))}?" if hints else ""
+            parser.error(f"unrecognized arguments: {' '.join(extras)}{hint}")
+        return namespace
 
 
 def _floats(text: str, n: int, what: str) -> tuple[float, ...]:

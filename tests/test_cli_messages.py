@@ -24,6 +24,8 @@ import pytest
 
 from biped import cli
 
+from _cli import run_main
+
 SHORT = "[episode]\nduration = 0.3\n"
 
 
@@ -111,6 +113,23 @@ def test_every_subcommand_is_known_before_the_parser_is_built():
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
     assert tuple(sub.choices) == cli._COMMANDS
+
+
+@pytest.mark.parametrize("args, line", [
+    (("robustness", "--pushes", "3"),
+     "biped robustness: error: unrecognized arguments: --pushes 3; did you mean --push-phases? "
+     "(see 'biped robustness --help')"),
+    (("walk", "--durations=3", "--sloep", "2"),
+     "biped walk: error: unrecognized arguments: --durations=3 --sloep 2; did you mean --duration or --slope? "
+     "(see 'biped walk --help')"),
+    (("learn", "--budget", "9"), "biped learn: error: unrecognized arguments: --budget 9 (see 'biped learn --help')"),
+    (("model", "extra"), "biped model: error: unrecognized arguments: extra (see 'biped model --help')"),
+], ids=["near one", "near two", "near none", "positional"])
+def test_an_unknown_option_is_the_subcommands_error_with_the_nearest_known_ones(args, line, capfd):
+    # argparse reports what no subparser took at the top ("biped: error: ... see 'biped --help'"),
+    # which points away from the command's own options.
+    proc = run_main(capfd, *args)
+    assert (proc.returncode, proc.stdout, proc.stderr) == (2, "", line + "\n")
 
 
 # --- learn: folders in use, runs already there, CMA-ES options ---------------------------------
