@@ -51,6 +51,14 @@ def test_steps_at_risk_by_hand_with_a_warmup():
     assert (e0.falls, e0.steps) == (3, 39)
 
 
+def test_the_estimates_defaults_are_walks_that_all_fell_with_no_warmup():
+    """MFPTEstimate's defaults (not censored, no warm-up, no start fall, 95 %) are what estimate_mfpt
+    reports for walks that all fell: 3 walks, 2 + 3 + 4 completed steps, so 12 step-trials and MFPT 4."""
+    e = ms.estimate_mfpt([2, 3, 4], [True, True, True])
+    assert e == ms.MFPTEstimate(4.0, e.low, e.high, falls=3, steps=12, episodes=3)
+    assert not e.censored and e.to_dict()["censored"] is False
+
+
 def test_no_step_at_risk_says_so():
     e = ms.estimate_mfpt([0, 1], [True, True], warmup=5)
     assert math.isnan(e.estimate) and e.steps == 0 and e.start_falls == 2
@@ -182,6 +190,16 @@ def test_mfpt_of_a_one_state_chain_is_one_over_p():
     assert lam == pytest.approx(0.99) and dist == pytest.approx([1.0])
 
 
+def test_a_symmetric_two_state_chain_by_hand():
+    """Q = [[0.6, 0.3], [0.3, 0.6]]: every state falls with 0.1 a step, so the MFPT is 10 from either, the
+    largest eigenvalue 0.9 (1 / (1 - 0.9) = 10 again) and the quasi-stationary distribution (1/2, 1/2)."""
+    q = [[0.6, 0.3], [0.3, 0.6]]
+    assert ms.mfpt_of_chain(q) == pytest.approx([10.0, 10.0], rel=1e-12)
+    lam, dist = ms.quasi_stationary(q)
+    assert lam == pytest.approx(0.9, rel=1e-12)
+    assert dist == pytest.approx([0.5, 0.5], rel=1e-12)  # a distribution: sums to 1, not the unit-norm eigenvector
+
+
 def test_mfpt_of_chain_solves_the_first_step_equation():
     q, _ = _noisy_return_map()
     m = ms.mfpt_of_chain(q)
@@ -225,6 +243,10 @@ def test_a_chain_that_never_falls_is_refused():
         ms.mfpt_of_chain([[1.0, 0.0], [0.0, 0.5]])
     with pytest.raises(BipedError, match="rows sum to <= 1"):
         ms.mfpt_of_chain([[0.7, 0.7], [0.0, 0.5]])
+    with pytest.raises(BipedError, match="probabilities >= 0"):  # rows that sum to <= 1 through a negative entry
+        ms.mfpt_of_chain([[0.5, -0.1], [0.0, 0.5]])
+    with pytest.raises(BipedError, match="probabilities >= 0"):
+        ms.first_passage_times([[1.2, -0.4], [0.0, 0.5]], 0, episodes=1, horizon=1, rng=np.random.default_rng(0))
 
 
 # --- the robot on rough ground (biped/experiments/metastability.py) -------------------------
