@@ -7,6 +7,8 @@
   command that wrote it.
 * The directives' helpers render what they should.
 * A benchmark's ``--json-out`` writes the printed result with its provenance.
+* Every ``biped COMMAND ... --option`` that the pages, the README or the package's own messages
+  show is an option of that command.
 """
 
 from __future__ import annotations
@@ -201,3 +203,33 @@ def test_the_tutorials_config_files_load(page, tmp_path):
             path.write_text(text)
             config = ExperimentConfig.load(path)
             config.learn_config(source=str(path))  # the [learn] table too
+
+
+# What a page may show that the parser does not have yet: the how-to that adds it.
+_ADDED_BY_THE_PAGE = {("docs/howto/add-axis.md", "robustness", "--ankle-spring-changes")}
+
+
+def test_every_option_a_page_or_a_message_shows_is_its_commands():
+    import argparse
+
+    from biped import cli
+
+    sub = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    options = {name: {o for a in p._actions for o in a.option_strings} for name, p in sub.choices.items()}
+    # A command runs to the end of its code span, its line or its table cell (``\\|`` inside one is a
+    # literal bar: ``--gains NAME\\|FILE``).
+    command = re.compile(r"biped (" + "|".join(options) + r")\b((?:\\\||[^`\n|])*)")
+    sources = [ROOT / "README.md", *DOCS.rglob("*.md"), *(ROOT / "biped").rglob("*.py"),
+               *(ROOT / "biped").rglob("*.toml"), *(ROOT / "examples").rglob("*.py")]
+    unknown, shown = [], 0
+    for path in sources:
+        text = path.read_text()
+        where = str(path.relative_to(ROOT))
+        for match in command.finditer(text):
+            for flag in re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", match.group(2)):
+                shown += 1
+                if flag not in options[match.group(1)] and (where, match.group(1), flag) not in _ADDED_BY_THE_PAGE:
+                    line = text.count("\n", 0, match.start()) + 1
+                    unknown.append(f"{where}:{line}: biped {match.group(1)} {flag}")
+    assert shown > 300, shown  # the scan reads the commands it should
+    assert not unknown, "\n".join(unknown)
