@@ -601,7 +601,7 @@ def _refuse_divergence(summary: dict[str, Any], info: dict[str, Any], gains, sim
     if summary.get("fall_reason") != "diverged":
         return
     what = info.get("divergence") or "MuJoCo warned of an unstable state"
-    if "torques" in what:
+    if info.get("divergence_kind") == "torques":
         name, value = max(gains.to_dict().items(), key=lambda item: abs(item[1]))
         culprit = f" (the largest gain is {name} = {value:g})" if abs(value) >= 1e6 else ""
         fix = f"a gain or [controller] value is too large for the arithmetic{culprit}; give values of a sane size"

@@ -324,6 +324,7 @@ def test_a_diverging_walk_leaves_no_mujoco_log_and_a_quiet_stderr(tmp_path):
     traj = Trajectory.load(cwd / "walk" / "trajectory.npz")
     assert traj.summary["fall_reason"] == "diverged"
     assert any("The simulation is unstable" in w for w in traj.info["mujoco_warnings"])
+    assert traj.info["divergence_kind"] == "mujoco"
     # MuJoCo warns while compiling a robot this heavy ("Inertia matrix is too close to singular"):
     # the warning becomes the one error line, not a print and a log file
     (cwd / "heavy.toml").write_text("[robot]\ntorso_mass = 1e300\n")

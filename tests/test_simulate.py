@@ -234,10 +234,11 @@ def test_a_nan_torque_is_a_divergence_at_its_tick():
     s = traj.summary
     assert s["fell"] and s["fall_reason"] == "diverged"
     assert "torques are not finite at 0.000 s" in traj.info["divergence"]
+    assert traj.info["divergence_kind"] == "torques"  # what biped walk's error line decides its fix by
     assert s["balance_time_s"] == 0.0 and s["energy_J"] == 0.0 and s["steps"] == 0
     assert traj.torque.tolist() == [[0.0, 0.0, 0.0, 0.0]]  # recorded at zero torque, never handed to MuJoCo
     assert not traj.info["mujoco_warnings"]  # MuJoCo never saw a NaN control
-    assert simulate("p0").info["divergence"] is None
+    assert simulate("p0").info["divergence"] is None and simulate("p0").info["divergence_kind"] is None
 
 
 
@@ -265,6 +266,7 @@ def test_an_energy_audit_beyond_the_float_range_is_a_divergence_with_a_finite_su
     assert all(math.isfinite(v) for _, v in _numbers(s)), dict(_numbers(s))
     assert f"energy_audit.{audit_key}" in traj.info["divergence"] and "not finite, reported as 0" in traj.info["divergence"]
     assert s["energy_audit"][audit_key] == 0.0
+    assert traj.info["divergence_kind"] == "mujoco"  # the first thing that went wrong: MuJoCo warned of the state
     json.dumps(s, allow_nan=False)  # what biped walk --json prints
 
 def test_a_push_outside_the_episode_is_refused(walker):

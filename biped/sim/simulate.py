@@ -9,7 +9,8 @@ simulation ends as a fall with ``fall_reason == "diverged"``, never as an
 exception: a state that is not finite, a controller torque that is not
 finite (gains near the float range give inf - inf), MuJoCo resetting an
 unstable state or warning of one.  The episode then ends at the last sound
-tick, ``info["divergence"]`` says what diverged and ``info["mujoco_warnings"]``
+tick, ``info["divergence"]`` says what diverged, ``info["divergence_kind"]``
+which of :data:`DIVERGENCE_KINDS` it was, and ``info["mujoco_warnings"]``
 holds MuJoCo's first messages; every number in the summary is finite.
 """
 
@@ -43,6 +44,11 @@ from biped.sim.terrain import REACH_SPEED, Terrain, check_terrain, support_groun
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
+#: What ``info["divergence_kind"]`` names (None when nothing diverged): "torques", the controller's
+#: torques not finite (a gain near the float range); "state", qpos or qvel not finite; "mujoco",
+#: MuJoCo resetting an unstable state or warning of one; "summary", a sound state whose audit
+#: (energies, speeds) overflowed.
+DIVERGENCE_KINDS = ("torques", "state", "mujoco", "summary")
 #: The shortest balance time over which the summary reports a mean speed (s): over a fall within the
 #: first ticks, the support ankle's jump when the support switches made +-21 m/s; a tenth of a
 #: second is under a fifth of the shortest step of any shipped gait (0.55 s), so no walk loses its speed.
@@ -271,12 +277,14 @@ def simulate(
         exchanged = False
         fall_reason = None
         divergence = None  # what diverged, in words
+        divergence_kind = None  # and which of DIVERGENCE_KINDS
         recorded = 0
         for tick in range(n_ticks + 1):
             # MuJoCo resets the data (time back to 0) when the state turns bad.
             if reset_by_mujoco(tick):
                 fall_reason = "diverged"
                 divergence = f"MuJoCo reset an unstable state during the tick from {t0 + (tick - 1) * period:.3f} s"
+                divergence_kind = "mujoco"
                 break
             if exchanged:  # the Poincaré section: the first tick after a support exchange
                 exchanged = False
@@ -298,8 +306,10 @@ def simulate(
                 if status & kernel.BAD_TORQUE:  # the tick is recorded, at zero torque
                     recorded = tick + 1
                     divergence = f"the controller's torques are not finite at {data.time:.3f} s"
+                    divergence_kind = "torques"
                 else:
                     divergence = f"the state (qpos, qvel) is not finite at {data.time:.3f} s"
+                    divergence_kind = "state"
                 break
             recorded = tick + 1
             exchanged = bool(status & kernel.EXCHANGED)
@@ -310,6 +320,7 @@ def simulate(
     if world.warned_bad_state():
         fall_reason = "diverged"  # also a bad control, which MuJoCo zeroes and goes on from
         divergence = divergence or "MuJoCo warned of an unstable state"
+        divergence_kind = divergence_kind or "mujoco"
     rec = rec[:recorded]
     controller_end = ControllerSnapshot.from_array(st)
 
@@ -360,6 +371,7 @@ def simulate(
             _set_entry(summary, key, 0.0)
         summary["fell"], summary["fall_reason"] = True, "diverged"
         divergence = f"{divergence + '; ' if divergence else ''}{', '.join(not_finite)} not finite, reported as 0"
+        divergence_kind = divergence_kind or "summary"
     summary = gait.plain(summary)  # plain floats and ints, fallen or not
     torso_pitch, thigh = physics.angles(rec[:, _R_QPOS])
     traj = Trajectory(
@@ -381,6 +393,7 @@ def simulate(
             "terrain": None if terrain is None else terrain.to_dict(),
             "mujoco_warnings": warnings[:5],
             "divergence": divergence,
+            "divergence_kind": divergence_kind,
         },
         exchange_states=exchange_states,
         final_state=final_state,
