@@ -129,6 +129,12 @@ def test_the_push_and_the_floor_step_go_where_the_walk_without_them_puts_their_p
     _, _, x_k, length = step_at(first, s.floor_step_at[0])
     assert placed["floor_step_placed"] and scenario.slope_deg == 1.0
     assert scenario.terrain.floor_steps == ((pytest.approx(x_k + sim.robot.toe_offset + s.floor_step_at[1] * length), -0.01),)
+    # a push alone (no floor step) is placed too, on the same first walk (its base is the same: slope 1 only)
+    (alone,) = draw(SamplingConfig(samples=1, push_steps=(2, 3), **{**OFF, "slopes": (1.0, 1.0), "push_impulses": (2.0, 2.0)}))
+    assert alone.push_at == s.push_at and alone.floor_step_at is None
+    pushed, placed = runner.scenario(alone, first)
+    assert placed == {"push_placed": True, "push_time_s": scenario.push[0], "first_walk_steps": first.summary["steps"]}
+    assert pushed.push == scenario.push and pushed.terrain is None  # flat ground: no floor step
 
 
 # --- the referee ----------------------------------------------------------------------------
@@ -214,6 +220,11 @@ def test_breakdown_counts_halves_by_hand_and_the_clearest_difference_hurts_most(
     assert f["slope off nominal"]["upper"]["n"] == 20 and f["slope off nominal"]["lower"]["n"] == 0  # |1.5| > 2/2
     assert f["friction off nominal"]["upper"]["n"] == 20  # |0.6 - 0.8| = |1.0 - 0.8| = 0.2, beyond half of 0.3
     assert hurts_most(f) == ("slope", "lower")
+    # the fractions, their difference (upper - lower) and Fisher's p by hand
+    assert (f["slope"]["lower"]["fraction"], f["slope"]["upper"]["fraction"], f["slope"]["difference"]) == (0.0, 1.0, 1.0)
+    assert (f["friction"]["lower"]["fraction"], f["friction"]["upper"]["fraction"]) == (0.5, 0.5)
+    assert f["friction"]["difference"] == 0.0 and f["friction"]["fisher_p"] == 1.0  # 5 of 10 against 5 of 10
+    assert f["slope off nominal"]["fisher_p"] is None and f["slope off nominal"]["difference"] is None  # an empty half
 
 
 def test_a_sample_whose_push_cannot_be_placed_is_its_walk_without_it():
@@ -225,6 +236,40 @@ def test_a_sample_whose_push_cannot_be_placed_is_its_walk_without_it():
     assert result["push_placed"] is False and result["floor_step_placed"] is False and not result["survived"]
     walk = simulate("robust-step", record="fitness", **runner.base(s).kwargs)
     assert {k: result[k] for k in outcome(walk, 3.0)} == outcome(walk, 3.0)
+
+
+def test_a_walk_that_places_nothing_is_walked_once(monkeypatch):
+    """The module doc: a sample costs two walks, one when neither its push nor its floor step could be placed
+    (sample 0 of the default draw, its floor step off: a push in step 6 of a walk that falls at once)."""
+    import biped.sim.simulate as simulate_module
+
+    (s,) = draw(SamplingConfig(samples=1, floor_steps="none"))
+    assert "push" in s.values and "floor_step" not in s.values
+    walks = []
+    monkeypatch.setattr(simulate_module, "simulate", lambda *a, **k: walks.append(k) or simulate(*a, **k))
+    result = SampleRunner("robust-step", SimConfig.for_gains("robust-step"), 3.0)(s)
+    assert result["push_placed"] is False and "floor_step_placed" not in result and len(walks) == 1
+
+
+def test_a_zero_push_magnitude_is_allowed_and_pushes_nothing():
+    c = SamplingConfig(samples=3, **{**OFF, "push_impulses": (0.0, 0.0)})
+    assert c.push_impulses == (0.0, 0.0)
+    assert all(s.values == {} and s.push_at is None for s in draw(c))
+    assert SamplingConfig(push_impulses=(0.0, 3.0)).push_impulses == (0.0, 3.0)
+
+
+def test_format_lists_each_failed_sample_with_its_fall_reason():
+    from biped.experiments.sampling import Sample, SampledResult
+
+    failed = {"survived": False, "fell": True, "fall_reason": "torso fell", "balance_time_s": 1.25}
+    stopped = {"survived": False, "fell": False, "fall_reason": None, "balance_time_s": 20.0, "push_placed": False}
+    result = SampledResult(SamplingConfig(samples=3, **OFF), 20.0, {"survived": True, "steps": 30, "distance_m": 12.0},
+                           [(Sample(0, {"slope": 2.0}), failed), (Sample(1, {}), stopped), (Sample(2, {}), {"survived": True})],
+                           1, (0.01, 0.9), {})  # fmt: skip
+    text = format_sampled(result)
+    assert "1 of 3 survive (33.3 %)" in text
+    assert "#0    torso fell at 1.25 s: slope +2" in text
+    assert "#1    stopped at 20.00 s:  (push not placed" in text and "#2" not in text
 
 
 @pytest.mark.parametrize("samples", [10_001, 10**9])
