@@ -51,3 +51,18 @@ def test_robot_falling():
     assert not ev.robot_falling(0.6, 0.0, **kw)
     assert ev.robot_falling(0.4, 0.0, **kw)  # torso COM too low
     assert ev.robot_falling(0.6, 0.05, **kw)  # jumped off the ground
+
+
+def test_each_events_boundary_is_where_its_docstring_puts_it():
+    """At the threshold itself: a contact force *above* the threshold touches (so equal does not); the
+    leg *within* the lean tolerance is ready (equal is); the knee has reached zero *within* the
+    tolerance (equal has); the torso COM *below* the fall height falls (equal does not); both feet off
+    for *longer than* the airborne time fall (equal do not), and the fall reason agrees."""
+    assert not ev.support_ready(1.0, 50.0, 0.0, contact_threshold=1.0, lean_tolerance=0.05)
+    assert not ev.support_ready(50.0, 1.0, 0.0, contact_threshold=1.0, lean_tolerance=0.05)
+    assert ev.support_ready(50.0, 50.0, -0.05, contact_threshold=1.0, lean_tolerance=0.05)
+    assert ev.knee_stretched(0.02, tolerance=0.02) and not ev.knee_stretched(0.0201, tolerance=0.02)
+    kw = dict(fall_height=0.46, max_airborne_time=0.03)
+    assert not ev.robot_falling(0.46, 0.0, **kw) and ev.robot_falling(0.4599, 0.0, **kw)
+    assert not ev.robot_falling(0.6, 0.03, **kw) and ev.robot_falling(0.6, 0.0301, **kw)
+    assert ev.fall_reason(0.03, 0.03) == "torso fell" and ev.fall_reason(0.0301, 0.03) == "left the ground"

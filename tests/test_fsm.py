@@ -23,6 +23,16 @@ def test_a_full_step_cycle():
     assert s.phase == Phase.BALANCE and s.leg_mode("right") == LegMode.SWING
 
 
+def test_the_swing_leg_is_the_other_one_and_no_event_is_the_default():
+    assert FsmState(support="right").swing == "left" and FsmState(support="left").swing == "right"
+    assert Events() == Events(False, False, False, False)
+    for phase in (Phase.LOADING, Phase.BALANCE, Phase.RELEASE):  # no event: no transition
+        s = FsmState(support="left", phase=phase, steps=2)
+        assert transition(s, Events()) == s
+    s = FsmState(phase=Phase.BALANCE)  # flat and vertical again is no reason to release
+    assert transition(s, Events(support_ready=True)) == s
+
+
 def test_no_exchange_while_loading():
     s = FsmState(support="left", phase=Phase.LOADING, steps=3)
     assert transition(s, Events(support_exchange=True)) == s
