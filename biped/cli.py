@@ -21,6 +21,7 @@ import difflib
 import json
 import math
 import os
+import re
 import signal
 import sys
 import time
@@ -31,7 +32,14 @@ from biped.errors import BipedError
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors."""
+    """argparse with one-line errors, and values that start with a negative number."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse takes "-3" and "-0.5" for values but "-3,3" and "-0.03,0.015" (a list of slopes, of floor
+        # steps) for an unknown option, and said "--slopes: expected one argument".  No option of ours starts
+        # with "-" and a digit, so a token that does is a value.
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message: str):  # noqa: D401 - argparse's signature
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")

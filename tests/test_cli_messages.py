@@ -132,6 +132,16 @@ def test_an_unknown_option_is_the_subcommands_error_with_the_nearest_known_ones(
     assert (proc.returncode, proc.stdout, proc.stderr) == (2, "", line + "\n")
 
 
+def test_a_list_that_starts_with_a_negative_number_is_a_value_not_an_option():
+    # argparse took "-3,3" for an unknown option: "--slopes: expected one argument"
+    args = cli.build_parser().parse_args(["robustness", "--slopes", "-3,3", "--floor-steps", "-0.03,0.015",
+                                          "--mass-changes", "-.2,0.1", "--push-impulses", "-4,-3.5"])
+    assert (args.slopes, args.floor_steps, args.mass_changes) == ((-3.0, 3.0), (-0.03, 0.015), (-0.2, 0.1))
+    assert args.push_impulses == (-4.0, -3.5)
+    # an option is still an option, and a value that is no number is still refused by its own check
+    assert cli.build_parser().parse_args(["walk", "--push", "-1,2", "--json"]).json
+
+
 # --- learn: folders in use, runs already there, CMA-ES options ---------------------------------
 
 
