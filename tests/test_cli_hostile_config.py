@@ -21,6 +21,11 @@ from _cli import assert_one_line_error, run_main
         ("[perturbations]\ncvar_alpha = 2\n", "perturbations.cvar_alpha must be in (0, 1]"),
         ("[metastability]\nheight = -1\n", "must be in (0, 0.1] m, got -1; e.g. 0.01 for +-1 cm (in [metastability] of "),
         ("[controller]\nspeed_rate = 0\n", "controller.speed_rate must be > 0, got 0.0 (in [controller] of "),
+        # fractions: a robot standing up counted as fallen at 0.000 s, a centre of pressure beyond the sole
+        ("[controller]\nfall_height_fraction = 5\n", "controller.fall_height_fraction is a fraction of the torso "
+         "COM's standing height, in (0, 1), got 5; at 1 or more a robot standing up counts as fallen (in [controller] of "),
+        ("[controller]\ncop_margin = 1.5\n", "controller.cop_margin is the fraction of the sole's heel and toe levers "
+         "the centre of pressure may use, in (0, 1], got 1.5; 1 lets it reach the sole's edge (in [controller] of "),
         ("[initial]\nspeed = nan\n", "initial.speed must be finite, got nan; give a finite decimal (in [initial] of "),
         ("[robot]\ntimestep = -1\n", "timestep must be > 0, got -1.0 (in [robot] of "),
         ("[episode]\nduration = 1e9\n", "more than the 600 s one episode may simulate"),

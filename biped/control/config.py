@@ -62,7 +62,7 @@ class ControllerConfig:
         "90 walked, flat for a median 73 %.",
     )
     cop_margin: float = setting(
-        0.8, unit="-", doc="Fraction of the heel and toe levers the centre of pressure may use (\"load\" bound)."
+        0.8, unit="-", doc="Fraction of the heel and toe levers the centre of pressure may use (\"load\" bound), in (0, 1]."
     )
     contact_threshold: float = setting(
         1.0, unit="N",
@@ -81,7 +81,7 @@ class ControllerConfig:
     fall_height_fraction: float = setting(
         0.7, unit="-",
         doc="Robot Falling, first test: the torso COM below this fraction of its standing height (0.66 m for "
-        "the default robot, so 0.46 m), lower than any knee bend seen in walking.",
+        "the default robot, so 0.46 m), lower than any knee bend seen in walking; in (0, 1).",
     )
     max_airborne_time: float = setting(
         0.03, unit="s",
@@ -468,6 +468,12 @@ class ControllerConfig:
             if value <= 0:
                 raise BipedError(f"controller.{field.name} must be > 0, got {value}")
             object.__setattr__(self, field.name, value)
+        if self.cop_margin > 1:
+            raise BipedError(f"controller.cop_margin is the fraction of the sole's heel and toe levers the centre of "
+                             f"pressure may use, in (0, 1], got {self.cop_margin:g}; 1 lets it reach the sole's edge")
+        if self.fall_height_fraction >= 1:
+            raise BipedError(f"controller.fall_height_fraction is a fraction of the torso COM's standing height, in "
+                             f"(0, 1), got {self.fall_height_fraction:g}; at 1 or more a robot standing up counts as fallen")
         if self.control_period > MAX_CONTROL_PERIOD:
             raise BipedError(
                 f"controller.control_period must be at most {MAX_CONTROL_PERIOD:g} s (the paper's is 0.003 s), "
