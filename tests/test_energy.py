@@ -9,7 +9,7 @@ import pytest
 from biped.robot.mjcf import build_model
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
-from biped.sim.energy import AUDIT_KEYS, mechanical_energy, replay_audit
+from biped.sim.energy import AUDIT_KEYS, energy_audit, mechanical_energy, replay_audit
 from biped.sim.initial import InitialCondition, apply_initial_condition
 from biped.sim.simulate import simulate
 
@@ -113,3 +113,54 @@ def test_mechanical_energy_is_kinetic_gravity_and_springs():
 
 def test_the_audit_is_the_same_in_both_record_modes():
     assert simulate("walker", record="fitness").summary == simulate("walker").summary
+
+
+def _hand_audit(push_tick):
+    """Two ticks of 0.1 s with two motors, one damped dof and the torso pushed (worked by hand below)."""
+    qpos, qvel = np.zeros((3, 9)), np.zeros((3, 9))
+    qpos[:, 3], qpos[:, 4] = [0.0, 0.1, 0.3], [0.0, -0.2, -0.2]  # the motors' angles
+    qpos[:, 0], qpos[:, 2] = [0.0, 0.1, 0.25], [0.0, 0.0, np.arcsin(0.5)]  # hip x and torso pitch
+    qvel[:, 3] = [1.0, 3.0, 1.0]
+    damping = np.zeros(9)
+    damping[3] = 0.5
+    return energy_audit(time=np.array([0.0, 0.1, 0.2]), qpos=qpos, qvel=qvel, torque=np.array([[2.0, 1.0], [-1.0, 5.0]]),
+                        motors=[3, 4], joints={"hip": [3], "knee": [4], "ankle": [5]}, damping=damping,
+                        push_tick=push_tick, push_force=10.0, torso_half_height=0.2, energy_start=1.0, energy_end=1.5)  # fmt: skip
+
+
+def test_the_audit_by_hand():
+    """Work 2 * 0.1 = 0.2 J driving, 1 * -0.2 + -1 * 0.2 = -0.4 J braking (5 N m over no motion: none); damping
+    0.5 (1 + 9) / 2 * 0.1 + 0.5 (9 + 1) / 2 * 0.1 = 0.5 J, all in the hip; the push of 10 N over tick 1 moves the
+    torso COM from 0.1 m to 0.25 + 0.2 sin(30 deg) = 0.35 m: 2.5 J; over tick 0 from 0 to 0.1 m: 1 J."""
+    a = _hand_audit(1)
+    assert a["motor_positive_J"] == pytest.approx(0.2) and a["motor_negative_J"] == pytest.approx(-0.4)
+    assert a["damping_J"] == pytest.approx(0.5) and a["damping_by_joint_J"] == pytest.approx({"hip": 0.5, "knee": 0.0, "ankle": 0.0})
+    assert a["push_J"] == pytest.approx(2.5) and a["mechanical_energy_change_J"] == 0.5
+    assert a["remainder_J"] == pytest.approx(0.2 - 0.4 + 2.5 - 0.5 - 0.5)
+    assert _hand_audit(0)["push_J"] == pytest.approx(1.0)  # a push in the first tick counts
+    for outside in (None, 2, -1):  # no push, or one past the record's last tick (the walk ended first)
+        assert _hand_audit(outside)["push_J"] == 0.0
+
+
+def test_replay_needs_a_full_record_that_did_not_diverge():
+    from types import SimpleNamespace
+
+    with pytest.raises(ValueError, match="needs a full record"):
+        replay_audit(SimpleNamespace(qpos=None, summary={"fall_reason": None}))  # record="fitness"
+    with pytest.raises(ValueError, match="did not diverge"):
+        replay_audit(SimpleNamespace(qpos=np.zeros((2, 9)), summary={"fall_reason": "diverged"}))
+
+
+def test_the_replay_leaves_a_live_episodes_world_alone():
+    """The replay builds its own model and data: an episode in progress on this thread's cached world
+    (the one simulate and the envs share) is not reset under it."""
+    from biped.control.config import ControllerConfig
+    from biped.sim.runtime import EpisodeRuntime
+
+    traj = simulate("walker", duration=0.3)
+    live = EpisodeRuntime(RobotSpec(), ControllerConfig(control_period=traj.info["control_period_s"]))
+    live.reset()
+    live.data.qpos[0] += 0.123  # somewhere no reset puts it
+    snapshot = live.data.qpos.copy()
+    replay_audit(traj)
+    np.testing.assert_array_equal(live.data.qpos, snapshot)

@@ -150,6 +150,8 @@ def test_the_flat_foot_is_the_support_foots_heel_and_toe():
 def test_touching_means_above_the_threshold():
     assert _quality([0], [[5.0, 5.0, 0, 0]])["foot_flat_fraction"] == 0.0  # at the threshold: not touching
     assert _quality([0], [[5.01, 5.01, 0, 0]])["foot_flat_fraction"] == 1.0
+    assert _quality([0], [[5.0, 5.01, 0, 0]])["foot_flat_fraction"] == 0.0  # the heel at it, the toe above
+    assert _quality([0], [[5.01, 5.0, 0, 0]])["foot_flat_fraction"] == 0.0  # the toe at it
 
 
 def test_the_saturated_fraction_is_the_clipped_ticks_share():
@@ -169,6 +171,9 @@ def test_joints_out_of_range_allow_the_soft_stops_tolerance():
     }
     q = _quality([0, 0], [[0, 0, 0, 0]] * 2, joints=joints)
     assert q["joints_out_of_range"] == ["past_low", "past_high"]  # in the order given
+    at = {"at_low": (np.array([low - RANGE_TOLERANCE, 0.0]), (low, high)),  # exactly the tolerance into a stop: in range
+          "at_high": (np.array([0.0, high + RANGE_TOLERANCE]), (low, high))}
+    assert _quality([0, 0], [[0, 0, 0, 0]] * 2, joints=at)["joints_out_of_range"] == []
 
 
 def test_an_empty_episode_has_neutral_quality():
