@@ -68,6 +68,22 @@ def test_floquet_one_sided_where_the_map_fails_and_failed_columns():
     assert math.isnan(res.max_multiplier)
 
 
+def test_a_one_sided_fit_has_its_standard_error_by_hand():
+    """P(x) = x (x + 1) / 2, undefined below 0, two multiples of a unit step: the line through
+    (0, 0), (1, 1), (2, 3) has slope 1.5, residuals 1/6, -1/3, 1/6, so an RMS misfit sqrt(1/18) and a
+    slope error sqrt((1/6) / (3 - 2) / 2) = sqrt(1/12) (t's mean is 1 here, not 0).  A central
+    difference missing one side has no spare sample: both are 0."""
+    res = fl.floquet(lambda x: None if x[0] < 0 else x * (x + 1) / 2, [0.0], [1.0], points=2)
+    assert res.jacobian[0, 0] == pytest.approx(1.5, abs=1e-12)
+    assert res.residual[0, 0] == pytest.approx(math.sqrt(1 / 18), rel=1e-12)
+    assert res.stderr[0, 0] == pytest.approx(math.sqrt(1 / 12), rel=1e-12)
+    res = fl.floquet(lambda x: None if x[0] < 0 else x * (x + 1) / 2, [0.0], [1.0])
+    assert res.jacobian[0, 0] == pytest.approx(1.0, abs=1e-12)  # (1 - 0) / (1 - 0), one-sided
+    assert (res.residual[0, 0], res.stderr[0, 0]) == (0.0, 0.0)
+    with pytest.raises(BipedError, match="shrink must be > 1, got 1"):
+        fl.floquet(lambda x: x, [0.0], [1.0], shrink=1.0)
+
+
 def test_floquet_retries_with_smaller_steps():
     a, b, x_star = _linear_map(_BLOCK)
     calls = []
@@ -107,6 +123,19 @@ def test_multiplier_interval_collapses_without_errors_and_widens_with_them():
     low, high = fl.multiplier_interval(noisy, seed=3)
     assert low < high and low < 1.0 and high > 0.8
     assert fl.multiplier_interval(noisy, seed=3) == (low, high)  # the seed decides
+
+
+def test_multiplier_interval_by_hand_and_none_without_a_jacobian():
+    """A 1 x 1 Jacobian 0.9 with standard error 0.1: the draws are |0.9 + 0.1 z| for the seed's normals z,
+    and the interval their central 68 %."""
+    one = fl.FloquetResult(np.array([[0.9]]), np.array([0.9 + 0j]), np.zeros((1, 1)), np.array([[0.1]]), (), 3)
+    z = np.random.default_rng(7).standard_normal((50, 1, 1))[:, 0, 0]
+    expected = np.percentile(np.abs(0.9 + 0.1 * z), [16, 84])
+    assert fl.multiplier_interval(one, seed=7, draws=50) == pytest.approx(tuple(expected), rel=1e-12)
+    empty = fl.principal_floquet(lambda x: x, np.zeros(2), np.zeros((5, 2)), min_spread=0.1).result  # no spread
+    assert empty.jacobian.shape == (0, 0) and fl.multiplier_interval(empty) is None
+    failed = fl.floquet(lambda x: None if x[0] else x, np.zeros(2), np.ones(2))  # column 0 failed: NaN
+    assert failed.failed == (0,) and fl.multiplier_interval(failed) is None
 
 
 # --- a damped oscillator sampled once per period -----------------------------------------
@@ -178,6 +207,8 @@ def test_convergence_needs_a_tail_and_treats_nan_as_outside():
     np.testing.assert_allclose(conv.distances[0], math.sqrt((2.0**2 + 0) / 2))
     assert conv.converged_step == 1
     assert fl.convergence(pts, [0, 0], scale, tolerance=0.5, min_tail=4).converged_step is None
+    assert fl.convergence(pts, [0, 0], scale, tolerance=0.5, min_tail=3).converged_step == 1  # 3 points from there: enough
+    assert fl.convergence([[2.0], [0.5]], [0.0], [1.0], tolerance=0.5).converged_step == 1  # at the tolerance: within it
     assert fl.convergence(np.vstack([pts, [np.nan, 0]]), [0, 0], scale, tolerance=0.5).converged_step is None
     assert not fl.convergence(np.zeros((0, 2)), [0, 0], scale, tolerance=0.5).converged
     with pytest.raises(BipedError, match="tolerance"):
@@ -200,6 +231,28 @@ def test_principal_floquet_finds_the_multipliers_of_the_directions_the_cloud_spa
     np.testing.assert_allclose(res.result.multipliers, [0.9, -0.5], atol=1e-9)
     mode = res.mode(0)
     assert mode[0] == pytest.approx(1.0) and np.allclose(mode[1:], 0, atol=1e-9)
+
+
+def test_principal_directions_spreads_steps_and_modes_by_hand():
+    """A cloud around (5, 0) at 5 - 0.1, 5, 5 + 0.1 along x: one direction, x, of standard deviation 0.1
+    (the sample's, over k - 1 = 2), y pinned; the slope is fitted at +-0.1 .. +-0.4 (step 1, 4 points)."""
+    a = np.array([[0.5, 0.0], [0.0, 0.2]])
+    calls = []
+
+    def linear(x):
+        calls.append(x)
+        return a @ (x - [5.0, 0.0]) + [5.0, 0.0]
+
+    res = fl.principal_floquet(linear, [5.0, 0.0], [[4.9, 0.0], [5.0, 0.0], [5.1, 0.0]], min_spread=0.01)
+    assert res.pinned == 1 and res.spreads == pytest.approx([0.1], rel=1e-12)
+    assert abs(res.directions[0, 0]) == pytest.approx(1.0) and res.result.multipliers == pytest.approx([0.5])
+    assert max(abs(x[0] - 5.0) for x in calls) == pytest.approx(0.4, rel=1e-12)
+    # a mode with two components: A's eigenvector (1, 0.5) of 0.9, scaled to its largest component +1
+    s = np.array([[1.0, 0.0], [0.5, 1.0]])
+    b = s @ np.diag([0.9, 0.2]) @ np.linalg.inv(s)
+    cloud = np.random.default_rng(4).standard_normal((20, 2))
+    mode = fl.principal_floquet(lambda x: b @ x, np.zeros(2), cloud, min_spread=1e-3).mode(0)
+    np.testing.assert_allclose(mode, [1.0, 0.5], atol=1e-9)
 
 
 # --- the biped's section ---------------------------------------------------------------
