@@ -51,6 +51,26 @@ def test_the_modulator_moves_kpo_by_the_step_that_just_ended_from_the_second_exc
     assert m.durations == [] and m.last is None
 
 
+def test_the_floor_is_kpo_itself_after_an_offset_and_a_fresh_modulator_knows_no_step():
+    """Two slow steps in a row: the second's -8 (the limit) is bounded by kpo 14 itself (14 - 8 = 6), not by
+    the 8 the first offset left in params; and a modulator never reset sees no step before its first exchange."""
+    params0 = np.zeros(PARAMS.size)
+    params0[KPO] = 14.0
+    params = params0.copy()
+    m = PushOffStepModulator(**LAW)
+    m.reset(params0)
+    for tick, time in ((100, 0.30), (353, 1.06), (653, 1.96)):  # steps of 0.76 s (-6) and 0.90 s (-8)
+        m.at_exchange(np.zeros(22), params)
+        m.at_tick(tick, time, params)
+    assert params[KPO] == pytest.approx(6.0, abs=1e-12)
+    fresh, params = PushOffStepModulator(**LAW), params0.copy()
+    fresh.at_tick(0, 0.0, params)  # a tick before any exchange: nothing is pending
+    assert fresh.last is None and np.array_equal(params, params0)
+    fresh.at_exchange(np.zeros(22), params)
+    fresh.at_tick(100, 0.30, params)  # the first exchange: still no step before it
+    assert fresh.durations == [] and fresh.last == 0.30 and np.array_equal(params, params0)
+
+
 def test_off_is_no_modulator_and_leaves_the_fields_out_of_the_table():
     config = ControllerConfig()
     assert push_off_step_modulator(config) is None
