@@ -140,6 +140,63 @@ def test_evaluating_ahead_changes_nothing_but_the_batches():
     assert all(ahead_store.lookup(x) == v for x, v in plain.history)
 
 
+def test_guesses_are_evaluated_ahead_only_when_new_and_only_while_a_batch_waits():
+    """The ledger's evaluating ahead step by step: a guess already in the batch, in the run, in the store or
+    already evaluated ahead is not evaluated again; a batch with nothing to evaluate (all from memory) waits
+    for nothing, so nothing is evaluated ahead; nor is anything with no idle worker."""
+    store = loop.MemoryStore()
+    store.add(np.array([7.0]), 7.0)
+    ev = Counter()
+    ledger = loop.Ledger(evaluate=ev, max_evals=20, to_item=lambda x: x, value=float, store=store)
+    guesses = lambda *points: (lambda n: [np.array([p]) for p in points])  # noqa: E731 (the n asked for is ignored)
+    b = lambda x: x.tobytes()  # noqa: E731
+    ledger.run_batch([np.array([1.0])])
+    values, _, complete = ledger.run_batch([np.array([2.0])], speculate=guesses(2.0, 1.0, 7.0, 3.0, 3.0, 4.0), workers=4)
+    assert complete and values == [2.0]
+    assert ev.items == [b(np.array([v])) for v in (1.0, 2.0, 3.0, 4.0)] and ledger.ahead_evaluated == 2
+    values, _, _ = ledger.run_batch([np.array([3.0]), np.array([5.0])], speculate=guesses(4.0, 6.0), workers=3)
+    assert values == [3.0, 5.0] and ev.items[4:] == [b(np.array([5.0])), b(np.array([6.0]))]  # 4.0 was ahead already
+    assert ledger.ahead_used == 1
+    values, _, _ = ledger.run_batch([np.array([4.0]), np.array([1.0])], speculate=guesses(8.0), workers=3)
+    assert values == [4.0, 1.0] and len(ev.items) == 6  # all from memory: no guess evaluated
+    ledger.run_batch([np.array([10.0]), np.array([11.0])], speculate=guesses(9.0, 12.0), workers=1)  # no idle worker
+    assert ev.items[6:] == [b(np.array([10.0])), b(np.array([11.0]))] and ledger.ahead_evaluated == 3
+
+
+def test_a_guess_still_running_in_the_background_keeps_its_worker_busy():
+    submitted = []
+
+    class Running:
+        def __init__(self, items):
+            submitted.extend(float(i[0]) for i in items)
+            self.items = list(items)
+
+        def done(self):
+            return False
+
+        def result(self):
+            return [float(i[0]) for i in self.items]
+
+    ledger = loop.Ledger(evaluate=Counter(), max_evals=20, to_item=lambda x: x, value=float)
+    ledger.run_batch([np.array([20.0])], speculate=lambda n: [np.array([21.0]), np.array([22.0])], submit=Running, workers=2)
+    assert submitted == [21.0]  # one idle worker: one guess
+    ledger.run_batch([np.array([30.0])], speculate=lambda n: [np.array([31.0])], submit=Running, workers=2)
+    assert submitted == [21.0]  # one worker on 30, the other still on 21: none idle
+    values, _, _ = ledger.run_batch([np.array([21.0])], submit=Running, workers=2)
+    assert values == [21.0] and ledger.ahead_used == 1
+
+
+def test_the_callback_sees_a_running_result_and_history_points_are_read_only():
+    seen = []
+    result = loop.run(Scripted([[[3.0]], [[2.0]]]), Counter(), max_evals=9,
+                      callback=lambda r: seen.append((r.success, r.message)))  # fmt: skip
+    assert seen == [(False, "running")] * 2 and result.success and result.message == "script done"
+    with pytest.raises(ValueError, match="read-only"):
+        result.history[0][0][0] = 5.0  # a memoised point cannot change under its key
+    one = loop.run(Scripted([[[3.0]], [[2.0]]]), Counter(), max_evals=1)  # a budget of 1: the start alone
+    assert one.nfev == 1 and one.x[0] == 3.0 and not one.success
+
+
 class Later:
     """A background evaluation that runs only when its result is asked for (or never)."""
 
