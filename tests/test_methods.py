@@ -150,6 +150,8 @@ def test_nan_counts_as_infinity():
         (dict(options={"popsize": 1}, method="cma"), "popsize"),
         (dict(options={"distribution": "cauchy"}, method="random"), "gaussian, uniform"),
         (dict(options={"d": 2.0}, method="powell"), "d must be in (0, 1)"),
+        (dict(options={"d": True}, method="powell"), "option 'd' of method 'powell' must be a number, got True"),
+        (dict(options={"d": "0.1"}, method="powell"), "option 'd' of method 'powell' must be a number, got '0.1'"),
         (dict(options={"initial_step": 0.0}, method="nelder-mead"), "initial_step"),
         (dict(seed=-1), "seed"),
         (dict(options=[("d", 0.1)]), "mapping"),
