@@ -379,6 +379,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
         episode = dataclasses.replace(episode, **changes)
     sim = _with_speed(dataclasses.replace(sim, episode=episode), args.speed)  # checks the push and the robot too
     sim = _with_terrain(sim, args.floor_step, args.rough)
+    _note_friction_cone("biped walk", sim.robot)
     if args.out is not None and not args.no_animation:
         from biped.viz.animation import check_gif_length  # matplotlib: only imported when drawing
 
@@ -540,6 +541,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
         out = Path(args.out or "runs/learn")
         _check_folder(out, "--out", must_exist=False, fix="give a folder (it is created if missing)")
     sim, fitness_config = experiment.sim, experiment.fitness
+    _note_friction_cone("biped learn", sim.robot, sim.perturbations.frictions)
 
     def on_start(report) -> None:
         if not args.quiet:
@@ -620,6 +622,17 @@ def _refuse_divergence(summary: dict[str, Any], info: dict[str, Any], gains, sim
                "or take a smaller [robot] timestep")  # fmt: skip
     where = f"; what it simulated is in {kept}/" if kept is not None else ""
     raise BipedError(f"the simulation diverged: {what}{where}; {fix}")
+
+
+def _note_friction_cone(prog: str, robot, frictions=()) -> None:
+    """One ``note:`` line on stderr when a friction the command walks passes FRICTION_NOTE under the pyramidal cone."""
+    from biped.robot.spec import FRICTION_NOTE
+
+    top = max((robot.friction, *frictions))
+    if robot.friction_cone == "pyramidal" and top > FRICTION_NOTE:
+        print(f"{prog}: note: a friction of {top:g} under MuJoCo's pyramidal friction cone also softens the contact, "
+              f"which changes the walk beyond about {FRICTION_NOTE:g}; [robot] friction_cone = \"elliptic\" changes the "
+              "friction alone", file=sys.stderr)  # fmt: skip
 
 
 def _changed_robot_values(robot, gains_source: str | None) -> list[str]:
@@ -798,6 +811,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         sim = dataclasses.replace(sim, controller=dataclasses.replace(sim.controller, speed=args.speed, speed_kp=0.0,
                                                                       speed_ki=0.0, speed_start=_MAX_START))  # fmt: skip
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated
+    _note_friction_cone("biped analyze", sim.robot)
     duration = _episode_duration(args.duration, ANALYSIS_DURATION, sim)
     if args.design_step_feedback is not None:
         return _design_step_feedback(args, gains, sim, duration)
@@ -869,6 +883,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     if args.mfpt_only:
         grid = _without_axes(args, grid)
     sampling = _sampling_config(args, config.sampling)
+    _note_friction_cone("biped robustness", sim.robot, grid.frictions if sampling is None else sampling.frictions)
     if sampling is not None:
         return _robustness_sampled(args, gains, sim, sampling, duration, mfpt)
     if args.speeds:

@@ -142,6 +142,27 @@ def test_a_list_that_starts_with_a_negative_number_is_a_value_not_an_option():
     assert cli.build_parser().parse_args(["walk", "--push", "-1,2", "--json"]).json
 
 
+_FRICTION_NOTE = ("note: a friction of {f} under MuJoCo's pyramidal friction cone also softens the contact, which "
+                  "changes the walk beyond about 2; [robot] friction_cone = \"elliptic\" changes the friction alone")
+
+
+@pytest.mark.parametrize("command, toml, friction", [
+    (("walk", "--duration", "0.1"), "[robot]\nfriction = 5\n", "5"),
+    (("walk", "--duration", "0.1"), "[robot]\nfriction = 5\nfriction_cone = \"elliptic\"\n", None),
+    (("walk", "--duration", "0.1"), "[robot]\nfriction = 2\n", None),  # the referee's top value: no note
+    (("robustness", "--executor", "serial", "--duration", "0.1", "--frictions", "0.8,3", *(f"--{axis}=none" for axis in (
+        "slopes", "mass-changes", "torso-mass-changes", "start-speeds", "motor-strength-changes", "push-impulses",
+        "floor-steps", "rough-heights", "commanded-speeds"))), "", "3"),
+], ids=["pyramid 5", "elliptic 5", "pyramid 2", "grid 3"])
+def test_a_friction_where_the_pyramidal_cone_changes_the_walk_is_one_note(command, toml, friction, tmp_path, capfd):
+    path = tmp_path / "c.toml"
+    path.write_text(toml)
+    proc = run_main(capfd, *command, "--config", path)
+    assert proc.returncode == 0, proc.stderr
+    note = f"biped {command[0]}: " + _FRICTION_NOTE.format(f=friction)
+    assert proc.stderr == (note + "\n" if friction else ""), proc.stderr
+
+
 # --- learn: folders in use, runs already there, CMA-ES options ---------------------------------
 
 

@@ -100,3 +100,25 @@ def test_each_motor_torque_is_exactly_its_joints_generalised_force(motor, joint)
     expected = np.zeros(m.nv)
     expected[m.jnt_dofadr[m.joint(joint).id]] = -1.25
     np.testing.assert_array_equal(d.qfrc_actuator, expected)
+
+
+def test_under_the_elliptic_cone_friction_far_above_need_leaves_a_walk_alone_and_the_pyramid_softens_the_contact():
+    """MuJoCo's pyramidal cone mixes the normal and friction directions (issue 1649): robust, 2 s on ground of
+    friction 20, falls within its first step under it; under the elliptic cone it walks within 1 % of friction 0.8
+    (measured: 1.164 and 1.154 m; pyramid at 0.8 1.155 m, at 20 a fall at 0.03 s)."""
+    import dataclasses
+
+    from biped import load_gains, simulate
+    from biped.sim.config import SimConfig
+
+    gains = load_gains("robust")
+    sim = SimConfig.for_gains(gains)
+
+    def distance(friction, cone):
+        spec = dataclasses.replace(sim.robot, friction=friction, friction_cone=cone)
+        s = simulate(gains, duration=2.0, spec=spec, controller=sim.controller, initial=sim.initial).summary
+        return None if s["fell"] else s["distance_m"]
+
+    assert distance(20.0, "pyramidal") is None
+    low, high = distance(0.8, "elliptic"), distance(20.0, "elliptic")
+    assert low > 1.0 and high == pytest.approx(low, rel=0.01)

@@ -65,3 +65,20 @@ def test_from_mapping():
         RobotSpec.from_mapping({"knee_dampign": 1.0})
     with pytest.raises(BipedError, match="inertia must be"):
         RobotSpec.from_mapping({"inertia": "cad"})
+
+
+def test_the_friction_cone_is_mujocos_and_the_default_leaves_the_model_and_the_spec_as_they_were():
+    from biped.robot.mjcf import build_model, mjcf
+
+    with pytest.raises(BipedError, match="RobotSpec.friction_cone must be one of 'pyramidal', 'elliptic', got 'round'"):
+        RobotSpec(friction_cone="round")
+    with pytest.raises(BipedError, match="friction_cone must be one of .* got 1"):
+        RobotSpec.from_mapping({"friction_cone": 1})
+    default, elliptic = RobotSpec(), RobotSpec.from_mapping({"friction_cone": "elliptic"})
+    assert "cone=" not in mjcf(default) and "friction_cone" not in default.to_dict()  # journals keep their identity
+    assert ' cone="elliptic"' in mjcf(elliptic) and elliptic.to_dict()["friction_cone"] == "elliptic"
+    import mujoco
+
+    assert build_model(elliptic).opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    assert build_model(default).opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    assert RobotSpec.from_mapping(elliptic.to_dict()) == elliptic

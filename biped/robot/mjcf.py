@@ -133,9 +133,10 @@ def mjcf(spec: RobotSpec | None = None, ground=None) -> str:
         for side in SIDES
         for point in ("heel", "toe")
     )
+    cone = "" if s.friction_cone == "pyramidal" else f' cone="{s.friction_cone}"'  # MuJoCo's default: as before
     return f"""<mujoco model="biped">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{s.timestep}" gravity="0 0 {-s.gravity}" integrator="implicitfast"/>
+  <option timestep="{s.timestep}" gravity="0 0 {-s.gravity}" integrator="implicitfast"{cone}/>
   <size memory="2M"/>
   <visual>
     <global offwidth="960" offheight="540"/>

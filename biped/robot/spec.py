@@ -32,6 +32,12 @@ _MAX_TORQUE = 1e4  # N m; MuJoCo rejects (zeroes) controls above 1e10, and no mo
 #: m, the longest length of any part (a field in m): 40 times the paper's leg.  A shank of 250 (mm meant)
 #: or 1e6 m was simulated as given: a leg a thousand kilometres long stands for the 0.3 s a walk lasts.
 MAX_LENGTH = 10.0
+#: MuJoCo's friction cones (``<option cone=...>``), the default first.
+FRICTION_CONES = ("pyramidal", "elliptic")
+#: The friction coefficient past which the commands note that the pyramidal cone changes the walk:
+#: robust's 20 s walk loses 0.6 % of its distance at 2 against 0.8, 4 % at 4, and falls at 5
+#: (``python benchmarks/friction_cone.py``); the referee's friction axis ends at 2.
+FRICTION_NOTE = 2.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -114,6 +120,14 @@ class RobotSpec:
 
     # --- ground and numerics ----------------------------------------------
     friction: float = setting(0.8, unit="-", doc="Sliding friction coefficient, rubber on floor.")
+    friction_cone: str = setting(
+        "pyramidal", unit="",
+        doc='MuJoCo\'s friction cone: "pyramidal" (MuJoCo\'s default, every shipped result) or "elliptic". A pyramidal '
+        "cone's edges mix the contact's normal and friction directions, so a larger friction coefficient also softens "
+        "the contact (MuJoCo issue 1649): robust's 20 s walk covers 13.05 m at friction 0.8, 12.97 at 2, 12.52 at 4 and "
+        "falls at 5; with \"elliptic\" it covers 13.05-13.10 m from 0.5 to 20 (`python benchmarks/friction_cone.py`). "
+        'Take "elliptic" to study friction beyond about 2.',
+    )
     contact_timeconst: float = setting(
         0.005, unit="s",
         doc="Contact stiffness as MuJoCo's solref time constant: a stiff contact; 5 ms is five physics steps, "
@@ -126,7 +140,12 @@ class RobotSpec:
     gravity: float = setting(GRAVITY, unit="m/s^2", doc="Gravitational acceleration.")
 
     def __post_init__(self):
+        if self.friction_cone not in FRICTION_CONES:
+            raise BipedError(f"RobotSpec.friction_cone must be one of {', '.join(map(repr, FRICTION_CONES))}, "
+                             f"got {self.friction_cone!r}")
         for field in dataclasses.fields(self):
+            if field.name == "friction_cone":
+                continue
             value = getattr(self, field.name)
             if isinstance(value, tuple):
                 if len(value) != 2:
@@ -222,10 +241,13 @@ class RobotSpec:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """The spec as a JSON-ready mapping (tuples become lists)."""
+        """The spec as a JSON-ready mapping (tuples become lists; ``friction_cone`` only when it is not
+        the default "pyramidal", so a run journalled before it existed keeps its identity)."""
         out = {}
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
+            if field.name == "friction_cone" and value == FRICTION_CONES[0]:
+                continue
             out[field.name] = list(value) if isinstance(value, tuple) else value
         return out
 
