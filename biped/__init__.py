@@ -73,7 +73,16 @@ __all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> Any:
-    """Imports a public name on first use and keeps it (PEP 562)."""
+    """Imports a public name on first use and keeps it (PEP 562); ``__version__`` is the installed package's."""
+    if name == "__version__":
+        from importlib import metadata
+
+        try:
+            value = metadata.version("biped")
+        except metadata.PackageNotFoundError:  # a source tree on sys.path, never installed
+            value = "unknown"
+        globals()[name] = value
+        return value
     try:
         module, attribute = _EXPORTS[name]
     except KeyError:
@@ -84,7 +93,11 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    """The public names, the submodules already imported and the module's dunders (what a shell
+    completes ``biped.`` with), not this file's own helpers (``importlib``, ``Any``, ``annotations``)."""
+    loaded = {name for name, value in globals().items() if isinstance(value, type(_gl)) and name != "importlib"
+              and not name.startswith("_")}  # fmt: skip
+    return sorted(set(__all__) | loaded | {name for name in globals() if name.startswith("__")} | {"__version__"})
 
 
 if TYPE_CHECKING:  # for type checkers and IDEs, which do not run __getattr__

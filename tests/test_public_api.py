@@ -39,6 +39,12 @@ def test_all_is_sorted_and_every_name_resolves():
     for name in biped.__all__:
         assert getattr(biped, name) is not None, name
     assert set(biped.__all__) <= set(dir(biped))
+    # what a shell completes "biped." with: no helper of the package's own __init__
+    assert not {"Any", "TYPE_CHECKING", "annotations", "importlib", "types"} & set(dir(biped))
+    assert {"__version__", "robot"} <= set(dir(biped))  # a dunder, and a submodule already imported
+    from importlib import metadata
+
+    assert biped.__version__ == metadata.version("biped")  # as cma.__version__, mujoco.__version__
 
 
 @pytest.mark.parametrize("name", biped.__all__)
