@@ -67,3 +67,16 @@ def test_missing_file_and_broken_json(tmp_path):
     (tmp_path / "broken.json").write_text("{kp1: 1")
     with pytest.raises(BipedError, match="not valid JSON"):
         load_gains(tmp_path / "broken.json")
+
+
+@pytest.mark.parametrize("value, line", [
+    ({"kp1": 1.0}, "gains must be a Gains, a gain set's name or a JSON file's path, got dict {'kp1': 1.0}; build them "
+                   "with Gains.from_mapping({...}) (all 13 gains)"),
+    (None, "gains must be a Gains, a gain set's name or a JSON file's path, got NoneType None"),
+    (3, "gains must be a Gains, a gain set's name or a JSON file's path, got int 3"),
+])
+def test_what_is_neither_gains_nor_a_name_nor_a_path_is_named_by_its_type(value, line):
+    # str() of it was read as a name: "no gains named \"{'kp1': 1.0}\" and no such file"
+    with pytest.raises(BipedError) as error:
+        load_gains(value)
+    assert str(error.value) == line

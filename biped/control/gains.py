@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -157,6 +158,10 @@ def load_gain_set(name_or_path: str | Path | Gains | GainSet) -> GainSet:
         return name_or_path
     if isinstance(name_or_path, Gains):
         return GainSet(name_or_path, name_or_path.settings, "gains")
+    if not isinstance(name_or_path, (str, os.PathLike)):  # str() of a dict or None was read as a name
+        fix = "; build them with Gains.from_mapping({...}) (all 13 gains)" if isinstance(name_or_path, Mapping) else ""
+        raise BipedError(f"gains must be a Gains, a gain set's name or a JSON file's path, got "
+                         f"{type(name_or_path).__name__} {name_or_path!r:.80}{fix}")
     text_name = str(name_or_path)
     shipped = named_sets()
     if not text_name.strip():
