@@ -64,6 +64,7 @@ def test_no_step_at_risk_says_so():
     assert math.isnan(e.estimate) and e.steps == 0 and e.start_falls == 2
     assert str(e).startswith("MFPT unknown: no step at risk (2 walks, 0 falls")
     assert e.to_dict()["estimate"] is None
+    assert not e.lower_bound_only and e.to_dict()["lower_bound_only"] is False  # no fall, but no step either: no bound
 
 
 def test_printed_ends_round_outward():
@@ -153,6 +154,10 @@ def test_the_constant_hazard_test_by_hand():
     assert t.p_value == pytest.approx(binomtest(2, 3, 20 / 39).pvalue)
     assert str(t) == "constant hazard: falls per step 2/20 in steps 1-6 at risk, 1/19 after; p = 1"
     assert ms.constant_hazard_test([5, 9], [False, False]).p_value == 1.0
+    # trials 3, 6, 5: at risk 3, 3, 3, 2, 2, 1, cumulative 3, 6, 9 ...: half of 14 at step 3, where the first
+    # walk falls: a fall on the split step is an early one (steps 1 .. c)
+    t = ms.constant_hazard_test([2, 5, 5], [True, True, False])
+    assert (t.split, t.early_falls, t.early_steps, t.late_falls, t.late_steps) == (3, 1, 9, 1, 5)
 
 
 def test_the_constant_hazard_test_holds_its_level_and_finds_a_start_transient():
@@ -243,6 +248,9 @@ def test_a_chain_that_never_falls_is_refused():
         ms.mfpt_of_chain([[1.0, 0.0], [0.0, 0.5]])
     with pytest.raises(BipedError, match="rows sum to <= 1"):
         ms.mfpt_of_chain([[0.7, 0.7], [0.0, 0.5]])
+    for shape in ([[0.5, 0.2]], np.zeros((0, 0)), [0.5]):  # not square, empty, 1-D
+        with pytest.raises(BipedError, match="Q must be a square"):
+            ms.mfpt_of_chain(shape)
     with pytest.raises(BipedError, match="probabilities >= 0"):  # rows that sum to <= 1 through a negative entry
         ms.mfpt_of_chain([[0.5, -0.1], [0.0, 0.5]])
     with pytest.raises(BipedError, match="probabilities >= 0"):
