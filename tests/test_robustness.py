@@ -184,3 +184,48 @@ def test_a_grid_of_more_than_20000_cases_is_refused_and_an_empty_one_stays_empty
     assert rb.Grid().size == 413
     empty = rb.Grid(**{a.key: () for a in rb._GRID_AXES})
     assert empty.size == 0 and empty  # truthy: robustness(grid=empty) walks the nominal only, not Grid()
+
+
+def test_the_push_at_every_phase_is_the_smallest_forward_and_the_backward_nearest_zero():
+    """The referee's headline (target 3's '+2 / -3.5 N s at every phase'): a push of that size survives
+    wherever in the step it comes, so it is the weakest phase's, not the strongest's."""
+    phases = [{"forward": 2.0, "backward": -3.5}, {"forward": 3.0, "backward": -5.0}, {"forward": 2.5, "backward": -4.0}]
+    assert rb._at_every_phase(phases) == {"forward": 2.0, "backward": -3.5}
+    assert rb._at_every_phase([{"forward": None, "backward": -1.0}] * 2) == {"forward": None, "backward": -1.0}
+
+
+def test_pushes_are_placed_at_their_phase_of_the_step_and_a_walk_too_short_for_the_step_gets_a_note():
+    nominal = simulate("walker", duration=4.0, record="fitness").exchange_states  # 6 exchanges, 0.342 ... 3.582 s
+    result = rb.robustness("walker", duration=4.0, grid=grid(push_impulses=(0.0,), push_phases=(0.5,), push_step=2),
+                           executor="serial")  # fmt: skip
+    (case, _), = result.cases
+    assert case.time == pytest.approx(nominal[2].time + 0.5 * (nominal[3].time - nominal[2].time))  # mid-step 2
+    assert result.push_times == {"0.5": case.time} and result.note == ""
+    # step 5 needs exchanges 5 and 6: this walk has exchanges 0-5, so no pushes, and a note says why
+    short = rb.robustness("walker", duration=4.0, grid=grid(push_impulses=(1.0,), push_phases=(0.0,),
+                                                             push_step=len(nominal) - 1), executor="serial")  # fmt: skip
+    assert short.cases == [] and short.push_times == {} and short.pushes == {}
+    assert short.note == "no pushes: the unperturbed walk has 6 support exchanges, and pushes are placed in step 5 (it needs 7)"
+
+
+def test_floor_steps_at_every_phase_and_rough_ground_on_every_seed_but_their_nominal_once():
+    """A floor step is walked at every phase and survives if it survives at all of them; rough ground is walked
+    on every seed; the nominal value of each (0) is the one unperturbed walk.  No pushes: no push times."""
+    result = rb.robustness("walker", duration=4.0, grid=grid(floor_steps=(0.001,), rough_heights=(0.001,),
+                           rough_seeds=(1, 2), push_phases=(0.0, 0.5), push_step=2), executor="serial")  # fmt: skip
+    cases = sorted((c.kind, c.value, c.phase, c.seed) for c, _ in result.cases)
+    assert cases == [("floor_step", 0.0, None, None), ("floor_step", 0.001, 0.0, None), ("floor_step", 0.001, 0.5, None),
+                     ("rough", 0.0, None, None), ("rough", 0.001, None, 1), ("rough", 0.001, None, 2)]
+    assert all(r["survived"] for _, r in result.cases)  # a millimetre is nothing to walker
+    assert result.survived("floor_step") == ([0.0, 0.001], [True, True])
+    assert result.survived("rough") == ([0.0, 0.001], [True, True])
+    assert result.push_times == {} and result.grid["push"] == [] and result.note == ""
+
+
+def test_the_report_lists_survivors_outside_the_range_around_the_nominal():
+    cases = [(rb.Case("slope", v), {"survived": ok}) for v, ok in ((-6.0, True), (-3.0, False), (0.0, True), (3.0, True))]
+    result = rb.RobustnessResult(nominal={"survived": True, "steps": 9, "distance_m": 5.0}, cases=cases, push_times={},
+                                 pushes={}, ranges={"slope": [0.0, 3.0]}, grid={}, duration=4.0)  # fmt: skip
+    assert "  slope               0 .. 3 degrees   (3 of 4 survive; outside it also -6)" in rb.format_report(result)
+    result.ranges["slope"] = None  # the nominal walk fell: every survivor is outside
+    assert "none (the nominal walk does not survive)   (3 of 4 survive; outside it also -6, 0, 3)" in rb.format_report(result)

@@ -287,6 +287,16 @@ def _largest_push(impulses: Sequence[float], ok: Sequence[bool], sign: float) ->
     return float(sign * best) + 0.0  # no -0.0
 
 
+def _at_every_phase(phases: Sequence[dict[str, float | None]]) -> dict[str, float | None]:
+    """The largest push survived at every phase (each phase's :func:`_largest_push` in both directions):
+    the smallest forward one and the backward one nearest zero, None for a direction not tried (every
+    phase has the same impulses, so a direction is tried at all of them or at none)."""
+    return {
+        "forward": None if phases[0]["forward"] is None else min(p["forward"] for p in phases),
+        "backward": None if phases[0]["backward"] is None else max(p["backward"] for p in phases),
+    }
+
+
 def robustness(
     gains: Gains | str,
     *,
@@ -385,11 +395,7 @@ def robustness(
         imp, ph, table = out.push_matrix()
         for row, phase in zip(table, ph):
             out.pushes[f"{phase:g}"] = {"forward": _largest_push(imp, row, 1.0), "backward": _largest_push(imp, row, -1.0)}
-        phases = list(out.pushes.values())  # every phase has the same impulses: all None or none
-        out.pushes["overall"] = {
-            "forward": None if phases[0]["forward"] is None else min(p["forward"] for p in phases),
-            "backward": None if phases[0]["backward"] is None else max(p["backward"] for p in phases),
-        }
+        out.pushes["overall"] = _at_every_phase(list(out.pushes.values()))
     for kind, nominal_value in nominals.items():
         values, ok = out.survived(kind)
         if values:
