@@ -227,6 +227,37 @@ def test_breakdown_counts_halves_by_hand_and_the_clearest_difference_hurts_most(
     assert f["slope off nominal"]["fisher_p"] is None and f["slope off nominal"]["difference"] is None  # an empty half
 
 
+def test_breakdown_of_pushes_and_ranges_at_or_around_nominal_by_hand():
+    """A zero-width range has no row; a range with nominal at an end has no "off nominal" row; friction's
+    0.5-1.2 around 0.8 parts at half its larger distance (0.4 / 2); the push step parts at the middle of
+    push_steps (7.5); a value at the split is in the upper half; a sample whose push was not placed (or
+    not known placed) is in no push row; the smallest p hurts most."""
+    from biped.experiments.sampling import Sample, breakdown, hurts_most
+
+    c = SamplingConfig(**{**OFF, "push_impulses": (2.5, 4.0), "slopes": (1.0, 1.0), "frictions": (0.5, 1.2),
+                          "mass_changes": (0.0, 20.0), "motor_strength_changes": (-20.0, 0.0)})  # fmt: skip
+    rows = [  # push, (k, phase), friction, mass, motor, result
+        (3.0, (5, 0.2), 0.85, 5.0, -10.0, {"survived": True, "push_placed": True}),
+        (-3.5, (10, 0.5), 1.1, 15.0, -5.0, {"survived": False, "push_placed": True}),
+        (4.0, (7, 0.9), 0.5, 5.0, -15.0, {"survived": False, "push_placed": False}),
+        (-2.6, (8, 0.1), 0.8, 15.0, -20.0, {"survived": True}),
+    ]
+    samples = [(Sample(i, {"slope": 1.0, "friction": fr, "mass": m, "motor_strength": ms, "push": push}, at), res)
+               for i, (push, at, fr, m, ms, res) in enumerate(rows)]  # fmt: skip
+    f = breakdown(c, samples, {"slope": 0.0, "friction": 0.8, "mass": 0.0, "motor_strength": 0.0})
+    assert "slope" not in f and "mass off nominal" not in f and "motor_strength off nominal" not in f
+    off = f["friction off nominal"]
+    assert (off["split"], off["range"], off["lower"]["half"]) == (pytest.approx(0.2), [0.0, pytest.approx(0.4)], "within 0.2 of 0.8")
+    assert [(off[h]["n"], off[h]["survived"]) for h in ("lower", "upper")] == [(2, 2), (2, 0)]  # 0.85 and 0.8 within
+    assert f["push step"]["split"] == 7.5 and f["push step"]["range"] == [5, 10]
+    for name in ("push magnitude", "push direction", "push phase", "push step"):  # the first two samples alone
+        assert f[name]["lower"]["n"] + f[name]["upper"]["n"] == 2, name
+    assert f["push phase"]["upper"] == {"half": "phase >= 0.5", "n": 1, "survived": 0, "fraction": 0.0}  # at 0.5
+    assert f["friction"]["upper"]["n"] == 2  # 0.85, at the midpoint, and 1.1
+    assert off["fisher_p"] == pytest.approx(1 / 3) and f["push phase"]["fisher_p"] == 1.0
+    assert hurts_most(f) == ("friction off nominal", "upper")
+
+
 def test_a_sample_whose_push_cannot_be_placed_is_its_walk_without_it():
     from biped.experiments.robustness import outcome
 
@@ -255,6 +286,10 @@ def test_a_zero_push_magnitude_is_allowed_and_pushes_nothing():
     c = SamplingConfig(samples=3, **{**OFF, "push_impulses": (0.0, 0.0)})
     assert c.push_impulses == (0.0, 0.0)
     assert all(s.values == {} and s.push_at is None for s in draw(c))
+    flat = draw(SamplingConfig(samples=3, **{**OFF, "rough_heights": (0.0, 0.0)}))  # a rough height of 0 is no rough ground
+    assert all(s.values == {} and s.rough_seed is None for s in flat)
+    with pytest.raises(BipedError, match="duration must be > 0 s, got 0"):
+        sampled("robust-step", SamplingConfig(samples=1, **OFF), duration=0.0, executor="serial")
     assert SamplingConfig(push_impulses=(0.0, 3.0)).push_impulses == (0.0, 3.0)
 
 
@@ -268,8 +303,10 @@ def test_format_lists_each_failed_sample_with_its_fall_reason():
                            1, (0.01, 0.9), {})  # fmt: skip
     text = format_sampled(result)
     assert "1 of 3 survive (33.3 %)" in text
-    assert "#0    torso fell at 1.25 s: slope +2" in text
-    assert "#1    stopped at 20.00 s:  (push not placed" in text and "#2" not in text
+    assert "#0    torso fell at 1.25 s: slope +2\n" in text  # no push: nothing said of its placing
+    assert "#1    stopped at 20.00 s:  (push not placed" in text and "#2" not in text and "more" not in text
+    assert "more" not in format_sampled(result, failures=2)  # as many failures as listed: none left out
+    assert format_sampled(result, failures=1).endswith("    ... and 1 more")
 
 
 @pytest.mark.parametrize("samples", [10_001, 10**9])
