@@ -82,6 +82,19 @@ def test_a_one_sided_fit_has_its_standard_error_by_hand():
     assert (res.residual[0, 0], res.stderr[0, 0]) == (0.0, 0.0)
     with pytest.raises(BipedError, match="shrink must be > 1, got 1"):
         fl.floquet(lambda x: x, [0.0], [1.0], shrink=1.0)
+    for points in (True, 2.5):  # an integer >= 1, not a flag or a fraction
+        with pytest.raises(BipedError, match="points must be an integer >= 1"):
+            fl.floquet(lambda x: x, [0.0], [1.0], points=points)
+
+
+def test_a_two_sided_least_squares_column_by_hand():
+    """P(x) = x^2 at t = 0, +-1, +-2: slope 0, intercept 2, residuals -2, -1, -1, 2, 2 (sum of squares 14 over
+    5 - 2 = 3 degrees of freedom, t's squares 10): RMS misfit sqrt(14 / 5), slope error sqrt(14 / 3 / 10).
+    Every sample is there, so no retry shrinks the step: 1 + 2 x 2 evaluations."""
+    res = fl.floquet(lambda x: x**2, [0.0], [1.0], points=2, retries=2)
+    assert res.jacobian[0, 0] == pytest.approx(0.0, abs=1e-12) and res.evaluations == 5
+    assert res.residual[0, 0] == pytest.approx(math.sqrt(14 / 5), rel=1e-12)
+    assert res.stderr[0, 0] == pytest.approx(math.sqrt(14 / 3 / 10), rel=1e-12)
 
 
 def test_floquet_retries_with_smaller_steps():
@@ -213,6 +226,8 @@ def test_convergence_needs_a_tail_and_treats_nan_as_outside():
     assert not fl.convergence(np.zeros((0, 2)), [0, 0], scale, tolerance=0.5).converged
     with pytest.raises(BipedError, match="tolerance"):
         fl.convergence(pts, [0, 0], scale, tolerance=0)
+    with pytest.raises(BipedError, match="every scale must be > 0"):
+        fl.convergence(pts, [0, 0], [2.0, 0.0], tolerance=0.5)
 
 
 def test_principal_floquet_finds_the_multipliers_of_the_directions_the_cloud_spans():
@@ -247,6 +262,9 @@ def test_principal_directions_spreads_steps_and_modes_by_hand():
     assert res.pinned == 1 and res.spreads == pytest.approx([0.1], rel=1e-12)
     assert abs(res.directions[0, 0]) == pytest.approx(1.0) and res.result.multipliers == pytest.approx([0.5])
     assert max(abs(x[0] - 5.0) for x in calls) == pytest.approx(0.4, rel=1e-12)
+    # a spread of exactly min_spread is kept ("at least"): -1, 0, 1 along x has standard deviation 1
+    exact = fl.principal_floquet(lambda x: 0.5 * x, np.zeros(2), [[-1.0, 0.0], [0.0, 0.0], [1.0, 0.0]], min_spread=1.0)
+    assert exact.pinned == 1 and exact.spreads == pytest.approx([1.0]) and exact.result.multipliers == pytest.approx([0.5])
     # a mode with two components: A's eigenvector (1, 0.5) of 0.9, scaled to its largest component +1
     s = np.array([[1.0, 0.0], [0.5, 1.0]])
     b = s @ np.diag([0.9, 0.2]) @ np.linalg.inv(s)
