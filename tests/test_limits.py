@@ -74,8 +74,17 @@ def test_the_longest_episode_is_allowed_with_the_defaults():
     assert limits.check_episode(limits.MAX_DURATION, control_period=TS, timestep=1e-3) == limits.MAX_TICKS
 
 
+def test_the_longest_episode_at_a_tenth_of_the_timestep_is_the_most_physics_steps_allowed():
+    """MAX_PHYSICS_STEPS is MAX_DURATION at 0.1 ms (600 / 1e-4 = 6,000,000 exactly): that episode is allowed."""
+    assert limits.check_episode(limits.MAX_DURATION, control_period=TS, timestep=1e-4) == limits.MAX_TICKS
+    assert (limits._count(999_999_999_999), limits._count(1e12)) == ("999,999,999,999", "1e+12")  # digits up to 1e12
+
+
 def test_push_times_outside_the_episode():
     limits.check_push_time(5.496, duration=5.5, control_period=TS)  # the last tick
+    limits.check_push_time(0.0, duration=5.5, control_period=TS)  # the first tick
+    limits.check_push_time(2.0, duration=5.5, control_period=TS, start=2.0)  # a restart's first tick
+    assert limits.push_tick(10.5, control_period=TS, start=10.0) == 166  # 0.5 s into a restart: 166.7 ticks
     with pytest.raises(BipedError, match=r"after the episode ends \(5.499 s"):
         limits.check_push_time(5.5, duration=5.5, control_period=TS)
     with pytest.raises(BipedError, match=r"before the episode starts \(2 s\)"):
