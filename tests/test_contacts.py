@@ -73,6 +73,51 @@ def test_swing_steps_on_the_plane_land_on_the_heel_with_the_step_lengths_of_the_
     assert [s["swing"] for s in steps] == ["left", "right", "left", "right", "left"]
 
 
+def test_each_steps_timings_speed_slide_and_swing_clearance_on_the_plane(walk):
+    """Support Ready and Release come inside the step at the support leg's first BALANCE and RELEASED
+    ticks; the speed is the hip's advance over the step's span (0.44-0.68 m/s here); a support sphere
+    slides a little on the plane (0.3-1.9 mm, not 0) and the swinging foot clears the plane before its
+    touchdown (0.1-11 mm)."""
+    from biped.control.fsm import LegMode
+
+    traj, spec = walk
+    steps = swing_steps(traj, spec=spec)
+    slides = []
+    for s in steps:
+        a = int(np.searchsorted(traj.time, s["start_s"]))
+        b = a + round(s["duration_s"] / traj.info["control_period_s"])
+        sup = 1 if s["swing"] == "right" else 0
+        for key, mode in (("ready_s", LegMode.BALANCE), ("release_s", LegMode.RELEASED)):
+            first = np.flatnonzero(traj.leg_mode[a:b, sup] == mode)
+            assert s[key] == (None if not first.size else pytest.approx(traj.time[a + first[0]] - traj.time[a])), key
+            assert s[key] is None or 0.0 <= s[key] < s["duration_s"], key
+        advance = traj.qpos[b - 1, 0] - traj.qpos[a, 0]
+        assert s["speed_mps"] * (traj.time[b - 1] - traj.time[a]) == pytest.approx(advance, rel=1e-12)
+        assert 0.3 < s["speed_mps"] < 1.0
+        assert 0.0 < s["swing_clearance_m"] < 0.05
+        slides.append(s["support_slide_m"])
+    assert 0.0 < max(slides) < 0.005 and min(slides) >= 0.0
+    assert [s["ready_s"] is not None for s in steps] == [True] * len(steps) and steps[-1]["release_s"] is not None
+
+
+def test_a_one_tick_record_is_one_step_of_one_control_period(walk):
+    traj, spec = walk
+    i = 10
+    one = traj.__class__(**{**traj.__dict__, **{k: getattr(traj, k)[i:i + 1] for k in ("time", "qpos", "support", "leg_mode")}})
+    (step,) = swing_steps(one, spec=spec)
+    assert step["ended"] == "end" and step["duration_s"] == traj.info["control_period_s"] and step["step_length_m"] is None
+
+
+def test_the_clearance_over_a_bump_narrower_than_the_sphere_is_to_its_top():
+    """A bump 4 mm long, 1 cm then 1.5 cm high, under a 5 mm sphere centred on it: both ends of the sphere's
+    span are on the floor, the bump's highest piece between them counts."""
+    from biped.sim.contacts import _ground_clearance
+
+    bump = Terrain(floor_steps=((1.0, 0.01), (1.002, 0.005), (1.004, -0.015)))
+    clearance = _ground_clearance(bump, np.array([1.002, 1.2]), np.array([0.1, 0.1]), 0.005)
+    np.testing.assert_allclose(clearance, [0.1 - 0.005 - 0.015, 0.1 - 0.005], atol=1e-15)
+
+
 def test_a_step_up_is_the_touchdown_onto_it():
     """A 1.5 cm step up at x = 1 m: the step that lands on it lands 0.015 m above its support foot."""
     spec = RobotSpec(**load_gain_set(GAINS).settings["robot"])
