@@ -96,6 +96,14 @@ def test_the_offset_is_minus_gain_times_error_clipped_to_the_limit():
     ({"gain": [[0.5, float("nan")], [10.0, 0.0]]}, r"step_feedback.gain\[0\]\[1\] must be finite, got nan"),
     ({"params": ["kpo", "kpo"]}, "step_feedback.params names an entry twice"),
     ({"extra": 1}, "unknown controller.step_feedback key 'extra'; known: params, coordinates, fixed_point, gain, limit"),
+    # a string is not a list (its characters would be names or numbers), nor is a number
+    ({"params": "kpo"}, r"step_feedback.params must be a non-empty list of names, got 'kpo'"),
+    ({"coordinates": 7}, r"step_feedback.coordinates must be a non-empty list of names, got 7"),
+    ({"params": []}, r"step_feedback.params must be a non-empty list of names, got \[\]"),
+    ({"gain": "05"}, r"step_feedback.gain must be 2 rows \(one per parameter\) of 2 numbers, got '05'"),
+    ({"gain": 5}, r"step_feedback.gain must be 2 rows \(one per parameter\) of 2 numbers, got 5"),
+    ({"fixed_point": "07"}, r"step_feedback.fixed_point must be a list of 2 numbers, got '07'"),
+    ({"limit": 0.05}, r"step_feedback.limit must be a list of 2 numbers, got 0.05"),
 ])  # fmt: skip
 def test_a_bad_table_is_one_line_naming_the_key(change, message):
     with pytest.raises(BipedError, match=message) as info:
