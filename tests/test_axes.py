@@ -11,6 +11,7 @@ from biped.experiments.robustness import Grid
 from biped.sim.axes import AXES, case
 from biped.sim.config import Perturbations, SimConfig
 from biped.sim.simulate import simulate
+from biped.sim.terrain import Terrain
 
 
 def test_every_axis_is_a_training_list_a_referee_axis_and_a_flag():
@@ -68,3 +69,91 @@ def test_renamed_and_bad_keys_name_the_fix():
         Perturbations(frictions=(-1.0,))
     with pytest.raises(BipedError, match=r"perturbations.torso_mass_changes is a change in percent, in \(-100, 1000\], got -100"):
         Perturbations(torso_mass_changes=(-100.0,))
+
+
+# --- the pure parts, by hand ------------------------------------------------------------
+
+
+def test_a_phase_push_and_a_floor_step_at_a_phase_go_where_their_step_puts_them():
+    from biped.sim.axes import combined, edge_x
+    from biped.sim.terrain import FLAT_START
+
+    base = SimConfig().nominal()
+    robot = base.robot
+    assert base.replace(phase_push=(0.25, 3.0)).at_time(2.0, 0.8) == (pytest.approx(2.2), 3.0)  # 2 s + 0.25 x 0.8 s
+    assert edge_x(2.0, 0.4, 0.5, robot) == pytest.approx(2.0 + robot.toe_offset + 0.2)
+    assert edge_x(-1.0, 0.4, 0.5, robot) == FLAT_START  # never on the start's flat
+    stepped = base.replace(floor_step=(0.5, -0.01)).edge_terrain(2.0, 0.4)  # on the plane: a terrain of its own
+    assert stepped.floor_steps == ((pytest.approx(2.0 + robot.toe_offset + 0.2), -0.01),)
+    rough = case(base, "rough", 0.01, seed=5)
+    assert rough.terrain == Terrain(rough_height=0.01, rough_seed=5) and rough.label == "rough 0.01 m seed 5"
+    assert case(base, "slope", 2.0).label == "slope +2 degrees"
+    pushed = combined(base, {"push": (0.5, 2.0)})
+    assert pushed.phase_push == (0.5, 2.0) and pushed.push is None
+    with pytest.raises(BipedError, match="an episode holds one push"):
+        combined(base, {"push": (0.5, 2.0), "timed_push": (1.0, 2.0)})
+
+
+def test_scaled_masses_multiply_mass_and_inertia():
+    from biped.sim.axes import scaled_masses
+
+    spec = SimConfig().nominal().robot
+    heavy = scaled_masses(spec, 1.1, links=("foot", "torso"))
+    assert heavy.foot_mass == pytest.approx(1.1 * spec.foot_mass) and heavy.foot_inertia == pytest.approx(1.1 * spec.foot_inertia)
+    assert heavy.torso_mass == pytest.approx(1.1 * spec.torso_mass) and heavy.shank_mass == spec.shank_mass
+
+
+def test_the_registry_lookups_and_the_referees_axes():
+    from biped.sim.axes import by_key
+
+    assert by_key("slopes").name == "slope" and by_key("rough_heights").name == "rough"
+    with pytest.raises(KeyError):
+        by_key("colours")
+    assert [a.name for a in AXES.values() if not a.refereed] == ["timed_push"]
+
+
+def test_each_checks_ends_and_types():
+    from biped.sim.axes import check_phases, check_push_step, check_seeds
+    from biped.sim.initial import MAX_START_SPEED
+    from biped.sim.terrain import MAX_ROUGH_HEIGHT
+
+    assert check_seeds([0, 7], "s") == (0, 7) and check_phases([0.0, 0.5], "p") == (0.0, 0.5) and check_push_step(0, "k") == 0
+    for bad in (True, 1.5, -1):
+        with pytest.raises(BipedError, match="are seeds, integers >= 0"):
+            check_seeds([bad], "s")
+        with pytest.raises(BipedError, match="must be an integer >= 0"):
+            check_push_step(bad, "k")
+    for check in (check_seeds, check_phases):
+        for bad in ("1", 5):  # a string or a number, not a list
+            with pytest.raises(BipedError, match="must be a list"):
+                check(bad, "s")
+    with pytest.raises(BipedError, match=r"fractions of a step in \[0, 1\)"):
+        check_phases([1.0], "p")
+    # the ends each range includes
+    assert AXES["start_speed"].check(MAX_START_SPEED, "x") == MAX_START_SPEED
+    assert AXES["mass"].check(1000.0, "x") == 1000.0
+    assert AXES["rough"].check(0.0, "x") == 0.0 and AXES["rough"].check(MAX_ROUGH_HEIGHT, "x") == MAX_ROUGH_HEIGHT
+    for bad in ("ab", [1.0], 5.0):  # a string of two characters is not [time, impulse] either
+        with pytest.raises(BipedError, match=r"entries must be \[time_s, impulse_Ns\]"):
+            AXES["timed_push"].check(bad, "pushes")
+
+
+def test_step_at_reads_the_exchange_ticks_of_a_record_by_hand():
+    """A record of 300 ticks of 3 ms, the support ankle at 1 mm per tick, exchanges at ticks 100 and 250: step 0
+    starts at 0.3 s, lasts 0.45 s, from x = 0.1 m, 0.15 m long; with the next exchange after the last recorded
+    tick there is no length to read (None), nor with too few exchanges."""
+    from types import SimpleNamespace
+
+    from biped.sim.axes import step_at
+
+    time = np.arange(300) * 0.003
+    at = lambda *ts: [SimpleNamespace(time=t) for t in ts]  # noqa: E731
+    walk = SimpleNamespace(time=time, support_ankle_x=np.arange(300) * 0.001, exchange_states=at(time[100], time[250]))
+    t_k, period, x_k, length = step_at(walk, 0)
+    assert (t_k, period) == (time[100], time[250] - time[100]) and period == pytest.approx(0.45)
+    assert (x_k, length) == (pytest.approx(0.1), pytest.approx(0.15))
+    walk.exchange_states = at(time[100], time[250], time[280])
+    assert step_at(walk, 1)[:2] == (time[250], time[280] - time[250])  # the step from exchange 1 to 2
+    assert step_at(walk, 2) is None
+    walk.exchange_states = at(time[100], time[299] + 0.003)  # the next exchange at the walk's very end
+    assert step_at(walk, 0) is None
