@@ -157,3 +157,30 @@ def test_step_at_reads_the_exchange_ticks_of_a_record_by_hand():
     assert step_at(walk, 2) is None
     walk.exchange_states = at(time[100], time[299] + 0.003)  # the next exchange at the walk's very end
     assert step_at(walk, 0) is None
+
+
+def test_more_ends_labels_and_a_declaration_twice():
+    from biped.sim.axes import axis, combined
+    from biped.sim.runtime import MAX_SLOPE_DEG
+    from biped.sim.terrain import MAX_STEP
+
+    base = SimConfig().nominal()
+    assert combined(base, {"slope": 2.0, "mass": 10.0}).label == "slope +2 degrees, mass +10 %"
+    assert combined(base, {"rough": (0.01, 5)}).label == "rough 0.01 m seed 5"
+    assert combined(base, {}).label == base.label and combined(base, {"slope": 1.0}, label="mine").label == "mine"
+    with pytest.raises(BipedError, match="must be within"):
+        AXES["slope"].check(MAX_SLOPE_DEG, "x")  # the limit itself is out
+    with pytest.raises(BipedError, match="must be > 0, got 0"):
+        AXES["friction"].check(0.0, "x")
+    with pytest.raises(BipedError, match="must be a list, got 5"):
+        AXES["slope"].values(5)
+    assert AXES["floor_step"].check(MAX_STEP, "x") == MAX_STEP and AXES["timed_push"].check([0.0, 2.0], "x") == (0.0, 2.0)
+    assert AXES["commanded_speed"].check(0, "x") == 0.0 and AXES["commanded_speed"].check(0.8, "x") == 0.8
+    before = dict(AXES)
+    try:
+        for name, key in (("slope", "colours"), ("colour", "slopes")):  # a name or a key declared twice
+            with pytest.raises(ValueError, match="declared twice"):
+                axis(name, key=key, unit="-", doc="-", nominal=lambda s: 0.0, check=lambda v, n: v)(lambda s, v: s)
+    finally:
+        AXES.clear()
+        AXES.update(before)
