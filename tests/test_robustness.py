@@ -202,10 +202,11 @@ def test_pushes_are_placed_at_their_phase_of_the_step_and_a_walk_too_short_for_t
     assert case.time == pytest.approx(nominal[2].time + 0.5 * (nominal[3].time - nominal[2].time))  # mid-step 2
     assert result.push_times == {"0.5": case.time} and result.note == ""
     # step 5 needs exchanges 5 and 6: this walk has exchanges 0-5, so no pushes, and a note says why (and of
-    # nothing else: the slopes are walked, and no floor step was asked for)
+    # nothing else: the slopes are walked, and the only floor step asked for is none, the nominal walk)
     short = rb.robustness("walker", duration=4.0, grid=grid(push_impulses=(1.0,), push_phases=(0.0,), slopes=(1.0,),
-                                                             push_step=len(nominal) - 1), executor="serial")  # fmt: skip
-    assert [(c.kind, c.value) for c, _ in short.cases] == [("slope", 0.0), ("slope", 1.0)]
+                                                             floor_steps=(0.0,), push_step=len(nominal) - 1),
+                          executor="serial")  # fmt: skip
+    assert sorted((c.kind, c.value) for c, _ in short.cases) == [("floor_step", 0.0), ("slope", 0.0), ("slope", 1.0)]
     assert short.push_times == {} and short.pushes == {}
     assert short.note == "no pushes: the unperturbed walk has 6 support exchanges, and pushes are placed in step 5 (it needs 7)"
 
