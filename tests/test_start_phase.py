@@ -42,6 +42,30 @@ def test_the_modulator_applies_the_offsets_of_the_first_ticks_hip_speed_then_res
     assert np.array_equal(params, params0)  # bit for bit back
 
 
+def test_the_offsets_end_at_duration_itself_and_the_fast_start_law_by_hand():
+    from biped.control.start_phase import FAST_NAMES, FastStartModulator, fast_start_offsets
+
+    params0 = np.zeros(PARAMS.size)
+    params = params0.copy()
+    m = StartPhaseModulator(duration=0.75, **LAW)  # 0.75 s: the tick at 0.75 s is exactly the end
+    m.bind(np.array([1.1, 0.0, 0.0]))
+    m.reset(params0)
+    m.at_tick(0, 0.0, params)
+    assert not np.array_equal(params, params0)
+    m.at_tick(250, 0.75, params)
+    assert np.array_equal(params, params0)  # back at the end's own tick
+    # 1.0 m/s, 0.25 above the 0.75 reference: 30 x 0.25 rad/s, 0.8 x 0.25 rad, -60 x 0.25 N m/rad
+    fast = dict(ref=0.75, omega=30.0, gait=0.8, kp3=-60.0)
+    assert fast_start_offsets(1.0, **fast) == pytest.approx((7.5, 0.2, -15.0), abs=1e-12)
+    assert fast_start_offsets(0.5, **fast) == (0.0, 0.0, 0.0)  # below the reference: nothing
+    f = FastStartModulator(duration=0.3, **fast)
+    f.bind(np.array([1.0, 0.0, 0.0]))
+    f.reset(params0)
+    params = params0.copy()
+    f.at_tick(0, 0.0, params)
+    assert params[[PARAMS.names.index(n) for n in FAST_NAMES]] == pytest.approx([7.5, 0.2, -15.0], abs=1e-12)
+
+
 def test_config_checks_and_identity():
     assert start_phase_modulator(ControllerConfig()) is None
     assert not any(k.startswith("start_phase") for k in ControllerConfig().to_dict())  # off: identities unchanged
