@@ -94,6 +94,51 @@ def test_a_live_change_appends_a_segment():
         c.changed(5.0, 0.0)
 
 
+def test_a_change_at_or_before_the_first_segment_replaces_it_and_a_later_one_keeps_every_earlier_segment():
+    c = SpeedCommand.parse("0.5,0.8@10", rate=0.05)
+    assert c.changed(0.0, 0.7).segments == ((0.0, 0.7),)  # at the start: the first segment's speed, not a second one
+    assert c.changed(15.0, 0.7).segments == ((0.0, 0.5), (10.0, 0.8), (15.0, 0.7))
+    assert c.changed(5.0, 0.7).segments == ((0.0, 0.5), (5.0, 0.7))  # a segment after the change is dropped
+
+
+def test_when_each_segment_settles_and_which_commands_are_constant_by_hand():
+    c = SpeedCommand.parse("0.5,0.8@10,0.6@20", rate=0.05)
+    assert c.settled_at(0) == 0.0
+    assert c.settled_at(1) == pytest.approx(10.0 + 0.3 / 0.05)  # 16 s
+    assert c.settled_at(2) == pytest.approx(20.0 + 0.2 / 0.05)  # from 0.8 m/s, reached at 16 s: 24 s
+    late = SpeedCommand.parse("0.5,0.9@10,0.6@12", rate=0.1)  # the ramp to 0.9 is cut at 0.7 m/s
+    assert late.settled_at(2) == pytest.approx(12.0 + 0.1 / 0.1)
+    assert SpeedCommand.parse("0.5").is_constant and SpeedCommand.parse("0.5,0.5@10").is_constant
+    assert not c.is_constant
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    (dict(segments=()), "needs segments starting at 0 s"),
+    (dict(segments=((1.0, 0.5),)), "needs segments starting at 0 s"),
+    (dict(segments=((0.0, 0.5),), rate=0.0), "speed_rate must be a positive number"),
+    (dict(segments=((0.0, 0.5),), rate=float("nan")), "speed_rate must be a positive number"),
+    (dict(segments=((0.0, 0.5),), start=0.0), "speed_start must be a positive number"),
+    (dict(segments=((0.0, 0.5),), start=float("inf")), "speed_start must be a positive number"),
+])  # fmt: skip
+def test_a_command_refuses_what_no_schedule_is(kwargs, fragment):
+    with pytest.raises(BipedError, match=fragment):
+        SpeedCommand(**kwargs)
+
+
+def test_the_speed_check_and_the_schedules_length_at_their_ends():
+    from biped.control.command import MAX_SEGMENTS, check_speed
+
+    assert check_speed(MAX_SPEED) == MAX_SPEED and check_speed(1) == 1.0
+    for bad in (True, "0.5", float("nan"), None):
+        with pytest.raises(BipedError, match="must be a finite number of m/s"):
+            check_speed(bad)
+    longest = ",".join(["0.5"] + [f"0.6@{k}" for k in range(1, MAX_SEGMENTS)])
+    assert len(parse_speed(longest)) == MAX_SEGMENTS
+    with pytest.raises(BipedError, match=f"has {MAX_SEGMENTS + 1} segments, at most {MAX_SEGMENTS}"):
+        parse_speed(longest + f",0.7@{MAX_SEGMENTS}")
+    assert SpeedCommand(((0.0, 0.8),), start=0.4).at(4.0) == pytest.approx(0.4 + 0.05 * 4)  # from the start speed
+
+
 # --- the gain schedule ---------------------------------------------------------------------------------
 def _anchor(speed, value):
     return [speed] + [value + k for k in range(len(SCHEDULED))]
