@@ -161,6 +161,45 @@ def test_anchor_tables_and_lists_agree():
         check_anchors([{**table, "kq1": 1.0}])
 
 
+def _tracked(kp, ki, limit, exchanges):
+    """A SpeedModulator commanded 0.6 m/s fed steps of 0.25 m every 0.5 s (0.5 m/s), by hand."""
+    m = SpeedModulator(SpeedCommand.parse("0.6"), None, kp=kp, ki=ki, limit=limit, thigh=0.25, shank=0.25)
+    moved = []
+    for k in range(1, exchanges + 1):
+        m.pending_length = 0.25
+        moved.append(m._track(0.5 * k, 0.6))
+    return m, moved
+
+
+def test_the_speed_tracking_pi_law_by_hand():
+    """Tracking starts after TRACK_AFTER_STEPS exchanges, from the last stride's speed (two steps: 0.5 m in 1 s)."""
+    from biped.control.speed import TRACK_AFTER_STEPS
+
+    m, moved = _tracked(10.0, 0.0, 5.0, TRACK_AFTER_STEPS + 1)  # P alone: 10 x (0.6 - 0.5)
+    assert moved == [False] * TRACK_AFTER_STEPS + [True] and m.tracking == pytest.approx(1.0)
+    assert m.steps[-1][1:] == (pytest.approx(0.5), 0.6)
+    m, moved = _tracked(10.0, 20.0, 1.5, TRACK_AFTER_STEPS + 1)  # 1 + 20 x 0.1 = 3, past the limit 1.5
+    assert m.tracking == 1.5
+    assert m.integral == pytest.approx((1.5 - 10.0 * 0.1) / 20.0)  # anti-windup: the integral the limit allows
+    m, moved = _tracked(0.0, 0.0, 5.0, TRACK_AFTER_STEPS + 2)  # no gains: no tracking
+    assert not any(moved) and m.tracking == 0.0
+
+
+def test_the_step_length_from_a_section_point_by_hand():
+    from biped.control.speed import step_length
+
+    section = np.zeros(22)
+    section[1:7] = 0.1, 0.4, 0.2, 0.0, -0.1, 0.3  # pitch; support hip, knee, ankle; swing hip, knee
+    ahead = lambda hip, knee: 0.3 * math.sin(hip - 0.1) + 0.2 * math.sin(hip - 0.1 - knee)  # noqa: E731
+    assert step_length(section, 0.3, 0.2) == pytest.approx(ahead(0.4, 0.2) - ahead(-0.1, 0.3), rel=0, abs=1e-15)
+
+
+def test_anchors_must_be_a_list():
+    for bad in (5, "fast", None):
+        with pytest.raises(BipedError, match="must be a list of tables"):
+            check_anchors(bad)
+
+
 # --- the modulator in a walk ---------------------------------------------------------------------------
 def _measured(traj):
     return traj.summary["speed_segments"]
