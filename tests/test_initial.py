@@ -57,3 +57,74 @@ def test_an_initial_angle_beyond_half_a_turn_is_refused(name, angle):
 @pytest.mark.parametrize("name", ["torso_pitch", "swing_thigh", "swing_knee"])
 def test_initial_angles_up_to_pi_are_kept(name):
     assert getattr(InitialCondition(**{name: 3.14}), name) == 3.14
+
+
+@pytest.mark.parametrize("support", ["right", "left"])
+def test_the_initial_posture_and_velocity_by_hand(support):
+    """Support leg straight at its lean with the foot flat, ankle at x = 0; the hip moving at `speed` along
+    its circle about the ankle; the torso at its pitch; the swing thigh and knee at theirs, foot parallel
+    to the ground (MuJoCo's own kinematics after mj_forward)."""
+    import math
+
+    import mujoco
+    import numpy as np
+
+    from biped.robot.mjcf import build_model
+    from biped.robot.physics import Physics
+    from biped.robot.spec import RobotSpec
+    from biped.sim.initial import apply_initial_condition
+
+    spec = RobotSpec()
+    ic = InitialCondition(support=support, support_lean=0.1, speed=0.7, torso_pitch=0.05, swing_thigh=-0.2, swing_knee=0.5)
+    model = build_model(spec)
+    data = mujoco.MjData(model)
+    physics = Physics(model, data, spec)
+    apply_initial_condition(physics, ic, spec)
+    mujoco.mj_forward(model, data)
+    swing = "left" if support == "right" else "right"
+    L, h = spec.thigh_length + spec.shank_length, spec.ankle_height
+    ankle, hip = data.site(f"ankle_{support}").xpos, data.body(f"thigh_{support}").xpos
+    assert (ankle[0], ankle[2]) == (pytest.approx(0.0, abs=1e-12), pytest.approx(h))
+    for point in ("heel", "toe"):  # the sole flat on the floor: each contact sphere touching z = 0
+        assert data.site(f"{point}_{support}").xpos[2] == pytest.approx(spec.contact_radius, abs=1e-12)
+    assert (hip[0], hip[2]) == (pytest.approx(L * math.sin(0.1)), pytest.approx(h + L * math.cos(0.1)))
+    assert physics.torso_pitch() == pytest.approx(0.05)
+    assert physics.thigh_angle(swing) == pytest.approx(-0.2) and physics.knee_angle(swing) == pytest.approx(0.5)
+    assert physics.foot_pitch(swing) == pytest.approx(0.0, abs=1e-12)
+    swing_ankle_z = h + L * math.cos(0.1) - 0.25 * math.cos(-0.2) - 0.25 * math.cos(-0.2 - 0.5)
+    assert data.site(f"ankle_{swing}").xpos[2] == pytest.approx(swing_ankle_z)
+    # a moment later: the hip has moved at (speed, -speed tan lean), the support ankle not at all
+    before_hip, before_ankle = hip.copy(), ankle.copy()
+    qpos = data.qpos.copy()
+    mujoco.mj_integratePos(model, qpos, data.qvel, 1e-7)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    hip_velocity = (data.body(f"thigh_{support}").xpos - before_hip) / 1e-7
+    assert (hip_velocity[0], hip_velocity[2]) == (pytest.approx(0.7, rel=1e-5), pytest.approx(-0.7 * math.tan(0.1), rel=1e-4))
+    assert np.allclose((data.site(f"ankle_{support}").xpos - before_ankle) / 1e-7, 0.0, atol=1e-5)
+
+
+def test_a_swing_foot_below_5_mm_is_refused_with_its_height_and_the_angles_ends_are_kept():
+    import math
+
+    import mujoco
+
+    from biped.robot.mjcf import build_model
+    from biped.robot.physics import Physics
+    from biped.robot.spec import RobotSpec
+    from biped.sim.initial import apply_initial_condition
+
+    spec = RobotSpec()
+    model = build_model(spec)
+    physics = Physics(model, mujoco.MjData(model), spec)
+    # a straight swing leg 0.05 rad forward: 0.5 cos 0.1 - 0.25 cos 0.05 - 0.25 cos 0.05 = -1.9 mm
+    straight = InitialCondition(support_lean=0.1, swing_thigh=0.05, swing_knee=0.0)
+    with pytest.raises(BipedError, match=r"^the initial swing foot is -1\.9 mm above the ground; bend initial.swing_knee"):
+        apply_initial_condition(physics, straight, spec)
+    assert InitialCondition(swing_knee=0.0).swing_knee == 0.0  # the kneecap itself
+    assert InitialCondition(torso_pitch=math.pi).torso_pitch == math.pi  # half a turn itself
+    assert InitialCondition(support_lean=-0.4999).support_lean == -0.4999
+    with pytest.raises(BipedError, match=r"initial.support_lean must be within \+-0.5 rad, got 0.5"):
+        InitialCondition(support_lean=0.5)
+    with pytest.raises(BipedError, match="initial.swing_knee must be >= 0"):
+        InitialCondition(swing_knee=-0.01)
