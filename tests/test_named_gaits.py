@@ -66,7 +66,7 @@ def test_a_config_goes_over_the_gain_sets_settings_key_by_key(tmp_path, capfd):
 LEARNED = {"robust": "robust-floor-start", "robust-v1": "sturdy-v1", "upright-a": "upright-start", "upright": "upright-a",
            "upright-c": "upright", "upright-d": "upright-c", "upright-e": "upright-e-start", "upright-f": "upright-e",
            "robust-floor": "robust-v1", "robust-start": "robust-v1",
-           "robust-floor-start": "robust-floor", "robust-hold": "robust-floor-start",
+           "robust-floor-start": "robust-floor", "robust-hold": "robust-floor-start", "robust-eco": "robust",
            "sturdy": "sturdy-v1",
            "efficient": "efficient-v1", "fast": "fast-v1"}
 

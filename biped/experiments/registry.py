@@ -77,6 +77,9 @@ EXPERIMENTS: dict[str, Experiment] = {
                    "robust-floor-start.toml"),
         Experiment("robust-hold", "robust-floor-start re-learned with the loading ankle and the knee hold on against "
                    "backward pushes of -3.5 and -4 N s early in the step (issue 17, target 3)", "robust-hold.toml"),
+        Experiment("robust-eco", "robust re-learned for a cheaper walk (cost of transport <= 0.30 at >= 0.65 m/s) with "
+                   "the swing-foot clearance and a tighter ankle bound, on robust's training set (issue 17, target 2 "
+                   "with targets 4 and 5)", "robust-eco.toml"),
         Experiment("sturdy", "the most push-tolerant geared gait: robust-v1's training set, cost of transport weighted 0.4 "
                    "(from sturdy-v1)", "sturdy.toml"),
         Experiment("efficient", "the cheapest geared gait: cost of transport weighted 2, pushes of +-1.5 N s at step "
