@@ -383,3 +383,22 @@ def test_after_a_floor_step_the_fed_back_hip_height_counts_from_the_new_floor():
     assert np.allclose(fed, raw - dz, rtol=0, atol=1e-12)  # measured above the lower floor
     before = np.mean([seen.points[k][0] for k in high])
     assert abs(fed.mean() - before) < 0.005  # the plane's hip height again, not 2 cm less
+
+
+def test_input_jacobian_refuses_bad_steps_and_points_and_needs_two_samples_a_column():
+    line = lambda u: np.array([2.0 * u[0]])  # noqa: E731
+    for inputs, steps in (([0.0], [0.1, 0.1]), ([[0.0]], [[0.1]])):  # lengths differ; 2-D though equal
+        with pytest.raises(BipedError, match="inputs and steps must be 1-D of the same length"):
+            input_jacobian(line, inputs, steps)
+    for steps in ([0.0], [-0.1], [float("nan")]):
+        with pytest.raises(BipedError, match="every finite-difference step must be finite and > 0"):
+            input_jacobian(line, [0.0], steps)
+    for points in (0, True, 1.0, "2"):
+        with pytest.raises(BipedError, match="points must be an integer >= 1"):
+            input_jacobian(line, [0.0], [0.1], points=points)
+    # only the nominal and one side at one step: two samples, a slope all the same
+    jac, failed = input_jacobian(lambda u: None if abs(u[0]) > 0.15 or u[0] < 0 else line(u), [0.0], [0.1], points=2)
+    assert failed == () and jac[0, 0] == pytest.approx(2.0)
+    # the nominal alone: no slope
+    jac, failed = input_jacobian(lambda u: line(u) if u[0] == 0 else None, [0.0], [0.1])
+    assert failed == (0,) and np.isnan(jac[0, 0])
