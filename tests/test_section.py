@@ -32,3 +32,27 @@ def test_section_points_are_mirrored_support_and_swing():
     assert pa[names.index("support_hip")] > pa[names.index("swing_hip")]
     assert pb[names.index("support_hip")] > pb[names.index("swing_hip")]
     assert len(names) == 22 and names[:17] == tuple(sec.SECTION_NAMES)
+
+
+def test_a_section_point_above_a_raised_floor_and_its_state_and_back():
+    """hip_z is the hip's height above the floor under the support ankle: 2 cm of floor add 2 cm to qpos z."""
+    state = simulate("walker", duration=2.0, record="fitness").exchange_states[1]
+    point = sec.section_point(state)
+    raised = sec.state_at(point, state, ground=0.02)
+    assert raised.qpos[1] == state.qpos[1] + 0.02 and np.array_equal(raised.qpos[2:], state.qpos[2:])  # z, then pitch and joints
+    np.testing.assert_array_equal(sec.section_point(raised, ground=0.02), point)
+    # a step-map schedule: the ticks at which a leg changes mode, and the length, by hand
+    from types import SimpleNamespace
+
+    modes = np.zeros((6, 2), dtype=np.int8)
+    modes[2:, 0], modes[4:, 1] = 1, 2  # the right leg changes at tick 2, the left at tick 4
+    assert sec.schedule(SimpleNamespace(leg_mode=modes, time=np.arange(6) * 0.003)) == (6, (1, 3))
+
+
+def test_the_config_modulators_start_phase_is_a_fresh_walks_only():
+    from biped.control.config import ControllerConfig
+    from biped.robot.spec import RobotSpec
+
+    config = ControllerConfig(start_phase="speed")
+    assert sec.config_modulators(config, RobotSpec()).start_phase is not None  # a walk from the initial condition
+    assert sec.config_modulators(config, RobotSpec(), fresh_start=False).start_phase is None  # from a saved state
