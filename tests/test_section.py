@@ -56,3 +56,13 @@ def test_the_config_modulators_start_phase_is_a_fresh_walks_only():
     config = ControllerConfig(start_phase="speed")
     assert sec.config_modulators(config, RobotSpec()).start_phase is not None  # a walk from the initial condition
     assert sec.config_modulators(config, RobotSpec(), fresh_start=False).start_phase is None  # from a saved state
+
+
+def test_the_step_map_is_none_for_a_step_not_taken_or_taken_on_other_ticks():
+    states = simulate("walker", duration=3.0, record="fitness").exchange_states
+    z = sec.section_point(states[1]) / sec.SCALE
+    assert sec.StepMap(load_gains("walker"), states[1], SimConfig(), 0.05)(z) is None  # no exchange within 0.05 s
+    recorded = sec.StepMap(load_gains("walker"), states[1], SimConfig(), 3.0, schedule=(0, ()))  # records leg modes
+    ticks = sec.schedule(recorded.run(z))
+    assert sec.StepMap(load_gains("walker"), states[1], SimConfig(), 3.0, schedule=ticks)(z) is not None
+    assert sec.StepMap(load_gains("walker"), states[1], SimConfig(), 3.0, schedule=(ticks[0] + 1, ticks[1]))(z) is None
