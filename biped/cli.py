@@ -624,11 +624,11 @@ def _refuse_divergence(summary: dict[str, Any], info: dict[str, Any], gains, sim
     raise BipedError(f"the simulation diverged: {what}{where}; {fix}")
 
 
-def _note_friction_cone(prog: str, robot, frictions=()) -> None:
+def _note_friction_cone(prog: str, robot, frictions=None) -> None:
     """One ``note:`` line on stderr when a friction the command walks passes FRICTION_NOTE under the pyramidal cone."""
     from biped.robot.spec import FRICTION_NOTE
 
-    top = max((robot.friction, *frictions))
+    top = max((robot.friction, *(frictions or ())))  # a [sampling] range switched off ("none") is None
     if robot.friction_cone == "pyramidal" and top > FRICTION_NOTE:
         print(f"{prog}: note: a friction of {top:g} under MuJoCo's pyramidal friction cone also softens the contact, "
               f"which changes the walk beyond about {FRICTION_NOTE:g}; [robot] friction_cone = \"elliptic\" changes the "

@@ -153,7 +153,12 @@ _FRICTION_NOTE = ("note: a friction of {f} under MuJoCo's pyramidal friction con
     (("robustness", "--executor", "serial", "--duration", "0.1", "--frictions", "0.8,3", *(f"--{axis}=none" for axis in (
         "slopes", "mass-changes", "torso-mass-changes", "start-speeds", "motor-strength-changes", "push-impulses",
         "floor-steps", "rough-heights", "commanded-speeds"))), "", "3"),
-], ids=["pyramid 5", "elliptic 5", "pyramid 2", "grid 3"])
+    # a [sampling] range switched off is no friction (it raised TypeError); a sampled range above 2 is noted
+    (("robustness", "--executor", "serial", "--duration", "0.1", "--sample", "1"), "[sampling]\nfrictions = \"none\"\n",
+     None),
+    (("robustness", "--executor", "serial", "--duration", "0.1", "--sample", "1"), "[sampling]\nfrictions = [1, 3]\n",
+     "3"),
+], ids=["pyramid 5", "elliptic 5", "pyramid 2", "grid 3", "sampling off", "sampling 3"])
 def test_a_friction_where_the_pyramidal_cone_changes_the_walk_is_one_note(command, toml, friction, tmp_path, capfd):
     path = tmp_path / "c.toml"
     path.write_text(toml)
