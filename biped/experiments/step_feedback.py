@@ -184,9 +184,10 @@ def design_step_feedback(
 
 
 def _setting_tables(sim: SimConfig) -> dict[str, dict[str, Any]]:
-    """``sim``'s robot, controller and initial condition as gain-set setting tables (JSON-ready, every key)."""
-    initial = {f.name: getattr(sim.initial, f.name) for f in dataclasses.fields(sim.initial)}
-    return {"robot": sim.robot.to_dict(), "controller": sim.controller.to_dict(), "initial": initial}
+    """``sim``'s robot, controller and initial condition as gain-set setting tables (JSON-ready, every key):
+    those tables of :meth:`SimConfig.to_dict`."""
+    tables = sim.to_dict()
+    return {table: tables[table] for table in ("robot", "controller", "initial")}
 
 
 def gain_set_with(gains, design: StepFeedbackDesign, *, source: str = "", path: str = "FILE.json",
