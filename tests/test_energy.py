@@ -164,3 +164,24 @@ def test_the_replay_leaves_a_live_episodes_world_alone():
     snapshot = live.data.qpos.copy()
     replay_audit(traj)
     np.testing.assert_array_equal(live.data.qpos, snapshot)
+
+
+def test_the_bisecting_hip_does_next_to_no_work_and_the_books_still_close():
+    """walker with [robot] hip_mechanism = "bisecting" (2 steps, a fall at 0.59 s): the joint equality's own
+    work, (J_eq^T f_eq) . dq step by step, was 8.7e-4 J against the motors' 20.6 J (4e-5 of it; MuJoCo's default
+    solimp 1.0e-2 J, a 20 ms solref 6.2e-2 J); the summary's remainder is still the constraints' work plus the
+    integrator's share, which was 4.9 % of the motors' positive work here (1.8 % over the same 0.6 s without the
+    mechanism: the stiff coupling's forces through the fall), under 6 %."""
+    from biped import load_gains
+    from biped.sim.config import SimConfig
+
+    gains = load_gains("walker")
+    sim = SimConfig.for_gains(gains)
+    spec = dataclasses.replace(sim.robot, hip_mechanism="bisecting")
+    traj = simulate(gains, duration=2.0, spec=spec, controller=sim.controller, initial=sim.initial, record="full")
+    replay = replay_audit(traj, spec=spec, initial=sim.initial)
+    audit = traj.summary["energy_audit"]
+    assert abs(replay["equality_J"]) < 1e-3 * audit["motor_positive_J"]
+    assert audit["remainder_J"] == pytest.approx(-replay["constraint_J"] + replay["integrator_J"], abs=DAMPING_TOLERANCE * audit["damping_J"])
+    assert 0 < replay["integrator_J"] < 0.06 * audit["motor_positive_J"]
+    assert replay_audit(simulate(gains, duration=0.3, spec=sim.robot, controller=sim.controller, initial=sim.initial))["equality_J"] == 0.0

@@ -128,3 +128,42 @@ def test_a_swing_foot_below_5_mm_is_refused_with_its_height_and_the_angles_ends_
         InitialCondition(support_lean=0.5)
     with pytest.raises(BipedError, match="initial.swing_knee must be >= 0"):
         InitialCondition(swing_knee=-0.01)
+
+
+@pytest.mark.parametrize("support", ["right", "left"])
+def test_with_the_bisecting_hip_the_initial_torso_is_on_the_thighs_bisector_and_stays_there(support):
+    """hip_mechanism = "bisecting": the torso starts at pitch = (lean - swing_thigh) / 2 turning at lean_rate / 2
+    (not at initial.torso_pitch), so hip_left + hip_right and its rate are 0; the rest of the posture as without."""
+    import dataclasses
+    import math
+
+    import mujoco
+    import numpy as np
+
+    from biped.robot.mjcf import build_model
+    from biped.robot.physics import Physics
+    from biped.robot.spec import RobotSpec
+    from biped.sim.initial import apply_initial_condition
+
+    ic = InitialCondition(support=support, support_lean=0.1, speed=0.7, torso_pitch=0.4, swing_thigh=-0.2, swing_knee=0.5)
+    states = {}
+    for mechanism in ("none", "bisecting"):
+        spec = dataclasses.replace(RobotSpec(), hip_mechanism=mechanism)
+        model = build_model(spec)
+        data = mujoco.MjData(model)
+        physics = Physics(model, data, spec)
+        apply_initial_condition(physics, ic, spec)
+        mujoco.mj_forward(model, data)
+        states[mechanism] = (physics, data.qpos.copy(), data.qvel.copy(), data.site(f"ankle_{support}").xpos.copy())
+    physics, qpos, qvel, ankle = states["bisecting"]
+    hips = [physics.leg_indices(side)[0] for side in ("right", "left")]
+    lean_rate = 0.7 / (0.5 * math.cos(0.1))
+    assert physics.torso_pitch() == pytest.approx((0.1 + 0.2) / 2) and qvel[2] == pytest.approx(lean_rate / 2)
+    assert qpos[hips].sum() == pytest.approx(0.0, abs=1e-15) and qvel[hips].sum() == pytest.approx(0.0, abs=1e-15)
+    swing = "left" if support == "right" else "right"
+    assert physics.thigh_angle(swing) == pytest.approx(-0.2) and physics.leg(swing).thigh_rate == pytest.approx(0.0, abs=1e-12)
+    assert physics.leg(support).thigh_rate == pytest.approx(-lean_rate) and physics.foot_pitch(swing) == pytest.approx(0.0, abs=1e-12)
+    none = states["none"]
+    assert none[0].torso_pitch() == pytest.approx(0.4) and none[2][2] == 0.0  # without it, the pitch asked for, still
+    np.testing.assert_allclose(ankle, none[3], atol=1e-12)  # the support ankle where it was
+    np.testing.assert_array_equal(qvel[:2], none[2][:2])  # the hip moving as it was

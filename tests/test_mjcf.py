@@ -119,3 +119,15 @@ def test_a_robot_that_is_not_a_robot_spec_is_one_line(call, spec):
 
     with pytest.raises(BipedError, match=rf"the robot must be a biped.RobotSpec or None, got {type(spec).__name__} "):
         getattr(module, call)(spec)
+
+
+def test_the_bisecting_hip_mechanism_is_one_joint_equality_hip_left_minus_hip_right():
+    """MuJoCo's joint equality: joint1 = polycoef[0] + polycoef[1] joint2 + ..., here hip_left = -hip_right,
+    as stiff as the kneecap (solref 5 ms, critically damped) with an impedance of 0.99."""
+    assert build_model().neq == 0
+    m = build_model(RobotSpec(hip_mechanism="bisecting"))
+    assert m.neq == 1 and m.eq_type[0] == mujoco.mjtEq.mjEQ_JOINT and m.eq(0).name == "bisecting_hip"
+    assert (m.joint(m.eq_obj1id[0]).name, m.joint(m.eq_obj2id[0]).name) == ("hip_left", "hip_right")
+    np.testing.assert_array_equal(m.eq_data[0, :5], [0, -1, 0, 0, 0])
+    np.testing.assert_array_equal(m.eq_solref[0], [0.005, 1])
+    np.testing.assert_array_equal(m.eq_solimp[0, :3], [0.99, 0.99, 0.001])

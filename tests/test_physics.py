@@ -122,3 +122,33 @@ def test_under_the_elliptic_cone_friction_far_above_need_leaves_a_walk_alone_and
     assert distance(20.0, "pyramidal") is None
     low, high = distance(0.8, "elliptic"), distance(20.0, "elliptic")
     assert low > 1.0 and high == pytest.approx(low, rel=0.01)
+
+
+# rad, the most |hip_left + hip_right| may reach with the bisecting hip: measured 2.4e-4 on walker's two steps
+# and fall below (robust 7.0e-5, p0 2.1e-4, their first 0.5-0.6 s); MuJoCo's default solimp (0.9 0.95) left
+# 7.8e-4 and a 20 ms solref 8.8e-3.
+BISECTING_TOLERANCE = 5e-4
+
+
+def test_the_bisecting_hip_keeps_the_torso_on_the_thighs_bisector_through_steps_and_a_fall():
+    """walker with [robot] hip_mechanism = "bisecting" takes 2 steps and falls at 0.59 s (its torso law has no
+    torso left to set); through the touchdowns, the knees' stops and the fall, hip_left = -hip_right, so the
+    torso pitch is minus the mean of the two thighs' angles from the vertical (forward positive, as
+    Physics.angles gives them: the torso points up along the bisector the thighs point down along)."""
+    import dataclasses
+
+    from biped import load_gains, simulate
+    from biped.sim.config import SimConfig
+
+    gains = load_gains("walker")
+    sim = SimConfig.for_gains(gains)
+    spec = dataclasses.replace(sim.robot, hip_mechanism="bisecting")
+    traj = simulate(gains, duration=2.0, spec=spec, controller=sim.controller, initial=sim.initial, record="full")
+    assert traj.summary["steps"] >= 2 and traj.summary["fell"]
+    model = build_model(spec)
+    physics = Physics(model, mujoco.MjData(model), spec)
+    hips = traj.qpos[:, [physics.leg_indices("right")[0], physics.leg_indices("left")[0]]]
+    assert np.abs(hips.sum(axis=1)).max() < BISECTING_TOLERANCE
+    pitch, thighs = physics.angles(traj.qpos)
+    assert np.abs(pitch + thighs.mean(axis=1)).max() < BISECTING_TOLERANCE / 2
+    assert np.ptp(pitch) > 0.1  # the torso did move: with the legs

@@ -82,3 +82,18 @@ def test_the_friction_cone_is_mujocos_and_the_default_leaves_the_model_and_the_s
     assert build_model(elliptic).opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
     assert build_model(default).opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
     assert RobotSpec.from_mapping(elliptic.to_dict()) == elliptic
+
+
+def test_the_hip_mechanism_is_none_or_bisecting_and_the_default_leaves_the_model_and_the_spec_as_they_were():
+    from biped.robot.mjcf import mjcf
+
+    with pytest.raises(BipedError, match="^RobotSpec.hip_mechanism must be one of 'none', 'bisecting', got 'bisect'$"):
+        RobotSpec(hip_mechanism="bisect")
+    with pytest.raises(BipedError, match="hip_mechanism must be one of .* got True"):
+        RobotSpec.from_mapping({"hip_mechanism": True})
+    default, bisecting = RobotSpec(), RobotSpec.from_mapping({"hip_mechanism": "bisecting"})
+    assert "<equality>" not in mjcf(default) and "hip_mechanism" not in default.to_dict()  # journals keep their identity
+    assert "<equality>" in mjcf(bisecting) and bisecting.to_dict()["hip_mechanism"] == "bisecting"
+    assert RobotSpec.from_mapping(bisecting.to_dict()) == bisecting
+    text = mjcf(bisecting)  # the equality block is all it adds
+    assert text[: text.index("\n  <equality>")] + text[text.index("</equality>") + len("</equality>"):] == mjcf(default)

@@ -7,6 +7,9 @@ are joint stiffness with their rest angle at 0.  Motors sit on the hips and
 ankles only.  Each foot touches the ground at two spheres, heel and toe; they
 are the only geoms that collide, and only with the floor, so the legs pass each
 other in the plane.  A touch sensor around each sphere gives its normal force.
+With ``RobotSpec.hip_mechanism = "bisecting"`` one joint equality, hip_left =
+-hip_right, keeps the torso on the bisector of the thighs (Wisse's bisecting
+hip mechanism).
 
 The ground is the plane z = 0, or, for uneven ground, a row of box geoms
 given as runs of constant height ``((x_from, x_to, top), ...)`` (built by
@@ -34,6 +37,16 @@ SIDES = ("right", "left")
 _LEG_Y = {"right": -0.06, "left": 0.06}  # m
 # Stiffness of the kneecap stop as MuJoCo's solreflimit (time constant, damping ratio).
 _KNEECAP_SOLREF = "0.005 1"
+# The bisecting hip mechanism's joint equality hip_left = -hip_right (MuJoCo: joint1 = polycoef[0] +
+# polycoef[1] joint2 + ..., about both joints' reference angles, 0 here), as stiff as the kneecap: a 5 ms
+# time constant, critically damped, the shortest MuJoCo integrates stably at the 1 ms step (as the contacts';
+# RobotSpec.contact_timeconst), and an impedance of 0.99 at any violation (MuJoCo's default solimp "0.9 0.95
+# 0.001" is softer). Measured on the first 0.5-0.6 s of robust, walker and p0 (steps, knee stops, falls):
+# |hip_left + hip_right| at most 2.4e-4 rad and the equality's work under 2e-3 J against 10-35 J of motor work;
+# the default solimp 7.8e-4 rad, a 20 ms solref 8.8e-3 rad; a 2 ms solref 8e-5 rad, but
+# that is MuJoCo's floor of two steps, with no margin left.
+_BISECTING_SOLREF = "0.005 1"
+_BISECTING_SOLIMP = "0.99 0.99 0.001"
 # Touch-sensor site radius relative to the contact sphere: large enough to
 # enclose the contact point, small enough to touch nothing else.
 _TOUCH_SITE_SCALE = 1.6
@@ -134,6 +147,12 @@ def mjcf(spec: RobotSpec | None = None, ground=None) -> str:
         for point in ("heel", "toe")
     )
     cone = "" if s.friction_cone == "pyramidal" else f' cone="{s.friction_cone}"'  # MuJoCo's default: as before
+    equality = "" if s.hip_mechanism == "none" else f"""
+  <equality>
+    <!-- Wisse's bisecting hip mechanism: the torso on the bisector of the thighs, hip_left = -hip_right -->
+    <joint name="bisecting_hip" joint1="hip_left" joint2="hip_right" polycoef="0 -1 0 0 0"
+           solref="{_BISECTING_SOLREF}" solimp="{_BISECTING_SOLIMP}"/>
+  </equality>"""  # none: as before
     return f"""<mujoco model="biped">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{s.timestep}" gravity="0 0 {-s.gravity}" integrator="implicitfast"{cone}/>
@@ -166,7 +185,7 @@ def mjcf(spec: RobotSpec | None = None, ground=None) -> str:
             size="{s.torso_width / 2} 0.08 {s.torso_height / 2}" rgba="0.35 0.45 0.65 1"/>
       <site name="torso_com" pos="0 0 {s.torso_height / 2}" size="0.01"/>{legs}
     </body>
-  </worldbody>
+  </worldbody>{equality}
   <actuator>{actuators}
   </actuator>
   <sensor>{sensors}

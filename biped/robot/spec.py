@@ -38,6 +38,12 @@ FRICTION_CONES = ("pyramidal", "elliptic")
 #: robust's 20 s walk loses 0.6 % of its distance at 2 against 0.8, 4 % at 4, and falls at 5
 #: (``python benchmarks/friction_cone.py``); the referee's friction axis ends at 2.
 FRICTION_NOTE = 2.0
+#: The hip mechanisms (``[robot] hip_mechanism``), the default first: none, or Wisse's bisecting hip mechanism.
+HIP_MECHANISMS = ("none", "bisecting")
+
+#: The fields that take one of a few names (the default first) instead of a number; each default is left
+#: out of :meth:`RobotSpec.to_dict`.
+_CHOICES = {"friction_cone": FRICTION_CONES, "hip_mechanism": HIP_MECHANISMS}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -114,6 +120,19 @@ class RobotSpec:
         (-0.7, 0.7), unit="rad", doc="Ankle range, dorsi- to plantarflexion, for reporting, not a stop."
     )
 
+    hip_mechanism: str = setting(
+        "none", unit="",
+        doc='A kinematic coupling of the hips: "none" (every shipped result: the torso turns freely about the hip '
+        'axis, set by the support hip\'s torque) or "bisecting", Wisse\'s bisecting hip mechanism (Wisse, Schwab and '
+        "van der Linde's passive walkers; the Delft robots Meta and Denise), which keeps the torso on the bisector of "
+        "the two thighs: hip left = -hip right, so torso pitch = -(thigh right + thigh left) / 2 in this package's "
+        "angles. It is a MuJoCo joint equality as stiff as the kneecap (solref 5 ms, critically damped; impedance "
+        "0.99): it left |hip left + hip right| under 2.4e-4 rad through steps and falls and did under 1e-4 of the "
+        "motors' work. The hips' motors then move only the angle between the thighs (their common torque goes into "
+        "the coupling), and the walk starts with the torso on the bisector, not at [initial] torso_pitch. Why: a "
+        "torso that stays upright with no torque to keep it there (issue 17).",
+    )
+
     # --- actuators (hips and ankles only; knees are passive) ---------------
     hip_torque_limit: float = setting(40.0, unit="N m", doc="Hip motor torque limit (both directions).")
     ankle_torque_limit: float = setting(20.0, unit="N m", doc="Ankle motor torque limit (both directions).")
@@ -140,11 +159,12 @@ class RobotSpec:
     gravity: float = setting(GRAVITY, unit="m/s^2", doc="Gravitational acceleration.")
 
     def __post_init__(self):
-        if self.friction_cone not in FRICTION_CONES:
-            raise BipedError(f"RobotSpec.friction_cone must be one of {', '.join(map(repr, FRICTION_CONES))}, "
-                             f"got {self.friction_cone!r}")
+        for name, choices in _CHOICES.items():
+            if getattr(self, name) not in choices:
+                raise BipedError(f"RobotSpec.{name} must be one of {', '.join(map(repr, choices))}, "
+                                 f"got {getattr(self, name)!r}")
         for field in dataclasses.fields(self):
-            if field.name == "friction_cone":
+            if field.name in _CHOICES:
                 continue
             value = getattr(self, field.name)
             if isinstance(value, tuple):
@@ -241,12 +261,13 @@ class RobotSpec:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """The spec as a JSON-ready mapping (tuples become lists; ``friction_cone`` only when it is not
-        the default "pyramidal", so a run journalled before it existed keeps its identity)."""
+        """The spec as a JSON-ready mapping (tuples become lists; ``friction_cone`` and ``hip_mechanism``
+        only when they are not their defaults, "pyramidal" and "none", so a run journalled before they
+        existed keeps its identity)."""
         out = {}
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
-            if field.name == "friction_cone" and value == FRICTION_CONES[0]:
+            if field.name in _CHOICES and value == _CHOICES[field.name][0]:
                 continue
             out[field.name] = list(value) if isinstance(value, tuple) else value
         return out

@@ -152,7 +152,10 @@ def replay_audit(traj, *, spec=None, initial=None, start=None) -> dict[str, floa
       COM's Jacobian);
     * damping ``h sum b v'^2``;
     * constraint work ``qfrc_constraint . dq``: the contacts (impacts,
-      friction, the soft contact's give) and the kneecap stop;
+      friction, the soft contact's give), the kneecap stop and, on a robot
+      with ``hip_mechanism = "bisecting"``, its joint equality, whose own
+      share ``equality_J`` is ``(J_eq^T f_eq) . dq`` over the equality rows
+      (an ideal coupling does no work; MuJoCo's soft one does a little);
     * ``integrator_J``: what is left once all of them and the change of
       mechanical energy are counted, the integrator's own dissipation
       (``(h^2 / 2) f^T M^-1 f`` per step to first order, so it halves with
@@ -171,8 +174,9 @@ def replay_audit(traj, *, spec=None, initial=None, start=None) -> dict[str, floa
 
     Returns:
       J: motor_positive_J, motor_negative_J, push_J, damping_J,
-      constraint_J (negative: taken out), mechanical_energy_change_J and
-      integrator_J.
+      constraint_J (negative: taken out), equality_J (the part of
+      constraint_J done by the equality constraints; 0 without any),
+      mechanical_energy_change_J and integrator_J.
 
     Raises:
       AssertionError: if the replay leaves the recorded episode.
@@ -204,7 +208,8 @@ def replay_audit(traj, *, spec=None, initial=None, start=None) -> dict[str, floa
     motors = [model.jnt_qposadr[model.actuator_trnid[a, 0]] for a in range(model.nu)]
     jacp = np.zeros((3, model.nv))
     energy_start = mechanical_energy(model, data, forward=False)
-    positive = negative = push_work = dissipated = constraint = 0.0
+    positive = negative = push_work = dissipated = constraint = equality = 0.0
+    equality_force, equality_qfrc = np.zeros(0), np.zeros(model.nv)
     for k in range(stepped):
         if not np.array_equal(data.qpos, traj.qpos[k]):
             raise AssertionError(f"the replay left the recorded episode at tick {k}")
@@ -212,11 +217,18 @@ def replay_audit(traj, *, spec=None, initial=None, start=None) -> dict[str, floa
         tick_work = np.zeros(len(motors))
 
         def audit_substep(before: np.ndarray, push_force: float) -> None:
-            nonlocal dissipated, constraint, push_work, tick_work
+            nonlocal dissipated, constraint, equality, push_work, tick_work, equality_force
             dq = data.qpos - before
             tick_work += traj.torque[k] * dq[motors]
             dissipated += h * float(damping @ data.qvel**2)
             constraint += float(data.qfrc_constraint @ dq)
+            if model.neq:  # the equality rows' forces alone, through the step's constraint Jacobian
+                if len(equality_force) != data.nefc:
+                    equality_force = np.zeros(data.nefc)
+                rows = data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+                equality_force[:] = np.where(rows, data.efc_force, 0.0)
+                mujoco.mj_mulJacTVec(model, data, equality_qfrc, equality_force)
+                equality += float(equality_qfrc @ dq)
             if push_force:  # the kinematics are still the step's start's, where the force acted
                 mujoco.mj_jacBodyCom(model, data, jacp, None, world.torso_id)
                 push_work += float(push_force * jacp[0] @ dq)
@@ -231,6 +243,7 @@ def replay_audit(traj, *, spec=None, initial=None, start=None) -> dict[str, floa
         "push_J": push_work,
         "damping_J": dissipated,
         "constraint_J": constraint,
+        "equality_J": equality,
         "mechanical_energy_change_J": change,
         "integrator_J": positive + negative + push_work - dissipated + constraint - change,
     }

@@ -37,7 +37,11 @@ class InitialCondition:
     support_lean: float = setting(
         0.0, unit="rad", doc="Support leg's forward lean (0: hip above ankle), within +-0.5 rad."
     )
-    torso_pitch: float = setting(0.0, unit="rad", doc="Forward lean of the torso, within +-pi.")
+    torso_pitch: float = setting(
+        0.0, unit="rad",
+        doc='Forward lean of the torso, within +-pi (with [robot] hip_mechanism = "bisecting" the torso starts on the '
+        "thighs' bisector instead, (support_lean - swing_thigh) / 2).",
+    )
     swing_thigh: float = setting(-0.25, unit="rad", doc="Swing thigh's angle from the vertical (negative: behind the hip), within +-pi.")
     swing_knee: float = setting(0.4, unit="rad", doc="Swing knee flexion, from 0 (the kneecap) to pi.")
 
@@ -80,16 +84,23 @@ def apply_initial_condition(physics: Physics, initial: InitialCondition, spec: R
     lean_rate = initial.speed / (length * math.cos(lean))
     vz = -initial.speed * math.tan(lean)
     support, swing = initial.support, ("left" if initial.support == "right" else "right")
+    pitch_rate, support_hip_rate, swing_hip_rate = 0.0, -lean_rate, 0.0
+    if spec.hip_mechanism == "bisecting":
+        # The mechanism holds the torso on the thighs' bisector, pitch = -(thigh_support + thigh_swing) / 2:
+        # the support thigh is at -lean turning at -lean_rate, the swing thigh at swing_thigh, still; so the
+        # torso starts there, not at initial.torso_pitch (a start off the bisector would be jerked onto it).
+        pitch, pitch_rate = (lean - initial.swing_thigh) / 2, lean_rate / 2
+        support_hip_rate, swing_hip_rate = pitch_rate - lean_rate, pitch_rate
     # A straight leg leaning forward by `lean` has its thigh and shank at -lean
     # from vertical (they point from the hip back down to the ankle).
     joints = {
-        ("hip", support): (pitch - lean, -lean_rate),
+        ("hip", support): (pitch - lean, support_hip_rate),
         ("knee", support): (0.0, 0.0),
         ("ankle", support): (-lean, -lean_rate),
     }
     thigh = initial.swing_thigh
     shank = thigh - initial.swing_knee
-    joints[("hip", swing)] = (thigh + pitch, 0.0)
+    joints[("hip", swing)] = (thigh + pitch, swing_hip_rate)  # the thigh still in the world
     joints[("knee", swing)] = (initial.swing_knee, 0.0)
     joints[("ankle", swing)] = (shank, 0.0)  # foot parallel to the ground
     swing_ankle_z = hip_z - spec.thigh_length * math.cos(thigh) - spec.shank_length * math.cos(shank)
@@ -99,4 +110,4 @@ def apply_initial_condition(physics: Physics, initial: InitialCondition, spec: R
             f"the initial swing foot is {clearance * 1000:.1f} mm above the ground; "
             "bend initial.swing_knee more or move initial.swing_thigh"
         )
-    physics.set_state((hip_x, hip_z, pitch), (initial.speed, vz, 0.0), joints)
+    physics.set_state((hip_x, hip_z, pitch), (initial.speed, vz, pitch_rate), joints)
