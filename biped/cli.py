@@ -391,6 +391,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
 
         gl.backend()  # where no offscreen OpenGL works: one line and exit 2 before anything is simulated
     out = _out_folder(args.out)
+    _write_inputs(out, args, gains, sim)
     traj = simulate(gains, **sim.simulate_kwargs())
     if out is not None:
         from biped.experiments.artifacts import write_walk
@@ -412,7 +413,8 @@ def cmd_walk(args: argparse.Namespace) -> int:
         print(_ticks_note(sim.episode.duration, sim.controller.control_period), end="")
         if out is not None:
             last = print if args.video else _finish  # the video comes after: not done yet
-            last(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif") + ")")
+            last(f"  wrote {out}/ (trajectory.npz, summary.json, filmstrip.png" + ("" if args.no_animation else ", walk.gif")
+                 + ", inputs.json)")
     if args.video:  # last: the walk's files and summary are kept if the rendering fails
         from biped.viz.animation import render_mujoco
 
@@ -587,6 +589,22 @@ def _ticks_note(duration: float, period: float) -> str:
         return ""
     return (f"  simulated            {episode_ticks(duration, period)} control ticks of {period:g} s = {simulated:.6g} s "
             f"({duration:g} s is {duration / period:.4g} periods; the nearest whole number, halves up)\n")  # fmt: skip
+
+
+def _write_inputs(out: Path | None, args: argparse.Namespace, gains, sim) -> None:
+    """Writes ``out/inputs.json`` (:func:`biped.experiments.artifacts.inputs_document`): the command, the
+    gains and every setting walked, before the walk, so a folder says what made it even if the walk fails."""
+    if out is None:
+        return
+    import shlex
+
+    from biped.experiments.artifacts import write_inputs
+
+    try:
+        write_inputs(out, command=shlex.join(["biped", *getattr(args, "argv", [args.command])]), gains=gains,
+                     gains_source=str(args.gains), sim=sim)  # fmt: skip
+    except OSError as exc:  # a full disk, a read-only folder: before anything is simulated
+        raise BipedError(f"cannot write {out}/inputs.json: {exc.strerror or exc}; free space or give another --out") from None
 
 
 def _report(out: Path) -> Path:
@@ -818,6 +836,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.step_feedback_params is not None:
         raise BipedError("--step-feedback-params chooses what --design-step-feedback moves; give that too")
     out = _out_folder(args.out)
+    _write_inputs(out, args, gains, sim)
     analysis = analyze(gains, duration=duration, sim=sim, **_tolerance(args))
     title = f"biped analyze --gains {args.gains}{'' if args.speed is None else f' --speed {args.speed}'} ({duration:g} s)"
     if out is not None:
@@ -827,7 +846,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     else:
         print(format_analysis(analysis, title=title))
         if out is not None:
-            _finish(f"  wrote {out}/ ({ANALYSIS_NAME}, {', '.join(FIGURE_NAMES)})")
+            _finish(f"  wrote {out}/ ({ANALYSIS_NAME}, {', '.join(FIGURE_NAMES)}, inputs.json)")
     if analysis.trajectory is not None:
         _refuse_divergence(analysis.summary, analysis.trajectory.info, gains, sim, kept=out, gains_source=args.gains)
     return 0
@@ -889,6 +908,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     if args.speeds:
         return _robustness_per_speed(args, gains, sim, grid, duration, mfpt)
     out = _out_folder(args.out)
+    _write_inputs(out, args, gains, sim)
     result = robustness(gains, duration=duration, sim=sim, grid=grid, executor=args.executor or "process",
                         workers=args.workers, mfpt=mfpt)  # fmt: skip
     title = f"biped robustness --gains {args.gains} ({duration:g} s walks)"
@@ -902,7 +922,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     else:
         print(format_report(result, title=title))
         if out is not None:
-            _finish(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html)")
+            _finish(f"  wrote {out}/ ({RESULT_NAME}, {FIGURE_NAME}, report.html, inputs.json)")
     if result.nominal.get("fall_reason") == "diverged":  # after the results: they are printed and kept
         raise BipedError(f"the nominal walk's simulation diverged at {result.nominal['balance_time_s']:.3f} s, so the "
                          f"grid's cases say nothing of the gait; biped walk --gains {args.gains} (with the same "
@@ -949,6 +969,7 @@ def _robustness_sampled(args: argparse.Namespace, gains, sim, sampling, duration
     from biped.experiments.sampling import format_sampled, sampled
 
     out = _out_folder(args.out)
+    _write_inputs(out, args, gains, sim)
     result = sampled(gains, sampling, duration=duration, sim=sim, executor=args.executor or "process",
                      workers=args.workers, mfpt=mfpt)  # fmt: skip
     title = (f"biped robustness --gains {args.gains} --sample {sampling.samples} --sample-seed {sampling.seed} "
@@ -961,7 +982,7 @@ def _robustness_sampled(args: argparse.Namespace, gains, sim, sampling, duration
     else:
         print(format_sampled(result, title=title))
         if out is not None:
-            _finish(f"  wrote {out}/ ({RESULT_NAME}, report.html)")
+            _finish(f"  wrote {out}/ ({RESULT_NAME}, report.html, inputs.json)")
     return 0
 
 
@@ -979,12 +1000,14 @@ def _robustness_per_speed(args: argparse.Namespace, gains, sim, grid, duration: 
     results = {}
     for speed in args.speeds:
         at = _with_speed(sim, f"{speed!r}")
+        folder = None if out is None else out / f"speed_{speed:g}"
+        if folder is not None:
+            folder.mkdir(exist_ok=True)
+            _write_inputs(folder, args, gains, at)
         result = robustness(gains, duration=duration, sim=at, grid=grid, executor=args.executor or "process",
                             workers=args.workers, mfpt=mfpt)  # fmt: skip
         title = f"biped robustness --gains {args.gains} --speed {speed:g} ({duration:g} s walks)"
-        if out is not None:
-            folder = out / f"speed_{speed:g}"
-            folder.mkdir(exist_ok=True)
+        if folder is not None:
             write_robustness(result, folder, title=title)
         results[f"{speed:g}"] = result
         if not args.json:
@@ -1206,7 +1229,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rough", type=_rough, metavar="H[,SEED]", help=_ROUGH_HELP)
     p.add_argument("--speed", type=_speed, metavar="V|V1@T1,...", help=_SPEED_HELP)
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] [terrain] tables")
-    p.add_argument("--out", metavar="DIR", help="write trajectory.npz, summary.json, filmstrip.png and walk.gif here")
+    p.add_argument("--out", metavar="DIR", help="write trajectory.npz, summary.json, filmstrip.png, walk.gif and inputs.json (the gains and settings walked) here")
     p.add_argument("--no-animation", action="store_true", help="with --out, skip the GIF")
     p.add_argument("--video", action="store_true",
                    help="with --out, also write walk.mp4 rendered by MuJoCo offscreen (EGL or OSMesa, found by itself)")
@@ -1268,7 +1291,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_finite_float, metavar="S", help="seconds of walking (default 30)")
     p.add_argument("--config", metavar="FILE.toml", help="config with [robot] [controller] [initial] [episode] tables (its duration is not used)")
     p.add_argument("--speed", type=_speed_value, metavar="V", help=_SPEED_ANALYSIS)
-    p.add_argument("--out", metavar="DIR", help="write analysis.json, phase_portraits.png, convergence.png and steps.png here")
+    p.add_argument("--out", metavar="DIR", help="write analysis.json, phase_portraits.png, convergence.png, steps.png and inputs.json here")
     p.add_argument("--design-step-feedback", metavar="FILE.json",
                    help="instead: design the step-to-step feedback (a discrete LQR on the limit cycle's return map, moving "
                         "theta_sp2, kpo, theta_sp3 at every support exchange) and write the gain set with it here")  # fmt: skip
@@ -1306,7 +1329,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "starts 0.3-1.2 m/s, masses +-20 %%, ...): the survival fraction with its exact 95 %% interval "
                         "and which factors the failures had")  # fmt: skip
     p.add_argument("--sample-seed", type=int, metavar="S", help="the random scenarios' seed (default 0, or [sampling] seed)")
-    p.add_argument("--out", metavar="DIR", help="write robustness.json and survival.png here")
+    p.add_argument("--out", metavar="DIR", help="write robustness.json, survival.png, report.html and inputs.json (the gains and settings walked) here")
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
     _add_executor_options(p, address=False, what="the walks")
     p.set_defaults(func=cmd_robustness)
@@ -1506,6 +1529,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         signals.install()  # inside the try: a signal from the moment its handler is set is one line
         args = build_parser().parse_args(argv)
+        args.argv = [str(a) for a in (sys.argv[1:] if argv is None else argv)]  # the command as typed, for inputs.json
         prog, command = f"biped {args.command}", args.command
         _check_paths(args)
         _check_bounds(args)

@@ -147,21 +147,26 @@ def command_line(script: str, argv: list[str] | tuple[str, ...], *, drop: str) -
     return shlex.join(["python", script, *args])
 
 
+def biped_version() -> str:
+    """The installed biped's version (``unknown`` for a source tree that is not installed)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("biped")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
 def results_document(result: Any, *, command: str) -> dict[str, Any]:
     """A measured result with its provenance, the shape the documentation's results pages render
     (``docs/results/*.json``): the command that reproduces it, when, with which biped, on how many
     CPUs and how loaded (the 1, 5 and 15 min load averages), and the result itself."""
     import datetime
-    from importlib import metadata
 
-    try:
-        version = metadata.version("biped")
-    except metadata.PackageNotFoundError:
-        version = "unknown"
     return {
         "command": command,
         "measured": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-        "biped_version": version,
+        "biped_version": biped_version(),
         "cpus": os.cpu_count(),
         "load_average": [round(v, 1) for v in os.getloadavg()],
         "result": result,

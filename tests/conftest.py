@@ -58,3 +58,15 @@ def saved_figures(monkeypatch):
 
     monkeypatch.setattr(Figure, "savefig", keeping)
     return saved
+
+
+@pytest.fixture()
+def nan_torque_gains(tmp_path):
+    """p0 with a setpoint near the float range: eq. (5) computes inf - inf at t = 0 (a walk that diverges)."""
+    import json
+
+    from biped.control.gains import load_gains
+
+    path = tmp_path / "nan_torque.json"
+    path.write_text(json.dumps(load_gains("p0").replace(theta_sp3=1e308, ki3=-1e3).to_dict()))
+    return path

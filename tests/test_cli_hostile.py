@@ -38,14 +38,6 @@ def _strict_json(text: str):
     return json.loads(text, parse_constant=refuse)
 
 
-@pytest.fixture()
-def nan_torque_gains(tmp_path):
-    """p0 with a setpoint near the float range: eq. (5) computes inf - inf at t = 0."""
-    path = tmp_path / "nan_torque.json"
-    path.write_text(json.dumps(load_gains("p0").replace(theta_sp3=1e308, ki3=-1e3).to_dict()))
-    return path
-
-
 # --- divergence: finite results, kept, then one error line ---------------------------------
 
 _TORQUES_DIVERGED = ("biped walk: error: the simulation diverged: the controller's torques are not finite at 0.000 s")

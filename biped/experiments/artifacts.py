@@ -7,9 +7,13 @@ import json
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from biped.outputs import atomic_open, write_text
+from biped.outputs import atomic_open, biped_version, write_text
 from biped.robot.spec import RobotSpec
 from biped.sim.trajectory import Trajectory
+
+#: The file ``biped walk``, ``analyze`` and ``robustness`` write beside their results with ``--out``: what
+#: was walked (:func:`inputs_document`).
+INPUTS_NAME = "inputs.json"
 
 
 def write_json(path: Path, obj) -> None:
@@ -46,3 +50,43 @@ def write_walk(traj: Trajectory, out: Path, *, spec: RobotSpec | None = None, gi
     filmstrip(traj, out / f"{stem}filmstrip.png", spec=spec)
     if gif:
         animate(traj, out / f"{stem}walk.gif", spec=spec)
+
+
+def inputs_document(*, command: str, gains, gains_source: str, sim) -> dict[str, Any]:
+    """What a command's results were walked with, as the JSON object :data:`INPUTS_NAME` holds.
+
+    It is a gain file (:func:`biped.control.gains.load_gain_set` reads its ``gains``, ``robot``,
+    ``controller`` and ``initial`` entries): the 13 gains and every robot, controller and initial
+    setting as simulated, the gain set's own with a config's and the command's options over them.
+    ``biped walk --gains DIR/inputs.json`` therefore walks the same robot under the same controller
+    from the same start with no config. Beside them, for the record: the command as typed, where the
+    gains came from, the episode and terrain tables, and the biped and MuJoCo versions.
+
+    Args:
+      command: the command line (``biped walk --gains robust ...``).
+      gains: the :class:`biped.control.gains.Gains` walked.
+      gains_source: the ``--gains`` value it was loaded from.
+      sim: the :class:`biped.sim.config.SimConfig` walked.
+    """
+    import datetime
+
+    import mujoco
+
+    tables = sim.to_dict()
+    return {
+        "command": command,
+        "gains_source": gains_source,
+        "gains": gains.to_dict(),
+        **{name: tables[name] for name in ("robot", "controller", "initial", "episode")},
+        **({"terrain": tables["terrain"]} if "terrain" in tables else {}),
+        "biped_version": biped_version(),
+        "mujoco_version": mujoco.__version__,
+        "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+def write_inputs(out: Path, **document: Any) -> Path:
+    """Writes :func:`inputs_document` (its keywords) as ``out/inputs.json``."""
+    path = Path(out) / INPUTS_NAME
+    write_json(path, inputs_document(**document))
+    return path

@@ -40,6 +40,7 @@ from biped.control.config import LEARNABLE
 from biped.criteria import FitnessConfig
 from biped.optimize import loop, methods
 from biped.optimize.result import Result
+from biped.outputs import biped_version
 from biped.sim.config import SimConfig
 from biped.sim.gait import verdict
 
@@ -242,16 +243,6 @@ def run_identity(config: LearnConfig, sim: SimConfig, fitness_config: FitnessCon
         "start_gains": start_values,
         "biped_version": biped_version(),
     }
-
-
-def biped_version() -> str:
-    """The installed biped's version (``unknown`` for a source tree that is not installed)."""
-    from importlib import metadata
-
-    try:
-        return metadata.version("biped")
-    except metadata.PackageNotFoundError:
-        return "unknown"
 
 
 def check_optimizer_settings(config: LearnConfig, start: Gains | None, sim: SimConfig | None = None) -> None:
