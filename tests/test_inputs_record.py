@@ -1,12 +1,13 @@
 """``inputs.json``: what ``biped walk``, ``analyze`` and ``robustness`` write beside their results with ``--out``
 (the command, the gains and every setting walked), and that it walks the same walk again as a gain file."""
 
+import html
 import json
 
 import mujoco
 import pytest
 
-from _cli import run_main
+from _cli import assert_one_line_error, run_main
 from biped.control.gains import load_gain_set, load_gains
 from biped.experiments.artifacts import INPUTS_NAME, inputs_document
 from biped.outputs import biped_version
@@ -72,9 +73,16 @@ def test_robustness_and_analyze_write_their_inputs_and_a_failed_walk_keeps_them(
     inputs = json.loads((tmp_path / "r" / INPUTS_NAME).read_text())
     assert inputs["gains_source"] == "walker" and inputs["command"].startswith("biped robustness --gains walker")
     assert inputs["episode"]["duration"] == SimConfig.for_gains("walker").episode.duration  # the grid's walks: its own
+    page = (tmp_path / "r" / "report.html").read_text()
+    assert f"Made by <code>{html.escape(inputs['command'])}</code>" in page  # the report names the command
     proc = run_main(capfd, "analyze", "--gains", "walker", "--duration", "3", "--out", tmp_path / "a")
     assert proc.returncode == 0, proc.stderr
-    assert json.loads((tmp_path / "a" / INPUTS_NAME).read_text())["gains"] == load_gains("walker").to_dict()
+    inputs = json.loads((tmp_path / "a" / INPUTS_NAME).read_text())
+    assert inputs["gains"] == load_gains("walker").to_dict()
+    assert run_main(capfd, "report", tmp_path / "a").returncode == 0
+    assert f"Made by <code>{html.escape(inputs['command'])}</code>" in (tmp_path / "a" / "report.html").read_text()
+    (tmp_path / "a" / INPUTS_NAME).write_text("{not json")  # a damaged inputs.json is named, not a traceback
+    assert_one_line_error(run_main(capfd, "report", tmp_path / "a"), f"{tmp_path / 'a' / INPUTS_NAME}")
     proc = run_main(capfd, "robustness", "--gains", nan_torque_gains, "--duration", "1", "--out", tmp_path / "bad", *none)
     assert proc.returncode == 2
     assert json.loads((tmp_path / "bad" / INPUTS_NAME).read_text())["gains_source"] == str(nan_torque_gains)

@@ -474,6 +474,9 @@ def test_file_names_agree_with_the_writers():
         compare.JSON_NAME, compare.RUNS_CSV_NAME, compare.PNG_NAME)  # fmt: skip
     assert (report_read.ROBUSTNESS_NAME, report_read.ROBUSTNESS_FIGURE) == (robustness.RESULT_NAME, robustness.FIGURE_NAME)
     assert (report_read.ANALYSIS_NAME, report_read.ANALYSIS_FIGURES) == (cycle.ANALYSIS_NAME, cycle.FIGURE_NAMES)
+    from biped.experiments.artifacts import INPUTS_NAME
+
+    assert report_read.INPUTS_NAME == INPUTS_NAME
 
 
 def test_reading_imports_no_learning_code(studies):

@@ -531,6 +531,12 @@ def _sampled_part(data: Any) -> dict[str, Any] | None:
             if rows else None}  # fmt: skip
 
 
+def _command(study: read.Study) -> str:
+    """The command that made a study's folder, from its inputs.json ("" without one)."""
+    command = (study.inputs or {}).get("command")
+    return command if isinstance(command, str) else ""
+
+
 def robustness_section(study: read.Study) -> dict[str, Any]:
     data = study.data
     nominal = data["nominal"]
@@ -568,6 +574,7 @@ def robustness_section(study: read.Study) -> dict[str, Any]:
         "ranges": table(["what changes", "range survived", "unit", "grid values survived"], range_rows, sortable=False,
                         caption="The contiguous range around the nominal value that survives.") if range_rows else None,
         "note": fmt(data.get("note")) if data.get("note") else "",
+        "command": _command(study),
         "mfpt": _mfpt_line(data.get("metastability")),
         "sampled": _sampled_part(data.get("sampled")),
         "figures": [_figure(p, "Survival map: pushes by impulse and phase of the step, slopes, masses, friction") for p in study.figures.values()],
@@ -596,6 +603,7 @@ def analysis_section(study: read.Study) -> dict[str, Any]:
                 "to the fixed point", "steps.png": "Step length and period of every step"}  # fmt: skip
     return {
         "converged": converged,
+        "command": _command(study),
         "facts": rows,
         "figures": [_figure(path, captions.get(name, name)) for name, path in study.figures.items()],
     }

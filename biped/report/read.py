@@ -51,6 +51,7 @@ ROBUSTNESS_NAME = "robustness.json"
 ROBUSTNESS_FIGURE = "survival.png"
 ANALYSIS_NAME = "analysis.json"
 ANALYSIS_FIGURES = ("phase_portraits.png", "convergence.png", "steps.png")
+INPUTS_NAME = "inputs.json"  # biped.experiments.artifacts.INPUTS_NAME: what a walk, analysis or study walked
 #: A learn run's figures and animations, in the order a reader wants them.
 LEARN_FIGURES = ("learning_curve.png", "before_filmstrip.png", "after_filmstrip.png", "before.gif", "after.gif")
 
@@ -342,13 +343,16 @@ class Study:
     folder: Path
     data: dict[str, Any]
     figures: dict[str, Path]
+    inputs: dict[str, Any] | None = None  # inputs.json: the command, gains and settings (older folders have none)
 
 
 def _read_study(folder: Path, name: str, figures: tuple[str, ...], what: str) -> Study:
     data = read_json(folder / name, what=what)
     if not isinstance(data, dict):
         raise BipedError(f"{folder / name} is not a result {what} wrote (not a JSON object)")
-    return Study(folder=folder, data=data, figures={f: folder / f for f in figures if (folder / f).is_file()})
+    inputs = read_json(folder / INPUTS_NAME, what=what) if (folder / INPUTS_NAME).is_file() else None
+    return Study(folder=folder, data=data, figures={f: folder / f for f in figures if (folder / f).is_file()},
+                 inputs=inputs if isinstance(inputs, dict) else None)
 
 
 def read_robustness(folder: Path) -> Study:
