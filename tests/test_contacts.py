@@ -1,5 +1,6 @@
 """The contact diagnostic (biped.sim.contacts): where each foot sphere touches the ground, and per step."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 from biped.control.gains import load_gain_set
 from biped.errors import BipedError
 from biped.robot.spec import RobotSpec
-from biped.sim.contacts import FACE_ANGLE, POINTS, foot_contacts, swing_steps
+from biped.sim.contacts import BOUNCE_GAP, FACE_ANGLE, POINTS, foot_contacts, swing_steps
 from biped.sim.simulate import simulate
 from biped.sim.terrain import Terrain
 
@@ -126,9 +127,148 @@ def test_a_step_up_is_the_touchdown_onto_it():
     steps = swing_steps(traj, fc)
     ups = [s for s in steps if s["touchdown"] and s["touchdown"]["ground_dz_m"] != 0.0]
     assert len(ups) == 1 and ups[0]["touchdown"]["ground_dz_m"] == pytest.approx(0.015, abs=1e-12)
+    # no support foot straddles the edge: each stands on one level, heel and toe (while the other foot, behind or
+    # ahead of the edge, may stand on the other)
+    assert [s["support_dz_m"] for s in steps] == [0.0] * len(steps)
     td, support = ups[0]["touchdown"], 0 if ups[0]["swing"] == "left" else 1
     i = int(np.searchsorted(traj.time, td["time_s"]))
     assert fc.ankle_x[i, support] < 1.0 <= fc.ankle_x[i, support] + td["x_ahead_m"]  # support behind the edge, sphere past it
+
+
+def test_a_heel_strike_and_its_bounce_are_one_touchdown_at_the_first_contact(walk):
+    """The first step's heel strikes the plane (0.348 s, one tick), bounces off for 9 ms and comes down again
+    3 ms before the exchange: two contacts, one landing (they are within BOUNCE_GAP), timed at the first.
+    With the second contact taken out of the record, the foot is in the air for the last 12 ms before the
+    exchange: the strike is still that exchange's touchdown."""
+    traj, spec = walk
+    fc = foot_contacts(traj, spec)
+    first = swing_steps(traj, fc)[0]
+    strike, bounce = first["contacts"]
+    assert first["swing"] == "left" and first["ended"] == "exchange"
+    assert 0.0 < bounce["time_s"] - strike["time_s"] - strike["duration_s"] < BOUNCE_GAP
+    assert first["touchdown"] == strike
+    b = int(np.flatnonzero(np.diff(traj.support))[0]) + 1  # the exchange's tick
+    i = int(np.searchsorted(traj.time, bounce["time_s"] - 1e-9))
+    depth = fc.depth.copy()
+    depth[i:b + 1, 2:] = 0.0  # the left foot's spheres in the air from the bounce on
+    airborne = swing_steps(traj, dataclasses.replace(fc, depth=depth))[0]
+    assert airborne["contacts"] == [strike] and airborne["touchdown"] == strike
+    assert 0.0 < traj.time[b] - strike["time_s"] <= BOUNCE_GAP
+
+
+def test_a_heel_landing_on_a_top_with_its_toe_against_a_riser_is_a_toe_contact_on_the_face(walk):
+    """The first heel strike's tick replayed with a riser half a radius ahead of the toe sphere's centre and
+    above it: the heel touches the floor's top (angle 0) and the toe the riser's face (-pi/2) at once; the
+    contact is named after the sphere whose normal leans most, the toe, on a face."""
+    traj, spec = walk
+    r = spec.contact_radius
+    fc = foot_contacts(traj, spec)
+    strike = swing_steps(traj, fc)[0]["touchdown"]
+    i = int(np.searchsorted(traj.time, strike["time_s"] - 1e-9))
+    heel, toe = POINTS.index("heel_left"), POINTS.index("toe_left")
+    riser = Terrain.step(fc.x[i, toe] + 0.5 * r, fc.z[i, toe] + r + 0.001)
+    one = dataclasses.replace(traj, **{k: getattr(traj, k)[i:i + 1] for k in ("time", "qpos", "support", "leg_mode")},
+                              info={**traj.info, "terrain": riser.to_dict()})  # fmt: skip
+    replayed = foot_contacts(one, spec)
+    assert replayed.angle[0, heel] == 0.0 and replayed.angle[0, toe] == pytest.approx(-math.pi / 2, abs=1e-9)
+    (step,) = swing_steps(one, replayed)
+    td = step["touchdown"]
+    assert (td["point"], td["on"], td["ground_dz_m"]) == ("toe", "face", 0.0)
+    assert td["x_ahead_m"] == pytest.approx(fc.x[i, toe] - fc.ankle_x[i, 0], abs=1e-12)
+
+
+def test_on_rough_ground_every_sphere_touches_its_own_piece_and_the_support_foot_straddles_edges():
+    """A 3 s walk on 5 mm rough ground (1.75 m, so the replay builds only the first 10 m of it): every sphere
+    resting on a top sits on the rough piece under its centre (its penetration is its bottom below that
+    piece's height), and a step's support_dz is the height under its support toe less that under its heel
+    at the step's start, which is not 0 once the feet land across the pieces' edges."""
+    spec = RobotSpec(**load_gain_set(GAINS).settings["robot"])
+    rough = Terrain.rough(0.005, seed=2)
+    traj = simulate(GAINS, duration=3.0, terrain=rough)
+    assert not traj.summary["fell"] and np.max(traj.qpos[:, 0]) < 2.0
+    fc = foot_contacts(traj, spec)
+    r = spec.contact_radius
+    top = fc.touching & (np.abs(fc.angle) < 1e-9)
+    ground = rough.height(fc.x)
+    assert (top & (np.abs(ground) > 1e-3)).sum() > 500  # most of them on pieces well off the plane
+    np.testing.assert_allclose((fc.z - r - ground)[top], -fc.depth[top], atol=1e-12)
+    steps = swing_steps(traj, fc)
+    dz = []
+    for s in steps:
+        a = int(np.searchsorted(traj.time, s["start_s"] - 1e-9))
+        sup = 0 if s["swing"] == "left" else 1
+        by_hand = rough.height(fc.x[a, 2 * sup + 1]) - rough.height(fc.x[a, 2 * sup])
+        assert s["support_dz_m"] == pytest.approx(by_hand, abs=1e-15)
+        dz.append(by_hand)
+    assert dz[0] == 0.0 and min(np.abs(dz[1:])) > 1e-4  # the start foot on the flat, then across an edge each step
+
+
+def test_steps_are_numbered_from_1_and_each_contact_has_the_legs_modes_of_its_first_tick(walk):
+    """Each contact's swing_mode and support_mode are the legs' modes at its first tick (the tick before, for a
+    touchdown at the exchange's own tick, as the third step's): the second step's
+    first contacts are its trailing toe's push-off, the touchdowns come in SWING over a support leg in
+    BALANCE or RELEASED."""
+    from biped.control.fsm import LegMode
+
+    traj, spec = walk
+    steps = swing_steps(traj, spec=spec)
+    assert [s["step"] for s in steps] == list(range(1, len(steps) + 1))
+    for s in steps:
+        a = int(np.searchsorted(traj.time, s["start_s"] - 1e-9))
+        sup = 0 if s["swing"] == "left" else 1
+        b = a + round(s["duration_s"] / traj.info["control_period_s"])  # the next step's first tick
+        for c in s["contacts"]:
+            i = int(np.searchsorted(traj.time, c["time_s"] - 1e-9))
+            assert a <= i <= b
+            i = min(i, b - 1)  # a heel strike at the exchange's own tick: the modes are already the next step's
+            assert c["swing_mode"] == LegMode(int(traj.leg_mode[i, 1 - sup])).name
+            assert c["support_mode"] == LegMode(int(traj.leg_mode[i, sup])).name
+    push = steps[1]["contacts"][0]
+    assert (push["point"], push["swing_mode"], push["time_s"]) == ("toe", "PUSH_OFF", steps[1]["start_s"])
+    assert {s["touchdown"]["swing_mode"] for s in steps[:-1]} == {"SWING"}
+    assert {s["touchdown"]["support_mode"] for s in steps[:-1]} <= {"BALANCE", "RELEASED"}
+
+
+def test_a_touchdown_at_the_exchange_tick_has_the_modes_of_the_tick_before_and_a_push_off_is_no_bounce(walk):
+    """Two records made from the first step by hand.  (1) The left foot in the air until the exchange's own tick
+    and the support leg RELEASED at the tick before: the touchdown starts at the exchange, where the record's
+    modes are already the next step's, so it reads the tick before's (SWING over RELEASED).  (2) The left leg
+    still in PUSH_OFF at the heel strike's tick and in SWING from the tick after: that contact is a push-off,
+    not a bounce of the landing 9 ms later, which is the touchdown alone."""
+    from biped.control.fsm import LegMode
+
+    traj, spec = walk
+    fc = foot_contacts(traj, spec)
+    strike, bounce = swing_steps(traj, fc)[0]["contacts"]
+    b = int(np.flatnonzero(np.diff(traj.support))[0]) + 1
+    depth, modes = fc.depth.copy(), traj.leg_mode.copy()
+    depth[:b, 2:] = 0.0
+    modes[b - 1, 0] = LegMode.RELEASED
+    assert LegMode(int(modes[b - 2, 0])) == LegMode.BALANCE
+    late = swing_steps(dataclasses.replace(traj, leg_mode=modes), dataclasses.replace(fc, depth=depth))[0]
+    assert [c["time_s"] for c in late["contacts"]] == [traj.time[b]] and late["touchdown"] == late["contacts"][0]
+    assert (late["touchdown"]["swing_mode"], late["touchdown"]["support_mode"]) == ("SWING", "RELEASED")
+
+    i = int(np.searchsorted(traj.time, strike["time_s"] - 1e-9))
+    modes = traj.leg_mode.copy()
+    modes[:i + 1, 1] = LegMode.PUSH_OFF
+    pushed = swing_steps(dataclasses.replace(traj, leg_mode=modes), fc)[0]
+    assert [c["swing_mode"] for c in pushed["contacts"]] == ["PUSH_OFF", "SWING"]
+    assert pushed["touchdown"] == pushed["contacts"][1] and pushed["touchdown"]["time_s"] == bounce["time_s"]
+
+
+def test_on_rough_ground_from_3_m_on_the_replay_builds_the_ground_the_walk_reached():
+    """A 6 s walk over 3 m of flat floor, then 5 mm rough ground: its spheres past 3 m rest on their own rough
+    pieces too (the replay builds the rough ground as far as the walk got, plus 2 m, a whole 10 m of it)."""
+    spec = RobotSpec(**load_gain_set(GAINS).settings["robot"])
+    rough = Terrain.rough(0.005, seed=2, rough_start=3.0)
+    traj = simulate(GAINS, duration=6.0, terrain=rough)
+    assert not traj.summary["fell"] and np.max(traj.qpos[:, 0]) > 3.5
+    fc = foot_contacts(traj, spec)
+    top = fc.touching & (np.abs(fc.angle) < 1e-9) & (fc.x > 3.1)
+    ground = rough.height(fc.x)
+    assert (top & (np.abs(ground) > 1e-3)).sum() > 100
+    np.testing.assert_allclose((fc.z - spec.contact_radius - ground)[top], -fc.depth[top], atol=1e-12)
 
 
 def test_a_fitness_only_trajectory_is_refused():
