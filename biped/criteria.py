@@ -368,6 +368,10 @@ def check_weights(weights: Sequence[float]) -> tuple[float, float, float, float]
     if isinstance(weights, str) or not isinstance(weights, Sequence) or len(weights) != 4:
         raise BipedError(f"weights must be four numbers w_l,w_b,w_e,w_c (e.g. 3,2,1,1), got {weights!r}")
     checked = tuple(check_finite_number(w, f"weight {name}") for w, name in zip(weights, PAPER_WEIGHT_KEYS))
+    for w, name in zip(checked, PAPER_WEIGHT_KEYS):  # as the extra criteria's weights: each F_i is higher-is-better
+        if w < 0:
+            raise BipedError(f"weight {name} is {w:g}: a weight must be >= 0 (a negative one rewards the gait for doing "
+                             f"worse on its criterion); give 0 to leave the criterion out")  # fmt: skip
     if not any(checked):
         raise BipedError("weights 0,0,0,0 make every gait score 0 (nothing to learn); give at least one non-zero weight")
     return checked

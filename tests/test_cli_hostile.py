@@ -281,6 +281,11 @@ def test_walk_out_into_a_read_only_folder(tmp_path):
         (["walk", "--duration", "2", "--push", "2.01,1"], "after the episode ends (2.001 s"),  # 667 ticks
         (["walk", "--push=-1,1"], "comes before the episode starts (0 s)"),
         (["learn", "--weights", "0,0,0,0", "--out", "{tmp}/run"], "are all zero"),
+        # a negative weight rewarded doing worse: -1,-1,-1,-1 learned the fastest fall
+        (["learn", "--weights=-1,-1,-1,-1", "--out", "{tmp}/run"], "weight w_l is -1: a weight must be >= 0"),
+        (["learn", "--weights", "3,2,-0.5,1", "--out", "{tmp}/run"], "weight w_e is -0.5: a weight must be >= 0"),
+        (["sweep", "--weights-list", "3,2,1,1;1,1,1,-1", "--out", "{tmp}/run"], "weight w_c is -1"),
+        (["compare", "--weights", "0,-1,0,0", "--out", "{tmp}/run"], "weight w_b is -1"),
     ],
 )
 def test_meaningless_requests_are_refused(tmp_path, args, fragment, capfd):

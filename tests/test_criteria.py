@@ -345,3 +345,14 @@ def test_a_walk_past_the_scored_episode_is_scored_over_its_first_t_e_seconds():
     assert f.F_e == pytest.approx(1 - energy * 5.5 / (CFG.e_max(5.5) * 5.5), rel=1e-12)
     iae = (abs(1 - 0.15 / 0.3) + abs(1 - 0.1 / 0.05)) * k * 0.003
     assert f.F_c == pytest.approx(max(1 - iae / (2 * 5.5), CFG.criterion_floor), rel=1e-12)
+
+
+def test_a_negative_paper_weight_is_refused_as_the_extra_criteria_weights_are():
+    from biped.criteria import check_weights
+
+    assert check_weights((3, 2, 0, 1)) == (3.0, 2.0, 0.0, 1.0)  # 0 leaves a criterion out
+    for weights, name in (((-1, 2, 1, 1), "w_l"), ((3, 2, 1, -1e-9), "w_c")):
+        with pytest.raises(BipedError, match=f"weight {name} is .*: a weight must be >= 0"):
+            check_weights(weights)
+    with pytest.raises(BipedError, match="fitness.upright_weight must be >= 0"):
+        FitnessConfig(upright_weight=-1)
