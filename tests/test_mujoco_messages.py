@@ -44,3 +44,21 @@ def test_outside_a_collection_a_warning_goes_to_stderr_and_no_file_is_written(tm
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.startswith("MuJoCo warning: Nan, Inf or huge value in QVEL at DOF 3")
     assert list(tmp_path.iterdir()) == []  # no MUJOCO_LOG.TXT
+
+
+@pytest.mark.parametrize("setting", ["shank_inertia = 1e308", "thigh_inertia = 1e308"])
+def test_a_robot_mujoco_cannot_integrate_warns_into_the_walk_not_the_terminal(tmp_path, capfd, setting):
+    """The energy audit's forward pass after the episode warned outside the episode's collection: one
+    'MuJoCo warning:' line on stderr above biped's own error (hostile probe, 2026-12-21)."""
+    from _cli import assert_one_line_error, run_main
+
+    config = tmp_path / "robot.toml"
+    config.write_text(f"[robot]\n{setting}\n")
+    assert_one_line_error(run_main(capfd, "walk", "--duration", "0.3", "--json", "--config", config),
+                          "biped walk: error: the simulation diverged")  # fmt: skip
+    from biped import load_gains, simulate
+    from biped.robot.spec import RobotSpec
+
+    name, value = setting.split(" = ")
+    traj = simulate(load_gains("p0"), duration=0.3, spec=RobotSpec(**{name: float(value)}))
+    assert traj.info["mujoco_warnings"] and traj.summary["fall_reason"] == "diverged"

@@ -347,6 +347,9 @@ def simulate(
     elapsed = end_time - t0
     balance_time = elapsed if fall_reason or stop_after_steps is not None else duration
     distance = end_ankle_x - x0
+    with collect_warnings() as audit_warnings:  # its forward pass warns too, on a robot MuJoCo cannot integrate
+        audit = _audit(model, data, physics, spec, rec, end_time, fall_reason, push_tick, push_force, energy_start)
+    warnings.extend(audit_warnings)
     summary = {
         "steps": controller_end.state.steps - steps_at_start,
         "distance_m": distance,
@@ -360,7 +363,7 @@ def simulate(
         "mean_abs_torso_pitch_rad": float(np.abs(physics.angles(rec[:, _R_QPOS])[0]).mean()) if len(rec) else 0.0,
         "duration_s": duration,
         **_gait_quality(rec, physics, spec, config),
-        "energy_audit": _audit(model, data, physics, spec, rec, end_time, fall_reason, push_tick, push_force, energy_start),
+        "energy_audit": audit,
     }
     if speed is not None:  # each segment's speed after settling against its command
         summary["speed_command"] = str(speed.command)
