@@ -86,3 +86,20 @@ def test_robustness_and_analyze_write_their_inputs_and_a_failed_walk_keeps_them(
     proc = run_main(capfd, "robustness", "--gains", nan_torque_gains, "--duration", "1", "--out", tmp_path / "bad", *none)
     assert proc.returncode == 2
     assert json.loads((tmp_path / "bad" / INPUTS_NAME).read_text())["gains_source"] == str(nan_torque_gains)
+
+
+def test_the_sampled_referee_and_each_speed_of_speeds_write_their_inputs(tmp_path, capfd):
+    none = [arg for axis in ("push-impulses", "slopes", "start-speeds", "mass-changes", "torso-mass-changes", "frictions",
+                             "motor-strength-changes", "floor-steps", "rough-heights", "commanded-speeds")
+            for arg in (f"--{axis}", "none")]  # fmt: skip
+    proc = run_main(capfd, "robustness", "--gains", "walker", "--duration", "1", "--executor", "serial", *none,
+                    "--speeds", "0.6,0.7", "--out", tmp_path / "speeds")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    for speed in ("0.6", "0.7"):  # each folder's controller carries its own commanded speed
+        inputs = json.loads((tmp_path / "speeds" / f"speed_{speed}" / INPUTS_NAME).read_text())
+        assert inputs["controller"]["speed"] == speed and "--speeds 0.6,0.7" in inputs["command"]
+    proc = run_main(capfd, "robustness", "--gains", "walker", "--duration", "1", "--executor", "serial", "--sample", "1",
+                    "--out", tmp_path / "sampled")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    inputs = json.loads((tmp_path / "sampled" / INPUTS_NAME).read_text())
+    assert "--sample 1" in inputs["command"] and inputs["gains"] == load_gains("walker").to_dict()
