@@ -51,6 +51,42 @@ def test_within_cuts_the_rough_ground_and_keeps_its_heights():
     np.testing.assert_array_equal(cut.height(x), t.height(x))
     assert t.within(1000.0) is t and Terrain.step(1.0, 0.01).within(0.0) == Terrain.step(1.0, 0.01)
     assert t.within(0.0).pieces == 1  # never the plane: the ground under the start stays a box
+    assert t.within(9.0).rough_extent == 10.0  # 8.8 m: one whole 10 m (REACH_QUANTUM), episodes share its models
+
+
+def test_segments_merge_neighbours_of_equal_height_by_hand():
+    """A step up at 1 m, a step of 0 at 2 m and a step down at 3 m: three runs, the middle one from 1 to 3 m,
+    the first from 100 m behind x = 0 and the last to 100 m past the last edge."""
+    t = Terrain(floor_steps=((1.0, 0.01), (2.0, 0.0), (3.0, -0.01)))
+    assert t.segments() == ((-100.0, 1.0, 0.0), (1.0, 3.0, 0.01), (3.0, 103.0, 0.0))
+
+
+def test_the_drawn_profile_by_hand():
+    """The plane is one flat segment; a step's profile has its vertical edge at the step's x; a window that
+    starts on an edge starts on the new height, with no piece of zero length."""
+    from biped.sim.terrain import profile
+
+    xs, zs = profile(None, -1.0, 5.0)
+    np.testing.assert_array_equal(xs, [-1.0, 5.0])
+    np.testing.assert_array_equal(zs, [0.0, 0.0])
+    xs, zs = profile(Terrain.step(1.0, 0.01), 0.0, 2.0)
+    np.testing.assert_array_equal(xs, [0.0, 1.0, 1.0, 2.0])
+    np.testing.assert_array_equal(zs, [0.0, 0.0, 0.01, 0.01])
+    xs, zs = profile(Terrain.step(1.0, 0.01), 1.0, 2.0)
+    np.testing.assert_array_equal(xs, [1.0, 2.0])
+    np.testing.assert_array_equal(zs, [0.01, 0.01])
+
+
+def test_the_most_floor_steps_and_rough_pieces_are_allowed_and_one_more_is_refused():
+    """The bounds are inclusive: 200 floor steps, and 20000 rough pieces (1 cm long over 200 m), are allowed;
+    one more of either is refused with its count."""
+    steps = [(0.2 + 0.01 * i, 0.0) for i in range(200)]
+    assert len(Terrain(floor_steps=steps).floor_steps) == 200
+    with pytest.raises(BipedError, match="terrain.floor_steps has 201 steps, at most 200; give fewer"):
+        Terrain(floor_steps=steps + [(3.0, 0.0)])
+    assert Terrain.rough(0.01, rough_length=0.01, rough_extent=200.0).pieces == 20000
+    with pytest.raises(BipedError, match="makes 20001 rough pieces, at most 20000"):
+        Terrain.rough(0.01, rough_length=0.01, rough_extent=200.01)
 
 
 def test_flat_value_hashable_picklable():
