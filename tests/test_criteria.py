@@ -41,6 +41,34 @@ def test_each_criterion_against_a_hand_computation():
     iae_h2 = abs(1 - 0.1 / 0.05) * 2.1  # eqs. (13), (15), as printed: 0.05 rad is far above the guard
     assert f.F_c == pytest.approx(1 - (iae_h1 + iae_h2) / (2 * 2.1))  # eq. (16)
     assert f.F_t == pytest.approx(3 * f.F_l + 2 * f.F_b + 1 * f.F_e + 1 * f.F_c)  # eq. (6)
+    assert f.F_f == 0.0  # a summary without foot_flat_fraction (a record built by hand): no flat stance counted
+
+
+def test_a_record_without_its_control_period_takes_it_from_its_ticks_or_the_controllers_3_ms():
+    """A record built by hand that starts at 1.5 s (as a walk restarted from an exchange state does), its info
+    without control_period_s: the IAEs hold each tick for the ticks' spacing (eqs. 14-15 by hand), nothing
+    counts before the first tick, and a one-tick episode has balanced one control period (3 ms): it is scored."""
+    from biped.criteria import controller_iae
+
+    traj = hand_built()
+    later = dataclasses.replace(traj, time=traj.time + 1.5, info={"gains": traj.info["gains"]})
+    iae_h1, iae_h2 = abs(1 - 0.15 / 0.3) * 2.1, abs(1 - 0.1 / 0.05) * 2.1
+    assert controller_iae(later, 0.3, 0.05, floor=CFG.setpoint_floor) == pytest.approx((iae_h1, iae_h2), rel=1e-12)
+    assert controller_iae(later, 0.3, 0.05, floor=CFG.setpoint_floor, until=1.5) == (0.0, 0.0)
+    one = hand_built(t_b=0.003, energy=0.0)
+    one = dataclasses.replace(one, info={"gains": one.info["gains"]})
+    assert fitness(one).F_e == 1.0  # eq. (11) with no energy spent, not the criterion floor of a start fall
+
+
+def test_the_criteria_without_weight_are_reported_and_only_periodicity_waits_for_one():
+    """With the paper's weights F_f, F_v, F_cot and F_u carry no weight but are computed all the same (the
+    journal and the report show them); F_p, the one lazy criterion (it costs a section point per exchange), is
+    0 until it has a weight."""
+    traj = simulate("learned", record="fitness", duration=10.0)
+    plain = fitness(traj)
+    assert plain.F_f == pytest.approx(traj.summary["foot_flat_fraction"]) and plain.F_f > 0.0
+    assert plain.F_v != 0.0 and plain.F_cot != 0.0 and plain.F_u != 0.0
+    assert plain.F_p == 0.0 and fitness(traj, config=FitnessConfig(periodic_weight=1.0)).F_p > 0.3
 
 
 def test_swing_error_follows_whichever_leg_swings():
