@@ -20,6 +20,33 @@ def test_geometric_inertia_follows_link_sizes():
     assert g.shank_inertia == pytest.approx(1.0 * 0.25**2 / 12)  # 5.2e-3, not Table I's 34.286e-3
     assert g.thigh_inertia == pytest.approx(2.45 * 0.25**2 / 12)
     assert g.torso_inertia == pytest.approx(5.0 * (0.12**2 + 0.22**2) / 12)
+    assert g.foot_inertia == pytest.approx(0.7 * (0.15**2 + 0.05**2) / 12, rel=1e-12)  # a box ankle_height high
+
+
+def test_the_standing_torso_com_height_by_hand():
+    """Thigh, shank and ankle height make the 0.55 m leg; the torso's COM is half its 0.22 m above the hip."""
+    s = RobotSpec()
+    assert s.leg_length == pytest.approx(0.55, abs=1e-15)
+    assert s.standing_torso_com_height == pytest.approx(0.55 + 0.11, abs=1e-15)
+
+
+def test_the_torque_limit_and_the_contact_time_constant_bounds_are_inclusive():
+    """1e4 N m is the largest motor torque allowed, a contact time constant of two timesteps the shortest."""
+    s = RobotSpec()
+    assert dataclasses.replace(s, hip_torque_limit=1e4, ankle_torque_limit=1e4).hip_torque_limit == 1e4
+    with pytest.raises(BipedError, match="RobotSpec.ankle_torque_limit must be at most 10000 N m, got 10001"):
+        dataclasses.replace(s, ankle_torque_limit=1e4 + 1.0)
+    assert dataclasses.replace(s, contact_timeconst=2 * s.timestep).contact_timeconst == 2 * s.timestep
+    with pytest.raises(BipedError, match=r"contact_timeconst \(.*\) must be at least twice the timestep"):
+        dataclasses.replace(s, contact_timeconst=1.9 * s.timestep)
+
+
+def test_to_json_is_to_dict_and_reads_back():
+    import json
+
+    s = RobotSpec(knee_damping=1.5, hip_mechanism="bisecting")
+    assert json.loads(s.to_json()) == s.to_dict()
+    assert RobotSpec.from_mapping(json.loads(s.to_json())) == s
 
 
 def test_tipping_torques_follow_geometry():
