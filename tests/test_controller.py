@@ -142,3 +142,75 @@ def test_falling_when_airborne_too_long():
         c.step(measurement(leg(), leg()))
     c.step(measurement(leg(heel_force=60), leg()))  # a foot touches again: the count restarts
     assert c.state.phase != Phase.FALLEN and c.airborne_time == 0.0
+
+
+def test_a_snapshot_is_a_frozen_value_whose_array_holds_exactly_its_fields():
+    """The tick's memory vector by hand (layout STATE): support 0 right / 1 left, the phase's and the step
+    count's numbers, the forces, the three integrals, the airborne and release clocks, and a fresh 0 for the
+    saturation flag (a restored controller has clipped nothing yet)."""
+    import dataclasses
+
+    from biped.control.controller import ControllerSnapshot
+    from biped.control.layout import STATE
+
+    snap = ControllerSnapshot(FsmState(support="left", phase=Phase.RELEASE, steps=3), (1.5, 2.5), (0.1, 0.2, 0.3), 0.04)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        snap.airborne_time = 0.0
+    assert snap.release_time == 0.0
+    expected = {"support": 1.0, "phase": 2.0, "steps": 3.0, "force_right": 1.5, "force_left": 2.5, "i_support_hip": 0.1,
+                "i_swing_hip": 0.2, "i_swing_ankle": 0.3, "airborne": 0.04, "saturated": 0.0, "release_time": 0.0}
+    assert dict(zip(STATE.names, snap.to_array())) == expected
+    assert ControllerSnapshot.from_array(snap.to_array()) == snap
+    c = make()
+    c.restore(snap)
+    assert c.saturated is False and c.state == snap.state
+
+
+def test_reset_puts_the_robots_weight_on_the_support_foot_and_none_on_the_other():
+    weight = RobotSpec().total_mass * RobotSpec().gravity  # 13.3 kg x 9.81 m/s^2
+    assert make(FsmState(support="right")).filtered_force == {"right": pytest.approx(weight, rel=1e-15), "left": 0.0}
+    assert make(FsmState(support="left")).filtered_force == {"right": 0.0, "left": pytest.approx(weight, rel=1e-15)}
+
+
+def test_the_integral_view_reports_the_swing_ankles_only_in_balance_and_release():
+    from biped.control.controller import ControllerSnapshot
+
+    c = make()
+    for phase, ankle in ((Phase.LOADING, 0.0), (Phase.BALANCE, 0.3), (Phase.RELEASE, 0.3)):
+        c.restore(ControllerSnapshot(FsmState(support="right", phase=phase), (0.0, 0.0), (0.1, 0.2, 0.3), 0.0))
+        assert c.integral == {("hip", "right"): 0.1, ("hip", "left"): 0.2, ("ankle", "right"): 0.0, ("ankle", "left"): ankle}
+
+
+def test_the_measurement_vector_by_hand():
+    """Layout MEASUREMENT: torso pitch, COM height, each leg's LEG fields (right, then left), the torso's rate."""
+    from biped.control.controller import measurement_vector
+    from biped.control.layout import LEG, LEG_FIELDS, MEASUREMENT
+
+    right = leg(**{f: 1.0 + i for i, f in enumerate(LEG_FIELDS)})
+    left = leg(**{f: 20.0 + i for i, f in enumerate(LEG_FIELDS)})
+    v = measurement_vector(Measurement(0.0, 0.1, 0.7, 0.0, 0.65, right, left))
+    assert len(v) == MEASUREMENT.size == 3 + 2 * LEG.size
+    at = MEASUREMENT.at
+    assert (v[at.torso_pitch], v[at.com_z], v[at.torso_rate]) == (0.1, 0.65, 0.7)
+    assert v[at.right:at.right + LEG.size] == [1.0 + i for i in range(LEG.size)]
+    assert v[at.left:at.left + LEG.size] == [20.0 + i for i in range(LEG.size)]
+
+
+def test_the_params_vector_carries_each_option_as_a_flag_and_the_leg_by_hand():
+    """controller_params by hand: each switch is 0 when off and 1 when on (the load bound is on by default, the
+    other three opt-in laws off); the leg length the balance feedback uses is thigh + shank (0.5 m: hip to
+    ankle), g / L over the same."""
+    from biped.control.controller import controller_params
+    from biped.control.layout import PARAMS
+
+    at = PARAMS.at
+    spec = RobotSpec()
+    assert controller_params(GAINS, CFG, spec)[at.load_bound] == 1.0
+    off = controller_params(GAINS, ControllerConfig(support_ankle_bound="constant"), spec)
+    on = controller_params(GAINS, ControllerConfig(support_ankle_bound="load", retraction="release", torso_integral="walk",
+                                                   push_off_end="toe-off"), spec)  # fmt: skip
+    for name in ("load_bound", "retraction", "torso_carry", "push_off_toe_off"):
+        assert (off[getattr(at, name)], on[getattr(at, name)]) == (0.0, 1.0), name
+    assert off[at.leg_length] == pytest.approx(0.5, abs=1e-15)
+    assert off[at.g_over_l] == pytest.approx(9.81 / 0.5, rel=1e-15)
+    assert off[at.fall_height] == pytest.approx(CFG.fall_height_fraction * 0.66, rel=1e-12)
