@@ -141,6 +141,8 @@ def test_chain_flattens_skips_none_and_refuses_other_objects():
     assert chain(m1, [m2], Chain([m1])).modulators == (m1, m2, m1)
     with pytest.raises(BipedError, match="a modulator must be a biped.control.modulation.Modulator, got int"):
         chain([3])
+    offsets = OffsetModulator(["kpo"])
+    assert repr(chain(m1, offsets)) == f"Chain([{m1!r}, {offsets!r}])"  # what a failing test or a debugger shows
 
 
 def test_param_indices_name_the_unknown_parameter():
