@@ -125,8 +125,9 @@ def test_under_the_elliptic_cone_friction_far_above_need_leaves_a_walk_alone_and
 
 
 # rad, the most |hip_left + hip_right| may reach with the bisecting hip: measured 2.4e-4 on walker's two steps
-# and fall below (robust 7.0e-5, p0 2.1e-4, their first 0.5-0.6 s); MuJoCo's default solimp (0.9 0.95) left
-# 7.8e-4 and a 20 ms solref 8.8e-3.
+# and fall below (robust 7.0e-5, p0 2.1e-4, their first 0.5-0.6 s; 3.3e-4 over the 12 s walk, 17 steps at
+# 0.65 m/s, of research/bisect/p1_best.json); MuJoCo's default solimp (0.9 0.95) left 7.8e-4 and a 20 ms
+# solref 8.8e-3.
 BISECTING_TOLERANCE = 5e-4
 
 

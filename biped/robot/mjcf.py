@@ -42,7 +42,8 @@ _KNEECAP_SOLREF = "0.005 1"
 # time constant, critically damped, the shortest MuJoCo integrates stably at the 1 ms step (as the contacts';
 # RobotSpec.contact_timeconst), and an impedance of 0.99 at any violation (MuJoCo's default solimp "0.9 0.95
 # 0.001" is softer). Measured on the first 0.5-0.6 s of robust, walker and p0 (steps, knee stops, falls):
-# |hip_left + hip_right| at most 2.4e-4 rad and the equality's work under 2e-3 J against 10-35 J of motor work;
+# |hip_left + hip_right| at most 2.4e-4 rad and the equality's work under 2e-3 J against 10-35 J of motor work
+# (on research/bisect/p1_best.json's 12 s walk, 17 steps at 0.65 m/s: 3.3e-4 rad, -0.016 J of 643 J);
 # the default solimp 7.8e-4 rad, a 20 ms solref 8.8e-3 rad; a 2 ms solref 8e-5 rad, but
 # that is MuJoCo's floor of two steps, with no margin left.
 _BISECTING_SOLREF = "0.005 1"

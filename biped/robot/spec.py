@@ -127,8 +127,8 @@ class RobotSpec:
         "van der Linde's passive walkers; the Delft robots Meta and Denise), which keeps the torso on the bisector of "
         "the two thighs: hip left = -hip right, so torso pitch = -(thigh right + thigh left) / 2 in this package's "
         "angles. It is a MuJoCo joint equality as stiff as the kneecap (solref 5 ms, critically damped; impedance "
-        "0.99): it left |hip left + hip right| under 2.4e-4 rad through steps and falls and did under 1e-4 of the "
-        "motors' work. The hips' motors then move only the angle between the thighs (their common torque goes into "
+        "0.99): it left |hip left + hip right| under 3.4e-4 rad through steps and falls (research/bisect's 12 s walk "
+        "at 0.65 m/s included) and did under 1e-4 of the motors' work. The hips' motors then move only the angle between the thighs (their common torque goes into "
         "the coupling), and the walk starts with the torso on the bisector, not at [initial] torso_pitch. Why: a "
         "torso that stays upright with no torque to keep it there (issue 17).",
     )
