@@ -69,3 +69,18 @@ def test_zero_gains_report_no_clipped_torque_in_a_walk():
 def test_a_walk_that_presses_its_bounds_still_reports_them():
     # walker drives its support ankle into the tipping bounds in most of its balance phases
     assert simulate(load_gains("walker"), duration=2.0).summary["saturated_fraction"] > 0.3
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_swing_ankle_command_exactly_at_the_motor_limit_is_not_clipped_and_one_past_it_is(sign):
+    """Law (2) with kp1 alone on a swing foot pitched 1 rad the other way commands exactly the ankle motor's
+    limit (either sign): it passes unchanged and unflagged; twice the gain is clipped to the limit and flagged."""
+    from biped.robot.spec import RobotSpec
+
+    limit = RobotSpec().ankle_torque_limit
+    for kp1, clipped in ((limit, False), (2 * limit, True)):
+        c = Controller(BASE.replace(kp1=kp1))
+        c.reset(FsmState(support="right", phase=Phase.BALANCE))
+        _, _, _, ankle_left = c.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, leg(), leg(foot=-sign)))
+        assert c.state.phase == Phase.BALANCE
+        assert ankle_left == sign * limit and c.saturated is clipped
