@@ -156,6 +156,25 @@ def test_a_heel_strike_and_its_bounce_are_one_touchdown_at_the_first_contact(wal
     assert 0.0 < traj.time[b] - strike["time_s"] <= BOUNCE_GAP
 
 
+def test_a_scuff_45_ms_before_the_heel_strike_is_no_bounce_of_the_landing(walk):
+    """The first step's record with one more tick of contact, the swinging heel grazing the plane 45 ms
+    before its strike (more than BOUNCE_GAP, 30 ms): that contact is a scuff, the landing starts at the strike."""
+    from biped.control.fsm import LegMode
+
+    traj, spec = walk
+    fc = foot_contacts(traj, spec)
+    strike = swing_steps(traj, fc)[0]["touchdown"]
+    i = int(np.searchsorted(traj.time, strike["time_s"] - 1e-9)) - 15  # 15 ticks of 3 ms
+    heel = POINTS.index("heel_left")
+    assert traj.leg_mode[i, 1] == LegMode.SWING and not fc.touching[i - 1:i + 2, heel].any()
+    depth, angle = fc.depth.copy(), fc.angle.copy()
+    depth[i, heel], angle[i, heel] = 1e-4, 0.0
+    step = swing_steps(traj, dataclasses.replace(fc, depth=depth, angle=angle))[0]
+    scuff = step["contacts"][0]
+    assert scuff["time_s"] == pytest.approx(strike["time_s"] - 0.045, abs=1e-9) and scuff["swing_mode"] == "SWING"
+    assert step["touchdown"] == strike and BOUNCE_GAP < strike["time_s"] - scuff["time_s"]
+
+
 def test_a_heel_landing_on_a_top_with_its_toe_against_a_riser_is_a_toe_contact_on_the_face(walk):
     """The first heel strike's tick replayed with a riser half a radius ahead of the toe sphere's centre and
     above it: the heel touches the floor's top (angle 0) and the toe the riser's face (-pi/2) at once; the
