@@ -198,7 +198,7 @@ def test_the_measurement_vector_by_hand():
 
 def test_the_params_vector_carries_each_option_as_a_flag_and_the_leg_by_hand():
     """controller_params by hand: each switch is 0 when off and 1 when on (the load bound is on by default, the
-    other three opt-in laws off); the leg length the balance feedback uses is thigh + shank (0.5 m: hip to
+    other four opt-in laws off); the leg length the balance feedback uses is thigh + shank (0.5 m: hip to
     ankle), g / L over the same."""
     from biped.control.controller import controller_params
     from biped.control.layout import PARAMS
@@ -208,8 +208,8 @@ def test_the_params_vector_carries_each_option_as_a_flag_and_the_leg_by_hand():
     assert controller_params(GAINS, CFG, spec)[at.load_bound] == 1.0
     off = controller_params(GAINS, ControllerConfig(support_ankle_bound="constant"), spec)
     on = controller_params(GAINS, ControllerConfig(support_ankle_bound="load", retraction="release", torso_integral="walk",
-                                                   push_off_end="toe-off"), spec)  # fmt: skip
-    for name in ("load_bound", "retraction", "torso_carry", "push_off_toe_off"):
+                                                   push_off_end="toe-off", balance_feedback="swing-hip"), spec)  # fmt: skip
+    for name in ("load_bound", "retraction", "torso_carry", "push_off_toe_off", "balance"):
         assert (off[getattr(at, name)], on[getattr(at, name)]) == (0.0, 1.0), name
     assert off[at.leg_length] == pytest.approx(0.5, abs=1e-15)
     assert off[at.g_over_l] == pytest.approx(9.81 / 0.5, rel=1e-15)
