@@ -124,3 +124,23 @@ def test_the_hip_mechanism_is_none_or_bisecting_and_the_default_leaves_the_model
     assert RobotSpec.from_mapping(bisecting.to_dict()) == bisecting
     text = mjcf(bisecting)  # the equality block is all it adds
     assert text[: text.index("\n  <equality>")] + text[text.index("</equality>") + len("</equality>"):] == mjcf(default)
+
+
+def test_zero_is_a_damping_or_a_stiffness_but_no_mass_and_the_sphere_must_be_below_the_ankle():
+    """Dampers and springs may be absent (0 allowed, below refused); a mass, a length or a time of 0 is refused,
+    and a contact sphere as large as the ankle's height above the sole is refused as one larger."""
+    s = RobotSpec()
+    assert dataclasses.replace(s, knee_damping=0.0, ankle_stiffness=0.0).knee_damping == 0.0
+    with pytest.raises(BipedError, match="RobotSpec.knee_damping must be >= 0, got -0.1"):
+        dataclasses.replace(s, knee_damping=-0.1)
+    with pytest.raises(BipedError, match="RobotSpec.thigh_mass must be > 0, got 0.0"):
+        dataclasses.replace(s, thigh_mass=0.0)
+    with pytest.raises(BipedError, match="contact_radius must be smaller than ankle_height"):
+        dataclasses.replace(s, contact_radius=s.ankle_height)
+    assert dataclasses.replace(s, contact_radius=0.9 * s.ankle_height).contact_radius == 0.9 * s.ankle_height
+
+
+def test_the_reporting_ranges_by_default():
+    """The ranges a walk's summary checks its joints against (not stops): hip -1.0 to 1.5 rad, ankle +-0.7 rad."""
+    s = RobotSpec()
+    assert (s.hip_range, s.ankle_range) == ((-1.0, 1.5), (-0.7, 0.7))
