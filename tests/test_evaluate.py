@@ -190,7 +190,7 @@ def test_ctrl_c_stops_the_pool_without_hanging(tmp_path):
             if __name__ == "__main__":
                 with ProcessEvaluator(helpers.sleep_then_pid, workers=2) as ev:
                     print(*sorted(set(ev.map([0.05] * 4))), flush=True)
-                    ev.map([60.0] * 4)
+                    ev.map([60.0] * 8)  # more than the pool's call queue holds: some wait in the pool
             """
         )
     )
@@ -213,6 +213,9 @@ def test_ctrl_c_stops_the_pool_without_hanging(tmp_path):
             child.kill()
             child.wait()
     assert "KeyboardInterrupt" in stderr
+    # A cancelled future still waiting in the pool made its manager thread raise when the abort broke it
+    # (CPython gh-107219 on Python 3.11): a second traceback under Ctrl-C's.
+    assert "InvalidStateError" not in stderr and "Exception in thread" not in stderr, stderr
     assert child.returncode != 0
     assert took < 10.0
     assert not any(is_alive(pid) for pid in busy_pids)

@@ -264,6 +264,12 @@ class ProcessEvaluator(Evaluator):
             # unpickling its start-up state would find them unlinked and print a traceback.
             for process in self._processes:
                 process.join(timeout=5.0)
+            # The manager thread sees the dead workers and fails every queued future itself; cancelling
+            # them while it does races it (the InvalidStateError of CPython gh-107219 on Python 3.11), so
+            # it is waited for first and cancels nothing then.
+            manager = getattr(executor, "_executor_manager_thread", None)  # CPython's, best effort
+            if manager is not None and self._processes and not any(p.is_alive() for p in self._processes):
+                manager.join(timeout=5.0)
         executor.shutdown(wait=True, cancel_futures=True)
         for process in self._processes:
             process.join(timeout=5.0)
@@ -373,9 +379,10 @@ class ProcessEvaluator(Evaluator):
                         other_future.cancel()
                     concurrent.futures.wait(futures.values())
                     raise
-                except BaseException:  # Ctrl-C: no waiting, the exit aborts
-                    for other_future in futures.values():
-                        other_future.cancel()
+                except BaseException:  # Ctrl-C: no waiting, the exit aborts (and stops every chunk)
+                    # Nothing is cancelled here: on Python 3.11 a cancelled future still queued in the pool
+                    # makes the pool's manager thread raise InvalidStateError, with a traceback on stderr,
+                    # when the abort's terminated workers break the pool (CPython gh-107219, fixed in 3.12).
                     raise
                 start, stop = bounds[chunk]
                 results[start:stop] = chunk_results
