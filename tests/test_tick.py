@@ -84,3 +84,46 @@ def test_a_swing_ankle_command_exactly_at_the_motor_limit_is_not_clipped_and_one
         _, _, _, ankle_left = c.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, leg(), leg(foot=-sign)))
         assert c.state.phase == Phase.BALANCE
         assert ankle_left == sign * limit and c.saturated is clipped
+
+
+def test_the_filtered_foot_forces_by_hand():
+    """Each foot's force is its heel's plus its toe's, low-passed: y += alpha (u - y), alpha = 1 - exp(-Ts / tau),
+    from reset's robot weight on the support foot and nothing on the other."""
+    import math
+
+    from biped.robot.spec import RobotSpec
+
+    config = ControllerConfig()
+    alpha = 1.0 - math.exp(-config.control_period / config.force_filter_tau)
+    weight = RobotSpec().total_mass * RobotSpec().gravity
+    c = Controller(BASE, config=config)
+    c.reset(FsmState(support="right", phase=Phase.BALANCE))
+    c.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, leg(heel_force=30.0, toe_force=40.0), leg(heel_force=5.0, toe_force=7.0)))
+    assert c.filtered_force["right"] == pytest.approx(weight + alpha * (70.0 - weight), rel=1e-14)
+    assert c.filtered_force["left"] == pytest.approx(alpha * 12.0, rel=1e-14)
+
+
+def test_a_swing_foot_pitch_at_its_1_rad_bound_is_the_setpoint_of_law_2():
+    c = Controller(BASE.replace(kp1=10.0), config=ControllerConfig(swing_foot_pitch=1.0))
+    c.reset(FsmState(support="right", phase=Phase.BALANCE))
+    _, _, _, ankle_left = c.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, leg(), leg(foot=0.2)))
+    assert ankle_left == pytest.approx(10.0 * (1.0 - 0.2), rel=1e-15)  # kp1 (setpoint - foot), ki1 = 0
+
+
+def test_support_commands_exactly_at_their_motor_limits_are_not_clipped():
+    """Law (5) with kp3 alone on a torso pitched 1 rad back commands exactly the hip motor's 40 N m; law (1) with
+    ka1 alone on a leg leaning 1 rad back, under constant bounds as wide as an ankle motor of 11.5 N m, exactly
+    that motor's limit: both pass unchanged and unflagged."""
+    from biped.robot.spec import RobotSpec
+
+    config = ControllerConfig(support_ankle_bound="constant")
+    plantar = config.support_ankle_plantar_limit
+    spec = RobotSpec(ankle_torque_limit=plantar)
+    loaded = leg(heel_force=60.0, toe_force=60.0, leg=1.0)
+    for gains, pitch, index, limit in ((BASE.replace(kp3=spec.hip_torque_limit), -1.0, 0, spec.hip_torque_limit),
+                                       (BASE.replace(ka1=plantar), 0.0, 1, plantar)):  # fmt: skip
+        c = Controller(gains, config=config, spec=spec)
+        c.reset(FsmState(support="right", phase=Phase.BALANCE))
+        torques = c.step(Measurement(0.0, pitch, 0.0, 0.0, 0.65, loaded, leg()))
+        assert c.state.phase == Phase.BALANCE
+        assert torques[index] == limit and not c.saturated
