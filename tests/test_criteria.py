@@ -384,3 +384,29 @@ def test_a_negative_paper_weight_is_refused_as_the_extra_criteria_weights_are():
             check_weights(weights)
     with pytest.raises(BipedError, match="fitness.upright_weight must be >= 0"):
         FitnessConfig(upright_weight=-1)
+
+
+def test_the_normalised_errors_of_a_negative_setpoint_and_of_a_one_tick_record_by_hand():
+    """Eqs. (12)-(15) with a torso setpoint of -0.05 rad (the divisor keeps its sign: (sp - theta) / sp) and on a
+    record of a single tick (its errors held for one control period)."""
+    from biped.criteria import controller_iae
+
+    traj = hand_built(sp3=-0.05)
+    _, iae_h2 = controller_iae(traj, 0.3, -0.05, floor=CFG.setpoint_floor)
+    assert iae_h2 == pytest.approx(abs((-0.05 - 0.1) / -0.05) * 2.1, rel=1e-12)
+    one = hand_built(t_b=0.003)
+    assert controller_iae(one, 0.3, 0.05, floor=CFG.setpoint_floor) == pytest.approx(
+        (abs(1 - 0.15 / 0.3) * 0.003, abs(1 - 0.1 / 0.05) * 0.003), rel=1e-12)
+
+
+def test_a_criterion_floor_of_1_and_an_episode_no_longer_than_the_horizon_are_refused():
+    with pytest.raises(BipedError, match="fitness.criterion_floor must be < 1, got 1"):
+        FitnessConfig(criterion_floor=1.0)
+    with pytest.raises(BipedError, match=r"is no longer than fitness.extra_horizon \(5.5 s\)"):
+        fitness(hand_built(), config=FitnessConfig(extra_horizon=5.5))
+
+
+def test_weights_label_writes_the_vector_as_the_paper_does():
+    from biped.criteria import weights_label
+
+    assert weights_label((3.0, 2.0, 1.0, 1.0)) == "[3 2 1 1]" and weights_label((0.5, 0, 0, 2)) == "[0.5 0 0 2]"
