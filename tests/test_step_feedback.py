@@ -262,6 +262,25 @@ def test_the_table_round_trips_through_a_run_folders_config_toml():
 
 
 @pytest.mark.slow
+def _same_to_rounding(a, b, rel: float = 1e-9) -> bool:
+    """``a == b`` for JSON-like values, floats within ``rel`` of each other (the kinds and every key exact)."""
+    if isinstance(a, float) or isinstance(b, float):
+        return isinstance(a, (int, float)) and isinstance(b, (int, float)) and math.isclose(a, b, rel_tol=rel, abs_tol=1e-12)
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_same_to_rounding(a[k], b[k], rel) for k in a)
+    if isinstance(a, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(_same_to_rounding(x, y, rel) for x, y in zip(a, b))
+    return a == b
+
+
+def test_same_to_rounding_is_exact_but_for_the_last_digits():
+    assert _same_to_rounding({"k": [[1.0, -2.5e-6]], "p": ["kpo"]}, {"k": [[1.0 + 1e-14, -2.5e-6 * (1 + 1e-13)]], "p": ["kpo"]})
+    assert not _same_to_rounding({"k": [[1.0]]}, {"k": [[1.0 + 1e-6]]})
+    assert not _same_to_rounding({"k": [1.0], "p": "kpo"}, {"k": [1.0], "p": "kp1"})
+    assert not _same_to_rounding({"k": [1.0]}, {"k": [1.0], "extra": 1})
+    assert not _same_to_rounding([1.0, 2.0], [1.0])
+
+
 def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path, capfd):
     from _cli import assert_one_line_error, run_main
 
@@ -275,7 +294,11 @@ def test_biped_analyze_designs_and_writes_a_gain_set_that_walks(tmp_path, capfd)
     assert proc.returncode == 0, proc.stderr
     assert "A (state)             3 x 3" in proc.stdout and "max |lambda|          0.595 -> 0.323" in proc.stdout
     written, shipped = load_gain_set(out), load_gain_set("robust-step")
-    assert written.settings == shipped.settings and written.gains == shipped.gains  # the shipped set is its output
+    # The shipped set is its output: every setting the same, the design's numbers (finite-difference Jacobians,
+    # then the Riccati solve, through this machine's BLAS) to the last digits a machine differs by (1e-14
+    # relative seen between two machines here; the guide's ~1e-11 across machines).
+    assert written.gains == shipped.gains
+    assert _same_to_rounding(written.settings, shipped.settings), (written.settings, shipped.settings)
     proc = run_main(capfd, "analyze", "--gains", "robust-v1", "--design-step-feedback", out, "--step-feedback-params", "theta_sp2")
     assert proc.returncode == 0, proc.stderr
     assert "B (params)            3 x 1: theta_sp2" in proc.stdout
