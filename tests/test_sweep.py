@@ -41,7 +41,9 @@ def test_the_paper_weights_in_the_paper_order():
 def test_parse_weights_list_and_folder_names():
     assert parse_weights_list("1,1,1,1; 3,2,1,1;") == ((1.0, 1.0, 1.0, 1.0), (3.0, 2.0, 1.0, 1.0))
     assert run_folder_name((3, 2, 1, 1)) == "w_3-2-1-1"
-    assert run_folder_name((1.5, -1, 0, 2)) == "w_1.5-m1-0-2"
+    assert run_folder_name((1.5, 0, 0, 2)) == "w_1.5-0-0-2"
+    with pytest.raises(BipedError, match="weight w_b is -1: a weight must be >= 0"):  # rewarded doing worse
+        run_folder_name((1.5, -1, 0, 2))
     assert paper_weighted(dict(F_l=1, F_b=1, F_e=1, F_c=1)) == 7
 
 
@@ -50,7 +52,7 @@ def test_parse_weights_list_and_folder_names():
     ((1e-5, 1, 1, 1), (1.00000001e-5, 1, 1, 1)),
     ((1, 1, 1, 1e20), (1, 1, 1, 1.0000000000000001e20 * 1.0000001)),
     ((2, 1, 1, 1), (2.0000000000000004, 1, 1, 1)),  # one ulp apart
-    ((-1.5, 1, 1, 1), (1.5, 1, 1, 1)),
+    ((1.5, 1, 1, 1), (1.5, 1, 1, 1.5)),
 ])  # fmt: skip
 def test_folder_names_are_exact_so_two_weight_vectors_never_share_one(a, b):
     assert run_folder_name(a) != run_folder_name(b)

@@ -40,7 +40,7 @@ def test_video_writes_a_rendered_mp4_headless_with_mujoco_gl_unset(tmp_path):
     assert len(images) == round(0.6 * 25) + 1 + 25  # the frames of 0.6 s, and the last held for 1 s
     first, middle = (image.reshape(360, 640, 3) for image in (images[0], images[len(images) // 2]))
     assert first.std() > 20 and not np.array_equal(first, middle)  # a scene, and the robot moved
-    assert {p.name for p in out.iterdir()} == {"trajectory.npz", "summary.json", "filmstrip.png", "walk.mp4"}
+    assert {p.name for p in out.iterdir()} == {"trajectory.npz", "summary.json", "filmstrip.png", "walk.mp4", "inputs.json"}
 
 
 def test_without_gl_it_is_one_line_and_exit_2_before_simulating(tmp_path):
