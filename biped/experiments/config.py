@@ -137,7 +137,7 @@ class LearnConfig:
 
     start: str = setting("p0", unit="", doc='The start gains: a shipped gain set, a JSON file, or "auto" (a random start search).')
     weights: tuple[float, float, float, float] = setting(
-        PAPER_WEIGHTS, unit="-", doc="W = [w_l w_b w_e w_c] of eq. (6); the paper's final choice is [3 2 1 1]."
+        PAPER_WEIGHTS, unit="-", doc="W = [w_l w_b w_e w_c] of eq. (6), each >= 0 and not all 0; the paper's final choice is [3 2 1 1]."
     )
     optimizer: str = setting("powell", unit="", doc="A registered optimizer (biped.optimize.methods.METHODS); the paper's Powell by default.")
     max_evals: int = setting(400, unit="evaluations", doc="The budget: the most distinct simulations; never exceeded.")
