@@ -27,6 +27,14 @@ def test_the_offset_matches_a_hand_computation_and_its_bounds():
     assert push_off_offset(0.66, 14.0, **LAW) == 0.0
 
 
+def test_the_floor_below_one_n_m_per_rad_and_for_a_negative_kpo():
+    """The floor is -kpo to the last N m/rad (a kpo under 1 is floored at its own value), 0 for kpo <= 0."""
+    assert push_off_offset(0.90, 0.5, **LAW) == -0.5  # -8 at the limit, floored at -0.5: kpo_eff = 0
+    assert push_off_offset(0.90, 0.0, **LAW) == 0.0  # kpo 0: no softer push-off than none
+    assert push_off_offset(0.90, -3.0, **LAW) == 0.0  # a negative kpo is never pushed further down
+    assert push_off_offset(0.40, -3.0, **LAW) == 8.0  # and a harder push still applies
+
+
 def test_the_modulator_moves_kpo_by_the_step_that_just_ended_from_the_second_exchange_on():
     params0 = np.arange(PARAMS.size, dtype=float) * 0.37 + 0.11
     params0[KPO] = 14.0  # N m/rad, about robust-floor-start's
