@@ -271,6 +271,31 @@ class ControllerConfig:
         doc="Loading ankle: the support leg's rate at and above which the ankle stays passive in LOADING. Not "
         "learnable (it and the gain trade against each other).",
     )
+    # --- beyond the paper: the new support ankle braking a fast leg in LOADING (off by default) ---
+    loading_brake: str = setting(
+        "off", unit="",
+        doc='"stance-rate": in LOADING, while the new support foot is flat (heel and toe above contact_threshold), '
+        "its ankle brakes the leg by loading_brake_gain max(r - loading_brake_ref, 0) N m of plantarflexion, r the "
+        "support leg's lean rate, bounded as eq. (1)'s (support_ankle_plantar_limit and, with support_ankle_bound "
+        '"load", the centre of pressure kept on the sole; biped.control.laws.loading_brake); with loading_ankle on '
+        "too the two torques add (they act on opposite sides of their references). After a forward push early in "
+        "the step the support leg rotates fast while the paper's ankle is passive in LOADING, and the swing foot "
+        'strikes before its passive knee has stretched. "off": the paper\'s passive ankle until Support Ready '
+        "(docs/explanation/research/loading_brake.md).",
+    )
+    loading_brake_gain: float = setting(
+        100.0, unit="N m/(rad/s)",
+        doc="Loading brake: plantarflexion torque per rad/s of the support leg's rate above loading_brake_ref; "
+        "100 reaches the sole's bound (about 8 N m on the default robot) within 0.1 rad/s of the reference. "
+        "Learnable ([learn] variables); any finite value is taken, a negative one acting as 0 (it brakes a fast "
+        "leg, never pushes it forward).",
+    )
+    loading_brake_ref: float = setting(
+        1.4, unit="rad/s",
+        doc="Loading brake: the support leg's rate at and below which the ankle stays passive in LOADING. 1.4 rad/s "
+        "is near the 95th percentile of `robust`'s unpushed rates there (0.74-1.46 rad/s, 5th-95th, max 1.63); a "
+        "+3 N s push early in the step takes it to 2.5-2.9. Not learnable (it and the gain trade against each other).",
+    )
     # --- beyond the paper: the swing leg's target tied to the support leg's lean (off by default) ---
     mirror_step: str = setting(
         "off", unit="",
@@ -450,7 +475,7 @@ class ControllerConfig:
         for name in ("balance_cd", "balance_cv", "torso_damping"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         _check_retraction(self)
-        for modes, fields in MODAL_LAWS:  # swing_timing, push_off_timing, loading_ankle, mirror_step, knee_hold
+        for modes, fields in MODAL_LAWS:  # swing_timing, push_off_timing, loading_ankle, loading_brake, ...
             _check_modal_law(self, modes, fields)
         _check_foot_fields(self)
         _check_push_off_step(self)
@@ -538,6 +563,8 @@ PUSH_OFF_TIMING_MODES = ("off", "stance-rate")
 PUSH_OFF_TIMING_FIELDS = ("push_off_timing", "push_off_timing_gain", "push_off_timing_ref")
 LOADING_ANKLE_MODES = ("off", "stance-rate")
 LOADING_ANKLE_FIELDS = ("loading_ankle", "loading_ankle_gain", "loading_ankle_ref")
+LOADING_BRAKE_MODES = ("off", "stance-rate")
+LOADING_BRAKE_FIELDS = ("loading_brake", "loading_brake_gain", "loading_brake_ref")
 MIRROR_STEP_MODES = ("off", "stance-lean")
 MIRROR_STEP_FIELDS = ("mirror_step", "mirror_step_gain", "mirror_step_offset", "mirror_step_ref")
 KNEE_HOLD_MODES = ("off", "loading", "support")
@@ -546,8 +573,8 @@ KNEE_HOLD_FIELDS = ("knee_hold", "knee_hold_gain", "knee_hold_threshold")
 #: The opt-in laws that are a mode ("off" first, then the modes in the order of the compiled controller's code) and
 #: numbers that may take any finite value, as (modes, fields) with the mode's own field first.
 MODAL_LAWS = ((SWING_TIMING_MODES, SWING_TIMING_FIELDS), (PUSH_OFF_TIMING_MODES, PUSH_OFF_TIMING_FIELDS),
-              (LOADING_ANKLE_MODES, LOADING_ANKLE_FIELDS), (MIRROR_STEP_MODES, MIRROR_STEP_FIELDS),
-              (KNEE_HOLD_MODES, KNEE_HOLD_FIELDS))  # fmt: skip
+              (LOADING_ANKLE_MODES, LOADING_ANKLE_FIELDS), (LOADING_BRAKE_MODES, LOADING_BRAKE_FIELDS),
+              (MIRROR_STEP_MODES, MIRROR_STEP_FIELDS), (KNEE_HOLD_MODES, KNEE_HOLD_FIELDS))  # fmt: skip
 
 
 def _check_modal_law(config: ControllerConfig, modes: tuple[str, ...], fields: tuple[str, ...]) -> None:
@@ -671,6 +698,8 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: of the reference, so 1 s/rad doubles its push-off; sigma0 0.03 then steps it by 0.03.
 #: The loading ankle's gain has a floor of 8 N m/(rad/s) (a unit of 2): a stalled leg is 0.5-1 rad/s short of the
 #: reference and the flat foot has about 3 N m of dorsiflexion to give, so gains of a few N m/(rad/s) use it.
+#: The loading brake's gain has a floor of 100 N m/(rad/s) (a unit of 25, its default): 0.1 rad/s above the
+#: reference already reaches the sole's bound of about 8 N m, so sigma0 0.03 steps it by 0.75.
 #: The mirror step's gain and offset have floors of 2 rad/rad and 1 rad (units of 0.5 rad/rad and 0.25 rad): sigma0
 #: 0.03 then moves the cap by about 0.01 rad at the stall (|lean| 0-0.4 rad), 2 % of the gait angle.
 #: The knee hold's gain has a floor of 20 N m/rad (its measured working value): sigma0 0.03 then steps it by 0.6.
@@ -678,5 +707,6 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 #: and 12; a quarter of -90 is 22.5), so sigma0 0.03 steps it by 1.2, 0.12 N m/rad of kpo for a step 0.1 s slow.
 LEARNABLE: dict[str, float] = {"balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0, "swing_timing_gain": 40.0,
                              "swing_timing_gain_below": 40.0, "push_off_timing_gain": 4.0, "loading_ankle_gain": 8.0,
+                             "loading_brake_gain": 100.0,
                              "mirror_step_gain": 2.0, "mirror_step_offset": 1.0, "knee_hold_gain": 20.0,
                              "push_off_step_gain": 40.0}

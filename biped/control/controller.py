@@ -15,7 +15,7 @@ import dataclasses
 from biped.control import events as ev
 from biped.control import tick as T
 from biped.control.config import (
-    KNEE_HOLD_MODES, LOADING_ANKLE_MODES, MIRROR_STEP_MODES, PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES,
+    KNEE_HOLD_MODES, LOADING_ANKLE_MODES, LOADING_BRAKE_MODES, MIRROR_STEP_MODES, PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES,
     ControllerConfig,
 )  # fmt: skip
 from biped.control.fsm import FsmState, Phase
@@ -118,6 +118,9 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.loading_ankle] = float(LOADING_ANKLE_MODES.index(config.loading_ankle))
     p[P.loading_ankle_gain] = config.loading_ankle_gain
     p[P.loading_ankle_ref] = config.loading_ankle_ref
+    p[P.loading_brake] = float(LOADING_BRAKE_MODES.index(config.loading_brake))
+    p[P.loading_brake_gain] = config.loading_brake_gain
+    p[P.loading_brake_ref] = config.loading_brake_ref
     p[P.mirror_step] = float(MIRROR_STEP_MODES.index(config.mirror_step))
     p[P.mirror_step_gain] = config.mirror_step_gain
     p[P.mirror_step_offset] = config.mirror_step_offset

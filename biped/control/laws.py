@@ -333,6 +333,30 @@ def loading_ankle(rate: float, gain: float, ref: float) -> float:
 
 
 @jitable
+def loading_brake(rate: float, gain: float, ref: float) -> float:
+    """Beyond the paper: the new support ankle in LOADING brakes its leg when the leg rotates too fast.
+
+    ``tau = gain max(rate - ref, 0)``: a plantarflexion torque (positive, toe down: on a planted foot it pushes
+    the leg back, the sense of eq. (1)) proportional to how far the support leg's lean rate is above ``ref``;
+    0 at or below it, so an unpushed stance keeps the paper's passive ankle.  After a forward push early in
+    the step the support leg rotates fast while its ankle is still passive in LOADING; the swing foot then
+    strikes before the passive swing knee has stretched and that knee folds under the next step
+    (docs/explanation/research/loading_brake.md).  The tick bounds it as eq. (1)'s (the "load" bound keeps
+    the centre of pressure on the sole) and applies it only while the foot is flat, as :func:`loading_ankle`.
+
+    Args:
+      rate: the support leg's lean rate (rad/s, forward positive).
+      gain: N m/(rad/s); a negative one acts as 0 (a learned gain may cross zero; the brake never pushes
+        the leg forward).
+      ref: rad/s.
+
+    Returns:
+      Ankle plantarflexion torque (N m, so >= 0 here), before the bounds.
+    """
+    return max(gain, 0.0) * max(rate - ref, 0.0)
+
+
+@jitable
 def mirror_step(theta_sp2: float, lean: float, rate: float, gain: float, offset: float, ref: float) -> float:
     """Beyond the paper: the swing leg's gait angle capped by the support leg's lean while the stance is slow.
 

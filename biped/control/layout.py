@@ -136,6 +136,10 @@ PARAMS = Layout("Params", [
     "loading_ankle",  # 0.0 off, 1.0 "stance-rate"
     "loading_ankle_gain",  # N m/(rad/s), dorsiflexion per rad/s below loading_ankle_ref
     "loading_ankle_ref",  # rad/s
+    # beyond the paper: the new support ankle braking a fast leg in LOADING (laws.loading_brake)
+    "loading_brake",  # 0.0 off, 1.0 "stance-rate"
+    "loading_brake_gain",  # N m/(rad/s), plantarflexion per rad/s above loading_brake_ref
+    "loading_brake_ref",  # rad/s
     # beyond the paper: the gait angle capped by the support leg's lean while the stance is slow (laws.mirror_step)
     "mirror_step",  # 0.0 off, 1.0 "stance-lean"
     "mirror_step_gain",  # rad/rad, the cap's rise per rad of the support leg's |lean|

@@ -45,7 +45,7 @@ TRACK_AFTER_STEPS = 3
 #: The controller's structure: settings every anchor of a schedule must share with the controller that
 #: schedules them (only the parameters of SCHEDULED are interpolated; these stay the controller's own).
 STRUCTURE = ("balance_feedback", "torso_integral", "torso_damping", "retraction", "swing_timing", "push_off_end",
-             "push_off_timing", "push_off_step", "loading_ankle", "mirror_step",
+             "push_off_timing", "push_off_step", "loading_ankle", "loading_brake", "mirror_step",
              "knee_hold")
 
 

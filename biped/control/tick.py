@@ -34,7 +34,8 @@ on (beyond the paper, off by default), eq. (4)'s swing-speed setpoint ``omega_sp
 support leg's rotation rate (:func:`swing_speed`); with ``[controller] push_off_timing`` on, eq. (3)'s
 gain ``kpo`` grows as the new support leg rotates slower than a reference (:func:`push_off_gain`); with
 ``[controller] loading_ankle`` on, the new support ankle, passive in LOADING in the paper's FSM, pushes its
-leg forward while its foot is flat and the leg rotates slower than a reference (:func:`loading_ankle`); with
+leg forward while its foot is flat and the leg rotates slower than a reference (:func:`loading_ankle`), and
+with ``[controller] loading_brake`` on it pushes the leg back while the leg rotates faster than another; with
 ``[controller] knee_hold`` on, the support hip's torque in LOADING is lowered in proportion to the support
 knee's flexion (:func:`~biped.control.laws.knee_hold`).
 
@@ -162,12 +163,18 @@ def support_ankle_bounds(meas, sup: int, p) -> tuple[float, float]:
 def loading_ankle(meas, sup: int, p) -> tuple[float, bool]:
     """The new support ankle's torque in LOADING (N m) and whether a bound clipped it.
 
-    ``[controller] loading_ankle`` (beyond the paper, off by default: the ankle is passive, 0): while the
-    support foot is flat (heel and toe above the contact threshold), :func:`~biped.control.laws.loading_ankle`
-    on the support leg's lean rate, bounded as eq. (1)'s (:func:`support_ankle_bounds`); 0 while it is not.
+    ``[controller] loading_ankle`` and ``loading_brake`` (beyond the paper, off by default: the ankle is passive,
+    0): while the support foot is flat (heel and toe above the contact threshold), the sum of
+    :func:`~biped.control.laws.loading_ankle` and :func:`~biped.control.laws.loading_brake` (each while on) on the
+    support leg's lean rate, bounded as eq. (1)'s (:func:`support_ankle_bounds`); 0 while it is not.
     """
-    if p[P.loading_ankle] > 0.0 and meas[sup + L.heel_force] > p[P.contact] and meas[sup + L.toe_force] > p[P.contact]:
-        torque = laws.loading_ankle(meas[sup + L.leg_rate], p[P.loading_ankle_gain], p[P.loading_ankle_ref])
+    if meas[sup + L.heel_force] > p[P.contact] and meas[sup + L.toe_force] > p[P.contact]:
+        rate = meas[sup + L.leg_rate]
+        torque = 0.0
+        if p[P.loading_ankle] > 0.0:
+            torque += laws.loading_ankle(rate, p[P.loading_ankle_gain], p[P.loading_ankle_ref])
+        if p[P.loading_brake] > 0.0:
+            torque += laws.loading_brake(rate, p[P.loading_brake_gain], p[P.loading_brake_ref])
         dorsi, plantar = support_ankle_bounds(meas, sup, p)
         return clip(torque, -dorsi, plantar), torque < -dorsi or torque > plantar
     return 0.0, False
@@ -278,7 +285,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
         hip_sup = laws.knee_hold(hip_sup, meas[sup + L.knee], p[P.knee_hold_gain], p[P.knee_hold_threshold])
     if phase == LOADING:
         ankle_sup = 0.0  # landing: passive until Support Ready (the paper's)
-        if p[P.loading_ankle] > 0.0:  # loading_ankle: beyond the paper, off by default
+        if p[P.loading_ankle] > 0.0 or p[P.loading_brake] > 0.0:  # beyond the paper, off by default
             ankle_sup, tipping = loading_ankle(meas, sup, p)
         if p[P.push_off_toe_off] > 0.0 and meas[swg + L.heel_force] + meas[swg + L.toe_force] <= p[P.contact]:
             # push_off_end "toe-off" (beyond the paper, off by default): nothing to push against in the air
