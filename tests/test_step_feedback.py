@@ -251,6 +251,13 @@ def test_the_shipped_robust_step_is_its_own_design_and_off_takes_it_out():
     assert not fed.summary["fell"] and not np.array_equal(plain.qpos[: fed.qpos.shape[0]], fed.qpos[: plain.qpos.shape[0]])
 
 
+def test_a_design_is_a_value_hashable_and_read_only_as_its_controller_config_is():
+    config = ControllerConfig(step_feedback=TABLE)
+    assert hash(config) == hash(ControllerConfig(step_feedback=TABLE))  # a config with a design is a dict key
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.step_feedback.limit = (1.0,)  # a shipped design is not edited in place
+
+
 def test_the_table_round_trips_through_a_run_folders_config_toml():
     from biped.experiments.config import to_toml
     from biped.inputs import parse_toml
