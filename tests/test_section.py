@@ -66,3 +66,26 @@ def test_the_step_map_is_none_for_a_step_not_taken_or_taken_on_other_ticks():
     ticks = sec.schedule(recorded.run(z))
     assert sec.StepMap(load_gains("walker"), states[1], SimConfig(), 3.0, schedule=ticks)(z) is not None
     assert sec.StepMap(load_gains("walker"), states[1], SimConfig(), 3.0, schedule=(ticks[0] + 1, ticks[1]))(z) is None
+
+
+def test_each_coordinates_scale_is_the_unit_its_doc_gives():
+    """SCALE (z = point / SCALE in the step map): 0.01 m for heights, 0.05 rad for angles, 0.1 m/s for speeds,
+    0.5 rad/s for angular rates, 10 N for the filtered forces, 0.01 rad s for the role integrals."""
+    unit = {"hip_z": 0.01, "pitch": 0.05, "hip_vx": 0.1, "hip_vz": 0.1, "pitch_rate": 0.5,
+            "support_force": 10.0, "swing_force": 10.0}  # fmt: skip
+    for name in sec.COORDINATES:
+        if name not in unit:
+            unit[name] = 0.01 if name.endswith("_integral") else 0.5 if name.endswith("_rate") else 0.05
+    assert sec.SCALE.tolist() == [unit[name] for name in sec.COORDINATES]
+    assert sec.SECTION_SCALE.tolist() == sec.SCALE[: sec.N_MECHANICAL].tolist()
+
+
+def test_a_step_map_is_read_only():
+    """A StepMap is one fixed map (the Floquet analysis evaluates it many times): its fields are not reassigned."""
+    import dataclasses
+
+    import pytest
+
+    step = sec.StepMap(load_gains("walker"), None, SimConfig(), 3.0)  # no state is needed to build one
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        step.horizon = 0.05
