@@ -160,6 +160,14 @@ def test_the_constant_hazard_test_by_hand():
     assert (t.split, t.early_falls, t.early_steps, t.late_falls, t.late_steps) == (3, 1, 9, 1, 5)
 
 
+def test_the_constant_hazard_test_of_no_step_at_risk_is_all_zero_counts_and_p_1():
+    # walks of 0 steps, and walks that all fell in the warm-up (start falls): nothing at risk to compare
+    empty = ms.HazardTest(0, 0, 0, 0, 0, 1.0)
+    assert ms.constant_hazard_test([0, 0], [False, False]) == empty
+    assert ms.constant_hazard_test([1, 2], [True, True], warmup=5) == empty
+    assert str(empty) == "constant hazard: falls per step - in steps 1-0 at risk, - after; p = 1"
+
+
 def test_the_constant_hazard_test_holds_its_level_and_finds_a_start_transient():
     rng = np.random.default_rng(11)
     rejected = 0
