@@ -184,3 +184,39 @@ def test_more_ends_labels_and_a_declaration_twice():
     finally:
         AXES.clear()
         AXES.update(before)
+
+
+def test_the_referees_held_out_grid_is_the_one_the_shipped_numbers_were_measured_on():
+    """The referee's default values, as docs/tutorials/robust.md gives their ranges (pushes +-0.5 ... +-20 N s at
+    eighths of the step after exchange 5, slopes -20 ... 20 degrees, start speeds 0.2 ... 1.4 m/s, masses -50 ...
+    +100 %, friction 0.1 ... 2) and the 413 walks Grid's size message counts; each axis declares them in the
+    order the grid walks them."""
+    magnitudes = (0.5, 1.0, 1.5, 2.0, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)
+    slopes = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 15.0, 20.0)
+    masses = (-50.0, -40.0, -30.0, -20.0, -10.0, -5.0, 0.0, 5.0) + tuple(10.0 * k for k in range(1, 11))
+    grid = Grid()
+    assert grid.push_impulses == tuple(-m for m in reversed(magnitudes)) + magnitudes
+    assert grid.slopes == tuple(-s for s in reversed(slopes)) + (0.0,) + slopes
+    assert grid.start_speeds == (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4)
+    assert grid.mass_changes == grid.torso_mass_changes == masses
+    assert grid.frictions == (0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0)
+    assert grid.motor_strength_changes == (-60.0, -50.0, -40.0, -30.0, -20.0, -10.0, 0.0)
+    assert grid.floor_steps == (-0.05, -0.04, -0.03, -0.02, -0.01, 0.005, 0.01, 0.015, 0.02, 0.03)
+    assert grid.rough_heights == (0.005, 0.01, 0.015, 0.02) and grid.rough_seeds == (101, 102, 103)
+    assert grid.push_phases == tuple(k / 8 for k in range(8)) and grid.push_step == 5
+    assert grid.size == 413
+    for a in AXES.values():
+        if a.refereed:
+            assert tuple(a.referee) == getattr(grid, a.key), a.name
+
+
+def test_a_scenario_branches_for_a_push_or_a_floor_step_at_a_phase_only_and_is_read_only():
+    base = SimConfig().nominal()
+    assert not base.branches and base.phase is None and base.impulse is None
+    assert not base.replace(push=(1.0, 2.0), slope_deg=2.0).branches  # a clock-time push starts from the start
+    pushed = base.replace(phase_push=(0.25, 3.0))
+    assert pushed.branches and (pushed.phase, pushed.impulse) == (0.25, 3.0)
+    stepped = base.replace(floor_step=(0.5, -0.01))
+    assert stepped.branches and (stepped.phase, stepped.impulse) == (0.5, None)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        base.duration = 1.0  # a case is a new scenario (replace); the nominal one every case comes from stays
