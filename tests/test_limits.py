@@ -80,6 +80,19 @@ def test_the_longest_episode_at_a_tenth_of_the_timestep_is_the_most_physics_step
     assert (limits._count(999_999_999_999), limits._count(1e12)) == ("999,999,999,999", "1e+12")  # digits up to 1e12
 
 
+def test_one_physics_step_past_the_most_is_refused():
+    """Durations of exactly 6,000,000 and 6,000,001 steps of 2**-20 s (binary fractions: no rounding)."""
+    h = 2.0**-20
+    assert limits.check_episode(limits.MAX_PHYSICS_STEPS * h, control_period=TS, timestep=h) == 1907
+    with pytest.raises(BipedError, match="is 6,000,001 physics steps, more than the 6,000,000 one episode may take"):
+        limits.check_episode((limits.MAX_PHYSICS_STEPS + 1) * h, control_period=TS, timestep=h)
+
+
+def test_a_push_tick_counts_from_the_episodes_start_0_by_default():
+    assert limits.push_tick(0.5, control_period=TS) == 166  # 166.7 ticks into a fresh episode
+    assert limits.push_tick(0.0, control_period=TS) == 0 and limits.push_tick(TS, control_period=TS) == 1
+
+
 def test_push_times_outside_the_episode():
     limits.check_push_time(5.496, duration=5.5, control_period=TS)  # the last tick
     limits.check_push_time(0.0, duration=5.5, control_period=TS)  # the first tick
