@@ -274,3 +274,18 @@ def test_principal_directions_spreads_steps_and_modes_by_hand():
 
 
 # --- the biped's section ---------------------------------------------------------------
+
+
+def test_the_default_interval_is_400_draws_of_seed_0_at_68_percent_and_a_result_is_read_only():
+    one = fl.FloquetResult(np.array([[0.9]]), np.array([0.9 + 0j]), np.zeros((1, 1)), np.array([[0.1]]), (), 3)
+    z = np.random.default_rng(0).standard_normal((400, 1, 1))[:, 0, 0]
+    expected = np.percentile(np.abs(0.9 + 0.1 * z), [16, 84])
+    assert fl.multiplier_interval(one) == pytest.approx(tuple(expected), rel=1e-12)
+    with pytest.raises(AttributeError):  # dataclasses.FrozenInstanceError
+        one.evaluations = 4
+
+
+def test_a_cloud_that_does_not_spread_calls_the_map_never():
+    calls = []
+    res = fl.principal_floquet(lambda x: calls.append(x) or x, np.ones(3), np.ones((4, 3)), min_spread=0.1)
+    assert calls == [] and res.result.evaluations == 0 and res.pinned == 3 and res.directions.shape == (3, 0)
