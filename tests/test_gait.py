@@ -239,3 +239,16 @@ def test_a_late_step_does_not_save_a_fall():
     assert times  # it stepped before it fell
     result = outcome(fall, times[0])  # every exchange lies in this duration's "last quarter"
     assert result["survived"] is False and result["fell"] is True and result["late_steps"] == len(times)
+
+
+def test_plain_makes_every_numpy_value_a_python_one_and_keeps_the_containers_kinds():
+    from biped.sim.gait import plain
+
+    summary = {"steps": np.int64(7), "fell": np.bool_(False), "pair": (np.float64(0.5), [np.float32(2.0)]),
+               "torques": np.array([[1.0, 2.0]]), "gait": "walks", "none": None}  # fmt: skip
+    out = plain(summary)
+    assert out == {"steps": 7, "fell": False, "pair": (0.5, [2.0]), "torques": [[1.0, 2.0]], "gait": "walks", "none": None}
+    assert type(out["steps"]) is int and type(out["fell"]) is bool and type(out["pair"]) is tuple
+    assert type(out["pair"][0]) is float and type(out["pair"][1]) is list and type(out["pair"][1][0]) is float
+    assert type(out["torques"]) is list and type(out["torques"][0][0]) is float
+    assert plain([]) == [] and plain(()) == ()
