@@ -68,6 +68,19 @@ def test_input_jacobian_is_exact_on_a_linear_response_and_skips_missing_samples(
     assert failed == (0,) and np.all(np.isnan(jac[:, 0])) and np.allclose(jac[:, 1], b[:, 1])
 
 
+def test_input_jacobian_is_the_central_difference_by_default_and_a_design_is_read_only():
+    """u^3 at 0 with step h: the central difference (h^3 + h^3) / 2h = h^2 from 3 calls; the 5-point line fit
+    (points=2) would be sum(t y) / sum(t^2) = 34 h^4 / 10 h^2 = 3.4 h^2."""
+    calls = []
+    jac, failed = input_jacobian(lambda u: calls.append(u) or u**3, [0.0], [0.1])
+    assert jac == pytest.approx(np.array([[0.01]]), rel=1e-12) and failed == () and len(calls) == 3
+    jac, _ = input_jacobian(lambda u: u**3, [0.0], [0.1], points=2)
+    assert jac == pytest.approx(np.array([[0.034]]), rel=1e-12)
+    d = dlqr(np.array([[2.0]]), np.eye(1), np.eye(1), np.eye(1))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        d.gain = np.zeros((1, 1))
+
+
 # --- the table --------------------------------------------------------------------------------
 
 TABLE = {
