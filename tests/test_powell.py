@@ -355,3 +355,66 @@ def test_speculate_names_every_point_that_does_not_depend_on_the_pending_value_a
     # a line search's start is guessed when the bracket before it closes either way (measured: 3 of 4, 56 of 63 and
     # 51 of 60 here); one that opens after a parabola vertex is not
     assert sum(starts) >= 0.75 * len(starts)
+
+
+def test_each_expansion_grows_the_bracket_by_the_golden_ratio_downhill_either_way():
+    """Numerical Recipes' mnbrak: x2' = x2 + phi (x2 - x1), phi = (1 + sqrt 5) / 2; a golden-section step is 2 - phi."""
+    phi = (1 + 5**0.5) / 2
+    assert powell.GOLDEN_RATIO == pytest.approx(phi, rel=1e-15) and powell.GOLDEN_SECTION == pytest.approx(2 - phi, rel=1e-15)
+    for sign in (1.0, -1.0):  # f = -x: downhill forward; f = x: downhill backward
+        result = powell.minimize(lambda v: -sign * v[0], [1.0], max_evals=40)
+        expand = [b for b in line_searches(result)[0].brackets if b.stage == "expand"]
+        assert len(expand) >= 5
+        for b in expand:
+            t0, t1, t2 = b.t
+            inner, outer = (t1 - t0, t2 - t1) if sign > 0 else (t2 - t1, t1 - t0)
+            assert outer == pytest.approx(phi * inner, rel=1e-12)
+
+
+def test_ties_for_the_biggest_decrease_go_to_the_first_direction_and_maxiter_defaults_to_1000_n():
+    """At the minimum every line search lowers f by 0: the biggest decrease is the first direction's (NR's strict >)."""
+    result = powell.minimize(lambda v: v[0] ** 2 + v[1] ** 2 + v[2] ** 2, [0.0, 0.0, 0.0], min_step=0.1)
+    (first,) = iterations(result)
+    assert (first.biggest, first.biggest_decrease) == (0, 0.0)
+    assert powell.Powell([0.0, 0.0, 0.0])._maxiter == 3000  # PowellParams.maxiter None: 1000 n, as its doc says
+
+
+def test_a_start_bracket_equal_on_two_points_only_is_not_flat_and_expands_downhill():
+    """f(x1 - dx) < f(x1) = f(x1 + dx) (a step down to the left) and f(x1 - dx) = f(x1 + dx) < f(x1) (a peak):
+    neither is flat (only all three equal is), so the search expands to the plateau at -1."""
+    for fun, side in ((lambda v: max(min(v[0], 0.0), -1.0), -1.0), (lambda v: max(-abs(v[0]), -1.0), 1.0)):
+        result = powell.minimize(fun, [0.0])
+        first = line_searches(result)[0]
+        assert first.brackets[1].stage == "expand" and not first.message.startswith("flat")
+        assert result.fun == -1.0 and side * result.x[0] >= 1.0
+
+
+def test_a_vertex_that_is_not_finite_takes_a_golden_section_step_of_the_larger_interval_and_it_is_guessed():
+    """f infinite left of 0.3 (so an infinite parabola): from 1.0 the search takes golden-section points
+    t1 + 0.382 (t2 - t1) or t1 - 0.382 (t1 - t0), on both sides; speculate guessed each one that followed a
+    parabola step's trial (its contract), i.e. all but the first, which follows the expansion's last point."""
+
+    def fun(v):
+        return (v[0] - 0.37) ** 2 if v[0] > 0.3 else float("inf")
+
+    result = powell.minimize(fun, [1.0])
+    golden = [s for ls in line_searches(result) for s in ls.steps if s.rule == "golden"]
+    sides = []
+    for step in golden:
+        t0, t1, t2 = step.bracket.t
+        right = t2 - t1 > t1 - t0
+        sides.append(right)
+        expected = t1 + powell.GOLDEN_SECTION * (t2 - t1) if right else t1 - powell.GOLDEN_SECTION * (t1 - t0)
+        assert step.trial == pytest.approx(expected, rel=1e-12, abs=1e-15) and t0 < step.trial < t2
+    assert len(golden) == 3 and set(sides[1:]) == {True, False} and result.x[0] == pytest.approx(0.37, abs=1e-6)
+    asks = _asks_with_their_speculation(fun, [1.0])
+    assert [hit for kind, _, hit in asks if kind == "golden"] == [False, True, True]
+
+
+def test_a_start_bracket_tied_on_one_side_is_a_bracket_either_side():
+    """f(x1) below one end and equal to the other is a bracket (the paper's conditions, ties allowed on one
+    side): the search contracts at once, with no expansion, for f = max(-x, 0) and f = max(x, 0) from 0."""
+    for fun in (lambda v: max(-v[0], 0.0), lambda v: max(v[0], 0.0)):
+        first = line_searches(powell.minimize(fun, [0.0]))[0]
+        assert [b.stage for b in first.brackets[:2]] == ["start", "contract"]
+        assert first.message.startswith("bracket below tol") and first.f_min == 0.0
