@@ -18,7 +18,7 @@ from biped.sim import kernel
 
 @pytest.mark.parametrize(
     "lay, size",
-    [(layout.LEG, 10), (layout.MEASUREMENT, 23), (layout.STATE, 11), (layout.PARAMS, 62), (layout.RECORD, 36),
+    [(layout.LEG, 10), (layout.MEASUREMENT, 23), (layout.STATE, 11), (layout.PARAMS, 63), (layout.RECORD, 36),
      (layout.GEOMETRY, 14)],
 )  # fmt: skip
 def test_every_layout_is_contiguous_and_unique(lay, size):

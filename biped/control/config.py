@@ -296,6 +296,13 @@ class ControllerConfig:
         "is near the 95th percentile of `robust`'s unpushed rates there (0.74-1.46 rad/s, 5th-95th, max 1.63); a "
         "+3 N s push early in the step takes it to 2.5-2.9. Not learnable (it and the gain trade against each other).",
     )
+    loading_brake_from: float = setting(
+        2.0, unit="support exchanges",
+        doc="Loading brake: the support exchanges of the walk before the brake acts (a whole number >= 0; 0: from "
+        "the first step). The first steps launch the robot from its initial condition, and a fast start's first "
+        "LOADING rotates fast by design: braked from the first step (0 or 1), `robust` falls from a 1.2 m/s start "
+        "it walks without the brake; from 2 on it walks it. Not learnable.",
+    )
     # --- beyond the paper: the swing leg's target tied to the support leg's lean (off by default) ---
     mirror_step: str = setting(
         "off", unit="",
@@ -477,6 +484,9 @@ class ControllerConfig:
         _check_retraction(self)
         for modes, fields in MODAL_LAWS:  # swing_timing, push_off_timing, loading_ankle, loading_brake, ...
             _check_modal_law(self, modes, fields)
+        if self.loading_brake_from < 0 or self.loading_brake_from != int(self.loading_brake_from):
+            raise BipedError(f"controller.loading_brake_from must be a whole number of support exchanges >= 0, "
+                             f"got {self.loading_brake_from:g}; e.g. 2 lets the first two steps launch unbraked")
         _check_foot_fields(self)
         _check_push_off_step(self)
         for fields in (START_FIELDS, FAST_START_FIELDS):
@@ -564,7 +574,7 @@ PUSH_OFF_TIMING_FIELDS = ("push_off_timing", "push_off_timing_gain", "push_off_t
 LOADING_ANKLE_MODES = ("off", "stance-rate")
 LOADING_ANKLE_FIELDS = ("loading_ankle", "loading_ankle_gain", "loading_ankle_ref")
 LOADING_BRAKE_MODES = ("off", "stance-rate")
-LOADING_BRAKE_FIELDS = ("loading_brake", "loading_brake_gain", "loading_brake_ref")
+LOADING_BRAKE_FIELDS = ("loading_brake", "loading_brake_gain", "loading_brake_ref", "loading_brake_from")
 MIRROR_STEP_MODES = ("off", "stance-lean")
 MIRROR_STEP_FIELDS = ("mirror_step", "mirror_step_gain", "mirror_step_offset", "mirror_step_ref")
 KNEE_HOLD_MODES = ("off", "loading", "support")

@@ -121,6 +121,7 @@ def controller_params(gains: Gains, config: ControllerConfig, spec: RobotSpec) -
     p[P.loading_brake] = float(LOADING_BRAKE_MODES.index(config.loading_brake))
     p[P.loading_brake_gain] = config.loading_brake_gain
     p[P.loading_brake_ref] = config.loading_brake_ref
+    p[P.loading_brake_from] = config.loading_brake_from
     p[P.mirror_step] = float(MIRROR_STEP_MODES.index(config.mirror_step))
     p[P.mirror_step_gain] = config.mirror_step_gain
     p[P.mirror_step_offset] = config.mirror_step_offset

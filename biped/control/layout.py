@@ -140,6 +140,7 @@ PARAMS = Layout("Params", [
     "loading_brake",  # 0.0 off, 1.0 "stance-rate"
     "loading_brake_gain",  # N m/(rad/s), plantarflexion per rad/s above loading_brake_ref
     "loading_brake_ref",  # rad/s
+    "loading_brake_from",  # support exchanges of the walk before the brake acts
     # beyond the paper: the gait angle capped by the support leg's lean while the stance is slow (laws.mirror_step)
     "mirror_step",  # 0.0 off, 1.0 "stance-lean"
     "mirror_step_gain",  # rad/rad, the cap's rise per rad of the support leg's |lean|

@@ -160,20 +160,21 @@ def support_ankle_bounds(meas, sup: int, p) -> tuple[float, float]:
 
 
 @jitable
-def loading_ankle(meas, sup: int, p) -> tuple[float, bool]:
+def loading_ankle(meas, sup: int, p, steps: int) -> tuple[float, bool]:
     """The new support ankle's torque in LOADING (N m) and whether a bound clipped it.
 
     ``[controller] loading_ankle`` and ``loading_brake`` (beyond the paper, off by default: the ankle is passive,
     0): while the support foot is flat (heel and toe above the contact threshold), the sum of
     :func:`~biped.control.laws.loading_ankle` and :func:`~biped.control.laws.loading_brake` (each while on) on the
-    support leg's lean rate, bounded as eq. (1)'s (:func:`support_ankle_bounds`); 0 while it is not.
+    support leg's lean rate, bounded as eq. (1)'s (:func:`support_ankle_bounds`); 0 while it is not.  The brake
+    acts once ``steps`` (the walk's support exchanges so far) has reached ``loading_brake_from``.
     """
     if meas[sup + L.heel_force] > p[P.contact] and meas[sup + L.toe_force] > p[P.contact]:
         rate = meas[sup + L.leg_rate]
         torque = 0.0
         if p[P.loading_ankle] > 0.0:
             torque += laws.loading_ankle(rate, p[P.loading_ankle_gain], p[P.loading_ankle_ref])
-        if p[P.loading_brake] > 0.0:
+        if p[P.loading_brake] > 0.0 and steps >= p[P.loading_brake_from]:
             torque += laws.loading_brake(rate, p[P.loading_brake_gain], p[P.loading_brake_ref])
         dorsi, plantar = support_ankle_bounds(meas, sup, p)
         return clip(torque, -dorsi, plantar), torque < -dorsi or torque > plantar
@@ -286,7 +287,7 @@ def control_tick(meas, st, p) -> tuple[float, float, float, float]:
     if phase == LOADING:
         ankle_sup = 0.0  # landing: passive until Support Ready (the paper's)
         if p[P.loading_ankle] > 0.0 or p[P.loading_brake] > 0.0:  # beyond the paper, off by default
-            ankle_sup, tipping = loading_ankle(meas, sup, p)
+            ankle_sup, tipping = loading_ankle(meas, sup, p, steps)
         if p[P.push_off_toe_off] > 0.0 and meas[swg + L.heel_force] + meas[swg + L.toe_force] <= p[P.contact]:
             # push_off_end "toe-off" (beyond the paper, off by default): nothing to push against in the air
             ankle_swg, st[S.i_swing_ankle] = swing_ankle(meas, swg, st, p, dt)
