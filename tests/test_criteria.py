@@ -410,3 +410,40 @@ def test_weights_label_writes_the_vector_as_the_paper_does():
     from biped.criteria import weights_label
 
     assert weights_label((3.0, 2.0, 1.0, 1.0)) == "[3 2 1 1]" and weights_label((0.5, 0, 0, 2)) == "[0.5 0 0 2]"
+
+
+def test_the_speed_term_of_a_commanded_walk_by_hand_and_the_default_target_of_half_a_metre_per_second():
+    """Each speed-command segment scores 1 - |v_k - V_k| / V_k (the floor where it has no settled speed), F_v their
+    mean; without a command F_v counts from target_speed, 0.5 m/s by default."""
+    traj = hand_built(distance=1.05, t_b=2.1)  # 0.5 m/s
+    cfg = FitnessConfig(speed_weight=1.0)
+    assert fitness(traj, config=cfg).F_v == pytest.approx(1.0, abs=1e-12)  # the default v* = 0.5 m/s
+    assert fitness(hand_built(distance=1.26, t_b=2.1), config=cfg).F_v == pytest.approx(1 - 0.1 / 0.5, rel=1e-12)
+    segments = [dict(command_mps=0.5, measured_mps=0.6), dict(command_mps=0.8, measured_mps=0.7),
+                dict(command_mps=0.8, measured_mps=None)]  # fmt: skip
+    commanded = dataclasses.replace(traj, summary={**traj.summary, "speed_segments": segments})
+    by_hand = ((1 - 0.1 / 0.5) + (1 - 0.1 / 0.8) + CFG.criterion_floor) / 3
+    assert fitness(commanded, config=cfg).F_v == pytest.approx(by_hand, rel=1e-12)
+
+
+def test_upright_counts_the_ticks_before_t_e_only_and_a_config_is_read_only():
+    """3.3 s simulated, 0.3 s past the scored 3 s: the tick at exactly 3.0 s (1000 x 3 ms) and later ones,
+    leaning 0.7 rad, are not scored; the 1000 before it lean 0.1 rad: F_u = 1 - 0.1 / 0.4."""
+    base = hand_built(t_b=3.3, t_e=3.3)
+    assert base.time[1000] == 3.0
+    pitch = np.where(np.arange(base.time.size) < 1000, 0.1, 0.7)
+    n = base.time.size
+    traj = dataclasses.replace(base, torso_pitch=pitch, support_ankle_x=np.linspace(0.0, 1.5, n), work=np.ones(n))
+    cfg = FitnessConfig(extra_horizon=0.3, upright_weight=1.0, upright_scale=0.4)
+    assert fitness(traj, config=cfg).F_u == pytest.approx(1 - 0.1 / 0.4, rel=1e-12)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.upright_scale = 1.0
+
+
+def test_a_one_tick_record_without_its_control_period_holds_its_errors_for_the_controllers_3_ms():
+    from biped.criteria import controller_iae
+
+    one = hand_built(t_b=0.003)
+    one = dataclasses.replace(one, info={"gains": one.info["gains"]})  # no control_period_s, no second tick
+    assert controller_iae(one, 0.3, 0.05, floor=CFG.setpoint_floor) == pytest.approx(
+        (abs(1 - 0.15 / 0.3) * 0.003, abs(1 - 0.1 / 0.05) * 0.003), rel=1e-12)
