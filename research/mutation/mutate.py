@@ -274,6 +274,8 @@ def main():
     ap.add_argument("--timeout", type=float, default=0)
     ap.add_argument("--skip-done", action="store_true", help="sample only mutants the --out file has not tried")
     ap.add_argument("--wt", nargs="*", default=[], help="files to take from the repository's working tree")
+    ap.add_argument("--done", nargs="*", default=[],
+                    help="with --skip-done: .jsonl files (earlier sessions') whose mutants are skipped too")
     a = ap.parse_args()
     src, ms = mutants(a.module)
     if a.ops:
@@ -290,8 +292,9 @@ def main():
         chosen = [m for m in ms if m["id"] in ids]
     elif a.skip_done:
         done = set()
-        if Path(a.out).exists():
-            done = {(r["line"], r["before"], r["after"]) for r in map(json.loads, filter(str.strip, open(a.out)))}
+        for f in [a.out, *a.done]:
+            if f and Path(f).exists():
+                done |= {(r["line"], r["before"], r["after"]) for r in map(json.loads, filter(str.strip, open(f)))}
         rest = [m for m in ms if (m["line"], m["before"], m["after"]) not in done]  # by text: ids move with operators
         chosen = sorted(random.Random(a.seed).sample(rest, min(a.sample, len(rest))), key=lambda m: m["id"])
     elif a.sample and a.sample < len(ms):
