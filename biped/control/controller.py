@@ -15,8 +15,8 @@ import dataclasses
 from biped.control import events as ev
 from biped.control import tick as T
 from biped.control.config import (
-    KNEE_HOLD_MODES, LOADING_ANKLE_MODES, LOADING_BRAKE_MODES, MIRROR_STEP_MODES, PUSH_OFF_TIMING_MODES, SWING_TIMING_MODES,
-    ControllerConfig,
+    KNEE_HOLD_MODES, LOADING_ANKLE_MODES, LOADING_BRAKE_MODES, MIRROR_STEP_MODES, PUSH_OFF_TIMING_MODES,
+    SWING_TIMING_MODES, ControllerConfig,
 )  # fmt: skip
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains
