@@ -155,6 +155,10 @@ def test_the_settings_are_left_out_of_the_config_table_while_off_and_the_gain_is
         ({"loading_brake_ref": "fast"}, "controller.loading_brake_ref must be a number, got 'fast'"),
         ({"loading_brake_from": 1.5}, "controller.loading_brake_from must be a whole number of support exchanges >= 0"),
         ({"loading_brake_from": -1}, "controller.loading_brake_from must be a whole number of support exchanges >= 0"),
+        ({"loading_brake_from": True}, "controller.loading_brake_from must be a whole number of support exchanges >= 0, "
+                                       "got True; e.g. 2"),
+        ({"loading_brake_from": "2"}, "controller.loading_brake_from must be a whole number of support exchanges >= 0"),
+        ({"loading_brake_from": float("nan")}, "controller.loading_brake_from must be a whole number"),
     ],
 )  # fmt: skip
 def test_bad_settings_are_one_line_errors(table, message):

@@ -10,6 +10,8 @@ TOML config.
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 from typing import Any, Mapping
 
 from biped.control.command import DEFAULT_RATE
@@ -482,11 +484,9 @@ class ControllerConfig:
         for name in ("balance_cd", "balance_cv", "torso_damping"):  # signed gains: any finite value
             object.__setattr__(self, name, check_finite_number(getattr(self, name), f"controller.{name}"))
         _check_retraction(self)
+        _check_brake_from(self)  # before the modal laws' check of every number: a count has its own message
         for modes, fields in MODAL_LAWS:  # swing_timing, push_off_timing, loading_ankle, loading_brake, ...
             _check_modal_law(self, modes, fields)
-        if self.loading_brake_from < 0 or self.loading_brake_from != int(self.loading_brake_from):
-            raise BipedError(f"controller.loading_brake_from must be a whole number of support exchanges >= 0, "
-                             f"got {self.loading_brake_from:g}; e.g. 2 lets the first two steps launch unbraked")
         _check_foot_fields(self)
         _check_push_off_step(self)
         for fields in (START_FIELDS, FAST_START_FIELDS):
@@ -585,6 +585,16 @@ KNEE_HOLD_FIELDS = ("knee_hold", "knee_hold_gain", "knee_hold_threshold")
 MODAL_LAWS = ((SWING_TIMING_MODES, SWING_TIMING_FIELDS), (PUSH_OFF_TIMING_MODES, PUSH_OFF_TIMING_FIELDS),
               (LOADING_ANKLE_MODES, LOADING_ANKLE_FIELDS), (LOADING_BRAKE_MODES, LOADING_BRAKE_FIELDS),
               (MIRROR_STEP_MODES, MIRROR_STEP_FIELDS), (KNEE_HOLD_MODES, KNEE_HOLD_FIELDS))  # fmt: skip
+
+
+def _check_brake_from(config: ControllerConfig) -> None:
+    """Checks (and canonicalises to a float, in place) loading_brake_from: a whole number of support exchanges."""
+    value = config.loading_brake_from
+    whole = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+    if not (whole and value >= 0 and value == int(value)):
+        raise BipedError(f"controller.loading_brake_from must be a whole number of support exchanges >= 0, got "
+                         f"{value!r}; e.g. 2 lets the first two steps launch unbraked")
+    object.__setattr__(config, "loading_brake_from", float(value))
 
 
 def _check_modal_law(config: ControllerConfig, modes: tuple[str, ...], fields: tuple[str, ...]) -> None:
