@@ -12,7 +12,8 @@ from biped.control.controller import Controller
 from biped.control.gains import Gains, load_gain_set
 from biped.errors import BipedError
 from biped.robot.mjcf import build_model
-from biped.robot.physics import LegState, Physics
+from biped.control.fsm import Phase
+from biped.robot.physics import LegState, Measurement, Physics
 from biped.robot.spec import RobotSpec
 
 
@@ -21,6 +22,17 @@ def leg(**kw) -> LegState:
     values = dict.fromkeys(LegState._fields, 0.0)
     values.update(kw)
     return LegState(**values)
+
+
+def loading_tick(controller, *, rate, left_heel=60.0, left_toe=40.0, ankle=0.0, ankle_rate=0.0) -> float:
+    """One tick in LOADING on the left leg (the new support, 0.15 rad behind vertical, its leg at ``rate`` rad/s;
+    the right foot trails on its toe); returns the left ankle's torque (N m)."""
+    left = leg(heel_force=left_heel, toe_force=left_toe, leg=-0.15, leg_rate=rate, ankle=ankle,
+               ankle_rate=ankle_rate, knee=0.0)  # fmt: skip
+    right = leg(heel_force=0.0, toe_force=20.0, leg=0.4, knee=0.3)
+    torques = controller.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, right, left))
+    assert controller.state.phase == Phase.LOADING
+    return torques[3]
 
 
 def assert_left_out_while_off(prefix: str, on: dict) -> None:

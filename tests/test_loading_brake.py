@@ -10,14 +10,14 @@ from biped.control.config import LEARNABLE, ControllerConfig
 from biped.control.controller import Controller
 from biped.control.fsm import FsmState, LegMode, Phase
 from biped.control.gains import load_gains
-from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 from biped.sim.axes import step_at
 from biped.sim.initial import InitialCondition
 from biped.sim.simulate import simulate
 
 from _controller import (
-    assert_left_out_while_off, assert_one_line_config_error, assert_the_controller_replays, gain_set_parts, leg,
+    assert_left_out_while_off, assert_one_line_config_error, assert_the_controller_replays, gain_set_parts,
+    loading_tick,
 )
 
 ON = dict(loading_brake="stance-rate", loading_brake_gain=2.0, loading_brake_ref=1.0, loading_brake_from=3.0)
@@ -34,14 +34,9 @@ def test_the_law_by_hand():
     assert laws.loading_brake(1.8, -3.0, 1.0) == 0.0  # a negative (learned) gain acts as 0
 
 
-def step(controller, *, left_heel=60.0, left_toe=40.0, rate=1.8, ankle=0.0, ankle_rate=0.0):
-    """One tick in LOADING on the left leg (the new support, 0.15 rad behind vertical); returns the left ankle's torque."""
-    left = leg(heel_force=left_heel, toe_force=left_toe, leg=-0.15, leg_rate=rate, ankle=ankle,
-               ankle_rate=ankle_rate, knee=0.0)  # fmt: skip
-    right = leg(heel_force=0.0, toe_force=20.0, leg=0.4, knee=0.3)  # the trailing foot, on its toe
-    torques = controller.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, right, left))
-    assert controller.state.phase == Phase.LOADING
-    return torques[3]
+def step(controller, *, rate=1.8, **kw):
+    """One tick in LOADING on the left leg at ``rate`` rad/s (``_controller.loading_tick``); the left ankle's torque."""
+    return loading_tick(controller, rate=rate, **kw)
 
 
 def test_the_support_ankle_torque_in_loading_tick_by_tick():
