@@ -21,6 +21,10 @@ from _cli import assert_one_line_error, run_main
         ("[perturbations]\ncvar_alpha = 2\n", "perturbations.cvar_alpha must be in (0, 1]"),
         ("[metastability]\nheight = -1\n", "must be in (0, 0.1] m, got -1; e.g. 0.01 for +-1 cm (in [metastability] of "),
         ("[controller]\nspeed_rate = 0\n", "controller.speed_rate must be > 0, got 0.0 (in [controller] of "),
+        # a TOML integer of any length: a count beyond the float range is refused, not an OverflowError
+        ("[controller]\nloading_brake_from = 1" + "0" * 400 + "\n", "controller.loading_brake_from must be a whole "
+         "number of support exchanges >= 0, got an integer beyond the float range (1.8e308); e.g. 2 lets the first "
+         "two steps launch unbraked (in [controller] of "),
         # fractions: a robot standing up counted as fallen at 0.000 s, a centre of pressure beyond the sole
         ("[controller]\nfall_height_fraction = 5\n", "controller.fall_height_fraction is a fraction of the torso "
          "COM's standing height, in (0, 1), got 5; at 1 or more a robot standing up counts as fallen (in [controller] of "),

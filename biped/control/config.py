@@ -589,11 +589,15 @@ MODAL_LAWS = ((SWING_TIMING_MODES, SWING_TIMING_FIELDS), (PUSH_OFF_TIMING_MODES,
 
 def _check_brake_from(config: ControllerConfig) -> None:
     """Checks (and canonicalises to a float, in place) loading_brake_from: a whole number of support exchanges."""
-    value = config.loading_brake_from
-    whole = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-    if not (whole and value >= 0 and value == int(value)):
+    value, shown = config.loading_brake_from, repr(config.loading_brake_from)
+    whole = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    try:
+        whole = whole and math.isfinite(value) and value >= 0 and value == int(value)
+    except OverflowError:  # an integer beyond the float range (a TOML integer may have any length)
+        whole, shown = False, "an integer beyond the float range (1.8e308)"
+    if not whole:
         raise BipedError(f"controller.loading_brake_from must be a whole number of support exchanges >= 0, got "
-                         f"{value!r}; e.g. 2 lets the first two steps launch unbraked")
+                         f"{shown}; e.g. 2 lets the first two steps launch unbraked")
     object.__setattr__(config, "loading_brake_from", float(value))
 
 
