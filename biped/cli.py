@@ -130,15 +130,15 @@ def _push(text: str) -> tuple[float, float]:
 def _floor_steps(text: str) -> tuple[tuple[float, float], ...]:
     """``X,DZ`` pairs, comma-separated (``1.5,-0.03`` or ``1.5,-0.03,3,0.015``)."""
     values = _float_list(text)
-    if not values or len(values) % 2:
+    if not values or len(values) % 2 or not all(text.replace(" ", "").split(",")):  # "1,,0.01": a number left out
         raise argparse.ArgumentTypeError(f"--floor-step needs X,DZ pairs in m (from X on the floor is DZ higher), got {text!r}")
     return tuple(zip(values[::2], values[1::2]))
 
 
 def _rough(text: str) -> tuple[float, int]:
     """``H`` or ``H,SEED``: rough ground of heights uniform in +-H m, seed SEED (default 0)."""
-    parts = [p for p in text.replace(" ", "").split(",") if p]
-    if len(parts) not in (1, 2):
+    parts = text.replace(" ", "").split(",")
+    if len(parts) not in (1, 2) or not all(parts):  # "0.01," or ",3": a part left out is not a default
         raise argparse.ArgumentTypeError(f"--rough needs H or H,SEED (m, an integer >= 0), got {text!r}")
     height = _finite_float(parts[0])
     try:

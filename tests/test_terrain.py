@@ -360,6 +360,11 @@ def _robust_settings(table):
     (["--floor-step", "1,0.01,2"], "--floor-step needs X,DZ pairs in m"),
     (["--rough", "0.5"], "--rough: terrain.rough_height must be in [0, 0.1] m, got 0.5"),
     (["--rough", "0.01,x"], "--rough's SEED must be an integer >= 0, got 'x'"),
+    # a part left out is refused, not read as a default (seed 0) or as the other part (",0.01": a height)
+    (["--rough", "0.01,"], "--rough needs H or H,SEED (m, an integer >= 0), got '0.01,'"),
+    (["--rough", ",0.01"], "--rough needs H or H,SEED (m, an integer >= 0), got ',0.01'"),
+    (["--floor-step", "1,,0.01"], "--floor-step needs X,DZ pairs in m (from X on the floor is DZ higher), got '1,,0.01'"),
+    (["--floor-step", "1,0.01,"], "--floor-step needs X,DZ pairs in m (from X on the floor is DZ higher), got '1,0.01,'"),
 ])  # fmt: skip
 def test_walk_refuses_bad_terrain_flags_in_one_line(args, fragment, capfd):
     from _cli import assert_one_line_error, run_main
