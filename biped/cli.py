@@ -867,7 +867,9 @@ def _design_step_feedback(args: argparse.Namespace, gains, sim, duration: float)
 
     from biped.outputs import check_target
 
-    path = Path(args.design_step_feedback)
+    from biped.inputs import check_examinable
+
+    path = check_examinable(args.design_step_feedback, "--design-step-feedback")
     if path.suffix != ".json" or path.is_dir():
         raise BipedError(f"--design-step-feedback takes the gain set file to write, FILE.json, got {str(path)!r}")
     check_target(path)  # a symbolic link is refused before the design runs

@@ -117,6 +117,25 @@ def blocking_file(path: str | os.PathLike) -> Path | None:
     return None
 
 
+def check_examinable(path: str | os.PathLike, what: str) -> Path:
+    """``path`` as a Path, if the system can look it up (it need not exist), else one BipedError line.
+
+    ``Path.exists()``, ``is_file()`` and ``is_dir()`` return False for a missing path but raise
+    for one the system refuses to look up: a name longer than the file system allows
+    (``File name too long``), a loop of symbolic links, a folder it may not enter.  Whoever
+    tests a user's path with them calls this first; ``what`` is how the user gave it (``--screenshot``).
+    """
+    try:
+        os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):  # missing, or under a file: the caller's own messages
+        pass
+    except OSError as exc:
+        fix = ("give a shorter name (the file system allows 255 bytes a name)" if exc.errno == errno.ENAMETOOLONG
+               else "give another path")
+        raise BipedError(f"{what} {os.fspath(path)} cannot be examined ({exc.strerror or exc}); {fix}") from None
+    return Path(path)
+
+
 def read_bytes(path: str | os.PathLike, *, what: str, max_bytes: int, within: str | os.PathLike | None = None) -> bytes:
     """The contents of the regular file ``path``, at most ``max_bytes`` long.
 

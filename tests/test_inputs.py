@@ -102,3 +102,36 @@ def test_an_unknown_table_name_reaches_the_terminal_escaped(tmp_path, name, capf
     assert_one_line_error(proc, "unknown table")
     assert not any(ord(c) < 0x20 or 0x7F <= ord(c) < 0xA0 for c in proc.stderr.rstrip("\n"))
     assert "\\x" in proc.stderr and not (tmp_path / "run").exists()
+
+
+def test_a_path_the_system_cannot_look_up_is_one_line_not_an_oserror(tmp_path):
+    from biped.inputs import check_examinable
+
+    assert check_examinable(tmp_path / "missing.json", "gains file") == tmp_path / "missing.json"  # missing: the caller's
+    (tmp_path / "f").write_text("x")
+    assert check_examinable(tmp_path / "f" / "under.png", "--out") == tmp_path / "f" / "under.png"  # under a file: too
+    with pytest.raises(BipedError, match=r"^--screenshot .*x{300}\.png cannot be examined \(File name too long\); "
+                                         r"give a shorter name \(the file system allows 255 bytes a name\)$"):
+        check_examinable(tmp_path / ("x" * 300 + ".png"), "--screenshot")
+
+
+#: A file name longer than the file system's 255 bytes, for every option that tests a user's path before reading it.
+LONG = "x" * 300
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["walk", "--gains", LONG + ".json"], "gains file"),
+    (["learn", "--start", LONG + ".json", "--max-evals", "1"], "gains file"),
+    (["view", "--replay", LONG + ".npz", "--screenshot", "x.png"], "replay file"),
+    (["view", "--screenshot", LONG + ".png"], "--screenshot"),
+    (["figure", "fig3", "--out", LONG + ".png"], "--out"),
+    (["analyze", "--design-step-feedback", LONG + ".json"], "--design-step-feedback"),
+])  # fmt: skip
+def test_a_name_too_long_for_the_file_system_is_one_line_from_every_command(tmp_path, capfd, args, fragment):
+    """Path.exists() / is_file() / is_dir() raise OSError for a name past 255 bytes (they return False only for a
+    missing one): each of these was a traceback (research/hostile/probe.py, s13)."""
+    from _cli import assert_one_line_error, run_main
+
+    proc = run_main(capfd, *args, cwd=tmp_path)
+    assert_one_line_error(proc, f"{fragment} {LONG}")
+    assert "cannot be examined (File name too long); give a shorter name" in proc.stderr

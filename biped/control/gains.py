@@ -22,7 +22,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from biped.errors import BipedError, check_finite_number
-from biped.inputs import MAX_GAINS_BYTES, parse_json, read_text
+from biped.inputs import MAX_GAINS_BYTES, check_examinable, parse_json, read_text
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,7 +170,7 @@ def load_gain_set(name_or_path: str | Path | Gains | GainSet) -> GainSet:
         source = f"named gain set {text_name!r}"
         text = (resources.files("biped") / "gains" / f"{text_name}.json").read_text()
     else:
-        path = Path(text_name)
+        path = check_examinable(text_name, "gains file")
         if not path.exists():
             raise BipedError(
                 f"no gains named {text_name!r} and no such file; use one of {', '.join(shipped)} or a path to a JSON file"

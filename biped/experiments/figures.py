@@ -144,9 +144,11 @@ def make_figure(name: str, *, source: str | Path | None = None, out: str | Path 
 
 def _check_image_path(path: Path) -> None:
     """Raises BipedError unless ``path`` can be written as an image file."""
+    from biped.inputs import blocking_file, check_examinable
+
+    check_examinable(path, "--out")
     if path.is_dir():
         raise BipedError(f"--out {path} is a folder; give an image file such as {path / 'figure.png'}")
-    from biped.inputs import blocking_file
 
     if (file := blocking_file(path)) is not None:  # refused before the figure is drawn, not after
         raise BipedError(f"--out {path} lies inside the file {file}, not a folder; give a path in a folder")

@@ -70,9 +70,10 @@ class Replay:
           BipedError: if the file is missing, not a trajectory, or lacks the
             full record (``qpos``, ``qvel``) or has NaNs in it.
         """
-        path = Path(path)
+        from biped.inputs import blocking_file, check_examinable
+
+        path = check_examinable(path, "replay file")
         if not path.is_file():
-            from biped.inputs import blocking_file
 
             file = blocking_file(path)
             what = ("is a folder" if path.is_dir() else "does not exist" if file is None

@@ -74,10 +74,11 @@ def screenshot(
         page showed nothing within ``timeout``, or for :func:`biped.viewer.view`'s reasons.
       Interrupted: if Ctrl-C or SIGTERM stopped it first (nothing is written).
     """
-    png = Path(png)
+    from biped.inputs import blocking_file, check_examinable
+
+    png = check_examinable(png, "--screenshot")
     if png.is_dir():
         raise BipedError(f"--screenshot {png} is a folder; give a file name such as {png / 'viewer.png'}")
-    from biped.inputs import blocking_file
 
     if png.suffix.lower() != ".png":  # refused before a walk is simulated and a browser started, not after
         raise BipedError(f"--screenshot writes a PNG image; give a file name ending in .png, got {str(png)!r}")
