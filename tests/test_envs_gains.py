@@ -90,6 +90,12 @@ def test_bad_actions_are_one_line_errors(action, message):
     assert "\n" not in str(err.value)
 
 
+def test_render_without_a_render_mode_is_none_as_the_other_environments():
+    env = PassiveBipedGainsEnv(SHORT)
+    env.reset(seed=0)
+    assert env.render() is None  # Gymnasium's Env.render raised NotImplementedError (research/hostile/probe.py, s13)
+
+
 def test_bad_arguments_are_one_line_errors():
     with pytest.raises(BipedError, match="weights"):
         PassiveBipedGainsEnv(weights=(1, 2))

@@ -217,6 +217,17 @@ def test_a_diverging_state_ends_the_episode_with_the_last_sound_observation():
         (dict(render_mode="human"), "render_mode"),
         (dict(render_mode="rgb_array", width=4000), "960 x 540"),
         (dict(sim=SimConfig(episode=EpisodeConfig(slope_deg=45.0))), "slope"),
+        # past what a step counter, NumPy's uniform draw or a float reward holds (each an OverflowError or an
+        # infinite reward before: research/hostile/probe.py, s13)
+        (dict(max_episode_duration=1e308), r"max_episode_duration must be at most 2\.77e\+16 s \(9223372036854775807 "
+         r"steps of 0\.003 s, what an int64 counts\), got 1e\+308"),
+        (dict(reset_noise_scale=1e308), r"reset_noise_scale must be in \[0, 1\] \(m/s for the speed, rad for the "
+         r"angles; Walker2d's is 0\.005\), got 1e\+308"),
+        (dict(reset_noise_scale=1.01), r"reset_noise_scale must be in \[0, 1\]"),
+        (dict(ctrl_cost_weight=1e308), r"ctrl_cost_weight must be within \+-1e\+06 \(a reward term is a few units a "
+         r"step; larger weights overflow the reward\), got 1e\+308"),
+        (dict(forward_reward_weight=-2e6), r"forward_reward_weight must be within \+-1e\+06"),
+        (dict(healthy_reward=1e7), r"healthy_reward must be within \+-1e\+06"),
     ],
 )
 def test_bad_arguments_are_one_line_errors(kwargs, message):
@@ -225,7 +236,24 @@ def test_bad_arguments_are_one_line_errors(kwargs, message):
     assert "\n" not in str(err.value)
 
 
-@pytest.mark.parametrize("action, message", [(np.zeros(3), "shape"), (np.array([0, np.nan, 0, 0]), "finite")])
+def test_the_largest_arguments_are_taken():
+    env = PassiveBipedEnv(max_episode_duration=2e16, reset_noise_scale=0.0, ctrl_cost_weight=1e6,
+                          forward_reward_weight=-1e6, healthy_reward=1e6)  # fmt: skip
+    env.reset(seed=0)
+    assert env.max_episode_steps == round(2e16 / 0.003)
+    assert np.isfinite(env.step(np.full(4, 5.0))[1])
+    assert PassiveBipedEnv(reset_noise_scale=1.0).reset_noise_scale == 1.0
+
+
+@pytest.mark.parametrize("action, message", [
+    (np.zeros(3), "shape"), (np.array([0, np.nan, 0, 0]), "finite"),
+    # text, objects, flags and masked entries are not torques (np.asarray(dtype=float) took "1" as 1.0, True as 1.0
+    # and a masked entry's hidden data)
+    (np.array(["1", "0", "0", "0"]), "must be 4 real motor torques"), (["1", 0, 0, 0], "must be 4 real motor torques"),
+    (np.ones(4, dtype=bool), "must be 4 real motor torques"),
+    (np.array([1.0, None, 0, 0], dtype=object), "must be 4 real motor torques"),
+    (np.ma.masked_array(np.zeros(4), mask=[0, 1, 0, 0]), "a masked array with masked entries"),
+])  # fmt: skip
 def test_bad_actions_are_one_line_errors(action, message):
     env = PassiveBipedEnv()
     env.reset()

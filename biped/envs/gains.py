@@ -171,6 +171,11 @@ class PassiveBipedGainsEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=self.dtype)
         self._ready = False  # reset() was called and no walk simulated since
 
+    def render(self) -> None:
+        """Nothing: one step is one whole walk (Gymnasium's ``render`` with no render mode returns None, as the
+        torque and residual environments' do; ``Env.render`` itself raises NotImplementedError)."""
+        return None
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         checked_reset_options(options, "PassiveBipedGains-v0")
         super().reset(seed=seed)

@@ -77,10 +77,10 @@ motor's limit), not the controller's torques: a zero action costs nothing.
 | `sim` | from the gain set | robot, controller constants, initial condition, episode; default the gain set's settings (as `biped.simulate` takes them) with `EpisodeConfig()` |
 | `residual_fraction` | 0.25 | the residual's bound, a fraction of each motor's limit, in (0, 2] |
 | `max_episode_duration` | `sim.episode.duration` (5.5) | s of simulated time before truncation |
-| `forward_reward_weight` | 1.0 | weight of the torso COM's speed, per m/s |
+| `forward_reward_weight` | 1.0 | weight of the torso COM's speed, per m/s (each weight within ±1e6) |
 | `healthy_reward` | 1.0 | reward of each step that does not end in a fall |
 | `ctrl_cost_weight` | 0.1 | weight of the summed squared relative residuals |
-| `reset_noise_scale` | 0.005 | half-width of the uniform noise on the initial condition (m/s, rad) |
+| `reset_noise_scale` | 0.005 | half-width of the uniform noise on the initial condition (m/s, rad; at most 1) |
 | `normalize_action` | False | action in [-1, 1], a fraction of each residual's bound |
 | `dtype` | `"float64"` | `"float32"` for float32 action and observation Boxes |
 | `render_mode` | None | None or `"rgb_array"` |

@@ -108,7 +108,9 @@ constants as the controller's (:meth:`biped.task.GaitTask.terminated`):
 the torso COM below ``ControllerConfig.fall_height_fraction`` of its standing
 height (on ``sim.terrain``'s uneven ground, above the floor under the torso
 COM), or both feet off the ground (heel and toe forces summed not above
-``contact_threshold``) for longer than ``max_airborne_time``; or a diverging
+``contact_threshold``) for longer than ``max_airborne_time`` (on uneven ground
+plus the free-fall time over its tallest edge, as every episode runtime
+allows: :func:`biped.sim.terrain.flight_allowance`); or a diverging
 simulation (MuJoCo reset a bad state, as :func:`biped.simulate` detects it),
 whose step returns the last sound observation.  ``info["fall_reason"]`` says
 which: ``"torso fell"``, ``"left the ground"`` or ``"diverged"`` (``None``
@@ -128,10 +130,10 @@ before the first ``reset``).  Gymnasium's vector envs reset it themselves.
 | --- | --- | --- |
 | `sim` | `SimConfig()` | robot, controller constants, initial condition, episode (slope, push) |
 | `max_episode_duration` | `sim.episode.duration` (5.5) | s of simulated time before truncation |
-| `forward_reward_weight` | 1.0 | weight of the torso COM's speed, per m/s |
+| `forward_reward_weight` | 1.0 | weight of the torso COM's speed, per m/s (each weight within ±1e6) |
 | `healthy_reward` | 1.0 | reward of each step that does not end in a fall |
 | `ctrl_cost_weight` | 0.1 | weight of the summed squared relative torques |
-| `reset_noise_scale` | 0.005 | half-width of the uniform noise on the initial condition (m/s, rad) |
+| `reset_noise_scale` | 0.005 | half-width of the uniform noise on the initial condition (m/s, rad; at most 1) |
 | `normalize_action` | False | action in [-1, 1], a fraction of each motor's limit |
 | `dtype` | `"float64"` | `"float32"` for float32 action and observation Boxes |
 | `render_mode` | None | None or `"rgb_array"` |
@@ -249,6 +251,17 @@ ACTION: tuple[tuple[str, str], ...] = (
 )
 
 DEFAULT_RESET_NOISE_SCALE = 5e-3  # m/s for the speed, rad for the angles (Walker2d's value)
+#: The largest reset_noise_scale (m/s for the speed, rad for the angles), 200 times Walker2d's: a start's
+#: angles are within +-pi rad and its speed within +-5 m/s (biped.sim.initial), so a wider noise mostly
+#: draws starts that reset() refuses (and past about 9e307 NumPy's uniform draw itself overflows).
+MAX_RESET_NOISE_SCALE = 1.0
+#: The largest |weight| of a reward term: a reward term is a few units per step (m/s, 1, a summed squared
+#: fraction of the motor limits up to 4), so a million times another is past any use, while a weight near
+#: 1e308 made every reward -inf or inf.
+MAX_REWARD_WEIGHT = 1e6
+#: The most steps an episode may have: what an int64 step counter holds (a max_episode_duration of
+#: 1e308 s had an infinite number of steps, an OverflowError).
+MAX_EPISODE_STEPS = 2**63 - 1
 #: The dtypes the spaces may have (the ``dtype`` argument).
 DTYPES = {"float64": np.float64, "float32": np.float32}
 # The noisy fields of InitialCondition (speed in m/s, the rest in rad).
@@ -273,6 +286,11 @@ def checked_action(action: Any, size: int, what: str) -> np.ndarray:
     """
     if np.iscomplexobj(action):
         raise BipedError(f"the action must be {size} real {what}, got complex values {np.asarray(action).tolist()}")
+    if np.ma.isMaskedArray(action) and np.ma.is_masked(action):  # np.asarray would take the masked entries' data
+        raise BipedError(f"the action must be {size} real {what}, got a masked array with masked entries")
+    kind = np.asarray(action).dtype.kind if isinstance(action, (np.ndarray, list, tuple)) else ""
+    if kind in ("U", "S", "O", "b"):  # "1" parses as a float, True as 1.0: text, objects or flags are not numbers
+        raise BipedError(f"the action must be {size} real {what}, got {ascii(action)[:120]}")
     try:
         values = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError, OverflowError):
@@ -367,14 +385,22 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         duration = check_finite_number(duration, "max_episode_duration")
         if duration <= 0:
             raise BipedError(f"max_episode_duration must be > 0 s, got {duration}")
+        if duration / self.period > MAX_EPISODE_STEPS:
+            raise BipedError(f"max_episode_duration must be at most {MAX_EPISODE_STEPS * self.period:.3g} s "
+                             f"({MAX_EPISODE_STEPS} steps of {self.period:g} s, what an int64 counts), got {duration:g}")
         self.max_episode_duration = duration
         self.max_episode_steps = max(1, episode_ticks(duration, self.period))  # as biped.simulate counts ticks
-        self.forward_reward_weight = check_finite_number(forward_reward_weight, "forward_reward_weight")
-        self.healthy_reward = check_finite_number(healthy_reward, "healthy_reward")
-        self.ctrl_cost_weight = check_finite_number(ctrl_cost_weight, "ctrl_cost_weight")
+        for name, weight in (("forward_reward_weight", forward_reward_weight), ("healthy_reward", healthy_reward),
+                             ("ctrl_cost_weight", ctrl_cost_weight)):  # fmt: skip
+            weight = check_finite_number(weight, name)
+            if abs(weight) > MAX_REWARD_WEIGHT:
+                raise BipedError(f"{name} must be within +-{MAX_REWARD_WEIGHT:g} (a reward term is a few units a "
+                                 f"step; larger weights overflow the reward), got {weight:g}")
+            setattr(self, name, weight)
         self.reset_noise_scale = check_finite_number(reset_noise_scale, "reset_noise_scale")
-        if self.reset_noise_scale < 0:
-            raise BipedError(f"reset_noise_scale must be >= 0, got {self.reset_noise_scale}")
+        if not 0 <= self.reset_noise_scale <= MAX_RESET_NOISE_SCALE:
+            raise BipedError(f"reset_noise_scale must be in [0, {MAX_RESET_NOISE_SCALE:g}] (m/s for the speed, rad for "
+                             f"the angles; Walker2d's is {DEFAULT_RESET_NOISE_SCALE:g}), got {self.reset_noise_scale:g}")
         if not isinstance(normalize_action, (bool, np.bool_)):
             raise BipedError(f"normalize_action must be True or False, got {ascii(normalize_action)}")
         self.normalize_action = bool(normalize_action)
@@ -392,7 +418,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.period))}
 
         self._build_world()
-        self._task = GaitTask(controller=config, robot=spec)  # when the episode ends: the Task says
+        self._task = GaitTask(controller=config, robot=spec, terrain=self._world.terrain)  # when the episode ends: the Task says
         self._limits = np.array([getattr(spec, field) for _, field in ACTION])  # N m
         self._inverse_limits = 1.0 / self._limits
         self.action_space = self._action_box()
