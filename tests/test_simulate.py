@@ -375,3 +375,62 @@ def test_a_fall_within_a_tenth_of_a_second_reports_no_speed_and_plain_numbers():
     assert longer["fell"] and longer["mean_speed_mps"] == longer["distance_m"] / longer["balance_time_s"]
     assert all(type(v) in (int, float, bool, str, type(None), list, dict) for v in s.values())
     assert type(s["distance_m"]) is float and type(s["steps"]) is int
+
+
+def test_a_walk_of_exactly_a_tenth_of_a_second_reports_its_speed():
+    """MIN_SPEED_TIME is the shortest balance time that has a speed, that time itself included."""
+    from biped.sim.simulate import MIN_SPEED_TIME
+
+    s = simulate("walker", duration=MIN_SPEED_TIME).summary
+    assert not s["fell"] and s["balance_time_s"] == MIN_SPEED_TIME and s["distance_m"] != 0.0
+    assert s["mean_speed_mps"] == s["distance_m"] / MIN_SPEED_TIME
+
+
+def test_the_mean_torso_pitch_is_the_torsos_not_the_thighs(walker):
+    s = walker.summary
+    assert s["mean_abs_torso_pitch_rad"] == pytest.approx(np.abs(walker.torso_pitch).mean(), rel=1e-12)
+    assert abs(np.abs(walker.thigh).mean() - s["mean_abs_torso_pitch_rad"]) > 0.01  # the thighs' angles differ
+
+
+def test_a_restarted_walk_counts_its_ankle_x_from_its_own_start(walker):
+    state = walker.exchange_states[3]
+    rest = simulate("walker", duration=1.0, start=state)
+    i = int(np.searchsorted(walker.time, state.time - 1e-9))
+    assert abs(walker.support_ankle_x[i]) > 1.0  # four steps on: far from the walk's start
+    assert rest.support_ankle_x[0] == pytest.approx(0.0, abs=1e-12)
+    n = len(rest.time)
+    assert np.allclose(rest.support_ankle_x, walker.support_ankle_x[i : i + n] - walker.support_ankle_x[i], atol=1e-12)
+
+
+def test_an_exchange_on_the_last_tick_is_a_section_but_calls_no_hook(walker):
+    """The state after an exchange at the episode's end is kept, but nothing ticks after it to modulate."""
+    from biped.control.modulation import Modulator
+
+    class Count(Modulator):
+        exchanges = 0
+
+        def at_exchange(self, section, params):
+            self.exchanges += 1
+
+    period = walker.info["control_period_s"]
+    state = walker.exchange_states[1]
+    count = Count()
+    traj = simulate("walker", duration=state.time, modulators=count)  # its last tick starts the section
+    assert round(state.time / period) == len(traj.time)
+    assert len(traj.exchange_states) == 2 and traj.exchange_states[-1].time == state.time
+    assert count.exchanges == 1
+
+
+def test_the_info_keeps_the_first_five_mujoco_warnings():
+    import mujoco
+
+    from biped.control.modulation import Modulator
+
+    class Warn(Modulator):  # MuJoCo's warning handler, called as MuJoCo would: seven messages
+        def at_tick(self, tick, time, params):
+            if tick == 0:
+                for k in range(7):
+                    mujoco.get_mju_user_warning()(f"warning {k}")
+
+    traj = simulate("walker", duration=0.1, modulators=Warn())
+    assert traj.info["mujoco_warnings"] == [f"warning {k}" for k in range(5)]
