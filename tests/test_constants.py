@@ -17,7 +17,7 @@ from biped.control.gains import load_gains
 from biped.criteria import FitnessConfig
 from biped.robot.physics import LegState, Measurement
 from biped.robot.spec import RobotSpec
-from biped.sim.config import EpisodeConfig
+from biped.sim.config import EpisodeConfig, Perturbations
 from biped.sim.initial import InitialCondition
 
 PINNED = [
@@ -51,6 +51,13 @@ PINNED = [
     (FitnessConfig, "max_speed", 1.1, "the fastest 5.5 s walk of 300 random gain sets: 1.112 m/s"),
     (FitnessConfig, "e_max_step", 18.2, "the median work of a falling step in that sample"),
     (FitnessConfig, "max_step_rate", 15 / 5.5, "the most steps in that sample: 15 in 5.5 s"),
+    # Perturbations: what a [perturbations] table that does not name a key asks for (and journals)
+    (Perturbations, "push_step", 4, "phase pushes after exchange 4, past the start (the referee's 5 held out)"),
+    (Perturbations, "push_horizon", 6.0, "a phase-pushed episode walks 6 s on from its exchange, scored over them"),
+    (Perturbations, "combine", "mean", "the paper's one episode generalised: the mean over the episodes"),
+    (Perturbations, "combined", "all", "every criterion combined over the episodes"),
+    (Perturbations, "cvar_alpha", 0.25, "cvar averages the worst quarter of the episodes"),
+    (Perturbations, "early_stop", False, "every candidate walks every episode unless a config asks"),
 ]
 
 
