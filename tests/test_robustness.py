@@ -232,3 +232,67 @@ def test_the_report_lists_survivors_outside_the_range_around_the_nominal():
     assert "  slope               0 .. 3 degrees   (3 of 4 survive; outside it also -6)" in rb.format_report(result)
     result.ranges["slope"] = None  # the nominal walk fell: every survivor is outside
     assert "none (the nominal walk does not survive)   (3 of 4 survive; outside it also -6, 0, 3)" in rb.format_report(result)
+
+
+def test_a_case_label_names_its_phase_or_its_seed_and_nothing_else():
+    assert rb.Case("push", 2.0, phase=0.25, time=3.1).label == "push +2 N s at phase 0.25"
+    assert rb.Case("rough", 0.01, seed=101).label == "rough 0.01 m seed 101"
+    assert rb.Case("slope", 2.0).label == "slope +2 degrees"
+
+
+def test_a_grid_and_a_case_cannot_be_changed_after_their_checks():
+    import dataclasses
+
+    grid, case = rb.Grid(), rb.Case("slope", 2.0)
+    for obj, field, value in ((grid, "push_step", -1), (case, "value", 1e9)):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(obj, field, value)
+    assert hash(case) == hash(rb.Case("slope", 2.0))
+
+
+def test_a_range_below_the_nominal_grows_one_value_at_a_time():
+    assert rb._contiguous([-2, -1, 0], [False, True, True], 0) == [-1.0, 0.0]  # -2 failed: not in the range
+
+
+def test_the_result_file_gives_a_seed_or_an_edge_only_to_cases_that_have_one():
+    cases = [(rb.Case("rough", 0.01, seed=101), {"survived": True}), (rb.Case("slope", 2.0), {"survived": False}),
+             (rb.Case("floor_step", 0.02, phase=0.5, x=1.25), {"survived": True})]
+    result = rb.RobustnessResult(nominal={"survived": True, "steps": 9, "distance_m": 5.0}, cases=cases, push_times={},
+                                 pushes={}, ranges={}, grid={}, duration=4.0)  # fmt: skip
+    rough, slope, step = result.to_dict()["cases"]
+    assert rough["seed"] == 101 and "edge_x_m" not in rough
+    assert "seed" not in slope and "edge_x_m" not in slope and slope["survived"] is False
+    assert step["edge_x_m"] == 1.25 and "seed" not in step
+
+
+def test_the_figure_gets_a_panel_for_each_range_axis_that_was_walked_only(tmp_path, monkeypatch):
+    import biped.viz.cycle_plots as plots
+
+    seen = {}
+
+    def survival_map(impulses, phases, table, others, path, title=""):
+        seen.update(others)
+        return path
+
+    monkeypatch.setattr(plots, "survival_map", survival_map)
+    cases = [(rb.Case("slope", v), {"survived": ok}) for v, ok in ((-3.0, False), (0.0, True), (3.0, True))]
+    cases.append((rb.Case("push", 2.0, phase=0.5, time=3.0), {"survived": True}))
+    result = rb.RobustnessResult(nominal={"survived": True, "steps": 9, "distance_m": 5.0}, cases=cases, push_times={},
+                                 pushes={}, ranges={"slope": [0.0, 3.0]}, duration=4.0,
+                                 grid={"push": [2.0], "phase": [0.5]})  # fmt: skip
+    rb.write_robustness(result, tmp_path)
+    assert seen == {"slope": ([-3.0, 0.0, 3.0], [False, True, True], "degrees")}  # no push panel, no empty ones
+
+
+def test_the_report_shows_the_hazard_fit_only_when_there_is_one_and_a_fall_to_fit():
+    from types import SimpleNamespace
+
+    def report(hazard, falls):
+        meta = SimpleNamespace(hazard=hazard, estimate=SimpleNamespace(falls=falls), note="")
+        result = rb.RobustnessResult(nominal={"survived": True, "steps": 9, "distance_m": 5.0}, cases=[], push_times={},
+                                     pushes={}, ranges={}, grid={}, duration=4.0, metastability=meta)  # fmt: skip
+        return rb.format_report(result).splitlines()
+
+    assert "    hazard 0.05 per step" in report("hazard 0.05 per step", 3)
+    assert "    hazard 0.05 per step" not in report("hazard 0.05 per step", 0)
+    assert "    None" not in report(None, 3)
