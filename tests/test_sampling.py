@@ -318,3 +318,43 @@ def test_more_than_10000_samples_are_refused(samples):
     with pytest.raises(BipedError, match=rf"sampling.samples \(--sample\) must be at most 10,000 \(50 times the default 200\), got {samples:,}"):
         SamplingConfig(samples=samples)
     assert SamplingConfig(samples=MAX_SAMPLES).samples == 10_000
+
+
+#: The referee's default ranges, each as its docstring states it (issue 17's targets, harder than training's).
+DEFAULT_RANGES = [
+    ("push_impulses", (2.5, 4.0), "2.5-4 N s, up to issue 17's +-4 N s"),
+    ("push_steps", (5, 10), "exchanges 5-10, after the start's transient"),
+    ("slopes", (-3.0, 3.0), "+-3 degrees, inside training's +-3.5"),
+    ("start_speeds", (0.3, 1.2), "issue 17's 0.3-1.2 m/s"),
+    ("mass_changes", (-20.0, 20.0), "+-20 %, twice training's +-10 %"),
+    ("torso_mass_changes", (-20.0, 20.0), "+-20 % payload"),
+    ("frictions", (0.5, 1.2), "0.5-1.2 around the robot's 0.8"),
+    ("motor_strength_changes", (-20.0, 0.0), "0 to -20 %, a low battery"),
+    ("rough_heights", (0.0, 0.01), "up to issue 17's +-1 cm"),
+    ("floor_steps", (-0.03, 0.015), "issue 17's -3 cm down to +1.5 cm up"),
+]
+
+
+@pytest.mark.parametrize("key, value, why", DEFAULT_RANGES, ids=[k for k, _, _ in DEFAULT_RANGES])
+def test_the_default_ranges_are_the_documented_ones(key, value, why):
+    assert SamplingConfig().ranges()[key] == list(value), f"sampling.{key} is no longer {value} ({why})"
+
+
+def test_the_draws_are_the_ones_the_published_samples_were_walked_with():
+    """Sample i of seed s is the same in every version: a sampled result (research notes' "90 of 200") can be
+    walked again.  The first sample of the default seed, value by value."""
+    first = draw(SamplingConfig(samples=1))[0].to_dict()
+    assert first == pytest.approx({
+        "index": 0, "slope": 1.879621435201635, "start_speed": 1.1214800195499495, "mass": 4.265431030687196,
+        "torso_mass": 9.179862439359937, "friction": 0.880537494025796, "motor_strength": -1.2985515242446368,
+        "push": 3.4554425309821815, "rough": 0.008158535541215322, "floor_step": -0.029876767492343335,
+        "push_step": 6, "push_phase": 0.016527635528529094, "floor_step_step": 7,
+        "floor_step_phase": 0.033585575305464355, "rough_seed": 88948998}, rel=1e-12)  # fmt: skip
+
+
+def test_a_sample_names_where_its_push_and_floor_step_go_only_when_it_has_them():
+    from biped.experiments.sampling import Sample
+
+    assert Sample(0, {}).to_dict() == {"index": 0}
+    assert Sample(3, {"push": 2.0}, push_at=(6, 0.25)).to_dict() == {"index": 3, "push": 2.0, "push_step": 6,
+                                                                      "push_phase": 0.25}  # fmt: skip
