@@ -391,3 +391,29 @@ def test_an_optimiser_step_beyond_the_float_range_is_one_line_and_keeps_the_jour
     assert_one_line_error(proc, "the optimiser stepped to kp1 = ")
     assert "beyond the float range; give [learn] options with smaller steps" in proc.stderr
     assert journal_rows(tmp_path / "run" / "journal.sqlite") == 1  # the start's evaluation is kept
+
+
+@pytest.mark.parametrize("variable, mode, on", [
+    ("loading_brake_gain", "loading_brake", "stance-rate"), ("balance_cd", "balance_feedback", "swing-hip"),
+    ("push_off_step_gain", "push_off_step", "duration"), ("mirror_step_offset", "mirror_step", "stance-lean"),
+])  # fmt: skip
+def test_a_learned_constant_whose_law_is_off_is_refused_before_the_run_folder(variable, mode, on, tmp_path, capfd):
+    """[learn] variables naming a constant no walk reads (its law off) was learned without a word: the budget spent
+    on nothing and the run's best reporting it as learned (research/hostile/probe.py, s13)."""
+    import dataclasses
+
+    from biped.control.config import ControllerConfig
+
+    config = tmp_path / "off.toml"
+    config.write_text(f"[episode]\nduration = 0.5\n[learn]\nvariables = ['{variable}']\nexecutor = 'serial'\n")
+    proc = run_main(capfd, "learn", "--config", config, "--max-evals", "1", "--quiet", "--no-render", "--out", tmp_path / "run")
+    assert_one_line_error(proc, f"learn.variables names {variable}, but controller.{mode} is 'off', so no walk reads "
+                                f"it; turn its law on ([controller] {mode} = ...) or leave {variable} out of learn.variables")
+    assert not (tmp_path / "run").exists()
+    learn = LearnConfig(max_evals=1, executor="serial", variables=(variable,))
+    with pytest.raises(BipedError, match=f"controller.{mode} is 'off'"):
+        run_learning(learn, sim=SHORT)
+    on_sim = dataclasses.replace(SHORT, controller=ControllerConfig(**{mode: on}))
+    from biped.experiments.learn import check_variables_act
+
+    check_variables_act(learn, on_sim)  # with its law on, the same constant is learned

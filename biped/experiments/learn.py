@@ -36,7 +36,7 @@ from biped.evaluate.registry import make_evaluator
 from biped.experiments.config import LearnConfig, to_toml
 from biped.experiments.journal import Journal
 from biped.experiments.runfolder import RunFolder
-from biped.control.config import LEARNABLE
+from biped.control.config import LEARNABLE, MODAL_LAWS, PUSH_OFF_STEP_FIELDS
 from biped.criteria import FitnessConfig
 from biped.optimize import loop, methods
 from biped.optimize.result import Result
@@ -158,6 +158,7 @@ def run_learning(
             hint = " (a name or file: load_gains(...), or LearnConfig(start=...))" if name == "start" else ""
             raise BipedError(f"the learning's {name} must be a biped {kind.__name__}{hint}, got {type(value).__name__} {value!r:.40}")
     sim = sim or SimConfig()
+    check_variables_act(config, sim)
     fitness_config = fitness_config or FitnessConfig()
     if start is None and config.start == "auto":
         from biped.experiments.autostart import find_start  # autostart builds on this module
@@ -245,6 +246,30 @@ def run_identity(config: LearnConfig, sim: SimConfig, fitness_config: FitnessCon
     }
 
 
+#: The mode field whose "off" leaves each learnable controller constant unread (torso_damping has none: 0 is its off).
+LEARNABLE_LAW: dict[str, str] = {
+    "balance_cd": "balance_feedback", "balance_cv": "balance_feedback",
+    **{name: fields[0] for _, fields in MODAL_LAWS for name in fields[1:] if name in LEARNABLE},
+    **{name: PUSH_OFF_STEP_FIELDS[0] for name in PUSH_OFF_STEP_FIELDS[1:] if name in LEARNABLE},
+}
+assert set(LEARNABLE) - set(LEARNABLE_LAW) == {"torso_damping"}
+
+
+def check_variables_act(config: LearnConfig, sim: SimConfig | None = None) -> None:
+    """Refuses a learned controller constant (``[learn] variables``) whose law is off in ``sim``'s controller: the
+    optimiser would spend its budget on a number no walk reads, and the run report it as learned.
+
+    Raises:
+      BipedError: naming the constant, its law's mode field and the fix.
+    """
+    controller = (sim or SimConfig()).controller
+    for name in config.variables:
+        mode = LEARNABLE_LAW.get(name)
+        if mode is not None and getattr(controller, mode) == "off":
+            raise BipedError(f"learn.variables names {name}, but controller.{mode} is 'off', so no walk reads it; turn "
+                             f"its law on ([controller] {mode} = ...) or leave {name} out of learn.variables")
+
+
 def check_optimizer_settings(config: LearnConfig, start: Gains | None, sim: SimConfig | None = None) -> None:
     """Builds the run's optimiser once and drops it, so a bad option fails before anything is written.
 
@@ -304,6 +329,7 @@ def learn_in_folder(
     if start is None and config.start != "auto":
         start = load_gains(config.start)
     check_optimizer_settings(config, start, sim)
+    check_variables_act(config, sim)
     toml = to_toml(resolved_tables(config, sim, fitness_config),
                    header="The resolved settings of this run (biped learn --config this file reproduces it).")  # fmt: skip
     with folder.lock():
