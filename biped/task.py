@@ -26,6 +26,7 @@ from biped.control.events import fall_reason, robot_falling
 from biped.criteria import PAPER_WEIGHTS, Fitness, FitnessConfig, check_weights, fitness, weighted
 from biped.robot.spec import RobotSpec
 from biped.sim.gait import SURVIVAL_TAIL
+from biped.sim.terrain import Terrain, check_terrain, flight_allowance
 from biped.sim.trajectory import Trajectory
 
 
@@ -39,15 +40,20 @@ class GaitTask:
       controller: the controller's constants (its fall test: fall height
         fraction, airborne time, contact threshold).
       robot: the robot (its standing torso height sets the fall height).
+      terrain: the ground the episode walks on (:class:`~biped.sim.terrain.Terrain`; None or a
+        flat one is the plane): on uneven ground a foot may fall off an edge, so the airborne
+        test allows the free-fall time over its tallest edge (:attr:`max_airborne_time`).
     """
 
     weights: tuple[float, float, float, float] = PAPER_WEIGHTS
     fitness: FitnessConfig = dataclasses.field(default_factory=FitnessConfig)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     robot: RobotSpec = dataclasses.field(default_factory=RobotSpec)
+    terrain: Terrain | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "weights", check_weights(self.weights))
+        object.__setattr__(self, "terrain", check_terrain(self.terrain, "GaitTask.terrain"))
 
     # --- scoring -----------------------------------------------------------------------
     def score(self, traj: Trajectory) -> Fitness:
@@ -64,6 +70,12 @@ class GaitTask:
         """m, the torso COM height below which the robot is falling."""
         return self.controller.fall_height_fraction * self.robot.standing_torso_com_height
 
+    @property
+    def max_airborne_time(self) -> float:
+        """s, how long both feet may be off the ground: the controller's ``max_airborne_time``, and on
+        uneven ground the free-fall time over its tallest edge (:func:`biped.sim.terrain.flight_allowance`)."""
+        return self.controller.max_airborne_time + flight_allowance(self.terrain, self.robot.gravity)
+
     def terminated(self, com_height: float, airborne_time: float) -> str | None:
         """Robot Falling (section III): why the episode ends now, or None while it goes on.
 
@@ -71,9 +83,10 @@ class GaitTask:
           com_height: m, the torso COM above the ground.
           airborne_time: s, how long both feet have been off the ground.
         """
-        if not robot_falling(com_height, airborne_time, self.fall_height, self.controller.max_airborne_time):
+        limit = self.max_airborne_time
+        if not robot_falling(com_height, airborne_time, self.fall_height, limit):
             return None
-        return fall_reason(airborne_time, self.controller.max_airborne_time)
+        return fall_reason(airborne_time, limit)
 
     # --- the referee -------------------------------------------------------------------
     @staticmethod

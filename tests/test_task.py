@@ -2,10 +2,13 @@
 tests/test_events.py and tests/test_gait.py."""
 
 import dataclasses
+import math
 
 import pytest
 
+from biped.errors import BipedError
 from biped.sim.simulate import simulate
+from biped.sim.terrain import Terrain
 from biped.task import GaitTask
 
 
@@ -35,3 +38,20 @@ def test_a_task_is_a_frozen_value():
     with pytest.raises(dataclasses.FrozenInstanceError):
         task.weights = (1.0, 1.0, 1.0, 1.0)
     assert task == GaitTask() and hash(task) == hash(GaitTask())
+
+
+def test_on_uneven_ground_the_airborne_test_allows_the_free_fall_over_the_tallest_edge():
+    """The paper's test on the plane: 30 ms off both feet is a jump.  On +-1 cm rough ground (edges up to 2 cm)
+    a foot stepping off an edge falls for up to sqrt(2 x 0.02 / 9.81) = 63.9 ms first, so 93.9 ms in all."""
+    flat = GaitTask()
+    assert flat.max_airborne_time == 0.03 and GaitTask(terrain=Terrain()).terrain is None  # a flat terrain: the plane
+    assert flat.terminated(0.6, 0.03) is None and flat.terminated(0.6, 0.031) == "left the ground"
+    rough = GaitTask(terrain=Terrain.rough(0.01, 5))
+    assert rough.max_airborne_time == pytest.approx(0.03 + math.sqrt(2 * 0.02 / 9.81), abs=1e-12)
+    assert rough.max_airborne_time == pytest.approx(0.0939, abs=1e-4)
+    assert rough.terminated(0.6, 0.09) is None and rough.terminated(0.6, 0.095) == "left the ground"
+    assert rough.terminated(0.4, 0.0) == "torso fell"  # the height test is unchanged (0.46 m for the default robot)
+    step = GaitTask(terrain=Terrain.step(1.0, -0.03))  # one 3 cm step down: 78.2 ms of free fall
+    assert step.max_airborne_time == pytest.approx(0.03 + math.sqrt(2 * 0.03 / 9.81), abs=1e-12)
+    with pytest.raises(BipedError, match="GaitTask.terrain must be a biped.sim.terrain.Terrain"):
+        GaitTask(terrain={"rough_height": 0.01})

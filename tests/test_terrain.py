@@ -1,5 +1,7 @@
 """Terrain: the ground's height, its boxes in the model, and what the robot meets on it."""
 
+import dataclasses
+import math
 import pickle
 import re
 
@@ -13,7 +15,7 @@ from biped.errors import BipedError
 from biped.robot.spec import RobotSpec
 from biped.sim.initial import InitialCondition
 from biped.sim.runtime import EpisodeRuntime, world_model
-from biped.sim.terrain import FLAT_START, Terrain, check_terrain
+from biped.sim.terrain import FLAT_START, Terrain, check_terrain, flight_allowance
 
 
 def _boxes(model):
@@ -216,6 +218,43 @@ def test_a_flight_of_steps_down_is_not_a_fall():
     assert walk.torso_com[:, 1].min() < ControllerConfig().fall_height_fraction * RobotSpec().standing_torso_com_height
 
 
+def test_the_tallest_edge_and_the_flight_allowance_by_hand():
+    """The tallest edge is a bound from the parameters: 2 x rough_height plus the largest |dz|; the allowance
+    is the free fall over it, sqrt(2 h / g), 0 on the plane."""
+    assert Terrain().largest_edge == 0.0 and flight_allowance(None, 9.81) == flight_allowance(Terrain(), 9.81) == 0.0
+    assert Terrain(floor_steps=((1.0, 0.015), (2.0, -0.03))).largest_edge == 0.03  # up or down: either way it is walked
+    rough = Terrain.rough(0.01, 3)
+    assert rough.largest_edge == 0.02 and rough.within(5.0).largest_edge == 0.02  # however much of it is built
+    assert np.abs(np.diff(rough.height(rough.edges()))).max() <= 0.02  # the drawn heights keep to it
+    assert dataclasses.replace(rough, floor_steps=((1.0, -0.03),)).largest_edge == pytest.approx(0.05, abs=1e-15)
+    assert Terrain(rough_height=0.01, rough_extent=0.0).largest_edge == 0.0  # no piece: no rough edge
+    assert flight_allowance(rough, 9.81) == pytest.approx(math.sqrt(2 * 0.02 / 9.81), abs=1e-15)  # 63.9 ms
+    assert flight_allowance(rough, 1.62) == pytest.approx(math.sqrt(2 * 0.02 / 1.62), abs=1e-15)  # the robot's gravity
+
+
+def test_a_foot_stepping_off_an_edge_is_not_a_jump_in_every_runtime():
+    """robust-brake on +-1 cm rough ground (seed 12) is off both feet for about 66 ms at 7.3 s: longer than the
+    paper's 30 ms, within the free fall over the 2 cm edge (93.9 ms in all), and it walks on; the viewer's
+    LiveEpisode, tick by tick, agrees."""
+    from biped.sim.config import SimConfig
+    from biped.task import GaitTask
+    from biped.viewer.episode import LiveEpisode
+
+    terrain = Terrain.rough(0.01, 12)
+    walk = simulate("robust-brake", duration=8.0, terrain=terrain)
+    off = (walk.contact_force.sum(axis=1) <= ControllerConfig().contact_threshold).astype(int)
+    longest, run = 0, 0
+    for o in off:
+        run = run + 1 if o else 0
+        longest = max(longest, run)
+    flight = longest * ControllerConfig().control_period
+    assert 0.06 < flight < GaitTask(terrain=terrain).max_airborne_time and not walk.summary["fell"]
+    episode = LiveEpisode.from_config("robust-brake", SimConfig.for_gains("robust-brake", {"terrain": terrain.to_dict()}))
+    for _ in range(len(walk.time)):
+        episode.tick()
+    assert episode.fall_time is None and np.array_equal(episode.tick_qpos, walk.qpos[-1])
+
+
 # --- axes, training's perturbations, the referee's grid ---------------------------------------
 def test_the_terrain_axes_check_their_values():
     from biped.sim.axes import AXES
@@ -328,6 +367,8 @@ def test_the_torque_env_stands_on_the_terrain():
     assert env.model.ngeom > build_plain_ngeom()
     _, _, terminated, _, info = env.step(np.zeros(4))
     assert not terminated and info["fall_reason"] is None
+    # its Task allows the free fall over the 5 cm edge, as biped.simulate does: 30 ms + 101 ms
+    assert env._task.max_airborne_time == pytest.approx(0.03 + math.sqrt(2 * 0.05 / RobotSpec().gravity), abs=1e-12)
 
 
 def build_plain_ngeom():

@@ -88,7 +88,9 @@ class ControllerConfig:
     max_airborne_time: float = setting(
         0.03, unit="s",
         doc='Robot Falling, second test: both feet off the ground longer than this ("the robot jumps off the '
-        'ground"). Walking has no flight phase; 30 ms tolerates a foot bouncing at heel strike.',
+        'ground"). Walking has no flight phase; 30 ms tolerates a foot bouncing at heel strike. On uneven '
+        'ground every episode adds the free-fall time over the terrain\'s tallest edge, sqrt(2 h / g) '
+        '(biped.sim.terrain.flight_allowance: 64 ms on +-1 cm rough ground).',
     )
     # --- beyond the paper: balance feedback (off by default and in the paper's run) ---
     balance_feedback: str = setting(

@@ -108,7 +108,9 @@ constants as the controller's (:meth:`biped.task.GaitTask.terminated`):
 the torso COM below ``ControllerConfig.fall_height_fraction`` of its standing
 height (on ``sim.terrain``'s uneven ground, above the floor under the torso
 COM), or both feet off the ground (heel and toe forces summed not above
-``contact_threshold``) for longer than ``max_airborne_time``; or a diverging
+``contact_threshold``) for longer than ``max_airborne_time`` (on uneven ground
+plus the free-fall time over its tallest edge, as every episode runtime
+allows: :func:`biped.sim.terrain.flight_allowance`); or a diverging
 simulation (MuJoCo reset a bad state, as :func:`biped.simulate` detects it),
 whose step returns the last sound observation.  ``info["fall_reason"]`` says
 which: ``"torso fell"``, ``"left the ground"`` or ``"diverged"`` (``None``
@@ -416,7 +418,7 @@ class PassiveBipedEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.period))}
 
         self._build_world()
-        self._task = GaitTask(controller=config, robot=spec)  # when the episode ends: the Task says
+        self._task = GaitTask(controller=config, robot=spec, terrain=self._world.terrain)  # when the episode ends: the Task says
         self._limits = np.array([getattr(spec, field) for _, field in ACTION])  # N m
         self._inverse_limits = 1.0 / self._limits
         self.action_space = self._action_box()

@@ -40,7 +40,7 @@ from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (
 from biped.sim.runtime import check_slope, control_substeps
 from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState, check_start
-from biped.sim.terrain import REACH_SPEED, Terrain, check_terrain, support_ground
+from biped.sim.terrain import REACH_SPEED, Terrain, check_terrain, flight_allowance, support_ground
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
@@ -57,6 +57,7 @@ _R = RECORD.at
 _R_QPOS, _R_QVEL, _R_TOUCH, _R_TORQUE = (RECORD.slice(f) for f in ("qpos", "qvel", "touch", "torque"))
 _R_FILTERED, _R_MODES, _R_COM = (RECORD.slice(f) for f in ("filtered", "modes", "com"))
 _P_FALL_HEIGHT = PARAMS.at.fall_height
+_P_MAX_AIRBORNE = PARAMS.at.max_airborne
 def _check_push(push) -> tuple[float, float] | None:
     if push is None:
         return None
@@ -263,6 +264,7 @@ def simulate(
             fall_height = params[_P_FALL_HEIGHT]
             ground = support_ground(terrain, physics, st)
             params[_P_FALL_HEIGHT] = fall_height + ground
+            params[_P_MAX_AIRBORNE] += flight_allowance(terrain, spec.gravity)  # and a foot may fall off an edge
         if modulator is not None:
             params0 = params.copy()
             params0.flags.writeable = False
@@ -314,7 +316,7 @@ def simulate(
             recorded = tick + 1
             exchanged = bool(status & kernel.EXCHANGED)
             if status & kernel.FELL:
-                fall_reason = events.fall_reason(st[STATE.at.airborne], config.max_airborne_time)
+                fall_reason = events.fall_reason(st[STATE.at.airborne], params[_P_MAX_AIRBORNE])
                 break
             step(tick)
     if world.warned_bad_state():

@@ -237,6 +237,15 @@ class Terrain:
             xs = np.concatenate([xs, self._piece_edges()])
         return np.unique(xs)
 
+    @property
+    def largest_edge(self) -> float:
+        """m, the tallest edge this terrain can have: twice ``rough_height`` (two neighbouring pieces at
+        +-rough_height) plus the largest |dz| of its floor steps (one may fall on a piece's edge).  A
+        bound from the parameters, not from the drawn heights, so it does not depend on how much of
+        the rough ground an episode builds (:meth:`within`)."""
+        rough = 2.0 * self.rough_height if self.pieces else 0.0
+        return rough + max((abs(dz) for _, dz in self.floor_steps), default=0.0)
+
     def bounds(self) -> tuple[float, float]:
         """m, the lowest and highest floor height anywhere."""
         edges = self.edges()
@@ -285,6 +294,25 @@ def support_ground(terrain: Terrain, physics, state) -> float:
 
     side = "right" if state[STATE.at.support] == 0 else "left"
     return terrain.height(physics.measure().leg_state(side).ankle_x)
+
+
+def flight_allowance(terrain: Terrain | None, gravity: float) -> float:
+    """s, how much longer both feet may be off uneven ground before Robot Falling's airborne test fires.
+
+    On the plane (None, or a flat Terrain) it is 0: the test is the paper's, both feet off the ground
+    longer than ``ControllerConfig.max_airborne_time``.  A foot that steps off an edge ``h`` high,
+    though, is in free fall for up to sqrt(2 h / g) before it can land, and a walker whose
+    trailing toe has already left the ground is then briefly off both: on +-1 cm rough ground
+    (edges up to 2 cm, 64 ms) the referee's walks of robust-brake with the swing-foot clearance had
+    flights of 39-48 ms, after which they walked on to 120 s
+    (docs/explanation/research/rough.md, section 14).  So on uneven ground the limit grows by the free-fall
+    time over :attr:`Terrain.largest_edge`; ``gravity`` is the robot's (m/s^2).  Every episode
+    runtime adds it (biped.simulate, the viewer's LiveEpisode, the environments' GaitTask), as
+    they raise the fall height by :func:`support_ground`.
+    """
+    if terrain is None or terrain.is_flat:
+        return 0.0
+    return math.sqrt(2.0 * terrain.largest_edge / gravity)
 
 
 def terrain_of(info: Mapping[str, Any] | None) -> Terrain | None:

@@ -44,12 +44,13 @@ from biped.sim.limits import check_push_impulse
 from biped.sim.runtime import EpisodeRuntime, world_model
 from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState
-from biped.sim.terrain import Terrain, check_terrain, support_ground
+from biped.sim.terrain import Terrain, check_terrain, flight_allowance, support_ground
 from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel sees the same robot
 
 #: The model of a recorded walk (the viewer's replay): the runtime's, on the walk's slope in rad and terrain.
 episode_model = world_model
 _P_FALL_HEIGHT = PARAMS.at.fall_height
+_P_MAX_AIRBORNE = PARAMS.at.max_airborne
 #: The lowest target change_speed goes to (m/s): a command must stay above 0.
 MIN_COMMAND = 0.05  # m/s
 
@@ -118,6 +119,7 @@ class LiveEpisode:
         hooks.bind(self.data)  # as biped.simulate binds them
         slope = self.world.slope
         self._params0 = np.array(controller_params(self.gains, self.config, self.spec), dtype=float)
+        self._params0[_P_MAX_AIRBORNE] += flight_allowance(self.terrain, self.spec.gravity)  # as biped.simulate
         self._params0.flags.writeable = False
         self._params = self._params0.copy()
         self._geo = kernel_geometry(self.physics, self.spec, slope)
@@ -246,7 +248,7 @@ class LiveEpisode:
             return
         self._exchanged = bool(status & kernel.EXCHANGED)
         if status & kernel.FELL and self.fall_time is None:
-            self._fell(fall_reason(self.controller.airborne_time, self.config.max_airborne_time), start)
+            self._fell(fall_reason(self.controller.airborne_time, self._params[_P_MAX_AIRBORNE]), start)
         self.world.step(self.ticks)  # the push, if any, adds to whatever the user applies with the mouse
         self.ticks += 1
         # MuJoCo resets the data (time back to 0) when the state turns bad.
