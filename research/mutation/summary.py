@@ -12,8 +12,15 @@ for f in sorted(HERE.glob("*.jsonl")):
     first = {}
     last = {}
     killed = set()
+    pairs = {}  # (before, after) -> the first pass's keys: a replay after an edit above moves the line, not the text
+    for r in recs:
+        if not r.get("replay"):
+            pairs.setdefault((r["before"], r["after"]), set()).add((r["before"], r["after"], r["line"]))
     for r in recs:
         key = (r["before"], r["after"], r["line"])  # ids shift when the tool gains operators; the text does not
+        moved = pairs.get((r["before"], r["after"]), set())
+        if r.get("replay") and key not in moved and len(moved) == 1:
+            key = next(iter(moved))
         if not r.get("replay") and key not in first:
             first[key] = r
         last[key] = r
