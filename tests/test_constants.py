@@ -58,6 +58,20 @@ PINNED = [
     (Perturbations, "combined", "all", "every criterion combined over the episodes"),
     (Perturbations, "cvar_alpha", 0.25, "cvar averages the worst quarter of the episodes"),
     (Perturbations, "early_stop", False, "every candidate walks every episode unless a config asks"),
+    # ControllerConfig's opt-in laws: what a config that switches a law on without naming a key gets (each field's doc)
+    (ControllerConfig, "retraction_delay", 0.0, "retraction starts at once: the whole of RELEASE retracts"),
+    (ControllerConfig, "speed_start", 0.65, "cruise from 0.9 m/s fell at 4.5 s; from 0.65 m/s it walked 30 s"),
+    (ControllerConfig, "speed_self", 0.0, "the gain set's own gains are no anchor of the schedule"),
+    (ControllerConfig, "swing_timing_gain", 0.0, "swing timing does nothing until learned"),
+    (ControllerConfig, "push_off_timing_ref", 1.2, "as swing_timing_ref: robust-floor-start's mid-stance rate"),
+    (ControllerConfig, "loading_ankle_gain", 0.0, "the loading ankle does nothing until learned"),
+    (ControllerConfig, "loading_ankle_ref", 1.0, "the rate at and above which the ankle stays passive in LOADING"),
+    (ControllerConfig, "loading_brake_from", 2.0, "braked from the first step, robust falls from a 1.2 m/s start"),
+    (ControllerConfig, "mirror_step_gain", 1.0, "1: the swing leg mirrors the support leg"),
+    (ControllerConfig, "mirror_step_ref", 0.8, "the cap never binds in robust-floor-start's unpushed walk after 3 s"),
+    (ControllerConfig, "knee_hold_threshold", 0.02, "below it the kneecap holds the knee"),
+    (ControllerConfig, "start_phase_gait", 1.4, "a longer first step to brake, per m/s above start_phase_ref"),
+    (ControllerConfig, "start_phase_kp2", 67.0, "holds the longer step's gait angle"),
 ]
 
 
@@ -77,3 +91,19 @@ def test_robot_falling_fires_after_30_ms_in_the_air():
         assert ticks < 1000, "never fell"
         controller.step(Measurement(0.0, 0.0, 0.0, 0.0, 0.65, LegState(**no_contact), LegState(**no_contact)))
     assert ticks == 11  # 10 x 3 ms is not more than 30 ms; 11 x 3 ms = 33 ms is
+
+
+def test_the_learnable_controller_constants_and_their_floors():
+    """Each floor (biped.control.config.LEARNABLE's comment gives its reason) is the unit CMA-ES's sigma0 scales."""
+    from biped.control.config import LEARNABLE
+
+    assert LEARNABLE == {
+        "balance_cd": 2.0, "balance_cv": 2.0, "torso_damping": 2.0,  # they start at 0: a unit of a quarter of 2
+        "swing_timing_gain": 40.0, "swing_timing_gain_below": 40.0,  # a unit of 10: sigma0 0.03 steps them by 0.3
+        "push_off_timing_gain": 4.0,  # a stalled leg is 1 rad/s short: 1 s/rad doubles its push-off
+        "loading_ankle_gain": 8.0,  # a few N m/(rad/s) use the flat foot's 3 N m of dorsiflexion
+        "loading_brake_gain": 100.0,  # 0.1 rad/s above the reference already reaches the sole's 8 N m
+        "mirror_step_gain": 2.0, "mirror_step_offset": 1.0,  # the cap moves 0.01 rad at the stall per sigma0 step
+        "knee_hold_gain": 20.0,  # its measured working value
+        "push_off_step_gain": 40.0,  # working values -60 to -90 N m/rad per s
+    }  # fmt: skip
