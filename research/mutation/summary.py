@@ -13,21 +13,23 @@ for f in sorted(HERE.glob("*.jsonl")):
     last = {}
     killed = set()
     pairs = {}  # (before, after) -> the first pass's keys: a replay after an edit above moves the line, not the text
+    ids = {}  # (before, after, id) -> the first pass's key, where the same text is at several lines
     for r in recs:
         if not r.get("replay"):
             pairs.setdefault((r["before"], r["after"]), set()).add((r["before"], r["after"], r["line"]))
+            ids[(r["before"], r["after"], r["id"])] = (r["before"], r["after"], r["line"])
     for r in recs:
         key = (r["before"], r["after"], r["line"])  # ids shift when the tool gains operators; the text does not
         moved = pairs.get((r["before"], r["after"]), set())
-        if r.get("replay") and key not in moved and len(moved) == 1:
-            key = next(iter(moved))
+        if r.get("replay") and key not in moved:
+            key = next(iter(moved)) if len(moved) == 1 else ids.get((r["before"], r["after"], r["id"]), key)
         if not r.get("replay") and key not in first:
             first[key] = r
         last[key] = r
         if r["status"] == "killed":
             killed.add(key)
     tried = len(first)
-    of = max(r["of"] for r in recs)
+    of = max(r["of"] for r in first.values())  # the module's count when it was sampled
     survived = [k for k, r in first.items() if r["status"] != "killed"]
     left = [k for k in survived if k not in killed]  # killed by any later replay (new tests, or wider test files)
     extra = [k for k, r in last.items() if k not in first]  # replayed only (earlier sessions' survivors)
