@@ -214,3 +214,23 @@ def test_the_params_vector_carries_each_option_as_a_flag_and_the_leg_by_hand():
     assert off[at.leg_length] == pytest.approx(0.5, abs=1e-15)
     assert off[at.g_over_l] == pytest.approx(9.81 / 0.5, rel=1e-15)
     assert off[at.fall_height] == pytest.approx(CFG.fall_height_fraction * 0.66, rel=1e-12)
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    (dict(gains="p0"), "the Controller's gains must be a biped.Gains (biped.load_gains(name) gives them), got str 'p0'"),
+    (dict(gains=None), "the Controller's gains must be a biped.Gains (biped.load_gains(name) gives them), got NoneType None"),
+    (dict(gains=GAINS.to_dict()), "the Controller's gains must be a biped.Gains (biped.load_gains(name) gives them), got dict "),
+    (dict(gains=GAINS, config={}), "the Controller's config must be a biped.ControllerConfig (or None for the defaults), got dict {}"),
+    (dict(gains=GAINS, config="x"), "the Controller's config must be a biped.ControllerConfig (or None for the defaults), got str 'x'"),
+    (dict(gains=GAINS, spec="x"), "the Controller's spec must be a biped.RobotSpec (or None for the default robot), got str 'x'"),
+])  # fmt: skip
+def test_a_controller_of_the_wrong_types_is_one_line(kwargs, fragment):
+    """Each was an AttributeError from controller_params, and config={} silently the default config
+    (research/hostile/probe.py, s13)."""
+    from biped.errors import BipedError
+
+    gains = kwargs.pop("gains")
+    with pytest.raises(BipedError) as err:
+        Controller(gains, **kwargs)
+    assert str(err.value).startswith(fragment)
+    assert Controller(GAINS, config=None, spec=None).config == CFG  # None: the defaults

@@ -121,6 +121,24 @@ def test_a_robot_that_is_not_a_robot_spec_is_one_line(call, spec):
         getattr(module, call)(spec)
 
 
+@pytest.mark.parametrize("call", ["mjcf", "build_model"])
+@pytest.mark.parametrize("ground", ["x", 5, {}, (), ((0.0, 1.0),), ((0.0, 1.0, float("nan")),), ([0.0, 1.0, 0.0],),
+                                    ((0.0, 1.0, "0"),)])  # fmt: skip
+def test_a_ground_that_is_not_runs_is_one_line(call, ground):
+    """Each was a ValueError or TypeError from deep in the model's text, an lru_cache's 'unhashable' or MuJoCo's own
+    error (research/hostile/probe.py, s13); a Terrain itself is named too (its runs are Terrain.segments())."""
+    from biped.errors import BipedError
+    from biped.robot import mjcf as module
+    from biped.sim.terrain import Terrain
+
+    fragment = r"the ground must be None \(the z = 0 plane\) or a tuple of runs \(\(x_from, x_to, top\), \.\.\.\) of finite "
+    with pytest.raises(BipedError, match=fragment + rf"numbers in m, as Terrain.segments\(\) gives them, got {type(ground).__name__} "):
+        getattr(module, call)(None, ground)
+    with pytest.raises(BipedError, match=fragment + "numbers in m, as Terrain.segments\\(\\) gives them, got Terrain Terrain\\("):
+        getattr(module, call)(None, Terrain())
+    getattr(module, call)(None, Terrain(rough_height=0.01, rough_extent=1.0).segments())  # its runs: taken
+
+
 def test_the_bisecting_hip_mechanism_is_one_joint_equality_hip_left_minus_hip_right():
     """MuJoCo's joint equality: joint1 = polycoef[0] + polycoef[1] joint2 + ..., here hip_left = -hip_right,
     as stiff as the kneecap (solref 5 ms, critically damped) with an impedance of 0.99."""

@@ -21,6 +21,7 @@ from biped.control.config import (
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains
 from biped.control.layout import LEG, LEG_FIELDS, MEASUREMENT, PARAMS, STATE
+from biped.errors import BipedError
 from biped.robot.physics import Measurement
 from biped.robot.spec import RobotSpec
 
@@ -156,6 +157,13 @@ class Controller:
     """
 
     def __init__(self, gains: Gains, *, config: ControllerConfig | None = None, spec: RobotSpec | None = None):
+        # a name, a dict, {} or None were AttributeErrors from deep in controller_params ({} was the default config)
+        for name, value, kind, fix in (("gains", gains, Gains, "biped.load_gains(name) gives them"),
+                                       ("config", config, ControllerConfig, "or None for the defaults"),
+                                       ("spec", spec, RobotSpec, "or None for the default robot")):  # fmt: skip
+            if not isinstance(value, kind) and not (name != "gains" and value is None):
+                raise BipedError(f"the Controller's {name} must be a biped.{kind.__name__} ({fix}), got "
+                                 f"{type(value).__name__} {value!r:.60}")
         self.gains = gains
         self.config = config or ControllerConfig()
         self.spec = spec or RobotSpec()

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 
 import mujoco
 
@@ -123,15 +124,33 @@ def _leg_xml(spec: RobotSpec, side: str) -> str:
     </body>"""
 
 
-def _check_spec(spec) -> None:
+def _check_spec(spec, ground=None) -> None:
     if spec is not None and not isinstance(spec, RobotSpec):  # 'x' was an AttributeError (no contact_radius)
         raise BipedError(f"the robot must be a biped.RobotSpec or None, got {type(spec).__name__} {spec!r:.40}")
+    if ground is not None:  # 'x', 5, {} or a Terrain itself were a ValueError or TypeError from deep in the model's text
+        try:
+            _check_ground(ground)
+        except TypeError:  # unhashable (a list or dict inside): not runs either
+            _check_ground.__wrapped__(ground)
+
+
+@functools.lru_cache(maxsize=16)
+def _check_ground(ground) -> None:
+    """Refuses a ``ground`` that is not a tuple of runs of three finite numbers (cached: an episode's model is built
+    from the same runs again and again, 1 ms a check for 80 m of rough ground)."""
+    runs = isinstance(ground, tuple) and len(ground) > 0 and all(
+        isinstance(run, tuple) and len(run) == 3
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in run)
+        for run in ground)  # fmt: skip
+    if not runs:
+        raise BipedError(f"the ground must be None (the z = 0 plane) or a tuple of runs ((x_from, x_to, top), ...) of "
+                         f"finite numbers in m, as Terrain.segments() gives them, got {type(ground).__name__} {ground!r:.60}")
 
 
 def mjcf(spec: RobotSpec | None = None, ground=None) -> str:
     """Returns the MJCF text of the robot described by ``spec``, on ``ground``
     (runs ``((x_from, x_to, top), ...)`` in m; None: the z = 0 plane)."""
-    _check_spec(spec)
+    _check_spec(spec, ground)
     s = spec or RobotSpec()
     legs = "".join(_leg_xml(s, side) for side in SIDES)
     actuators = "".join(
@@ -279,7 +298,7 @@ def build_model(spec: RobotSpec | None = None, ground=None) -> mujoco.MjModel:
     """
     import copy
 
-    _check_spec(spec)
+    _check_spec(spec, ground)
     spec = spec or RobotSpec()
     model = _compiled(spec, ground)[0]
     if model is None:
