@@ -5,6 +5,7 @@ Usage:
   mutate.py list MODULE                      # every mutant of MODULE, one line each
   mutate.py run MODULE --tests T1 [T2 ...] [--sample N] [--seed S] [--out FILE.jsonl] [--ops a,b]
   ONLY=3,17,42 mutate.py run MODULE --tests ...    # replay those mutant ids only
+  SURVIVORS=FILE.jsonl mutate.py run MODULE --tests ...  # replay FILE's survivors, found by their text
 
 MODULE is a path relative to the repository root (biped/sim/contacts.py).  Mutants are
 made from the module as the repository's HEAD has it (ids are stable while it does not change),
@@ -286,8 +287,25 @@ def main():
         print(len(ms), "mutants", file=sys.stderr)
         return
     only = os.environ.get("ONLY")
+    survivors = os.environ.get("SURVIVORS")  # FILE.jsonl: replay its first pass's survivors, found by their text
     chosen = ms
-    if only:
+    if survivors:
+        recs = [r for r in map(json.loads, filter(str.strip, open(survivors))) if r["module"] == a.module]
+        keep = [r for r in recs if not r.get("replay") and r["status"] != "killed"]
+        by_text = {}
+        for m in ms:
+            by_text.setdefault((m["before"], m["after"]), []).append(m)
+        chosen = []
+        for r in keep:  # an edit above moves lines and, if it adds sites, ids; the text stays
+            same = by_text.get((r["before"], r["after"]), [])
+            pick = [m for m in same if m["id"] == r["id"]] or [m for m in same if m["line"] == r["line"]] or same[:1]
+            if len(same) > 1 and not ([m for m in same if m["id"] == r["id"]] or [m for m in same if m["line"] == r["line"]]):
+                pick = []  # the same text at several lines, neither its id nor its line left: not guessed
+            if not pick:
+                print(f"  not found at HEAD: L{r['line']} {r['after'][:80]}", file=sys.stderr)
+            chosen += pick[:1]
+        only = "survivors"
+    elif only:
         ids = {int(x) for x in only.replace(" ", ",").split(",") if x}
         chosen = [m for m in ms if m["id"] in ids]
     elif a.skip_done:
