@@ -14,7 +14,15 @@ The last line is a summary: probes run, and failures by verdict.
 Each CLI probe runs :func:`biped.cli.main` in this process (its streams captured, an alarm as its
 timeout), so a probe costs milliseconds; run it niced::
 
-    nice -n 10 .venv/bin/python research/hostile/probe.py [--only cli|config|files|api|learn] [--failures] [--walk-ranges]
+    nice -n 10 .venv/bin/python research/hostile/probe.py [--only SECTION ...] [--failures] [--walk-ranges]
+
+Sections: cli, config, files, api, learn (rounds 1-3) and, added in round 4 (s13), laws (every opt-in controller law's
+mode and numbers: wrong kinds, walked with the law on at extremes, in gain files, through every command and
+``ControllerConfig``/``dataclasses.replace``), terrain (``--floor-step``, ``--rough``, ``[terrain]``, with ``--slope``),
+inputs (``inputs.json`` and gain files edited by hand, corrupt and foreign journals, report on damaged folders),
+envs (hostile actions, steps after the end, constructor arguments), outputs (file arguments of view and the
+exporting commands), robustness (the referee's list flags, --sample, --workers, --push-phases, --push-step) and
+api2 (Controller, Terrain, build_model/mjcf's ground, fitness's weights, biped.learn, Grid's counts).
 """
 
 from __future__ import annotations
@@ -680,16 +688,582 @@ def _grid_axes():
     return [f.name for f in dataclasses.fields(Grid) if "tuple" in str(f.type) or "Sequence" in str(f.type)]
 
 
+# --- round 4 (s13): the newest controller laws, terrain flags, hand-edited files, journals, envs, referee flags ---
+
+#: Each opt-in law's mode lines, as a research config over a gain set writes them (``[controller]``).
+LAW_ON = {
+    "loading_brake": 'loading_brake = "stance-rate"',
+    "swing_timing": 'swing_timing = "stance-rate"',
+    "swing_timing_energy": 'swing_timing = "stance-energy"',
+    "push_off_timing": 'push_off_timing = "stance-rate"',
+    "loading_ankle": 'loading_ankle = "stance-rate"',
+    "mirror_step": 'mirror_step = "stance-lean"',
+    "knee_hold": 'knee_hold = "support"',
+    "push_off_step": 'push_off_step = "duration"',
+    "start_phase": 'start_phase = "speed"',
+    "fast_start": 'fast_start = "speed"',
+    "retraction": 'retraction = "release"',
+    "clearance": 'push_off_end = "toe-off"',
+}
+#: The numbers each law reads (the clearance's pitch included), walked with the law on.
+LAW_NUMBERS = {
+    "loading_brake": ("loading_brake_gain", "loading_brake_ref", "loading_brake_from"),
+    "swing_timing": ("swing_timing_gain", "swing_timing_gain_below", "swing_timing_ref"),
+    "swing_timing_energy": ("swing_timing_gain", "swing_timing_gain_below", "swing_timing_ref"),
+    "push_off_timing": ("push_off_timing_gain", "push_off_timing_ref"),
+    "loading_ankle": ("loading_ankle_gain", "loading_ankle_ref"),
+    "mirror_step": ("mirror_step_gain", "mirror_step_offset", "mirror_step_ref"),
+    "knee_hold": ("knee_hold_gain", "knee_hold_threshold"),
+    "push_off_step": ("push_off_step_gain", "push_off_step_ref", "push_off_step_limit"),
+    "start_phase": ("start_phase_ref", "start_phase_duration", "start_phase_torso", "start_phase_gait",
+                    "start_phase_kw2", "start_phase_kp2"),
+    "fast_start": ("fast_start_ref", "fast_start_duration", "fast_start_omega", "fast_start_gait", "fast_start_kp3"),
+    "retraction": ("retraction_rate", "retraction_delay"),
+    "clearance": ("swing_foot_pitch",),
+}
+#: Mode values no law knows: case, spaces, a near miss, types that are not a string.
+BAD_MODES = ['"Stance-Rate"', '" stance-rate"', '"on"', '""', '"off "', "1", "0", "true", '["stance-rate"]',
+             "{a = 1}", "1.5"]
+#: Values of the wrong kind for a number of the laws (TOML), each to be refused.
+BAD_LAW_NUMBERS = ['"1.0"', '""', "nan", "-nan", "inf", "-inf", "true", "false", "[1.0]", "[]", "{a = 1}", "1e999",
+                   "1979-05-27"]
+#: Values walked for each number with its law on (accepted or refused, never a traceback or a NaN).
+WALKED_LAW_NUMBERS = ["-1", "0", "1e-300", "1e6", "-1e6", "1e308", "-1e308", "1.5", "1180591620717411303424"]
+
+
+def _walk_ok(text: str) -> bool:
+    """A walk's JSON summary whose every number is finite (a probe of a walk that printed one)."""
+    return not _nonfinite(text)
+
+
+def probe_laws() -> None:
+    """The controller's newest settings: every law's mode and numbers at wrong kinds (``model --json --config``, no
+    walk), walked with the law on over ``robust`` at extremes, in a gain file's controller table, and through the API."""
+    from biped.control.gains import load_gains
+
+    for law, mode_line in LAW_ON.items():
+        mode_key = mode_line.split(" = ")[0]
+        for bad in BAD_MODES:
+            cli("model", "--json", "--config", _config(f"[controller]\n{mode_key} = {bad}\n"), timeout=30)
+        for key in LAW_NUMBERS[law]:
+            for bad in BAD_LAW_NUMBERS:
+                cli("model", "--json", "--config", _config(f"[controller]\n{mode_line}\n{key} = {bad}\n"), timeout=30)
+            for value in WALKED_LAW_NUMBERS:
+                cli("walk", "--gains", "robust", "--duration", "2.5", "--json",
+                    "--config", _config(f"[controller]\n{mode_line}\n{key} = {value}\n"), expect="any", timeout=60)
+    # each law's first number at the float range's ends through the other commands that take --config
+    for law, mode_line in LAW_ON.items():
+        for value in ("1e308", "-1e308"):
+            key = LAW_NUMBERS[law][0]
+            config = _config(f"[episode]\nduration = 0.5\n[controller]\n{mode_line}\n{key} = {value}\n")
+            cli("analyze", "--gains", "robust", "--duration", "3", "--json", "--config", config, expect="any", timeout=120,
+                check_output=_walk_ok)
+            rob("--gains", "robust", "--duration", "2", "--slopes", "1", "--config", config, expect="any", timeout=120)
+            cli("learn", "--config", config, "--max-evals", "2", "--executor", "serial", "--quiet", "--no-render",
+                "--out", TMP / f"ll{len(RESULTS)}", expect="any", timeout=120)
+            gains_file = TMP / f"law_extreme_{len(RESULTS)}.json"
+            gains_file.write_text(json.dumps({"gains": load_gains("robust").to_dict(),
+                                              "controller": {mode_line.split(" = ")[0]: json.loads(mode_line.split(" = ")[1]),
+                                                             key: float(value)}}))
+            cli("walk", "--gains", gains_file, "--duration", "2.5", "--json", expect="any", timeout=60)
+    # the whole-number count: every kind but a whole number >= 0 refused with its own message
+    for value in ("1.5", "-1", "-0.0", "2.000001", "1e308", "9223372036854775808", "true", '"2"', "nan"):
+        cli("model", "--json", "--config", _config(f"[controller]\nloading_brake_from = {value}\n"),
+            expect="any" if value in ("1e308", "9223372036854775808", "-0.0") else "error", timeout=30)
+    # the step feedback table, of every wrong shape
+    for body in ("step_feedback = 1", 'step_feedback = "on"', "step_feedback = []", "step_feedback = {}",
+                 'step_feedback = {params = ["kpo"]}', 'step_feedback = {params = "kpo", coordinates = ["pitch"], '
+                 'fixed_point = [0.0], gain = [[1.0]], limit = [1.0]}',
+                 'step_feedback = {params = ["kpo"], coordinates = ["pitch"], fixed_point = [nan], gain = [[1.0]], limit = [1.0]}',
+                 'step_feedback = {params = ["kpo"], coordinates = ["pitch"], fixed_point = [0.0], gain = [[1.0, 2.0]], limit = [1.0]}',
+                 'step_feedback = {params = ["kpo"], coordinates = ["pitch"], fixed_point = [0.0], gain = [[1.0]], limit = [-1.0]}',
+                 'step_feedback = {params = ["nope"], coordinates = ["pitch"], fixed_point = [0.0], gain = [[1.0]], limit = [1.0]}',
+                 'step_feedback = {params = ["kpo"], coordinates = ["nope"], fixed_point = [0.0], gain = [[1.0]], limit = [1.0]}',
+                 'step_feedback = {params = ["kpo", "kpo"], coordinates = ["pitch"], fixed_point = [0.0], gain = [[1.0], [1.0]], limit = [1.0, 1.0]}',
+                 'step_feedback = {params = ["kpo"], coordinates = ["pitch"], fixed_point = [0.0], gain = [[1e308]], limit = [1e308]}'):
+        expect = "any" if "1e308" in body else "error"
+        cli("walk", "--gains", "robust", "--duration", "2.5", "--json", "--config", _config(f"[controller]\n{body}\n"),
+            expect=expect, timeout=60)
+    # [learn] variables naming the new laws' constants: learnable ones learn, the rest are refused
+    for variables in ('["loading_brake_from"]', '["loading_brake_ref"]', '["loading_brake_gain", "loading_brake_gain"]',
+                      '"loading_brake_gain"', '[1]', '["loading_brake_gain"]'):
+        expect = "ok" if variables == '["loading_brake_gain"]' else "error"
+        cli("learn", "--config", _config(f"[episode]\nduration = 0.5\n[controller]\n{LAW_ON['loading_brake']}\n"
+                                         f"[learn]\nvariables = {variables}\n"),
+            "--max-evals", "2", "--executor", "serial", "--quiet", "--no-render", "--out", TMP / f"lv{len(RESULTS)}",
+            expect=expect, timeout=120)
+    # a learnable constant whose law is off: no walk reads it, refused before the run folder
+    for variable in ("loading_brake_gain", "balance_cd", "swing_timing_gain_below", "knee_hold_gain", "push_off_step_gain"):
+        cli("learn", "--config", _config(f"[episode]\nduration = 0.5\n[learn]\nvariables = [\"{variable}\"]\n"),
+            "--max-evals", "2", "--executor", "serial", "--quiet", "--no-render", "--out", TMP / f"lo{len(RESULTS)}",
+            timeout=120)
+    # the same settings in a gain file's controller table, given to every command that takes --gains
+    robust = json.loads(json.dumps(load_gains("robust").to_dict()))
+    for key, value in (("loading_brake", "on"), ("loading_brake", 1), ("loading_brake_gain", "100"),
+                       ("loading_brake_gain", None), ("loading_brake_gain", [1.0]), ("loading_brake_gain", {"a": 1}),
+                       ("loading_brake_gain", True), ("loading_brake_from", 1.5), ("loading_brake_from", -1),
+                       ("loading_brake_from", "2"), ("swing_timing", "stance"), ("swing_timing_ref", "1.2"),
+                       ("push_off_step_ref", 0), ("push_off_step_limit", -1), ("start_phase_duration", 0),
+                       ("fast_start", True), ("swing_foot_pitch", 2.0), ("push_off_end", "toe"), ("nope", 1)):
+        path = TMP / f"law_gains_{len(RESULTS)}.json"
+        table = {"loading_brake": "stance-rate", key: value} if key != "loading_brake" else {key: value}
+        path.write_text(json.dumps({"gains": robust, "controller": table}))
+        for command in (["walk", "--duration", "0.1", "--json"], ["analyze", "--duration", "1"],
+                        ["robustness", "--duration", "0.3", "--executor", "serial", *[f"{a}=none" for a in ROB_AXES]]):
+            cli(command[0], "--gains", path, *command[1:], timeout=60)
+        cli("learn", "--start", path, "--max-evals", "1", "--executor", "serial", "--quiet", "--no-render",
+            "--out", TMP / f"lg{len(RESULTS)}", timeout=60)
+        cli("view", "--gains", path, "--screenshot", TMP / "x.png", timeout=60)
+    # the Python API: the constructor, dataclasses.replace, a config simulated
+    import numpy as np
+
+    import biped
+    from biped.control.config import ControllerConfig
+
+    nan = float("nan")
+    base = ControllerConfig(loading_brake="stance-rate")
+    for law, numbers in LAW_NUMBERS.items():
+        for key in numbers:
+            for bad in (nan, float("inf"), -float("inf"), "1.0", None, True, [1.0], {"a": 1}, np.float32("nan"),
+                        np.array([1.0]), complex(1, 1), 10**400):
+                api(f"ControllerConfig({key}={bad!r})", lambda key=key, bad=bad: ControllerConfig(**{key: bad}))
+                api(f"replace(ControllerConfig(), {key}={bad!r})",
+                    lambda key=key, bad=bad: dataclasses.replace(base, **{key: bad}))
+            for ok in (np.float64(0.5), np.int64(1), 1):
+                api(f"ControllerConfig({key}={ok!r})", lambda key=key, ok=ok: ControllerConfig(**{key: ok}),
+                    expect="any" if not (key.endswith(("_ref", "_duration", "_limit")) and ok == 0) else "error")
+    for mode_key in ("loading_brake", "swing_timing", "push_off_timing", "loading_ankle", "mirror_step", "knee_hold",
+                     "push_off_step", "start_phase", "fast_start", "retraction", "push_off_end"):
+        for bad in ("on", "", None, 1, True, ["off"], ("off",), b"off", "OFF"):
+            api(f"ControllerConfig({mode_key}={bad!r})", lambda k=mode_key, bad=bad: ControllerConfig(**{k: bad}))
+    for bad in (2.5, np.float64(1.5), -1, np.int64(-1), True, "2", nan, float("inf"), None, 10**400):
+        api(f"ControllerConfig(loading_brake_from={bad!r})", lambda bad=bad: ControllerConfig(loading_brake_from=bad))
+    for ok in (np.int64(3), np.float32(2.0), 0, 10**20):
+        api(f"ControllerConfig(loading_brake_from={ok!r})", lambda ok=ok: ControllerConfig(loading_brake_from=ok),
+            expect="any")
+    robust_gains = load_gains("robust")
+    for key, value in (("loading_brake_gain", 1e308), ("loading_brake_gain", -1e308), ("loading_brake_ref", -1e308),
+                       ("loading_brake_ref", 1e308), ("loading_brake_from", 1e308), ("loading_brake_gain", 5e-324)):
+        api(f"simulate(robust, controller=ControllerConfig(loading_brake='stance-rate', {key}={value!r}))",
+            lambda key=key, value=value: biped.simulate(
+                robust_gains, duration=3.0, controller=ControllerConfig(loading_brake="stance-rate", **{key: value})),
+            expect="any", check=_finite_traj)
+
+
+def probe_terrain() -> None:
+    """``--floor-step X,DZ`` and ``--rough H[,SEED]`` in every malformed form, with ``--slope``, and ``[terrain]``."""
+    floor_bad = ["", ",", "1", "1,", ",0.01", "1,0.01,2", "1,0.01,2,", "nan,0.01", "1,nan", "inf,0.01", "1,inf",
+                 "1e308,0.01", "1,1e308", "-1,0.01", "0.1,0.01", "1,0.3", "1,-0.3", "a,b", "1;0.01", "1 0.01",
+                 "0x1,0.01", "1,0.01,1,0.01," + ",".join(["2,0.2"] * 3), "1e999,0.01", "1,0.01" + ",2,0.01" * 250]
+    rough_bad = ["", ",", "nan", "inf", "-inf", "1e308", "-0.01", "0.2", "0.01,", ",1", "0.01,1,2", "0.01,-1",
+                 "0.01,1.5", "0.01,1e3", "0.01,abc", "0.01,nan", "0.01,0x10", "a", "0.01;1", "1e999"]
+    # a seed of 2**70 is taken: NumPy seeds PCG64 with any integer >= 0
+    rough_ok = ["0", "0.01", "0.01,0", "0.01,7", f"0.01,{2 ** 70}", f"0.01,{2 ** 64}", "0.1", "0.01, 1"]
+    for command in ("walk", "view"):
+        extra = ["--duration", "0.3", "--json"] if command == "walk" else ["--screenshot", TMP / "x.png"]
+        for bad in floor_bad:
+            cli(command, f"--floor-step={bad}", *extra, timeout=60)
+        for bad in rough_bad:
+            cli(command, f"--rough={bad}", *extra, timeout=60)
+    for ok in rough_ok:
+        cli("walk", "--rough", ok, "--duration", "1", "--json", expect="ok", timeout=60)
+    for args in (["--floor-step", "1,0.02", "--slope", "nan"], ["--floor-step", "1,0.02", "--slope", "45"],
+                 ["--rough", "0.01", "--slope", "-30"], ["--rough", "0.01", "--slope", "1e308"],
+                 ["--floor-step", "1,0.2", "--floor-step", "1.1,0.2"],  # 0.4 m up: past the terrain's reach
+                 ["--floor-step", "1,0.1", "--rough", "0.1"], ["--floor-step", "1,0.2", "--rough", "0.1", "--slope", "5"]):
+        cli("walk", *args, "--duration", "1", "--json", expect="any", timeout=60)
+    for args in (["--floor-step", "1,0.02", "--slope", "3"], ["--rough", "0.01,3", "--slope", "-3"],
+                 ["--floor-step", "1,-0.02", "--rough", "0.005,1", "--slope", "2"]):
+        cli("walk", *args, "--duration", "1", "--json", expect="ok", timeout=60)
+    # the same through [terrain] and a config's [episode] slope
+    for body in ("floor_steps = 1", "floor_steps = [1, 2]", "floor_steps = [[1]]", "floor_steps = [[1, 0.01, 2]]",
+                 "floor_steps = [[nan, 0.01]]", "floor_steps = [[1, inf]]", 'floor_steps = [["1", 0.01]]',
+                 "floor_steps = [[true, 0.01]]", "floor_steps = [[1e308, 0.01]]", "floor_steps = [[1, 0.01], 3]",
+                 "floor_steps = [{x = 1, dz = 0.01}]", "rough_height = -0.01", "rough_height = 1e308",
+                 'rough_height = "0.01"', "rough_seed = -1", "rough_seed = 1.5", "rough_seed = 1e3", 'rough_seed = "1"',
+                 "rough_seed = true", "rough_seed = nan", "rough_length = 0", "rough_length = 1e-300",
+                 "rough_length = 1e308", "rough_start = 0", "rough_start = 1e308", "rough_extent = -1",
+                 "rough_extent = 1e308", "rough_extent = 0", "rough_length = 0.01\nrough_extent = 1000\nrough_height = 0.01"):
+        expect = "any" if body.endswith("rough_extent = 0") else "error"
+        cli("walk", "--duration", "0.3", "--json", "--config", _config(f"[terrain]\n{body}\n"), expect=expect, timeout=60)
+    for body in (f"rough_seed = {2 ** 63 - 1}\nrough_height = 0.01", f"rough_seed = {2 ** 70}\nrough_height = 0.01"):
+        cli("walk", "--duration", "0.3", "--json", "--config", _config(f"[terrain]\n{body}\n"), expect="ok", timeout=60)
+    cli("walk", "--duration", "0.3", "--json", "--config", _config("[episode]\nslope_deg = 3\n[terrain]\nrough_height = 0.01\n"),
+        "--floor-step", "1,0.01", "--slope", "-2", expect="ok", timeout=60)
+
+
+def _hand_edits(good: dict, key: str) -> dict[str, bytes]:
+    """A JSON document edited by hand every way (``key`` a table it holds): the bytes of each damaged copy."""
+    text = json.dumps(good, indent=2)
+    body = {k: v for k, v in good.items()}
+    edits = {
+        "key_removed": json.dumps({k: v for k, v in good.items() if k != key}),
+        "gains_removed": json.dumps({k: v for k, v in good.items() if k != "gains"}),
+        "gain_removed": json.dumps({**body, "gains": {k: v for k, v in good["gains"].items() if k != "kpo"}}),
+        "wrong_type": json.dumps({**body, key: 3}),
+        "wrong_type_list": json.dumps({**body, key: [1, 2]}),
+        "wrong_type_value": json.dumps({**body, key: {**good.get(key, {}), next(iter(good.get(key, {"x": 0}))): "x"}}),
+        "unknown_key": json.dumps({**body, key: {**good.get(key, {}), "nope": 1}}),
+        "unknown_top": json.dumps({**body, "nope": {"a": 1}}),
+        "truncated": text[: len(text) // 2],
+        "empty": "",
+        "binary": None,
+        "utf16": None,
+        "duplicate": text.rstrip().rstrip("}") + ', "gains": {}}',
+        "nan_value": json.dumps({**body, key: {**good.get(key, {}), next(iter(good.get(key, {"x": 0}))): float("nan")}}),
+    }
+    out = {}
+    for label, value in edits.items():
+        if label == "binary":
+            out[label] = bytes(range(256)) * 40
+        elif label == "utf16":
+            out[label] = text.encode("utf-16")
+        else:
+            out[label] = value.encode()
+    out["huge"] = b"{" + b" " * (50 << 20) + text[1:].encode()  # 50 MB: past the gains file's 1 MiB bound
+    return out
+
+
+def probe_inputs() -> None:
+    """``inputs.json`` and gain files edited by hand, walked back and reported; then journals: ``learn --resume`` on a
+    corrupt or foreign sqlite file and on another experiment's journal, and ``report`` on folders of missing JSON."""
+    import sqlite3
+
+    folder = TMP / "in_walk"
+    if cli("walk", "--gains", "robust-brake", "--duration", "1", "--no-animation", "--out", folder, expect="ok",
+           timeout=120)["rc"] != 0:
+        return
+    good = json.loads((folder / "inputs.json").read_text())
+    cli("walk", "--gains", folder / "inputs.json", "--duration", "1", "--json", expect="ok", timeout=60)
+    for key in ("controller", "robot", "initial", "episode", "terrain"):
+        if key not in good:
+            continue
+        for label, body in _hand_edits(good, key).items():
+            path = TMP / f"inputs_{key}_{label}.json"
+            path.write_bytes(body)
+            # a key removed (episode, terrain, the command) is only the record: walked as the rest says
+            lenient = label in ("unknown_top",) or (label in ("key_removed", "wrong_type", "wrong_type_list",
+                                                              "wrong_type_value", "unknown_key", "nan_value")
+                                                    and key in ("episode", "terrain"))
+            if label == "key_removed":
+                lenient = True
+            cli("walk", "--gains", path, "--duration", "0.3", "--json", expect="any" if lenient else "error", timeout=60)
+            damaged = TMP / f"in_walk_{key}_{label}"
+            if not damaged.exists():
+                shutil.copytree(folder, damaged)
+            (damaged / "inputs.json").write_bytes(body)
+            cli("report", damaged, expect="any", timeout=60)
+    (TMP / "inputs_dir").mkdir()
+    (TMP / "inputs_dir" / "inputs.json").mkdir()
+    cli("walk", "--gains", TMP / "inputs_dir" / "inputs.json", timeout=30)
+    # a robustness folder whose inputs.json is damaged or a folder
+    rb = TMP / "in_rob"
+    if cli("robustness", "--slopes", "1", *[f"{a}=none" for a in ROB_AXES if a != "--slopes"], "--executor", "serial",
+           "--duration", "0.5", "--out", rb, expect="ok", timeout=120)["rc"] == 0:
+        for label, body in (("list", b"[1]"), ("command_number", b'{"command": 5}'), ("truncated", b'{"comm'),
+                            ("utf16", '{"command": "x"}'.encode("utf-16")), ("nan", b'{"command": NaN}'),
+                            ("dir", None), ("gone", None), ("binary", bytes(range(256)))):
+            target = rb / "inputs.json"
+            if target.is_dir():
+                target.rmdir()
+            elif target.exists():
+                target.unlink()
+            if label == "dir":
+                target.mkdir()
+            elif body is not None:
+                target.write_bytes(body)
+            cli("report", rb, expect="any", timeout=60)
+        for name in ("robustness.json",):
+            saved = (rb / name).read_bytes()
+            for body in (b"", b"{}", b'{"nominal": 1}', b'{"nominal": {}, "cases": 5}', b'{"nominal": {}, "ranges": [1]}',
+                         b'{"nominal": {"survived": "yes"}, "largest_push_Ns": {"overall": 5}}', b'{"nominal": {}, "duration_s": "x"}',
+                         b'{"nominal": {}, "cases": [{"kind": "slope", "value": NaN}]}',
+                         b'{"nominal": {}, "ranges": {"slope": {"lower": "a"}}, "cases": [1, null, "x"]}'):
+                (rb / name).write_bytes(body)
+                cli("report", rb, expect="any", timeout=60)
+            (rb / name).write_bytes(saved)
+    # journals: a corrupt, a foreign and another experiment's sqlite under a run folder
+    run = TMP / "jrun"
+    if cli("learn", "--max-evals", "2", "--executor", "serial", "--no-render", "--quiet", "--out", run, expect="ok",
+           timeout=120)["rc"] != 0:
+        return
+    other = TMP / "jrun_other"
+    cli("learn", "--config", _config(f"[episode]\nduration = 0.5\n[controller]\n{LAW_ON['loading_brake']}\n"),
+        "--max-evals", "2", "--executor", "serial", "--no-render", "--quiet", "--out", other, expect="ok", timeout=120)
+    cases = {}
+    foreign = TMP / "foreign.sqlite"
+    with contextlib.closing(sqlite3.connect(foreign)) as db:
+        db.execute("CREATE TABLE people (name TEXT)")
+        db.execute("INSERT INTO people VALUES ('x')")
+        db.commit()
+    cases["foreign_sqlite"] = foreign.read_bytes()
+    evals = TMP / "evals.sqlite"
+    with contextlib.closing(sqlite3.connect(evals)) as db:
+        db.execute("CREATE TABLE evaluations (x TEXT)")
+        db.execute("INSERT INTO evaluations VALUES ('garbage')")
+        db.commit()
+    cases["evaluations_wrong_columns"] = evals.read_bytes()
+    if (other / "journal.sqlite").is_file():
+        cases["other_experiment"] = (other / "journal.sqlite").read_bytes()
+    data = (run / "journal.sqlite").read_bytes()
+    cases["header_only"] = data[:100]
+    cases["flipped_bytes"] = data[:2048] + bytes(b ^ 0xFF for b in data[2048:4096]) + data[4096:]
+    cases["zeros"] = b"\x00" * len(data)
+    for label, body in cases.items():
+        target = TMP / f"jrun_{label}"
+        shutil.copytree(run, target)
+        (target / "journal.sqlite").write_bytes(body)
+        before = (target / "journal.sqlite").read_bytes()
+        record = cli("learn", "--resume", target, "--max-evals", "3", "--executor", "serial", "--quiet", "--no-render",
+                     expect="error", timeout=60)
+        if (target / "journal.sqlite").read_bytes() != before and record["rc"] != 0:
+            _emit(dict(kind="files", probe=f"resume {label}", verdict="lost", last="the journal changed by a refused resume"))
+        cli("report", target, expect="any", timeout=60)
+        cli("figure", "fig3", "--from", target, "--out", TMP / f"jfig_{label}.png", expect="any", timeout=60)
+    # another experiment's journal beside its own config.toml swapped in: the identity check
+    if (other / "config.toml").is_file():
+        swapped = TMP / "jrun_swapped_config"
+        shutil.copytree(run, swapped)
+        shutil.copy(other / "config.toml", swapped / "config.toml")
+        cli("learn", "--resume", swapped, "--max-evals", "3", "--executor", "serial", "--quiet", "--no-render",
+            expect="error", timeout=60)
+    # report on folders with a best.json or run.json missing or corrupt (the journal kept)
+    for name, body in (("best.json", b'{"gains": 5}'), ("best.json", b'{"gains": {}, "fitness": "x"}'),
+                       ("run.json", b'{"started_utc": 5, "evaluations": "x"}'), ("run.json", '{"a": 1}'.encode("utf-16")),
+                       ("summary.json", b"[NaN]"), ("best.json", b'{"gains": {"kp1": NaN}}')):
+        target = TMP / f"jrep_{name}_{len(RESULTS)}"
+        shutil.copytree(run, target)
+        (target / name).write_bytes(body)
+        cli("report", target, expect="any", timeout=60)
+        cli("walk", "--gains", target, "--duration", "0.1", expect="any", timeout=30)
+
+
+def probe_envs() -> None:
+    """The Gymnasium environments: reset/step with hostile actions, step after the end, bad constructor arguments."""
+    try:
+        import gymnasium
+        from gymnasium.error import ResetNeeded
+
+        import biped.envs as envs
+    except ImportError:
+        return
+    import numpy as np
+
+    nan = float("nan")
+    for cls in (envs.PassiveBipedEnv, envs.PassiveBipedResidualEnv, envs.PassiveBipedGainsEnv):
+        name = cls.__name__
+        env = cls()
+        env.reset(seed=0)
+        shape = env.action_space.shape
+        n = int(np.prod(shape))
+        actions = {
+            "int64": np.zeros(shape, dtype=np.int64), "bool": np.zeros(shape, dtype=bool),
+            "float32": np.zeros(shape, dtype=np.float32), "float16_inf": np.full(shape, 70000, dtype=np.float16),
+            "complex": np.zeros(shape, dtype=complex), "object": np.array([None] * n, dtype=object),
+            "strings": np.array(["1"] * n), "0d": np.float64(0.0), "2d": np.zeros((1, n)), "empty": np.zeros(0),
+            "nested_list": [[0.0] * n], "dict": {"a": 1}, "tuple": tuple([0.0] * n), "bytes": b"\x00" * (8 * n),
+            "one_nan": np.array([0.0] * (n - 1) + [nan]), "neg_inf": np.full(shape, -np.inf),
+            "tiny": np.full(shape, 5e-324), "huge_neg": np.full(shape, -1e308), "masked": np.ma.masked_all(shape),
+            "matrix_of_lists": [[0.0]] * n, "generator": (0.0 for _ in range(n)),
+        }
+        for label, action in actions.items():
+            def step(env=env, action=action):
+                env.reset(seed=0)
+                obs, reward, terminated, truncated, info = env.step(action)
+                return obs, reward
+            ok = label in ("int64", "float32", "0d" if n == 1 else "", "tuple", "tiny", "huge_neg", "2d" if n == 1 else "")
+            api(f"{name}.step({label})", step, expect="any" if ok else "error",
+                check=lambda r: bool(np.all(np.isfinite(r[0]))) and math.isfinite(float(r[1])))
+        # step after the episode ends, and before any reset
+        def after_end(env=env, shape=shape):
+            env.reset(seed=0)
+            for _ in range(200000):
+                obs, reward, terminated, truncated, info = env.step(np.zeros(shape))
+                if terminated or truncated:
+                    break
+            return env.step(np.zeros(shape))
+        api(f"{name}.step after the end", after_end, allow=ResetNeeded, timeout=120)
+        api(f"{name}().step before reset", lambda cls=cls, shape=shape: cls().step(np.zeros(shape)), allow=ResetNeeded)
+        for seed in (-1, 1.5, "a", 2 ** 70, np.int64(3)):
+            api(f"{name}.reset(seed={seed!r})", lambda env=env, seed=seed: env.reset(seed=seed),
+                expect="any", allow=gymnasium.error.Error)
+        api(f"{name}.render() without a render mode", lambda env=env: env.render(), expect="any")
+        env.close()
+        api(f"{name}: step after close", lambda env=env, shape=shape: env.step(np.zeros(shape)), expect="any",
+            allow=ResetNeeded)
+    # constructor arguments, also through gymnasium.make
+    ctor = [("forward_reward_weight", 1e308), ("healthy_reward", 1e308), ("ctrl_cost_weight", -1e308),
+            ("forward_reward_weight", "1"), ("healthy_reward", None), ("max_episode_duration", 1e308),
+            ("max_episode_duration", 5e-324), ("reset_noise_scale", 1e308), ("reset_noise_scale", 10.0),
+            ("max_episode_duration", 2e16), ("reset_noise_scale", 1.0), ("ctrl_cost_weight", 1e6),
+            ("width", 1.5), ("width", np.int64(64)), ("dtype", "float16"), ("dtype", np.float32), ("render_mode", "human")]
+    for key, value in ctor:
+        expect = "any" if (key, value) in (("width", np.int64(64)), ("dtype", np.float32), ("max_episode_duration", 5e-324),
+                                           ("max_episode_duration", 2e16), ("reset_noise_scale", 1.0),
+                                           ("ctrl_cost_weight", 1e6)) else "error"
+        def build_and_step(key=key, value=value):
+            env = envs.PassiveBipedEnv(**{key: value})
+            env.reset(seed=0)
+            obs, reward, *_ = env.step(np.zeros(env.action_space.shape))
+            return obs, reward
+        api(f"PassiveBipedEnv({key}={value!r}) and a step", build_and_step, expect=expect,
+            check=lambda r: bool(np.all(np.isfinite(r[0]))) and math.isfinite(float(r[1])))
+    for env_id in ("biped/PassiveBiped-v0", "biped/PassiveBipedResidual-v0", "biped/PassiveBipedGains-v0"):
+        # an unknown keyword is Python's own TypeError (as Gains(nope=1)); max_episode_steps is Gymnasium's TimeLimit's
+        for kwargs in ({"nope": 1}, {"sim": "x"}, {"render_mode": "nope"}):
+            api(f"gymnasium.make({env_id!r}, **{kwargs!r})", lambda env_id=env_id, kwargs=kwargs: gymnasium.make(env_id, **kwargs),
+                allow=TypeError if "nope" in kwargs else gymnasium.error.Error)
+    for key, bad in (("gains", "robust-brake"), ("gains", {"kp1": 1}), ("residual_fraction", -1.0), ("residual_fraction", 1e308),
+                     ("residual_fraction", "0.1")):
+        expect = "any" if bad == "robust-brake" else "error"
+        api(f"PassiveBipedResidualEnv({key}={bad!r})", lambda key=key, bad=bad: envs.PassiveBipedResidualEnv(**{key: bad}),
+            expect=expect)
+    # the gains env: an action of gains whose walk diverges must be a fall, with finite reward
+    env = envs.PassiveBipedGainsEnv()
+    env.reset(seed=0)
+    for label, action in (("high", env.action_space.high), ("low", env.action_space.low),
+                          ("1e300", np.full(env.action_space.shape, 1e300))):
+        def gains_step(env=env, action=action):
+            env.reset(seed=0)
+            obs, reward, *_ = env.step(action)
+            return obs, reward
+        api(f"PassiveBipedGainsEnv.step({label})", gains_step, expect="any", timeout=120,
+            check=lambda r: bool(np.all(np.isfinite(r[0]))) and math.isfinite(float(r[1])))
+
+
+def probe_outputs() -> None:
+    """The viewer's and the export commands' file arguments: a folder, a device, a missing parent, a read-only place,
+    a name without a known extension."""
+    ro = TMP / "readonly"
+    ro.mkdir()
+    (TMP / "afile").write_text("x")
+    root = os.geteuid() == 0  # a read-only folder does not stop root: those probes may succeed
+    for target in (TMP, "/dev/null", TMP / "missing" / "deep" / "x.png", TMP / "x.txt", TMP / "afile" / "x.png",
+                   "/proc/self/x.png", TMP / ("x" * 300 + ".png"), TMP / "x.png\n"):
+        cli("view", "--screenshot", target, timeout=120)
+    os.chmod(ro, 0o500)
+    try:
+        for args in (["walk", "--duration", "0.3", "--no-animation", "--out", ro / "w"], ["walk", "--out", TMP / "afile"],
+                     ["walk", "--out", TMP / "afile" / "sub"], ["walk", "--duration", "0.3", "--video", "--out", ro],
+                     ["analyze", "--duration", "1", "--out", TMP / "afile"], ["figure", "fig3", "--out", ro / "f.png"],
+                     ["figure", "fig3", "--out", "/dev/full"], ["model", "--json", "--config", "/dev/zero"],
+                     ["walk", "--config", "/dev/stdin"], ["report", "/proc/self"],
+                     ["robustness", "--duration", "0.3", "--executor", "serial", *[f"{a}=none" for a in ROB_AXES],
+                      "--out", TMP / "afile"]):
+            cli(*args, expect="any" if root and any(str(a).startswith(str(ro)) for a in args) else "error", timeout=60)
+    finally:
+        os.chmod(ro, 0o700)
+    cli("walk", "--duration", "0.3", "--video", "--json", expect="error", timeout=60)  # --video without --out
+
+
+def probe_robustness_flags() -> None:
+    """``biped robustness``'s lists (empty, duplicates), --sample, --workers and --push-phases at their edges."""
+    for option in ("--slopes", "--start-speeds", "--frictions", "--push-impulses", "--push-phases", "--rough-heights",
+                   "--rough-seeds", "--floor-steps", "--commanded-speeds", "--speeds"):
+        for value in ("", ",", " ", ",,", "none,1", "1,none"):
+            rob(f"{option}={value}", expect="any" if value in ("", " ", ",", ",,") else "error", timeout=60)
+    for option, value in (("--slopes", "1,1"), ("--frictions", "0.8,0.8"), ("--push-impulses", "2,2"),
+                          ("--push-phases", "0.5,0.5"), ("--rough-seeds", "1,1"), ("--speeds", "0.5,0.5"),
+                          ("--start-speeds", "0.5,0.50")):
+        extra = ["--push-impulses", "1"] if option == "--push-phases" else []
+        extra += ["--rough-heights", "0.01"] if option == "--rough-seeds" else []
+        rob(f"{option}={value}", *extra, expect="any", timeout=120)
+    for value in ("0", "-1", "-0", "1.5", "1e3", "10001", "1000000", str(2 ** 70), "nan", ""):
+        rob(f"--sample={value}", timeout=60)
+    for value in ("0", "-1", "1.5", "100000", str(2 ** 70), "", "nan"):
+        rob(f"--workers={value}", expect="error" if value != "100000" else "any", timeout=60)
+    for value in ("1", "1.0", "-0.1", "-1e-12", "0.9999999999999999", "1e308", "nan", "0,1", "0.5,-0.5", "1e-320"):
+        ok = value in ("0.9999999999999999", "1e-320")
+        rob("--push-phases", value, "--push-impulses", "1", expect="any" if ok else "error", timeout=120)
+    for value in ("-1", "0", "1.5", "100", str(2 ** 70), "nan"):  # 0: the first exchange; past the walk: a note, no pushes
+        rob("--push-step", value, "--push-impulses", "1", "--push-phases", "0.5",
+            expect="any" if value in ("0", "100", str(2 ** 70)) else "error", timeout=120)
+    for value in ("0", "1", "1.5", "-1", "1e3", str(2 ** 70)):
+        rob("--sample", "1", f"--sample-seed={value}", expect="any" if value in ("0", "1", str(2 ** 70)) else "error",
+            timeout=120)
+
+
+def probe_api2() -> None:
+    """Python entry points the earlier rounds left out: Controller, the terrain, the ground of build_model/mjcf,
+    fitness's weights and config, biped.learn, Grid's counts."""
+    import biped
+    from biped.control.config import ControllerConfig
+    from biped.control.gains import load_gains
+    from biped.experiments.robustness import Grid
+    from biped.sim.terrain import Terrain
+
+    nan = float("nan")
+    p0 = load_gains("p0")
+    for label, fn in (("Controller('p0')", lambda: biped.Controller("p0")), ("Controller(None)", lambda: biped.Controller(None)),
+                      ("Controller(p0, config={})", lambda: biped.Controller(p0, config={})),
+                      ("Controller(p0, config='x')", lambda: biped.Controller(p0, config="x")),
+                      ("Controller(p0, spec='x')", lambda: biped.Controller(p0, spec="x")),
+                      ("Controller(p0.to_dict())", lambda: biped.Controller(p0.to_dict()))):
+        api(label, fn)
+    api("Controller(p0, config=loading brake on)", lambda: biped.Controller(p0, config=ControllerConfig(loading_brake="stance-rate")),
+        expect="any")
+    terrain_bad = [("Terrain(floor_steps=((1.0, 0.01, 3.0),))", lambda: Terrain(floor_steps=((1.0, 0.01, 3.0),))),
+                   ("Terrain(floor_steps=((nan, 0.01),))", lambda: Terrain(floor_steps=((nan, 0.01),))),
+                   ("Terrain(floor_steps=[[1.0, 0.01]] * 201)", lambda: Terrain(floor_steps=[[1.0 + i, 0.001] for i in range(201)])),
+                   ("Terrain(rough_height=0.01, rough_seed=-1)", lambda: Terrain(rough_height=0.01, rough_seed=-1)),
+                   ("Terrain(rough_height=0.01, rough_seed=1.5)", lambda: Terrain(rough_height=0.01, rough_seed=1.5)),
+                   ("Terrain(rough_height=0.01, rough_seed=True)", lambda: Terrain(rough_height=0.01, rough_seed=True)),
+                   ("Terrain(rough_height=0.01, rough_seed='1')", lambda: Terrain(rough_height=0.01, rough_seed="1")),
+                   ("Terrain(rough_height=nan)", lambda: Terrain(rough_height=nan)),
+                   ("Terrain(rough_length=1e-300, rough_height=0.01)", lambda: Terrain(rough_length=1e-300, rough_height=0.01)),
+                   ("Terrain().with_step(nan, 0.01)", lambda: Terrain().with_step(nan, 0.01)),
+                   ("Terrain().with_step(1.0, 1e308)", lambda: Terrain().with_step(1.0, 1e308)),
+                   ("Terrain().with_step('1', 0.01)", lambda: Terrain().with_step("1", 0.01)),
+                   ("Terrain().with_step(1.0, 0.2).with_step(1.5, 0.2)", lambda: Terrain().with_step(1.0, 0.2).with_step(1.5, 0.2))]
+    if hasattr(Terrain, "rough"):
+        terrain_bad += [("Terrain.rough(nan)", lambda: Terrain.rough(nan)), ("Terrain.rough(0.01, seed=-1)", lambda: Terrain.rough(0.01, seed=-1)),
+                        ("Terrain.rough(0.01, seed=1.5)", lambda: Terrain.rough(0.01, seed=1.5))]
+    for label, fn in terrain_bad:
+        api(label, fn)
+    api("Terrain(rough_height=0.01, rough_seed=2**70)", lambda: Terrain(rough_height=0.01, rough_seed=2**70), expect="any")
+    api("simulate(p0, terrain=rough 0.1, slope 5)", lambda: biped.simulate(p0, duration=2.0, slope_deg=5.0,
+                                                                          terrain=Terrain(rough_height=0.1, rough_seed=3)),
+        expect="any", check=_finite_traj)
+    for label, ground in (("'x'", "x"), ("5", 5), ("{}", {}), ("Terrain()", Terrain())):
+        api(f"build_model(ground={label})", lambda ground=ground: biped.build_model(ground=ground),
+            expect="any" if label == "Terrain()" else "error")
+        api(f"mjcf(ground={label})", lambda ground=ground: biped.mjcf(ground=ground), expect="any" if label == "Terrain()" else "error")
+    traj = biped.simulate(p0, duration=0.5)
+    for label, kwargs in (("weights=(nan, 1, 1, 1)", dict(weights=(nan, 1, 1, 1))), ("weights=(1, 2)", dict(weights=(1, 2))),
+                          ("weights='3,2,1,1'", dict(weights="3,2,1,1")), ("weights=(0, 0, 0, 0)", dict(weights=(0, 0, 0, 0))),
+                          ("config='x'", dict(config="x")), ("config={}", dict(config={})),
+                          ("weights=(1e308,)*4", dict(weights=(1e308,) * 4))):
+        api(f"fitness(traj, {label})", lambda kwargs=kwargs: biped.fitness(traj, **kwargs),
+            expect="any" if "1e308" in label else "error", check=lambda f: all(math.isfinite(v) for v in f.to_dict().values())
+            if hasattr(f, "to_dict") else True)
+    for label, fn in (("learn('x')", lambda: biped.learn("x")),
+                      ("learn(LearnConfig(), sim='x')", lambda: biped.learn(biped.LearnConfig(max_evals=1, executor="serial"), sim="x")),
+                      ("learn(variables of a law that is off)", lambda: biped.learn(biped.LearnConfig(
+                          max_evals=1, executor="serial", variables=("loading_brake_gain",)))),
+                      ("Grid(push_step=10**400)", lambda: Grid(push_step=10**400)), ("Grid(push_step=True)", lambda: Grid(push_step=True)),
+                      ("Grid(rough_seeds=(10**400,))", lambda: Grid(rough_seeds=(10**400,))),
+                      ("Grid(push_phases=(0.5, 0.5))", lambda: Grid(push_phases=(0.5, 0.5))),
+                      ("Grid(slopes=[1.0, 'x'])", lambda: Grid(slopes=[1.0, "x"]))):
+        # a push step past any walk places no push (the result's note says so); NumPy seeds with any integer >= 0
+        api(label, fn, expect="any" if "(0.5, 0.5)" in label or "10**400" in label else "error")
+
+
+#: Round 4's sections (s13), by their --only name.
+NEW_SECTIONS = {"laws": probe_laws, "terrain": probe_terrain, "inputs": probe_inputs, "envs": probe_envs,
+                "outputs": probe_outputs, "robustness": probe_robustness_flags, "api2": probe_api2}
+SECTIONS = ("cli", "config", "files", "api", "learn", *NEW_SECTIONS)
+
+
 def main() -> None:
     global SHOW_ALL
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", choices=("cli", "config", "files", "api", "learn"), action="append")
+    parser.add_argument("--only", choices=SECTIONS, action="append")
     parser.add_argument("--failures", action="store_true", help="print only the probes that failed")
     parser.add_argument("--walk-ranges", action="store_true", help="also walk every sim key at -1, 0, 1e6, -1e6, 1e308")
     args = parser.parse_args()
     SHOW_ALL = not args.failures
     os.environ.setdefault("MPLBACKEND", "Agg")
-    only = set(args.only or ("cli", "config", "files", "api", "learn"))
+    only = set(args.only or SECTIONS)
     cwd = TMP / "cwd"  # a probe that writes into the working folder (--out "") writes here, and is seen
     cwd.mkdir()
     os.chdir(cwd)
@@ -707,6 +1281,9 @@ def main() -> None:
             probe_api()
         if "learn" in only:
             probe_learn()
+        for name, section in NEW_SECTIONS.items():
+            if name in only:
+                section()
     finally:
         counts: dict[str, int] = {}
         for r in RESULTS:
