@@ -91,3 +91,11 @@ def test_a_schedule_of_one_named_anchor_walks_like_its_numbers():
     a = simulate(gs.gains, duration=2.0, controller=named)
     b = simulate(gs.gains, duration=2.0, controller=numbers)
     assert np.array_equal(a.qpos, b.qpos)
+
+
+def test_a_gain_set_without_balance_feedback_anchors_it_at_zero():
+    """walker carries no controller settings: its anchor's balance_cd and balance_cv are the feedback off, 0."""
+    gs = load_gain_set("walker")
+    assert "controller" not in gs.settings
+    (anchor,) = check_anchors([{"speed": 0.5, "gains": "walker"}])
+    assert anchor == (0.5, *gs.gains.to_vector(), 0.0, 0.0)

@@ -408,3 +408,30 @@ def test_robustness_per_commanded_speed(tmp_path, capfd):
     assert reports["0.8"]["nominal"]["distance_m"] > reports["0.5"]["nominal"]["distance_m"]
     for speed in reports:  # a folder per speed, the same report in it
         assert json.loads((tmp_path / "referee" / f"speed_{speed}" / "robustness.json").read_text()) == reports[speed]
+
+
+def test_a_speed_modulator_without_self_speed_tracks_kpo_alone():
+    """The gain set's own parameters are no anchor unless self_speed is given (> 0)."""
+    m = SpeedModulator(SpeedCommand.parse("0.6"), None, kp=1.0, ki=1.0, limit=1.0, thigh=0.25, shank=0.25)
+    assert m.self_speed == 0.0 and m.names == ("kpo",)
+    with_self = SpeedModulator(SpeedCommand.parse("0.6"), None, kp=1.0, ki=1.0, limit=1.0, thigh=0.25, shank=0.25,
+                               self_speed=0.7)  # fmt: skip
+    assert with_self.names == SCHEDULED
+
+
+def test_the_speed_modulator_leaves_a_small_kpo_as_it_is():
+    """kpo (law (3)'s push-off gain) is held at 0 or more, not at any larger floor: a gain set's 0.5 stays 0.5."""
+    m = SpeedModulator(SpeedCommand.parse("0.6"), None, kp=1.0, ki=1.0, limit=1.0, thigh=0.25, shank=0.25)
+    params = np.zeros(PARAMS.size)
+    params[PARAMS.at.kpo] = 0.5
+    m.at_tick(0, 0.0, params)  # the first tick: the command changes from none, kpo written
+    assert params[PARAMS.at.kpo] == 0.5
+
+
+def test_a_p_law_past_its_limit_is_clipped_and_keeps_no_integral():
+    """With ki = 0 there is no integral to hold at the limit (the anti-windup's division is never made)."""
+    from biped.control.speed import TRACK_AFTER_STEPS
+
+    m, moved = _tracked(100.0, 0.0, 2.0, TRACK_AFTER_STEPS + 2)  # 100 x 0.1 = 10, past the limit 2
+    assert moved[-2:] == [True, True] and m.tracking == 2.0
+    assert m.integral == pytest.approx(0.2)  # the errors summed (0.1 per step), unused by a P law
