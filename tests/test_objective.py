@@ -82,3 +82,41 @@ def test_the_objective_gives_a_fitness_as_biped_fitness_does():
     assert isinstance(fit, Fitness) and all(type(v) is float for v in fit)
     assert fit == score(simulate("walker", record="fitness", **objective.sim.simulate_kwargs()))
     assert fit.to_dict() == objective(vector)["fitness"]
+
+
+def _phased(**perturbations):
+    return GaitObjective(sim=SimConfig(perturbations=Perturbations(push_phases=(0.5,), **perturbations)))
+
+
+def test_the_step_phase_episodes_branch_from_a_walk_with_push_step_plus_two_exchanges():
+    """Exchange push_step starts the step and the next one ends it: push_step + 2 exchanges are enough (the
+    Perturbations doc: fewer, and a phase push scores as a fall at its start)."""
+    obj = _phased(push_impulses=(1.0,), push_step=2)
+    four = simulate("walker", stop_after_steps=4)
+    from biped.sim.axes import step_at
+
+    state, t_k, period, x_k, length = obj._branch_point(four)
+    states = four.exchange_states
+    assert state is states[2] and t_k == states[2].time and period == states[3].time - states[2].time
+    assert (x_k, length) == (None, None)  # the step's end is the walk's last tick, not recorded: no length
+    five = simulate("walker", stop_after_steps=5)
+    x_k, length = obj._branch_point(five)[3:]
+    assert (x_k, length) == step_at(five, 2)[2:] and length > 0.2  # the stance ankle's x and the step's length
+    assert obj._branch_point(simulate("walker", stop_after_steps=3)) is None
+
+
+def test_a_floor_step_branches_with_its_edge_terrain_or_not_at_all():
+    obj = _phased(floor_steps=(0.01,))
+    (episode,) = [e for e in obj.plan() if e.floor_step is not None]
+    state = simulate("walker", duration=0.3).final_state
+    state_, push, terrain = obj.branch({"branch": (state, 2.0, 0.5, 1.0, 0.4)}, episode)
+    assert state_ is state and push is None and terrain == episode.edge_terrain(1.0, 0.4)
+    assert obj.branch({"branch": (state, 2.0, 0.5, None, None)}, episode) is None  # no step there to measure
+    assert obj.branch({"branch": None}, episode) is None
+
+
+def test_an_objective_cannot_be_changed_after_it_is_made():
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        GaitObjective().weights = (1.0, 0.0, 0.0, 0.0)
