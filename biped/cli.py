@@ -732,6 +732,7 @@ def _prepare_out(out: Path, label: str = "--out") -> None:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from biped.experiments.sweep import (DEFAULT_WEIGHTS, MD_NAME, format_markdown, parse_weights_list, run_folder_name,
                                          run_sweep, weights_label)
+    from biped.experiments.learn import check_variables_act
 
     experiment = _config(args.config)
     sim, fitness_config = experiment.sim, experiment.fitness
@@ -741,6 +742,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     config = experiment.learn_config(source="the sweep settings", drop=("weights",), **flags)  # each run has its own W
     experiment = _with_start_settings(experiment, config, args.config)
     sim, fitness_config = experiment.sim, experiment.fitness
+    check_variables_act(config, sim)  # before the folder is made
     out = Path(args.out or "runs/sweep")
     _prepare_out(out)
 
@@ -776,6 +778,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     from biped.experiments.compare import DEFAULT_MAX_EVALS, DEFAULT_OPTIMIZERS, DEFAULT_SEEDS, parse_optimizers, run_compare
     from biped.experiments.comparison import MD_NAME, format_markdown
+    from biped.experiments.learn import check_variables_act
 
     experiment = _config(args.config)
     sim, fitness_config = experiment.sim, experiment.fitness
@@ -790,6 +793,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     config = experiment.learn_config(source="the compare settings", drop=drop, **flags)
     experiment = _with_start_settings(experiment, config, args.config)
     sim, fitness_config = experiment.sim, experiment.fitness
+    check_variables_act(config, sim)  # before the folder is made
     out = Path(args.out or "runs/compare")
     _prepare_out(out)
 

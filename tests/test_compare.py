@@ -227,3 +227,19 @@ def test_more_than_250_seeds_are_refused_before_any_folder(seeds, tmp_path):
     with pytest.raises(BipedError, match=rf"--seeds \(the comparison's seeds\) must be at most 250 \(50 times the default 5\), got {seeds:,}"):
         run_compare(tmp_path / "c", ["cma"], seeds=seeds, max_evals=1)
     assert not (tmp_path / "c").exists()
+
+
+def test_a_learned_constant_whose_law_is_off_is_refused_before_the_comparisons_folder(tmp_path, capfd):
+    """biped learn refused it (6d12489) but compare made its --out folder first: an empty folder beside the error."""
+    from _cli import run_main
+
+    config = tmp_path / "off.toml"
+    config.write_text("[episode]\nduration = 0.5\n[learn]\nvariables = ['loading_brake_gain']\n")
+    proc = run_main(capfd, "compare", "--config", config, "--optimizers", "powell", "--seeds", "1", "--max-evals", "1",
+                    "--quiet", "--executor", "serial", "--out", tmp_path / "cmp")  # fmt: skip
+    assert_one_line_error(proc, "learn.variables names loading_brake_gain, but controller.loading_brake is 'off'")
+    assert not (tmp_path / "cmp").exists()
+    with pytest.raises(BipedError, match="controller.loading_brake is 'off'"):
+        run_compare(tmp_path / "api", ["powell"], seeds=1, max_evals=1,
+                    base_config=LearnConfig(executor="serial", variables=("loading_brake_gain",)))
+    assert not (tmp_path / "api").exists()

@@ -188,3 +188,18 @@ def test_bad_sweep_arguments_are_one_line_errors(tmp_path, args, fragment, capfd
     proc = run_main(capfd, "sweep", *args, "--out", tmp_path / "s", "--quiet", cwd=tmp_path)
     assert_one_line_error(proc, fragment)
     assert not list((tmp_path / "s").glob("w_*"))
+
+
+def test_a_learned_constant_whose_law_is_off_is_refused_before_the_sweeps_folder(tmp_path, capfd):
+    """biped learn refused it (6d12489) but sweep made its --out folder first: an empty folder beside the error."""
+    from biped.experiments.sweep import run_sweep
+
+    config = tmp_path / "off.toml"
+    config.write_text("[episode]\nduration = 0.5\n[learn]\nvariables = ['loading_brake_gain']\n")
+    proc = run_main(capfd, "sweep", "--config", config, "--weights-list", "1,1,1,1", "--max-evals", "1", "--quiet",
+                    "--no-render", "--executor", "serial", "--out", tmp_path / "sw")  # fmt: skip
+    assert_one_line_error(proc, "learn.variables names loading_brake_gain, but controller.loading_brake is 'off'")
+    assert not (tmp_path / "sw").exists()
+    with pytest.raises(BipedError, match="controller.loading_brake is 'off'"):
+        run_sweep(tmp_path / "api", [(1, 1, 1, 1)], LearnConfig(executor="serial", variables=("loading_brake_gain",)))
+    assert not (tmp_path / "api").exists()

@@ -57,7 +57,7 @@ from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_count
 from biped.experiments.artifacts import write_json
 from biped.experiments.comparison import Comparison, summarize, write_outputs
-from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, run_identity
+from biped.experiments.learn import LearnConfig, ProgressFn, check_variables_act, learn_in_folder, run_identity
 from biped.experiments.runfolder import RunFolder
 from biped.criteria import PAPER_CRITERIA, FitnessConfig
 from biped.optimize import methods
@@ -224,6 +224,7 @@ def run_compare(
     if base_config.options:
         raise BipedError("a comparison runs every optimizer with its default options; remove options from [learn]")
     sim = sim or SimConfig()
+    check_variables_act(base_config, sim)  # before the comparison's folder, as every other setting
     fitness_config = fitness_config or FitnessConfig()
     search = dict(start_search or {})
     out = Path(out)

@@ -29,7 +29,7 @@ from typing import Any, Callable, ContextManager, Mapping, Sequence
 
 from biped.errors import BipedError
 from biped.experiments.artifacts import write_csv_rows
-from biped.experiments.learn import LearnConfig, ProgressFn, learn_in_folder, run_identity
+from biped.experiments.learn import LearnConfig, ProgressFn, check_variables_act, learn_in_folder, run_identity
 from biped.experiments.runfolder import BEST_NAME, RunFolder
 from biped.outputs import write_text
 from biped.sim.gait import verdict
@@ -309,6 +309,7 @@ def run_sweep(
     weights_list = check_weights_list(weights_list)
     base_config = base_config or LearnConfig()
     sim = sim or SimConfig()
+    check_variables_act(base_config, sim)  # before the sweep's folder, as every other setting
     fitness_config = fitness_config or FitnessConfig()
     out = Path(out)
     if out.exists() and not out.is_dir():
