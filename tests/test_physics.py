@@ -153,3 +153,69 @@ def test_the_bisecting_hip_keeps_the_torso_on_the_thighs_bisector_through_steps_
     pitch, thighs = physics.angles(traj.qpos)
     assert np.abs(pitch + thighs.mean(axis=1)).max() < BISECTING_TOLERANCE / 2
     assert np.ptp(pitch) > 0.1  # the torso did move: with the legs
+
+
+def test_a_foots_force_is_its_heel_and_toe_forces_together():
+    from biped.robot.physics import LegState
+
+    leg = LegState(**{**dict.fromkeys(LegState._fields, 0.0), "heel_force": 3.0, "toe_force": 2.5})
+    assert leg.force == 5.5
+
+
+def test_the_record_columns_are_the_motor_joints_and_the_knees():
+    m = build_model()
+    p = Physics(m, mujoco.MjData(m), RobotSpec())
+    adr = lambda name: int(m.jnt_qposadr[m.joint(name).id])  # noqa: E731
+    assert p.motor_qpos == [adr("hip_right"), adr("ankle_right"), adr("hip_left"), adr("ankle_left")]
+    assert p.knee_qpos == [adr("knee_right"), adr("knee_left")]
+
+
+def test_a_model_with_a_joint_of_more_than_one_dof_is_refused():
+    """measure() reads qpos and qvel at the same addresses: a ball joint (4 qpos, 3 qvel) breaks that."""
+    xml = """<mujoco><worldbody><body name="torso">
+      <joint name="rootx" type="slide" axis="1 0 0"/><joint name="rootz" type="slide" axis="0 0 1"/>
+      <joint name="rooty" type="hinge" axis="0 1 0"/><geom size="0.1" mass="1"/>
+      <body name="arm"><joint name="shoulder" type="ball"/><geom size="0.05" mass="1"/></body>
+    </body></worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    with pytest.raises(RuntimeError, match="the robot model must have only 1-dof joints, the root's first"):
+        Physics(m, mujoco.MjData(m), RobotSpec())
+
+
+def _tilted(slope=0.1):
+    m = build_model()
+    d = mujoco.MjData(m)
+    p = Physics(m, d, RobotSpec(), slope=slope)
+    d.qpos[:] = 0.3  # every joint off zero, so a joint set_state leaves out shows
+    p.set_state((0.1, 0.9, 0.2), (0.5, 0.0, 0.3), {("hip", "right"): (0.4, 1.0), ("knee", "left"): (0.2, -1.0),
+                                                    ("ankle", "left"): (-0.1, 0.5)})  # fmt: skip
+    mujoco.mj_forward(m, d)
+    return m, d, p
+
+
+def test_set_state_puts_every_joint_it_is_not_given_at_zero():
+    m, d, p = _tilted()
+    adr = lambda name: int(m.jnt_qposadr[m.joint(name).id])  # noqa: E731
+    assert d.qpos[adr("hip_right")] == 0.4 and d.qvel[adr("knee_left")] == -1.0
+    for name in ("knee_right", "ankle_right", "hip_left"):
+        assert d.qpos[adr(name)] == 0.0 and d.qvel[adr(name)] == 0.0
+
+
+def test_the_recorded_angles_are_the_measured_ones_on_a_slope():
+    """angles() of a qpos record gives measure()'s torso pitch and thighs, both relative to the ground's normal."""
+    m, d, p = _tilted(slope=0.1)
+    pitch, thighs = p.angles(d.qpos[None, :].copy())
+    meas = p.measure()
+    assert pitch[0] == pytest.approx(meas.torso_pitch, abs=1e-12)
+    assert thighs[0] == pytest.approx([meas.right.thigh, meas.left.thigh], abs=1e-12)
+
+
+def test_the_named_accessors_read_the_measurement():
+    m, d, p = _tilted()
+    meas = p.measure()
+    for side in ("right", "left"):
+        leg = meas.leg_state(side)
+        got = (p.hip_angle(side), p.knee_angle(side), p.ankle_angle(side), p.thigh_angle(side), p.leg_angle(side),
+               p.foot_pitch(side), p.foot_force(side), p.ankle_x(side))  # fmt: skip
+        assert got == (leg.hip, leg.knee, leg.ankle, leg.thigh, leg.leg, leg.foot, leg.force, leg.ankle_x)
+    assert p.torso_pitch() == meas.torso_pitch and p.torso_com() == (meas.com_x, meas.com_z)
