@@ -797,6 +797,13 @@ def probe_laws() -> None:
         cli("learn", "--config", _config(f"[episode]\nduration = 0.5\n[learn]\nvariables = [\"{variable}\"]\n"),
             "--max-evals", "2", "--executor", "serial", "--quiet", "--no-render", "--out", TMP / f"lo{len(RESULTS)}",
             timeout=120)
+    for command in (["compare", "--optimizers", "powell", "--seeds", "1"], ["sweep", "--weights-list", "1,1,1,1", "--no-render"]):
+        out = TMP / f"lc{len(RESULTS)}"
+        record = cli(*command, "--config", _config("[episode]\nduration = 0.5\n[learn]\nvariables = [\"loading_brake_gain\"]\n"),
+                     "--max-evals", "1", "--executor", "serial", "--quiet", "--out", out, timeout=120)
+        if record["rc"] == 2 and out.exists():
+            _emit(dict(kind="cli", probe=record["probe"] + " (a folder made before the error)", verdict="accepted",
+                       last=record["last"]))
     # the same settings in a gain file's controller table, given to every command that takes --gains
     robust = json.loads(json.dumps(load_gains("robust").to_dict()))
     for key, value in (("loading_brake", "on"), ("loading_brake", 1), ("loading_brake_gain", "100"),
