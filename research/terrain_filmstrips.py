@@ -14,7 +14,7 @@ support ankle's x at support exchange 5 plus a phase times the step length
 and issue 17's ``robust``, measured the same way by ``research.upright_targets.edges``, 2.512 m + phase
 x 0.457 m and 2.506 m + phase x 0.458 m), at one phase each gait survives there and one it does not
 (``robust-floor-start`` and ``robust`` survive every phase: they are shown at 0.5, where ``robust-v1``
-falls).
+falls; ``robust-rough``'s, 2.280 m + phase x 0.397 m, likewise).
 
 Usage:
   nice -n 10 python research/terrain_filmstrips.py [--out docs/results/terrain_filmstrips.json] [--images docs/images]
@@ -34,6 +34,7 @@ from biped.outputs import command_line, results_document
 
 DURATION = 8.0  # s, every walk: past the edge (~4.5 s) or about 12 steps of rough ground
 ROUGH = "0.01,3"  # +-1 cm, changing every 0.1 m, seed 3 (the uneven-ground how-to's seed; upright falls after 4 steps)
+ROUGH5 = "0.01,5"  # the same with seed 5: robust-brake falls at 5.9 s, robust-rough walks (tests/test_robust_rough.py)
 
 #: key -> (gain set, the terrain flag and its value, what it shows)
 WALKS = {
@@ -51,6 +52,12 @@ WALKS = {
     # issue 17's re-shipped robust (= robust-hold): its exchange 5 at 2.506 m, step 0.458 m
     "robust_hold_step_down": ("robust", ("--floor-step", "2.735,-0.03"), "robust (issue 17), 3 cm step down at phase 0.5"),
     "robust_hold_rough": ("robust", ("--rough", ROUGH), "robust (issue 17), +-1 cm rough ground, seed 3"),
+    # robust-rough (rough.md section 14): its exchange 5 at 2.280 m, step 0.397 m; and rough ground of seed 5,
+    # from the first footfall, where robust-brake (the same gains without the clearance laws) falls
+    "robust_rough_step_down": ("robust-rough", ("--floor-step", "2.478,-0.03"),
+                               "robust-rough, 3 cm step down at phase 0.5"),
+    "robust_brake_rough5": ("robust-brake", ("--rough", ROUGH5), "robust-brake, +-1 cm rough ground, seed 5"),
+    "robust_rough_rough5": ("robust-rough", ("--rough", ROUGH5), "robust-rough, +-1 cm rough ground, seed 5"),
 }
 
 
