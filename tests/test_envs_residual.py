@@ -23,11 +23,24 @@ CASES = {
     "robust-step (its step feedback)": ("robust-step", None, 5.0),
     "cruise (its commanded speed)": ("cruise", None, 4.0),
     "robust-start from 1.1 m/s (its start phase)": ("robust-start", "start 1.1", 3.0),
+    # uneven ground: a 66 ms flight off an edge at 7.3 s (the airborne test's allowance), and steps down that take
+    # the torso COM below the plane's fall height (the controller's test measures it above the floor)
+    "robust-brake on rough ground": ("robust-brake", "terrain rough 0.01 12", 8.0),
+    "robust-v1 down six 3 cm steps": ("robust-v1", "terrain stairs", 10.0),
+    "robust-rough on rough ground (its push-off step law)": ("robust-rough", "terrain rough 0.01 5", 6.0),
 }
 
 
 def _sim(gains, sim):
-    """``sim``, where "start V" is the gain set's own settings with the initial speed V m/s."""
+    """``sim``, where "start V" is the gain set's own settings with the initial speed V m/s, "terrain rough H SEED"
+    and "terrain stairs" its settings on rough ground or down six 3 cm floor steps."""
+    if isinstance(sim, str) and sim.startswith("terrain "):
+        from biped.sim.terrain import Terrain
+
+        words = sim.split()
+        terrain = (Terrain.rough(float(words[2]), int(words[3])) if words[1] == "rough"
+                   else Terrain(floor_steps=tuple((1.0 + 0.5 * k, -0.03) for k in range(6))))  # fmt: skip
+        return SimConfig.for_gains(gains, {"terrain": terrain.to_dict()})
     if not (isinstance(sim, str) and sim.startswith("start ")):
         return sim
     own = residual_module._gain_set_sim(residual_module.load_gain_set(gains))

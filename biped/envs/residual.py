@@ -106,7 +106,7 @@ from biped.control.config import ControllerConfig
 from biped.control.controller import Controller, ControllerSnapshot
 from biped.control.fsm import FsmState, Phase
 from biped.control.gains import Gains, GainSet, load_gain_set
-from biped.control.layout import STATE
+from biped.control.layout import PARAMS, STATE
 from biped.errors import BipedError, check_finite_number
 from biped.envs.torque import ACTION, DEFAULT_RESET_NOISE_SCALE, ObservationEntry, PassiveBipedEnv
 from biped.robot.spec import RobotSpec
@@ -114,7 +114,7 @@ from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition
 from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState
-from biped.sim.terrain import support_ground
+from biped.sim.terrain import flight_allowance, support_ground
 
 DEFAULT_GAINS = "robust"  # walks 60 s at about 0.67 m/s (biped/gains/robust.json)
 DEFAULT_RESIDUAL_FRACTION = 0.25  # of each motor's limit: 10 N m at the hips, 5 N m at the ankles
@@ -130,6 +130,7 @@ EXTRA_OBSERVATION: tuple[ObservationEntry, ...] = (
     ObservationEntry("phase", "-", "its phase: 0 loading, 1 balance, 2 release, 3 fallen"),
 )
 _S = STATE.at
+_P = PARAMS.at
 
 
 def _gain_set_sim(gain_set) -> SimConfig:
@@ -202,6 +203,8 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         )
         self._controller = Controller(self.gains, config=self.sim.controller, spec=self.sim.robot)
         self._params = np.array(self._controller.params, dtype=np.float64)
+        # Robot Falling as biped.simulate applies it on uneven ground: a foot may fall off an edge first
+        self._params[_P.max_airborne] += flight_allowance(self._world.terrain, self.sim.robot.gravity)
         self._params0 = self._params.copy()
         self._params0.flags.writeable = False
         # [controller] step_feedback, speed and start_phase, chained and called as biped.simulate chains and
@@ -209,6 +212,7 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         self._hooks = config_modulators(self.sim.controller, self.sim.robot)
         self._modulator = self._hooks.chain
         self._steps_seen = 0.0
+        self._ground = 0.0  # m, the floor under the support ankle at the last support exchange
         self._memory = np.zeros(STATE.size)
         self._command = np.zeros(len(ACTION))  # N m, the controller's torques for the coming step
 
@@ -236,10 +240,11 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         """The controller starts balanced on the initial support foot, as in biped.simulate, and decides."""
         self._controller.reset(FsmState(support=self.sim.initial.support, phase=Phase.BALANCE))
         self._memory = np.array(self._controller.memory, dtype=np.float64)
+        self._params[:] = self._params0
+        self._steps_seen = self._memory[_S.steps]
+        self._ground = self._ground_fall_height()
         if self._modulator is not None:
-            self._params[:] = self._params0
             self._modulator.reset(self._params0)
-            self._steps_seen = self._memory[_S.steps]
         self._decide()
 
     def _after_step(self, over: bool) -> None:
@@ -247,16 +252,27 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
 
     def _decide(self) -> None:
         """The controller's tick on the current measurement: its torques for the next step."""
+        exchanged = self._memory[_S.steps] != self._steps_seen  # the first tick after a support exchange
+        if exchanged:
+            self._steps_seen = self._memory[_S.steps]
+            self._ground = self._ground_fall_height()
         if self._modulator is not None:
             self._hooks.bind(self.data)  # what they read of the state: this episode's MjData (a copied env has its own)
-            if self._memory[_S.steps] != self._steps_seen:  # the first tick after a support exchange
-                self._steps_seen = self._memory[_S.steps]
+            if exchanged:
                 state = SimState.capture(self.data, ControllerSnapshot.from_array(self._memory))
-                terrain = self._world.terrain
-                ground = 0.0 if terrain is None else support_ground(terrain, self.physics, self._memory)
-                self._modulator.at_exchange(section_point(state, ground), self._params)
+                self._modulator.at_exchange(section_point(state, self._ground), self._params)
             self._modulator.at_tick(self._tick, float(self.data.time), self._params)
         self._command = np.array(T.control_tick(self._observation, self._memory, self._params), dtype=np.float64)
+
+    def _ground_fall_height(self) -> float:
+        """m, the floor under the support ankle (0 on the plane); on uneven ground the controller's Robot Falling
+        threshold is raised by it, at the start and at every support exchange, as biped.simulate raises it."""
+        terrain = self._world.terrain
+        if terrain is None:
+            return 0.0
+        ground = support_ground(terrain, self.physics, self._memory)
+        self._params[_P.fall_height] = self._params0[_P.fall_height] + ground
+        return ground
 
     def _info(self, fall_reason: str | None) -> dict[str, Any]:
         return {**super()._info(fall_reason), "steps": int(self._memory[_S.steps])}
