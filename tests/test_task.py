@@ -53,5 +53,7 @@ def test_on_uneven_ground_the_airborne_test_allows_the_free_fall_over_the_talles
     assert rough.terminated(0.4, 0.0) == "torso fell"  # the height test is unchanged (0.46 m for the default robot)
     step = GaitTask(terrain=Terrain.step(1.0, -0.03))  # one 3 cm step down: 78.2 ms of free fall
     assert step.max_airborne_time == pytest.approx(0.03 + math.sqrt(2 * 0.03 / 9.81), abs=1e-12)
+    pinned = GaitTask(terrain=Terrain.rough(0.01, 5, edge_free_fall=False))  # the paper's test on any ground
+    assert pinned.max_airborne_time == 0.03 and pinned.terminated(0.6, 0.05) == "left the ground"
     with pytest.raises(BipedError, match="GaitTask.terrain must be a biped.sim.terrain.Terrain"):
         GaitTask(terrain={"rough_height": 0.01})

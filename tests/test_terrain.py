@@ -111,6 +111,8 @@ def test_flat_value_hashable_picklable():
     ({"rough_height": 0.01, "rough_length": 0.01, "rough_extent": 500.0}, "50000 rough pieces, at most 20000"),
     ({"rough_start": 0.0}, "terrain.rough_start must be in [0.15"),
     ({"bumps": 1}, "unknown terrain key 'bumps' in the test"),
+    ({"edge_free_fall": "no"}, "terrain.edge_free_fall must be true or false, got 'no'"),
+    ({"edge_free_fall": 0}, "terrain.edge_free_fall must be true or false, got 0"),
 ])  # fmt: skip
 def test_bad_terrain_is_one_line_naming_the_key(table, fragment):
     with pytest.raises(BipedError) as err:
@@ -230,6 +232,21 @@ def test_the_tallest_edge_and_the_flight_allowance_by_hand():
     assert Terrain(rough_height=0.01, rough_extent=0.0).largest_edge == 0.0  # no piece: no rough edge
     assert flight_allowance(rough, 9.81) == pytest.approx(math.sqrt(2 * 0.02 / 9.81), abs=1e-15)  # 63.9 ms
     assert flight_allowance(rough, 1.62) == pytest.approx(math.sqrt(2 * 0.02 / 1.62), abs=1e-15)  # the robot's gravity
+    assert flight_allowance(dataclasses.replace(rough, edge_free_fall=False), 9.81) == 0.0  # pinned off: the paper's
+
+
+def test_an_experiment_that_pins_edge_free_fall_off_keeps_it_in_every_training_episode():
+    """The experiments learned before the allowance pin `[terrain] edge_free_fall = false` on flat ground: the
+    flag reaches the floor steps and rough ground their training episodes add, so they learn as they did."""
+    from biped.experiments.registry import experiment
+    from biped.sim.axes import AXES
+
+    sim = experiment("robust").config().sim
+    assert sim.terrain.is_flat and sim.terrain.edge_free_fall is False and sim.nominal().terrain == sim.terrain
+    steps = [e for e in sim.episodes() if e.label.startswith("floor step")]  # the edge is placed from the branch
+    assert steps and all(e.edge_terrain(2.5, 0.46).edge_free_fall is False for e in steps)
+    assert not steps[0].edge_terrain(2.5, 0.46).is_flat and AXES["floor_step"].kind == "phase_step"
+    assert simulate("robust", duration=1.0, terrain=sim.terrain).summary == simulate("robust", duration=1.0).summary
 
 
 def test_a_foot_stepping_off_an_edge_is_not_a_jump_in_every_runtime():

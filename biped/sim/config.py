@@ -298,7 +298,7 @@ class SimConfig:
         """The unperturbed episode, ``extra`` s longer than it is scored."""
         e = self.episode
         return Scenario("nominal", self.robot, self.controller, self.initial, e.duration + extra, e.slope_deg, e.push,
-                        terrain=None if self.terrain.is_flat else self.terrain)  # fmt: skip
+                        terrain=None if self.terrain == Terrain() else self.terrain)  # fmt: skip
 
     def episodes(self, *, extra: float = 0.0) -> list[Scenario]:
         """The nominal and every perturbed episode, each ``extra`` s longer than it is scored.
@@ -339,7 +339,7 @@ class SimConfig:
             slope_deg=self.episode.slope_deg,
             controller=self.controller,
             initial=self.initial,
-            terrain=None if self.terrain.is_flat else self.terrain,
+            terrain=None if self.terrain == Terrain() else self.terrain,  # a flat one may carry edge_free_fall
         )
 
     def to_dict(self) -> dict[str, Any]:

@@ -106,6 +106,12 @@ class Terrain:
     rough_extent: float = setting(
         80.0, unit="m", doc="How much ground is rough, from rough_start: 80 m outlasts a 60 s walk at 1.2 m/s; flat beyond."
     )
+    edge_free_fall: bool = setting(
+        True, unit="",
+        doc="Robot Falling's airborne test allows, on this ground, the free fall off its tallest edge, sqrt(2 h / g) "
+        "(flight_allowance); false: the paper's max_airborne_time alone, as on the plane. The experiments learned "
+        "before the allowance existed (2026-12-21) pin false, so they learn what they learned.",
+    )
 
     def __post_init__(self):
         steps = self.floor_steps
@@ -128,6 +134,9 @@ class Terrain:
         object.__setattr__(self, "floor_steps", tuple(checked))
         object.__setattr__(self, "rough_height", _number(self.rough_height, "terrain.rough_height", 0.0, MAX_ROUGH_HEIGHT,
                                                          "give a height of 0 (flat) up to the bound"))  # fmt: skip
+        if not isinstance(self.edge_free_fall, (bool, np.bool_)):
+            raise BipedError(f"terrain.edge_free_fall must be true or false, got {self.edge_free_fall!r}")
+        object.__setattr__(self, "edge_free_fall", bool(self.edge_free_fall))
         seed = self.rough_seed
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise BipedError(f"terrain.rough_seed must be an integer >= 0, got {seed!r}")
@@ -308,9 +317,10 @@ def flight_allowance(terrain: Terrain | None, gravity: float) -> float:
     (docs/explanation/research/rough.md, section 14).  So on uneven ground the limit grows by the free-fall
     time over :attr:`Terrain.largest_edge`; ``gravity`` is the robot's (m/s^2).  Every episode
     runtime adds it (biped.simulate, the viewer's LiveEpisode, the environments' GaitTask), as
-    they raise the fall height by :func:`support_ground`.
+    they raise the fall height by :func:`support_ground`; a terrain with ``edge_free_fall`` false
+    has none (the experiments learned before it existed pin that, so they learn as they did).
     """
-    if terrain is None or terrain.is_flat:
+    if terrain is None or terrain.is_flat or not terrain.edge_free_fall:
         return 0.0
     return math.sqrt(2.0 * terrain.largest_edge / gravity)
 
