@@ -2,7 +2,6 @@
 what the brake is there for (docs/explanation/research/loading_brake.md)."""
 
 import json
-import sys
 import tomllib
 from pathlib import Path
 
@@ -11,6 +10,7 @@ from biped.sim.axes import step_at
 from biped.sim.simulate import simulate
 
 from _cli import run_main
+from _research import research_module
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "research" / "brake" / "brake.toml"
@@ -22,11 +22,7 @@ def test_it_is_robust_with_the_brake_config_over_it_and_its_writer_makes_this_fi
     assert set(table) == {"loading_brake", "loading_brake_gain", "loading_brake_ref", "loading_brake_from"}
     assert brake.gains == robust.gains and brake.settings["robot"] == robust.settings["robot"]
     assert dict(brake.settings["controller"]) == {**robust.settings["controller"], **table}
-    sys.path.insert(0, str(ROOT / "research" / "brake"))
-    try:
-        import ship
-    finally:
-        sys.path.pop(0)
+    ship = research_module("brake/ship.py")
     assert ship.robust_brake() == json.loads((ROOT / "biped" / "gains" / "robust-brake.json").read_text())
 
 

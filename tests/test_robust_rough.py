@@ -3,7 +3,6 @@ step law over them (research/brake/rb_clearance_pos45.toml), and what they are t
 (docs/explanation/research/rough.md section 14)."""
 
 import json
-import sys
 import tomllib
 from pathlib import Path
 
@@ -12,6 +11,7 @@ from biped.sim.simulate import simulate
 from biped.sim.terrain import Terrain
 
 from _cli import run_main
+from _research import research_module
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "research" / "brake" / "rb_clearance_pos45.toml"
@@ -25,11 +25,7 @@ def test_it_is_robust_brake_with_the_rough_ground_config_over_it_and_its_writer_
     assert rough.gains == brake.gains and rough.settings["robot"] == brake.settings["robot"]
     assert dict(rough.settings["controller"]) == {**brake.settings["controller"], **table}
     assert rough.settings["controller"]["loading_brake"] == "stance-rate"  # the brake stays on
-    sys.path.insert(0, str(ROOT / "research" / "flight"))
-    try:
-        import ship
-    finally:
-        sys.path.pop(0)
+    ship = research_module("flight/ship.py")
     assert ship.robust_rough() == json.loads((ROOT / "biped" / "gains" / "robust-rough.json").read_text())
 
 
