@@ -1,6 +1,7 @@
 """biped._jit: a corrupt numba cache (random bytes, truncated, emptied) is compiled anew, never an error."""
 
 import os
+import random
 import subprocess
 import sys
 import textwrap
@@ -44,7 +45,9 @@ def _cache_files(cache: Path) -> list[Path]:
 def _corrupt(path: Path, how: str) -> None:
     data = path.read_bytes()
     if how == "random bytes":
-        path.write_bytes(os.urandom(max(len(data), 64)))
+        # Seeded, and led by 0xff (no pickle opcode): os.urandom's bytes now and then began with a short valid
+        # pickle, which numba reads as an index of another version and drops silently, with no warning to test.
+        path.write_bytes(b"\xff" + random.Random(len(data)).randbytes(max(len(data), 64) - 1))
     elif how == "truncated":
         path.write_bytes(data[: len(data) // 2])
     else:
