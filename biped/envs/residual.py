@@ -114,7 +114,7 @@ from biped.sim.config import SimConfig
 from biped.sim.initial import InitialCondition
 from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState
-from biped.sim.terrain import flight_allowance, support_ground
+from biped.sim.terrain import flight_allowance, raise_fall_height
 
 DEFAULT_GAINS = "robust"  # walks 60 s at about 0.67 m/s (biped/gains/robust.json)
 DEFAULT_RESIDUAL_FRACTION = 0.25  # of each motor's limit: 10 N m at the hips, 5 N m at the ankles
@@ -265,14 +265,10 @@ class PassiveBipedResidualEnv(PassiveBipedEnv):
         self._command = np.array(T.control_tick(self._observation, self._memory, self._params), dtype=np.float64)
 
     def _ground_fall_height(self) -> float:
-        """m, the floor under the support ankle (0 on the plane); on uneven ground the controller's Robot Falling
-        threshold is raised by it, at the start and at every support exchange, as biped.simulate raises it."""
-        terrain = self._world.terrain
-        if terrain is None:
-            return 0.0
-        ground = support_ground(terrain, self.physics, self._memory)
-        self._params[_P.fall_height] = self._params0[_P.fall_height] + ground
-        return ground
+        """The controller's Robot Falling threshold raised by the floor under the support ankle, as biped.simulate
+        raises it (:func:`biped.sim.terrain.raise_fall_height`); returns that floor's height (m, 0 on the plane)."""
+        return raise_fall_height(self._params, self._params0[_P.fall_height], self._world.terrain, self.physics,
+                                 self._memory)  # fmt: skip
 
     def _info(self, fall_reason: str | None) -> dict[str, Any]:
         return {**super()._info(fall_reason), "steps": int(self._memory[_S.steps])}

@@ -40,7 +40,7 @@ from biped.sim.runtime import BAD_STATE_WARNINGS, EpisodeRuntime  # noqa: F401 (
 from biped.sim.runtime import check_slope, control_substeps
 from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState, check_start
-from biped.sim.terrain import REACH_SPEED, Terrain, check_terrain, flight_allowance, support_ground
+from biped.sim.terrain import REACH_SPEED, Terrain, check_terrain, flight_allowance, raise_fall_height
 from biped.sim.trajectory import Trajectory
 
 RECORD_MODES = ("full", "fitness")
@@ -259,12 +259,11 @@ def simulate(
         st = np.array(snapshot.to_array(), dtype=float)
         params = np.array(controller_params(gains, config, spec), dtype=float)
         geo = kernel_geometry(physics, spec, slope)
-        ground = 0.0  # m, the floor under the support ankle (the plane's 0 without terrain)
-        if terrain is not None:  # Robot Falling measures the torso COM above the floor under the support foot
-            fall_height = params[_P_FALL_HEIGHT]
-            ground = support_ground(terrain, physics, st)
-            params[_P_FALL_HEIGHT] = fall_height + ground
-            params[_P_MAX_AIRBORNE] += flight_allowance(terrain, spec.gravity)  # and a foot may fall off an edge
+        # Robot Falling measures the torso COM above the floor under the support foot (ground, m; 0 on the plane)
+        fall_height = params[_P_FALL_HEIGHT]
+        ground = raise_fall_height(params, fall_height, terrain, physics, st)
+        if terrain is not None:  # and a foot may fall off an edge
+            params[_P_MAX_AIRBORNE] += flight_allowance(terrain, spec.gravity)
         if modulator is not None:
             params0 = params.copy()
             params0.flags.writeable = False
@@ -293,9 +292,7 @@ def simulate(
                 exchange_states.append(SimState.capture(data, ControllerSnapshot.from_array(st), at_exchange=True))
                 if stop_after_steps is not None and st[STATE.at.steps] - steps_at_start >= stop_after_steps:
                     break
-                if terrain is not None:
-                    ground = support_ground(terrain, physics, st)
-                    params[_P_FALL_HEIGHT] = fall_height + ground
+                ground = raise_fall_height(params, fall_height, terrain, physics, st)
                 if modulator is not None and tick < n_ticks:
                     modulator.at_exchange(section_point(exchange_states[-1], ground), params)
             if tick == n_ticks:

@@ -305,6 +305,21 @@ def support_ground(terrain: Terrain, physics, state) -> float:
     return terrain.height(physics.measure().leg_state(side).ankle_x)
 
 
+def raise_fall_height(params, base: float, terrain: Terrain | None, physics, state) -> float:
+    """m, the floor under the support ankle (:func:`support_ground`; 0 on the plane), with Robot Falling's
+    torso height threshold in ``params`` (layout :data:`biped.control.layout.PARAMS`) set to ``base``, the
+    plane's (m), plus it.  Every episode loop that runs the compiled tick calls it at the start and at each
+    support exchange (biped.simulate, the viewer's LiveEpisode, the residual environment); on the plane
+    ``params`` is left as it is."""
+    if terrain is None:
+        return 0.0
+    from biped.control.layout import PARAMS
+
+    ground = support_ground(terrain, physics, state)
+    params[PARAMS.at.fall_height] = base + ground
+    return ground
+
+
 def flight_allowance(terrain: Terrain | None, gravity: float) -> float:
     """s, how much longer both feet may be off uneven ground before Robot Falling's airborne test fires.
 

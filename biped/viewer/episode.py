@@ -44,7 +44,7 @@ from biped.sim.limits import check_push_impulse
 from biped.sim.runtime import EpisodeRuntime, world_model
 from biped.sim.section import config_modulators, section_point
 from biped.sim.state import SimState
-from biped.sim.terrain import Terrain, check_terrain, flight_allowance, support_ground
+from biped.sim.terrain import Terrain, check_terrain, flight_allowance, raise_fall_height
 from biped.sim.simulate import kernel_geometry  # simulate's own, so the kernel sees the same robot
 
 #: The model of a recorded walk (the viewer's replay): the runtime's, on the walk's slope in rad and terrain.
@@ -258,10 +258,8 @@ class LiveEpisode:
     def _ground_fall_height(self) -> None:
         """On uneven ground, the floor's height under the support foot (``_ground``, m; 0 on the plane)
         and Robot Falling's threshold above it (as biped.simulate)."""
-        self._ground = 0.0
-        if self.terrain is not None:
-            self._ground = support_ground(self.terrain, self.physics, self.memory)
-            self._params[_P_FALL_HEIGHT] = self._params0[_P_FALL_HEIGHT] + self._ground
+        self._ground = raise_fall_height(self._params, self._params0[_P_FALL_HEIGHT], self.terrain, self.physics,
+                                         self.memory)  # fmt: skip
 
     def _fell(self, reason: str, time: float) -> None:
         """Robot Falling fired (or the state went bad) on the tick that started at ``time`` s."""
