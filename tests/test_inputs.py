@@ -135,3 +135,124 @@ def test_a_name_too_long_for_the_file_system_is_one_line_from_every_command(tmp_
     proc = run_main(capfd, *args, cwd=tmp_path)
     assert_one_line_error(proc, f"{fragment} {LONG}")
     assert "cannot be examined (File name too long); give a shorter name" in proc.stderr
+
+
+def _sparse(path, size):
+    """A file of ``size`` zero bytes that takes no disk space."""
+    with open(path, "wb") as f:
+        f.truncate(size)
+    return path
+
+
+def _readers():
+    from biped.control.gains import load_gains
+    from biped.experiments.config import read_toml
+    from biped.report.read import read_csv, read_json
+    from biped.sim.trajectory import Trajectory
+
+    return [  # (reader, file name, what it calls the file, its bound as the module docstring gives it)
+        (lambda p: load_gains(str(p)), "g.json", "gains file", 1 << 20),
+        (read_toml, "c.toml", "config file", 1 << 20),
+        (Trajectory.load, "t.npz", "trajectory file", 1 << 28),
+        (lambda p: read_json(p, what="biped learn"), "r.json", "result file", 1 << 26),
+        (read_csv, "s.csv", "table", 1 << 26),
+    ]
+
+
+@pytest.mark.parametrize("index", range(5), ids=["gains", "config", "trajectory", "result", "table"])
+def test_each_reader_refuses_a_file_one_byte_past_its_bound(tmp_path, index):
+    """The bounds of the module docstring (1 MiB gains and configs, 256 MiB trajectories, 64 MiB results and
+    tables), each named in the message and checked with fstat before a byte is read: a sparse file one byte
+    larger is refused at once."""
+    read, name, what, bound = _readers()[index]
+    text = {1 << 20: "1 MiB", 1 << 26: "64 MiB", 1 << 28: "256 MiB"}[bound]
+    path = _sparse(tmp_path / name, bound + 1)
+    with pytest.raises(BipedError, match=rf"is {text}, more than the {text} a {what} may have"):
+        read(path)
+
+
+def test_a_users_file_given_by_a_symbolic_link_is_read(tmp_path):
+    """Without ``within`` (a user's own path, not a run folder's file) a link is followed: only a run folder's
+    files are opened with O_NOFOLLOW, after their links were resolved."""
+    (tmp_path / "real.json").write_text("{}")
+    (tmp_path / "link.json").symlink_to(tmp_path / "real.json")
+    assert read_bytes(tmp_path / "link.json", what="gains file", max_bytes=100) == b"{}"
+
+
+def test_a_file_that_grows_after_fstat_is_read_in_chunks_and_never_past_its_bound(tmp_path, monkeypatch):
+    """The size is checked with fstat, then the file is read in chunks of at most 1 MiB up to one byte past the
+    bound: a file that grew in between (a log still written) costs neither a read nor a buffer of the bound's
+    size (256 MiB for a trajectory), and what is read stops one byte past the bound."""
+    path = tmp_path / "growing"
+    path.write_bytes(b"x" * (1 << 20))
+    bound = 3 << 19  # 1.5 MiB
+    real_fstat, real_read, asked, got = os.fstat, os.read, [], []
+
+    def fstat_then_grow(fd):
+        info = real_fstat(fd)
+        with open(path, "ab") as f:  # the writer appends a second MiB after biped checked the size
+            f.write(b"y" * (1 << 20))
+        return info
+
+    def read(fd, n):
+        asked.append(n)
+        got.append(len(data := real_read(fd, n)))
+        return data
+
+    monkeypatch.setattr(os, "fstat", fstat_then_grow)
+    monkeypatch.setattr(os, "read", read)
+    with pytest.raises(BipedError, match=r"growing is more than the 1\.5 MiB a log may have"):
+        read_bytes(path, what="log", max_bytes=bound)
+    assert max(asked) == 1 << 20 and sum(got) == bound + 1
+
+
+def test_a_key_given_twice_is_named():
+    with pytest.raises(BipedError, match=r"gives the key 'ka1' twice in one object"):
+        parse_json('{"ka1": 50, "kp1": 1, "ka1": 999}', source="g.json")
+    assert parse_json('{"a": {"k": 1}, "b": {"k": 2}}', source="g.json") == {"a": {"k": 1}, "b": {"k": 2}}  # per object
+
+
+def _npz_bytes(**members: bytes) -> bytes:
+    import io
+    import zipfile
+
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as archive:
+        for name, data in members.items():
+            archive.writestr(f"{name}.npy", data)
+    return out.getvalue()
+
+
+def _npy(array) -> bytes:
+    import io
+
+    import numpy as np
+
+    out = io.BytesIO()
+    np.save(out, array)
+    return out.getvalue()
+
+
+def test_an_npz_array_cut_short_is_refused_by_its_declared_bytes():
+    """100 float64 declare 800 bytes; a member holding 400 of them is refused before numpy reads it (shape times
+    item size against what the member holds)."""
+    import numpy as np
+
+    from biped.inputs import load_npz
+
+    whole = _npy(np.arange(100.0))
+    with pytest.raises(BipedError, match=r"'qpos' declares shape \(100,\) of float64 \(800 bytes\), more than the file holds"):
+        load_npz(_npz_bytes(qpos=whole[:-400]), source="t.npz", max_bytes=1 << 20)
+    assert load_npz(_npz_bytes(qpos=whole), source="t.npz", max_bytes=1 << 20)["qpos"][99] == 99.0
+
+
+def test_npz_arrays_of_exactly_the_bound_are_read():
+    """The bound is on all arrays together, inclusive: 800 + 80 bytes read under a bound of 880, not under 879."""
+    import numpy as np
+
+    from biped.inputs import load_npz
+
+    data = _npz_bytes(qpos=_npy(np.zeros(100)), time=_npy(np.ones(10)))
+    assert sorted(load_npz(data, source="t.npz", max_bytes=880)) == ["qpos", "time"]
+    with pytest.raises(BipedError, match=r"'time' declares shape \(10,\) of float64 \(80 bytes\), more than the file holds or the 879 bytes allowed"):
+        load_npz(data, source="t.npz", max_bytes=879)
