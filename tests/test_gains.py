@@ -80,3 +80,41 @@ def test_what_is_neither_gains_nor_a_name_nor_a_path_is_named_by_its_type(value,
     with pytest.raises(BipedError) as error:
         load_gains(value)
     assert str(error.value) == line
+
+
+def test_gains_and_gain_sets_are_immutable_values():
+    """Frozen (STYLE: the 13 variables are one named, frozen dataclass): a shared set cannot be changed under
+    another user of it, and gains are hashable by their 13 values (the settings are not compared)."""
+    import dataclasses
+
+    from biped.control.gains import load_gain_set
+
+    g = load_gains("p0")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        g.ka1 = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        load_gain_set("p0").source = "elsewhere"
+    assert {g: "p0"}[Gains.from_vector(g.to_vector())] == "p0"
+
+
+@pytest.mark.parametrize("settings", [{"robots": {}}, {"robot": 3}, {"robots": 3}, [("robot", {})]])
+def test_gain_settings_must_be_tables_among_the_three(settings):
+    with pytest.raises(BipedError, match=r"^gain settings must be tables among robot, controller, initial, got "):
+        Gains(**load_gains("p0").to_dict(), settings=settings)
+
+
+def test_saved_gains_are_the_13_names_with_two_space_indents():
+    """The file a user reads and edits by hand, as the shipped sets are written."""
+    lines = load_gains("p0").to_json().splitlines()
+    assert lines[:2] == ["{", '  "kp1": 10.0,'] and lines[-1] == "}" and len(lines) == 15
+
+
+def test_a_gain_set_given_is_the_gain_set_taken():
+    """load_gain_set passes a GainSet through as it is (its settings and source kept), and a Gains carries its own."""
+    from biped.control.gains import GainSet, load_gain_set
+
+    given = GainSet(load_gains("p0"), {"robot": {"timestep": 0.0005}}, "my set")
+    assert load_gain_set(given) is given
+    robust = load_gains("robust")
+    taken = load_gain_set(robust)
+    assert taken.gains is robust and taken.settings == robust.settings and taken.source == "gains"
