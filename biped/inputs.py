@@ -117,6 +117,20 @@ def blocking_file(path: str | os.PathLike) -> Path | None:
     return None
 
 
+def check_path(path: Any, what: str) -> Path:
+    """``path`` as a Path if it is a str or an ``os.PathLike`` (not empty), else one BipedError line naming ``what``.
+
+    ``Path(None)``, ``Path({})`` and ``os.stat(5)`` were Python's own TypeErrors ("expected str, bytes or
+    os.PathLike object"), or read file descriptor 5, from the Python API's path arguments.
+    """
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
+        raise BipedError(f"{what} must be a path (a str or a pathlib.Path), got {type(path).__name__} "
+                         f"{' '.join(repr(path).split())!s:.40}")
+    if not os.fspath(path).strip():
+        raise BipedError(f"{what} is empty; give a path")
+    return Path(path)
+
+
 def check_examinable(path: str | os.PathLike, what: str) -> Path:
     """``path`` as a Path, if the system can look it up (it need not exist), else one BipedError line.
 
@@ -125,6 +139,7 @@ def check_examinable(path: str | os.PathLike, what: str) -> Path:
     (``File name too long``), a loop of symbolic links, a folder it may not enter.  Whoever
     tests a user's path with them calls this first; ``what`` is how the user gave it (``--screenshot``).
     """
+    check_path(path, what)
     try:
         os.stat(path)
     except (FileNotFoundError, NotADirectoryError):  # missing, or under a file: the caller's own messages
@@ -150,7 +165,9 @@ def read_bytes(path: str | os.PathLike, *, what: str, max_bytes: int, within: st
         device, a folder), larger than ``max_bytes``, unreadable, or leads
         out of ``within``.
     """
-    path = Path(path)
+    path = check_path(path, what)
+    if within is not None:
+        check_path(within, f"the folder {what} must stay in")
     target = path if within is None else confined(path, within, what=what)
     nofollow = 0 if within is None else getattr(os, "O_NOFOLLOW", 0)  # the target as checked, not a link swapped in since
     try:

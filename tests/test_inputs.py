@@ -256,3 +256,20 @@ def test_npz_arrays_of_exactly_the_bound_are_read():
     assert sorted(load_npz(data, source="t.npz", max_bytes=880)) == ["qpos", "time"]
     with pytest.raises(BipedError, match=r"'time' declares shape \(10,\) of float64 \(80 bytes\), more than the file holds or the 879 bytes allowed"):
         load_npz(data, source="t.npz", max_bytes=879)
+
+
+@pytest.mark.parametrize("path", [None, {}, 5, True, b"x", ""])
+def test_a_path_argument_that_is_no_path_is_one_line(path, tmp_path):
+    # Path(None) and os.stat({}) were Python's TypeErrors; os.stat(5) read file descriptor 5 (hostile api3, s14)
+    from biped.inputs import check_examinable, check_path
+
+    with pytest.raises(BipedError, match="the file must be a path|the file is empty"):
+        check_path(path, "the file")
+    with pytest.raises(BipedError, match="--screenshot must be a path|--screenshot is empty"):
+        check_examinable(path, "--screenshot")
+    with pytest.raises(BipedError, match="gains file must be a path|gains file is empty"):
+        read_bytes(path, what="gains file", max_bytes=10)
+    (tmp_path / "a.json").write_text("{}")
+    if path is not None:  # within=None: no folder to stay in
+        with pytest.raises(BipedError, match="must stay in must be a path|must stay in is empty"):
+            read_bytes(tmp_path / "a.json", what="gains file", max_bytes=10, within=path)

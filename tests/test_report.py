@@ -489,3 +489,22 @@ def test_reading_imports_no_learning_code(studies):
     proc = subprocess.run([sys.executable, "-c", code, str(studies)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("folder", [None, {}, 5, True])
+def test_read_folder_of_no_path_is_one_line(folder):
+    # Path(None) was "expected str, bytes or os.PathLike object, not NoneType" (hostile api3, s14)
+    from biped.report import read_folder
+
+    with pytest.raises(BipedError, match="the report's folder must be a path"):
+        read_folder(folder)
+
+
+def test_render_of_no_read_folder_and_write_report_of_no_flag_are_one_line(tmp_path):
+    # render("x") was AttributeError: 'str' object has no attribute 'learn'; sub_reports="no" was taken as True
+    from biped.report import render, write_report
+
+    with pytest.raises(BipedError, match="render takes what biped.report.read_folder"):
+        render(str(tmp_path))
+    with pytest.raises(BipedError, match="sub_reports must be True or False"):
+        write_report(tmp_path, sub_reports="no")

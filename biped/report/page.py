@@ -627,6 +627,9 @@ def _environment() -> jinja2.Environment:
 
 def render(run: read.RunFolder) -> str:
     """The report page of a read folder, as HTML text."""
+    if not isinstance(run, read.RunFolder):  # a path or None was an AttributeError
+        raise BipedError(f"render takes what biped.report.read_folder(folder) returns, got {type(run).__name__} {run!r:.40}; "
+                         "for a folder's page call write_report(folder)")
     env = _environment()
     script = env.loader.get_source(env, _SORT_SCRIPT)[0]
     digest = base64.b64encode(hashlib.sha256(script.encode()).digest()).decode("ascii")
@@ -664,6 +667,8 @@ def write_report(folder: str | Path, *, top: int = read.TOP_DEFAULT, sub_reports
       BipedError: if the folder does not exist, holds no run, a file in it is
         corrupt, or the page cannot be written.
     """
+    if not isinstance(sub_reports, bool):  # "no" was taken for True
+        raise BipedError(f"write_report's sub_reports must be True or False, got {type(sub_reports).__name__} {sub_reports!r:.40}")
     run = read.read_folder(folder, top=top)
     if sub_reports:
         for study in (run.sweep, run.compare):

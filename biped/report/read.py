@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from biped.errors import BipedError
-from biped.inputs import (MAX_CONFIG_BYTES, MAX_IMAGE_BYTES, MAX_RESULT_BYTES, MAX_TABLE_BYTES, confined, parse_json,
+from biped.inputs import (check_path, MAX_CONFIG_BYTES, MAX_IMAGE_BYTES, MAX_RESULT_BYTES, MAX_TABLE_BYTES, confined, parse_json,
                           parse_toml, read_bytes, read_text)  # fmt: skip
 
 # The file names the writers use (biped.experiments.*; tests/test_report.py checks they agree).
@@ -402,7 +402,7 @@ def read_folder(folder: str | Path, *, top: int = TOP_DEFAULT) -> RunFolder:
       BipedError: if the folder does not exist, holds none of those runs
         (a learn run's ``best.json`` without its journal included), or a file is corrupt.
     """
-    folder = Path(folder)
+    folder = check_path(folder, "the report's folder")
     if isinstance(top, bool) or not isinstance(top, int) or top < 1:
         raise BipedError(f"top must be an integer >= 1, got {top!r}")
     if not folder.is_dir():
