@@ -417,3 +417,52 @@ def test_a_learned_constant_whose_law_is_off_is_refused_before_the_run_folder(va
     from biped.experiments.learn import check_variables_act
 
     check_variables_act(learn, on_sim)  # with its law on, the same constant is learned
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(journal="x"), "journal must be a biped Journal"), (dict(journal={}), "journal must be a biped Journal"),
+    (dict(progress="x"), "progress must be a function"), (dict(objective=5), "objective must be a function"),
+    (dict(evaluate_ahead="no"), "evaluate_ahead must be True or False"),
+])
+def test_run_learning_refuses_arguments_of_the_wrong_kind_before_it_evaluates(kwargs, message):
+    # journal="x" was AttributeError: 'str' object has no attribute 'lookup', after the start (hostile api3, s14)
+    from biped.experiments.learn import run_learning
+
+    with pytest.raises(BipedError, match=message):
+        run_learning(LearnConfig(max_evals=1, executor="serial"), **kwargs)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(start="p0"), "start must be a biped Gains"), (dict(start={}), "start must be a biped Gains"),
+    (dict(render="no"), "render must be True or False"), (dict(resume=None), "resume must be True or False"),
+    (dict(on_start=5), "on_start must be a function"), (dict(out=None), "folder must be a path"),
+    (dict(out={}), "folder must be a path"),
+])
+def test_learn_in_folder_refuses_arguments_of_the_wrong_kind_before_the_folder(kwargs, message, tmp_path):
+    # start="p0" was AttributeError: 'str' object has no attribute 'to_vector'; render="no" was taken as True
+    from biped.experiments.learn import learn_in_folder
+
+    args = dict(out=tmp_path / "run", config=LearnConfig(max_evals=1, executor="serial")) | kwargs
+    with pytest.raises(BipedError, match=message):
+        learn_in_folder(**args)
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("value", [None, 0.5, "x", np.zeros(3), np.zeros((2, 13)), 10**400])
+def test_scaling_of_no_vector_of_its_size_is_one_line(value):
+    # None broadcast over every unit (to_scaled) or was an IndexError (to_gains_vector); 10**400 an OverflowError
+    from biped.experiments.learn import Scaling
+
+    scaling = Scaling.around(load_gains("p0"), 0.25)
+    with pytest.raises(BipedError, match="the scaling's x must be 13 numbers"):
+        scaling.to_scaled(value)
+    with pytest.raises(BipedError, match="the scaling's z must be 13 numbers"):
+        scaling.to_gains_vector(value)
+
+
+@pytest.mark.parametrize("names", [None, "kp1", [1] * 13, ["nope"] * 13])
+def test_scaling_around_of_names_that_are_not_the_variables_is_one_line(names):
+    from biped.experiments.learn import Scaling
+
+    with pytest.raises(BipedError, match="Scaling.around's names must be a sequence"):
+        Scaling.around(load_gains("p0"), 0.25, names)

@@ -64,6 +64,10 @@ class Scaling:
           names: the variables' names, for their floors (:data:`UNIT_FLOOR`).
         """
         scale = check_positive(scale, "the scaling's scale")  # a NaN scale made every unit NaN, silently
+        if isinstance(names, (str, bytes)) or not isinstance(names, (Sequence, np.ndarray)) or not all(
+                isinstance(n, str) and n in UNIT_FLOOR for n in names):
+            raise BipedError(f"Scaling.around's names must be a sequence of the learned variables' names (biped.NAMES, then "
+                             f"learnable controller constants), got {' '.join(repr(names).split())!s:.60}")
         try:
             x = start.to_vector() if isinstance(start, Gains) else np.asarray(start, dtype=float)
         except (TypeError, ValueError):
@@ -80,7 +84,7 @@ class Scaling:
 
     def to_scaled(self, x: np.ndarray) -> np.ndarray:
         """Raw variables (Table II units), shape (n,), to the optimiser's dimensionless ``z = x / unit``."""
-        return np.asarray(x, dtype=float) / self.unit
+        return self._vector(x, "x") / self.unit
 
     def to_gains_vector(self, z: np.ndarray) -> np.ndarray:
         """The optimiser's ``z``, shape (n,), back to raw variables ``x = z * unit`` (Table II units).
@@ -89,7 +93,7 @@ class Scaling:
           BipedError: for a ``z`` whose variables overflow the float range (an option's step of 1e308 units),
             which was a NumPy overflow warning, then "gain kp1 must be finite, got inf".
         """
-        z = np.asarray(z, dtype=float)
+        z = self._vector(z, "z")
         with np.errstate(over="ignore", invalid="ignore"):
             x = z * self.unit
         if not np.all(np.isfinite(x)):
@@ -98,6 +102,18 @@ class Scaling:
             raise BipedError(f"the optimiser stepped to {name} = {x[i]:g} ({z[i]:g} units of {self.unit[i]:g}), beyond the "
                              "float range; give [learn] options with smaller steps (min_step, initial_step, sigma0, spread)")
         return x
+
+    def _vector(self, value: Any, name: str) -> np.ndarray:
+        """``value`` as a float vector of the unit's shape, or a BipedError naming ``name`` (a scalar, a string or a
+        400-digit integer was a NumPy IndexError, ValueError or OverflowError, or a scalar broadcast over every unit)."""
+        try:
+            vector = np.asarray(value, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            vector = None
+        if vector is None or vector.shape != self.unit.shape:
+            raise BipedError(f"the scaling's {name} must be {self.unit.size} numbers (shape {self.unit.shape}), got "
+                             f"{type(value).__name__} {' '.join(repr(value).split())!s:.40}")
+        return vector
 
 
 @dataclasses.dataclass
@@ -121,6 +137,27 @@ class LearnResult:
 ProgressFn = loop.Callback
 """Called after every batch with the run so far (a :class:`~biped.optimize.result.Result`
 whose ``record`` is the best evaluation's); returning True stops the run."""
+
+
+def check_learning_arguments(*, config: Any, sim: Any, fitness_config: Any, start: Any, journal: Any = None,
+                             callables: Mapping[str, Any] = {}, flags: Mapping[str, Any] = {}) -> None:
+    """The arguments of :func:`run_learning` and :func:`learn_in_folder` of the right kinds, or one BipedError naming
+    the first that is not (a string ``journal`` or ``start`` was an AttributeError half-way into the run, a string
+    ``render`` or ``on_start`` was taken: a truthy flag, a callback that raised only when a start was searched)."""
+    for name, value, kind in (("config", config, LearnConfig), ("sim", sim, SimConfig), ("fitness_config", fitness_config, FitnessConfig),
+                              ("start", start, Gains)):  # fmt: skip
+        if (value is not None or name == "config") and not isinstance(value, kind):  # was an AttributeError
+            hint = " (a name or file: load_gains(...), or LearnConfig(start=...))" if name == "start" else ""
+            raise BipedError(f"the learning's {name} must be a biped {kind.__name__}{hint}, got {type(value).__name__} {value!r:.40}")
+    if journal is not None and not all(callable(getattr(journal, m, None)) for m in ("lookup", "add")):
+        raise BipedError(f"the learning's journal must be a biped Journal (a Store: lookup and add; or None: in memory), got {type(journal).__name__} "
+                         f"{journal!r:.40}")
+    for name, value in callables.items():
+        if value is not None and not callable(value):
+            raise BipedError(f"the learning's {name} must be a function or None, got {type(value).__name__} {value!r:.40}")
+    for name, value in flags.items():
+        if not isinstance(value, (bool, np.bool_)):
+            raise BipedError(f"the learning's {name} must be True or False, got {type(value).__name__} {value!r:.40}")
 
 
 def run_learning(
@@ -152,11 +189,8 @@ def run_learning(
     Returns:
       A :class:`LearnResult`.
     """
-    for name, value, kind in (("config", config, LearnConfig), ("sim", sim, SimConfig), ("fitness_config", fitness_config, FitnessConfig),
-                              ("start", start, Gains)):  # fmt: skip
-        if (value is not None or name == "config") and not isinstance(value, kind):  # was an AttributeError
-            hint = " (a name or file: load_gains(...), or LearnConfig(start=...))" if name == "start" else ""
-            raise BipedError(f"the learning's {name} must be a biped {kind.__name__}{hint}, got {type(value).__name__} {value!r:.40}")
+    check_learning_arguments(config=config, sim=sim, fitness_config=fitness_config, start=start, journal=journal,
+                             callables=dict(progress=progress, objective=objective), flags=dict(evaluate_ahead=evaluate_ahead))
     sim = sim or SimConfig()
     check_variables_act(config, sim)
     fitness_config = fitness_config or FitnessConfig()
@@ -321,9 +355,13 @@ def learn_in_folder(
         holds a different run's journal, or another process uses it; or a
         setting is bad (checked before anything is written).
     """
+    check_learning_arguments(config=config, sim=sim, fitness_config=fitness_config, start=start,
+                             callables=dict(progress=progress, on_start=on_start), flags=dict(resume=resume, render=render))
     sim = sim or SimConfig()
     fitness_config = fitness_config or FitnessConfig()
-    folder = RunFolder(out)
+    from biped.inputs import check_path
+
+    folder = RunFolder(check_path(out, "the learning's folder"))
     # Everything is checked before anything is written: the folder, the start, the optimiser's options.
     folder.check_start(resume=resume)
     if start is None and config.start != "auto":
