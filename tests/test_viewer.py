@@ -554,3 +554,25 @@ def test_screenshot_without_chromium_is_one_line_exit_2(tmp_path):
                           text=True, env=env, timeout=300)  # fmt: skip
     assert_one_line_error(proc, "no Chromium on PATH")
     assert "apt-get install chromium" in proc.stderr and not (tmp_path / "v.png").exists() and proc.stdout == ""
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(sim="x"), "the viewer's sim must be a SimConfig"), (dict(sim={}), "the viewer's sim must be a SimConfig"),
+    (dict(at=True), "--at must be a time in seconds"), (dict(host=None), "host must be an interface address"),
+])
+def test_view_refuses_arguments_of_the_wrong_kind_before_it_serves(kwargs, message):
+    # sim="x" was AttributeError: 'str' object has no attribute 'robot' and {} was SimConfig(); at=True was 1 s;
+    # host=None "argument of type 'NoneType' is not iterable" (hostile api3, s14)
+    with pytest.raises(BipedError, match=message):
+        view(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(sim="x"), "the viewer's sim must be a SimConfig"), (dict(size=None), "the screenshot size must be"),
+    (dict(size=5), "the screenshot size must be"), (dict(size=(100, 100, 100)), "the screenshot size must be"),
+])
+def test_screenshot_refuses_arguments_of_the_wrong_kind_before_a_browser(kwargs, message, tmp_path):
+    from biped.viewer import screenshot
+
+    with pytest.raises(BipedError, match=message):
+        screenshot(tmp_path / "x.png", **kwargs)

@@ -20,7 +20,7 @@ from biped.errors import BipedError
 from biped.outputs import write_bytes
 from biped.sim.config import SimConfig
 from biped.viewer.browser import find_chromium, open_page
-from biped.viewer.server import DEFAULT_HOST, view
+from biped.viewer.server import DEFAULT_HOST, check_sim, view
 
 SIZE = (1200, 800)  # px, the browser window
 SHOW_TIMEOUT = 600.0  # s for the page to connect and draw (software WebGL on a busy 2-core machine takes minutes)
@@ -86,7 +86,11 @@ def screenshot(
         raise BipedError(f"--screenshot {png} lies inside the file {file}, not a folder; give a path in a folder")
     if not png.parent.is_dir():
         raise BipedError(f"--screenshot {png}: the folder {png.parent} does not exist; create it first")
-    width, height = size
+    check_sim(sim)  # before a browser is looked for
+    try:
+        width, height = size
+    except (TypeError, ValueError):  # None, 5, (1, 2, 3) were Python's own errors
+        raise BipedError(f"the screenshot size must be (width, height) in whole pixels, got {size!r:.40}") from None
     if not (isinstance(width, int) and isinstance(height, int) and 100 <= width <= 8000 and 100 <= height <= 8000):
         raise BipedError(f"the screenshot size must be whole pixels from 100 to 8000, got {size!r}")
     executable = find_chromium()

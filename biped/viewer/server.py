@@ -37,7 +37,7 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import Callable, Iterator, TextIO
+from typing import Any, Callable, Iterator, TextIO
 
 import mujoco
 from mujoco.studio import app as studio_app
@@ -206,6 +206,9 @@ def check_listen(host: str, port: int) -> None:
     """
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
         raise BipedError(f"port must be an integer from 0 to 65535, got {port!r}")
+    if not isinstance(host, str):  # None was "argument of type 'NoneType' is not iterable"
+        raise BipedError(f"host must be an interface address or a host name (a text such as '127.0.0.1'), got "
+                         f"{type(host).__name__} {host!r:.40}")
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     try:
         socket.getaddrinfo(host, port, family, socket.SOCK_STREAM)
@@ -231,6 +234,17 @@ def url(host: str, port: int) -> str:
     """The address to open in a browser."""
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
     return f"http://[{shown}]:{port}/" if ":" in shown else f"http://{shown}:{port}/"
+
+
+def check_sim(sim: Any) -> SimConfig:
+    """The viewer's ``sim``, or ``SimConfig()`` for None; a BipedError for anything else ('x' was an AttributeError
+    once the walk was built, ``{}`` was taken as not given)."""
+    if sim is None:
+        return SimConfig()
+    if not isinstance(sim, SimConfig):
+        raise BipedError(f"the viewer's sim must be a SimConfig (SimConfig.for_gains(gains)) or None, "
+                         f"got {type(sim).__name__} {sim!r:.40}")
+    return sim
 
 
 def view(
@@ -277,9 +291,9 @@ def view(
       BipedError: for unknown gains, a missing or corrupt trajectory file, a
         port in use, a host that is not this machine's, or an ``at`` outside the walk.
     """
-    sim = sim or SimConfig()
+    sim = check_sim(sim)
     check_listen(host, port)
-    if at is not None and not (isinstance(at, (int, float)) and math.isfinite(at) and at >= 0):
+    if at is not None and not (isinstance(at, (int, float)) and not isinstance(at, bool) and math.isfinite(at) and at >= 0):
         raise BipedError(f"--at must be a time in seconds, 0 or more, got {at!r}")
     if replay is None:
         episode = LiveEpisode.from_config(load_gains(gains), sim)
