@@ -118,3 +118,10 @@ def test_a_gain_set_given_is_the_gain_set_taken():
     robust = load_gains("robust")
     taken = load_gain_set(robust)
     assert taken.gains is robust and taken.settings == robust.settings and taken.source == "gains"
+
+
+@pytest.mark.parametrize("vector", ["x", {}, 10**400, None])
+def test_from_vector_of_no_vector_of_numbers_is_one_line_naming_the_13_gains(vector):
+    # a string or a dict was NumPy's ValueError/TypeError, 10**400 Python's OverflowError (hostile api3, s14)
+    with pytest.raises(BipedError, match="a gains vector needs 13 (finite numbers|values)"):
+        Gains.from_vector(vector)

@@ -418,3 +418,11 @@ def test_a_start_bracket_tied_on_one_side_is_a_bracket_either_side():
         first = line_searches(powell.minimize(fun, [0.0]))[0]
         assert [b.stage for b in first.brackets[:2]] == ["start", "contract"]
         assert first.message.startswith("bracket below tol") and first.f_min == 0.0
+
+
+def test_a_start_point_of_an_integer_beyond_the_float_range_is_one_line():
+    # np.array(10**400, dtype=float) raised OverflowError (hostile api3, s14: make_optimizer and minimize's x0)
+    with pytest.raises(BipedError, match="x0 must be a 1-D array of numbers"):
+        powell.check_start_point(10**400)
+    with pytest.raises(BipedError, match="x0 must be a 1-D array of numbers"):
+        powell.check_start_point([1.0, 10**400])

@@ -201,3 +201,20 @@ def test_the_objective_scores_a_vector_as_a_fitness_like_biped_fitness():
     scored = objective.score(gains.to_vector())
     assert isinstance(scored, biped.Fitness)
     assert scored.F_t == pytest.approx(biped.fitness(biped.simulate(gains)).F_t, rel=1e-12)
+
+
+def test_a_start_state_of_an_integer_beyond_the_float_range_and_apply_of_no_model_are_one_line():
+    # qpos=10**400 was Python's OverflowError; apply(None, None) MuJoCo's many-line TypeError, apply(model, "x") an
+    # AttributeError (hostile api3, s14)
+    import mujoco
+
+    from biped.sim.state import check_start
+
+    state = _state()
+    model = _model()
+    with pytest.raises(BipedError, match="qpos must be a vector of numbers"):
+        check_start(state.replace(qpos=10**400), model)
+    for args, name in (((None, None), "model"), ((model, "x"), "data"), (("x", mujoco.MjData(model)), "model")):
+        with pytest.raises(BipedError, match=f"SimState.apply's {name} must be a mujoco") as err:
+            state.apply(*args)
+        assert "\n" not in str(err.value)

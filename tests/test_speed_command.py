@@ -435,3 +435,15 @@ def test_a_p_law_past_its_limit_is_clipped_and_keeps_no_integral():
     m, moved = _tracked(100.0, 0.0, 2.0, TRACK_AFTER_STEPS + 2)  # 100 x 0.1 = 10, past the limit 2
     assert moved[-2:] == [True, True] and m.tracking == 2.0
     assert m.integral == pytest.approx(0.2)  # the errors summed (0.1 per step), unused by a P law
+
+
+@pytest.mark.parametrize("value", [10**400, -(10**400)])
+def test_a_speed_of_an_integer_beyond_the_float_range_is_one_line(value):
+    # math.isfinite(10**400) raised Python's OverflowError (research/hostile api3, s14)
+    from biped.control.command import check_speed
+    from biped.errors import BipedError
+
+    with pytest.raises(BipedError, match="speed must be a finite number"):
+        check_speed(value)
+    with pytest.raises(BipedError, match="speed must be a finite number"):
+        ControllerConfig(speed=value)

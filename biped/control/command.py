@@ -46,8 +46,12 @@ def _number(text: str, what: str, token: str) -> float:
 
 def check_speed(value: Any, name: str = "speed") -> float:
     """A commanded speed checked: a finite number with 0 < value <= :data:`MAX_SPEED` m/s."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise BipedError(f"{name} must be a finite number of m/s, got {value!r}")
+    try:
+        finite = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+    except OverflowError:  # an integer beyond the float range (was Python's OverflowError)
+        finite = False
+    if not finite:
+        raise BipedError(f"{name} must be a finite number of m/s, got {value!r:.40}")
     if not 0.0 < value <= MAX_SPEED:
         raise BipedError(f"{name} must be above 0 and at most {MAX_SPEED:g} m/s, got {value:g}")
     return float(value)

@@ -66,7 +66,11 @@ class Gains:
         Raises:
           BipedError: if ``vector`` does not hold 13 finite numbers.
         """
-        values = np.asarray(vector, dtype=float).reshape(-1)
+        try:
+            values = np.asarray(vector, dtype=float).reshape(-1)
+        except (TypeError, ValueError, OverflowError):  # a string, a dict, a 400-digit integer (was Python's own error)
+            raise BipedError(f"a gains vector needs {len(NAMES)} finite numbers in the order {' '.join(NAMES)}, "
+                             f"got {type(vector).__name__} {vector!r:.40}") from None
         if values.shape != (len(NAMES),):
             raise BipedError(f"a gains vector needs {len(NAMES)} values in the order {' '.join(NAMES)}, got {values.size}")
         return cls(*(float(v) for v in values))

@@ -646,7 +646,7 @@ def check_start_point(x0: Sequence[float] | np.ndarray) -> np.ndarray:
     """``x0`` as a float array of shape (n,), or BipedError naming what is wrong."""
     try:
         x = np.array(x0, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond the float range
         raise BipedError(f"x0 must be a 1-D array of numbers, got {x0!r}") from None
     if x.ndim != 1 or x.size == 0:
         raise BipedError(f"x0 must be a non-empty 1-D array, got shape {x.shape}; pass a flat vector")

@@ -78,6 +78,10 @@ class SimState:
         Raises:
           BipedError: if the state does not fit ``model`` or is not finite (:func:`check_start`).
         """
+        for name, value, kind in (("model", model, mujoco.MjModel), ("data", data, mujoco.MjData)):
+            if not isinstance(value, kind):  # was an AttributeError, or MuJoCo's many-line TypeError
+                raise BipedError(f"SimState.apply's {name} must be a mujoco.{kind.__name__}, got {type(value).__name__} "
+                                 f"{value!r:.40}")
         check_start(self, model)
         data.time = self.time
         data.qpos[:] = self.qpos
@@ -96,7 +100,7 @@ def _array(state: SimState, name: str, size: int | None) -> np.ndarray:
     """The field ``name`` as a finite float vector (of ``size`` entries, if given), or a BipedError."""
     try:
         value = np.asarray(getattr(state, name), dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond the float range
         raise BipedError(f"the start state's {name} must be a vector of numbers, got {getattr(state, name)!r:.60}; "
                          "restart from a trajectory's final_state or exchange_states") from None  # fmt: skip
     if value.ndim != 1 or (size is not None and value.size != size):
