@@ -71,6 +71,18 @@ def check_finite_number(value: Any, name: str) -> float:
     return value
 
 
+def check_texts(settings: Any, table: str) -> None:
+    """Refuses an array in a field of the dataclass ``settings`` whose default is a text (a mode such as
+    ``"off"``): ``mode not in ("off", ...)`` of an array was NumPy's "truth value of an array is ambiguous"."""
+    import dataclasses
+
+    for field in dataclasses.fields(settings):
+        value = getattr(settings, field.name)
+        if isinstance(field.default, str) and hasattr(value, "shape") and getattr(value, "ndim", 0):
+            raise BipedError(f"{table}.{field.name} must be a text such as {field.default!r}, got an array of shape "
+                             f"{tuple(value.shape)}")
+
+
 def dataclass_from_mapping(cls, mapping, *, what: str, source: str):
     """Builds the dataclass ``cls`` from a mapping of its field names (a TOML table, say).
 

@@ -72,3 +72,12 @@ def test_to_dict_leaves_out_the_laws_that_are_off_and_the_foot_fields_at_their_d
     assert on["retraction"] == "release" and "retraction_rate" in on and on["swing_foot_pitch"] == -0.1
     assert "start_phase_ref" not in on and "push_off_end" not in on
     assert ControllerConfig.from_mapping(on) == ControllerConfig(retraction="release", swing_foot_pitch=-0.1)
+
+
+@pytest.mark.parametrize("key", ["support_ankle_bound", "loading_brake", "swing_timing", "torso_integral", "retraction"])
+def test_an_array_for_a_mode_is_one_line_naming_the_key(key):
+    # "truth value of an array ... is ambiguous" for every mode text (hostile api3, s14)
+    import numpy as np
+
+    with pytest.raises(BipedError, match=f"controller.{key} must be a text such as"):
+        ControllerConfig(**{key: np.zeros((2, 3))})

@@ -284,3 +284,20 @@ def test_map_outside_with_block_is_refused():
         ev.map([1])
     with pytest.raises(RuntimeError, match="already used"):
         ev.__enter__()
+
+
+def test_evaluator_arguments_of_an_array_are_one_line():
+    # workers=np.zeros((2, 3)) was NumPy's "only integer scalar arrays ..."; kind=array "truth value ... ambiguous";
+    # fn=array a message of two lines (its repr) (hostile api3, s14)
+    import numpy as np
+
+    from biped.evaluate import SerialEvaluator, make_evaluator
+
+    with pytest.raises(BipedError, match="workers for the serial evaluator must be a whole number"):
+        SerialEvaluator(abs, workers=np.zeros((2, 3)))
+    with pytest.raises(BipedError, match="unknown evaluator"):
+        make_evaluator(np.zeros((2, 3)), abs)
+    with pytest.raises(TypeError, match="fn must be callable") as caught:
+        SerialEvaluator(np.zeros((2, 3)))
+    assert "\n" not in str(caught.value)
+    assert SerialEvaluator(abs, workers=np.int64(1)).workers == 1  # a NumPy integer is still a count

@@ -96,3 +96,11 @@ def test_learn_config_drops_the_callers_keys_and_takes_the_flags_given():
     config = ExperimentConfig(learn={"max_evals": 5, "seed": 2, "optimizer": "cma"})
     learn = config.learn_config(source="x", drop=("seed",), optimizer="random", scale=None)
     assert (learn.max_evals, learn.seed, learn.optimizer, learn.scale) == (5, 0, "random", 0.25)
+
+
+def test_an_array_for_the_executor_is_one_line():
+    # "truth value of an array ... is ambiguous" (hostile api3, s14)
+    import numpy as np
+
+    with pytest.raises(BipedError, match="learn.executor must be a text such as 'process'"):
+        LearnConfig(executor=np.zeros((2, 3)))

@@ -167,3 +167,11 @@ def test_with_the_bisecting_hip_the_initial_torso_is_on_the_thighs_bisector_and_
     assert none[0].torso_pitch() == pytest.approx(0.4) and none[2][2] == 0.0  # without it, the pitch asked for, still
     np.testing.assert_allclose(ankle, none[3], atol=1e-12)  # the support ankle where it was
     np.testing.assert_array_equal(qvel[:2], none[2][:2])  # the hip moving as it was
+
+
+def test_an_array_for_the_support_side_is_one_line():
+    # "truth value of an array ... is ambiguous" (hostile api3, s14)
+    import numpy as np
+
+    with pytest.raises(BipedError, match="initial.support must be a text such as 'right'"):
+        InitialCondition(support=np.zeros((2, 3)))

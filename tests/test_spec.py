@@ -144,3 +144,14 @@ def test_the_reporting_ranges_by_default():
     """The ranges a walk's summary checks its joints against (not stops): hip -1.0 to 1.5 rad, ankle +-0.7 rad."""
     s = RobotSpec()
     assert (s.hip_range, s.ankle_range) == ((-1.0, 1.5), (-0.7, 0.7))
+
+
+def test_from_mapping_of_no_table_and_an_array_for_a_choice_are_one_line():
+    # None was "'NoneType' object is not iterable" (the other tables said what), an array NumPy's "truth value of an
+    # array ... is ambiguous" (hostile api3, s14)
+    import numpy as np
+
+    with pytest.raises(BipedError, match="the robot parameters in robot must be a table"):
+        RobotSpec.from_mapping(None)
+    with pytest.raises(BipedError, match="robot.hip_mechanism must be a text"):
+        RobotSpec(hip_mechanism=np.zeros((2, 3)))

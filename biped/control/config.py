@@ -15,7 +15,7 @@ import numbers
 from typing import Any, Mapping
 
 from biped.control.command import DEFAULT_RATE
-from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.errors import BipedError, check_finite_number, check_texts, dataclass_from_mapping
 from biped.settings import setting
 from biped.control.step_feedback import StepFeedbackConfig
 
@@ -473,6 +473,7 @@ class ControllerConfig:
     )
 
     def __post_init__(self):
+        check_texts(self, "controller")  # an array for a mode text
         if self.torso_integral not in ("step", "walk"):
             raise BipedError(f"controller.torso_integral must be 'step' or 'walk', got {self.torso_integral!r}")
         if self.support_ankle_bound not in ("load", "constant"):

@@ -53,7 +53,7 @@ class Evaluator(abc.ABC):
     def __init__(self, fn: Callable[[Any], Any]):
         if not callable(fn):
             raise TypeError(
-                f"fn must be callable as fn(item) -> result, got {fn!r} "
+                f"fn must be callable as fn(item) -> result, got {' '.join(repr(fn).split())!s:.60} "
                 f"({type(fn).__name__})"
             )
         self._fn = fn
@@ -176,10 +176,11 @@ def check_workers(workers: Any, *, kind: str) -> int | None:
     if workers is None:
         return None
     # True is an int to Python but not a count to a user; 2.5 and "2" are out.
-    if isinstance(workers, bool) or not hasattr(type(workers), "__index__"):
+    # An array has __index__ too, but only one of size 1 converts (a (2, 3) array was NumPy's TypeError).
+    if isinstance(workers, bool) or not hasattr(type(workers), "__index__") or getattr(workers, "ndim", 0):
         raise BipedError(
             f"workers for the {kind} evaluator must be a whole number, got "
-            f"{workers!r}; give e.g. 4, or leave it unset to use every core"
+            f"{' '.join(repr(workers).split())!s:.40}; give e.g. 4, or leave it unset to use every core"
         )
     workers = operator.index(workers)  # a numpy integer becomes an int
     if workers < 1:

@@ -53,7 +53,7 @@ def make_evaluator(
       BipedError: for an unknown ``kind``, ``workers`` below 1, options the
         kind does not take, or kind "ray" without Ray installed.
     """
-    if kind not in EVALUATOR_KINDS:
+    if not isinstance(kind, str) or kind not in EVALUATOR_KINDS:  # an array was NumPy's "truth value ... ambiguous"
         raise BipedError(
             f"unknown evaluator {kind!r}; choose one of {', '.join(EVALUATOR_KINDS)}"
         )

@@ -29,7 +29,7 @@ from typing import Any, Mapping
 from biped.control.config import LEARNABLE
 from biped.control.gains import NAMES, PAPER_ORDER
 from biped.criteria import PAPER_WEIGHTS, FitnessConfig, check_weights
-from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.errors import BipedError, check_finite_number, check_texts, dataclass_from_mapping
 from biped.settings import setting
 from biped.evaluate.base import check_local_workers
 from biped.evaluate.registry import EVALUATOR_KINDS
@@ -163,6 +163,7 @@ class LearnConfig:
     address: str | None = setting(None, unit="", doc="A Ray cluster's address (with executor = \"ray\"); unset: a local instance.")
 
     def __post_init__(self):
+        check_texts(self, "learn")  # an array for a mode text
         object.__setattr__(self, "weights", check_weights(self.weights))
         if not isinstance(self.optimizer, str) or self.optimizer not in methods.METHODS:  # a table: not 'unhashable'
             raise BipedError(f"unknown optimizer {self.optimizer!r}; choose one of {', '.join(methods.METHODS)}")

@@ -24,7 +24,7 @@ import dataclasses
 import json
 from typing import Any, Mapping
 
-from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.errors import BipedError, check_finite_number, check_texts, dataclass_from_mapping
 from biped.settings import UNIT, setting
 
 GRAVITY = 9.81  # m/s^2
@@ -159,6 +159,7 @@ class RobotSpec:
     gravity: float = setting(GRAVITY, unit="m/s^2", doc="Gravitational acceleration.")
 
     def __post_init__(self):
+        check_texts(self, "robot")  # an array for a mode text
         for name, choices in _CHOICES.items():
             if getattr(self, name) not in choices:
                 raise BipedError(f"RobotSpec.{name} must be one of {', '.join(map(repr, choices))}, "
@@ -288,6 +289,8 @@ class RobotSpec:
         Raises:
           BipedError: on an unknown key or a bad value.
         """
+        if not isinstance(mapping, Mapping):  # None was "'NoneType' object is not iterable", as the other tables say
+            raise BipedError(f"the robot parameters in {source} must be a table of key = value lines")
         mapping = dict(mapping)
         inertia = mapping.pop("inertia", "table")
         if inertia not in ("table", "geometric"):

@@ -15,7 +15,7 @@ import dataclasses
 import math
 from typing import Any, Mapping
 
-from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.errors import BipedError, check_finite_number, check_texts, dataclass_from_mapping
 from biped.robot.physics import Physics
 from biped.robot.spec import RobotSpec
 from biped.settings import setting
@@ -46,6 +46,7 @@ class InitialCondition:
     swing_knee: float = setting(0.4, unit="rad", doc="Swing knee flexion, from 0 (the kneecap) to pi.")
 
     def __post_init__(self):
+        check_texts(self, "initial")  # an array for a mode text
         if self.support not in ("right", "left"):
             raise BipedError(f"initial.support must be 'right' or 'left', got {self.support!r}")
         for field in dataclasses.fields(self):
