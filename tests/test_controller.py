@@ -234,3 +234,17 @@ def test_a_controller_of_the_wrong_types_is_one_line(kwargs, fragment):
         Controller(gains, **kwargs)
     assert str(err.value).startswith(fragment)
     assert Controller(GAINS, config=None, spec=None).config == CFG  # None: the defaults
+
+
+@pytest.mark.parametrize("method, value, message", [
+    ("reset", "x", "Controller.reset takes a biped FsmState"), ("reset", {}, "Controller.reset takes a biped FsmState"),
+    ("restore", None, "Controller.restore takes what Controller.snapshot"),
+    ("step", None, "Controller.step takes a biped Measurement"), ("step", "x", "Controller.step takes a biped Measurement"),
+])
+def test_the_controllers_methods_refuse_arguments_of_the_wrong_kind(method, value, message):
+    # AttributeErrors ('str' object has no attribute 'support'), and {} was taken as the default state (hostile api3)
+    from biped.errors import BipedError
+
+    controller = Controller(load_gains("p0"))
+    with pytest.raises(BipedError, match=message):
+        getattr(controller, method)(value)

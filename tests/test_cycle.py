@@ -119,3 +119,23 @@ def test_cycle_energy_is_eq9_and_may_end_on_the_last_tick():
     window = float(np.abs(traj.torque[i0:i1] * np.diff(traj.qpos[i0 : i1 + 1, columns], axis=0)).sum())
     assert lc._energy(traj, 0.5, 1.0) == pytest.approx(window, rel=1e-12) and 0 < window < by_hand
     assert lc._energy(traj, 0.5, 0.5) == 0.0
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(fd_points="x"), "fd_points must be an integer"), (dict(fd_points=True), "fd_points must be an integer"),
+    (dict(seed=None), "seed must be an integer"), (dict(seed=-1), "seed must be an integer"),
+    (dict(local="no"), "local must be True or False"), (dict(local=None), "local must be True or False"),
+])
+def test_analyze_refuses_its_finite_difference_arguments_before_the_walk(kwargs, message):
+    # read only once a walk converged: fd_points="x" and local="no" were taken for a walk that did not (hostile api3)
+    with pytest.raises(BipedError, match=message):
+        lc.analyze("walker", duration=1.0, **kwargs)
+
+
+@pytest.mark.parametrize("per_step", [np.float64(0.5), None, "abc", {}])
+def test_cycle_mean_of_no_per_step_list_is_one_line(per_step):
+    # a NumPy scalar was an IndexError (hostile api3, s14)
+    analysis = lc.CycleAnalysis(converged=False, converged_step=None, reason="", summary={}, tolerance=1.0,
+                                step_lengths_m=[], step_periods_s=[])
+    with pytest.raises(BipedError, match="cycle_mean takes a per-step list"):
+        analysis.cycle_mean(per_step)

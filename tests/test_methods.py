@@ -313,3 +313,21 @@ def test_a_registered_method_is_known_to_minimize_and_a_name_is_registered_once(
     with pytest.raises(BipedError, match="a default for every field"):
         register(dataclasses.replace(spec, params=NoDefault))
     assert "random-wide" not in METHODS
+
+
+@pytest.mark.parametrize("kwargs, name", [(dict(fun=None), "fun"), (dict(fun="x"), "fun"), (dict(fmap={}), "fmap"),
+                                          (dict(fmap=0), "fmap"), (dict(callback="x"), "callback")])
+def test_minimize_of_a_function_that_is_not_one_is_refused_before_the_run(kwargs, name):
+    # fun=None was "'NoneType' object is not callable" mid-run; fmap={} was taken as no fmap (hostile api3, s14)
+    args = dict(fun=lambda x: float(np.sum(x**2)), x0=np.zeros(2), method="powell", max_evals=5) | kwargs
+    with pytest.raises(BipedError, match=f"minimize's {name} must be a function"):
+        minimize(**args)
+
+
+@pytest.mark.parametrize("method", ["powell", None, {}])
+def test_register_of_no_method_is_one_line(method):
+    # register("powell") was AttributeError: 'str' object has no attribute 'name' (hostile api3, s14)
+    from biped.optimize import register
+
+    with pytest.raises(BipedError, match="register takes a biped.optimize.Method"):
+        register(method)

@@ -296,3 +296,11 @@ def test_the_report_shows_the_hazard_fit_only_when_there_is_one_and_a_fall_to_fi
     assert "    hazard 0.05 per step" in report("hazard 0.05 per step", 3)
     assert "    hazard 0.05 per step" not in report("hazard 0.05 per step", 0)
     assert "    None" not in report(None, 3)
+
+
+@pytest.mark.parametrize("kind", ["x", None, "slopes"])
+def test_survived_of_a_kind_no_axis_has_is_one_line_naming_the_axes(kind):
+    # was a KeyError (hostile api3, s14)
+    result = rb.RobustnessResult(nominal={}, cases=[], push_times={}, pushes={}, ranges={}, grid={}, duration=1.0)
+    with pytest.raises(BipedError, match="survived's kind must be a perturbation axis, one of timed_push, slope"):
+        result.survived(kind)

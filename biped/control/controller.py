@@ -173,6 +173,8 @@ class Controller:
 
     def reset(self, state: FsmState | None = None) -> None:
         """Starts a new episode in ``state`` (default: right foot supporting, balanced)."""
+        if state is not None and not isinstance(state, FsmState):  # 'x' was an AttributeError, {} and 0 the default
+            raise BipedError(f"Controller.reset takes a biped FsmState or None, got {type(state).__name__} {state!r:.40}")
         state = state or FsmState()
         # The support foot starts carrying the robot's weight, the swing foot nothing.
         weight = self.spec.total_mass * self.spec.gravity
@@ -185,10 +187,16 @@ class Controller:
 
     def restore(self, snapshot: ControllerSnapshot) -> None:
         """Puts the controller back in a state taken by :meth:`snapshot`."""
+        if not isinstance(snapshot, ControllerSnapshot):  # was an AttributeError
+            raise BipedError(f"Controller.restore takes what Controller.snapshot() returned, got {type(snapshot).__name__} "
+                             f"{snapshot!r:.40}")
         self.memory = snapshot.to_array()
 
     def step(self, m: Measurement) -> tuple[float, float, float, float]:
         """Advances the controller by one period and returns the motor torques (N m)."""
+        if not isinstance(m, Measurement):  # was an AttributeError
+            raise BipedError(f"Controller.step takes a biped Measurement (biped.robot.physics.measure), got "
+                             f"{type(m).__name__} {m!r:.40}")
         return T.control_tick(measurement_vector(m), self.memory, self.params)
 
     # --- named views of the memory ---------------------------------------------------

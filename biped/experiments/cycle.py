@@ -27,7 +27,7 @@ from biped.analysis.floquet import (FloquetResult, convergence, floquet, multipl
 from biped.analysis.step_control import input_jacobian
 from biped.control.gains import Gains, load_gains
 from biped.control.modulation import OffsetModulator
-from biped.errors import BipedError, check_finite_number
+from biped.errors import BipedError, check_count, check_finite_number
 from biped.sim import gait
 from biped.sim.config import SimConfig
 from biped.sim.section import (COORDINATES, N_MECHANICAL, SCALE, SECTION_NAMES, SECTION_SCALE, StepMap, schedule,
@@ -121,6 +121,9 @@ class CycleAnalysis:
 
     def cycle_mean(self, per_step: Sequence[float]) -> float | None:
         """The mean of a per-step list over the tail (over every step without a tail)."""
+        if isinstance(per_step, (str, bytes, dict)) or np.ndim(per_step) != 1:  # a scalar was an IndexError
+            raise BipedError(f"cycle_mean takes a per-step list of numbers (step_lengths_m, step_periods_s), "
+                             f"got {type(per_step).__name__} {per_step!r:.40}")
         values = per_step[self.tail_start :] if self.tail_start is not None else per_step
         return float(np.mean(values)) if len(values) else None
 
@@ -220,6 +223,11 @@ def analyze(
     fd_step = check_finite_number(fd_step, "fd_step")
     if fd_step <= 0:
         raise BipedError(f"fd_step must be > 0, got {fd_step}")
+    # checked before the walk, not where they are used: a walk that does not converge never read them ('x' was taken)
+    fd_points = check_count(fd_points, "fd_points")
+    seed = check_count(seed, "analyze's seed", minimum=0)
+    if not isinstance(local, (bool, np.bool_)):
+        raise BipedError(f"analyze's local must be True or False, got {type(local).__name__} {local!r:.40}")
     if sim is not None and not isinstance(sim, SimConfig):  # 'x' was an AttributeError, {} taken as not given
         raise BipedError(f"analyze's sim must be a SimConfig (SimConfig.for_gains(gains)) or None, got {type(sim).__name__} {sim!r:.40}")
     sim = sim or SimConfig.for_gains(gains)  # the gain set's robot, controller and start, as on the command line

@@ -213,6 +213,8 @@ class RobustnessResult:
     def survived(self, kind: str) -> tuple[list[float], list[bool]]:
         """The grid values of ``kind`` and whether each survived (pushes: any phase, first; floor
         steps and rough ground: once per value, survived if it survived at every phase or seed)."""
+        if not isinstance(kind, str) or kind not in AXES:  # was a KeyError
+            raise BipedError(f"survived's kind must be a perturbation axis, one of {', '.join(AXES)}; got {kind!r:.40}")
         pairs = [(c.value, r["survived"]) for c, r in self.cases if c.kind == kind]
         if AXES[kind].kind in ("phase_step", "seeded"):
             every: dict[float, bool] = {}

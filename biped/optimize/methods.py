@@ -98,6 +98,9 @@ def register(method: Method) -> Method:
       BipedError: if a method of that name is registered already, or
         ``method.params`` is not a dataclass whose every field has a default.
     """
+    if not isinstance(method, Method):  # a name or None was an AttributeError
+        raise BipedError(f"register takes a biped.optimize.Method (name, summary, params, make, deterministic), "
+                         f"got {type(method).__name__} {method!r:.40}")
     if method.name in METHODS:
         raise BipedError(f"an optimizer named {method.name!r} is registered already; choose another name")
     if not dataclasses.is_dataclass(method.params) or any(
@@ -203,6 +206,10 @@ def minimize(
       BipedError: for an unknown method or option, ``max_evals < 1``, a
         non-finite ``x0``, a bad seed, or a bad option value.
     """
+    for name, value in (("fun", fun), ("fmap", fmap), ("callback", callback)):
+        if not callable(value) and not (value is None and name != "fun"):  # were TypeErrors mid-run, {} as "no fmap"
+            raise BipedError(f"minimize's {name} must be a function{'' if name == 'fun' else ' or None'}, got "
+                             f"{type(value).__name__} {' '.join(repr(value).split())!s:.40}")
     optimizer = make_optimizer(method, x0, max_evals=max_evals, seed=seed, options=options)
     return loop.run(optimizer, fmap or loop.serial(fun), max_evals=max_evals, callback=callback)
 
