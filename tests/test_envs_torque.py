@@ -216,6 +216,9 @@ def test_a_diverging_state_ends_the_episode_with_the_last_sound_observation():
         (dict(reset_noise_scale=-1.0), "reset_noise_scale"),
         (dict(render_mode="human"), "render_mode"),
         (dict(render_mode="rgb_array", width=4000), "960 x 540"),
+        (dict(render_mode="rgb_array", width=0), r"the rendered image's width must be a whole number of pixels in "
+         r"1\.\.960 \(at most 960 x 540\), got 0"),
+        (dict(render_mode="rgb_array", height=0), r"height must be a whole number of pixels in 1\.\.540"),
         (dict(sim=SimConfig(episode=EpisodeConfig(slope_deg=45.0))), "slope"),
         # past what a step counter, NumPy's uniform draw or a float reward holds (each an OverflowError or an
         # infinite reward before: research/hostile/probe.py, s13)
@@ -281,6 +284,8 @@ _RENDER_SCRIPT = textwrap.dedent(
     for _ in range(50):
         env.step(np.zeros(4))
     later = env.render()
+    camera = env.unwrapped._camera  # from the side (azimuth 90), 2.2 m from the torso, 10 degrees from above
+    assert (camera.distance, camera.azimuth, camera.elevation) == (2.2, 90.0, -10.0), camera
     env.close()
     assert first.shape == (180, 320, 3) and first.dtype == np.uint8, first.shape
     assert first.std() > 5 and not np.array_equal(first, later)
