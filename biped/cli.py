@@ -787,6 +787,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise BipedError(f"compare runs every optimizer with its default options; remove options from [learn] in {args.config}")
     config_max_evals = experiment.learn.get("max_evals", DEFAULT_MAX_EVALS)
     max_evals = args.max_evals if args.max_evals is not None else config_max_evals
+    from biped.experiments.config import check_budget
+
+    check_budget(max_evals, "--max-evals" if args.max_evals is not None else f"[learn] max_evals of {args.config}")
     flags = dict(start=args.start, weights=args.weights, executor=args.executor, workers=args.workers,
                  address=args.address)  # fmt: skip
     drop = ("optimizer", "seed", "options", "max_evals")  # the comparison sets these per run

@@ -243,3 +243,16 @@ def test_a_learned_constant_whose_law_is_off_is_refused_before_the_comparisons_f
         run_compare(tmp_path / "api", ["powell"], seeds=1, max_evals=1,
                     base_config=LearnConfig(executor="serial", variables=("loading_brake_gain",)))
     assert not (tmp_path / "api").exists()
+
+
+def test_compare_of_a_budget_past_a_million_is_one_line_before_its_folder(capfd, tmp_path):
+    # ValueError: Maximum allowed size exceeded from the curves' plot, after the runs (hostile rare, s14)
+    from _cli import run_main
+
+    proc = run_main(capfd, "compare", "--optimizers", "powell", "--seeds", "1", "--max-evals", "99999999999999999999",
+                    "--executor", "serial", "--quiet", "--out", tmp_path / "cmp")
+    assert proc.returncode == 2 and "--max-evals must be at most 1,000,000 evaluations" in proc.stderr, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "cmp").exists()
+    with pytest.raises(BipedError, match="max_evals must be at most 1,000,000"):
+        run_compare(tmp_path / "cmp2", ["powell"], seeds=1, max_evals=10**7)

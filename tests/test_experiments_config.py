@@ -104,3 +104,13 @@ def test_an_array_for_the_executor_is_one_line():
 
     with pytest.raises(BipedError, match="learn.executor must be a text such as 'process'"):
         LearnConfig(executor=np.zeros((2, 3)))
+
+
+@pytest.mark.parametrize("budget", [1_000_001, 99999999999999999999])
+def test_a_budget_past_a_million_evaluations_is_one_line(budget):
+    # learned until converged, then compare's curves asked for an array of 1e20 points (hostile rare, s14)
+    from biped.experiments.config import MAX_EVALS
+
+    assert LearnConfig(max_evals=MAX_EVALS).max_evals == 1_000_000
+    with pytest.raises(BipedError, match="learn.max_evals must be at most 1,000,000 evaluations"):
+        LearnConfig(max_evals=budget)

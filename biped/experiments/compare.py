@@ -57,6 +57,7 @@ from biped.control.gains import Gains, load_gains
 from biped.errors import BipedError, check_count
 from biped.experiments.artifacts import write_json
 from biped.experiments.comparison import Comparison, summarize, write_outputs
+from biped.experiments.config import check_budget
 from biped.experiments.learn import LearnConfig, ProgressFn, check_variables_act, learn_in_folder, run_identity
 from biped.experiments.runfolder import RunFolder
 from biped.criteria import PAPER_CRITERIA, FitnessConfig
@@ -219,7 +220,7 @@ def run_compare(
     if seeds > MAX_SEEDS:  # --seeds 1000000000 planned a billion runs in memory (a MemoryError traceback)
         raise BipedError(f"--seeds (the comparison's seeds) must be at most {MAX_SEEDS} (50 times the default {DEFAULT_SEEDS}), "
                          f"got {seeds:,}; each seed is one learning run per random optimizer")
-    max_evals = check_count(max_evals, "max_evals")
+    max_evals = check_budget(check_count(max_evals, "max_evals"), "max_evals")
     base_config = base_config or LearnConfig()
     if base_config.options:
         raise BipedError("a comparison runs every optimizer with its default options; remove options from [learn]")
