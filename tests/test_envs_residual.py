@@ -139,3 +139,32 @@ def test_the_gain_set_may_be_a_path_and_dtype_a_numpy_dtype(tmp_path):
     env = PassiveBipedResidualEnv(gains=path, dtype=np.dtype("float32"))
     assert env.gains == load_gains("walker") and env.observation_space.dtype == np.float32
     assert env.reset(seed=0)[0].dtype == np.float32
+
+
+def test_the_arguments_it_passes_on_default_as_the_torque_envs():
+    """Every argument the residual env hands to PassiveBipedEnv defaults to the same value there (the docstring:
+    'the other arguments of PassiveBipedEnv'), and those defaults reach the env."""
+    import inspect
+
+    from biped.envs.torque import PassiveBipedEnv
+
+    own = inspect.signature(PassiveBipedResidualEnv).parameters
+    base = inspect.signature(PassiveBipedEnv).parameters
+    shared = [name for name in base if name != "sim"]
+    assert len(shared) == 10 and all(own[name].default == base[name].default for name in shared), shared
+    env = PassiveBipedResidualEnv()
+    assert (env.forward_reward_weight, env.healthy_reward, env.ctrl_cost_weight) == (1.0, 1.0, 0.1)
+    assert (env.normalize_action, env.width, env.height, env.render_mode) == (False, 640, 360, None)
+
+
+def test_a_normalised_action_is_its_fraction_of_the_bound_and_clipped_to_one():
+    """normalize_action: the box is [-1, 1]^4 and an action a adds clip(a, -1, 1) x (fraction x limit) to the
+    controller's command: -1 is the whole bound below it, 0.5 half of it above, -2 no more than -1."""
+    env = PassiveBipedResidualEnv(normalize_action=True, residual_fraction=0.5, reset_noise_scale=0.0)
+    assert np.array_equal(env.action_space.low, -np.ones(4)) and np.array_equal(env.action_space.high, np.ones(4))
+    obs, _ = env.reset()
+    command = obs[len(OBSERVATION) : len(OBSERVATION) + 4]
+    limits = np.array([40.0, 20.0, 40.0, 20.0])
+    info = env.step(np.array([-1.0, 0.5, -2.0, 0.0]))[4]
+    assert np.array_equal(info["torques"], np.clip(command + np.array([-20.0, 5.0, -20.0, 0.0]), -limits, limits))
+    assert info["reward_ctrl"] == pytest.approx(-0.1 * (0.25 + 0.0625 + 0.25))  # (residual / limit)^2, summed
