@@ -234,3 +234,41 @@ def test_a_reader_reads_only_the_rows_it_shows(tmp_path, monkeypatch):
     assert count == 3000 and wall == pytest.approx(1500.0) and stored is None
     assert [e.seq for e in top] == [3000, 2999, 2998, 2997, 2996] and first.seq == 1
     assert sorted(checked) == [1, 2996, 2997, 2998, 2999, 3000]
+
+
+def test_a_number_that_is_not_finite_deep_in_a_summary_is_refused_in_one_line(tmp_path):
+    """add checks the two summary numbers it stores by name, then writes the summary as strict JSON: a NaN or an
+    infinity deeper in (an energy audit's) is a BipedError naming it, as _finite's are, and nothing is written
+    (a NaN written would make every later reader refuse the row)."""
+    path = tmp_path / "journal.sqlite"
+    audit = {"motor_positive_J": 1.0, "remainder_J": math.nan}
+    bad = {"fitness": record(0)["fitness"], "summary": dict(SUMMARY, energy_audit=audit, speed=[0.5, math.inf]), "wall_s": 0.5}
+    with Journal(path) as journal:
+        with pytest.raises(BipedError, match=r"^an evaluation's summary holds energy_audit\.remainder_J, speed\.1 that "
+                                             r"are not finite; a journal keeps finite values only \(this is a bug in biped\)$"):
+            journal.add(vector(0), bad)
+        assert len(journal) == 0 and vector(0) not in journal
+
+
+def test_top_takes_any_count_of_rows(tmp_path):
+    """biped report --top 1e30: any count past SQLite's largest integer is every row, best first."""
+    path = tmp_path / "journal.sqlite"
+    filled(path)
+    with Journal(path, readonly=True) as journal:
+        assert [r["seq"] for r in journal.top(10**30)] == [3, 2, 1] and [r["seq"] for r in journal.top(2**63)] == [3, 2, 1]
+        assert [r["seq"] for r in journal.top(1)] == [3]
+
+
+def test_a_full_disk_while_opening_is_the_free_space_line(tmp_path, monkeypatch):
+    """A disk that fills while the journal is prepared (its write-ahead log switched on) is told as a full disk,
+    with the resume command, not as a database that is not a journal."""
+    path = tmp_path / "run" / "journal.sqlite"
+    filled(path, n=1)
+
+    def full(self, verify):
+        raise sqlite3.OperationalError("database or disk is full")
+
+    monkeypatch.setattr(Journal, "_prepare", full)
+    with pytest.raises(BipedError, match=r"cannot write to the journal .*\(database or disk is full\); every evaluation "
+                                         r"committed before is kept in it: free space .*biped learn --resume "):
+        Journal(path)

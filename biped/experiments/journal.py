@@ -122,6 +122,14 @@ def _is_number(value: Any) -> bool:
     return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
 
 
+def _non_finite(obj: Any, prefix: str = "") -> list[str]:
+    """The dotted keys (``energy_audit.remainder_J``) of the NaNs and infinities in a JSON-like value."""
+    if isinstance(obj, float):
+        return [] if math.isfinite(obj) else [prefix or "a value"]
+    items = obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, (list, tuple)) else ()
+    return [bad for key, value in items for bad in _non_finite(value, f"{prefix}.{key}" if prefix else str(key))]
+
+
 def _all_finite(obj: Any, depth: int = 0) -> bool:
     """True if every number in a parsed JSON value is finite (nesting bounded by parse_json)."""
     if isinstance(obj, float):
@@ -362,12 +370,17 @@ class Journal:
         for name in _SUMMARY_NUMBERS:
             _finite(summary[name], name)
         summary = {**summary, "steps": int(summary["steps"]), "fell": bool(summary["fell"])}
+        try:
+            summary_text = json.dumps(summary, allow_nan=False)
+        except ValueError:  # a NaN or an infinity deeper in (its energy audit): one line, as _finite's, not a traceback
+            raise BipedError(f"an evaluation's summary holds {', '.join(_non_finite(summary))} that are not finite; "
+                             "a journal keeps finite values only (this is a bug in biped)") from None
         row = (
             key,
             json.dumps(dict(zip(self.names, values))),
             json.dumps(fitness, allow_nan=False),
             fitness["F_t"],
-            json.dumps(summary, allow_nan=False),
+            summary_text,
             _finite(record.get("wall_s", 0.0), "wall_s"),
         )
         try:
