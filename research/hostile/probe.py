@@ -22,7 +22,13 @@ mode and numbers: wrong kinds, walked with the law on at extremes, in gain files
 inputs (``inputs.json`` and gain files edited by hand, corrupt and foreign journals, report on damaged folders),
 envs (hostile actions, steps after the end, constructor arguments), outputs (file arguments of view and the
 exporting commands), robustness (the referee's list flags, --sample, --workers, --push-phases, --push-step) and
-api2 (Controller, Terrain, build_model/mjcf's ground, fitness's weights, biped.learn, Grid's counts).
+api2 (Controller, Terrain, build_model/mjcf's ground, fitness's weights, biped.learn, Grid's counts); and, added in
+round 5 (s14), interrupt (SIGINT/SIGTERM at seeded random moments to learn, robustness, compare, sweep, walk and analyze
+with --out, in processes of their own: exit code, one line, files that read back, the resumed run's best bit for bit;
+two learns in one folder), api3 (every parameter of every public name of biped.__all__ and the subpackages' __all__
+that rounds 3-4 left out, at 13 hostile values: verdict "bare" is Python's or NumPy's own words) and rare (every flag
+of every command, the least probed first, at empty / wrong-typed / negative / NaN / huge values and twice, and flags
+that contradict each other).
 """
 
 from __future__ import annotations
@@ -41,7 +47,9 @@ import tempfile
 import traceback
 from pathlib import Path
 
-TMP = Path(tempfile.mkdtemp(prefix="biped_probe_"))
+# A process pool's worker imports this file again as __mp_main__: only the probe itself makes a folder (round 5 found
+# one left in /tmp per worker of every run with process evaluators)
+TMP = Path(tempfile.mkdtemp(prefix="biped_probe_")) if __name__ == "__main__" else Path(tempfile.gettempdir())
 RESULTS: list[dict] = []
 SHOW_ALL = True
 
@@ -1255,9 +1263,721 @@ def probe_api2() -> None:
         api(label, fn, expect="any" if "(0.5, 0.5)" in label or "10**400" in label else "error")
 
 
+# --- round 5 (s14): signals at random moments, the whole public API, the rarer flags ---------------------
+
+#: A learning run short enough to be interrupted many times (about 3 s of 2-worker learning here).
+INT_CONFIG = "[episode]\nduration = 1.5\n"
+INT_EVALS = 40
+INT_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _check_outputs(folder: Path) -> list[str]:
+    """Every file under ``folder`` that does not read back whole: JSON, PNG, GIF, NPZ, sqlite, HTML, CSV, TOML."""
+    import sqlite3
+
+    import numpy as np
+
+    bad = []
+    for path in sorted(p for p in folder.rglob("*") if p.is_file()) if folder.is_dir() else []:
+        name, suffix = path.name, path.suffix
+        try:
+            if suffix == ".json":
+                json.loads(path.read_text())
+            elif suffix in (".png", ".gif"):
+                from PIL import Image
+
+                with Image.open(path) as image:
+                    image.verify()
+                with Image.open(path) as image:  # verify() reads no pixels: decode every frame too
+                    for frame in range(getattr(image, "n_frames", 1)):
+                        image.seek(frame)
+                        image.load()
+            elif suffix == ".npz":
+                with np.load(path) as data:
+                    for key in data.files:
+                        data[key]
+            elif suffix == ".sqlite":
+                with contextlib.closing(sqlite3.connect(f"file:{path}?mode=ro", uri=True)) as db:
+                    ok = db.execute("PRAGMA integrity_check").fetchone()[0]
+                    if ok != "ok":
+                        raise ValueError(ok)
+            elif suffix == ".html":
+                if "</html>" not in path.read_text()[-200:].lower():
+                    raise ValueError("no </html> at its end")
+            elif suffix == ".toml":
+                import tomllib
+
+                tomllib.loads(path.read_text())
+            elif suffix == ".csv":
+                text = path.read_text()
+                if text and not text.endswith("\n"):
+                    raise ValueError("no newline at its end")
+            elif suffix in (".mp4",) or name.startswith("."):
+                pass
+            elif suffix in (".tmp", ".part") or "tmp" in name:
+                raise ValueError("a temporary file left behind")
+        except Exception as exc:  # noqa: BLE001: any failure to read back is the verdict
+            bad.append(f"{path.relative_to(folder)}: {type(exc).__name__}: {str(exc)[:80]}")
+    return bad
+
+
+def _spawn(args, stderr: Path, stdout: Path | None = None):
+    import subprocess
+
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+    with open(stderr, "w") as err, open(stdout or os.devnull, "w") as out:
+        return subprocess.Popen([sys.executable, "-m", "biped", *map(str, args)], stdout=out, stderr=err, env=env,
+                                start_new_session=True, cwd=TMP / "cwd")
+
+
+def _run(args, timeout: float = 300) -> tuple[int, str, str]:
+    """Runs ``biped ARGS`` in a process of its own; (exit status, stdout, stderr)."""
+    import subprocess
+
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, "-m", "biped", *map(str, args)], capture_output=True, text=True, env=env,
+                          timeout=timeout, cwd=TMP / "cwd")
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def _same_best(folder: Path, reference: dict) -> str:
+    """'' when best.json of ``folder`` has the reference's gains and fitness bit for bit, else what differs."""
+    try:
+        best = json.loads((folder / "best.json").read_text())
+    except (OSError, ValueError) as exc:
+        return f"best.json unreadable: {exc}"
+    if best.get("gains") != reference.get("gains"):
+        return "other gains than the uninterrupted run"
+    if best.get("fitness") != reference.get("fitness"):
+        return f"another fitness: {best.get('fitness')} vs {reference.get('fitness')}"
+    return ""
+
+
+def _signal_record(label: str, proc, stderr: Path, folder: Path | None, started: float, delay: float,
+                   signum: int) -> dict:
+    """The verdict of one interrupted command: its status, its stderr, the files it left."""
+    import time
+
+    try:
+        rc = proc.wait(timeout=60)
+    except Exception:  # noqa: BLE001: a command that does not stop is the verdict
+        os.killpg(proc.pid, signal.SIGKILL)
+        rc = proc.wait()
+        return dict(kind="interrupt", probe=label, rc="hung", verdict="timeout", last=f"still running 60 s after the signal")
+    text = stderr.read_text()
+    lines = [line for line in text.strip().splitlines() if line.strip()]
+    stopped = {signal.SIGINT: 130, signal.SIGTERM: 143}[signum]
+    bad = _check_outputs(folder) if folder is not None else []
+    if "Traceback" in text and "/biped/" not in text and delay < 1.0:
+        verdict = "startup"  # the interpreter's own start-up, before biped's handler (tests/test_cli_signals.py)
+    elif "Traceback" in text:
+        verdict = "traceback"
+    elif rc not in (0, stopped):
+        verdict = "rc"
+    elif rc == stopped and len(lines) != 1:
+        verdict = "lines"
+    elif bad:
+        verdict = "corrupt"
+    else:
+        verdict = "ok"
+    record = dict(kind="interrupt", probe=f"{label} {signal.Signals(signum).name} at {delay:.2f} s", rc=rc,
+                  traceback="Traceback" in text, lines=len(lines),
+                  last=(bad[0] if bad else (lines[-1] if lines else ""))[:300].replace(str(TMP), "$TMP"), verdict=verdict,
+                  wall=round(time.monotonic() - started, 2))
+    return record
+
+
+def _interrupt(label: str, args, folder: Path | None, delay: float, signum: int) -> dict:
+    """Starts ``biped ARGS``, sends ``signum`` after ``delay`` s, and judges what it left."""
+    import time
+
+    stderr = TMP / f"int_{len(RESULTS)}.err"
+    started = time.monotonic()
+    proc = _spawn(args, stderr)
+    while time.monotonic() - started < delay and proc.poll() is None:
+        time.sleep(0.01)
+    if proc.poll() is None:
+        proc.send_signal(signum)  # to the command alone, as `kill PID` and `timeout` do
+    return _signal_record(label, proc, stderr, folder, started, delay, signum)
+
+
+def probe_interrupt() -> None:
+    """SIGINT and SIGTERM at seeded random moments to learn (2 and 1 workers, with and without rendering), robustness,
+    compare, sweep and walk --out; then each interrupted learning folder resumed to the uninterrupted run's best, bit
+    for bit; and two learning runs into one folder at once."""
+    import random
+    import time
+
+    rng = random.Random(5)
+    config = TMP / "int_short.toml"
+    config.write_text(INT_CONFIG)
+    learn_args = ["learn", "--config", config, "--max-evals", INT_EVALS, "--executor", "process", "--quiet"]
+    references: dict[str, tuple[dict, float]] = {}
+    for workers, render in ((2, False), (1, False), (2, True)):
+        key = f"w{workers}{'r' if render else ''}"
+        out = TMP / f"int_ref_{key}"
+        args = [*learn_args, "--workers", workers, *([] if render else ["--no-render"]), "--out", out]
+        started = time.monotonic()
+        rc, _, err = _run(args)
+        wall = time.monotonic() - started
+        if rc != 0:
+            _emit(dict(kind="interrupt", probe=f"reference learn {key}", rc=rc, verdict="rc", last=err.strip()[-300:]))
+            continue
+        references[key] = (json.loads((out / "best.json").read_text()), wall)
+        _emit(dict(kind="interrupt", probe=f"reference learn {key} ({wall:.1f} s)", rc=rc, verdict="ok",
+                   last=f"F_t {references[key][0].get('fitness', {}).get('F_t')}"))
+    for key, (reference, wall) in references.items():
+        workers, render = int(key[1]), key.endswith("r")
+        for trial in range(6):
+            signum = INT_SIGNALS[trial % 2]
+            delay = rng.uniform(0.0, wall * 1.05)
+            out = TMP / f"int_{key}_{trial}"
+            args = [*learn_args, "--workers", workers, *([] if render else ["--no-render"]), "--out", out]
+            record = _interrupt(f"learn --workers {workers}{'' if render else ' --no-render'}", args, out, delay, signum)
+            if record["verdict"] == "ok" and record["rc"] != 0 and not (out / "journal.sqlite").is_file() \
+                    and out.is_dir() and any(out.iterdir()):
+                record.update(verdict="lost", last="the journal is gone, other files are left")
+            _emit(record)
+            if record["verdict"] != "ok":
+                continue
+            if record["rc"] != 0 and (out / "best.json").exists() and not render:
+                # best.json is written after the last evaluation: a learning stopped before has none
+                pass
+            rc, _, err = _run(["learn", "--resume", out, "--quiet", *([] if render else ["--no-render"])])
+            if not (out / "config.toml").exists() and rc == 2:  # stopped before the folder held a run: nothing to resume
+                _emit(dict(kind="interrupt", probe=f"resume {record['probe']}", rc=rc, verdict="ok",
+                           last=err.strip().splitlines()[-1][:300].replace(str(TMP), "$TMP") if err.strip() else ""))
+                continue
+            if rc == 2 and "holds no learning run to resume" in err and _evaluations(out / "journal.sqlite") == 0:
+                # stopped before its first evaluation was journaled: the message's fix is to start it again there
+                rc, _, err = _run(args)
+            differs = _same_best(out, reference) if rc == 0 else f"exit {rc}: {err.strip()[-200:]}"
+            bad = _check_outputs(out)
+            _emit(dict(kind="interrupt", probe=f"resume {record['probe']}", rc=rc,
+                       verdict="ok" if not differs and not bad else ("corrupt" if bad else "differs"),
+                       last=(differs or (bad[0] if bad else ""))[:300].replace(str(TMP), "$TMP")))
+    # the other commands that write a folder
+    base = [f"{a}=none" for a in ROB_AXES if a != "--slopes"]
+    others = {
+        "robustness --out": (["robustness", "--slopes", "0,1,2,3", *base, "--duration", "2", "--executor", "process",
+                              "--workers", "2"], 6.0),
+        "compare --out": (["compare", "--optimizers", "powell,random", "--seeds", "1", "--max-evals", "20", "--config", config,
+                           "--executor", "serial", "--quiet"], 8.0),
+        "sweep --out": (["sweep", "--weights-list", "3,2,1,1;1,1,1,1", "--max-evals", "12", "--config", config,
+                         "--executor", "serial", "--quiet", "--no-render"], 8.0),
+        "walk --out": (["walk", "--duration", "3"], 8.0),
+        "analyze --out": (["analyze", "--duration", "6"], 8.0),
+    }
+    for label, (args, wall) in others.items():
+        reference_out = TMP / f"int_ref_{label.split()[0]}"
+        rc, ref_stdout, err = _run([*args, "--out", reference_out, *(["--json"] if label.split()[0] in ("compare", "sweep")
+                                                                      else [])])
+        if rc != 0:
+            _emit(dict(kind="interrupt", probe=f"reference {label}", rc=rc, verdict="rc", last=err.strip()[-300:]))
+            continue
+        for trial in range(4):
+            signum = INT_SIGNALS[trial % 2]
+            out = TMP / f"int_{label.split()[0]}_{trial}"
+            record = _interrupt(label, [*args, "--out", out], out, rng.uniform(0.0, wall), signum)
+            _emit(record)
+            if record["verdict"] != "ok" or label.split()[0] not in ("compare", "sweep"):
+                continue
+            # run again into the same folder: the finished runs are skipped, the stopped one resumed
+            rc, stdout, err = _run([*args, "--out", out, "--json"])
+            same = rc == 0 and _table_equal(stdout, ref_stdout)
+            _emit(dict(kind="interrupt", probe=f"again {record['probe']}", rc=rc, verdict="ok" if same else "differs",
+                       last="" if same else (err.strip()[-200:] or "another table than the uninterrupted run")))
+    # two learning runs into one folder at once, and a resume of a folder another run is writing
+    if "w1" in references:
+        reference, wall = references["w1"]
+        for second in ("out", "resume"):
+            out = TMP / f"int_twice_{second}"
+            first = _spawn([*learn_args, "--workers", 1, "--no-render", "--out", out], TMP / f"int_twice_{second}.err")
+            deadline = time.monotonic() + 120
+            while _evaluations(out / "journal.sqlite") < 3 and first.poll() is None and time.monotonic() < deadline:
+                time.sleep(0.02)
+            args = ([*learn_args, "--workers", 1, "--no-render", "--out", out] if second == "out"
+                    else ["learn", "--resume", out, "--quiet", "--no-render"])
+            rc, _, err = _run(args)
+            first_rc = first.wait(timeout=120)
+            lines = [line for line in err.strip().splitlines() if line.strip()]
+            differs = _same_best(out, reference) if first_rc == 0 else f"the first run ended with {first_rc}"
+            bad = _check_outputs(out)
+            verdict = ("traceback" if "Traceback" in err else "corrupt" if bad else "differs" if differs
+                       else "ok" if rc == 2 and len(lines) == 1 else "accepted" if rc == 0 else "lines" if rc == 2 else "rc")
+            _emit(dict(kind="interrupt", probe=f"a second learn --{second} into a folder a learn is writing", rc=rc,
+                       verdict=verdict, last=(differs or (bad[0] if bad else lines[-1] if lines else ""))[:300]
+                       .replace(str(TMP), "$TMP")))
+
+
+def _table_equal(a: str, b: str) -> bool:
+    """Two --json tables of compare or sweep equal but for their timings (wall_s, sim_s: seconds this run took)."""
+    def strip(value):
+        if isinstance(value, dict):
+            return {k: strip(v) for k, v in value.items() if "wall" not in k and k not in ("sim_s", "elapsed_s")}
+        if isinstance(value, list):
+            return [strip(v) for v in value]
+        return value
+
+    try:
+        return strip(json.loads(a)) == strip(json.loads(b))
+    except ValueError:
+        return False
+
+
+def _hostile_values():
+    """The hostile arguments of round 5's api3, by label."""
+    import numpy as np
+
+    return [("None", None), ("str", "x"), ("dict", {}), ("nan", float("nan")), ("inf", float("inf")), ("-1", -1),
+            ("0", 0), ("1e308", 1e308), ("wrong_shape", np.zeros((2, 3))), ("wrong_dtype", np.array(["a", "b"])),
+            ("np_scalar", np.float64(0.5)), ("bool", True), ("huge_int", 10**400)]
+
+
+_CONTAINERS = ("Sequence", "tuple", "ndarray", "list", "Mapping", "dict", "Iterable")
+
+
+def _expectation(annotation, default, label: str) -> str:
+    """'error' where a hostile value must be refused for a parameter of this annotation, else 'any'."""
+    import inspect
+
+    ann = "" if annotation is inspect.Parameter.empty else str(annotation)
+    if label == "None" and (default is None or "None" in ann):
+        return "any"
+    if not ann or ann in ("Any", "object"):
+        return "any"
+    head = ann.replace("'", "").split("|")[0].strip()
+    if any(w in head for w in _CONTAINERS):  # an array or a sequence: a scalar, a string or a dict is not one
+        if label in ("None", "str", "nan", "inf", "-1", "0", "1e308", "np_scalar", "bool", "huge_int"):
+            return "error"
+        if label == "dict" and not any(w in head for w in ("Mapping", "dict")):
+            return "error"
+        if label == "wrong_dtype":
+            return "error"
+        if label == "wrong_shape" and "ndarray" in head or "Sequence[float]" in head:
+            return "error"
+        return "any"
+    if head in ("float", "int"):
+        if label in ("None", "str", "dict", "wrong_shape", "wrong_dtype", "nan", "inf"):
+            return "error"
+        if label == "bool":
+            return "error"
+        if label == "huge_int" and head == "float":
+            return "error"  # 10**400 is no float
+        return "any"
+    if head == "bool":
+        return "error" if label in ("str", "dict", "wrong_shape", "wrong_dtype", "nan", "inf", "1e308", "huge_int", "None") else "any"
+    if head == "str":
+        return "error"
+    if head in ("Path", "str | Path") or "Path" in ann:
+        return "error"
+    if "Callable" in head:
+        return "error"
+    if head[:1].isupper():  # a class of ours (Gains, SimConfig, Grid, Trajectory ...)
+        return "error"
+    return "any"
+
+
+def _finite_result(value, depth: int = 0) -> bool:
+    """No NaN or inf anywhere in a returned value (floats, arrays, dicts, lists, dataclasses; four levels down)."""
+    import numpy as np
+
+    if depth > 4:
+        return True
+    if isinstance(value, bool) or value is None:
+        return True
+    if isinstance(value, (float, np.floating)):
+        return math.isfinite(float(value))
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind not in "fc" or bool(np.all(np.isfinite(value)))
+    if isinstance(value, dict):
+        return all(_finite_result(v, depth + 1) for v in value.values())
+    if isinstance(value, (list, tuple)):
+        return all(_finite_result(v, depth + 1) for v in value[:200])
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return all(_finite_result(getattr(value, f.name), depth + 1) for f in dataclasses.fields(value))
+    return True
+
+
+def api3(name: str, fn, *, expect: str, param: str, timeout: int = 60) -> dict:
+    """Calls ``fn()``: a refusal is a ValueError or TypeError (BipedError is one) naming ``param``."""
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(timeout)
+    result, exc_type, message = None, None, ""
+    try:
+        result = fn()
+    except ProbeTimeout:
+        exc_type = "timeout"
+    except BaseException as exc:  # noqa: BLE001: every escape is judged
+        exc_type, message = type(exc).__name__, str(exc)
+        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+            raise
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    from biped.errors import BipedError
+
+    refused = exc_type is not None and exc_type != "timeout"
+    clear = refused and exc_type in ("BipedError", "ValueError", "TypeError") or exc_type in {
+        c.__name__ for c in BipedError.__subclasses__()}
+    named = param.lower() in message.lower() or param.replace("_", " ").lower() in message.lower()
+    if exc_type == "timeout":
+        verdict = "timeout"
+    elif refused and not clear:
+        verdict = "traceback"
+    elif refused and "\n" in message.strip():
+        verdict = "lines"
+    elif refused and not named and exc_type not in ("BipedError",):
+        verdict = "bare"  # Python's or NumPy's own words ("'NoneType' object is not iterable"): no argument, no fix
+    elif not refused and expect == "error":
+        verdict = "accepted"
+    elif not refused and not _finite_result(result):
+        verdict = "nonfinite"
+    else:
+        verdict = "ok"
+    for left in (TMP / "cwd").iterdir():  # a path argument of "x" writes there: gone before the next probe reads "x"
+        shutil.rmtree(left) if left.is_dir() else left.unlink()
+    record = dict(kind="api3", probe=name, expect=expect, error=exc_type, last=message[:300].replace(str(TMP), "$TMP"),
+                  verdict=verdict)
+    _emit(record)
+    return record
+
+
+def _fuzz(label: str, fn, base: dict, *, skip: tuple[str, ...] = (), only: tuple[str, ...] | None = None,
+          values=None, timeout: int = 60, expect: dict[str, str] | None = None) -> None:
+    """Every parameter of ``fn`` (keyword-callable; ``base`` holds valid values of the required ones) at every hostile
+    value, the others as in ``base``."""
+    import inspect
+
+    try:
+        params = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return
+    for pname, param in params.items():
+        if param.kind in (param.VAR_POSITIONAL, param.VAR_KEYWORD) or pname in skip or pname == "self":
+            continue
+        if only is not None and pname not in only:
+            continue
+        for vlabel, value in values or _hostile_values():
+            how = (expect or {}).get(pname) or _expectation(param.annotation, param.default, vlabel)
+            if param.kind is param.POSITIONAL_ONLY:
+                continue
+            api3(f"{label}({pname}={vlabel})", lambda pname=pname, value=value: fn(**{**base, pname: value}),
+                 expect=how, param=pname, timeout=timeout)
+
+
+def probe_api3() -> None:
+    """Every public name of ``biped.__all__`` and the subpackages' ``__all__`` that rounds 3-4 left out (README's lists),
+    each parameter at None, a string, a dict, NaN, inf, -1, 0, 1e308, an array of the wrong shape and dtype, a NumPy
+    scalar, a bool and a 400-digit integer."""
+    import threading
+
+    import numpy as np
+
+    import biped
+    import biped.evaluate as evaluate
+    import biped.optimize as optimize
+    import biped.report as report
+    import biped.viewer as viewer
+    from biped.control.gains import load_gains
+    from biped.experiments.robustness import Grid
+    from biped.sim.config import SimConfig
+
+    p0 = load_gains("p0")
+    vector = p0.to_vector()
+    # the value classes' constructors, every field (round 3 probed a few fields each)
+    for cls in (biped.FitnessConfig, biped.LearnConfig, biped.InitialCondition, biped.RobotSpec, biped.ControllerConfig,
+                Grid):
+        law_numbers = {k for keys in LAW_NUMBERS.values() for k in keys}
+        skip = tuple(law_numbers) if cls is biped.ControllerConfig else ()
+        _fuzz(cls.__name__, cls, {}, skip=skip, timeout=30)
+    _fuzz("Gains.from_vector", biped.Gains.from_vector, {"vector": vector})
+    _fuzz("Gains.from_mapping", biped.Gains.from_mapping, {"mapping": p0.to_dict()})
+    _fuzz("Gains.save", p0.save, {"path": TMP / "g3.json"})
+    for cls in (biped.ControllerConfig, biped.FitnessConfig, biped.InitialCondition, biped.LearnConfig, biped.RobotSpec):
+        _fuzz(f"{cls.__name__}.from_mapping", cls.from_mapping, {"mapping": {}})
+    _fuzz("FitnessConfig().x_max", biped.FitnessConfig().x_max, {"duration": 5.5})
+    _fuzz("FitnessConfig().e_max", biped.FitnessConfig().e_max, {"duration": 5.5})
+    scaling = biped.Scaling.around(p0, 0.25)
+    _fuzz("Scaling", biped.Scaling, {"unit": np.ones(13)})
+    _fuzz("Scaling.around", biped.Scaling.around, {"start": p0, "scale": 0.25}, only=("names",))
+    _fuzz("Scaling.to_scaled", scaling.to_scaled, {"x": vector})
+    _fuzz("Scaling.to_gains_vector", scaling.to_gains_vector, {"z": np.zeros(13)})
+    from biped.sim.config import EpisodeConfig
+
+    short = SimConfig(episode=EpisodeConfig(duration=0.5))
+    objective = biped.GaitObjective(sim=short)
+    _fuzz("GaitObjective", biped.GaitObjective, {"sim": short}, skip=("weights",))
+    _fuzz("GaitObjective().configure", objective.configure, {"vector": vector})
+    _fuzz("GaitObjective().episode", objective.episode, {"vector": vector, "index": 0})
+    _fuzz("GaitObjective().combine", objective.combine, {"results": [objective.episode(vector, 0)]})
+    # simulate, analyze, robustness, learn: every keyword (round 3 probed one or two values of each)
+    _fuzz("simulate", biped.simulate, {"gains": p0, "duration": 0.3}, timeout=30)
+    traj = biped.simulate(p0, duration=1.0)
+    _fuzz("fitness", biped.fitness, {"traj": traj})
+    _fuzz("Trajectory.save", traj.save, {"path": TMP / "t3.npz"})
+    traj.save(TMP / "t3.npz")
+    _fuzz("Trajectory.load", biped.Trajectory.load, {"path": TMP / "t3.npz"})
+    fields = {f.name: getattr(traj, f.name) for f in dataclasses.fields(traj) if f.init}
+    _fuzz("Trajectory", biped.Trajectory, fields, only=("time", "torso_pitch", "thigh", "support", "summary"))
+    state = traj.final_state
+    if isinstance(state, biped.SimState):
+        _fuzz("SimState.replace", state.replace, {}, skip=("changes",))
+        for key in ("time", "qpos", "qvel"):
+            for vlabel, value in _hostile_values():
+                api3(f"SimState.replace({key}={vlabel})", lambda key=key, value=value: state.replace(**{key: value}),
+                     expect="any" if vlabel in ("np_scalar", "0", "-1") and key == "time" else "error", param=key)
+            for vlabel, value in _hostile_values():
+                api3(f"simulate(p0, start=final_state.replace({key}={vlabel}))",
+                     lambda key=key, value=value: biped.simulate(p0, duration=0.3, start=state.replace(**{key: value})),
+                     expect="any" if vlabel in ("np_scalar", "0", "-1") and key == "time" else "error", param=key)
+        model = biped.build_model()
+        import mujoco
+
+        _fuzz("SimState.apply", state.apply, {"model": model, "data": mujoco.MjData(model)})
+    for key in ("spec",):
+        _fuzz("build_model", biped.build_model, {}, only=(key,))
+        _fuzz("mjcf", biped.mjcf, {}, only=(key,))
+    controller = biped.Controller(p0)
+    _fuzz("Controller.reset", controller.reset, {})
+    _fuzz("Controller.restore", controller.restore, {"snapshot": controller.snapshot()})
+    _fuzz("Controller.step", controller.step, {"m": None}, only=("m",))
+    _fuzz("analyze", biped.analyze, {"gains": "walker", "duration": 3.0}, timeout=60)
+    analysis = biped.analyze("walker", duration=5.0)
+    _fuzz("CycleAnalysis.cycle_mean", analysis.cycle_mean, {"per_step": [0.5, 0.5, 0.5]})
+    empty = {k: () for k in _grid_axes()}
+    small = Grid(**{**empty, "slopes": (0.0, 1.0)})
+    _fuzz("robustness", biped.robustness, {"gains": p0, "duration": 0.5, "grid": small, "executor": "serial"}, timeout=60)
+    result = biped.robustness(p0, duration=0.5, grid=small, executor="serial")
+    _fuzz("RobustnessResult.survived", result.survived, {"kind": "slope"})
+    learn_config = biped.LearnConfig(max_evals=2, executor="serial")
+    _fuzz("learn", biped.learn, {"config": learn_config, "sim": short}, timeout=60)
+    folders = iter(range(10**6))
+    _fuzz("learn_in_folder", lambda **kw: biped.learn_in_folder(**{"out": TMP / f"lf{next(folders)}", **kw}),
+          {"config": learn_config, "sim": short, "render": False}, timeout=60)
+    for pname in ("out", "resume", "render", "progress", "on_start", "start"):
+        for vlabel, value in _hostile_values():
+            sig = __import__("inspect").signature(biped.learn_in_folder).parameters[pname]
+            api3(f"learn_in_folder({pname}={vlabel})",
+                 lambda pname=pname, value=value: biped.learn_in_folder(
+                     **{"out": TMP / f"lf{next(folders)}", "config": learn_config, "sim": short, "render": False,
+                        pname: value}), expect=_expectation(sig.annotation, sig.default, vlabel), param=pname, timeout=60)
+    # the evaluators
+    _fuzz("make_evaluator", evaluate.make_evaluator, {"kind": "serial", "fn": abs}, skip=("address",))
+    _fuzz("SerialEvaluator", evaluate.SerialEvaluator, {"fn": abs})
+    _fuzz("ProcessEvaluator", lambda **kw: _closed(evaluate.ProcessEvaluator(**kw)), {"fn": abs}, timeout=60)
+    with evaluate.SerialEvaluator(abs) as serial:
+        _fuzz("SerialEvaluator(abs).map", serial.map, {"items": [1.0]})
+    with evaluate.ProcessEvaluator(abs, workers=1) as pool:
+        _fuzz("ProcessEvaluator(abs).map", pool.map, {"items": [1.0]}, timeout=60)
+    # the optimizers' public front
+    x0 = np.zeros(3)
+    _fuzz("make_optimizer", optimize.make_optimizer, {"method": "powell", "x0": x0, "max_evals": 10})
+    _fuzz("minimize", optimize.minimize, {"fun": lambda x: float(np.sum(np.square(x - 1))), "x0": x0, "method": "powell",
+                                          "max_evals": 20}, timeout=60)
+    _fuzz("best_so_far", optimize.best_so_far, {"history": [1.0, 0.5]})
+    _fuzz("register", optimize.register, {"method": optimize.METHODS["powell"]}, only=("method",))
+    def tell(**kw):  # a fresh optimiser each time: CMA-ES takes one tell per ask
+        opt = optimize.make_optimizer("cma", x0, max_evals=20, seed=0)
+        points = opt.ask()
+        return opt.tell(**{"points": points, "values": [1.0] * len(points), **kw})
+
+    for pname in ("points", "values", "records"):
+        for vlabel, value in _hostile_values():
+            api3(f"Optimizer.tell({pname}={vlabel})", lambda pname=pname, value=value: tell(**{pname: value}),
+                 expect="any" if pname == "records" and vlabel == "None" else "error", param=pname)
+    _fuzz("run", lambda **kw: optimize.run(**{"optimizer": optimize.make_optimizer("random", x0, max_evals=5), **kw}),
+          {"evaluate": lambda xs: [float(np.sum(x ** 2)) for x in xs], "max_evals": 5})
+    # the report
+    run = TMP / "api3_run"
+    biped.learn_in_folder(run, learn_config, sim=short, render=False)
+    _fuzz("read_folder", report.read_folder, {"folder": run})
+    _fuzz("write_report", report.write_report, {"folder": run})
+    _fuzz("render", report.render, {"run": report.read_folder(run)})
+    # the viewer: a refusal comes before the browser or the server (a set stop event ends an accepted view at once)
+    stop = threading.Event()
+    stop.set()
+    few = [v for v in _hostile_values() if v[0] in ("None", "str", "dict", "nan", "inf", "-1", "wrong_shape", "bool")]
+    _fuzz("view", viewer.view, {"stop": stop}, skip=("stop", "on_ready", "connected", "verbose"), values=few, timeout=60)
+    # a screenshot that is taken costs a browser (a minute on a loaded machine): only what must be refused first
+    _fuzz("screenshot", viewer.screenshot, {"png": TMP / "api3.png"}, only=("sim", "size"),
+          values=[v for v in few if v[0] != "None"], timeout=120)
+
+
+def _closed(evaluator):
+    with evaluator:
+        evaluator.map([1.0])
+    return evaluator
+
+
+#: Round 5's values of every flag: empty, wrong-typed, negative, NaN, huge (a float and a 20-digit integer).
+RARE_VALUES = ("", "abc", "-1", "nan", "1e308", "99999999999999999999")
+
+
+def _rare_args(command: str, option: str) -> list:
+    """:func:`_rare_base` without ``option`` (and its value): argparse keeps an option's last value."""
+    base, out, skip = _rare_base(command), [], False
+    for arg in base:
+        if skip:
+            skip = False
+            continue
+        if str(arg).startswith(option + "="):
+            continue
+        if str(arg) == option:
+            skip = str(arg) not in ("--json", "--quiet", "--no-render")
+            continue
+        out.append(arg)
+    return out
+
+
+def _rare_base(command: str) -> list:
+    """Arguments that make ``command`` cheap (about a second) when a probed value is taken."""
+    config = TMP / "rare_short.toml"
+    if not config.exists():
+        config.write_text("[episode]\nduration = 0.5\n")
+    fresh = TMP / f"rare_out{len(RESULTS)}"
+    return {"model": ["--json"], "walk": ["--duration", "0.3", "--json"],
+            "learn": ["--config", config, "--max-evals", "1", "--executor", "serial", "--quiet", "--no-render", "--out", fresh],
+            "sweep": ["--config", config, "--weights-list", "1,1,1,1", "--max-evals", "1", "--executor", "serial", "--quiet",
+                      "--no-render", "--out", fresh],
+            "compare": ["--config", config, "--optimizers", "powell", "--seeds", "1", "--max-evals", "1", "--executor", "serial",
+                        "--quiet", "--out", fresh],
+            "figure": ["fig3", "--out", TMP / f"rare{len(RESULTS)}.png"], "analyze": ["--duration", "3", "--json"],
+            "robustness": [*[f"{a}=none" for a in ROB_AXES], "--executor", "serial", "--duration", "0.3"],
+            "report": [], "view": ["--screenshot", TMP / "rare.png"]}[command]
+
+
+def _rare_expect(command: str, option: str, kind: str, value: str) -> str:
+    """'error' where the value must be refused, 'any' where it may be taken (then it must run cleanly)."""
+    if value == "" and kind == "list":
+        return "any"  # the empty list, as "none" (round 4: judged fine)
+    if value in ("", "abc", "nan"):
+        if kind == "path_out":
+            return "error" if value == "" else "any"
+        if kind == "text" and value == "nan":
+            return "any"
+        if option in ("--host",) and value == "abc":
+            return "any"
+        return "error"
+    if kind in ("int", "positive_int") and value == "1e308":
+        return "error"
+    if kind == "positive_int" and value == "-1":
+        return "error"
+    return "any"
+
+
+def _rare_kind(action) -> str:
+    name = getattr(action.type, "__name__", "")
+    if action.nargs == 0:
+        return "flag"
+    if name in ("int",):
+        return "int"
+    if name == "_positive_int":
+        return "positive_int"
+    if name.endswith("_list"):
+        return "list"
+    if name:
+        return "number"
+    if action.dest in ("out",) or action.option_strings[-1:] == ["--screenshot"]:
+        return "path_out"
+    return "text"
+
+
+def probe_rare() -> None:
+    """Every flag of every command, the least probed first (at s14: sweep 24, compare 25, figure 31, analyze 66, view 100,
+    report 132, learn 268, robustness 311, walk 638, model 2219 probes)
+    at empty, wrong-typed, negative, NaN and huge values, given twice, and flags that contradict each other."""
+    import argparse
+
+    from biped.cli import build_parser
+
+    sub = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)][0]
+
+    def cli(*args, **kwargs):  # the working folder emptied after each probe: --out=abc writes abc/ there, and
+        record = globals()["cli"](*args, **kwargs)  # --gains=abc then read abc/best.json (accepted, rightly)
+        for left in (TMP / "cwd").iterdir():
+            shutil.rmtree(left) if left.is_dir() else left.unlink()
+        return record
+
+    run = TMP / "rare_run"
+    cli("learn", "--max-evals", "2", "--executor", "serial", "--no-render", "--quiet", "--out", run, expect="ok", timeout=120)
+    order = ("sweep", "compare", "figure", "analyze", "view", "report", "learn", "robustness", "walk", "model")  # s14: fewest first
+    for command in order:
+        parser = sub.choices[command]
+        for action in parser._actions:
+            if isinstance(action, argparse._HelpAction) or not action.option_strings:
+                continue
+            option, kind = action.option_strings[-1], _rare_kind(action)
+            positional = [run] if command == "report" else []
+            if command == "view" and option in ("--screenshot", "--host", "--verbose"):
+                continue  # view's file arguments: round 4's outputs section; --host: round 3 (a screenshot serves on none)
+            if kind == "flag":
+                cli(command, *positional, f"{option}=1", *_rare_args(command, option), timeout=60)  # a switch takes no value
+                if command != "view":  # a view taken is a browser's screenshot: a minute or two on this machine
+                    cli(command, *positional, option, option, *_rare_args(command, option), expect="any", timeout=120)
+                continue
+            values = RARE_VALUES if command != "view" else ("", "abc", "nan", "1e308")
+            for value in values:
+                if action.choices is not None and value not in action.choices:
+                    expect = "error"
+                else:
+                    expect = _rare_expect(command, option, kind, value)
+                if command == "view" and expect != "error":
+                    continue  # only what must be refused before the browser (see above)
+                if kind == "path_out" and value == "nan":
+                    continue  # a folder named nan: "wrote nan/" reads as a NaN to the probe's check
+                cli(command, *positional, f"{option}={value}", *_rare_args(command, option), expect=expect, timeout=120)
+            # the flag twice: argparse keeps the last (an append flag keeps both)
+            twice = {"int": ("1", "2"), "positive_int": ("1", "2"), "number": ("1", "2")}.get(kind)
+            if twice is not None and command not in ("view",):
+                cli(command, *positional, option, twice[0], option, twice[1], *_rare_args(command, option), expect="any", timeout=120)
+    # flags that contradict each other, or that only mean something with another one
+    config = TMP / "rare_short.toml"
+    contradictions = [
+        (["walk", "--no-animation", "--duration", "0.3"], "error"), (["walk", "--video", "--duration", "0.3"], "error"),
+        (["walk", "--video", "--no-animation", "--duration", "0.3", "--out", TMP / "rare_w1"], "any"),
+        (["walk", "--speed", "0.6", "--push", "1,5", "--duration", "2", "--json"], "any"),
+        (["walk", "--mjcf"], "error"),
+        (["model", "--mjcf", "--json"], "error"), (["model", "--config", config, "--mjcf"], "any"),
+        (["learn", "--resume", run, "--out", TMP / "rare_other"], "error"),
+        (["learn", "--resume", run, "--experiment", "robust", "--quiet", "--no-render"], "error"),
+        (["learn", "--resume", run, "--config", config, "--quiet", "--no-render"], "error"),
+        (["learn", "--resume", run, "--seed", "3", "--quiet", "--no-render"], "error"),
+        (["learn", "--resume", run, "--weights", "1,1,1,1", "--quiet", "--no-render"], "error"),
+        (["learn", "--resume", run, "--optimizer", "cma", "--quiet", "--no-render"], "error"),
+        (["learn", "--resume", run, "--start", "walker", "--quiet", "--no-render"], "error"),
+        (["learn", "--address", "127.0.0.1:1", "--executor", "serial", "--max-evals", "1", "--quiet", "--no-render",
+          "--config", config, "--out", TMP / "rare_l1"], "error"),
+        (["learn", "--experiment", "robust", "--config", config, "--max-evals", "1", "--executor", "serial", "--quiet",
+          "--no-render", "--out", TMP / "rare_l2"], "any"),
+        (["sweep", "--address", "127.0.0.1:1", "--executor", "serial", *_rare_base("sweep")[2:]], "error"),
+        (["sweep", "--weights-list", "1,1,1,1;1,1,1,1", *_rare_base("sweep")[4:], "--config", config], "any"),
+        (["compare", "--address", "127.0.0.1:1", *_rare_base("compare")], "error"),
+        (["analyze", "--design-step-feedback", run / "best.json", "--step-feedback-params", "none", "--duration", "3"], "error"),
+        (["analyze", "--gains", "p0", "--speed", "0.6", "--duration", "3"], "error"),
+        (["analyze", "--tolerance", "0", "--duration", "3"], "error"), (["analyze", "--tolerance", "-1", "--duration", "3"], "error"),
+        (["view", "--replay", TMP / "rare_w1" / "trajectory.npz", "--gains", "robust", "--screenshot", TMP / "rare_v.png"], "error"),
+        (["view", "--replay", TMP / "rare_w1" / "trajectory.npz", "--speed", "0.6", "--screenshot", TMP / "rare_v.png"], "error"),
+        (["view", "--replay", TMP / "rare_w1" / "trajectory.npz", "--rough", "0.01", "--screenshot", TMP / "rare_v.png"], "error"),
+        (["report", run, "--top", "1000000000"], "any"),
+        (["figure", "fig3", "--from", run, "--out", TMP / "rare_f3.png"], "any"),
+    ]
+    for args, expect in contradictions:
+        cli(*args, expect=expect, timeout=120)
+    for args, expect in (
+            (["--mfpt-only", "--sample", "5"], "error"), (["--sample", "2", "--slopes", "1"], "error"),
+            (["--speed", "0.6", "--speeds", "0.5,0.7"], "error"), (["--mfpt-seeds", "3"], "error"),
+            (["--mfpt-duration", "5"], "error"), (["--mfpt-warmup", "3"], "error"), (["--push-step", "3"], "error"),
+            (["--rough-seeds", "1,2"], "error"), (["--sample-seed", "3"], "error"), (["--push-phases", "0.5"], "error"),
+            (["--mfpt", "0.01", "--mfpt-warmup", "1000"], "error"), (["--workers", "4"], "any")):
+        rob(*args, expect=expect, timeout=120)
+
+
 #: Round 4's sections (s13), by their --only name.
 NEW_SECTIONS = {"laws": probe_laws, "terrain": probe_terrain, "inputs": probe_inputs, "envs": probe_envs,
-                "outputs": probe_outputs, "robustness": probe_robustness_flags, "api2": probe_api2}
+                "outputs": probe_outputs, "robustness": probe_robustness_flags, "api2": probe_api2,
+                # round 5 (s14)
+                "interrupt": probe_interrupt, "api3": probe_api3, "rare": probe_rare}
 SECTIONS = ("cli", "config", "files", "api", "learn", *NEW_SECTIONS)
 
 
