@@ -1112,6 +1112,8 @@ def cmd_view(args: argparse.Namespace) -> int:
     sim = _config(args.config, gains=None if args.replay else (args.gains or "walker")).sim
     if args.replay is not None and (args.floor_step or args.rough is not None):
         raise BipedError("--replay shows a saved walk on the ground it was walked on; drop --floor-step and --rough")
+    if args.replay is not None and args.speed is not None:  # was ignored without a word (research/hostile rare, s14)
+        raise BipedError("--replay shows a saved walk at the speed it was walked; drop --speed")
     sim = _with_speed(_with_terrain(sim, args.floor_step, args.rough), args.speed)
     gains = args.gains or "walker"
     if args.screenshot is not None:

@@ -576,3 +576,12 @@ def test_screenshot_refuses_arguments_of_the_wrong_kind_before_a_browser(kwargs,
 
     with pytest.raises(BipedError, match=message):
         screenshot(tmp_path / "x.png", **kwargs)
+
+
+@pytest.mark.parametrize("extra", [["--speed", "0.6"], ["--speed", "0.5,0.8@5"]])
+def test_replay_with_a_speed_is_one_line_before_a_browser(extra, capfd, tmp_path):
+    # --speed was ignored without a word for a replay, as --gains, --floor-step and --rough are not (hostile rare, s14)
+    from _cli import run_main
+
+    proc = run_main(capfd, "view", "--replay", tmp_path / "walk.npz", *extra, "--screenshot", tmp_path / "v.png")
+    assert_one_line_error(proc, "--replay shows a saved walk at the speed it was walked; drop --speed")
