@@ -162,7 +162,9 @@ class Sites(ast.NodeVisitor):
     def visit_UnaryOp(self, node):
         if isinstance(node.op, ast.Not):
             s = self.span(node)[0]
-            self.add(node, "not", [(s, self.span(node.operand)[0], b"")])
+            gap = self.src[s:self.span(node.operand)[0]]  # "not ", or "not (" where the operand is parenthesised
+            dropped = len(gap) - len(gap[3:].lstrip()) if gap.startswith(b"not") else len(gap)
+            self.add(node, "not", [(s, s + dropped, b"")])  # the keyword and its spaces only: a "(" stays
         self.generic_visit(node)
 
     def visit_Constant(self, node):
