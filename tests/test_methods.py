@@ -331,3 +331,39 @@ def test_register_of_no_method_is_one_line(method):
 
     with pytest.raises(BipedError, match="register takes a biped.optimize.Method"):
         register(method)
+
+
+@pytest.mark.parametrize("name", [*sorted(BASE), "optuna-tpe"])
+def test_a_methods_deterministic_flag_says_whether_its_seed_matters(name):
+    """What ``biped compare`` reads to run a deterministic method once: seeds 0 and 1 give the same points
+    exactly when the flag says so (Optuna's TPE, an optional extra, draws its start-up points from the seed; its GP
+    sibling is checked so, at a GP's cost, in tests/test_compare.py)."""
+    if name == "optuna-tpe":
+        pytest.importorskip("optuna")
+    runs = [minimize(sphere, X0, method=name, max_evals=12, seed=s) for s in (0, 1)]
+    same = [tuple(x) for x, _ in runs[0].history] == [tuple(x) for x, _ in runs[1].history]
+    assert same == METHODS[name].deterministic
+
+
+def test_register_returns_the_method_it_registered(monkeypatch):
+    from biped.optimize.methods import Method, register
+    from biped.optimize.population import RandomSearch, RandomSearchParams
+
+    monkeypatch.setattr("biped.optimize.methods.METHODS", dict(METHODS))  # the registry as it was, after the test
+    spec = Method("random-again", "random search", RandomSearchParams,
+                  lambda x0, rng, p, max_evals: RandomSearch(x0, rng, max_evals=max_evals, params=p), False)  # fmt: skip
+    assert register(spec) is spec
+
+
+def test_the_seed_defaults_to_0():
+    """minimize and make_optimizer without a seed are seed 0 (a random method's run repeats without one)."""
+    from biped.optimize.methods import make_optimizer
+
+    runs = [minimize(sphere, X0, method="random", max_evals=12, **kwargs) for kwargs in ({}, {"seed": 0})]
+    assert [tuple(x) for x, _ in runs[0].history] == [tuple(x) for x, _ in runs[1].history]
+    asked = []
+    for kwargs in ({}, {"seed": 0}):
+        search = make_optimizer("random", X0, max_evals=12, **kwargs)
+        search.tell(search.ask(), [1.0])
+        asked.append(np.array(search.ask()))
+    assert np.array_equal(*asked)
