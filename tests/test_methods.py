@@ -333,14 +333,16 @@ def test_register_of_no_method_is_one_line(method):
         register(method)
 
 
-@pytest.mark.parametrize("name", [*sorted(BASE), "optuna-tpe"])
+@pytest.mark.parametrize("name", [*sorted(BASE), "optuna-tpe", "optuna-gp"])
 def test_a_methods_deterministic_flag_says_whether_its_seed_matters(name):
     """What ``biped compare`` reads to run a deterministic method once: seeds 0 and 1 give the same points
-    exactly when the flag says so (Optuna's TPE, an optional extra, draws its start-up points from the seed; its GP
-    sibling is checked so, at a GP's cost, in tests/test_compare.py)."""
-    if name == "optuna-tpe":
+    exactly when the flag says so (Optuna's samplers, an optional extra, draw their start-up points from the seed:
+    3 evaluations are start-up points only, no model fitted)."""
+    if METHODS[name].extra is not None:
         pytest.importorskip("optuna")
-    runs = [minimize(sphere, X0, method=name, max_evals=12, seed=s) for s in (0, 1)]
+        pytest.importorskip("torch")
+    budget = 12 if METHODS[name].extra is None else 3
+    runs = [minimize(sphere, X0, method=name, max_evals=budget, seed=s) for s in (0, 1)]
     same = [tuple(x) for x, _ in runs[0].history] == [tuple(x) for x, _ in runs[1].history]
     assert same == METHODS[name].deterministic
 
