@@ -28,6 +28,8 @@ for f in sorted(HERE.glob("*.jsonl")):
         last[key] = r
         if r["status"] == "killed":
             killed.add(key)
+    if not first:  # a sample still starting (or one that stopped before its first mutant)
+        continue
     tried = len(first)
     of = max(r["of"] for r in first.values())  # the module's count when it was sampled
     survived = [k for k, r in first.items() if r["status"] != "killed"]
