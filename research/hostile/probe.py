@@ -1368,7 +1368,7 @@ def _signal_record(label: str, proc, stderr: Path, folder: Path | None, started:
     lines = [line for line in text.strip().splitlines() if line.strip()]
     stopped = {signal.SIGINT: 130, signal.SIGTERM: 143}[signum]
     bad = _check_outputs(folder) if folder is not None else []
-    if "Traceback" in text and "/biped/" not in text and delay < 1.0:
+    if ("Traceback" in text and "/biped/" not in text or isinstance(rc, int) and rc < 0) and delay < 1.0:
         verdict = "startup"  # the interpreter's own start-up, before biped's handler (tests/test_cli_signals.py)
     elif "Traceback" in text:
         verdict = "traceback"
@@ -1435,7 +1435,8 @@ def probe_interrupt() -> None:
             args = [*learn_args, "--workers", workers, *([] if render else ["--no-render"]), "--out", out]
             record = _interrupt(f"learn --workers {workers}{'' if render else ' --no-render'}", args, out, delay, signum)
             if record["verdict"] == "ok" and record["rc"] != 0 and not (out / "journal.sqlite").is_file() \
-                    and out.is_dir() and any(out.iterdir()):
+                    and out.is_dir() and any(not p.name.startswith(".") for p in out.iterdir()):
+                # (a hidden .lock or .journal.sqlite.part of a journal not yet made is no run: nothing was computed)
                 record.update(verdict="lost", last="the journal is gone, other files are left")
             _emit(record)
             if record["verdict"] != "ok":
@@ -1514,7 +1515,8 @@ def _table_equal(a: str, b: str) -> bool:
     """Two --json tables of compare or sweep equal but for their timings (wall_s, sim_s: seconds this run took)."""
     def strip(value):
         if isinstance(value, dict):
-            return {k: strip(v) for k, v in value.items() if "wall" not in k and k not in ("sim_s", "elapsed_s")}
+            return {k: (Path(v).name if k == "folder" and isinstance(v, str) else strip(v)) for k, v in value.items()
+                    if "wall" not in k and k not in ("sim_s", "elapsed_s")}  # a run's folder: its name, not where
         if isinstance(value, list):
             return [strip(v) for v in value]
         return value
