@@ -305,7 +305,7 @@ class FitnessConfig:
 
     def __post_init__(self):
         may_be_zero = ("extra_horizon",) + tuple(c.weight for c in _WEIGHT_FIELDS)
-        if self.speed_mode not in SPEED_MODES:
+        if not isinstance(self.speed_mode, str) or self.speed_mode not in SPEED_MODES:
             raise BipedError(f"fitness.speed_mode must be one of {', '.join(map(repr, SPEED_MODES))}, "
                              f"got {self.speed_mode!r}")  # fmt: skip
         for field in dataclasses.fields(self):
@@ -330,16 +330,31 @@ class FitnessConfig:
 
     def x_max(self, duration: float) -> float:
         """m, eq. (7)'s normaliser for an episode of ``duration`` s."""
-        return self.max_speed * duration
+        return _finite(self.max_speed * _duration(duration), "x_max", duration)
 
     def e_max(self, duration: float) -> float:
         """J, eq. (10): E_max^step times the expected number of steps n."""
-        return self.e_max_step * self.max_step_rate * duration
+        return _finite(self.e_max_step * self.max_step_rate * _duration(duration), "E_max", duration)
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "fitness") -> "FitnessConfig":
         """Builds the config from a ``[fitness]`` table (unknown keys are errors)."""
         return dataclass_from_mapping(cls, mapping, what="fitness parameter", source=source)
+
+
+def _duration(value: Any) -> float:
+    """``value`` as an episode's duration for the normalisers (s, finite, > 0), or one BipedError line."""
+    duration = check_finite_number(value, "an episode's duration")
+    if duration <= 0:
+        raise BipedError(f"an episode's duration must be > 0 s, got {duration}")
+    return duration
+
+
+def _finite(value: float, name: str, duration: Any) -> float:
+    """``value`` if it is finite; else one BipedError line (a duration so long the normaliser overflows)."""
+    if not math.isfinite(value):
+        raise BipedError(f"{name} of a {duration!r} s episode is beyond the float range; give a shorter duration")
+    return value
 
 
 _FitnessFields = NamedTuple("_FitnessFields", [(name, float) for name in CRITERIA] + [("F_t", float)])

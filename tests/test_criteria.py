@@ -447,3 +447,23 @@ def test_a_one_tick_record_without_its_control_period_holds_its_errors_for_the_c
     one = dataclasses.replace(one, info={"gains": one.info["gains"]})  # no control_period_s, no second tick
     assert controller_iae(one, 0.3, 0.05, floor=CFG.setpoint_floor) == pytest.approx(
         (abs(1 - 0.15 / 0.3) * 0.003, abs(1 - 0.1 / 0.05) * 0.003), rel=1e-12)
+
+
+@pytest.mark.parametrize("duration, fragment", [
+    ("5.5", "an episode's duration must be a"), (np.array(["x"]), "an episode's duration must be a"),
+    (float("nan"), "must be finite"), (True, "an episode's duration must be a"), (0.0, "must be > 0 s"),
+    (-1.0, "must be > 0 s"), (1.7e308, "beyond the float range"),
+])  # fmt: skip
+def test_the_normalisers_refuse_a_duration_that_is_no_duration(duration, fragment):
+    """x_max and E_max of a string array were NumPy's UFuncTypeError, of 1e308 inf, of NaN or True a number."""
+    cfg = FitnessConfig()
+    for normaliser in (cfg.x_max, cfg.e_max):
+        with pytest.raises(BipedError, match=fragment):
+            normaliser(duration)
+    assert cfg.x_max(5.5) == pytest.approx(1.1 * 5.5) and cfg.e_max(5.5) == pytest.approx(18.2 * 15 / 5.5 * 5.5)
+
+
+@pytest.mark.parametrize("mode", [np.array(["floor"]), None, 1, ("floor",)])
+def test_speed_mode_must_be_one_text(mode):
+    with pytest.raises(BipedError, match="fitness.speed_mode must be one of"):
+        FitnessConfig(speed_mode=mode)

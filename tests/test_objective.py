@@ -120,3 +120,37 @@ def test_an_objective_cannot_be_changed_after_it_is_made():
 
     with pytest.raises(dataclasses.FrozenInstanceError):
         GaitObjective().weights = (1.0, 0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    (dict(sim="x"), "GaitObjective's sim must be a SimConfig"), (dict(sim={}), "GaitObjective's sim must be a SimConfig"),
+    (dict(fitness=None), "GaitObjective's fitness must be a FitnessConfig"),
+    (dict(fitness={"max_speed": 1.0}), "GaitObjective's fitness must be a FitnessConfig"),
+    (dict(variables=None), "GaitObjective's variables must be a tuple"),
+    (dict(variables="balance_cd"), "GaitObjective's variables must be a tuple"),
+    (dict(variables=(1,)), "GaitObjective's variables must be a tuple"),
+    (dict(variables=("nope",)), "'nope' is not a learnable controller constant"),
+])  # fmt: skip
+def test_objective_refuses_arguments_of_the_wrong_kind(kwargs, fragment):
+    """Each was taken and failed at the first score (sim, fitness) or raised Python's TypeError (variables=None)."""
+    with pytest.raises(BipedError, match=fragment):
+        GaitObjective(**kwargs)
+
+
+def test_episode_and_configure_refuse_an_index_or_vector_that_is_none():
+    objective = GaitObjective()
+    x = load_gains("p0").to_vector()
+    for index in (True, 1, -1, 1.0, "0"):  # the paper's run plans one episode; True was index 1 (an IndexError)
+        with pytest.raises(BipedError, match=r"an episode's index must be a whole number from 0 to 0 .*plans 1 episodes"):
+            objective.episode(x, index)
+    for vector in ([10**400] * 13, "x" * 13, [[1.0] * 13]):  # 10**400 was an OverflowError
+        with pytest.raises(BipedError, match="an objective's vector must be"):
+            objective.configure(vector)
+    assert objective.episode(x, np.int64(0))["fitness"] == objective.episode(x, 0)["fitness"]
+
+
+@pytest.mark.parametrize("results", [{}, [], "x", [None], [5], [{"fitness": None, "summary": {}, "wall_s": 0}, 5]])
+def test_combine_needs_one_result_per_planned_episode(results):
+    """combine({}) was a KeyError."""
+    with pytest.raises(BipedError, match=r"combine needs one result per planned episode \(1,"):
+        GaitObjective().combine(results)

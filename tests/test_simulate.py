@@ -148,6 +148,8 @@ def test_diverging_simulation_ends_as_a_fall_not_an_exception():
         (dict(push=(1.0, "hard")), "push impulse must be a number"),
         (dict(slope_deg=45.0), "slope must be within"),
         (dict(record="everything"), "record must be one of"),
+        (dict(record=np.array(["full"])), "record must be one of"),  # an array: was NumPy's ambiguous truth value
+        (dict(record=None), "record must be one of"),
     ],
 )
 def test_bad_arguments(kwargs, fragment):

@@ -61,7 +61,16 @@ class GaitObjective:
     variables: tuple[str, ...] = ()
 
     def __post_init__(self):
+        for name, kind, example in (("sim", SimConfig, "biped.SimConfig.from_mapping(config)"),
+                                    ("fitness", FitnessConfig, "biped.FitnessConfig()")):  # fmt: skip
+            if not isinstance(getattr(self, name), kind):
+                raise BipedError(f"GaitObjective's {name} must be a {kind.__name__} (e.g. {example}), "
+                                 f"got {type(getattr(self, name)).__name__} {getattr(self, name)!r:.40}")  # fmt: skip
         object.__setattr__(self, "weights", check_weights(self.weights))
+        if isinstance(self.variables, str) or not isinstance(self.variables, (tuple, list)) or not all(
+                isinstance(v, str) for v in self.variables):  # fmt: skip
+            raise BipedError(f"GaitObjective's variables must be a tuple of controller constant names "
+                             f"(e.g. ('balance_cd',), or () for the 13 gains alone), got {self.variables!r:.60}")  # fmt: skip
         unknown = [v for v in self.variables if v not in LEARNABLE]
         if unknown:
             raise BipedError(f"{unknown[0]!r} is not a learnable controller constant; choose from {', '.join(LEARNABLE)}")
@@ -83,6 +92,7 @@ class GaitObjective:
 
     def configure(self, vector: Sequence[float] | np.ndarray) -> tuple[Gains, Any]:
         """The gains and the controller configuration a vector stands for."""
+        _check_vector(vector)
         values = np.asarray(vector, dtype=float).reshape(-1)
         if values.size != len(self.names):
             raise BipedError(f"a vector of {len(self.names)} learned variables ({' '.join(self.names)}) was expected, "
@@ -116,7 +126,11 @@ class GaitObjective:
         """
         t0 = time.perf_counter()
         gains, controller = self.configure(vector)
-        episode = self.plan()[index]
+        plan = self.plan()
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(plan):
+            raise BipedError(f"an episode's index must be a whole number from 0 to {len(plan) - 1} (this objective "
+                             f"plans {len(plan)} episodes), got {index!r:.40}")  # fmt: skip
+        episode = plan[index]
         kwargs = {**episode.kwargs, "controller": controller}
         if start is not None:
             kwargs.update(start=start, push=push)
@@ -175,6 +189,10 @@ class GaitObjective:
           there are perturbed ones.
         """
         plan = self.plan()
+        if isinstance(results, (str, dict)) or not isinstance(results, Sequence) or len(results) != len(plan) or \
+                not isinstance(results[0], dict) or any(r is not None and not isinstance(r, dict) for r in results):  # fmt: skip
+            raise BipedError(f"combine needs one result per planned episode ({len(plan)}, the nominal one first and "
+                             f"simulated; None for one not simulated), got {results!r:.60}")  # fmt: skip
         nominal = results[0]
         summary = dict(nominal["summary"])
         if len(plan) == 1:
@@ -222,7 +240,7 @@ def _check_vector(vector) -> None:
     """One line for a vector that is not a flat sequence of numbers ("x" was "could not convert string to float")."""
     try:
         x = np.asarray(vector, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond the float range (10**400)
         raise BipedError(f"an objective's vector must be numbers (the 13 gains, then any [learn] variables), got {vector!r:.60}") from None
     if x.ndim != 1:
         raise BipedError(f"an objective's vector must be one flat sequence of numbers, got shape {x.shape}")

@@ -120,9 +120,9 @@ def to_toml(tables: Mapping[str, Mapping[str, Any]], *, header: str = "") -> str
 #: -, the largest learn.scale: one unit ten times each start value, so that Powell's first step (d = 0.1 unit,
 #: the paper's) changes a gain by its own size.
 MAX_SCALE = 10.0
-#: The largest evaluation budget (evaluations): 2500 times the paper's 400, days of a large cluster. A budget past it
-#: is a typo; 99999999999999999999 learned until the optimiser converged, then compare's curves asked for an array of
-#: that many points (NumPy's "Maximum allowed size exceeded" traceback, research/hostile rare, s14).
+#: The largest evaluation budget, in evaluations, 2500 times the paper's 400 (days of a large cluster).  A budget
+#: past it is a typo; 99999999999999999999 learned until the optimiser converged, then compare's curves asked for an
+#: array of that many points (NumPy's "Maximum allowed size exceeded" traceback; research/hostile rare, s14).
 MAX_EVALS = 1_000_000
 
 
@@ -135,6 +135,8 @@ def check_budget(value: Any, name: str = "learn.max_evals") -> int:
     if value > MAX_EVALS:
         raise BipedError(f"{name} must be at most {MAX_EVALS:,} evaluations, got {value:,}; give a smaller budget")
     return value
+
+
 LINE_XTOL = 0.05  # -, relative: a line search closes at a bracket of ~6 % of the value (x1 ~ 4 units)
 ITERATION_FTOL = 1e-3  # -, relative decrease of F_t per Powell iteration below which the run has converged
 LEARNING_OPTIONS: dict[str, dict[str, Any]] = {

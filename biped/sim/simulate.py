@@ -219,7 +219,7 @@ def simulate(
     if push is not None:  # a push outside the episode would never be applied
         start_time = 0.0 if start is None else float(start.time)
         limits.check_push_time(push[0], duration=duration, control_period=config.control_period, start=start_time)
-    if record not in RECORD_MODES:
+    if not isinstance(record, str) or record not in RECORD_MODES:
         raise BipedError(f"record must be one of {', '.join(RECORD_MODES)}, got {record!r}")
     control_substeps(config, spec)  # a control period that is not whole timesteps: refused before compiling
 
