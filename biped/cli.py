@@ -216,7 +216,8 @@ def _speed_list(text: str) -> tuple[float, ...]:
 
 #: analyze --speed: the command starts at its value (no launch ramp).
 _MAX_START = 1.5  # m/s, biped.control.command.MAX_SPEED
-_SPEED_ANALYSIS = ("the limit cycle of the gait the gain schedule gives at this commanded speed (m/s), with the speed "
+_SPEED_ANALYSIS = ("the limit cycle of the gait the gain schedule ([controller] speed_anchors, e.g. cruise's) gives at "
+                   "this commanded speed (m/s), with the speed "
                    "tracking off: a return map's state has no room for the tracking's integral, which trims kpo by a "
                    "constant in a steady walk")
 _SPEED_HELP = ('commanded speed in m/s, or a schedule "V1@T1,V2@T2,..." (V m/s from T s on), e.g. 0.5,0.8@15; '
@@ -833,6 +834,10 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.speed is not None:  # the gain schedule's gait at that speed: the tracking off (see _SPEED_ANALYSIS)
         import dataclasses
 
+        if not sim.controller.speed_anchors:  # was analysed as it is, the command unread (research/hostile rare, s14)
+            raise BipedError(f"--speed analyses a gain schedule's gait at that speed, with the tracking off; "
+                             f"{args.gains} has no schedule ([controller] speed_anchors), so its cycle is the same at "
+                             "every command: drop --speed, or walk the command with biped walk --speed")  # fmt: skip
         sim = dataclasses.replace(sim, controller=dataclasses.replace(sim.controller, speed=args.speed, speed_kp=0.0,
                                                                       speed_ki=0.0, speed_start=_MAX_START))  # fmt: skip
     gains = load_gains(args.gains)  # bad input fails before anything is written or simulated

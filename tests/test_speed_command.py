@@ -382,6 +382,9 @@ def test_analyze_takes_one_speed_and_robustness_a_list(capfd):
     from _cli import assert_one_line_error, run_cli, run_main
 
     assert_one_line_error(run_main(capfd, "analyze", "--speed", "0.5,0.8@10"), "takes one speed in m/s")
+    # a gain set without a schedule: the command changed nothing and was taken without a word
+    assert_one_line_error(run_main(capfd, "analyze", "--gains", "p0", "--speed", "0.6"),
+                          "p0 has no schedule ([controller] speed_anchors), so its cycle is the same at every command")  # fmt: skip
     assert_one_line_error(run_main(capfd, "robustness", "--speeds", "0.5,fast"), "the speed 'fast' is not a number")
     assert_one_line_error(run_main(capfd, "robustness", "--speeds", "0.5", "--speed", "0.6", "--slopes", "none"),
                           "--speeds walks the grid at each of its speeds; drop --speed")  # fmt: skip
