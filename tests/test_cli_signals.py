@@ -280,16 +280,18 @@ def callback(_):
 
 thing = Thing()
 ref = weakref.ref(thing, callback)
+# Nothing is printed before the signal comes again: a thread sends it at any moment after the hook returns,
+# and a print() cut between its text and its newline joined two lines (a clean CI run, SIGTERM case).
 try:
     del thing  # the callback runs now
-    print("past the callback", flush=True)
     deadline = time.monotonic() + 10
     while time.monotonic() < deadline:
         time.sleep(0.001)
-    print("never raised")
+    outcome = "never raised"
 except KeyboardInterrupt as exc:
-    print("raised again:", type(exc).__name__, signals.received == signal.{name})
+    outcome = f"raised again: {type(exc).__name__} {signals.received == signal.{name}} {ref() is None}"
 signals.restore()
+print(outcome)
 print("hook restored:", sys.unraisablehook is sys.__unraisablehook__)
 """
 
@@ -299,7 +301,8 @@ def test_a_signal_whose_exception_a_weakref_callback_dropped_is_raised_again(nam
     proc = subprocess.run([sys.executable, "-c", _DROPPED.replace("{name}", name)], capture_output=True, text=True,
                           env=_ENV, timeout=60, preexec_fn=_default_sigint)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.splitlines() == ["past the callback", f"raised again: {exception} True", "hook restored: True"]
+    # "True True": the signal it records, and raised after the callback had run (the object is gone)
+    assert proc.stdout.splitlines() == [f"raised again: {exception} True True", "hook restored: True"]
     assert proc.stderr == ""  # no "Exception ignored in: <function callback ...>"
 
 
