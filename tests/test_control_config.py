@@ -3,6 +3,7 @@ it takes are taken, and to_dict leaves out exactly what an older run's identity 
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from biped.control.config import ControllerConfig
@@ -81,3 +82,16 @@ def test_an_array_for_a_mode_is_one_line_naming_the_key(key):
 
     with pytest.raises(BipedError, match=f"controller.{key} must be a text such as"):
         ControllerConfig(**{key: np.zeros((2, 3))})
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    (dict(speed_anchors=np.zeros((2, 3))), "controller.speed_anchors must be a list of anchor tables"),
+    (dict(speed_anchors=np.zeros(3, dtype=int)), "controller.speed_anchors must be a list of anchor tables"),
+    (dict(speed_anchors=0), "controller.speed_anchors must be a list of anchor tables"),
+    (dict(step_feedback=np.zeros((2, 3))), "controller.step_feedback must be a table with keys"),
+])  # fmt: skip
+def test_an_array_where_a_table_belongs_is_one_line(kwargs, fragment):
+    """An array's truth value was NumPy's 'ambiguous' ValueError (research/hostile api3, s14)."""
+    with pytest.raises(BipedError, match=fragment):
+        ControllerConfig(**kwargs)
+    assert ControllerConfig(speed_anchors=()).speed_anchors == () and ControllerConfig(speed_anchors=None).speed_anchors == ()

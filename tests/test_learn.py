@@ -466,3 +466,15 @@ def test_scaling_around_of_names_that_are_not_the_variables_is_one_line(names):
 
     with pytest.raises(BipedError, match="Scaling.around's names must be a sequence"):
         Scaling.around(load_gains("p0"), 0.25, names)
+
+
+@pytest.mark.parametrize("unit", [None, "x", {}, float("nan"), 0.0, -1.0, 1.0, [1.0, 0.0], [1.0, float("inf")],
+                                  np.ones((2, 13)), [], [10**400]])  # fmt: skip
+def test_a_scaling_of_a_unit_that_is_no_unit_vector_is_one_line(unit):
+    """Scaling(unit) took anything: None, a text, NaN, 0 or -1 made every optimiser step nonsense."""
+    from biped.experiments.learn import Scaling
+
+    with pytest.raises(BipedError, match="a Scaling's unit must be one vector of positive finite numbers"):
+        Scaling(unit)
+    scaling = Scaling([0.5, 2])  # a list of numbers is a unit vector
+    assert isinstance(scaling.unit, np.ndarray) and scaling.unit.dtype == float and scaling.unit.tolist() == [0.5, 2.0]

@@ -154,3 +154,9 @@ def test_combine_needs_one_result_per_planned_episode(results):
     """combine({}) was a KeyError."""
     with pytest.raises(BipedError, match=r"combine needs one result per planned episode \(1,"):
         GaitObjective().combine(results)
+
+
+def test_an_episodes_push_needs_its_start():
+    """A push given without the state it starts from was ignored without a word."""
+    with pytest.raises(BipedError, match=r"an episode's push \(time, impulse\) goes with the state it starts from"):
+        GaitObjective().episode(load_gains("p0").to_vector(), 0, push=(1.0, 2.0))

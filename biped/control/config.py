@@ -494,7 +494,7 @@ class ControllerConfig:
         _check_push_off_step(self)
         for fields in (START_FIELDS, FAST_START_FIELDS):
             _check_first_tick_law(self, fields)
-        if self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
+        if isinstance(self.step_feedback, str) and self.step_feedback == "off":  # a config's way to take a gain set's step feedback out
             object.__setattr__(self, "step_feedback", None)
         if self.step_feedback is not None and not isinstance(self.step_feedback, StepFeedbackConfig):
             object.__setattr__(self, "step_feedback", StepFeedbackConfig.from_mapping(self.step_feedback))
@@ -697,6 +697,11 @@ def _check_speed_fields(config: ControllerConfig) -> None:
 
     if config.speed_self:
         check_speed(config.speed_self, "controller.speed_self")
+    if not isinstance(config.speed_anchors, (tuple, list, type(None))) and not (
+            isinstance(config.speed_anchors, Mapping) and not config.speed_anchors):  # fmt: skip
+        # an array's truth value was NumPy's "ambiguous" ValueError (research/hostile api3, s14)
+        raise BipedError(f"controller.speed_anchors must be a list of anchor tables (as a gain schedule file writes "
+                         f"them), got {type(config.speed_anchors).__name__} {config.speed_anchors!r:.40}")  # fmt: skip
     if config.speed_anchors:
         from biped.control.speed import STRUCTURE, check_anchors
 

@@ -131,6 +131,9 @@ class GaitObjective:
             raise BipedError(f"an episode's index must be a whole number from 0 to {len(plan) - 1} (this objective "
                              f"plans {len(plan)} episodes), got {index!r:.40}")  # fmt: skip
         episode = plan[index]
+        if push is not None and start is None:  # was ignored without a word (research/hostile api3, s14)
+            raise BipedError("an episode's push (time, impulse) goes with the state it starts from (start=, see "
+                             "GaitObjective.branch); give both, or neither")  # fmt: skip
         kwargs = {**episode.kwargs, "controller": controller}
         if start is not None:
             kwargs.update(start=start, push=push)

@@ -53,6 +53,18 @@ class Scaling:
 
     unit: np.ndarray  # shape (n,): the 13 gains in Table II order, then the learned controller constants
 
+    def __post_init__(self):
+        """The unit as a float vector of positive finite numbers, or one BipedError line (it was taken as given:
+        None, a text, NaN, 0 or -1 made every step of the optimiser nonsense, research/hostile api3, s14)."""
+        try:
+            unit = np.asarray(self.unit, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            unit = None
+        if unit is None or unit.ndim != 1 or not unit.size or not np.all(np.isfinite(unit)) or np.any(unit <= 0):
+            raise BipedError(f"a Scaling's unit must be one vector of positive finite numbers, one per learned variable "
+                             f"(Scaling.around(start, scale) makes it), got {self.unit!r:.60}")  # fmt: skip
+        object.__setattr__(self, "unit", unit)
+
     @classmethod
     def around(cls, start: Gains | np.ndarray, scale: float, names: Sequence[str] = NAMES) -> "Scaling":
         """The scaling whose unit is ``scale * max(|start|, floor)`` per variable (see the module docstring).
