@@ -79,7 +79,7 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
-from biped.errors import BipedError, check_finite_number, dataclass_from_mapping
+from biped.errors import BipedError, check_finite_number, check_positive, dataclass_from_mapping
 from biped.robot.spec import RobotSpec
 from biped.sim.gait import cost_of_transport
 from biped.sim.section import SECTION_SCALE, section_vector
@@ -330,24 +330,17 @@ class FitnessConfig:
 
     def x_max(self, duration: float) -> float:
         """m, eq. (7)'s normaliser for an episode of ``duration`` s."""
-        return _finite(self.max_speed * _duration(duration), "x_max", duration)
+        return _finite(self.max_speed * check_positive(duration, "an episode's duration"), "x_max", duration)
 
     def e_max(self, duration: float) -> float:
         """J, eq. (10): E_max^step times the expected number of steps n."""
-        return _finite(self.e_max_step * self.max_step_rate * _duration(duration), "E_max", duration)
+        return _finite(self.e_max_step * self.max_step_rate * check_positive(duration, "an episode's duration"), "E_max",
+                       duration)
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any], *, source: str = "fitness") -> "FitnessConfig":
         """Builds the config from a ``[fitness]`` table (unknown keys are errors)."""
         return dataclass_from_mapping(cls, mapping, what="fitness parameter", source=source)
-
-
-def _duration(value: Any) -> float:
-    """``value`` as an episode's duration for the normalisers (s, finite, > 0), or one BipedError line."""
-    duration = check_finite_number(value, "an episode's duration")
-    if duration <= 0:
-        raise BipedError(f"an episode's duration must be > 0 s, got {duration}")
-    return duration
 
 
 def _finite(value: float, name: str, duration: Any) -> float:

@@ -451,8 +451,8 @@ def test_a_one_tick_record_without_its_control_period_holds_its_errors_for_the_c
 
 @pytest.mark.parametrize("duration, fragment", [
     ("5.5", "an episode's duration must be a"), (np.array(["x"]), "an episode's duration must be a"),
-    (float("nan"), "must be finite"), (True, "an episode's duration must be a"), (0.0, "must be > 0 s"),
-    (-1.0, "must be > 0 s"), (1.7e308, "beyond the float range"),
+    (float("nan"), "must be finite"), (True, "an episode's duration must be a"), (0.0, "an episode's duration must be > 0, got"),
+    (-1.0, "an episode's duration must be > 0, got"), (1.7e308, "beyond the float range"),
 ])  # fmt: skip
 def test_the_normalisers_refuse_a_duration_that_is_no_duration(duration, fragment):
     """x_max and E_max of a string array were NumPy's UFuncTypeError, of 1e308 inf, of NaN or True a number."""

@@ -92,8 +92,7 @@ class GaitObjective:
 
     def configure(self, vector: Sequence[float] | np.ndarray) -> tuple[Gains, Any]:
         """The gains and the controller configuration a vector stands for."""
-        _check_vector(vector)
-        values = np.asarray(vector, dtype=float).reshape(-1)
+        values = _check_vector(vector)
         if values.size != len(self.names):
             raise BipedError(f"a vector of {len(self.names)} learned variables ({' '.join(self.names)}) was expected, "
                              f"got {values.size} values")  # fmt: skip
@@ -224,7 +223,6 @@ class GaitObjective:
 
     def __call__(self, vector: Sequence[float] | np.ndarray) -> dict[str, Any]:
         """Evaluates one vector: every episode, in this process (see the module docstring)."""
-        _check_vector(vector)
         plan = self.plan()
         nominal = self.episode(vector, 0)
         results: list[dict[str, Any] | None] = [nominal] + [None] * (len(plan) - 1)
@@ -239,14 +237,16 @@ class GaitObjective:
         return self.combine(results)
 
 
-def _check_vector(vector) -> None:
-    """One line for a vector that is not a flat sequence of numbers ("x" was "could not convert string to float")."""
+def _check_vector(vector) -> np.ndarray:
+    """``vector`` as a flat float array, or one line for a vector that is not a flat sequence of numbers ("x" was
+    "could not convert string to float")."""
     try:
         x = np.asarray(vector, dtype=float)
     except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond the float range (10**400)
         raise BipedError(f"an objective's vector must be numbers (the 13 gains, then any [learn] variables), got {vector!r:.60}") from None
     if x.ndim != 1:
         raise BipedError(f"an objective's vector must be one flat sequence of numbers, got shape {x.shape}")
+    return x
 
 
 def _worst_count(n: int, alpha: float) -> int:

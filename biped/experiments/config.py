@@ -184,11 +184,9 @@ class LearnConfig:
         object.__setattr__(self, "weights", check_weights(self.weights))
         if not isinstance(self.optimizer, str) or self.optimizer not in methods.METHODS:  # a table: not 'unhashable'
             raise BipedError(f"unknown optimizer {self.optimizer!r}; choose one of {', '.join(methods.METHODS)}")
-        for name in ("max_evals", "seed"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise BipedError(f"learn.{name} must be an integer, got {value!r}")
         check_budget(self.max_evals)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
+            raise BipedError(f"learn.seed must be an integer, got {self.seed!r}")
         scale = check_finite_number(self.scale, "learn.scale")
         if scale <= 0:
             raise BipedError(f"learn.scale must be > 0, got {scale}")

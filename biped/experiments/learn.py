@@ -47,6 +47,14 @@ from biped.sim.gait import verdict
 #: Smallest magnitude a variable's unit is computed from (see the module docstring).
 UNIT_FLOOR = {name: (0.1 if name.startswith("theta") else 1.0) for name in NAMES} | LEARNABLE
 
+def _floats(value: Any) -> np.ndarray | None:
+    """``value`` as a float array, or None where NumPy makes none (a text, a table, an integer beyond the float range)."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        return None
+
+
 @dataclasses.dataclass(frozen=True)
 class Scaling:
     """The map between the learned variables and the optimiser's scaled coordinates: ``x = z * unit``."""
@@ -56,10 +64,7 @@ class Scaling:
     def __post_init__(self):
         """The unit as a float vector of positive finite numbers, or one BipedError line (it was taken as given:
         None, a text, NaN, 0 or -1 made every step of the optimiser nonsense, research/hostile api3, s14)."""
-        try:
-            unit = np.asarray(self.unit, dtype=float)
-        except (TypeError, ValueError, OverflowError):
-            unit = None
+        unit = _floats(self.unit)
         if unit is None or unit.ndim != 1 or not unit.size or not np.all(np.isfinite(unit)) or np.any(unit <= 0):
             raise BipedError(f"a Scaling's unit must be one vector of positive finite numbers, one per learned variable "
                              f"(Scaling.around(start, scale) makes it), got {self.unit!r:.60}")  # fmt: skip
@@ -118,10 +123,7 @@ class Scaling:
     def _vector(self, value: Any, name: str) -> np.ndarray:
         """``value`` as a float vector of the unit's shape, or a BipedError naming ``name`` (a scalar, a string or a
         400-digit integer was a NumPy IndexError, ValueError or OverflowError, or a scalar broadcast over every unit)."""
-        try:
-            vector = np.asarray(value, dtype=float)
-        except (TypeError, ValueError, OverflowError):
-            vector = None
+        vector = _floats(value)
         if vector is None or vector.shape != self.unit.shape:
             raise BipedError(f"the scaling's {name} must be {self.unit.size} numbers (shape {self.unit.shape}), got "
                              f"{type(value).__name__} {' '.join(repr(value).split())!s:.40}")
